@@ -1,0 +1,143 @@
+# parry — GNU Make drives everything. `make help` lists the targets.
+#
+# Layout conventions the rules below rely on (so adding a file never means editing this file):
+#   src/**/*.cpp                 firmware sources, linked into build/parryd (-fno-exceptions -fno-rtti)
+#   tools/<stage>/*.cpp          host-tool library build/libparrytools.a ...
+#   tools/<stage>/*_main.cpp     ... except these: each is a binary, build/<name with _ as ->
+#   tests/unit/*_test.cpp        one GoogleTest binary each, build/tests/<name>
+#   tests/bench/*_bench.cpp      one benchmark binary each, build/bench/<name>
+#   tests/integration/*.sh       shell tests run against the real binaries by `make test`
+#   include/parry/*.hpp          the contract; each header must also compile alone as firmware code
+
+BUILD      ?= build
+CXX        := g++
+CELL       ?= board/sim/cell.toml
+TABLE      ?= $(BUILD)/tables/sim.parry
+DEMO_QUERIES ?= 12
+
+# Packages this project needs, one Debian name each; `make deps` installs the missing ones.
+DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
+                liburdfdom-headers-dev libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev
+# toml++ is used header-only in noexcept mode (cell_config_toml.hpp), so firmware can share it.
+PKGS := eigen3 urdfdom libpng zlib
+
+# Evaluated once per make run. The outer targets below run `deps` first and then re-enter make,
+# so a fresh machine never parses these before the packages exist.
+# Third-party headers are system headers: our warnings are for our code.
+# (/usr/include itself is dropped: making it -isystem would break the C++ headers' #include_next.)
+PKG_CFLAGS := $(patsubst -I%,-isystem %,$(filter-out -I/usr/include,$(foreach f,$(shell pkg-config --cflags $(PKGS) 2>/dev/null),$(if $(filter -I%,$(f)),-I$(realpath $(patsubst -I%,%,$(f))),$(f)))))
+PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+
+WARNINGS   := -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wdouble-promotion \
+              -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
+CXXSTD     := -std=c++20
+OPT        ?= -O2 -g
+CPPFLAGS   := -Iinclude -MMD -MP
+# Eigen's allocation checks are assertions: keep them alive (no NDEBUG) so tests can trip them.
+HOST_FLAGS := $(CXXSTD) $(OPT) $(WARNINGS) $(PKG_CFLAGS) -pthread
+FW_FLAGS   := $(HOST_FLAGS) -fno-exceptions -fno-rtti
+
+SRC_SOURCES   := $(shell find src -name '*.cpp' 2>/dev/null | sort)
+TOOL_ALL      := $(shell find tools -name '*.cpp' 2>/dev/null | sort)
+TOOL_MAINS    := $(filter %_main.cpp,$(TOOL_ALL))
+TOOL_LIB_SRCS := $(filter-out %_main.cpp,$(TOOL_ALL))
+UNIT_TESTS    := $(sort $(wildcard tests/unit/*_test.cpp))
+BENCHES       := $(sort $(wildcard tests/bench/*_bench.cpp))
+HEADERS       := $(sort $(wildcard include/parry/*.hpp))
+
+obj = $(patsubst %.cpp,$(BUILD)/obj/%.o,$(1))
+TOOL_LIB      := $(BUILD)/libparrytools.a
+TOOL_BINS     := $(foreach m,$(TOOL_MAINS),$(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(m)))))
+PARRYD        := $(if $(SRC_SOURCES),$(BUILD)/parryd)
+TEST_BINS     := $(patsubst tests/unit/%_test.cpp,$(BUILD)/tests/%,$(UNIT_TESTS))
+BENCH_BINS    := $(patsubst tests/bench/%_bench.cpp,$(BUILD)/bench/%,$(BENCHES))
+HEADER_CHECKS := $(patsubst include/parry/%.hpp,$(BUILD)/header-check/%.o,$(HEADERS))
+
+.PHONY: all deps test demo bench table clean help _all _test _demo _bench _table
+.DEFAULT_GOAL := all
+
+# ---- outer targets: install what is missing, then build in a fresh make that sees the packages ----
+all: deps
+	@$(MAKE) --no-print-directory _all
+test: deps
+	@$(MAKE) --no-print-directory _test
+demo: deps
+	@$(MAKE) --no-print-directory _demo
+bench: deps
+	@$(MAKE) --no-print-directory _bench
+table: deps
+	@$(MAKE) --no-print-directory _table
+
+deps:
+	@tools/install-deps.sh $(DEB_PACKAGES)
+
+help:
+	@echo "make            build every binary into $(BUILD)/"
+	@echo "make deps       install the missing Debian packages (apt-get, non-interactive)"
+	@echo "make test       build, then run every unit and integration test"
+	@echo "make demo       build the default table and answer sample projectile queries"
+	@echo "make bench      run the benchmarks (query, IK, table build throughput)"
+	@echo "make table      build $(TABLE) from $(CELL)"
+	@echo "make clean      remove $(BUILD)/"
+
+# ---- inner targets ----
+_all: $(TOOL_BINS) $(PARRYD) $(TEST_BINS) $(BENCH_BINS) $(HEADER_CHECKS)
+
+_table: $(TABLE)
+
+$(TABLE): $(BUILD)/parry-table $(CELL) $(shell find board -type f 2>/dev/null)
+	@mkdir -p $(dir $@)
+	$(BUILD)/parry-table build $(CELL) -o $@
+
+_test: _all
+	@tests/run-all.sh $(BUILD)
+
+_demo: $(TOOL_BINS) $(TABLE)
+	@tests/integration/demo-queries.sh $(BUILD) $(TABLE) $(DEMO_QUERIES)
+
+_bench: _all
+	@for b in $(BENCH_BINS); do echo "== $$b"; $$b --benchmark_min_time=0.2 || exit 1; done
+
+# ---- compile rules ----
+$(BUILD)/obj/src/%.o: src/%.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(FW_FLAGS) -c $< -o $@
+
+$(BUILD)/obj/tools/%.o: tools/%.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(HOST_FLAGS) -Itools -c $< -o $@
+
+$(BUILD)/obj/tests/%.o: tests/%.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(HOST_FLAGS) -Itools -c $< -o $@
+
+# Every shared header must stand alone and be firmware-grade: no exceptions, no RTTI.
+$(BUILD)/header-check/%.o: include/parry/%.hpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(FW_FLAGS) -x c++ -c $< -o $@
+
+$(TOOL_LIB): $(call obj,$(TOOL_LIB_SRCS))
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+define tool_binary
+$(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(1)))): $(call obj,$(1)) $(TOOL_LIB)
+	$$(CXX) $$(HOST_FLAGS) $$^ -o $$@ $$(PKG_LIBS)
+endef
+$(foreach m,$(TOOL_MAINS),$(eval $(call tool_binary,$(m))))
+
+$(BUILD)/parryd: $(call obj,$(SRC_SOURCES))
+	$(CXX) $(FW_FLAGS) $^ -o $@ $(PKG_LIBS)
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB)
+	@mkdir -p $(dir $@)
+	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) -lgtest -lgtest_main
+
+$(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB)
+	@mkdir -p $(dir $@)
+	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) -lbenchmark
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -1,0 +1,106 @@
+#pragma once
+// The cell description as plain data: what board/<cell>/cell.toml says once it has been parsed
+// and validated (include/parry/cell_config_toml.hpp does that). Fixed capacity, no pointers,
+// so firmware can hold one in static memory.
+//
+// Frames: `world` has its origin on the floor (z = 0 is the floor, z up); the robot's
+// `base` frame (URDF base_link) sits on top of the pedestal. Domes, the protected object and
+// obstacles are given in `world`; T_world_base comes from the robot's pedestal and yaw.
+#include <Eigen/Geometry>
+#include <cstdint>
+
+#include "parry/joints.hpp"
+
+namespace parry {
+
+inline constexpr int kPathCapacity = 256;
+inline constexpr int kMaxObstacles = 16;
+
+enum class InertialSet : std::uint8_t {
+    kPaperModel = 0,   // the paper's MuJoCo model (irb1600.md §7), ~72 kg moving
+    kEstimate250 = 1,  // the 250 kg engineering estimate (irb1600.md §2)
+};
+
+// Bit i set = face i is cut into cells. Face order is DomeFace's (dome.hpp).
+using FaceMask = std::uint8_t;
+
+struct RobotConfig {
+    char urdf_path[kPathCapacity] = {};  // resolved relative to the cell.toml's folder
+    char variant[32] = {};               // "6/1.2"
+    InertialSet inertials = InertialSet::kPaperModel;
+    Eigen::Vector2d base_xy = Eigen::Vector2d::Zero();  // world, m
+    double base_yaw = 0.0;                               // rad, about world z
+    double pedestal_height = 0.0;                        // m: base_link origin height above floor
+    Eigen::Vector2d pedestal_half_xy = Eigen::Vector2d::Zero();  // m, pedestal box, base frame
+    JointVector home = JointVector::Zero();
+    JointLimits limits;
+
+    [[nodiscard]] Eigen::Isometry3d T_world_base() const {
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.translate(Eigen::Vector3d(base_xy.x(), base_xy.y(), pedestal_height));
+        T.rotate(Eigen::AngleAxisd(base_yaw, Eigen::Vector3d::UnitZ()));
+        return T;
+    }
+};
+
+// A square plate rigidly mounted on tool0, its normal along tool0 z.
+struct ShieldConfig {
+    double side = 0.30;       // m
+    double thickness = 0.01;  // m
+    double offset = 0.01;     // m, tool0 origin to the plate's front face along tool0 z
+    double mass = 1.0;        // kg
+};
+
+struct AxisBox {  // axis-aligned in world
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
+    Eigen::Vector3d half = Eigen::Vector3d::Zero();
+};
+
+struct DomeConfig {
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world; both domes share it
+    Eigen::Vector3d inner_half = Eigen::Vector3d::Zero();
+    Eigen::Vector3d outer_half = Eigen::Vector3d::Zero();
+    FaceMask inner_faces = 0;
+    FaceMask outer_faces = 0;
+    double cell_size = 0.0;      // m, upper bound on a cell's side; must be < shield side
+    int targets_per_tunnel = 0;  // equidistant shield poses along each centerline
+};
+
+enum class ObstacleKind : std::uint8_t { kCylinder = 0, kBox = 1 };
+
+struct Obstacle {
+    ObstacleKind kind = ObstacleKind::kCylinder;
+    char name[32] = {};
+    // Cylinder: vertical, standing on `center` (its foot, world), `radius`, `height`.
+    // Box: axis-aligned, `center` and `half` in world.
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
+    double radius = 0.0;
+    double height = 0.0;
+    Eigen::Vector3d half = Eigen::Vector3d::Zero();
+};
+
+struct CollisionConfig {
+    double margin = 0.02;        // m, added around every robot primitive (dress pack, cables)
+    double max_joint_step = 0.02;  // rad, no joint moves more than this between two checks
+    bool floor = true;           // the floor plane z = 0 is an obstacle
+};
+
+struct PlannerConfig {
+    double pose_tolerance_position = 0.01;  // m, shield position error the cell size must absorb
+    double pose_tolerance_angle = 0.02;     // rad, shield tilt error likewise
+};
+
+struct CellConfig {
+    char name[64] = {};
+    RobotConfig robot;
+    ShieldConfig shield;
+    AxisBox protected_object;
+    DomeConfig domes;
+    double ball_radius = 0.05;  // m
+    Obstacle obstacles[kMaxObstacles];
+    int obstacle_count = 0;
+    CollisionConfig collision;
+    PlannerConfig planner;
+};
+
+}  // namespace parry
