@@ -13,7 +13,7 @@ BUILD      ?= build
 CXX        := g++
 CELL       ?= board/sim/cell.toml
 TABLE      ?= $(BUILD)/tables/sim.parry
-DEMO_QUERIES ?= 12
+DEMO_QUERIES ?= 20
 
 # Packages this project needs, one Debian name each; `make deps` installs the missing ones.
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
@@ -93,7 +93,8 @@ _test: _all
 	@tests/run-all.sh $(BUILD)
 
 _demo: $(TOOL_BINS) $(TABLE)
-	@tests/integration/demo-queries.sh $(BUILD) $(TABLE) $(DEMO_QUERIES)
+	$(BUILD)/parry-table inspect $(TABLE) --png $(BUILD)/tables/sim-coverage.png --cell $(CELL)
+	$(BUILD)/parry-table sample $(TABLE) --throws $(DEMO_QUERIES) --seed 1
 
 _bench: _all
 	@for b in $(BENCH_BINS); do echo "== $$b"; $$b --benchmark_min_time=0.2 || exit 1; done
@@ -114,7 +115,8 @@ $(BUILD)/obj/tests/%.o: tests/%.cpp
 # Every shared header must stand alone and be firmware-grade: no exceptions, no RTTI.
 $(BUILD)/header-check/%.o: include/parry/%.hpp
 	@mkdir -p $(dir $@)
-	$(CXX) $(CPPFLAGS) $(FW_FLAGS) -x c++ -c $< -o $@
+	@echo "header-check $<"
+	@printf '#include "parry/%s"\n' $(notdir $<) | $(CXX) -Iinclude -MMD -MP -MF $(@:.o=.d) -MT $@ $(FW_FLAGS) -x c++ -c - -o $@
 
 $(TOOL_LIB): $(call obj,$(TOOL_LIB_SRCS))
 	@mkdir -p $(dir $@)

@@ -1,0 +1,210 @@
+<?xml version="1.0"?>
+<!--
+  ABB IRB 1600-6/1.2, written for parry from the figures in shared/reference/irb1600.md.
+
+  Kinematics, position limits and velocities: the ROS-Industrial 6/1.2 model (irb1600.md §1.2,
+  §1.3). Every joint origin has zero rpy, so at q = 0 all link frames are parallel to base_link;
+  the closed-form IK (include/parry/kinematics.hpp) relies on that, and tools/cell/robot_model
+  rejects a URDF that breaks it.
+
+  Inertials: the paper's MuJoCo model (irb1600.md §7), about 72 kg moving; InertialSet
+  kPaperModel. The reference gives principal moments only, so the principal axes are taken to be
+  the link axes. The fixed base carries none in that model. irb1600_6_12_estimate250.urdf is this
+  file with the 250 kg estimate (§2) instead; robot_model checks the masses against the set the
+  cell config declares.
+
+  Effort: ABB publishes no joint torques. The values below are placeholders, a little above the
+  static gravity torques of §2, so that tools which refuse effort="0" accept the file; nothing
+  in parry reads them.
+
+  Collision: the primitives of irb1600.md §3, in link frames, enclosing the ROS-I meshes (no
+  margin; the cell config adds one). URDF has no capsule, so a capsule is written as a <cylinder>
+  over its segment plus a <sphere> of the same radius at each end: other URDF consumers see the
+  exact capsule volume, and robot_model turns each such cylinder and its two end spheres back
+  into one capsule (a cylinder without both end spheres is an error). A lone <sphere> is a
+  capsule of zero length.
+-->
+<robot name="abb_irb1600_6_12">
+
+  <link name="base_link">
+    <collision name="base_box">
+      <origin xyz="-0.052 0 0.086" rpy="0 0 0"/>
+      <geometry><box size="0.672 0.49 0.172"/></geometry>
+    </collision>
+  </link>
+
+  <link name="link_1">
+    <inertial>
+      <origin xyz="0.0444 -0.0083 0.3402" rpy="0 0 0"/>
+      <mass value="44.6131"/>
+      <inertia ixx="1.4797" ixy="0" ixz="0" iyy="1.2237" iyz="0" izz="0.6865"/>
+    </inertial>
+    <collision name="frame_box">
+      <origin xyz="0.026 0.015 0.388" rpy="0 0 0"/>
+      <geometry><box size="0.584 0.36 0.532"/></geometry>
+    </collision>
+  </link>
+
+  <link name="link_2">
+    <inertial>
+      <origin xyz="-0.0002 -0.1813 0.2090" rpy="0 0 0"/>
+      <mass value="8.3628"/>
+      <inertia ixx="0.2787" ixy="0" ixz="0" iyy="0.2722" iyz="0" izz="0.0200"/>
+    </inertial>
+    <!-- capsule (0, -0.18, 0) to (0, -0.18, 0.45), radius 0.125 -->
+    <collision name="upper_arm_capsule">
+      <origin xyz="0 -0.18 0.225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.125" length="0.45"/></geometry>
+    </collision>
+    <collision name="upper_arm_capsule_end_0">
+      <origin xyz="0 -0.18 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.125"/></geometry>
+    </collision>
+    <collision name="upper_arm_capsule_end_1">
+      <origin xyz="0 -0.18 0.45" rpy="0 0 0"/>
+      <geometry><sphere radius="0.125"/></geometry>
+    </collision>
+  </link>
+
+  <link name="link_3">
+    <inertial>
+      <origin xyz="0.0212 0.0175 -0.0132" rpy="0 0 0"/>
+      <mass value="16.0317"/>
+      <inertia ixx="0.2625" ixy="0" ixz="0" iyy="0.2449" iyz="0" izz="0.1128"/>
+    </inertial>
+    <!-- capsule (-0.06, 0.035, -0.02) to (0.18, 0.035, -0.02), radius 0.17; the pitch turns
+         the cylinder's z axis onto link x -->
+    <collision name="elbow_capsule">
+      <origin xyz="0.06 0.035 -0.02" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.17" length="0.24"/></geometry>
+    </collision>
+    <collision name="elbow_capsule_end_0">
+      <origin xyz="-0.06 0.035 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.17"/></geometry>
+    </collision>
+    <collision name="elbow_capsule_end_1">
+      <origin xyz="0.18 0.035 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.17"/></geometry>
+    </collision>
+  </link>
+
+  <link name="link_4">
+    <inertial>
+      <origin xyz="0.1845 -0.0007 0.0000" rpy="0 0 0"/>
+      <mass value="2.9649"/>
+      <inertia ixx="0.0276" ixy="0" ixz="0" iyy="0.0268" iyz="0" izz="0.0047"/>
+    </inertial>
+    <!-- capsule (0.06, 0, 0) to (0.31, 0, 0), radius 0.075 -->
+    <collision name="forearm_capsule">
+      <origin xyz="0.185 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.075" length="0.25"/></geometry>
+    </collision>
+    <collision name="forearm_capsule_end_0">
+      <origin xyz="0.06 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.075"/></geometry>
+    </collision>
+    <collision name="forearm_capsule_end_1">
+      <origin xyz="0.31 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.075"/></geometry>
+    </collision>
+  </link>
+
+  <link name="link_5">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.1833"/>
+      <inertia ixx="1.33e-4" ixy="0" ixz="0" iyy="9.6e-5" iyz="0" izz="9.1e-5"/>
+    </inertial>
+    <!-- sphere at the wrist centre -->
+    <collision name="wrist_sphere">
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </collision>
+  </link>
+
+  <link name="link_6">
+    <inertial>
+      <origin xyz="-0.0164 0 0.0003" rpy="0 0 0"/>
+      <mass value="0.0748"/>
+      <inertia ixx="3.1e-5" ixy="0" ixz="0" iyy="3.1e-5" iyz="0" izz="1.5e-5"/>
+    </inertial>
+    <!-- capsule (-0.04, 0, 0) to (-0.005, 0, 0), radius 0.027 -->
+    <collision name="flange_capsule">
+      <origin xyz="-0.0225 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.027" length="0.035"/></geometry>
+    </collision>
+    <collision name="flange_capsule_end_0">
+      <origin xyz="-0.04 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.027"/></geometry>
+    </collision>
+    <collision name="flange_capsule_end_1">
+      <origin xyz="-0.005 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.027"/></geometry>
+    </collision>
+  </link>
+
+  <link name="flange"/>
+  <link name="tool0"/>
+
+  <joint name="joint_1" type="revolute">
+    <parent link="base_link"/>
+    <child link="link_1"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-3.1416" upper="3.1416" velocity="2.618" effort="900"/>
+  </joint>
+
+  <joint name="joint_2" type="revolute">
+    <parent link="link_1"/>
+    <child link="link_2"/>
+    <origin xyz="0.150 0 0.4865" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-1.0995" upper="1.9198" velocity="2.7925" effort="900"/>
+  </joint>
+
+  <joint name="joint_3" type="revolute">
+    <parent link="link_2"/>
+    <child link="link_3"/>
+    <origin xyz="0 0 0.475" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-4.1015" upper="0.9599" velocity="2.967" effort="400"/>
+  </joint>
+
+  <joint name="joint_4" type="revolute">
+    <parent link="link_3"/>
+    <child link="link_4"/>
+    <origin xyz="0.300 0 0" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-3.4906" upper="3.4906" velocity="5.585" effort="60"/>
+  </joint>
+
+  <joint name="joint_5" type="revolute">
+    <parent link="link_4"/>
+    <child link="link_5"/>
+    <origin xyz="0.300 0 0" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2.0071" upper="2.0071" velocity="6.9813" effort="60"/>
+  </joint>
+
+  <joint name="joint_6" type="revolute">
+    <parent link="link_5"/>
+    <child link="link_6"/>
+    <origin xyz="0.065 0 0" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-6.9813" upper="6.9813" velocity="7.854" effort="30"/>
+  </joint>
+
+  <joint name="link_6-flange" type="fixed">
+    <parent link="link_6"/>
+    <child link="flange"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+
+  <!-- tool0 z points out of the flange -->
+  <joint name="flange-tool0" type="fixed">
+    <parent link="flange"/>
+    <child link="tool0"/>
+    <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
+  </joint>
+
+</robot>

@@ -1,0 +1,841 @@
+#pragma once
+// Loads board/<cell>/cell.toml into a CellConfig (cell_config.hpp) and validates every value.
+// board/README.md is the reference for the file: every key, its unit, default and range.
+//
+//   ErrorText error;
+//   CellConfig cell;
+//   if (load_cell_config("board/sim/cell.toml", cell, error) != ConfigStatus::kOk) {
+//       std::fprintf(stderr, "%s\n", error.c_str());   // names the file, the key and the rule
+//   }
+//
+// The rules, briefly (the first violation found is reported; `out` is written only on kOk):
+//   * the file must be TOML; syntax errors come with line and column;
+//   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
+//     silently). Exception: the reserved sections [egm], [camera] and [can] are accepted with any
+//     content and not read yet, so a cell.toml written for a later firmware still loads here;
+//   * every key is required except those with a default ([collision] and [planner] keys,
+//     [[obstacles]], the reserved sections); types are checked (an integer is accepted where a
+//     number is expected, not the other way round);
+//   * numbers must be finite and in range; arrays must have their exact length;
+//   * cross-checks: robot.limits.lower < upper, robot.home within the limits, the inner dome
+//     strictly inside the outer one along each axis, the protected object inside the inner dome,
+//     domes.cell_size < shield.side, the planner's position tolerance small enough for the
+//     shield to still cover a cell, obstacle names unique, at most kMaxObstacles obstacles;
+//   * robot.urdf is resolved relative to the cell.toml's folder and must be a readable,
+//     non-empty file of at most kMaxUrdfBytes.
+//
+// Messages look like
+//   board/sim/cell.toml: domes.cell_size = 0.4 is out of range: must be > 0 and < shield.side (0.3) (line 61)
+// with the key as a dotted path (`robot.limits.velocity[2]`, `obstacles[0].radius`).
+//
+// No exceptions, no RTTI: toml++ is used header-only in its noexcept mode, so firmware and host
+// tools share this loader. It does allocate (toml++ builds a DOM, the file is read into a
+// string): call it at start-up, before the real-time loop locks its memory.
+#include <cerrno>
+#include <cmath>
+#include <cstdarg>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include "parry/cell_config.hpp"
+#include "parry/cell_hash.hpp"
+#include "parry/dome.hpp"
+#include "parry/error_text.hpp"
+#include "parry/joints.hpp"
+
+#ifndef TOML_EXCEPTIONS
+#define TOML_EXCEPTIONS 0
+#endif
+#ifndef TOML_HEADER_ONLY
+#define TOML_HEADER_ONLY 1
+#endif
+#if TOML_EXCEPTIONS
+#error "parry uses toml++ in noexcept mode: define TOML_EXCEPTIONS 0 (or leave it undefined)"
+#endif
+#if !TOML_HEADER_ONLY
+#error "parry uses toml++ header-only (the Makefile links no libtomlplusplus): TOML_HEADER_ONLY 1"
+#endif
+#include <toml++/toml.h>
+
+namespace parry {
+
+enum class ConfigStatus : std::uint8_t {
+    kOk = 0,
+    kFileError,     // cell.toml cannot be opened or read, or is larger than kMaxCellTomlBytes
+    kSyntaxError,   // not valid TOML
+    kUnknownKey,    // a key or section the schema does not have
+    kMissingKey,    // a required key is absent
+    kWrongType,     // e.g. a string where a number belongs, or an array of the wrong length
+    kOutOfRange,    // a value outside its allowed range or set of values
+    kInconsistent,  // values fine one by one but not together (limits order, dome nesting, ...)
+    kUrdfError,     // robot.urdf cannot be read, is empty or too large
+};
+
+[[nodiscard]] constexpr const char* config_status_name(ConfigStatus status) {
+    switch (status) {
+        case ConfigStatus::kOk: return "ok";
+        case ConfigStatus::kFileError: return "file-error";
+        case ConfigStatus::kSyntaxError: return "syntax-error";
+        case ConfigStatus::kUnknownKey: return "unknown-key";
+        case ConfigStatus::kMissingKey: return "missing-key";
+        case ConfigStatus::kWrongType: return "wrong-type";
+        case ConfigStatus::kOutOfRange: return "out-of-range";
+        case ConfigStatus::kInconsistent: return "inconsistent";
+        case ConfigStatus::kUrdfError: return "urdf-error";
+    }
+    return "?";
+}
+
+inline constexpr std::size_t kMaxCellTomlBytes = 1024 * 1024;
+
+// Values the schema accepts for the enumerated keys, in the order of their enums.
+inline constexpr const char* kInertialSetNames[] = {"paper-model", "estimate-250kg"};
+inline constexpr const char* kObstacleKindNames[] = {"cylinder", "box"};
+inline constexpr const char* kRobotVariants[] = {"6/1.2", "10/1.2", "6/1.45", "8/1.45", "10/1.45"};
+
+namespace cell_toml_detail {
+
+inline constexpr double kPi = 3.14159265358979323846;
+
+// lo/hi with open or closed ends; `unit` is printed after the range.
+struct Range {
+    double lo;
+    double hi;
+    bool lo_open;
+    bool hi_open;
+    const char* unit;
+
+    [[nodiscard]] bool contains(double v) const {
+        return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+    }
+};
+
+inline constexpr Range kCoordinate{-100.0, 100.0, false, false, "m"};
+inline constexpr Range kYaw{-kPi, kPi, false, false, "rad, not degrees"};
+inline constexpr Range kJointAngle{-4.0 * kPi, 4.0 * kPi, false, false, "rad, not degrees"};
+inline constexpr Range kJointVelocity{0.0, 20.0, true, false, "rad/s"};
+inline constexpr Range kJointAcceleration{0.0, 1000.0, true, false, "rad/s^2"};
+inline constexpr Range kJointJerk{0.0, 100000.0, true, false, "rad/s^3"};
+inline constexpr Range kPedestalHeight{0.0, 3.0, false, false, "m"};
+inline constexpr Range kPedestalHalf{0.0, 2.0, false, false, "m"};
+inline constexpr Range kShieldSide{0.0, 1.0, true, false, "m"};
+inline constexpr Range kShieldThickness{0.0, 0.1, true, false, "m"};
+inline constexpr Range kShieldOffset{0.0, 0.5, false, false, "m"};
+inline constexpr Range kShieldMass{0.0, 10.0, true, false, "kg"};
+inline constexpr Range kBoxHalf{0.0, 10.0, true, false, "m"};
+inline constexpr Range kBallRadius{0.0, 0.5, true, false, "m"};
+inline constexpr Range kObstacleRadius{0.0, 10.0, true, false, "m"};
+inline constexpr Range kObstacleHeight{0.0, 100.0, true, false, "m"};
+inline constexpr Range kObstacleHalf{0.0, 50.0, true, false, "m"};
+inline constexpr Range kMargin{0.0, 0.2, false, false, "m"};
+inline constexpr Range kJointStep{0.0, 0.2, true, false, "rad"};
+inline constexpr Range kPositionTolerance{0.0, 0.1, true, false, "m"};
+inline constexpr Range kAngleTolerance{0.0, 0.5, true, false, "rad"};
+inline constexpr int kMaxTargetsPerTunnel = 64;
+
+enum class Need : std::uint8_t { kRequired, kOptional };
+
+// A dotted key path, e.g. "robot.limits.velocity[2]".
+struct Key {
+    char text[128] = {};
+};
+
+[[nodiscard]] inline Key join(const char* table, std::string_view key) {
+    Key k;
+    if (table[0] == '\0') {
+        std::snprintf(k.text, sizeof k.text, "%.*s", static_cast<int>(key.size()), key.data());
+    } else {
+        std::snprintf(k.text, sizeof k.text, "%s.%.*s", table, static_cast<int>(key.size()), key.data());
+    }
+    return k;
+}
+
+[[nodiscard]] inline Key indexed(const char* base, std::size_t index) {
+    Key k;
+    std::snprintf(k.text, sizeof k.text, "%s[%zu]", base, index);
+    return k;
+}
+
+[[nodiscard]] inline std::uint32_t line_of(const toml::node& node) { return node.source().begin.line; }
+[[nodiscard]] inline std::uint32_t line_of(const toml::node* node) { return node != nullptr ? line_of(*node) : 0; }
+// The line of table[key][index] (of table[key] if it is no array that long; 0 if absent).
+[[nodiscard]] inline std::uint32_t element_line(const toml::table& table, const char* key, std::size_t index) {
+    const toml::node* node = table.get(key);
+    const toml::array* array = node != nullptr ? node->as_array() : nullptr;
+    const toml::node* element = array != nullptr ? array->get(index) : nullptr;
+    return line_of(element != nullptr ? element : node);
+}
+
+[[nodiscard]] inline const char* type_phrase(const toml::node& node) {
+    switch (node.type()) {
+        case toml::node_type::none: return "nothing";
+        case toml::node_type::table: return "a table";
+        case toml::node_type::array: return "an array";
+        case toml::node_type::string: return "a string";
+        case toml::node_type::integer: return "an integer";
+        case toml::node_type::floating_point: return "a float";
+        case toml::node_type::boolean: return "a boolean";
+        case toml::node_type::date: return "a date";
+        case toml::node_type::time: return "a time";
+        case toml::node_type::date_time: return "a date-time";
+    }
+    return "a value";
+}
+
+// "must be > 0 and <= 20 (rad/s)"
+inline void describe_range(const Range& r, char* out, std::size_t size) {
+    std::snprintf(out, size, "must be %s %.10g and %s %.10g (%s)", r.lo_open ? ">" : ">=", r.lo,
+                  r.hi_open ? "<" : "<=", r.hi, r.unit);
+}
+
+class Reader {
+public:
+    Reader(const char* path, ErrorText& error) : path_(path), error_(error) {}
+
+    [[nodiscard]] ConfigStatus status() const { return status_; }
+
+    // Records the first error only; always returns false so callers can `return fail(...)`.
+    [[gnu::format(printf, 4, 5)]] bool fail(ConfigStatus status, std::uint32_t line, const char* format, ...) {
+        if (status_ != ConfigStatus::kOk) return false;
+        char message[ErrorText::kCapacity];
+        va_list args;
+        va_start(args, format);
+        std::vsnprintf(message, sizeof message, format, args);
+        va_end(args);
+        if (line > 0) {
+            error_.set("%s: %s (line %u)", path_, message, static_cast<unsigned>(line));
+        } else {
+            error_.set("%s: %s", path_, message);
+        }
+        status_ = status;
+        return false;
+    }
+
+    // ---- structure ----
+
+    // Every key of `table` must be in `allowed`. Reports the unknown key that comes first in
+    // the file, and what the table takes.
+    bool check_keys(const toml::table& table, const char* table_path, const char* const* allowed, int count,
+                    const char* label) {
+        const toml::key* first = nullptr;
+        std::uint32_t first_line = 0;
+        int unknown = 0;
+        for (auto&& [key, value] : table) {
+            bool known = false;
+            for (int i = 0; i < count && !known; ++i) known = key.str() == allowed[i];
+            if (known) continue;
+            ++unknown;
+            const std::uint32_t line = key.source().begin.line > 0 ? key.source().begin.line : line_of(value);
+            if (first == nullptr || line < first_line) {
+                first = &key;
+                first_line = line;
+            }
+        }
+        if (first == nullptr) return true;
+        char takes[256] = {};
+        std::size_t used = 0;
+        for (int i = 0; i < count && used < sizeof takes; ++i) {
+            const int n = std::snprintf(takes + used, sizeof takes - used, "%s%s", i == 0 ? "" : ", ", allowed[i]);
+            if (n < 0) break;
+            used += static_cast<std::size_t>(n);
+        }
+        const Key full = join(table_path, first->str());
+        if (unknown > 1) {
+            return fail(ConfigStatus::kUnknownKey, first_line, "unknown key %s (and %d more): %s takes %s", full.text,
+                        unknown - 1, label, takes);
+        }
+        return fail(ConfigStatus::kUnknownKey, first_line, "unknown key %s: %s takes %s", full.text, label, takes);
+    }
+
+    bool missing(const toml::table& table, const char* table_path, const char* key) {
+        const Key full = join(table_path, key);
+        if (table_path[0] == '\0') {
+            return fail(ConfigStatus::kMissingKey, 0, "missing required key %s (top level)", full.text);
+        }
+        return fail(ConfigStatus::kMissingKey, line_of(table), "missing required key %s in [%s]", full.text,
+                    table_path);
+    }
+
+    // `out` = the sub-table, or nullptr if it is optional and absent.
+    bool table(const toml::table& parent, const char* parent_path, const char* key, Need need,
+               const toml::table*& out) {
+        out = nullptr;
+        const toml::node* node = parent.get(key);
+        if (node == nullptr) return need == Need::kOptional || missing(parent, parent_path, key);
+        const Key full = join(parent_path, key);
+        out = node->as_table();
+        if (out == nullptr) {
+            return fail(ConfigStatus::kWrongType, line_of(*node), "%s is %s: must be a table ([%s])", full.text,
+                        type_phrase(*node), full.text);
+        }
+        return true;
+    }
+
+    // ---- scalars ----
+
+    bool number_value(const toml::node& node, const char* key, const Range& range, double& out) {
+        double v = 0.0;
+        if (const auto* f = node.as_floating_point()) {
+            v = f->get();
+        } else if (const auto* i = node.as_integer()) {
+            v = static_cast<double>(i->get());
+        } else {
+            return fail(ConfigStatus::kWrongType, line_of(node), "%s is %s: must be a number (%s)", key,
+                        type_phrase(node), range.unit);
+        }
+        if (!std::isfinite(v)) {
+            return fail(ConfigStatus::kOutOfRange, line_of(node), "%s = %g is out of range: must be finite", key, v);
+        }
+        if (!range.contains(v)) {
+            char rule[128];
+            describe_range(range, rule, sizeof rule);
+            return fail(ConfigStatus::kOutOfRange, line_of(node), "%s = %.10g is out of range: %s", key, v, rule);
+        }
+        out = v;
+        return true;
+    }
+
+    bool number(const toml::table& table, const char* table_path, const char* key, const Range& range,
+                double& out, Need need = Need::kRequired) {
+        const toml::node* node = table.get(key);
+        if (node == nullptr) return need == Need::kOptional || missing(table, table_path, key);
+        return number_value(*node, join(table_path, key).text, range, out);
+    }
+
+    // A fixed-length array of numbers.
+    bool numbers(const toml::table& table, const char* table_path, const char* key, std::size_t count,
+                 const Range& range, double* out) {
+        const toml::node* node = table.get(key);
+        if (node == nullptr) return missing(table, table_path, key);
+        const Key full = join(table_path, key);
+        const toml::array* array = node->as_array();
+        if (array == nullptr) {
+            return fail(ConfigStatus::kWrongType, line_of(*node), "%s is %s: must be an array of %zu numbers (%s)",
+                        full.text, type_phrase(*node), count, range.unit);
+        }
+        if (array->size() != count) {
+            return fail(ConfigStatus::kWrongType, line_of(*node), "%s has %zu elements: must have exactly %zu",
+                        full.text, array->size(), count);
+        }
+        for (std::size_t i = 0; i < count; ++i) {
+            if (!number_value(*array->get(i), indexed(full.text, i).text, range, out[i])) return false;
+        }
+        return true;
+    }
+
+    bool integer(const toml::table& table, const char* table_path, const char* key, std::int64_t lo,
+                 std::int64_t hi, int& out) {
+        const toml::node* node = table.get(key);
+        if (node == nullptr) return missing(table, table_path, key);
+        const Key full = join(table_path, key);
+        const auto* value = node->as_integer();
+        if (value == nullptr) {
+            return fail(ConfigStatus::kWrongType, line_of(*node), "%s is %s: must be an integer", full.text,
+                        type_phrase(*node));
+        }
+        const std::int64_t v = value->get();
+        if (v < lo || v > hi) {
+            return fail(ConfigStatus::kOutOfRange, line_of(*node), "%s = %lld is out of range: must be >= %lld and <= %lld",
+                        full.text, static_cast<long long>(v), static_cast<long long>(lo), static_cast<long long>(hi));
+        }
+        out = static_cast<int>(v);
+        return true;
+    }
+
+    bool boolean(const toml::table& table, const char* table_path, const char* key, bool& out, Need need) {
+        const toml::node* node = table.get(key);
+        if (node == nullptr) return need == Need::kOptional || missing(table, table_path, key);
+        const auto* value = node->as_boolean();
+        if (value == nullptr) {
+            return fail(ConfigStatus::kWrongType, line_of(*node), "%s is %s: must be true or false",
+                        join(table_path, key).text, type_phrase(*node));
+        }
+        out = value->get();
+        return true;
+    }
+
+    bool string(const toml::table& table, const char* table_path, const char* key, std::string_view& out,
+                std::uint32_t& line) {
+        const toml::node* node = table.get(key);
+        if (node == nullptr) return missing(table, table_path, key);
+        const auto* value = node->as_string();
+        if (value == nullptr) {
+            return fail(ConfigStatus::kWrongType, line_of(*node), "%s is %s: must be a string",
+                        join(table_path, key).text, type_phrase(*node));
+        }
+        out = value->get();
+        line = line_of(*node);
+        if (out.find('\0') != std::string_view::npos) {
+            return fail(ConfigStatus::kOutOfRange, line, "%s contains a NUL character", join(table_path, key).text);
+        }
+        return true;
+    }
+
+    // A string that must be one of `choices`; `index` = its position.
+    bool choice(const toml::table& table, const char* table_path, const char* key, const char* const* choices,
+                int count, int& index) {
+        std::string_view value;
+        std::uint32_t line = 0;
+        if (!string(table, table_path, key, value, line)) return false;
+        for (int i = 0; i < count; ++i) {
+            if (value == choices[i]) {
+                index = i;
+                return true;
+            }
+        }
+        char allowed[160] = {};
+        std::size_t used = 0;
+        for (int i = 0; i < count && used < sizeof allowed; ++i) {
+            const int n = std::snprintf(allowed + used, sizeof allowed - used, "%s\"%s\"", i == 0 ? "" : ", ", choices[i]);
+            if (n < 0) break;
+            used += static_cast<std::size_t>(n);
+        }
+        return fail(ConfigStatus::kOutOfRange, line, "%s = \"%.*s\" is not allowed: allowed values are %s",
+                    join(table_path, key).text, static_cast<int>(value.size() > 64 ? 64 : value.size()), value.data(),
+                    allowed);
+    }
+
+    // A short identifier copied into a fixed buffer: 1..capacity-1 characters of [A-Za-z0-9._-].
+    bool identifier(const toml::table& table, const char* table_path, const char* key, char* out,
+                    std::size_t capacity) {
+        std::string_view value;
+        std::uint32_t line = 0;
+        if (!string(table, table_path, key, value, line)) return false;
+        const Key full = join(table_path, key);
+        if (value.empty() || value.size() >= capacity) {
+            return fail(ConfigStatus::kOutOfRange, line, "%s is %zu characters long: must be 1 to %zu", full.text,
+                        value.size(), capacity - 1);
+        }
+        for (const char c : value) {
+            const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                            c == '_' || c == '-';
+            if (!ok) {
+                return fail(ConfigStatus::kOutOfRange, line,
+                            "%s = \"%.*s\" is not allowed: only letters, digits, '.', '_' and '-'", full.text,
+                            static_cast<int>(value.size()), value.data());
+            }
+        }
+        std::memcpy(out, value.data(), value.size());
+        out[value.size()] = '\0';
+        return true;
+    }
+
+    // A non-empty list of distinct face names ("+x", "-x", "+y", "-y", "+z", "-z").
+    bool faces(const toml::table& table, const char* table_path, const char* key, FaceMask& out) {
+        const toml::node* node = table.get(key);
+        if (node == nullptr) return missing(table, table_path, key);
+        const Key full = join(table_path, key);
+        const toml::array* array = node->as_array();
+        if (array == nullptr) {
+            return fail(ConfigStatus::kWrongType, line_of(*node),
+                        "%s is %s: must be an array of face names, e.g. [\"+x\", \"+z\"]", full.text,
+                        type_phrase(*node));
+        }
+        if (array->empty()) {
+            return fail(ConfigStatus::kOutOfRange, line_of(*node),
+                        "%s is empty: must list at least one of \"+x\", \"-x\", \"+y\", \"-y\", \"+z\", \"-z\"",
+                        full.text);
+        }
+        FaceMask mask = 0;
+        for (std::size_t i = 0; i < array->size(); ++i) {
+            const toml::node& element = *array->get(i);
+            const Key item = indexed(full.text, i);
+            const auto* name = element.as_string();
+            if (name == nullptr) {
+                return fail(ConfigStatus::kWrongType, line_of(element), "%s is %s: must be a face name string",
+                            item.text, type_phrase(element));
+            }
+            const std::string_view value = name->get();
+            int face = -1;
+            for (int f = 0; f < kFaceCount; ++f) {
+                if (value == face_name(f)) face = f;
+            }
+            if (face < 0) {
+                return fail(ConfigStatus::kOutOfRange, line_of(element),
+                            "%s = \"%.*s\" is not a face: allowed values are \"+x\", \"-x\", \"+y\", \"-y\", \"+z\", "
+                            "\"-z\"",
+                            item.text, static_cast<int>(value.size() > 16 ? 16 : value.size()), value.data());
+            }
+            const auto bit = static_cast<FaceMask>(1u << face);
+            if ((mask & bit) != 0) {
+                return fail(ConfigStatus::kOutOfRange, line_of(element), "%s = \"%s\" is listed twice", item.text,
+                            face_name(face));
+            }
+            mask = static_cast<FaceMask>(mask | bit);
+        }
+        out = mask;
+        return true;
+    }
+
+    // ---- sections ----
+
+    bool read_cell(const toml::table& root, CellConfig& cell) {
+        static constexpr const char* kKeys[] = {"name",    "robot",     "shield",    "protected_object",
+                                                "domes",   "ball",      "obstacles", "collision",
+                                                "planner", "egm",       "camera",    "can"};
+        if (!check_keys(root, "", kKeys, count_of(kKeys), "the top level")) return false;
+        if (!identifier(root, "", "name", cell.name, sizeof cell.name)) return false;
+        // Reserved for later issues: accepted, must be tables, not read yet.
+        for (const char* reserved : {"egm", "camera", "can"}) {
+            const toml::table* ignored = nullptr;
+            if (!table(root, "", reserved, Need::kOptional, ignored)) return false;
+        }
+        return read_robot(root, cell.robot) && read_shield(root, cell.shield) && read_ball(root, cell) &&
+               read_protected_object(root, cell.protected_object) && read_domes(root, cell) &&
+               read_obstacles(root, cell) && read_collision(root, cell.collision) && read_planner(root, cell);
+    }
+
+    bool read_robot(const toml::table& root, RobotConfig& robot) {
+        const toml::table* t = nullptr;
+        if (!table(root, "", "robot", Need::kRequired, t)) return false;
+        static constexpr const char* kKeys[] = {"urdf",           "variant",         "inertials",
+                                                "base_xy",        "base_yaw",        "pedestal_height",
+                                                "pedestal_half_xy", "home",          "limits"};
+        if (!check_keys(*t, "robot", kKeys, count_of(kKeys), "[robot]")) return false;
+
+        std::string_view urdf;
+        std::uint32_t urdf_line = 0;
+        if (!string(*t, "robot", "urdf", urdf, urdf_line)) return false;
+        if (!resolve_urdf(urdf, urdf_line, robot.urdf_path)) return false;
+
+        int variant = 0;
+        if (!choice(*t, "robot", "variant", kRobotVariants, count_of(kRobotVariants), variant)) return false;
+        std::snprintf(robot.variant, sizeof robot.variant, "%s", kRobotVariants[variant]);
+
+        int inertials = 0;
+        if (!choice(*t, "robot", "inertials", kInertialSetNames, count_of(kInertialSetNames), inertials)) return false;
+        robot.inertials = static_cast<InertialSet>(inertials);
+
+        if (!numbers(*t, "robot", "base_xy", 2, kCoordinate, robot.base_xy.data())) return false;
+        if (!number(*t, "robot", "base_yaw", kYaw, robot.base_yaw)) return false;
+        if (!number(*t, "robot", "pedestal_height", kPedestalHeight, robot.pedestal_height)) return false;
+        if (!numbers(*t, "robot", "pedestal_half_xy", 2, kPedestalHalf, robot.pedestal_half_xy.data())) return false;
+        if (robot.pedestal_height > 0.0) {
+            for (int i = 0; i < 2; ++i) {
+                if (robot.pedestal_half_xy[i] > 0.0) continue;
+                return fail(ConfigStatus::kInconsistent, element_line(*t, "pedestal_half_xy", static_cast<std::size_t>(i)),
+                            "robot.pedestal_half_xy[%d] = 0 is out of range: must be > 0 when robot.pedestal_height "
+                            "(%.10g) > 0",
+                            i, robot.pedestal_height);
+            }
+        }
+
+        if (!read_limits(*t, robot.limits)) return false;
+
+        if (!numbers(*t, "robot", "home", kJointCount, kJointAngle, robot.home.data())) return false;
+        for (int i = 0; i < kJointCount; ++i) {
+            if (robot.home[i] >= robot.limits.lower[i] && robot.home[i] <= robot.limits.upper[i]) continue;
+            return fail(ConfigStatus::kOutOfRange, element_line(*t, "home", static_cast<std::size_t>(i)),
+                        "robot.home[%d] = %.10g is out of range: must be within robot.limits.lower[%d] .. "
+                        "robot.limits.upper[%d] (%.10g .. %.10g rad)",
+                        i, robot.home[i], i, i, robot.limits.lower[i], robot.limits.upper[i]);
+        }
+        return true;
+    }
+
+    bool read_limits(const toml::table& robot, JointLimits& limits) {
+        const toml::table* t = nullptr;
+        if (!table(robot, "robot", "limits", Need::kRequired, t)) return false;
+        static constexpr const char* kKeys[] = {"lower", "upper", "velocity", "acceleration", "jerk"};
+        if (!check_keys(*t, "robot.limits", kKeys, count_of(kKeys), "[robot.limits]")) return false;
+        if (!numbers(*t, "robot.limits", "lower", kJointCount, kJointAngle, limits.lower.data())) return false;
+        if (!numbers(*t, "robot.limits", "upper", kJointCount, kJointAngle, limits.upper.data())) return false;
+        for (int i = 0; i < kJointCount; ++i) {
+            if (limits.lower[i] < limits.upper[i]) continue;
+            return fail(ConfigStatus::kInconsistent, element_line(*t, "upper", static_cast<std::size_t>(i)),
+                        "robot.limits.upper[%d] = %.10g is out of range: must be > robot.limits.lower[%d] (%.10g)", i,
+                        limits.upper[i], i, limits.lower[i]);
+        }
+        return numbers(*t, "robot.limits", "velocity", kJointCount, kJointVelocity, limits.velocity.data()) &&
+               numbers(*t, "robot.limits", "acceleration", kJointCount, kJointAcceleration,
+                       limits.acceleration.data()) &&
+               numbers(*t, "robot.limits", "jerk", kJointCount, kJointJerk, limits.jerk.data());
+    }
+
+    bool read_shield(const toml::table& root, ShieldConfig& shield) {
+        const toml::table* t = nullptr;
+        if (!table(root, "", "shield", Need::kRequired, t)) return false;
+        static constexpr const char* kKeys[] = {"side", "thickness", "offset", "mass"};
+        return check_keys(*t, "shield", kKeys, count_of(kKeys), "[shield]") &&
+               number(*t, "shield", "side", kShieldSide, shield.side) &&
+               number(*t, "shield", "thickness", kShieldThickness, shield.thickness) &&
+               number(*t, "shield", "offset", kShieldOffset, shield.offset) &&
+               number(*t, "shield", "mass", kShieldMass, shield.mass);
+    }
+
+    bool read_ball(const toml::table& root, CellConfig& cell) {
+        const toml::table* t = nullptr;
+        if (!table(root, "", "ball", Need::kRequired, t)) return false;
+        static constexpr const char* kKeys[] = {"radius"};
+        return check_keys(*t, "ball", kKeys, count_of(kKeys), "[ball]") &&
+               number(*t, "ball", "radius", kBallRadius, cell.ball_radius);
+    }
+
+    bool read_protected_object(const toml::table& root, AxisBox& box) {
+        const toml::table* t = nullptr;
+        if (!table(root, "", "protected_object", Need::kRequired, t)) return false;
+        static constexpr const char* kKeys[] = {"center", "half"};
+        return check_keys(*t, "protected_object", kKeys, count_of(kKeys), "[protected_object]") &&
+               numbers(*t, "protected_object", "center", 3, kCoordinate, box.center.data()) &&
+               numbers(*t, "protected_object", "half", 3, kBoxHalf, box.half.data());
+    }
+
+    bool read_domes(const toml::table& root, CellConfig& cell) {
+        DomeConfig& domes = cell.domes;
+        const toml::table* t = nullptr;
+        if (!table(root, "", "domes", Need::kRequired, t)) return false;
+        static constexpr const char* kKeys[] = {"center",      "inner_half", "outer_half",         "inner_faces",
+                                                "outer_faces", "cell_size",  "targets_per_tunnel"};
+        if (!check_keys(*t, "domes", kKeys, count_of(kKeys), "[domes]")) return false;
+        if (!numbers(*t, "domes", "center", 3, kCoordinate, domes.center.data())) return false;
+        if (!numbers(*t, "domes", "inner_half", 3, kBoxHalf, domes.inner_half.data())) return false;
+        if (!numbers(*t, "domes", "outer_half", 3, kBoxHalf, domes.outer_half.data())) return false;
+        static constexpr const char* kAxis = "xyz";
+        for (int i = 0; i < 3; ++i) {
+            if (domes.inner_half[i] < domes.outer_half[i]) continue;
+            return fail(ConfigStatus::kInconsistent, element_line(*t, "inner_half", static_cast<std::size_t>(i)),
+                        "domes.inner_half[%d] = %.10g is out of range: the inner dome must lie strictly inside the "
+                        "outer one, so it must be < domes.outer_half[%d] (%.10g) along %c",
+                        i, domes.inner_half[i], i, domes.outer_half[i], kAxis[i]);
+        }
+        // The protected object must fit inside the inner dome (which approximates it).
+        const AxisBox& object = cell.protected_object;
+        const toml::node* po_node = root.get("protected_object");
+        const toml::table* po = po_node != nullptr ? po_node->as_table() : nullptr;
+        for (int i = 0; i < 3; ++i) {
+            const double lo = object.center[i] - object.half[i];
+            const double hi = object.center[i] + object.half[i];
+            const double dlo = domes.center[i] - domes.inner_half[i];
+            const double dhi = domes.center[i] + domes.inner_half[i];
+            constexpr double kSlack = 1e-9;  // m, rounding of values written to 3 decimals
+            if (lo >= dlo - kSlack && hi <= dhi + kSlack) continue;
+            return fail(ConfigStatus::kInconsistent, po != nullptr ? element_line(*po, "half", static_cast<std::size_t>(i)) : 0,
+                        "protected_object.half[%d]: the protected object spans %.10g .. %.10g along %c, outside the "
+                        "inner dome (domes.center[%d] +- domes.inner_half[%d] = %.10g .. %.10g); the inner dome must "
+                        "enclose it",
+                        i, lo, hi, kAxis[i], i, i, dlo, dhi);
+        }
+        if (!faces(*t, "domes", "inner_faces", domes.inner_faces)) return false;
+        if (!faces(*t, "domes", "outer_faces", domes.outer_faces)) return false;
+
+        const toml::node* size = t->get("cell_size");
+        if (size == nullptr) return missing(*t, "domes", "cell_size");
+        constexpr Range kAnyLength{-1e300, 1e300, false, false, "m"};  // type and finiteness only
+        double cell_size = 0.0;
+        if (!number_value(*size, "domes.cell_size", kAnyLength, cell_size)) return false;
+        if (!(cell_size > 0.0 && cell_size < cell.shield.side)) {
+            return fail(ConfigStatus::kOutOfRange, line_of(*size),
+                        "domes.cell_size = %.10g is out of range: must be > 0 and < shield.side (%.10g)", cell_size,
+                        cell.shield.side);
+        }
+        domes.cell_size = cell_size;
+        return integer(*t, "domes", "targets_per_tunnel", 1, kMaxTargetsPerTunnel, domes.targets_per_tunnel);
+    }
+
+    bool read_obstacles(const toml::table& root, CellConfig& cell) {
+        cell.obstacle_count = 0;
+        const toml::node* node = root.get("obstacles");
+        if (node == nullptr) return true;
+        const toml::array* array = node->as_array();
+        if (array == nullptr) {
+            return fail(ConfigStatus::kWrongType, line_of(*node),
+                        "obstacles is %s: must be an array of tables, written [[obstacles]]", type_phrase(*node));
+        }
+        if (array->size() > static_cast<std::size_t>(kMaxObstacles)) {
+            return fail(ConfigStatus::kOutOfRange, line_of(array->get(static_cast<std::size_t>(kMaxObstacles))),
+                        "obstacles has %zu entries: at most %d are allowed (kMaxObstacles)", array->size(),
+                        kMaxObstacles);
+        }
+        for (std::size_t i = 0; i < array->size(); ++i) {
+            const toml::node& element = *array->get(i);
+            const Key base = indexed("obstacles", i);
+            const toml::table* t = element.as_table();
+            if (t == nullptr) {
+                return fail(ConfigStatus::kWrongType, line_of(element), "%s is %s: must be a table ([[obstacles]])",
+                            base.text, type_phrase(element));
+            }
+            Obstacle& o = cell.obstacles[i];
+            o = Obstacle{};
+            // The kind first: which other keys are allowed depends on it.
+            if (t->get("kind") == nullptr) return missing(*t, base.text, "kind");
+            int kind = 0;
+            if (!choice(*t, base.text, "kind", kObstacleKindNames, count_of(kObstacleKindNames), kind)) return false;
+            o.kind = static_cast<ObstacleKind>(kind);
+            if (o.kind == ObstacleKind::kCylinder) {
+                static constexpr const char* kKeys[] = {"kind", "name", "foot", "radius", "height"};
+                if (!check_keys(*t, base.text, kKeys, count_of(kKeys), "an obstacle of kind \"cylinder\"")) {
+                    return false;
+                }
+            } else {
+                static constexpr const char* kKeys[] = {"kind", "name", "center", "half"};
+                if (!check_keys(*t, base.text, kKeys, count_of(kKeys), "an obstacle of kind \"box\"")) return false;
+            }
+            if (!identifier(*t, base.text, "name", o.name, sizeof o.name)) return false;
+            for (std::size_t j = 0; j < i; ++j) {
+                if (std::strcmp(cell.obstacles[j].name, o.name) != 0) continue;
+                return fail(ConfigStatus::kInconsistent, line_of(t->get("name")),
+                            "%s.name = \"%s\" is already the name of obstacles[%zu]: names must be unique", base.text,
+                            o.name, j);
+            }
+            if (o.kind == ObstacleKind::kCylinder) {
+                if (!numbers(*t, base.text, "foot", 3, kCoordinate, o.center.data()) ||
+                    !number(*t, base.text, "radius", kObstacleRadius, o.radius) ||
+                    !number(*t, base.text, "height", kObstacleHeight, o.height)) {
+                    return false;
+                }
+            } else {
+                if (!numbers(*t, base.text, "center", 3, kCoordinate, o.center.data()) ||
+                    !numbers(*t, base.text, "half", 3, kObstacleHalf, o.half.data())) {
+                    return false;
+                }
+            }
+            cell.obstacle_count = static_cast<int>(i) + 1;
+        }
+        return true;
+    }
+
+    bool read_collision(const toml::table& root, CollisionConfig& collision) {
+        collision = CollisionConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "collision", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {"margin", "max_joint_step", "floor"};
+        return check_keys(*t, "collision", kKeys, count_of(kKeys), "[collision]") &&
+               number(*t, "collision", "margin", kMargin, collision.margin, Need::kOptional) &&
+               number(*t, "collision", "max_joint_step", kJointStep, collision.max_joint_step, Need::kOptional) &&
+               boolean(*t, "collision", "floor", collision.floor, Need::kOptional);
+    }
+
+    bool read_planner(const toml::table& root, CellConfig& cell) {
+        PlannerConfig& planner = cell.planner;
+        planner = PlannerConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "planner", Need::kOptional, t)) return false;
+        if (t != nullptr) {
+            static constexpr const char* kKeys[] = {"pose_tolerance_position", "pose_tolerance_angle"};
+            if (!check_keys(*t, "planner", kKeys, count_of(kKeys), "[planner]") ||
+                !number(*t, "planner", "pose_tolerance_position", kPositionTolerance, planner.pose_tolerance_position,
+                        Need::kOptional) ||
+                !number(*t, "planner", "pose_tolerance_angle", kAngleTolerance, planner.pose_tolerance_angle,
+                        Need::kOptional)) {
+                return false;
+            }
+        }
+        // Whether a shield this far off still covers a tunnel is decided tunnel by tunnel, target
+        // by target, by the coverage analysis (tables/CELL-SIZE.md), not by a rule of thumb here.
+        return true;
+    }
+
+private:
+    template <typename T, std::size_t N>
+    static constexpr int count_of(const T (&)[N]) {
+        return static_cast<int>(N);
+    }
+
+    // robot.urdf relative to the folder of the cell.toml (absolute paths are kept).
+    bool resolve_urdf(std::string_view urdf, std::uint32_t line, char (&out)[kPathCapacity]) {
+        const int shown = static_cast<int>(urdf.size() > 96 ? 96 : urdf.size());
+        if (urdf.empty()) {
+            return fail(ConfigStatus::kOutOfRange, line,
+                        "robot.urdf is empty: must name the robot's URDF file (relative to the folder of this file)");
+        }
+        std::size_t dir_length = 0;
+        if (urdf.front() != '/') {
+            const char* slash = std::strrchr(path_, '/');
+            dir_length = slash == nullptr ? 0 : static_cast<std::size_t>(slash - path_) + 1;
+        }
+        if (dir_length + urdf.size() >= sizeof out) {
+            return fail(ConfigStatus::kOutOfRange, line,
+                        "robot.urdf = \"%.*s\" resolves to a path of %zu characters: at most %zu are allowed", shown,
+                        urdf.data(), dir_length + urdf.size(), sizeof out - 1);
+        }
+        std::memcpy(out, path_, dir_length);
+        std::memcpy(out + dir_length, urdf.data(), urdf.size());
+        out[dir_length + urdf.size()] = '\0';
+
+        std::FILE* file = std::fopen(out, "rb");
+        if (file == nullptr) {
+            return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": cannot open %s: %s", shown,
+                        urdf.data(), out, std::strerror(errno));
+        }
+        unsigned char chunk[4096];
+        std::size_t total = 0;
+        std::size_t got = 0;
+        while ((got = std::fread(chunk, 1, sizeof chunk, file)) > 0 && total <= kMaxUrdfBytes) total += got;
+        const bool read_error = std::ferror(file) != 0;
+        const int saved_errno = errno;
+        std::fclose(file);
+        if (read_error) {
+            return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": cannot read %s: %s", shown,
+                        urdf.data(), out, std::strerror(saved_errno));
+        }
+        if (total == 0) {
+            return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": %s is empty", shown, urdf.data(), out);
+        }
+        if (total > kMaxUrdfBytes) {
+            return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": %s is larger than %zu bytes", shown,
+                        urdf.data(), out, kMaxUrdfBytes);
+        }
+        return true;
+    }
+
+    const char* path_;
+    ErrorText& error_;
+    ConfigStatus status_ = ConfigStatus::kOk;
+};
+
+}  // namespace cell_toml_detail
+
+// Parses and validates `path` (a board/<cell>/cell.toml). On kOk, `out` holds the cell and
+// `error` is empty; otherwise `out` is untouched and `error` says what is wrong and where.
+[[nodiscard]] inline ConfigStatus load_cell_config(const char* path, CellConfig& out, ErrorText& error) {
+    error = ErrorText{};
+    if (path == nullptr || path[0] == '\0') {
+        error.set("cell config: no path given");
+        return ConfigStatus::kFileError;
+    }
+    std::FILE* file = std::fopen(path, "rb");
+    if (file == nullptr) {
+        error.set("%s: cannot open: %s", path, std::strerror(errno));
+        return ConfigStatus::kFileError;
+    }
+    std::string text;
+    char chunk[4096];
+    std::size_t got = 0;
+    while ((got = std::fread(chunk, 1, sizeof chunk, file)) > 0 && text.size() <= kMaxCellTomlBytes) {
+        text.append(chunk, got);
+    }
+    const bool read_error = std::ferror(file) != 0;
+    const int saved_errno = errno;
+    std::fclose(file);
+    if (read_error) {
+        error.set("%s: cannot read: %s", path, std::strerror(saved_errno));
+        return ConfigStatus::kFileError;
+    }
+    if (text.size() > kMaxCellTomlBytes) {
+        error.set("%s: larger than %zu bytes; a cell.toml is a few kilobytes", path, kMaxCellTomlBytes);
+        return ConfigStatus::kFileError;
+    }
+
+    toml::parse_result parsed = toml::parse(std::string_view(text), std::string_view(path));
+    if (!parsed) {
+        const toml::parse_error& e = parsed.error();
+        const std::string_view what = e.description();
+        error.set("%s: TOML syntax error at line %u, column %u: %.*s", path,
+                  static_cast<unsigned>(e.source().begin.line), static_cast<unsigned>(e.source().begin.column),
+                  static_cast<int>(what.size()), what.data());
+        return ConfigStatus::kSyntaxError;
+    }
+
+    cell_toml_detail::Reader reader(path, error);
+    CellConfig cell;
+    if (!reader.read_cell(parsed.table(), cell)) return reader.status();
+    out = cell;
+    return ConfigStatus::kOk;
+}
+
+}  // namespace parry

@@ -1,0 +1,118 @@
+#pragma once
+// The constant-time online query: from a predicted ballistic path to the trajectory the table
+// holds for the tunnel it flies through, or why there is none. Firmware-grade: no allocation,
+// no exceptions, no I/O. Everything the query needs from the mapped table is cached at
+// construction, so a query is two cuboid intersections and one array lookup.
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "parry/table_format.hpp"
+#include "parry/table_loader.hpp"
+#include "parry/tunnel_locate.hpp"
+
+namespace parry {
+
+enum class AnswerStatus : std::uint8_t {
+    kTrajectory = 0,   // `trajectory` is the one to execute
+    kUnreachable = 1,  // the tunnel is known but the table has no trajectory: see `reason`
+    kNoTunnel = 2,     // the path does not fly through a tunnel: see location.status
+};
+
+struct TableAnswer {
+    AnswerStatus status = AnswerStatus::kNoTunnel;
+    TunnelLocation location;  // entry cells, times and points, in world
+    table::Unreachable reason = table::Unreachable::kPinched;
+    std::uint32_t trajectory_id = table::kNoTrajectory;
+    const table::TrajectoryRecord* trajectory = nullptr;
+    const table::ControlPoint* control_points = nullptr;
+    // When the ball crosses the shield's blocking plane (world path time, s): the deadline the
+    // shield must beat. NaN if the path never crosses it after entering D_o.
+    double ball_at_shield_time = 0.0;
+};
+
+// First t >= t_min at which the path crosses the plane through `point` with normal `normal`.
+[[nodiscard]] inline double plane_crossing_time(const BallisticPath& path, const Eigen::Vector3d& point,
+                                                const Eigen::Vector3d& normal, double t_min) {
+    // n.(p0 - c) + n.v0 t + n.g t^2 / 2 = 0
+    const double a = 0.5 * normal.dot(path.gravity);
+    const double b = normal.dot(path.v0);
+    const double c = normal.dot(path.p0 - point);
+    double roots[2];
+    int count = 0;
+    if (std::abs(a) < 1e-12) {
+        if (std::abs(b) > 1e-15) roots[count++] = -c / b;
+    } else {
+        const double disc = b * b - 4.0 * a * c;
+        if (disc >= 0.0) {
+            const double s = std::sqrt(disc);
+            const double q = -0.5 * (b + (b >= 0.0 ? s : -s));
+            roots[count++] = q / a;
+            if (q != 0.0) roots[count++] = c / q;
+        }
+    }
+    double best = std::numeric_limits<double>::quiet_NaN();
+    for (int i = 0; i < count; ++i) {
+        if (roots[i] >= t_min && !(roots[i] >= best)) best = roots[i];
+    }
+    return best;
+}
+
+class TableQuery {
+public:
+    explicit TableQuery(const TableView& table)
+        : table_(table), outer_(table.outer_grid()), inner_(table.inner_grid()) {
+        const double* m = table.dome().T_world_base;
+        Eigen::Matrix3d rotation;
+        rotation << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+        R_world_base_ = rotation;
+        t_world_base_ = Eigen::Vector3d(m[9], m[10], m[11]);
+    }
+
+    // `path` in the robot base frame, as perception reports it.
+    [[nodiscard]] TableAnswer query_base(const BallisticPath& path_in_base) const {
+        BallisticPath world;
+        world.p0 = R_world_base_ * path_in_base.p0 + t_world_base_;
+        world.v0 = R_world_base_ * path_in_base.v0;
+        world.gravity = R_world_base_ * path_in_base.gravity;
+        return query_world(world);
+    }
+
+    [[nodiscard]] TableAnswer query_world(const BallisticPath& path) const {
+        TableAnswer answer;
+        answer.location = locate_tunnel(outer_, inner_, path);
+        if (answer.location.status != LocateStatus::kFound) return answer;
+        const std::uint32_t entry = table_.tunnel_entry(answer.location.outer_cell, answer.location.inner_cell);
+        if (!table::is_trajectory(entry)) {
+            answer.status = AnswerStatus::kUnreachable;
+            answer.reason = table::unreachable_reason(entry);
+            return answer;
+        }
+        answer.trajectory = table_.trajectory(entry);
+        if (answer.trajectory == nullptr) {  // validated at load; kept for defence in depth
+            answer.status = AnswerStatus::kUnreachable;
+            return answer;
+        }
+        answer.status = AnswerStatus::kTrajectory;
+        answer.trajectory_id = entry;
+        answer.control_points = table_.control_points(*answer.trajectory);
+        const double* c = answer.trajectory->shield_position;
+        const double* n = answer.trajectory->shield_normal;
+        answer.ball_at_shield_time = plane_crossing_time(path, Eigen::Vector3d(c[0], c[1], c[2]),
+                                                         Eigen::Vector3d(n[0], n[1], n[2]), answer.location.outer.time);
+        return answer;
+    }
+
+    [[nodiscard]] const DomeGrid& outer() const { return outer_; }
+    [[nodiscard]] const DomeGrid& inner() const { return inner_; }
+
+private:
+    const TableView& table_;
+    DomeGrid outer_;
+    DomeGrid inner_;
+    Eigen::Matrix3d R_world_base_ = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d t_world_base_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace parry

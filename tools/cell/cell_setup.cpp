@@ -1,0 +1,82 @@
+#include "cell/cell_setup.hpp"
+
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include "parry/cell_config_toml.hpp"
+#include "parry/cell_hash.hpp"
+
+namespace parry {
+namespace {
+
+void append_body(const LinkBody& body, int index, std::vector<LinkPrimitive>& out) {
+    for (const CapsulePrimitive& capsule : body.capsules) {
+        LinkPrimitive p;
+        p.link = index;
+        p.kind = PrimitiveKind::kCapsule;
+        p.p0 = capsule.p0;
+        p.p1 = capsule.p1;
+        p.radius = capsule.radius;
+        out.push_back(p);
+    }
+    for (const BoxPrimitive& box : body.boxes) {
+        LinkPrimitive p;
+        p.link = index;
+        p.kind = PrimitiveKind::kBox;
+        p.p0 = box.center;
+        p.half = box.half_extents;
+        p.rotation = box.rotation;
+        out.push_back(p);
+    }
+}
+
+}  // namespace
+
+std::vector<LinkPrimitive> link_primitives(const RobotModel& robot) {
+    std::vector<LinkPrimitive> primitives;
+    append_body(robot.base_link, 0, primitives);
+    for (int i = 0; i < kJointCount; ++i) append_body(robot.arm_links[static_cast<std::size_t>(i)], i + 1, primitives);
+    return primitives;
+}
+
+bool load_cell_setup(const std::string& cell_toml, CellSetup& setup, std::string& error) {
+    setup.config_path = cell_toml;
+    ErrorText config_error;
+    if (load_cell_config(cell_toml.c_str(), setup.config, config_error) != ConfigStatus::kOk) {
+        error = config_error.c_str();
+        return false;
+    }
+    setup.urdf_path = setup.config.robot.urdf_path;
+    if (!load_robot_model(setup.urdf_path, setup.config.robot.inertials, setup.robot, error)) return false;
+    // The URDF states what the arm can do; the cell may only be stricter.
+    const JointLimits& urdf = setup.robot.limits;
+    const JointLimits& cell = setup.config.robot.limits;
+    for (int j = 0; j < kJointCount; ++j) {
+        if (cell.lower[j] < urdf.lower[j] - 1e-9 || cell.upper[j] > urdf.upper[j] + 1e-9 ||
+            cell.velocity[j] > urdf.velocity[j] + 1e-9) {
+            error = cell_toml + ": robot.limits for joint " + std::to_string(j + 1) +
+                    " exceed the URDF's (" + setup.urdf_path + "): the cell may only tighten them";
+            return false;
+        }
+    }
+    setup.T_world_base = setup.config.robot.T_world_base();
+    try {
+        setup.collision = std::make_unique<CollisionModel>(
+            collision_input_from_cell(setup.config, link_primitives(setup.robot)));
+    } catch (const std::exception& e) {
+        error = cell_toml + ": cannot build the collision model: " + e.what();
+        return false;
+    }
+    const DomeConfig& domes = setup.config.domes;
+    setup.inner = DomeGrid::make(domes.center, domes.inner_half, domes.inner_faces, domes.cell_size);
+    setup.outer = DomeGrid::make(domes.center, domes.outer_half, domes.outer_faces, domes.cell_size);
+
+    std::ifstream urdf_file(setup.urdf_path, std::ios::binary);
+    const std::vector<unsigned char> urdf_bytes((std::istreambuf_iterator<char>(urdf_file)),
+                                                std::istreambuf_iterator<char>());
+    setup.cell_hash = cell_hash(setup.config, urdf_bytes.data(), urdf_bytes.size());
+    return true;
+}
+
+}  // namespace parry

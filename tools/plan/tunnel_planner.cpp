@@ -1,0 +1,162 @@
+#include "plan/tunnel_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "cell/distance.hpp"
+#include "domes/tunnel_coverage.hpp"
+#include "domes/tunnels.hpp"
+#include "parry/kinematics.hpp"
+
+namespace parry::plan {
+namespace {
+
+constexpr int kEquivalentRolls = 4;  // the square plate looks the same every quarter turn
+
+// Bound on how far any point carried by joint j (links, primitives, margin, shield) can be from
+// that joint's origin, hence from its axis: the links' lengths beyond the joint plus a generous
+// allowance for primitive offsets, radii and the plate. Only used to size certified steps.
+JointVector distal_reach(const ArmGeometry& g, const CellConfig& cell) {
+    const double plate = cell.shield.offset + cell.shield.thickness + std::sqrt(0.5) * cell.shield.side;
+    const double allowance = plate + 0.40 + cell.collision.margin;
+    JointVector reach;
+    reach[5] = allowance;
+    reach[4] = g.c4 + reach[5];
+    reach[3] = g.c3 + reach[4];
+    reach[2] = reach[3];
+    reach[1] = g.c2 + reach[2];
+    reach[0] = g.a1 + reach[1];
+    return reach;
+}
+
+struct Candidate {
+    double duration = 0.0;
+    JointVector goal;
+    int target = 0;
+};
+
+struct Target {
+    double centerline_distance = 0.0;
+    Eigen::Vector3d plate_center;  // world, centre of the plate's front face
+    Eigen::Matrix3d plate_axes;    // world: columns u, v, normal (toward the thrower)
+};
+
+}  // namespace
+
+TunnelPlanner::TunnelPlanner(const CellSetup& cell) : cell_(cell) {
+    segment_settings_.reach = distal_reach(cell.geometry(), cell.config);
+    segment_settings_.max_joint_step = cell.config.collision.max_joint_step;
+}
+
+double TunnelPlanner::clearance(const JointVector& q) const {
+    Eigen::Isometry3d frames[kArmFrameCount];
+    forward_links(cell_.geometry(), q, frames);
+    return cell_.collision->clearance_arm(frames);
+}
+
+TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell) const {
+    TunnelPlan result;
+    const CellConfig& config = cell_.config;
+    if (domes::tunnel_openness(cell_.outer, cell_.inner, outer_cell, inner_cell).pinched()) {
+        result.reason = static_cast<std::uint32_t>(table::Unreachable::kPinched);
+        return result;
+    }
+    const domes::Tunnel tunnel = domes::make_tunnel(cell_.outer, cell_.inner, outer_cell, inner_cell);
+
+    domes::CoverageQuery coverage{};
+    cell_.outer.cell_corners(outer_cell, coverage.outer_corners);
+    cell_.inner.cell_corners(inner_cell, coverage.inner_corners);
+    coverage.axis = tunnel.axis;
+    coverage.shield_side = config.shield.side;
+    coverage.ball_radius = config.ball_radius;
+    coverage.position_tolerance = config.planner.pose_tolerance_position;
+    coverage.angle_tolerance = config.planner.pose_tolerance_angle;
+
+    const geom::Shape inner_dome =
+        geom::box(cell_.inner.center, Eigen::Matrix3d::Identity(), cell_.inner.half);
+    const int target_count = config.domes.targets_per_tunnel;
+    std::vector<Target> targets;
+    for (int k = 0; k < target_count; ++k) {
+        const double distance = tunnel.length * (k + 1) / (target_count + 1);
+        coverage.plate_center = tunnel.outer_center + distance * tunnel.axis;
+        const domes::CoverageResult covered = domes::tunnel_coverage(coverage);
+        if (!covered.covered) continue;
+        Target target;
+        target.centerline_distance = distance;
+        target.plate_center = coverage.plate_center;
+        target.plate_axes.col(0) = covered.plate_u;
+        target.plate_axes.col(1) = covered.plate_v;
+        target.plate_axes.col(2) = -tunnel.axis;
+        if (target.plate_axes.determinant() < 0.0) target.plate_axes.col(1) = -covered.plate_v;
+        // The ball must meet the plate before it touches D_i: plate and D_i a ball apart.
+        const geom::Shape plate = geom::rectangle(target.plate_center, target.plate_axes,
+                                                  0.5 * config.shield.side, 0.5 * config.shield.side);
+        if (geom::distance(plate, inner_dome) < config.ball_radius) continue;
+        targets.push_back(target);
+    }
+    result.covering_targets = static_cast<int>(targets.size());
+    if (targets.empty()) {
+        result.reason = static_cast<std::uint32_t>(table::Unreachable::kNotCovered);
+        return result;
+    }
+
+    const JointVector& home = config.robot.home;
+    const Eigen::Isometry3d T_base_world = cell_.T_world_base.inverse();
+    std::vector<Candidate> candidates;
+    IkSolutions solutions;
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+        const Target& target = targets[t];
+        for (int roll = 0; roll < kEquivalentRolls; ++roll) {
+            // tool0 z is the plate normal; the plate's front face is `offset` out along it.
+            const Eigen::Matrix3d R_world_tool0 =
+                target.plate_axes * Eigen::AngleAxisd(roll * 0.5 * std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+            Eigen::Isometry3d T_world_tool0 = Eigen::Isometry3d::Identity();
+            T_world_tool0.linear() = R_world_tool0;
+            T_world_tool0.translation() = target.plate_center - config.shield.offset * R_world_tool0.col(2);
+            const int count = inverse_tool0(cell_.geometry(), config.robot.limits, T_base_world * T_world_tool0, solutions);
+            result.ik_solutions += count;
+            for (int s = 0; s < count; ++s) {
+                Candidate candidate;
+                candidate.goal = solutions.q[s];
+                candidate.duration = profiles_.fastest(candidate.goal - home, config.robot.limits).duration;
+                candidate.target = static_cast<int>(t);
+                candidates.push_back(candidate);
+            }
+        }
+    }
+    if (candidates.empty()) {
+        result.reason = static_cast<std::uint32_t>(table::Unreachable::kNoIk);
+        return result;
+    }
+    // Ties broken by target then joint values, so the result never depends on sort internals.
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+        if (a.duration != b.duration) return a.duration < b.duration;
+        if (a.target != b.target) return a.target < b.target;
+        return std::lexicographical_compare(a.goal.data(), a.goal.data() + kJointCount, b.goal.data(),
+                                            b.goal.data() + kJointCount);
+    });
+    const ClearanceFunction clearance_at = [this](const JointVector& q) { return clearance(q); };
+    for (const Candidate& candidate : candidates) {
+        ++result.collision_checked;
+        if (!check_segment(home, candidate.goal, clearance_at, segment_settings_).free) continue;
+        const StraightTrajectory straight = straight_trajectory(home, candidate.goal, profiles_, config.robot.limits);
+        const Target& target = targets[static_cast<std::size_t>(candidate.target)];
+        TrajectoryData data;
+        data.degree = kProfileDegree;
+        data.control_points = straight.control_points;
+        data.duration = straight.duration;
+        data.block_time = straight.duration;  // rest to rest: in place when it stops
+        data.centerline_distance = target.centerline_distance;
+        data.shield_position = target.plate_center;
+        data.shield_normal = target.plate_axes.col(2);
+        data.goal = candidate.goal;
+        result.trajectory = std::move(data);
+        return result;
+    }
+    result.reason = static_cast<std::uint32_t>(table::Unreachable::kAllColliding);
+    return result;
+}
+
+}  // namespace parry::plan
