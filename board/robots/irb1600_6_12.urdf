@@ -94,18 +94,15 @@
       <mass value="2.9649"/>
       <inertia ixx="0.0276" ixy="0" ixz="0" iyy="0.0268" iyz="0" izz="0.0047"/>
     </inertial>
-    <!-- capsule (0.06, 0, 0) to (0.31, 0, 0), radius 0.075 -->
-    <collision name="forearm_capsule">
-      <origin xyz="0.185 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.075" length="0.25"/></geometry>
-    </collision>
-    <collision name="forearm_capsule_end_0">
-      <origin xyz="0.06 0 0" rpy="0 0 0"/>
-      <geometry><sphere radius="0.075"/></geometry>
-    </collision>
-    <collision name="forearm_capsule_end_1">
-      <origin xyz="0.31 0 0" rpy="0 0 0"/>
-      <geometry><sphere radius="0.075"/></geometry>
+    <!-- box: the ROS-I link_4 mesh bounds (x 0.014..0.355, y +-0.063, z +-0.056) cut at the J5
+         axis (x = 0.300). The part beyond the axis is the J5 housing; it is round about J5 (it
+         ends 0.055 m past the axis and spans z +-0.056), so it is carried on link_5 as a capsule
+         along J5: the same points whatever J5 is. irb1600.md's single capsule (0.06..0.31,
+         r 0.075) would reach 0.385 m from J4, past the shield's back face (0.365 m), and make
+         the shield uncheckable against the forearm. -->
+    <collision name="forearm_box">
+      <origin xyz="0.157 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.286 0.126 0.112"/></geometry>
     </collision>
   </link>
 
@@ -115,10 +112,19 @@
       <mass value="0.1833"/>
       <inertia ixx="1.33e-4" ixy="0" ixz="0" iyy="9.6e-5" iyz="0" izz="9.1e-5"/>
     </inertial>
-    <!-- sphere at the wrist centre -->
-    <collision name="wrist_sphere">
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><sphere radius="0.045"/></geometry>
+    <!-- capsule (0, -0.007, 0) to (0, 0.007, 0), radius 0.056: the J5 housing about the J5 axis
+         (y +-0.063 with its ends), containing irb1600.md's wrist sphere (r 0.045) -->
+    <collision name="wrist_capsule">
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.056" length="0.014"/></geometry>
+    </collision>
+    <collision name="wrist_capsule_end_0">
+      <origin xyz="0 -0.007 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.056"/></geometry>
+    </collision>
+    <collision name="wrist_capsule_end_1">
+      <origin xyz="0 0.007 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.056"/></geometry>
     </collision>
   </link>
 

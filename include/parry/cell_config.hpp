@@ -80,7 +80,10 @@ struct Obstacle {
 };
 
 struct CollisionConfig {
-    double margin = 0.02;        // m, added around every robot primitive (dress pack, cables)
+    double margin = 0.02;        // m, robot vs floor, pedestal and obstacles (dress pack, cables)
+    // m, robot vs itself. The link primitives already enclose every vertex of the arm's housings,
+    // and the dress pack moves with the arm, so self pairs need far less than the environment.
+    double self_margin = 0.005;
     double max_joint_step = 0.02;  // rad, no joint moves more than this between two checks
     bool floor = true;           // the floor plane z = 0 is an obstacle
 };
@@ -88,6 +91,7 @@ struct CollisionConfig {
 struct PlannerConfig {
     double pose_tolerance_position = 0.01;  // m, shield position error the cell size must absorb
     double pose_tolerance_angle = 0.02;     // rad, shield tilt error likewise
+    double max_duration = 1.5;              // s, longer trajectories are recorded as too slow
 };
 
 struct CellConfig {

@@ -135,6 +135,7 @@ inline constexpr Range kMargin{0.0, 0.2, false, false, "m"};
 inline constexpr Range kJointStep{0.0, 0.2, true, false, "rad"};
 inline constexpr Range kPositionTolerance{0.0, 0.1, true, false, "m"};
 inline constexpr Range kAngleTolerance{0.0, 0.5, true, false, "rad"};
+inline constexpr Range kMaxDuration{0.0, 10.0, true, false, "s"};
 inline constexpr int kMaxTargetsPerTunnel = 64;
 
 enum class Need : std::uint8_t { kRequired, kOptional };
@@ -703,9 +704,10 @@ public:
         const toml::table* t = nullptr;
         if (!table(root, "", "collision", Need::kOptional, t)) return false;
         if (t == nullptr) return true;
-        static constexpr const char* kKeys[] = {"margin", "max_joint_step", "floor"};
+        static constexpr const char* kKeys[] = {"margin", "self_margin", "max_joint_step", "floor"};
         return check_keys(*t, "collision", kKeys, count_of(kKeys), "[collision]") &&
                number(*t, "collision", "margin", kMargin, collision.margin, Need::kOptional) &&
+               number(*t, "collision", "self_margin", kMargin, collision.self_margin, Need::kOptional) &&
                number(*t, "collision", "max_joint_step", kJointStep, collision.max_joint_step, Need::kOptional) &&
                boolean(*t, "collision", "floor", collision.floor, Need::kOptional);
     }
@@ -716,12 +718,13 @@ public:
         const toml::table* t = nullptr;
         if (!table(root, "", "planner", Need::kOptional, t)) return false;
         if (t != nullptr) {
-            static constexpr const char* kKeys[] = {"pose_tolerance_position", "pose_tolerance_angle"};
+            static constexpr const char* kKeys[] = {"pose_tolerance_position", "pose_tolerance_angle", "max_duration"};
             if (!check_keys(*t, "planner", kKeys, count_of(kKeys), "[planner]") ||
                 !number(*t, "planner", "pose_tolerance_position", kPositionTolerance, planner.pose_tolerance_position,
                         Need::kOptional) ||
                 !number(*t, "planner", "pose_tolerance_angle", kAngleTolerance, planner.pose_tolerance_angle,
-                        Need::kOptional)) {
+                        Need::kOptional) ||
+                !number(*t, "planner", "max_duration", kMaxDuration, planner.max_duration, Need::kOptional)) {
                 return false;
             }
         }

@@ -160,12 +160,14 @@ private:
 
     h.tag("collision");
     h.f64(cell.collision.margin);
+    h.f64(cell.collision.self_margin);
     h.f64(cell.collision.max_joint_step);
     h.u8(cell.collision.floor ? 1 : 0);
 
     h.tag("planner");
     h.f64(cell.planner.pose_tolerance_position);
     h.f64(cell.planner.pose_tolerance_angle);
+    h.f64(cell.planner.max_duration);
 
     h.tag("urdf");
     h.u64(static_cast<std::uint64_t>(urdf_size));

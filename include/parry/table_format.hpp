@@ -73,7 +73,8 @@ enum class Unreachable : std::uint8_t {
     kNotCovered = 2,     // no target pose along the centerline lets the shield cover the tunnel
     kNoIk = 3,           // no covering target has an IK solution within joint limits
     kAllColliding = 4,   // every candidate trajectory collides
-    kOtherShard = 5,     // not built in this shard (only in shard files)
+    kTooSlow = 5,        // every collision-free candidate takes longer than planner.max_duration
+    kOtherShard = 6,     // not built in this shard (only in shard files); keep it the last code
 };
 [[nodiscard]] constexpr std::uint32_t unreachable_entry(Unreachable why) {
     return kNoTrajectory | static_cast<std::uint32_t>(why);
@@ -88,6 +89,7 @@ enum class Unreachable : std::uint8_t {
         case Unreachable::kNotCovered: return "not-covered";
         case Unreachable::kNoIk: return "no-ik";
         case Unreachable::kAllColliding: return "all-colliding";
+        case Unreachable::kTooSlow: return "too-slow";
         case Unreachable::kOtherShard: return "other-shard";
     }
     return "unknown";

@@ -1243,6 +1243,8 @@ TEST(CellHash, EveryGeometryValueCounts) {
     vec_edits("obstacles[1].half", [](CellConfig& c) -> Eigen::Vector3d& { return c.obstacles[1].half; });
     scalar("obstacle order", [](CellConfig& c) { std::swap(c.obstacles[0], c.obstacles[1]); });
     scalar("collision.margin", [](CellConfig& c) { c.collision.margin += 1e-9; });
+    scalar("collision.self_margin", [](CellConfig& c) { c.collision.self_margin += 1e-9; });
+    scalar("planner.max_duration", [](CellConfig& c) { c.planner.max_duration += 1e-9; });
     scalar("collision.max_joint_step", [](CellConfig& c) { c.collision.max_joint_step += 1e-9; });
     scalar("collision.floor", [](CellConfig& c) { c.collision.floor = !c.collision.floor; });
     scalar("planner.pose_tolerance_position", [](CellConfig& c) { c.planner.pose_tolerance_position += 1e-9; });

@@ -140,10 +140,14 @@ TEST(RobotModel, ReadsCollisionPrimitivesBackAsDrawnUp) {
     const ExpectedCapsule expected[] = {
         {1, {0, -0.18, 0.0}, {0, -0.18, 0.45}, 0.125},
         {2, {-0.06, 0.035, -0.02}, {0.18, 0.035, -0.02}, 0.17},
-        {3, {0.06, 0, 0}, {0.31, 0, 0}, 0.075},
-        {4, {0, 0, 0}, {0, 0, 0}, 0.045},
+        {4, {0, -0.007, 0}, {0, 0.007, 0}, 0.056},
         {5, {-0.04, 0, 0}, {-0.005, 0, 0}, 0.027},
     };
+    // link_4 is the mesh's bounding box (the URDF says why), not §3's capsule.
+    ASSERT_EQ(model.arm_links[3].boxes.size(), 1u);
+    EXPECT_TRUE(model.arm_links[3].capsules.empty());
+    EXPECT_LT((model.arm_links[3].boxes[0].center - Eigen::Vector3d(0.157, 0, 0)).norm(), 1e-15);
+    EXPECT_LT((model.arm_links[3].boxes[0].half_extents - Eigen::Vector3d(0.143, 0.063, 0.056)).norm(), 1e-15);
     for (const ExpectedCapsule& e : expected) {
         const LinkBody& link = model.arm_links[e.link_index];
         ASSERT_EQ(link.capsules.size(), 1u) << link.name;
