@@ -15,6 +15,7 @@ run() {  # name, command...
     name=$1
     shift
     t0=$(date +%s)
+    mkdir -p "$log_dir/$(dirname "$name")"
     if "$@" >"$log_dir/$name.log" 2>&1; then
         status=ok
         passed=$((passed + 1))

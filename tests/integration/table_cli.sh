@@ -50,7 +50,7 @@ check "a corrupted table is reported invalid, naming the check" sh -c "! '$tool'
 head -c 100 "$work/full.parry" >"$work/short.parry"
 check "a truncated table is reported invalid" sh -c "! '$tool' inspect '$work/short.parry' >/dev/null"
 
-sed 's/^cell_size = 0.29/cell_size = 0.5/' "$cell" >"$work/bad.toml"
+sed 's/^cell_size = 0.25/cell_size = 0.5/' "$cell" >"$work/bad.toml"
 sed -i 's|"../../board/robots|"'"$PWD"'/board/robots|' "$work/bad.toml"
 check "a bad config value names the file and the key" sh -c "! '$tool' build '$work/bad.toml' -o '$work/bad.parry' 2>'$work/bad.log'; grep -q 'bad.toml.*domes.cell_size' '$work/bad.log'"
 check "a failed build leaves no output file" test ! -e "$work/bad.parry"

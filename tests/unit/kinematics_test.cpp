@@ -140,7 +140,7 @@ TEST(RobotModel, ReadsCollisionPrimitivesBackAsDrawnUp) {
     const ExpectedCapsule expected[] = {
         {1, {0, -0.18, 0.0}, {0, -0.18, 0.45}, 0.125},
         {2, {-0.06, 0.035, -0.02}, {0.18, 0.035, -0.02}, 0.17},
-        {4, {0, -0.007, 0}, {0, 0.007, 0}, 0.056},
+        {4, {0, 0.007, 0}, {0, -0.007, 0}, 0.056},
         {5, {-0.04, 0, 0}, {-0.005, 0, 0}, 0.027},
     };
     // link_4 is the mesh's bounding box (the URDF says why), not §3's capsule.
@@ -279,7 +279,7 @@ INSTANTIATE_TEST_SUITE_P(
                    "link 'camera' is not on the base_link -> tool0 chain"},
         BrokenUrdf{"capsule without its end sphere", "<origin xyz=\"0 -0.18 0.45\" rpy=\"0 0 0\"/>",
                    "<origin xyz=\"0 -0.18 0.46\" rpy=\"0 0 0\"/>", "has no sphere of its radius"},
-        BrokenUrdf{"mesh collision", "<sphere radius=\"0.045\"/>",
+        BrokenUrdf{"mesh collision", "<box size=\"0.286 0.126 0.112\"/>",
                    "<mesh filename=\"package://abb/wrist.stl\"/>", "mesh collision"},
         BrokenUrdf{"unknown masses", "<mass value=\"8.3628\"/>", "<mass value=\"9\"/>",
                    "match no known inertial set"},

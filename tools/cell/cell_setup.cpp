@@ -1,7 +1,5 @@
 #include "cell/cell_setup.hpp"
 
-#include <fstream>
-#include <iterator>
 #include <vector>
 
 #include "parry/cell_config_toml.hpp"
@@ -72,10 +70,13 @@ bool load_cell_setup(const std::string& cell_toml, CellSetup& setup, std::string
     setup.inner = DomeGrid::make(domes.center, domes.inner_half, domes.inner_faces, domes.cell_size);
     setup.outer = DomeGrid::make(domes.center, domes.outer_half, domes.outer_faces, domes.cell_size);
 
-    std::ifstream urdf_file(setup.urdf_path, std::ios::binary);
-    const std::vector<unsigned char> urdf_bytes((std::istreambuf_iterator<char>(urdf_file)),
-                                                std::istreambuf_iterator<char>());
-    setup.cell_hash = cell_hash(setup.config, urdf_bytes.data(), urdf_bytes.size());
+    // The same routine the firmware runs at boot, so both sides hash the same bytes.
+    std::vector<unsigned char> scratch(kMaxUrdfBytes);
+    const FileStatus read = cell_hash_from_urdf_file(setup.config, scratch.data(), scratch.size(), setup.cell_hash);
+    if (read != FileStatus::kOk) {
+        error = setup.urdf_path + ": cannot read the URDF to hash it: " + file_status_name(read);
+        return false;
+    }
     return true;
 }
 

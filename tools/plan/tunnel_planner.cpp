@@ -141,6 +141,11 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
     for (const Candidate& candidate : candidates) {
         ++result.collision_checked;
         if (!check_segment(home, candidate.goal, clearance_at, segment_settings_).free) continue;
+        if (candidate.duration > config.planner.max_duration) {
+            // The fastest free candidate is already too slow: so is every later one.
+            result.reason = static_cast<std::uint32_t>(table::Unreachable::kTooSlow);
+            return result;
+        }
         const StraightTrajectory straight = straight_trajectory(home, candidate.goal, profiles_, config.robot.limits);
         const Target& target = targets[static_cast<std::size_t>(candidate.target)];
         TrajectoryData data;

@@ -3,8 +3,9 @@
 // along the centerline (only those whose plate provably covers the tunnel, tunnel_coverage.hpp),
 // the shield's four equivalent rolls about the centerline, every IK solution of each, and for
 // each the minimum-time straight joint-space trajectory from home. The least-time collision-free
-// one is kept. Candidates are checked in order of duration, so the first free one is the answer
-// and the rest are never collision-checked.
+// one is kept, unless it is longer than planner.max_duration (then the tunnel is too slow).
+// Candidates are checked in order of duration, so the first free one is the answer and the rest
+// are never collision-checked.
 #include <cstdint>
 #include <optional>
 

@@ -1,0 +1,135 @@
+// The online query end to end on a real table: the tiny test cell is planned, written, mapped
+// the way the firmware maps it, and every answer is checked against the host-side content and
+// against the robot's own kinematics.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "cell/cell_setup.hpp"
+#include "parry/bspline.hpp"
+#include "parry/kinematics.hpp"
+#include "parry/table_query.hpp"
+#include "table/sample_throws.hpp"
+#include "table/table_builder.hpp"
+
+namespace {
+
+using Eigen::Vector3d;
+
+struct Fixture {
+    parry::CellSetup cell;
+    parry::TableContent content;
+    parry::TableView view;
+};
+
+const Fixture& fixture() {
+    static Fixture* f = [] {
+        auto* fx = new Fixture;
+        std::string error;
+        if (!parry::load_cell_setup("tests/cells/tiny.toml", fx->cell, error)) {
+            ADD_FAILURE() << error;
+            return fx;
+        }
+        parry::BuildSummary summary;
+        const std::string path = "/tmp/parry-table-query-test-" + std::to_string(getpid()) + ".parry";
+        EXPECT_TRUE(parry::build_table(fx->cell, parry::BuildOptions{}, fx->content, summary, error)) << error;
+        EXPECT_TRUE(parry::write_table(fx->content, path, error)) << error;
+        parry::ErrorText load_error;
+        EXPECT_EQ(fx->view.open(path.c_str(), fx->cell.cell_hash, load_error), parry::LoadStatus::kOk)
+            << load_error.c_str();
+        std::remove(path.c_str());
+        return fx;
+    }();
+    return *f;
+}
+
+TEST(TableQuery, AnswersMatchTheBuiltContentForRandomThrows) {
+    const Fixture& f = fixture();
+    ASSERT_TRUE(f.view.is_open());
+    const parry::TableQuery query(f.view);
+    parry::ThrowDistribution wide;
+    wide.min_distance = 3.0;
+    wide.max_distance = 12.0;
+    wide.max_azimuth = 0.9;
+    const auto throws = parry::sample_throws(f.cell.inner, wide, 4000, 99);
+    const Eigen::Isometry3d T_base_world = f.cell.T_world_base.inverse();
+    int trajectories = 0, unreachable = 0, none = 0;
+    for (const auto& t : throws) {
+        const parry::TableAnswer answer = query.query_world(t.path);
+        // Located with the host's own grids, not the table's copy of them.
+        const parry::TunnelLocation where = parry::locate_tunnel(f.cell.outer, f.cell.inner, t.path);
+        ASSERT_EQ(answer.location.status, where.status);
+        if (where.status != parry::LocateStatus::kFound) {
+            EXPECT_EQ(answer.status, parry::AnswerStatus::kNoTunnel);
+            ++none;
+            continue;
+        }
+        const std::size_t tunnel = static_cast<std::size_t>(where.outer_cell) * f.cell.inner.cell_count + where.inner_cell;
+        const auto& expected = f.content.tunnel_trajectory[tunnel];
+        if (!expected) {
+            ASSERT_EQ(answer.status, parry::AnswerStatus::kUnreachable);
+            EXPECT_EQ(static_cast<std::uint32_t>(answer.reason), f.content.tunnel_reason[tunnel]);
+            ++unreachable;
+            continue;
+        }
+        ASSERT_EQ(answer.status, parry::AnswerStatus::kTrajectory);
+        ++trajectories;
+        EXPECT_EQ(answer.trajectory->duration, expected->duration);
+        ASSERT_EQ(answer.trajectory->control_point_count, expected->control_points.size());
+        for (std::size_t i = 0; i < expected->control_points.size(); ++i) {
+            for (int j = 0; j < parry::kJointCount; ++j) {
+                EXPECT_EQ(answer.control_points[i].q[j], expected->control_points[i][j]);
+            }
+        }
+        // The same path given in the base frame gets the same answer.
+        parry::BallisticPath in_base;
+        in_base.p0 = T_base_world * t.path.p0;
+        in_base.v0 = T_base_world.linear() * t.path.v0;
+        in_base.gravity = T_base_world.linear() * t.path.gravity;
+        const parry::TableAnswer from_base = query.query_base(in_base);
+        EXPECT_EQ(from_base.trajectory_id, answer.trajectory_id);
+        EXPECT_NEAR(from_base.ball_at_shield_time, answer.ball_at_shield_time, 1e-9);
+        // The deadline: the ball is on the shield's plane then, and had not reached it at D_o.
+        const Vector3d c(answer.trajectory->shield_position[0], answer.trajectory->shield_position[1],
+                         answer.trajectory->shield_position[2]);
+        const Vector3d n(answer.trajectory->shield_normal[0], answer.trajectory->shield_normal[1],
+                         answer.trajectory->shield_normal[2]);
+        ASSERT_TRUE(std::isfinite(answer.ball_at_shield_time));
+        EXPECT_NEAR(n.dot(t.path.position(answer.ball_at_shield_time) - c), 0.0, 1e-9);
+        EXPECT_GT(n.dot(t.path.position(where.outer.time) - c), -1e-9);
+        EXPECT_GE(answer.ball_at_shield_time, where.outer.time);
+        EXPECT_LE(answer.ball_at_shield_time, where.inner.time + 1e-9);
+    }
+    EXPECT_GT(trajectories, 1000);
+    EXPECT_GT(unreachable, 20);
+    EXPECT_GT(none, 20);
+}
+
+TEST(TableQuery, EveryStoredTrajectoryStartsAtHomeAndPutsTheShieldWhereTheRecordSays) {
+    const Fixture& f = fixture();
+    ASSERT_TRUE(f.view.is_open());
+    const auto& home = f.cell.config.robot.home;
+    const double offset = f.cell.config.shield.offset;
+    for (std::uint32_t id = 0; id < f.view.trajectory_count(); ++id) {
+        const parry::table::TrajectoryRecord& record = *f.view.trajectory(id);
+        const parry::BsplineView spline{record.degree, record.control_point_count,
+                                        &f.view.control_points(record)->q, record.duration};
+        ASSERT_TRUE(spline.valid());
+        EXPECT_LT((parry::evaluate(spline, 0.0) - home).cwiseAbs().maxCoeff(), 1e-12);
+        const parry::JointVector end = parry::evaluate(spline, record.duration);
+        const parry::JointVector goal = Eigen::Map<const parry::JointVector>(record.goal);
+        EXPECT_LT((end - goal).cwiseAbs().maxCoeff(), 1e-12);
+        EXPECT_TRUE(f.cell.config.robot.limits.contains(goal));
+        const Eigen::Isometry3d T_world_tool0 = f.cell.T_world_base * parry::forward_tool0(f.cell.geometry(), goal);
+        const Vector3d normal = T_world_tool0.linear().col(2);
+        const Vector3d plate = T_world_tool0.translation() + offset * normal;
+        EXPECT_LT((plate - Vector3d(record.shield_position[0], record.shield_position[1], record.shield_position[2])).norm(), 1e-9);
+        EXPECT_LT((normal - Vector3d(record.shield_normal[0], record.shield_normal[1], record.shield_normal[2])).norm(), 1e-9);
+        EXPECT_LE(record.duration, f.cell.config.planner.max_duration);
+    }
+}
+
+}  // namespace
