@@ -8,6 +8,10 @@
 #include <random>
 #include <vector>
 
+#include <cstdlib>
+#include <string>
+
+#include "cell/cell_setup.hpp"
 #include "cell/collision_model.hpp"
 #include "cell/distance.hpp"
 
@@ -119,37 +123,15 @@ Poses fk(const double q[6]) {  // IRB 1600-6/1.2, irb1600.md §1.2
 }
 
 parry::CollisionModelInput robot_input(int obstacles) {
-    using parry::LinkPrimitive;
-    using parry::PrimitiveKind;
+    // The project's own robot: primitives as the URDF carries them.
+    parry::RobotModel robot;
+    std::string error;
+    if (!parry::load_robot_model("board/robots/irb1600_6_12.urdf", robot, error)) {
+        std::fprintf(stderr, "collision_bench: %s (run from the repository root)\n", error.c_str());
+        std::exit(1);
+    }
     parry::CollisionModelInput in;
-    auto box = [&](int link, Vector3d c, Vector3d h) {
-        LinkPrimitive p;
-        p.link = link;
-        p.kind = PrimitiveKind::kBox;
-        p.p0 = c;
-        p.half = h;
-        in.robot.push_back(p);
-    };
-    auto cap = [&](int link, Vector3d a, Vector3d b, double r) {
-        LinkPrimitive p;
-        p.link = link;
-        p.kind = PrimitiveKind::kCapsule;
-        p.p0 = a;
-        p.p1 = b;
-        p.radius = r;
-        in.robot.push_back(p);
-    };
-    box(0, {-0.052, 0, 0.086}, {0.336, 0.245, 0.086});
-    box(1, {0.026, 0.015, 0.388}, {0.292, 0.180, 0.266});
-    cap(2, {0, -0.18, 0}, {0, -0.18, 0.45}, 0.125);
-    cap(3, {-0.06, 0.035, -0.02}, {0.18, 0.035, -0.02}, 0.17);
-    cap(4, {0.06, 0, 0}, {0.31, 0, 0}, 0.075);
-    LinkPrimitive s;
-    s.link = 5;
-    s.kind = PrimitiveKind::kSphere;
-    s.radius = 0.045;
-    in.robot.push_back(s);
-    cap(6, {-0.04, 0, 0}, {-0.005, 0, 0}, 0.027);
+    in.robot = parry::link_primitives(robot);
     in.margin = 0.02;
     in.T_world_base.translation() = Vector3d(0, 0, 0.45);
     in.pedestal_height = 0.45;

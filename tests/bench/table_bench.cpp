@@ -5,7 +5,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -74,7 +76,12 @@ void BM_TableQuery(benchmark::State& state) {
     }
     state.counters["answered"] = benchmark::Counter(answered, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_TableQuery);
+// Repeated so the report carries min / median / max over runs, not only a mean.
+BENCHMARK(BM_TableQuery)
+    ->Repetitions(9)
+    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
+    ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); })
+    ->ReportAggregatesOnly(true);
 
 void BM_PlanOneTunnel(benchmark::State& state) {
     const parry::plan::TunnelPlanner planner(cell());
