@@ -54,6 +54,8 @@ BENCH_BINS    := $(patsubst tests/bench/%_bench.cpp,$(BUILD)/bench/%,$(BENCHES))
 HEADER_CHECKS := $(patsubst include/parry/%.hpp,$(BUILD)/header-check/%.o,$(HEADERS))
 
 .PHONY: all deps test demo bench table clean help _all _test _demo _bench _table
+# Objects are chained through pattern rules; keep them so rebuilds stay incremental.
+.SECONDARY:
 .DEFAULT_GOAL := all
 
 # ---- outer targets: install what is missing, then build in a fresh make that sees the packages ----

@@ -73,9 +73,31 @@ TEST(PlannerV1, DenseSamplesRespectEveryLimitAndEndsAreAtRest) {
         EXPECT_GE(ratio, 1.0 - 1e-9);
         worst_ratio = std::max(worst_ratio, ratio);
     }
-    // The family is not time-optimal, but it must stay close to the bound.
-    EXPECT_LT(worst_ratio, 1.6);
+    // The family is not time-optimal, but it must stay close to the S-curve optimum.
+    EXPECT_LT(worst_ratio, 1.2);
     std::printf("worst duration / time-optimal lower bound over 300 moves: %.3f\n", worst_ratio);
+}
+
+TEST(PlannerV1, TimeOptimalDurationMatchesTheClosedFormsOfEachRegime) {
+    using parry::plan::time_optimal_duration;
+    const double v = 2.6, a = 30.0, j = 600.0;
+    // Jerk only (short moves): four jerk phases of d / 2 each way, T = (32 d / j)^(1/3).
+    EXPECT_NEAR(time_optimal_duration(0.01, v, a, j), std::cbrt(32.0 * 0.01 / j), 1e-12);
+    // Long moves cruise at v: T = d / v + v / a + a / j.
+    EXPECT_NEAR(time_optimal_duration(5.0, v, a, j), 5.0 / v + v / a + a / j, 1e-12);
+    // Acceleration-limited without cruise (no velocity limit): d = w (w / a + a / j).
+    const double w = 3.0;
+    EXPECT_NEAR(time_optimal_duration(w * (w / a + a / j), 1e9, a, j), 2.0 * (w / a + a / j), 1e-12);
+    // Continuous and increasing in d across every regime boundary.
+    double previous = 0.0;
+    for (double d = 0.01; d < 6.0; d += 0.001) {
+        const double t = time_optimal_duration(d, v, a, j);
+        EXPECT_GT(t, previous);
+        if (previous > 0.0) {
+            EXPECT_LT(t - previous, 0.005);  // slope <= 2.7 s/rad at d = 0.01
+        }
+        previous = t;
+    }
 }
 
 TEST(PlannerV1, CertifiedSegmentCheckAgreesWithDenseSampling) {

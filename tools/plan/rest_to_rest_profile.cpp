@@ -71,13 +71,27 @@ RestToRestProfiles::Choice RestToRestProfiles::fastest(const JointVector& delta,
     return best;
 }
 
+double time_optimal_duration(double d, double v, double a, double j) {
+    if (d <= 0.0) return 0.0;
+    // Time and distance to reach speed w from rest (and, mirrored, to stop from it): a jerk
+    // ramp to full acceleration, a constant-acceleration stretch, a ramp down, or jerk ramps
+    // only when w is too low for the acceleration limit to be reached.
+    auto ramp_time = [&](double w) { return w * j >= a * a ? w / a + a / j : 2.0 * std::sqrt(w / j); };
+    const double t_ramp = ramp_time(v);
+    const double d_ramp = 0.5 * v * t_ramp;
+    if (2.0 * d_ramp <= d) return 2.0 * t_ramp + (d - 2.0 * d_ramp) / v;  // cruises at v
+    // No cruise: the peak speed w solves d = w * ramp_time(w).
+    const double w_jerk_only = std::cbrt(0.25 * d * d * j);
+    if (w_jerk_only * j < a * a) return 2.0 * ramp_time(w_jerk_only);
+    const double w = 0.5 * a * (-a / j + std::sqrt(a * a / (j * j) + 4.0 * d / a));
+    return 2.0 * ramp_time(w);
+}
+
 double lower_bound_duration(const JointVector& delta, const JointLimits& limits) {
     double bound = 0.0;
     for (int j = 0; j < kJointCount; ++j) {
-        const double d = std::abs(delta[j]);
-        // Each limit alone: cruise at v; bang-bang acceleration; bang-bang jerk (4 phases).
-        bound = std::max({bound, d / limits.velocity[j], 2.0 * std::sqrt(d / limits.acceleration[j]),
-                          std::cbrt(32.0 * d / limits.jerk[j])});
+        bound = std::max(bound, time_optimal_duration(std::abs(delta[j]), limits.velocity[j],
+                                                      limits.acceleration[j], limits.jerk[j]));
     }
     return bound;
 }

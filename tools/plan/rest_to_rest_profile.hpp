@@ -43,8 +43,12 @@ private:
     std::vector<ProfileShape> shapes_;
 };
 
-// The time-optimal rest-to-rest duration of a jerk-limited straight move, ignoring the spline
-// family: a lower bound any planner must respect (used to report how close v1 gets).
+// The time-optimal rest-to-rest duration of one joint moving by d under velocity v,
+// acceleration a and jerk j limits (the classic seven-phase S-curve).
+[[nodiscard]] double time_optimal_duration(double d, double v, double a, double j);
+
+// The slowest joint's time-optimal duration: a lower bound for any trajectory of this move,
+// whatever its shape (used to report how close v1's spline family gets).
 [[nodiscard]] double lower_bound_duration(const JointVector& delta, const JointLimits& limits);
 
 }  // namespace parry::plan
