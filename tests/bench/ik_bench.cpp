@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../repo_file.hpp"
 #include "cell/robot_model.hpp"
 #include "parry/kinematics.hpp"
 
@@ -19,20 +20,7 @@ namespace {
 
 constexpr int kPoseCount = 1024;
 
-// The bench may run from the repository root or from the build tree.
-std::string repo_file(const std::string& relative) {
-    std::vector<std::filesystem::path> starts = {std::filesystem::current_path()};
-    std::error_code ignored;
-    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ignored);
-    if (!exe.empty()) starts.push_back(exe.parent_path());
-    for (std::filesystem::path dir : starts) {
-        for (; !dir.empty(); dir = dir.parent_path()) {
-            if (std::filesystem::exists(dir / relative)) return (dir / relative).string();
-            if (dir == dir.parent_path()) break;
-        }
-    }
-    return relative;
-}
+using parry::testing::repo_file;
 
 struct Workload {
     RobotModel model;

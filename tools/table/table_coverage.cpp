@@ -54,7 +54,7 @@ TableCoverage table_coverage(const TableContent& content) {
 }
 
 bool write_coverage_png(const TableCoverage& coverage, const std::string& path, std::string& error) {
-    constexpr int kCell = 28, kGap = 36, kTitle = 40, kLegend = 60;
+    constexpr int kCell = 28, kGap = 44, kTitle = 40, kLegend = 60;
     const DomeGrid& grid = coverage.outer;
     struct Panel {
         int face, columns, rows;
@@ -94,6 +94,12 @@ bool write_coverage_png(const TableCoverage& coverage, const std::string& path, 
         char label[64];
         std::snprintf(label, sizeof label, "%s %.0f%%", face_name(p.face), 100.0 * face.reachable_fraction());
         image.draw_text(left, kTitle + height + 8, label, 2, ink);
+        // Which world axes run across and up this panel.
+        static constexpr const char* kAxis = "xyz";
+        const int across = p.transpose ? face_v_axis(p.face) : face_u_axis(p.face);
+        const int up = p.transpose ? face_u_axis(p.face) : face_v_axis(p.face);
+        std::snprintf(label, sizeof label, "h:%c v:%c", kAxis[across], kAxis[up]);
+        image.draw_text(left, kTitle + height + 26, label, 1, ink);
         left += p.columns * kCell + kGap;
     }
     const int legend_top = kTitle + height + kGap;
