@@ -72,6 +72,9 @@ TEST(TableQuery, AnswersMatchTheBuiltContentForRandomThrows) {
         if (!expected) {
             ASSERT_EQ(answer.status, parry::AnswerStatus::kUnreachable);
             EXPECT_EQ(static_cast<std::uint32_t>(answer.reason), f.content.tunnel_reason[tunnel]);
+            // A real throw flew through it, so the builder must not have called it pinched.
+            EXPECT_NE(answer.reason, parry::table::Unreachable::kPinched)
+                << "outer " << where.outer_cell << " inner " << where.inner_cell;
             ++unreachable;
             continue;
         }
