@@ -457,7 +457,7 @@ TEST(BoardCellFiles, SimLoadsWithTheDocumentedValues) {
     EXPECT_EQ(c.domes.inner_faces, cut);
     EXPECT_EQ(c.domes.outer_faces, cut);
     EXPECT_EQ(c.domes.cell_size, 0.25);
-    EXPECT_EQ(c.domes.targets_per_tunnel, 5);
+    EXPECT_EQ(c.domes.targets_per_tunnel, 9);
 
     ASSERT_EQ(c.obstacle_count, 1);
     const Obstacle& pole = c.obstacles[0];
