@@ -1,7 +1,8 @@
 # parry — GNU Make drives everything. `make help` lists the targets.
 #
 # Layout conventions the rules below rely on (so adding a file never means editing this file):
-#   src/**/*.cpp                 firmware sources, linked into build/parryd (-fno-exceptions -fno-rtti)
+#   src/**/*.cpp                 firmware sources (-fno-exceptions -fno-rtti): build/libparryd.a,
+#   src/parryd_main.cpp          plus this main, is build/parryd; tests link the library too
 #   tools/<stage>/*.cpp          host-tool library build/libparrytools.a ...
 #   tools/<stage>/*_main.cpp     ... except these: each is a binary, build/<name with _ as ->
 #   tests/unit/*_test.cpp        one GoogleTest binary each, build/tests/<name>
@@ -39,6 +40,8 @@ HOST_FLAGS := $(CXXSTD) $(OPT) $(WARNINGS) $(PKG_CFLAGS) -pthread
 FW_FLAGS   := $(HOST_FLAGS) -fno-exceptions -fno-rtti
 
 SRC_SOURCES   := $(shell find src -name '*.cpp' 2>/dev/null | sort)
+SRC_MAIN      := src/parryd_main.cpp
+SRC_LIB_SRCS  := $(filter-out $(SRC_MAIN),$(SRC_SOURCES))
 TOOL_ALL      := $(shell find tools -name '*.cpp' 2>/dev/null | sort)
 TOOL_MAINS    := $(filter %_main.cpp,$(TOOL_ALL))
 TOOL_LIB_SRCS := $(filter-out %_main.cpp,$(TOOL_ALL))
@@ -48,6 +51,7 @@ HEADERS       := $(sort $(wildcard include/parry/*.hpp))
 
 obj = $(patsubst %.cpp,$(BUILD)/obj/%.o,$(1))
 TOOL_LIB      := $(BUILD)/libparrytools.a
+FIRMWARE_LIB  := $(BUILD)/libparryd.a
 TOOL_BINS     := $(foreach m,$(TOOL_MAINS),$(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(m)))))
 PARRYD        := $(if $(SRC_SOURCES),$(BUILD)/parryd)
 TEST_BINS     := $(patsubst tests/unit/%_test.cpp,$(BUILD)/tests/%,$(UNIT_TESTS))
@@ -84,7 +88,14 @@ help:
 	@echo "make clean      remove $(BUILD)/"
 
 # ---- inner targets ----
-_all: $(TOOL_BINS) $(PARRYD) $(TEST_BINS) $(BENCH_BINS) $(HEADER_CHECKS)
+_all: firmware-rules $(TOOL_BINS) $(PARRYD) $(TEST_BINS) $(BENCH_BINS) $(HEADER_CHECKS)
+
+# The firmware is exception- and RTTI-free by construction; this makes a slip a build error
+# even where a construct would still compile (catch in a dead branch, a comment-free typeid).
+.PHONY: firmware-rules
+firmware-rules:
+	@if grep -rnwE 'throw|try|catch|dynamic_cast|typeid' --include='*.cpp' --include='*.hpp' src; then \
+		echo "src/ must not use exceptions or RTTI (lines above)" >&2; exit 1; fi
 
 _table: $(TABLE)
 
@@ -105,7 +116,7 @@ _bench: _all
 # ---- compile rules ----
 $(BUILD)/obj/src/%.o: src/%.cpp
 	@mkdir -p $(dir $@)
-	$(CXX) $(CPPFLAGS) $(FW_FLAGS) -c $< -o $@
+	$(CXX) $(CPPFLAGS) $(FW_FLAGS) -Isrc -c $< -o $@
 
 $(BUILD)/obj/tools/%.o: tools/%.cpp
 	@mkdir -p $(dir $@)
@@ -113,7 +124,7 @@ $(BUILD)/obj/tools/%.o: tools/%.cpp
 
 $(BUILD)/obj/tests/%.o: tests/%.cpp
 	@mkdir -p $(dir $@)
-	$(CXX) $(CPPFLAGS) $(HOST_FLAGS) -Itools -c $< -o $@
+	$(CXX) $(CPPFLAGS) $(HOST_FLAGS) -Itools -Isrc -c $< -o $@
 
 # Every shared header must stand alone and be firmware-grade: no exceptions, no RTTI.
 $(BUILD)/header-check/%.o: include/parry/%.hpp
@@ -131,10 +142,14 @@ $(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(1)))): $(call obj,$(1)) 
 endef
 $(foreach m,$(TOOL_MAINS),$(eval $(call tool_binary,$(m))))
 
-$(BUILD)/parryd: $(call obj,$(SRC_SOURCES))
+$(FIRMWARE_LIB): $(call obj,$(SRC_LIB_SRCS))
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/parryd: $(call obj,$(SRC_MAIN)) $(FIRMWARE_LIB)
 	$(CXX) $(FW_FLAGS) $^ -o $@ $(PKG_LIBS)
 
-$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB)
+$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(TEST_EXTRA_LIBS) -lgtest -lgtest_main
 
@@ -161,7 +176,7 @@ $(BUILD)/obj/tests/unit/egm_codec_test.o: CPPFLAGS += -isystem $(PROTO_DIR) $(PR
 $(BUILD)/tests/egm_codec: $(BUILD)/obj/proto/egm.pb.o
 $(BUILD)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
 
-$(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB)
+$(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) -lbenchmark
 
