@@ -1,0 +1,130 @@
+#include "execute/safety_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace parry::execute {
+
+const char* safety_rule_name(SafetyRule rule) {
+    switch (rule) {
+        case SafetyRule::kNone: return "none";
+        case SafetyRule::kNotConfigured: return "not-configured";
+        case SafetyRule::kBadCycleTime: return "bad-cycle-time";
+        case SafetyRule::kNotFinite: return "not-finite";
+        case SafetyRule::kPositionLimit: return "position-limit";
+        case SafetyRule::kPositionStep: return "position-step";
+        case SafetyRule::kVelocityLimit: return "velocity-limit";
+        case SafetyRule::kAccelerationStep: return "acceleration-step";
+    }
+    return "unknown";
+}
+
+const char* safety_init_name(SafetyInit status) {
+    switch (status) {
+        case SafetyInit::kOk: return "ok";
+        case SafetyInit::kBadLimits: return "bad-limits";
+        case SafetyInit::kNotFinite: return "not-finite";
+        case SafetyInit::kOutsideLimits: return "outside-limits";
+    }
+    return "unknown";
+}
+
+SafetyFilter::SafetyFilter(const JointLimits& limits) : limits_(limits) {
+    limits_ok_ = true;
+    for (int j = 0; j < kJointCount; ++j) {
+        const bool finite = std::isfinite(limits.lower[j]) && std::isfinite(limits.upper[j]) &&
+                            std::isfinite(limits.velocity[j]) && std::isfinite(limits.acceleration[j]);
+        if (!finite || !(limits.lower[j] <= limits.upper[j]) || !(limits.velocity[j] > 0.0) ||
+            !(limits.acceleration[j] > 0.0))
+            limits_ok_ = false;
+    }
+}
+
+SafetyInit SafetyFilter::reset(const JointVector& position) {
+    if (!limits_ok_) return SafetyInit::kBadLimits;
+    if (!position.allFinite()) return SafetyInit::kNotFinite;
+    if (!limits_.contains(position)) return SafetyInit::kOutsideLimits;
+    previous_.position = position;
+    previous_.velocity.setZero();
+    ready_ = true;
+    return SafetyInit::kOk;
+}
+
+namespace {
+
+struct Tally {
+    SafetyFault fault;
+    void note(SafetyRule rule, int joint) {
+        const auto r = static_cast<std::uint32_t>(rule);
+        fault.rule_mask |= 1u << r;
+        if (joint >= 0) fault.joint_mask |= 1u << joint;
+        // First by rule order, then by joint.
+        if (fault.rule == SafetyRule::kNone || r < static_cast<std::uint32_t>(fault.rule) ||
+            (rule == fault.rule && joint >= 0 && joint < fault.joint)) {
+            fault.rule = rule;
+            fault.joint = joint;
+        }
+    }
+};
+
+}  // namespace
+
+SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
+    Tally tally;
+    if (!limits_ok_ || !ready_) {
+        tally.note(SafetyRule::kNotConfigured, -1);
+        out = previous_;
+        ++fault_count_;
+        return tally.fault;
+    }
+    if (!(std::isfinite(dt) && dt > 0.0)) {
+        tally.note(SafetyRule::kBadCycleTime, -1);
+        out = previous_;
+        ++fault_count_;
+        return tally.fault;
+    }
+    Setpoint result;
+    for (int j = 0; j < kJointCount; ++j) {
+        const double q_prev = previous_.position[j];
+        const double v_prev = previous_.velocity[j];
+        const double v_max = limits_.velocity[j];
+        const double step = v_max * dt;
+        const double dv = limits_.acceleration[j] * dt;
+
+        double q = in.position[j];
+        if (!std::isfinite(q)) {
+            tally.note(SafetyRule::kNotFinite, j);
+            q = q_prev;
+        } else {
+            if (q < limits_.lower[j] || q > limits_.upper[j]) tally.note(SafetyRule::kPositionLimit, j);
+            if (std::abs(q - q_prev) > step) tally.note(SafetyRule::kPositionStep, j);
+            const double lo = std::max(limits_.lower[j], q_prev - step);
+            const double hi = std::min(limits_.upper[j], q_prev + step);
+            q = std::clamp(q, std::min(lo, q_prev), std::max(hi, q_prev));
+        }
+
+        double v = in.velocity[j];
+        if (!std::isfinite(v)) {
+            tally.note(SafetyRule::kNotFinite, j);
+            v = 0.0;
+        } else {
+            if (std::abs(v) > v_max) tally.note(SafetyRule::kVelocityLimit, j);
+            if (std::abs(v - v_prev) > dv) tally.note(SafetyRule::kAccelerationStep, j);
+        }
+        const double vlo = std::max(-v_max, v_prev - dv);
+        const double vhi = std::min(v_max, v_prev + dv);
+        v = std::clamp(v, std::min(vlo, v_prev), std::max(vhi, v_prev));
+
+        // Rounding of q_prev ± step can leave |q - q_prev| a few ulps above the bound: step back.
+        while (std::abs(q - q_prev) > step) q = std::nextafter(q, q_prev);
+        while (std::abs(v - v_prev) > dv) v = std::nextafter(v, v_prev);
+        result.position[j] = q;
+        result.velocity[j] = v;
+    }
+    out = result;
+    previous_ = result;
+    if (!tally.fault.ok()) ++fault_count_;
+    return tally.fault;
+}
+
+}  // namespace parry::execute

@@ -1,0 +1,138 @@
+#include "execute/setpoint_streamer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace parry::execute {
+
+const char* stream_phase_name(StreamPhase phase) {
+    switch (phase) {
+        case StreamPhase::kAtHome: return "at-home";
+        case StreamPhase::kExecuting: return "executing";
+        case StreamPhase::kHolding: return "holding";
+        case StreamPhase::kReturning: return "returning";
+    }
+    return "unknown";
+}
+
+const char* stream_error_name(StreamError error) {
+    switch (error) {
+        case StreamError::kOk: return "ok";
+        case StreamError::kInvalidTrajectory: return "invalid-trajectory";
+        case StreamError::kNotFinite: return "not-finite";
+        case StreamError::kNotFromHome: return "not-from-home";
+        case StreamError::kBusy: return "busy";
+        case StreamError::kNotHolding: return "not-holding";
+        case StreamError::kBadTime: return "bad-time";
+    }
+    return "unknown";
+}
+
+SetpointStreamer::SetpointStreamer(double lookahead, const JointVector& home)
+    : lookahead_(std::isfinite(lookahead) && lookahead > 0.0 ? lookahead : 0.0), home_(home) {
+    last_.position = home_;
+}
+
+StreamError SetpointStreamer::start(const BsplineView& spline, double start_time) {
+    if (phase_ != StreamPhase::kAtHome) return StreamError::kBusy;
+    if (!spline.valid()) return StreamError::kInvalidTrajectory;
+    if (!std::isfinite(spline.duration)) return StreamError::kNotFinite;
+    for (int i = 0; i < spline.count; ++i)
+        for (int j = 0; j < kJointCount; ++j) points_[i][j] = spline.points[i][j];
+    degree_ = spline.degree;
+    count_ = spline.count;
+    duration_ = spline.duration;
+    return check_and_begin(start_time);
+}
+
+StreamError SetpointStreamer::start(const table::TrajectoryRecord& record, const table::ControlPoint* points,
+                                    double start_time) {
+    if (phase_ != StreamPhase::kAtHome) return StreamError::kBusy;
+    const int degree = record.degree;
+    const int count = record.control_point_count;
+    if (points == nullptr || degree < 1 || degree > kMaxSplineDegree || count < degree + 1 ||
+        count > kMaxSplineControlPoints || !(record.duration > 0.0))
+        return StreamError::kInvalidTrajectory;
+    if (!std::isfinite(record.duration)) return StreamError::kNotFinite;
+    for (int i = 0; i < count; ++i)
+        for (int j = 0; j < kJointCount; ++j) points_[i][j] = points[i].q[j];
+    degree_ = degree;
+    count_ = count;
+    duration_ = record.duration;
+    return check_and_begin(start_time);
+}
+
+StreamError SetpointStreamer::check_and_begin(double start_time) {
+    if (!std::isfinite(start_time)) return StreamError::kNotFinite;
+    for (int i = 0; i < count_; ++i)
+        for (int j = 0; j < kJointCount; ++j)
+            if (!std::isfinite(points_[i][j])) return StreamError::kNotFinite;
+    for (int j = 0; j < kJointCount; ++j)
+        if (!(std::abs(points_[0][j] - home_[j]) <= kHomeTolerance)) return StreamError::kNotFromHome;
+    start_time_ = start_time;
+    phase_ = StreamPhase::kExecuting;
+    return StreamError::kOk;
+}
+
+StreamError SetpointStreamer::start_return(double now) {
+    if (!std::isfinite(now)) return StreamError::kBadTime;
+    if (phase_ != StreamPhase::kHolding) return StreamError::kNotHolding;
+    return_time_ = now;
+    phase_ = StreamPhase::kReturning;
+    return StreamError::kOk;
+}
+
+JointVector SetpointStreamer::goal() const {
+    if (count_ == 0) return home_;
+    JointVector g;
+    for (int j = 0; j < kJointCount; ++j) g[j] = points_[count_ - 1][j];
+    return g;
+}
+
+void SetpointStreamer::reset_home() {
+    phase_ = StreamPhase::kAtHome;
+    last_ = Setpoint{};
+    last_.position = home_;
+}
+
+Setpoint SetpointStreamer::at(double now) {
+    if (!std::isfinite(now)) return last_;
+    const BsplineView view = trajectory();
+    Setpoint out;
+    switch (phase_) {
+        case StreamPhase::kAtHome:
+            out.position = home_;
+            break;
+        case StreamPhase::kExecuting: {
+            const double t = now - start_time_ + lookahead_;
+            if (t >= duration_) {
+                phase_ = StreamPhase::kHolding;
+                out.position = goal();
+            } else {
+                const double tc = std::max(t, 0.0);
+                out.position = evaluate(view, tc, 0);
+                out.velocity = evaluate(view, tc, 1);
+            }
+            break;
+        }
+        case StreamPhase::kHolding:
+            out.position = goal();
+            break;
+        case StreamPhase::kReturning: {
+            const double t = now - return_time_ + lookahead_;
+            if (t >= duration_) {
+                phase_ = StreamPhase::kAtHome;
+                out.position = home_;
+            } else {
+                const double tc = duration_ - std::max(t, 0.0);
+                out.position = evaluate(view, tc, 0);
+                out.velocity = -evaluate(view, tc, 1);
+            }
+            break;
+        }
+    }
+    last_ = out;
+    return out;
+}
+
+}  // namespace parry::execute

@@ -1,0 +1,90 @@
+#pragma once
+// Turns one table trajectory into the per-cycle EGM setpoints (issue 3 §2 "Streaming").
+//
+// start() copies the trajectory's control points into the streamer (fixed capacity), so the
+// table slot it came from may be remapped while the intercept runs. Each cycle at(now) gives
+//   position = q(now - start + lookahead), velocity = q'(now - start + lookahead)
+// (the velocity is the EGM speed feed-forward; the lookahead compensates the controller's lag,
+// egm.md §2.2/§2.6), clamped to [0, T]. Once the lookahead time reaches T the streamer holds the
+// goal with zero velocity. start_return(now) then plays the same path backwards, q(T - t): the
+// reversed curve of a rest-to-rest trajectory is rest-to-rest, and |q^(k)| is unchanged for every
+// k, so it stays within the limits the forward trajectory was planned for. Then it is at home.
+//
+// Pure logic: no allocation, no I/O; times in s, joints in rad.
+#include <cstdint>
+
+#include "parry/bspline.hpp"
+#include "parry/joints.hpp"
+#include "parry/table_format.hpp"
+
+namespace parry::execute {
+
+struct Setpoint {
+    JointVector position = JointVector::Zero();  // rad
+    JointVector velocity = JointVector::Zero();  // rad/s, feed-forward
+};
+
+enum class StreamPhase : std::uint8_t {
+    kAtHome = 0,     // no intercept running: holds home, zero velocity
+    kExecuting = 1,  // following the trajectory
+    kHolding = 2,    // trajectory done: holds the goal
+    kReturning = 3,  // going home along the reversed trajectory
+};
+[[nodiscard]] const char* stream_phase_name(StreamPhase phase);
+
+enum class StreamError : std::uint8_t {
+    kOk = 0,
+    kInvalidTrajectory,  // degree/count/duration outside what BsplineView accepts
+    kNotFinite,          // a control point or the start time is not finite
+    kNotFromHome,        // the first control point is not home (within kHomeTolerance)
+    kBusy,               // start() while a intercept is running (phase is not kAtHome)
+    kNotHolding,         // start_return() while not holding the goal
+    kBadTime,            // now is not finite
+};
+[[nodiscard]] const char* stream_error_name(StreamError error);
+
+class SetpointStreamer {
+public:
+    static constexpr double kHomeTolerance = 1e-6;  // rad, per joint
+
+    // lookahead: s, >= 0 (non-finite or negative counts as 0). home: where every trajectory starts.
+    SetpointStreamer(double lookahead, const JointVector& home);
+
+    // Starts `spline` (copied) at `start_time`; only from kAtHome.
+    [[nodiscard]] StreamError start(const BsplineView& spline, double start_time);
+    // Same from a table record and its control points (TableAnswer::trajectory / control_points).
+    [[nodiscard]] StreamError start(const table::TrajectoryRecord& record, const table::ControlPoint* points,
+                                    double start_time);
+    // Starts going home along the reversed path; only from kHolding.
+    [[nodiscard]] StreamError start_return(double now);
+
+    // The setpoint for this cycle; advances the phase (kExecuting → kHolding, kReturning → kAtHome)
+    // when the lookahead time passes the trajectory's end. A non-finite `now` holds the last setpoint.
+    [[nodiscard]] Setpoint at(double now);
+
+    // Abandons any intercept and declares the robot at home (after an operator recovery).
+    void reset_home();
+
+    [[nodiscard]] StreamPhase phase() const { return phase_; }
+    [[nodiscard]] double lookahead() const { return lookahead_; }
+    [[nodiscard]] double duration() const { return duration_; }
+    [[nodiscard]] const JointVector& home() const { return home_; }
+    [[nodiscard]] JointVector goal() const;
+    // The stored copy (valid once started); points into this object.
+    [[nodiscard]] BsplineView trajectory() const { return BsplineView{degree_, count_, points_, duration_}; }
+
+private:
+    [[nodiscard]] StreamError check_and_begin(double start_time);
+    double lookahead_ = 0.0;
+    JointVector home_ = JointVector::Zero();
+    StreamPhase phase_ = StreamPhase::kAtHome;
+    int degree_ = 0;
+    int count_ = 0;
+    double duration_ = 0.0;
+    double start_time_ = 0.0;
+    double return_time_ = 0.0;
+    Setpoint last_{};
+    double points_[kMaxSplineControlPoints][kJointCount] = {};
+};
+
+}  // namespace parry::execute

@@ -1,0 +1,202 @@
+// The setpoint streamer against the shared B-spline evaluation and dense-sampling oracles:
+// lookahead timing, clamping to the end, holding, the reversed return staying rest-to-rest and
+// inside the forward trajectory's velocity/acceleration/jerk bounds, and the copy at start.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "execute/setpoint_streamer.hpp"
+
+namespace {
+
+using parry::BsplineView;
+using parry::JointVector;
+using parry::kJointCount;
+using parry::execute::SetpointStreamer;
+using parry::execute::StreamError;
+using parry::execute::StreamPhase;
+
+struct Spline {
+    double points[parry::kMaxSplineControlPoints][kJointCount];
+    BsplineView view;
+};
+
+// A random rest-to-rest spline from `home`: degree 5, first and last 4 points equal, so velocity,
+// acceleration and jerk vanish at both ends.
+Spline rest_to_rest(std::mt19937& rng, const JointVector& home, int count, double duration) {
+    std::uniform_real_distribution<double> value(-1.0, 1.0);
+    Spline s{};
+    JointVector goal;
+    for (int j = 0; j < kJointCount; ++j) goal[j] = home[j] + value(rng);
+    for (int i = 0; i < count; ++i)
+        for (int j = 0; j < kJointCount; ++j) {
+            if (i < 4) s.points[i][j] = home[j];
+            else if (i >= count - 4) s.points[i][j] = goal[j];
+            else s.points[i][j] = home[j] + value(rng);
+        }
+    s.view = BsplineView{5, count, s.points, duration};
+    return s;
+}
+
+JointVector home_pose() {
+    JointVector h;
+    h << 0.1, -0.2, 0.3, 0.0, 0.5, -0.1;
+    return h;
+}
+
+TEST(SetpointStreamer, FollowsTrajectoryWithLookaheadAndFeedForward) {
+    std::mt19937 rng(3);
+    const JointVector home = home_pose();
+    for (int trial = 0; trial < 20; ++trial) {
+        const double duration = 0.4 + 0.05 * trial;
+        const double lookahead = 0.004 * (trial % 6);
+        Spline s = rest_to_rest(rng, home, 9 + trial % 5, duration);
+        SetpointStreamer streamer(lookahead, home);
+        const double t0 = 100.0 + trial;
+        ASSERT_EQ(streamer.start(s.view, t0), StreamError::kOk);
+        for (int k = 0; k <= 400; ++k) {
+            const double now = t0 + k * 0.004;
+            const auto sp = streamer.at(now);
+            const double tau = now - t0 + lookahead;
+            if (tau < duration) {
+                EXPECT_EQ(streamer.phase(), StreamPhase::kExecuting);
+                EXPECT_LT((sp.position - parry::evaluate(s.view, tau)).cwiseAbs().maxCoeff(), 1e-12);
+                EXPECT_LT((sp.velocity - parry::evaluate(s.view, tau, 1)).cwiseAbs().maxCoeff(), 1e-12);
+                // Feed-forward is the derivative of the streamed positions (central difference).
+                const double h = 1e-5;
+                if (tau > h && tau + h < duration) {
+                    const JointVector fd = (parry::evaluate(s.view, tau + h) - parry::evaluate(s.view, tau - h)) / (2 * h);
+                    EXPECT_LT((sp.velocity - fd).cwiseAbs().maxCoeff(), 1e-5);
+                }
+            } else {
+                EXPECT_EQ(streamer.phase(), StreamPhase::kHolding);
+                EXPECT_EQ(sp.position, streamer.goal());
+                EXPECT_EQ(sp.velocity, JointVector::Zero());
+            }
+        }
+    }
+}
+
+TEST(SetpointStreamer, BeforeStartTimeHoldsHomeAndTheCopySurvivesTheSource) {
+    std::mt19937 rng(5);
+    const JointVector home = home_pose();
+    Spline s = rest_to_rest(rng, home, 10, 0.8);
+    SetpointStreamer streamer(0.02, home);
+    EXPECT_EQ(streamer.at(0.0).position, home);
+    ASSERT_EQ(streamer.start(s.view, 10.0), StreamError::kOk);
+    const JointVector expected = parry::evaluate(s.view, 0.3 + 0.02);
+    // The table slot is remapped: overwrite the source points.
+    for (auto& row : s.points)
+        for (double& v : row) v = std::nan("");
+    EXPECT_LT((streamer.at(9.0).position - home).cwiseAbs().maxCoeff(), 1e-12);  // clamped to t = 0
+    EXPECT_LT((streamer.at(10.3).position - expected).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_TRUE(streamer.at(10.3).position.allFinite());
+}
+
+TEST(SetpointStreamer, RejectsBadStarts) {
+    std::mt19937 rng(9);
+    const JointVector home = home_pose();
+    Spline s = rest_to_rest(rng, home, 10, 0.8);
+    SetpointStreamer streamer(0.02, home);
+    BsplineView bad = s.view;
+    bad.duration = 0.0;
+    EXPECT_EQ(streamer.start(bad, 0.0), StreamError::kInvalidTrajectory);
+    EXPECT_EQ(streamer.start(s.view, std::nan("")), StreamError::kNotFinite);
+    Spline elsewhere = rest_to_rest(rng, home + JointVector::Constant(0.01), 10, 0.8);
+    EXPECT_EQ(streamer.start(elsewhere.view, 0.0), StreamError::kNotFromHome);
+    EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
+    EXPECT_EQ(streamer.start_return(0.0), StreamError::kNotHolding);
+    ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
+    EXPECT_EQ(streamer.start(s.view, 0.0), StreamError::kBusy);
+    EXPECT_EQ(streamer.start_return(0.1), StreamError::kNotHolding);  // still executing
+    EXPECT_STREQ(parry::execute::stream_error_name(StreamError::kNotFromHome), "not-from-home");
+    EXPECT_STREQ(parry::execute::stream_phase_name(StreamPhase::kReturning), "returning");
+}
+
+TEST(SetpointStreamer, StartsFromATableRecord) {
+    std::mt19937 rng(13);
+    const JointVector home = home_pose();
+    Spline s = rest_to_rest(rng, home, 12, 0.7);
+    parry::table::ControlPoint cps[12];
+    for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < kJointCount; ++j) cps[i].q[j] = s.points[i][j];
+    parry::table::TrajectoryRecord record{};
+    record.control_point_count = 12;
+    record.degree = 5;
+    record.duration = 0.7;
+    SetpointStreamer streamer(0.0, home);
+    ASSERT_EQ(streamer.start(record, cps, 1.0), StreamError::kOk);
+    for (int k = 0; k < 100; ++k) {
+        const double t = k * 0.007;
+        EXPECT_LT((streamer.at(1.0 + t).position - parry::evaluate(s.view, t)).cwiseAbs().maxCoeff(), 1e-12);
+    }
+}
+
+// Dense sampling of the reversed return: positions, velocities, accelerations and jerks by
+// finite differences of the streamed positions; all within the forward trajectory's maxima
+// (which serve as the limits it was planned for), and at rest at both ends.
+TEST(SetpointStreamer, ReturnIsReversedPathRestToRestWithinTheSameLimits) {
+    std::mt19937 rng(21);
+    const JointVector home = home_pose();
+    for (int trial = 0; trial < 12; ++trial) {
+        const double duration = 0.5 + 0.1 * trial;
+        const double lookahead = (trial % 3) / 64.0;  // binary fractions: sample times are exact
+        Spline s = rest_to_rest(rng, home, 8 + trial, duration);
+        // Forward maxima by dense sampling of the analytic derivatives.
+        JointVector vmax = JointVector::Zero(), amax = JointVector::Zero(), jmax = JointVector::Zero();
+        const int n = 4000;
+        for (int k = 0; k <= n; ++k) {
+            const double t = duration * k / n;
+            vmax = vmax.cwiseMax(parry::evaluate(s.view, t, 1).cwiseAbs());
+            amax = amax.cwiseMax(parry::evaluate(s.view, t, 2).cwiseAbs());
+            jmax = jmax.cwiseMax(parry::evaluate(s.view, t, 3).cwiseAbs());
+        }
+        SetpointStreamer streamer(lookahead, home);
+        ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
+        (void)streamer.at(duration + 1.0);
+        ASSERT_EQ(streamer.phase(), StreamPhase::kHolding);
+        const double r0 = 64.0;
+        ASSERT_EQ(streamer.start_return(r0), StreamError::kOk);
+        // Sample q_r(t) = streamed position at r0 + t - lookahead, t in [0, T].
+        const double h = 1.0 / 8192;
+        const int samples = static_cast<int>(duration / h);
+        std::vector<JointVector> q(samples + 1), v(samples + 1);
+        for (int k = 0; k <= samples; ++k) {
+            const auto sp = streamer.at(r0 + k * h - lookahead);
+            q[k] = sp.position;
+            v[k] = sp.velocity;
+            // Exactly the forward path reversed.
+            EXPECT_LT((sp.position - parry::evaluate(s.view, duration - k * h)).cwiseAbs().maxCoeff(), 1e-12);
+        }
+        EXPECT_LT((q[0] - streamer.goal()).cwiseAbs().maxCoeff(), 1e-12);
+        EXPECT_LT(v[0].cwiseAbs().maxCoeff(), 1e-9);
+        const double fd_tol = 1e-6;
+        for (int k = 1; k + 2 <= samples; ++k) {
+            const JointVector vel = (q[k + 1] - q[k - 1]) / (2 * h);
+            const JointVector acc = (q[k + 1] - 2 * q[k] + q[k - 1]) / (h * h);
+            const JointVector jerk = (q[k + 2] - 3 * q[k + 1] + 3 * q[k] - q[k - 1]) / (h * h * h);
+            for (int j = 0; j < kJointCount; ++j) {
+                ASSERT_LE(std::abs(vel[j]), vmax[j] * (1 + 1e-3) + fd_tol);
+                ASSERT_LE(std::abs(acc[j]), amax[j] * (1 + 1e-2) + 1e-3);
+                ASSERT_LE(std::abs(jerk[j]), jmax[j] * (1 + 5e-2) + 0.5);
+                // The feed-forward is the derivative of the reversed positions.
+                ASSERT_NEAR(v[k][j], vel[j], 1e-4 * (1 + vmax[j]));
+            }
+        }
+        // Rest at the end too: the analytic derivatives of the reversed curve vanish at home.
+        for (int order = 1; order <= 3; ++order) {
+            EXPECT_LT(parry::evaluate(s.view, 0.0, order).cwiseAbs().maxCoeff(), 1e-9);
+            EXPECT_LT(parry::evaluate(s.view, duration, order).cwiseAbs().maxCoeff(), 1e-9);
+        }
+        const auto last = streamer.at(r0 + duration + 1e-3);
+        EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
+        EXPECT_EQ(last.position, home);
+        EXPECT_EQ(last.velocity, JointVector::Zero());
+        // Ready for the next throw.
+        EXPECT_EQ(streamer.start(s.view, 60.0), StreamError::kOk);
+    }
+}
+
+}  // namespace
