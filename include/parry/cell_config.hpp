@@ -94,6 +94,35 @@ struct PlannerConfig {
     double max_duration = 1.5;              // s, longer trajectories are recorded as too slow
 };
 
+// [egm]: the UDP link to the robot controller (ABB EGM, /work/shared/reference/egm.md). An online
+// setting, not geometry: it is NOT part of cell_hash() (cell_hash.hpp), so retuning it never
+// invalidates a flashed table. Addresses are IPv4 dotted-decimal text, checked by the loader.
+inline constexpr int kIpv4TextCapacity = 16;  // "255.255.255.255" + NUL
+inline constexpr int kEgmMinReceiveBufferBytes = 2048;
+inline constexpr int kEgmMaxReceiveBufferBytes = 65536;
+
+struct EgmConfig {
+    // Where parryd (the EGM "sensor", the UDP server, egm.md §2.1) listens. "0.0.0.0" = every
+    // interface. The defaults are the simulated controller on the same box (loopback).
+    char listen_address[kIpv4TextCapacity] = "127.0.0.1";
+    // UDP port; the controller's UdpUc device must name it as its Remote Port Number. 6510 is
+    // ABB's example (egm.md §2.1). 0 is refused by the loader (EgmLink takes it: any free port).
+    int port = 6510;
+    // The robot controller: only datagrams from this address are accepted, every reply goes to
+    // the source endpoint (address and port) of the newest one received (egm.md §2.1).
+    char robot_address[kIpv4TextCapacity] = "127.0.0.1";
+    // s: how far ahead of the robot's measured feedback the streamed setpoint is taken. The
+    // controller lags the reference by 10-20 ms, "usually around 20 ms" from writing a position
+    // to its effect on the robot (egm.md §2.2, ABB manual S5 §1.3): 0.020 s.
+    double lookahead = 0.020;
+    // EGM cycles (4 ms each, egm.md §2.2) without a valid EgmRobot before parryd's own watchdog
+    // trips. Much shorter than the controller's \CommTimeout (about 1 s, egm.md §2.6/§2.7).
+    int watchdog_cycles = 5;
+    // bytes: the datagram receive buffer. The largest documented EgmRobot is 1160 B (RW7), so
+    // at least 2048 (egm.md §1.3); a larger datagram is dropped as truncated.
+    int receive_buffer_bytes = 2048;
+};
+
 struct CellConfig {
     char name[64] = {};
     RobotConfig robot;
@@ -105,6 +134,7 @@ struct CellConfig {
     int obstacle_count = 0;
     CollisionConfig collision;
     PlannerConfig planner;
+    EgmConfig egm;  // not hashed
 };
 
 }  // namespace parry

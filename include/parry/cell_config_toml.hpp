@@ -11,9 +11,9 @@
 // The rules, briefly (the first violation found is reported; `out` is written only on kOk):
 //   * the file must be TOML; syntax errors come with line and column;
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
-//     silently). Exception: the reserved sections [egm], [camera] and [can] are accepted with any
+//     silently). Exception: the reserved sections [camera] and [can] are accepted with any
 //     content and not read yet, so a cell.toml written for a later firmware still loads here;
-//   * every key is required except those with a default ([collision] and [planner] keys,
+//   * every key is required except those with a default ([collision], [planner] and [egm] keys,
 //     [[obstacles]], the reserved sections); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
@@ -137,6 +137,10 @@ inline constexpr Range kPositionTolerance{0.0, 0.1, true, false, "m"};
 inline constexpr Range kAngleTolerance{0.0, 0.5, true, false, "rad"};
 inline constexpr Range kMaxDuration{0.0, 10.0, true, false, "s"};
 inline constexpr int kMaxTargetsPerTunnel = 64;
+// [egm]: the controller lags 10-20 ms (egm.md §2.2); 0.2 s would already be a visible delay.
+inline constexpr Range kEgmLookahead{0.0, 0.2, false, false, "s"};
+// 250 cycles of 4 ms = 1 s, the controller's own \CommTimeout (egm.md §2.6): ours must trip first.
+inline constexpr int kMaxEgmWatchdogCycles = 250;
 
 enum class Need : std::uint8_t { kRequired, kOptional };
 
@@ -329,9 +333,9 @@ public:
     }
 
     bool integer(const toml::table& table, const char* table_path, const char* key, std::int64_t lo,
-                 std::int64_t hi, int& out) {
+                 std::int64_t hi, int& out, Need need = Need::kRequired) {
         const toml::node* node = table.get(key);
-        if (node == nullptr) return missing(table, table_path, key);
+        if (node == nullptr) return need == Need::kOptional || missing(table, table_path, key);
         const Key full = join(table_path, key);
         const auto* value = node->as_integer();
         if (value == nullptr) {
@@ -425,6 +429,66 @@ public:
         return true;
     }
 
+    // An IPv4 address in dotted-decimal text ("192.168.125.1"), copied into `out` (NUL-ended).
+    // Unicast host addresses only; "0.0.0.0" (every interface) only where `allow_any`.
+    bool ipv4_address(const toml::table& table, const char* table_path, const char* key, bool allow_any,
+                      char (&out)[kIpv4TextCapacity], Need need) {
+        if (table.get(key) == nullptr) return need == Need::kOptional || missing(table, table_path, key);
+        std::string_view value;
+        std::uint32_t line = 0;
+        if (!string(table, table_path, key, value, line)) return false;
+        const Key full = join(table_path, key);
+        const int shown = static_cast<int>(value.size() > 40 ? 40 : value.size());
+        std::uint32_t address = 0;
+        if (!parse_ipv4(value, address)) {
+            return fail(ConfigStatus::kOutOfRange, line,
+                        "%s = \"%.*s\" is not allowed: must be an IPv4 address in dotted-decimal form, e.g. "
+                        "\"192.168.125.1\"",
+                        full.text, shown, value.data());
+        }
+        const std::uint32_t first_octet = address >> 24;
+        if (address == 0xffffffffu || (first_octet >= 224 && first_octet <= 239)) {
+            return fail(ConfigStatus::kOutOfRange, line,
+                        "%s = \"%.*s\" is not allowed: must be a unicast address (not broadcast or multicast)",
+                        full.text, shown, value.data());
+        }
+        if (address == 0 && !allow_any) {
+            return fail(ConfigStatus::kOutOfRange, line,
+                        "%s = \"%.*s\" is not allowed: must be the robot controller's own address", full.text,
+                        shown, value.data());
+        }
+        std::memcpy(out, value.data(), value.size());
+        out[value.size()] = '\0';
+        return true;
+    }
+
+    // Four decimal octets 0..255 separated by dots, no leading zeros (they read as octal elsewhere).
+    [[nodiscard]] static bool parse_ipv4(std::string_view text, std::uint32_t& address) {
+        if (text.empty() || text.size() >= static_cast<std::size_t>(kIpv4TextCapacity)) return false;
+        std::uint32_t result = 0;
+        int octets = 0;
+        std::size_t i = 0;
+        while (octets < 4) {
+            if (i >= text.size() || text[i] < '0' || text[i] > '9') return false;
+            const std::size_t start = i;
+            std::uint32_t octet = 0;
+            while (i < text.size() && text[i] >= '0' && text[i] <= '9' && i - start < 3) {
+                octet = octet * 10 + static_cast<std::uint32_t>(text[i] - '0');
+                ++i;
+            }
+            if (octet > 255 || (i - start > 1 && text[start] == '0')) return false;
+            result = (result << 8) | octet;
+            ++octets;
+            if (octets < 4) {
+                if (i >= text.size() || text[i] != '.') return false;
+                ++i;
+            }
+        }
+        if (i != text.size()) return false;
+        address = result;
+        return true;
+    }
+
     // A non-empty list of distinct face names ("+x", "-x", "+y", "-y", "+z", "-z").
     bool faces(const toml::table& table, const char* table_path, const char* key, FaceMask& out) {
         const toml::node* node = table.get(key);
@@ -481,13 +545,33 @@ public:
         if (!check_keys(root, "", kKeys, count_of(kKeys), "the top level")) return false;
         if (!identifier(root, "", "name", cell.name, sizeof cell.name)) return false;
         // Reserved for later issues: accepted, must be tables, not read yet.
-        for (const char* reserved : {"egm", "camera", "can"}) {
+        for (const char* reserved : {"camera", "can"}) {
             const toml::table* ignored = nullptr;
             if (!table(root, "", reserved, Need::kOptional, ignored)) return false;
         }
         return read_robot(root, cell.robot) && read_shield(root, cell.shield) && read_ball(root, cell) &&
                read_protected_object(root, cell.protected_object) && read_domes(root, cell) &&
-               read_obstacles(root, cell) && read_collision(root, cell.collision) && read_planner(root, cell);
+               read_obstacles(root, cell) && read_collision(root, cell.collision) && read_planner(root, cell) &&
+               read_egm(root, cell.egm);
+    }
+
+    // [egm]: optional, and so is each key (defaults in EgmConfig). Not part of cell_hash().
+    bool read_egm(const toml::table& root, EgmConfig& egm) {
+        egm = EgmConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "egm", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {"listen_address", "port",          "robot_address",
+                                                "lookahead",      "watchdog_cycles", "receive_buffer_bytes"};
+        return check_keys(*t, "egm", kKeys, count_of(kKeys), "[egm]") &&
+               ipv4_address(*t, "egm", "listen_address", true, egm.listen_address, Need::kOptional) &&
+               integer(*t, "egm", "port", 1, 65535, egm.port, Need::kOptional) &&
+               ipv4_address(*t, "egm", "robot_address", false, egm.robot_address, Need::kOptional) &&
+               number(*t, "egm", "lookahead", kEgmLookahead, egm.lookahead, Need::kOptional) &&
+               integer(*t, "egm", "watchdog_cycles", 1, kMaxEgmWatchdogCycles, egm.watchdog_cycles,
+                       Need::kOptional) &&
+               integer(*t, "egm", "receive_buffer_bytes", kEgmMinReceiveBufferBytes, kEgmMaxReceiveBufferBytes,
+                       egm.receive_buffer_bytes, Need::kOptional);
     }
 
     bool read_robot(const toml::table& root, RobotConfig& robot) {

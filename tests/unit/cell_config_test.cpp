@@ -215,11 +215,18 @@ Doc base_doc() {
                            {"half", "[0.20, 0.20, 0.25]"}}});
     d.sections.push_back({"[collision]", {{"margin", "0.02"}, {"max_joint_step", "0.02"}, {"floor", "true"}}});
     d.sections.push_back({"[planner]", {{"pose_tolerance_position", "0.01"}, {"pose_tolerance_angle", "0.02"}}});
+    d.sections.push_back({"[egm]",
+                          {{"listen_address", "\"192.168.125.5\""},
+                           {"port", "6511"},
+                           {"robot_address", "\"192.168.125.1\""},
+                           {"lookahead", "0.03"},
+                           {"watchdog_cycles", "4"},
+                           {"receive_buffer_bytes", "4096"}}});
     return d;
 }
 
 bool is_optional(const std::string& table, const std::string& /*key*/) {
-    return table == "collision" || table == "planner";
+    return table == "collision" || table == "planner" || table == "egm";
 }
 
 // ---- loading helpers ----
@@ -349,6 +356,13 @@ Doc doc_from_config(const CellConfig& c, const std::string& urdf) {
     d.sections.push_back({"[planner]",
                           {{"pose_tolerance_position", num(c.planner.pose_tolerance_position)},
                            {"pose_tolerance_angle", num(c.planner.pose_tolerance_angle)}}});
+    d.sections.push_back({"[egm]",
+                          {{"listen_address", quoted(c.egm.listen_address)},
+                           {"port", std::to_string(c.egm.port)},
+                           {"robot_address", quoted(c.egm.robot_address)},
+                           {"lookahead", num(c.egm.lookahead)},
+                           {"watchdog_cycles", std::to_string(c.egm.watchdog_cycles)},
+                           {"receive_buffer_bytes", std::to_string(c.egm.receive_buffer_bytes)}}});
     return d;
 }
 
@@ -399,6 +413,12 @@ void expect_same_config(const CellConfig& a, const CellConfig& b) {
     EXPECT_EQ(a.collision.floor, b.collision.floor);
     EXPECT_EQ(a.planner.pose_tolerance_position, b.planner.pose_tolerance_position);
     EXPECT_EQ(a.planner.pose_tolerance_angle, b.planner.pose_tolerance_angle);
+    EXPECT_STREQ(a.egm.listen_address, b.egm.listen_address);
+    EXPECT_EQ(a.egm.port, b.egm.port);
+    EXPECT_STREQ(a.egm.robot_address, b.egm.robot_address);
+    EXPECT_EQ(a.egm.lookahead, b.egm.lookahead);
+    EXPECT_EQ(a.egm.watchdog_cycles, b.egm.watchdog_cycles);
+    EXPECT_EQ(a.egm.receive_buffer_bytes, b.egm.receive_buffer_bytes);
 }
 
 constexpr FaceMask face_bit(DomeFace f) { return static_cast<FaceMask>(1u << static_cast<int>(f)); }
@@ -472,6 +492,13 @@ TEST(BoardCellFiles, SimLoadsWithTheDocumentedValues) {
     EXPECT_TRUE(c.collision.floor);
     EXPECT_EQ(c.planner.pose_tolerance_position, 0.01);
     EXPECT_EQ(c.planner.pose_tolerance_angle, 0.02);
+
+    // The simulated controller runs on the same box: loopback both ways.
+    EXPECT_STREQ(c.egm.listen_address, "127.0.0.1");
+    EXPECT_STREQ(c.egm.robot_address, "127.0.0.1");
+    EXPECT_EQ(c.egm.port, 6510);
+    EXPECT_EQ(c.egm.lookahead, 0.020);
+    EXPECT_GE(c.egm.receive_buffer_bytes, 2048);
 }
 
 TEST(BoardCellFiles, SimPoleSitsBetweenTheDomes) {
@@ -510,6 +537,8 @@ TEST(BoardCellFiles, RealCellTemplateLoads) {
     EXPECT_EQ(c.robot.pedestal_height, 0.45);
     EXPECT_TRUE(c.robot.limits.contains(c.robot.home));
     EXPECT_TRUE(fs::exists(c.robot.urdf_path));
+    EXPECT_EQ(c.egm.port, 6510);
+    EXPECT_STRNE(c.egm.robot_address, "127.0.0.1");  // a real controller, not the simulation
 }
 
 TEST(BoardCellFiles, BoardFilesRoundTrip) {
@@ -582,11 +611,80 @@ TEST(CellConfigLoad, IntegersAreAcceptedAsNumbers) {
 TEST(CellConfigLoad, ReservedSectionsAreAcceptedAndIgnored) {
     TempDir dir;
     Doc doc = base_doc();
-    doc.sections.push_back({"[egm]", {{"address", "\"192.168.125.1\""}, {"port", "6510"}}});
     doc.sections.push_back({"[camera]", {{"serial", "12345"}, {"anything", "[1, 2, 3]"}}});
     doc.sections.push_back({"[can]", {{"interface", "\"can0\""}}});
     const Loaded r = load_doc(dir, doc);
     EXPECT_EQ(r.status, ConfigStatus::kOk) << r.message;
+}
+
+TEST(CellConfigLoad, EgmKeysAreRead) {
+    TempDir dir;
+    const Loaded r = load_doc(dir, base_doc());
+    ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+    EXPECT_STREQ(r.cell.egm.listen_address, "192.168.125.5");
+    EXPECT_EQ(r.cell.egm.port, 6511);
+    EXPECT_STREQ(r.cell.egm.robot_address, "192.168.125.1");
+    EXPECT_EQ(r.cell.egm.lookahead, 0.03);
+    EXPECT_EQ(r.cell.egm.watchdog_cycles, 4);
+    EXPECT_EQ(r.cell.egm.receive_buffer_bytes, 4096);
+
+    // Edges of every range, and "every interface" for the listen address.
+    TempDir dir2;
+    Doc doc = base_doc();
+    doc.set("[egm]", "listen_address", "\"0.0.0.0\"");
+    doc.set("[egm]", "port", "65535");
+    doc.set("[egm]", "robot_address", "\"255.255.255.254\"");
+    doc.set("[egm]", "lookahead", "0");
+    doc.set("[egm]", "watchdog_cycles", "250");
+    doc.set("[egm]", "receive_buffer_bytes", "65536");
+    const Loaded edges = load_doc(dir2, doc);
+    ASSERT_EQ(edges.status, ConfigStatus::kOk) << edges.message;
+    EXPECT_STREQ(edges.cell.egm.listen_address, "0.0.0.0");
+    EXPECT_EQ(edges.cell.egm.port, 65535);
+    EXPECT_EQ(edges.cell.egm.lookahead, 0.0);
+    EXPECT_EQ(edges.cell.egm.watchdog_cycles, 250);
+    EXPECT_EQ(edges.cell.egm.receive_buffer_bytes, 65536);
+}
+
+TEST(CellConfigLoad, EgmSectionAndKeysAreOptional) {
+    const EgmConfig defaults;
+    EXPECT_EQ(defaults.port, 6510);
+    EXPECT_EQ(defaults.lookahead, 0.020);  // the controller's lag, egm.md §2.2
+    EXPECT_GE(defaults.receive_buffer_bytes, 2048);
+    EXPECT_GE(defaults.watchdog_cycles, 1);
+    {
+        TempDir dir;
+        Doc doc = base_doc();
+        doc.erase_section("[egm]");
+        const Loaded r = load_doc(dir, doc);
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+        EXPECT_STREQ(r.cell.egm.listen_address, defaults.listen_address);
+        EXPECT_EQ(r.cell.egm.port, defaults.port);
+        EXPECT_STREQ(r.cell.egm.robot_address, defaults.robot_address);
+        EXPECT_EQ(r.cell.egm.lookahead, defaults.lookahead);
+        EXPECT_EQ(r.cell.egm.watchdog_cycles, defaults.watchdog_cycles);
+        EXPECT_EQ(r.cell.egm.receive_buffer_bytes, defaults.receive_buffer_bytes);
+    }
+    {  // an empty [egm] is all defaults too
+        TempDir dir;
+        Doc doc = base_doc();
+        doc.section("[egm]").entries.clear();
+        const Loaded r = load_doc(dir, doc);
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+        EXPECT_EQ(r.cell.egm.port, defaults.port);
+        EXPECT_EQ(r.cell.egm.watchdog_cycles, defaults.watchdog_cycles);
+    }
+    {  // keys given one by one keep the others at their defaults
+        TempDir dir;
+        Doc doc = base_doc();
+        doc.section("[egm]").entries.clear();
+        doc.set("[egm]", "watchdog_cycles", "7");
+        const Loaded r = load_doc(dir, doc);
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+        EXPECT_EQ(r.cell.egm.watchdog_cycles, 7);
+        EXPECT_EQ(r.cell.egm.port, defaults.port);
+        EXPECT_STREQ(r.cell.egm.robot_address, defaults.robot_address);
+    }
 }
 
 TEST(CellConfigLoad, ObstaclesUpToTheCapacity) {
@@ -911,6 +1009,32 @@ TEST(CellConfigBroken, OutOfRangeValues) {
         {"[planner]", 0, "pose_tolerance_position", "0.2", R, "planner.pose_tolerance_position"},
         {"[planner]", 0, "pose_tolerance_angle", "0.0", R, "planner.pose_tolerance_angle"},
         {"[planner]", 0, "pose_tolerance_angle", "1.0", R, "planner.pose_tolerance_angle"},
+        {"[egm]", 0, "port", "0", R, "egm.port"},
+        {"[egm]", 0, "port", "65536", R, "egm.port"},
+        {"[egm]", 0, "port", "-1", R, "egm.port"},
+        {"[egm]", 0, "listen_address", "\"\"", R, "egm.listen_address"},
+        {"[egm]", 0, "listen_address", "\"localhost\"", R, "egm.listen_address"},
+        {"[egm]", 0, "listen_address", "\"255.255.255.255\"", R, "egm.listen_address"},
+        {"[egm]", 0, "listen_address", "\"239.1.2.3\"", R, "egm.listen_address"},
+        {"[egm]", 0, "robot_address", "\"0.0.0.0\"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"192.168.125\"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"192.168.125.1.7\"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"192.168.125.256\"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"192.168.125.01\"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"192.168.125.1 \"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"192.168..1\"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"::1\"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"224.0.0.1\"", R, "egm.robot_address"},
+        {"[egm]", 0, "robot_address", "\"255.255.255.255\"", R, "egm.robot_address"},
+        {"[egm]", 0, "lookahead", "-0.001", R, "egm.lookahead"},
+        {"[egm]", 0, "lookahead", "0.21", R, "egm.lookahead"},
+        {"[egm]", 0, "lookahead", "20.0", R, "egm.lookahead"},  // ms written as s
+        {"[egm]", 0, "lookahead", "nan", R, "egm.lookahead"},
+        {"[egm]", 0, "watchdog_cycles", "0", R, "egm.watchdog_cycles"},
+        {"[egm]", 0, "watchdog_cycles", "251", R, "egm.watchdog_cycles"},
+        {"[egm]", 0, "receive_buffer_bytes", "1024", R, "egm.receive_buffer_bytes"},
+        {"[egm]", 0, "receive_buffer_bytes", "2047", R, "egm.receive_buffer_bytes"},
+        {"[egm]", 0, "receive_buffer_bytes", "65537", R, "egm.receive_buffer_bytes"},
     };
     for (const BadValue& c : cases) {
         Doc doc = base_doc();
@@ -1008,6 +1132,7 @@ TEST(CellConfigBroken, WrongShapesOfSections) {
     {
         TempDir dir;
         Doc doc = base_doc();
+        doc.erase_section("[egm]");
         doc.section("").entries.push_back({"egm", "5"});
         expect_rejected(load_doc(dir, doc), ConfigStatus::kWrongType, "egm", "egm as a number");
     }
@@ -1165,10 +1290,10 @@ TEST(CellHash, TextNamesAndReservedSectionsDoNotCount) {
         ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
         EXPECT_EQ(cell_hash(r.cell, bytes.data(), bytes.size()), h);
     }
-    // The reserved sections.
+    // The reserved sections, and [egm] left out entirely.
     {
         Doc doc = base_doc();
-        doc.sections.push_back({"[egm]", {{"port", "6510"}}});
+        doc.erase_section("[egm]");
         doc.sections.push_back({"[camera]", {{"fps", "60"}}});
         doc.sections.push_back({"[can]", {{"bitrate", "500000"}}});
         TempDir dir;
@@ -1184,6 +1309,42 @@ TEST(CellHash, TextNamesAndReservedSectionsDoNotCount) {
         c.obstacles[5].radius = 9.0;                      // beyond obstacle_count
         EXPECT_EQ(cell_hash(c, bytes.data(), bytes.size()), h);
     }
+}
+
+TEST(CellHash, EgmSettingsDoNotCount) {
+    // [egm] is an online setting (cell_hash.hpp): retuning the link must never invalidate a table.
+    const auto bytes = urdf_bytes();
+    TempDir a;
+    const Loaded base = load_doc(a, base_doc());
+    ASSERT_EQ(base.status, ConfigStatus::kOk) << base.message;
+    const std::uint64_t h = cell_hash(base.cell, bytes.data(), bytes.size());
+    const Entry changes[] = {{"listen_address", "\"0.0.0.0\""}, {"port", "6599"},
+                             {"robot_address", "\"10.0.0.2\""}, {"lookahead", "0.011"},
+                             {"watchdog_cycles", "9"},          {"receive_buffer_bytes", "8192"}};
+    Doc all = base_doc();
+    for (const Entry& change : changes) {
+        Doc doc = base_doc();
+        doc.set("[egm]", change.key, change.value);
+        all.set("[egm]", change.key, change.value);
+        TempDir dir;
+        const Loaded r = load_doc(dir, doc);
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << change.key << ": " << r.message;
+        EXPECT_EQ(cell_hash(r.cell, bytes.data(), bytes.size()), h) << "egm." << change.key;
+    }
+    TempDir dir;
+    const Loaded r = load_doc(dir, all);
+    ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+    EXPECT_STREQ(r.cell.egm.robot_address, "10.0.0.2");
+    EXPECT_EQ(cell_hash(r.cell, bytes.data(), bytes.size()), h);
+    // And in memory, every field at once.
+    CellConfig c = base.cell;
+    c.egm = EgmConfig{};
+    c.egm.port = 1;
+    c.egm.lookahead = 0.2;
+    c.egm.watchdog_cycles = 250;
+    c.egm.receive_buffer_bytes = 65536;
+    std::snprintf(c.egm.robot_address, sizeof c.egm.robot_address, "%s", "1.2.3.4");
+    EXPECT_EQ(cell_hash(c, bytes.data(), bytes.size()), h);
 }
 
 TEST(CellHash, EveryGeometryValueCounts) {
