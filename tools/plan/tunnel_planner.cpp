@@ -45,9 +45,50 @@ struct Target {
 
 }  // namespace
 
+// A hold at home lasts one EGM cycle: the table format wants a positive duration.
+constexpr double kStayDuration = 0.004;  // s
+// Tunnels more oblique than this to the home plate are not worth the coverage check.
+constexpr double kMaxHomeTilt = 1.0;  // rad
+
 TunnelPlanner::TunnelPlanner(const CellSetup& cell) : cell_(cell) {
     segment_settings_.reach = distal_reach(cell.geometry(), cell.config);
     segment_settings_.max_joint_step = cell.config.collision.max_joint_step;
+    const Eigen::Isometry3d T_world_tool0 = cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home);
+    home_plate_axes_ = T_world_tool0.linear();
+    home_plate_center_ = T_world_tool0.translation() + cell.config.shield.offset * home_plate_axes_.col(2);
+}
+
+bool TunnelPlanner::home_covers(const domes::CoverageQuery& tunnel_query) const {
+    // The coverage analysis holds for any plate plane that every tunnel line crosses, not only
+    // planes orthogonal to the centerline: give it the home plate itself as the nominal plate
+    // (its normal as the axis, its edges as the roll) with the configured pose tolerances.
+    domes::CoverageQuery query = tunnel_query;
+    query.plate_center = home_plate_center_;
+    query.axis = -home_plate_axes_.col(2);  // the way the ball must cross it
+    if (query.axis.dot(tunnel_query.axis.normalized()) < std::cos(kMaxHomeTilt)) return false;
+    const Eigen::Vector3d reference = domes::tunnel_coverage_at_roll(query, 0.0).reference_u;
+    const Eigen::Vector3d u = home_plate_axes_.col(0);
+    const double quarter = 0.5 * std::numbers::pi;
+    double roll = std::atan2(query.axis.cross(reference).dot(u), reference.dot(u));
+    roll -= quarter * std::floor(roll / quarter);  // the square repeats every quarter turn
+    if (!domes::tunnel_coverage_at_roll(query, roll).covered) return false;
+    const geom::Shape plate = geom::rectangle(home_plate_center_, home_plate_axes_, 0.5 * cell_.config.shield.side,
+                                              0.5 * cell_.config.shield.side);
+    const geom::Shape inner_dome = geom::box(cell_.inner.center, Eigen::Matrix3d::Identity(), cell_.inner.half);
+    return geom::distance(plate, inner_dome) >= cell_.config.ball_radius;
+}
+
+TrajectoryData TunnelPlanner::stay_at_home() const {
+    TrajectoryData data;
+    data.degree = kProfileDegree;
+    data.control_points.assign(kProfileDegree + 1, cell_.config.robot.home);
+    data.duration = kStayDuration;
+    data.block_time = 0.0;
+    data.centerline_distance = 0.0;
+    data.shield_position = home_plate_center_;
+    data.shield_normal = home_plate_axes_.col(2);
+    data.goal = cell_.config.robot.home;
+    return data;
 }
 
 double TunnelPlanner::clearance(const JointVector& q) const {
@@ -73,6 +114,11 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
     coverage.ball_radius = config.ball_radius;
     coverage.position_tolerance = config.planner.pose_tolerance_position;
     coverage.angle_tolerance = config.planner.pose_tolerance_angle;
+    if (home_covers(coverage)) {
+        result.covered_at_home = true;
+        result.trajectory = stay_at_home();
+        return result;
+    }
 
     const geom::Shape inner_dome =
         geom::box(cell_.inner.center, Eigen::Matrix3d::Identity(), cell_.inner.half);

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "cell/cell_setup.hpp"
+#include "domes/tunnel_coverage.hpp"
 #include "plan/rest_to_rest_profile.hpp"
 #include "plan/straight_line_planner.hpp"
 #include "table/table_file.hpp"
@@ -21,6 +22,7 @@ struct TunnelPlan {
     std::uint32_t reason = 0;
     std::optional<TrajectoryData> trajectory;
     // Diagnostics for the build summary.
+    bool covered_at_home = false;  // the shield at home already blocks it: the trajectory stays
     int covering_targets = 0;
     int ik_solutions = 0;
     int collision_checked = 0;
@@ -36,9 +38,15 @@ public:
     [[nodiscard]] double clearance(const JointVector& q) const;
 
 private:
+    // A tunnel the shield covers without moving gets a trajectory that stays at home.
+    [[nodiscard]] bool home_covers(const domes::CoverageQuery& tunnel_query) const;
+    [[nodiscard]] TrajectoryData stay_at_home() const;
+
     const CellSetup& cell_;
     RestToRestProfiles profiles_;
     SegmentCheckSettings segment_settings_;
+    Eigen::Vector3d home_plate_center_ = Eigen::Vector3d::Zero();  // world, front face
+    Eigen::Matrix3d home_plate_axes_ = Eigen::Matrix3d::Identity();  // world: u, v, normal
 };
 
 }  // namespace parry::plan

@@ -142,8 +142,10 @@ int command_build(const Args& args) {
                 options.shard_index, options.shard_count);
     std::printf("  tunnels        %zu (%zu pinched, %zu open)\n", summary.tunnels,
                 summary.by_reason[static_cast<int>(Unreachable::kPinched)], open);
-    std::printf("  feasible       %zu  (%.1f%% of open tunnels reachable)\n", summary.feasible,
-                open > 0 ? 100.0 * static_cast<double>(summary.feasible) / static_cast<double>(open) : 0.0);
+    std::printf("  feasible       %zu  (%.1f%% of open tunnels reachable; %zu already blocked at home)\n",
+                summary.feasible,
+                open > 0 ? 100.0 * static_cast<double>(summary.feasible) / static_cast<double>(open) : 0.0,
+                summary.covered_at_home);
     for (int r = 2; r <= 5; ++r) {
         std::printf("  unreachable    %-14s %zu\n", parry::table::unreachable_name(static_cast<Unreachable>(r)),
                     summary.by_reason[r]);

@@ -71,6 +71,7 @@ bool build_table(const CellSetup& cell, const BuildOptions& options, TableConten
     for (std::size_t k = 0; k < plans.size(); ++k) {
         plan::TunnelPlan& plan = plans[k];
         summary.collision_checked += static_cast<std::size_t>(plan.collision_checked);
+        summary.covered_at_home += plan.covered_at_home ? 1u : 0u;
         if (plan.trajectory) {
             const double d = plan.trajectory->duration;
             summary.min_duration = summary.feasible == 0 ? d : std::min(summary.min_duration, d);

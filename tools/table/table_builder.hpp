@@ -29,6 +29,7 @@ struct BuildOptions {
 struct BuildSummary {
     std::size_t tunnels = 0;  // built in this shard
     std::size_t feasible = 0;
+    std::size_t covered_at_home = 0;  // of the feasible: the shield at home already blocks them
     std::size_t by_reason[8] = {};  // index = table::Unreachable value
     double min_duration = 0.0, mean_duration = 0.0, max_duration = 0.0;  // s, feasible tunnels
     std::size_t collision_checked = 0;  // candidate trajectories collision-checked
