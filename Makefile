@@ -58,7 +58,7 @@ TEST_BINS     := $(patsubst tests/unit/%_test.cpp,$(BUILD)/tests/%,$(UNIT_TESTS)
 BENCH_BINS    := $(patsubst tests/bench/%_bench.cpp,$(BUILD)/bench/%,$(BENCHES))
 HEADER_CHECKS := $(patsubst include/parry/%.hpp,$(BUILD)/header-check/%.o,$(HEADERS))
 
-.PHONY: all deps test demo bench table clean help _all _test _demo _bench _table
+.PHONY: all deps test demo bench table deploy clean help _all _test _demo _bench _table _deploy
 # Objects are chained through pattern rules; keep them so rebuilds stay incremental.
 .SECONDARY:
 .DEFAULT_GOAL := all
@@ -74,6 +74,8 @@ bench: deps
 	@$(MAKE) --no-print-directory _bench
 table: deps
 	@$(MAKE) --no-print-directory _table
+deploy: deps
+	@$(MAKE) --no-print-directory _deploy
 
 deps:
 	@tools/install-deps.sh $(DEB_PACKAGES)
@@ -102,6 +104,20 @@ _table: $(TABLE)
 $(TABLE): $(BUILD)/parry-table $(CELL) $(shell find board -type f 2>/dev/null)
 	@mkdir -p $(dir $@)
 	$(BUILD)/parry-table build $(CELL) -o $@
+
+# ---- deploy: board/deploy/deploy.sh does the installing; this builds what it needs first ----
+# The table is the cell's own: build/tables/<cell>.parry, <cell> being the folder of a
+# board/<cell>/cell.toml or the file name of any other CELL (tests/cells/tiny.toml -> tiny);
+# an explicit TABLE=... wins. It is built through `make _table` so its rule stays the only one.
+DEPLOY_CELL_NAME := $(if $(filter cell.toml,$(notdir $(CELL))),$(notdir $(patsubst %/,%,$(dir $(CELL)))),$(basename $(notdir $(CELL))))
+DEPLOY_TABLE     := $(if $(filter command line environment,$(origin TABLE)),$(TABLE),$(BUILD)/tables/$(DEPLOY_CELL_NAME).parry)
+DEPLOY_ARGS       = --build $(BUILD) --cell $(CELL) --table $(DEPLOY_TABLE) $(if $(DRY_RUN),--dry-run)
+
+_deploy: $(TOOL_BINS) $(PARRYD)
+	@if [ -n "$(HOST)" ] && [ -n "$(DESTDIR)" ]; then echo "make deploy: give HOST=... or DESTDIR=..., not both" >&2; exit 2; fi
+	@if [ -z "$(HOST)" ] && [ -z "$(DESTDIR)" ]; then echo "make deploy: give HOST=user@box (over ssh) or DESTDIR=DIR (a local staging root)" >&2; exit 2; fi
+	@$(MAKE) --no-print-directory _table CELL=$(CELL) TABLE=$(DEPLOY_TABLE)
+	@sh board/deploy/deploy.sh $(DEPLOY_ARGS) $(if $(HOST),--host $(HOST),--destdir $(DESTDIR))
 
 _test: _all
 	@tests/run-all.sh $(BUILD)
