@@ -1,25 +1,73 @@
-// parryd: the controller firmware. This is its start-up so far — load and validate the cell
-// config, compute the cell hash from the config and the URDF, map the flashed table (one file,
-// or the A/B slots with fallback) and verify it against the cell. The control loop, EGM,
-// watchdogs and perception arrive with their issues; until then `--check` is the only mode.
+// parryd: the controller firmware.
 //
 //   parryd --cell CELL.toml (--table FILE | --slots DIR) --check
-#include <cstdio>
-#include <cstring>
+//       start-up only: config, cell hash, table validation (A/B fallback), then exit
+//   parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]
+//          [--record DIR] [--socket PATH] [--dev] [--alloc-probe]
+//       the daemon: init (config, cell hash, table, EGM link, preallocated modules, mlockall,
+//       SCHED_FIFO + CPU affinity), then three threads —
+//         control    (RT, paced by EGM)   ControlModule::Run()
+//         perception (RT, paced by input) PerceptionInput::Run()   [only with --observations]
+//         logger     (non-RT)             LoggerModule::Run(): log lines, flight records, parryctl
+//       until SIGINT/SIGTERM. Without --dev, missing real-time privileges refuse the start;
+//       with --dev they are warnings. --alloc-probe (tests) makes the logger thread allocate once
+//       after init, to show the allocation guard trips.
+// Exit status: 0 clean, 1 init failed, 2 usage, 3 an allocation happened on a loop thread.
+#include <pthread.h>
+#include <signal.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <type_traits>
+
+#include "daemon/alloc_guard.inc"
+#include "daemon/control_module.hpp"
+#include "daemon/logger_module.hpp"
+#include "daemon/perception_input.hpp"
+#include "daemon/realtime.hpp"
 #include "parry/cell_config_toml.hpp"
 #include "parry/cell_hash.hpp"
+#include "parry/ctl_protocol.hpp"
 #include "parry/table_loader.hpp"
+#include "parry/table_query.hpp"
 
 namespace {
+
+using parry::daemon::LoggerModule;
+using parry::daemon::LogLevel;
 
 // Static, so start-up needs no allocation beyond toml++'s while parsing.
 parry::CellConfig g_cell;
 unsigned char g_urdf_scratch[parry::kMaxUrdfBytes];
+parry::TableView g_table;
+parry::EgmLink g_link;
+parry::daemon::SharedStatus g_shared;
+parry::daemon::CommitRing g_commits;
 
 int usage(const char* problem) {
-    std::fprintf(stderr, "parryd: %s\nusage: parryd --cell CELL.toml (--table FILE | --slots DIR) --check\n", problem);
+    std::fprintf(stderr,
+                 "parryd: %s\nusage: parryd --cell CELL.toml (--table FILE | --slots DIR) --check\n"
+                 "       parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]\n"
+                 "              [--record DIR] [--socket PATH] [--dev]\n",
+                 problem);
     return 2;
+}
+
+// --alloc-probe (tests only): the logger thread allocates once after its init, so a test can
+// show the guard catches it (exit status 3).
+bool g_alloc_probe = false;
+void* volatile g_probe_block = nullptr;
+
+template <typename Module>
+void* loop_body(void* argument) {
+    auto* module = static_cast<Module*>(argument);
+    parry::daemon::alloc_guard_enter_loop();
+    if constexpr (std::is_same_v<Module, parry::daemon::LoggerModule>) {
+        if (g_alloc_probe) g_probe_block = std::malloc(64);
+    }
+    while (!g_shared.stop.load(std::memory_order_relaxed)) module->Run();
+    return nullptr;
 }
 
 }  // namespace
@@ -28,7 +76,11 @@ int main(int argc, char** argv) {
     const char* cell_path = nullptr;
     const char* table_path = nullptr;
     const char* slots_dir = nullptr;
+    const char* observations = nullptr;
+    const char* record_dir = nullptr;
+    const char* socket_path = parry::ctl::kDefaultCtlSocket;
     bool check = false;
+    bool dev = false;
     for (int i = 1; i < argc; ++i) {
         const bool has_value = i + 1 < argc;
         if (std::strcmp(argv[i], "--cell") == 0 && has_value) {
@@ -37,15 +89,24 @@ int main(int argc, char** argv) {
             table_path = argv[++i];
         } else if (std::strcmp(argv[i], "--slots") == 0 && has_value) {
             slots_dir = argv[++i];
+        } else if (std::strcmp(argv[i], "--observations") == 0 && has_value) {
+            observations = argv[++i];
+        } else if (std::strcmp(argv[i], "--record") == 0 && has_value) {
+            record_dir = argv[++i];
+        } else if (std::strcmp(argv[i], "--socket") == 0 && has_value) {
+            socket_path = argv[++i];
         } else if (std::strcmp(argv[i], "--check") == 0) {
             check = true;
+        } else if (std::strcmp(argv[i], "--dev") == 0) {
+            dev = true;
+        } else if (std::strcmp(argv[i], "--alloc-probe") == 0) {
+            g_alloc_probe = true;
         } else {
             return usage("unknown or incomplete argument");
         }
     }
     if (cell_path == nullptr) return usage("--cell is required");
     if ((table_path == nullptr) == (slots_dir == nullptr)) return usage("give exactly one of --table and --slots");
-    if (!check) return usage("only --check is implemented so far: the control loop is not");
 
     parry::ErrorText error;
     if (parry::load_cell_config(cell_path, g_cell, error) != parry::ConfigStatus::kOk) {
@@ -59,10 +120,9 @@ int main(int argc, char** argv) {
                      parry::file_status_name(urdf));
         return 1;
     }
-    parry::TableView table;
     char slot = '-';
-    const parry::LoadStatus status = table_path != nullptr ? table.open(table_path, hash, error)
-                                                           : parry::open_active_slot(slots_dir, hash, table, error, &slot);
+    const parry::LoadStatus status = table_path != nullptr ? g_table.open(table_path, hash, error)
+                                                           : parry::open_active_slot(slots_dir, hash, g_table, error, &slot);
     if (status != parry::LoadStatus::kOk) {
         std::fprintf(stderr, "parryd: table refused (%s): %s\n", parry::load_status_name(status), error.c_str());
         return 1;
@@ -72,7 +132,112 @@ int main(int argc, char** argv) {
     char source[16] = "";
     if (slots_dir != nullptr) std::snprintf(source, sizeof source, " (slot %c)", slot);
     std::printf("parryd: cell '%s' (hash %016llx): table ok%s: %u tunnels, %u trajectories, built by %s\n",
-                g_cell.name, static_cast<unsigned long long>(hash), source, table.tunnel_count(),
-                table.trajectory_count(), table.header().tool_version);
-    return 0;
+                g_cell.name, static_cast<unsigned long long>(hash), source, g_table.tunnel_count(),
+                g_table.trajectory_count(), g_table.header().tool_version);
+    if (check) return 0;
+    std::fflush(stdout);
+
+    // ---- the daemon: everything below is allocated before the loop starts ----
+    g_shared.start_time = parry::daemon::monotonic_now();
+    g_shared.allocations_after_init = &parry::daemon::alloc_guard_count;
+    const parry::EgmLinkError link = g_link.init(g_cell.egm);
+    if (link != parry::EgmLinkError::kOk) {
+        LoggerModule::line(LogLevel::kError, "EGM link %s:%d: %s (errno %d)", g_cell.egm.listen_address,
+                           g_cell.egm.port, parry::egm_link_error_name(link), g_link.last_errno());
+        return 1;
+    }
+    LoggerModule::line(LogLevel::kInfo, "EGM: listening on %s:%u for robot %s, lookahead %.3f s, watchdog %d cycles",
+                       g_cell.egm.listen_address, g_link.local_port(), g_cell.egm.robot_address, g_cell.egm.lookahead,
+                       g_cell.egm.watchdog_cycles);
+    LoggerModule::line(LogLevel::kWarning, "CAN: not opened (TODO issue 3 section 4); enable taken as present");
+
+    parry::daemon::ControlConfig control_config;
+    control_config.home = g_cell.robot.home;
+    control_config.limits = g_cell.robot.limits;
+    control_config.lookahead = g_cell.egm.lookahead;
+    control_config.egm_lag = g_cell.egm.lookahead;
+    control_config.watchdog_cycles = g_cell.egm.watchdog_cycles;
+    static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_shared);
+    static parry::TableQuery query(g_table);
+    static parry::daemon::PerceptionInput perception(query, g_commits, g_shared);
+    static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(), perception.log(),
+                                              control.samples());
+    char why[256] = "";
+    if (observations != nullptr && !perception.open(observations, why, sizeof why)) {
+        LoggerModule::line(LogLevel::kError, "observations: %s", why);
+        return 1;
+    }
+    if (!logger.open_ctl(socket_path, why, sizeof why)) {
+        if (!dev) {
+            LoggerModule::line(LogLevel::kError, "%s (production mode: refusing to start)", why);
+            return 1;
+        }
+        LoggerModule::line(LogLevel::kWarning, "%s: running without parryctl (--dev)", why);
+    }
+    if (record_dir != nullptr) logger.set_record_dir(record_dir);
+
+    if (!parry::daemon::lock_memory(why, sizeof why)) {
+        if (!dev) {
+            LoggerModule::line(LogLevel::kError, "%s: production mode needs locked memory; refusing to start", why);
+            return 1;
+        }
+        LoggerModule::line(LogLevel::kWarning, "%s: continuing unlocked (--dev)", why);
+    }
+
+    // SIGINT/SIGTERM are taken by sigwait() in this thread only.
+    sigset_t signals;
+    sigemptyset(&signals);
+    sigaddset(&signals, SIGINT);
+    sigaddset(&signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+    struct Started {
+        pthread_t thread{};
+        bool running = false;
+    } threads[3];
+    bool refuse = false;
+    auto start = [&](Started& s, void* (*body)(void*), void* module, const parry::daemon::ThreadSpec& spec) {
+        bool rt_ok = true;
+        if (!parry::daemon::start_thread(s.thread, body, module, spec, rt_ok, why, sizeof why)) {
+            LoggerModule::line(LogLevel::kError, "%s", why);
+            refuse = true;
+            return;
+        }
+        s.running = true;
+        if (!rt_ok) {
+            if (dev) {
+                LoggerModule::line(LogLevel::kWarning, "%s: continuing without real-time scheduling (--dev)", why);
+            } else {
+                LoggerModule::line(LogLevel::kError, "%s: production mode needs real-time privileges; refusing to start",
+                                   why);
+                refuse = true;
+            }
+        }
+    };
+    start(threads[0], &loop_body<parry::daemon::LoggerModule>, &logger, parry::daemon::kLoggerThread);
+    if (!refuse) start(threads[1], &loop_body<parry::daemon::ControlModule>, &control, parry::daemon::kControlThread);
+    if (!refuse && observations != nullptr)
+        start(threads[2], &loop_body<parry::daemon::PerceptionInput>, &perception, parry::daemon::kPerceptionThread);
+    if (!refuse) {
+        LoggerModule::line(LogLevel::kNotice, "running: control, %s, logger threads; ctl socket %s%s",
+                           observations != nullptr ? "perception (test input)" : "no perception", socket_path,
+                           dev ? " (development mode)" : "");
+        int received = 0;
+        sigwait(&signals, &received);
+        LoggerModule::line(LogLevel::kNotice, "signal %d: stopping", received);
+    }
+    g_shared.stop.store(true);
+    for (Started& s : threads) {
+        if (s.running) pthread_join(s.thread, nullptr);
+    }
+    logger.flush();
+    const std::uint64_t allocations = parry::daemon::alloc_guard_count();
+    if (allocations != 0) {
+        LoggerModule::line(LogLevel::kError, "%llu allocations on loop threads after init",
+                           static_cast<unsigned long long>(allocations));
+        std::free(g_probe_block);
+        return 3;
+    }
+    LoggerModule::line(LogLevel::kInfo, "stopped: 0 allocations on loop threads after init");
+    return refuse ? 1 : 0;
 }

@@ -1,0 +1,97 @@
+#pragma once
+// The local control protocol between `parryctl` and `parryd`: one fixed-size request datagram,
+// one fixed-size response datagram, over a Unix datagram socket (default kDefaultCtlSocket).
+// Both sides are the same machine and the same build, so the layout is the host's native one;
+// magic + version reject a mismatched pair. parryd answers from its non-real-time thread to the
+// client's (autobound) address; the control thread never touches the socket.
+// Firmware-grade: plain data, no allocation.
+#include <cstdint>
+#include <type_traits>
+
+namespace parry::ctl {
+
+inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
+inline constexpr std::uint32_t kVersion = 1;
+inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
+
+enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
+
+enum class Result : std::uint32_t {
+    kOk = 0,
+    kBadRequest = 1,    // wrong magic, version, size or command
+    kClearRefused = 2,  // clear-fault: a fault condition still holds (see clear_blocker)
+    kNotInFault = 3,    // clear-fault while not in FAULT: nothing to do
+    kNoAnswer = 4,      // clear-fault: the control thread did not take the request in time
+};
+[[nodiscard]] constexpr const char* result_name(Result r) {
+    switch (r) {
+        case Result::kOk: return "ok";
+        case Result::kBadRequest: return "bad-request";
+        case Result::kClearRefused: return "clear-refused";
+        case Result::kNotInFault: return "not-in-fault";
+        case Result::kNoAnswer: return "no-answer";
+    }
+    return "?";
+}
+
+struct Request {
+    std::uint32_t magic = kMagic;
+    std::uint32_t version = kVersion;
+    Command command = Command::kStatus;
+    std::uint32_t reserved = 0;
+};
+
+// One timing counter: min / median / max in ns and a log2 histogram (bin i counts samples with
+// 2^i <= ns < 2^(i+1); bin 0 also takes 0 and 1 ns).
+inline constexpr int kHistogramBins = 32;
+struct TimingSummary {
+    char name[24] = {};
+    std::uint64_t count = 0;
+    std::uint64_t min_ns = 0;
+    std::uint64_t median_ns = 0;  // from the histogram, linear inside the median's bin, within [min, max]
+    std::uint64_t max_ns = 0;
+    std::uint64_t bins[kHistogramBins] = {};
+};
+
+inline constexpr int kMaxTimings = 6;
+inline constexpr int kNameCapacity = 24;
+
+struct Response {
+    std::uint32_t magic = kMagic;
+    std::uint32_t version = kVersion;
+    Result result = Result::kOk;
+    std::uint32_t reserved = 0;
+    // status
+    char state[kNameCapacity] = {};         // "IDLE", "FAULT", ...
+    char fault_cause[kNameCapacity] = {};   // valid in FAULT
+    char clear_blocker[kNameCapacity] = {}; // clear-fault refused: the condition still present
+    char stream_phase[kNameCapacity] = {};
+    double uptime_s = 0.0;
+    std::uint64_t cycles = 0;               // control cycles (messages + timeouts)
+    std::uint64_t transitions = 0;
+    std::uint64_t intercepts_committed = 0;
+    std::uint64_t intercepts_skipped = 0;
+    std::uint64_t intercepts_completed = 0;
+    std::uint64_t faults = 0;
+    std::uint64_t safety_clamps = 0;
+    std::uint64_t log_dropped = 0;          // log records lost to a full ring
+    std::uint64_t allocations_after_init = 0;  // on the loop threads (must stay 0)
+    // EGM link counters
+    std::uint64_t egm_received = 0;
+    std::uint64_t egm_replied = 0;
+    std::uint64_t egm_timeouts = 0;
+    std::uint64_t egm_dropped_foreign = 0;
+    std::uint64_t egm_dropped_truncated = 0;
+    std::uint64_t egm_dropped_malformed = 0;
+    std::uint64_t egm_stale_drained = 0;
+    std::uint64_t egm_send_errors = 0;
+    // stats
+    std::int32_t timing_count = 0;
+    std::int32_t reserved2 = 0;
+    TimingSummary timings[kMaxTimings];
+};
+
+static_assert(std::is_trivially_copyable_v<Request> && std::is_trivially_copyable_v<Response>);
+static_assert(sizeof(Response) < 8192, "one datagram");
+
+}  // namespace parry::ctl

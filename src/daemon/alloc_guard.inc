@@ -1,0 +1,59 @@
+// Included by src/parryd_main.cpp only (not a library member: defining malloc in libparryd.a
+// would pull it into every test binary that links the library).
+#include "daemon/alloc_guard.hpp"
+
+#include <atomic>
+#include <cerrno>
+#include <cstddef>
+
+// glibc's own entry points, so the interposer needs no dlsym (which itself allocates).
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* pointer, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+}
+
+namespace {
+thread_local bool t_in_loop = false;
+std::atomic<std::uint64_t> g_loop_allocations{0};
+inline void note() {
+    if (t_in_loop) g_loop_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t size) {
+    note();
+    return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) {
+    note();
+    return __libc_calloc(count, size);
+}
+void* realloc(void* pointer, std::size_t size) {
+    note();
+    return __libc_realloc(pointer, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+    note();
+    return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+    note();
+    return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+    note();
+    void* p = __libc_memalign(alignment, size);
+    if (p == nullptr) return ENOMEM;
+    *out = p;
+    return 0;
+}
+}
+
+namespace parry::daemon {
+void alloc_guard_enter_loop() { t_in_loop = true; }
+std::uint64_t alloc_guard_count() { return g_loop_allocations.load(std::memory_order_relaxed); }
+bool alloc_guard_active() { return true; }
+}  // namespace parry::daemon

@@ -1,0 +1,264 @@
+#include "daemon/control_module.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace parry::daemon {
+
+namespace {
+control::StateMachineConfig machine_config(const ControlConfig& c) {
+    control::StateMachineConfig m;
+    m.egm_silent_cycles = c.watchdog_cycles;
+    m.hold_time = c.hold_time;
+    m.perception_timeout = 0.1;
+    return m;
+}
+std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
+}  // namespace
+
+ControlModule::ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,
+                             SharedStatus& shared)
+    : config_(config),
+      link_(link),
+      table_(table),
+      commits_(commits),
+      shared_(shared),
+      machine_(machine_config(config)),
+      streamer_(config.lookahead, config.home),
+      filter_(config.limits) {
+    measured_ = config.home;
+    (void)filter_.reset(config.home);
+}
+
+void ControlModule::push_log(const LogRecord& record) {
+    if (!log_.try_push(record)) ++log_dropped_;
+}
+
+void ControlModule::end_intercept(std::uint8_t outcome, control::Cause cause, double now) {
+    if (intercept_ == 0) return;
+    LogRecord r;
+    r.kind = LogKind::kInterceptEnd;
+    r.level = outcome == 0 ? LogLevel::kNotice : LogLevel::kWarning;
+    r.u = intercept_;
+    r.a = outcome;
+    r.c = static_cast<std::uint8_t>(cause);
+    r.time = now;
+    r.x = now - intercept_start_;
+    r.y = static_cast<double>(intercept_clamps_);
+    push_log(r);
+    if (outcome == 0) ++completed_;
+    intercept_ = 0;
+}
+
+void ControlModule::on_transition(const control::TransitionRecord& t) {
+    using control::State;
+    if (t.to == State::kExecuting) {
+        const table::TrajectoryRecord* record = table_.trajectory(commit_.trajectory_id);
+        const execute::StreamError e =
+            record == nullptr ? execute::StreamError::kInvalidTrajectory
+                              : streamer_.start(*record, table_.control_points(*record), t.time);
+        ++committed_;
+        intercept_ = committed_;
+        intercept_start_ = t.time;
+        intercept_clamps_ = 0;
+        LogRecord r;
+        r.kind = LogKind::kInterceptStart;
+        r.level = LogLevel::kNotice;
+        r.u = intercept_;
+        r.a = 0;
+        r.time = t.time;
+        r.x = t.detail;
+        r.y = throw_commit_.budget.T_t;
+        r.z = throw_commit_.budget.T_e;
+        std::snprintf(r.text, sizeof r.text, "trajectory %u cells %d/%d T_d %.4f T_p %.4f", commit_.trajectory_id,
+                      commit_.outer_cell, commit_.inner_cell, throw_commit_.budget.T_d, throw_commit_.budget.T_p);
+        push_log(r);
+        if (e != execute::StreamError::kOk) {
+            LogRecord f;
+            f.kind = LogKind::kText;
+            f.level = LogLevel::kError;
+            f.time = t.time;
+            std::snprintf(f.text, sizeof f.text, "streamer refused the trajectory: %s", execute::stream_error_name(e));
+            push_log(f);
+            safety_fault_ = true;  // trips FAULT (safety-filter) on the next step: nothing moves
+        }
+    } else if (t.to == State::kReturning) {
+        (void)streamer_.start_return(t.time);
+    } else if (t.to == State::kFault) {
+        ++faults_;
+        end_intercept(1, t.cause, t.time);
+    } else if (t.to == State::kIdle && t.from == State::kReturning) {
+        end_intercept(0, t.cause, t.time);
+    } else if (t.to == State::kIdle && t.from == State::kTracking && control::is_skip_cause(t.cause)) {
+        ++skipped_;
+    } else if (t.to == State::kBoot && t.cause == control::Cause::kFaultCleared) {
+        streamer_.reset_home();
+    }
+}
+
+void ControlModule::Run() {
+    using control::State;
+    const EgmWaitStatus wait = link_.wait_newest(config_.cycle_ms, robot_);
+    const double now = monotonic_now();
+    ++cycles_;
+    const bool received = wait == EgmWaitStatus::kMessage;
+    if (received) {
+        if (robot_.has_feedback && robot_.feedback.has_joints) {
+            have_feedback_ = egm_joints_to_radians(robot_.feedback.joints, measured_) || have_feedback_;
+        }
+        status_.motors_on = robot_.has_motor_state && robot_.motor_state == EgmMotorState::kOn;
+        status_.mci_running = robot_.has_mci_state && robot_.mci_state == EgmMciState::kRunning;
+        status_.rapid_running = robot_.has_rapid_exec_state && robot_.rapid_exec_state == EgmRapidExecState::kRunning;
+        if (last_receive_ > 0.0) shared_.egm_interval.record(to_ns(now - last_receive_));
+        last_receive_ = now;
+    } else {
+        ++timeouts_;
+    }
+
+    // The perception hand-off: one prediction at a time.
+    if (!pending_) {
+        if (commits_.try_pop(commit_)) {
+            pending_ = true;
+            last_frame_time_ = commit_.received_at;
+        }
+    }
+
+    control::CycleInputs in;
+    in.now = now;
+    in.robot = status_;
+    in.egm_received = received;
+    in.cycle_overrun = false;  // TODO(issue 3): overrun watchdog (cycle work > period)
+    in.table_valid = table_.is_open();
+    in.can_enabled = true;     // TODO(issue 3 §4): CAN enable frame; CAN absent on this box
+    in.estop = false;
+    in.at_home = have_feedback_ && ((measured_ - config_.home).cwiseAbs().maxCoeff() <= config_.home_tolerance);
+    in.ball_tracked = pending_;
+    in.last_frame_time = last_frame_time_;
+    in.safety_fault = safety_fault_;
+    in.trajectory_done = streamer_.phase() == execute::StreamPhase::kHolding;
+    in.returned_home = machine_.state() == State::kReturning && streamer_.phase() == execute::StreamPhase::kAtHome;
+    const std::uint32_t clear_request = shared_.clear_request.load(std::memory_order_acquire);
+    const bool clearing = clear_request != clear_seen_;
+    in.clear_fault = clearing;
+    if (pending_ && machine_.state() == State::kTracking) {
+        throw_commit_.status = commit_.status;
+        // eq. (1) from the observation: T_t until the ball is at the shield plane, T_d the
+        // detection delay, T_p everything since (query + hand-over), T_e block time + EGM lag.
+        const table::TrajectoryRecord* record =
+            commit_.status == AnswerStatus::kTrajectory ? table_.trajectory(commit_.trajectory_id) : nullptr;
+        throw_commit_.budget.T_t = commit_.ball_at_shield;
+        throw_commit_.budget.T_d = commit_.T_d;
+        throw_commit_.budget.T_p = now - commit_.received_at;
+        throw_commit_.budget.T_e = record != nullptr ? record->block_time + config_.egm_lag : std::nan("");
+        in.commit = &throw_commit_;
+        shared_.handover.record(to_ns(now - commit_.received_at));
+    }
+    const State before = machine_.state();
+    if (machine_.step(in)) {
+        if (in.commit != nullptr && before == State::kTracking) pending_ = false;
+        on_transition(machine_.last_transition());
+    } else if (in.commit != nullptr) {
+        pending_ = false;  // not taken (cannot happen: TRACKING with a commit always moves)
+    }
+    if (pending_ && machine_.state() != State::kIdle && machine_.state() != State::kTracking) pending_ = false;
+    if (clearing) {
+        clear_seen_ = clear_request;
+        ctl::Result result = ctl::Result::kOk;
+        if (before != State::kFault) result = ctl::Result::kNotInFault;
+        else if (machine_.state() == State::kFault) result = ctl::Result::kClearRefused;
+        shared_.clear_blocker.store(static_cast<std::uint8_t>(machine_.clear_blocker()), std::memory_order_relaxed);
+        shared_.clear_result.store(static_cast<std::uint32_t>(result), std::memory_order_relaxed);
+        shared_.clear_ack.store(clear_request, std::memory_order_release);
+    }
+
+    // The setpoint of this cycle.
+    safety_fault_ = false;
+    if (received) {
+        execute::Setpoint wanted;
+        execute::Setpoint out;
+        bool clamped = false;
+        if (machine_.motion_permitted()) {
+            wanted = streamer_.at(now);
+            double dt = now - last_reply_;
+            if (!(dt > 0.0 && dt < 0.1)) dt = 0.001 * config_.cycle_ms;
+            const execute::SafetyFault fault = filter_.filter(wanted, dt, out);
+            if (!fault.ok()) {
+                clamped = true;
+                safety_fault_ = true;
+                ++clamps_;
+                ++intercept_clamps_;
+                LogRecord r;
+                r.kind = LogKind::kFault;
+                r.level = LogLevel::kError;
+                r.time = now;
+                r.c = static_cast<std::uint8_t>(control::Cause::kSafetyFilter);
+                std::snprintf(r.text, sizeof r.text, "safety filter clamped: %s joint %d",
+                              execute::safety_rule_name(fault.rule), fault.joint + 1);
+                push_log(r);
+            }
+        } else {
+            // Not moving: hold where the robot is (home before any feedback).
+            out.position = measured_;
+            out.velocity.setZero();
+            if (filter_.reset(measured_) != execute::SafetyInit::kOk) out = filter_.previous();
+        }
+        sensor_ = EgmSensor{};
+        sensor_.has_header = true;
+        sensor_.header.has_seqno = true;
+        sensor_.header.seqno = ++sensor_seqno_;
+        sensor_.header.has_tm = true;
+        sensor_.header.tm = static_cast<std::uint32_t>((now - shared_.start_time) * 1000.0);
+        sensor_.header.has_mtype = true;
+        sensor_.header.mtype = EgmMessageType::kCorrection;
+        sensor_.has_planned = true;
+        sensor_.planned.has_joints = true;
+        sensor_.planned.joints = egm_joints_to_degrees(out.position);
+        sensor_.has_speed_ref = true;
+        sensor_.speed_ref.has_joints = true;
+        sensor_.speed_ref.joints = egm_joints_to_degrees(out.velocity);
+        (void)link_.reply(sensor_);
+        const double sent = monotonic_now();
+        shared_.egm_latency.record(to_ns(sent - now));
+        last_reply_ = now;
+        if (intercept_ != 0) {
+            SetpointSample s;
+            s.intercept = intercept_;
+            s.time = now;
+            s.clamped = clamped;
+            for (int j = 0; j < kJointCount; ++j) {
+                s.position[j] = out.position[j];
+                s.velocity[j] = out.velocity[j];
+                s.measured[j] = measured_[j];
+            }
+            (void)samples_.try_push(s);
+        }
+    }
+    shared_.cycle_work.record(to_ns(monotonic_now() - now));
+    publish();
+}
+
+void ControlModule::publish() {
+    const auto r = std::memory_order_relaxed;
+    shared_.state.store(static_cast<std::uint8_t>(machine_.state()), r);
+    shared_.fault_cause.store(static_cast<std::uint8_t>(machine_.fault_cause()), r);
+    shared_.stream_phase.store(static_cast<std::uint8_t>(streamer_.phase()), r);
+    shared_.cycles.store(cycles_, r);
+    shared_.timeouts.store(timeouts_, r);
+    shared_.transitions.store(machine_.transition_count(), r);
+    shared_.committed.store(committed_, r);
+    shared_.skipped.store(skipped_, r);
+    shared_.completed.store(completed_, r);
+    shared_.faults.store(faults_, r);
+    shared_.clamps.store(clamps_, r);
+    shared_.log_dropped.store(log_dropped_ + machine_.dropped_records(), r);
+    const EgmLinkCounters& c = link_.counters();
+    shared_.egm_received.store(c.received, r);
+    shared_.egm_replied.store(c.replied, r);
+    shared_.egm_foreign.store(c.dropped_foreign, r);
+    shared_.egm_truncated.store(c.dropped_truncated, r);
+    shared_.egm_malformed.store(c.dropped_malformed, r);
+    shared_.egm_stale.store(c.stale_drained, r);
+    shared_.egm_send_errors.store(c.send_errors, r);
+}
+
+}  // namespace parry::daemon

@@ -1,0 +1,88 @@
+#pragma once
+// The control module (PX4 style: one class, its counters, and Run() = one whole cycle), owned
+// by the real-time control thread. Each Run():
+//   1. waits for the newest EgmRobot (EgmLink::wait_newest, the one wait that paces the loop;
+//      a timeout is a silent cycle and feeds the EGM watchdog);
+//   2. takes a prediction from the perception hand-off ring, if one is there;
+//   3. steps the StateMachine (robot status from EgmRobot, EGM silence, the intercept commit
+//      with its eq. (1) budget, the clear-fault request of parryctl);
+//   4. in EXECUTING / HOLD / RETURNING with motion permitted, takes the SetpointStreamer's
+//      setpoint, otherwise holds the measured position (home before any feedback); every
+//      setpoint goes through the SafetyFilter (a clamp raises a fault on the next step);
+//   5. replies exactly once to the message it received (degrees, deg/s at the EGM boundary).
+// No allocation, no file I/O: log records and setpoint samples go to SPSC rings.
+#include <cstdint>
+
+#include "control/state_machine.hpp"
+#include "daemon/shared.hpp"
+#include "egm/egm_link.hpp"
+#include "execute/safety_filter.hpp"
+#include "execute/setpoint_streamer.hpp"
+#include "parry/cell_config.hpp"
+#include "parry/table_loader.hpp"
+
+namespace parry::daemon {
+
+struct ControlConfig {
+    JointVector home = JointVector::Zero();
+    JointLimits limits;
+    double lookahead = 0.020;     // s, [egm] lookahead
+    double egm_lag = 0.020;       // s, part of T_e in eq. (1)
+    int watchdog_cycles = 5;      // [egm] watchdog_cycles
+    int cycle_ms = 4;             // EGM period: the wait's timeout (one silent cycle)
+    double hold_time = 0.5;       // s in HOLD
+    double home_tolerance = 1e-3; // rad per joint for "at home"
+};
+
+class ControlModule {
+public:
+    ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,
+                  SharedStatus& shared);
+
+    // One control cycle.
+    void Run();
+
+    [[nodiscard]] control::StateMachine& state_machine() { return machine_; }
+    [[nodiscard]] LogRing& log() { return log_; }
+    [[nodiscard]] SampleRing& samples() { return samples_; }
+
+private:
+    void on_transition(const control::TransitionRecord& t);
+    void end_intercept(std::uint8_t outcome, control::Cause cause, double now);
+    void push_log(const LogRecord& record);
+    void publish();
+
+    ControlConfig config_;
+    EgmLink& link_;
+    const TableView& table_;
+    CommitRing& commits_;
+    SharedStatus& shared_;
+    control::StateMachine machine_;
+    execute::SetpointStreamer streamer_;
+    execute::SafetyFilter filter_;
+    LogRing log_;
+    SampleRing samples_;
+
+    EgmRobot robot_{};
+    EgmSensor sensor_{};
+    JointVector measured_ = JointVector::Zero();
+    bool have_feedback_ = false;
+    control::RobotStatus status_{};
+    double last_receive_ = 0.0;
+    double last_reply_ = 0.0;
+    bool pending_ = false;           // a commit waits for the state machine (IDLE → TRACKING → commit)
+    InterceptCommit commit_{};
+    control::ThrowCommit throw_commit_{};
+    double last_frame_time_ = -1e9;
+    bool safety_fault_ = false;      // the filter clamped the previous cycle's setpoint
+    std::uint32_t sensor_seqno_ = 0;
+    std::uint64_t intercept_ = 0;    // number of the running intercept (0: none)
+    double intercept_start_ = 0.0;
+    std::uint64_t intercept_clamps_ = 0;
+    std::uint32_t clear_seen_ = 0;
+    // counters (published to SharedStatus each cycle)
+    std::uint64_t cycles_ = 0, timeouts_ = 0, committed_ = 0, skipped_ = 0, completed_ = 0, faults_ = 0;
+    std::uint64_t clamps_ = 0, log_dropped_ = 0;
+};
+
+}  // namespace parry::daemon

@@ -1,0 +1,285 @@
+#include "daemon/logger_module.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+
+#include "execute/setpoint_streamer.hpp"
+#include "parry/ctl_protocol.hpp"
+
+namespace parry::daemon {
+
+namespace {
+
+// One line to stderr with a single write(): no stdio buffer, no allocation.
+void emit(LogLevel level, const char* text) {
+    char out[512];
+    const int n = std::snprintf(out, sizeof out, "parryd[%d]: %s %s\n", static_cast<int>(::getpid()),
+                                log_level_name(level), text);
+    if (n > 0) {
+        const std::size_t size = static_cast<std::size_t>(n) < sizeof out ? static_cast<std::size_t>(n) : sizeof out - 1;
+        (void)!::write(2, out, size);
+    }
+}
+
+const char* outcome_name(std::uint8_t outcome) {
+    switch (outcome) {
+        case 0: return "completed";
+        case 1: return "fault";
+        default: return "aborted";
+    }
+}
+
+const char* answer_name(std::uint8_t status) {
+    switch (static_cast<AnswerStatus>(status)) {
+        case AnswerStatus::kTrajectory: return "trajectory";
+        case AnswerStatus::kUnreachable: return "unreachable";
+        case AnswerStatus::kNoTunnel: return "no-tunnel";
+    }
+    return "?";
+}
+
+void copy_name(char* out, std::size_t capacity, const char* name) { std::snprintf(out, capacity, "%s", name); }
+
+}  // namespace
+
+void LoggerModule::line(LogLevel level, const char* format, ...) {
+    char text[400];
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    emit(level, text);
+}
+
+LoggerModule::LoggerModule(SharedStatus& shared, control::TransitionLog& transitions, LogRing& control_log,
+                           LogRing& perception_log, SampleRing& samples)
+    : shared_(shared),
+      transitions_(transitions),
+      control_log_(control_log),
+      perception_log_(perception_log),
+      samples_(samples) {}
+
+LoggerModule::~LoggerModule() {
+    if (ctl_fd_ >= 0) {
+        ::close(ctl_fd_);
+        ::unlink(ctl_path_);
+    }
+    if (record_fd_ >= 0) ::close(record_fd_);
+}
+
+bool LoggerModule::open_ctl(const char* path, char* why, std::size_t why_capacity) {
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    if (std::strlen(path) >= sizeof address.sun_path) {
+        std::snprintf(why, why_capacity, "ctl socket path too long: %s", path);
+        return false;
+    }
+    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path);
+    std::snprintf(ctl_path_, sizeof ctl_path_, "%s", path);
+    ctl_fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    if (ctl_fd_ < 0) {
+        std::snprintf(why, why_capacity, "ctl socket: %s", std::strerror(errno));
+        return false;
+    }
+    ::unlink(path);
+    if (::bind(ctl_fd_, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+        std::snprintf(why, why_capacity, "ctl socket %s: %s", path, std::strerror(errno));
+        ::close(ctl_fd_);
+        ctl_fd_ = -1;
+        return false;
+    }
+    return true;
+}
+
+void LoggerModule::Run() {
+    if (ctl_fd_ >= 0) {
+        pollfd p{ctl_fd_, POLLIN, 0};
+        if (::poll(&p, 1, 10) > 0) serve_ctl();
+    } else {
+        ::poll(nullptr, 0, 10);
+    }
+    drain();
+}
+
+void LoggerModule::flush() { drain(); }
+
+void LoggerModule::serve_ctl() {
+    for (;;) {
+        ctl::Request request;
+        sockaddr_un peer{};
+        socklen_t peer_length = sizeof peer;
+        const ssize_t got = ::recvfrom(ctl_fd_, &request, sizeof request, 0, reinterpret_cast<sockaddr*>(&peer),
+                                       &peer_length);
+        if (got < 0) return;
+        static ctl::Response response;  // logger thread only; too large for a small stack
+        response = ctl::Response{};
+        const auto r = std::memory_order_relaxed;
+        if (got != static_cast<ssize_t>(sizeof request) || request.magic != ctl::kMagic ||
+            request.version != ctl::kVersion) {
+            response.result = ctl::Result::kBadRequest;
+        } else if (request.command == ctl::Command::kClearFault) {
+            const std::uint32_t id = shared_.clear_request.load(r) + 1;
+            shared_.clear_request.store(id, std::memory_order_release);
+            response.result = ctl::Result::kNoAnswer;
+            for (int i = 0; i < 200; ++i) {  // the control thread takes it within a cycle or two
+                if (shared_.clear_ack.load(std::memory_order_acquire) == id) {
+                    response.result = static_cast<ctl::Result>(shared_.clear_result.load(r));
+                    break;
+                }
+                ::poll(nullptr, 0, 1);
+            }
+        } else if (request.command != ctl::Command::kStatus && request.command != ctl::Command::kStats) {
+            response.result = ctl::Result::kBadRequest;
+        }
+        const auto state = static_cast<control::State>(shared_.state.load(r));
+        copy_name(response.state, sizeof response.state, control::state_name(state));
+        copy_name(response.fault_cause, sizeof response.fault_cause,
+                  state == control::State::kFault
+                      ? control::cause_name(static_cast<control::Cause>(shared_.fault_cause.load(r)))
+                      : "");
+        copy_name(response.clear_blocker, sizeof response.clear_blocker,
+                  response.result == ctl::Result::kClearRefused
+                      ? control::cause_name(static_cast<control::Cause>(shared_.clear_blocker.load(r)))
+                      : "");
+        copy_name(response.stream_phase, sizeof response.stream_phase,
+                  execute::stream_phase_name(static_cast<execute::StreamPhase>(shared_.stream_phase.load(r))));
+        response.uptime_s = monotonic_now() - shared_.start_time;
+        response.cycles = shared_.cycles.load(r);
+        response.transitions = shared_.transitions.load(r);
+        response.intercepts_committed = shared_.committed.load(r);
+        response.intercepts_skipped = shared_.skipped.load(r);
+        response.intercepts_completed = shared_.completed.load(r);
+        response.faults = shared_.faults.load(r);
+        response.safety_clamps = shared_.clamps.load(r);
+        response.log_dropped = shared_.log_dropped.load(r);
+        response.allocations_after_init = shared_.allocations_after_init != nullptr ? shared_.allocations_after_init() : 0;
+        response.egm_received = shared_.egm_received.load(r);
+        response.egm_replied = shared_.egm_replied.load(r);
+        response.egm_timeouts = shared_.timeouts.load(r);
+        response.egm_dropped_foreign = shared_.egm_foreign.load(r);
+        response.egm_dropped_truncated = shared_.egm_truncated.load(r);
+        response.egm_dropped_malformed = shared_.egm_malformed.load(r);
+        response.egm_stale_drained = shared_.egm_stale.load(r);
+        response.egm_send_errors = shared_.egm_send_errors.load(r);
+        shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
+        shared_.egm_interval.summarize("egm-interval", response.timings[1]);
+        shared_.cycle_work.summarize("cycle-work", response.timings[2]);
+        shared_.query.summarize("table-query", response.timings[3]);
+        shared_.handover.summarize("perception-handover", response.timings[4]);
+        response.timing_count = 5;
+        (void)::sendto(ctl_fd_, &response, sizeof response, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&peer),
+                       peer_length);
+    }
+}
+
+void LoggerModule::record_printf(const char* format, ...) {
+    if (record_fd_ < 0) return;
+    char text[512];
+    va_list args;
+    va_start(args, format);
+    const int n = std::vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    if (n > 0) (void)!::write(record_fd_, text, static_cast<std::size_t>(n) < sizeof text ? static_cast<std::size_t>(n) : sizeof text - 1);
+}
+
+void LoggerModule::drain_samples(std::uint64_t up_to) {
+    SetpointSample s;
+    while (samples_.try_pop(s)) {
+        if (s.intercept == record_intercept_) {
+            record_printf("setpoint %.6f q %.6f %.6f %.6f %.6f %.6f %.6f v %.5f %.5f %.5f %.5f %.5f %.5f "
+                          "measured %.6f %.6f %.6f %.6f %.6f %.6f%s\n",
+                          s.time - shared_.start_time, s.position[0], s.position[1], s.position[2], s.position[3],
+                          s.position[4], s.position[5], s.velocity[0], s.velocity[1], s.velocity[2], s.velocity[3],
+                          s.velocity[4], s.velocity[5], s.measured[0], s.measured[1], s.measured[2], s.measured[3],
+                          s.measured[4], s.measured[5], s.clamped ? " clamped" : "");
+        }
+        if (s.intercept > up_to) break;
+    }
+}
+
+void LoggerModule::write_transition(const control::TransitionRecord& t) {
+    const bool fault = t.to == control::State::kFault;
+    const bool skip = control::is_skip_cause(t.cause);
+    char text[256];
+    std::snprintf(text, sizeof text, "state %s -> %s (%s) t=%.3f%s", control::state_name(t.from),
+                  control::state_name(t.to), control::cause_name(t.cause), t.time - shared_.start_time, "");
+    if (t.cause == control::Cause::kSkipBudget || t.cause == control::Cause::kThrowCommitted) {
+        const std::size_t used = std::strlen(text);
+        std::snprintf(text + used, sizeof text - used, " slack=%.3f s", t.detail);
+    }
+    emit(fault ? LogLevel::kError : (skip ? LogLevel::kWarning : LogLevel::kInfo), text);
+    record_printf("transition %.6f %s -> %s %s\n", t.time - shared_.start_time, control::state_name(t.from),
+                  control::state_name(t.to), control::cause_name(t.cause));
+}
+
+void LoggerModule::write_record(const LogRecord& r) {
+    char text[400];
+    const double t = r.time - shared_.start_time;
+    switch (r.kind) {
+        case LogKind::kText:
+        case LogKind::kFault:
+            std::snprintf(text, sizeof text, "%s t=%.3f", r.text, t);
+            record_printf("event %.6f %s\n", t, r.text);
+            break;
+        case LogKind::kPrediction:
+            std::snprintf(text, sizeof text, "prediction %llu: %s: %s ball-at-shield=%.3f s query=%.0f ns t=%.3f",
+                          static_cast<unsigned long long>(r.u), answer_name(r.a), r.text, r.x, r.y * 1e9, t);
+            std::snprintf(last_prediction_, sizeof last_prediction_, "%s %s ball-at-shield %.6f query-ns %.0f",
+                          answer_name(r.a), r.text, r.x, r.y * 1e9);
+            break;
+        case LogKind::kInterceptStart:
+            std::snprintf(text, sizeof text, "intercept %llu started: %s T_t=%.3f T_e=%.3f slack=%.3f s t=%.3f",
+                          static_cast<unsigned long long>(r.u), r.text, r.y, r.z, r.x, t);
+            if (record_dir_ != nullptr) {
+                if (record_fd_ >= 0) ::close(record_fd_);
+                char path[600];
+                std::snprintf(path, sizeof path, "%s/intercept-%04llu.txt", record_dir_,
+                              static_cast<unsigned long long>(r.u));
+                record_fd_ = ::open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+                record_intercept_ = r.u;
+                if (record_fd_ < 0) {
+                    char why[700];
+                    std::snprintf(why, sizeof why, "flight record %s: %s", path, std::strerror(errno));
+                    emit(LogLevel::kError, why);
+                }
+                record_printf("parryd flight record, intercept %llu\nprediction %s\nstart %.6f %s\n"
+                              "budget T_t %.6f T_e %.6f slack %.6f\n",
+                              static_cast<unsigned long long>(r.u), last_prediction_, t, r.text, r.y, r.z, r.x);
+            }
+            break;
+        case LogKind::kInterceptEnd:
+            std::snprintf(text, sizeof text, "intercept %llu %s (%s) after %.3f s, %.0f clamped setpoints t=%.3f",
+                          static_cast<unsigned long long>(r.u), outcome_name(r.a),
+                          control::cause_name(static_cast<control::Cause>(r.c)), r.x, r.y, t);
+            if (record_fd_ >= 0 && record_intercept_ == r.u) {
+                drain_samples(r.u);
+                record_printf("outcome %s %s duration %.6f clamped %.0f\n", outcome_name(r.a),
+                              control::cause_name(static_cast<control::Cause>(r.c)), r.x, r.y);
+                if (::fsync(record_fd_) != 0) emit(LogLevel::kError, "flight record: fsync failed");
+                ::close(record_fd_);
+                record_fd_ = -1;
+            }
+            break;
+    }
+    emit(r.level, text);
+}
+
+void LoggerModule::drain() {
+    // Predictions first (they cause the transitions), then transitions, then the control records.
+    LogRecord r;
+    while (perception_log_.try_pop(r)) write_record(r);
+    control::TransitionRecord t;
+    while (transitions_.try_pop(t)) write_transition(t);
+    while (control_log_.try_pop(r)) write_record(r);
+    drain_samples(~0ull);
+}
+
+}  // namespace parry::daemon

@@ -1,0 +1,59 @@
+#pragma once
+// The non-real-time logger/recorder/ctl module. Each Run() (paced by a 10 ms poll of the ctl
+// socket):
+//   * answers parryctl requests (status / stats / clear-fault) on the Unix datagram socket;
+//   * drains the preallocated SPSC rings of the control and perception modules and the state
+//     machine's transition log, writing each record to stderr as one journald-friendly line
+//     `parryd[PID]: <level> <message>`;
+//   * writes the per-intercept flight record DIR/intercept-NNNN.txt (prediction, budget,
+//     every streamed setpoint, outcome), fsync'ed when the intercept ends.
+// Only this thread does file and socket I/O besides the EGM socket of the control thread.
+#include <cstddef>
+#include <cstdint>
+
+#include "control/state_machine.hpp"
+#include "daemon/shared.hpp"
+
+namespace parry::daemon {
+
+class LoggerModule {
+public:
+    LoggerModule(SharedStatus& shared, control::TransitionLog& transitions, LogRing& control_log,
+                 LogRing& perception_log, SampleRing& samples);
+    ~LoggerModule();
+    LoggerModule(const LoggerModule&) = delete;
+    LoggerModule& operator=(const LoggerModule&) = delete;
+
+    // Binds the ctl socket (an existing socket file is replaced). False with `why` set.
+    [[nodiscard]] bool open_ctl(const char* path, char* why, std::size_t why_capacity);
+    // Where flight records go (nullptr: none). The directory must exist.
+    void set_record_dir(const char* dir) { record_dir_ = dir; }
+    void Run();
+    // Drains what is left (at shutdown).
+    void flush();
+
+    // Immediate line from any thread before the loop starts (init messages).
+    static void line(LogLevel level, const char* format, ...) __attribute__((format(printf, 2, 3)));
+
+private:
+    void serve_ctl();
+    void drain();
+    void write_record(const LogRecord& r);
+    void write_transition(const control::TransitionRecord& t);
+    void drain_samples(std::uint64_t up_to);
+    void record_printf(const char* format, ...) __attribute__((format(printf, 2, 3)));
+
+    SharedStatus& shared_;
+    control::TransitionLog& transitions_;
+    LogRing& control_log_;
+    LogRing& perception_log_;
+    SampleRing& samples_;
+    int ctl_fd_ = -1;
+    char ctl_path_[108] = {};
+    const char* record_dir_ = nullptr;
+    int record_fd_ = -1;
+    std::uint64_t record_intercept_ = 0;
+    char last_prediction_[160] = {};
+};
+
+}  // namespace parry::daemon

@@ -1,0 +1,135 @@
+#include "daemon/perception_input.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace parry::daemon {
+
+PerceptionInput::PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared)
+    : query_(query), commits_(commits), shared_(shared) {}
+
+PerceptionInput::~PerceptionInput() {
+    if (fd_ >= 0) ::close(fd_);
+}
+
+bool PerceptionInput::open(const char* path, char* why, std::size_t why_capacity) {
+    struct stat st {};
+    if (::stat(path, &st) != 0) {
+        std::snprintf(why, why_capacity, "%s: %s", path, std::strerror(errno));
+        return false;
+    }
+    fifo_ = S_ISFIFO(st.st_mode);
+    fd_ = ::open(path, (fifo_ ? O_RDWR : O_RDONLY) | O_NONBLOCK | O_CLOEXEC);
+    if (fd_ < 0) {
+        std::snprintf(why, why_capacity, "%s: %s", path, std::strerror(errno));
+        return false;
+    }
+    return true;
+}
+
+void PerceptionInput::note(LogLevel level, double now, const char* text) {
+    LogRecord r;
+    r.kind = LogKind::kText;
+    r.level = level;
+    r.time = now;
+    std::snprintf(r.text, sizeof r.text, "%s", text);
+    if (!log_.try_push(r)) ++dropped_;
+}
+
+void PerceptionInput::Run() {
+    if (fd_ < 0) {
+        const timespec pause{0, 10000000};
+        ::nanosleep(&pause, nullptr);
+        return;
+    }
+    pollfd p{fd_, POLLIN, 0};
+    if (fifo_) {
+        if (::poll(&p, 1, 10) <= 0) return;
+    }
+    char buffer[1024];
+    const ssize_t got = ::read(fd_, buffer, sizeof buffer);
+    if (got <= 0) {  // end of a regular file (or nothing yet): follow it
+        const timespec pause{0, 10000000};
+        ::nanosleep(&pause, nullptr);
+        return;
+    }
+    const double now = monotonic_now();
+    for (ssize_t i = 0; i < got; ++i) {
+        const char c = buffer[i];
+        if (c == '\n') {
+            line_[line_length_] = '\0';
+            handle_line(line_, now);
+            line_length_ = 0;
+        } else if (line_length_ + 1 < sizeof line_) {
+            line_[line_length_++] = c;
+        }
+    }
+}
+
+void PerceptionInput::handle_line(const char* line, double received_at) {
+    while (*line == ' ' || *line == '\t') ++line;
+    if (*line == '\0' || *line == '#') return;
+    double v[7];
+    if (std::strncmp(line, "path", 4) != 0 || (line[4] != ' ' && line[4] != '\t')) {
+        note(LogLevel::kWarning, received_at, "perception input: unknown line (want: path AGE PX PY PZ VX VY VZ)");
+        return;
+    }
+    const char* p = line + 4;
+    for (double& value : v) {
+        char* end = nullptr;
+        value = std::strtod(p, &end);
+        if (end == p || !std::isfinite(value)) {
+            note(LogLevel::kWarning, received_at, "perception input: a path line needs 7 finite numbers");
+            return;
+        }
+        p = end;
+    }
+    if (v[0] < 0.0) {
+        note(LogLevel::kWarning, received_at, "perception input: AGE must be >= 0");
+        return;
+    }
+    BallisticPath path;
+    path.p0 = Eigen::Vector3d(v[1], v[2], v[3]);
+    path.v0 = Eigen::Vector3d(v[4], v[5], v[6]);
+    const double t0 = monotonic_now();
+    const TableAnswer answer = query_.query_base(path);
+    const double t1 = monotonic_now();
+    shared_.query.record(static_cast<std::uint64_t>((t1 - t0) * 1e9));
+
+    InterceptCommit c;
+    c.serial = ++serial_;
+    c.status = answer.status;
+    c.trajectory_id = answer.trajectory_id;
+    c.outer_cell = answer.location.outer_cell;
+    c.inner_cell = answer.location.inner_cell;
+    c.observed_at = received_at - v[0];
+    c.received_at = received_at;
+    c.ball_at_shield = answer.status == AnswerStatus::kTrajectory ? answer.ball_at_shield_time : std::nan("");
+    c.T_d = v[0];
+    c.query_s = t1 - t0;
+
+    LogRecord r;
+    r.kind = LogKind::kPrediction;
+    r.level = LogLevel::kInfo;
+    r.time = received_at;
+    r.a = static_cast<std::uint8_t>(answer.status);
+    r.u = c.serial;
+    r.x = c.ball_at_shield;
+    r.y = c.query_s;
+    std::snprintf(r.text, sizeof r.text, "p0 %.3f %.3f %.3f v0 %.3f %.3f %.3f cells %d/%d trajectory %d", v[1], v[2],
+                  v[3], v[4], v[5], v[6], c.outer_cell, c.inner_cell,
+                  answer.status == AnswerStatus::kTrajectory ? static_cast<int>(c.trajectory_id) : -1);
+    if (!log_.try_push(r)) ++dropped_;
+    if (!commits_.try_push(c)) note(LogLevel::kWarning, received_at, "perception: commit ring full, prediction dropped");
+}
+
+}  // namespace parry::daemon

@@ -1,0 +1,49 @@
+#pragma once
+// The perception module's stand-in until the perception issue (camera, detection, fitting):
+// a non-real-time thread reads predicted ballistic paths as text lines from a FIFO or a file
+// and, for each, queries the table (constant time) and hands a small InterceptCommit to the
+// control thread through the SPSC CommitRing.
+//
+// Line protocol (one per line, '#' starts a comment, blank lines ignored):
+//   path AGE PX PY PZ VX VY VZ
+//     a ball observed AGE s ago (the detection delay T_d, >= 0) at P with velocity V, both in
+//     the robot's base frame (m, m/s); gravity is -9.81 m/s² along world z.
+// A FIFO is opened read-write so it never reports end of file; a regular file is followed like
+// `tail -f`. Run() is one poll of the input (up to 10 ms) and the lines it brought.
+#include <cstddef>
+
+#include "daemon/shared.hpp"
+#include "parry/table_query.hpp"
+
+namespace parry::daemon {
+
+class PerceptionInput {
+public:
+    PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared);
+    ~PerceptionInput();
+    PerceptionInput(const PerceptionInput&) = delete;
+    PerceptionInput& operator=(const PerceptionInput&) = delete;
+
+    // Opens the input (init time). False with `why` set when it cannot be opened.
+    [[nodiscard]] bool open(const char* path, char* why, std::size_t why_capacity);
+    void Run();
+
+    [[nodiscard]] LogRing& log() { return log_; }
+
+private:
+    void handle_line(const char* line, double received_at);
+    void note(LogLevel level, double now, const char* text);
+
+    const TableQuery& query_;
+    CommitRing& commits_;
+    SharedStatus& shared_;
+    LogRing log_;
+    int fd_ = -1;
+    bool fifo_ = false;
+    char line_[512] = {};
+    std::size_t line_length_ = 0;
+    std::uint32_t serial_ = 0;
+    std::uint64_t dropped_ = 0;
+};
+
+}  // namespace parry::daemon

@@ -1,0 +1,64 @@
+#include "daemon/shared.hpp"
+
+#include <time.h>
+
+#include <bit>
+#include <cstdio>
+
+namespace parry::daemon {
+
+double monotonic_now() {
+    timespec t{};
+    ::clock_gettime(CLOCK_MONOTONIC, &t);
+    return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+}
+
+void TimingStat::record(std::uint64_t ns) {
+    // Single writer: plain read-modify-write through relaxed loads and stores.
+    count_.store(count_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    if (ns < min_.load(std::memory_order_relaxed)) min_.store(ns, std::memory_order_relaxed);
+    if (ns > max_.load(std::memory_order_relaxed)) max_.store(ns, std::memory_order_relaxed);
+    int bin = ns <= 1 ? 0 : 63 - std::countl_zero(ns);
+    if (bin >= ctl::kHistogramBins) bin = ctl::kHistogramBins - 1;
+    bins_[bin].store(bins_[bin].load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+}
+
+void TimingStat::summarize(const char* name, ctl::TimingSummary& out) const {
+    std::snprintf(out.name, sizeof out.name, "%s", name);
+    std::uint64_t total = 0;
+    for (int i = 0; i < ctl::kHistogramBins; ++i) {
+        out.bins[i] = bins_[i].load(std::memory_order_relaxed);
+        total += out.bins[i];
+    }
+    out.count = total;
+    out.min_ns = total > 0 ? min_.load(std::memory_order_relaxed) : 0;
+    out.max_ns = max_.load(std::memory_order_relaxed);
+    out.median_ns = 0;
+    std::uint64_t seen = 0;
+    for (int i = 0; i < ctl::kHistogramBins && total > 0; ++i) {
+        if (2 * (seen + out.bins[i]) >= total) {
+            // Linear inside the median's bin [2^i, 2^(i+1)).
+            const double low = i == 0 ? 0.0 : static_cast<double>(1ull << i);
+            const double width = i == 0 ? 2.0 : low;
+            const double into = (0.5 * static_cast<double>(total) - static_cast<double>(seen)) /
+                                static_cast<double>(out.bins[i]);
+            out.median_ns = static_cast<std::uint64_t>(low + width * into);
+            if (out.median_ns < out.min_ns) out.median_ns = out.min_ns;
+            if (out.median_ns > out.max_ns) out.median_ns = out.max_ns;
+            break;
+        }
+        seen += out.bins[i];
+    }
+}
+
+const char* log_level_name(LogLevel level) {
+    switch (level) {
+        case LogLevel::kInfo: return "info";
+        case LogLevel::kNotice: return "notice";
+        case LogLevel::kWarning: return "warning";
+        case LogLevel::kError: return "error";
+    }
+    return "info";
+}
+
+}  // namespace parry::daemon

@@ -1,0 +1,109 @@
+#pragma once
+// What parryd's threads share, all preallocated before the loop starts:
+//   * the commit hand-off perception → control (SPSC ring of InterceptCommit),
+//   * the log hand-offs control → logger and perception → logger (SPSC rings of LogRecord),
+//     plus the setpoint samples control → logger for the flight record,
+//   * SharedStatus: counters and timing statistics written by one thread each (relaxed atomics)
+//     and read by the logger thread when it answers parryctl; the clear-fault handshake.
+// Firmware-grade: no allocation, no I/O.
+#include <atomic>
+#include <cstdint>
+
+#include "parry/ctl_protocol.hpp"
+#include "parry/spsc_ring.hpp"
+#include "parry/table_query.hpp"
+
+namespace parry::daemon {
+
+// Monotonic clock in s (CLOCK_MONOTONIC), the one clock of every module.
+[[nodiscard]] double monotonic_now();
+
+// One timing counter: a single writer thread records, any thread reads (relaxed atomics: a
+// reader may see a sample half-counted, never a torn value).
+class TimingStat {
+public:
+    void record(std::uint64_t ns);
+    void summarize(const char* name, ctl::TimingSummary& out) const;
+
+private:
+    std::atomic<std::uint64_t> count_{0};
+    std::atomic<std::uint64_t> min_{~0ull};
+    std::atomic<std::uint64_t> max_{0};
+    std::atomic<std::uint64_t> bins_[ctl::kHistogramBins] = {};
+};
+
+// What the perception side hands the control thread when it has a prediction to act on.
+struct InterceptCommit {
+    std::uint32_t serial = 0;             // 1, 2, ... per prediction
+    AnswerStatus status = AnswerStatus::kNoTunnel;
+    std::uint32_t trajectory_id = 0;      // valid with kTrajectory
+    std::int32_t outer_cell = -1;
+    std::int32_t inner_cell = -1;
+    double observed_at = 0.0;             // monotonic s: when the ball was at the observed point
+    double received_at = 0.0;             // monotonic s: when perception had the observation
+    double ball_at_shield = 0.0;          // path time (s after observed_at) the ball reaches the shield plane
+    double T_d = 0.0;                     // s, detection: observed_at → received_at
+    double query_s = 0.0;                 // s, the table query alone
+};
+using CommitRing = SpscRing<InterceptCommit, 8>;
+
+enum class LogLevel : std::uint8_t { kInfo, kNotice, kWarning, kError };
+[[nodiscard]] const char* log_level_name(LogLevel level);
+
+// (State transitions travel in the state machine's own TransitionLog ring.)
+enum class LogKind : std::uint8_t {
+    kText,            // text
+    kPrediction,      // perception: status in a, trajectory id in u, cells c/d, x = ball_at_shield, y = query s
+    kInterceptStart,  // control: u = intercept number, a = trajectory id, x = slack, y = T_t, z = T_e
+    kInterceptEnd,    // control: u = intercept number, a = outcome (0 completed, 1 fault, 2 aborted), c = cause, x = duration, y = clamps
+    kFault,           // control: c = cause, text
+};
+
+struct LogRecord {
+    LogKind kind = LogKind::kText;
+    LogLevel level = LogLevel::kInfo;
+    std::uint8_t a = 0, b = 0, c = 0, d = 0;
+    std::uint64_t u = 0;
+    double time = 0.0;  // monotonic s
+    double x = 0.0, y = 0.0, z = 0.0;
+    char text[96] = {};
+};
+using LogRing = SpscRing<LogRecord, 256>;
+
+// One streamed setpoint, for the flight record.
+struct SetpointSample {
+    std::uint64_t intercept = 0;
+    double time = 0.0;
+    double position[6] = {};
+    double velocity[6] = {};
+    double measured[6] = {};
+    bool clamped = false;
+};
+using SampleRing = SpscRing<SetpointSample, 1024>;
+
+struct SharedStatus {
+    double start_time = 0.0;
+    std::atomic<std::uint8_t> state{0};
+    std::atomic<std::uint8_t> fault_cause{0};
+    std::atomic<std::uint8_t> clear_blocker{0};
+    std::atomic<std::uint8_t> stream_phase{0};
+    std::atomic<std::uint64_t> cycles{0}, transitions{0}, committed{0}, skipped{0}, completed{0}, faults{0};
+    std::atomic<std::uint64_t> clamps{0}, log_dropped{0}, timeouts{0};
+    std::atomic<std::uint64_t> egm_received{0}, egm_replied{0}, egm_foreign{0}, egm_truncated{0};
+    std::atomic<std::uint64_t> egm_malformed{0}, egm_stale{0}, egm_send_errors{0};
+    // clear-fault handshake: the ctl side bumps clear_request; the control thread, on its next
+    // cycle, feeds clear_fault to the state machine and publishes clear_result then clear_ack.
+    std::atomic<std::uint32_t> clear_request{0};
+    std::atomic<std::uint32_t> clear_ack{0};
+    std::atomic<std::uint32_t> clear_result{0};  // ctl::Result
+    TimingStat egm_latency;   // control: EgmRobot received → EgmSensor sent
+    TimingStat egm_interval;  // control: between two received EgmRobot (jitter around 4 ms)
+    TimingStat cycle_work;    // control: the cycle's computation (after the wait)
+    TimingStat query;         // perception: one table query
+    TimingStat handover;      // observation received → committed by the control thread
+    std::atomic<bool> stop{false};
+    // Allocations on the loop threads after init (parryd's malloc interposer); nullptr: not counted.
+    std::uint64_t (*allocations_after_init)() = nullptr;
+};
+
+}  // namespace parry::daemon

@@ -1,0 +1,139 @@
+// parryctl: talks to a running parryd over its local Unix datagram socket
+// (include/parry/ctl_protocol.hpp).
+//
+//   parryctl [--socket PATH] [--timeout MS] status|stats|clear-fault
+//
+// Exit status: 0 ok, 1 parryd answered with an error (clear-fault refused, ...), 2 usage,
+// 3 no answer (parryd not running, wrong socket).
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "parry/ctl_protocol.hpp"
+
+namespace {
+
+int usage(const char* problem) {
+    std::fprintf(stderr, "parryctl: %s\nusage: parryctl [--socket PATH] [--timeout MS] status|stats|clear-fault\n",
+                 problem);
+    return 2;
+}
+
+void print_status(const parry::ctl::Response& r) {
+    std::printf("state %s", r.state);
+    if (r.fault_cause[0] != '\0') std::printf(" (fault: %s)", r.fault_cause);
+    std::printf("\nstream %s\nuptime %.3f s\ncycles %llu\ntransitions %llu\n", r.stream_phase, r.uptime_s,
+                static_cast<unsigned long long>(r.cycles), static_cast<unsigned long long>(r.transitions));
+    auto line = [](const char* name, std::uint64_t v) {
+        std::printf("%s %llu\n", name, static_cast<unsigned long long>(v));
+    };
+    line("intercepts-committed", r.intercepts_committed);
+    line("intercepts-completed", r.intercepts_completed);
+    line("intercepts-skipped", r.intercepts_skipped);
+    line("faults", r.faults);
+    line("safety-clamps", r.safety_clamps);
+    line("log-dropped", r.log_dropped);
+    line("allocations-after-init", r.allocations_after_init);
+    line("egm-received", r.egm_received);
+    line("egm-replied", r.egm_replied);
+    line("egm-timeouts", r.egm_timeouts);
+    line("egm-dropped-foreign", r.egm_dropped_foreign);
+    line("egm-dropped-truncated", r.egm_dropped_truncated);
+    line("egm-dropped-malformed", r.egm_dropped_malformed);
+    line("egm-stale-drained", r.egm_stale_drained);
+    line("egm-send-errors", r.egm_send_errors);
+}
+
+void print_stats(const parry::ctl::Response& r) {
+    std::printf("%-22s %10s %12s %12s %12s\n", "stage", "count", "min us", "median us", "max us");
+    for (int i = 0; i < r.timing_count && i < parry::ctl::kMaxTimings; ++i) {
+        const parry::ctl::TimingSummary& t = r.timings[i];
+        std::printf("%-22s %10llu %12.1f %12.1f %12.1f\n", t.name, static_cast<unsigned long long>(t.count),
+                    static_cast<double>(t.min_ns) / 1e3, static_cast<double>(t.median_ns) / 1e3,
+                    static_cast<double>(t.max_ns) / 1e3);
+    }
+    std::printf("histograms (log2 ns bins: [2^i, 2^(i+1)) ns: count)\n");
+    for (int i = 0; i < r.timing_count && i < parry::ctl::kMaxTimings; ++i) {
+        const parry::ctl::TimingSummary& t = r.timings[i];
+        std::printf("%s:", t.name);
+        for (int b = 0; b < parry::ctl::kHistogramBins; ++b) {
+            if (t.bins[b] != 0) std::printf(" %d:%llu", b, static_cast<unsigned long long>(t.bins[b]));
+        }
+        std::printf("\n");
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const char* socket_path = parry::ctl::kDefaultCtlSocket;
+    const char* command = nullptr;
+    int timeout_ms = 2000;
+    for (int i = 1; i < argc; ++i) {
+        if (std::strcmp(argv[i], "--socket") == 0 && i + 1 < argc) {
+            socket_path = argv[++i];
+        } else if (std::strcmp(argv[i], "--timeout") == 0 && i + 1 < argc) {
+            timeout_ms = std::atoi(argv[++i]);
+        } else if (command == nullptr && argv[i][0] != '-') {
+            command = argv[i];
+        } else {
+            return usage("unknown or incomplete argument");
+        }
+    }
+    if (command == nullptr) return usage("a command is required");
+    parry::ctl::Request request;
+    if (std::strcmp(command, "status") == 0) request.command = parry::ctl::Command::kStatus;
+    else if (std::strcmp(command, "stats") == 0) request.command = parry::ctl::Command::kStats;
+    else if (std::strcmp(command, "clear-fault") == 0) request.command = parry::ctl::Command::kClearFault;
+    else return usage("unknown command");
+
+    const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) {
+        std::fprintf(stderr, "parryctl: socket: %s\n", std::strerror(errno));
+        return 3;
+    }
+    // Autobind an abstract address so parryd can answer.
+    sockaddr_un self{};
+    self.sun_family = AF_UNIX;
+    if (::bind(fd, reinterpret_cast<const sockaddr*>(&self), sizeof(sa_family_t)) != 0) {
+        std::fprintf(stderr, "parryctl: bind: %s\n", std::strerror(errno));
+        return 3;
+    }
+    sockaddr_un server{};
+    server.sun_family = AF_UNIX;
+    if (std::strlen(socket_path) >= sizeof server.sun_path) return usage("socket path too long");
+    std::snprintf(server.sun_path, sizeof server.sun_path, "%s", socket_path);
+    if (::sendto(fd, &request, sizeof request, 0, reinterpret_cast<const sockaddr*>(&server), sizeof server) !=
+        static_cast<ssize_t>(sizeof request)) {
+        std::fprintf(stderr, "parryctl: %s: %s (is parryd running?)\n", socket_path, std::strerror(errno));
+        return 3;
+    }
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, timeout_ms) <= 0) {
+        std::fprintf(stderr, "parryctl: no answer from %s within %d ms\n", socket_path, timeout_ms);
+        return 3;
+    }
+    static parry::ctl::Response response;
+    const ssize_t got = ::recv(fd, &response, sizeof response, 0);
+    ::close(fd);
+    if (got != static_cast<ssize_t>(sizeof response) || response.magic != parry::ctl::kMagic ||
+        response.version != parry::ctl::kVersion) {
+        std::fprintf(stderr, "parryctl: malformed answer (parryd of another version?)\n");
+        return 3;
+    }
+    if (request.command == parry::ctl::Command::kStats) print_stats(response);
+    else print_status(response);
+    if (request.command == parry::ctl::Command::kClearFault) {
+        std::printf("clear-fault %s", parry::ctl::result_name(response.result));
+        if (response.clear_blocker[0] != '\0') std::printf(" (still: %s)", response.clear_blocker);
+        std::printf("\n");
+        return response.result == parry::ctl::Result::kOk || response.result == parry::ctl::Result::kNotInFault ? 0 : 1;
+    }
+    return response.result == parry::ctl::Result::kOk ? 0 : 1;
+}
