@@ -87,6 +87,7 @@ help:
 	@echo "make demo       build the default table and answer sample projectile queries"
 	@echo "make bench      run the benchmarks (query, IK, table build throughput)"
 	@echo "make table      build $(TABLE) from $(CELL)"
+	@echo "make deploy     install parryd, the cell and its table: HOST=user@box or DESTDIR=DIR"
 	@echo "make clean      remove $(BUILD)/"
 
 # ---- inner targets ----
