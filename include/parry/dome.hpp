@@ -131,6 +131,24 @@ struct BallisticPath {
     [[nodiscard]] Eigen::Vector3d velocity(double t) const { return v0 + gravity * t; }
 };
 
+// Real roots of a t^2 + b t + c = 0 (linear when a vanishes), in the numerically stable form;
+// returns how many it wrote. The path crosses a plane wherever such a quadratic is zero.
+[[nodiscard]] inline int quadratic_roots(double a, double b, double c, double roots[2]) {
+    if (std::abs(a) < 1e-12) {
+        if (std::abs(b) <= 1e-15) return 0;
+        roots[0] = -c / b;
+        return 1;
+    }
+    const double disc = b * b - 4.0 * a * c;
+    if (!(disc >= 0.0)) return 0;
+    const double s = std::sqrt(disc);
+    const double q = -0.5 * (b + (b >= 0.0 ? s : -s));
+    roots[0] = q / a;
+    if (q == 0.0) return 1;
+    roots[1] = c / q;
+    return 2;
+}
+
 struct BoxEntry {
     bool found = false;
     bool started_inside = false;  // p0 is already inside the box: no entry crossing exists
@@ -158,19 +176,7 @@ struct BoxEntry {
         const double qb = path.v0[a];
         const double qc = rel[a] - plane;
         double roots[2];
-        int root_count = 0;
-        if (std::abs(qa) < 1e-12) {
-            if (std::abs(qb) > 1e-15) roots[root_count++] = -qc / qb;
-        } else {
-            const double disc = qb * qb - 4.0 * qa * qc;
-            if (disc >= 0.0) {
-                // Numerically stable pair of roots.
-                const double s = std::sqrt(disc);
-                const double q = -0.5 * (qb + (qb >= 0.0 ? s : -s));
-                roots[root_count++] = q / qa;
-                if (q != 0.0) roots[root_count++] = qc / q;
-            }
-        }
+        const int root_count = quadratic_roots(qa, qb, qc, roots);
         for (int r = 0; r < root_count; ++r) {
             const double t = roots[r];
             if (!(t >= 0.0) || (best.found && t >= best.time)) continue;

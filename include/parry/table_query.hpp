@@ -40,18 +40,7 @@ struct TableAnswer {
     const double b = normal.dot(path.v0);
     const double c = normal.dot(path.p0 - point);
     double roots[2];
-    int count = 0;
-    if (std::abs(a) < 1e-12) {
-        if (std::abs(b) > 1e-15) roots[count++] = -c / b;
-    } else {
-        const double disc = b * b - 4.0 * a * c;
-        if (disc >= 0.0) {
-            const double s = std::sqrt(disc);
-            const double q = -0.5 * (b + (b >= 0.0 ? s : -s));
-            roots[count++] = q / a;
-            if (q != 0.0) roots[count++] = c / q;
-        }
-    }
+    const int count = quadratic_roots(a, b, c, roots);
     double best = std::numeric_limits<double>::quiet_NaN();
     for (int i = 0; i < count; ++i) {
         if (roots[i] >= t_min && !(roots[i] >= best)) best = roots[i];

@@ -56,6 +56,7 @@ TunnelPlanner::TunnelPlanner(const CellSetup& cell) : cell_(cell) {
     const Eigen::Isometry3d T_world_tool0 = cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home);
     home_plate_axes_ = T_world_tool0.linear();
     home_plate_center_ = T_world_tool0.translation() + cell.config.shield.offset * home_plate_axes_.col(2);
+    home_plate_clear_ = plate_clear_of_inner_dome(home_plate_center_, home_plate_axes_);
 }
 
 bool TunnelPlanner::home_covers(const domes::CoverageQuery& tunnel_query) const {
@@ -71,9 +72,13 @@ bool TunnelPlanner::home_covers(const domes::CoverageQuery& tunnel_query) const 
     const double quarter = 0.5 * std::numbers::pi;
     double roll = std::atan2(query.axis.cross(reference).dot(u), reference.dot(u));
     roll -= quarter * std::floor(roll / quarter);  // the square repeats every quarter turn
-    if (!domes::tunnel_coverage_at_roll(query, roll).covered) return false;
-    const geom::Shape plate = geom::rectangle(home_plate_center_, home_plate_axes_, 0.5 * cell_.config.shield.side,
-                                              0.5 * cell_.config.shield.side);
+    return domes::tunnel_coverage_at_roll(query, roll).covered;
+}
+
+bool TunnelPlanner::plate_clear_of_inner_dome(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes) const {
+    // The ball must meet the plate before it touches D_i: plate and D_i a ball apart.
+    const double half_side = 0.5 * cell_.config.shield.side;
+    const geom::Shape plate = geom::rectangle(center, axes, half_side, half_side);
     const geom::Shape inner_dome = geom::box(cell_.inner.center, Eigen::Matrix3d::Identity(), cell_.inner.half);
     return geom::distance(plate, inner_dome) >= cell_.config.ball_radius;
 }
@@ -114,14 +119,12 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
     coverage.ball_radius = config.ball_radius;
     coverage.position_tolerance = config.planner.pose_tolerance_position;
     coverage.angle_tolerance = config.planner.pose_tolerance_angle;
-    if (home_covers(coverage)) {
+    if (home_plate_clear_ && home_covers(coverage)) {
         result.covered_at_home = true;
         result.trajectory = stay_at_home();
         return result;
     }
 
-    const geom::Shape inner_dome =
-        geom::box(cell_.inner.center, Eigen::Matrix3d::Identity(), cell_.inner.half);
     const int target_count = config.domes.targets_per_tunnel;
     std::vector<Target> targets;
     for (int k = 0; k < target_count; ++k) {
@@ -136,10 +139,7 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
         target.plate_axes.col(1) = covered.plate_v;
         target.plate_axes.col(2) = -tunnel.axis;
         if (target.plate_axes.determinant() < 0.0) target.plate_axes.col(1) = -covered.plate_v;
-        // The ball must meet the plate before it touches D_i: plate and D_i a ball apart.
-        const geom::Shape plate = geom::rectangle(target.plate_center, target.plate_axes,
-                                                  0.5 * config.shield.side, 0.5 * config.shield.side);
-        if (geom::distance(plate, inner_dome) < config.ball_radius) continue;
+        if (!plate_clear_of_inner_dome(target.plate_center, target.plate_axes)) continue;
         targets.push_back(target);
     }
     result.covering_targets = static_cast<int>(targets.size());

@@ -41,12 +41,14 @@ private:
     // A tunnel the shield covers without moving gets a trajectory that stays at home.
     [[nodiscard]] bool home_covers(const domes::CoverageQuery& tunnel_query) const;
     [[nodiscard]] TrajectoryData stay_at_home() const;
+    [[nodiscard]] bool plate_clear_of_inner_dome(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes) const;
 
     const CellSetup& cell_;
     RestToRestProfiles profiles_;
     SegmentCheckSettings segment_settings_;
     Eigen::Vector3d home_plate_center_ = Eigen::Vector3d::Zero();  // world, front face
     Eigen::Matrix3d home_plate_axes_ = Eigen::Matrix3d::Identity();  // world: u, v, normal
+    bool home_plate_clear_ = false;  // the home plate is a ball's width outside D_i
 };
 
 }  // namespace parry::plan
