@@ -19,9 +19,13 @@ DEMO_QUERIES ?= 20
 # Packages this project needs, one Debian name each; `make deps` installs the missing ones.
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
                 liburdfdom-headers-dev libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev \
-                rt-tests protobuf-compiler libprotobuf-dev
+                rt-tests protobuf-compiler libprotobuf-dev libopencv-dev libmujoco-dev libompl-dev \
+                libegl-dev libosmesa6-dev
 # toml++ is used header-only in noexcept mode (cell_config_toml.hpp), so firmware can share it.
 PKGS := eigen3 urdfdom libpng zlib
+# Host tools and tests only (never the firmware): OpenCV (calibration; the test oracle for
+# triangulation), OMPL (the planner baselines), MuJoCo (the simulated cell; it ships no .pc file).
+HOST_PKGS := opencv4 ompl
 
 # Evaluated once per make run. The outer targets below run `deps` first and then re-enter make,
 # so a fresh machine never parses these before the packages exist.
@@ -29,6 +33,11 @@ PKGS := eigen3 urdfdom libpng zlib
 # (/usr/include itself is dropped: making it -isystem would break the C++ headers' #include_next.)
 PKG_CFLAGS := $(patsubst -I%,-isystem %,$(filter-out -I/usr/include,$(foreach f,$(shell pkg-config --cflags $(PKGS) 2>/dev/null),$(if $(filter -I%,$(f)),-I$(realpath $(patsubst -I%,%,$(f))),$(f)))))
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+# OMPL's .pc adds -std=c++14 (dropped) and names boost .so files that Debian ships only with the
+# -dev packages; libompl.so carries its own dependencies, so -lompl is all it needs. Of OpenCV's
+# 55 libraries only the three we call are linked.
+HOST_PKG_CFLAGS := $(patsubst -I%,-isystem %,$(filter-out -I/usr/include -std=%,$(shell pkg-config --cflags $(HOST_PKGS) 2>/dev/null)))
+HOST_PKG_LIBS   := -lopencv_calib3d -lopencv_imgproc -lopencv_core -lompl -lmujoco
 
 WARNINGS   := -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wdouble-promotion \
               -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
@@ -36,8 +45,8 @@ CXXSTD     := -std=c++20
 OPT        ?= -O2 -g
 CPPFLAGS   := -Iinclude -MMD -MP
 # Eigen's allocation checks are assertions: keep them alive (no NDEBUG) so tests can trip them.
-HOST_FLAGS := $(CXXSTD) $(OPT) $(WARNINGS) $(PKG_CFLAGS) -pthread
-FW_FLAGS   := $(HOST_FLAGS) -fno-exceptions -fno-rtti
+FW_FLAGS   := $(CXXSTD) $(OPT) $(WARNINGS) $(PKG_CFLAGS) -pthread -fno-exceptions -fno-rtti
+HOST_FLAGS := $(CXXSTD) $(OPT) $(WARNINGS) $(PKG_CFLAGS) $(HOST_PKG_CFLAGS) -pthread
 
 SRC_SOURCES   := $(shell find src -name '*.cpp' 2>/dev/null | sort)
 SRC_MAIN      := src/parryd_main.cpp
@@ -155,7 +164,7 @@ $(TOOL_LIB): $(call obj,$(TOOL_LIB_SRCS))
 
 define tool_binary
 $(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(1)))): $(call obj,$(1)) $(TOOL_LIB)
-	$$(CXX) $$(HOST_FLAGS) $$^ -o $$@ $$(PKG_LIBS)
+	$$(CXX) $$(HOST_FLAGS) $$^ -o $$@ $$(PKG_LIBS) $$(HOST_PKG_LIBS)
 endef
 $(foreach m,$(TOOL_MAINS),$(eval $(call tool_binary,$(m))))
 
@@ -168,7 +177,7 @@ $(BUILD)/parryd: $(call obj,$(SRC_MAIN)) $(FIRMWARE_LIB)
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
-	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(TEST_EXTRA_LIBS) -lgtest -lgtest_main
+	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) $(TEST_EXTRA_LIBS) -lgtest -lgtest_main
 
 # ---- test-only protobuf peer: egm_codec_test checks our EGM codec against libprotobuf ----
 # The firmware never links libprotobuf; only build/tests/egm_codec does.
@@ -195,7 +204,7 @@ $(BUILD)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
 
 $(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
-	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) -lbenchmark
+	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) -lbenchmark
 
 clean:
 	rm -rf $(BUILD)
