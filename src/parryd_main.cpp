@@ -4,14 +4,18 @@
 //       start-up only: config, cell hash, table validation (A/B fallback), then exit
 //   parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]
 //          [--record DIR] [--socket PATH] [--dev] [--alloc-probe]
-//       the daemon: init (config, cell hash, table, EGM link, preallocated modules, mlockall,
-//       SCHED_FIFO + CPU affinity), then three threads —
+//       the daemon: init (config, cell hash, table, EGM link, CAN bus, preallocated modules,
+//       mlockall, SCHED_FIFO + CPU affinity from [realtime]), then the threads —
 //         control    (RT, paced by EGM)   ControlModule::Run()
+//         CAN        (RT, 100 Hz)         CanModule::Run()          [when the bus is up]
 //         perception (RT, paced by input) PerceptionInput::Run()   [only with --observations]
-//         logger     (non-RT)             LoggerModule::Run(): log lines, flight records, parryctl
-//       until SIGINT/SIGTERM. Without --dev, missing real-time privileges refuse the start;
-//       with --dev they are warnings. --alloc-probe (tests) makes the logger thread allocate once
-//       after init, to show the allocation guard trips.
+//         logger     (non-RT)             LoggerModule::Run(): log lines, flight records, parryctl,
+//                                         table re-verification, systemd notifications
+//       until SIGINT/SIGTERM. In production mode ([realtime] mode, the default) missing real-time
+//       privileges refuse the start; in development mode (mode = "development" or --dev) they
+//       are warnings. A [can] bus marked required refuses the start when it cannot be opened; an
+//       optional one is a warning and parryd runs without it. --alloc-probe (tests) makes the
+//       logger thread allocate once after init, to show the allocation guard trips.
 // Exit status: 0 clean, 1 init failed, 2 usage, 3 an allocation happened on a loop thread.
 #include <pthread.h>
 #include <signal.h>
@@ -21,11 +25,13 @@
 #include <cstring>
 #include <type_traits>
 
+#include "can/can_module.hpp"
 #include "daemon/alloc_guard.inc"
 #include "daemon/control_module.hpp"
 #include "daemon/logger_module.hpp"
 #include "daemon/perception_input.hpp"
 #include "daemon/realtime.hpp"
+#include "daemon/systemd_notify.hpp"
 #include "parry/cell_config_toml.hpp"
 #include "parry/cell_hash.hpp"
 #include "parry/ctl_protocol.hpp"
@@ -44,6 +50,8 @@ parry::TableView g_table;
 parry::EgmLink g_link;
 parry::daemon::SharedStatus g_shared;
 parry::daemon::CommitRing g_commits;
+parry::daemon::ThrowResultRing g_throw_results;
+parry::daemon::SystemdNotifier g_systemd;
 
 int usage(const char* problem) {
     std::fprintf(stderr,
@@ -149,7 +157,24 @@ int main(int argc, char** argv) {
     LoggerModule::line(LogLevel::kInfo, "EGM: listening on %s:%u for robot %s, lookahead %.3f s, watchdog %d cycles",
                        g_cell.egm.listen_address, g_link.local_port(), g_cell.egm.robot_address, g_cell.egm.lookahead,
                        g_cell.egm.watchdog_cycles);
-    LoggerModule::line(LogLevel::kWarning, "CAN: not opened (TODO issue 3 section 4); enable taken as present");
+    if (g_cell.realtime.mode == parry::RunMode::kDevelopment) dev = true;
+    char why[256] = "";
+    static parry::daemon::CanModule can(g_cell.can, g_shared, g_throw_results);
+    if (const parry::can::LinkResult opened = can.open(why, sizeof why); !opened.ok()) {
+        if (g_cell.can.required) {
+            LoggerModule::line(LogLevel::kError, "%s: [can] required = true: refusing to start", why);
+            return 1;
+        }
+        LoggerModule::line(LogLevel::kWarning, "%s: [can] is optional: running without the bus, enable taken as present",
+                           why);
+    } else {
+        LoggerModule::line(LogLevel::kInfo, "CAN: %s open, enable timeout %.3f s", g_cell.can.interface,
+                           g_cell.can.enable_timeout);
+    }
+    if (!g_systemd.init(why, sizeof why)) {
+        LoggerModule::line(LogLevel::kError, "systemd: %s", why);
+        return 1;
+    }
 
     parry::daemon::ControlConfig control_config;
     control_config.home = g_cell.robot.home;
@@ -157,12 +182,17 @@ int main(int argc, char** argv) {
     control_config.lookahead = g_cell.egm.lookahead;
     control_config.egm_lag = g_cell.egm.lookahead;
     control_config.watchdog_cycles = g_cell.egm.watchdog_cycles;
-    static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_shared);
+    control_config.cycle_budget = g_cell.realtime.cycle_budget;
+    control_config.perception_timeout = g_cell.realtime.perception_timeout;
+    control_config.can_enable_timeout = g_cell.can.enable_timeout;
+    static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_throw_results, g_shared);
     static parry::TableQuery query(g_table);
     static parry::daemon::PerceptionInput perception(query, g_commits, g_shared);
     static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(), perception.log(),
                                               control.samples());
-    char why[256] = "";
+    logger.add_log(can.log());
+    logger.watch_table(g_table, hash, g_cell.realtime.table_check_period);
+    logger.set_notifier(g_systemd);
     if (observations != nullptr && !perception.open(observations, why, sizeof why)) {
         LoggerModule::line(LogLevel::kError, "observations: %s", why);
         return 1;
@@ -194,7 +224,7 @@ int main(int argc, char** argv) {
     struct Started {
         pthread_t thread{};
         bool running = false;
-    } threads[3];
+    } threads[4];
     bool refuse = false;
     auto start = [&](Started& s, void* (*body)(void*), void* module, const parry::daemon::ThreadSpec& spec) {
         bool rt_ok = true;
@@ -214,17 +244,25 @@ int main(int argc, char** argv) {
             }
         }
     };
-    start(threads[0], &loop_body<parry::daemon::LoggerModule>, &logger, parry::daemon::kLoggerThread);
-    if (!refuse) start(threads[1], &loop_body<parry::daemon::ControlModule>, &control, parry::daemon::kControlThread);
+    const parry::RealtimeConfig& rt = g_cell.realtime;
+    start(threads[0], &loop_body<parry::daemon::LoggerModule>, &logger, parry::daemon::logger_thread_spec(rt));
+    if (!refuse)
+        start(threads[1], &loop_body<parry::daemon::ControlModule>, &control, parry::daemon::control_thread_spec(rt));
+    if (!refuse && can.is_open())
+        start(threads[2], &loop_body<parry::daemon::CanModule>, &can, parry::daemon::can_thread_spec(rt));
     if (!refuse && observations != nullptr)
-        start(threads[2], &loop_body<parry::daemon::PerceptionInput>, &perception, parry::daemon::kPerceptionThread);
+        start(threads[3], &loop_body<parry::daemon::PerceptionInput>, &perception,
+              parry::daemon::perception_thread_spec(rt));
     if (!refuse) {
-        LoggerModule::line(LogLevel::kNotice, "running: control, %s, logger threads; ctl socket %s%s",
+        LoggerModule::line(LogLevel::kNotice, "running: control, %s, %s, logger threads; ctl socket %s%s",
+                           can.is_open() ? "CAN" : "no CAN",
                            observations != nullptr ? "perception (test input)" : "no perception", socket_path,
                            dev ? " (development mode)" : "");
+        (void)g_systemd.notify("READY=1");
         int received = 0;
         sigwait(&signals, &received);
         LoggerModule::line(LogLevel::kNotice, "signal %d: stopping", received);
+        (void)g_systemd.notify("STOPPING=1");
     }
     g_shared.stop.store(true);
     for (Started& s : threads) {

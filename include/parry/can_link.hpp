@@ -11,6 +11,7 @@
 #include <net/if.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -25,6 +26,7 @@ enum class LinkStatus : unsigned char {
     kNoSuchInterface,  // the kernel has CAN, but no interface of that name (is it up? can-up.sh)
     kSocketError,      // socket() failed otherwise (errno)
     kBindError,        // bind() failed (errno)
+    kConnectError,     // a unix: test bus: connect() failed (errno; is its peer listening?)
     kTimeout,          // nothing to read within the timeout
     kClosed,           // the peer closed (read returned 0)
     kBadSize,          // a datagram that is not exactly one struct can_frame
@@ -40,6 +42,7 @@ enum class LinkStatus : unsigned char {
         case LinkStatus::kNoSuchInterface: return "no such CAN interface";
         case LinkStatus::kSocketError: return "cannot create CAN socket";
         case LinkStatus::kBindError: return "cannot bind CAN socket";
+        case LinkStatus::kConnectError: return "cannot connect to the unix: test bus";
         case LinkStatus::kTimeout: return "timeout";
         case LinkStatus::kClosed: return "peer closed";
         case LinkStatus::kBadSize: return "datagram is not one CAN frame";
@@ -92,6 +95,46 @@ struct OpenResult {
     }
     r.fd = fd;
     return r;
+}
+
+// The prefix of a test-bus interface name: "unix:PATH" is an AF_UNIX SOCK_SEQPACKET socket at
+// PATH that carries one struct can_frame per datagram, like a raw CAN socket. Only the opening
+// differs from a real bus; every frame goes through the same send_frame()/receive_frame().
+inline constexpr const char kTestBusPrefix[] = "unix:";
+
+[[nodiscard]] inline bool is_test_bus(const char* interface) {
+    return interface != nullptr && std::strncmp(interface, kTestBusPrefix, sizeof kTestBusPrefix - 1) == 0;
+}
+
+// Connects to the listening test bus at `path`. Non-blocking, close-on-exec.
+[[nodiscard]] inline OpenResult open_test_bus(const char* path) {
+    OpenResult r;
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    if (path == nullptr || path[0] == '\0' || std::strlen(path) >= sizeof address.sun_path) {
+        r.result = {LinkStatus::kBadName, 0};
+        return r;
+    }
+    std::memcpy(address.sun_path, path, std::strlen(path) + 1);
+    const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (fd < 0) {
+        r.result = {LinkStatus::kSocketError, errno};
+        return r;
+    }
+    if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+        const int e = errno;
+        ::close(fd);
+        r.result = {LinkStatus::kConnectError, e};
+        return r;
+    }
+    r.fd = fd;
+    return r;
+}
+
+// A [can] interface: "unix:PATH" is the test bus, anything else a SocketCAN interface.
+[[nodiscard]] inline OpenResult open_can_interface(const char* interface) {
+    if (is_test_bus(interface)) return open_test_bus(interface + sizeof kTestBusPrefix - 1);
+    return open_can_raw(interface);
 }
 
 // Writes one frame (one datagram of CAN_MTU bytes). A non-blocking fd whose queue is full

@@ -123,6 +123,41 @@ struct EgmConfig {
     int receive_buffer_bytes = 2048;
 };
 
+// [can]: the SocketCAN link to the cell's safety PLC (board/parry.dbc). Not part of cell_hash().
+inline constexpr int kCanInterfaceCapacity = 108;  // a unix: test-bus path (sun_path) or an interface name
+struct CanConfig {
+    // "can0"-style interface name, or "unix:PATH": an AF_UNIX SOCK_SEQPACKET socket carrying one
+    // struct can_frame per datagram (the test bus; the frame code is the same as on a real bus).
+    char interface[kCanInterfaceCapacity] = "can0";
+    // false: a missing bus (no CAN in the kernel, no such interface) is a warning and parryd runs
+    // without it, enable taken as present. true: parryd refuses to start without the bus. Either
+    // way, once the bus is open the PLC's enable frame is required and its e-stop obeyed.
+    bool required = false;
+    // s without a valid PARRY_COMMAND frame before the enable counts as lost (fault).
+    double enable_timeout = 0.1;
+};
+
+// [realtime]: scheduling of parryd's threads and the control cycle's watchdogs. Not hashed.
+enum class RunMode : std::uint8_t {
+    kProduction = 0,   // missing real-time privileges (mlockall, SCHED_FIFO, affinity) refuse the start
+    kDevelopment = 1,  // they are warnings (also parryd --dev)
+};
+struct RealtimeConfig {
+    RunMode mode = RunMode::kProduction;
+    int control_priority = 80;     // SCHED_FIFO 1..99
+    int perception_priority = 70;  // SCHED_FIFO 1..99
+    int control_cpu = -1;          // CPU index; -1: the last online CPU
+    int perception_cpu = 0;        // CPU index; -1: the last online CPU
+    int logger_cpu = 0;            // CPU index, SCHED_OTHER; -1: the last online CPU
+    // s: the control cycle's own work (EgmRobot received to EgmSensor sent) above this is an
+    // overrun and trips the cycle-overrun watchdog. Half the 4 ms EGM period by default.
+    double cycle_budget = 0.002;
+    // s without a camera frame while TRACKING before the perception watchdog trips.
+    double perception_timeout = 0.1;
+    // s between two re-verifications of the mapped table's checksums (logger thread, not RT).
+    double table_check_period = 1.0;
+};
+
 struct CellConfig {
     char name[64] = {};
     RobotConfig robot;
@@ -135,6 +170,8 @@ struct CellConfig {
     CollisionConfig collision;
     PlannerConfig planner;
     EgmConfig egm;  // not hashed
+    CanConfig can;  // not hashed
+    RealtimeConfig realtime;  // not hashed
 };
 
 }  // namespace parry

@@ -11,10 +11,10 @@
 // The rules, briefly (the first violation found is reported; `out` is written only on kOk):
 //   * the file must be TOML; syntax errors come with line and column;
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
-//     silently). Exception: the reserved sections [camera] and [can] are accepted with any
+//     silently). Exception: the reserved section [camera] is accepted with any
 //     content and not read yet, so a cell.toml written for a later firmware still loads here;
 //   * every key is required except those with a default ([collision], [planner] and [egm] keys,
-//     [[obstacles]], the reserved sections); types are checked (an integer is accepted where a
+//     [[obstacles]], [can], [realtime], the reserved section); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
 //   * cross-checks: robot.limits.lower < upper, robot.home within the limits, the inner dome
@@ -141,6 +141,15 @@ inline constexpr int kMaxTargetsPerTunnel = 64;
 inline constexpr Range kEgmLookahead{0.0, 0.2, false, false, "s"};
 // 250 cycles of 4 ms = 1 s, the controller's own \CommTimeout (egm.md §2.6): ours must trip first.
 inline constexpr int kMaxEgmWatchdogCycles = 250;
+// [can]: the PLC sends its command every 20 ms (board/parry.dbc); 1 s without one is far too long.
+inline constexpr Range kCanEnableTimeout{0.02, 1.0, false, false, "s"};
+// [realtime]
+inline constexpr const char* kRunModeNames[] = {"production", "development"};
+inline constexpr int kMaxCpuIndex = 1023;
+// A cycle's work must fit in the 4 ms EGM period.
+inline constexpr Range kCycleBudget{0.0, 0.004, true, false, "s"};
+inline constexpr Range kPerceptionTimeout{0.0, 1.0, true, false, "s"};
+inline constexpr Range kTableCheckPeriod{0.0, 3600.0, true, false, "s"};
 
 enum class Need : std::uint8_t { kRequired, kOptional };
 
@@ -541,18 +550,19 @@ public:
     bool read_cell(const toml::table& root, CellConfig& cell) {
         static constexpr const char* kKeys[] = {"name",    "robot",     "shield",    "protected_object",
                                                 "domes",   "ball",      "obstacles", "collision",
-                                                "planner", "egm",       "camera",    "can"};
+                                                "planner", "egm",       "camera",    "can",
+                                                "realtime"};
         if (!check_keys(root, "", kKeys, count_of(kKeys), "the top level")) return false;
         if (!identifier(root, "", "name", cell.name, sizeof cell.name)) return false;
-        // Reserved for later issues: accepted, must be tables, not read yet.
-        for (const char* reserved : {"camera", "can"}) {
+        // Reserved for a later issue: accepted, must be a table, not read yet.
+        for (const char* reserved : {"camera"}) {
             const toml::table* ignored = nullptr;
             if (!table(root, "", reserved, Need::kOptional, ignored)) return false;
         }
         return read_robot(root, cell.robot) && read_shield(root, cell.shield) && read_ball(root, cell) &&
                read_protected_object(root, cell.protected_object) && read_domes(root, cell) &&
                read_obstacles(root, cell) && read_collision(root, cell.collision) && read_planner(root, cell) &&
-               read_egm(root, cell.egm);
+               read_egm(root, cell.egm) && read_can(root, cell.can) && read_realtime(root, cell.realtime);
     }
 
     // [egm]: optional, and so is each key (defaults in EgmConfig). Not part of cell_hash().
@@ -572,6 +582,62 @@ public:
                        Need::kOptional) &&
                integer(*t, "egm", "receive_buffer_bytes", kEgmMinReceiveBufferBytes, kEgmMaxReceiveBufferBytes,
                        egm.receive_buffer_bytes, Need::kOptional);
+    }
+
+    // [can]: optional, every key too (defaults in CanConfig). Not part of cell_hash().
+    bool read_can(const toml::table& root, CanConfig& can) {
+        can = CanConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "can", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {"interface", "required", "enable_timeout"};
+        if (!check_keys(*t, "can", kKeys, count_of(kKeys), "[can]")) return false;
+        if (t->get("interface") != nullptr) {
+            std::string_view name;
+            std::uint32_t line = 0;
+            if (!string(*t, "can", "interface", name, line)) return false;
+            const bool test_bus = name.substr(0, 5) == "unix:";
+            // A kernel interface name is at most IFNAMSIZ - 1 = 15 characters.
+            const std::size_t limit = test_bus ? sizeof can.interface - 1 : 15;
+            if (name.size() <= (test_bus ? 5u : 0u) || name.size() > limit) {
+                return fail(ConfigStatus::kOutOfRange, line,
+                            "can.interface = \"%.*s\" is not an interface name (1 to 15 characters, e.g. \"can0\") "
+                            "or \"unix:PATH\" (a test bus, PATH up to %zu characters)",
+                            static_cast<int>(name.size() > 64 ? 64 : name.size()), name.data(),
+                            sizeof can.interface - 6);
+            }
+            std::memcpy(can.interface, name.data(), name.size());
+            can.interface[name.size()] = '\0';
+        }
+        return boolean(*t, "can", "required", can.required, Need::kOptional) &&
+               number(*t, "can", "enable_timeout", kCanEnableTimeout, can.enable_timeout, Need::kOptional);
+    }
+
+    // [realtime]: optional, every key too (defaults in RealtimeConfig). Not part of cell_hash().
+    bool read_realtime(const toml::table& root, RealtimeConfig& rt) {
+        rt = RealtimeConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "realtime", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {"mode",        "control_priority", "perception_priority",
+                                                "control_cpu", "perception_cpu",   "logger_cpu",
+                                                "cycle_budget", "perception_timeout", "table_check_period"};
+        if (!check_keys(*t, "realtime", kKeys, count_of(kKeys), "[realtime]")) return false;
+        if (t->get("mode") != nullptr) {
+            int mode = 0;
+            if (!choice(*t, "realtime", "mode", kRunModeNames, count_of(kRunModeNames), mode)) return false;
+            rt.mode = static_cast<RunMode>(mode);
+        }
+        return integer(*t, "realtime", "control_priority", 1, 99, rt.control_priority, Need::kOptional) &&
+               integer(*t, "realtime", "perception_priority", 1, 99, rt.perception_priority, Need::kOptional) &&
+               integer(*t, "realtime", "control_cpu", -1, kMaxCpuIndex, rt.control_cpu, Need::kOptional) &&
+               integer(*t, "realtime", "perception_cpu", -1, kMaxCpuIndex, rt.perception_cpu, Need::kOptional) &&
+               integer(*t, "realtime", "logger_cpu", -1, kMaxCpuIndex, rt.logger_cpu, Need::kOptional) &&
+               number(*t, "realtime", "cycle_budget", kCycleBudget, rt.cycle_budget, Need::kOptional) &&
+               number(*t, "realtime", "perception_timeout", kPerceptionTimeout, rt.perception_timeout,
+                      Need::kOptional) &&
+               number(*t, "realtime", "table_check_period", kTableCheckPeriod, rt.table_check_period,
+                      Need::kOptional);
     }
 
     bool read_robot(const toml::table& root, RobotConfig& robot) {

@@ -11,7 +11,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 1;
+inline constexpr std::uint32_t kVersion = 2;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -53,7 +53,7 @@ struct TimingSummary {
     std::uint64_t bins[kHistogramBins] = {};
 };
 
-inline constexpr int kMaxTimings = 6;
+inline constexpr int kMaxTimings = 10;
 inline constexpr int kNameCapacity = 24;
 
 struct Response {
@@ -85,6 +85,17 @@ struct Response {
     std::uint64_t egm_dropped_malformed = 0;
     std::uint64_t egm_stale_drained = 0;
     std::uint64_t egm_send_errors = 0;
+    std::uint64_t cycle_overruns = 0;       // control cycles whose work exceeded [realtime] cycle_budget
+    std::uint32_t table_valid = 1;          // 0 once a re-verification of the mapped table failed
+    std::uint32_t can_open = 0;             // 1: the CAN bus is up
+    std::uint64_t table_checks = 0;         // re-verifications done
+    // CAN counters
+    std::uint64_t can_received = 0;
+    std::uint64_t can_invalid = 0;          // frames failing the id/DLC/checksum checks
+    std::uint64_t can_repeated = 0;         // PARRY_COMMAND with a repeated counter (stuck sender)
+    std::uint64_t can_lost = 0;             // PARRY_COMMAND frames missing by the counter
+    std::uint64_t can_sent = 0;
+    std::uint64_t can_send_errors = 0;
     // stats
     std::int32_t timing_count = 0;
     std::int32_t reserved2 = 0;

@@ -84,7 +84,11 @@ bool StateMachine::fault_condition(const CycleInputs& in, Cause& cause) const {
     const bool in_fault = state_ == State::kFault;
     auto was = [&](Cause c) { return in_fault && fault_cause_ == c; };
     if (in.estop) { cause = Cause::kEstop; return true; }
-    if (!in.can_enabled) { cause = Cause::kCanEnableLost; return true; }
+    // Before the first enable (BOOT) its absence only keeps parryd in BOOT; once running, losing it is a fault.
+    if (!in.can_enabled && (state_ != State::kBoot || was(Cause::kCanEnableLost))) {
+        cause = Cause::kCanEnableLost;
+        return true;
+    }
     if (!in.table_valid) { cause = Cause::kTableInvalid; return true; }
     if ((moving || was(Cause::kRobotNotReady)) && !in.robot.ready()) { cause = Cause::kRobotNotReady; return true; }
     if (egm_armed_ && egm_silent_ >= config_.egm_silent_cycles) { cause = Cause::kEgmWatchdog; return true; }
@@ -132,7 +136,7 @@ bool StateMachine::step(const CycleInputs& in) {
 
     switch (state_) {
         case State::kBoot:
-            if (in.table_valid && in.at_home) {
+            if (in.table_valid && in.at_home && in.can_enabled) {
                 transition(State::kIdle, Cause::kBootComplete, in.now);
                 return true;
             }

@@ -104,7 +104,7 @@ struct CycleInputs {
     bool egm_received = false;          // an EgmRobot arrived this cycle
     bool cycle_overrun = false;         // the previous cycle missed its deadline
     bool table_valid = false;
-    bool can_enabled = false;           // enable frame present and fresh (or CAN marked optional)
+    bool can_enabled = false;           // enable present and fresh (or no bus, CAN optional); BOOT waits for it
     bool estop = false;
     bool at_home = false;               // measured joints are at home
     bool ball_tracked = false;          // perception holds a ball track

@@ -1,6 +1,8 @@
 #include "daemon/control_module.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 
 namespace parry::daemon {
@@ -10,18 +12,19 @@ control::StateMachineConfig machine_config(const ControlConfig& c) {
     control::StateMachineConfig m;
     m.egm_silent_cycles = c.watchdog_cycles;
     m.hold_time = c.hold_time;
-    m.perception_timeout = 0.1;
+    m.perception_timeout = c.perception_timeout;
     return m;
 }
 std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
 }  // namespace
 
 ControlModule::ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,
-                             SharedStatus& shared)
+                             ThrowResultRing& throw_results, SharedStatus& shared)
     : config_(config),
       link_(link),
       table_(table),
       commits_(commits),
+      throw_results_(throw_results),
       shared_(shared),
       machine_(machine_config(config)),
       streamer_(config.lookahead, config.home),
@@ -34,8 +37,37 @@ void ControlModule::push_log(const LogRecord& record) {
     if (!log_.try_push(record)) ++log_dropped_;
 }
 
+void ControlModule::push_fault(control::Cause cause, double now, const char* format, ...) {
+    LogRecord r;
+    r.kind = LogKind::kFault;
+    r.level = LogLevel::kError;
+    r.time = now;
+    r.c = static_cast<std::uint8_t>(cause);
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(r.text, sizeof r.text, format, args);
+    va_end(args);
+    push_log(r);
+}
+
+void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason) {
+    can::ThrowResult r;
+    r.throw_id = ++throw_id_;
+    r.outcome = outcome;
+    r.reason = outcome == can::Outcome::kUnreachable ? reason : 0;
+    r.tunnel_index = commit_.outer_cell >= 0 && commit_.inner_cell >= 0
+                         ? static_cast<std::uint32_t>(tunnel_index(commit_.outer_cell, commit_.inner_cell,
+                                                                   table_.dome().inner.cell_count)) &
+                               can::kNoTunnelIndex
+                         : can::kNoTunnelIndex;
+    const double margin = throw_commit_.budget.slack();
+    r.time_margin_ms = std::isfinite(margin) ? can::saturate_margin_ms(std::llround(margin * 1e3)) : std::int16_t{0};
+    (void)throw_results_.try_push(r);  // full: the PLC misses a result, never the control cycle
+}
+
 void ControlModule::end_intercept(std::uint8_t outcome, control::Cause cause, double now) {
     if (intercept_ == 0) return;
+    report_throw(outcome == 0 ? can::Outcome::kIntercepted : can::Outcome::kAborted, 0);
     LogRecord r;
     r.kind = LogKind::kInterceptEnd;
     r.level = outcome == 0 ? LogLevel::kNotice : LogLevel::kWarning;
@@ -91,6 +123,14 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
         end_intercept(0, t.cause, t.time);
     } else if (t.to == State::kIdle && t.from == State::kTracking && control::is_skip_cause(t.cause)) {
         ++skipped_;
+        switch (t.cause) {
+            case control::Cause::kSkipNoTunnel: report_throw(can::Outcome::kNoTunnel, 0); break;
+            case control::Cause::kSkipUnreachable:
+                report_throw(can::Outcome::kUnreachable, static_cast<std::uint8_t>(commit_.reason));
+                break;
+            case control::Cause::kSkipRobotNotReady: report_throw(can::Outcome::kNotEnabled, 0); break;
+            default: report_throw(can::Outcome::kTooLate, 0); break;
+        }
     } else if (t.to == State::kBoot && t.cause == control::Cause::kFaultCleared) {
         streamer_.reset_home();
     }
@@ -127,12 +167,30 @@ void ControlModule::Run() {
     in.now = now;
     in.robot = status_;
     in.egm_received = received;
-    in.cycle_overrun = false;  // TODO(issue 3): overrun watchdog (cycle work > period)
-    in.table_valid = table_.is_open();
-    in.can_enabled = true;     // TODO(issue 3 §4): CAN enable frame; CAN absent on this box
-    in.estop = false;
+    in.cycle_overrun = overran_;
+    if (overran_) {
+        push_fault(control::Cause::kCycleOverrun, now, "control cycle overrun: %.3f ms of work, budget %.3f ms",
+                   overrun_work_ * 1e3, config_.cycle_budget * 1e3);
+        overran_ = false;
+    }
+    in.table_valid = table_.is_open() && shared_.table_valid.load(std::memory_order_acquire);
+    // Without a bus (optional CAN, absent) the enable is taken as present; with one, only a fresh
+    // PARRY_COMMAND with Enable set and EStop clear enables, judged on this thread's clock.
+    const CanInputs& can = shared_.can;
+    if (can.open.load(std::memory_order_acquire)) {
+        const double command_time = can.command_time.load(std::memory_order_acquire);
+        const bool fresh = command_time >= 0.0 && now - command_time <= config_.can_enable_timeout;
+        in.estop = can.estop.load(std::memory_order_acquire);
+        in.can_enabled = fresh && can.enable.load(std::memory_order_acquire) && !in.estop;
+    } else {
+        in.estop = false;
+        in.can_enabled = true;
+    }
     in.at_home = have_feedback_ && ((measured_ - config_.home).cwiseAbs().maxCoeff() <= config_.home_tolerance);
-    in.ball_tracked = pending_;
+    // Perception's liveness: its newest frame, and whether it holds a track not yet committed.
+    const double frame_time = shared_.perception_frame_time.load(std::memory_order_acquire);
+    if (frame_time > last_frame_time_) last_frame_time_ = frame_time;
+    in.ball_tracked = pending_ || shared_.ball_tracked.load(std::memory_order_acquire);
     in.last_frame_time = last_frame_time_;
     in.safety_fault = safety_fault_;
     in.trajectory_done = streamer_.phase() == execute::StreamPhase::kHolding;
@@ -187,14 +245,8 @@ void ControlModule::Run() {
                 safety_fault_ = true;
                 ++clamps_;
                 ++intercept_clamps_;
-                LogRecord r;
-                r.kind = LogKind::kFault;
-                r.level = LogLevel::kError;
-                r.time = now;
-                r.c = static_cast<std::uint8_t>(control::Cause::kSafetyFilter);
-                std::snprintf(r.text, sizeof r.text, "safety filter clamped: %s joint %d",
-                              execute::safety_rule_name(fault.rule), fault.joint + 1);
-                push_log(r);
+                push_fault(control::Cause::kSafetyFilter, now, "safety filter clamped: %s joint %d",
+                           execute::safety_rule_name(fault.rule), fault.joint + 1);
             }
         } else {
             // Not moving: hold where the robot is (home before any feedback).
@@ -219,6 +271,11 @@ void ControlModule::Run() {
         (void)link_.reply(sensor_);
         const double sent = monotonic_now();
         shared_.egm_latency.record(to_ns(sent - now));
+        const auto latency_us = static_cast<std::uint32_t>(std::min(1e9, (sent - now) * 1e6));
+        std::uint32_t peak = shared_.latency_peak_us.load(std::memory_order_relaxed);
+        while (latency_us > peak &&
+               !shared_.latency_peak_us.compare_exchange_weak(peak, latency_us, std::memory_order_relaxed)) {
+        }
         last_reply_ = now;
         if (intercept_ != 0) {
             SetpointSample s;
@@ -233,7 +290,13 @@ void ControlModule::Run() {
             (void)samples_.try_push(s);
         }
     }
-    shared_.cycle_work.record(to_ns(monotonic_now() - now));
+    const double work = monotonic_now() - now;
+    shared_.cycle_work.record(to_ns(work));
+    if (received && work > config_.cycle_budget) {
+        overran_ = true;
+        overrun_work_ = work;
+        ++overruns_;
+    }
     publish();
 }
 
@@ -250,6 +313,7 @@ void ControlModule::publish() {
     shared_.completed.store(completed_, r);
     shared_.faults.store(faults_, r);
     shared_.clamps.store(clamps_, r);
+    shared_.overruns.store(overruns_, r);
     shared_.log_dropped.store(log_dropped_ + machine_.dropped_records(), r);
     const EgmLinkCounters& c = link_.counters();
     shared_.egm_received.store(c.received, r);

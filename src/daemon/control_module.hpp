@@ -32,12 +32,15 @@ struct ControlConfig {
     int cycle_ms = 4;             // EGM period: the wait's timeout (one silent cycle)
     double hold_time = 0.5;       // s in HOLD
     double home_tolerance = 1e-3; // rad per joint for "at home"
+    double cycle_budget = 0.002;  // s, [realtime] cycle_budget: more work than this is an overrun
+    double perception_timeout = 0.1;  // s, [realtime] perception_timeout
+    double can_enable_timeout = 0.1;  // s, [can] enable_timeout
 };
 
 class ControlModule {
 public:
     ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,
-                  SharedStatus& shared);
+                  ThrowResultRing& throw_results, SharedStatus& shared);
 
     // One control cycle.
     void Run();
@@ -49,13 +52,16 @@ public:
 private:
     void on_transition(const control::TransitionRecord& t);
     void end_intercept(std::uint8_t outcome, control::Cause cause, double now);
+    void report_throw(can::Outcome outcome, std::uint8_t reason);
     void push_log(const LogRecord& record);
+    void push_fault(control::Cause cause, double now, const char* format, ...) __attribute__((format(printf, 4, 5)));
     void publish();
 
     ControlConfig config_;
     EgmLink& link_;
     const TableView& table_;
     CommitRing& commits_;
+    ThrowResultRing& throw_results_;
     SharedStatus& shared_;
     control::StateMachine machine_;
     execute::SetpointStreamer streamer_;
@@ -75,6 +81,9 @@ private:
     control::ThrowCommit throw_commit_{};
     double last_frame_time_ = -1e9;
     bool safety_fault_ = false;      // the filter clamped the previous cycle's setpoint
+    bool overran_ = false;           // the previous cycle's work exceeded config_.cycle_budget
+    double overrun_work_ = 0.0;      // s, that cycle's work
+    std::uint8_t throw_id_ = 0;      // PARRY_THROW_RESULT ThrowId
     std::uint32_t sensor_seqno_ = 0;
     std::uint64_t intercept_ = 0;    // number of the running intercept (0: none)
     double intercept_start_ = 0.0;
@@ -82,7 +91,7 @@ private:
     std::uint32_t clear_seen_ = 0;
     // counters (published to SharedStatus each cycle)
     std::uint64_t cycles_ = 0, timeouts_ = 0, committed_ = 0, skipped_ = 0, completed_ = 0, faults_ = 0;
-    std::uint64_t clamps_ = 0, log_dropped_ = 0;
+    std::uint64_t clamps_ = 0, log_dropped_ = 0, overruns_ = 0;
 };
 
 }  // namespace parry::daemon

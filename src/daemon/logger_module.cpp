@@ -99,6 +99,17 @@ bool LoggerModule::open_ctl(const char* path, char* why, std::size_t why_capacit
     return true;
 }
 
+void LoggerModule::add_log(LogRing& ring) {
+    if (extra_log_count_ < kMaxExtraLogs) extra_logs_[extra_log_count_++] = &ring;
+}
+
+void LoggerModule::watch_table(const TableView& table, std::uint64_t cell_hash, double period) {
+    table_ = &table;
+    table_hash_ = cell_hash;
+    table_period_ = period;
+    next_table_check_ = monotonic_now() + period;
+}
+
 void LoggerModule::Run() {
     if (ctl_fd_ >= 0) {
         pollfd p{ctl_fd_, POLLIN, 0};
@@ -107,6 +118,47 @@ void LoggerModule::Run() {
         ::poll(nullptr, 0, 10);
     }
     drain();
+    const double now = monotonic_now();
+    check_table(now);
+    keep_systemd_informed(now);
+}
+
+void LoggerModule::check_table(double now) {
+    if (table_ == nullptr || now < next_table_check_ || !shared_.table_valid.load(std::memory_order_relaxed)) return;
+    next_table_check_ = now + table_period_;
+    ErrorText error;
+    const LoadStatus status = validate_table(table_->data(), table_->size(), "the mapped table", table_hash_,
+                                             HashCheck::kVerify, ShardPolicy::kRequireComplete, error);
+    shared_.table_checks.fetch_add(1, std::memory_order_relaxed);
+    if (status != LoadStatus::kOk) {
+        shared_.table_valid.store(false, std::memory_order_release);
+        char text[400];
+        std::snprintf(text, sizeof text, "table re-verification failed (%s): %s", load_status_name(status),
+                      error.c_str());
+        emit(LogLevel::kError, text);
+    }
+}
+
+void LoggerModule::keep_systemd_informed(double now) {
+    if (notifier_ == nullptr || !notifier_->active()) return;
+    const std::uint8_t state = shared_.state.load(std::memory_order_relaxed);
+    if (state != notified_state_) {
+        notified_state_ = state;
+        char text[96];
+        const auto s = static_cast<control::State>(state);
+        std::snprintf(text, sizeof text, "STATUS=%s%s%s", control::state_name(s), s == control::State::kFault ? " " : "",
+                      s == control::State::kFault
+                          ? control::cause_name(static_cast<control::Cause>(shared_.fault_cause.load(std::memory_order_relaxed)))
+                          : "");
+        (void)notifier_->notify(text);
+    }
+    if (notifier_->watchdog_interval() <= 0.0 || now < next_watchdog_) return;
+    // Only a control loop that has run since the last ping earns the next one.
+    const std::uint64_t cycles = shared_.cycles.load(std::memory_order_relaxed);
+    if (cycles == watchdog_cycles_) return;
+    watchdog_cycles_ = cycles;
+    next_watchdog_ = now + notifier_->watchdog_interval();
+    (void)notifier_->notify("WATCHDOG=1");
 }
 
 void LoggerModule::flush() { drain(); }
@@ -169,6 +221,16 @@ void LoggerModule::serve_ctl() {
         response.egm_dropped_malformed = shared_.egm_malformed.load(r);
         response.egm_stale_drained = shared_.egm_stale.load(r);
         response.egm_send_errors = shared_.egm_send_errors.load(r);
+        response.cycle_overruns = shared_.overruns.load(r);
+        response.table_valid = shared_.table_valid.load(r) ? 1 : 0;
+        response.table_checks = shared_.table_checks.load(r);
+        response.can_open = shared_.can.open.load(r) ? 1 : 0;
+        response.can_received = shared_.can.received.load(r);
+        response.can_invalid = shared_.can.invalid.load(r);
+        response.can_repeated = shared_.can.repeated.load(r);
+        response.can_lost = shared_.can.lost.load(r);
+        response.can_sent = shared_.can.sent.load(r);
+        response.can_send_errors = shared_.can.send_errors.load(r);
         shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
         shared_.egm_interval.summarize("egm-interval", response.timings[1]);
         shared_.cycle_work.summarize("cycle-work", response.timings[2]);
@@ -279,6 +341,9 @@ void LoggerModule::drain() {
     control::TransitionRecord t;
     while (transitions_.try_pop(t)) write_transition(t);
     while (control_log_.try_pop(r)) write_record(r);
+    for (int i = 0; i < extra_log_count_; ++i) {
+        while (extra_logs_[i]->try_pop(r)) write_record(r);
+    }
     drain_samples(~0ull);
 }
 

@@ -6,13 +6,19 @@
 //     machine's transition log, writing each record to stderr as one journald-friendly line
 //     `parryd[PID]: <level> <message>`;
 //   * writes the per-intercept flight record DIR/intercept-NNNN.txt (prediction, budget,
-//     every streamed setpoint, outcome), fsync'ed when the intercept ends.
+//     every streamed setpoint, outcome), fsync'ed when the intercept ends;
+//   * re-verifies the mapped table's checksums every [realtime] table_check_period: a table
+//     changed under parryd (a corrupted slot) clears SharedStatus::table_valid, and the control
+//     thread faults (table-invalid);
+//   * keeps systemd informed (WATCHDOG=1 while the control loop makes progress, STATUS=).
 // Only this thread does file and socket I/O besides the EGM socket of the control thread.
 #include <cstddef>
 #include <cstdint>
 
 #include "control/state_machine.hpp"
 #include "daemon/shared.hpp"
+#include "daemon/systemd_notify.hpp"
+#include "parry/table_loader.hpp"
 
 namespace parry::daemon {
 
@@ -28,6 +34,11 @@ public:
     [[nodiscard]] bool open_ctl(const char* path, char* why, std::size_t why_capacity);
     // Where flight records go (nullptr: none). The directory must exist.
     void set_record_dir(const char* dir) { record_dir_ = dir; }
+    // A further log source (drained after the control records). Init time only.
+    void add_log(LogRing& ring);
+    // Re-verify `table` (as loaded for `cell_hash`) every `period` s.
+    void watch_table(const TableView& table, std::uint64_t cell_hash, double period);
+    void set_notifier(SystemdNotifier& notifier) { notifier_ = &notifier; }
     void Run();
     // Drains what is left (at shutdown).
     void flush();
@@ -38,6 +49,8 @@ public:
 private:
     void serve_ctl();
     void drain();
+    void check_table(double now);
+    void keep_systemd_informed(double now);
     void write_record(const LogRecord& r);
     void write_transition(const control::TransitionRecord& t);
     void drain_samples(std::uint64_t up_to);
@@ -48,6 +61,17 @@ private:
     LogRing& control_log_;
     LogRing& perception_log_;
     SampleRing& samples_;
+    static constexpr int kMaxExtraLogs = 4;
+    LogRing* extra_logs_[kMaxExtraLogs] = {};
+    int extra_log_count_ = 0;
+    const TableView* table_ = nullptr;
+    std::uint64_t table_hash_ = 0;
+    double table_period_ = 0.0;
+    double next_table_check_ = 0.0;
+    SystemdNotifier* notifier_ = nullptr;
+    double next_watchdog_ = 0.0;
+    std::uint64_t watchdog_cycles_ = 0;
+    std::uint8_t notified_state_ = 0xFF;
     int ctl_fd_ = -1;
     char ctl_path_[108] = {};
     const char* record_dir_ = nullptr;

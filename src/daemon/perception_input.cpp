@@ -78,25 +78,49 @@ void PerceptionInput::Run() {
 void PerceptionInput::handle_line(const char* line, double received_at) {
     while (*line == ' ' || *line == '\t') ++line;
     if (*line == '\0' || *line == '#') return;
+    // A keyword, then its numbers.
+    auto keyword = [&](const char* word) {
+        const std::size_t n = std::strlen(word);
+        return std::strncmp(line, word, n) == 0 && (line[n] == ' ' || line[n] == '\t' || line[n] == '\0');
+    };
+    auto numbers = [&](const char* p, double* out, int count) {
+        for (int i = 0; i < count; ++i) {
+            char* end = nullptr;
+            out[i] = std::strtod(p, &end);
+            if (end == p || !std::isfinite(out[i])) return false;
+            p = end;
+        }
+        return true;
+    };
     double v[7];
-    if (std::strncmp(line, "path", 4) != 0 || (line[4] != ' ' && line[4] != '\t')) {
-        note(LogLevel::kWarning, received_at, "perception input: unknown line (want: path AGE PX PY PZ VX VY VZ)");
+    if (keyword("lost")) {
+        shared_.ball_tracked.store(false, std::memory_order_release);
         return;
     }
-    const char* p = line + 4;
-    for (double& value : v) {
-        char* end = nullptr;
-        value = std::strtod(p, &end);
-        if (end == p || !std::isfinite(value)) {
-            note(LogLevel::kWarning, received_at, "perception input: a path line needs 7 finite numbers");
+    if (keyword("track")) {
+        if (!numbers(line + 5, v, 1) || v[0] < 0.0) {
+            note(LogLevel::kWarning, received_at, "perception input: a track line needs AGE >= 0");
             return;
         }
-        p = end;
+        shared_.perception_frame_time.store(received_at - v[0], std::memory_order_release);
+        shared_.ball_tracked.store(true, std::memory_order_release);
+        return;
+    }
+    if (!keyword("path")) {
+        note(LogLevel::kWarning, received_at,
+             "perception input: unknown line (want: path AGE PX PY PZ VX VY VZ | track AGE | lost)");
+        return;
+    }
+    if (!numbers(line + 4, v, 7)) {
+        note(LogLevel::kWarning, received_at, "perception input: a path line needs 7 finite numbers");
+        return;
     }
     if (v[0] < 0.0) {
         note(LogLevel::kWarning, received_at, "perception input: AGE must be >= 0");
         return;
     }
+    shared_.perception_frame_time.store(received_at - v[0], std::memory_order_release);
+    shared_.ball_tracked.store(false, std::memory_order_release);  // the commit carries the track on
     BallisticPath path;
     path.p0 = Eigen::Vector3d(v[1], v[2], v[3]);
     path.v0 = Eigen::Vector3d(v[4], v[5], v[6]);
@@ -111,6 +135,7 @@ void PerceptionInput::handle_line(const char* line, double received_at) {
     c.trajectory_id = answer.trajectory_id;
     c.outer_cell = answer.location.outer_cell;
     c.inner_cell = answer.location.inner_cell;
+    c.reason = answer.reason;
     c.observed_at = received_at - v[0];
     c.received_at = received_at;
     c.ball_at_shield = answer.status == AnswerStatus::kTrajectory ? answer.ball_at_shield_time : std::nan("");

@@ -8,6 +8,11 @@
 //   path AGE PX PY PZ VX VY VZ
 //     a ball observed AGE s ago (the detection delay T_d, >= 0) at P with velocity V, both in
 //     the robot's base frame (m, m/s); gravity is -9.81 m/s² along world z.
+//   track AGE
+//     a ball is tracked (newest frame AGE s ago) but not predicted yet: the control thread goes
+//     to TRACKING and the perception watchdog watches the frames;
+//   lost
+//     the track is lost before any prediction.
 // A FIFO is opened read-write so it never reports end of file; a regular file is followed like
 // `tail -f`. Run() is one poll of the input (up to 10 ms) and the lines it brought.
 #include <cstddef>

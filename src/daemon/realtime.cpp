@@ -38,9 +38,9 @@ bool start_thread(pthread_t& thread, void* (*body)(void*), void* argument, const
             rt_ok = false;
         }
     }
-    if (spec.cpu != -1) {
+    {
         const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
-        const int cpu = spec.cpu == -2 ? static_cast<int>(cpus > 0 ? cpus - 1 : 0) : spec.cpu;
+        const int cpu = spec.cpu == -1 ? static_cast<int>(cpus > 0 ? cpus - 1 : 0) : spec.cpu;
         cpu_set_t set;
         CPU_ZERO(&set);
         CPU_SET(cpu, &set);

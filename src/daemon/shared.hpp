@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "parry/can_frames.hpp"
 #include "parry/ctl_protocol.hpp"
 #include "parry/spsc_ring.hpp"
 #include "parry/table_query.hpp"
@@ -39,6 +40,7 @@ struct InterceptCommit {
     std::uint32_t trajectory_id = 0;      // valid with kTrajectory
     std::int32_t outer_cell = -1;
     std::int32_t inner_cell = -1;
+    table::Unreachable reason = table::Unreachable::kPinched;  // with kUnreachable
     double observed_at = 0.0;             // monotonic s: when the ball was at the observed point
     double received_at = 0.0;             // monotonic s: when perception had the observation
     double ball_at_shield = 0.0;          // path time (s after observed_at) the ball reaches the shield plane
@@ -81,6 +83,19 @@ struct SetpointSample {
 };
 using SampleRing = SpscRing<SetpointSample, 1024>;
 
+// One PARRY_THROW_RESULT per intercept decision, control → CAN thread.
+using ThrowResultRing = SpscRing<can::ThrowResult, 16>;
+
+// What the CAN thread publishes from the PLC's PARRY_COMMAND frames. The control thread judges
+// freshness itself against its own clock, so a stalled CAN thread reads as a lost enable.
+struct CanInputs {
+    std::atomic<bool> open{false};            // the bus is up; false: run without it (optional)
+    std::atomic<double> command_time{-1.0};   // monotonic s of the newest valid command; < 0: none yet
+    std::atomic<bool> enable{false};          // its Enable bit
+    std::atomic<bool> estop{false};           // its EStop bit
+    std::atomic<std::uint64_t> received{0}, invalid{0}, repeated{0}, lost{0}, sent{0}, send_errors{0};
+};
+
 struct SharedStatus {
     double start_time = 0.0;
     std::atomic<std::uint8_t> state{0};
@@ -101,6 +116,18 @@ struct SharedStatus {
     TimingStat cycle_work;    // control: the cycle's computation (after the wait)
     TimingStat query;         // perception: one table query
     TimingStat handover;      // observation received → committed by the control thread
+    CanInputs can;
+    // The logger thread's periodic re-verification of the mapped table (checksums of every
+    // section): false once a check failed; the control thread faults on it.
+    std::atomic<bool> table_valid{true};
+    std::atomic<std::uint64_t> table_checks{0};
+    std::atomic<std::uint64_t> overruns{0};
+    // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a
+    // ball is tracked but not yet committed.
+    std::atomic<double> perception_frame_time{-1e9};
+    std::atomic<bool> ball_tracked{false};
+    // µs, the longest EgmRobot → EgmSensor latency since the CAN thread last reported it.
+    std::atomic<std::uint32_t> latency_peak_us{0};
     std::atomic<bool> stop{false};
     // Allocations on the loop threads after init (parryd's malloc interposer); nullptr: not counted.
     std::uint64_t (*allocations_after_init)() = nullptr;

@@ -10,50 +10,9 @@
 #   * no allocation on the loop threads after init (and the guard does catch one: --alloc-probe);
 #   * production mode without real-time privileges refuses to start, --dev warns and runs.
 # Usage: tests/integration/parryd_intercept.sh BUILD_DIR
-set -eu
 build=${1:-build}
-work=$(mktemp -d)
-parryd_pid=
-robot_pid=
-cleanup() {
-    [ -n "$robot_pid" ] && kill "$robot_pid" 2>/dev/null || true
-    [ -n "$parryd_pid" ] && kill "$parryd_pid" 2>/dev/null || true
-    rm -rf "$work"
-}
-trap cleanup EXIT
-[ -n "${KEEP_WORK:-}" ] && trap "cp -r $work /tmp/parryd_keep; cleanup" EXIT
-pass=0
-check() {
-    desc=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; echo "--- parryd log"; cat "$work/parryd.err" 2>/dev/null; exit 1; fi
-}
-# wait_for SECONDS COMMAND...: polls every 50 ms until COMMAND succeeds.
-wait_for() {
-    limit=$(( $1 * 20 ))
-    shift
-    n=0
-    until "$@" >/dev/null 2>&1; do
-        n=$((n + 1))
-        [ "$n" -ge "$limit" ] && return 1
-        sleep 0.05
-    done
-}
-ctl() { "$build/parryctl" --socket "$work/ctl.sock" "$@"; }
-state_is() { ctl status | grep -q "^state $1"; }
-status_value() { ctl status | awk -v k="$1" '$1 == k { print $2 }'; }
-
-free_port() {
-    python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])' 2>/dev/null ||
-        echo $(( 20000 + $$ % 20000 ))
-}
-
-# The tiny cell with its URDF path made absolute and an [egm] section on a free port.
-port=$(free_port)
-sed "s|^urdf = .*|urdf = \"$(pwd)/board/robots/irb1600_6_12.urdf\"|" tests/cells/tiny.toml >"$work/cell.toml"
-printf '\n[egm]\nport = %s\nwatchdog_cycles = 25\n' "$port" >>"$work/cell.toml"
-"$build/parry-table" build "$work/cell.toml" -o "$work/tiny.parry" >/dev/null
-home=$(awk -F'[][]' '/^home *=/ { gsub(/ /, "", $2); print $2 }' "$work/cell.toml")
+. tests/integration/lib/parryd_env.sh
+tiny_cell
 
 # A lob from 8 m in front (base frame), answered by the table with time to spare.
 path="path 0 8 0 0.55 -6 0 6"
@@ -63,20 +22,12 @@ goal=$(awk -F': ' '/goal q \(rad\)/ { print $2 }' "$work/query.txt")
 
 mkfifo "$work/obs"
 mkdir "$work/rec"
-"$build/parryd" --cell "$work/cell.toml" --table "$work/tiny.parry" --observations "$work/obs" --record "$work/rec" \
-    --socket "$work/ctl.sock" --dev >"$work/parryd.out" 2>"$work/parryd.err" &
-parryd_pid=$!
+start_parryd --observations "$work/obs" --record "$work/rec" --dev
 check "parryd serves parryctl" wait_for 5 ctl status
 check "parryd waits in BOOT before any EGM feedback" state_is BOOT
 
 # robot: 3.2 s of messages, 0.5 s of silence, 2.4 s of messages
-# The robot controller is a hard real-time peer: give the test robot SCHED_FIFO when allowed, so
-# its own scheduling delays are not counted as parryd's missing replies.
-rt_peer=
-if command -v chrt >/dev/null 2>&1 && chrt -f 60 true 2>/dev/null; then rt_peer="chrt -f 60"; fi
-$rt_peer "$build/tests/parryd_robot" --robot --port "$port" --home "$home" --schedule run:800,silence:500,run:600 \
-    --out "$work/replies.txt" >"$work/robot.out" 2>&1 &
-robot_pid=$!
+start_robot run:800,silence:500,run:600
 check "at home with EGM feedback: IDLE" wait_for 3 state_is IDLE
 echo "$path" >"$work/obs"
 check "the intercept runs to completion" wait_for 4 sh -c "'$build/parryctl' --socket '$work/ctl.sock' status | grep -qx 'intercepts-completed 1'"
@@ -89,7 +40,6 @@ ctl stats >"$work/stats.txt"
 check "parryctl stats shows the receive->reply latency" grep -q '^egm-receive-reply' "$work/stats.txt"
 robot_rc=0
 wait "$robot_pid" || robot_rc=$?
-robot_pid=
 cat "$work/robot.out"
 sent=$(awk '{ print $2 }' "$work/robot.out")
 late=$(awk '{ print $8 }' "$work/robot.out")
@@ -110,10 +60,8 @@ check "parryd replied once to every message it acted on (received - stale = repl
 check "replies in the robot's cycle window: $late of $sent late (at most 1 %)" test $(( late * 100 )) -le "$sent"
 check "no allocation on the loop threads after init (live count)" test "$(status_value allocations-after-init)" = 0
 
-kill "$parryd_pid"
-parryd_rc=0
-wait "$parryd_pid" || parryd_rc=$?
-parryd_pid=
+stop "$parryd_pid"
+parryd_rc=$stopped_rc
 check "parryd stops cleanly with 0 allocations after init" sh -c "test $parryd_rc -eq 0 && grep -q 'stopped: 0 allocations on loop threads after init' '$work/parryd.err'"
 
 # The state log, in order, journald style.

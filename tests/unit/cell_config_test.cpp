@@ -222,11 +222,22 @@ Doc base_doc() {
                            {"lookahead", "0.03"},
                            {"watchdog_cycles", "4"},
                            {"receive_buffer_bytes", "4096"}}});
+    d.sections.push_back({"[can]", {{"interface", "\"can1\""}, {"required", "true"}, {"enable_timeout", "0.05"}}});
+    d.sections.push_back({"[realtime]",
+                          {{"mode", "\"development\""},
+                           {"control_priority", "90"},
+                           {"perception_priority", "60"},
+                           {"control_cpu", "3"},
+                           {"perception_cpu", "2"},
+                           {"logger_cpu", "-1"},
+                           {"cycle_budget", "0.0015"},
+                           {"perception_timeout", "0.05"},
+                           {"table_check_period", "2.5"}}});
     return d;
 }
 
 bool is_optional(const std::string& table, const std::string& /*key*/) {
-    return table == "collision" || table == "planner" || table == "egm";
+    return table == "collision" || table == "planner" || table == "egm" || table == "can" || table == "realtime";
 }
 
 // ---- loading helpers ----
@@ -363,6 +374,20 @@ Doc doc_from_config(const CellConfig& c, const std::string& urdf) {
                            {"lookahead", num(c.egm.lookahead)},
                            {"watchdog_cycles", std::to_string(c.egm.watchdog_cycles)},
                            {"receive_buffer_bytes", std::to_string(c.egm.receive_buffer_bytes)}}});
+    d.sections.push_back({"[can]",
+                          {{"interface", quoted(c.can.interface)},
+                           {"required", c.can.required ? "true" : "false"},
+                           {"enable_timeout", num(c.can.enable_timeout)}}});
+    d.sections.push_back({"[realtime]",
+                          {{"mode", c.realtime.mode == RunMode::kDevelopment ? "\"development\"" : "\"production\""},
+                           {"control_priority", std::to_string(c.realtime.control_priority)},
+                           {"perception_priority", std::to_string(c.realtime.perception_priority)},
+                           {"control_cpu", std::to_string(c.realtime.control_cpu)},
+                           {"perception_cpu", std::to_string(c.realtime.perception_cpu)},
+                           {"logger_cpu", std::to_string(c.realtime.logger_cpu)},
+                           {"cycle_budget", num(c.realtime.cycle_budget)},
+                           {"perception_timeout", num(c.realtime.perception_timeout)},
+                           {"table_check_period", num(c.realtime.table_check_period)}}});
     return d;
 }
 
@@ -419,6 +444,18 @@ void expect_same_config(const CellConfig& a, const CellConfig& b) {
     EXPECT_EQ(a.egm.lookahead, b.egm.lookahead);
     EXPECT_EQ(a.egm.watchdog_cycles, b.egm.watchdog_cycles);
     EXPECT_EQ(a.egm.receive_buffer_bytes, b.egm.receive_buffer_bytes);
+    EXPECT_STREQ(a.can.interface, b.can.interface);
+    EXPECT_EQ(a.can.required, b.can.required);
+    EXPECT_EQ(a.can.enable_timeout, b.can.enable_timeout);
+    EXPECT_EQ(a.realtime.mode, b.realtime.mode);
+    EXPECT_EQ(a.realtime.control_priority, b.realtime.control_priority);
+    EXPECT_EQ(a.realtime.perception_priority, b.realtime.perception_priority);
+    EXPECT_EQ(a.realtime.control_cpu, b.realtime.control_cpu);
+    EXPECT_EQ(a.realtime.perception_cpu, b.realtime.perception_cpu);
+    EXPECT_EQ(a.realtime.logger_cpu, b.realtime.logger_cpu);
+    EXPECT_EQ(a.realtime.cycle_budget, b.realtime.cycle_budget);
+    EXPECT_EQ(a.realtime.perception_timeout, b.realtime.perception_timeout);
+    EXPECT_EQ(a.realtime.table_check_period, b.realtime.table_check_period);
 }
 
 constexpr FaceMask face_bit(DomeFace f) { return static_cast<FaceMask>(1u << static_cast<int>(f)); }
@@ -608,13 +645,78 @@ TEST(CellConfigLoad, IntegersAreAcceptedAsNumbers) {
     EXPECT_EQ(r.cell.shield.mass, 2.0);
 }
 
-TEST(CellConfigLoad, ReservedSectionsAreAcceptedAndIgnored) {
+TEST(CellConfigLoad, ReservedSectionIsAcceptedAndIgnored) {
     TempDir dir;
     Doc doc = base_doc();
     doc.sections.push_back({"[camera]", {{"serial", "12345"}, {"anything", "[1, 2, 3]"}}});
-    doc.sections.push_back({"[can]", {{"interface", "\"can0\""}}});
     const Loaded r = load_doc(dir, doc);
     EXPECT_EQ(r.status, ConfigStatus::kOk) << r.message;
+}
+
+TEST(CellConfigLoad, CanAndRealtimeKeysAreRead) {
+    TempDir dir;
+    const Loaded r = load_doc(dir, base_doc());
+    ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+    EXPECT_STREQ(r.cell.can.interface, "can1");
+    EXPECT_TRUE(r.cell.can.required);
+    EXPECT_EQ(r.cell.can.enable_timeout, 0.05);
+    EXPECT_EQ(r.cell.realtime.mode, RunMode::kDevelopment);
+    EXPECT_EQ(r.cell.realtime.control_priority, 90);
+    EXPECT_EQ(r.cell.realtime.perception_priority, 60);
+    EXPECT_EQ(r.cell.realtime.control_cpu, 3);
+    EXPECT_EQ(r.cell.realtime.perception_cpu, 2);
+    EXPECT_EQ(r.cell.realtime.logger_cpu, -1);
+    EXPECT_EQ(r.cell.realtime.cycle_budget, 0.0015);
+    EXPECT_EQ(r.cell.realtime.perception_timeout, 0.05);
+    EXPECT_EQ(r.cell.realtime.table_check_period, 2.5);
+
+    Doc doc = base_doc();
+    doc.erase_section("[can]");
+    doc.erase_section("[realtime]");
+    TempDir dir2;
+    const Loaded defaults = load_doc(dir2, doc);
+    ASSERT_EQ(defaults.status, ConfigStatus::kOk) << defaults.message;
+    EXPECT_STREQ(defaults.cell.can.interface, "can0");
+    EXPECT_FALSE(defaults.cell.can.required);
+    EXPECT_EQ(defaults.cell.realtime.mode, RunMode::kProduction);
+    EXPECT_EQ(defaults.cell.realtime.control_cpu, -1);
+
+    doc = base_doc();
+    doc.set("[can]", "interface", "\"unix:/run/parry/test-bus\"");
+    TempDir dir3;
+    const Loaded test_bus = load_doc(dir3, doc);
+    ASSERT_EQ(test_bus.status, ConfigStatus::kOk) << test_bus.message;
+    EXPECT_STREQ(test_bus.cell.can.interface, "unix:/run/parry/test-bus");
+}
+
+TEST(CellConfigLoad, CanAndRealtimeValuesAreChecked) {
+    struct Case {
+        const char* section;
+        const char* key;
+        const char* value;
+        const char* message;
+    } cases[] = {
+        {"[can]", "interface", "\"\"", "can.interface = \"\" is not an interface name"},
+        {"[can]", "interface", "\"a-much-too-long-name\"", "can.interface = \"a-much-too-long-name\" is not an interface name"},
+        {"[can]", "interface", "\"unix:\"", "can.interface = \"unix:\" is not an interface name"},
+        {"[can]", "enable_timeout", "5", "can.enable_timeout = 5 is out of range"},
+        {"[can]", "bitrate", "500000", "bitrate"},
+        {"[realtime]", "mode", "\"fast\"", "realtime.mode = \"fast\" is not allowed: allowed values are \"production\", \"development\""},
+        {"[realtime]", "control_priority", "0", "realtime.control_priority = 0 is out of range"},
+        {"[realtime]", "perception_priority", "100", "realtime.perception_priority = 100 is out of range"},
+        {"[realtime]", "control_cpu", "-2", "realtime.control_cpu = -2 is out of range"},
+        {"[realtime]", "cycle_budget", "0.005", "realtime.cycle_budget = 0.005 is out of range"},
+        {"[realtime]", "cycle_budget", "0", "realtime.cycle_budget = 0 is out of range"},
+        {"[realtime]", "perception_timeout", "-0.1", "realtime.perception_timeout = -0.1 is out of range"},
+    };
+    for (const Case& c : cases) {
+        Doc doc = base_doc();
+        doc.set(c.section, c.key, c.value);
+        TempDir dir;
+        const Loaded r = load_doc(dir, doc);
+        EXPECT_NE(r.status, ConfigStatus::kOk) << c.key << " = " << c.value;
+        EXPECT_NE(r.message.find(c.message), std::string::npos) << r.message;
+    }
 }
 
 TEST(CellConfigLoad, EgmKeysAreRead) {
@@ -1295,7 +1397,8 @@ TEST(CellHash, TextNamesAndReservedSectionsDoNotCount) {
         Doc doc = base_doc();
         doc.erase_section("[egm]");
         doc.sections.push_back({"[camera]", {{"fps", "60"}}});
-        doc.sections.push_back({"[can]", {{"bitrate", "500000"}}});
+        doc.set("[can]", "interface", "\"can7\"");
+        doc.set("[realtime]", "cycle_budget", "0.001");
         TempDir dir;
         const Loaded r = load_doc(dir, doc);
         ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;

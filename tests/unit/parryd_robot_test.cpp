@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "../support/egm_test_robot.hpp"
+#include "../support/schedule.hpp"
 #include "daemon/shared.hpp"
 #include "parry/ctl_protocol.hpp"
 
@@ -82,15 +83,7 @@ int robot_main(int argc, char** argv) {
         }
     };
     std::size_t written = 0;
-    std::size_t pos = 0;
-    while (pos < schedule.size()) {
-        std::size_t comma = schedule.find(',', pos);
-        if (comma == std::string::npos) comma = schedule.size();
-        const std::string step = schedule.substr(pos, comma - pos);
-        pos = comma + 1;
-        const std::size_t colon = step.find(':');
-        const std::string kind = step.substr(0, colon);
-        const long value = colon == std::string::npos ? 0 : std::atol(step.c_str() + colon + 1);
+    for (const auto& [kind, value] : parry::test::parse_schedule(schedule)) {
         if (kind == "silence") {
             advance(value * 1000000L);
             ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);

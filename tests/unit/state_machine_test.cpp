@@ -163,7 +163,8 @@ TEST(StateMachine, EveryWatchdogTripsToFaultWithItsCauseAndClearsOnlyWhenGone) {
     struct Case { Trip trip; Cause cause; State from; };
     const Case cases[] = {
         {Trip::kEstop, Cause::kEstop, State::kIdle},          {Trip::kEstop, Cause::kEstop, State::kExecuting},
-        {Trip::kCan, Cause::kCanEnableLost, State::kTracking}, {Trip::kTable, Cause::kTableInvalid, State::kIdle},
+        {Trip::kCan, Cause::kCanEnableLost, State::kTracking}, {Trip::kCan, Cause::kCanEnableLost, State::kIdle},
+        {Trip::kCan, Cause::kCanEnableLost, State::kExecuting}, {Trip::kTable, Cause::kTableInvalid, State::kIdle},
         {Trip::kTable, Cause::kTableInvalid, State::kBoot},   {Trip::kRobot, Cause::kRobotNotReady, State::kExecuting},
         {Trip::kRobot, Cause::kRobotNotReady, State::kHold},  {Trip::kEgm, Cause::kEgmWatchdog, State::kExecuting},
         {Trip::kEgm, Cause::kEgmWatchdog, State::kIdle},      {Trip::kOverrun, Cause::kCycleOverrun, State::kTracking},
@@ -223,6 +224,19 @@ TEST(StateMachine, EgmWatchdogClearNeedsEgmBack) {
     EXPECT_EQ(d.m.clear_blocker(), Cause::kEgmWatchdog);
     auto in = d.base(); in.clear_fault = true; d.step(in);
     EXPECT_EQ(d.m.state(), State::kBoot);
+}
+
+TEST(StateMachine, BootWaitsForTheCanEnableWithoutFaulting) {
+    Driver d;
+    auto in = d.base();
+    in.can_enabled = false;
+    for (int i = 0; i < 10; ++i) d.step(in);
+    EXPECT_EQ(d.m.state(), State::kBoot);
+    EXPECT_EQ(d.m.transition_count(), 0u);
+    in.can_enabled = true;
+    d.step(in);
+    EXPECT_EQ(d.m.state(), State::kIdle);
+    EXPECT_EQ(d.m.last_transition().cause, Cause::kBootComplete);
 }
 
 TEST(StateMachine, MotionNeverPermittedWithoutMotorsRapidAndMci) {

@@ -48,6 +48,16 @@ void print_status(const parry::ctl::Response& r) {
     line("egm-dropped-malformed", r.egm_dropped_malformed);
     line("egm-stale-drained", r.egm_stale_drained);
     line("egm-send-errors", r.egm_send_errors);
+    line("cycle-overruns", r.cycle_overruns);
+    line("table-valid", r.table_valid);
+    line("table-checks", r.table_checks);
+    line("can-open", r.can_open);
+    line("can-received", r.can_received);
+    line("can-invalid", r.can_invalid);
+    line("can-repeated", r.can_repeated);
+    line("can-lost", r.can_lost);
+    line("can-sent", r.can_sent);
+    line("can-send-errors", r.can_send_errors);
 }
 
 void print_stats(const parry::ctl::Response& r) {

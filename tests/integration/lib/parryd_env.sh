@@ -1,0 +1,77 @@
+# Shared by the integration tests that run a real parryd (sourced, not run):
+#   work       a temporary directory, removed at exit with every process started through spawn
+#   check      DESC COMMAND...   counts a passing check, or prints parryd's log and exits 1
+#   wait_for   SECONDS COMMAND... polls every 50 ms until COMMAND succeeds
+#   ctl        parryctl on $ctl_sock (default $work/ctl.sock)
+#   state_is STATE, status_value KEY
+#   tiny_cell [REALTIME_KEYS [EXTRA_TOML]]
+#              writes $work/cell.toml (the tiny test cell, absolute URDF, [egm] on a free port,
+#              [realtime] with REALTIME_KEYS — by default a full 4 ms cycle_budget, as a shared VM
+#              needs —, then EXTRA_TOML) and builds its table $work/tiny.parry once
+#   start_parryd ARGS...   parryd on that cell and its table (or $table_file), log in $work/parryd.err,
+#                          pid in $parryd_pid
+#   start_robot SCHEDULE   the EGM test robot process (build/tests/parryd_robot --robot) on $port
+#   stop PID                SIGTERM, wait, and its exit status in $stopped_rc
+# Expects $build (the build directory) to be set before it is sourced.
+set -eu
+work=$(mktemp -d)
+spawned=""
+cleanup() {
+    for p in $spawned; do kill "$p" 2>/dev/null || true; done
+    rm -rf "$work"
+}
+trap cleanup EXIT
+[ -n "${KEEP_WORK:-}" ] && trap "cp -r $work /tmp/parryd_keep; cleanup" EXIT
+pass=0
+ctl_sock="$work/ctl.sock"
+check() {
+    desc=$1
+    shift
+    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; echo "--- parryd log"; cat "$work/parryd.err" 2>/dev/null; exit 1; fi
+}
+wait_for() {
+    limit=$(( $1 * 20 ))
+    shift
+    n=0
+    until "$@" >/dev/null 2>&1; do
+        n=$((n + 1))
+        [ "$n" -ge "$limit" ] && return 1
+        sleep 0.05
+    done
+}
+ctl() { "$build/parryctl" --socket "$ctl_sock" "$@"; }
+state_is() { ctl status | grep -q "^state $1"; }
+status_value() { ctl status | awk -v k="$1" '$1 == k { print $2 }'; }
+free_port() {
+    python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])' 2>/dev/null ||
+        echo $(( 20000 + $$ % 20000 ))
+}
+tiny_cell() {
+    port=$(free_port)
+    sed "s|^urdf = .*|urdf = \"$(pwd)/board/robots/irb1600_6_12.urdf\"|" tests/cells/tiny.toml >"$work/cell.toml"
+    printf '\n[egm]\nport = %s\nwatchdog_cycles = 25\n[realtime]\n%s\n%s\n' "$port" "${1:-cycle_budget = 0.004}" \
+        "${2:-}" >>"$work/cell.toml"
+    [ -f "$work/tiny.parry" ] || "$build/parry-table" build "$work/cell.toml" -o "$work/tiny.parry" >/dev/null
+    home=$(awk -F'[][]' '/^home *=/ { gsub(/ /, "", $2); print $2 }' "$work/cell.toml")
+}
+start_parryd() {
+    "$build/parryd" --cell "$work/cell.toml" --table "${table_file:-$work/tiny.parry}" --socket "$ctl_sock" "$@" \
+        >"$work/parryd.out" 2>"$work/parryd.err" &
+    parryd_pid=$!
+    spawned="$spawned $parryd_pid"
+}
+# The robot controller is a hard real-time peer: give the test robot SCHED_FIFO when allowed, so
+# its own scheduling delays are not counted as parryd's missing replies.
+rt_peer=
+if command -v chrt >/dev/null 2>&1 && chrt -f 60 true 2>/dev/null; then rt_peer="chrt -f 60"; fi
+start_robot() {
+    $rt_peer "$build/tests/parryd_robot" --robot --port "$port" --home "$home" --schedule "$1" \
+        --out "$work/replies.txt" >"$work/robot.out" 2>&1 &
+    robot_pid=$!
+    spawned="$spawned $robot_pid"
+}
+stop() {
+    kill "$1" 2>/dev/null || true
+    stopped_rc=0
+    wait "$1" || stopped_rc=$?
+}
