@@ -7,6 +7,7 @@
 #   tools/<stage>/*_main.cpp     ... except these: each is a binary, build/<name with _ as ->
 #   tests/unit/*_test.cpp        one GoogleTest binary each, build/tests/<name>
 #   tests/bench/*_bench.cpp      one benchmark binary each, build/bench/<name>
+#   tests/bench/*.sh             whole-process benchmarks run by `make bench`
 #   tests/integration/*.sh       shell tests run against the real binaries by `make test`
 #   include/parry/*.hpp          the contract; each header must also compile alone as firmware code
 
@@ -136,8 +137,10 @@ _demo: $(TOOL_BINS) $(TABLE)
 	$(BUILD)/parry-table inspect $(TABLE) --png $(BUILD)/tables/sim-coverage.png --cell $(CELL)
 	$(BUILD)/parry-table sample $(TABLE) --throws $(DEMO_QUERIES) --seed 1
 
+# Shell benches (tests/bench/*.sh BUILD_DIR) measure whole processes, e.g. parryd's EGM latency.
 _bench: _all
 	@for b in $(BENCH_BINS); do echo "== $$b"; $$b --benchmark_min_time=0.2 || exit 1; done
+	@for b in $(wildcard tests/bench/*.sh); do echo "== $$b"; sh $$b $(BUILD) || exit 1; done
 
 # ---- compile rules ----
 $(BUILD)/obj/src/%.o: src/%.cpp
