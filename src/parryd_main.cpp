@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
     control_config.can_enable_timeout = g_cell.can.enable_timeout;
     static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_throw_results, g_shared);
     static parry::TableQuery query(g_table);
-    static parry::daemon::PerceptionInput perception(query, g_commits, g_shared);
+    static parry::daemon::PerceptionInput perception(query, g_commits, g_shared, control_config.egm_lag);
     static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(), perception.log(),
                                               control.samples());
     logger.add_log(can.log());

@@ -48,6 +48,17 @@ struct TableAnswer {
     return best;
 }
 
+// Another tunnel's trajectory that also stops a ball, for when the tunnel's own cannot
+// (eq. (1) fails, or the table has none for it).
+struct Alternative {
+    bool found = false;
+    std::uint32_t trajectory_id = table::kNoTrajectory;
+    std::int32_t outer_cell = -1;
+    std::int32_t inner_cell = -1;
+    double ball_at_shield_time = 0.0;  // path time the ball crosses this trajectory's shield plane
+    double block_time = 0.0;           // s after start when its shield holds the blocking pose
+};
+
 class TableQuery {
 public:
     explicit TableQuery(const TableView& table)
@@ -61,11 +72,7 @@ public:
 
     // `path` in the robot base frame, as perception reports it.
     [[nodiscard]] TableAnswer query_base(const BallisticPath& path_in_base) const {
-        BallisticPath world;
-        world.p0 = R_world_base_ * path_in_base.p0 + t_world_base_;
-        world.v0 = R_world_base_ * path_in_base.v0;
-        world.gravity = R_world_base_ * path_in_base.gravity;
-        return query_world(world);
+        return query_world(to_world(path_in_base));
     }
 
     [[nodiscard]] TableAnswer query_world(const BallisticPath& path) const {
@@ -93,10 +100,73 @@ public:
         return answer;
     }
 
+    // The fastest trajectory (least block_time) among the tunnels next to `answer`'s (its outer
+    // and inner cells and their neighbours on the same faces, 3 x 3 each) whose blocking pose stops
+    // `path_in_base` in time: the ball crosses that shield plane after entering D_o, with its
+    // centre no farther from the plate's centre than the plate's inscribed radius less the
+    // ball's radius (the square's in-plane rotation is not needed for that test), and no sooner
+    // than `ready_after` s of path time (the caller's T_d + T_p + the EGM lag) plus its
+    // block_time. Constant time: at most 81 candidates, each one plane crossing.
+    // `path` in world, like `answer`.
+    [[nodiscard]] Alternative fastest_alternative(const TableAnswer& answer, const BallisticPath& path,
+                                                  double ready_after) const {
+        Alternative best;
+        if (answer.location.status != LocateStatus::kFound) return best;
+        const double reach = 0.5 * table_.dome().shield_side - table_.dome().ball_radius;
+        std::int32_t outer_cells[9];
+        std::int32_t inner_cells[9];
+        const int outer_count = neighbourhood(outer_, answer.location.outer_cell, outer_cells);
+        const int inner_count = neighbourhood(inner_, answer.location.inner_cell, inner_cells);
+        for (int o = 0; o < outer_count; ++o) {
+            for (int i = 0; i < inner_count; ++i) {
+                const std::uint32_t entry = table_.tunnel_entry(outer_cells[o], inner_cells[i]);
+                if (!table::is_trajectory(entry) || entry == answer.trajectory_id) continue;
+                const table::TrajectoryRecord* record = table_.trajectory(entry);
+                if (record == nullptr || (best.found && record->block_time >= best.block_time)) continue;
+                const Eigen::Vector3d c(record->shield_position[0], record->shield_position[1],
+                                        record->shield_position[2]);
+                const Eigen::Vector3d n(record->shield_normal[0], record->shield_normal[1], record->shield_normal[2]);
+                const double t = plane_crossing_time(path, c, n, answer.location.outer.time);
+                if (!(t >= ready_after + record->block_time)) continue;
+                const Eigen::Vector3d offset = path.position(t) - c;
+                if ((offset - offset.dot(n) * n).norm() > reach) continue;
+                best = {true, entry, outer_cells[o], inner_cells[i], t, record->block_time};
+            }
+        }
+        return best;
+    }
+
     [[nodiscard]] const DomeGrid& outer() const { return outer_; }
     [[nodiscard]] const DomeGrid& inner() const { return inner_; }
 
+    [[nodiscard]] BallisticPath to_world(const BallisticPath& path_in_base) const {
+        BallisticPath world;
+        world.p0 = R_world_base_ * path_in_base.p0 + t_world_base_;
+        world.v0 = R_world_base_ * path_in_base.v0;
+        world.gravity = R_world_base_ * path_in_base.gravity;
+        return world;
+    }
+
 private:
+    // `cell` and its neighbours on the same face (up to 9), into `out`; returns how many.
+    [[nodiscard]] static int neighbourhood(const DomeGrid& grid, std::int32_t cell, std::int32_t out[9]) {
+        const int f = grid.face_of_cell(cell);
+        if (f < 0) return 0;
+        const std::int32_t local = cell - grid.first_cell[f];
+        const std::int32_t iu = local / grid.nv[f];
+        const std::int32_t iv = local % grid.nv[f];
+        int count = 0;
+        for (std::int32_t du = -1; du <= 1; ++du) {
+            for (std::int32_t dv = -1; dv <= 1; ++dv) {
+                const std::int32_t u = iu + du;
+                const std::int32_t v = iv + dv;
+                if (u < 0 || v < 0 || u >= grid.nu[f] || v >= grid.nv[f]) continue;
+                out[count++] = grid.first_cell[f] + u * grid.nv[f] + v;
+            }
+        }
+        return count;
+    }
+
     const TableView& table_;
     DomeGrid outer_;
     DomeGrid inner_;

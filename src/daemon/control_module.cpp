@@ -37,17 +37,60 @@ void ControlModule::push_log(const LogRecord& record) {
     if (!log_.try_push(record)) ++log_dropped_;
 }
 
-void ControlModule::push_fault(control::Cause cause, double now, const char* format, ...) {
+void ControlModule::push_text(LogKind kind, LogLevel level, control::Cause cause, double now, const char* format,
+                              va_list args) {
     LogRecord r;
-    r.kind = LogKind::kFault;
-    r.level = LogLevel::kError;
+    r.kind = kind;
+    r.level = level;
     r.time = now;
     r.c = static_cast<std::uint8_t>(cause);
+    std::vsnprintf(r.text, sizeof r.text, format, args);
+    push_log(r);
+}
+
+void ControlModule::push_fault(control::Cause cause, double now, const char* format, ...) {
     va_list args;
     va_start(args, format);
-    std::vsnprintf(r.text, sizeof r.text, format, args);
+    push_text(LogKind::kFault, LogLevel::kError, cause, now, format, args);
     va_end(args);
-    push_log(r);
+}
+
+void ControlModule::push_note(double now, const char* format, ...) {
+    va_list args;
+    va_start(args, format);
+    push_text(LogKind::kText, LogLevel::kNotice, control::Cause::kBootComplete, now, format, args);
+    va_end(args);
+}
+
+// When the tunnel's own trajectory cannot beat the ball (eq. (1) fails) or the table has none,
+// the fastest neighbouring trajectory that also stops this ball in time, if perception found one
+// (TableQuery::fastest_alternative); the choice is logged either way.
+void ControlModule::take_alternative_if_needed(double now) {
+    const bool own_ok = commit_.status == AnswerStatus::kTrajectory &&
+                        control::check_time_budget(throw_commit_.budget) == control::BudgetCheck::kOk;
+    if (own_ok || commit_.status == AnswerStatus::kNoTunnel) return;
+    const Alternative& alt = commit_.alternative;
+    control::TimeBudget budget = throw_commit_.budget;
+    budget.T_t = alt.ball_at_shield_time;
+    budget.T_e = alt.block_time + config_.egm_lag;
+    const bool own = commit_.status == AnswerStatus::kTrajectory;
+    char why[40];
+    if (own) std::snprintf(why, sizeof why, "eq. (1) fails (slack %.3f s)", throw_commit_.budget.slack());
+    else std::snprintf(why, sizeof why, "no trajectory in the tunnel");
+    if (!alt.found || control::check_time_budget(budget) != control::BudgetCheck::kOk) {
+        push_note(now, "%s, no alternative stops the ball in time: skip", why);
+        return;
+    }
+    push_note(now, "%s: fastest feasible alternative %u, cells %d/%d, slack %.3f s", why, alt.trajectory_id,
+              alt.outer_cell, alt.inner_cell, budget.slack());
+    commit_.status = AnswerStatus::kTrajectory;
+    commit_.trajectory_id = alt.trajectory_id;
+    commit_.outer_cell = alt.outer_cell;
+    commit_.inner_cell = alt.inner_cell;
+    commit_.ball_at_shield = alt.ball_at_shield_time;
+    throw_commit_.status = AnswerStatus::kTrajectory;
+    throw_commit_.budget = budget;
+    ++alternatives_;
 }
 
 void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason) {
@@ -208,6 +251,7 @@ void ControlModule::Run() {
         throw_commit_.budget.T_d = commit_.T_d;
         throw_commit_.budget.T_p = now - commit_.received_at;
         throw_commit_.budget.T_e = record != nullptr ? record->block_time + config_.egm_lag : std::nan("");
+        take_alternative_if_needed(now);
         in.commit = &throw_commit_;
         shared_.handover.record(to_ns(now - commit_.received_at));
     }
@@ -314,6 +358,7 @@ void ControlModule::publish() {
     shared_.faults.store(faults_, r);
     shared_.clamps.store(clamps_, r);
     shared_.overruns.store(overruns_, r);
+    shared_.alternatives.store(alternatives_, r);
     shared_.log_dropped.store(log_dropped_ + machine_.dropped_records(), r);
     const EgmLinkCounters& c = link_.counters();
     shared_.egm_received.store(c.received, r);

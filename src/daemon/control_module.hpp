@@ -5,12 +5,15 @@
 //      a timeout is a silent cycle and feeds the EGM watchdog);
 //   2. takes a prediction from the perception hand-off ring, if one is there;
 //   3. steps the StateMachine (robot status from EgmRobot, EGM silence, the intercept commit
-//      with its eq. (1) budget, the clear-fault request of parryctl);
+//      with its eq. (1) budget — or the fastest feasible alternative when the tunnel's own
+//      trajectory fails it —, CAN enable/e-stop, cycle overrun, table validity, perception
+//      liveness, the clear-fault request of parryctl or the PLC);
 //   4. in EXECUTING / HOLD / RETURNING with motion permitted, takes the SetpointStreamer's
 //      setpoint, otherwise holds the measured position (home before any feedback); every
 //      setpoint goes through the SafetyFilter (a clamp raises a fault on the next step);
 //   5. replies exactly once to the message it received (degrees, deg/s at the EGM boundary).
 // No allocation, no file I/O: log records and setpoint samples go to SPSC rings.
+#include <cstdarg>
 #include <cstdint>
 
 #include "control/state_machine.hpp"
@@ -53,8 +56,11 @@ private:
     void on_transition(const control::TransitionRecord& t);
     void end_intercept(std::uint8_t outcome, control::Cause cause, double now);
     void report_throw(can::Outcome outcome, std::uint8_t reason);
+    void take_alternative_if_needed(double now);
     void push_log(const LogRecord& record);
+    void push_text(LogKind kind, LogLevel level, control::Cause cause, double now, const char* format, va_list args);
     void push_fault(control::Cause cause, double now, const char* format, ...) __attribute__((format(printf, 4, 5)));
+    void push_note(double now, const char* format, ...) __attribute__((format(printf, 3, 4)));
     void publish();
 
     ControlConfig config_;
@@ -91,7 +97,7 @@ private:
     std::uint32_t clear_seen_ = 0;
     // counters (published to SharedStatus each cycle)
     std::uint64_t cycles_ = 0, timeouts_ = 0, committed_ = 0, skipped_ = 0, completed_ = 0, faults_ = 0;
-    std::uint64_t clamps_ = 0, log_dropped_ = 0, overruns_ = 0;
+    std::uint64_t clamps_ = 0, log_dropped_ = 0, overruns_ = 0, alternatives_ = 0;
 };
 
 }  // namespace parry::daemon

@@ -14,8 +14,8 @@
 
 namespace parry::daemon {
 
-PerceptionInput::PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared)
-    : query_(query), commits_(commits), shared_(shared) {}
+PerceptionInput::PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag)
+    : query_(query), commits_(commits), shared_(shared), egm_lag_(egm_lag) {}
 
 PerceptionInput::~PerceptionInput() {
     if (fd_ >= 0) ::close(fd_);
@@ -141,6 +141,7 @@ void PerceptionInput::handle_line(const char* line, double received_at) {
     c.ball_at_shield = answer.status == AnswerStatus::kTrajectory ? answer.ball_at_shield_time : std::nan("");
     c.T_d = v[0];
     c.query_s = t1 - t0;
+    c.alternative = query_.fastest_alternative(answer, query_.to_world(path), v[0] + (t1 - t0) + egm_lag_);
 
     LogRecord r;
     r.kind = LogKind::kPrediction;

@@ -24,7 +24,8 @@ namespace parry::daemon {
 
 class PerceptionInput {
 public:
-    PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared);
+    // egm_lag: s, the controller's lag, part of the time an alternative trajectory must beat.
+    PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag);
     ~PerceptionInput();
     PerceptionInput(const PerceptionInput&) = delete;
     PerceptionInput& operator=(const PerceptionInput&) = delete;
@@ -42,6 +43,7 @@ private:
     const TableQuery& query_;
     CommitRing& commits_;
     SharedStatus& shared_;
+    double egm_lag_ = 0.0;
     LogRing log_;
     int fd_ = -1;
     bool fifo_ = false;

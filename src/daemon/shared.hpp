@@ -46,6 +46,7 @@ struct InterceptCommit {
     double ball_at_shield = 0.0;          // path time (s after observed_at) the ball reaches the shield plane
     double T_d = 0.0;                     // s, detection: observed_at → received_at
     double query_s = 0.0;                 // s, the table query alone
+    Alternative alternative;              // for when the tunnel's own trajectory cannot be used
 };
 using CommitRing = SpscRing<InterceptCommit, 8>;
 
@@ -122,6 +123,7 @@ struct SharedStatus {
     std::atomic<bool> table_valid{true};
     std::atomic<std::uint64_t> table_checks{0};
     std::atomic<std::uint64_t> overruns{0};
+    std::atomic<std::uint64_t> alternatives{0};  // intercepts that took a neighbouring tunnel's trajectory
     // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a
     // ball is tracked but not yet committed.
     std::atomic<double> perception_frame_time{-1e9};

@@ -25,6 +25,15 @@ struct Fixture {
     parry::TableView view;
 };
 
+// Throws from 3-12 m, up to 0.9 rad off the front.
+parry::ThrowDistribution wide_throws() {
+    parry::ThrowDistribution wide;
+    wide.min_distance = 3.0;
+    wide.max_distance = 12.0;
+    wide.max_azimuth = 0.9;
+    return wide;
+}
+
 const Fixture& fixture() {
     static Fixture* f = [] {
         auto* fx = new Fixture;
@@ -50,11 +59,7 @@ TEST(TableQuery, AnswersMatchTheBuiltContentForRandomThrows) {
     const Fixture& f = fixture();
     ASSERT_TRUE(f.view.is_open());
     const parry::TableQuery query(f.view);
-    parry::ThrowDistribution wide;
-    wide.min_distance = 3.0;
-    wide.max_distance = 12.0;
-    wide.max_azimuth = 0.9;
-    const auto throws = parry::sample_throws(f.cell.inner, wide, 4000, 99);
+    const auto throws = parry::sample_throws(f.cell.inner, wide_throws(), 4000, 99);
     const Eigen::Isometry3d T_base_world = f.cell.T_world_base.inverse();
     int trajectories = 0, unreachable = 0, none = 0;
     for (const auto& t : throws) {
@@ -133,6 +138,82 @@ TEST(TableQuery, EveryStoredTrajectoryStartsAtHomeAndPutsTheShieldWhereTheRecord
         EXPECT_LT((normal - Vector3d(record.shield_normal[0], record.shield_normal[1], record.shield_normal[2])).norm(), 1e-9);
         EXPECT_LE(record.duration, f.cell.config.planner.max_duration);
     }
+}
+
+// A square plate at the pose of `goal` stops a ball whose centre crosses the plate's plane
+// inside the square shrunk by the ball's radius: checked with the arm's own kinematics, in the
+// plate's own axes (tool0 x, y), independently of the query's inscribed-circle test.
+bool plate_stops(const Fixture& f, const parry::table::TrajectoryRecord& record, const parry::BallisticPath& path,
+                 double t) {
+    const parry::JointVector goal = Eigen::Map<const parry::JointVector>(record.goal);
+    const Eigen::Isometry3d T = f.cell.T_world_base * parry::forward_tool0(f.cell.geometry(), goal);
+    const Vector3d plate = T.translation() + f.cell.config.shield.offset * T.linear().col(2);
+    const Vector3d d = path.position(t) - plate;
+    const double limit = 0.5 * f.cell.config.shield.side - f.cell.config.ball_radius;
+    return std::abs(d.dot(T.linear().col(2))) < 1e-6 && std::abs(d.dot(T.linear().col(0))) <= limit &&
+           std::abs(d.dot(T.linear().col(1))) <= limit;
+}
+
+// Cells a and b of `grid` are neighbours (or equal) on one face: their centres are at most one
+// cell apart along each of the face's axes (from the geometry, not the query's index arithmetic).
+bool adjacent(const parry::DomeGrid& grid, std::int32_t a, std::int32_t b) {
+    const int f = grid.face_of_cell(a);
+    if (f != grid.face_of_cell(b)) return false;
+    const Vector3d d = grid.cell_center(a) - grid.cell_center(b);
+    return std::abs(d[parry::face_u_axis(f)]) < 1.5 * grid.cell_du(f) &&
+           std::abs(d[parry::face_v_axis(f)]) < 1.5 * grid.cell_dv(f);
+}
+
+TEST(TableQuery, TheFastestAlternativeStopsTheBallInTimeAndNoNeighbourIsFaster) {
+    const Fixture& f = fixture();
+    ASSERT_TRUE(f.view.is_open());
+    const parry::TableQuery query(f.view);
+    const auto throws = parry::sample_throws(f.cell.inner, wide_throws(), 1500, 7);
+    const parry::DomeGrid& outer = f.cell.outer;
+    const parry::DomeGrid& inner = f.cell.inner;
+    int found = 0, for_unreachable = 0;
+    for (const auto& t : throws) {
+        const parry::TableAnswer answer = query.query_world(t.path);
+        if (answer.location.status != parry::LocateStatus::kFound) continue;
+        const double ready_after = 0.05;
+        const parry::Alternative alt = query.fastest_alternative(answer, t.path, ready_after);
+        // Brute force over every tunnel of the table.
+        double best = 1e9;
+        for (std::int32_t o = 0; o < outer.cell_count; ++o) {
+            if (!adjacent(outer, o, answer.location.outer_cell)) continue;
+            for (std::int32_t i = 0; i < inner.cell_count; ++i) {
+                if (!adjacent(inner, i, answer.location.inner_cell)) continue;
+                const std::uint32_t entry = f.view.tunnel_entry(o, i);
+                if (!parry::table::is_trajectory(entry) || entry == answer.trajectory_id) continue;
+                const parry::table::TrajectoryRecord* found_record = f.view.trajectory(entry);
+                ASSERT_NE(found_record, nullptr);
+                const auto& record = *found_record;
+                const Vector3d c(record.shield_position[0], record.shield_position[1], record.shield_position[2]);
+                const Vector3d n(record.shield_normal[0], record.shield_normal[1], record.shield_normal[2]);
+                const double crossing = parry::plane_crossing_time(t.path, c, n, answer.location.outer.time);
+                if (!(crossing >= ready_after + record.block_time)) continue;
+                const Vector3d off = t.path.position(crossing) - c;
+                if ((off - off.dot(n) * n).norm() > 0.5 * f.cell.config.shield.side - f.cell.config.ball_radius) continue;
+                best = std::min(best, record.block_time);
+            }
+        }
+        if (!alt.found) {
+            EXPECT_EQ(best, 1e9) << "a neighbour stops the ball but none was found";
+            continue;
+        }
+        ++found;
+        if (answer.status != parry::AnswerStatus::kTrajectory) ++for_unreachable;
+        EXPECT_EQ(alt.block_time, best);
+        const parry::table::TrajectoryRecord* alt_record = f.view.trajectory(alt.trajectory_id);
+        ASSERT_NE(alt_record, nullptr);
+        const auto& record = *alt_record;
+        EXPECT_EQ(f.view.tunnel_entry(alt.outer_cell, alt.inner_cell), alt.trajectory_id);
+        EXPECT_GE(alt.ball_at_shield_time, ready_after + record.block_time);
+        EXPECT_TRUE(plate_stops(f, record, t.path, alt.ball_at_shield_time))
+            << "alternative " << alt.trajectory_id << " does not stop the ball";
+    }
+    EXPECT_GT(found, 100);
+    EXPECT_GT(for_unreachable, 5);
 }
 
 }  // namespace

@@ -322,7 +322,7 @@ int command_sample(const Args& args) {
     const auto samples = parry::sample_throws(query.inner(), distribution, throws, seed);
     // The paper's measured perception (82.9 ms) and overhead (50 ms) on its hardware.
     constexpr double kPaperPerceptionAndOverhead = 0.0829 + 0.050;
-    int found = 0, answered = 0, in_time = 0;
+    int found = 0, answered = 0, in_time = 0, by_alternative = 0;
     std::vector<double> query_ns;
     std::printf("%-4s %-7s %-30s %-24s %s\n", "#", "dist", "tunnel (outer -> inner)", "answer", "time budget");
     for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -341,10 +341,12 @@ int command_sample(const Args& args) {
                           answer.location.outer_cell, parry::face_name(answer.location.inner.face),
                           answer.location.inner_cell);
         }
+        bool late = answer.status == parry::AnswerStatus::kUnreachable;
         if (answer.status == parry::AnswerStatus::kTrajectory) {
             ++answered;
             const double spare = answer.ball_at_shield_time - kPaperPerceptionAndOverhead - answer.trajectory->block_time;
             in_time += spare >= 0.0;
+            late = spare < 0.0;
             std::snprintf(verdict, sizeof verdict, "trajectory %u (%.3f s)", answer.trajectory_id, answer.trajectory->duration);
             std::snprintf(budget, sizeof budget, "ball at shield %.3f s, %s by %.3f s", answer.ball_at_shield_time,
                           spare >= 0.0 ? "in time" : "late", std::abs(spare));
@@ -353,7 +355,16 @@ int command_sample(const Args& args) {
         } else {
             std::snprintf(verdict, sizeof verdict, "%s", parry::locate_status_name(answer.location.status));
         }
-        std::printf("%-4zu %5.2f m %-30s %-24s %s\n", i + 1, samples[i].distance, tunnel, verdict, budget);
+        char alternative[64] = "";
+        if (late) {
+            const parry::Alternative alt = query.fastest_alternative(answer, path, kPaperPerceptionAndOverhead);
+            if (alt.found) {
+                ++by_alternative;
+                std::snprintf(alternative, sizeof alternative, "; alternative %u in time by %.3f s", alt.trajectory_id,
+                              alt.ball_at_shield_time - kPaperPerceptionAndOverhead - alt.block_time);
+            }
+        }
+        std::printf("%-4zu %5.2f m %-30s %-24s %s%s\n", i + 1, samples[i].distance, tunnel, verdict, budget, alternative);
     }
     std::sort(query_ns.begin(), query_ns.end());
     const auto n = static_cast<double>(samples.size());
@@ -361,6 +372,9 @@ int command_sample(const Args& args) {
                 "%d in time (%.0f%%)\n",
                 throws, static_cast<unsigned long long>(seed), distribution.min_distance, distribution.max_distance, found,
                 answered, 100.0 * answered / n, in_time, 100.0 * in_time / n);
+    std::printf("with the fastest feasible alternative (a neighbouring tunnel's trajectory that also stops the ball): "
+                "%d more in time, %d (%.0f%%) in all\n",
+                by_alternative, in_time + by_alternative, 100.0 * (in_time + by_alternative) / n);
     std::printf("in time = shield in place before the ball reaches it, after the paper's perception + overhead "
                 "(%.1f ms) and starting the trajectory at once\n",
                 1000.0 * kPaperPerceptionAndOverhead);
