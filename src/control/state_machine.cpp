@@ -27,6 +27,7 @@ const char* cause_name(Cause cause) {
         case Cause::kHoldElapsed: return "hold-elapsed";
         case Cause::kReturnedHome: return "returned-home";
         case Cause::kFaultCleared: return "fault-cleared";
+        case Cause::kRecoverHome: return "recover-home";
         case Cause::kSkipNoTunnel: return "skip-no-tunnel";
         case Cause::kSkipUnreachable: return "skip-unreachable";
         case Cause::kSkipNoDeadline: return "skip-no-deadline";
@@ -136,8 +137,13 @@ bool StateMachine::step(const CycleInputs& in) {
 
     switch (state_) {
         case State::kBoot:
-            if (in.table_valid && in.at_home && in.can_enabled) {
+            if (!in.table_valid || !in.can_enabled) return false;
+            if (in.at_home) {
                 transition(State::kIdle, Cause::kBootComplete, in.now);
+                return true;
+            }
+            if (in.recovery_started && in.robot.ready() && egm_armed_ && egm_silent_ < config_.egm_silent_cycles) {
+                transition(State::kReturning, Cause::kRecoverHome, in.now);
                 return true;
             }
             return false;

@@ -10,7 +10,9 @@
 // step() is called once per control cycle with plain values; it makes at most one transition per
 // call and pushes a TransitionRecord for it into a lock-free SPSC ring the logger thread drains.
 // A fault latches until clear_fault is requested while no fault condition holds any more; it then
-// goes to BOOT, which reaches IDLE again only at home with a valid table.
+// goes to BOOT, which reaches IDLE again only at home with a valid table and the enable — or,
+// away from home (stopped mid-trajectory), first goes home slowly along the last trajectory's
+// path (RETURNING, cause recover-home) when the control module could start that motion.
 // Before committing a intercept it checks the paper's eq. (1), T_t >= T_d + T_p + T_e; a failing
 // check skips the intercept (TRACKING → IDLE, cause kSkipBudget with the slack in the record).
 // Pure logic: no allocation, no I/O.
@@ -34,6 +36,7 @@ enum class Cause : std::uint8_t {
     kHoldElapsed,
     kReturnedHome,
     kFaultCleared,
+    kRecoverHome,        // BOOT away from home: back along the last trajectory's path
     // skipped intercepts (TRACKING → IDLE)
     kSkipNoTunnel,       // the path flies through no tunnel
     kSkipUnreachable,    // the tunnel has no trajectory in the table
@@ -112,6 +115,7 @@ struct CycleInputs {
     const ThrowCommit* commit = nullptr;  // non-null: commit this intercept
     bool trajectory_done = false;       // streamer reached the goal (StreamPhase::kHolding)
     bool returned_home = false;         // streamer back home (StreamPhase::kAtHome after returning)
+    bool recovery_started = false;      // BOOT away from home: the streamer started the way back
     bool safety_fault = false;          // the safety filter clamped this cycle's setpoint
     bool clear_fault = false;           // operator request (parryctl clear-fault)
 };

@@ -157,7 +157,7 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
             push_log(f);
             safety_fault_ = true;  // trips FAULT (safety-filter) on the next step: nothing moves
         }
-    } else if (t.to == State::kReturning) {
+    } else if (t.to == State::kReturning && t.cause != control::Cause::kRecoverHome) {
         (void)streamer_.start_return(t.time);
     } else if (t.to == State::kFault) {
         ++faults_;
@@ -174,8 +174,9 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
             case control::Cause::kSkipRobotNotReady: report_throw(can::Outcome::kNotEnabled, 0); break;
             default: report_throw(can::Outcome::kTooLate, 0); break;
         }
-    } else if (t.to == State::kBoot && t.cause == control::Cause::kFaultCleared) {
-        streamer_.reset_home();
+    } else if (t.to == State::kIdle && t.from == State::kBoot) {
+        streamer_.reset_home();  // at home (checked): whatever the streamer held is over
+        recovery_refused_ = false;
     }
 }
 
@@ -238,6 +239,15 @@ void ControlModule::Run() {
     in.safety_fault = safety_fault_;
     in.trajectory_done = streamer_.phase() == execute::StreamPhase::kHolding;
     in.returned_home = machine_.state() == State::kReturning && streamer_.phase() == execute::StreamPhase::kAtHome;
+    if (machine_.state() == State::kBoot && have_feedback_ && !in.at_home && status_.ready() && received) {
+        const execute::StreamError e = streamer_.start_recovery(measured_, now);
+        in.recovery_started = e == execute::StreamError::kOk;
+        if (!in.recovery_started && !recovery_refused_) {
+            recovery_refused_ = true;
+            push_note(now, "away from home and no way back along the last trajectory (%s): jog the arm home",
+                      execute::stream_error_name(e));
+        }
+    }
     const std::uint32_t clear_request = shared_.clear_request.load(std::memory_order_acquire);
     const bool clearing = clear_request != clear_seen_;
     in.clear_fault = clearing;

@@ -11,6 +11,7 @@ const char* stream_phase_name(StreamPhase phase) {
         case StreamPhase::kExecuting: return "executing";
         case StreamPhase::kHolding: return "holding";
         case StreamPhase::kReturning: return "returning";
+        case StreamPhase::kRecovering: return "recovering";
     }
     return "unknown";
 }
@@ -24,6 +25,8 @@ const char* stream_error_name(StreamError error) {
         case StreamError::kBusy: return "busy";
         case StreamError::kNotHolding: return "not-holding";
         case StreamError::kBadTime: return "bad-time";
+        case StreamError::kNoPath: return "no-path";
+        case StreamError::kOffPath: return "off-path";
     }
     return "unknown";
 }
@@ -89,6 +92,49 @@ JointVector SetpointStreamer::goal() const {
     return g;
 }
 
+StreamError SetpointStreamer::start_recovery(const JointVector& measured, double now) {
+    if (!std::isfinite(now)) return StreamError::kBadTime;
+    if (phase_ == StreamPhase::kAtHome || count_ == 0) return StreamError::kNoPath;
+    // The nearest path point (max-norm): a dense scan, then a golden-section refinement around
+    // the best sample. Bounded work (kScan + kRefine evaluations), run once per recovery.
+    constexpr int kScan = 256;
+    constexpr int kRefine = 40;
+    const BsplineView view = trajectory();
+    auto distance = [&](double s) { return (evaluate(view, s, 0) - measured).cwiseAbs().maxCoeff(); };
+    double best_s = 0.0;
+    double best_d = distance(0.0);
+    for (int i = 1; i <= kScan; ++i) {
+        const double s = duration_ * i / kScan;
+        const double d = distance(s);
+        if (d < best_d) {
+            best_d = d;
+            best_s = s;
+        }
+    }
+    double lo = std::max(0.0, best_s - duration_ / kScan);
+    double hi = std::min(duration_, best_s + duration_ / kScan);
+    constexpr double kGolden = 0.6180339887498949;
+    for (int i = 0; i < kRefine; ++i) {
+        const double a = hi - kGolden * (hi - lo);
+        const double b = lo + kGolden * (hi - lo);
+        if (distance(a) < distance(b)) hi = b;
+        else lo = a;
+    }
+    const double refined = 0.5 * (lo + hi);
+    if (distance(refined) < best_d) {
+        best_s = refined;
+        best_d = distance(refined);
+    }
+    if (!(best_d <= kOffPathTolerance)) return StreamError::kOffPath;
+    recovery_from_ = best_s;
+    recovery_offset_ = measured - evaluate(view, best_s, 0);
+    // Quintic smoothstep: peak rate 15/8 · s*/D.
+    recovery_duration_ = std::max(kRecoveryMinTime, 1.875 * best_s / kRecoverySpeed);
+    return_time_ = now;
+    phase_ = StreamPhase::kRecovering;
+    return StreamError::kOk;
+}
+
 void SetpointStreamer::reset_home() {
     phase_ = StreamPhase::kAtHome;
     last_ = Setpoint{};
@@ -127,6 +173,21 @@ Setpoint SetpointStreamer::at(double now) {
                 const double tc = duration_ - std::max(t, 0.0);
                 out.position = evaluate(view, tc, 0);
                 out.velocity = -evaluate(view, tc, 1);
+            }
+            break;
+        }
+        case StreamPhase::kRecovering: {
+            const double tau = (now - return_time_ + lookahead_) / recovery_duration_;
+            if (tau >= 1.0) {
+                phase_ = StreamPhase::kAtHome;
+                out.position = home_;
+            } else {
+                const double x = std::max(tau, 0.0);
+                const double smooth = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+                const double rate = 30.0 * x * x * (1.0 - x) * (1.0 - x) / recovery_duration_;  // d smooth / dt
+                const double sigma = recovery_from_ * (1.0 - smooth);
+                out.position = evaluate(view, sigma, 0) + (1.0 - smooth) * recovery_offset_;
+                out.velocity = -recovery_from_ * rate * evaluate(view, sigma, 1) - rate * recovery_offset_;
             }
             break;
         }

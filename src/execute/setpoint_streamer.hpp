@@ -10,6 +10,14 @@
 // reversed curve of a rest-to-rest trajectory is rest-to-rest, and |q^(k)| is unchanged for every
 // k, so it stays within the limits the forward trajectory was planned for. Then it is at home.
 //
+// After a fault the arm stands wherever the controller stopped it: somewhere on the trajectory
+// it was following (or just off it). start_recovery() finds the nearest point q(s*) of that path
+// and goes home along it — the one motion known to be collision-free — slowly: the path is
+// played from s* back to 0 with a quintic time scaling σ(t) (at rest at both ends) whose peak
+// rate |σ'| is kRecoverySpeed, so every joint moves at most at that fraction of its planned
+// peak speed. The arm's small offset from that path point fades out along the same scaling,
+// so the first setpoint is where the arm stands.
+//
 // Pure logic: no allocation, no I/O; times in s, joints in rad.
 #include <cstdint>
 
@@ -29,6 +37,7 @@ enum class StreamPhase : std::uint8_t {
     kExecuting = 1,  // following the trajectory
     kHolding = 2,    // trajectory done: holds the goal
     kReturning = 3,  // going home along the reversed trajectory
+    kRecovering = 4, // after a fault: going home slowly along the last trajectory's path
 };
 [[nodiscard]] const char* stream_phase_name(StreamPhase phase);
 
@@ -40,12 +49,17 @@ enum class StreamError : std::uint8_t {
     kBusy,               // start() while a intercept is running (phase is not kAtHome)
     kNotHolding,         // start_return() while not holding the goal
     kBadTime,            // now is not finite
+    kNoPath,             // start_recovery() without a trajectory to recover along
+    kOffPath,            // start_recovery() from a configuration too far from that trajectory's path
 };
 [[nodiscard]] const char* stream_error_name(StreamError error);
 
 class SetpointStreamer {
 public:
     static constexpr double kHomeTolerance = 1e-6;  // rad, per joint
+    static constexpr double kRecoverySpeed = 0.25;  // peak |σ'|: a quarter of the planned speeds
+    static constexpr double kRecoveryMinTime = 0.5; // s, however short the way back
+    static constexpr double kOffPathTolerance = 0.02;  // rad, per joint, from the nearest path point
 
     // lookahead: s, >= 0 (non-finite or negative counts as 0). home: where every trajectory starts.
     SetpointStreamer(double lookahead, const JointVector& home);
@@ -62,7 +76,11 @@ public:
     // when the lookahead time passes the trajectory's end. A non-finite `now` holds the last setpoint.
     [[nodiscard]] Setpoint at(double now);
 
-    // Abandons any intercept and declares the robot at home (after an operator recovery).
+    // After a fault, from `measured` (any phase but kAtHome): home along the last trajectory's
+    // path, from its point nearest `measured`. The first setpoint is that point.
+    [[nodiscard]] StreamError start_recovery(const JointVector& measured, double now);
+
+    // Abandons any intercept and declares the robot at home (it is: the caller checked).
     void reset_home();
 
     [[nodiscard]] StreamPhase phase() const { return phase_; }
@@ -83,6 +101,9 @@ private:
     double duration_ = 0.0;
     double start_time_ = 0.0;
     double return_time_ = 0.0;
+    double recovery_from_ = 0.0;      // s*, the path time recovery starts at
+    double recovery_duration_ = 0.0;  // s
+    JointVector recovery_offset_ = JointVector::Zero();  // measured - q(s*), faded out
     Setpoint last_{};
     double points_[kMaxSplineControlPoints][kJointCount] = {};
 };

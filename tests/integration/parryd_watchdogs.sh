@@ -30,6 +30,29 @@ check "perception: the log line is an error, TRACKING -> FAULT" \
 stop "$parryd_pid"
 stop "$robot_pid"
 
+# ---- recovery: a fault mid-trajectory, cleared away from home: back home along the path ----
+"$build/parry-table" query "$work/tiny.parry" --p0 8,0,0.55 --v0 -6,0,6 >"$work/query.txt"
+check "recovery: the test throw has a trajectory in the table" grep -q 'goal q (rad)' "$work/query.txt"
+start_parryd --observations "$work/obs" --dev
+start_robot run:2000
+check "recovery: IDLE" wait_for 5 state_is IDLE
+echo "path 0 8 0 0.55 -6 0 6" >"$work/obs"
+check "recovery: the intercept starts" wait_for 2 state_is EXECUTING
+sleep 0.1
+# The robot controller freezes mid-trajectory (the arm stands where it was): the EGM watchdog trips.
+kill -STOP "$robot_pid"
+sleep 0.3
+kill -CONT "$robot_pid"
+check "recovery: the EGM watchdog tripped mid-trajectory" wait_for 2 state_is 'FAULT (fault: egm-watchdog)'
+check "recovery: clear-fault accepted once EGM is back" wait_for 3 sh -c "'$build/parryctl' --socket '$ctl_sock' clear-fault | grep -q 'clear-fault ok'"
+check "recovery: BOOT away from home goes home along the path, then IDLE" wait_for 6 state_is IDLE
+transitions | tail -n 3 >"$work/states.txt"
+printf 'state FAULT -> BOOT (fault-cleared)\nstate BOOT -> RETURNING (recover-home)\nstate RETURNING -> IDLE (returned-home)\n' >"$work/expected.txt"
+check "recovery: the transitions FAULT -> BOOT -> RETURNING (recover-home) -> IDLE" cmp -s "$work/states.txt" "$work/expected.txt"
+check "recovery: no setpoint was clamped" test "$(status_value safety-clamps)" = 0
+stop "$parryd_pid"
+stop "$robot_pid"
+
 # ---- table invalid: corrupted in place under the running parryd ----
 tiny_cell "cycle_budget = 0.004
 table_check_period = 0.2"

@@ -199,4 +199,81 @@ TEST(SetpointStreamer, ReturnIsReversedPathRestToRestWithinTheSameLimits) {
     }
 }
 
+// Distance (max-norm) from q to the nearest of 4000 samples of the path.
+double distance_to_path(const BsplineView& view, const JointVector& q) {
+    double best = 1e9;
+    for (int i = 0; i <= 4000; ++i) {
+        best = std::min(best, (parry::evaluate(view, view.duration * i / 4000.0, 0) - q).cwiseAbs().maxCoeff());
+    }
+    return best;
+}
+
+TEST(SetpointStreamer, RecoveryGoesHomeSlowlyAlongThePathFromWhereTheArmStopped) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    const JointVector home = home_pose();
+    for (int trial = 0; trial < 12; ++trial) {
+        Spline s = rest_to_rest(rng, home, 10, 0.6);
+        SetpointStreamer streamer(0.02, home);
+        ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
+        // The planned peak speed per joint (dense oracle).
+        JointVector peak = JointVector::Zero();
+        for (int i = 0; i <= 2000; ++i)
+            peak = peak.cwiseMax(parry::evaluate(s.view, 0.6 * i / 2000.0, 1).cwiseAbs());
+        // Stopped by a fault somewhere along the way, slightly off the path.
+        const double stopped_at = 0.05 + 0.04 * trial;
+        for (double t = 0.0; t < stopped_at; t += 0.004) (void)streamer.at(t);
+        JointVector measured = parry::evaluate(s.view, stopped_at, 0);
+        for (int j = 0; j < kJointCount; ++j) measured[j] += 0.01 * unit(rng);
+        const double t0 = 50.0;
+        ASSERT_EQ(streamer.start_recovery(measured, t0), StreamError::kOk);
+        EXPECT_EQ(streamer.phase(), StreamPhase::kRecovering);
+        // Play it with zero lookahead semantics checked through the setpoints themselves.
+        JointVector previous = measured;
+        bool first = true;
+        int cycles = 0;
+        for (double now = t0 - 0.02; streamer.phase() == StreamPhase::kRecovering && cycles < 5000; now += 0.004, ++cycles) {
+            const parry::execute::Setpoint p = streamer.at(now);
+            if (first) {
+                EXPECT_LT((p.position - measured).cwiseAbs().maxCoeff(), 1e-9) << "starts where the arm stands";
+                first = false;
+            }
+            // Never farther from the known path than the arm was, and slow.
+            EXPECT_LE(distance_to_path(s.view, p.position), 0.01 + 1e-6);
+            const JointVector step = (p.position - previous).cwiseAbs();
+            for (int j = 0; j < kJointCount; ++j) {
+                EXPECT_LE(step[j], 0.004 * (SetpointStreamer::kRecoverySpeed * peak[j] + 0.05) + 1e-9) << "joint " << j;
+            }
+            // The feed-forward is the derivative of the positions (central difference).
+            const double h = 1e-6;
+            SetpointStreamer probe = streamer;
+            const JointVector ahead = probe.at(now + h).position;
+            SetpointStreamer probe2 = streamer;
+            const JointVector behind = probe2.at(now - h).position;
+            if (probe.phase() == StreamPhase::kRecovering) {
+                EXPECT_LT(((ahead - behind) / (2 * h) - p.velocity).cwiseAbs().maxCoeff(), 1e-4);
+            }
+            previous = p.position;
+        }
+        EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
+        EXPECT_LT((previous - home).cwiseAbs().maxCoeff(), 1e-6);
+    }
+}
+
+TEST(SetpointStreamer, RecoveryRefusesWithoutAPathOrFarFromIt) {
+    std::mt19937 rng(12);
+    const JointVector home = home_pose();
+    SetpointStreamer streamer(0.0, home);
+    JointVector away = home;
+    away[0] += 0.3;
+    EXPECT_EQ(streamer.start_recovery(away, 1.0), StreamError::kNoPath);
+    Spline s = rest_to_rest(rng, home, 10, 0.6);
+    ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
+    JointVector off = parry::evaluate(s.view, 0.3, 0);
+    off[2] += 0.1;  // jogged off the path
+    EXPECT_EQ(streamer.start_recovery(off, 1.0), StreamError::kOffPath);
+    EXPECT_EQ(streamer.phase(), StreamPhase::kExecuting);
+    EXPECT_EQ(streamer.start_recovery(off, std::nan("")), StreamError::kBadTime);
+}
+
 }  // namespace

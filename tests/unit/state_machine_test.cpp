@@ -226,6 +226,30 @@ TEST(StateMachine, EgmWatchdogClearNeedsEgmBack) {
     EXPECT_EQ(d.m.state(), State::kBoot);
 }
 
+TEST(StateMachine, BootAwayFromHomeRecoversAlongThePathWhenTheStreamerCan) {
+    Driver d;
+    auto in = d.base();
+    in.at_home = false;
+    for (int i = 0; i < 5; ++i) d.step(in);  // no way back: stays in BOOT, no motion
+    EXPECT_EQ(d.m.state(), State::kBoot);
+    EXPECT_FALSE(d.m.motion_permitted());
+    in.recovery_started = true;
+    in.robot.motors_on = false;  // not with the motors off
+    d.step(in);
+    EXPECT_EQ(d.m.state(), State::kBoot);
+    in.robot.motors_on = true;
+    d.step(in);
+    EXPECT_EQ(d.m.state(), State::kReturning);
+    EXPECT_EQ(d.m.last_transition().cause, Cause::kRecoverHome);
+    EXPECT_TRUE(d.m.motion_permitted());
+    in.recovery_started = false;
+    in.returned_home = true;
+    in.at_home = true;
+    d.step(in);
+    EXPECT_EQ(d.m.state(), State::kIdle);
+    EXPECT_EQ(d.m.last_transition().cause, Cause::kReturnedHome);
+}
+
 TEST(StateMachine, BootWaitsForTheCanEnableWithoutFaulting) {
     Driver d;
     auto in = d.base();

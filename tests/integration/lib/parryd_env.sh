@@ -73,5 +73,5 @@ start_robot() {
 stop() {
     kill "$1" 2>/dev/null || true
     stopped_rc=0
-    wait "$1" || stopped_rc=$?
+    { wait "$1"; } 2>/dev/null || stopped_rc=$?
 }
