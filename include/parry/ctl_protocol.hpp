@@ -86,6 +86,7 @@ struct Response {
     std::uint64_t egm_stale_drained = 0;
     std::uint64_t egm_send_errors = 0;
     std::uint64_t cycle_overruns = 0;       // control cycles whose work exceeded [realtime] cycle_budget
+    std::uint64_t intercepts_by_alternative = 0;  // committed with a neighbouring tunnel's trajectory
     std::uint32_t table_valid = 1;          // 0 once a re-verification of the mapped table failed
     std::uint32_t can_open = 0;             // 1: the CAN bus is up
     std::uint64_t table_checks = 0;         // re-verifications done

@@ -222,6 +222,7 @@ void LoggerModule::serve_ctl() {
         response.egm_stale_drained = shared_.egm_stale.load(r);
         response.egm_send_errors = shared_.egm_send_errors.load(r);
         response.cycle_overruns = shared_.overruns.load(r);
+        response.intercepts_by_alternative = shared_.alternatives.load(r);
         response.table_valid = shared_.table_valid.load(r) ? 1 : 0;
         response.table_checks = shared_.table_checks.load(r);
         response.can_open = shared_.can.open.load(r) ? 1 : 0;

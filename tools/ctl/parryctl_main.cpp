@@ -36,6 +36,7 @@ void print_status(const parry::ctl::Response& r) {
     line("intercepts-committed", r.intercepts_committed);
     line("intercepts-completed", r.intercepts_completed);
     line("intercepts-skipped", r.intercepts_skipped);
+    line("intercepts-by-alternative", r.intercepts_by_alternative);
     line("faults", r.faults);
     line("safety-clamps", r.safety_clamps);
     line("log-dropped", r.log_dropped);
