@@ -123,6 +123,70 @@ struct EgmConfig {
     int receive_buffer_bytes = 2048;
 };
 
+// [camera]: the stereo camera and the ball detector's thresholds. An online setting like [egm]:
+// NOT part of cell_hash() (cell_hash.hpp). Image sizes are per eye: a ZED 2i seen through V4L2
+// delivers both eyes side by side in one YUYV image twice as wide (2x672x376 at 100 fps,
+// 2x1280x720 at 60 fps). Frames: the camera frame is the LEFT eye's optical frame (OpenCV
+// convention: x right, y down, z forward); T_base_camera places it in the robot's base frame.
+enum class CameraSourceKind : std::uint8_t {
+    kV4l2 = 0,    // a UVC device through V4L2 (mmap buffers)
+    kReplay = 1,  // a recording (parry-sim camera --record), played at its recorded timestamps
+    kShm = 2,     // shared memory written by the simulated cell (camera_frame.hpp)
+};
+
+enum class CalibrationFormat : std::uint8_t {
+    kNominal = 0,     // no file: the nominal ZED 2i-like pair (stereo_calibration.hpp)
+    kOpenCvYaml = 1,  // cv::FileStorage YAML from stereoCalibrate: K1 D1 K2 D2 R T [R1 R2 P1 P2 Q]
+    kZedConf = 2,     // the ZED factory file SN<serial>.conf
+};
+
+inline constexpr int kShmNameCapacity = 64;
+
+struct CameraConfig {
+    CameraSourceKind source = CameraSourceKind::kShm;
+    char device[kPathCapacity] = "/dev/video0";  // kV4l2
+    char replay_path[kPathCapacity] = {};         // kReplay, resolved relative to the cell.toml's folder
+    char shm_name[kShmNameCapacity] = "/parry-camera";  // kShm, a POSIX shm name
+    // kShm: parryd acknowledges every frame it has processed and the simulator waits for it.
+    bool lockstep = false;
+    int width = 672;    // px, per eye
+    int height = 376;   // px, per eye
+    double fps = 100.0;
+    CalibrationFormat calibration_format = CalibrationFormat::kNominal;
+    char calibration_path[kPathCapacity] = {};  // resolved relative to the cell.toml's folder
+    // T_base_camera as a translation (m) and roll-pitch-yaw (rad, URDF convention:
+    // R = Rz(yaw) Ry(pitch) Rx(roll)). The default looks along base +x, 0.3 m above the base.
+    Eigen::Vector3d base_camera_translation = Eigen::Vector3d(0.10, 0.0, 0.30);
+    Eigen::Vector3d base_camera_rpy = Eigen::Vector3d(-1.5707963267948966, 0.0, -1.5707963267948966);
+    // HSV band of the ball, OpenCV's scales: H 0..180 (a lower above the upper wraps through red),
+    // S and V 0..255. The default is an orange ball.
+    double hsv_lower[3] = {5.0, 140.0, 90.0};
+    double hsv_upper[3] = {22.0, 255.0, 255.0};
+    // The ball's colour, RGB 0..255 (the simulator renders it; the loader checks it is in the band).
+    double ball_rgb[3] = {255.0, 120.0, 20.0};
+    int min_pixels = 12;                 // px per eye: smaller blobs are noise
+    double depth_min = 0.5;              // m, along the optical axis
+    double depth_max = 15.0;             // m; ZED 2i stereo depth beyond that is guesswork
+    Eigen::Vector3d bounds_min = Eigen::Vector3d(-3.0, -8.0, -1.0);  // m, base frame
+    Eigen::Vector3d bounds_max = Eigen::Vector3d(16.0, 8.0, 6.0);    // m, base frame
+    double exposure = 0.002;             // s, shutter open time (motion blur)
+    double capture_latency = 0.010;      // s, mid-exposure to frame available
+    int search_window_px = 48;           // px, half size of the tracked search window
+    double centroid_sigma_px = 0.3;      // px, 1-sigma centroid noise (the covariance's input)
+    double epipolar_tolerance_px = 3.0;  // px, allowed row mismatch of a rectified pair
+    double sim_noise = 2.0;              // simulator only: sensor noise, 1-sigma in 8-bit counts
+    int sim_distractors = 6;             // simulator only: ball-coloured clutter objects
+
+    [[nodiscard]] Eigen::Isometry3d T_base_camera() const {
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.translate(base_camera_translation);
+        T.rotate(Eigen::AngleAxisd(base_camera_rpy.z(), Eigen::Vector3d::UnitZ()) *
+                 Eigen::AngleAxisd(base_camera_rpy.y(), Eigen::Vector3d::UnitY()) *
+                 Eigen::AngleAxisd(base_camera_rpy.x(), Eigen::Vector3d::UnitX()));
+        return T;
+    }
+};
+
 struct CellConfig {
     char name[64] = {};
     RobotConfig robot;
@@ -135,6 +199,7 @@ struct CellConfig {
     CollisionConfig collision;
     PlannerConfig planner;
     EgmConfig egm;  // not hashed
+    CameraConfig camera;  // not hashed
 };
 
 }  // namespace parry

@@ -11,10 +11,10 @@
 // The rules, briefly (the first violation found is reported; `out` is written only on kOk):
 //   * the file must be TOML; syntax errors come with line and column;
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
-//     silently). Exception: the reserved sections [camera] and [can] are accepted with any
-//     content and not read yet, so a cell.toml written for a later firmware still loads here;
-//   * every key is required except those with a default ([collision], [planner] and [egm] keys,
-//     [[obstacles]], the reserved sections); types are checked (an integer is accepted where a
+//     silently). Exception: the reserved section [can] is accepted with any content and not
+//     read yet, so a cell.toml written for a later firmware still loads here;
+//   * every key is required except those with a default ([collision], [planner], [egm] and [camera]
+//     keys, [[obstacles]], the reserved section); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
 //   * cross-checks: robot.limits.lower < upper, robot.home within the limits, the inner dome
@@ -95,6 +95,8 @@ inline constexpr std::size_t kMaxCellTomlBytes = 1024 * 1024;
 // Values the schema accepts for the enumerated keys, in the order of their enums.
 inline constexpr const char* kInertialSetNames[] = {"paper-model", "estimate-250kg"};
 inline constexpr const char* kObstacleKindNames[] = {"cylinder", "box"};
+inline constexpr const char* kCameraSourceNames[] = {"v4l2", "replay", "shm"};
+inline constexpr const char* kCalibrationFormatNames[] = {"nominal", "opencv-yaml", "zed-conf"};
 inline constexpr const char* kRobotVariants[] = {"6/1.2", "10/1.2", "6/1.45", "8/1.45", "10/1.45"};
 
 namespace cell_toml_detail {
@@ -137,6 +139,46 @@ inline constexpr Range kPositionTolerance{0.0, 0.1, true, false, "m"};
 inline constexpr Range kAngleTolerance{0.0, 0.5, true, false, "rad"};
 inline constexpr Range kMaxDuration{0.0, 10.0, true, false, "s"};
 inline constexpr int kMaxTargetsPerTunnel = 64;
+// [camera]
+inline constexpr Range kAnyNumber{-1e300, 1e300, false, false, "number"};  // type and finiteness only
+inline constexpr int kMinCameraSide = 16;
+inline constexpr int kMaxCameraWidth = 2208;   // px per eye, the ZED 2i's 2K mode
+inline constexpr int kMaxCameraHeight = 1242;
+inline constexpr int kMaxMinPixels = 100000;
+inline constexpr int kMaxSimDistractors = 32;
+inline constexpr Range kCameraFps{0.0, 200.0, true, false, "frames/s"};
+inline constexpr Range kCameraDepth{0.0, 100.0, true, false, "m"};
+inline constexpr Range kCameraExposure{0.0, 0.1, true, false, "s"};
+inline constexpr Range kCameraLatency{0.0, 1.0, false, false, "s"};
+inline constexpr Range kCentroidSigma{0.0, 20.0, true, false, "px"};
+inline constexpr Range kEpipolarTolerance{0.0, 100.0, true, false, "px"};
+inline constexpr Range kMountAngle{-kPi, kPi, false, false, "rad, not degrees"};
+inline constexpr Range kSimNoise{0.0, 64.0, false, false, "8-bit counts"};
+
+// RGB 0..255 to HSV on OpenCV's 8-bit scales (H 0..180, S and V 0..255), as cv::cvtColor does.
+inline void rgb_to_opencv_hsv(const double (&rgb)[3], double (&hsv)[3]) {
+    const double r = rgb[0], g = rgb[1], b = rgb[2];
+    const double v = r > g ? (r > b ? r : b) : (g > b ? g : b);
+    const double m = r < g ? (r < b ? r : b) : (g < b ? g : b);
+    const double delta = v - m;
+    double h = 0.0;
+    if (delta > 0.0) {
+        if (v == r) h = 60.0 * (g - b) / delta;
+        else if (v == g) h = 120.0 + 60.0 * (b - r) / delta;
+        else h = 240.0 + 60.0 * (r - g) / delta;
+        if (h < 0.0) h += 360.0;
+    }
+    hsv[0] = h / 2.0;
+    hsv[1] = v > 0.0 ? 255.0 * delta / v : 0.0;
+    hsv[2] = v;
+}
+
+// Inside [lower, upper] per channel; a hue band with lower > upper wraps through 180 = 0.
+[[nodiscard]] inline bool hsv_in_band(const double (&hsv)[3], const double (&lower)[3], const double (&upper)[3]) {
+    const bool hue = lower[0] <= upper[0] ? (hsv[0] >= lower[0] && hsv[0] <= upper[0])
+                                          : (hsv[0] >= lower[0] || hsv[0] <= upper[0]);
+    return hue && hsv[1] >= lower[1] && hsv[1] <= upper[1] && hsv[2] >= lower[2] && hsv[2] <= upper[2];
+}
 // [egm]: the controller lags 10-20 ms (egm.md §2.2); 0.2 s would already be a visible delay.
 inline constexpr Range kEgmLookahead{0.0, 0.2, false, false, "s"};
 // 250 cycles of 4 ms = 1 s, the controller's own \CommTimeout (egm.md §2.6): ours must trip first.
@@ -544,15 +586,209 @@ public:
                                                 "planner", "egm",       "camera",    "can"};
         if (!check_keys(root, "", kKeys, count_of(kKeys), "the top level")) return false;
         if (!identifier(root, "", "name", cell.name, sizeof cell.name)) return false;
-        // Reserved for later issues: accepted, must be tables, not read yet.
-        for (const char* reserved : {"camera", "can"}) {
-            const toml::table* ignored = nullptr;
-            if (!table(root, "", reserved, Need::kOptional, ignored)) return false;
-        }
+        // Reserved for a later issue: accepted, must be a table, not read yet.
+        const toml::table* ignored = nullptr;
+        if (!table(root, "", "can", Need::kOptional, ignored)) return false;
         return read_robot(root, cell.robot) && read_shield(root, cell.shield) && read_ball(root, cell) &&
                read_protected_object(root, cell.protected_object) && read_domes(root, cell) &&
                read_obstacles(root, cell) && read_collision(root, cell.collision) && read_planner(root, cell) &&
-               read_egm(root, cell.egm);
+               read_egm(root, cell.egm) && read_camera(root, cell.camera);
+    }
+
+    // [camera]: optional, and so is each key (defaults in CameraConfig). Not part of cell_hash().
+    bool read_camera(const toml::table& root, CameraConfig& camera) {
+        camera = CameraConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "camera", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {
+            "source",       "device",       "replay_path",      "shm_name",        "lockstep",
+            "width",        "height",       "fps",              "calibration",     "calibration_format",
+            "hsv_lower",    "hsv_upper",    "ball_rgb",         "min_pixels",      "depth_min",
+            "depth_max",    "bounds_min",   "bounds_max",       "exposure",        "capture_latency",
+            "search_window_px", "centroid_sigma_px", "epipolar_tolerance_px", "T_base_camera", "sim"};
+        if (!check_keys(*t, "camera", kKeys, count_of(kKeys), "[camera]")) return false;
+        int source = static_cast<int>(camera.source);
+        int format = static_cast<int>(camera.calibration_format);
+        if (!optional_choice(*t, "camera", "source", kCameraSourceNames, count_of(kCameraSourceNames), source) ||
+            !optional_text(*t, "camera", "device", camera.device, sizeof camera.device) ||
+            !optional_path(*t, "camera", "replay_path", camera.replay_path) ||
+            !optional_text(*t, "camera", "shm_name", camera.shm_name, sizeof camera.shm_name) ||
+            !boolean(*t, "camera", "lockstep", camera.lockstep, Need::kOptional) ||
+            !integer(*t, "camera", "width", kMinCameraSide, kMaxCameraWidth, camera.width, Need::kOptional) ||
+            !integer(*t, "camera", "height", kMinCameraSide, kMaxCameraHeight, camera.height, Need::kOptional) ||
+            !number(*t, "camera", "fps", kCameraFps, camera.fps, Need::kOptional) ||
+            !optional_path(*t, "camera", "calibration", camera.calibration_path) ||
+            !optional_choice(*t, "camera", "calibration_format", kCalibrationFormatNames,
+                             count_of(kCalibrationFormatNames), format)) {
+            return false;
+        }
+        camera.source = static_cast<CameraSourceKind>(source);
+        camera.calibration_format = static_cast<CalibrationFormat>(format);
+        if (t->get("calibration_format") == nullptr) camera.calibration_format = format_from_name(camera.calibration_path);
+        static constexpr Range kHsv[3] = {{0.0, 180.0, false, false, "OpenCV hue, 0..180"},
+                                          {0.0, 255.0, false, false, "saturation, 0..255"},
+                                          {0.0, 255.0, false, false, "value, 0..255"}};
+        static constexpr Range kRgb[3] = {{0.0, 255.0, false, false, "0..255"},
+                                          {0.0, 255.0, false, false, "0..255"},
+                                          {0.0, 255.0, false, false, "0..255"}};
+        if (!optional_numbers(*t, "camera", "hsv_lower", kHsv, camera.hsv_lower) ||
+            !optional_numbers(*t, "camera", "hsv_upper", kHsv, camera.hsv_upper) ||
+            !optional_numbers(*t, "camera", "ball_rgb", kRgb, camera.ball_rgb) ||
+            !integer(*t, "camera", "min_pixels", 1, kMaxMinPixels, camera.min_pixels, Need::kOptional) ||
+            !number(*t, "camera", "depth_min", kCameraDepth, camera.depth_min, Need::kOptional) ||
+            !number(*t, "camera", "depth_max", kCameraDepth, camera.depth_max, Need::kOptional) ||
+            !optional_vector(*t, "camera", "bounds_min", kCoordinate, camera.bounds_min) ||
+            !optional_vector(*t, "camera", "bounds_max", kCoordinate, camera.bounds_max) ||
+            !number(*t, "camera", "exposure", kCameraExposure, camera.exposure, Need::kOptional) ||
+            !number(*t, "camera", "capture_latency", kCameraLatency, camera.capture_latency, Need::kOptional) ||
+            !integer(*t, "camera", "search_window_px", 4, kMaxCameraWidth, camera.search_window_px,
+                     Need::kOptional) ||
+            !number(*t, "camera", "centroid_sigma_px", kCentroidSigma, camera.centroid_sigma_px, Need::kOptional) ||
+            !number(*t, "camera", "epipolar_tolerance_px", kEpipolarTolerance, camera.epipolar_tolerance_px,
+                    Need::kOptional)) {
+            return false;
+        }
+        const toml::table* mount = nullptr;
+        if (!table(*t, "camera", "T_base_camera", Need::kOptional, mount)) return false;
+        if (mount != nullptr) {
+            static constexpr const char* kMountKeys[] = {"translation", "rpy"};
+            if (!check_keys(*mount, "camera.T_base_camera", kMountKeys, count_of(kMountKeys),
+                            "[camera.T_base_camera]") ||
+                !optional_vector(*mount, "camera.T_base_camera", "translation", kCoordinate,
+                                 camera.base_camera_translation) ||
+                !optional_vector(*mount, "camera.T_base_camera", "rpy", kMountAngle, camera.base_camera_rpy)) {
+                return false;
+            }
+        }
+        const toml::table* sim = nullptr;
+        if (!table(*t, "camera", "sim", Need::kOptional, sim)) return false;
+        if (sim != nullptr) {
+            static constexpr const char* kSimKeys[] = {"noise", "distractors"};
+            if (!check_keys(*sim, "camera.sim", kSimKeys, count_of(kSimKeys), "[camera.sim]") ||
+                !number(*sim, "camera.sim", "noise", kSimNoise, camera.sim_noise, Need::kOptional) ||
+                !integer(*sim, "camera.sim", "distractors", 0, kMaxSimDistractors, camera.sim_distractors,
+                         Need::kOptional)) {
+                return false;
+            }
+        }
+        return check_camera(*t, camera);
+    }
+
+    // Cross-checks of [camera] values that are fine one by one.
+    bool check_camera(const toml::table& t, const CameraConfig& camera) {
+        if (camera.width % 2 != 0) {
+            return fail(ConfigStatus::kOutOfRange, line_of(t.get("width")),
+                        "camera.width = %d is out of range: must be even (YUYV pairs pixels)", camera.width);
+        }
+        if (camera.source == CameraSourceKind::kReplay && camera.replay_path[0] == '\0') {
+            return fail(ConfigStatus::kInconsistent, line_of(t.get("source")),
+                        "camera.source = \"replay\" needs camera.replay_path (the recording to play)");
+        }
+        const bool has_file = camera.calibration_path[0] != '\0';
+        if (has_file == (camera.calibration_format == CalibrationFormat::kNominal)) {
+            return fail(ConfigStatus::kInconsistent, line_of(t.get(has_file ? "calibration" : "calibration_format")),
+                        "camera.calibration and camera.calibration_format go together: a file needs a format "
+                        "(\"opencv-yaml\" or \"zed-conf\"), \"nominal\" takes no file");
+        }
+        if (!(camera.depth_min < camera.depth_max)) {
+            return fail(ConfigStatus::kInconsistent, line_of(t.get("depth_max")),
+                        "camera.depth_max = %.10g is out of range: must be > camera.depth_min (%.10g)",
+                        camera.depth_max, camera.depth_min);
+        }
+        for (int i = 0; i < 3; ++i) {
+            if (camera.bounds_min[i] < camera.bounds_max[i]) continue;
+            return fail(ConfigStatus::kInconsistent, element_line(t, "bounds_max", static_cast<std::size_t>(i)),
+                        "camera.bounds_max[%d] = %.10g is out of range: must be > camera.bounds_min[%d] (%.10g)", i,
+                        camera.bounds_max[i], i, camera.bounds_min[i]);
+        }
+        for (int i = 1; i < 3; ++i) {  // hue may wrap, saturation and value may not
+            if (camera.hsv_lower[i] <= camera.hsv_upper[i]) continue;
+            return fail(ConfigStatus::kInconsistent, element_line(t, "hsv_upper", static_cast<std::size_t>(i)),
+                        "camera.hsv_upper[%d] = %.10g is out of range: must be >= camera.hsv_lower[%d] (%.10g)", i,
+                        camera.hsv_upper[i], i, camera.hsv_lower[i]);
+        }
+        double hsv[3];
+        rgb_to_opencv_hsv(camera.ball_rgb, hsv);
+        if (!hsv_in_band(hsv, camera.hsv_lower, camera.hsv_upper)) {
+            return fail(ConfigStatus::kInconsistent, line_of(t.get("ball_rgb")),
+                        "camera.ball_rgb = [%g, %g, %g] is HSV (%.1f, %.1f, %.1f), outside camera.hsv_lower .. "
+                        "camera.hsv_upper: the detector would never see the ball",
+                        camera.ball_rgb[0], camera.ball_rgb[1], camera.ball_rgb[2], hsv[0], hsv[1], hsv[2]);
+        }
+        return true;
+    }
+
+    // A calibration file's format from its name when the cell does not say: *.yaml/*.yml are
+    // OpenCV's, *.conf the ZED's; anything else stays kNominal (and is then refused).
+    [[nodiscard]] static CalibrationFormat format_from_name(const char* path) {
+        const std::string_view name(path);
+        auto ends_with = [&](std::string_view tail) {
+            return name.size() >= tail.size() && name.substr(name.size() - tail.size()) == tail;
+        };
+        if (ends_with(".yaml") || ends_with(".yml")) return CalibrationFormat::kOpenCvYaml;
+        if (ends_with(".conf")) return CalibrationFormat::kZedConf;
+        return CalibrationFormat::kNominal;
+    }
+
+    // An optional enumerated string; `index` keeps its default when absent.
+    bool optional_choice(const toml::table& table, const char* table_path, const char* key,
+                         const char* const* choices, int count, int& index) {
+        return table.get(key) == nullptr || choice(table, table_path, key, choices, count, index);
+    }
+
+    // An optional non-empty string copied into a fixed buffer.
+    bool optional_text(const toml::table& table, const char* table_path, const char* key, char* out,
+                       std::size_t capacity) {
+        if (table.get(key) == nullptr) return true;
+        std::string_view value;
+        std::uint32_t line = 0;
+        if (!string(table, table_path, key, value, line)) return false;
+        if (value.empty() || value.size() >= capacity) {
+            return fail(ConfigStatus::kOutOfRange, line, "%s is %zu characters long: must be 1 to %zu",
+                        join(table_path, key).text, value.size(), capacity - 1);
+        }
+        std::memcpy(out, value.data(), value.size());
+        out[value.size()] = '\0';
+        return true;
+    }
+
+    // An optional file name, resolved relative to the folder of the cell.toml.
+    bool optional_path(const toml::table& table, const char* table_path, const char* key,
+                       char (&out)[kPathCapacity]) {
+        if (table.get(key) == nullptr) return true;
+        std::string_view value;
+        std::uint32_t line = 0;
+        if (!string(table, table_path, key, value, line)) return false;
+        const Key full = join(table_path, key);
+        if (value.empty()) {
+            return fail(ConfigStatus::kOutOfRange, line, "%s is empty: must name a file (relative to the folder of "
+                        "this file)", full.text);
+        }
+        return resolve_relative(full.text, value, line, out);
+    }
+
+    bool optional_numbers(const toml::table& table, const char* table_path, const char* key, const Range (&ranges)[3],
+                          double (&out)[3]) {
+        if (table.get(key) == nullptr) return true;
+        double values[3];
+        if (!numbers(table, table_path, key, 3, kAnyNumber, values)) return false;
+        for (std::size_t i = 0; i < 3; ++i) {
+            if (!number_value(*table.get(key)->as_array()->get(i), indexed(join(table_path, key).text, i).text,
+                              ranges[i], out[i])) {
+                return false;
+            }
+        }
+        return true;
+    }
+
+    bool optional_vector(const toml::table& table, const char* table_path, const char* key, const Range& range,
+                         Eigen::Vector3d& out) {
+        if (table.get(key) == nullptr) return true;
+        double values[3];
+        if (!numbers(table, table_path, key, 3, range, values)) return false;
+        out = Eigen::Vector3d(values[0], values[1], values[2]);
+        return true;
     }
 
     // [egm]: optional, and so is each key (defaults in EgmConfig). Not part of cell_hash().
@@ -823,26 +1059,33 @@ private:
         return static_cast<int>(N);
     }
 
-    // robot.urdf relative to the folder of the cell.toml (absolute paths are kept).
+    // `value` relative to the folder of the cell.toml (absolute paths are kept).
+    bool resolve_relative(const char* key, std::string_view value, std::uint32_t line, char (&out)[kPathCapacity]) {
+        const int shown = static_cast<int>(value.size() > 96 ? 96 : value.size());
+        std::size_t dir_length = 0;
+        if (value.front() != '/') {
+            const char* slash = std::strrchr(path_, '/');
+            dir_length = slash == nullptr ? 0 : static_cast<std::size_t>(slash - path_) + 1;
+        }
+        if (dir_length + value.size() >= sizeof out) {
+            return fail(ConfigStatus::kOutOfRange, line,
+                        "%s = \"%.*s\" resolves to a path of %zu characters: at most %zu are allowed", key, shown,
+                        value.data(), dir_length + value.size(), sizeof out - 1);
+        }
+        std::memcpy(out, path_, dir_length);
+        std::memcpy(out + dir_length, value.data(), value.size());
+        out[dir_length + value.size()] = '\0';
+        return true;
+    }
+
+    // robot.urdf relative to the folder of the cell.toml, and a readable file.
     bool resolve_urdf(std::string_view urdf, std::uint32_t line, char (&out)[kPathCapacity]) {
         const int shown = static_cast<int>(urdf.size() > 96 ? 96 : urdf.size());
         if (urdf.empty()) {
             return fail(ConfigStatus::kOutOfRange, line,
                         "robot.urdf is empty: must name the robot's URDF file (relative to the folder of this file)");
         }
-        std::size_t dir_length = 0;
-        if (urdf.front() != '/') {
-            const char* slash = std::strrchr(path_, '/');
-            dir_length = slash == nullptr ? 0 : static_cast<std::size_t>(slash - path_) + 1;
-        }
-        if (dir_length + urdf.size() >= sizeof out) {
-            return fail(ConfigStatus::kOutOfRange, line,
-                        "robot.urdf = \"%.*s\" resolves to a path of %zu characters: at most %zu are allowed", shown,
-                        urdf.data(), dir_length + urdf.size(), sizeof out - 1);
-        }
-        std::memcpy(out, path_, dir_length);
-        std::memcpy(out + dir_length, urdf.data(), urdf.size());
-        out[dir_length + urdf.size()] = '\0';
+        if (!resolve_relative("robot.urdf", urdf, line, out)) return false;
 
         std::FILE* file = std::fopen(out, "rb");
         if (file == nullptr) {

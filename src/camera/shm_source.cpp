@@ -1,0 +1,122 @@
+#include "camera/shm_source.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+
+namespace parry::camera {
+namespace {
+
+double monotonic_now() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
+
+CameraStatus ShmSource::open(const char* name) {
+    close();
+    std::snprintf(name_, sizeof name_, "%s", name);
+    ErrorText e;
+    const int fd = ::shm_open(name, O_RDWR, 0);
+    if (fd < 0) {
+        e.set("camera shm %s: cannot open: %s (is the simulated cell running? [camera] shm_name)", name_,
+              std::strerror(errno));
+        return fail(CameraStatus::kDeviceError, e);
+    }
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || st.st_size < static_cast<off_t>(kCameraShmDataOffset)) {
+        ::close(fd);
+        e.set("camera shm %s: %lld bytes, smaller than its header", name_, static_cast<long long>(st.st_size));
+        return fail(CameraStatus::kCorrupt, e);
+    }
+    void* map = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    ::close(fd);
+    if (map == MAP_FAILED) {
+        e.set("camera shm %s: mmap failed: %s", name_, std::strerror(errno));
+        return fail(CameraStatus::kDeviceError, e);
+    }
+    header_ = static_cast<CameraShmHeader*>(map);
+    mapped_bytes_ = static_cast<std::size_t>(st.st_size);
+    const CameraShmHeader& h = *header_;
+    if (h.magic != kCameraShmMagic || h.version != kCameraShmVersion || h.header_bytes != sizeof(CameraShmHeader) ||
+        h.slot_count < 1 || h.slot_count > kCameraShmMaxSlots || h.data_offset < sizeof(CameraShmHeader) ||
+        camera_shm_bytes(h.data_offset, h.slot_count, h.slot_capacity) > mapped_bytes_) {
+        e.set("camera shm %s: not a parry camera segment of version %u (magic %08x, version %u, %u slots of %llu "
+              "bytes in %zu)",
+              name_, kCameraShmVersion, h.magic, h.version, h.slot_count,
+              static_cast<unsigned long long>(h.slot_capacity), mapped_bytes_);
+        close();
+        return fail(CameraStatus::kCorrupt, e);
+    }
+    last_ = 0;
+    return CameraStatus::kOk;
+}
+
+CameraStatus ShmSource::next(StereoFrameView& frame, double timeout) {
+    ErrorText e;
+    if (header_ == nullptr) {
+        e.set("camera shm %s: next() before a successful open()", name_);
+        return fail(CameraStatus::kNotOpen, e);
+    }
+    const double deadline = monotonic_now() + timeout;
+    for (;;) {
+        const std::uint64_t n = header_->published.load(std::memory_order_acquire);
+        if (n > last_) {
+            const CameraShmSlot& slot = header_->slots[(n - 1) % header_->slot_count];
+            if (slot.sequence.load(std::memory_order_acquire) == 2 * n) {
+                const auto format = slot.format;
+                if (!known_pixel_format(format) || slot.bytes > header_->slot_capacity ||
+                    slot.bytes < static_cast<std::uint64_t>(slot.stride) * slot.height || slot.width % 2 != 0) {
+                    e.set("camera shm %s: frame %llu has format %u, %ux%u, stride %u, %llu bytes: damaged", name_,
+                          static_cast<unsigned long long>(n), format, slot.width, slot.height, slot.stride,
+                          static_cast<unsigned long long>(slot.bytes));
+                    return fail(CameraStatus::kCorrupt, e);
+                }
+                frame.data = reinterpret_cast<const std::uint8_t*>(header_) + header_->data_offset +
+                             ((n - 1) % header_->slot_count) * header_->slot_capacity;
+                frame.width = static_cast<int>(slot.width);
+                frame.height = static_cast<int>(slot.height);
+                frame.stride = static_cast<int>(slot.stride);
+                frame.format = static_cast<PixelFormat>(format);
+                frame.capture_time = slot.capture_time;
+                frame.sequence = n;
+                std::atomic_thread_fence(std::memory_order_acquire);
+                if (slot.sequence.load(std::memory_order_relaxed) == 2 * n) {
+                    last_ = n;
+                    return CameraStatus::kOk;
+                }
+            }
+            continue;  // overwritten while reading the fields: take the newest again
+        }
+        if (monotonic_now() >= deadline) return CameraStatus::kTimeout;
+        timespec pause{0, 100000};
+        nanosleep(&pause, nullptr);
+    }
+}
+
+bool ShmSource::intact(const StereoFrameView& frame) const {
+    if (header_ == nullptr || frame.sequence == 0) return false;
+    std::atomic_thread_fence(std::memory_order_acquire);
+    return header_->slots[(frame.sequence - 1) % header_->slot_count].sequence.load(std::memory_order_relaxed) ==
+           2 * frame.sequence;
+}
+
+void ShmSource::done(const StereoFrameView& frame) {
+    if (header_ != nullptr) header_->acknowledged.store(frame.sequence, std::memory_order_release);
+}
+
+void ShmSource::close() {
+    if (header_ != nullptr) ::munmap(header_, mapped_bytes_);
+    header_ = nullptr;
+    mapped_bytes_ = 0;
+}
+
+}  // namespace parry::camera

@@ -1,0 +1,34 @@
+#pragma once
+// Frames from the simulated cell through POSIX shared memory (camera_frame.hpp's layout). The
+// pixels are not copied: the view points into the mapping and intact() re-checks the slot's
+// seqlock after use. done() acknowledges the frame, which a lock-step simulator waits for.
+#include <cstddef>
+#include <cstdint>
+
+#include "camera/camera_source.hpp"
+
+namespace parry::camera {
+
+class ShmSource final : public CameraSource {
+public:
+    ShmSource() = default;
+    ~ShmSource() override { close(); }
+    ShmSource(const ShmSource&) = delete;
+    ShmSource& operator=(const ShmSource&) = delete;
+
+    // Maps `name` (e.g. "/parry-camera"); the writer must have created it.
+    [[nodiscard]] CameraStatus open(const char* name);
+    // Polls `published` every 100 us until a frame newer than the last one handed out arrives.
+    [[nodiscard]] CameraStatus next(StereoFrameView& frame, double timeout) override;
+    void done(const StereoFrameView& frame) override;
+    [[nodiscard]] bool intact(const StereoFrameView& frame) const override;
+    void close() override;
+
+private:
+    char name_[64] = {};
+    CameraShmHeader* header_ = nullptr;
+    std::size_t mapped_bytes_ = 0;
+    std::uint64_t last_ = 0;
+};
+
+}  // namespace parry::camera
