@@ -610,7 +610,7 @@ private:
     calibration_detail::OpenCvYaml yaml(path, error);
     if (const CalibrationStatus s = yaml.parse(); s != CalibrationStatus::kOk) return s;
     StereoCalibration cal;
-    double k1[9], k2[9], r[9], t[3];
+    double k1[9] = {}, k2[9] = {}, r[9] = {}, t[3] = {};
     bool found = false;
     CalibrationStatus s = CalibrationStatus::kOk;
     if ((s = yaml.matrix("K1", true, 3, 3, k1, found)) != CalibrationStatus::kOk ||
@@ -625,7 +625,7 @@ private:
     cal.right.K = matrix3(k2);
     cal.R = matrix3(r);
     cal.T = Eigen::Vector3d(t[0], t[1], t[2]);
-    double r1[9], r2[9], p1[12], p2[12];
+    double r1[9] = {}, r2[9] = {}, p1[12] = {}, p2[12] = {};
     bool have[4] = {};
     if ((s = yaml.matrix("R1", false, 3, 3, r1, have[0])) != CalibrationStatus::kOk ||
         (s = yaml.matrix("R2", false, 3, 3, r2, have[1])) != CalibrationStatus::kOk ||

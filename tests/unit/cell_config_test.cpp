@@ -222,11 +222,35 @@ Doc base_doc() {
                            {"lookahead", "0.03"},
                            {"watchdog_cycles", "4"},
                            {"receive_buffer_bytes", "4096"}}});
+    // Every [camera] key, none at its default; dropping any one of them still loads.
+    d.sections.push_back({"[camera]",
+                          {{"source", "\"v4l2\""},
+                           {"device", "\"/dev/video2\""},
+                           {"shm_name", "\"/parry-test-camera\""},
+                           {"lockstep", "true"},
+                           {"width", "1280"},
+                           {"height", "720"},
+                           {"fps", "60.0"},
+                           {"hsv_lower", "[4.0, 130.0, 80.0]"},
+                           {"hsv_upper", "[24.0, 250.0, 255.0]"},
+                           {"ball_rgb", "[250.0, 110.0, 10.0]"},
+                           {"min_pixels", "20"},
+                           {"depth_min", "0.4"},
+                           {"depth_max", "12.0"},
+                           {"bounds_min", "[-2.0, -6.0, -0.5]"},
+                           {"bounds_max", "[12.0, 6.0, 4.0]"},
+                           {"exposure", "0.003"},
+                           {"capture_latency", "0.025"},
+                           {"search_window_px", "40"},
+                           {"centroid_sigma_px", "0.4"},
+                           {"epipolar_tolerance_px", "2.5"}}});
+    d.sections.push_back({"[camera.T_base_camera]", {{"translation", "[0.2, -0.1, 0.4]"}, {"rpy", "[-1.5, 0.1, -1.6]"}}});
+    d.sections.push_back({"[camera.sim]", {{"noise", "3.5"}, {"distractors", "9"}}});
     return d;
 }
 
 bool is_optional(const std::string& table, const std::string& /*key*/) {
-    return table == "collision" || table == "planner" || table == "egm";
+    return table == "collision" || table == "planner" || table == "egm" || table.rfind("camera", 0) == 0;
 }
 
 // ---- loading helpers ----
@@ -611,10 +635,151 @@ TEST(CellConfigLoad, IntegersAreAcceptedAsNumbers) {
 TEST(CellConfigLoad, ReservedSectionsAreAcceptedAndIgnored) {
     TempDir dir;
     Doc doc = base_doc();
-    doc.sections.push_back({"[camera]", {{"serial", "12345"}, {"anything", "[1, 2, 3]"}}});
-    doc.sections.push_back({"[can]", {{"interface", "\"can0\""}}});
+    doc.sections.push_back({"[can]", {{"interface", "\"can0\""}, {"anything", "[1, 2, 3]"}}});
     const Loaded r = load_doc(dir, doc);
     EXPECT_EQ(r.status, ConfigStatus::kOk) << r.message;
+}
+
+TEST(CellConfigLoad, CameraKeysAreRead) {
+    TempDir dir;
+    const Loaded r = load_doc(dir, base_doc());
+    ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+    const CameraConfig& c = r.cell.camera;
+    EXPECT_EQ(c.source, CameraSourceKind::kV4l2);
+    EXPECT_STREQ(c.device, "/dev/video2");
+    EXPECT_STREQ(c.shm_name, "/parry-test-camera");
+    EXPECT_TRUE(c.lockstep);
+    EXPECT_EQ(c.width, 1280);
+    EXPECT_EQ(c.height, 720);
+    EXPECT_EQ(c.fps, 60.0);
+    EXPECT_EQ(c.calibration_format, CalibrationFormat::kNominal);
+    EXPECT_EQ(c.hsv_lower[0], 4.0);
+    EXPECT_EQ(c.hsv_upper[1], 250.0);
+    EXPECT_EQ(c.ball_rgb[2], 10.0);
+    EXPECT_EQ(c.min_pixels, 20);
+    EXPECT_EQ(c.depth_min, 0.4);
+    EXPECT_EQ(c.depth_max, 12.0);
+    EXPECT_EQ(c.bounds_min, Eigen::Vector3d(-2.0, -6.0, -0.5));
+    EXPECT_EQ(c.bounds_max, Eigen::Vector3d(12.0, 6.0, 4.0));
+    EXPECT_EQ(c.exposure, 0.003);
+    EXPECT_EQ(c.capture_latency, 0.025);
+    EXPECT_EQ(c.search_window_px, 40);
+    EXPECT_EQ(c.centroid_sigma_px, 0.4);
+    EXPECT_EQ(c.epipolar_tolerance_px, 2.5);
+    EXPECT_EQ(c.base_camera_translation, Eigen::Vector3d(0.2, -0.1, 0.4));
+    EXPECT_EQ(c.base_camera_rpy, Eigen::Vector3d(-1.5, 0.1, -1.6));
+    EXPECT_EQ(c.sim_noise, 3.5);
+    EXPECT_EQ(c.sim_distractors, 9);
+    // T_base_camera is Rz(yaw) Ry(pitch) Rx(roll), the URDF convention.
+    const Eigen::Matrix3d expected = (Eigen::AngleAxisd(-1.6, Eigen::Vector3d::UnitZ()) *
+                                      Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()) *
+                                      Eigen::AngleAxisd(-1.5, Eigen::Vector3d::UnitX()))
+                                         .toRotationMatrix();
+    EXPECT_LT((c.T_base_camera().linear() - expected).norm(), 1e-12);
+    EXPECT_EQ(c.T_base_camera().translation(), Eigen::Vector3d(0.2, -0.1, 0.4));
+}
+
+TEST(CellConfigLoad, CameraDefaultsAndFiles) {
+    const CameraConfig defaults;
+    {  // no [camera] at all
+        TempDir dir;
+        Doc doc = base_doc();
+        doc.erase_section("[camera]");
+        doc.erase_section("[camera.T_base_camera]");
+        doc.erase_section("[camera.sim]");
+        const Loaded r = load_doc(dir, doc);
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+        EXPECT_EQ(r.cell.camera.source, defaults.source);
+        EXPECT_EQ(r.cell.camera.width, defaults.width);
+        EXPECT_EQ(r.cell.camera.min_pixels, defaults.min_pixels);
+        EXPECT_EQ(r.cell.camera.base_camera_rpy, defaults.base_camera_rpy);
+    }
+    // The default mount looks along base +x with image x = -y, image y = -z.
+    const Eigen::Matrix3d R = defaults.T_base_camera().linear();
+    EXPECT_LT((R.col(2) - Eigen::Vector3d::UnitX()).norm(), 1e-12);
+    EXPECT_LT((R.col(0) + Eigen::Vector3d::UnitY()).norm(), 1e-12);
+    EXPECT_LT((R.col(1) + Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+    // The default colour is inside the default band.
+    double hsv[3];
+    cell_toml_detail::rgb_to_opencv_hsv(defaults.ball_rgb, hsv);
+    EXPECT_TRUE(cell_toml_detail::hsv_in_band(hsv, defaults.hsv_lower, defaults.hsv_upper));
+    {  // files resolve against the cell's folder; the format follows the extension unless given
+        TempDir dir;
+        Doc doc = base_doc();
+        doc.set("[camera]", "source", "\"replay\"");
+        doc.set("[camera]", "replay_path", "\"rec/throw.rec\"");
+        doc.set("[camera]", "calibration", "\"SN123.conf\"");
+        const Loaded r = load_doc(dir, doc);
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+        EXPECT_EQ(r.cell.camera.source, CameraSourceKind::kReplay);
+        EXPECT_EQ(std::string(r.cell.camera.replay_path), dir.file("rec/throw.rec"));
+        EXPECT_EQ(std::string(r.cell.camera.calibration_path), dir.file("SN123.conf"));
+        EXPECT_EQ(r.cell.camera.calibration_format, CalibrationFormat::kZedConf);
+    }
+    {
+        TempDir dir;
+        Doc doc = base_doc();
+        doc.set("[camera]", "calibration", "\"/abs/stereo.yml\"");
+        const Loaded r = load_doc(dir, doc);
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+        EXPECT_STREQ(r.cell.camera.calibration_path, "/abs/stereo.yml");
+        EXPECT_EQ(r.cell.camera.calibration_format, CalibrationFormat::kOpenCvYaml);
+    }
+    {  // a hue band that wraps through red
+        TempDir dir;
+        Doc doc = base_doc();
+        doc.set("[camera]", "hsv_lower", "[170.0, 130.0, 80.0]");
+        doc.set("[camera]", "hsv_upper", "[8.0, 255.0, 255.0]");
+        doc.set("[camera]", "ball_rgb", "[240.0, 20.0, 30.0]");
+        const Loaded r = load_doc(dir, doc);
+        EXPECT_EQ(r.status, ConfigStatus::kOk) << r.message;
+    }
+}
+
+TEST(CellConfigBroken, CameraCrossChecks) {
+    struct Case {
+        const char* key;
+        const char* value;
+        ConfigStatus status;
+        const char* names;
+    };
+    const Case cases[] = {
+        {"source", "\"usb\"", ConfigStatus::kOutOfRange, "camera.source"},
+        {"calibration_format", "\"matlab\"", ConfigStatus::kOutOfRange, "camera.calibration_format"},
+        {"calibration_format", "\"zed-conf\"", ConfigStatus::kInconsistent, "camera.calibration"},
+        {"calibration", "\"calib.txt\"", ConfigStatus::kInconsistent, "camera.calibration"},
+        {"calibration", "\"\"", ConfigStatus::kOutOfRange, "camera.calibration"},
+        {"source", "\"replay\"", ConfigStatus::kInconsistent, "camera.replay_path"},
+        {"width", "641", ConfigStatus::kOutOfRange, "camera.width"},
+        {"width", "8", ConfigStatus::kOutOfRange, "camera.width"},
+        {"depth_max", "0.3", ConfigStatus::kInconsistent, "camera.depth_max"},
+        {"bounds_max", "[12.0, -7.0, 4.0]", ConfigStatus::kInconsistent, "camera.bounds_max[1]"},
+        {"hsv_upper", "[24.0, 100.0, 255.0]", ConfigStatus::kInconsistent, "camera.hsv_upper[1]"},
+        {"hsv_lower", "[181.0, 130.0, 80.0]", ConfigStatus::kOutOfRange, "camera.hsv_lower[0]"},
+        {"ball_rgb", "[20.0, 110.0, 250.0]", ConfigStatus::kInconsistent, "camera.ball_rgb"},
+        {"ball_rgb", "[256.0, 110.0, 10.0]", ConfigStatus::kOutOfRange, "camera.ball_rgb[0]"},
+        {"shm_name", "\"\"", ConfigStatus::kOutOfRange, "camera.shm_name"},
+        {"exposure", "0.0", ConfigStatus::kOutOfRange, "camera.exposure"},
+        {"min_pixels", "0", ConfigStatus::kOutOfRange, "camera.min_pixels"},
+        {"T_base_camera", "5", ConfigStatus::kWrongType, "camera.T_base_camera"},
+    };
+    for (const Case& c : cases) {
+        TempDir dir;
+        Doc doc = base_doc();
+        if (std::string(c.key) == "T_base_camera") {
+            doc.erase_section("[camera.T_base_camera]");
+        }
+        doc.set("[camera]", c.key, c.value);
+        const Loaded r = load_doc(dir, doc);
+        expect_rejected(r, c.status, c.names, std::string("camera.") + c.key + " = " + c.value);
+        EXPECT_TRUE(contains(r.message, "(line ")) << r.message;
+    }
+    {  // degrees in the mount
+        TempDir dir;
+        Doc doc = base_doc();
+        doc.set("[camera.T_base_camera]", "rpy", "[-90.0, 0.0, -90.0]");
+        expect_rejected(load_doc(dir, doc), ConfigStatus::kOutOfRange, "camera.T_base_camera.rpy[0]", "rpy in degrees");
+    }
 }
 
 TEST(CellConfigLoad, EgmKeysAreRead) {
@@ -1290,11 +1455,11 @@ TEST(CellHash, TextNamesAndReservedSectionsDoNotCount) {
         ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
         EXPECT_EQ(cell_hash(r.cell, bytes.data(), bytes.size()), h);
     }
-    // The reserved sections, and [egm] left out entirely.
+    // The reserved section, a [camera] value, and [egm] left out entirely.
     {
         Doc doc = base_doc();
         doc.erase_section("[egm]");
-        doc.sections.push_back({"[camera]", {{"fps", "60"}}});
+        doc.set("[camera]", "fps", "30");
         doc.sections.push_back({"[can]", {{"bitrate", "500000"}}});
         TempDir dir;
         const Loaded r = load_doc(dir, doc);
@@ -1344,6 +1509,30 @@ TEST(CellHash, EgmSettingsDoNotCount) {
     c.egm.watchdog_cycles = 250;
     c.egm.receive_buffer_bytes = 65536;
     std::snprintf(c.egm.robot_address, sizeof c.egm.robot_address, "%s", "1.2.3.4");
+    EXPECT_EQ(cell_hash(c, bytes.data(), bytes.size()), h);
+}
+
+TEST(CellHash, CameraSettingsDoNotCount) {
+    // [camera] is an online setting (cell_hash.hpp) like [egm].
+    const auto bytes = urdf_bytes();
+    TempDir a;
+    const Loaded base = load_doc(a, base_doc());
+    ASSERT_EQ(base.status, ConfigStatus::kOk) << base.message;
+    const std::uint64_t h = cell_hash(base.cell, bytes.data(), bytes.size());
+    Doc doc = base_doc();
+    doc.erase_section("[camera]");
+    doc.erase_section("[camera.T_base_camera]");
+    doc.erase_section("[camera.sim]");
+    TempDir dir;
+    const Loaded r = load_doc(dir, doc);
+    ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+    EXPECT_EQ(cell_hash(r.cell, bytes.data(), bytes.size()), h);
+    CellConfig c = base.cell;
+    c.camera.width = 2208;
+    c.camera.base_camera_translation.x() += 1.0;
+    c.camera.hsv_lower[0] = 90.0;
+    c.camera.depth_max = 99.0;
+    c.camera.source = CameraSourceKind::kShm;
     EXPECT_EQ(cell_hash(c, bytes.data(), bytes.size()), h);
 }
 

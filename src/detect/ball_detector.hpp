@@ -1,0 +1,126 @@
+#pragma once
+// Finds the ball in a stereo frame: a hand-written HSV test straight from YUYV or BGR on the
+// pixels of a search window only (a window around the predicted position, the full image on
+// acquisition), run-length connected components, size and shape checks per eye, then every
+// left/right blob pair is checked for epipolar agreement, size agreement and a pixel radius
+// that fits its triangulated depth; the pair's rectified centroids are triangulated (sparse:
+// one point, no depth map), and depth band and bounds box (base frame) are enforced.
+//
+//   BallDetector detector;                       // ~20 MB of buffers for 1280x720, at init
+//   if (!detector.init(cell.camera, calibration, cell.ball_radius, error)) ...
+//   BallDetection d = detector.detect(frame, nullptr);          // acquisition: full frame
+//   BallDetection d = detector.detect(frame, &predicted_base);  // tracking: windows only
+//
+// detect() allocates nothing and does no I/O.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+
+#include "detect/ball_detection.hpp"
+#include "parry/camera_frame.hpp"
+#include "parry/cell_config.hpp"
+#include "parry/error_text.hpp"
+#include "parry/stereo_calibration.hpp"
+
+namespace parry::detect {
+
+// The HSV band on OpenCV's scales (H 0..180, S and V 0..255), tested without a conversion table.
+struct HsvBand {
+    float h_lower = 0.0f;
+    float h_upper = 180.0f;
+    float s_lower = 0.0f;
+    float s_upper = 255.0f;
+    int v_lower = 0;
+    int v_upper = 255;
+
+    [[nodiscard]] static HsvBand from_config(const CameraConfig& camera);
+    [[nodiscard]] bool contains(int r, int g, int b) const {
+        const int hi = r > g ? (r > b ? r : b) : (g > b ? g : b);
+        if (hi < v_lower || hi > v_upper) return false;
+        const int lo = r < g ? (r < b ? r : b) : (g < b ? g : b);
+        const auto delta = static_cast<float>(hi - lo);
+        const auto v = static_cast<float>(hi);
+        if (255.0f * delta < s_lower * v || 255.0f * delta > s_upper * v) return false;
+        float h = 0.0f;
+        if (delta > 0.0f) {
+            if (hi == r) {
+                h = 30.0f * static_cast<float>(g - b) / delta;
+                if (h < 0.0f) h += 180.0f;
+            } else if (hi == g) {
+                h = 60.0f + 30.0f * static_cast<float>(b - r) / delta;
+            } else {
+                h = 120.0f + 30.0f * static_cast<float>(r - g) / delta;
+            }
+        }
+        return h_lower <= h_upper ? (h >= h_lower && h <= h_upper) : (h >= h_lower || h <= h_upper);
+    }
+};
+
+class BallDetector {
+public:
+    static constexpr int kMaxRuns = 65536;       // per eye and frame
+    static constexpr int kMaxCandidates = 32;    // per eye, after the size and shape checks
+
+    BallDetector() = default;
+    BallDetector(const BallDetector&) = delete;
+    BallDetector& operator=(const BallDetector&) = delete;
+
+    // Takes the thresholds and geometry, allocates the buffers. False with `error` set when the
+    // calibration does not fit the configured image.
+    [[nodiscard]] bool init(const CameraConfig& camera, const StereoCalibration& calibration, double ball_radius,
+                            ErrorText& error);
+
+    // `predicted_base`: where the ball is expected at the frame's capture time (base frame), or
+    // nullptr to search the whole image.
+    [[nodiscard]] BallDetection detect(const StereoFrameView& frame, const Eigen::Vector3d* predicted_base);
+
+    [[nodiscard]] const Rectification& rectification() const { return rect_; }
+    [[nodiscard]] const StereoCalibration& calibration() const { return cal_; }
+
+    struct Blob {
+        double count = 0.0;
+        double sx = 0.0, sy = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0;
+        int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // inclusive bounding box
+    };
+    struct Candidate {
+        Eigen::Vector2d centroid;  // raw pixel, eye-local
+        Eigen::Vector2d rectified;
+        double radius = 0.0;       // px, sqrt(count / pi)
+        int count = 0;
+    };
+
+private:
+    struct Run {
+        int y = 0;
+        int x0 = 0;
+        int x1 = 0;  // inclusive
+        int parent = 0;
+    };
+    struct Eye {
+        std::unique_ptr<Run[]> runs;
+        std::unique_ptr<Blob[]> blobs;  // indexed by a component's root run
+        int run_count = 0;
+        bool overflow = false;
+        Candidate candidates[kMaxCandidates];
+        int candidate_count = 0;
+    };
+
+    [[nodiscard]] bool window_for(const Eigen::Vector3d& predicted_base, PixelWindow& left, PixelWindow& right) const;
+    void scan(const StereoFrameView& frame, int eye_index, const PixelWindow& window);
+    template <PixelFormat kFormat>
+    void scan_rows(const StereoFrameView& frame, int column_offset, const PixelWindow& window, Eye& eye);
+    void add_run(Eye& eye, int y, int x0, int x1, int& previous_begin, int previous_end);
+    void collect(Eye& eye, int eye_index);
+    [[nodiscard]] Eigen::Matrix3d covariance_camera(const Candidate& left, const Candidate& right) const;
+
+    CameraConfig camera_;
+    StereoCalibration cal_;
+    Rectification rect_;
+    HsvBand band_;
+    Eigen::Isometry3d T_base_camera_ = Eigen::Isometry3d::Identity();
+    double ball_radius_ = 0.0;
+    Eye eyes_[2];
+    bool ready_ = false;
+};
+
+}  // namespace parry::detect

@@ -1,0 +1,178 @@
+#include "sim/camera_command.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "parry/cell_config_toml.hpp"
+#include "sim/camera_recording.hpp"
+#include "sim/camera_shm_writer.hpp"
+#include "sim/stereo_camera.hpp"
+
+namespace parry::sim {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: parry-sim camera [--cell FILE] [--record FILE] [--shm] [--lockstep] [--seed S] [--frames N]\n"
+    "                        [--truth FILE]\n"
+    "  Renders one simulated throw toward the protected object with the cell's [camera] (from the\n"
+    "  launch, at [camera] fps) and writes it\n"
+    "    --record FILE  as a recording (include/parry/camera_frame.hpp) the replay source plays;\n"
+    "    --shm          into the shared memory [camera] shm_name, paced at the frame rate, or with\n"
+    "    --lockstep     waiting for parryd to acknowledge each frame (up to 5 s each).\n"
+    "  --cell FILE   default board/sim/cell.toml; --seed S (default 1) picks the throw, clutter and noise;\n"
+    "  --frames N    default: until the ball has landed, at most 300;\n"
+    "  --truth FILE  CSV of every frame: sequence, capture_time, ball centre in the base frame (m).\n";
+
+struct Throw {
+    Eigen::Vector3d start;     // world, m
+    Eigen::Vector3d velocity;  // world, m/s
+    double flight = 0.0;       // s, until it reaches the protected object
+    [[nodiscard]] Eigen::Vector3d at(double t) const {
+        return start + velocity * t + 0.5 * t * t * Eigen::Vector3d(0.0, 0.0, -9.81);
+    }
+};
+
+// A throw from 6-12 m in front of the robot, aimed at the protected object.
+Throw random_throw(const CellConfig& cell, std::uint64_t seed) {
+    std::mt19937_64 rng(seed ^ 0x5eedu);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    Throw th;
+    const Eigen::Vector3d target = cell.protected_object.center +
+                                   Eigen::Vector3d(0.0, (unit(rng) - 0.5) * cell.protected_object.half.y(),
+                                                   (unit(rng) - 0.5) * cell.protected_object.half.z());
+    th.start = Eigen::Vector3d(6.0 + 6.0 * unit(rng), (unit(rng) - 0.5) * 3.0, 1.0 + 0.8 * unit(rng));
+    th.flight = 0.35 + 0.03 * (th.start.x() - 6.0) + 0.2 * unit(rng);
+    th.velocity = (target - th.start - 0.5 * th.flight * th.flight * Eigen::Vector3d(0.0, 0.0, -9.81)) / th.flight;
+    return th;
+}
+
+}  // namespace
+
+int camera_command(int argc, char** argv) {
+    std::string cell_path = "board/sim/cell.toml", record, truth;
+    bool shm = false, lockstep = false;
+    std::uint64_t seed = 1;
+    long frames = -1;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        const bool has_value = i + 1 < argc;
+        if (arg == "--cell" && has_value) cell_path = argv[++i];
+        else if (arg == "--record" && has_value) record = argv[++i];
+        else if (arg == "--truth" && has_value) truth = argv[++i];
+        else if (arg == "--seed" && has_value) seed = std::strtoull(argv[++i], nullptr, 10);
+        else if (arg == "--frames" && has_value) frames = std::strtol(argv[++i], nullptr, 10);
+        else if (arg == "--shm") shm = true;
+        else if (arg == "--lockstep") shm = lockstep = true;
+        else if (arg == "--help" || arg == "-h") {
+            std::fputs(kUsage, stdout);
+            return 0;
+        } else {
+            std::fprintf(stderr, "parry-sim camera: unknown or incomplete option %s\n%s", arg.c_str(), kUsage);
+            return 2;
+        }
+    }
+    if (record.empty() && !shm) {
+        std::fprintf(stderr, "parry-sim camera: give --record FILE and/or --shm\n%s", kUsage);
+        return 2;
+    }
+    if (frames == 0 || frames < -1 || frames > 100000) {
+        std::fprintf(stderr, "parry-sim camera: --frames must be 1..100000\n");
+        return 2;
+    }
+    CellConfig cell;
+    ErrorText error;
+    if (load_cell_config(cell_path.c_str(), cell, error) != ConfigStatus::kOk) {
+        std::fprintf(stderr, "parry-sim camera: %s\n", error.c_str());
+        return 1;
+    }
+    std::string why;
+    const std::unique_ptr<StereoCamera> camera = StereoCamera::create(cell, seed, why);
+    if (!camera) {
+        std::fprintf(stderr, "parry-sim camera: %s\n", why.c_str());
+        return 1;
+    }
+    const Throw th = random_throw(cell, seed);
+    const BallPath ball = [&](double t) -> std::optional<Eigen::Vector3d> {
+        if (t < 0.0 || t > th.flight) return std::nullopt;
+        return th.at(t);
+    };
+    const double period = camera->frame_period();
+    if (frames < 0) frames = std::min(300L, static_cast<long>(th.flight / period) + 1);
+
+    const int width = 2 * cell.camera.width, height = cell.camera.height;
+    std::unique_ptr<CameraRecordingWriter> recording;
+    if (!record.empty()) {
+        recording = CameraRecordingWriter::create(record, width, height, PixelFormat::kBgr24, cell.camera.fps,
+                                                  cell.camera.exposure, why);
+        if (!recording) {
+            std::fprintf(stderr, "parry-sim camera: %s\n", why.c_str());
+            return 1;
+        }
+    }
+    std::unique_ptr<CameraShmWriter> writer;
+    if (shm) {
+        writer = CameraShmWriter::create(cell.camera.shm_name, width, height, PixelFormat::kBgr24, 3, why);
+        if (!writer) {
+            std::fprintf(stderr, "parry-sim camera: %s\n", why.c_str());
+            return 1;
+        }
+    }
+    std::FILE* truth_file = nullptr;
+    if (!truth.empty()) {
+        truth_file = std::fopen(truth.c_str(), "w");
+        if (truth_file == nullptr) {
+            std::fprintf(stderr, "parry-sim camera: cannot create %s: %s\n", truth.c_str(), std::strerror(errno));
+            return 1;
+        }
+        std::fprintf(truth_file, "sequence,capture_time,x_base,y_base,z_base\n");
+    }
+    const Eigen::Isometry3d base_world = cell.robot.T_world_base().inverse();
+    StereoImage image;
+    const auto start = std::chrono::steady_clock::now();
+    int status = 0;
+    for (long k = 0; k < frames && status == 0; ++k) {
+        const double t = static_cast<double>(k) * period;
+        camera->render({&ball, 1}, t, image);
+        const auto sequence = static_cast<std::uint64_t>(k + 1);
+        if (recording && !recording->write(image.bgr.data(), image.bgr.size(), sequence, t, why)) {
+            std::fprintf(stderr, "parry-sim camera: %s\n", why.c_str());
+            status = 1;
+        }
+        if (writer) {
+            if (!lockstep) {
+                std::this_thread::sleep_until(start + std::chrono::duration<double>(t + cell.camera.capture_latency));
+            }
+            const std::uint64_t n = writer->publish(image.bgr.data(), image.bgr.size(), t);
+            if (lockstep && !writer->wait_acknowledged(n, 5.0)) {
+                std::fprintf(stderr, "parry-sim camera: frame %llu not acknowledged within 5 s\n",
+                             static_cast<unsigned long long>(n));
+                status = 1;
+            }
+        }
+        if (truth_file != nullptr) {
+            const std::optional<Eigen::Vector3d> p = ball(t);
+            const Eigen::Vector3d b = p ? Eigen::Vector3d(base_world * *p) : Eigen::Vector3d::Constant(NAN);
+            std::fprintf(truth_file, "%llu,%.9f,%.6f,%.6f,%.6f\n", static_cast<unsigned long long>(sequence), t, b.x(),
+                         b.y(), b.z());
+        }
+    }
+    if (truth_file != nullptr) std::fclose(truth_file);
+    if (recording && status == 0 && !recording->finish(why)) {
+        std::fprintf(stderr, "parry-sim camera: %s\n", why.c_str());
+        status = 1;
+    }
+    if (status == 0) {
+        std::printf("parry-sim camera: %ld frames of %dx%d at %g fps (seed %llu, throw from %.2f %.2f %.2f m, %.3f s)%s%s\n",
+                    frames, width, height, cell.camera.fps, static_cast<unsigned long long>(seed), th.start.x(),
+                    th.start.y(), th.start.z(), th.flight, record.empty() ? "" : " -> ", record.c_str());
+    }
+    return status;
+}
+
+}  // namespace parry::sim

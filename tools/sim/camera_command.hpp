@@ -1,0 +1,8 @@
+#pragma once
+// `parry-sim camera ...`: renders a simulated throw with the cell's stereo camera into a
+// recording and/or the camera shared memory. camera_command.cpp has the options.
+namespace parry::sim {
+
+int camera_command(int argc, char** argv);  // argv[0] is "camera"
+
+}  // namespace parry::sim

@@ -1,0 +1,39 @@
+// parry-sim: the simulated cell's tools, one subcommand each. To add one, write its function
+// (int name_command(int argc, char** argv), argv[0] = the subcommand) in its own file and add a
+// row to kCommands.
+#include <cstdio>
+#include <cstring>
+
+#include "sim/camera_command.hpp"
+
+namespace {
+
+struct Command {
+    const char* name;
+    int (*run)(int argc, char** argv);
+    const char* summary;
+};
+
+constexpr Command kCommands[] = {
+    {"camera", parry::sim::camera_command, "render a simulated throw with the stereo camera (recording / shm)"},
+};
+
+void usage(std::FILE* out) {
+    std::fprintf(out, "usage: parry-sim COMMAND [options]   (parry-sim COMMAND --help for its options)\n");
+    for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    for (const Command& c : kCommands) {
+        if (std::strcmp(argv[1], c.name) == 0) return c.run(argc - 1, argv + 1);
+    }
+    std::fprintf(stderr, "parry-sim: unknown command %s\n", argv[1]);
+    usage(stderr);
+    return 2;
+}
