@@ -14,11 +14,14 @@ constexpr double kMinMomentFill = 0.8;              // count / ellipse area from
 constexpr double kMaxMomentFill = 1.15;
 constexpr double kMinBoxFill = 0.55;                // count / bounding box: a disc has pi/4
 constexpr double kMaxBoxFill = 0.92;                // an axis-aligned rectangle has 1
-constexpr double kMaxCountRatio = 2.0;              // the two eyes see nearly the same ball
+constexpr double kMaxCountRatio = 1.5;              // the two eyes see nearly the same ball
 constexpr double kMinRadiusRatio = 0.5;             // measured / expected pixel radius at that depth
 constexpr double kMaxRadiusRatio = 1.8;
 constexpr double kRadiusSlack = 1.5;                // px, digitisation of tiny balls
 constexpr double kDistinctBalls = 2.0;              // ball radii between two detections that are two balls
+constexpr double kStaticPixels = 0.3;               // px: a pair this close to where it was first seen ...
+constexpr double kStaticDisparity = 0.2;            // px  ... with this little change of disparity ...
+constexpr double kStaticSpan = 0.1;                 // s   ... for this long is part of the scene
 
 int clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
@@ -53,6 +56,7 @@ bool BallDetector::init(const CameraConfig& camera, const StereoCalibration& cal
     band_ = HsvBand::from_config(camera);
     T_base_camera_ = camera.T_base_camera();
     ball_radius_ = ball_radius;
+    for (Sighting& s : sightings_) s = Sighting{};
     for (Eye& eye : eyes_) {
         eye.runs.reset(new (std::nothrow) Run[kMaxRuns]);
         eye.blobs.reset(new (std::nothrow) Blob[kMaxRuns]);
@@ -244,6 +248,21 @@ void BallDetector::collect(Eye& eye, int eye_index) {
     }
 }
 
+bool BallDetector::is_static(const Eigen::Vector2d& rectified_left, double disparity, double capture_time) {
+    int oldest = 0;
+    for (int i = 0; i < kMaxStatic; ++i) {
+        Sighting& s = sightings_[i];
+        if (s.used && (s.rectified_left - rectified_left).norm() <= kStaticPixels &&
+            std::fabs(s.disparity - disparity) <= kStaticDisparity) {
+            if (capture_time > s.last_seen) s.last_seen = capture_time;
+            return s.last_seen - s.first_seen >= kStaticSpan;
+        }
+        if (!s.used || (sightings_[oldest].used && s.last_seen < sightings_[oldest].last_seen)) oldest = i;
+    }
+    sightings_[oldest] = Sighting{rectified_left, disparity, capture_time, capture_time, true};
+    return false;
+}
+
 Eigen::Matrix3d BallDetector::covariance_camera(const Candidate& left, const Candidate& right) const {
     const double b = rect_.baseline;
     const double f = rect_.f;
@@ -319,6 +338,7 @@ BallDetection BallDetector::detect(const StereoFrameView& frame, const Eigen::Ve
                 saw_bounds = true;
                 continue;
             }
+            if (is_static(l.rectified, disparity, frame.capture_time)) continue;
             const double score = predicted_base != nullptr ? (in_base - *predicted_base).norm()
                                                            : row_error + std::fabs(measured - expected);
             if (best_left >= 0 && (in_base - best_base).norm() > kDistinctBalls * ball_radius_) distinct_second = true;

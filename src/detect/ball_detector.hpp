@@ -11,6 +11,11 @@
 //   BallDetection d = detector.detect(frame, nullptr);          // acquisition: full frame
 //   BallDetection d = detector.detect(frame, &predicted_base);  // tracking: windows only
 //
+// Static clutter: a consistent pair that stays at the same rectified position (0.3 px, and its
+// disparity within 0.2 px) over at least 0.1 s of capture time is a ball-coloured object of the
+// scene, not a flying ball, and is ignored from then on (kMaxStatic of them are remembered).
+// A ball coming straight at the camera still changes its disparity faster than that.
+//
 // detect() allocates nothing and does no I/O.
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -60,6 +65,7 @@ class BallDetector {
 public:
     static constexpr int kMaxRuns = 65536;       // per eye and frame
     static constexpr int kMaxCandidates = 32;    // per eye, after the size and shape checks
+    static constexpr int kMaxStatic = 16;        // remembered positions of consistent pairs
 
     BallDetector() = default;
     BallDetector(const BallDetector&) = delete;
@@ -112,6 +118,17 @@ private:
     void add_run(Eye& eye, int y, int x0, int x1, int& previous_begin, int previous_end);
     void collect(Eye& eye, int eye_index);
     [[nodiscard]] Eigen::Matrix3d covariance_camera(const Candidate& left, const Candidate& right) const;
+    // Records a consistent pair; true if it has sat still long enough to be scene clutter.
+    [[nodiscard]] bool is_static(const Eigen::Vector2d& rectified_left, double disparity, double capture_time);
+
+    struct Sighting {
+        Eigen::Vector2d rectified_left = Eigen::Vector2d::Zero();
+        double disparity = 0.0;
+        double first_seen = 0.0;
+        double last_seen = 0.0;
+        bool used = false;
+    };
+    Sighting sightings_[kMaxStatic];
 
     CameraConfig camera_;
     StereoCalibration cal_;

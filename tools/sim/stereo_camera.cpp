@@ -102,7 +102,7 @@ void StereoCamera::make_background() {
         // Distractors of the ball's colour, different in each eye (no stereo partner).
         for (int i = 0; i < camera_.sim_distractors; ++i) {
             const double cx = unit(rng_) * w, cy = unit(rng_) * h;
-            const double size = (10.0 + 40.0 * unit(rng_)) * scale + 6.0;
+            const double size = (6.0 + 24.0 * unit(rng_)) * scale + 4.0;
             const int kind = i % 4;
             const double cos45 = std::sqrt(0.5);
             for (int y = static_cast<int>(cy - 2 * size); y <= static_cast<int>(cy + 2 * size); ++y) {
