@@ -276,6 +276,7 @@ struct YamlEntry {
     int count = 0;  // numbers read from data
     double values[16] = {};
     bool is_matrix = false;
+    bool single_precision = false;  // dt: f, the values are floats
 };
 
 class OpenCvYaml {
@@ -413,8 +414,9 @@ private:
         };
         if (is("rows") || is("cols")) {
             double v = 0.0;
-            if (!scalar(value, v) || v != std::floor(v) || v < 1.0 || v > 4.0) {
-                return fail(CalibrationStatus::kBadValue, line, "%s.%.*s must be an integer 1..4", m.name, key_length, key);
+            if (!scalar(value, v) || v != std::floor(v) || v < 1.0 || v > 16.0) {
+                return fail(CalibrationStatus::kBadValue, line, "%s.%.*s must be an integer 1..16", m.name, key_length,
+                            key);
             }
             (is("rows") ? m.rows : m.cols) = static_cast<int>(v);
             return CalibrationStatus::kOk;
@@ -423,6 +425,7 @@ private:
             if ((value[0] != 'd' && value[0] != 'f') || *skip_space(value + 1) != '\0') {
                 return fail(CalibrationStatus::kBadValue, line, "%s.dt must be d or f (floating point)", m.name);
             }
+            m.single_precision = value[0] == 'f';
             return CalibrationStatus::kOk;
         }
         if (is("data")) {
@@ -461,8 +464,15 @@ private:
         }
     }
 
-    CalibrationStatus finish(const YamlEntry& m) {
+    CalibrationStatus finish(YamlEntry& m) {
+        if (m.single_precision) {  // the text has 9 digits; the matrix holds the floats they name
+            for (int i = 0; i < m.count; ++i) m.values[i] = static_cast<double>(static_cast<float>(m.values[i]));
+        }
         if (m.rows == 0 || m.cols == 0) return fail(CalibrationStatus::kBadValue, m.line, "%s has no rows/cols", m.name);
+        if (m.rows * m.cols > 16) {
+            return fail(CalibrationStatus::kBadValue, m.line, "%s is %dx%d: no calibration matrix has more than 16 entries",
+                        m.name, m.rows, m.cols);
+        }
         if (m.count != m.rows * m.cols) {
             return fail(CalibrationStatus::kBadValue, m.line, "%s.data has %d numbers: rows x cols = %d", m.name, m.count,
                         m.rows * m.cols);
