@@ -43,8 +43,9 @@ struct BallDetection {
     std::uint64_t frame_sequence = 0;
     Eigen::Vector3d position_camera = Eigen::Vector3d::Zero();  // m, left eye's optical frame
     Eigen::Vector3d position_base = Eigen::Vector3d::Zero();    // m, robot base frame
-    // m^2, base frame: centroid noise ([camera] centroid_sigma_px) through the stereo geometry;
-    // the depth's sigma grows as z^2 / (f * baseline).
+    // m^2, base frame: centroid noise ([camera] centroid_sigma_px, plus 5 % of the blob's radius
+    // for blur and silhouette effects) through the stereo geometry; the depth's sigma grows as
+    // z^2 / (f * baseline).
     Eigen::Matrix3d covariance_base = Eigen::Matrix3d::Zero();
     double pixel_radius = 0.0;                                  // px, mean of both eyes
     Eigen::Vector2d centroid_left = Eigen::Vector2d::Zero();    // px, raw image, sub-pixel

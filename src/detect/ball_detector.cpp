@@ -18,6 +18,10 @@ constexpr double kMaxCountRatio = 1.5;              // the two eyes see nearly t
 constexpr double kMinRadiusRatio = 0.5;             // measured / expected pixel radius at that depth
 constexpr double kMaxRadiusRatio = 1.8;
 constexpr double kRadiusSlack = 1.5;                // px, digitisation of tiny balls
+// The centroid's error grows with the blob beyond the pixel noise: motion blur, shading and the
+// perspective shift of a sphere's silhouette off the optical axis. Measured on the simulated
+// camera's close passes (sim_camera_replay_test): a few percent of the radius.
+constexpr double kCentroidSigmaPerRadius = 0.05;
 constexpr double kDistinctBalls = 2.0;              // ball radii between two detections that are two balls
 constexpr double kStaticPixels = 0.3;               // px: a pair this close to where it was first seen ...
 constexpr double kStaticDisparity = 0.2;            // px  ... with this little change of disparity ...
@@ -177,11 +181,11 @@ void BallDetector::scan(const StereoFrameView& frame, int eye_index, const Pixel
     } else {
         scan_rows<PixelFormat::kBgr24>(frame, offset, window, eye);
     }
-    collect(eye, eye_index);
+    collect(eye, eye_index, window);
 }
 
 // Component statistics, then the size and shape checks.
-void BallDetector::collect(Eye& eye, int eye_index) {
+void BallDetector::collect(Eye& eye, int eye_index, const PixelWindow& window) {
     for (int i = 0; i < eye.run_count; ++i) {
         Run& run = eye.runs[i];
         int root = i;
@@ -212,6 +216,10 @@ void BallDetector::collect(Eye& eye, int eye_index) {
         if (eye.runs[i].parent != i) continue;
         const Blob& blob = eye.blobs[i];
         if (blob.count < camera_.min_pixels) continue;
+        // Cut by the window (or the image): its centroid would be biased inwards.
+        if (blob.x0 <= window.x0 || blob.y0 <= window.y0 || blob.x1 >= window.x1 - 1 || blob.y1 >= window.y1 - 1) {
+            continue;
+        }
         const double mx = blob.sx / blob.count;
         const double my = blob.sy / blob.count;
         const double radius = std::sqrt(blob.count / kPi);
@@ -275,8 +283,9 @@ Eigen::Matrix3d BallDetector::covariance_camera(const Candidate& left, const Can
     J << b / d - xl * b / d2, xl * b / d2, 0.0,  //
         -yv * b / d2, yv * b / d2, b / d,        //
         -f * b / d2, f * b / d2, 0.0;
-    const double s2 = camera_.centroid_sigma_px * camera_.centroid_sigma_px;
-    const Eigen::Vector3d variances(s2, s2, 0.5 * s2);  // v is the mean of two rows
+    const double sl = camera_.centroid_sigma_px + kCentroidSigmaPerRadius * left.radius;
+    const double sr = camera_.centroid_sigma_px + kCentroidSigmaPerRadius * right.radius;
+    const Eigen::Vector3d variances(sl * sl, sr * sr, 0.25 * (sl * sl + sr * sr));  // v is the mean of two rows
     const Eigen::Matrix3d rectified = J * variances.asDiagonal() * J.transpose();
     return rect_.R1.transpose() * rectified * rect_.R1;
 }

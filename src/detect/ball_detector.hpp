@@ -116,7 +116,7 @@ private:
     template <PixelFormat kFormat>
     void scan_rows(const StereoFrameView& frame, int column_offset, const PixelWindow& window, Eye& eye);
     void add_run(Eye& eye, int y, int x0, int x1, int& previous_begin, int previous_end);
-    void collect(Eye& eye, int eye_index);
+    void collect(Eye& eye, int eye_index, const PixelWindow& window);
     [[nodiscard]] Eigen::Matrix3d covariance_camera(const Candidate& left, const Candidate& right) const;
     // Records a consistent pair; true if it has sat still long enough to be scene clutter.
     [[nodiscard]] bool is_static(const Eigen::Vector2d& rectified_left, double disparity, double capture_time);

@@ -26,7 +26,7 @@ constexpr const char* kUsage =
     "    --shm          into the shared memory [camera] shm_name, paced at the frame rate, or with\n"
     "    --lockstep     waiting for parryd to acknowledge each frame (up to 5 s each).\n"
     "  --cell FILE   default board/sim/cell.toml; --seed S (default 1) picks the throw, clutter and noise;\n"
-    "  --frames N    default: until the ball has landed, at most 300;\n"
+    "  --frames N    default: until the ball reaches the protected object, at most 300;\n"
     "  --truth FILE  CSV of every frame: sequence, capture_time, ball centre in the base frame (m).\n";
 
 struct Throw {
