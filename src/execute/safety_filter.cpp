@@ -67,6 +67,8 @@ struct Tally {
     }
 };
 
+constexpr double kRoundingSlack = 1e-9;
+
 }  // namespace
 
 SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
@@ -88,8 +90,10 @@ SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
         const double q_prev = previous_.position[j];
         const double v_prev = previous_.velocity[j];
         const double v_max = limits_.velocity[j];
-        const double step = v_max * dt;
-        const double dv = limits_.acceleration[j] * dt;
+        // A time-optimal trajectory runs exactly at its limits; the relative slack only absorbs
+        // the rounding of evaluating it (never a physical margin).
+        const double step = v_max * dt * (1.0 + kRoundingSlack);
+        const double dv = limits_.acceleration[j] * dt * (1.0 + kRoundingSlack);
 
         double q = in.position[j];
         if (!std::isfinite(q)) {
@@ -108,7 +112,7 @@ SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
             tally.note(SafetyRule::kNotFinite, j);
             v = 0.0;
         } else {
-            if (std::abs(v) > v_max) tally.note(SafetyRule::kVelocityLimit, j);
+            if (std::abs(v) > v_max * (1.0 + kRoundingSlack)) tally.note(SafetyRule::kVelocityLimit, j);
             if (std::abs(v - v_prev) > dv) tally.note(SafetyRule::kAccelerationStep, j);
         }
         const double vlo = std::max(-v_max, v_prev - dv);
