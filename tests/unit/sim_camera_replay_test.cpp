@@ -14,12 +14,17 @@
 #include <string>
 #include <vector>
 
+#include <thread>
+
 #include "camera/replay_source.hpp"
+#include "camera/shm_source.hpp"
 #include "detect/ball_detector.hpp"
 #include "parry/cell_config_toml.hpp"
 #include "parry/stereo_calibration.hpp"
 #include "../repo_file.hpp"
 #include "sim/camera_command.hpp"
+#include "sim/camera_shm_writer.hpp"
+#include "sim/stereo_camera.hpp"
 
 namespace parry {
 namespace {
@@ -109,6 +114,57 @@ TEST(SimCameraReplay, RecordedThrowsAreTrackedWithinTheirCovariance) {
     EXPECT_GE(found, in_view * 8 / 10);
     EXPECT_GE(windowed, found / 2);
     EXPECT_EQ(wrong, 0);
+}
+
+TEST(SimCameraShm, LockStepSimulatorAndDetectorSeeEveryFrame) {
+    // What parry-sim and parryd do together: the simulator renders into the shared memory and
+    // waits for the acknowledgement; the reader detects and acknowledges.
+    CellConfig cell;
+    ErrorText error;
+    ASSERT_EQ(load_cell_config(testing::repo_file("board/sim/cell.toml").c_str(), cell, error), ConfigStatus::kOk);
+    std::snprintf(cell.camera.shm_name, sizeof cell.camera.shm_name, "/parry-test-e2e-%d", static_cast<int>(::getpid()));
+    std::string why;
+    auto camera = sim::StereoCamera::create(cell, 5, why);
+    ASSERT_TRUE(camera) << why;
+    auto writer = sim::CameraShmWriter::create(cell.camera.shm_name, 2 * cell.camera.width, cell.camera.height,
+                                               PixelFormat::kBgr24, 3, why);
+    ASSERT_TRUE(writer) << why;
+    camera::ShmSource source;
+    ASSERT_EQ(source.open(cell.camera.shm_name), camera::CameraStatus::kOk) << source.error().c_str();
+    detect::BallDetector detector;
+    ASSERT_TRUE(detector.init(cell.camera, camera->calibration(), cell.ball_radius, error)) << error.c_str();
+    // A ball crossing the view 3 m in front of the camera at 5 m/s.
+    const Eigen::Isometry3d T_world_camera = camera->T_world_camera();
+    const sim::BallPath ball = [&](double t) -> std::optional<Eigen::Vector3d> {
+        return T_world_camera * Eigen::Vector3d(-0.5 + 5.0 * t, 0.1, 3.0);
+    };
+    constexpr int kFrames = 20;
+    std::vector<detect::BallDetection> seen;
+    std::thread reader([&] {
+        StereoFrameView frame;
+        while (static_cast<int>(seen.size()) < kFrames && source.next(frame, 5.0) == camera::CameraStatus::kOk) {
+            seen.push_back(detector.detect(frame, nullptr));
+            EXPECT_TRUE(source.intact(frame));
+            source.done(frame);
+        }
+    });
+    for (int k = 0; k < kFrames; ++k) {
+        const std::uint64_t n = camera->render_to(*writer, {&ball, 1}, 0.01 * k);
+        ASSERT_EQ(n, static_cast<std::uint64_t>(k + 1));
+        ASSERT_TRUE(writer->wait_acknowledged(n, 5.0));
+    }
+    reader.join();
+    ASSERT_EQ(static_cast<int>(seen.size()), kFrames);
+    int found = 0;
+    for (int k = 0; k < kFrames; ++k) {
+        EXPECT_EQ(seen[static_cast<std::size_t>(k)].frame_sequence, static_cast<std::uint64_t>(k + 1));
+        EXPECT_EQ(seen[static_cast<std::size_t>(k)].capture_time, 0.01 * k);
+        if (seen[static_cast<std::size_t>(k)].status != detect::DetectionStatus::kOk) continue;
+        ++found;
+        const Eigen::Vector3d truth = cell.robot.T_world_base().inverse() * *ball(0.01 * k);
+        EXPECT_LT((seen[static_cast<std::size_t>(k)].position_base - truth).norm(), 0.15) << "frame " << k;
+    }
+    EXPECT_GE(found, kFrames - 2);
 }
 
 TEST(SimCameraCommand, BadArgumentsAreRefused) {
