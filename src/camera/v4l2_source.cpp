@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 namespace parry::camera {
 namespace {
@@ -150,8 +151,14 @@ CameraStatus V4l2Source::next(StereoFrameView& frame, double timeout) {
     frame.height = height_;
     frame.stride = stride_;
     frame.format = PixelFormat::kYuyv;
-    frame.capture_time = static_cast<double>(b.timestamp.tv_sec) + 1e-6 * static_cast<double>(b.timestamp.tv_usec) -
-                         latency_;
+    double stamp = static_cast<double>(b.timestamp.tv_sec) + 1e-6 * static_cast<double>(b.timestamp.tv_usec);
+    if ((b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) != V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC) {
+        // Not the monotonic clock (an old or odd driver): the dequeue time is the best we have.
+        timespec now{};
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        stamp = static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+    }
+    frame.capture_time = stamp - latency_;
     frame.sequence = b.sequence;
     return CameraStatus::kOk;
 }

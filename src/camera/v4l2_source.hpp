@@ -2,7 +2,8 @@
 // A UVC stereo camera through V4L2 (a ZED 2i without its SDK): YUYV, both eyes side by side
 // (2x672x376 at 100 fps, 2x1280x720 at 60 fps, ...), mmap streaming buffers. The frame's
 // capture_time is the driver's CLOCK_MONOTONIC buffer timestamp minus [camera]
-// capture_latency, i.e. the middle of the exposure.
+// capture_latency, i.e. the middle of the exposure (a driver without monotonic buffer
+// timestamps gets the dequeue time instead).
 #include <cstddef>
 
 #include "camera/camera_source.hpp"
