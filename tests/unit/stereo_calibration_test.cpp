@@ -12,6 +12,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "parry/cell_config_toml.hpp"
 #include "parry/stereo_calibration.hpp"
 #include "../repo_file.hpp"
 
@@ -372,6 +373,27 @@ TEST(LoadStereoCalibration, ChecksTheImageSizeOfTheCell) {
     camera.calibration_format = CalibrationFormat::kNominal;
     ASSERT_EQ(load_stereo_calibration(camera, cal, error), CalibrationStatus::kOk);
     EXPECT_NEAR(make_rectification(cal).baseline, 0.12, 1e-15);
+}
+
+TEST(LoadStereoCalibration, TheBoardCellsNameTheirFiles) {
+    CellConfig cell;
+    ErrorText error;
+    ASSERT_EQ(load_cell_config(testing::repo_file("board/sim/cell.toml").c_str(), cell, error), ConfigStatus::kOk)
+        << error.c_str();
+    EXPECT_EQ(cell.camera.calibration_format, CalibrationFormat::kZedConf);
+    StereoCalibration cal;
+    ASSERT_EQ(load_stereo_calibration(cell.camera, cal, error), CalibrationStatus::kOk) << error.c_str();
+    EXPECT_NEAR(make_rectification(cal).baseline, 0.11987, 1e-6);
+    // The real cell's template names a factory file that each site copies in (SITE:).
+    ASSERT_EQ(load_cell_config(testing::repo_file("board/irb1600-zed2i/cell.toml").c_str(), cell, error),
+              ConfigStatus::kOk)
+        << error.c_str();
+    EXPECT_EQ(cell.camera.source, CameraSourceKind::kV4l2);
+    const CalibrationStatus status = load_stereo_calibration(cell.camera, cal, error);
+    if (status != CalibrationStatus::kOk) {
+        EXPECT_EQ(status, CalibrationStatus::kFileError);
+        EXPECT_TRUE(contains(error.c_str(), "SN00000000.conf: cannot open calibration file")) << error.c_str();
+    }
 }
 
 }  // namespace
