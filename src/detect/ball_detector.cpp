@@ -39,6 +39,7 @@ HsvBand HsvBand::from_config(const CameraConfig& camera) {
     b.s_upper = static_cast<float>(camera.hsv_upper[1]);
     b.v_lower = static_cast<int>(std::ceil(camera.hsv_lower[2]));
     b.v_upper = static_cast<int>(std::floor(camera.hsv_upper[2]));
+    b.min_delta = static_cast<int>(std::floor(camera.hsv_lower[1] * camera.hsv_lower[2] / 255.0));
     return b;
 }
 
@@ -145,16 +146,17 @@ void BallDetector::scan_rows(const StereoFrameView& frame, int column_offset, co
         if constexpr (kFormat == PixelFormat::kYuyv) {
             for (int x = window.x0; x < window.x1; x += 2) {
                 const std::uint8_t* p = row + 2 * (column_offset + x);
-                const int d = p[1] - 128;
-                const int e = p[3] - 128;
-                const int red = 409 * e + 128;
-                const int green = -100 * d - 208 * e + 128;
-                const int blue = 516 * d + 128;
+                const HsvBand::Chroma chroma = HsvBand::chroma(p[1], p[3]);
+                if (!band_.may_match(chroma)) {
+                    pixel(x, false);
+                    pixel(x + 1, false);
+                    continue;
+                }
                 for (int k = 0; k < 2; ++k) {
                     const int c = 298 * (p[2 * k] - 16);
-                    const int r = clamp((c + red) >> 8, 0, 255);
-                    const int g = clamp((c + green) >> 8, 0, 255);
-                    const int b = clamp((c + blue) >> 8, 0, 255);
+                    const int r = clamp((c + chroma.red) >> 8, 0, 255);
+                    const int g = clamp((c + chroma.green) >> 8, 0, 255);
+                    const int b = clamp((c + chroma.blue) >> 8, 0, 255);
                     pixel(x + k, band_.contains(r, g, b));
                 }
             }

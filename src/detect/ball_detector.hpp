@@ -37,8 +37,29 @@ struct HsvBand {
     float s_upper = 255.0f;
     int v_lower = 0;
     int v_upper = 255;
+    int min_delta = 0;  // max - min of R, G, B that any in-band pixel has: S >= s_lower, V >= v_lower
 
     [[nodiscard]] static HsvBand from_config(const CameraConfig& camera);
+
+    // BT.601 video-range YUYV: the chroma terms a pixel pair shares (fixed point, x256).
+    struct Chroma {
+        int red;
+        int green;
+        int blue;
+    };
+    [[nodiscard]] static Chroma chroma(int u, int v) {
+        const int d = u - 128;
+        const int e = v - 128;
+        return {409 * e + 128, -100 * d - 208 * e + 128, 516 * d + 128};
+    }
+    // False only if no luma can put a pixel of this chroma in the band: clamping and rounding
+    // never widen the spread of R, G, B beyond the chroma's own (+1 for the rounding), so a
+    // grey pixel pair is rejected without converting it.
+    [[nodiscard]] bool may_match(const Chroma& c) const {
+        const int hi = c.red > c.green ? (c.red > c.blue ? c.red : c.blue) : (c.green > c.blue ? c.green : c.blue);
+        const int lo = c.red < c.green ? (c.red < c.blue ? c.red : c.blue) : (c.green < c.blue ? c.green : c.blue);
+        return ((hi - lo) >> 8) + 1 >= min_delta;
+    }
     [[nodiscard]] bool contains(int r, int g, int b) const {
         const int hi = r > g ? (r > b ? r : b) : (g > b ? g : b);
         if (hi < v_lower || hi > v_upper) return false;

@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <algorithm>
 #include <random>
 #include <thread>
 #include <vector>
@@ -274,6 +275,34 @@ TEST(HsvBand, AgreesWithOpenCvAwayFromTheThresholds) {
     }
     EXPECT_GT(inside, 1000);
     EXPECT_EQ(disagreements, 0);
+}
+
+TEST(HsvBand, TheYuyvChromaShortcutNeverDropsAnInBandPixel) {
+    // Brute force over every chroma pair and luma: whenever a pixel converts into the band,
+    // may_match() must have let its chroma through; and the shortcut does reject the greys.
+    const CameraConfig camera;
+    const detect::HsvBand band = detect::HsvBand::from_config(camera);
+    int rejected = 0, checked = 0;
+    for (int u = 0; u < 256; ++u) {
+        for (int v = 0; v < 256; ++v) {
+            const detect::HsvBand::Chroma c = detect::HsvBand::chroma(u, v);
+            const bool may = band.may_match(c);
+            rejected += may ? 0 : 1;
+            if (may) continue;
+            for (int y = 0; y < 256; ++y) {
+                const int l = 298 * (y - 16);
+                const auto to8 = [](int x) { return std::clamp(x >> 8, 0, 255); };
+                ++checked;
+                ASSERT_FALSE(band.contains(to8(l + c.red), to8(l + c.green), to8(l + c.blue)))
+                    << "y " << y << " u " << u << " v " << v;
+            }
+        }
+    }
+    EXPECT_EQ(checked, rejected * 256);
+    // Near-grey chroma (what most of a scene is) never reaches the conversion.
+    for (int u = 120; u <= 136; ++u) {
+        for (int v = 120; v <= 136; ++v) EXPECT_FALSE(band.may_match(detect::HsvBand::chroma(u, v))) << u << " " << v;
+    }
 }
 
 TEST(BallDetector, DetectAllocatesNothing) {
