@@ -123,6 +123,42 @@ struct EgmConfig {
     int receive_buffer_bytes = 2048;
 };
 
+// [perception]: the ball fit and the commit rule (src/fit/, src/predict/). An online setting like
+// [egm]: NOT part of cell_hash(), retuning it never invalidates a flashed table.
+enum class RobustLoss : std::uint8_t {
+    kHuber = 0,   // weight min(1, c / r): bounded influence, convex
+    kCauchy = 1,  // weight 1 / (1 + (r / c)^2): far outliers get almost no weight
+};
+
+// Observations the fit keeps (the newest ones; 1.28 s at 100 fps, longer than any flight).
+inline constexpr int kPerceptionWindowCapacity = 128;
+
+struct PerceptionConfig {
+    // Gauss-Newton iterations per frame (fixed: the fit's time is the same every frame).
+    int gauss_newton_iterations = 3;
+    // RK4 steps between two consecutive observations (10 ms at 100 fps; one step is accurate to
+    // ~1e-9 m there, see tests/unit/drag_fit_test.cpp).
+    int integrator_steps = 1;
+    // s: RK4 step of the forward prediction to the domes, and how far ahead it looks.
+    double prediction_step = 0.005;
+    double prediction_horizon = 1.5;
+    RobustLoss robust_loss = RobustLoss::kCauchy;
+    // Mahalanobis residual (in sigmas) beyond which an observation is down-weighted.
+    double robust_scale = 3.0;
+    // Commit once the probability that the ball crosses both chosen cells reaches this.
+    double commit_probability = 0.95;
+    // s: kept free between the commit and the latest start of the blocking trajectory (query,
+    // first EGM setpoint, controller lag): commit when now >= arrival - block_time - margin.
+    double deadline_margin = 0.05;
+    int min_observations = 6;
+    // Fit the drag coefficient k of p'' = g - k|p'|p' (false: gravity only, k = 0).
+    bool drag = true;
+    // 1/m: a Gaussian prior on k that keeps it defined from the first frames on; sigma 0 = none.
+    // 0.0221 is the 0.1 kg, 0.05 m ball with C_d 0.47 in air of 1.2 kg/m^3.
+    double drag_prior = 0.0221;
+    double drag_prior_sigma = 0.01;
+};
+
 struct CellConfig {
     char name[64] = {};
     RobotConfig robot;
@@ -135,6 +171,7 @@ struct CellConfig {
     CollisionConfig collision;
     PlannerConfig planner;
     EgmConfig egm;  // not hashed
+    PerceptionConfig perception;  // not hashed
 };
 
 }  // namespace parry

@@ -13,7 +13,7 @@
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
 //     silently). Exception: the reserved sections [camera] and [can] are accepted with any
 //     content and not read yet, so a cell.toml written for a later firmware still loads here;
-//   * every key is required except those with a default ([collision], [planner] and [egm] keys,
+//   * every key is required except those with a default ([collision], [planner], [egm] and [perception] keys,
 //     [[obstacles]], the reserved sections); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
@@ -141,6 +141,16 @@ inline constexpr int kMaxTargetsPerTunnel = 64;
 inline constexpr Range kEgmLookahead{0.0, 0.2, false, false, "s"};
 // 250 cycles of 4 ms = 1 s, the controller's own \CommTimeout (egm.md §2.6): ours must trip first.
 inline constexpr int kMaxEgmWatchdogCycles = 250;
+// [perception]
+inline constexpr int kMaxGaussNewtonIterations = 20;
+inline constexpr int kMaxIntegratorSteps = 16;
+inline constexpr Range kPredictionStep{0.0, 0.05, true, false, "s"};
+inline constexpr Range kPredictionHorizon{0.0, 5.0, true, false, "s"};
+inline constexpr Range kRobustScale{0.5, 100.0, false, false, "sigmas"};
+inline constexpr Range kCommitProbability{0.0, 1.0, true, false, "probability"};
+inline constexpr Range kDeadlineMargin{0.0, 1.0, false, false, "s"};
+inline constexpr Range kDragCoefficient{0.0, 1.0, false, false, "1/m"};
+inline constexpr const char* kRobustLossNames[] = {"huber", "cauchy"};
 
 enum class Need : std::uint8_t { kRequired, kOptional };
 
@@ -541,7 +551,8 @@ public:
     bool read_cell(const toml::table& root, CellConfig& cell) {
         static constexpr const char* kKeys[] = {"name",    "robot",     "shield",    "protected_object",
                                                 "domes",   "ball",      "obstacles", "collision",
-                                                "planner", "egm",       "camera",    "can"};
+                                                "planner", "egm",       "camera",    "can",
+                                                "perception"};
         if (!check_keys(root, "", kKeys, count_of(kKeys), "the top level")) return false;
         if (!identifier(root, "", "name", cell.name, sizeof cell.name)) return false;
         // Reserved for later issues: accepted, must be tables, not read yet.
@@ -552,7 +563,7 @@ public:
         return read_robot(root, cell.robot) && read_shield(root, cell.shield) && read_ball(root, cell) &&
                read_protected_object(root, cell.protected_object) && read_domes(root, cell) &&
                read_obstacles(root, cell) && read_collision(root, cell.collision) && read_planner(root, cell) &&
-               read_egm(root, cell.egm);
+               read_egm(root, cell.egm) && read_perception(root, cell.perception);
     }
 
     // [egm]: optional, and so is each key (defaults in EgmConfig). Not part of cell_hash().
@@ -572,6 +583,51 @@ public:
                        Need::kOptional) &&
                integer(*t, "egm", "receive_buffer_bytes", kEgmMinReceiveBufferBytes, kEgmMaxReceiveBufferBytes,
                        egm.receive_buffer_bytes, Need::kOptional);
+    }
+
+    // [perception]: optional, and so is each key (defaults in PerceptionConfig). Not part of cell_hash().
+    bool read_perception(const toml::table& root, PerceptionConfig& perception) {
+        perception = PerceptionConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "perception", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {
+            "gauss_newton_iterations", "integrator_steps", "prediction_step",  "prediction_horizon",
+            "robust_loss",             "robust_scale",     "commit_probability", "deadline_margin",
+            "min_observations",        "drag",             "drag_prior",         "drag_prior_sigma"};
+        PerceptionConfig& p = perception;
+        if (!check_keys(*t, "perception", kKeys, count_of(kKeys), "[perception]") ||
+            !integer(*t, "perception", "gauss_newton_iterations", 1, kMaxGaussNewtonIterations,
+                     p.gauss_newton_iterations, Need::kOptional) ||
+            !integer(*t, "perception", "integrator_steps", 1, kMaxIntegratorSteps, p.integrator_steps,
+                     Need::kOptional) ||
+            !number(*t, "perception", "prediction_step", kPredictionStep, p.prediction_step, Need::kOptional) ||
+            !number(*t, "perception", "prediction_horizon", kPredictionHorizon, p.prediction_horizon,
+                    Need::kOptional) ||
+            !number(*t, "perception", "robust_scale", kRobustScale, p.robust_scale, Need::kOptional) ||
+            !number(*t, "perception", "commit_probability", kCommitProbability, p.commit_probability,
+                    Need::kOptional) ||
+            !number(*t, "perception", "deadline_margin", kDeadlineMargin, p.deadline_margin, Need::kOptional) ||
+            !integer(*t, "perception", "min_observations", 3, kPerceptionWindowCapacity, p.min_observations,
+                     Need::kOptional) ||
+            !boolean(*t, "perception", "drag", p.drag, Need::kOptional) ||
+            !number(*t, "perception", "drag_prior", kDragCoefficient, p.drag_prior, Need::kOptional) ||
+            !number(*t, "perception", "drag_prior_sigma", kDragCoefficient, p.drag_prior_sigma, Need::kOptional)) {
+            return false;
+        }
+        if (t->get("robust_loss") != nullptr) {
+            int loss = 0;
+            if (!choice(*t, "perception", "robust_loss", kRobustLossNames, count_of(kRobustLossNames), loss)) {
+                return false;
+            }
+            p.robust_loss = static_cast<RobustLoss>(loss);
+        }
+        if (p.prediction_step >= p.prediction_horizon) {
+            return fail(ConfigStatus::kInconsistent, line_of(t->get("prediction_step")),
+                        "perception.prediction_step = %g must be smaller than perception.prediction_horizon = %g",
+                        p.prediction_step, p.prediction_horizon);
+        }
+        return true;
     }
 
     bool read_robot(const toml::table& root, RobotConfig& robot) {

@@ -18,7 +18,7 @@
 //     must not invalidate a table that took hours to build;
 //   * names (the cell's, the obstacles') and the URDF's path: renaming or moving files changes
 //     no trajectory;
-//   * the [egm] section and the reserved [camera] and [can] sections: network, perception and bus settings are
+//   * the [egm] and [perception] sections and the reserved [camera] and [can] sections: network, perception and bus settings are
 //     online concerns. Retuning them must not force a 5-hour rebuild.
 // Changing any geometry value changes the hash (tests/unit/cell_config_test.cpp checks each).
 //

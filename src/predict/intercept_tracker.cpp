@@ -1,0 +1,143 @@
+#include "predict/intercept_tracker.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace parry::predict {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}
+
+FlashedTunnels::FlashedTunnels(const TableView& table)
+    : table_(table), outer_(table.outer_grid()), inner_(table.inner_grid()) {
+    const double* m = table.dome().T_world_base;
+    Eigen::Matrix3d rotation;
+    rotation << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+    T_world_base_.linear() = rotation;
+    T_world_base_.translation() = Eigen::Vector3d(m[9], m[10], m[11]);
+}
+
+TunnelAnswer FlashedTunnels::lookup(std::int32_t outer_cell, std::int32_t inner_cell) const {
+    TunnelAnswer answer;
+    const std::uint32_t entry = table_.tunnel_entry(outer_cell, inner_cell);
+    const table::TrajectoryRecord* record = table::is_trajectory(entry) ? table_.trajectory(entry) : nullptr;
+    if (record == nullptr) {
+        answer.reason = table::unreachable_reason(entry);
+        return answer;
+    }
+    answer.has_trajectory = true;
+    answer.trajectory_id = entry;
+    answer.block_time = record->block_time;
+    answer.shield_point = Eigen::Vector3d(record->shield_position[0], record->shield_position[1],
+                                          record->shield_position[2]);
+    answer.shield_normal =
+        Eigen::Vector3d(record->shield_normal[0], record->shield_normal[1], record->shield_normal[2]);
+    return answer;
+}
+
+const char* commit_reason_name(CommitReason reason) {
+    switch (reason) {
+        case CommitReason::kNone: return "none";
+        case CommitReason::kConfident: return "confident";
+        case CommitReason::kDeadline: return "deadline";
+    }
+    return "?";
+}
+
+const char* track_status_name(TrackStatus status) {
+    switch (status) {
+        case TrackStatus::kRejectedObservation: return "rejected-observation";
+        case TrackStatus::kFitting: return "fitting";
+        case TrackStatus::kNoTunnel: return "no-tunnel";
+        case TrackStatus::kNoTrajectory: return "no-trajectory";
+        case TrackStatus::kTracking: return "tracking";
+        case TrackStatus::kCommitted: return "committed";
+    }
+    return "?";
+}
+
+CommitReason commit_decision(const PerceptionConfig& config, const CommitInputs& inputs) {
+    if (inputs.tunnel_probability >= config.commit_probability) return CommitReason::kConfident;
+    // A NaN arrival (the path never reaches the plane) never forces a commit.
+    if (inputs.now >= inputs.arrival_time - inputs.block_time - config.deadline_margin) {
+        return CommitReason::kDeadline;
+    }
+    return CommitReason::kNone;
+}
+
+InterceptTracker::InterceptTracker(const PerceptionConfig& config, const TunnelTable& tunnels)
+    : config_(config),
+      tunnels_(tunnels),
+      fitter_(config, tunnels.T_world_base().linear().transpose() * Eigen::Vector3d(0.0, 0.0, -9.81)),
+      predictor_(tunnels.outer(), tunnels.inner(), tunnels.T_world_base(), config) {}
+
+void InterceptTracker::reset() {
+    fitter_.reset();
+    estimate_ = fit::TrajectoryEstimate{};
+    plan_ = InterceptPlan{};
+}
+
+const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& observation) {
+    InterceptPlan& plan = plan_;
+    plan.add = fitter_.add(observation);
+    if (plan.add != fit::AddStatus::kAdded) {
+        plan.status = TrackStatus::kRejectedObservation;
+        return plan;
+    }
+    ++plan.frames;
+    plan.trajectory_id = table::kNoTrajectory;
+    plan.ball_at_shield_time = kNaN;
+    plan.latest_start = kNaN;
+    const TrackStatus settled = plan.committed ? TrackStatus::kCommitted : TrackStatus::kFitting;
+
+    plan.fit = fitter_.fit(estimate_);
+    if (plan.fit != fit::FitStatus::kOk) {
+        plan.status = settled;
+        return plan;
+    }
+    plan.locate = predictor_.predict(estimate_, plan.crossings);
+    const CrossingPrediction& c = plan.crossings;
+    if (plan.committed) {
+        plan.tunnel_changed = plan.locate != LocateStatus::kFound ||
+                              c.outer.cell != plan.committed_outer_cell || c.inner.cell != plan.committed_inner_cell;
+        plan.tunnel_ever_changed = plan.tunnel_ever_changed || plan.tunnel_changed;
+    }
+    if (plan.locate != LocateStatus::kFound) {
+        plan.status = plan.committed ? settled : TrackStatus::kNoTunnel;
+        return plan;
+    }
+    const TunnelAnswer answer = tunnels_.lookup(c.outer.cell, c.inner.cell);
+    if (!answer.has_trajectory) {
+        plan.unreachable = answer.reason;
+        plan.status = plan.committed ? settled : TrackStatus::kNoTrajectory;
+        return plan;
+    }
+    plan.trajectory_id = answer.trajectory_id;
+    plan.ball_at_shield_time =
+        predictor_.plane_crossing_time(estimate_, answer.shield_point, answer.shield_normal, c.outer.time);
+    const double arrival = std::isnan(plan.ball_at_shield_time) ? c.inner.time : plan.ball_at_shield_time;
+    plan.latest_start = arrival - answer.block_time - config_.deadline_margin;
+    if (plan.committed) {
+        plan.status = settled;
+        return plan;
+    }
+    const CommitReason reason =
+        commit_decision(config_, CommitInputs{observation.t, c.tunnel_probability, arrival, answer.block_time});
+    if (reason == CommitReason::kNone) {
+        plan.status = TrackStatus::kTracking;
+        return plan;
+    }
+    plan.committed = true;
+    plan.reason = reason;
+    plan.commit_time = observation.t;
+    plan.commit_frame = plan.frames;
+    plan.committed_outer_cell = c.outer.cell;
+    plan.committed_inner_cell = c.inner.cell;
+    plan.committed_trajectory_id = answer.trajectory_id;
+    plan.committed_latest_start = plan.latest_start;
+    plan.status = TrackStatus::kCommitted;
+    return plan;
+}
+
+}  // namespace parry::predict

@@ -1,0 +1,138 @@
+#pragma once
+// Per ball, per frame: observation -> fit -> predicted dome crossings -> tunnel -> table entry
+// -> commit decision. The perception thread owns one InterceptTracker and hands the
+// InterceptPlan it returns to the control thread.
+//
+//   FlashedTunnels tunnels(table_view);
+//   InterceptTracker tracker(cell.perception, tunnels);   // start-up: no allocation after this
+//   tracker.reset();                                      // a new ball
+//   const InterceptPlan& plan = tracker.on_observation(observation);
+//   if (plan.committed) ... start plan.committed_trajectory_id (once; later frames refine it)
+//
+// Commit rule: commit as soon as the probability that the ball crosses both predicted cells
+// (a lower bound from the crossing covariances) reaches perception.commit_probability, or when
+// waiting longer would make the trajectory late: now >= arrival - block_time - deadline_margin,
+// with arrival the time the ball reaches the shield's blocking plane. After the commit the fit
+// goes on; the plan reports whether the tunnel it now predicts differs from the committed one.
+#include <Eigen/Geometry>
+#include <cstdint>
+
+#include "fit/trajectory_fit.hpp"
+#include "parry/cell_config.hpp"
+#include "parry/table_format.hpp"
+#include "parry/table_loader.hpp"
+#include "predict/crossing_predictor.hpp"
+
+namespace parry::predict {
+
+// What the table says about one tunnel, reduced to what the commit rule needs.
+struct TunnelAnswer {
+    bool has_trajectory = false;
+    std::uint32_t trajectory_id = table::kNoTrajectory;
+    table::Unreachable reason = table::Unreachable::kPinched;  // when !has_trajectory
+    double block_time = 0.0;                                    // s after the start: shield in place
+    Eigen::Vector3d shield_point = Eigen::Vector3d::Zero();     // world, blocking pose
+    Eigen::Vector3d shield_normal = Eigen::Vector3d::UnitX();   // world, toward the thrower
+};
+
+// The domes and the tunnel -> trajectory map the tracker looks into.
+class TunnelTable {
+public:
+    virtual ~TunnelTable() = default;
+    [[nodiscard]] virtual const DomeGrid& outer() const = 0;
+    [[nodiscard]] virtual const DomeGrid& inner() const = 0;
+    [[nodiscard]] virtual Eigen::Isometry3d T_world_base() const = 0;
+    [[nodiscard]] virtual TunnelAnswer lookup(std::int32_t outer_cell, std::int32_t inner_cell) const = 0;
+};
+
+// The flashed table (TableView must outlive it).
+class FlashedTunnels final : public TunnelTable {
+public:
+    explicit FlashedTunnels(const TableView& table);
+    [[nodiscard]] const DomeGrid& outer() const override { return outer_; }
+    [[nodiscard]] const DomeGrid& inner() const override { return inner_; }
+    [[nodiscard]] Eigen::Isometry3d T_world_base() const override { return T_world_base_; }
+    [[nodiscard]] TunnelAnswer lookup(std::int32_t outer_cell, std::int32_t inner_cell) const override;
+
+private:
+    const TableView& table_;
+    DomeGrid outer_;
+    DomeGrid inner_;
+    Eigen::Isometry3d T_world_base_ = Eigen::Isometry3d::Identity();
+};
+
+enum class CommitReason : std::uint8_t {
+    kNone = 0,
+    kConfident,  // tunnel probability >= perception.commit_probability
+    kDeadline,   // the latest start time has come
+};
+[[nodiscard]] const char* commit_reason_name(CommitReason reason);
+
+struct CommitInputs {
+    double now = 0.0;                 // s, capture time of the newest observation
+    double tunnel_probability = 0.0;  // lower bound, CrossingPrediction::tunnel_probability
+    double arrival_time = 0.0;        // s, ball at the shield's blocking plane
+    double block_time = 0.0;          // s, trajectory start to shield in place
+};
+// The commit rule alone (InterceptTracker applies it to trajectories that exist).
+[[nodiscard]] CommitReason commit_decision(const PerceptionConfig& config, const CommitInputs& inputs);
+
+enum class TrackStatus : std::uint8_t {
+    kRejectedObservation = 0,  // `add` says why; the previous plan stands
+    kFitting,                  // too few observations yet, or the fit failed (see `fit`)
+    kNoTunnel,                 // the predicted path flies through no tunnel (see `locate`)
+    kNoTrajectory,             // a tunnel the table has no trajectory for (see `unreachable`)
+    kTracking,                 // a trajectory exists, not committed yet
+    kCommitted,                // committed (the prediction may have moved on: tunnel_changed)
+};
+[[nodiscard]] const char* track_status_name(TrackStatus status);
+
+struct InterceptPlan {
+    TrackStatus status = TrackStatus::kFitting;
+    fit::AddStatus add = fit::AddStatus::kAdded;
+    fit::FitStatus fit = fit::FitStatus::kTooFewObservations;
+    LocateStatus locate = LocateStatus::kMissesOuter;
+    table::Unreachable unreachable = table::Unreachable::kPinched;
+    int frames = 0;  // observations of this ball accepted so far
+
+    // The newest prediction.
+    CrossingPrediction crossings;  // cells, points (world), times, covariances, probabilities
+    std::uint32_t trajectory_id = table::kNoTrajectory;
+    double ball_at_shield_time = 0.0;  // s, ball at the trajectory's blocking plane; NaN: never
+    double latest_start = 0.0;         // s, arrival - block_time - margin
+
+    // The commitment (fixed once made).
+    bool committed = false;
+    CommitReason reason = CommitReason::kNone;
+    double commit_time = 0.0;  // s, capture time of the frame that committed
+    int commit_frame = 0;      // `frames` at the commit
+    std::int32_t committed_outer_cell = -1;
+    std::int32_t committed_inner_cell = -1;
+    std::uint32_t committed_trajectory_id = table::kNoTrajectory;
+    double committed_latest_start = 0.0;
+    // The newest prediction's tunnel is not the committed one (now / at any frame since).
+    bool tunnel_changed = false;
+    bool tunnel_ever_changed = false;
+};
+
+class InterceptTracker {
+public:
+    InterceptTracker(const PerceptionConfig& config, const TunnelTable& tunnels);
+
+    void reset();
+    const InterceptPlan& on_observation(const fit::Observation& observation);
+
+    [[nodiscard]] const InterceptPlan& plan() const { return plan_; }
+    [[nodiscard]] const fit::TrajectoryEstimate& estimate() const { return estimate_; }
+    [[nodiscard]] const CrossingPredictor& predictor() const { return predictor_; }
+
+private:
+    PerceptionConfig config_;
+    const TunnelTable& tunnels_;
+    fit::TrajectoryFitter fitter_;
+    CrossingPredictor predictor_;
+    fit::TrajectoryEstimate estimate_;
+    InterceptPlan plan_;
+};
+
+}  // namespace parry::predict
