@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../support/throw_sim.hpp"
+#include "../support/uniform_tunnels.hpp"
 #include "parry/cell_config_toml.hpp"
 #include "predict/crossing_predictor.hpp"
 #include "predict/intercept_tracker.hpp"
@@ -227,41 +228,12 @@ TEST(CommitDecision, ConfidentDeadlineOrWait) {
     EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.9, 0.0, std::nan(""), 0.3}), CommitReason::kNone);
 }
 
-// Every tunnel has a trajectory (or none, for `blocked` outer cells) with a fixed block time;
-// the shield plane is the outer cell's face.
-class FakeTunnels final : public parry::predict::TunnelTable {
-public:
-    FakeTunnels(const Cell& cell, double block_time, std::int32_t blocked) : cell_(cell), block_time_(block_time), blocked_(blocked) {}
-    const parry::DomeGrid& outer() const override { return cell_.outer; }
-    const parry::DomeGrid& inner() const override { return cell_.inner; }
-    Eigen::Isometry3d T_world_base() const override { return cell_.T_world_base; }
-    parry::predict::TunnelAnswer lookup(std::int32_t outer_cell, std::int32_t inner_cell) const override {
-        parry::predict::TunnelAnswer a;
-        if (outer_cell == blocked_) {
-            a.reason = parry::table::Unreachable::kNoIk;
-            return a;
-        }
-        a.has_trajectory = true;
-        a.trajectory_id = static_cast<std::uint32_t>(outer_cell * 1000 + inner_cell);
-        a.block_time = block_time_;
-        const int face = cell_.outer.face_of_cell(outer_cell);
-        a.shield_normal = parry::face_normal(face);
-        a.shield_point = cell_.outer.cell_center(outer_cell) - 0.2 * a.shield_normal;
-        return a;
-    }
-
-private:
-    const Cell& cell_;
-    double block_time_;
-    std::int32_t blocked_;
-};
-
 TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
     const Cell& cell = sim_cell();
     for (const double commit_probability : {0.95, 0.999999}) {  // confident early / deadline-driven
         PerceptionConfig config;
         config.commit_probability = commit_probability;
-        const FakeTunnels tunnels(cell, 0.25, -1);
+        const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25);
         parry::predict::InterceptTracker tracker(config, tunnels);
         std::mt19937_64 rng(41);
         const sim::StereoCamera camera =
@@ -319,7 +291,7 @@ TEST(InterceptTracker, NeverCommitsToATunnelWithoutTrajectory) {
     CrossingPrediction truth;
     const CrossingPredictor predictor(cell.outer, cell.inner, cell.T_world_base, PerceptionConfig{});
     ASSERT_EQ(predictor.predict(exact_estimate(f), truth), LocateStatus::kFound);
-    const FakeTunnels tunnels(cell, 0.25, truth.outer.cell);
+    const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25, 0.2, truth.outer.cell);
     parry::predict::InterceptTracker tracker(PerceptionConfig{}, tunnels);
     const auto frames = sim::observe(f, sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 1400.0),
                                      cell.T_world_base, cell.inner, 100.0, nullptr);
