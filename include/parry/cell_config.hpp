@@ -135,7 +135,7 @@ inline constexpr int kPerceptionWindowCapacity = 128;
 
 struct PerceptionConfig {
     // Gauss-Newton iterations per frame (fixed: the fit's time is the same every frame).
-    int gauss_newton_iterations = 3;
+    int gauss_newton_iterations = 2;
     // RK4 steps between two consecutive observations (10 ms at 100 fps; one step is accurate to
     // ~1e-9 m there, see tests/unit/drag_fit_test.cpp).
     int integrator_steps = 1;

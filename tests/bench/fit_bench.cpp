@@ -52,7 +52,7 @@ void BM_DragFit(benchmark::State& state) {
     state.counters["observations"] = count;
     state.counters["iterations"] = config.gauss_newton_iterations;
 }
-BENCHMARK(BM_DragFit)->Args({60, 3})->Args({60, 1})->Args({30, 3})->Args({128, 3})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DragFit)->Args({60, 2})->Args({60, 1})->Args({60, 3})->Args({30, 2})->Args({128, 2})->Unit(benchmark::kMicrosecond);
 
 void BM_PaperParabola(benchmark::State& state) {
     const Scene scene(60);

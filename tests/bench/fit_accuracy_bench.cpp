@@ -1,0 +1,277 @@
+// Perception accuracy on synthetic flights (printed tables), then the per-frame cost of the
+// whole perception step (Google Benchmark). Flights: 6-12 m launches at 15-25 m/s toward the
+// inner dome of board/sim/cell.toml (override with PARRY_BENCH_CELL), drag of the 0.1 kg,
+// 0.05 m ball (k = 0.0221 1/m), seeded. Observations: a stereo camera 0.78 m from the protected
+// object looking at the thrower, b = 0.12 m, sigma_px = 0.3, f = 700 px (672x376) or 1400 px
+// (1280x720), 100 fps, sigma_z = z^2 sigma_px / (f b).
+//
+// Table 1: crossing error at D_o and D_i (mean, p95) against frames used: the drag fit and the
+// paper's gravity-only unweighted parabola on the same frames. Table 2: the same against throw
+// distance, at 20 frames. Table 3: the commit rule (perception.commit_probability, deadline from
+// a 0.25 s block time): when it commits, why, and how often the committed tunnel is wrong.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+#include "../support/throw_sim.hpp"
+#include "../support/uniform_tunnels.hpp"
+#include "fit/trajectory_fit.hpp"
+#include "parry/cell_config_toml.hpp"
+#include "predict/crossing_predictor.hpp"
+#include "predict/intercept_tracker.hpp"
+
+namespace {
+
+namespace sim = parry::sim_throw;
+using parry::LocateStatus;
+using parry::fit::TrajectoryEstimate;
+using parry::predict::CrossingPrediction;
+
+constexpr int kThrows = 300;
+constexpr double kBlockTime = 0.25;  // s: the paper's executions take 0.21-0.31 s
+constexpr int kFrameCounts[] = {6, 10, 15, 20, 30, 40, 60};
+constexpr double kFocalLengths[] = {700.0, 1400.0};
+
+struct Scene {
+    parry::CellConfig cell;
+    parry::DomeGrid outer, inner;
+    Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();
+};
+
+const Scene& scene() {
+    static const Scene* s = [] {
+        auto* sc = new Scene;
+        const char* path = std::getenv("PARRY_BENCH_CELL");
+        parry::ErrorText error;
+        if (parry::load_cell_config(path != nullptr ? path : "board/sim/cell.toml", sc->cell, error) !=
+            parry::ConfigStatus::kOk) {
+            std::fprintf(stderr, "fit_accuracy_bench: %s\n", error.c_str());
+            std::exit(1);
+        }
+        const parry::DomeConfig& d = sc->cell.domes;
+        sc->outer = parry::DomeGrid::make(d.center, d.outer_half, d.outer_faces, d.cell_size);
+        sc->inner = parry::DomeGrid::make(d.center, d.inner_half, d.inner_faces, d.cell_size);
+        sc->T_world_base = sc->cell.robot.T_world_base();
+        return sc;
+    }();
+    return *s;
+}
+
+sim::StereoCamera camera(double focal_px) {
+    return sim::forward_camera(scene().T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), focal_px);
+}
+
+struct Sampled {
+    std::vector<double> values;
+    void add(double v) { values.push_back(v); }
+    [[nodiscard]] double mean() const {
+        double s = 0.0;
+        for (const double v : values) s += v;
+        return values.empty() ? 0.0 : s / static_cast<double>(values.size());
+    }
+    [[nodiscard]] double quantile(double q) const {
+        if (values.empty()) return 0.0;
+        std::vector<double> sorted = values;
+        std::sort(sorted.begin(), sorted.end());
+        return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1) + 0.5)];
+    }
+};
+
+// Crossing errors (m) of both fits at D_o and D_i.
+struct ErrorSet {
+    Sampled drag_outer, drag_inner, paper_outer, paper_inner;
+    int missed_drag = 0, missed_paper = 0;  // prediction found no tunnel where there is one
+};
+
+struct Flight {
+    sim::Flight flight;
+    std::vector<parry::fit::Observation> frames;
+    CrossingPrediction truth;
+};
+
+std::vector<Flight> flights(double focal_px, std::uint64_t seed) {
+    const Scene& s = scene();
+    const parry::PerceptionConfig fine = [] {
+        parry::PerceptionConfig c;
+        c.prediction_step = 0.0005;
+        return c;
+    }();
+    const parry::predict::CrossingPredictor truth_predictor(s.outer, s.inner, s.T_world_base, fine);
+    std::mt19937_64 rng(seed);
+    std::vector<Flight> out;
+    while (static_cast<int>(out.size()) < kThrows) {
+        Flight f;
+        f.flight = sim::random_flight(rng, s.inner, s.T_world_base, sim::reference_drag());
+        TrajectoryEstimate exact;
+        exact.status = parry::fit::FitStatus::kOk;
+        exact.t_ref = f.flight.t_launch;
+        exact.start = f.flight.launch;
+        exact.k = f.flight.k;
+        exact.gravity = f.flight.gravity;
+        if (truth_predictor.predict(exact, f.truth) != LocateStatus::kFound) continue;
+        f.frames = sim::observe(f.flight, camera(focal_px), s.T_world_base, s.inner, 100.0, &rng);
+        out.push_back(std::move(f));
+    }
+    return out;
+}
+
+void add_errors(const CrossingPrediction& truth, const CrossingPrediction& p, LocateStatus status, Sampled& outer,
+                Sampled& inner, int& missed) {
+    if (status != LocateStatus::kFound) {
+        ++missed;
+        return;
+    }
+    outer.add((p.outer.point - truth.outer.point).norm());
+    inner.add((p.inner.point - truth.inner.point).norm());
+}
+
+// Errors after `frames` frames (only flights still short of D_o by then).
+void evaluate(const std::vector<Flight>& all, int frames, double min_distance, double max_distance, ErrorSet& out) {
+    const Scene& s = scene();
+    const parry::PerceptionConfig config;
+    const parry::predict::CrossingPredictor predictor(s.outer, s.inner, s.T_world_base, config);
+    parry::fit::TrajectoryFitter fitter(config, parry::fit::gravity_in_base(s.cell.robot));
+    for (const Flight& f : all) {
+        if (f.flight.distance < min_distance || f.flight.distance >= max_distance) continue;
+        if (static_cast<int>(f.frames.size()) < frames || f.frames[static_cast<std::size_t>(frames - 1)].t >= f.truth.outer.time) {
+            continue;
+        }
+        fitter.reset();
+        TrajectoryEstimate drag, paper;
+        for (int i = 0; i < frames; ++i) {
+            (void)fitter.add(f.frames[static_cast<std::size_t>(i)]);
+            (void)fitter.fit(drag);
+        }
+        (void)fitter.fit_paper_parabola(paper);
+        CrossingPrediction p;
+        LocateStatus status = drag.status == parry::fit::FitStatus::kOk ? predictor.predict(drag, p) : LocateStatus::kMissesOuter;
+        add_errors(f.truth, p, status, out.drag_outer, out.drag_inner, out.missed_drag);
+        status = paper.status == parry::fit::FitStatus::kOk ? predictor.predict(paper, p) : LocateStatus::kMissesOuter;
+        add_errors(f.truth, p, status, out.paper_outer, out.paper_inner, out.missed_paper);
+    }
+}
+
+void print_row(const char* label, const ErrorSet& e) {
+    std::printf("%-9s %5zu | %7.1f %7.1f %7.1f %7.1f | %7.1f %7.1f %7.1f %7.1f | %4d %4d\n", label,
+                e.drag_outer.values.size(), 1e3 * e.drag_outer.mean(), 1e3 * e.drag_outer.quantile(0.95),
+                1e3 * e.drag_inner.mean(), 1e3 * e.drag_inner.quantile(0.95), 1e3 * e.paper_outer.mean(),
+                1e3 * e.paper_outer.quantile(0.95), 1e3 * e.paper_inner.mean(), 1e3 * e.paper_inner.quantile(0.95),
+                e.missed_drag, e.missed_paper);
+}
+
+void print_header(const char* first) {
+    std::printf("%-9s %5s | %-31s | %-31s | %-9s\n", first, "n", "drag fit: error [mm]", "paper parabola: error [mm]",
+                "no tunnel");
+    std::printf("%-9s %5s | %7s %7s %7s %7s | %7s %7s %7s %7s | %4s %4s\n", "", "", "Do mean", "Do p95", "Di mean",
+                "Di p95", "Do mean", "Do p95", "Di mean", "Di p95", "drag", "pap");
+}
+
+struct CommitStats {
+    int flights = 0, committed = 0, confident = 0, deadline = 0, wrong = 0, changed_after = 0, late = 0;
+    Sampled commit_after_launch, frames_at_commit, slack;  // s, frames, s (latest start - commit)
+};
+
+CommitStats commit_stats(const std::vector<Flight>& all, bool drag) {
+    const Scene& s = scene();
+    parry::PerceptionConfig config;
+    config.drag = drag;
+    const sim::UniformTunnels tunnels(s.outer, s.inner, s.T_world_base, kBlockTime);
+    parry::predict::InterceptTracker tracker(config, tunnels);
+    CommitStats st;
+    for (const Flight& f : all) {
+        tracker.reset();
+        ++st.flights;
+        for (const auto& o : f.frames) (void)tracker.on_observation(o);
+        const parry::predict::InterceptPlan& plan = tracker.plan();
+        if (!plan.committed) continue;
+        ++st.committed;
+        if (plan.reason == parry::predict::CommitReason::kConfident) ++st.confident;
+        if (plan.reason == parry::predict::CommitReason::kDeadline) ++st.deadline;
+        if (plan.committed_outer_cell != f.truth.outer.cell || plan.committed_inner_cell != f.truth.inner.cell) ++st.wrong;
+        if (plan.tunnel_ever_changed) ++st.changed_after;
+        // Late: the true arrival leaves less than the block time after the commit.
+        const double true_arrival = f.truth.inner.time;
+        if (plan.commit_time + kBlockTime > true_arrival) ++st.late;
+        st.commit_after_launch.add(plan.commit_time - f.flight.t_launch);
+        st.frames_at_commit.add(plan.commit_frame);
+        st.slack.add(true_arrival - kBlockTime - plan.commit_time);
+    }
+    return st;
+}
+
+void print_commit(const char* label, const CommitStats& c) {
+    std::printf("%-26s %4d %4d %5d %5d | %5.1f %5.1f %5.1f | %4.0f %4.0f | %5.0f %5.0f | %5.1f %5.1f %5.1f\n", label,
+                c.flights, c.committed, c.confident, c.deadline, 1e3 * c.commit_after_launch.quantile(0.05) / 1e3 * 1e3,
+                1e3 * c.commit_after_launch.quantile(0.5) / 1e3 * 1e3, 1e3 * c.commit_after_launch.quantile(0.95) / 1e3 * 1e3,
+                c.frames_at_commit.quantile(0.5), c.frames_at_commit.quantile(0.95), 1e3 * c.slack.quantile(0.05),
+                1e3 * c.slack.quantile(0.5), 100.0 * c.wrong / std::max(1, c.committed),
+                100.0 * c.changed_after / std::max(1, c.committed), 100.0 * c.late / std::max(1, c.committed));
+}
+
+void print_tables() {
+    for (const double focal : kFocalLengths) {
+        const std::vector<Flight> all = flights(focal, 2026);
+        std::printf("\n== f = %.0f px, %d flights 6-12 m, 100 fps: crossing error against frames used\n", focal, kThrows);
+        print_header("frames");
+        for (const int frames : kFrameCounts) {
+            ErrorSet e;
+            evaluate(all, frames, 0.0, 1e9, e);
+            char label[16];
+            std::snprintf(label, sizeof label, "%d", frames);
+            print_row(label, e);
+        }
+        std::printf("\n== f = %.0f px: crossing error against throw distance, 20 frames (0.2 s)\n", focal);
+        print_header("distance");
+        for (const double lo : {6.0, 8.0, 10.0}) {
+            ErrorSet e;
+            evaluate(all, 20, lo, lo + 2.0, e);
+            char label[16];
+            std::snprintf(label, sizeof label, "%.0f-%.0f m", lo, lo + 2.0);
+            print_row(label, e);
+        }
+        std::printf("\n== f = %.0f px: commit rule (p >= %.2f or deadline; block time %.2f s, margin %.2f s)\n", focal,
+                    parry::PerceptionConfig{}.commit_probability, kBlockTime, parry::PerceptionConfig{}.deadline_margin);
+        std::printf("%-26s %4s %4s %5s %5s | %-17s | %-9s | %-11s | %-17s\n", "fit", "n", "cmt", "conf", "dead",
+                    "commit after [ms]", "frames", "slack [ms]", "% wrong chg late");
+        std::printf("%-26s %4s %4s %5s %5s | %5s %5s %5s | %4s %4s | %5s %5s |\n", "", "", "", "", "", "p5", "p50", "p95",
+                    "p50", "p95", "p5", "p50");
+        print_commit("drag (default)", commit_stats(all, true));
+        print_commit("gravity only (drag=false)", commit_stats(all, false));
+    }
+    std::printf("\nwrong: committed tunnel != true tunnel; chg: prediction left the committed tunnel later;\n"
+                "late: commit + block time after the true D_i arrival; slack: true D_i arrival - block time - commit.\n\n");
+}
+
+// The whole perception step per frame (fit + crossings + lookup + rule), 40 frames into a flight.
+void BM_PerceptionFrame(benchmark::State& state) {
+    const Scene& s = scene();
+    const std::vector<Flight> all = flights(1400.0, 7);
+    const sim::UniformTunnels tunnels(s.outer, s.inner, s.T_world_base, kBlockTime);
+    parry::predict::InterceptTracker tracker(parry::PerceptionConfig{}, tunnels);
+    const Flight* f = &all[0];
+    for (const Flight& candidate : all) {
+        if (candidate.frames.size() > 45) f = &candidate;
+    }
+    for (auto _ : state) {
+        state.PauseTiming();
+        tracker.reset();
+        for (std::size_t i = 0; i + 1 < 40 && i < f->frames.size(); ++i) (void)tracker.on_observation(f->frames[i]);
+        state.ResumeTiming();
+        benchmark::DoNotOptimize(tracker.on_observation(f->frames[std::min<std::size_t>(39, f->frames.size() - 1)]));
+    }
+}
+BENCHMARK(BM_PerceptionFrame)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    print_tables();
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
