@@ -192,7 +192,7 @@ CommitStats commit_stats(const std::vector<Flight>& all, bool drag) {
         if (plan.reason == parry::predict::CommitReason::kConfident) ++st.confident;
         if (plan.reason == parry::predict::CommitReason::kDeadline) ++st.deadline;
         if (plan.committed_outer_cell != f.truth.outer.cell || plan.committed_inner_cell != f.truth.inner.cell) ++st.wrong;
-        if (plan.tunnel_ever_changed) ++st.changed_after;
+        if (plan.tunnel_changed) ++st.changed_after;
         // Late: the true arrival leaves less than the block time after the commit.
         const double true_arrival = f.truth.inner.time;
         if (plan.commit_time + kBlockTime > true_arrival) ++st.late;
@@ -205,8 +205,8 @@ CommitStats commit_stats(const std::vector<Flight>& all, bool drag) {
 
 void print_commit(const char* label, const CommitStats& c) {
     std::printf("%-26s %4d %4d %5d %5d | %5.1f %5.1f %5.1f | %4.0f %4.0f | %5.0f %5.0f | %5.1f %5.1f %5.1f\n", label,
-                c.flights, c.committed, c.confident, c.deadline, 1e3 * c.commit_after_launch.quantile(0.05) / 1e3 * 1e3,
-                1e3 * c.commit_after_launch.quantile(0.5) / 1e3 * 1e3, 1e3 * c.commit_after_launch.quantile(0.95) / 1e3 * 1e3,
+                c.flights, c.committed, c.confident, c.deadline, 1e3 * c.commit_after_launch.quantile(0.05),
+                1e3 * c.commit_after_launch.quantile(0.5), 1e3 * c.commit_after_launch.quantile(0.95),
                 c.frames_at_commit.quantile(0.5), c.frames_at_commit.quantile(0.95), 1e3 * c.slack.quantile(0.05),
                 1e3 * c.slack.quantile(0.5), 100.0 * c.wrong / std::max(1, c.committed),
                 100.0 * c.changed_after / std::max(1, c.committed), 100.0 * c.late / std::max(1, c.committed));
@@ -242,7 +242,7 @@ void print_tables() {
         print_commit("drag (default)", commit_stats(all, true));
         print_commit("gravity only (drag=false)", commit_stats(all, false));
     }
-    std::printf("\nwrong: committed tunnel != true tunnel; chg: prediction left the committed tunnel later;\n"
+    std::printf("\nwrong: committed tunnel != true tunnel; chg: the last frame's prediction is not the committed tunnel;\n"
                 "late: commit + block time after the true D_i arrival; slack: true D_i arrival - block time - commit.\n\n");
 }
 
