@@ -12,8 +12,8 @@
 //   * the file must be TOML; syntax errors come with line and column;
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
 //     silently);
-//   * every key is required except those with a default ([collision], [planner], [egm], [camera],
-//     [can] and [realtime] keys, [[obstacles]]); types are checked (an integer is accepted where a
+//   * every key is required except those with a default ([collision], [planner], [egm], [perception],
+//     [camera], [can] and [realtime] keys, [[obstacles]]); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
 //   * cross-checks: robot.limits.lower < upper, robot.home within the limits, the inner dome
@@ -191,6 +191,16 @@ inline constexpr int kMaxCpuIndex = 1023;
 inline constexpr Range kCycleBudget{0.0, 0.004, true, false, "s"};
 inline constexpr Range kPerceptionTimeout{0.0, 1.0, true, false, "s"};
 inline constexpr Range kTableCheckPeriod{0.0, 3600.0, true, false, "s"};
+// [perception]
+inline constexpr int kMaxGaussNewtonIterations = 20;
+inline constexpr int kMaxIntegratorSteps = 16;
+inline constexpr Range kPredictionStep{0.0, 0.05, true, false, "s"};
+inline constexpr Range kPredictionHorizon{0.0, 5.0, true, false, "s"};
+inline constexpr Range kRobustScale{0.5, 100.0, false, false, "sigmas"};
+inline constexpr Range kCommitProbability{0.0, 1.0, true, false, "probability"};
+inline constexpr Range kDeadlineMargin{0.0, 1.0, false, false, "s"};
+inline constexpr Range kDragCoefficient{0.0, 1.0, false, false, "1/m"};
+inline constexpr const char* kRobustLossNames[] = {"huber", "cauchy"};
 
 enum class Need : std::uint8_t { kRequired, kOptional };
 
@@ -592,7 +602,7 @@ public:
         static constexpr const char* kKeys[] = {"name",    "robot",     "shield",    "protected_object",
                                                 "domes",   "ball",      "obstacles", "collision",
                                                 "planner", "egm",       "camera",    "can",
-                                                "realtime"};
+                                                "realtime",  "perception"};
         if (!check_keys(root, "", kKeys, count_of(kKeys), "the top level")) return false;
         if (!identifier(root, "", "name", cell.name, sizeof cell.name)) return false;
         // Reserved for a later issue: accepted, must be a table, not read yet.
@@ -600,7 +610,7 @@ public:
                read_protected_object(root, cell.protected_object) && read_domes(root, cell) &&
                read_obstacles(root, cell) && read_collision(root, cell.collision) && read_planner(root, cell) &&
                read_egm(root, cell.egm) && read_camera(root, cell.camera) && read_can(root, cell.can) &&
-               read_realtime(root, cell.realtime);
+               read_realtime(root, cell.realtime) && read_perception(root, cell.perception);
     }
 
     // [camera]: optional, and so is each key (defaults in CameraConfig). Not part of cell_hash().
@@ -872,6 +882,51 @@ public:
                       Need::kOptional) &&
                number(*t, "realtime", "table_check_period", kTableCheckPeriod, rt.table_check_period,
                       Need::kOptional);
+    }
+
+    // [perception]: optional, and so is each key (defaults in PerceptionConfig). Not part of cell_hash().
+    bool read_perception(const toml::table& root, PerceptionConfig& perception) {
+        perception = PerceptionConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "perception", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {
+            "gauss_newton_iterations", "integrator_steps", "prediction_step",  "prediction_horizon",
+            "robust_loss",             "robust_scale",     "commit_probability", "deadline_margin",
+            "min_observations",        "drag",             "drag_prior",         "drag_prior_sigma"};
+        PerceptionConfig& p = perception;
+        if (!check_keys(*t, "perception", kKeys, count_of(kKeys), "[perception]") ||
+            !integer(*t, "perception", "gauss_newton_iterations", 1, kMaxGaussNewtonIterations,
+                     p.gauss_newton_iterations, Need::kOptional) ||
+            !integer(*t, "perception", "integrator_steps", 1, kMaxIntegratorSteps, p.integrator_steps,
+                     Need::kOptional) ||
+            !number(*t, "perception", "prediction_step", kPredictionStep, p.prediction_step, Need::kOptional) ||
+            !number(*t, "perception", "prediction_horizon", kPredictionHorizon, p.prediction_horizon,
+                    Need::kOptional) ||
+            !number(*t, "perception", "robust_scale", kRobustScale, p.robust_scale, Need::kOptional) ||
+            !number(*t, "perception", "commit_probability", kCommitProbability, p.commit_probability,
+                    Need::kOptional) ||
+            !number(*t, "perception", "deadline_margin", kDeadlineMargin, p.deadline_margin, Need::kOptional) ||
+            !integer(*t, "perception", "min_observations", 3, kPerceptionWindowCapacity, p.min_observations,
+                     Need::kOptional) ||
+            !boolean(*t, "perception", "drag", p.drag, Need::kOptional) ||
+            !number(*t, "perception", "drag_prior", kDragCoefficient, p.drag_prior, Need::kOptional) ||
+            !number(*t, "perception", "drag_prior_sigma", kDragCoefficient, p.drag_prior_sigma, Need::kOptional)) {
+            return false;
+        }
+        if (t->get("robust_loss") != nullptr) {
+            int loss = 0;
+            if (!choice(*t, "perception", "robust_loss", kRobustLossNames, count_of(kRobustLossNames), loss)) {
+                return false;
+            }
+            p.robust_loss = static_cast<RobustLoss>(loss);
+        }
+        if (p.prediction_step >= p.prediction_horizon) {
+            return fail(ConfigStatus::kInconsistent, line_of(t->get("prediction_step")),
+                        "perception.prediction_step = %g must be smaller than perception.prediction_horizon = %g",
+                        p.prediction_step, p.prediction_horizon);
+        }
+        return true;
     }
 
     bool read_robot(const toml::table& root, RobotConfig& robot) {
