@@ -1,0 +1,8 @@
+#pragma once
+// The parry-sim subcommands of this module (parry_sim_main.cpp dispatches to them). Each takes
+// the arguments after its name and returns the process exit code.
+namespace parry::sim {
+
+int run_command(int argc, char** argv);
+
+}  // namespace parry::sim

@@ -1,0 +1,350 @@
+// parry-sim run: throws at the simulated cell. See usage() below.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "sim/egm_robot_link.hpp"
+#include "sim/scripted_sensor.hpp"
+#include "sim/sim_commands.hpp"
+#include "sim/sim_runner.hpp"
+
+namespace parry::sim {
+namespace {
+
+void usage(FILE* out) {
+    std::fprintf(out,
+                 "usage: parry-sim run [--cell CELL.toml] [--throws N] [--protocol sim|hardware] [--seed S]\n"
+                 "                     [--lockstep] [--oracle-fifo PATH] [--report DIR] [--scripted]\n"
+                 "                     [--clock-shm /NAME] [--oracle-age S] [--lag S] [--gain K] [--bandwidth HZ]\n"
+                 "                     [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
+                 "  Acts as the robot controller on the cell's [egm] link (UDP client to parryd), launches N seeded\n"
+                 "  throws, writes the oracle's `path` line of each to --oracle-fifo (parryd --observations) and\n"
+                 "  prints one line per throw and a summary; --report DIR also writes DIR/throws.csv, DIR/summary.txt.\n"
+                 "  --lockstep   no wall clock: each cycle waits for the reply to its EgmRobot (deterministic)\n"
+                 "  --scripted   an in-process deterministic sensor instead of parryd (implies --lockstep)\n"
+                 "  --clock-shm  publishes the simulated time in that POSIX shm page (include/parry/sim_clock.hpp)\n"
+                 "  --oracle-age T_d (s, default 0.05); --lag EGM control lag (s, default 0.016, >= 0.004);\n"
+                 "  --gain position gain k (1/s, default 5); --bandwidth low-pass (Hz, default 20)\n");
+}
+
+struct Options {
+    std::string cell = "board/sim/cell.toml";
+    RunConfig run;
+    Protocol protocol = Protocol::kSim;
+    std::string oracle_fifo;
+    std::string report;
+    std::string clock_shm;
+    bool scripted = false;
+    EgmMotionConfig motion;
+    bool distance_set = false, flight_set = false;
+    double distance[2] = {}, flight[2] = {};
+};
+
+bool number(const char* text, double& out) {
+    char* end = nullptr;
+    out = std::strtod(text, &end);
+    return end != text && *end == '\0' && std::isfinite(out);
+}
+
+bool range(const char* text, double out[2]) {
+    const char* comma = std::strchr(text, ',');
+    if (comma == nullptr) return false;
+    const std::string lo(text, comma);
+    return number(lo.c_str(), out[0]) && number(comma + 1, out[1]) && out[0] <= out[1];
+}
+
+// Returns 0 to go on, else the exit code (2 for bad arguments).
+int parse(int argc, char** argv, Options& o) {
+    for (int i = 0; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&](const char* what) -> const char* {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "parry-sim run: %s needs %s\n", a.c_str(), what);
+                return nullptr;
+            }
+            return argv[++i];
+        };
+        auto bad = [&](const char* v, const char* why) {
+            std::fprintf(stderr, "parry-sim run: %s '%s': %s\n", a.c_str(), v, why);
+            return 2;
+        };
+        double x = 0.0;
+        const char* v = nullptr;
+        if (a == "--help" || a == "-h") {
+            usage(stdout);
+            return -1;
+        } else if (a == "--lockstep") {
+            o.run.lockstep = true;
+        } else if (a == "--scripted") {
+            o.scripted = true;
+            o.run.lockstep = true;
+        } else if (a == "--cell" || a == "--oracle-fifo" || a == "--report" || a == "--clock-shm") {
+            if ((v = value("a path")) == nullptr) return 2;
+            (a == "--cell" ? o.cell : a == "--oracle-fifo" ? o.oracle_fifo : a == "--report" ? o.report : o.clock_shm) = v;
+        } else if (a == "--throws") {
+            if ((v = value("a count")) == nullptr) return 2;
+            if (!number(v, x) || x < 1 || x > 1e6 || x != std::floor(x)) return bad(v, "want a whole number >= 1");
+            o.run.throws = static_cast<int>(x);
+        } else if (a == "--seed") {
+            if ((v = value("a number")) == nullptr) return 2;
+            char* end = nullptr;
+            o.run.seed = std::strtoull(v, &end, 10);
+            if (end == v || *end != '\0') return bad(v, "want a whole number");
+        } else if (a == "--protocol") {
+            if ((v = value("sim or hardware")) == nullptr) return 2;
+            if (std::strcmp(v, "sim") == 0) {
+                o.protocol = Protocol::kSim;
+            } else if (std::strcmp(v, "hardware") == 0) {
+                o.protocol = Protocol::kHardware;
+            } else {
+                return bad(v, "want sim or hardware");
+            }
+        } else if (a == "--level") {
+            if ((v = value("raw or filtering")) == nullptr) return 2;
+            if (std::strcmp(v, "raw") == 0) {
+                o.motion.level = EgmFilterLevel::kRaw;
+            } else if (std::strcmp(v, "filtering") == 0) {
+                o.motion.level = EgmFilterLevel::kFiltering;
+            } else {
+                return bad(v, "want raw or filtering");
+            }
+        } else if (a == "--oracle-age" || a == "--lag" || a == "--gain" || a == "--bandwidth") {
+            if ((v = value("a number")) == nullptr) return 2;
+            if (!number(v, x) || x < 0.0) return bad(v, "want a number >= 0");
+            if (a == "--oracle-age") o.run.oracle.age = x;
+            if (a == "--lag") {
+                if (x < kEgmCycle - 1e-12) return bad(v, "the control lag is at least one EGM cycle (0.004 s)");
+                o.motion.lag = x;
+            }
+            if (a == "--gain") o.motion.position_gain = x;
+            if (a == "--bandwidth") {
+                if (x <= 0.0) return bad(v, "want a bandwidth > 0");
+                o.motion.bandwidth = x;
+            }
+        } else if (a == "--distance" || a == "--flight-time") {
+            if ((v = value("MIN,MAX")) == nullptr) return 2;
+            double* r = a == "--distance" ? o.distance : o.flight;
+            if (!range(v, r) || r[0] <= 0.0) return bad(v, "want MIN,MAX with 0 < MIN <= MAX");
+            (a == "--distance" ? o.distance_set : o.flight_set) = true;
+        } else {
+            std::fprintf(stderr, "parry-sim run: unknown option '%s'\n", a.c_str());
+            usage(stderr);
+            return 2;
+        }
+    }
+    o.run.distribution = protocol_distribution(o.protocol);
+    if (o.distance_set) {
+        o.run.distribution.distance_min = o.distance[0];
+        o.run.distribution.distance_max = o.distance[1];
+    }
+    if (o.flight_set) {
+        o.run.distribution.flight_time_min = o.flight[0];
+        o.run.distribution.flight_time_max = o.flight[1];
+    }
+    return 0;
+}
+
+// The oracle's output: parryd's observation FIFO (or a file it follows).
+class OracleSink {
+public:
+    ~OracleSink() {
+        if (fd_ >= 0) ::close(fd_);
+    }
+    bool open(const std::string& path, std::string& error) {
+        struct stat st {};
+        const bool fifo = ::stat(path.c_str(), &st) == 0 && S_ISFIFO(st.st_mode);
+        fd_ = fifo ? ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC)
+                   : ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+        if (fd_ < 0) {
+            error = path + ": " + std::strerror(errno) + (fifo && errno == ENXIO ? " (nobody reads the FIFO: start parryd first)" : "");
+            return false;
+        }
+        return true;
+    }
+    void write(const std::string& line) {
+        if (fd_ < 0) return;
+        if (::write(fd_, line.data(), line.size()) != static_cast<ssize_t>(line.size())) ++failed_;
+    }
+    [[nodiscard]] int failed() const { return failed_; }
+
+private:
+    int fd_ = -1;
+    int failed_ = 0;
+};
+
+std::string throw_line(const ThrowRecord& r) {
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "throw %3d  distance %5.2f m  flight %.3f s  %-7s at %.3f s  contacts %ld%s%s  "
+                  "rms J1-J3 %6.1f %6.1f %6.1f Nm (dynamic %5.1f %5.1f %5.1f)%s",
+                  r.shot.index, r.shot.distance, r.shot.flight_time, outcome_name(r.outcome), r.decided_after,
+                  r.contacts.total(), r.contacts.first.empty() ? "" : " first ", r.contacts.first.c_str(),
+                  r.rms_total[0], r.rms_total[1], r.rms_total[2], r.rms_dynamic[0], r.rms_dynamic[1], r.rms_dynamic[2],
+                  r.settled ? "" : "  (arm not back home)");
+    return text;
+}
+
+void write_csv(const std::string& path, const std::vector<ThrowRecord>& records) {
+    std::ofstream out(path);
+    out << "index,distance_m,flight_time_s,launch_x,launch_y,launch_z,launch_vx,launch_vy,launch_vz,target_x,target_y,"
+           "target_z,outer_face,inner_face,outcome,decided_after_s,ball_touched_arm,contact_self_steps,"
+           "contact_floor_steps,contact_pedestal_steps,contact_obstacle_steps,first_contact";
+    for (const char* kind : {"rms_total", "rms_dynamic"}) {
+        for (int j = 1; j <= 6; ++j) out << ',' << kind << "_j" << j << "_Nm";
+    }
+    out << ",peak_utilization_pct,moved_max_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,oracle_line\n";
+    out.precision(9);
+    for (const ThrowRecord& r : records) {
+        const Throw& t = r.shot;
+        out << t.index << ',' << t.distance << ',' << t.flight_time;
+        for (const Eigen::Vector3d* v : {&t.launch.position, &t.launch.velocity, &t.target}) {
+            out << ',' << v->x() << ',' << v->y() << ',' << v->z();
+        }
+        out << ',' << face_name(t.crossing.outer_face) << ',' << face_name(t.crossing.inner_face) << ','
+            << outcome_name(r.outcome) << ',' << r.decided_after << ',' << (r.ball_touched_arm ? 1 : 0) << ','
+            << r.contacts.self_steps << ',' << r.contacts.floor_steps << ',' << r.contacts.pedestal_steps << ','
+            << r.contacts.obstacle_steps << ",\"" << r.contacts.first << '"';
+        for (int j = 0; j < 6; ++j) out << ',' << r.rms_total[j];
+        for (int j = 0; j < 6; ++j) out << ',' << r.rms_dynamic[j];
+        std::string line = r.prediction.line;
+        if (!line.empty() && line.back() == '\n') line.pop_back();
+        out << ',' << r.peak_utilization << ',' << r.moved_max << ',' << (r.settled ? 1 : 0) << ','
+            << r.prediction.fit_rms << ',' << r.prediction.fit_max << ",\"" << line << "\"\n";
+    }
+}
+
+std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, const Options& o) {
+    int blocked = 0, hit = 0, with_contact = 0, not_home = 0;
+    JointVector rms_total = JointVector::Zero(), rms_dynamic = JointVector::Zero();
+    for (const ThrowRecord& r : records) {
+        blocked += r.outcome == Outcome::kBlocked;
+        hit += r.outcome == Outcome::kHit;
+        with_contact += r.contacts.total() > 0;
+        not_home += !r.settled;
+        rms_total += r.rms_total;
+        rms_dynamic += r.rms_dynamic;
+    }
+    const double n = records.empty() ? 1.0 : static_cast<double>(records.size());
+    rms_total /= n;
+    rms_dynamic /= n;
+    char text[1024];
+    std::snprintf(text, sizeof text,
+                  "summary: %zu throws (protocol %s, seed %llu, %s), %d blocked (%.1f %%), %d hit, %d pending\n"
+                  "  arm contacts (self/floor/pedestal/obstacle) in %d throws; arm not back home after %d\n"
+                  "  mean RMS torque J1-J3 %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
+                  "  EGM: %llu EgmRobot sent, %llu replies applied, %llu cycles without a new reply, %llu rejected"
+                  ", %llu late cycles\n"
+                  "  simulated %.1f s in %.1f s wall (%.2fx real time, %.0f physics steps/s)\n",
+                  records.size(), protocol_name(o.protocol), static_cast<unsigned long long>(o.run.seed),
+                  o.scripted ? "scripted sensor" : o.run.lockstep ? "lock-step" : "real time", blocked,
+                  100.0 * blocked / n, hit, static_cast<int>(records.size()) - blocked - hit, with_contact, not_home,
+                  rms_total[0], rms_total[1], rms_total[2], rms_dynamic[0], rms_dynamic[1], rms_dynamic[2],
+                  static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.replies),
+                  static_cast<unsigned long long>(s.missing), static_cast<unsigned long long>(s.rejected),
+                  static_cast<unsigned long long>(s.late_cycles), s.sim_time, s.wall_time,
+                  s.wall_time > 0 ? s.sim_time / s.wall_time : 0.0,
+                  s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0);
+    return text;
+}
+
+}  // namespace
+
+int run_command(int argc, char** argv) {
+    Options o;
+    if (const int code = parse(argc, argv, o); code != 0) return code < 0 ? 0 : code;
+    CellSetup cell;
+    std::string error;
+    if (!load_cell_setup(o.cell, cell, error)) {
+        std::fprintf(stderr, "parry-sim run: %s\n", error.c_str());
+        return 1;
+    }
+    std::unique_ptr<SimModel> model = SimModel::load(cell, error);
+    if (!model) {
+        std::fprintf(stderr, "parry-sim run: %s\n", error.c_str());
+        return 1;
+    }
+    o.motion.velocity_limit = cell.limits().velocity;
+    SimCell world(cell, *model, o.motion);
+
+    std::unique_ptr<EgmUdpPeer> udp;
+    std::unique_ptr<ScriptedSensor> scripted;
+    EgmPeer* peer = nullptr;
+    if (o.scripted) {
+        scripted = std::make_unique<ScriptedSensor>(cell);
+        peer = scripted.get();
+    } else {
+        udp = std::make_unique<EgmUdpPeer>();
+        if (!udp->open(cell.config.egm, error)) {
+            std::fprintf(stderr, "parry-sim run: %s: %s\n", o.cell.c_str(), error.c_str());
+            return 1;
+        }
+        peer = udp.get();
+    }
+    OracleSink sink;
+    if (!o.oracle_fifo.empty() && !sink.open(o.oracle_fifo, error)) {
+        std::fprintf(stderr, "parry-sim run: --oracle-fifo %s\n", error.c_str());
+        return 1;
+    }
+    SimClockWriter clock;
+    if (!o.clock_shm.empty()) {
+        const SimClockStatus st = clock.create(o.clock_shm.c_str());
+        if (st != SimClockStatus::kOk) {
+            std::fprintf(stderr, "parry-sim run: --clock-shm %s: %s (%s)\n", o.clock_shm.c_str(),
+                         sim_clock_status_name(st), std::strerror(errno));
+            return 1;
+        }
+    }
+    if (!o.report.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(o.report, ec);
+        if (ec) {
+            std::fprintf(stderr, "parry-sim run: --report %s: %s\n", o.report.c_str(), ec.message().c_str());
+            return 1;
+        }
+    }
+
+    SimRunner::Hooks hooks;
+    hooks.perception = [&](const std::string& line) {
+        if (scripted) (void)scripted->perceive(line);
+        sink.write(line);
+    };
+    hooks.throw_done = [](const ThrowRecord& r) {
+        std::printf("%s\n", throw_line(r).c_str());
+        std::fflush(stdout);
+    };
+    SimRunner runner(cell, world, *peer, o.run, hooks);
+    if (clock.is_open()) runner.set_clock(&clock);
+    bool ok = false;
+    try {
+        ok = runner.run();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "parry-sim run: %s\n", e.what());
+        return 1;
+    }
+    const std::string text = summary(runner.records(), runner.stats(), o);
+    std::printf("%s", text.c_str());
+    if (sink.failed() > 0) std::printf("  oracle: %d lines could not be written\n", sink.failed());
+    if (!o.report.empty()) {
+        write_csv(o.report + "/throws.csv", runner.records());
+        std::ofstream(o.report + "/summary.txt") << text;
+    }
+    clock.close(true);
+    if (!ok) {
+        std::fprintf(stderr, "parry-sim run: sending to the EGM sensor failed\n");
+        return 1;
+    }
+    return 0;
+}
+
+}  // namespace parry::sim

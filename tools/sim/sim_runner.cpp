@@ -1,0 +1,144 @@
+#include "sim/sim_runner.hpp"
+
+#include <time.h>
+
+#include <cmath>
+
+namespace parry::sim {
+namespace {
+
+double monotonic() {
+    timespec ts{};
+    ::clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void sleep_until(double t) {
+    timespec ts{};
+    ts.tv_sec = static_cast<time_t>(std::floor(t));
+    ts.tv_nsec = static_cast<long>((t - std::floor(t)) * 1e9);
+    while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+    }
+}
+
+}  // namespace
+
+SimRunner::SimRunner(const CellSetup& cell, SimCell& world, EgmPeer& peer, const RunConfig& config, Hooks hooks)
+    : cell_(cell), world_(world), peer_(peer), config_(config), hooks_(std::move(hooks)) {}
+
+bool SimRunner::at_rest_home() const {
+    const EgmMotion& m = world_.motion();
+    return (m.position() - cell_.config.robot.home).cwiseAbs().maxCoeff() < config_.settle_tolerance &&
+           m.velocity().cwiseAbs().maxCoeff() < config_.settle_tolerance;
+}
+
+bool SimRunner::cycle() {
+    const double t = world_.time();
+    if (clock_ != nullptr) clock_->publish(t, true, static_cast<std::uint64_t>(world_.cycle()));
+    EgmSensor reply;
+    if (!config_.lockstep) {
+        const double deadline = wall_start_ + t;
+        if (monotonic() > deadline + 0.5 * kEgmCycle) ++stats_.late_cycles;
+        sleep_until(deadline);
+        // Replies that came in during the last cycle answer the previous EgmRobot.
+        if (peer_.receive_newest(reply, 0.0) && have_previous_) {
+            if (world_.apply_sensor(reply, previous_time_)) {
+                ++stats_.replies;
+            } else {
+                ++stats_.rejected;
+            }
+        } else if (have_previous_) {
+            ++stats_.missing;
+        }
+    }
+    if (!peer_.send(world_.robot_message())) return false;
+    ++stats_.sent;
+    have_previous_ = true;
+    previous_time_ = t;
+    if (config_.lockstep) {
+        if (peer_.receive_newest(reply, config_.reply_timeout)) {
+            if (world_.apply_sensor(reply, t)) {
+                ++stats_.replies;
+            } else {
+                ++stats_.rejected;
+            }
+        } else {
+            ++stats_.missing;
+        }
+    }
+    world_.advance_cycle();
+    ++stats_.cycles;
+    if (hooks_.after_cycle) hooks_.after_cycle(world_);
+    if (at_rest_home()) {
+        if (rest_since_ < 0.0) rest_since_ = world_.time();
+    } else {
+        rest_since_ = -1.0;
+    }
+    return true;
+}
+
+bool SimRunner::run_until(const std::function<bool()>& done, double max_time) {
+    const double end = world_.time() + max_time;
+    while (!done() && world_.time() < end - 1e-9) {
+        if (!cycle()) return false;
+    }
+    return true;
+}
+
+bool SimRunner::run() {
+    wall_start_ = monotonic() + 0.01;
+    const double wall_begin = monotonic();
+    Launcher launcher(cell_.config, config_.distribution, config_.seed);
+    bool ok = run_until([] { return false; }, config_.warmup);
+    auto rested = [&] { return rest_since_ >= 0.0 && world_.time() - rest_since_ >= config_.settle_time - 1e-9; };
+    for (int i = 0; ok && i < config_.throws; ++i) {
+        ok = run_until(rested, config_.throw_timeout);
+        if (!ok) break;
+        ThrowRecord record;
+        record.shot = launcher.next();
+        const int steps = static_cast<int>(std::lround(record.shot.flight_time / kFlightStep));
+        const std::vector<BallState> flight = ball_flight(record.shot.launch, kFlightStep, steps, launcher.drag());
+        record.prediction = oracle_prediction(record.shot, flight, cell_.config, config_.oracle);
+        const double launched = world_.time();
+        world_.launch(record.shot);
+        bool told = false;
+        double decided = -1.0;
+        auto finished = [&] {
+            const double since = world_.time() - launched;
+            if (!told && since >= record.prediction.due_at - 1e-9) {
+                told = true;
+                if (hooks_.perception) hooks_.perception(record.prediction.line);
+            }
+            record.moved_max = std::max(record.moved_max,
+                                        (world_.motion().position() - cell_.config.robot.home).cwiseAbs().maxCoeff());
+            if (decided < 0.0 && world_.adjudicator().outcome() != Outcome::kPending) {
+                decided = world_.time();
+                record.outcome = world_.adjudicator().outcome();
+                record.decided_after = world_.adjudicator().decided_at() - launched;
+                record.ball_touched_arm = world_.adjudicator().arm_touched();
+                world_.park_ball();
+            }
+            // A ball that somehow misses D_i and the shield ends with its flight (+0.5 s).
+            if (decided < 0.0 && since > record.shot.flight_time + 0.5) {
+                decided = world_.time();
+                record.decided_after = since;
+                world_.park_ball();
+            }
+            return told && decided >= 0.0 && world_.time() - decided >= config_.after_decision - 1e-9 && rested();
+        };
+        ok = run_until(finished, config_.throw_timeout);
+        record.settled = rested();
+        record.contacts = world_.contacts();
+        record.rms_total = world_.torques().rms_total();
+        record.rms_dynamic = world_.torques().rms_dynamic();
+        record.peak_utilization = world_.peak_utilization();
+        records_.push_back(record);
+        if (hooks_.throw_done) hooks_.throw_done(record);
+    }
+    if (clock_ != nullptr) clock_->publish(world_.time(), false, static_cast<std::uint64_t>(world_.cycle()));
+    stats_.sim_time = world_.time();
+    stats_.wall_time = monotonic() - wall_begin;
+    return ok;
+}
+
+}  // namespace parry::sim

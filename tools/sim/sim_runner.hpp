@@ -1,0 +1,123 @@
+#pragma once
+// Runs throws through the simulated cell, EGM cycle by EGM cycle, against an EGM sensor peer
+// (parryd over UDP, egm_robot_link.hpp, or an in-process responder), in one of two modes:
+//
+//   real time  the cycle is paced by the wall clock (clock_nanosleep, absolute deadlines every
+//              4 ms, like the IRC5's EGM cycle). At the start of cycle n the newest EgmSensor
+//              that arrived since cycle n-1 is taken (it answers EgmRobot n-1), then EgmRobot n
+//              goes out, then the world advances 4 ms.
+//   lock-step  no wall clock: EgmRobot n goes out, the world waits for the reply to it (up to
+//              `reply_timeout`, counted as missing after that), then advances 4 ms. Same seed,
+//              same deterministic peer: the same outcomes, throw by throw.
+// In both modes a reply takes effect `lag` after the EgmRobot it answers (egm_motion.hpp).
+//
+// Per throw: wait until the arm rests at home, launch, hand the oracle's prediction to the
+// perception sink when it is due (simulated time), run until the throw is decided and the arm
+// rests at home again (or a time-out), record the throw.
+//
+// Where a simulated camera goes: SimRunner::Hooks::after_cycle is called after every cycle with
+// the world at the new time (SimCell: ball state, arm state, MuJoCo model/data synced), the
+// place to render frames (e.g. every 1/60 s of simulated time) and write detections instead of
+// the oracle's line.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "parry/sim_clock.hpp"
+#include "sim/oracle.hpp"
+#include "sim/sim_cell.hpp"
+
+namespace parry::sim {
+
+// The EGM sensor, as the robot controller sees it.
+class EgmPeer {
+public:
+    virtual ~EgmPeer() = default;
+    // Sends one EgmRobot. False on a send error.
+    virtual bool send(const EgmRobot& robot) = 0;
+    // The newest EgmSensor received within `timeout` s (0: only what is already there). Older
+    // ones received in the same call are dropped (the controller reads the newest).
+    virtual bool receive_newest(EgmSensor& out, double timeout) = 0;
+};
+
+struct RunConfig {
+    int throws = 10;
+    LaunchDistribution distribution;
+    std::uint64_t seed = 1;
+    bool lockstep = false;
+    double reply_timeout = 1.0;     // s, lock-step wait for a reply
+    double warmup = 0.5;            // s of cycles before the first throw (the sensor boots)
+    double settle_time = 0.2;       // s at rest at home before the next launch
+    double settle_tolerance = 1e-3; // rad, rad/s
+    double after_decision = 0.3;    // s of simulated time at least after a throw is decided
+    double throw_timeout = 8.0;     // s after launch: the throw ends whatever the arm does
+    OracleConfig oracle;
+};
+
+struct ThrowRecord {
+    Throw shot;
+    OraclePrediction prediction;
+    Outcome outcome = Outcome::kPending;
+    double decided_after = 0.0;     // s after launch
+    bool ball_touched_arm = false;
+    RobotContacts contacts;
+    JointVector rms_total = JointVector::Zero();
+    JointVector rms_dynamic = JointVector::Zero();
+    double peak_utilization = 0.0;  // %
+    bool settled = true;            // the arm came back to rest at home before throw_timeout
+    double moved_max = 0.0;         // rad, largest joint excursion from home during the throw
+};
+
+struct RunStats {
+    std::uint64_t cycles = 0;
+    std::uint64_t sent = 0;
+    std::uint64_t replies = 0;        // replies applied
+    std::uint64_t missing = 0;        // cycles without a new reply
+    std::uint64_t rejected = 0;       // replies without 6 planned joints
+    std::uint64_t late_cycles = 0;    // real time: cycles that started after their deadline
+    double sim_time = 0.0;            // s
+    double wall_time = 0.0;           // s
+};
+
+class SimRunner {
+public:
+    struct Hooks {
+        // The oracle's line, when due (simulated time).
+        std::function<void(const std::string& line)> perception;
+        // After every cycle (see the file comment).
+        std::function<void(const SimCell& cell)> after_cycle;
+        // After every throw.
+        std::function<void(const ThrowRecord& record)> throw_done;
+    };
+
+    SimRunner(const CellSetup& cell, SimCell& world, EgmPeer& peer, const RunConfig& config, Hooks hooks);
+    // Publishes the simulated time there every cycle (optional).
+    void set_clock(SimClockWriter* clock) { clock_ = clock; }
+
+    // Runs config.throws throws; false if the peer failed to send (stats tell how far it got).
+    bool run();
+
+    [[nodiscard]] const std::vector<ThrowRecord>& records() const { return records_; }
+    [[nodiscard]] const RunStats& stats() const { return stats_; }
+
+private:
+    bool cycle();
+    bool at_rest_home() const;
+    bool run_until(const std::function<bool()>& done, double max_time);
+
+    const CellSetup& cell_;
+    SimCell& world_;
+    EgmPeer& peer_;
+    RunConfig config_;
+    Hooks hooks_;
+    SimClockWriter* clock_ = nullptr;
+    std::vector<ThrowRecord> records_;
+    RunStats stats_;
+    double rest_since_ = -1.0;
+    double wall_start_ = 0.0;
+    bool have_previous_ = false;
+    double previous_time_ = 0.0;
+};
+
+}  // namespace parry::sim
