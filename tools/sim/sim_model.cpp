@@ -264,8 +264,20 @@ std::unique_ptr<SimModel> SimModel::load(const CellSetup& cell, std::string& err
     const int ball_joint = mj_name2id(m, mjOBJ_JOINT, "ball");
     sim->ball_qpos = m->jnt_qposadr[ball_joint];
     sim->ball_dof = m->jnt_dofadr[ball_joint];
-    const Layout l = layout_of(cell);
-    for (const PairSpec& p : pairs_of(cell, l)) sim->pair_roles_.push_back(p.role);
+    // MuJoCo's compiler sorts the pairs (by body), so roles are matched by geom names.
+    const std::vector<PairSpec> specs = pairs_of(cell, layout_of(cell));
+    for (int i = 0; i < m->npair; ++i) {
+        const std::string a = sim->geom_name(m->pair_geom1[i]);
+        const std::string b = sim->geom_name(m->pair_geom2[i]);
+        const auto spec = std::find_if(specs.begin(), specs.end(), [&](const PairSpec& p) {
+            return (p.a == a && p.b == b) || (p.a == b && p.b == a);
+        });
+        if (spec == specs.end()) {
+            error = "MuJoCo model of " + cell.config_path + ": unexpected contact pair " + a + " vs " + b;
+            return nullptr;
+        }
+        sim->pair_roles_.push_back(spec->role);
+    }
     return sim;
 }
 

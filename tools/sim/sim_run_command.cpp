@@ -203,7 +203,7 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
     for (const char* kind : {"rms_total", "rms_dynamic"}) {
         for (int j = 1; j <= 6; ++j) out << ',' << kind << "_j" << j << "_Nm";
     }
-    out << ",peak_utilization_pct,moved_max_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,oracle_line\n";
+    out << ",peak_utilization_pct,moved_max_rad,home_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,oracle_line\n";
     out.precision(9);
     for (const ThrowRecord& r : records) {
         const Throw& t = r.shot;
@@ -219,7 +219,7 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
         for (int j = 0; j < 6; ++j) out << ',' << r.rms_dynamic[j];
         std::string line = r.prediction.line;
         if (!line.empty() && line.back() == '\n') line.pop_back();
-        out << ',' << r.peak_utilization << ',' << r.moved_max << ',' << (r.settled ? 1 : 0) << ','
+        out << ',' << r.peak_utilization << ',' << r.moved_max << ',' << r.home_error << ',' << (r.settled ? 1 : 0) << ','
             << r.prediction.fit_rms << ',' << r.prediction.fit_max << ",\"" << line << "\"\n";
     }
 }

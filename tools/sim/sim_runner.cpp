@@ -28,8 +28,8 @@ SimRunner::SimRunner(const CellSetup& cell, SimCell& world, EgmPeer& peer, const
 
 bool SimRunner::at_rest_home() const {
     const EgmMotion& m = world_.motion();
-    return (m.position() - cell_.config.robot.home).cwiseAbs().maxCoeff() < config_.settle_tolerance &&
-           m.velocity().cwiseAbs().maxCoeff() < config_.settle_tolerance;
+    return (m.position() - cell_.config.robot.home).cwiseAbs().maxCoeff() < config_.home_tolerance &&
+           m.velocity().cwiseAbs().maxCoeff() < config_.rest_speed;
 }
 
 bool SimRunner::cycle() {
@@ -128,6 +128,7 @@ bool SimRunner::run() {
         };
         ok = run_until(finished, config_.throw_timeout);
         record.settled = rested();
+        record.home_error = (world_.motion().position() - cell_.config.robot.home).cwiseAbs().maxCoeff();
         record.contacts = world_.contacts();
         record.rms_total = world_.torques().rms_total();
         record.rms_dynamic = world_.torques().rms_dynamic();

@@ -49,7 +49,11 @@ struct RunConfig {
     double reply_timeout = 1.0;     // s, lock-step wait for a reply
     double warmup = 0.5;            // s of cycles before the first throw (the sensor boots)
     double settle_time = 0.2;       // s at rest at home before the next launch
-    double settle_tolerance = 1e-3; // rad, rad/s
+    // "At rest at home": every joint slower than rest_speed (rad/s) and within home_tolerance
+    // (rad) of home. parryd holds the MEASURED position when idle, so after a return the arm
+    // stops wherever the lagging loop left it (ThrowRecord::home_error, about 0.01 rad).
+    double rest_speed = 0.01;
+    double home_tolerance = 0.05;
     double after_decision = 0.3;    // s of simulated time at least after a throw is decided
     double throw_timeout = 8.0;     // s after launch: the throw ends whatever the arm does
     OracleConfig oracle;
@@ -67,6 +71,7 @@ struct ThrowRecord {
     double peak_utilization = 0.0;  // %
     bool settled = true;            // the arm came back to rest at home before throw_timeout
     double moved_max = 0.0;         // rad, largest joint excursion from home during the throw
+    double home_error = 0.0;        // rad, largest joint error from home when the throw ended
 };
 
 struct RunStats {
