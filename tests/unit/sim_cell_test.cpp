@@ -1,0 +1,204 @@
+// The simulated cell's world (tools/sim/sim_cell, adjudicator, sim_runner with the scripted
+// sensor): the referee's rules, MuJoCo's contacts against the project's own collision model,
+// balls thrown at a shield held at home, and lock-step determinism.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "../repo_file.hpp"
+#include "parry/kinematics.hpp"
+#include "sim/scripted_sensor.hpp"
+#include "sim/sim_runner.hpp"
+
+namespace {
+
+using namespace parry;
+using parry::sim::Outcome;
+
+class SimCellTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        std::string error;
+        ASSERT_TRUE(load_cell_setup(parry::testing::repo_file("board/sim/cell.toml"), cell, error)) << error;
+        model = sim::SimModel::load(cell, error);
+        ASSERT_NE(model, nullptr) << error;
+        motion.velocity_limit = cell.limits().velocity;
+    }
+    CellSetup cell;
+    std::unique_ptr<sim::SimModel> model;
+    sim::EgmMotionConfig motion;
+};
+
+// ---- the referee
+
+TEST(Adjudicator, ShieldTouchOutsideTheInnerDomeBlocks) {
+    DomeConfig d;
+    d.center = Eigen::Vector3d(0.1, 0.0, 1.0);
+    d.inner_half = Eigen::Vector3d(0.3, 0.4, 0.5);
+    sim::Adjudicator a(d);
+    EXPECT_EQ(a.step(0.1, Eigen::Vector3d(2.0, 0.0, 1.0), false, false), Outcome::kPending);
+    EXPECT_EQ(a.step(0.2, Eigen::Vector3d(0.8, 0.0, 1.0), true, false), Outcome::kBlocked);
+    EXPECT_DOUBLE_EQ(a.decided_at(), 0.2);
+    // Decided once: entering D_i afterwards changes nothing.
+    EXPECT_EQ(a.step(0.3, Eigen::Vector3d(0.1, 0.0, 1.0), false, false), Outcome::kBlocked);
+}
+
+TEST(Adjudicator, EnteringTheInnerDomeFirstIsAHitEvenWithATouchInTheSameStep) {
+    DomeConfig d;
+    d.center = Eigen::Vector3d(0.1, 0.0, 1.0);
+    d.inner_half = Eigen::Vector3d(0.3, 0.4, 0.5);
+    sim::Adjudicator a(d);
+    EXPECT_EQ(a.step(0.1, Eigen::Vector3d(0.9, 0.0, 1.0), false, true), Outcome::kPending);
+    EXPECT_TRUE(a.arm_touched());
+    EXPECT_EQ(a.step(0.2, Eigen::Vector3d(0.39, 0.0, 1.0), true, false), Outcome::kHit);
+    a.reset();
+    EXPECT_EQ(a.outcome(), Outcome::kPending);
+    EXPECT_FALSE(a.arm_touched());
+}
+
+// ---- MuJoCo's contacts of the arm against the project's collision model (no margins)
+
+TEST_F(SimCellTest, ArmContactsAgreeWithTheCollisionModel) {
+    CollisionModelInput input = collision_input_from_cell(cell.config, link_primitives(cell.robot));
+    input.margin = 0.0;
+    input.self_margin = 0.0;
+    const CollisionModel reference(input);
+    mjModel* m = model->model();
+    mjData* d = model->data();
+    std::mt19937_64 gen(17);
+    int colliding = 0, free = 0, disagreements = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+        JointVector q;
+        for (int j = 0; j < kJointCount; ++j) {
+            q[j] = std::uniform_real_distribution<double>(cell.limits().lower[j], cell.limits().upper[j])(gen);
+        }
+        for (int j = 0; j < kJointCount; ++j) d->qpos[model->joint_qpos[j]] = q[j];
+        mj_kinematics(m, d);
+        mj_collision(m, d);
+        bool mujoco_contact = false;
+        for (int i = 0; i < d->ncon; ++i) {
+            const int role = model->contact_role(d->contact[i].geom1, d->contact[i].geom2);
+            ASSERT_GE(role, 0);
+            if (d->contact[i].dist <= 0.0 && role <= static_cast<int>(sim::PairRole::kObstacle)) mujoco_contact = true;
+        }
+        Eigen::Isometry3d frames[kArmFrameCount];
+        forward_links(cell.geometry(), q, frames);
+        const double clearance = reference.clearance_arm(frames);
+        // Exact within 1 mm: MuJoCo's convex solver and the pole's cylinder (the model's capsule
+        // hull) may disagree only on grazing poses.
+        if (clearance > 1e-3) {
+            ++free;
+            if (mujoco_contact) ++disagreements;
+        } else if (clearance == 0.0) {
+            ++colliding;
+            if (!mujoco_contact) ++disagreements;
+        }
+    }
+    EXPECT_GT(colliding, 300);
+    EXPECT_GT(free, 300);
+    EXPECT_LE(disagreements, 3) << colliding << " colliding, " << free << " free";
+}
+
+// ---- balls at a shield held at home
+
+struct HoldHome : sim::EgmPeer {
+    explicit HoldHome(const JointVector& home) : home_(home) {}
+    bool send(const EgmRobot&) override { return true; }
+    bool receive_newest(EgmSensor& out, double) override {
+        out = EgmSensor{};
+        out.has_planned = true;
+        out.planned.has_joints = true;
+        out.planned.joints = egm_joints_to_degrees(home_);
+        return true;
+    }
+    JointVector home_;
+};
+
+Outcome throw_at(sim::SimCell& world, const CellSetup& cell, const Eigen::Vector3d& target, const sim::Throw& base,
+                 bool* touched_arm = nullptr) {
+    sim::Throw t = base;
+    t.launch.position = Eigen::Vector3d(6.0, target.y(), target.z() + 0.5);
+    t.flight_time = 0.5;
+    t.launch.velocity = sim::aim(t.launch.position, target, t.flight_time, sim::drag_constant(cell.config.ball_radius, sim::kBallMass));
+    HoldHome peer(cell.config.robot.home);
+    world.launch(t);
+    for (int i = 0; i < 200 && world.adjudicator().outcome() == Outcome::kPending; ++i) {
+        EgmSensor s;
+        (void)peer.receive_newest(s, 0.0);
+        (void)world.apply_sensor(s, world.time());
+        world.advance_cycle();
+    }
+    if (touched_arm != nullptr) *touched_arm = world.adjudicator().arm_touched();
+    world.park_ball();
+    return world.adjudicator().outcome();
+}
+
+TEST_F(SimCellTest, BallsAtTheShieldAreBlockedBallsBesideItHit) {
+    sim::SimCell world(cell, *model, motion);
+    const Eigen::Isometry3d T_home = cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home);
+    const Eigen::Vector3d shield_centre = T_home.translation();
+    const sim::Throw base;
+    // Aimed through the shield's centre at a point of the protected object behind it.
+    const Eigen::Vector3d behind(0.2, shield_centre.y(), shield_centre.z());
+    EXPECT_EQ(throw_at(world, cell, behind, base), Outcome::kBlocked);
+    // Low on the side, far from the shield and the arm.
+    bool touched = true;
+    EXPECT_EQ(throw_at(world, cell, Eigen::Vector3d(0.2, -0.3, 0.65), base, &touched), Outcome::kHit);
+    EXPECT_FALSE(touched);
+    // Just outside the plate's edge (half side 0.15 + ball radius 0.05 + 2 cm): passes.
+    const Eigen::Vector3d past_edge(0.2, shield_centre.y() - 0.22, shield_centre.z());
+    EXPECT_EQ(throw_at(world, cell, past_edge, base), Outcome::kHit);
+    // Just inside it (0.15 + 0.05 - 2 cm): grazes the plate's edge, blocked.
+    const Eigen::Vector3d on_edge(0.2, shield_centre.y() - 0.18, shield_centre.z());
+    EXPECT_EQ(throw_at(world, cell, on_edge, base), Outcome::kBlocked);
+    // The arm held still at home: no contact with anything, gravity-only torques.
+    EXPECT_EQ(world.contacts().total(), 0);
+    EXPECT_LT(world.torques().rms_dynamic().maxCoeff(), 1e-6);
+    EXPECT_GT(world.torques().rms_total()[1], 1.0);
+}
+
+// ---- lock-step determinism
+
+std::vector<sim::ThrowRecord> scripted_run(const CellSetup& cell, std::uint64_t seed) {
+    std::string error;
+    auto m = sim::SimModel::load(cell, error);
+    sim::EgmMotionConfig motion;
+    motion.velocity_limit = cell.limits().velocity;
+    sim::SimCell world(cell, *m, motion);
+    sim::ScriptedSensor sensor(cell);
+    sim::RunConfig config;
+    config.throws = 8;
+    config.seed = seed;
+    config.lockstep = true;
+    config.distribution = sim::protocol_distribution(sim::Protocol::kSim);
+    sim::SimRunner::Hooks hooks;
+    hooks.perception = [&](const std::string& line) { EXPECT_TRUE(sensor.perceive(line)); };
+    sim::SimRunner runner(cell, world, sensor, config, hooks);
+    EXPECT_TRUE(runner.run());
+    EXPECT_EQ(runner.stats().missing, 0u);
+    return runner.records();
+}
+
+TEST_F(SimCellTest, LockStepRunsAreDeterministicThrowByThrow) {
+    const auto a = scripted_run(cell, 5);
+    const auto b = scripted_run(cell, 5);
+    const auto c = scripted_run(cell, 6);
+    ASSERT_EQ(a.size(), 8u);
+    ASSERT_EQ(b.size(), 8u);
+    int blocked = 0, differ = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].outcome, b[i].outcome) << i;
+        EXPECT_EQ(a[i].decided_after, b[i].decided_after) << i;
+        EXPECT_EQ(a[i].rms_total, b[i].rms_total) << i;
+        EXPECT_EQ(a[i].contacts.total(), b[i].contacts.total()) << i;
+        EXPECT_EQ(a[i].prediction.line, b[i].prediction.line) << i;
+        blocked += a[i].outcome == Outcome::kBlocked;
+        differ += a[i].prediction.line != c[i].prediction.line;
+    }
+    // Both outcomes occur (the scripted sensor blocks some, not all), and another seed throws others.
+    EXPECT_GT(blocked, 0);
+    EXPECT_LT(blocked, 8);
+    EXPECT_EQ(differ, 8);
+}
+
+}  // namespace
