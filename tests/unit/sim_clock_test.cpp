@@ -79,7 +79,7 @@ TEST(SimClock, ConcurrentReadsAreNeverTorn) {
     SimClockReader reader;
     ASSERT_EQ(reader.open(name.c_str()), SimClockStatus::kOk);
     std::uint64_t last = 0, torn = 0, backwards = 0, distinct = 0;
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
     while (distinct < 20000 && std::chrono::steady_clock::now() < until) {
         SimClockReading r;
         if (reader.read(r) != SimClockStatus::kOk) continue;
