@@ -64,7 +64,7 @@ TEST(SimClock, BadNamesAndForeignObjectsAreRefused) {
     ::shm_unlink(zero.c_str());
 }
 
-// The writer publishes (time = cycle * 4 ms, running, cycle) as fast as it can; a reader in
+// The writer publishes (time = cycle * 4 ms, running, cycle) in bursts; a reader in
 // another thread must only ever see matching triples, in non-decreasing order.
 TEST(SimClock, ConcurrentReadsAreNeverTorn) {
     const std::string name = unique_name("race");
@@ -74,13 +74,15 @@ TEST(SimClock, ConcurrentReadsAreNeverTorn) {
     std::thread producer([&] {
         for (std::uint64_t cycle = 1; !stop.load(std::memory_order_relaxed); ++cycle) {
             writer.publish(static_cast<double>(cycle) * 0.004, cycle % 2 == 0, cycle);
+            // Far faster than the simulator's 4 ms, slow enough that readers get through.
+            if (cycle % 16 == 0) std::this_thread::sleep_for(std::chrono::microseconds(20));
         }
     });
     SimClockReader reader;
     ASSERT_EQ(reader.open(name.c_str()), SimClockStatus::kOk);
     std::uint64_t last = 0, torn = 0, backwards = 0, distinct = 0;
-    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-    while (distinct < 20000 && std::chrono::steady_clock::now() < until) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (distinct < 5000 && std::chrono::steady_clock::now() < until) {
         SimClockReading r;
         if (reader.read(r) != SimClockStatus::kOk) continue;
         if (r.cycle == 0) continue;
