@@ -14,6 +14,7 @@ struct Subcommand {
 
 const Subcommand kSubcommands[] = {
     {"run", parry::sim::run_command, "throws balls at the simulated cell, acting as the robot controller over EGM"},
+    {"render", parry::sim::render_command, "renders one picture of the scene headless (PNG)"},
 };
 
 void usage(FILE* out) {

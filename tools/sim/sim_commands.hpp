@@ -4,5 +4,6 @@
 namespace parry::sim {
 
 int run_command(int argc, char** argv);
+int render_command(int argc, char** argv);
 
 }  // namespace parry::sim
