@@ -43,6 +43,13 @@ bool EgmUdpPeer::open(const EgmConfig& egm, std::string& error) {
     return true;
 }
 
+std::uint16_t EgmUdpPeer::local_port() const {
+    sockaddr_in local{};
+    socklen_t length = sizeof local;
+    if (fd_ < 0 || ::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &length) != 0) return 0;
+    return ntohs(local.sin_port);
+}
+
 bool EgmUdpPeer::send(const EgmRobot& robot) {
     const std::vector<unsigned char> bytes = encode_egm_robot(robot);
     const ssize_t sent = ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&sensor_),

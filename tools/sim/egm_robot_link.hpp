@@ -27,6 +27,7 @@ public:
     bool send(const EgmRobot& robot) override;
     bool receive_newest(EgmSensor& out, double timeout) override;
 
+    [[nodiscard]] std::uint16_t local_port() const;
     [[nodiscard]] std::uint64_t malformed() const { return malformed_; }
     [[nodiscard]] std::uint64_t foreign() const { return foreign_; }
     [[nodiscard]] std::uint64_t superseded() const { return superseded_; }
