@@ -1,5 +1,6 @@
 // parry-sim run: throws at the simulated cell. See usage() below.
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -314,6 +315,10 @@ int run_command(int argc, char** argv) {
         }
     }
 
+    // Real time: like the controller, no page faults in the cycle (best effort without privileges).
+    if (!o.run.lockstep && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+        std::fprintf(stderr, "parry-sim run: warning: mlockall failed (%s); cycles may be late\n", std::strerror(errno));
+    }
     SimRunner::Hooks hooks;
     hooks.perception = [&](const std::string& line) {
         if (scripted) (void)scripted->perceive(line);

@@ -86,19 +86,24 @@ bool SimRunner::run_until(const std::function<bool()>& done, double max_time) {
 }
 
 bool SimRunner::run() {
+    // Every throw is drawn, aimed and predicted before the first cycle: aiming under drag with
+    // rejection sampling costs milliseconds, far too long between two real-time cycles.
+    Launcher launcher(cell_.config, config_.distribution, config_.seed);
+    std::vector<ThrowRecord> planned(static_cast<std::size_t>(config_.throws));
+    for (ThrowRecord& r : planned) {
+        r.shot = launcher.next();
+        const int steps = static_cast<int>(std::lround(r.shot.flight_time / kFlightStep));
+        r.prediction = oracle_prediction(r.shot, ball_flight(r.shot.launch, kFlightStep, steps, launcher.drag()),
+                                         cell_.config, config_.oracle);
+    }
     wall_start_ = monotonic() + 0.01;
     const double wall_begin = monotonic();
-    Launcher launcher(cell_.config, config_.distribution, config_.seed);
     bool ok = run_until([] { return false; }, config_.warmup);
     auto rested = [&] { return rest_since_ >= 0.0 && world_.time() - rest_since_ >= config_.settle_time - 1e-9; };
     for (int i = 0; ok && i < config_.throws; ++i) {
         ok = run_until(rested, config_.throw_timeout);
         if (!ok) break;
-        ThrowRecord record;
-        record.shot = launcher.next();
-        const int steps = static_cast<int>(std::lround(record.shot.flight_time / kFlightStep));
-        const std::vector<BallState> flight = ball_flight(record.shot.launch, kFlightStep, steps, launcher.drag());
-        record.prediction = oracle_prediction(record.shot, flight, cell_.config, config_.oracle);
+        ThrowRecord record = planned[static_cast<std::size_t>(i)];
         const double launched = world_.time();
         world_.launch(record.shot);
         bool told = false;
