@@ -245,7 +245,7 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   "  arm contacts (self/floor/pedestal/obstacle) in %d throws; arm not back home after %d\n"
                   "  mean RMS torque J1-J3 %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
                   "  EGM: %llu EgmRobot sent, %llu replies applied, %llu cycles without a new reply, %llu rejected"
-                  ", %llu late cycles\n"
+                  ", %llu late cycles (latest %.1f ms)\n"
                   "  simulated %.1f s in %.1f s wall (%.2fx real time, %.0f physics steps/s)\n",
                   records.size(), protocol_name(o.protocol), static_cast<unsigned long long>(o.run.seed),
                   o.scripted ? "scripted sensor" : o.run.lockstep ? "lock-step" : "real time", blocked,
@@ -253,7 +253,7 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   rms_total[0], rms_total[1], rms_total[2], rms_dynamic[0], rms_dynamic[1], rms_dynamic[2],
                   static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.replies),
                   static_cast<unsigned long long>(s.missing), static_cast<unsigned long long>(s.rejected),
-                  static_cast<unsigned long long>(s.late_cycles), s.sim_time, s.wall_time,
+                  static_cast<unsigned long long>(s.late_cycles), 1000.0 * s.max_late, s.sim_time, s.wall_time,
                   s.wall_time > 0 ? s.sim_time / s.wall_time : 0.0,
                   s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0);
     return text;

@@ -38,8 +38,10 @@ bool SimRunner::cycle() {
     EgmSensor reply;
     if (!config_.lockstep) {
         const double deadline = wall_start_ + t;
-        if (monotonic() > deadline + 0.5 * kEgmCycle) ++stats_.late_cycles;
         sleep_until(deadline);
+        const double late = monotonic() - deadline;
+        if (late > 0.5 * kEgmCycle) ++stats_.late_cycles;
+        stats_.max_late = std::max(stats_.max_late, late);
         // Replies that came in during the last cycle answer the previous EgmRobot.
         if (peer_.receive_newest(reply, 0.0) && have_previous_) {
             if (world_.apply_sensor(reply, previous_time_)) {

@@ -80,7 +80,8 @@ struct RunStats {
     std::uint64_t replies = 0;        // replies applied
     std::uint64_t missing = 0;        // cycles without a new reply
     std::uint64_t rejected = 0;       // replies without 6 planned joints
-    std::uint64_t late_cycles = 0;    // real time: cycles that started after their deadline
+    std::uint64_t late_cycles = 0;    // real time: cycles that started half a cycle or more after their deadline
+    double max_late = 0.0;            // s, real time: the latest cycle start after its deadline
     double sim_time = 0.0;            // s
     double wall_time = 0.0;           // s
 };
