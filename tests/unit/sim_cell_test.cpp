@@ -153,8 +153,9 @@ TEST_F(SimCellTest, BallsAtTheShieldAreBlockedBallsBesideItHit) {
     EXPECT_EQ(throw_at(world, cell, on_edge, base), Outcome::kBlocked);
     // The arm held still at home: no contact with anything, gravity-only torques.
     EXPECT_EQ(world.contacts().total(), 0);
-    EXPECT_LT(world.torques().rms_dynamic().maxCoeff(), 1e-6);
-    EXPECT_GT(world.torques().rms_total()[1], 1.0);
+    EXPECT_LT(world.torques().throw_window.rms_dynamic().maxCoeff(), 1e-6);
+    EXPECT_GT(world.torques().throw_window.rms_total()[1], 1.0);
+    EXPECT_EQ(world.torques().moving.samples, 0);
 }
 
 // ---- lock-step determinism
@@ -189,7 +190,8 @@ TEST_F(SimCellTest, LockStepRunsAreDeterministicThrowByThrow) {
     for (std::size_t i = 0; i < a.size(); ++i) {
         EXPECT_EQ(a[i].outcome, b[i].outcome) << i;
         EXPECT_EQ(a[i].decided_after, b[i].decided_after) << i;
-        EXPECT_EQ(a[i].rms_total, b[i].rms_total) << i;
+        EXPECT_EQ(a[i].torques.throw_window.rms_total(), b[i].torques.throw_window.rms_total()) << i;
+        EXPECT_EQ(a[i].torques.moving.samples, b[i].torques.moving.samples) << i;
         EXPECT_EQ(a[i].contacts.total(), b[i].contacts.total()) << i;
         EXPECT_EQ(a[i].prediction.line, b[i].prediction.line) << i;
         blocked += a[i].outcome == Outcome::kBlocked;

@@ -10,10 +10,15 @@ const Eigen::Vector3d kParked(50.0, 50.0, 50.0);  // m, far from everything (sim
 std::uint64_t whole_seconds(double t) { return static_cast<std::uint64_t>(std::floor(t)); }
 }  // namespace
 
-JointVector TorqueSums::rms_total() const {
+void TorqueSum::add(const JointVector& with_gravity, const JointVector& gravity) {
+    total += with_gravity.cwiseAbs2();
+    dynamic += (with_gravity - gravity).cwiseAbs2();
+    ++samples;
+}
+JointVector TorqueSum::rms_total() const {
     return samples > 0 ? JointVector((total / static_cast<double>(samples)).cwiseSqrt()) : JointVector::Zero();
 }
-JointVector TorqueSums::rms_dynamic() const {
+JointVector TorqueSum::rms_dynamic() const {
     return samples > 0 ? JointVector((dynamic / static_cast<double>(samples)).cwiseSqrt()) : JointVector::Zero();
 }
 
@@ -195,9 +200,8 @@ void SimCell::accumulate_torques() {
     for (int j = 0; j < kJointCount; ++j) gravity[j] = d->qfrc_inverse[model_.joint_dof[j]];
     m->opt.disableflags = saved_flags;
     sync_model();
-    torques_.total += total.cwiseAbs2();
-    torques_.dynamic += (total - gravity).cwiseAbs2();
-    ++torques_.samples;
+    torques_.throw_window.add(total, gravity);
+    if (motion_.velocity().cwiseAbs().maxCoeff() > kMovingSpeed) torques_.moving.add(total, gravity);
 }
 
 }  // namespace parry::sim

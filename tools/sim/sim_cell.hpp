@@ -38,15 +38,24 @@ struct RobotContacts {
     [[nodiscard]] long total() const { return self_steps + floor_steps + pedestal_steps + obstacle_steps; }
 };
 
-// Sums of squared joint torques (Nm^2) over the physics steps of a throw: the inverse dynamics of
-// the arm's motion with gravity (total) and without it (dynamic: total minus the static gravity
-// torque at the same pose).
-struct TorqueSums {
+// Sums of squared joint torques (Nm^2) over physics steps: the inverse dynamics of the arm's
+// motion with gravity (total) and without it (dynamic: total minus the static gravity torque at
+// the same pose).
+struct TorqueSum {
     JointVector total = JointVector::Zero();
     JointVector dynamic = JointVector::Zero();
     long samples = 0;
+    void add(const JointVector& with_gravity, const JointVector& gravity);
     [[nodiscard]] JointVector rms_total() const;
     [[nodiscard]] JointVector rms_dynamic() const;
+};
+
+// Per throw: over every step since launch, and over the steps in which the arm moved (some joint
+// faster than kMovingSpeed): the execution, the window the paper's RMS torques describe.
+inline constexpr double kMovingSpeed = 0.01;  // rad/s, the runner's "at rest" speed too
+struct TorqueSums {
+    TorqueSum throw_window;
+    TorqueSum moving;
 };
 
 class SimCell {

@@ -185,14 +185,16 @@ private:
 };
 
 std::string throw_line(const ThrowRecord& r) {
+    const JointVector total = r.torques.throw_window.rms_total();
+    const JointVector moving = r.torques.moving.rms_total();
     char text[512];
     std::snprintf(text, sizeof text,
                   "throw %3d  distance %5.2f m  flight %.3f s  %-7s at %.3f s  contacts %ld%s%s  "
-                  "rms J1-J3 %6.1f %6.1f %6.1f Nm (dynamic %5.1f %5.1f %5.1f)%s",
+                  "rms J1-J3 %6.1f %6.1f %6.1f Nm (while moving %.2f s: %.1f %.1f %.1f)%s",
                   r.shot.index, r.shot.distance, r.shot.flight_time, outcome_name(r.outcome), r.decided_after,
                   r.contacts.total(), r.contacts.first.empty() ? "" : " first ", r.contacts.first.c_str(),
-                  r.rms_total[0], r.rms_total[1], r.rms_total[2], r.rms_dynamic[0], r.rms_dynamic[1], r.rms_dynamic[2],
-                  r.settled ? "" : "  (arm not back home)");
+                  total[0], total[1], total[2], static_cast<double>(r.torques.moving.samples) * kPhysicsStep,
+                  moving[0], moving[1], moving[2], r.settled ? "" : "  (arm not back home)");
     return text;
 }
 
@@ -201,10 +203,10 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
     out << "index,distance_m,flight_time_s,launch_x,launch_y,launch_z,launch_vx,launch_vy,launch_vz,target_x,target_y,"
            "target_z,outer_face,inner_face,outcome,decided_after_s,ball_touched_arm,contact_self_steps,"
            "contact_floor_steps,contact_pedestal_steps,contact_obstacle_steps,first_contact";
-    for (const char* kind : {"rms_total", "rms_dynamic"}) {
+    for (const char* kind : {"rms_total", "rms_dynamic", "rms_moving_total", "rms_moving_dynamic"}) {
         for (int j = 1; j <= 6; ++j) out << ',' << kind << "_j" << j << "_Nm";
     }
-    out << ",peak_utilization_pct,moved_max_rad,home_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,oracle_line\n";
+    out << ",moving_s,peak_utilization_pct,moved_max_rad,home_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,oracle_line\n";
     out.precision(9);
     for (const ThrowRecord& r : records) {
         const Throw& t = r.shot;
@@ -216,8 +218,12 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
             << outcome_name(r.outcome) << ',' << r.decided_after << ',' << (r.ball_touched_arm ? 1 : 0) << ','
             << r.contacts.self_steps << ',' << r.contacts.floor_steps << ',' << r.contacts.pedestal_steps << ','
             << r.contacts.obstacle_steps << ",\"" << r.contacts.first << '"';
-        for (int j = 0; j < 6; ++j) out << ',' << r.rms_total[j];
-        for (int j = 0; j < 6; ++j) out << ',' << r.rms_dynamic[j];
+        for (const TorqueSum* sum : {&r.torques.throw_window, &r.torques.moving}) {
+            for (const JointVector& rms : {sum->rms_total(), sum->rms_dynamic()}) {
+                for (int j = 0; j < 6; ++j) out << ',' << rms[j];
+            }
+        }
+        out << ',' << static_cast<double>(r.torques.moving.samples) * kPhysicsStep;
         std::string line = r.prediction.line;
         if (!line.empty() && line.back() == '\n') line.pop_back();
         out << ',' << r.peak_utilization << ',' << r.moved_max << ',' << r.home_error << ',' << (r.settled ? 1 : 0) << ','
@@ -226,34 +232,37 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
 }
 
 std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, const Options& o) {
-    int blocked = 0, hit = 0, with_contact = 0, not_home = 0;
+    int blocked = 0, hit = 0, with_contact = 0, not_home = 0, moved = 0;
     JointVector rms_total = JointVector::Zero(), rms_dynamic = JointVector::Zero();
     for (const ThrowRecord& r : records) {
         blocked += r.outcome == Outcome::kBlocked;
         hit += r.outcome == Outcome::kHit;
         with_contact += r.contacts.total() > 0;
         not_home += !r.settled;
-        rms_total += r.rms_total;
-        rms_dynamic += r.rms_dynamic;
+        if (r.torques.moving.samples > 0) {
+            ++moved;
+            rms_total += r.torques.moving.rms_total();
+            rms_dynamic += r.torques.moving.rms_dynamic();
+        }
     }
     const double n = records.empty() ? 1.0 : static_cast<double>(records.size());
-    rms_total /= n;
-    rms_dynamic /= n;
+    rms_total /= std::max(1, moved);
+    rms_dynamic /= std::max(1, moved);
     char text[1024];
     std::snprintf(text, sizeof text,
                   "summary: %zu throws (protocol %s, seed %llu, %s), %d blocked (%.1f %%), %d hit, %d pending\n"
                   "  arm contacts (self/floor/pedestal/obstacle) in %d throws; arm not back home after %d\n"
-                  "  mean RMS torque J1-J3 %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
+                  "  mean RMS torque J1-J3 while moving (%d throws) %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
                   "  EGM: %llu EgmRobot sent, %llu replies applied, %llu cycles without a new reply, %llu rejected"
-                  ", %llu late cycles (latest %.1f ms)\n"
+                  ", %llu late cycles (latest %.1f ms, schedule slipped %.1f ms)\n"
                   "  simulated %.1f s in %.1f s wall (%.2fx real time, %.0f physics steps/s)\n",
                   records.size(), protocol_name(o.protocol), static_cast<unsigned long long>(o.run.seed),
                   o.scripted ? "scripted sensor" : o.run.lockstep ? "lock-step" : "real time", blocked,
                   100.0 * blocked / n, hit, static_cast<int>(records.size()) - blocked - hit, with_contact, not_home,
-                  rms_total[0], rms_total[1], rms_total[2], rms_dynamic[0], rms_dynamic[1], rms_dynamic[2],
+                  moved, rms_total[0], rms_total[1], rms_total[2], rms_dynamic[0], rms_dynamic[1], rms_dynamic[2],
                   static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.replies),
                   static_cast<unsigned long long>(s.missing), static_cast<unsigned long long>(s.rejected),
-                  static_cast<unsigned long long>(s.late_cycles), 1000.0 * s.max_late, s.sim_time, s.wall_time,
+                  static_cast<unsigned long long>(s.late_cycles), 1000.0 * s.max_late, 1000.0 * s.slipped, s.sim_time, s.wall_time,
                   s.wall_time > 0 ? s.sim_time / s.wall_time : 0.0,
                   s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0);
     return text;

@@ -40,8 +40,15 @@ bool SimRunner::cycle() {
         const double deadline = wall_start_ + t;
         sleep_until(deadline);
         const double late = monotonic() - deadline;
-        if (late > 0.5 * kEgmCycle) ++stats_.late_cycles;
         stats_.max_late = std::max(stats_.max_late, late);
+        if (late > 0.5 * kEgmCycle) {
+            // A real controller never sends a burst to catch up, so neither does this one: the
+            // schedule slips by the lateness and the next cycles keep their 4 ms spacing (a
+            // burst of EgmRobots makes parryd see sub-millisecond cycles).
+            ++stats_.late_cycles;
+            wall_start_ += late;
+            stats_.slipped += late;
+        }
         // Replies that came in during the last cycle answer the previous EgmRobot.
         if (peer_.receive_newest(reply, 0.0) && have_previous_) {
             if (world_.apply_sensor(reply, previous_time_)) {
@@ -137,8 +144,7 @@ bool SimRunner::run() {
         record.settled = rested();
         record.home_error = (world_.motion().position() - cell_.config.robot.home).cwiseAbs().maxCoeff();
         record.contacts = world_.contacts();
-        record.rms_total = world_.torques().rms_total();
-        record.rms_dynamic = world_.torques().rms_dynamic();
+        record.torques = world_.torques();
         record.peak_utilization = world_.peak_utilization();
         records_.push_back(record);
         if (hooks_.throw_done) hooks_.throw_done(record);

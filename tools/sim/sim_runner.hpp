@@ -3,7 +3,8 @@
 // (parryd over UDP, egm_robot_link.hpp, or an in-process responder), in one of two modes:
 //
 //   real time  the cycle is paced by the wall clock (clock_nanosleep, absolute deadlines every
-//              4 ms, like the IRC5's EGM cycle). At the start of cycle n the newest EgmSensor
+//              4 ms, like the IRC5's EGM cycle; a cycle that starts late shifts the schedule
+//              instead of bursting to catch up). At the start of cycle n the newest EgmSensor
 //              that arrived since cycle n-1 is taken (it answers EgmRobot n-1), then EgmRobot n
 //              goes out, then the world advances 4 ms.
 //   lock-step  no wall clock: EgmRobot n goes out, the world waits for the reply to it (up to
@@ -52,7 +53,7 @@ struct RunConfig {
     // "At rest at home": every joint slower than rest_speed (rad/s) and within home_tolerance
     // (rad) of home. parryd holds the MEASURED position when idle, so after a return the arm
     // stops wherever the lagging loop left it (ThrowRecord::home_error, about 0.01 rad).
-    double rest_speed = 0.01;
+    double rest_speed = kMovingSpeed;
     double home_tolerance = 0.05;
     double after_decision = 0.3;    // s of simulated time at least after a throw is decided
     double throw_timeout = 8.0;     // s after launch: the throw ends whatever the arm does
@@ -66,8 +67,7 @@ struct ThrowRecord {
     double decided_after = 0.0;     // s after launch
     bool ball_touched_arm = false;
     RobotContacts contacts;
-    JointVector rms_total = JointVector::Zero();
-    JointVector rms_dynamic = JointVector::Zero();
+    TorqueSums torques;             // RMS over the throw and over the arm's motion
     double peak_utilization = 0.0;  // %
     bool settled = true;            // the arm came back to rest at home before throw_timeout
     double moved_max = 0.0;         // rad, largest joint excursion from home during the throw
@@ -82,6 +82,7 @@ struct RunStats {
     std::uint64_t rejected = 0;       // replies without 6 planned joints
     std::uint64_t late_cycles = 0;    // real time: cycles that started half a cycle or more after their deadline
     double max_late = 0.0;            // s, real time: the latest cycle start after its deadline
+    double slipped = 0.0;             // s, real time: how far the schedule slipped behind the wall clock
     double sim_time = 0.0;            // s
     double wall_time = 0.0;           // s
 };
