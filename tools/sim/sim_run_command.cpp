@@ -27,15 +27,17 @@ void usage(FILE* out) {
     std::fprintf(out,
                  "usage: parry-sim run [--cell CELL.toml] [--throws N] [--protocol sim|hardware] [--seed S]\n"
                  "                     [--lockstep] [--oracle-fifo PATH] [--report DIR] [--scripted]\n"
-                 "                     [--clock-shm /NAME] [--oracle-age S] [--lag S] [--gain K] [--bandwidth HZ]\n"
-                 "                     [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
+                 "                     [--clock-shm /NAME] [--oracle-age S] [--oracle-sight S] [--lag S] [--gain K]\n"
+                 "                     [--bandwidth HZ]"
+                  " [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
                  "  Acts as the robot controller on the cell's [egm] link (UDP client to parryd), launches N seeded\n"
                  "  throws, writes the oracle's `path` line of each to --oracle-fifo (parryd --observations) and\n"
                  "  prints one line per throw and a summary; --report DIR also writes DIR/throws.csv, DIR/summary.txt.\n"
                  "  --lockstep   no wall clock: each cycle waits for the reply to its EgmRobot (deterministic)\n"
                  "  --scripted   an in-process deterministic sensor instead of parryd (implies --lockstep)\n"
                  "  --clock-shm  publishes the simulated time in that POSIX shm page (include/parry/sim_clock.hpp)\n"
-                 "  --oracle-age T_d (s, default 0.05); --lag EGM control lag (s, default 0.016, >= 0.004);\n"
+                 "  --oracle-age T_d (s, default 0.05); --oracle-sight first sight after launch (s, default 0);\n"
+                 "  --lag EGM control lag (s, default 0.016, >= 0.004);\n"
                  "  --gain position gain k (1/s, default 5); --bandwidth low-pass (Hz, default 20)\n");
 }
 
@@ -120,10 +122,11 @@ int parse(int argc, char** argv, Options& o) {
             } else {
                 return bad(v, "want raw or filtering");
             }
-        } else if (a == "--oracle-age" || a == "--lag" || a == "--gain" || a == "--bandwidth") {
+        } else if (a == "--oracle-age" || a == "--oracle-sight" || a == "--lag" || a == "--gain" || a == "--bandwidth") {
             if ((v = value("a number")) == nullptr) return 2;
             if (!number(v, x) || x < 0.0) return bad(v, "want a number >= 0");
             if (a == "--oracle-age") o.run.oracle.age = x;
+            if (a == "--oracle-sight") o.run.oracle.sight_delay = x;
             if (a == "--lag") {
                 if (x < kEgmCycle - 1e-12) return bad(v, "the control lag is at least one EGM cycle (0.004 s)");
                 o.motion.lag = x;
