@@ -1,10 +1,11 @@
 // parry-sim: the simulated cell's tools, one subcommand each. To add one, write its function
-// (int name_command(int argc, char** argv), argv[0] = the subcommand) in its own file and add a
-// row to kCommands.
+// (int name_command(int argc, char** argv), argv[0] = the subcommand's name) in its own file and
+// add a row to kCommands.
 #include <cstdio>
 #include <cstring>
 
 #include "sim/camera_command.hpp"
+#include "sim/sim_commands.hpp"
 
 namespace {
 
@@ -15,7 +16,9 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
+    {"run", parry::sim::run_command, "throws balls at the simulated cell, acting as the robot controller over EGM"},
     {"camera", parry::sim::camera_command, "render a simulated throw with the stereo camera (recording / shm)"},
+    {"render", parry::sim::render_command, "renders one picture of the scene headless (PNG)"},
 };
 
 void usage(std::FILE* out) {
