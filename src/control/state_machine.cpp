@@ -75,7 +75,11 @@ StateMachine::StateMachine(const StateMachineConfig& config) : config_(config) {
 }
 
 bool StateMachine::motion_permitted() const {
-    const bool moving = state_ == State::kExecuting || state_ == State::kHold || state_ == State::kReturning;
+    // IDLE and TRACKING hold home (the arm is there, or still settling after a return: holding
+    // the measured position there would leave it stopped short of home); BOOT and FAULT hold
+    // wherever the arm is.
+    const bool moving = state_ == State::kExecuting || state_ == State::kHold || state_ == State::kReturning ||
+                        state_ == State::kIdle || state_ == State::kTracking;
     const bool egm_alive = egm_armed_ && egm_silent_ < config_.egm_silent_cycles;
     return moving && robot_ready_ && egm_alive;
 }

@@ -134,8 +134,9 @@ public:
     bool step(const CycleInputs& in);
 
     [[nodiscard]] State state() const { return state_; }
-    // Whether the streamer may command motion this cycle: a moving state (EXECUTING, HOLD,
-    // RETURNING), the robot ready (motors on, RAPID running, MCI running) and EGM alive.
+    // Whether the streamer may command motion this cycle: a streaming state (IDLE and TRACKING
+    // hold home; EXECUTING, HOLD, RETURNING move), the robot ready (motors on, RAPID running, MCI
+    // running) and EGM alive.
     [[nodiscard]] bool motion_permitted() const;
     [[nodiscard]] Cause fault_cause() const { return fault_cause_; }  // valid in FAULT
     // Why the last clear request was refused (the first fault condition still present).

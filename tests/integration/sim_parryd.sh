@@ -7,57 +7,18 @@
 #   * parryd committed intercepts from the oracle's lines and its setpoints moved the simulated arm;
 #   * the report folder holds one CSV row per throw.
 # Usage: tests/integration/sim_parryd.sh BUILD_DIR
-set -eu
 build=${1:-build}
-work=$(mktemp -d)
-parryd_pid=
-cleanup() {
-    [ -n "$parryd_pid" ] && kill "$parryd_pid" 2>/dev/null || true
-    rm -rf "$work"
-}
-trap cleanup EXIT
-pass=0
-check() {
-    desc=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else
-        echo "FAIL $desc"; echo "--- parry-sim"; cat "$work/sim.out" "$work/sim.err" 2>/dev/null
-        echo "--- parryd log (tail)"; tail -n 20 "$work/parryd.err" 2>/dev/null; exit 1; fi
-}
-wait_for() {
-    limit=$(( $1 * 20 ))
-    shift
-    n=0
-    until "$@" >/dev/null 2>&1; do
-        n=$((n + 1))
-        [ "$n" -ge "$limit" ] && return 1
-        sleep 0.05
-    done
-}
-ctl() { "$build/parryctl" --socket "$work/ctl.sock" "$@"; }
-status_value() { ctl status | awk -v k="$1" '$1 == k { print $2 }'; }
-free_port() {
-    python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])' 2>/dev/null ||
-        echo $(( 20000 + $$ % 20000 ))
-}
+. tests/integration/lib/parryd_env.sh
 
 throws=3
-port=$(free_port)
-sed "s|^urdf = .*|urdf = \"$(pwd)/board/robots/irb1600_6_12.urdf\"|" tests/cells/tiny.toml >"$work/cell.toml"
-printf '\n[egm]\nport = %s\nwatchdog_cycles = 25\n' "$port" >>"$work/cell.toml"
-"$build/parry-table" build "$work/cell.toml" -o "$work/tiny.parry" >/dev/null
-
+tiny_cell
 mkfifo "$work/obs"
-"$build/parryd" --cell "$work/cell.toml" --table "$work/tiny.parry" --observations "$work/obs" \
-    --socket "$work/ctl.sock" --dev >"$work/parryd.out" 2>"$work/parryd.err" &
-parryd_pid=$!
+start_parryd --observations "$work/obs" --dev
 check "parryd serves parryctl" wait_for 5 ctl status
 
-# The simulated controller is a hard real-time peer: SCHED_FIFO when allowed.
-rt=
-if command -v chrt >/dev/null 2>&1 && chrt -f 60 true 2>/dev/null; then rt="chrt -f 60"; fi
+# The simulated controller is a hard real-time peer: SCHED_FIFO when allowed ($rt_peer).
 sim_rc=0
-$rt "$build/parry-sim" run --cell "$work/cell.toml" --throws $throws --protocol sim --seed 3 \
+$rt_peer "$build/parry-sim" run --cell "$work/cell.toml" --throws $throws --protocol sim --seed 3 \
     --oracle-fifo "$work/obs" --report "$work/report" >"$work/sim.out" 2>"$work/sim.err" || sim_rc=$?
 cat "$work/sim.out"
 check "parry-sim run exits 0" test "$sim_rc" -eq 0

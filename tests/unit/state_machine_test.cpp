@@ -71,7 +71,7 @@ TEST(StateMachine, FullThrowCycleLogsEveryTransition) {
     EXPECT_TRUE(d.m.motion_permitted());
     in = d.base(); in.returned_home = true; d.step(in);
     EXPECT_EQ(d.m.state(), State::kIdle);
-    EXPECT_FALSE(d.m.motion_permitted());
+    EXPECT_TRUE(d.m.motion_permitted());  // IDLE holds home
     const auto log = drain(d.m);
     const Cause causes[] = {Cause::kBootComplete, Cause::kBallTracked, Cause::kThrowCommitted,
                             Cause::kTrajectoryDone, Cause::kHoldElapsed, Cause::kReturnedHome};
@@ -111,7 +111,7 @@ TEST(StateMachine, TimeBudgetFailuresSkipTheThrow) {
         EXPECT_EQ(d.m.state(), State::kIdle);
         EXPECT_EQ(d.m.last_transition().cause, c.cause) << cause_name(c.cause);
         EXPECT_TRUE(is_skip_cause(c.cause));
-        EXPECT_FALSE(d.m.motion_permitted());
+        EXPECT_TRUE(d.m.motion_permitted());  // back in IDLE: holding home
         if (c.cause == Cause::kSkipBudget) {
             EXPECT_NEAR(d.m.last_transition().detail, 0.46 - 0.47, 1e-12);
         }
@@ -292,7 +292,7 @@ TEST(StateMachine, MotionNeverPermittedWithoutMotorsRapidAndMci) {
             m.step(in);
             if (m.motion_permitted()) {
                 ASSERT_TRUE(in.robot.motors_on && in.robot.rapid_running && in.robot.mci_running);
-                ASSERT_TRUE(m.state() == State::kExecuting || m.state() == State::kHold || m.state() == State::kReturning);
+                ASSERT_TRUE(m.state() != State::kBoot && m.state() != State::kFault);
             }
             if (m.state() == State::kExecuting && m.last_transition().to == State::kExecuting &&
                 m.last_transition().time == in.now) {
