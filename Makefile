@@ -15,7 +15,9 @@ BUILD      ?= build
 CXX        := g++
 CELL       ?= board/sim/cell.toml
 TABLE      ?= $(BUILD)/tables/sim.parry
-DEMO_QUERIES ?= 20
+DEMO_THROWS ?= 20
+DEMO_PROTOCOL ?= hardware
+DEMO_SEED ?= 1
 
 # Packages this project needs, one Debian name each; `make deps` installs the missing ones.
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
@@ -94,7 +96,7 @@ help:
 	@echo "make            build every binary into $(BUILD)/"
 	@echo "make deps       install the missing Debian packages (apt-get, non-interactive)"
 	@echo "make test       build, then run every unit and integration test"
-	@echo "make demo       build the default table and answer sample projectile queries"
+	@echo "make demo       build the default table, run parryd against the simulated cell (parry-sim): DEMO_THROWS balls"
 	@echo "make bench      run the benchmarks (query, IK, table build throughput)"
 	@echo "make table      build $(TABLE) from $(CELL)"
 	@echo "make deploy     install parryd, the cell and its table: HOST=user@box or DESTDIR=DIR"
@@ -133,9 +135,9 @@ _deploy: $(TOOL_BINS) $(PARRYD)
 _test: _all
 	@tests/run-all.sh $(BUILD)
 
-_demo: $(TOOL_BINS) $(TABLE)
+_demo: $(TOOL_BINS) $(PARRYD) $(TABLE)
 	$(BUILD)/parry-table inspect $(TABLE) --png $(BUILD)/tables/sim-coverage.png --cell $(CELL)
-	$(BUILD)/parry-table sample $(TABLE) --throws $(DEMO_QUERIES) --seed 1
+	@sh board/sim/demo.sh $(BUILD) $(CELL) $(TABLE) $(DEMO_THROWS) $(DEMO_PROTOCOL) $(DEMO_SEED)
 
 # Shell benches (tests/bench/*.sh BUILD_DIR) measure whole processes, e.g. parryd's EGM latency.
 _bench: _all

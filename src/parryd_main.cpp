@@ -8,7 +8,8 @@
 //       mlockall, SCHED_FIFO + CPU affinity from [realtime]), then the threads —
 //         control    (RT, paced by EGM)   ControlModule::Run()
 //         CAN        (RT, 100 Hz)         CanModule::Run()          [when the bus is up]
-//         perception (RT, paced by input) PerceptionInput::Run()   [only with --observations]
+//         perception (RT, paced by input) PerceptionInput::Run() with --observations, else
+//                                         PerceptionModule::Run() on the [camera] frames
 //         logger     (non-RT)             LoggerModule::Run(): log lines, flight records, parryctl,
 //                                         table re-verification, systemd notifications
 //       until SIGINT/SIGTERM. In production mode ([realtime] mode, the default) missing real-time
@@ -30,6 +31,7 @@
 #include "daemon/control_module.hpp"
 #include "daemon/logger_module.hpp"
 #include "daemon/perception_input.hpp"
+#include "daemon/perception_module.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "parry/cell_config_toml.hpp"
@@ -197,6 +199,22 @@ int main(int argc, char** argv) {
         LoggerModule::line(LogLevel::kError, "observations: %s", why);
         return 1;
     }
+    // Without the test input, the camera of [camera]: a missing one refuses the start in
+    // production and leaves parryd without perception in development mode.
+    static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_shared);
+    bool camera = false;
+    if (observations == nullptr) {
+        camera = camera_perception.open(why, sizeof why);
+        if (!camera) {
+            if (!dev) {
+                LoggerModule::line(LogLevel::kError, "camera: %s (production mode: refusing to start)", why);
+                return 1;
+            }
+            LoggerModule::line(LogLevel::kWarning, "camera: %s: running without perception (development mode)", why);
+        } else {
+            logger.add_log(camera_perception.log());
+        }
+    }
     if (!logger.open_ctl(socket_path, why, sizeof why)) {
         if (!dev) {
             LoggerModule::line(LogLevel::kError, "%s (production mode: refusing to start)", why);
@@ -253,10 +271,14 @@ int main(int argc, char** argv) {
     if (!refuse && observations != nullptr)
         start(threads[3], &loop_body<parry::daemon::PerceptionInput>, &perception,
               parry::daemon::perception_thread_spec(rt));
+    if (!refuse && camera)
+        start(threads[3], &loop_body<parry::daemon::PerceptionModule>, &camera_perception,
+              parry::daemon::perception_thread_spec(rt));
     if (!refuse) {
         LoggerModule::line(LogLevel::kNotice, "running: control, %s, %s, logger threads; ctl socket %s%s",
                            can.is_open() ? "CAN" : "no CAN",
-                           observations != nullptr ? "perception (test input)" : "no perception", socket_path,
+                           observations != nullptr ? "perception (test input)" : camera ? "perception (camera)" : "no perception",
+                           socket_path,
                            dev ? " (development mode)" : "");
         (void)g_systemd.notify("READY=1");
         int received = 0;

@@ -237,7 +237,9 @@ void LoggerModule::serve_ctl() {
         shared_.cycle_work.summarize("cycle-work", response.timings[2]);
         shared_.query.summarize("table-query", response.timings[3]);
         shared_.handover.summarize("perception-handover", response.timings[4]);
-        response.timing_count = 5;
+        shared_.frame_processing.summarize("frame-processing", response.timings[5]);
+        shared_.fit.summarize("fit", response.timings[6]);
+        response.timing_count = 7;
         (void)::sendto(ctl_fd_, &response, sizeof response, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&peer),
                        peer_length);
     }

@@ -117,6 +117,8 @@ struct SharedStatus {
     TimingStat cycle_work;    // control: the cycle's computation (after the wait)
     TimingStat query;         // perception: one table query
     TimingStat handover;      // observation received → committed by the control thread
+    TimingStat frame_processing;  // perception: a stereo frame's detection
+    TimingStat fit;               // perception: fit, crossings and commit rule of one observation
     CanInputs can;
     // The logger thread's periodic re-verification of the mapped table (checksums of every
     // section): false once a check failed; the control thread faults on it.

@@ -1,0 +1,140 @@
+#include "daemon/perception_module.hpp"
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+
+namespace parry::daemon {
+
+namespace {
+constexpr double kFrameWait = 0.02;  // s, one next() at most: Run() returns to check `stop`
+constexpr double kTrackLost = 0.1;   // s without a detection and the track is dropped
+std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
+}  // namespace
+
+PerceptionModule::PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits,
+                                   SharedStatus& shared)
+    : cell_(cell), commits_(commits), shared_(shared), tunnels_(table), tracker_(cell.perception, tunnels_) {}
+
+bool PerceptionModule::open(char* why, std::size_t why_capacity) {
+    ErrorText error;
+    if (load_stereo_calibration(cell_.camera, calibration_, error) != CalibrationStatus::kOk) {
+        std::snprintf(why, why_capacity, "camera calibration: %s", error.c_str());
+        return false;
+    }
+    if (!detector_.init(cell_.camera, calibration_, cell_.ball_radius, error)) {
+        std::snprintf(why, why_capacity, "ball detector: %s", error.c_str());
+        return false;
+    }
+    source_ = camera::open_camera_source(cell_.camera, sources_, error);
+    if (source_ == nullptr) {
+        std::snprintf(why, why_capacity, "%s", error.c_str());
+        return false;
+    }
+    return true;
+}
+
+void PerceptionModule::note(LogLevel level, double now, const char* format, ...) {
+    LogRecord r;
+    r.kind = LogKind::kText;
+    r.level = level;
+    r.time = now;
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(r.text, sizeof r.text, format, args);
+    va_end(args);
+    (void)log_.try_push(r);
+}
+
+void PerceptionModule::lose_track(double now, const char* why) {
+    if (!tracking_) return;
+    tracking_ = false;
+    shared_.ball_tracked.store(false, std::memory_order_release);
+    const predict::InterceptPlan& plan = tracker_.plan();
+    note(LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s", why, plan.frames,
+         predict::track_status_name(plan.status), plan.tunnel_ever_changed ? ", tunnel changed after the commit" : "");
+}
+
+void PerceptionModule::Run() {
+    StereoFrameView frame;
+    const camera::CameraStatus status = source_->next(frame, kFrameWait);
+    const double now = monotonic_now();
+    if (status != camera::CameraStatus::kOk) {
+        if (status != camera::CameraStatus::kTimeout && status != last_status_) {
+            note(LogLevel::kError, now, "camera: %s: %s", camera::camera_status_name(status), source_->error().c_str());
+        }
+        last_status_ = status;
+        if (tracking_ && now - last_detection_ > kTrackLost) lose_track(now, "no frames");
+        if (status != camera::CameraStatus::kTimeout) {
+            const timespec pause{0, 10000000};  // a failed source: do not spin
+            ::nanosleep(&pause, nullptr);
+        }
+        return;
+    }
+    if (last_status_ != camera::CameraStatus::kOk) note(LogLevel::kNotice, now, "camera: frames again");
+    last_status_ = status;
+    if (cell_.camera.source == CameraSourceKind::kReplay && !clock_mapped_) {
+        clock_offset_ = now - frame.capture_time;  // replayed as if captured now
+        clock_mapped_ = true;
+    }
+    const double captured = frame.capture_time + clock_offset_;
+    shared_.perception_frame_time.store(captured, std::memory_order_release);
+
+    const detect::BallDetection d = detector_.detect(frame, tracking_ ? &last_position_ : nullptr);
+    const bool intact = source_->intact(frame);
+    source_->done(frame);
+    const double detected = monotonic_now();
+    shared_.frame_processing.record(to_ns(detected - now));
+    if (d.status != detect::DetectionStatus::kOk || !intact) {
+        if (tracking_ && captured - last_detection_ > kTrackLost) lose_track(detected, detect::detection_status_name(d.status));
+        return;
+    }
+    if (!tracking_) {
+        tracker_.reset();
+        tracking_ = true;
+        handed_over_ = false;
+        shared_.ball_tracked.store(true, std::memory_order_release);
+    }
+    last_detection_ = captured;
+    last_position_ = d.position_base;
+    fit::Observation observation;
+    observation.t = captured;
+    observation.p = d.position_base;
+    observation.covariance = d.covariance_base;
+    const predict::InterceptPlan& plan = tracker_.on_observation(observation);
+    const double fitted = monotonic_now();
+    shared_.fit.record(to_ns(fitted - detected));
+    if (plan.committed && !handed_over_) hand_over(plan, captured, now, fitted - now);
+}
+
+void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at,
+                                 double work_s) {
+    handed_over_ = true;
+    InterceptCommit c;
+    c.serial = ++serial_;
+    c.status = AnswerStatus::kTrajectory;
+    c.trajectory_id = plan.committed_trajectory_id;
+    c.outer_cell = plan.committed_outer_cell;
+    c.inner_cell = plan.committed_inner_cell;
+    c.observed_at = capture_time;
+    c.received_at = received_at;
+    // Path time from the observation, as the control thread's eq. (1) reads it.
+    c.ball_at_shield = plan.ball_at_shield_time - capture_time;
+    c.T_d = received_at - capture_time;
+    c.query_s = work_s;
+    shared_.ball_tracked.store(false, std::memory_order_release);  // the commit carries the track on
+    LogRecord r;
+    r.kind = LogKind::kPrediction;
+    r.level = LogLevel::kInfo;
+    r.time = received_at;
+    r.a = static_cast<std::uint8_t>(c.status);
+    r.u = c.serial;
+    r.x = c.ball_at_shield;
+    r.y = work_s;
+    std::snprintf(r.text, sizeof r.text, "camera fit: %d frames, %s commit, cells %d/%d trajectory %u", plan.frames,
+                  predict::commit_reason_name(plan.reason), c.outer_cell, c.inner_cell, c.trajectory_id);
+    (void)log_.try_push(r);
+    if (!commits_.try_push(c)) note(LogLevel::kWarning, received_at, "perception: commit ring full, intercept dropped");
+}
+
+}  // namespace parry::daemon

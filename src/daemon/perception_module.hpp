@@ -1,0 +1,66 @@
+#pragma once
+// The perception module, run by the perception thread (issue 4, wired into parryd): each Run()
+// takes the next stereo frame from the camera source [camera] names (waiting up to 20 ms), finds
+// the ball (BallDetector: a window around the previous detection while tracking, the full frame
+// on acquisition), feeds the observation to the InterceptTracker (drag Gauss-Newton fit, dome
+// crossings, commit rule) and, the first time the tracker commits, hands the control thread an
+// InterceptCommit through the SPSC ring. It publishes the newest frame's capture time and
+// whether a ball is tracked (the perception watchdog's inputs) and times frame processing and
+// the fit for `parryctl stats`.
+//
+// Clock: frames carry CLOCK_MONOTONIC capture times (V4L2 timestamps, the simulator's shm
+// frames); a paced recording is replayed as if captured now (its first frame's time is mapped
+// to the moment it is read), so T_d = received - captured holds for every source.
+// No allocation after open(), no file I/O in Run(); log lines go to an SPSC ring.
+#include <cstddef>
+#include <cstdint>
+
+#include "camera/open_camera.hpp"
+#include "daemon/shared.hpp"
+#include "detect/ball_detector.hpp"
+#include "parry/cell_config.hpp"
+#include "parry/stereo_calibration.hpp"
+#include "parry/table_loader.hpp"
+#include "predict/intercept_tracker.hpp"
+
+namespace parry::daemon {
+
+class PerceptionModule {
+public:
+    PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits, SharedStatus& shared);
+    PerceptionModule(const PerceptionModule&) = delete;
+    PerceptionModule& operator=(const PerceptionModule&) = delete;
+
+    // Calibration, detector buffers, camera source (init time). False with `why` naming the
+    // device, file or key.
+    [[nodiscard]] bool open(char* why, std::size_t why_capacity);
+    void Run();
+
+    [[nodiscard]] LogRing& log() { return log_; }
+
+private:
+    void note(LogLevel level, double now, const char* format, ...) __attribute__((format(printf, 4, 5)));
+    void lose_track(double now, const char* why);
+    void hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at, double work_s);
+
+    const CellConfig& cell_;
+    CommitRing& commits_;
+    SharedStatus& shared_;
+    LogRing log_;
+    camera::CameraSources sources_;
+    camera::CameraSource* source_ = nullptr;
+    StereoCalibration calibration_;
+    detect::BallDetector detector_;
+    predict::FlashedTunnels tunnels_;
+    predict::InterceptTracker tracker_;
+    double clock_offset_ = 0.0;  // added to a frame's capture time (replay: recording -> now)
+    bool clock_mapped_ = false;
+    bool tracking_ = false;
+    bool handed_over_ = false;
+    double last_detection_ = 0.0;
+    Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
+    camera::CameraStatus last_status_ = camera::CameraStatus::kOk;
+    std::uint32_t serial_ = 0;
+};
+
+}  // namespace parry::daemon
