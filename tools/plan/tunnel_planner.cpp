@@ -1,6 +1,7 @@
 #include "plan/tunnel_planner.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -31,12 +32,6 @@ JointVector distal_reach(const ArmGeometry& g, const CellConfig& cell) {
     return reach;
 }
 
-struct Candidate {
-    double duration = 0.0;
-    JointVector goal;
-    int target = 0;
-};
-
 struct Target {
     double centerline_distance = 0.0;
     Eigen::Vector3d plate_center;  // world, centre of the plate's front face
@@ -50,9 +45,13 @@ constexpr double kStayDuration = 0.004;  // s
 // Tunnels more oblique than this to the home plate are not worth the coverage check.
 constexpr double kMaxHomeTilt = 1.0;  // rad
 
-TunnelPlanner::TunnelPlanner(const CellSetup& cell) : cell_(cell) {
+TunnelPlanner::TunnelPlanner(const CellSetup& cell, const TunnelPlannerOptions& options) : cell_(cell), options_(options) {
     segment_settings_.reach = distal_reach(cell.geometry(), cell.config);
     segment_settings_.max_joint_step = cell.config.collision.max_joint_step;
+    if (options_.insat) {
+        insat_.emplace(cell.config.robot.limits, [this](const JointVector& q) { return clearance(q); }, segment_settings_,
+                       options_.insat_settings);
+    }
     const Eigen::Isometry3d T_world_tool0 = cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home);
     home_plate_axes_ = T_world_tool0.linear();
     home_plate_center_ = T_world_tool0.translation() + cell.config.shield.offset * home_plate_axes_.col(2);
@@ -150,7 +149,7 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
 
     const JointVector& home = config.robot.home;
     const Eigen::Isometry3d T_base_world = cell_.T_world_base.inverse();
-    std::vector<Candidate> candidates;
+    std::vector<GoalCandidate> candidates;
     IkSolutions solutions;
     for (std::size_t t = 0; t < targets.size(); ++t) {
         const Target& target = targets[t];
@@ -164,7 +163,7 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
             const int count = inverse_tool0(cell_.geometry(), config.robot.limits, T_base_world * T_world_tool0, solutions);
             result.ik_solutions += count;
             for (int s = 0; s < count; ++s) {
-                Candidate candidate;
+                GoalCandidate candidate;
                 candidate.goal = solutions.q[s];
                 candidate.duration = profiles_.fastest(candidate.goal - home, config.robot.limits).duration;
                 candidate.target = static_cast<int>(t);
@@ -177,14 +176,27 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
         return result;
     }
     // Ties broken by target then joint values, so the result never depends on sort internals.
-    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    std::sort(candidates.begin(), candidates.end(), [](const GoalCandidate& a, const GoalCandidate& b) {
         if (a.duration != b.duration) return a.duration < b.duration;
         if (a.target != b.target) return a.target < b.target;
         return std::lexicographical_compare(a.goal.data(), a.goal.data() + kJointCount, b.goal.data(),
                                             b.goal.data() + kJointCount);
     });
+    auto record = [&](const GoalCandidate& candidate, std::vector<JointVector> control_points, double duration) {
+        const Target& target = targets[static_cast<std::size_t>(candidate.target)];
+        TrajectoryData data;
+        data.degree = kProfileDegree;
+        data.control_points = std::move(control_points);
+        data.duration = duration;
+        data.block_time = duration;  // rest to rest: in place when it stops
+        data.centerline_distance = target.centerline_distance;
+        data.shield_position = target.plate_center;
+        data.shield_normal = target.plate_axes.col(2);
+        data.goal = candidate.goal;
+        result.trajectory = std::move(data);
+    };
     const ClearanceFunction clearance_at = [this](const JointVector& q) { return clearance(q); };
-    for (const Candidate& candidate : candidates) {
+    for (const GoalCandidate& candidate : candidates) {
         ++result.collision_checked;
         if (!check_segment(home, candidate.goal, clearance_at, segment_settings_).free) continue;
         if (candidate.duration > config.planner.max_duration) {
@@ -192,22 +204,58 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
             result.reason = static_cast<std::uint32_t>(table::Unreachable::kTooSlow);
             return result;
         }
-        const StraightTrajectory straight = straight_trajectory(home, candidate.goal, profiles_, config.robot.limits);
-        const Target& target = targets[static_cast<std::size_t>(candidate.target)];
-        TrajectoryData data;
-        data.degree = kProfileDegree;
-        data.control_points = straight.control_points;
-        data.duration = straight.duration;
-        data.block_time = straight.duration;  // rest to rest: in place when it stops
-        data.centerline_distance = target.centerline_distance;
-        data.shield_position = target.plate_center;
-        data.shield_normal = target.plate_axes.col(2);
-        data.goal = candidate.goal;
-        result.trajectory = std::move(data);
+        record(candidate, straight_trajectory(home, candidate.goal, profiles_, config.robot.limits).control_points,
+               candidate.duration);
         return result;
     }
-    result.reason = static_cast<std::uint32_t>(table::Unreachable::kAllColliding);
+    if (insat_) {
+        if (auto detour = plan_detour(candidates, result)) record(candidates[detour->second], std::move(detour->first.control_points), detour->first.duration);
+    }
+    if (!result.trajectory && result.reason == 0)
+        result.reason = static_cast<std::uint32_t>(table::Unreachable::kAllColliding);
     return result;
+}
+
+std::optional<std::pair<SplineTrajectory, std::size_t>> TunnelPlanner::plan_detour(std::vector<GoalCandidate>& candidates,
+                                                                                 TunnelPlan& result) const {
+    const auto started = std::chrono::steady_clock::now();
+    const JointVector& home = cell_.config.robot.home;
+    const JointLimits& limits = cell_.config.robot.limits;
+    // A goal that itself collides cannot be reached by any detour.
+    std::erase_if(candidates, [&](const GoalCandidate& candidate) {
+        return !(clearance(candidate.goal) >= segment_settings_.min_clearance);
+    });
+    for (GoalCandidate& candidate : candidates) candidate.duration = lower_bound_duration(candidate.goal - home, limits);
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const GoalCandidate& a, const GoalCandidate& b) { return a.duration < b.duration; });
+    std::optional<SplineTrajectory> best;
+    std::size_t best_candidate = 0;
+    std::vector<JointVector> tried;
+    for (std::size_t c = 0; c < candidates.size() && result.insat_plans < options_.insat_candidates; ++c) {
+        if (best && candidates[c].duration >= best->duration) break;
+        // The plate is square: rolls by quarter turns (J6 alone) sweep the same arm, so a goal
+        // differing from a tried one only in J6 teaches the search nothing new.
+        const auto same_arm = [&](const JointVector& q) { return (q.head<5>() - candidates[c].goal.head<5>()).norm() < 1e-6; };
+        if (std::any_of(tried.begin(), tried.end(), same_arm)) continue;
+        tried.push_back(candidates[c].goal);
+        const int expansions = std::min(insat_->settings().max_expansions, options_.insat_expansion_budget - result.insat_expansions);
+        if (expansions <= 0) break;
+        const InsatResult found = insat_->plan(home, candidates[c].goal, expansions);
+        ++result.insat_plans;
+        result.insat_expansions += found.stats.expansions;
+        if (found.trajectory && (!best || found.trajectory->duration < best->duration)) {
+            best = found.trajectory;
+            best_candidate = c;
+        }
+    }
+    result.insat_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (!best) return std::nullopt;
+    if (best->duration > cell_.config.planner.max_duration) {
+        result.reason = static_cast<std::uint32_t>(table::Unreachable::kTooSlow);
+        return std::nullopt;
+    }
+    result.insat_recovered = true;
+    return std::make_pair(std::move(*best), best_candidate);
 }
 
 }  // namespace parry::plan

@@ -6,11 +6,20 @@
 // one is kept, unless it is longer than planner.max_duration (then the tunnel is too slow).
 // Candidates are checked in order of duration, so the first free one is the answer and the rest
 // are never collision-checked.
+//
+// When every straight candidate collides (the tunnels behind an obstacle), INSAT
+// (insat_planner.hpp) plans detours to the colliding candidates in order of their time-optimal
+// lower bound, up to insat_candidates of them within insat_expansion_budget, stopping early once a found trajectory is no
+// longer than the next candidate's lower bound (no later one can beat it); the least-time one
+// is kept.
 #include <cstdint>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "cell/cell_setup.hpp"
 #include "domes/tunnel_coverage.hpp"
+#include "plan/insat_planner.hpp"
 #include "plan/rest_to_rest_profile.hpp"
 #include "plan/straight_line_planner.hpp"
 #include "table/table_file.hpp"
@@ -26,26 +35,51 @@ struct TunnelPlan {
     int covering_targets = 0;
     int ik_solutions = 0;
     int collision_checked = 0;
+    bool insat_recovered = false;  // the trajectory is an INSAT detour
+    int insat_plans = 0;           // INSAT searches run (0: not needed or disabled)
+    int insat_expansions = 0;
+    double insat_time = 0.0;       // s, wall time of those searches (reporting only)
+};
+
+// One goal configuration for a tunnel: an IK solution of one target pose.
+struct GoalCandidate {
+    double duration = 0.0;  // s, planner v1's (or, for INSAT's order, the lower bound)
+    JointVector goal;
+    int target = 0;         // index of the target pose along the centerline
+};
+
+struct TunnelPlannerOptions {
+    bool insat = true;
+    int insat_candidates = 4;
+    int insat_expansion_budget = 100;  // per tunnel, over all its candidates
+    InsatSettings insat_settings;
 };
 
 class TunnelPlanner {
 public:
-    explicit TunnelPlanner(const CellSetup& cell);
+    explicit TunnelPlanner(const CellSetup& cell, const TunnelPlannerOptions& options = {});
 
     [[nodiscard]] TunnelPlan plan(std::int32_t outer_cell, std::int32_t inner_cell) const;
 
     // The clearance of the robot and shield at q (0 in collision), in metres.
     [[nodiscard]] double clearance(const JointVector& q) const;
+    [[nodiscard]] const SegmentCheckSettings& segment_settings() const { return segment_settings_; }
 
 private:
     // A tunnel the shield covers without moving gets a trajectory that stays at home.
     [[nodiscard]] bool home_covers(const domes::CoverageQuery& tunnel_query) const;
     [[nodiscard]] TrajectoryData stay_at_home() const;
+    // INSAT detours to the (colliding) candidates; sorts them by lower bound. Returns the
+    // least-time one found and its candidate index.
+    [[nodiscard]] std::optional<std::pair<SplineTrajectory, std::size_t>> plan_detour(std::vector<GoalCandidate>& candidates,
+                                                                                    TunnelPlan& result) const;
     [[nodiscard]] bool plate_clear_of_inner_dome(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes) const;
 
     const CellSetup& cell_;
+    TunnelPlannerOptions options_;
     RestToRestProfiles profiles_;
     SegmentCheckSettings segment_settings_;
+    std::optional<InsatPlanner> insat_;
     Eigen::Vector3d home_plate_center_ = Eigen::Vector3d::Zero();  // world, front face
     Eigen::Matrix3d home_plate_axes_ = Eigen::Matrix3d::Identity();  // world: u, v, normal
     bool home_plate_clear_ = false;  // the home plate is a ball's width outside D_i
