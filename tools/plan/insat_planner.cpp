@@ -1,6 +1,7 @@
 #include "plan/insat_planner.hpp"
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <queue>
@@ -62,8 +63,14 @@ InsatPlanner::InsatPlanner(const JointLimits& limits, ClearanceFunction clearanc
     }
 }
 
-InsatResult InsatPlanner::plan(const JointVector& start, const JointVector& goal, int max_expansions) const {
+InsatResult InsatPlanner::plan(const JointVector& start, const JointVector& goal, int max_expansions,
+                               double time_budget) const {
     InsatResult result;
+    const auto started = std::chrono::steady_clock::now();
+    auto out_of_time = [&] {
+        return std::isfinite(time_budget) &&
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > time_budget;
+    };
     const int budget = max_expansions >= 0 ? max_expansions : settings_.max_expansions;
     const double w = settings_.trajopt.path_length_weight;
     auto heuristic = [&](const JointVector& q) {
@@ -95,7 +102,7 @@ InsatResult InsatPlanner::plan(const JointVector& start, const JointVector& goal
     index[key_of(start)] = 0;
     open.push({heuristic(start), 0});
 
-    while (!open.empty() && result.stats.expansions < budget) {
+    while (!open.empty() && result.stats.expansions < budget && !out_of_time()) {
         const OpenEntry top = open.top();
         open.pop();
         Node& current = nodes[static_cast<std::size_t>(top.node)];

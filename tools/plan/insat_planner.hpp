@@ -23,6 +23,7 @@
 //
 // Deterministic: no clocks, no threads; ties broken by node creation order. The work budget is
 // a count of expansions, so a result never depends on machine speed.
+#include <limits>
 #include <optional>
 
 #include "plan/insat_trajopt.hpp"
@@ -56,8 +57,10 @@ public:
     InsatPlanner(const JointLimits& limits, ClearanceFunction clearance, const SegmentCheckSettings& check,
                  const InsatSettings& settings = {});
 
-    // max_expansions < 0: settings().max_expansions.
-    [[nodiscard]] InsatResult plan(const JointVector& start, const JointVector& goal, int max_expansions = -1) const;
+    // max_expansions < 0: settings().max_expansions. time_budget (s) is for online use only:
+    // a finite budget makes the result depend on machine speed.
+    [[nodiscard]] InsatResult plan(const JointVector& start, const JointVector& goal, int max_expansions = -1,
+                                   double time_budget = std::numeric_limits<double>::infinity()) const;
 
     [[nodiscard]] const InsatSettings& settings() const { return settings_; }
     // Lattice successors of q within the joint limits (the 20 primitives), for ePA*SE.

@@ -32,11 +32,6 @@ JointVector distal_reach(const ArmGeometry& g, const CellConfig& cell) {
     return reach;
 }
 
-struct Target {
-    double centerline_distance = 0.0;
-    Eigen::Vector3d plate_center;  // world, centre of the plate's front face
-    Eigen::Matrix3d plate_axes;    // world: columns u, v, normal (toward the thrower)
-};
 
 }  // namespace
 
@@ -101,8 +96,9 @@ double TunnelPlanner::clearance(const JointVector& q) const {
     return cell_.collision->clearance_arm(frames);
 }
 
-TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell) const {
-    TunnelPlan result;
+TunnelGoals TunnelPlanner::goals(std::int32_t outer_cell, std::int32_t inner_cell) const {
+    TunnelGoals goals;
+    TunnelGoals& result = goals;
     const CellConfig& config = cell_.config;
     if (domes::tunnel_openness(cell_.outer, cell_.inner, outer_cell, inner_cell).pinched()) {
         result.reason = static_cast<std::uint32_t>(table::Unreachable::kPinched);
@@ -120,18 +116,17 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
     coverage.angle_tolerance = config.planner.pose_tolerance_angle;
     if (home_plate_clear_ && home_covers(coverage)) {
         result.covered_at_home = true;
-        result.trajectory = stay_at_home();
         return result;
     }
 
     const int target_count = config.domes.targets_per_tunnel;
-    std::vector<Target> targets;
+    std::vector<GoalTarget>& targets = goals.targets;
     for (int k = 0; k < target_count; ++k) {
         const double distance = tunnel.length * (k + 1) / (target_count + 1);
         coverage.plate_center = tunnel.outer_center + distance * tunnel.axis;
         const domes::CoverageResult covered = domes::tunnel_coverage(coverage);
         if (!covered.covered) continue;
-        Target target;
+        GoalTarget target;
         target.centerline_distance = distance;
         target.plate_center = coverage.plate_center;
         target.plate_axes.col(0) = covered.plate_u;
@@ -149,10 +144,10 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
 
     const JointVector& home = config.robot.home;
     const Eigen::Isometry3d T_base_world = cell_.T_world_base.inverse();
-    std::vector<GoalCandidate> candidates;
+    std::vector<GoalCandidate>& candidates = goals.candidates;
     IkSolutions solutions;
     for (std::size_t t = 0; t < targets.size(); ++t) {
-        const Target& target = targets[t];
+        const GoalTarget& target = goals.targets[t];
         for (int roll = 0; roll < kEquivalentRolls; ++roll) {
             // tool0 z is the plate normal; the plate's front face is `offset` out along it.
             const Eigen::Matrix3d R_world_tool0 =
@@ -182,8 +177,28 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
         return std::lexicographical_compare(a.goal.data(), a.goal.data() + kJointCount, b.goal.data(),
                                             b.goal.data() + kJointCount);
     });
+    return goals;
+}
+
+TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell) const {
+    TunnelPlan result;
+    TunnelGoals goals = this->goals(outer_cell, inner_cell);
+    result.covered_at_home = goals.covered_at_home;
+    result.covering_targets = goals.covering_targets;
+    result.ik_solutions = goals.ik_solutions;
+    if (goals.covered_at_home) {
+        result.trajectory = stay_at_home();
+        return result;
+    }
+    if (goals.reason != 0) {
+        result.reason = goals.reason;
+        return result;
+    }
+    const CellConfig& config = cell_.config;
+    const JointVector& home = config.robot.home;
+    std::vector<GoalCandidate>& candidates = goals.candidates;
     auto record = [&](const GoalCandidate& candidate, std::vector<JointVector> control_points, double duration) {
-        const Target& target = targets[static_cast<std::size_t>(candidate.target)];
+        const GoalTarget& target = goals.targets[static_cast<std::size_t>(candidate.target)];
         TrajectoryData data;
         data.degree = kProfileDegree;
         data.control_points = std::move(control_points);

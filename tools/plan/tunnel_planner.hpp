@@ -48,10 +48,28 @@ struct GoalCandidate {
     int target = 0;         // index of the target pose along the centerline
 };
 
+// A shield pose along the centerline that covers the tunnel.
+struct GoalTarget {
+    double centerline_distance = 0.0;
+    Eigen::Vector3d plate_center = Eigen::Vector3d::Zero();    // world, centre of the plate's front face
+    Eigen::Matrix3d plate_axes = Eigen::Matrix3d::Identity();  // world: columns u, v, normal (toward the thrower)
+};
+
+// Everything a planner needs to serve one tunnel: its covering targets and their IK solutions.
+// Online planners get exactly these goals, in the same order as the table builder.
+struct TunnelGoals {
+    std::uint32_t reason = 0;  // nonzero: pinched, not covered or no IK (table::Unreachable)
+    bool covered_at_home = false;  // the shield at home blocks it: nothing to plan
+    int covering_targets = 0;
+    int ik_solutions = 0;
+    std::vector<GoalTarget> targets;
+    std::vector<GoalCandidate> candidates;  // by planner v1's duration, shortest first
+};
+
 struct TunnelPlannerOptions {
     bool insat = true;
     int insat_candidates = 4;
-    int insat_expansion_budget = 100;  // per tunnel, over all its candidates
+    int insat_expansion_budget = 80;  // per tunnel, over all its candidates
     InsatSettings insat_settings;
 };
 
@@ -60,6 +78,7 @@ public:
     explicit TunnelPlanner(const CellSetup& cell, const TunnelPlannerOptions& options = {});
 
     [[nodiscard]] TunnelPlan plan(std::int32_t outer_cell, std::int32_t inner_cell) const;
+    [[nodiscard]] TunnelGoals goals(std::int32_t outer_cell, std::int32_t inner_cell) const;
 
     // The clearance of the robot and shield at q (0 in collision), in metres.
     [[nodiscard]] double clearance(const JointVector& q) const;

@@ -1,6 +1,6 @@
 // parry-table: build, merge, inspect and query the tunnel -> trajectory table.
 //
-//   parry-table build CELL.toml -o OUT [--shard K/N] [--jobs J]
+//   parry-table build CELL.toml -o OUT [--shard K/N] [--jobs J] [--insat on|off]
 //   parry-table merge -o OUT PART...
 //   parry-table inspect FILE [--png OUT] [--cell CELL.toml]
 //   parry-table query FILE --p0 X,Y,Z --v0 VX,VY,VZ [--frame base|world] [--cell CELL.toml]
@@ -34,7 +34,7 @@ int usage(const char* problem) {
     if (problem != nullptr) std::fprintf(stderr, "parry-table: %s\n", problem);
     std::fprintf(stderr,
                  "usage:\n"
-                 "  parry-table build CELL.toml -o OUT [--shard K/N] [--jobs J]\n"
+                 "  parry-table build CELL.toml -o OUT [--shard K/N] [--jobs J] [--insat on|off]\n"
                  "  parry-table merge -o OUT PART...\n"
                  "  parry-table inspect FILE [--png OUT] [--cell CELL.toml]\n"
                  "  parry-table query FILE --p0 X,Y,Z --v0 VX,VY,VZ [--frame base|world] [--cell CELL.toml]\n"
@@ -122,6 +122,13 @@ int command_build(const Args& args) {
         options.shard_count = n;
     }
     if (const auto jobs = args.get("--jobs")) options.jobs = std::atoi(jobs->c_str());
+    if (const auto insat = args.get("--insat")) {
+        if (*insat != "on" && *insat != "off") {
+            std::fprintf(stderr, "parry-table: --insat '%s' must be on or off\n", insat->c_str());
+            return 2;
+        }
+        options.insat = *insat == "on";
+    }
     const bool terminal = isatty(STDERR_FILENO) != 0;
     options.progress = [terminal](const parry::BuildProgress& p) { print_progress(p, terminal); };
 
@@ -155,6 +162,13 @@ int command_build(const Args& args) {
     std::printf("  wall time      %.1f s (%.0f tunnels/s, %zu candidates collision-checked)\n", summary.wall_time,
                 summary.wall_time > 0 ? static_cast<double>(summary.tunnels) / summary.wall_time : 0.0,
                 summary.collision_checked);
+    if (summary.insat_tunnels > 0) {
+        const double n = static_cast<double>(summary.insat_tunnels);
+        std::printf("  INSAT          ran on %zu all-colliding tunnels: %zu recovered, %zu too slow; "
+                    "%.1f expansions and %.3f s per tunnel (max %.3f s)\n",
+                    summary.insat_tunnels, summary.insat_recovered, summary.insat_too_slow,
+                    static_cast<double>(summary.insat_expansions) / n, summary.insat_time_total / n, summary.insat_time_max);
+    }
     return 0;
 }
 
@@ -377,7 +391,7 @@ int main(int argc, char** argv) {
     Args args;
     std::string error;
     std::vector<std::string> known;
-    if (command == "build") known = {"-o", "--shard", "--jobs"};
+    if (command == "build") known = {"-o", "--shard", "--jobs", "--insat"};
     else if (command == "merge") known = {"-o"};
     else if (command == "inspect") known = {"--png", "--cell"};
     else if (command == "query") known = {"--p0", "--v0", "--frame", "--cell"};

@@ -13,7 +13,10 @@ namespace parry {
 bool build_table(const CellSetup& cell, const BuildOptions& options, TableContent& out, BuildSummary& summary,
                  std::string& error) {
     const auto start = std::chrono::steady_clock::now();
-    const plan::TunnelPlanner planner(cell);
+    plan::TunnelPlannerOptions planner_options;
+    planner_options.insat = options.insat;
+    planner_options.insat_expansion_budget = options.insat_expansion_budget;
+    const plan::TunnelPlanner planner(cell, planner_options);
     if (planner.clearance(cell.config.robot.home) <= 0.0) {
         Eigen::Isometry3d frames[kArmFrameCount];
         forward_links(cell.geometry(), cell.config.robot.home, frames);
@@ -72,6 +75,14 @@ bool build_table(const CellSetup& cell, const BuildOptions& options, TableConten
         plan::TunnelPlan& plan = plans[k];
         summary.collision_checked += static_cast<std::size_t>(plan.collision_checked);
         summary.covered_at_home += plan.covered_at_home ? 1u : 0u;
+        if (plan.insat_plans > 0) {
+            ++summary.insat_tunnels;
+            summary.insat_recovered += plan.insat_recovered ? 1u : 0u;
+            summary.insat_too_slow += plan.reason == static_cast<std::uint32_t>(table::Unreachable::kTooSlow) ? 1u : 0u;
+            summary.insat_expansions += static_cast<std::size_t>(plan.insat_expansions);
+            summary.insat_time_total += plan.insat_time;
+            summary.insat_time_max = std::max(summary.insat_time_max, plan.insat_time);
+        }
         if (plan.trajectory) {
             const double d = plan.trajectory->duration;
             summary.min_duration = summary.feasible == 0 ? d : std::min(summary.min_duration, d);

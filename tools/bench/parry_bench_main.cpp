@@ -1,0 +1,38 @@
+// parry-bench: measurements that compare parry with the paper's baselines.
+//
+//   parry-bench planners [--throws N] [--protocol sim|hardware] [--seed S] [--out DIR] [--table FILE] [--cell CELL.toml]
+//
+// A trivial dispatcher: each subcommand lives in its own files.
+#include <cstdio>
+#include <cstring>
+
+#include "bench/planner_bench.hpp"
+
+namespace {
+
+struct Subcommand {
+    const char* name;
+    int (*run)(int argc, char** argv);  // argv[0] is the subcommand
+    const char* usage;
+};
+
+constexpr Subcommand kSubcommands[] = {
+    {"planners", parry::bench::run_planner_bench, parry::bench::kPlannerBenchUsage},
+};
+
+int usage() {
+    std::fprintf(stderr, "usage:\n");
+    for (const Subcommand& s : kSubcommands) std::fprintf(stderr, "  parry-bench %s\n", s.usage);
+    return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2) return usage();
+    for (const Subcommand& s : kSubcommands) {
+        if (std::strcmp(argv[1], s.name) == 0) return s.run(argc - 1, argv + 1);
+    }
+    std::fprintf(stderr, "parry-bench: unknown subcommand '%s'\n", argv[1]);
+    return usage();
+}

@@ -1,0 +1,319 @@
+#include "bench/planner_bench.hpp"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cell/cell_setup.hpp"
+#include "parry/kinematics.hpp"
+#include "parry/table_loader.hpp"
+#include "parry/table_query.hpp"
+#include "plan/baselines/rrt_connect.hpp"
+#include "plan/baselines/toppra.hpp"
+#include "plan/insat_planner.hpp"
+#include "plan/spline_check.hpp"
+#include "plan/tunnel_planner.hpp"
+#include "table/sample_throws.hpp"
+
+namespace parry::bench {
+namespace {
+
+constexpr double kOnlineBudget = 2.0;  // s, the paper's budget for online planners
+// Hardware protocol: the paper's perception time and system overhead come off the flight time.
+constexpr double kHardwarePerception = 0.0829;  // s
+constexpr double kHardwareOverhead = 0.050;     // s
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+struct Options {
+    int throws = 200;
+    std::string protocol = "sim";
+    std::uint64_t seed = 1;
+    std::string out;
+    std::string table = "build/tables/sim.parry";
+    std::string cell = "board/sim/cell.toml";
+};
+
+// What a planner hands back for one throw.
+struct Plan {
+    bool found = false;
+    double query = 0.0;      // s
+    double execution = 0.0;  // s
+    JointVector final_q = JointVector::Zero();
+};
+
+struct Outcome {
+    bool found = false, blocked = false, blocked_zero_query = false;
+    double query = 0.0, execution = 0.0;
+};
+
+struct Column {
+    std::string name;
+    std::string paper_found, paper_blocked, paper_query, paper_execution;
+    std::function<Plan(const BallisticPath&, const plan::TunnelGoals&)> planner;
+    std::vector<Outcome> outcomes;
+};
+
+struct Stats {
+    double mean = 0.0, sd = 0.0, max = 0.0;
+};
+Stats stats_of(const std::vector<double>& v) {
+    Stats s;
+    if (v.empty()) return s;
+    for (double x : v) s.mean += x;
+    s.mean /= static_cast<double>(v.size());
+    for (double x : v) {
+        s.sd += (x - s.mean) * (x - s.mean);
+        s.max = std::max(s.max, x);
+    }
+    s.sd = std::sqrt(s.sd / static_cast<double>(v.size()));
+    return s;
+}
+
+bool parse(int argc, char** argv, Options& o) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (i + 1 >= argc) {
+            std::fprintf(stderr, "parry-bench planners: %s needs a value\n", arg.c_str());
+            return false;
+        }
+        const std::string value = argv[++i];
+        if (arg == "--throws") o.throws = std::atoi(value.c_str());
+        else if (arg == "--protocol") o.protocol = value;
+        else if (arg == "--seed") o.seed = std::strtoull(value.c_str(), nullptr, 10);
+        else if (arg == "--out") o.out = value;
+        else if (arg == "--table") o.table = value;
+        else if (arg == "--cell") o.cell = value;
+        else {
+            std::fprintf(stderr, "parry-bench planners: unknown option %s\n", arg.c_str());
+            return false;
+        }
+    }
+    if (o.protocol != "sim" && o.protocol != "hardware") {
+        std::fprintf(stderr, "parry-bench planners: --protocol '%s' must be sim or hardware\n", o.protocol.c_str());
+        return false;
+    }
+    if (o.throws <= 0) {
+        std::fprintf(stderr, "parry-bench planners: --throws must be positive\n");
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+int run_planner_bench(int argc, char** argv) {
+    Options options;
+    if (!parse(argc, argv, options)) return 2;
+    CellSetup cell;
+    std::string error;
+    if (!load_cell_setup(options.cell, cell, error)) {
+        std::fprintf(stderr, "parry-bench: %s\n", error.c_str());
+        return 1;
+    }
+    TableView view;
+    ErrorText load_error;
+    if (view.open(options.table.c_str(), cell.cell_hash, load_error) != LoadStatus::kOk) {
+        std::fprintf(stderr, "parry-bench: %s: %s (build it with `make table`)\n", options.table.c_str(), load_error.c_str());
+        return 1;
+    }
+    const TableQuery query(view);
+    plan::TunnelPlannerOptions goal_options;
+    goal_options.insat = false;  // only its goals are used here
+    const plan::TunnelPlanner tunnels(cell, goal_options);
+    const plan::ClearanceFunction clearance = [&](const JointVector& q) { return tunnels.clearance(q); };
+    const plan::SegmentCheckSettings& check = tunnels.segment_settings();
+    const JointLimits& limits = cell.limits();
+    const JointVector home = cell.config.robot.home;
+    plan::RrtConnectPlanner::seed(static_cast<std::uint32_t>(options.seed));
+    const plan::RrtConnectPlanner rrt(limits, clearance, check);
+    const plan::TrajectoryOptimizer fitter(limits);
+    const plan::InsatPlanner insat(limits, clearance, check);
+
+    const bool hardware = options.protocol == "hardware";
+    ThrowDistribution distribution;
+    if (hardware) {  // about 350 ms from first sight to impact
+        distribution.min_distance = 6.0;
+        distribution.max_distance = 8.0;
+        distribution.min_speed = 17.0;
+        distribution.max_speed = 23.0;
+    } else {  // the paper's simulation: 6-12 m, ~1.07 s mean flight
+        distribution.min_distance = 6.0;
+        distribution.max_distance = 12.0;
+        distribution.min_speed = 6.0;
+        distribution.max_speed = 12.0;
+    }
+    const double overhead = hardware ? kHardwarePerception + kHardwareOverhead : 0.0;
+
+    // Online planners: the tunnel's goals in order of their time-optimal lower bound, the first
+    // success within the budget wins.
+    auto online = [&](const plan::TunnelGoals& goals, const std::function<std::optional<double>(const JointVector&, double)>& attempt) {
+        Plan p;
+        const auto started = Clock::now();
+        if (goals.covered_at_home) {
+            p.found = true;
+            p.final_q = home;
+            p.query = seconds_since(started);
+            return p;
+        }
+        std::vector<plan::GoalCandidate> order = goals.candidates;
+        for (auto& c : order) c.duration = plan::lower_bound_duration(c.goal - home, limits);
+        std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.duration < b.duration; });
+        for (const auto& c : order) {
+            const double left = kOnlineBudget - seconds_since(started);
+            if (left <= 0.0) break;
+            if (const auto duration = attempt(c.goal, left)) {
+                p.found = true;
+                p.execution = *duration;
+                p.final_q = c.goal;
+                break;
+            }
+        }
+        p.query = seconds_since(started);
+        return p;
+    };
+    auto rrt_full = [&](const JointVector& goal, double budget) -> std::optional<double> {
+        const plan::GeometricPlan g = rrt.plan(home, goal, budget, true);
+        if (!g.solved) return std::nullopt;
+        plan::TimedPath timed = plan::parameterise_spline(g.path, limits);
+        bool free = timed.ok();
+        for (std::size_t i = 1; free && i < timed.q.size(); ++i) free = plan::check_segment(timed.q[i - 1], timed.q[i], clearance, check).free;
+        if (!free) timed = plan::parameterise_polyline(g.path, limits);  // follows the certified path exactly
+        if (!timed.ok()) return std::nullopt;
+        return timed.duration();
+    };
+    auto rrt_paper = [&](const JointVector& goal, double budget) -> std::optional<double> {
+        const plan::GeometricPlan g = rrt.plan(home, goal, budget, false);
+        if (!g.solved) return std::nullopt;
+        const auto fitted = fitter.optimize(g.path, nullptr);
+        for (const auto& s : fitted.iterates) {
+            if (plan::check_spline(s, clearance, check).free) return s.duration;
+        }
+        return std::nullopt;
+    };
+    auto insat_online = [&](const JointVector& goal, double budget) -> std::optional<double> {
+        const auto r = insat.plan(home, goal, 1 << 20, budget);
+        if (!r.trajectory) return std::nullopt;
+        return r.trajectory->duration;
+    };
+
+    std::vector<Column> columns;
+    columns.push_back({"ours (table)", "70.33 %", "68.9 %", "0.109 ± 0.033", "0.31 ± 0.2",
+                       [&](const BallisticPath& path, const plan::TunnelGoals&) {
+                           Plan p;
+                           constexpr int kRepeats = 200;  // one query is close to the clock's resolution
+                           TableAnswer a;
+                           const auto started = Clock::now();
+                           for (int r = 0; r < kRepeats; ++r) a = query.query_world(path);
+                           p.query = seconds_since(started) / kRepeats;
+                           p.found = a.status == AnswerStatus::kTrajectory;
+                           if (p.found) {
+                               p.execution = a.trajectory->duration;
+                               for (int j = 0; j < kJointCount; ++j) p.final_q[j] = a.trajectory->goal[j];
+                           }
+                           return p;
+                       }, {}});
+    columns.push_back({"RRT-Connect + simplifier + TOPP-RA", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
+                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_full); }, {}});
+    columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
+                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_paper); }, {}});
+    columns.push_back({"online INSAT (no table)", "-", "-", "-", "-",
+                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, insat_online); }, {}});
+
+    // Throws that cross both domes (the paper verified each of its 200 does).
+    std::vector<SampleThrow> throws;
+    std::vector<TableAnswer> answers;
+    for (std::uint64_t batch = 0; static_cast<int>(throws.size()) < options.throws && batch < 100; ++batch) {
+        for (const SampleThrow& t : sample_throws(cell.inner, distribution, options.throws, options.seed * 1000 + batch)) {
+            if (static_cast<int>(throws.size()) >= options.throws) break;
+            const TableAnswer a = query.query_world(t.path);
+            if (a.location.status != LocateStatus::kFound) continue;
+            throws.push_back(t);
+            answers.push_back(a);
+        }
+    }
+    const double half_side = 0.5 * cell.config.shield.side;
+    double flight_sum = 0.0;
+    for (std::size_t k = 0; k < throws.size(); ++k) {
+        const TableAnswer& a = answers[k];
+        flight_sum += a.location.inner.time;
+        const plan::TunnelGoals goals = tunnels.goals(a.location.outer_cell, a.location.inner_cell);
+        for (Column& column : columns) {
+            const Plan p = column.planner(throws[k].path, goals);
+            Outcome o;
+            o.found = p.found;
+            o.query = p.query;
+            o.execution = p.execution;
+            if (p.found) {
+                const Eigen::Isometry3d T_world_tool0 = cell.T_world_base * forward_tool0(cell.geometry(), p.final_q);
+                const Eigen::Vector3d normal = T_world_tool0.linear().col(2);
+                const Eigen::Vector3d center = T_world_tool0.translation() + cell.config.shield.offset * normal;
+                const double t = plane_crossing_time(throws[k].path, center, normal, 0.0);
+                bool stops = std::isfinite(t) && t <= a.location.inner.time + 1e-9;
+                if (stops) {
+                    const Eigen::Vector3d d = throws[k].path.position(t) - center;
+                    stops = std::abs(d.dot(T_world_tool0.linear().col(0))) <= half_side &&
+                            std::abs(d.dot(T_world_tool0.linear().col(1))) <= half_side;
+                }
+                o.blocked_zero_query = stops && overhead + p.execution < t;
+                o.blocked = stops && overhead + p.query + p.execution < t;
+            }
+            column.outcomes.push_back(o);
+        }
+        if ((k + 1) % 20 == 0) std::fprintf(stderr, "  %zu/%zu throws\n", k + 1, throws.size());
+    }
+
+    const double n = static_cast<double>(throws.size());
+    std::string md;
+    char line[1024];
+    std::snprintf(line, sizeof line,
+                  "# Table I — %s protocol, %zu throws (seed %llu), mean time to D_i %.3f s, online budget %.1f s%s\n\n",
+                  options.protocol.c_str(), throws.size(), static_cast<unsigned long long>(options.seed), flight_sum / n,
+                  kOnlineBudget, hardware ? ", perception 82.9 ms + overhead 50 ms subtracted" : "");
+    md += line;
+    md += "| planner | finds a solution | successfully blocks | blocks, zero query time | query time (ms) mean ± sd (max) | execution time (s) mean ± sd | paper: found / blocks / query ms / execution s |\n";
+    md += "|---|---|---|---|---|---|---|\n";
+    std::string csv = "planner,throw,found,blocked,blocked_zero_query,query_s,execution_s\n";
+    for (const Column& column : columns) {
+        int found = 0, blocked = 0, zero = 0;
+        std::vector<double> queries, executions;
+        for (std::size_t k = 0; k < column.outcomes.size(); ++k) {
+            const Outcome& o = column.outcomes[k];
+            found += o.found;
+            blocked += o.blocked;
+            zero += o.blocked_zero_query;
+            queries.push_back(o.query * 1e3);
+            if (o.found) executions.push_back(o.execution);
+            std::snprintf(line, sizeof line, "\"%s\",%zu,%d,%d,%d,%.9f,%.6f\n", column.name.c_str(), k, o.found, o.blocked,
+                          o.blocked_zero_query, o.query, o.execution);
+            csv += line;
+        }
+        const Stats q = stats_of(queries), e = stats_of(executions);
+        std::snprintf(line, sizeof line, "| %s | %.2f %% | %.2f %% | %.2f %% | %.4f ± %.4f (%.4f) | %.3f ± %.3f | %s / %s / %s / %s |\n",
+                      column.name.c_str(), 100.0 * found / n, 100.0 * blocked / n, 100.0 * zero / n, q.mean, q.sd, q.max,
+                      e.mean, e.sd, column.paper_found.c_str(), column.paper_blocked.c_str(), column.paper_query.c_str(),
+                      column.paper_execution.c_str());
+        md += line;
+    }
+    std::printf("%s", md.c_str());
+    if (!options.out.empty()) {
+        mkdir(options.out.c_str(), 0755);
+        const std::string stem = options.out + "/planners-" + options.protocol;
+        std::ofstream(stem + ".md") << md;
+        std::ofstream(stem + ".csv") << csv;
+        std::printf("\nwrote %s.md and %s.csv\n", stem.c_str(), stem.c_str());
+    }
+    return 0;
+}
+
+}  // namespace parry::bench
