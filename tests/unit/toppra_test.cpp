@@ -88,7 +88,7 @@ TEST(Toppra, CurvedPathMatchesABruteForceDynamicProgramme) {
     const JointLimits limits = limits_for_test();
     // A quarter circle of radius 0.8 rad in (J1, J2), the other joints still.
     const double radius = 0.8;
-    const int N = 120;
+    const int N = 60;
     std::vector<double> s(N + 1);
     std::vector<JointVector> q(s.size()), dq(s.size()), ddq(s.size());
     for (int i = 0; i <= N; ++i) {
@@ -103,7 +103,7 @@ TEST(Toppra, CurvedPathMatchesABruteForceDynamicProgramme) {
     }
     const auto path = parry::plan::toppra(s, q, dq, ddq, limits);
     ASSERT_TRUE(path.ok());
-    const double oracle = brute_force_time(s, dq, ddq, limits, 9.0, 600);
+    const double oracle = brute_force_time(s, dq, ddq, limits, 16.0, 1200);
     std::printf("quarter circle: TOPP-RA %.4f s, brute force %.4f s\n", path.duration(), oracle);
     EXPECT_NEAR(path.duration(), oracle, 0.02 * oracle);
     for (std::size_t i = 0; i < path.time.size(); ++i) {

@@ -170,6 +170,7 @@ int run_planner_bench(int argc, char** argv) {
         for (auto& c : order) c.duration = plan::lower_bound_duration(c.goal - home, limits);
         std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.duration < b.duration; });
         for (const auto& c : order) {
+            if (!(clearance(c.goal) >= check.min_clearance)) continue;  // no planner reaches a colliding goal
             const double left = kOnlineBudget - seconds_since(started);
             if (left <= 0.0) break;
             if (const auto duration = attempt(c.goal, left)) {
@@ -182,14 +183,20 @@ int run_planner_bench(int argc, char** argv) {
         p.query = seconds_since(started);
         return p;
     };
+    // Latency breakdown of the successful full-strength RRT-Connect attempts.
+    std::vector<double> rrt_plan_ms, rrt_simplify_ms, rrt_parameterise_ms;
     auto rrt_full = [&](const JointVector& goal, double budget) -> std::optional<double> {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, true);
         if (!g.solved) return std::nullopt;
+        const auto parameterise_started = Clock::now();
         plan::TimedPath timed = plan::parameterise_spline(g.path, limits);
         bool free = timed.ok();
         for (std::size_t i = 1; free && i < timed.q.size(); ++i) free = plan::check_segment(timed.q[i - 1], timed.q[i], clearance, check).free;
         if (!free) timed = plan::parameterise_polyline(g.path, limits);  // follows the certified path exactly
         if (!timed.ok()) return std::nullopt;
+        rrt_plan_ms.push_back(g.plan_time * 1e3);
+        rrt_simplify_ms.push_back(g.simplify_time * 1e3);
+        rrt_parameterise_ms.push_back(seconds_since(parameterise_started) * 1e3);
         return timed.duration();
     };
     auto rrt_paper = [&](const JointVector& goal, double budget) -> std::optional<double> {
@@ -305,6 +312,16 @@ int run_planner_bench(int argc, char** argv) {
                       column.paper_execution.c_str());
         md += line;
     }
+    auto median = [](std::vector<double> v) {
+        if (v.empty()) return 0.0;
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+    };
+    std::snprintf(line, sizeof line,
+                  "\nRRT-Connect (full strength), successful attempts (%zu): median plan %.3f ms, simplify + certified "
+                  "re-check %.3f ms, TOPP-RA + collision re-check %.3f ms\n",
+                  rrt_plan_ms.size(), median(rrt_plan_ms), median(rrt_simplify_ms), median(rrt_parameterise_ms));
+    md += line;
     std::printf("%s", md.c_str());
     if (!options.out.empty()) {
         mkdir(options.out.c_str(), 0755);

@@ -123,10 +123,9 @@ TimedPath toppra(const std::vector<double>& s, const std::vector<JointVector>& q
     out.q = q;
     out.qd.resize(n);
     out.qdd.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        out.qd[i] = dq[i] * std::sqrt(x[i]);
-        out.qdd[i] = dq[i] * u[std::min(i, n - 2)] + ddq[i] * x[i];
-    }
+    for (std::size_t i = 0; i < n; ++i) out.qd[i] = dq[i] * std::sqrt(x[i]);
+    for (std::size_t i = 0; i + 1 < n; ++i) out.qdd[i] = dq[i] * u[i] + ddq[i] * x[i];
+    out.qdd[n - 1] = out.qdd[n - 2];
     return out;
 }
 
