@@ -86,14 +86,19 @@ TEST(InsatPlanner, TableWithInsatIsDeterministic) {
     for (int run = 0; run < 2; ++run) {
         parry::BuildOptions options;
         options.jobs = 2;
-        options.insat_expansion_budget = 6;  // keeps the test fast; the full budget belongs in `make table`
+        // One shard (tunnels 819..839, behind the pole, where INSAT recovers some of the
+        // all-colliding ones) and a small search budget keep the test to seconds; the full table
+        // belongs in `make table`.
+        options.shard_index = 39;
+        options.shard_count = 48;
+        options.insat_expansion_budget = 12;
         parry::TableContent content;
         ASSERT_TRUE(parry::build_table(cell, options, content, summary, error)) << error;
         ASSERT_TRUE(parry::encode_table(content, bytes[run], error)) << error;
     }
-    std::printf("tiny cell: %zu tunnels, INSAT ran on %zu and recovered %zu\n", summary.tunnels, summary.insat_tunnels,
+    std::printf("tiny cell shard 39/48: %zu tunnels, INSAT ran on %zu and recovered %zu\n", summary.tunnels, summary.insat_tunnels,
                 summary.insat_recovered);
-    EXPECT_GT(summary.insat_tunnels, 0u) << "the tiny cell must exercise INSAT";
+    EXPECT_GT(summary.insat_recovered, 0u) << "the shard must exercise INSAT";
     EXPECT_EQ(bytes[0], bytes[1]);
 }
 
