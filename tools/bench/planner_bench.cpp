@@ -11,12 +11,14 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cell/cell_setup.hpp"
 #include "parry/kinematics.hpp"
 #include "parry/table_loader.hpp"
 #include "parry/table_query.hpp"
+#include "plan/baselines/epase.hpp"
 #include "plan/baselines/rrt_connect.hpp"
 #include "plan/baselines/toppra.hpp"
 #include "plan/insat_planner.hpp"
@@ -139,6 +141,8 @@ int run_planner_bench(int argc, char** argv) {
     const plan::RrtConnectPlanner rrt(limits, clearance, check);
     const plan::TrajectoryOptimizer fitter(limits);
     const plan::InsatPlanner insat(limits, clearance, check);
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const plan::EpasePlanner epase(limits, clearance, check, plan::InsatSettings{}, cores);
 
     const bool hardware = options.protocol == "hardware";
     ThrowDistribution distribution;
@@ -183,21 +187,33 @@ int run_planner_bench(int argc, char** argv) {
         p.query = seconds_since(started);
         return p;
     };
+    // Shared by the geometric baselines: TOPP-RA along the smooth interpolation, or along the
+    // polyline itself when the smooth one leaves free space.
+    auto parameterise = [&](const std::vector<JointVector>& path) -> std::optional<double> {
+        plan::TimedPath timed = plan::parameterise_spline(path, limits);
+        bool free = timed.ok();
+        for (std::size_t i = 1; free && i < timed.q.size(); ++i) free = plan::check_segment(timed.q[i - 1], timed.q[i], clearance, check).free;
+        if (!free) timed = plan::parameterise_polyline(path, limits);
+        if (!timed.ok()) return std::nullopt;
+        return timed.duration();
+    };
     // Latency breakdown of the successful full-strength RRT-Connect attempts.
     std::vector<double> rrt_plan_ms, rrt_simplify_ms, rrt_parameterise_ms;
     auto rrt_full = [&](const JointVector& goal, double budget) -> std::optional<double> {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, true);
         if (!g.solved) return std::nullopt;
         const auto parameterise_started = Clock::now();
-        plan::TimedPath timed = plan::parameterise_spline(g.path, limits);
-        bool free = timed.ok();
-        for (std::size_t i = 1; free && i < timed.q.size(); ++i) free = plan::check_segment(timed.q[i - 1], timed.q[i], clearance, check).free;
-        if (!free) timed = plan::parameterise_polyline(g.path, limits);  // follows the certified path exactly
-        if (!timed.ok()) return std::nullopt;
+        const std::optional<double> duration = parameterise(g.path);
+        if (!duration) return std::nullopt;
         rrt_plan_ms.push_back(g.plan_time * 1e3);
         rrt_simplify_ms.push_back(g.simplify_time * 1e3);
         rrt_parameterise_ms.push_back(seconds_since(parameterise_started) * 1e3);
-        return timed.duration();
+        return duration;
+    };
+    auto epase_online = [&](const JointVector& goal, double budget) -> std::optional<double> {
+        const plan::SearchPlan s = epase.plan(home, goal, budget);
+        if (!s.solved) return std::nullopt;
+        return parameterise(s.path);
     };
     auto rrt_paper = [&](const JointVector& goal, double budget) -> std::optional<double> {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, false);
@@ -234,6 +250,8 @@ int run_planner_bench(int argc, char** argv) {
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_full); }, {}});
     columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_paper); }, {}});
+    columns.push_back({"ePA*SE (reduced, see epase.hpp) + TOPP-RA", "50.71 %", "9.57 % (11)", "231 ± 377", "1.8 ± 0.87",
+                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, epase_online); }, {}});
     columns.push_back({"online INSAT (no table)", "-", "-", "-", "-",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, insat_online); }, {}});
 
