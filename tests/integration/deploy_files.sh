@@ -48,7 +48,8 @@ fi
 
 # The ExecStart's argument form is the one parryd takes: flash a tiny table and run the copy's
 # command line (with --check, parryd's start-up check).
-"$build/parry-table" build tests/cells/tiny.toml -o "$work/t.parry" >/dev/null
+# Any valid table will do here: without INSAT detours it builds in seconds.
+"$build/parry-table" build tests/cells/tiny.toml -o "$work/t.parry" --insat off >/dev/null
 "$build/parry-flash" "$work/t.parry" --to "$work/slots" >/dev/null
 check "parryd accepts the unit's --cell/--slots arguments" \
     sh -c "'$build/parryd' --cell tests/cells/tiny.toml --slots '$work/slots' --check | grep -q 'table ok'"

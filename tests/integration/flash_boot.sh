@@ -15,7 +15,8 @@ check() {
     if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; exit 1; fi
 }
 
-"$build/parry-table" build "$cell" -o "$work/t1.parry" >/dev/null
+# Any valid table will do here: without INSAT detours it builds in seconds.
+"$build/parry-table" build "$cell" -o "$work/t1.parry" --insat off >/dev/null
 "$build/parry-flash" "$work/t1.parry" --to "$work/box" >"$work/flash1.log"
 check "first flash fills slot a" grep -qx a "$work/box/active"
 check "parryd boots the flashed table" sh -c "'$build/parryd' --cell '$cell' --slots '$work/box' --check | grep -q 'table ok (slot a)'"

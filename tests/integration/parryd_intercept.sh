@@ -52,7 +52,8 @@ free_port() {
 port=$(free_port)
 sed "s|^urdf = .*|urdf = \"$(pwd)/board/robots/irb1600_6_12.urdf\"|" tests/cells/tiny.toml >"$work/cell.toml"
 printf '\n[egm]\nport = %s\nwatchdog_cycles = 25\n' "$port" >>"$work/cell.toml"
-"$build/parry-table" build "$work/cell.toml" -o "$work/tiny.parry" >/dev/null
+# Any valid table will do here: without INSAT detours it builds in seconds.
+"$build/parry-table" build "$work/cell.toml" -o "$work/tiny.parry" --insat off >/dev/null
 home=$(awk -F'[][]' '/^home *=/ { gsub(/ /, "", $2); print $2 }' "$work/cell.toml")
 
 # A lob from 8 m in front (base frame), answered by the table with time to spare.

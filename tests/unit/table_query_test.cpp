@@ -35,7 +35,9 @@ const Fixture& fixture() {
         }
         parry::BuildSummary summary;
         const std::string path = "/tmp/parry-table-query-test-" + std::to_string(getpid()) + ".parry";
-        EXPECT_TRUE(parry::build_table(fx->cell, parry::BuildOptions{}, fx->content, summary, error)) << error;
+        parry::BuildOptions options;
+        options.insat = false;  // the query is under test, not the planner: keep the build to seconds
+        EXPECT_TRUE(parry::build_table(fx->cell, options, fx->content, summary, error)) << error;
         EXPECT_TRUE(parry::write_table(fx->content, path, error)) << error;
         parry::ErrorText load_error;
         EXPECT_EQ(fx->view.open(path.c_str(), fx->cell.cell_hash, load_error), parry::LoadStatus::kOk)
