@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cell/cell_setup.hpp"
+#include "dynamics/rnea.hpp"
 #include "parry/kinematics.hpp"
 #include "parry/table_loader.hpp"
 #include "parry/table_query.hpp"
@@ -47,16 +48,46 @@ struct Options {
 };
 
 // What a planner hands back for one throw.
+// q, q', q'' of a trajectory at time t (for the joint torques).
+using StateAt = std::function<void(double t, JointVector& q, JointVector& qd, JointVector& qdd)>;
+
+struct Trajectory {
+    double duration = 0.0;
+    StateAt state;
+};
+
 struct Plan {
     bool found = false;
     double query = 0.0;      // s
     double execution = 0.0;  // s
     JointVector final_q = JointVector::Zero();
+    StateAt state;
 };
+
+StateAt spline_state(plan::SplineTrajectory s) {
+    return [s = std::move(s)](double t, JointVector& q, JointVector& qd, JointVector& qdd) {
+        q = s.at(t);
+        qd = s.at(t, 1);
+        qdd = s.at(t, 2);
+    };
+}
+
+StateAt timed_state(plan::TimedPath path) {
+    return [path = std::move(path)](double t, JointVector& q, JointVector& qd, JointVector& qdd) {
+        const auto it = std::upper_bound(path.time.begin(), path.time.end(), t);
+        const std::size_t i = std::min(path.time.size() - 1, static_cast<std::size_t>(std::max<std::ptrdiff_t>(1, it - path.time.begin())));
+        const double span = path.time[i] - path.time[i - 1];
+        const double w = span > 0.0 ? std::clamp((t - path.time[i - 1]) / span, 0.0, 1.0) : 1.0;
+        q = (1.0 - w) * path.q[i - 1] + w * path.q[i];
+        qd = (1.0 - w) * path.qd[i - 1] + w * path.qd[i];
+        qdd = path.qdd[i - 1];  // constant s'' over the grid interval
+    };
+}
 
 struct Outcome {
     bool found = false, blocked = false, blocked_zero_query = false;
     double query = 0.0, execution = 0.0;
+    JointVector rms_torque = JointVector::Zero();  // Nm, over the trajectory
 };
 
 struct Column {
@@ -161,7 +192,7 @@ int run_planner_bench(int argc, char** argv) {
 
     // Online planners: the tunnel's goals in order of their time-optimal lower bound, the first
     // success within the budget wins.
-    auto online = [&](const plan::TunnelGoals& goals, const std::function<std::optional<double>(const JointVector&, double)>& attempt) {
+    auto online = [&](const plan::TunnelGoals& goals, const std::function<std::optional<Trajectory>(const JointVector&, double)>& attempt) {
         Plan p;
         const auto started = Clock::now();
         if (goals.covered_at_home) {
@@ -177,9 +208,10 @@ int run_planner_bench(int argc, char** argv) {
             if (!(clearance(c.goal) >= check.min_clearance)) continue;  // no planner reaches a colliding goal
             const double left = kOnlineBudget - seconds_since(started);
             if (left <= 0.0) break;
-            if (const auto duration = attempt(c.goal, left)) {
+            if (auto trajectory = attempt(c.goal, left)) {
                 p.found = true;
-                p.execution = *duration;
+                p.execution = trajectory->duration;
+                p.state = std::move(trajectory->state);
                 p.final_q = c.goal;
                 break;
             }
@@ -189,45 +221,46 @@ int run_planner_bench(int argc, char** argv) {
     };
     // Shared by the geometric baselines: TOPP-RA along the smooth interpolation, or along the
     // polyline itself when the smooth one leaves free space.
-    auto parameterise = [&](const std::vector<JointVector>& path) -> std::optional<double> {
+    auto parameterise = [&](const std::vector<JointVector>& path) -> std::optional<Trajectory> {
         plan::TimedPath timed = plan::parameterise_spline(path, limits);
         bool free = timed.ok();
         for (std::size_t i = 1; free && i < timed.q.size(); ++i) free = plan::check_segment(timed.q[i - 1], timed.q[i], clearance, check).free;
         if (!free) timed = plan::parameterise_polyline(path, limits);
         if (!timed.ok()) return std::nullopt;
-        return timed.duration();
+        const double duration = timed.duration();
+        return Trajectory{duration, timed_state(std::move(timed))};
     };
     // Latency breakdown of the successful full-strength RRT-Connect attempts.
     std::vector<double> rrt_plan_ms, rrt_simplify_ms, rrt_parameterise_ms;
-    auto rrt_full = [&](const JointVector& goal, double budget) -> std::optional<double> {
+    auto rrt_full = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, true);
         if (!g.solved) return std::nullopt;
         const auto parameterise_started = Clock::now();
-        const std::optional<double> duration = parameterise(g.path);
-        if (!duration) return std::nullopt;
+        std::optional<Trajectory> trajectory = parameterise(g.path);
+        if (!trajectory) return std::nullopt;
         rrt_plan_ms.push_back(g.plan_time * 1e3);
         rrt_simplify_ms.push_back(g.simplify_time * 1e3);
         rrt_parameterise_ms.push_back(seconds_since(parameterise_started) * 1e3);
-        return duration;
+        return trajectory;
     };
-    auto epase_online = [&](const JointVector& goal, double budget) -> std::optional<double> {
+    auto epase_online = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
         const plan::SearchPlan s = epase.plan(home, goal, budget);
         if (!s.solved) return std::nullopt;
         return parameterise(s.path);
     };
-    auto rrt_paper = [&](const JointVector& goal, double budget) -> std::optional<double> {
+    auto rrt_paper = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, false);
         if (!g.solved) return std::nullopt;
         const auto fitted = fitter.optimize(g.path, nullptr);
         for (const auto& s : fitted.iterates) {
-            if (plan::check_spline(s, clearance, check).free) return s.duration;
+            if (plan::check_spline(s, clearance, check).free) return Trajectory{s.duration, spline_state(s)};
         }
         return std::nullopt;
     };
-    auto insat_online = [&](const JointVector& goal, double budget) -> std::optional<double> {
+    auto insat_online = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
         const auto r = insat.plan(home, goal, 1 << 20, budget);
         if (!r.trajectory) return std::nullopt;
-        return r.trajectory->duration;
+        return Trajectory{r.trajectory->duration, spline_state(*r.trajectory)};
     };
 
     std::vector<Column> columns;
@@ -243,6 +276,14 @@ int run_planner_bench(int argc, char** argv) {
                            if (p.found) {
                                p.execution = a.trajectory->duration;
                                for (int j = 0; j < kJointCount; ++j) p.final_q[j] = a.trajectory->goal[j];
+                               plan::SplineTrajectory s;
+                               s.duration = a.trajectory->duration;
+                               for (int i = 0; i < a.trajectory->control_point_count; ++i) {
+                                   JointVector q;
+                                   for (int j = 0; j < kJointCount; ++j) q[j] = a.control_points[i].q[j];
+                                   s.control_points.push_back(q);
+                               }
+                               p.state = spline_state(std::move(s));
                            }
                            return p;
                        }, {}});
@@ -268,6 +309,9 @@ int run_planner_bench(int argc, char** argv) {
         }
     }
     const double half_side = 0.5 * cell.config.shield.side;
+    // The shield as a point mass at the plate's centre, in link_6's frame.
+    const Eigen::Vector3d shield_com =
+        cell.robot.link6_to_tool0 * Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset - 0.5 * cell.config.shield.thickness);
     double flight_sum = 0.0;
     for (std::size_t k = 0; k < throws.size(); ++k) {
         const TableAnswer& a = answers[k];
@@ -279,6 +323,17 @@ int run_planner_bench(int argc, char** argv) {
             o.found = p.found;
             o.query = p.query;
             o.execution = p.execution;
+            if (p.found && p.state && p.execution > 0.0) {
+                constexpr double kTorqueStep = 0.002;  // s
+                JointVector q, qd, qdd, sum = JointVector::Zero();
+                int samples = 0;
+                for (double t = 0.0; t <= p.execution; t += kTorqueStep, ++samples) {
+                    p.state(t, q, qd, qdd);
+                    const JointVector tau = dynamics::inverse_dynamics(cell.robot, q, qd, qdd, 9.81, cell.config.shield.mass, shield_com);
+                    sum += tau.cwiseAbs2();
+                }
+                o.rms_torque = (sum / samples).cwiseSqrt();
+            }
             if (p.found) {
                 const Eigen::Isometry3d T_world_tool0 = cell.T_world_base * forward_tool0(cell.geometry(), p.final_q);
                 const Eigen::Vector3d normal = T_world_tool0.linear().col(2);
@@ -330,6 +385,24 @@ int run_planner_bench(int argc, char** argv) {
                       column.paper_execution.c_str());
         md += line;
     }
+    md += "\n# Table II — RMS joint torque (Nm), mean ± sd over the found trajectories (RNEA, paper-model inertials + the shield)\n\n";
+    md += "| planner | J1 | J2 | J3 | J4 | J5 | J6 |\n|---|---|---|---|---|---|---|\n";
+    for (const Column& column : columns) {
+        std::snprintf(line, sizeof line, "| %s |", column.name.c_str());
+        md += line;
+        for (int j = 0; j < kJointCount; ++j) {
+            std::vector<double> v;
+            for (const Outcome& o : column.outcomes)
+                if (o.found && o.execution > 0.0) v.push_back(o.rms_torque[j]);
+            const Stats s = stats_of(v);
+            std::snprintf(line, sizeof line, " %.3g ± %.2g |", s.mean, s.sd);
+            md += line;
+        }
+        md += "\n";
+    }
+    md += "| paper: RRT-C | 102 ± 40 | 130.2 ± 49 | 43.6 ± 24 | 0.35 ± 1.3 | 0.13 ± 0.35 | 0.015 ± 0.12 |\n";
+    md += "| paper: ePA*SE | 61.4 ± 38 | 131 ± 52 | 39.5 ± 14 | 0.34 ± 1.3 | 0.11 ± 0.25 | 0.012 ± 0.09 |\n";
+    md += "| paper: ours | 11 ± 11 | 24.5 ± 21 | 16.2 ± 16 | 0.031 ± 0.02 | 0.036 ± 0.03 | 0.0003 ± 0.0003 |\n";
     auto median = [](std::vector<double> v) {
         if (v.empty()) return 0.0;
         std::sort(v.begin(), v.end());
