@@ -190,7 +190,10 @@ int main(int argc, char** argv) {
     static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_throw_results, g_shared);
     static parry::TableQuery query(g_table);
     static parry::daemon::PerceptionInput perception(query, g_commits, g_shared, control_config.egm_lag);
-    static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(), perception.log(),
+    static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_shared);
+    // Predictions are logged before the transitions they cause: the perception ring in use first.
+    static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(),
+                                              observations != nullptr ? perception.log() : camera_perception.log(),
                                               control.samples());
     logger.add_log(can.log());
     logger.watch_table(g_table, hash, g_cell.realtime.table_check_period);
@@ -201,7 +204,6 @@ int main(int argc, char** argv) {
     }
     // Without the test input, the camera of [camera]: a missing one refuses the start in
     // production and leaves parryd without perception in development mode.
-    static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_shared);
     bool camera = false;
     if (observations == nullptr) {
         camera = camera_perception.open(why, sizeof why);
@@ -211,8 +213,6 @@ int main(int argc, char** argv) {
                 return 1;
             }
             LoggerModule::line(LogLevel::kWarning, "camera: %s: running without perception (development mode)", why);
-        } else {
-            logger.add_log(camera_perception.log());
         }
     }
     if (!logger.open_ctl(socket_path, why, sizeof why)) {

@@ -67,8 +67,6 @@ struct Tally {
     }
 };
 
-constexpr double kRoundingSlack = 1e-9;
-
 }  // namespace
 
 SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
@@ -90,38 +88,46 @@ SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
         const double q_prev = previous_.position[j];
         const double v_prev = previous_.velocity[j];
         const double v_max = limits_.velocity[j];
-        // A time-optimal trajectory runs exactly at its limits; the relative slack only absorbs
-        // the rounding of evaluating it (never a physical margin).
-        const double step = v_max * dt * (1.0 + kRoundingSlack);
-        const double dv = limits_.acceleration[j] * dt * (1.0 + kRoundingSlack);
+        // A time-optimal trajectory runs exactly at its limits: a setpoint within kRoundingSlack
+        // (relative) of a limit is the rounding of evaluating it, passed unchanged; beyond that it
+        // is a violation, clamped to the exact limit.
+        const double step = v_max * dt;
+        const double dv = limits_.acceleration[j] * dt;
+        constexpr double kTolerance = 1.0 + SafetyFilter::kRoundingSlack;
 
         double q = in.position[j];
         if (!std::isfinite(q)) {
             tally.note(SafetyRule::kNotFinite, j);
             q = q_prev;
         } else {
-            if (q < limits_.lower[j] || q > limits_.upper[j]) tally.note(SafetyRule::kPositionLimit, j);
-            if (std::abs(q - q_prev) > step) tally.note(SafetyRule::kPositionStep, j);
-            const double lo = std::max(limits_.lower[j], q_prev - step);
-            const double hi = std::min(limits_.upper[j], q_prev + step);
-            q = std::clamp(q, std::min(lo, q_prev), std::max(hi, q_prev));
+            const bool outside = q < limits_.lower[j] || q > limits_.upper[j];
+            const bool jump = std::abs(q - q_prev) > step * kTolerance;
+            if (outside) tally.note(SafetyRule::kPositionLimit, j);
+            if (jump) tally.note(SafetyRule::kPositionStep, j);
+            if (outside || jump) {
+                const double lo = std::max(limits_.lower[j], q_prev - step);
+                const double hi = std::min(limits_.upper[j], q_prev + step);
+                q = std::clamp(q, std::min(lo, q_prev), std::max(hi, q_prev));
+                // Rounding of q_prev ± step can leave |q - q_prev| a few ulps above the bound.
+                while (std::abs(q - q_prev) > step) q = std::nextafter(q, q_prev);
+            }
         }
 
         double v = in.velocity[j];
         if (!std::isfinite(v)) {
             tally.note(SafetyRule::kNotFinite, j);
             v = 0.0;
-        } else {
-            if (std::abs(v) > v_max * (1.0 + kRoundingSlack)) tally.note(SafetyRule::kVelocityLimit, j);
-            if (std::abs(v - v_prev) > dv) tally.note(SafetyRule::kAccelerationStep, j);
         }
-        const double vlo = std::max(-v_max, v_prev - dv);
-        const double vhi = std::min(v_max, v_prev + dv);
-        v = std::clamp(v, std::min(vlo, v_prev), std::max(vhi, v_prev));
-
-        // Rounding of q_prev ± step can leave |q - q_prev| a few ulps above the bound: step back.
-        while (std::abs(q - q_prev) > step) q = std::nextafter(q, q_prev);
-        while (std::abs(v - v_prev) > dv) v = std::nextafter(v, v_prev);
+        const bool too_fast = std::abs(v) > v_max * kTolerance;
+        const bool too_sudden = std::abs(v - v_prev) > dv * kTolerance;
+        if (too_fast) tally.note(SafetyRule::kVelocityLimit, j);
+        if (too_sudden) tally.note(SafetyRule::kAccelerationStep, j);
+        if (too_fast || too_sudden) {
+            const double vlo = std::max(-v_max, v_prev - dv);
+            const double vhi = std::min(v_max, v_prev + dv);
+            v = std::clamp(v, std::min(vlo, v_prev), std::max(vhi, v_prev));
+            while (std::abs(v - v_prev) > dv) v = std::nextafter(v, v_prev);
+        }
         result.position[j] = q;
         result.velocity[j] = v;
     }

@@ -52,6 +52,10 @@ enum class SafetyInit : std::uint8_t {
 
 class SafetyFilter {
 public:
+    // Relative: a setpoint this close beyond a step or speed limit is the rounding of a
+    // trajectory planned exactly at its limits, and passes unchanged.
+    static constexpr double kRoundingSlack = 1e-9;
+
     explicit SafetyFilter(const JointLimits& limits);
 
     // The robot's actual position (zero velocity) becomes the previous setpoint. Must succeed

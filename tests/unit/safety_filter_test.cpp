@@ -64,9 +64,10 @@ TEST(SafetyFilter, SeededRandomOutputAlwaysAdmissibleAndFaultIffClamped) {
                 ASSERT_TRUE(std::isfinite(q) && std::isfinite(v));
                 ASSERT_GE(q, l.lower[j]);
                 ASSERT_LE(q, l.upper[j]);
-                ASSERT_LE(std::abs(q - prev.position[j]), l.velocity[j] * dt);
-                ASSERT_LE(std::abs(v), l.velocity[j]);
-                ASSERT_LE(std::abs(v - prev.velocity[j]), l.acceleration[j] * dt);
+                constexpr double kTolerance = 1.0 + SafetyFilter::kRoundingSlack;
+                ASSERT_LE(std::abs(q - prev.position[j]), l.velocity[j] * dt * kTolerance);
+                ASSERT_LE(std::abs(v), l.velocity[j] * kTolerance);
+                ASSERT_LE(std::abs(v - prev.velocity[j]), l.acceleration[j] * dt * kTolerance);
                 const bool joint_changed = !(q == in.position[j]) || !(v == in.velocity[j]);
                 changed |= joint_changed;
                 ASSERT_EQ(joint_changed, ((fault.joint_mask >> j) & 1u) != 0) << "joint " << j;

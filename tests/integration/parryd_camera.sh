@@ -1,0 +1,37 @@
+#!/bin/sh
+# parryd seeing the ball itself: a throw rendered by the simulated stereo camera (parry-sim
+# camera --record), replayed to parryd at its recorded timestamps through [camera] source =
+# "replay"; parryd's perception thread detects the ball in every frame, fits its flight, commits
+# a tunnel and hands the intercept to the control thread, with the EGM test robot as the arm.
+#   * the commit comes from the camera fit and names its cells and trajectory;
+#   * the control thread acts on it (TRACKING -> EXECUTING or a logged skip);
+#   * frame-processing and fit timings are counted; no allocation after init.
+# Usage: tests/integration/parryd_camera.sh BUILD_DIR
+build=${1:-build}
+. tests/integration/lib/parryd_env.sh
+
+# The camera as board/sim/cell.toml has it (its calibration file made absolute), first for the
+# recorder, then for parryd replaying the recording.
+camera=$(awk '/^\[camera\]/ { on = 1 } /^\[can\]/ { on = 0 } on' board/sim/cell.toml |
+    sed "s|^calibration = \"|calibration = \"$(pwd)/board/sim/|")
+tiny_cell "cycle_budget = 0.004" "$camera"
+"$build/parry-sim" camera --cell "$work/cell.toml" --record "$work/throw.rec" --seed 4 --truth "$work/truth.csv" \
+    >"$work/record.out" 2>&1
+check "a throw was recorded" test -s "$work/throw.rec"
+sed -i "s|^source = \"shm\"|source = \"replay\"\nreplay_path = \"$work/throw.rec\"|" "$work/cell.toml"
+
+start_robot run:1500
+start_parryd --dev
+check "parryd reaches IDLE" wait_for 5 state_is IDLE
+check "the camera fit commits an intercept" wait_for 5 grep -q 'prediction 1: trajectory: camera fit: [0-9]* frames, [a-z]* commit, cells [0-9]*/[0-9]* trajectory [0-9]*' "$work/parryd.err"
+check "the control thread acts on it" wait_for 3 grep -qE 'state TRACKING -> (EXECUTING|IDLE)' "$work/parryd.err"
+check "the recording plays to its end" wait_for 5 grep -q 'camera: end-of-stream' "$work/parryd.err"
+ctl stats >"$work/stats.txt"
+frames=$(( $(wc -l <"$work/truth.csv") - 1 ))
+check "every recorded frame was processed, the ball fitted in most ($frames frames)" sh -c \
+    "awk -v n=$frames '\$1 == \"frame-processing\" && \$2 == n { f = 1 } \$1 == \"fit\" && \$2 >= n / 2 { g = 1 } END { exit (f && g) ? 0 : 1 }' '$work/stats.txt'"
+check "no allocation on the loop threads after init" test "$(status_value allocations-after-init)" = 0
+grep -E 'camera fit|TRACKING ->' "$work/parryd.err" | sed 's/^/    /'
+stop "$parryd_pid"
+stop "$robot_pid"
+echo "$pass checks passed"
