@@ -76,18 +76,21 @@ HEADER_CHECKS := $(patsubst include/parry/%.hpp,$(BUILD)/header-check/%.o,$(HEAD
 .DEFAULT_GOAL := all
 
 # ---- outer targets: install what is missing, then build in a fresh make that sees the packages ----
+# The inner make builds on every core (JOBS=1 for a serial build); an explicit -j wins.
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+INNER := $(MAKE) --no-print-directory $(if $(filter -j%,$(MAKEFLAGS)),,-j$(JOBS))
 all: deps
-	@$(MAKE) --no-print-directory _all
+	@$(INNER) _all
 test: deps
-	@$(MAKE) --no-print-directory _test
+	@$(INNER) _test
 demo: deps
-	@$(MAKE) --no-print-directory _demo
+	@$(INNER) _demo
 bench: deps
-	@$(MAKE) --no-print-directory _bench
+	@$(INNER) _bench
 table: deps
-	@$(MAKE) --no-print-directory _table
+	@$(INNER) _table
 deploy: deps
-	@$(MAKE) --no-print-directory _deploy
+	@$(INNER) _deploy
 
 deps:
 	@tools/install-deps.sh $(DEB_PACKAGES)
