@@ -73,8 +73,12 @@ void PerceptionModule::Run() {
     }
     if (last_status_ != camera::CameraStatus::kOk) note(LogLevel::kNotice, now, "camera: frames again");
     last_status_ = status;
-    if (cell_.camera.source == CameraSourceKind::kReplay && !clock_mapped_) {
-        clock_offset_ = now - frame.capture_time;  // replayed as if captured now
+    // A recording, and a lock-step simulator's frames (simulated time until parryd follows the
+    // sim clock), are taken as captured now at their first frame.
+    const bool foreign_clock = cell_.camera.source == CameraSourceKind::kReplay ||
+                               (cell_.camera.source == CameraSourceKind::kShm && cell_.camera.lockstep);
+    if (foreign_clock && !clock_mapped_) {
+        clock_offset_ = now - frame.capture_time;
         clock_mapped_ = true;
     }
     const double captured = frame.capture_time + clock_offset_;

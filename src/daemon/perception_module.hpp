@@ -8,9 +8,10 @@
 // whether a ball is tracked (the perception watchdog's inputs) and times frame processing and
 // the fit for `parryctl stats`.
 //
-// Clock: frames carry CLOCK_MONOTONIC capture times (V4L2 timestamps, the simulator's shm
-// frames); a paced recording is replayed as if captured now (its first frame's time is mapped
-// to the moment it is read), so T_d = received - captured holds for every source.
+// Clock: frames carry CLOCK_MONOTONIC capture times (V4L2 timestamps, the simulator's real-time
+// shm frames); a paced recording, and a lock-step simulator's frames, are taken as captured now
+// at their first frame (its time is mapped to the moment it is read), so T_d = received -
+// captured holds for every source.
 // No allocation after open(), no file I/O in Run(); log lines go to an SPSC ring.
 #include <cstddef>
 #include <cstdint>

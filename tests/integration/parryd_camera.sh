@@ -5,7 +5,10 @@
 # a tunnel and hands the intercept to the control thread, with the EGM test robot as the arm.
 #   * the commit comes from the camera fit and names its cells and trajectory;
 #   * the control thread acts on it (TRACKING -> EXECUTING or a logged skip);
-#   * frame-processing and fit timings are counted; no allocation after init.
+#   * frame-processing and fit timings are counted; no allocation after init;
+#   * live: parry-sim camera --shm renders a throw in real time into the shared memory parryd
+#     reads, and is killed mid-throw (the camera unplugged): parryd logs the lost frames and the
+#     lost track, stays up, and never reports a fault other than perception-stalled.
 # Usage: tests/integration/parryd_camera.sh BUILD_DIR
 build=${1:-build}
 . tests/integration/lib/parryd_env.sh
@@ -34,4 +37,24 @@ check "no allocation on the loop threads after init" test "$(status_value alloca
 grep -E 'camera fit|TRACKING ->' "$work/parryd.err" | sed 's/^/    /'
 stop "$parryd_pid"
 stop "$robot_pid"
+
+# ---- live shared memory, the camera unplugged mid-throw ----
+shm="/parry-test-camera-$$"
+sed -i -e "s|^source = \"replay\"|source = \"shm\"|" -e "/^replay_path = /d" -e "s|^shm_name = .*|shm_name = \"$shm\"|" "$work/cell.toml"
+start_robot run:1500
+"$build/parry-sim" camera --cell "$work/cell.toml" --shm --seed 4 >"$work/live.out" 2>&1 &
+sim_pid=$!
+spawned="$spawned $sim_pid"
+check "live: the simulated camera publishes" wait_for 3 test -e "/dev/shm$shm"
+start_parryd --dev
+check "live: parryd reads the camera's shared memory" wait_for 3 grep -q 'perception (camera)' "$work/parryd.err"
+check "live: the ball is tracked" wait_for 2 grep -q 'state IDLE -> TRACKING (ball-tracked)' "$work/parryd.err"
+kill -9 "$sim_pid" 2>/dev/null || true
+check "live: the lost frames end the track with a log line" wait_for 3 grep -qE 'track lost \((no frames|no-ball)\)|FAULT \(perception-stalled\)' "$work/parryd.err"
+check "live: parryd is still up and answering" wait_for 1 ctl status
+check "live: no fault but perception-stalled" sh -c "! grep -E 'FAULT \(' '$work/parryd.err' | grep -qv perception-stalled"
+grep -E 'camera|track lost|FAULT' "$work/parryd.err" | sed 's/^/    /'
+stop "$parryd_pid"
+stop "$robot_pid"
+rm -f "/dev/shm$shm"
 echo "$pass checks passed"

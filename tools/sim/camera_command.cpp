@@ -135,6 +135,7 @@ int camera_command(int argc, char** argv) {
     const Eigen::Isometry3d base_world = cell.robot.T_world_base().inverse();
     StereoImage image;
     const auto start = std::chrono::steady_clock::now();
+    const double start_s = std::chrono::duration<double>(start.time_since_epoch()).count();
     int status = 0;
     for (long k = 0; k < frames && status == 0; ++k) {
         const double t = static_cast<double>(k) * period;
@@ -148,7 +149,10 @@ int camera_command(int argc, char** argv) {
             if (!lockstep) {
                 std::this_thread::sleep_until(start + std::chrono::duration<double>(t + cell.camera.capture_latency));
             }
-            const std::uint64_t n = writer->publish(image.bgr.data(), image.bgr.size(), t);
+            // Real time: the capture time on CLOCK_MONOTONIC (steady_clock), as a V4L2 timestamp
+            // is, so parryd's T_d is real; lock-step: simulated time from the launch.
+            const double capture = lockstep ? t : start_s + t;
+            const std::uint64_t n = writer->publish(image.bgr.data(), image.bgr.size(), capture);
             if (lockstep && !writer->wait_acknowledged(n, 5.0)) {
                 std::fprintf(stderr, "parry-sim camera: frame %llu not acknowledged within 5 s\n",
                              static_cast<unsigned long long>(n));
