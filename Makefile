@@ -18,6 +18,7 @@ TABLE      ?= $(BUILD)/tables/sim.parry
 DEMO_THROWS ?= 20
 DEMO_PROTOCOL ?= hardware
 DEMO_SEED ?= 1
+DEMO_PERCEPTION ?= camera
 
 # Packages this project needs, one Debian name each; `make deps` installs the missing ones.
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
@@ -140,7 +141,7 @@ _test: _all
 
 _demo: $(TOOL_BINS) $(PARRYD) $(TABLE)
 	$(BUILD)/parry-table inspect $(TABLE) --png $(BUILD)/tables/sim-coverage.png --cell $(CELL)
-	@sh board/sim/demo.sh $(BUILD) $(CELL) $(TABLE) $(DEMO_THROWS) $(DEMO_PROTOCOL) $(DEMO_SEED)
+	@sh board/sim/demo.sh $(BUILD) $(CELL) $(TABLE) $(DEMO_THROWS) $(DEMO_PROTOCOL) $(DEMO_SEED) $(DEMO_PERCEPTION)
 
 # Shell benches (tests/bench/*.sh BUILD_DIR) measure whole processes, e.g. parryd's EGM latency.
 _bench: _all

@@ -202,12 +202,19 @@ int main(int argc, char** argv) {
         LoggerModule::line(LogLevel::kError, "observations: %s", why);
         return 1;
     }
-    // Without the test input, the camera of [camera]: a missing one refuses the start in
-    // production and leaves parryd without perception in development mode.
+    // Without the test input, the camera of [camera]. In production a camera that cannot be
+    // opened refuses the start; in development mode the perception thread keeps retrying it
+    // (a camera plugged in, a simulator started later).
     bool camera = false;
     if (observations == nullptr) {
-        camera = camera_perception.open(why, sizeof why);
-        if (!camera) {
+        camera = camera_perception.init(why, sizeof why);
+        if (camera && !camera_perception.open_source(why, sizeof why)) {
+            if (!dev) {
+                LoggerModule::line(LogLevel::kError, "camera: %s (production mode: refusing to start)", why);
+                return 1;
+            }
+            LoggerModule::line(LogLevel::kWarning, "camera: %s: retrying every 0.5 s (development mode)", why);
+        } else if (!camera) {
             if (!dev) {
                 LoggerModule::line(LogLevel::kError, "camera: %s (production mode: refusing to start)", why);
                 return 1;

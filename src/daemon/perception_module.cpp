@@ -16,7 +16,7 @@ PerceptionModule::PerceptionModule(const CellConfig& cell, const TableView& tabl
                                    SharedStatus& shared)
     : cell_(cell), commits_(commits), shared_(shared), tunnels_(table), tracker_(cell.perception, tunnels_) {}
 
-bool PerceptionModule::open(char* why, std::size_t why_capacity) {
+bool PerceptionModule::init(char* why, std::size_t why_capacity) {
     ErrorText error;
     if (load_stereo_calibration(cell_.camera, calibration_, error) != CalibrationStatus::kOk) {
         std::snprintf(why, why_capacity, "camera calibration: %s", error.c_str());
@@ -26,6 +26,11 @@ bool PerceptionModule::open(char* why, std::size_t why_capacity) {
         std::snprintf(why, why_capacity, "ball detector: %s", error.c_str());
         return false;
     }
+    return true;
+}
+
+bool PerceptionModule::open_source(char* why, std::size_t why_capacity) {
+    ErrorText error;
     source_ = camera::open_camera_source(cell_.camera, sources_, error);
     if (source_ == nullptr) {
         std::snprintf(why, why_capacity, "%s", error.c_str());
@@ -56,6 +61,19 @@ void PerceptionModule::lose_track(double now, const char* why) {
 }
 
 void PerceptionModule::Run() {
+    if (source_ == nullptr) {
+        const double now = monotonic_now();
+        char why[200];
+        if (now >= next_open_attempt_) {
+            next_open_attempt_ = now + 0.5;
+            if (open_source(why, sizeof why)) note(LogLevel::kNotice, now, "camera: opened");
+        }
+        if (source_ == nullptr) {
+            const timespec pause{0, 20000000};
+            ::nanosleep(&pause, nullptr);
+            return;
+        }
+    }
     StereoFrameView frame;
     const camera::CameraStatus status = source_->next(frame, kFrameWait);
     const double now = monotonic_now();

@@ -32,9 +32,11 @@ public:
     PerceptionModule(const PerceptionModule&) = delete;
     PerceptionModule& operator=(const PerceptionModule&) = delete;
 
-    // Calibration, detector buffers, camera source (init time). False with `why` naming the
-    // device, file or key.
-    [[nodiscard]] bool open(char* why, std::size_t why_capacity);
+    // Calibration and detector buffers (init time). False with `why` naming the file or key.
+    [[nodiscard]] bool init(char* why, std::size_t why_capacity);
+    // The camera source. False with `why` naming the device, file or shared memory; Run() then
+    // retries every 0.5 s (a camera plugged in, a simulator started, later).
+    [[nodiscard]] bool open_source(char* why, std::size_t why_capacity);
     void Run();
 
     [[nodiscard]] LogRing& log() { return log_; }
@@ -61,6 +63,7 @@ private:
     double last_detection_ = 0.0;
     Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
     camera::CameraStatus last_status_ = camera::CameraStatus::kOk;
+    double next_open_attempt_ = 0.0;
     std::uint32_t serial_ = 0;
 };
 

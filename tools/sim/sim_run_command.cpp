@@ -17,6 +17,7 @@
 
 #include "sim/egm_robot_link.hpp"
 #include "sim/scripted_sensor.hpp"
+#include "sim/live_camera.hpp"
 #include "sim/sim_commands.hpp"
 #include "sim/sim_runner.hpp"
 
@@ -26,7 +27,7 @@ namespace {
 void usage(FILE* out) {
     std::fprintf(out,
                  "usage: parry-sim run [--cell CELL.toml] [--throws N] [--protocol sim|hardware] [--seed S]\n"
-                 "                     [--lockstep] [--oracle-fifo PATH] [--report DIR] [--scripted]\n"
+                 "                     [--lockstep] [--oracle-fifo PATH] [--camera] [--report DIR] [--scripted]\n"
                  "                     [--clock-shm /NAME] [--oracle-age S] [--oracle-sight S] [--lag S] [--gain K]\n"
                  "                     [--bandwidth HZ]"
                   " [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
@@ -35,6 +36,7 @@ void usage(FILE* out) {
                  "  prints one line per throw and a summary; --report DIR also writes DIR/throws.csv, DIR/summary.txt.\n"
                  "  --lockstep   no wall clock: each cycle waits for the reply to its EgmRobot (deterministic)\n"
                  "  --scripted   an in-process deterministic sensor instead of parryd (implies --lockstep)\n"
+                 "  --camera     renders the live stereo camera into [camera] shm_name for parryd (real time only)\n"
                  "  --clock-shm  publishes the simulated time in that POSIX shm page (include/parry/sim_clock.hpp)\n"
                  "  --oracle-age T_d (s, default 0.05); --oracle-sight first sight after launch (s, default 0);\n"
                  "  --lag EGM control lag (s, default 0.016, >= 0.004);\n"
@@ -46,6 +48,7 @@ struct Options {
     RunConfig run;
     Protocol protocol = Protocol::kSim;
     std::string oracle_fifo;
+    bool camera = false;  // render the live stereo camera into parryd's camera shared memory
     std::string report;
     std::string clock_shm;
     bool scripted = false;
@@ -87,6 +90,8 @@ int parse(int argc, char** argv, Options& o) {
         if (a == "--help" || a == "-h") {
             usage(stdout);
             return -1;
+        } else if (a == "--camera") {
+            o.camera = true;
         } else if (a == "--lockstep") {
             o.run.lockstep = true;
         } else if (a == "--scripted") {
@@ -331,7 +336,22 @@ int run_command(int argc, char** argv) {
     if (!o.run.lockstep && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
         std::fprintf(stderr, "parry-sim run: warning: mlockall failed (%s); cycles may be late\n", std::strerror(errno));
     }
+    std::unique_ptr<LiveCamera> live_camera;
+    if (o.camera) {
+        if (o.run.lockstep) {
+            std::fprintf(stderr, "parry-sim run: --camera renders in real time; it cannot be combined with --lockstep\n");
+            return 2;
+        }
+        live_camera = LiveCamera::start(cell.config, o.run.seed, error);
+        if (!live_camera) {
+            std::fprintf(stderr, "parry-sim run: --camera: %s\n", error.c_str());
+            return 1;
+        }
+    }
     SimRunner::Hooks hooks;
+    if (live_camera) {
+        hooks.after_cycle = [&](const SimCell& c) { live_camera->update(c.ball().position, c.ball().velocity); };
+    }
     hooks.perception = [&](const std::string& line) {
         if (scripted) (void)scripted->perceive(line);
         sink.write(line);
@@ -352,6 +372,8 @@ int run_command(int argc, char** argv) {
     const std::string text = summary(runner.records(), runner.stats(), o);
     std::printf("%s", text.c_str());
     if (sink.failed() > 0) std::printf("  oracle: %d lines could not be written\n", sink.failed());
+    if (live_camera) std::printf("  camera: %llu frames rendered into the shared memory\n",
+                                 static_cast<unsigned long long>(live_camera->frames()));
     if (!o.report.empty()) {
         write_csv(o.report + "/throws.csv", runner.records());
         std::ofstream(o.report + "/summary.txt") << text;
