@@ -6,14 +6,10 @@
 #include <ctime>
 #include <new>
 
+#include "parry/monotonic_clock.hpp"
+
 namespace parry::camera {
 namespace {
-
-double monotonic_now() {
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 void sleep_until(double when) {
     timespec ts{};

@@ -10,16 +10,9 @@
 #include <cstring>
 #include <ctime>
 
+#include "parry/monotonic_clock.hpp"
+
 namespace parry::camera {
-namespace {
-
-double monotonic_now() {
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-}  // namespace
 
 CameraStatus ShmSource::open(const char* name) {
     close();

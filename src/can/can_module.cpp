@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 
@@ -68,18 +67,6 @@ can::LinkResult CanModule::open(char* why, std::size_t why_capacity) {
     return r.result;
 }
 
-void CanModule::note(LogLevel level, double now, const char* format, ...) {
-    LogRecord r;
-    r.kind = LogKind::kText;
-    r.level = level;
-    r.time = now;
-    va_list args;
-    va_start(args, format);
-    std::vsnprintf(r.text, sizeof r.text, format, args);
-    va_end(args);
-    (void)log_.try_push(r);
-}
-
 void CanModule::Run() {
     if (fd_ < 0) {
         const timespec pause{0, 10000000};
@@ -125,13 +112,13 @@ void CanModule::receive(double now) {
             // The bus is gone: no more commands arrive, so the enable goes stale and the control
             // thread faults; the heartbeat keeps trying (a real interface may come back up).
             bus_lost_ = true;
-            note(LogLevel::kError, now, "CAN %s: %s%s%s: no more PLC commands", config_.interface,
+            log_text(log_, LogLevel::kError, now, "CAN %s: %s%s%s: no more PLC commands", config_.interface,
                  can::link_status_text(r.status), r.error != 0 ? ": " : "", r.error != 0 ? std::strerror(r.error) : "");
             return;
         }
         if (!r.ok()) {
             ++invalid_;
-            note(LogLevel::kWarning, now, "CAN: dropped a datagram: %s", can::link_status_text(r.status));
+            log_text(log_, LogLevel::kWarning, now, "CAN: dropped a datagram: %s", can::link_status_text(r.status));
             continue;
         }
         handle(frame, now);
@@ -147,7 +134,7 @@ void CanModule::handle(const can_frame& frame, double now) {
     const can::DecodeStatus d = can::decode(frame, command);
     if (d != can::DecodeStatus::kOk) {
         ++invalid_;
-        note(LogLevel::kWarning, now, "CAN: PARRY_COMMAND refused: %s", can::decode_status_name(d));
+        log_text(log_, LogLevel::kWarning, now, "CAN: PARRY_COMMAND refused: %s", can::decode_status_name(d));
         return;
     }
     const can::CounterCheck check = command_counter_.observe(command.counter);
@@ -157,14 +144,14 @@ void CanModule::handle(const can_frame& frame, double now) {
         return;
     }
     if (check == can::CounterCheck::kSkipped) lost_ += command_counter_.lost();
-    if (command.estop && !estop_) note(LogLevel::kError, now, "CAN: PLC asserts EStop");
+    if (command.estop && !estop_) log_text(log_, LogLevel::kError, now, "CAN: PLC asserts EStop");
     estop_ = command.estop;
     const auto rel = std::memory_order_release;
     shared_.can.enable.store(command.enable, rel);
     shared_.can.estop.store(command.estop, rel);
     shared_.can.command_time.store(now, rel);
     if (command.fault_reset && !fault_reset_) {
-        note(LogLevel::kNotice, now, "CAN: PLC FaultReset: clear-fault requested");
+        log_text(log_, LogLevel::kNotice, now, "CAN: PLC FaultReset: clear-fault requested");
         shared_.clear_request.fetch_add(1, std::memory_order_acq_rel);
     }
     fault_reset_ = command.fault_reset;

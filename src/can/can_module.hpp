@@ -39,7 +39,6 @@ private:
     void handle(const can_frame& frame, double now);
     void send_status(double now);
     void send(const can_frame& frame);
-    void note(LogLevel level, double now, const char* format, ...) __attribute__((format(printf, 4, 5)));
 
     CanConfig config_;
     SharedStatus& shared_;

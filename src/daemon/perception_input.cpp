@@ -37,12 +37,7 @@ bool PerceptionInput::open(const char* path, char* why, std::size_t why_capacity
 }
 
 void PerceptionInput::note(LogLevel level, double now, const char* text) {
-    LogRecord r;
-    r.kind = LogKind::kText;
-    r.level = level;
-    r.time = now;
-    std::snprintf(r.text, sizeof r.text, "%s", text);
-    if (!log_.try_push(r)) ++dropped_;
+    if (!log_text(log_, level, now, "%s", text)) ++dropped_;
 }
 
 void PerceptionInput::Run() {

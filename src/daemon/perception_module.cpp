@@ -1,7 +1,6 @@
 #include "daemon/perception_module.hpp"
 
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 
 namespace parry::daemon {
@@ -39,24 +38,12 @@ bool PerceptionModule::open_source(char* why, std::size_t why_capacity) {
     return true;
 }
 
-void PerceptionModule::note(LogLevel level, double now, const char* format, ...) {
-    LogRecord r;
-    r.kind = LogKind::kText;
-    r.level = level;
-    r.time = now;
-    va_list args;
-    va_start(args, format);
-    std::vsnprintf(r.text, sizeof r.text, format, args);
-    va_end(args);
-    (void)log_.try_push(r);
-}
-
 void PerceptionModule::lose_track(double now, const char* why) {
     if (!tracking_) return;
     tracking_ = false;
     shared_.ball_tracked.store(false, std::memory_order_release);
     const predict::InterceptPlan& plan = tracker_.plan();
-    note(LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s", why, plan.frames,
+    log_text(log_, LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s", why, plan.frames,
          predict::track_status_name(plan.status), plan.tunnel_ever_changed ? ", tunnel changed after the commit" : "");
 }
 
@@ -66,7 +53,7 @@ void PerceptionModule::Run() {
         char why[200];
         if (now >= next_open_attempt_) {
             next_open_attempt_ = now + 0.5;
-            if (open_source(why, sizeof why)) note(LogLevel::kNotice, now, "camera: opened");
+            if (open_source(why, sizeof why)) log_text(log_, LogLevel::kNotice, now, "camera: opened");
         }
         if (source_ == nullptr) {
             const timespec pause{0, 20000000};
@@ -79,7 +66,7 @@ void PerceptionModule::Run() {
     const double now = monotonic_now();
     if (status != camera::CameraStatus::kOk) {
         if (status != camera::CameraStatus::kTimeout && status != last_status_) {
-            note(LogLevel::kError, now, "camera: %s: %s", camera::camera_status_name(status), source_->error().c_str());
+            log_text(log_, LogLevel::kError, now, "camera: %s: %s", camera::camera_status_name(status), source_->error().c_str());
         }
         last_status_ = status;
         if (tracking_ && now - last_detection_ > kTrackLost) lose_track(now, "no frames");
@@ -89,7 +76,7 @@ void PerceptionModule::Run() {
         }
         return;
     }
-    if (last_status_ != camera::CameraStatus::kOk) note(LogLevel::kNotice, now, "camera: frames again");
+    if (last_status_ != camera::CameraStatus::kOk) log_text(log_, LogLevel::kNotice, now, "camera: frames again");
     last_status_ = status;
     // A recording, and a lock-step simulator's frames (simulated time until parryd follows the
     // sim clock), are taken as captured now at their first frame.
@@ -156,7 +143,7 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
     std::snprintf(r.text, sizeof r.text, "camera fit: %d frames, %s commit, cells %d/%d trajectory %u", plan.frames,
                   predict::commit_reason_name(plan.reason), c.outer_cell, c.inner_cell, c.trajectory_id);
     (void)log_.try_push(r);
-    if (!commits_.try_push(c)) note(LogLevel::kWarning, received_at, "perception: commit ring full, intercept dropped");
+    if (!commits_.try_push(c)) log_text(log_, LogLevel::kWarning, received_at, "perception: commit ring full, intercept dropped");
 }
 
 }  // namespace parry::daemon

@@ -42,7 +42,6 @@ public:
     [[nodiscard]] LogRing& log() { return log_; }
 
 private:
-    void note(LogLevel level, double now, const char* format, ...) __attribute__((format(printf, 4, 5)));
     void lose_track(double now, const char* why);
     void hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at, double work_s);
 

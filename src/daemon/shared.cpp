@@ -1,16 +1,22 @@
 #include "daemon/shared.hpp"
 
-#include <time.h>
 
 #include <bit>
+#include <cstdarg>
 #include <cstdio>
 
 namespace parry::daemon {
 
-double monotonic_now() {
-    timespec t{};
-    ::clock_gettime(CLOCK_MONOTONIC, &t);
-    return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+bool log_text(LogRing& ring, LogLevel level, double time, const char* format, ...) {
+    LogRecord r;
+    r.kind = LogKind::kText;
+    r.level = level;
+    r.time = time;
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(r.text, sizeof r.text, format, args);
+    va_end(args);
+    return ring.try_push(r);
 }
 
 void TimingStat::record(std::uint64_t ns) {

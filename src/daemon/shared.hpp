@@ -11,13 +11,14 @@
 
 #include "parry/can_frames.hpp"
 #include "parry/ctl_protocol.hpp"
+#include "parry/monotonic_clock.hpp"
 #include "parry/spsc_ring.hpp"
 #include "parry/table_query.hpp"
 
 namespace parry::daemon {
 
-// Monotonic clock in s (CLOCK_MONOTONIC), the one clock of every module.
-[[nodiscard]] double monotonic_now();
+// CLOCK_MONOTONIC in s, the one clock of every module (include/parry/monotonic_clock.hpp).
+using parry::monotonic_now;
 
 // One timing counter: a single writer thread records, any thread reads (relaxed atomics: a
 // reader may see a sample half-counted, never a torn value).
@@ -72,6 +73,9 @@ struct LogRecord {
     char text[96] = {};
 };
 using LogRing = SpscRing<LogRecord, 256>;
+
+// Pushes a text record (printf-style, cut to LogRecord::text); false if the ring was full.
+bool log_text(LogRing& ring, LogLevel level, double time, const char* format, ...) __attribute__((format(printf, 4, 5)));
 
 // One streamed setpoint, for the flight record.
 struct SetpointSample {
