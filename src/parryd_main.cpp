@@ -3,7 +3,7 @@
 //   parryd --cell CELL.toml (--table FILE | --slots DIR) --check
 //       start-up only: config, cell hash, table validation (A/B fallback), then exit
 //   parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]
-//          [--record DIR] [--socket PATH] [--dev] [--alloc-probe]
+//          [--record DIR] [--socket PATH] [--dev] [--alloc-probe] [--sim-clock /NAME]
 //       the daemon: init (config, cell hash, table, EGM link, CAN bus, preallocated modules,
 //       mlockall, SCHED_FIFO + CPU affinity from [realtime]), then the threads —
 //         control    (RT, paced by EGM)   ControlModule::Run()
@@ -17,9 +17,14 @@
 //       are warnings. A [can] bus marked required refuses the start when it cannot be opened; an
 //       optional one is a warning and parryd runs without it. --alloc-probe (tests) makes the
 //       logger thread allocate once after init, to show the allocation guard trips.
+//       --sim-clock /NAME (development mode with --observations only; production refuses it):
+//       parryd's clock is a lock-step simulator's clock page (parry/sim_clock.hpp, parry-sim run
+//       --lockstep --clock-shm /NAME), waited for up to 10 s at init, so that a lock-step run is
+//       deterministic end to end.
 // Exit status: 0 clean, 1 init failed, 2 usage, 3 an allocation happened on a loop thread.
 #include <pthread.h>
 #include <signal.h>
+#include <time.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +42,8 @@
 #include "parry/cell_config_toml.hpp"
 #include "parry/cell_hash.hpp"
 #include "parry/ctl_protocol.hpp"
+#include "parry/monotonic_clock.hpp"
+#include "parry/sim_clock.hpp"
 #include "parry/table_loader.hpp"
 #include "parry/table_query.hpp"
 
@@ -59,7 +66,7 @@ int usage(const char* problem) {
     std::fprintf(stderr,
                  "parryd: %s\nusage: parryd --cell CELL.toml (--table FILE | --slots DIR) --check\n"
                  "       parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]\n"
-                 "              [--record DIR] [--socket PATH] [--dev]\n",
+                 "              [--record DIR] [--socket PATH] [--dev] [--sim-clock /NAME]\n",
                  problem);
     return 2;
 }
@@ -89,6 +96,7 @@ int main(int argc, char** argv) {
     const char* observations = nullptr;
     const char* record_dir = nullptr;
     const char* socket_path = parry::ctl::kDefaultCtlSocket;
+    const char* sim_clock = nullptr;
     bool check = false;
     bool dev = false;
     for (int i = 1; i < argc; ++i) {
@@ -101,6 +109,8 @@ int main(int argc, char** argv) {
             slots_dir = argv[++i];
         } else if (std::strcmp(argv[i], "--observations") == 0 && has_value) {
             observations = argv[++i];
+        } else if (std::strcmp(argv[i], "--sim-clock") == 0 && has_value) {
+            sim_clock = argv[++i];
         } else if (std::strcmp(argv[i], "--record") == 0 && has_value) {
             record_dir = argv[++i];
         } else if (std::strcmp(argv[i], "--socket") == 0 && has_value) {
@@ -148,6 +158,28 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
 
     // ---- the daemon: everything below is allocated before the loop starts ----
+    if (g_cell.realtime.mode == parry::RunMode::kDevelopment) dev = true;
+    static parry::SimClockReader sim_clock_reader;
+    if (sim_clock != nullptr) {
+        if (!dev || observations == nullptr) {
+            LoggerModule::line(LogLevel::kError, "--sim-clock %s: only in development mode with --observations "
+                               "(simulated time is for lock-step tests; the camera runs on the wall clock)", sim_clock);
+            return 1;
+        }
+        parry::SimClockStatus opened = sim_clock_reader.open(sim_clock);
+        for (int attempt = 0; opened != parry::SimClockStatus::kOk && attempt < 200; ++attempt) {
+            const timespec pause{0, 50000000};  // the simulator may start after parryd
+            ::nanosleep(&pause, nullptr);
+            opened = sim_clock_reader.open(sim_clock);
+        }
+        if (opened != parry::SimClockStatus::kOk) {
+            LoggerModule::line(LogLevel::kError, "--sim-clock %s: %s (is parry-sim run --clock-shm %s running?)",
+                               sim_clock, parry::sim_clock_status_name(opened), sim_clock);
+            return 1;
+        }
+        parry::use_sim_clock(&sim_clock_reader);
+        LoggerModule::line(LogLevel::kNotice, "clock: simulated time from %s (development mode)", sim_clock);
+    }
     g_shared.start_time = parry::daemon::monotonic_now();
     g_shared.allocations_after_init = &parry::daemon::alloc_guard_count;
     const parry::EgmLinkError link = g_link.init(g_cell.egm);
@@ -159,7 +191,6 @@ int main(int argc, char** argv) {
     LoggerModule::line(LogLevel::kInfo, "EGM: listening on %s:%u for robot %s, lookahead %.3f s, watchdog %d cycles",
                        g_cell.egm.listen_address, g_link.local_port(), g_cell.egm.robot_address, g_cell.egm.lookahead,
                        g_cell.egm.watchdog_cycles);
-    if (g_cell.realtime.mode == parry::RunMode::kDevelopment) dev = true;
     char why[256] = "";
     static parry::daemon::CanModule can(g_cell.can, g_shared, g_throw_results);
     if (const parry::can::LinkResult opened = can.open(why, sizeof why); !opened.ok()) {

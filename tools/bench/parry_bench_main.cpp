@@ -1,11 +1,13 @@
 // parry-bench: measurements that compare parry with the paper's baselines.
 //
 //   parry-bench planners [--throws N] [--protocol sim|hardware] [--seed S] [--out DIR] [--table FILE] [--cell CELL.toml]
+//   parry-bench e2e [--throws N] [--protocol sim|hardware] [--seed S] [--perception camera|oracle] ... (e2e_bench.hpp)
 //
 // A trivial dispatcher: each subcommand lives in its own files.
 #include <cstdio>
 #include <cstring>
 
+#include "bench/e2e_bench.hpp"
 #include "bench/planner_bench.hpp"
 
 namespace {
@@ -18,6 +20,7 @@ struct Subcommand {
 
 constexpr Subcommand kSubcommands[] = {
     {"planners", parry::bench::run_planner_bench, parry::bench::kPlannerBenchUsage},
+    {"e2e", parry::bench::run_e2e_bench, parry::bench::kE2eBenchUsage},
 };
 
 int usage() {

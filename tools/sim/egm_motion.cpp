@@ -17,7 +17,7 @@ void EgmMotion::step(double time, double dt) {
     // A rounding margin: a reference due "at" this step's time applies to it.
     while (!pending_.empty() && pending_.front().effective <= time + 1e-9) {
         reference_ = pending_.front().position;
-        speed_ref_ = pending_.front().speed;
+        speed_ref_ = config_.position_only ? JointVector::Zero() : pending_.front().speed;
         pending_.pop_front();
     }
     const double k = config_.position_gain * config_.pos_corr_gain;

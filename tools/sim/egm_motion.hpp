@@ -35,6 +35,7 @@ struct EgmMotionConfig {
     EgmFilterLevel level = EgmFilterLevel::kFiltering;
     double lag = 0.016;               // s: reference effective this long after the EgmRobot it answers
     JointVector velocity_limit = JointVector::Constant(1e9);  // rad/s
+    bool position_only = false;       // the sensor's speedRef is dropped: a position-only sensor
 };
 
 class EgmMotion {

@@ -98,8 +98,13 @@ Eigen::Vector3d aim(const Eigen::Vector3d& from, const Eigen::Vector3d& target, 
     return v;
 }
 
-Launcher::Launcher(const CellConfig& cell, const LaunchDistribution& distribution, std::uint64_t seed)
-    : cell_(cell), distribution_(distribution), gen_(seed), drag_(drag_constant(cell.ball_radius, kBallMass)) {}
+Launcher::Launcher(const CellConfig& cell, const LaunchDistribution& distribution, std::uint64_t seed,
+                   LaunchFilter filter)
+    : cell_(cell),
+      distribution_(distribution),
+      gen_(seed),
+      drag_(drag_constant(cell.ball_radius, kBallMass)),
+      filter_(std::move(filter)) {}
 
 Throw Launcher::next() {
     const LaunchDistribution& d = distribution_;
@@ -115,8 +120,13 @@ Throw Launcher::next() {
                                             cell_.domes.center.y() + t.distance * std::sin(azimuth), height);
         t.launch.velocity = aim(t.launch.position, t.target, t.flight_time, drag_);
         const int steps = static_cast<int>(std::lround(t.flight_time / kFlightStep));
-        t.crossing = dome_crossing(ball_flight(t.launch, kFlightStep, steps, drag_), kFlightStep, cell_);
+        const std::vector<BallState> flight = ball_flight(t.launch, kFlightStep, steps, drag_);
+        t.crossing = dome_crossing(flight, kFlightStep, cell_);
         if (!t.crossing.crosses_both) continue;
+        if (filter_ && !filter_(t, flight)) {
+            ++filtered_;
+            continue;
+        }
         t.index = index_++;
         t.draws = draw;
         return t;

@@ -12,6 +12,7 @@
 // Same seed, same distribution, same cell: the same throws, in the same order.
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -49,8 +50,13 @@ struct Throw {
     double flight_time = 0.0;   // s, launch to target
     double distance = 0.0;      // m, horizontal launch distance from the domes' centre
     DomeCrossing crossing;
-    int draws = 0;              // samples drawn until this one crossed both domes
+    int draws = 0;              // samples drawn until this one crossed both domes (and passed the filter)
+    double first_sight = -1.0;  // s after launch the camera first sees the whole ball; -1: never or no camera
 };
+
+// Annotates a throw that crosses both domes (its flight sampled every kFlightStep from launch to
+// target) and says whether to keep it; a rejected one is drawn again.
+using LaunchFilter = std::function<bool(Throw& shot, const std::vector<BallState>& flight)>;
 
 inline constexpr double kFlightStep = 0.001;  // s, the ball's integration step (= physics step)
 
@@ -61,11 +67,14 @@ inline constexpr double kFlightStep = 0.001;  // s, the ball's integration step 
 
 class Launcher {
 public:
-    Launcher(const CellConfig& cell, const LaunchDistribution& distribution, std::uint64_t seed);
+    Launcher(const CellConfig& cell, const LaunchDistribution& distribution, std::uint64_t seed,
+             LaunchFilter filter = {});
     // The next throw. Throws std::runtime_error if 10000 draws in a row miss a dome crossing (the
     // distribution cannot reach the domes).
     [[nodiscard]] Throw next();
     [[nodiscard]] double drag() const { return drag_; }
+    // Throws that crossed both domes but the filter rejected, so far.
+    [[nodiscard]] int filtered() const { return filtered_; }
 
 private:
     double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(gen_); }
@@ -73,7 +82,9 @@ private:
     LaunchDistribution distribution_;
     std::mt19937_64 gen_;
     double drag_;
+    LaunchFilter filter_;
     int index_ = 0;
+    int filtered_ = 0;
 };
 
 }  // namespace parry::sim

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,8 +24,11 @@ namespace {
 void usage(FILE* out) {
     std::fprintf(out,
                  "usage: parry-sim render --out FILE.png [--cell CELL.toml] [--size WxH] [--seed S]\n"
+                 "                        [--joints Q1,..,Q6] [--ball X,Y,Z]\n"
                  "  The cell at home with the domes (D_i red, D_o blue, translucent) and the ball of the seed's\n"
-                 "  first throw (protocol sim) at 70 %% of its flight. Size at most 1280x960 (default 960x720).\n");
+                 "  first throw (protocol sim) at 70 %% of its flight. Size at most 1280x960 (default 960x720).\n"
+                 "  --joints: the arm there instead (rad); --ball: the ball there instead (world, m), e.g. a\n"
+                 "  blocked throw at its decision (throws.csv decided_q*, decided_ball_*).\n");
 }
 
 using CreateContextExt = OSMesaContext (*)(GLenum, GLint, GLint, GLint, OSMesaContext);
@@ -82,6 +86,7 @@ int render_command(int argc, char** argv) {
     std::string out, cell_path = "board/sim/cell.toml";
     int width = 960, height = 720;
     std::uint64_t seed = 1;
+    std::vector<double> joints, ball;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const bool has_value = i + 1 < argc;
@@ -92,6 +97,19 @@ int render_command(int argc, char** argv) {
             out = argv[++i];
         } else if (a == "--cell" && has_value) {
             cell_path = argv[++i];
+        } else if ((a == "--joints" || a == "--ball") && has_value) {
+            const char* v = argv[++i];
+            std::vector<double>& into = a == "--joints" ? joints : ball;
+            const std::size_t want = a == "--joints" ? 6 : 3;
+            std::string text = v;
+            for (char& c : text) c = c == ',' ? ' ' : c;
+            std::istringstream in(text);
+            into.clear();
+            for (double x = 0.0; in >> x;) into.push_back(x);
+            if (!in.eof() || into.size() != want) {
+                std::fprintf(stderr, "parry-sim render: %s '%s': want %zu comma-separated numbers\n", a.c_str(), v, want);
+                return 2;
+            }
         } else if (a == "--seed" && has_value) {
             seed = std::strtoull(argv[++i], nullptr, 10);
         } else if (a == "--size" && has_value) {
@@ -130,10 +148,12 @@ int render_command(int argc, char** argv) {
     Throw shown = t;
     const int steps = static_cast<int>(std::lround(0.7 * t.flight_time / kFlightStep));
     shown.launch = ball_flight(t.launch, kFlightStep, steps, launcher.drag()).back();
+    if (ball.size() == 3) shown.launch.position = Eigen::Vector3d(ball[0], ball[1], ball[2]);
     world.launch(shown);
     world.sync_model();
     mjModel* m = model->model();
     mjData* d = model->data();
+    for (std::size_t j = 0; j < joints.size(); ++j) d->qpos[model->joint_qpos[j]] = joints[j];
     mj_forward(m, d);
 
     SoftwareContext gl;
@@ -182,8 +202,8 @@ int render_command(int argc, char** argv) {
         std::fprintf(stderr, "parry-sim render: %s\n", error.c_str());
         return 1;
     }
-    std::printf("wrote %s (%dx%d): cell %s at home, ball of throw 0 (seed %llu) at 70 %% of its flight\n", out.c_str(),
-                width, height, cell.config.name, static_cast<unsigned long long>(seed));
+    std::printf("wrote %s (%dx%d): cell %s, arm %s, ball %s\n", out.c_str(), width, height, cell.config.name,
+                joints.empty() ? "at home" : "at --joints", ball.empty() ? "of throw 0 at 70 % of its flight" : "at --ball");
     return 0;
 }
 

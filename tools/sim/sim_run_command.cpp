@@ -20,6 +20,7 @@
 #include "sim/live_camera.hpp"
 #include "sim/sim_commands.hpp"
 #include "sim/sim_runner.hpp"
+#include "sim/stereo_camera.hpp"
 
 namespace parry::sim {
 namespace {
@@ -29,7 +30,7 @@ void usage(FILE* out) {
                  "usage: parry-sim run [--cell CELL.toml] [--throws N] [--protocol sim|hardware] [--seed S]\n"
                  "                     [--lockstep] [--oracle-fifo PATH] [--camera] [--report DIR] [--scripted]\n"
                  "                     [--clock-shm /NAME] [--oracle-age S] [--oracle-sight S] [--lag S] [--gain K]\n"
-                 "                     [--bandwidth HZ]"
+                 "                     [--bandwidth HZ] [--in-view] [--position-only]"
                   " [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
                  "  Acts as the robot controller on the cell's [egm] link (UDP client to parryd), launches N seeded\n"
                  "  throws, writes the oracle's `path` line of each to --oracle-fifo (parryd --observations) and\n"
@@ -37,6 +38,9 @@ void usage(FILE* out) {
                  "  --lockstep   no wall clock: each cycle waits for the reply to its EgmRobot (deterministic)\n"
                  "  --scripted   an in-process deterministic sensor instead of parryd (implies --lockstep)\n"
                  "  --camera     renders the live stereo camera into [camera] shm_name for parryd (real time only)\n"
+                 "  --in-view    keeps only throws the camera sees at launch (both eyes, depth range): others are\n"
+                 "               drawn again, counted in the summary\n"
+                 "  --position-only  the controller drops the sensor's speedRef (a sensor streaming positions only)\n"
                  "  --clock-shm  publishes the simulated time in that POSIX shm page (include/parry/sim_clock.hpp)\n"
                  "  --oracle-age T_d (s, default 0.05); --oracle-sight first sight after launch (s, default 0);\n"
                  "  --lag EGM control lag (s, default 0.016, >= 0.004);\n"
@@ -49,6 +53,7 @@ struct Options {
     Protocol protocol = Protocol::kSim;
     std::string oracle_fifo;
     bool camera = false;  // render the live stereo camera into parryd's camera shared memory
+    bool in_view = false;  // launch only where the camera sees the ball
     std::string report;
     std::string clock_shm;
     bool scripted = false;
@@ -92,6 +97,10 @@ int parse(int argc, char** argv, Options& o) {
             return -1;
         } else if (a == "--camera") {
             o.camera = true;
+        } else if (a == "--position-only") {
+            o.motion.position_only = true;
+        } else if (a == "--in-view") {
+            o.in_view = true;
         } else if (a == "--lockstep") {
             o.run.lockstep = true;
         } else if (a == "--scripted") {
@@ -175,6 +184,11 @@ public:
         const bool fifo = ::stat(path.c_str(), &st) == 0 && S_ISFIFO(st.st_mode);
         fd_ = fifo ? ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC)
                    : ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+        // A reader that is still starting (parryd waiting for --clock-shm): up to 10 s.
+        for (int attempt = 0; fifo && fd_ < 0 && errno == ENXIO && attempt < 200; ++attempt) {
+            ::usleep(50000);
+            fd_ = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+        }
         if (fd_ < 0) {
             error = path + ": " + std::strerror(errno) + (fifo && errno == ENXIO ? " (nobody reads the FIFO: start parryd first)" : "");
             return false;
@@ -214,7 +228,9 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
     for (const char* kind : {"rms_total", "rms_dynamic", "rms_moving_total", "rms_moving_dynamic"}) {
         for (int j = 1; j <= 6; ++j) out << ',' << kind << "_j" << j << "_Nm";
     }
-    out << ",moving_s,peak_utilization_pct,moved_max_rad,home_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,oracle_line\n";
+    out << ",moving_s,peak_utilization_pct,moved_max_rad,home_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,"
+           "launched_at_s,launched_wall_s,first_sight_s,decided_ball_x,decided_ball_y,decided_ball_z,decided_q1,decided_q2,"
+           "decided_q3,decided_q4,decided_q5,decided_q6,oracle_line\n";
     out.precision(9);
     for (const ThrowRecord& r : records) {
         const Throw& t = r.shot;
@@ -235,7 +251,11 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
         std::string line = r.prediction.line;
         if (!line.empty() && line.back() == '\n') line.pop_back();
         out << ',' << r.peak_utilization << ',' << r.moved_max << ',' << r.home_error << ',' << (r.settled ? 1 : 0) << ','
-            << r.prediction.fit_rms << ',' << r.prediction.fit_max << ",\"" << line << "\"\n";
+            << r.prediction.fit_rms << ',' << r.prediction.fit_max << ',' << r.launched_at << ',' << r.launched_wall << ','
+            << t.first_sight;
+        for (int a = 0; a < 3; ++a) out << ',' << r.decided_ball[a];
+        for (int j = 0; j < 6; ++j) out << ',' << r.decided_joints[j];
+        out << ",\"" << line << "\"\n";
     }
 }
 
@@ -263,7 +283,8 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   "  mean RMS torque J1-J3 while moving (%d throws) %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
                   "  EGM: %llu EgmRobot sent, %llu replies applied, %llu cycles without a new reply, %llu rejected"
                   ", %llu late cycles (latest %.1f ms, schedule slipped %.1f ms)\n"
-                  "  simulated %.1f s in %.1f s wall (%.2fx real time, %.0f physics steps/s)\n",
+                  "  simulated %.1f s in %.1f s wall (%.2fx real time, %.0f physics steps/s)\n"
+                  "  launcher: %d throws crossing both domes redrawn (out of the camera's view at launch)%s\n",
                   records.size(), protocol_name(o.protocol), static_cast<unsigned long long>(o.run.seed),
                   o.scripted ? "scripted sensor" : o.run.lockstep ? "lock-step" : "real time", blocked,
                   100.0 * blocked / n, hit, static_cast<int>(records.size()) - blocked - hit, with_contact, not_home,
@@ -272,7 +293,8 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   static_cast<unsigned long long>(s.missing), static_cast<unsigned long long>(s.rejected),
                   static_cast<unsigned long long>(s.late_cycles), 1000.0 * s.max_late, 1000.0 * s.slipped, s.sim_time, s.wall_time,
                   s.wall_time > 0 ? s.sim_time / s.wall_time : 0.0,
-                  s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0);
+                  s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0, s.filtered,
+                  o.in_view ? "" : " (--in-view off)");
     return text;
 }
 
@@ -309,11 +331,7 @@ int run_command(int argc, char** argv) {
         }
         peer = udp.get();
     }
-    OracleSink sink;
-    if (!o.oracle_fifo.empty() && !sink.open(o.oracle_fifo, error)) {
-        std::fprintf(stderr, "parry-sim run: --oracle-fifo %s\n", error.c_str());
-        return 1;
-    }
+    // The clock first: a parryd started before the simulator waits for it before it opens its FIFO.
     SimClockWriter clock;
     if (!o.clock_shm.empty()) {
         const SimClockStatus st = clock.create(o.clock_shm.c_str());
@@ -322,6 +340,11 @@ int run_command(int argc, char** argv) {
                          sim_clock_status_name(st), std::strerror(errno));
             return 1;
         }
+    }
+    OracleSink sink;
+    if (!o.oracle_fifo.empty() && !sink.open(o.oracle_fifo, error)) {
+        std::fprintf(stderr, "parry-sim run: --oracle-fifo %s\n", error.c_str());
+        return 1;
     }
     if (!o.report.empty()) {
         std::error_code ec;
@@ -347,6 +370,23 @@ int run_command(int argc, char** argv) {
             std::fprintf(stderr, "parry-sim run: --camera: %s\n", error.c_str());
             return 1;
         }
+    }
+    // When the camera first sees each throw (both eyes): what a camera-path miss comes from.
+    std::unique_ptr<StereoCamera> sight = StereoCamera::create(cell.config, o.run.seed, error);
+    if (!sight && o.in_view) {
+        std::fprintf(stderr, "parry-sim run: --in-view: %s\n", error.c_str());
+        return 1;
+    }
+    if (sight) {
+        o.run.launch_filter = [&sight, &o](Throw& shot, const std::vector<BallState>& flight) {
+            for (std::size_t i = 0; i < flight.size(); ++i) {
+                if (sight->sees(flight[i].position)) {  // the world frame, as the live camera renders
+                    shot.first_sight = static_cast<double>(i) * kFlightStep;
+                    break;
+                }
+            }
+            return !o.in_view || shot.first_sight == 0.0;
+        };
     }
     SimRunner::Hooks hooks;
     if (live_camera) {

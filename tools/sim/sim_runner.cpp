@@ -97,7 +97,7 @@ bool SimRunner::run_until(const std::function<bool()>& done, double max_time) {
 bool SimRunner::run() {
     // Every throw is drawn, aimed and predicted before the first cycle: aiming under drag with
     // rejection sampling costs milliseconds, far too long between two real-time cycles.
-    Launcher launcher(cell_.config, config_.distribution, config_.seed);
+    Launcher launcher(cell_.config, config_.distribution, config_.seed, config_.launch_filter);
     std::vector<ThrowRecord> planned(static_cast<std::size_t>(config_.throws));
     for (ThrowRecord& r : planned) {
         r.shot = launcher.next();
@@ -105,6 +105,7 @@ bool SimRunner::run() {
         r.prediction = oracle_prediction(r.shot, ball_flight(r.shot.launch, kFlightStep, steps, launcher.drag()),
                                          cell_.config, config_.oracle);
     }
+    stats_.filtered = launcher.filtered();
     wall_start_ = monotonic() + 0.01;
     const double wall_begin = monotonic();
     bool ok = run_until([] { return false; }, config_.warmup);
@@ -114,6 +115,9 @@ bool SimRunner::run() {
         if (!ok) break;
         ThrowRecord record = planned[static_cast<std::size_t>(i)];
         const double launched = world_.time();
+        record.launched_at = launched;
+        // Real time: the wall instant the world is at `launched` (the next cycle's deadline).
+        record.launched_wall = config_.lockstep ? monotonic() : wall_start_ + launched;
         world_.launch(record.shot);
         bool told = false;
         double decided = -1.0;
@@ -122,12 +126,15 @@ bool SimRunner::run() {
             if (!told && since >= record.prediction.due_at - 1e-9) {
                 told = true;
                 if (hooks_.perception) hooks_.perception(record.prediction.line);
+                if (config_.lockstep && config_.lockstep_handover > 0.0) sleep_until(monotonic() + config_.lockstep_handover);
             }
             record.moved_max = std::max(record.moved_max,
                                         (world_.motion().position() - cell_.config.robot.home).cwiseAbs().maxCoeff());
             if (decided < 0.0 && world_.adjudicator().outcome() != Outcome::kPending) {
                 decided = world_.time();
                 record.outcome = world_.adjudicator().outcome();
+                record.decided_joints = world_.motion().position();
+                record.decided_ball = world_.ball().position;
                 record.decided_after = world_.adjudicator().decided_at() - launched;
                 record.ball_touched_arm = world_.adjudicator().arm_touched();
                 world_.park_ball();

@@ -57,7 +57,12 @@ struct RunConfig {
     double home_tolerance = 0.05;
     double after_decision = 0.3;    // s of simulated time at least after a throw is decided
     double throw_timeout = 8.0;     // s after launch: the throw ends whatever the arm does
+    // Lock-step: wall time the simulator waits after handing the oracle's line to the perception
+    // sink before the next EgmRobot, so that parryd has taken it in before that cycle (the same
+    // cycle every run, whatever the load), as a deterministic run needs.
+    double lockstep_handover = 0.02;
     OracleConfig oracle;
+    LaunchFilter launch_filter;     // optional (launcher.hpp)
 };
 
 struct ThrowRecord {
@@ -72,6 +77,11 @@ struct ThrowRecord {
     bool settled = true;            // the arm came back to rest at home before throw_timeout
     double moved_max = 0.0;         // rad, largest joint excursion from home during the throw
     double home_error = 0.0;        // rad, largest joint error from home when the throw ended
+    double launched_at = 0.0;       // s of simulated time at the launch
+    double launched_wall = 0.0;     // s, CLOCK_MONOTONIC at the launch (real time; lock-step: when it ran)
+    // The moment of the decision (parry-sim render --joints --ball shows it).
+    JointVector decided_joints = JointVector::Zero();  // rad
+    Eigen::Vector3d decided_ball = Eigen::Vector3d::Zero();  // world
 };
 
 struct RunStats {
@@ -85,6 +95,7 @@ struct RunStats {
     double slipped = 0.0;             // s, real time: how far the schedule slipped behind the wall clock
     double sim_time = 0.0;            // s
     double wall_time = 0.0;           // s
+    int filtered = 0;                 // throws the launch filter rejected (drawn again)
 };
 
 class SimRunner {

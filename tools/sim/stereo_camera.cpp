@@ -68,6 +68,23 @@ std::unique_ptr<StereoCamera> StereoCamera::create(const CellConfig& cell, std::
     return c;
 }
 
+bool StereoCamera::sees(const Eigen::Vector3d& world) const {
+    const Eigen::Vector3d left = T_world_camera_.inverse() * world;
+    if (left.z() < camera_.depth_min || left.z() > camera_.depth_max) return false;
+    for (int eye = 0; eye < 2; ++eye) {
+        const Eigen::Vector3d c = eye == 0 ? left : Eigen::Vector3d(calibration_.R * left + calibration_.T);
+        if (c.z() <= ball_radius_) return false;
+        const CameraIntrinsics& intrinsics = eye == 0 ? calibration_.left : calibration_.right;
+        const Eigen::Vector2d px = project_point(intrinsics, c);
+        const double r = intrinsics.K(0, 0) * ball_radius_ / c.z();
+        if (!std::isfinite(px.x()) || !std::isfinite(px.y()) || px.x() < r || px.y() < r ||
+            px.x() > camera_.width - 1 - r || px.y() > camera_.height - 1 - r) {
+            return false;
+        }
+    }
+    return true;
+}
+
 void StereoCamera::make_background() {
     const int w = camera_.width, h = camera_.height, stride = 6 * w;
     background_.assign(static_cast<std::size_t>(stride) * h, 0);

@@ -63,6 +63,9 @@ public:
     // Renders and publishes; returns the frame number (CameraShmWriter::publish).
     std::uint64_t render_to(CameraShmWriter& writer, std::span<const BallPath> balls, double capture_time);
 
+    // Whether the whole ball (centre `world`, world frame) lies inside both eyes' images and the
+    // [camera] depth range: what the detector could find at all (occlusions aside).
+    [[nodiscard]] bool sees(const Eigen::Vector3d& world) const;
     [[nodiscard]] const StereoCalibration& calibration() const { return calibration_; }
     [[nodiscard]] const Eigen::Isometry3d& T_world_camera() const { return T_world_camera_; }
     [[nodiscard]] double frame_period() const { return 1.0 / camera_.fps; }

@@ -1,0 +1,282 @@
+#include "bench/e2e_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace parry::bench {
+
+const char* e2e_fate_name(E2eFate fate) {
+    switch (fate) {
+        case E2eFate::kBlocked: return "blocked";
+        case E2eFate::kNotSeen: return "not-seen";
+        case E2eFate::kNoCommit: return "no-commit";
+        case E2eFate::kNoTunnel: return "no-tunnel";
+        case E2eFate::kUnreachable: return "unreachable";
+        case E2eFate::kBudgetSkip: return "eq1-skip";
+        case E2eFate::kOtherSkip: return "other-skip";
+        case E2eFate::kLate: return "late-hit-while-moving";
+        case E2eFate::kMissedAtPose: return "missed-at-pose";
+        case E2eFate::kHitOther: return "hit-other";
+    }
+    return "?";
+}
+
+namespace {
+
+// One CSV record: fields split on commas outside double quotes.
+std::vector<std::string> csv_fields(const std::string& line) {
+    std::vector<std::string> fields(1);
+    bool quoted = false;
+    for (const char c : line) {
+        if (c == '"') {
+            quoted = !quoted;
+        } else if (c == ',' && !quoted) {
+            fields.emplace_back();
+        } else {
+            fields.back() += c;
+        }
+    }
+    return fields;
+}
+
+// The number after `key` in `line` (e.g. "t=" or "T_d "), NaN when absent.
+double after(const std::string& line, const char* key) {
+    const std::size_t at = line.rfind(key);
+    if (at == std::string::npos) return std::nan("");
+    const char* begin = line.c_str() + at + std::strlen(key);
+    char* end = nullptr;
+    const double v = std::strtod(begin, &end);
+    return end == begin ? std::nan("") : v;
+}
+
+struct LogEvent {
+    double time = 0.0;  // on the clock of the launches
+    std::string text;
+};
+
+}  // namespace
+
+bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time, double control_lag, E2eReport& out,
+                     std::string& error) {
+    std::ifstream csv(dir + "/throws.csv");
+    std::string line;
+    if (!csv || !std::getline(csv, line)) {
+        error = dir + "/throws.csv: missing or empty (did parry-sim run?)";
+        return false;
+    }
+    std::map<std::string, std::size_t> column;
+    {
+        const std::vector<std::string> header = csv_fields(line);
+        for (std::size_t i = 0; i < header.size(); ++i) column[header[i]] = i;
+    }
+    for (const char* need : {"index", "distance_m", "flight_time_s", "outcome", "decided_after_s", "launched_at_s",
+                             "launched_wall_s", "first_sight_s", "moving_s", "rms_moving_total_j1_Nm", "decided_ball_x",
+                             "decided_q1"}) {
+        if (column.count(need) == 0) {
+            error = dir + "/throws.csv: no column '" + need + "' (parry-sim too old?)";
+            return false;
+        }
+    }
+    std::vector<double> launch;
+    while (std::getline(csv, line)) {
+        const std::vector<std::string> f = csv_fields(line);
+        if (f.size() < column.size()) continue;
+        auto num = [&](const char* name) { return std::atof(f[column[name]].c_str()); };
+        E2eThrow t;
+        t.index = static_cast<int>(num("index"));
+        t.distance = num("distance_m");
+        t.flight_time = num("flight_time_s");
+        t.outcome = f[column["outcome"]];
+        t.decided_after = num("decided_after_s");
+        t.first_sight = num("first_sight_s");
+        t.moving = num("moving_s");
+        const std::size_t j1 = column["rms_moving_total_j1_Nm"];
+        for (int j = 0; j < 3; ++j) t.rms[j] = std::atof(f[j1 + j].c_str());
+        for (int a = 0; a < 3; ++a) t.decided_ball[a] = std::atof(f[column["decided_ball_x"] + a].c_str());
+        for (int j = 0; j < 6; ++j) t.decided_q[j] = std::atof(f[column["decided_q1"] + j].c_str());
+        launch.push_back(num(sim_time ? "launched_at_s" : "launched_wall_s"));
+        out.throws.push_back(t);
+    }
+    std::ifstream log(dir + "/parryd.log");
+    if (!log) {
+        error = dir + "/parryd.log: missing";
+        return false;
+    }
+    std::vector<LogEvent> events;
+    while (std::getline(log, line)) {
+        const double t = after(line, " t=");
+        if (std::isfinite(t)) events.push_back({parryd_start + t, line});
+    }
+    out.control_lag = control_lag;
+    for (std::size_t i = 0; i < out.throws.size(); ++i) {
+        E2eThrow& t = out.throws[i];
+        // A throw's events: from its launch until the next launch (or its flight + 1 s).
+        const double begin = launch[i] - 0.005;
+        const double end = i + 1 < launch.size() ? launch[i + 1] - 0.005 : launch[i] + t.flight_time + 1.0;
+        double tracked_at = -1.0, committed_at = -1.0;
+        for (const LogEvent& e : events) {
+            if (e.time < begin || e.time >= end) continue;
+            const std::string& s = e.text;
+            if (s.find("-> TRACKING") != std::string::npos && !t.tracked) {
+                t.tracked = true;
+                tracked_at = e.time;
+            } else if (s.find(": prediction ") != std::string::npos && !t.committed) {
+                t.committed = true;
+                committed_at = e.time;
+                const double query_ns = after(s, "query=");
+                if (std::isfinite(query_ns)) t.T_p = query_ns * 1e-9;
+                if (s.find(": no-tunnel") != std::string::npos) t.skip = "skip-no-tunnel";
+                if (s.find(": unreachable") != std::string::npos) t.skip = "skip-unreachable";
+            } else if (s.find("TRACKING -> IDLE (skip-") != std::string::npos && !t.executed) {
+                const std::size_t open = s.find("(skip-");
+                t.skip = s.substr(open + 1, s.find(')', open) - open - 1);
+                const double slack = after(s, "slack=");
+                if (std::isfinite(slack)) t.slack = slack;
+            } else if (s.find(" started: trajectory ") != std::string::npos && !t.executed) {
+                t.executed = true;
+                t.started_after = e.time - launch[i];
+                t.T_d = after(s, "T_d ");
+                t.T_p = after(s, "T_p ");
+                t.T_t = after(s, "T_t=");
+                t.T_e = after(s, "T_e=");
+                t.slack = after(s, "slack=");
+                if (committed_at >= 0.0) t.overhead = e.time - committed_at + control_lag;
+            }
+        }
+        if (!t.tracked && t.committed) tracked_at = committed_at;  // the oracle: no track, a commit
+        t.tracked = t.tracked || t.committed;
+        if (tracked_at >= 0.0 && committed_at >= 0.0) t.T_obs = committed_at - tracked_at;
+        if (t.outcome == "blocked") {
+            t.fate = E2eFate::kBlocked;
+        } else if (t.executed) {
+            // Still moving: the hit came before the trajectory's end took effect at the arm.
+            t.fate = t.decided_after < t.started_after + t.T_e + control_lag ? E2eFate::kLate : E2eFate::kMissedAtPose;
+        } else if (t.skip == "skip-no-tunnel") {
+            t.fate = E2eFate::kNoTunnel;
+        } else if (t.skip == "skip-unreachable") {
+            t.fate = E2eFate::kUnreachable;
+        } else if (t.skip == "skip-budget") {
+            t.fate = E2eFate::kBudgetSkip;
+        } else if (!t.skip.empty()) {
+            t.fate = E2eFate::kOtherSkip;
+        } else if (!t.tracked) {
+            t.fate = E2eFate::kNotSeen;
+        } else if (!t.committed) {
+            t.fate = E2eFate::kNoCommit;
+        } else {
+            t.fate = E2eFate::kHitOther;
+        }
+    }
+    return true;
+}
+
+std::string e2e_throw_line(const E2eThrow& t) {
+    char text[512];
+    auto ms = [](double s) { return s >= 0.0 ? 1000.0 * s : std::nan(""); };
+    std::snprintf(text, sizeof text,
+                  "throw %3d  %5.2f m  flight %.3f s  %-7s  seen %6.3f s  T_obs %5.1f  T_d %5.1f  T_p %6.3f  T_e %5.1f"
+                  "  overhead %5.1f ms  slack %+6.1f ms  %-21s  rms J1-J3 %5.1f %5.1f %5.1f Nm",
+                  t.index, t.distance, t.flight_time, t.outcome.c_str(), t.first_sight, ms(t.T_obs), ms(t.T_d), ms(t.T_p),
+                  ms(t.T_e), ms(t.overhead), 1000.0 * t.slack, e2e_fate_name(t.fate), t.rms[0], t.rms[1], t.rms[2]);
+    return text;
+}
+
+namespace {
+
+struct Stat {
+    int n = 0;
+    double mean = 0.0, p95 = 0.0;
+};
+
+Stat stat(std::vector<double> v) {
+    Stat s;
+    v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !(x >= 0.0); }), v.end());
+    if (v.empty()) return s;
+    std::sort(v.begin(), v.end());
+    s.n = static_cast<int>(v.size());
+    for (const double x : v) s.mean += x;
+    s.mean /= s.n;
+    s.p95 = v[static_cast<std::size_t>(std::ceil(0.95 * s.n)) - 1];
+    return s;
+}
+
+}  // namespace
+
+std::string e2e_summary(const E2eReport& report) {
+    const std::vector<E2eThrow>& all = report.throws;
+    const int n = static_cast<int>(all.size());
+    std::map<E2eFate, int> fates;
+    std::vector<double> obs, td, tp, te, oh, rms[3];
+    int moved = 0;
+    for (const E2eThrow& t : all) {
+        ++fates[t.fate];
+        if (t.executed) {
+            obs.push_back(t.T_obs);
+            td.push_back(t.T_d);
+            tp.push_back(t.T_p);
+            te.push_back(t.T_e);
+            oh.push_back(t.overhead);
+        }
+        if (t.moving > 0.0) {
+            ++moved;
+            for (int j = 0; j < 3; ++j) rms[j].push_back(t.rms[j]);
+        }
+    }
+    std::ostringstream s;
+    char line[400];
+    const int blocked = fates[E2eFate::kBlocked];
+    std::snprintf(line, sizeof line, "e2e summary: %s\n  %d throws, %d blocked (%.1f %%)\n", report.title.c_str(), n, blocked,
+                  n > 0 ? 100.0 * blocked / n : 0.0);
+    s << line;
+    const std::pair<const char*, const std::vector<double>*> rows[] = {
+        {"T_obs perception: first sight to commit", &obs}, {"T_d  age of the committing observation", &td},
+        {"T_p  planning query", &tp},                      {"T_e  execution", &te},
+        {"overhead: commit to setpoint + EGM lag", &oh}};
+    s << "  time budget of the executed throws (ms): mean / p95 (n)\n";
+    for (const auto& [name, values] : rows) {
+        const Stat st = stat(*values);
+        std::snprintf(line, sizeof line, "    %-42s %8.3f / %8.3f  (%d)\n", name, 1000.0 * st.mean, 1000.0 * st.p95, st.n);
+        s << line;
+    }
+    const Stat r1 = stat(rms[0]), r2 = stat(rms[1]), r3 = stat(rms[2]);
+    std::snprintf(line, sizeof line, "  RMS joint torque J1-J3 while moving (%d throws): %.1f %.1f %.1f Nm\n", moved,
+                  r1.mean, r2.mean, r3.mean);
+    s << line;
+    s << "  fates:";
+    for (const auto& [fate, count] : fates) {
+        std::snprintf(line, sizeof line, " %s %d (%.1f %%)", e2e_fate_name(fate), count, n > 0 ? 100.0 * count / n : 0.0);
+        s << line;
+    }
+    s << "\n";
+    return s.str();
+}
+
+bool write_e2e_report(const std::string& dir, const E2eReport& report, std::string& error) {
+    std::ofstream csv(dir + "/e2e.csv");
+    std::ofstream txt(dir + "/e2e.txt");
+    if (!csv || !txt) {
+        error = dir + ": cannot write e2e.csv / e2e.txt";
+        return false;
+    }
+    csv << "index,distance_m,flight_time_s,outcome,fate,first_sight_s,tracked,committed,executed,skip,T_obs_s,T_d_s,T_p_s,"
+           "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm\n";
+    csv.precision(9);
+    for (const E2eThrow& t : report.throws) {
+        csv << t.index << ',' << t.distance << ',' << t.flight_time << ',' << t.outcome << ',' << e2e_fate_name(t.fate) << ','
+            << t.first_sight << ',' << t.tracked << ',' << t.committed << ',' << t.executed << ',' << t.skip << ','
+            << t.T_obs << ',' << t.T_d << ',' << t.T_p << ',' << t.T_e << ',' << t.T_t << ',' << t.overhead << ','
+            << t.slack << ',' << t.decided_after << ',' << t.moving << ',' << t.rms[0] << ',' << t.rms[1] << ','
+            << t.rms[2] << '\n';
+        txt << e2e_throw_line(t) << '\n';
+    }
+    txt << e2e_summary(report);
+    return true;
+}
+
+}  // namespace parry::bench

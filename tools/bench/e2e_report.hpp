@@ -1,0 +1,64 @@
+#pragma once
+// The end-to-end report of `make demo` and `parry-bench e2e`: parry-sim's throws (throws.csv)
+// joined with what parryd logged about each (parryd.log), one line per throw and a summary —
+// blocks %, the time budget (T_obs first sight to commit, T_d the committing observation's age,
+// T_p the planning query, T_e the execution, overhead commit to first setpoint + the simulated
+// controller's lag), mean and p95 — and why the others were not blocked.
+//
+// parryd's log times are "t=" seconds since its start on its clock; `parryd_start` is that start
+// on the clock of throws.csv's launched_wall_s (CLOCK_MONOTONIC, real time) or launched_at_s
+// (simulated time: lock-step with parryd on the sim clock).
+#include <string>
+#include <vector>
+
+namespace parry::bench {
+
+// Why a throw was not blocked (or that it was).
+enum class E2eFate {
+    kBlocked,
+    kNotSeen,         // parryd never tracked it (the camera did not see it, or did not detect it)
+    kNoCommit,        // tracked, but the track ended without a commit
+    kNoTunnel,        // the predicted path flies through no tunnel
+    kUnreachable,     // a tunnel without a trajectory
+    kBudgetSkip,      // eq. (1) fails: T_t < T_d + T_p + T_e, no alternative in time
+    kOtherSkip,       // another skip (no deadline, robot not ready)
+    kLate,            // executed, the ball reached D_i while the arm was still moving
+    kMissedAtPose,    // executed, the arm reached its pose, the ball still got past the shield
+    kHitOther,        // a hit without any of the above (e.g. nothing executed, no skip logged)
+};
+[[nodiscard]] const char* e2e_fate_name(E2eFate fate);
+
+struct E2eThrow {
+    int index = 0;
+    double distance = 0.0, flight_time = 0.0;
+    std::string outcome;        // blocked, hit, pending
+    double decided_after = 0.0; // s after launch
+    double first_sight = -1.0;  // s after launch (simulated camera; -1 never)
+    double rms[3] = {};         // Nm, J1-J3 while moving
+    double moving = 0.0;        // s
+    double decided_q[6] = {};   // rad, the arm at the decision
+    double decided_ball[3] = {};  // m, world, the ball at the decision
+    bool tracked = false, committed = false, executed = false;
+    double started_after = -1.0;  // s after launch parryd started the intercept
+    double T_obs = -1.0, T_d = -1.0, T_p = -1.0, T_t = -1.0, T_e = -1.0, slack = 0.0, overhead = -1.0;  // s
+    std::string skip;           // parryd's skip cause, if any
+    E2eFate fate = E2eFate::kHitOther;
+};
+
+struct E2eReport {
+    std::vector<E2eThrow> throws;
+    std::string title;       // the run, in words
+    double control_lag = 0.0;  // s, the simulated controller's lag (part of the overhead)
+};
+
+// Reads DIR/throws.csv and DIR/parryd.log. False with `error` set when a file is missing or bad.
+[[nodiscard]] bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time, double control_lag,
+                                   E2eReport& out, std::string& error);
+[[nodiscard]] std::string e2e_throw_line(const E2eThrow& t);
+[[nodiscard]] std::string e2e_summary(const E2eReport& report);
+// DIR/e2e.csv (one row per throw), DIR/e2e.txt (lines + summary).
+[[nodiscard]] bool write_e2e_report(const std::string& dir, const E2eReport& report, std::string& error);
+// DIR/outcome-vs-distance.png, DIR/time-budget.png, DIR/rms-torque.png (e2e_charts.cpp).
+[[nodiscard]] bool write_e2e_charts(const std::string& dir, const E2eReport& report, std::string& error);
+
+}  // namespace parry::bench
