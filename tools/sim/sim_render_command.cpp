@@ -15,7 +15,7 @@
 
 #include "sim/sim_cell.hpp"
 #include "sim/sim_commands.hpp"
-#include "table/png_image.hpp"
+#include "report/png_image.hpp"
 
 namespace parry::sim {
 namespace {

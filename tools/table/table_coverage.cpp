@@ -6,7 +6,7 @@
 #include <set>
 
 #include "parry/table_loader.hpp"
-#include "table/png_image.hpp"
+#include "report/png_image.hpp"
 
 namespace parry {
 
