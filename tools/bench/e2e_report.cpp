@@ -126,7 +126,7 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
             if (s.find("-> TRACKING") != std::string::npos && !t.tracked) {
                 t.tracked = true;
                 tracked_at = e.time;
-            } else if (s.find(": prediction ") != std::string::npos && !t.committed) {
+            } else if (s.find("ball-at-shield=") != std::string::npos && !t.committed) {
                 t.committed = true;
                 committed_at = e.time;
                 const double query_ns = after(s, "query=");
