@@ -11,8 +11,5 @@
 set -eu
 build=$1 cell=$2 table=$3 throws=$4 protocol=$5 seed=$6 perception=${7:-camera}
 [ $# -ge 7 ] && shift 7 || shift $#
-rt=
-if command -v chrt >/dev/null 2>&1 && chrt -f 60 true 2>/dev/null; then rt="chrt -f 60"; fi
-# shellcheck disable=SC2086
-exec $rt "$build/parry-bench" e2e --build "$build" --cell "$cell" --table "$table" --throws "$throws" \
+exec "$build/parry-bench" e2e --build "$build" --cell "$cell" --table "$table" --throws "$throws" \
     --protocol "$protocol" --seed "$seed" --perception "$perception" --report "$build/demo" "$@"

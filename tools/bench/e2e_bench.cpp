@@ -28,7 +28,8 @@ struct Options {
     std::string protocol = "hardware";
     std::string seed = "1";
     std::string perception = "camera";
-    bool position_only = false, lockstep = false, any_launch = false;
+    bool position_only = false, lockstep = false, any_launch = false, keep_faults = false;
+    bool from = false;  // only the report, of the run already in `report`
     std::string oracle_age = "0.0829";
     std::string report, cell = "board/sim/cell.toml", table, build;
 };
@@ -102,6 +103,11 @@ int parse(int argc, char** argv, Options& o) {
             o.position_only = true;
         } else if (a == "--lockstep") {
             o.lockstep = true;
+        } else if (has_value && a == "--from") {
+            o.from = true;
+            o.report = argv[++i];
+        } else if (a == "--keep-faults") {
+            o.keep_faults = true;
         } else if (a == "--any-launch") {
             o.any_launch = true;
         } else if (has_value && a == "--throws") {
@@ -152,11 +158,63 @@ int parse(int argc, char** argv, Options& o) {
     return 0;
 }
 
+// The report of a finished run in o.report (its e2e-run.txt says how to join the logs).
+int report_run(const Options& o) {
+    std::ifstream run(o.report + "/e2e-run.txt");
+    double start = std::nan(""), lag = 0.0;
+    int sim_time = 0, faults_cleared = 0;
+    std::string key, title;
+    while (run >> key) {
+        if (key == "parryd_start") run >> start;
+        if (key == "sim_time") run >> sim_time;
+        if (key == "control_lag") run >> lag;
+        if (key == "faults_cleared") run >> faults_cleared;
+        if (key == "title") std::getline(run >> std::ws, title);
+    }
+    if (!std::isfinite(start)) {
+        std::fprintf(stderr, "parry-bench e2e: %s/e2e-run.txt: missing or without parryd_start\n", o.report.c_str());
+        return 1;
+    }
+    E2eReport report;
+    report.title = title;
+    report.faults_cleared = faults_cleared;
+    std::string error;
+    if (!read_e2e_report(o.report, start, sim_time != 0, lag, report, error) || !write_e2e_report(o.report, report, error)) {
+        std::fprintf(stderr, "parry-bench e2e: %s\n", error.c_str());
+        return 1;
+    }
+    for (const E2eThrow& t : report.throws) std::printf("%s\n", e2e_throw_line(t).c_str());
+    std::printf("%s", e2e_summary(report).c_str());
+    std::printf("parry-sim: %s", slurp(o.report + "/summary.txt").c_str());
+    if (faults_cleared > 0) {
+        std::printf("e2e: parryd FAULTed and was cleared (parryctl clear-fault) %d times: see the fate parryd-fault\n",
+                    faults_cleared);
+    }
+    if (!write_e2e_charts(o.report, report, error)) std::fprintf(stderr, "parry-bench e2e: charts: %s\n", error.c_str());
+    // The picture: the first blocked throw at its decision (else the cell at home).
+    std::vector<std::string> render = {o.build + "/parry-sim", "render", "--cell", o.cell, "--out", o.report + "/scene.png"};
+    for (const E2eThrow& t : report.throws) {
+        if (t.fate != E2eFate::kBlocked) continue;
+        char joints[200], ball[100];
+        std::snprintf(joints, sizeof joints, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f", t.decided_q[0], t.decided_q[1], t.decided_q[2],
+                      t.decided_q[3], t.decided_q[4], t.decided_q[5]);
+        std::snprintf(ball, sizeof ball, "%.6f,%.6f,%.6f", t.decided_ball[0], t.decided_ball[1], t.decided_ball[2]);
+        render.insert(render.end(), {"--joints", joints, "--ball", ball});
+        std::printf("e2e: picture of blocked throw %d at its decision\n", t.index);
+        break;
+    }
+    if (run_to(render, "/dev/null") == 0) std::printf("e2e: picture %s/scene.png\n", o.report.c_str());
+    std::printf("e2e: charts %s/outcome-vs-distance.png, time-budget.png, rms-torque.png\n", o.report.c_str());
+    std::printf("e2e: report in %s/ (e2e.txt, e2e.csv, throws.csv, sim.txt, parryd.log, records/)\n", o.report.c_str());
+    return 0;
+}
+
 }  // namespace
 
 int run_e2e_bench(int argc, char** argv) {
     Options o;
     if (const int code = parse(argc, argv, o); code != 0) return code;
+    if (o.from) return report_run(o);
     for (const std::string* path : {&o.cell, &o.table}) {
         if (!std::filesystem::exists(*path)) {
             std::fprintf(stderr, "parry-bench e2e: %s: no such file\n", path->c_str());
@@ -229,7 +287,28 @@ int run_e2e_bench(int argc, char** argv) {
                   o.position_only ? ", position-only sensor (no speedRef)" : "");
     std::printf("e2e: %s; parryd on %s with %s\n", title, o.cell.c_str(), o.table.c_str());
     std::fflush(stdout);
-    const int sim_code = wait_exit(spawn(sim, o.report + "/sim.txt", o.report + "/sim.err"));
+    // The simulated controller is a hard real-time peer, as the IRC5 is: SCHED_FIFO when allowed.
+    if (run_to({"/usr/bin/chrt", "-f", "60", "/bin/true"}, "/dev/null") == 0) {
+        sim.insert(sim.begin(), {"/usr/bin/chrt", "-f", "60"});
+    }
+    const pid_t sim_pid = spawn(sim, o.report + "/sim.txt", o.report + "/sim.err");
+    // A parryd FAULT (e.g. perception-stalled when the loaded host starves the camera) stays until
+    // an operator clears it; unless --keep-faults, clear it as one would, logged and counted.
+    int sim_code = -1, faults_cleared = 0;
+    while (sim_code < 0) {
+        ::usleep(200000);
+        int status = 0;
+        if (::waitpid(sim_pid, &status, WNOHANG) == sim_pid) {
+            sim_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+            break;
+        }
+        if (o.keep_faults || o.lockstep) continue;  // lock-step: nothing may change a run from outside
+        if (run_to({parryctl, "--socket", socket, "status"}, work + "/poll.txt") == 0 &&
+            slurp(work + "/poll.txt").find("state FAULT") != std::string::npos &&
+            run_to({parryctl, "--socket", socket, "clear-fault"}, "/dev/null") == 0) {
+            ++faults_cleared;
+        }
+    }
     (void)run_to({parryctl, "--socket", socket, "status"}, o.report + "/parryd-stats.txt");
     (void)run_to({parryctl, "--socket", socket, "stats"}, work + "/stats.txt");
     std::ofstream(o.report + "/parryd-stats.txt", std::ios::app) << slurp(work + "/stats.txt");
@@ -243,32 +322,13 @@ int run_e2e_bench(int argc, char** argv) {
         std::fprintf(stderr, "parry-bench e2e: parryd exited with %d (see %s/parryd.log)\n", parryd_code, o.report.c_str());
         code = 1;
     }
-    E2eReport report;
-    report.title = title;
-    std::string error;
-    if (!read_e2e_report(o.report, start, o.lockstep, lag, report, error) || !write_e2e_report(o.report, report, error)) {
-        std::fprintf(stderr, "parry-bench e2e: %s\n", error.c_str());
-        return 1;
+    {
+        std::ofstream run(o.report + "/e2e-run.txt");
+        run.precision(12);
+        run << "parryd_start " << start << "\nsim_time " << (o.lockstep ? 1 : 0) << "\ncontrol_lag " << lag
+            << "\nfaults_cleared " << faults_cleared << "\ntitle " << title << '\n';
     }
-    for (const E2eThrow& t : report.throws) std::printf("%s\n", e2e_throw_line(t).c_str());
-    std::printf("%s", e2e_summary(report).c_str());
-    std::printf("parry-sim: %s", slurp(o.report + "/summary.txt").c_str());
-    if (!write_e2e_charts(o.report, report, error)) std::fprintf(stderr, "parry-bench e2e: charts: %s\n", error.c_str());
-    // The picture: the first blocked throw at its decision (else the cell at home).
-    std::vector<std::string> render = {o.build + "/parry-sim", "render", "--cell", o.cell, "--out", o.report + "/scene.png"};
-    for (const E2eThrow& t : report.throws) {
-        if (t.fate != E2eFate::kBlocked) continue;
-        char joints[200], ball[100];
-        std::snprintf(joints, sizeof joints, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f", t.decided_q[0], t.decided_q[1], t.decided_q[2],
-                      t.decided_q[3], t.decided_q[4], t.decided_q[5]);
-        std::snprintf(ball, sizeof ball, "%.6f,%.6f,%.6f", t.decided_ball[0], t.decided_ball[1], t.decided_ball[2]);
-        render.insert(render.end(), {"--joints", joints, "--ball", ball});
-        std::printf("e2e: picture of blocked throw %d at its decision\n", t.index);
-        break;
-    }
-    if (run_to(render, "/dev/null") == 0) std::printf("e2e: picture %s/scene.png\n", o.report.c_str());
-    std::printf("e2e: charts %s/outcome-vs-distance.png, time-budget.png, rms-torque.png\n", o.report.c_str());
-    std::printf("e2e: report in %s/ (e2e.txt, e2e.csv, throws.csv, sim.txt, parryd.log, records/)\n", o.report.c_str());
+    if (const int reported = report_run(o); reported != 0) return reported;
     return code;
 }
 

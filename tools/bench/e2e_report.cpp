@@ -14,6 +14,7 @@ namespace parry::bench {
 const char* e2e_fate_name(E2eFate fate) {
     switch (fate) {
         case E2eFate::kBlocked: return "blocked";
+        case E2eFate::kBlockedAtHome: return "blocked-at-home";
         case E2eFate::kNotSeen: return "not-seen";
         case E2eFate::kNoCommit: return "no-commit";
         case E2eFate::kNoTunnel: return "no-tunnel";
@@ -22,6 +23,7 @@ const char* e2e_fate_name(E2eFate fate) {
         case E2eFate::kOtherSkip: return "other-skip";
         case E2eFate::kLate: return "late-hit-while-moving";
         case E2eFate::kMissedAtPose: return "missed-at-pose";
+        case E2eFate::kFault: return "parryd-fault";
         case E2eFate::kHitOther: return "hit-other";
     }
     return "?";
@@ -120,8 +122,17 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
         const double begin = launch[i] - 0.005;
         const double end = i + 1 < launch.size() ? launch[i + 1] - 0.005 : launch[i] + t.flight_time + 1.0;
         double tracked_at = -1.0, committed_at = -1.0;
+        bool in_fault = false;  // parryd's FAULT state, replayed from the log up to this throw
         for (const LogEvent& e : events) {
-            if (e.time < begin || e.time >= end) continue;
+            if (e.text.find("-> FAULT") != std::string::npos) in_fault = true;
+            if (e.text.find("state FAULT -> ") != std::string::npos) in_fault = false;
+            if (e.time < begin) {
+                t.faulted = in_fault;
+                continue;
+            }
+            if (e.time >= end) break;
+            // A fault after the decision (e.g. the EGM watchdog once the simulator has ended) is no cause.
+            if (e.time < launch[i] + t.decided_after) t.faulted = t.faulted || in_fault;
             const std::string& s = e.text;
             if (s.find("-> TRACKING") != std::string::npos && !t.tracked) {
                 t.tracked = true;
@@ -153,7 +164,9 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
         t.tracked = t.tracked || t.committed;
         if (tracked_at >= 0.0 && committed_at >= 0.0) t.T_obs = committed_at - tracked_at;
         if (t.outcome == "blocked") {
-            t.fate = E2eFate::kBlocked;
+            t.fate = t.executed ? E2eFate::kBlocked : E2eFate::kBlockedAtHome;
+        } else if (t.faulted) {
+            t.fate = E2eFate::kFault;
         } else if (t.executed) {
             // Still moving: the hit came before the trajectory's end took effect at the arm.
             t.fate = t.decided_after < t.started_after + t.T_e + control_lag ? E2eFate::kLate : E2eFate::kMissedAtPose;
@@ -230,9 +243,13 @@ std::string e2e_summary(const E2eReport& report) {
     }
     std::ostringstream s;
     char line[400];
-    const int blocked = fates[E2eFate::kBlocked];
-    std::snprintf(line, sizeof line, "e2e summary: %s\n  %d throws, %d blocked (%.1f %%)\n", report.title.c_str(), n, blocked,
-                  n > 0 ? 100.0 * blocked / n : 0.0);
+    const int by_intercept = fates[E2eFate::kBlocked], at_home = fates[E2eFate::kBlockedAtHome];
+    const int blocked = by_intercept + at_home;
+    auto pct = [n](int k) { return n > 0 ? 100.0 * k / n : 0.0; };
+    std::snprintf(line, sizeof line,
+                  "e2e summary: %s\n  %d throws, %d blocked (%.1f %%): %d by an intercept (%.1f %%), %d by the shield at "
+                  "home (%.1f %%)\n",
+                  report.title.c_str(), n, blocked, pct(blocked), by_intercept, pct(by_intercept), at_home, pct(at_home));
     s << line;
     const std::pair<const char*, const std::vector<double>*> rows[] = {
         {"T_obs perception: first sight to commit", &obs}, {"T_d  age of the committing observation", &td},
@@ -250,10 +267,14 @@ std::string e2e_summary(const E2eReport& report) {
     s << line;
     s << "  fates:";
     for (const auto& [fate, count] : fates) {
-        std::snprintf(line, sizeof line, " %s %d (%.1f %%)", e2e_fate_name(fate), count, n > 0 ? 100.0 * count / n : 0.0);
+        std::snprintf(line, sizeof line, " %s %d (%.1f %%)", e2e_fate_name(fate), count, pct(count));
         s << line;
     }
     s << "\n";
+    if (report.faults_cleared > 0) {
+        std::snprintf(line, sizeof line, "  parryd FAULTs cleared by the run (parryctl clear-fault): %d\n", report.faults_cleared);
+        s << line;
+    }
     return s.str();
 }
 

@@ -15,7 +15,8 @@ namespace parry::bench {
 
 // Why a throw was not blocked (or that it was).
 enum class E2eFate {
-    kBlocked,
+    kBlocked,         // parryd executed an intercept and the shield stopped the ball
+    kBlockedAtHome,   // the shield stopped the ball without parryd moving it (no intercept executed)
     kNotSeen,         // parryd never tracked it (the camera did not see it, or did not detect it)
     kNoCommit,        // tracked, but the track ended without a commit
     kNoTunnel,        // the predicted path flies through no tunnel
@@ -24,6 +25,7 @@ enum class E2eFate {
     kOtherSkip,       // another skip (no deadline, robot not ready)
     kLate,            // executed, the ball reached D_i while the arm was still moving
     kMissedAtPose,    // executed, the arm reached its pose, the ball still got past the shield
+    kFault,           // parryd was in FAULT at the launch or went there during the throw
     kHitOther,        // a hit without any of the above (e.g. nothing executed, no skip logged)
 };
 [[nodiscard]] const char* e2e_fate_name(E2eFate fate);
@@ -38,7 +40,8 @@ struct E2eThrow {
     double moving = 0.0;        // s
     double decided_q[6] = {};   // rad, the arm at the decision
     double decided_ball[3] = {};  // m, world, the ball at the decision
-    bool tracked = false, committed = false, executed = false;
+    bool tracked = false, committed = false, executed = false, faulted = false;
+    double moved_max = 0.0;     // rad, the arm's largest excursion from home
     double started_after = -1.0;  // s after launch parryd started the intercept
     double T_obs = -1.0, T_d = -1.0, T_p = -1.0, T_t = -1.0, T_e = -1.0, slack = 0.0, overhead = -1.0;  // s
     std::string skip;           // parryd's skip cause, if any
@@ -49,6 +52,7 @@ struct E2eReport {
     std::vector<E2eThrow> throws;
     std::string title;       // the run, in words
     double control_lag = 0.0;  // s, the simulated controller's lag (part of the overhead)
+    int faults_cleared = 0;    // parryd FAULTs the run cleared (parryctl clear-fault)
 };
 
 // Reads DIR/throws.csv and DIR/parryd.log. False with `error` set when a file is missing or bad.
