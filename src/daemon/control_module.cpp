@@ -183,9 +183,13 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
 void ControlModule::Run() {
     using control::State;
     const EgmWaitStatus wait = link_.wait_newest(config_.cycle_ms, robot_);
-    const double now = monotonic_now();
-    ++cycles_;
     const bool received = wait == EgmWaitStatus::kMessage;
+    // On a lock-step simulator's clock (parryd --sim-clock) a wall-clock wait without an EgmRobot
+    // is no cycle: simulated time stood still, and only the simulator's cycles may step parryd.
+    if (!received && on_sim_clock()) return;
+    const double now = monotonic_now();
+    const double wall_start = wall_monotonic_now();  // latency and work are wall time on either clock
+    ++cycles_;
     if (received) {
         if (robot_.has_feedback && robot_.feedback.has_joints) {
             have_feedback_ = egm_joints_to_radians(robot_.feedback.joints, measured_) || have_feedback_;
@@ -323,9 +327,9 @@ void ControlModule::Run() {
         sensor_.speed_ref.has_joints = true;
         sensor_.speed_ref.joints = egm_joints_to_degrees(out.velocity);
         (void)link_.reply(sensor_);
-        const double sent = monotonic_now();
-        shared_.egm_latency.record(to_ns(sent - now));
-        const auto latency_us = static_cast<std::uint32_t>(std::min(1e9, (sent - now) * 1e6));
+        const double sent = wall_monotonic_now();
+        shared_.egm_latency.record(to_ns(sent - wall_start));
+        const auto latency_us = static_cast<std::uint32_t>(std::min(1e9, (sent - wall_start) * 1e6));
         std::uint32_t peak = shared_.latency_peak_us.load(std::memory_order_relaxed);
         while (latency_us > peak &&
                !shared_.latency_peak_us.compare_exchange_weak(peak, latency_us, std::memory_order_relaxed)) {
@@ -344,7 +348,7 @@ void ControlModule::Run() {
             (void)samples_.try_push(s);
         }
     }
-    const double work = monotonic_now() - now;
+    const double work = wall_monotonic_now() - wall_start;
     shared_.cycle_work.record(to_ns(work));
     if (received && work > config_.cycle_budget) {
         overran_ = true;

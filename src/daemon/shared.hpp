@@ -19,6 +19,8 @@ namespace parry::daemon {
 
 // CLOCK_MONOTONIC in s, the one clock of every module (include/parry/monotonic_clock.hpp).
 using parry::monotonic_now;
+using parry::on_sim_clock;
+using parry::wall_monotonic_now;
 
 // One timing counter: a single writer thread records, any thread reads (relaxed atomics: a
 // reader may see a sample half-counted, never a torn value).

@@ -4,8 +4,8 @@
 # (parry-bench e2e --lockstep, the oracle path) give the same throws, the same outcomes and the
 # same intercepts, setpoint by setpoint:
 #   * production mode refuses --sim-clock;
-#   * two runs: identical throws.csv (but the wall-clock launch column), e2e.csv and flight records
-#     (their lines; see below for their order);
+#   * two runs: identical throws.csv (but the wall-clock launch column), e2e.csv and streamed
+#     setpoints (flight records);
 #   * the runs did something worth comparing: parryd executed at least one intercept.
 # Usage: tests/integration/sim_lockstep_determinism.sh BUILD_DIR
 build=${1:-build}
@@ -42,11 +42,17 @@ without_wall "$work/a/throws.csv" >"$work/a.throws"
 without_wall "$work/b/throws.csv" >"$work/b.throws"
 check "same throws and outcomes (throws.csv)" cmp "$work/a.throws" "$work/b.throws"
 check "same fates and time budgets (e2e.csv)" cmp "$work/a/e2e.csv" "$work/b/e2e.csv"
-# The logger thread merges the control thread's setpoints and the state machine's transitions from
-# two rings, so their interleaving in a record may differ; their lines (simulated times) may not.
-sorted_records() { for f in "$1"/records/*; do echo "== $(basename "$f")"; sort "$f"; done; }
-sorted_records "$work/a" >"$work/a.records"
-sorted_records "$work/b" >"$work/b.records"
-check "flight records written ($(grep -c '^setpoint' "$work/a.records") setpoints)" grep -q '^setpoint' "$work/a.records"
-check "same flight records, setpoint by setpoint" cmp "$work/a.records" "$work/b.records"
+# The setpoints parryd streamed along each intercept's trajectory (record lines "start" and
+# "budget" give its window, in simulated time): the same in both runs. Outside that window a
+# record's edges depend on when the logger thread opened and closed it, so they are left out.
+setpoints() {
+    for f in "$1"/records/*; do
+        awk '$1 == "start" { s = $2 } $1 == "budget" { e = $5 }
+             $1 == "setpoint" && s != "" && $2 >= s + 0.02 && $2 <= s + e - 0.02' "$f"
+    done | sort
+}
+setpoints "$work/a" >"$work/a.setpoints"
+setpoints "$work/b" >"$work/b.setpoints"
+check "flight records written ($(wc -l <"$work/a.setpoints") setpoints)" test -s "$work/a.setpoints"
+check "same setpoints, one by one" cmp "$work/a.setpoints" "$work/b.setpoints"
 echo "sim_lockstep_determinism: $pass checks passed"

@@ -18,21 +18,28 @@ bool save(const PngImage& image, const std::string& path, std::string& error) { 
 // Stacked counts of each fate per metre of launch distance.
 PngImage outcome_chart(const E2eReport& report) {
     BarChart chart;
-    chart.title = "Outcome against launch distance (" + report.title + ")";
+    chart.title = "Outcome against launch distance";
     chart.y_label = "throws";
     chart.stacked = true;
-    int lo = 1000, hi = -1;
+    double lo = 1e9, hi = -1e9;
     for (const E2eThrow& t : report.throws) {
-        lo = std::min(lo, static_cast<int>(std::floor(t.distance)));
-        hi = std::max(hi, static_cast<int>(std::floor(t.distance)));
+        lo = std::min(lo, t.distance);
+        hi = std::max(hi, t.distance);
     }
     if (hi < lo) return render_bar_chart(chart);
-    for (int m = lo; m <= hi; ++m) chart.categories.push_back(std::to_string(m) + "-" + std::to_string(m + 1) + " m");
+    const double bin = hi - lo > 4.0 ? 1.0 : 0.5;  // m
+    lo = bin * std::floor(lo / bin);
+    const int bins = static_cast<int>(std::floor((hi - lo) / bin)) + 1;
+    for (int b = 0; b < bins; ++b) {
+        char label[32];
+        std::snprintf(label, sizeof label, "%g-%g m", lo + b * bin, lo + (b + 1) * bin);
+        chart.categories.push_back(label);
+    }
     std::map<E2eFate, std::vector<double>> counts;
     for (const E2eThrow& t : report.throws) {
         std::vector<double>& c = counts[t.fate];
         c.resize(chart.categories.size(), 0.0);
-        c[static_cast<std::size_t>(static_cast<int>(std::floor(t.distance)) - lo)] += 1.0;
+        c[static_cast<std::size_t>(std::floor((t.distance - lo) / bin))] += 1.0;
     }
     int color = 0;
     for (const auto& [fate, values] : counts) {
@@ -44,7 +51,7 @@ PngImage outcome_chart(const E2eReport& report) {
 // Per throw: perception, planning, execution and overhead stacked; the time the ball left.
 PngImage budget_chart(const E2eReport& report) {
     BarChart chart;
-    chart.title = "Time budget per throw (" + report.title + ")";
+    chart.title = "Time budget per throw (executed intercepts)";
     chart.y_label = "ms";
     chart.stacked = true;
     const char* names[] = {"T_obs first sight to commit", "T_d observation age", "T_p query", "T_e execution",
@@ -67,7 +74,7 @@ PngImage budget_chart(const E2eReport& report) {
 // Mean RMS torque of joints 1-3 while moving, against the paper's INSAT and RRT-Connect.
 PngImage torque_chart(const E2eReport& report) {
     BarChart chart;
-    chart.title = "RMS joint torque while moving (" + report.title + ")";
+    chart.title = "RMS joint torque while moving";
     chart.y_label = "Nm";
     chart.categories = {"J1", "J2", "J3"};
     std::vector<double> ours(3, 0.0);

@@ -124,8 +124,10 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
         double tracked_at = -1.0, committed_at = -1.0;
         bool in_fault = false;  // parryd's FAULT state, replayed from the log up to this throw
         for (const LogEvent& e : events) {
+            // Out of service from a FAULT until parryd is IDLE again (a cleared fault goes to BOOT,
+            // which waits for the arm at home).
             if (e.text.find("-> FAULT") != std::string::npos) in_fault = true;
-            if (e.text.find("state FAULT -> ") != std::string::npos) in_fault = false;
+            if (e.text.find("-> IDLE") != std::string::npos) in_fault = false;
             if (e.time < begin) {
                 t.faulted = in_fault;
                 continue;

@@ -25,7 +25,7 @@ enum class E2eFate {
     kOtherSkip,       // another skip (no deadline, robot not ready)
     kLate,            // executed, the ball reached D_i while the arm was still moving
     kMissedAtPose,    // executed, the arm reached its pose, the ball still got past the shield
-    kFault,           // parryd was in FAULT at the launch or went there during the throw
+    kFault,           // parryd was out of service (FAULT, or BOOT after one) at the launch or went there before the decision
     kHitOther,        // a hit without any of the above (e.g. nothing executed, no skip logged)
 };
 [[nodiscard]] const char* e2e_fate_name(E2eFate fate);
