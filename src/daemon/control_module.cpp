@@ -350,7 +350,9 @@ void ControlModule::Run() {
     }
     const double work = wall_monotonic_now() - wall_start;
     shared_.cycle_work.record(to_ns(work));
-    if (received && work > config_.cycle_budget) {
+    // On the sim clock the simulator waits for every reply: wall-clock work cannot make parryd late
+    // in simulated time, and the check would only make a lock-step run depend on the host's load.
+    if (received && work > config_.cycle_budget && !on_sim_clock()) {
         overran_ = true;
         overrun_work_ = work;
         ++overruns_;

@@ -51,7 +51,7 @@ PngImage outcome_chart(const E2eReport& report) {
 // Per throw: perception, planning, execution and overhead stacked; the time the ball left.
 PngImage budget_chart(const E2eReport& report) {
     BarChart chart;
-    chart.title = "Time budget per throw (executed intercepts)";
+    chart.title = "Time budget per executed intercept (throw index)";
     chart.y_label = "ms";
     chart.stacked = true;
     const char* names[] = {"T_obs first sight to commit", "T_d observation age", "T_p query", "T_e execution",
@@ -61,10 +61,11 @@ PngImage budget_chart(const E2eReport& report) {
     ChartSeries paper{"paper: 82.9 + 212 + 50 ms", Rgb{200, 0, 0}, {}, {}};
     auto ms = [](double s) { return s >= 0.0 ? 1000.0 * s : kNaN; };
     for (const E2eThrow& t : report.throws) {
+        if (!t.executed) continue;  // the others have no T_e (e2e.csv says why)
         chart.categories.push_back(std::to_string(t.index));
         const double values[5] = {t.T_obs, t.T_d, t.T_p, t.T_e, t.overhead};
-        for (int k = 0; k < 5; ++k) chart.bars[static_cast<std::size_t>(k)].values.push_back(t.executed ? ms(values[k]) : kNaN);
-        available.values.push_back(t.executed && t.T_t >= 0.0 ? ms(t.T_t + std::max(t.T_obs, 0.0)) : kNaN);
+        for (int k = 0; k < 5; ++k) chart.bars[static_cast<std::size_t>(k)].values.push_back(ms(values[k]));
+        available.values.push_back(t.T_t >= 0.0 ? ms(t.T_t + std::max(t.T_obs, 0.0)) : kNaN);
         paper.values.push_back(82.9 + 212.0 + 50.0);
     }
     chart.markers = {available, paper};

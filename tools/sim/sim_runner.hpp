@@ -60,7 +60,7 @@ struct RunConfig {
     // Lock-step: wall time the simulator waits after handing the oracle's line to the perception
     // sink before the next EgmRobot, so that parryd has taken it in before that cycle (the same
     // cycle every run, whatever the load), as a deterministic run needs.
-    double lockstep_handover = 0.02;
+    double lockstep_handover = 0.1;
     OracleConfig oracle;
     LaunchFilter launch_filter;     // optional (launcher.hpp)
 };
