@@ -1,8 +1,9 @@
 #pragma once
 // The ball's equation of motion with quadratic air drag, p'' = g - k |p'| p', and its fixed-step
 // RK4 integration together with the variational equations, i.e. the sensitivities of the state
-// to the fit parameters theta = (p0, v0, k). Shared by the fit (residual Jacobians) and the
-// prediction (crossing covariances), so both linearise the same discrete model.
+// to the fit parameters theta = (p0, v0, k) (the v0 ones to second order: see step()). Shared by
+// the fit (residual Jacobians) and the prediction (crossing covariances), so both linearise the
+// same way.
 //
 // The dynamics do not depend on position, so d(p, v)/d(p0) is (I, 0) at every time: only the
 // four columns d/d(v0, k) are integrated (a quarter of the work of a full 6x7 tangent).
@@ -64,23 +65,36 @@ public:
         x.v += (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
     }
 
-    void step(double h, BallTangent& y) const {
-        Derivative d1, d2, d3, d4;
+    // The state and the k-sensitivity take the RK4 step; the v0-sensitivities a second-order
+    // (midpoint) step on the stage velocities RK4 already has: they follow the homogeneous
+    // s' = A s with |A| ~ k |v| < 1/s, whose midpoint error per step, ~ h^3 |A|^3 |s| / 6, is
+    // 1e-7 of the sensitivity at 10 ms steps (the k column has the forcing -|v| v, which the
+    // midpoint rule would get only to ~1e-4). Half the 3x3 tangent work of RK4.
+    // flatten: at the firmware's -O2, g++ leaves the chained 3x4 Eigen expressions of this step
+    // as out-of-line calls, and this step is most of the fit's time.
+    [[gnu::flatten]] void step(double h, BallTangent& y) const {
+        Derivative d1, d2;
         derivative(y.x.v, y.dv_dvk, d1);
         const Eigen::Vector3d v2 = y.x.v + 0.5 * h * d1.a;
-        const Sensitivity s2 = y.dv_dvk + 0.5 * h * d1.ds;
+        Sensitivity s2 = y.dv_dvk;
+        s2.noalias() += (0.5 * h) * d1.ds;
         derivative(v2, s2, d2);
         const Eigen::Vector3d v3 = y.x.v + 0.5 * h * d2.a;
-        const Sensitivity s3 = y.dv_dvk + 0.5 * h * d2.ds;
-        derivative(v3, s3, d3);
-        const Eigen::Vector3d v4 = y.x.v + h * d3.a;
-        const Sensitivity s4 = y.dv_dvk + h * d3.ds;
-        derivative(v4, s4, d4);
+        const Eigen::Vector3d a3 = acceleration(v3);
+        const Eigen::Vector3d sk3 = y.dv_dvk.col(3) + 0.5 * h * d2.ds.col(3);
+        const Eigen::Vector3d dk3 = k_derivative(v3, sk3);
+        const Eigen::Vector3d v4 = y.x.v + h * a3;
+        const Eigen::Vector3d a4 = acceleration(v4);
+        const Eigen::Vector3d sk4 = y.dv_dvk.col(3) + h * dk3;
+        const Eigen::Vector3d dk4 = k_derivative(v4, sk4);
         const double w = h / 6.0;
         y.x.p += w * (y.x.v + 2.0 * v2 + 2.0 * v3 + v4);
-        y.dp_dvk += w * (y.dv_dvk + 2.0 * s2 + 2.0 * s3 + s4);
-        y.x.v += w * (d1.a + 2.0 * d2.a + 2.0 * d3.a + d4.a);
-        y.dv_dvk += w * (d1.ds + 2.0 * d2.ds + 2.0 * d3.ds + d4.ds);
+        y.x.v += w * (d1.a + 2.0 * d2.a + 2.0 * a3 + a4);
+        // v0 columns: p-sensitivity h s + h^2/2 s'(h/2), the integral of s to the same order.
+        y.dp_dvk.leftCols<3>().noalias() += h * y.dv_dvk.leftCols<3>() + (0.5 * h * h) * d2.ds.leftCols<3>();
+        y.dv_dvk.leftCols<3>().noalias() += h * d2.ds.leftCols<3>();
+        y.dp_dvk.col(3) += w * (y.dv_dvk.col(3) + 2.0 * s2.col(3) + 2.0 * sk3 + sk4);
+        y.dv_dvk.col(3) += w * (d1.ds.col(3) + 2.0 * d2.ds.col(3) + 2.0 * dk3 + dk4);
     }
 
     // `steps` equal RK4 steps over `duration` (negative: backwards in time).
@@ -101,6 +115,13 @@ private:
 
     // dv/dt = g - k|v|v; d(dv/dtheta)/dt = A dv/dtheta + d(dv/dt)/dk e_k with
     // A = -k (|v| I + v v^T / |v|).
+    // The k column alone: A s - |v| v.
+    [[nodiscard]] Eigen::Vector3d k_derivative(const Eigen::Vector3d& v, const Eigen::Vector3d& s) const {
+        const double speed = v.norm();
+        const double along = speed > 0.0 ? v.dot(s) / speed : 0.0;
+        return -k_ * (speed * s + along * v) - speed * v;
+    }
+
     void derivative(const Eigen::Vector3d& v, const Sensitivity& dv_dvk, Derivative& out) const {
         const double speed = v.norm();
         out.a = gravity_ - k_ * speed * v;

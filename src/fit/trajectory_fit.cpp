@@ -168,8 +168,13 @@ FitStatus TrajectoryFitter::fit(TrajectoryEstimate& out) {
     const double prior_information = prior ? 1.0 / (config_.drag_prior_sigma * config_.drag_prior_sigma) : 0.0;
     ParameterMatrix normal;
     for (int iteration = 0; iteration < config_.gauss_newton_iterations; ++iteration) {
-        normal.setZero();
-        ParameterVector rhs = ParameterVector::Zero();
+        // The normal equations block by block (residual Jacobian [I | S], S = dp/d(v0, k)),
+        // summed in fixed-size blocks and assembled once.
+        Eigen::Matrix3d info_sum = Eigen::Matrix3d::Zero();
+        Eigen::Matrix<double, 3, 4> cross_sum = Eigen::Matrix<double, 3, 4>::Zero();
+        Eigen::Matrix4d sens_sum = Eigen::Matrix4d::Zero();
+        Eigen::Vector3d rhs_p = Eigen::Vector3d::Zero();
+        Eigen::Vector4d rhs_s = Eigen::Vector4d::Zero();
         double chi_square = 0.0;
         int inliers = 0;
         const DragModel model(gravity_, theta_[kK]);
@@ -180,21 +185,29 @@ FitStatus TrajectoryFitter::fit(TrajectoryEstimate& out) {
             const double tau_i = s.t - t_ref;
             if (i > 0) model.advance(tau_i - tau, steps, y);
             tau = tau_i;
-            // Residual Jacobian [I | S], S = dp/d(v0, k): the normal equations block by block.
             const Eigen::Vector3d e = s.p - y.x.p;
             const Eigen::Vector3d we = s.information * e;
             const double r2 = e.dot(we);
             const double w = robust_weight(r2);
             chi_square += r2;
             if (w >= 0.5) ++inliers;
-            const Eigen::Matrix<double, 3, 4> ws = s.information * y.dp_dvk;
-            normal.topLeftCorner<3, 3>() += w * s.information;
-            normal.topRightCorner<3, 4>() += w * ws;
-            normal.bottomRightCorner<4, 4>().noalias() += w * (y.dp_dvk.transpose() * ws);
-            rhs.head<3>() += w * we;
-            rhs.tail<4>().noalias() += w * (y.dp_dvk.transpose() * we);
+            const Eigen::Matrix3d w_info = w * s.information;
+            Eigen::Matrix<double, 3, 4> ws;
+            ws.noalias() = w_info * y.dp_dvk;
+            info_sum += w_info;
+            cross_sum += ws;
+            // S^T copied to column-major first: the 4x3 x 3x4 product then vectorises.
+            const Eigen::Matrix<double, 4, 3> st = y.dp_dvk.transpose();
+            sens_sum.noalias() += st * ws;
+            rhs_p += w * we;
+            rhs_s.noalias() += st * (w * we);
         }
-        normal.bottomLeftCorner<4, 3>() = normal.topRightCorner<3, 4>().transpose();
+        normal.topLeftCorner<3, 3>() = info_sum;
+        normal.topRightCorner<3, 4>() = cross_sum;
+        normal.bottomLeftCorner<4, 3>() = cross_sum.transpose();
+        normal.bottomRightCorner<4, 4>() = sens_sum;
+        ParameterVector rhs;
+        rhs << rhs_p, rhs_s;
         if (prior) {
             normal(kK, kK) += prior_information;
             rhs[kK] += prior_information * (config_.drag_prior - theta_[kK]);
