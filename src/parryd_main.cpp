@@ -36,6 +36,7 @@
 #include "daemon/systemd_notify.hpp"
 #include "parry/cell_config_toml.hpp"
 #include "parry/cell_hash.hpp"
+#include "parry/hand_eye_file.hpp"
 #include "parry/ctl_protocol.hpp"
 #include "parry/table_loader.hpp"
 #include "parry/table_query.hpp"
@@ -122,6 +123,23 @@ int main(int argc, char** argv) {
     if (parry::load_cell_config(cell_path, g_cell, error) != parry::ConfigStatus::kOk) {
         std::fprintf(stderr, "parryd: config: %s\n", error.c_str());
         return 1;
+    }
+    parry::HandEyeCalibration hand_eye;
+    if (!parry::load_camera_hand_eye(g_cell.camera, hand_eye, error)) {
+        std::fprintf(stderr, "parryd: config: %s\n", error.c_str());
+        return 1;
+    }
+    {
+        const Eigen::Vector3d t = g_cell.camera.T_base_camera().translation();
+        if (g_cell.camera.hand_eye_loaded) {
+            std::printf("parryd: camera: T_base_camera from %s (%d samples, position rms %.3g m): translation "
+                        "%.6f %.6f %.6f m\n",
+                        g_cell.camera.hand_eye_path, hand_eye.samples, hand_eye.position_rms, t.x(), t.y(), t.z());
+        } else {
+            std::printf("parryd: camera: T_base_camera from [camera.T_base_camera] (or its default): "
+                        "translation %.6f %.6f %.6f m\n",
+                        t.x(), t.y(), t.z());
+        }
     }
     std::uint64_t hash = 0;
     const parry::FileStatus urdf = parry::cell_hash_from_urdf_file(g_cell, g_urdf_scratch, sizeof g_urdf_scratch, hash);

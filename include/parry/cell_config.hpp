@@ -189,6 +189,12 @@ struct CameraConfig {
     double fps = 100.0;
     CalibrationFormat calibration_format = CalibrationFormat::kNominal;
     char calibration_path[kPathCapacity] = {};  // resolved relative to the cell.toml's folder
+    // The camera's mount comes from ONE of: `hand_eye`, the file `parry-calib handeye` writes
+    // (hand_eye_file.hpp; resolved relative to the cell.toml's folder; loaded at start-up by
+    // load_camera_hand_eye), or the inline [camera.T_base_camera] below. Both is an error.
+    char hand_eye_path[kPathCapacity] = {};
+    bool hand_eye_loaded = false;  // set by load_camera_hand_eye: T_base_camera() is the file's
+    Eigen::Isometry3d hand_eye_T_base_camera = Eigen::Isometry3d::Identity();
     // T_base_camera as a translation (m) and roll-pitch-yaw (rad, URDF convention:
     // R = Rz(yaw) Ry(pitch) Rx(roll)). The default looks along base +x, 0.3 m above the base.
     Eigen::Vector3d base_camera_translation = Eigen::Vector3d(0.10, 0.0, 0.30);
@@ -213,6 +219,7 @@ struct CameraConfig {
     int sim_distractors = 6;             // simulator only: ball-coloured clutter objects
 
     [[nodiscard]] Eigen::Isometry3d T_base_camera() const {
+        if (hand_eye_loaded) return hand_eye_T_base_camera;
         Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
         T.translate(base_camera_translation);
         T.rotate(Eigen::AngleAxisd(base_camera_rpy.z(), Eigen::Vector3d::UnitZ()) *

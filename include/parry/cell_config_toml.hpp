@@ -624,7 +624,7 @@ public:
             "width",        "height",       "fps",              "calibration",     "calibration_format",
             "hsv_lower",    "hsv_upper",    "ball_rgb",         "min_pixels",      "depth_min",
             "depth_max",    "bounds_min",   "bounds_max",       "exposure",        "capture_latency",
-            "search_window_px", "centroid_sigma_px", "epipolar_tolerance_px", "T_base_camera", "sim"};
+            "search_window_px", "centroid_sigma_px", "epipolar_tolerance_px", "T_base_camera", "hand_eye", "sim"};
         if (!check_keys(*t, "camera", kKeys, count_of(kKeys), "[camera]")) return false;
         int source = static_cast<int>(camera.source);
         int format = static_cast<int>(camera.calibration_format);
@@ -637,6 +637,7 @@ public:
             !integer(*t, "camera", "height", kMinCameraSide, kMaxCameraHeight, camera.height, Need::kOptional) ||
             !number(*t, "camera", "fps", kCameraFps, camera.fps, Need::kOptional) ||
             !optional_path(*t, "camera", "calibration", camera.calibration_path) ||
+            !optional_path(*t, "camera", "hand_eye", camera.hand_eye_path) ||
             !optional_choice(*t, "camera", "calibration_format", kCalibrationFormatNames,
                              count_of(kCalibrationFormatNames), format)) {
             return false;
@@ -708,6 +709,11 @@ public:
             return fail(ConfigStatus::kInconsistent, line_of(t.get(has_file ? "calibration" : "calibration_format")),
                         "camera.calibration and camera.calibration_format go together: a file needs a format "
                         "(\"opencv-yaml\" or \"zed-conf\"), \"nominal\" takes no file");
+        }
+        if (camera.hand_eye_path[0] != '\0' && t.get("T_base_camera") != nullptr) {
+            return fail(ConfigStatus::kInconsistent, line_of(t.get("hand_eye")),
+                        "camera.hand_eye and [camera.T_base_camera] both place the camera: give one (the "
+                        "hand-eye file from parry-calib handeye, or the inline mount)");
         }
         if (!(camera.depth_min < camera.depth_max)) {
             return fail(ConfigStatus::kInconsistent, line_of(t.get("depth_max")),

@@ -173,4 +173,19 @@ namespace hand_eye_detail {
     return parse_hand_eye(text, path, out, error);
 }
 
+// [camera] hand_eye: loads the file into `camera` (T_base_camera() is then the file's); a no-op
+// for a cell without one. The error names the key and the file.
+[[nodiscard]] inline bool load_camera_hand_eye(CameraConfig& camera, HandEyeCalibration& out, ErrorText& error) {
+    camera.hand_eye_loaded = false;
+    if (camera.hand_eye_path[0] == '\0') return true;
+    ErrorText detail;
+    if (!load_hand_eye(camera.hand_eye_path, out, detail)) {
+        error.set("camera.hand_eye: %s", detail.c_str());
+        return false;
+    }
+    camera.hand_eye_T_base_camera = out.T_base_camera;
+    camera.hand_eye_loaded = true;
+    return true;
+}
+
 }  // namespace parry

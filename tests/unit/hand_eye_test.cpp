@@ -4,10 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
+#include <unistd.h>
 #include <string>
 
 #include "calib/hand_eye.hpp"
+#include "parry/cell_config_toml.hpp"
+#include "parry/hand_eye_file.hpp"
 #include "parry/kinematics.hpp"
 
 namespace {
@@ -213,3 +217,95 @@ TEST(HandEyeFile, RoundTripsExactlyAndRejectsBrokenFiles) {
 }
 
 }  // namespace
+
+namespace hand_eye_cell {
+
+std::string read_text(const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    std::string text;
+    if (f == nullptr) return text;
+    char chunk[4096];
+    std::size_t got = 0;
+    while ((got = std::fread(chunk, 1, sizeof chunk, f)) > 0) text.append(chunk, got);
+    std::fclose(f);
+    return text;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr) << path;
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+}
+
+std::string replaced_once(std::string text, const std::string& from, const std::string& to) {
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    return text;
+}
+
+}  // namespace hand_eye_cell
+
+// board/sim/cell.toml with [camera] hand_eye naming the file parry-calib handeye writes (the same
+// format_hand_eye) on synthetic samples: the cell loads it and T_base_camera() is the solution.
+TEST(HandEyeFile, CameraHandEyeKeyLoadsTheCalibrationAsTBaseCamera) {
+    using namespace hand_eye_cell;
+    const Synthetic s = synthetic(12, 0.0005, 0.001, 4);
+    HandEyeSolution solution;
+    std::string error;
+    ASSERT_TRUE(parry::calib::solve_hand_eye(s.samples, HandEyeMethod::kPark, solution, error)) << error;
+    const std::string dir = "/tmp/parry-hand-eye-cell-" + std::to_string(::getpid());
+    ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
+    write_text(dir + "/cam.toml", parry::calib::format_hand_eye(solution.calibration));
+
+    char cwd[4096];
+    ASSERT_NE(::getcwd(cwd, sizeof cwd), nullptr);
+    std::string cell = read_text("board/sim/cell.toml");
+    ASSERT_FALSE(cell.empty()) << "run from the repository root";
+    cell = replaced_once(cell, "urdf = \"../robots/", "urdf = \"" + std::string(cwd) + "/board/robots/");
+    cell = replaced_once(cell, "calibration = \"zed2i-sim.conf\"",
+                         "calibration = \"" + std::string(cwd) + "/board/sim/zed2i-sim.conf\"");
+    const std::string inline_mount = "[camera.T_base_camera]";
+    const std::string with_both = replaced_once(cell, "[camera]\n", "[camera]\nhand_eye = \"cam.toml\"\n");
+    const std::size_t mount = with_both.find(inline_mount);
+    ASSERT_NE(mount, std::string::npos);
+    std::string with_file = with_both;
+    with_file.erase(mount, with_file.find("[camera.sim]") - mount);
+
+    parry::CellConfig config;
+    parry::ErrorText load_error;
+    write_text(dir + "/cell.toml", with_file);
+    ASSERT_EQ(parry::load_cell_config((dir + "/cell.toml").c_str(), config, load_error), parry::ConfigStatus::kOk)
+        << load_error.c_str();
+    EXPECT_EQ(std::string(config.camera.hand_eye_path), dir + "/cam.toml");
+    const Eigen::Isometry3d inline_default = config.camera.T_base_camera();
+    parry::HandEyeCalibration loaded;
+    ASSERT_TRUE(parry::load_camera_hand_eye(config.camera, loaded, load_error)) << load_error.c_str();
+    EXPECT_TRUE(config.camera.hand_eye_loaded);
+    EXPECT_LT((config.camera.T_base_camera().matrix() - solution.T_base_camera.matrix()).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((solution.T_base_camera.translation() - true_camera().translation()).norm(), 0.01);
+    EXPECT_GT((config.camera.T_base_camera().translation() - inline_default.translation()).norm(), 0.1);
+    EXPECT_EQ(loaded.samples, 12);
+
+    // Both mounts: an error naming both keys.
+    write_text(dir + "/cell.toml", with_both);
+    EXPECT_EQ(parry::load_cell_config((dir + "/cell.toml").c_str(), config, load_error),
+              parry::ConfigStatus::kInconsistent);
+    EXPECT_NE(std::string(load_error.c_str()).find("camera.hand_eye and [camera.T_base_camera]"), std::string::npos)
+        << load_error.c_str();
+
+    // A missing or malformed file: an error naming the key and the file; nothing loaded.
+    write_text(dir + "/cell.toml", with_file);
+    ASSERT_EQ(parry::load_cell_config((dir + "/cell.toml").c_str(), config, load_error), parry::ConfigStatus::kOk);
+    write_text(dir + "/cam.toml", "format = 1\n");
+    EXPECT_FALSE(parry::load_camera_hand_eye(config.camera, loaded, load_error));
+    EXPECT_FALSE(config.camera.hand_eye_loaded);
+    EXPECT_NE(std::string(load_error.c_str()).find("camera.hand_eye: " + dir + "/cam.toml"), std::string::npos)
+        << load_error.c_str();
+    std::remove((dir + "/cam.toml").c_str());
+    EXPECT_FALSE(parry::load_camera_hand_eye(config.camera, loaded, load_error));
+    EXPECT_NE(std::string(load_error.c_str()).find("cannot open"), std::string::npos) << load_error.c_str();
+    std::remove((dir + "/cell.toml").c_str());
+    ASSERT_EQ(std::system(("rmdir " + dir).c_str()), 0);
+}
