@@ -102,14 +102,17 @@ public:
 
     // The fastest trajectory (least block_time) among the tunnels next to `answer`'s (its outer
     // and inner cells and their neighbours on the same faces, 3 x 3 each) whose blocking pose stops
-    // `path_in_base` in time: the ball crosses that shield plane after entering D_o, with its
-    // centre no farther from the plate's centre than the plate's inscribed radius less the
-    // ball's radius (the square's in-plane rotation is not needed for that test), and no sooner
-    // than `ready_after` s of path time (the caller's T_d + T_p + the EGM lag) plus its
-    // block_time. Constant time: at most 81 candidates, each one plane crossing.
-    // `path` in world, like `answer`.
-    [[nodiscard]] Alternative fastest_alternative(const TableAnswer& answer, const BallisticPath& path,
-                                                  double ready_after) const {
+    // the ball in time: the ball crosses that shield plane after entering D_o
+    // (answer.location.outer.time), with its centre no farther from the plate's centre than the
+    // plate's inscribed radius less the ball's radius (the square's in-plane rotation is not
+    // needed for that test), and no sooner than `ready_after` (the caller's T_d + T_p + the EGM
+    // lag) plus its block_time. At most 81 candidates, each one plane crossing of the path.
+    // `path`, in world and on the same clock as `answer`, is a BallisticPath or anything with
+    //   double plane_crossing(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double t_min) const
+    //   Eigen::Vector3d position(double t) const
+    // (the firmware's fitted drag path: src/predict/fitted_path.hpp).
+    template <class Path>
+    [[nodiscard]] Alternative fastest_alternative(const TableAnswer& answer, const Path& path, double ready_after) const {
         Alternative best;
         if (answer.location.status != LocateStatus::kFound) return best;
         const double reach = 0.5 * table_.dome().shield_side - table_.dome().ball_radius;
@@ -126,7 +129,7 @@ public:
                 const Eigen::Vector3d c(record->shield_position[0], record->shield_position[1],
                                         record->shield_position[2]);
                 const Eigen::Vector3d n(record->shield_normal[0], record->shield_normal[1], record->shield_normal[2]);
-                const double t = plane_crossing_time(path, c, n, answer.location.outer.time);
+                const double t = crossing(path, c, n, answer.location.outer.time);
                 if (!(t >= ready_after + record->block_time)) continue;
                 const Eigen::Vector3d offset = path.position(t) - c;
                 if ((offset - offset.dot(n) * n).norm() > reach) continue;
@@ -148,6 +151,16 @@ public:
     }
 
 private:
+    [[nodiscard]] static double crossing(const BallisticPath& path, const Eigen::Vector3d& point,
+                                         const Eigen::Vector3d& normal, double t_min) {
+        return plane_crossing_time(path, point, normal, t_min);
+    }
+    template <class Path>
+    [[nodiscard]] static double crossing(const Path& path, const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
+                                         double t_min) {
+        return path.plane_crossing(point, normal, t_min);
+    }
+
     // `cell` and its neighbours on the same face (up to 9), into `out`; returns how many.
     [[nodiscard]] static int neighbourhood(const DomeGrid& grid, std::int32_t cell, std::int32_t out[9]) {
         const int f = grid.face_of_cell(cell);

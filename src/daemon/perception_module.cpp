@@ -1,5 +1,7 @@
 #include "daemon/perception_module.hpp"
 
+#include "predict/fitted_path.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -13,7 +15,7 @@ std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 
 
 PerceptionModule::PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits,
                                    SharedStatus& shared)
-    : cell_(cell), commits_(commits), shared_(shared), tunnels_(table), tracker_(cell.perception, tunnels_) {}
+    : cell_(cell), commits_(commits), shared_(shared), tunnels_(table), tracker_(cell.perception, tunnels_), query_(table) {}
 
 bool PerceptionModule::init(char* why, std::size_t why_capacity) {
     ErrorText error;
@@ -131,6 +133,21 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
     c.ball_at_shield = plan.ball_at_shield_time - capture_time;
     c.T_d = received_at - capture_time;
     c.query_s = work_s;
+    // The alternatives are searched only when the own trajectory starts too late: the search
+    // marches the drag path once per candidate (up to 80).
+    const double ready_at = monotonic_now() + cell_.egm.lookahead;
+    if (!(ready_at <= plan.committed_latest_start)) {
+        TableAnswer committed;
+        committed.status = AnswerStatus::kTrajectory;
+        committed.trajectory_id = c.trajectory_id;
+        committed.location.status = LocateStatus::kFound;
+        committed.location.outer_cell = c.outer_cell;
+        committed.location.inner_cell = c.inner_cell;
+        committed.location.outer.time = plan.crossings.outer.time;
+        c.alternative = query_.fastest_alternative(committed, predict::FittedPath(tracker_.predictor(), tracker_.estimate()),
+                                                   ready_at);
+        c.alternative.ball_at_shield_time -= capture_time;  // as ball_at_shield: path time after the observation
+    }
     shared_.ball_tracked.store(false, std::memory_order_release);  // the commit carries the track on
     LogRecord r;
     r.kind = LogKind::kPrediction;

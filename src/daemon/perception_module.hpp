@@ -6,7 +6,9 @@
 // crossings, commit rule) and, the first time the tracker commits, hands the control thread an
 // InterceptCommit through the SPSC ring. It publishes the newest frame's capture time and
 // whether a ball is tracked (the perception watchdog's inputs) and times frame processing and
-// the fit for `parryctl stats`.
+// the fit for `parryctl stats`. A commit whose trajectory starts too late for its ball carries
+// the fastest neighbouring trajectory that stops the fitted drag path in time (eq. (1)'s
+// fallback, TableQuery::fastest_alternative), as the oracle input's commits do.
 //
 // Clock: frames carry CLOCK_MONOTONIC capture times (V4L2 timestamps, the simulator's real-time
 // shm frames); a paced recording, and a lock-step simulator's frames, are taken as captured now
@@ -22,6 +24,7 @@
 #include "parry/cell_config.hpp"
 #include "parry/stereo_calibration.hpp"
 #include "parry/table_loader.hpp"
+#include "parry/table_query.hpp"
 #include "predict/intercept_tracker.hpp"
 
 namespace parry::daemon {
@@ -55,6 +58,7 @@ private:
     detect::BallDetector detector_;
     predict::FlashedTunnels tunnels_;
     predict::InterceptTracker tracker_;
+    TableQuery query_;  // the fastest feasible alternative to a commit that eq. (1) may reject
     double clock_offset_ = 0.0;  // added to a frame's capture time (replay: recording -> now)
     bool clock_mapped_ = false;
     bool tracking_ = false;

@@ -197,4 +197,17 @@ double CrossingPredictor::plane_crossing_time(const fit::TrajectoryEstimate& est
     return std::numeric_limits<double>::quiet_NaN();
 }
 
+Eigen::Vector3d CrossingPredictor::position(const fit::TrajectoryEstimate& estimate, double t) const {
+    const fit::DragModel model = estimate.model();
+    BallState x = estimate.start;
+    int steps = 0;
+    while (steps < step_count_ && estimate.t_ref + (steps + 1) * step_ <= t) {
+        model.step(step_, x);
+        ++steps;
+    }
+    const double rest = t - (estimate.t_ref + steps * step_);
+    if (rest > 0.0) model.step(rest, x);
+    return R_world_base_ * x.p + t_world_base_;
+}
+
 }  // namespace parry::predict

@@ -55,6 +55,10 @@ public:
     [[nodiscard]] double plane_crossing_time(const fit::TrajectoryEstimate& estimate, const Eigen::Vector3d& point,
                                              const Eigen::Vector3d& normal, double after) const;
 
+    // Where the path is (world) at time `t` of the observations' clock, marched with the same
+    // steps as the crossings (t before the window's start: its start).
+    [[nodiscard]] Eigen::Vector3d position(const fit::TrajectoryEstimate& estimate, double t) const;
+
     [[nodiscard]] const DomeGrid& outer() const { return outer_; }
     [[nodiscard]] const DomeGrid& inner() const { return inner_; }
 
