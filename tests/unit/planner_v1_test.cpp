@@ -35,7 +35,7 @@ TEST(PlannerV1, DenseSamplesRespectEveryLimitAndEndsAreAtRest) {
     const JointLimits limits = default_limits();
     const parry::plan::RestToRestProfiles profiles;
     std::mt19937 rng(3);
-    double worst_ratio = 0.0;
+    double worst_ratio = 0.0, ratio_sum = 0.0, bound_ratio_sum = 0.0;
     for (int trial = 0; trial < 300; ++trial) {
         const JointVector from = random_within(rng, limits);
         // Mix long and very short moves so every regime of the family is exercised.
@@ -69,13 +69,19 @@ TEST(PlannerV1, DenseSamplesRespectEveryLimitAndEndsAreAtRest) {
         EXPECT_LT((parry::evaluate(view, trajectory.duration) - to).norm(), 1e-12);
         EXPECT_LT(parry::evaluate(view, 0.0, 1).norm() + parry::evaluate(view, trajectory.duration, 1).norm(), 1e-9);
         EXPECT_LT(parry::evaluate(view, 0.0, 2).norm() + parry::evaluate(view, trajectory.duration, 2).norm(), 1e-9);
-        const double ratio = trajectory.duration / parry::plan::lower_bound_duration(to - from, limits);
+        const double lower_bound = parry::plan::lower_bound_duration(to - from, limits);
+        const double straight_optimum = parry::plan::straight_optimal_duration(to - from, limits);
+        EXPECT_GE(straight_optimum, lower_bound * (1.0 - 1e-12));
+        const double ratio = trajectory.duration / straight_optimum;
         EXPECT_GE(ratio, 1.0 - 1e-9);
         worst_ratio = std::max(worst_ratio, ratio);
+        ratio_sum += ratio;
+        bound_ratio_sum += trajectory.duration / lower_bound;
     }
-    // The family is not time-optimal, but it must stay close to the S-curve optimum.
-    EXPECT_LT(worst_ratio, 1.2);
-    std::printf("worst duration / time-optimal lower bound over 300 moves: %.3f\n", worst_ratio);
+    // The S-curve phases are rounded to whole knot spans: close to the straight optimum, never below.
+    EXPECT_LT(worst_ratio, 1.02);
+    std::printf("duration / straight-segment time optimum over 300 moves: mean %.4f, worst %.4f; "
+                "duration / per-joint lower bound: mean %.4f\n", ratio_sum / 300, worst_ratio, bound_ratio_sum / 300);
 }
 
 TEST(PlannerV1, TimeOptimalDurationMatchesTheClosedFormsOfEachRegime) {

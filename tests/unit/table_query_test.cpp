@@ -142,6 +142,41 @@ TEST(TableQuery, EveryStoredTrajectoryStartsAtHomeAndPutsTheShieldWhereTheRecord
     }
 }
 
+// block_time is a promise the firmware commits on: from then to the end the shield is within half
+// the pose tolerances of its final pose. Checked by dense sampling with the arm's kinematics.
+TEST(TableQuery, FromItsBlockTimeEveryShieldStaysWithinHalfThePoseTolerances) {
+    const Fixture& f = fixture();
+    ASSERT_TRUE(f.view.is_open());
+    const double offset = f.cell.config.shield.offset;
+    const double position_tolerance = 0.5 * f.cell.config.planner.pose_tolerance_position;
+    const double angle_tolerance = 0.5 * f.cell.config.planner.pose_tolerance_angle;
+    int moving = 0, early = 0;
+    for (std::uint32_t id = 0; id < f.view.trajectory_count(); ++id) {
+        const parry::table::TrajectoryRecord& record = *f.view.trajectory(id);
+        const parry::BsplineView spline{record.degree, record.control_point_count,
+                                        &f.view.control_points(record)->q, record.duration};
+        ASSERT_GE(record.block_time, 0.0);
+        ASSERT_LE(record.block_time, record.duration);
+        auto plate = [&](double t) { return f.cell.T_world_base * parry::forward_tool0(f.cell.geometry(), parry::evaluate(spline, t)); };
+        const Eigen::Isometry3d final_pose = plate(record.duration);
+        const Vector3d final_center = final_pose * Vector3d(0.0, 0.0, offset);
+        constexpr int kSamples = 400;
+        for (int k = 0; k <= kSamples; ++k) {
+            const double t = record.block_time + (record.duration - record.block_time) * k / kSamples;
+            const Eigen::Isometry3d pose = plate(t);
+            EXPECT_LE((pose * Vector3d(0.0, 0.0, offset) - final_center).norm(), position_tolerance) << "trajectory " << id << " t " << t;
+            EXPECT_LE(Eigen::AngleAxisd(final_pose.linear().transpose() * pose.linear()).angle(), angle_tolerance)
+                << "trajectory " << id << " t " << t;
+        }
+        if (record.duration > 0.05) {
+            ++moving;
+            early += record.block_time < record.duration ? 1 : 0;
+        }
+    }
+    // Straight moves get a block time before their end: most of the table's trajectories.
+    EXPECT_GT(early, moving / 2);
+}
+
 // A square plate at the pose of `goal` stops a ball whose centre crosses the plate's plane
 // inside the square shrunk by the ball's radius: checked with the arm's own kinematics, in the
 // plate's own axes (tool0 x, y), independently of the query's inscribed-circle test.

@@ -60,6 +60,9 @@ struct Plan {
     bool found = false;
     double query = 0.0;      // s
     double execution = 0.0;  // s
+    // s after the start from which the shield stays within half the pose tolerances of its final
+    // pose (the table's certified block_time for ours; sampled for the online planners).
+    double block = 0.0;
     JointVector final_q = JointVector::Zero();
     StateAt state;
 };
@@ -86,7 +89,9 @@ StateAt timed_state(plan::TimedPath path) {
 
 struct Outcome {
     bool found = false, blocked = false, blocked_zero_query = false;
-    double query = 0.0, execution = 0.0;
+    bool misses = false;  // found, but its final shield pose does not stop the ball
+    bool late = false;    // found and stops it, but not in time
+    double query = 0.0, execution = 0.0, block = 0.0;
     JointVector rms_torque = JointVector::Zero();  // Nm, over the trajectory
 };
 
@@ -192,6 +197,27 @@ int run_planner_bench(int argc, char** argv) {
 
     // Online planners: the tunnel's goals in order of their time-optimal lower bound, the first
     // success within the budget wins.
+    // The same criterion as the table's block_time (tunnel_planner.cpp), by sampling backward
+    // from the end every millisecond: generous to the online planners (no motion bound between
+    // samples).
+    const double block_position_tolerance = 0.5 * cell.config.planner.pose_tolerance_position;
+    const double block_angle_tolerance = 0.5 * cell.config.planner.pose_tolerance_angle;
+    auto plate_pose = [&](const JointVector& q) { return cell.T_world_base * forward_tool0(cell.geometry(), q); };
+    auto sampled_block_time = [&](const StateAt& state, double duration, const JointVector& goal) {
+        constexpr double kStep = 0.001;  // s
+        const Eigen::Isometry3d final_pose = plate_pose(goal);
+        const Eigen::Vector3d final_center = final_pose * Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset);
+        JointVector q, qd, qdd;
+        for (double t = duration; t > 0.0; t -= kStep) {
+            state(t, q, qd, qdd);
+            const Eigen::Isometry3d pose = plate_pose(q);
+            const double angle = Eigen::AngleAxisd(final_pose.linear().transpose() * pose.linear()).angle();
+            if ((pose * Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset) - final_center).norm() > block_position_tolerance ||
+                angle > block_angle_tolerance)
+                return std::min(duration, t + kStep);
+        }
+        return 0.0;
+    };
     auto online = [&](const plan::TunnelGoals& goals, const std::function<std::optional<Trajectory>(const JointVector&, double)>& attempt) {
         Plan p;
         const auto started = Clock::now();
@@ -211,6 +237,7 @@ int run_planner_bench(int argc, char** argv) {
             if (auto trajectory = attempt(c.goal, left)) {
                 p.found = true;
                 p.execution = trajectory->duration;
+                p.block = sampled_block_time(trajectory->state, trajectory->duration, c.goal);
                 p.state = std::move(trajectory->state);
                 p.final_q = c.goal;
                 break;
@@ -230,6 +257,17 @@ int run_planner_bench(int argc, char** argv) {
         const double duration = timed.duration();
         return Trajectory{duration, timed_state(std::move(timed))};
     };
+    // The same geometric path, timed under our velocity, acceleration AND jerk limits: INSAT's
+    // B-spline optimiser through its vertices (duration bisection, limits by the convex hull),
+    // the first collision-free iterate. This is what makes the execution times comparable with
+    // ours; TOPP-RA above ignores the jerk limit, which only favours the baselines.
+    auto parameterise_jerk_limited = [&](const std::vector<JointVector>& path) -> std::optional<Trajectory> {
+        const auto fitted = fitter.optimize(path, nullptr);
+        for (const auto& s : fitted.iterates) {
+            if (plan::check_spline(s, clearance, check).free) return Trajectory{s.duration, spline_state(s)};
+        }
+        return std::nullopt;
+    };
     // Latency breakdown of the successful full-strength RRT-Connect attempts.
     std::vector<double> rrt_plan_ms, rrt_simplify_ms, rrt_parameterise_ms;
     auto rrt_full = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
@@ -248,14 +286,20 @@ int run_planner_bench(int argc, char** argv) {
         if (!s.solved) return std::nullopt;
         return parameterise(s.path);
     };
+    auto rrt_full_jerk = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
+        const plan::GeometricPlan g = rrt.plan(home, goal, budget, true);
+        if (!g.solved) return std::nullopt;
+        return parameterise_jerk_limited(g.path);
+    };
+    auto epase_jerk = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
+        const plan::SearchPlan s = epase.plan(home, goal, budget);
+        if (!s.solved) return std::nullopt;
+        return parameterise_jerk_limited(s.path);
+    };
     auto rrt_paper = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, false);
         if (!g.solved) return std::nullopt;
-        const auto fitted = fitter.optimize(g.path, nullptr);
-        for (const auto& s : fitted.iterates) {
-            if (plan::check_spline(s, clearance, check).free) return Trajectory{s.duration, spline_state(s)};
-        }
-        return std::nullopt;
+        return parameterise_jerk_limited(g.path);
     };
     auto insat_online = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
         const auto r = insat.plan(home, goal, 1 << 20, budget);
@@ -275,6 +319,7 @@ int run_planner_bench(int argc, char** argv) {
                            p.found = a.status == AnswerStatus::kTrajectory;
                            if (p.found) {
                                p.execution = a.trajectory->duration;
+                               p.block = a.trajectory->block_time;
                                for (int j = 0; j < kJointCount; ++j) p.final_q[j] = a.trajectory->goal[j];
                                plan::SplineTrajectory s;
                                s.duration = a.trajectory->duration;
@@ -287,12 +332,16 @@ int run_planner_bench(int argc, char** argv) {
                            }
                            return p;
                        }, {}});
-    columns.push_back({"RRT-Connect + simplifier + TOPP-RA", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
+    columns.push_back({"RRT-Connect + simplifier + TOPP-RA (v, a limits; NO jerk limit)", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_full); }, {}});
+    columns.push_back({"RRT-Connect + simplifier + jerk-limited B-spline (our v, a, j limits)", "-", "-", "-", "-",
+                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_full_jerk); }, {}});
     columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_paper); }, {}});
-    columns.push_back({"ePA*SE (reduced, see epase.hpp) + TOPP-RA", "50.71 %", "9.57 % (11)", "231 ± 377", "1.8 ± 0.87",
+    columns.push_back({"ePA*SE (reduced, see below) + TOPP-RA (NO jerk limit)", "50.71 %", "9.57 % (11)", "231 ± 377", "1.8 ± 0.87",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, epase_online); }, {}});
+    columns.push_back({"ePA*SE (reduced, see below) + jerk-limited B-spline", "-", "-", "-", "-",
+                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, epase_jerk); }, {}});
     columns.push_back({"online INSAT (no table)", "-", "-", "-", "-",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, insat_online); }, {}});
 
@@ -323,6 +372,7 @@ int run_planner_bench(int argc, char** argv) {
             o.found = p.found;
             o.query = p.query;
             o.execution = p.execution;
+            o.block = p.block;
             if (p.found && p.state && p.execution > 0.0) {
                 constexpr double kTorqueStep = 0.002;  // s
                 JointVector q, qd, qdd, sum = JointVector::Zero();
@@ -345,8 +395,11 @@ int run_planner_bench(int argc, char** argv) {
                     stops = std::abs(d.dot(T_world_tool0.linear().col(0))) <= half_side &&
                             std::abs(d.dot(T_world_tool0.linear().col(1))) <= half_side;
                 }
-                o.blocked_zero_query = stops && overhead + p.execution < t;
-                o.blocked = stops && overhead + p.query + p.execution < t;
+                // In time when the shield holds its blocking pose before the ball reaches it.
+                o.blocked_zero_query = stops && overhead + p.block < t;
+                o.blocked = stops && overhead + p.query + p.block < t;
+                o.misses = !stops;
+                o.late = stops && !o.blocked;
             }
             column.outcomes.push_back(o);
         }
@@ -356,35 +409,70 @@ int run_planner_bench(int argc, char** argv) {
     const double n = static_cast<double>(throws.size());
     std::string md;
     char line[1024];
+    std::string command = "build/parry-bench";
+    for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
+    md += "Measured with `" + command + "` (table `" + options.table + "`, cell `" + options.cell + "`).\n\n";
     std::snprintf(line, sizeof line,
                   "# Table I — %s protocol, %zu throws (seed %llu), mean time to D_i %.3f s, online budget %.1f s%s\n\n",
                   options.protocol.c_str(), throws.size(), static_cast<unsigned long long>(options.seed), flight_sum / n,
                   kOnlineBudget, hardware ? ", perception 82.9 ms + overhead 50 ms subtracted" : "");
     md += line;
-    md += "| planner | finds a solution | successfully blocks | blocks, zero query time | query time (ms) mean ± sd (max) | execution time (s) mean ± sd | paper: found / blocks / query ms / execution s |\n";
-    md += "|---|---|---|---|---|---|---|\n";
-    std::string csv = "planner,throw,found,blocked,blocked_zero_query,query_s,execution_s\n";
+    md += "| planner | finds a solution | successfully blocks | blocks, zero query time | query time (ms) mean ± sd (max) | execution time (s) mean ± sd | shield in place (s) mean ± sd | paper: found / blocks / query ms / execution s |\n";
+    md += "|---|---|---|---|---|---|---|---|\n";
+    std::string csv = "planner,throw,found,blocked,blocked_zero_query,misses,late,query_s,execution_s,block_s\n";
+    std::string limits_md =
+        "\n# What limits the block rate\n\nPer planner, of the throws it does not block: no solution found, found but "
+        "the final shield pose does not stop the ball (geometry), found and stops it but the shield is not in place in "
+        "time. Collisions are not a category: every trajectory counted as found is collision-free (certified check).\n\n"
+        "| planner | not blocked | no solution | misses the ball | too late |\n|---|---|---|---|---|\n";
     for (const Column& column : columns) {
-        int found = 0, blocked = 0, zero = 0;
-        std::vector<double> queries, executions;
+        int found = 0, blocked = 0, zero = 0, misses = 0, late = 0;
+        std::vector<double> queries, executions, blocks;
         for (std::size_t k = 0; k < column.outcomes.size(); ++k) {
             const Outcome& o = column.outcomes[k];
             found += o.found;
             blocked += o.blocked;
             zero += o.blocked_zero_query;
+            misses += o.misses;
+            late += o.late;
             queries.push_back(o.query * 1e3);
-            if (o.found) executions.push_back(o.execution);
-            std::snprintf(line, sizeof line, "\"%s\",%zu,%d,%d,%d,%.9f,%.6f\n", column.name.c_str(), k, o.found, o.blocked,
-                          o.blocked_zero_query, o.query, o.execution);
+            if (o.found) {
+                executions.push_back(o.execution);
+                blocks.push_back(o.block);
+            }
+            std::snprintf(line, sizeof line, "\"%s\",%zu,%d,%d,%d,%d,%d,%.9f,%.6f,%.6f\n", column.name.c_str(), k, o.found,
+                          o.blocked, o.blocked_zero_query, o.misses, o.late, o.query, o.execution, o.block);
             csv += line;
         }
-        const Stats q = stats_of(queries), e = stats_of(executions);
-        std::snprintf(line, sizeof line, "| %s | %.2f %% | %.2f %% | %.2f %% | %.4f ± %.4f (%.4f) | %.3f ± %.3f | %s / %s / %s / %s |\n",
+        const Stats q = stats_of(queries), e = stats_of(executions), b = stats_of(blocks);
+        std::snprintf(line, sizeof line, "| %s | %.2f %% | %.2f %% | %.2f %% | %.4f ± %.4f (%.4f) | %.3f ± %.3f | %.3f ± %.3f | %s / %s / %s / %s |\n",
                       column.name.c_str(), 100.0 * found / n, 100.0 * blocked / n, 100.0 * zero / n, q.mean, q.sd, q.max,
-                      e.mean, e.sd, column.paper_found.c_str(), column.paper_blocked.c_str(), column.paper_query.c_str(),
+                      e.mean, e.sd, b.mean, b.sd, column.paper_found.c_str(), column.paper_blocked.c_str(), column.paper_query.c_str(),
                       column.paper_execution.c_str());
         md += line;
+        std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d |\n", column.name.c_str(),
+                      static_cast<int>(column.outcomes.size()) - blocked, static_cast<int>(column.outcomes.size()) - found,
+                      misses, late);
+        limits_md += line;
     }
+    // Why the table has no trajectory for a throw: the tunnel's unreachable reason.
+    int reasons[8] = {};
+    for (const TableAnswer& a : answers)
+        if (a.status != AnswerStatus::kTrajectory) ++reasons[static_cast<unsigned>(a.reason) & 7u];
+    limits_md += "\nOurs, throws without a table trajectory, by the tunnel's reason:";
+    for (unsigned r = 1; r < 8; ++r) {
+        if (reasons[r] == 0) continue;
+        std::snprintf(line, sizeof line, " %s %d;", table::unreachable_name(static_cast<table::Unreachable>(r)), reasons[r]);
+        limits_md += line;
+    }
+    limits_md += "\n";
+    md += "\nExecution time: the trajectory's duration, rest to rest (the paper's figure). Shield in place: the time "
+          "from which the shield stays within half the pose tolerances of its final pose (ours: the table's certified "
+          "block_time; online planners: sampled every 1 ms); a block needs query + shield in place" +
+          std::string(hardware ? " + perception + overhead" : "") + " < the ball's time to the shield plane.\n";
+    md += "TOPP-RA (as a user would run it) has no jerk limit, ours has: its rows are faster than physically allowed "
+          "on this robot's assumed limits. The rows marked jerk-limited time the same kind of path under our v, a AND j "
+          "limits (the even comparison).\n";
     md += "\n# Table II — RMS joint torque (Nm), mean ± sd over the found trajectories (RNEA, paper-model inertials + the shield)\n\n";
     md += "| planner | J1 | J2 | J3 | J4 | J5 | J6 |\n|---|---|---|---|---|---|---|\n";
     for (const Column& column : columns) {
@@ -413,6 +501,15 @@ int run_planner_bench(int argc, char** argv) {
                   "re-check %.3f ms, TOPP-RA + collision re-check %.3f ms\n",
                   rrt_plan_ms.size(), median(rrt_plan_ms), median(rrt_simplify_ms), median(rrt_parameterise_ms));
     md += line;
+    md += "\nePA*SE is REDUCED (tools/plan/baselines/epase.hpp): weighted A* on INSAT's lattice with each expansion's "
+          "edges checked in parallel (one thread per core, " + std::to_string(cores) +
+          " here), not ePA*SE's edge-level OPEN list with its independence check; it returns the path wA* returns, only "
+          "its wall time can differ. Where it matches ours, this is why: its first expansion tries the snap-to-goal edge, "
+          "the straight joint-space segment from home to the goal, and wherever that is free (every tunnel the table "
+          "serves with a straight move, i.e. all but the INSAT detours) it finds our very segment in one expansion "
+          "(query time in Table I); on the sim protocol the ball flies about 1 s, so those ms and its jerk-free TOPP-RA timing never "
+          "decide a block. It only differs behind the pole and, on the hardware protocol, in time.\n";
+    md += limits_md;
     std::printf("%s", md.c_str());
     if (!options.out.empty()) {
         mkdir(options.out.c_str(), 0755);

@@ -51,4 +51,10 @@ private:
 // whatever its shape (used to report how close v1's spline family gets).
 [[nodiscard]] double lower_bound_duration(const JointVector& delta, const JointLimits& limits);
 
+// The time-optimal duration of the move along the straight segment (all joints sharing one
+// profile): the S-curve of the unit move under the tightest of each joint's limits scaled by
+// 1 / |delta_j|. No straight trajectory is faster; it exceeds lower_bound_duration when
+// different joints bind different limits.
+[[nodiscard]] double straight_optimal_duration(const JointVector& delta, const JointLimits& limits);
+
 }  // namespace parry::plan

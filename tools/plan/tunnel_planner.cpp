@@ -39,6 +39,13 @@ JointVector distal_reach(const ArmGeometry& g, const CellConfig& cell) {
 constexpr double kStayDuration = 0.004;  // s
 // Tunnels more oblique than this to the home plate are not worth the coverage check.
 constexpr double kMaxHomeTilt = 1.0;  // rad
+// The block time certifies the shield within this share of the pose tolerances; the rest is left
+// for the controller's tracking error.
+constexpr double kBlockToleranceShare = 0.5;
+constexpr double kBlockSamplesPerStep = 8.0;  // pose samples per tolerance's worth of motion bound
+// Shield poses per centerline target: the target itself, then these fractions of the way toward
+// the home plate (finer near the centerline, where the coverage margin runs out first).
+constexpr double kTowardsHome[] = {0.0, 0.125, 0.25, 0.5, 0.75};
 
 TunnelPlanner::TunnelPlanner(const CellSetup& cell, const TunnelPlannerOptions& options) : cell_(cell), options_(options) {
     segment_settings_.reach = distal_reach(cell.geometry(), cell.config);
@@ -90,6 +97,49 @@ TrajectoryData TunnelPlanner::stay_at_home() const {
     return data;
 }
 
+double TunnelPlanner::straight_block_time(const JointVector& goal, const std::vector<JointVector>& control_points,
+                                          double duration) const {
+    const JointVector& home = cell_.config.robot.home;
+    const JointVector delta = goal - home;
+    const double delta_square = delta.squaredNorm();
+    if (!(delta_square > 0.0)) return duration;
+    // q = goal - sigma * delta. Joint moves bound the plate's: its centre moves at most
+    // sum_j reach_j |dq_j| and its orientation turns by at most sum_j |dq_j|.
+    const double position_rate = delta.cwiseAbs().dot(segment_settings_.reach);
+    const double angle_rate = delta.cwiseAbs().sum();
+    const double position_tolerance = kBlockToleranceShare * cell_.config.planner.pose_tolerance_position;
+    const double angle_tolerance = kBlockToleranceShare * cell_.config.planner.pose_tolerance_angle;
+    const double step = std::min(position_tolerance / position_rate, angle_tolerance / angle_rate) / kBlockSamplesPerStep;
+    auto plate = [&](const JointVector& q) { return cell_.T_world_base * forward_tool0(cell_.geometry(), q); };
+    const Eigen::Isometry3d final_pose = plate(goal);
+    const double offset = cell_.config.shield.offset;
+    const Eigen::Vector3d final_center = final_pose.translation() + offset * final_pose.linear().col(2);
+    // The largest sigma such that every pose between it and the goal is within the tolerances:
+    // each sample's error plus the most the plate can move before the next sample.
+    double sigma_ok = 0.0;
+    for (double sigma = 0.0; sigma < 1.0; sigma += step) {
+        const Eigen::Isometry3d pose = plate(goal - sigma * delta);
+        const Eigen::Vector3d center = pose.translation() + offset * pose.linear().col(2);
+        const double angle = Eigen::AngleAxisd(final_pose.linear().transpose() * pose.linear()).angle();
+        if ((center - final_center).norm() + step * position_rate > position_tolerance ||
+            angle + step * angle_rate > angle_tolerance)
+            break;
+        sigma_ok = std::min(1.0, sigma + step);
+    }
+    // Every profile of the family is monotone in its fraction of the segment, so the shield
+    // stays within the tolerances from the first time the fraction reaches 1 - sigma_ok.
+    SplineTrajectory trajectory;
+    trajectory.control_points = control_points;
+    trajectory.duration = duration;
+    const double fraction_needed = 1.0 - sigma_ok;
+    double before = 0.0, after = duration;
+    for (int i = 0; i < 50; ++i) {
+        const double t = 0.5 * (before + after);
+        ((trajectory.at(t) - home).dot(delta) / delta_square >= fraction_needed ? after : before) = t;
+    }
+    return after;
+}
+
 double TunnelPlanner::clearance(const JointVector& q) const {
     Eigen::Isometry3d frames[kArmFrameCount];
     forward_links(cell_.geometry(), q, frames);
@@ -121,20 +171,33 @@ TunnelGoals TunnelPlanner::goals(std::int32_t outer_cell, std::int32_t inner_cel
 
     const int target_count = config.domes.targets_per_tunnel;
     std::vector<GoalTarget>& targets = goals.targets;
+    const Eigen::Vector3d tunnel_axis = tunnel.axis.normalized();
     for (int k = 0; k < target_count; ++k) {
         const double distance = tunnel.length * (k + 1) / (target_count + 1);
-        coverage.plate_center = tunnel.outer_center + distance * tunnel.axis;
-        const domes::CoverageResult covered = domes::tunnel_coverage(coverage);
-        if (!covered.covered) continue;
-        GoalTarget target;
-        target.centerline_distance = distance;
-        target.plate_center = coverage.plate_center;
-        target.plate_axes.col(0) = covered.plate_u;
-        target.plate_axes.col(1) = covered.plate_v;
-        target.plate_axes.col(2) = -tunnel.axis;
-        if (target.plate_axes.determinant() < 0.0) target.plate_axes.col(1) = -covered.plate_v;
-        if (!plate_clear_of_inner_dome(target.plate_center, target.plate_axes)) continue;
-        targets.push_back(target);
+        const Eigen::Vector3d on_centerline = tunnel.outer_center + distance * tunnel.axis;
+        // The plate need not sit on the centerline square to it: any pose the coverage analysis
+        // proves to block the tunnel will do. Poses part of the way toward the home plate
+        // (sideways across the tunnel and tilted toward its normal) are shorter moves; each one
+        // is proven by tunnel_coverage like the centerline pose itself.
+        const Eigen::Vector3d to_home = home_plate_center_ - on_centerline;
+        const Eigen::Vector3d sideways = to_home - to_home.dot(tunnel_axis) * tunnel_axis;
+        for (const double towards_home : kTowardsHome) {
+            coverage.plate_center = on_centerline + towards_home * sideways;
+            const Eigen::Vector3d crossing = (1.0 - towards_home) * tunnel_axis - towards_home * home_plate_axes_.col(2);
+            if (!(crossing.norm() > 1e-9) || crossing.normalized().dot(tunnel_axis) < std::cos(kMaxHomeTilt)) break;
+            coverage.axis = crossing.normalized();
+            const domes::CoverageResult covered = domes::tunnel_coverage(coverage);
+            if (!covered.covered) break;  // farther toward home rarely covers again: not worth the IK
+            GoalTarget target;
+            target.centerline_distance = (coverage.plate_center - tunnel.outer_center).dot(tunnel_axis);
+            target.plate_center = coverage.plate_center;
+            target.plate_axes.col(0) = covered.plate_u;
+            target.plate_axes.col(1) = covered.plate_v;
+            target.plate_axes.col(2) = -coverage.axis;
+            if (target.plate_axes.determinant() < 0.0) target.plate_axes.col(1) = -covered.plate_v;
+            if (!plate_clear_of_inner_dome(target.plate_center, target.plate_axes)) continue;
+            targets.push_back(target);
+        }
     }
     result.covering_targets = static_cast<int>(targets.size());
     if (targets.empty()) {
@@ -197,13 +260,13 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
     const CellConfig& config = cell_.config;
     const JointVector& home = config.robot.home;
     std::vector<GoalCandidate>& candidates = goals.candidates;
-    auto record = [&](const GoalCandidate& candidate, std::vector<JointVector> control_points, double duration) {
+    auto record = [&](const GoalCandidate& candidate, std::vector<JointVector> control_points, double duration, bool straight) {
         const GoalTarget& target = goals.targets[static_cast<std::size_t>(candidate.target)];
         TrajectoryData data;
         data.degree = kProfileDegree;
         data.control_points = std::move(control_points);
         data.duration = duration;
-        data.block_time = duration;  // rest to rest: in place when it stops
+        data.block_time = straight ? straight_block_time(candidate.goal, data.control_points, duration) : duration;
         data.centerline_distance = target.centerline_distance;
         data.shield_position = target.plate_center;
         data.shield_normal = target.plate_axes.col(2);
@@ -220,11 +283,11 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
             return result;
         }
         record(candidate, straight_trajectory(home, candidate.goal, profiles_, config.robot.limits).control_points,
-               candidate.duration);
+               candidate.duration, true);
         return result;
     }
     if (insat_) {
-        if (auto detour = plan_detour(candidates, result)) record(candidates[detour->second], std::move(detour->first.control_points), detour->first.duration);
+        if (auto detour = plan_detour(candidates, result)) record(candidates[detour->second], std::move(detour->first.control_points), detour->first.duration, false);
     }
     if (!result.trajectory && result.reason == 0)
         result.reason = static_cast<std::uint32_t>(table::Unreachable::kAllColliding);

@@ -88,6 +88,10 @@ private:
     // A tunnel the shield covers without moving gets a trajectory that stays at home.
     [[nodiscard]] bool home_covers(const domes::CoverageQuery& tunnel_query) const;
     [[nodiscard]] TrajectoryData stay_at_home() const;
+    // When a straight move's shield first holds its final pose within half the pose tolerances
+    // (certified by the joints' reach, see the definition), s after the start.
+    [[nodiscard]] double straight_block_time(const JointVector& goal, const std::vector<JointVector>& control_points,
+                                             double duration) const;
     // INSAT detours to the (colliding) candidates; sorts them by lower bound. Returns the
     // least-time one found and its candidate index.
     [[nodiscard]] std::optional<std::pair<SplineTrajectory, std::size_t>> plan_detour(std::vector<GoalCandidate>& candidates,
