@@ -145,11 +145,12 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
     const JointVector& goal = waypoints.back();
     const std::vector<double> fractions = waypoint_fractions(waypoints, limits_);
 
-    const int straight_points = profiles_.fastest(goal - start, limits_).shape->control_point_count;
+    const RestToRestProfiles::Choice straight = profiles_.fastest(goal - start, limits_, settings_.max_control_points);
     // At least planner v1's count for the same straight move (so a straight move can only do
-    // better), two more per interior waypoint.
-    const int n = std::clamp(std::max(straight_points, K > 1 ? settings_.min_control_points + 2 * (K - 1) : 0),
+    // better: it starts from v1's trajectory), two more per interior waypoint.
+    const int n = std::clamp(std::max(straight.shape->control_point_count, K > 1 ? settings_.min_control_points + 2 * (K - 1) : 0),
                              2 * kRestPoints, settings_.max_control_points);
+    const bool start_from_v1 = K == 1 && warm_start == nullptr && n == straight.shape->control_point_count;
     const int m = n - 2 * kRestPoints;  // free control points per joint
 
     // Rows: derivative control points of orders 1..3, then the interior waypoints.
@@ -197,8 +198,8 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
     };
 
     // Warm start: the parent's spline, re-timed so it ends at the parent's waypoint, then a
-    // straight run to the new waypoint; without a parent, the waypoint polyline. Sampled at the
-    // Greville abscissae, which reproduces a straight line exactly.
+    // straight run to the new waypoint; a direct move, planner v1's trajectory; otherwise the
+    // waypoint polyline, sampled at the Greville abscissae (which reproduces a straight line exactly).
     const double parent_fraction = fractions[static_cast<std::size_t>(K - 1)];
     auto polyline = [&](double s) {
         std::size_t k = 1;
@@ -216,6 +217,8 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
         } else if (warm_start != nullptr) {
             const double w = (s - parent_fraction) / (1.0 - parent_fraction);
             q = (1.0 - w) * waypoints[static_cast<std::size_t>(K - 1)] + w * goal;
+        } else if (start_from_v1) {
+            q = start + straight.shape->control_points[static_cast<std::size_t>(i + kRestPoints)] * (goal - start);
         } else {
             q = polyline(s);
         }

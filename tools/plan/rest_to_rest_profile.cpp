@@ -135,7 +135,8 @@ double RestToRestProfiles::duration_for(const ProfileShape& shape, const JointVe
     return duration;
 }
 
-RestToRestProfiles::Choice RestToRestProfiles::fastest(const JointVector& delta, const JointLimits& limits) const {
+RestToRestProfiles::Choice RestToRestProfiles::fastest(const JointVector& delta, const JointLimits& limits,
+                                                       int max_control_points) const {
     // duration_for, with the joints' maxima taken once: T = max(kv V, sqrt(ka A), cbrt(kj J)).
     double kv = 0.0, ka = 0.0, kj = 0.0;
     for (int j = 0; j < kJointCount; ++j) {
@@ -146,6 +147,7 @@ RestToRestProfiles::Choice RestToRestProfiles::fastest(const JointVector& delta,
     }
     Choice best;
     for (const ProfileShape& shape : shapes_) {
+        if (shape.control_point_count > max_control_points) continue;
         // Cheap rejections first (squares and cubes instead of roots).
         const double velocity_time = kv * shape.max_velocity;
         if (best.shape != nullptr && velocity_time >= best.duration) continue;

@@ -11,6 +11,7 @@
 // planner picks the n whose hull bounds give the shortest duration.
 #include <vector>
 
+#include "parry/bspline.hpp"
 #include "parry/joints.hpp"
 
 namespace parry::plan {
@@ -34,7 +35,9 @@ public:
         double duration = 0.0;  // s
     };
     // The shortest duration over the family for which the move q0 -> q1 respects every limit.
-    [[nodiscard]] Choice fastest(const JointVector& delta, const JointLimits& limits) const;
+    // Only shapes of at most max_control_points points take part.
+    [[nodiscard]] Choice fastest(const JointVector& delta, const JointLimits& limits,
+                                 int max_control_points = kMaxSplineControlPoints) const;
     [[nodiscard]] double duration_for(const ProfileShape& shape, const JointVector& delta,
                                       const JointLimits& limits) const;
     [[nodiscard]] const std::vector<ProfileShape>& shapes() const { return shapes_; }
