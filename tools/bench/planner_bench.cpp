@@ -25,6 +25,7 @@
 #include "plan/insat_planner.hpp"
 #include "plan/spline_check.hpp"
 #include "plan/tunnel_planner.hpp"
+#include "report/chart.hpp"
 #include "table/sample_throws.hpp"
 
 namespace parry::bench {
@@ -97,6 +98,7 @@ struct Outcome {
 
 struct Column {
     std::string name;
+    std::string label;  // short, for the charts
     std::string paper_found, paper_blocked, paper_query, paper_execution;
     std::function<Plan(const BallisticPath&, const plan::TunnelGoals&)> planner;
     std::vector<Outcome> outcomes;
@@ -116,6 +118,53 @@ Stats stats_of(const std::vector<double>& v) {
     }
     s.sd = std::sqrt(s.sd / static_cast<double>(v.size()));
     return s;
+}
+
+// The paper's percentage in a figure like "68.9 %" or "27.27 % (27.27)"; NaN for "-".
+double paper_percent(const std::string& figure) {
+    char* end = nullptr;
+    const double value = std::strtod(figure.c_str(), &end);
+    return end != figure.c_str() ? value : std::nan("");
+}
+
+// Table I (finds, blocks, with the paper's blocks as markers) as STEM.png and Table II's J1-J3
+// RMS torques as STEM-torque.png.
+bool write_charts(const std::vector<Column>& columns, const std::string& protocol, const std::string& stem,
+                  std::string& error) {
+    BarChart rates;
+    rates.title = "Table I, " + protocol + " protocol";
+    rates.y_label = "% of throws";
+    ChartSeries finds{"finds a solution", series_color(0), {}, {}}, blocks{"blocks", series_color(1), {}, {}};
+    ChartSeries paper{"paper: blocks", series_color(2), {}, {}};
+    BarChart torque;
+    torque.title = "Table II, " + protocol + " protocol: RMS torque";
+    torque.y_label = "Nm";
+    std::vector<ChartSeries> joints;
+    for (int j = 0; j < 3; ++j) joints.push_back({"J" + std::to_string(j + 1), series_color(j), {}, {}});
+    for (const Column& column : columns) {
+        rates.categories.push_back(column.label);
+        torque.categories.push_back(column.label);
+        double found = 0.0, blocked = 0.0;
+        JointVector sum = JointVector::Zero();
+        int moving = 0;
+        for (const Outcome& o : column.outcomes) {
+            found += o.found ? 1.0 : 0.0;
+            blocked += o.blocked ? 1.0 : 0.0;
+            if (o.found && o.execution > 0.0) {
+                sum += o.rms_torque;
+                ++moving;
+            }
+        }
+        const double n = static_cast<double>(std::max<std::size_t>(1, column.outcomes.size()));
+        finds.values.push_back(100.0 * found / n);
+        blocks.values.push_back(100.0 * blocked / n);
+        paper.values.push_back(paper_percent(column.paper_blocked));
+        for (int j = 0; j < 3; ++j) joints[static_cast<std::size_t>(j)].values.push_back(moving > 0 ? sum[j] / moving : std::nan(""));
+    }
+    rates.bars = {finds, blocks};
+    rates.markers = {paper};
+    torque.bars = joints;
+    return render_bar_chart(rates).write(stem + ".png", error) && render_bar_chart(torque).write(stem + "-torque.png", error);
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -308,7 +357,7 @@ int run_planner_bench(int argc, char** argv) {
     };
 
     std::vector<Column> columns;
-    columns.push_back({"ours (table)", "70.33 %", "68.9 %", "0.109 ± 0.033", "0.31 ± 0.2",
+    columns.push_back({"ours (table)", "ours", "70.33 %", "68.9 %", "0.109 ± 0.033", "0.31 ± 0.2",
                        [&](const BallisticPath& path, const plan::TunnelGoals&) {
                            Plan p;
                            constexpr int kRepeats = 200;  // one query is close to the clock's resolution
@@ -332,17 +381,17 @@ int run_planner_bench(int argc, char** argv) {
                            }
                            return p;
                        }, {}});
-    columns.push_back({"RRT-Connect + simplifier + TOPP-RA (v, a limits; NO jerk limit)", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
+    columns.push_back({"RRT-Connect + simplifier + TOPP-RA (v, a limits; NO jerk limit)", "RRT+TOPPRA", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_full); }, {}});
-    columns.push_back({"RRT-Connect + simplifier + jerk-limited B-spline (our v, a, j limits)", "-", "-", "-", "-",
+    columns.push_back({"RRT-Connect + simplifier + jerk-limited B-spline (our v, a, j limits)", "RRT+jerk", "-", "-", "-", "-",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_full_jerk); }, {}});
-    columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
+    columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)", "RRT paper", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_paper); }, {}});
-    columns.push_back({"ePA*SE (reduced, see below) + TOPP-RA (NO jerk limit)", "50.71 %", "9.57 % (11)", "231 ± 377", "1.8 ± 0.87",
+    columns.push_back({"ePA*SE (reduced, see below) + TOPP-RA (NO jerk limit)", "EPS+TOPPRA", "50.71 %", "9.57 % (11)", "231 ± 377", "1.8 ± 0.87",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, epase_online); }, {}});
-    columns.push_back({"ePA*SE (reduced, see below) + jerk-limited B-spline", "-", "-", "-", "-",
+    columns.push_back({"ePA*SE (reduced, see below) + jerk-limited B-spline", "EPS+jerk", "-", "-", "-", "-",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, epase_jerk); }, {}});
-    columns.push_back({"online INSAT (no table)", "-", "-", "-", "-",
+    columns.push_back({"online INSAT (no table)", "INSAT", "-", "-", "-", "-",
                        [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, insat_online); }, {}});
 
     // Throws that cross both domes (the paper verified each of its 200 does).
@@ -516,7 +565,12 @@ int run_planner_bench(int argc, char** argv) {
         const std::string stem = options.out + "/planners-" + options.protocol;
         std::ofstream(stem + ".md") << md;
         std::ofstream(stem + ".csv") << csv;
-        std::printf("\nwrote %s.md and %s.csv\n", stem.c_str(), stem.c_str());
+        std::string chart_error;
+        if (!write_charts(columns, options.protocol, stem, chart_error)) {
+            std::fprintf(stderr, "parry-bench: %s\n", chart_error.c_str());
+            return 1;
+        }
+        std::printf("\nwrote %s.md, %s.csv, %s.png and %s-torque.png\n", stem.c_str(), stem.c_str(), stem.c_str(), stem.c_str());
     }
     return 0;
 }

@@ -1,8 +1,9 @@
 #pragma once
 // One tunnel, planned: the paper's Algorithm 1 for a single centerline. Equidistant shield poses
-// along the centerline (only those whose plate provably covers the tunnel, tunnel_coverage.hpp),
-// the shield's four equivalent rolls about the centerline, every IK solution of each, and for
-// each the minimum-time straight joint-space trajectory from home. The least-time collision-free
+// along the centerline, each also moved part of the way toward the home plate (sideways across
+// the tunnel, normal tilted toward home's): only those whose plate provably covers the tunnel
+// (tunnel_coverage.hpp) count. For each, the shield's four equivalent rolls, every IK solution
+// of each, and for each the minimum-time straight joint-space trajectory from home. The least-time collision-free
 // one is kept, unless it is longer than planner.max_duration (then the tunnel is too slow).
 // Candidates are checked in order of duration, so the first free one is the answer and the rest
 // are never collision-checked.
@@ -12,6 +13,12 @@
 // lower bound, up to insat_candidates of them within insat_expansion_budget, stopping early once a found trajectory is no
 // longer than the next candidate's lower bound (no later one can beat it); the least-time one
 // is kept.
+//
+// block_time: a straight move's shield reaches its blocking pose before the move ends. The
+// record's block_time is the first time from which the plate stays within half the configured
+// pose tolerances of its final pose (the other half is left for tracking), certified: between
+// pose samples the plate moves at most sum_j reach_j |dq_j| and turns at most sum_j |dq_j|.
+// INSAT detours keep block_time = duration.
 #include <cstdint>
 #include <optional>
 #include <utility>
