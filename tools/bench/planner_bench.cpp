@@ -460,7 +460,8 @@ int run_planner_bench(int argc, char** argv) {
     char line[1024];
     std::string command = "build/parry-bench";
     for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
-    md += "Measured with `" + command + "` (table `" + options.table + "`, cell `" + options.cell + "`).\n\n";
+    md += "Measured with `" + command + "`, on the table built by `build/parry-table build " + options.cell + " -o " +
+          options.table + " --jobs 2` (deterministic: the same cell and tools give the same bytes).\n\n";
     std::snprintf(line, sizeof line,
                   "# Table I — %s protocol, %zu throws (seed %llu), mean time to D_i %.3f s, online budget %.1f s%s\n\n",
                   options.protocol.c_str(), throws.size(), static_cast<unsigned long long>(options.seed), flight_sum / n,
