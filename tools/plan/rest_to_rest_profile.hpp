@@ -11,6 +11,7 @@
 // planner picks the n whose hull bounds give the shortest duration.
 #include <vector>
 
+#include "parry/bspline.hpp"
 #include "parry/joints.hpp"
 
 namespace parry::plan {
@@ -34,7 +35,9 @@ public:
         double duration = 0.0;  // s
     };
     // The shortest duration over the family for which the move q0 -> q1 respects every limit.
-    [[nodiscard]] Choice fastest(const JointVector& delta, const JointLimits& limits) const;
+    // Only shapes of at most max_control_points points take part.
+    [[nodiscard]] Choice fastest(const JointVector& delta, const JointLimits& limits,
+                                 int max_control_points = kMaxSplineControlPoints) const;
     [[nodiscard]] double duration_for(const ProfileShape& shape, const JointVector& delta,
                                       const JointLimits& limits) const;
     [[nodiscard]] const std::vector<ProfileShape>& shapes() const { return shapes_; }
@@ -50,5 +53,11 @@ private:
 // The slowest joint's time-optimal duration: a lower bound for any trajectory of this move,
 // whatever its shape (used to report how close v1's spline family gets).
 [[nodiscard]] double lower_bound_duration(const JointVector& delta, const JointLimits& limits);
+
+// The time-optimal duration of the move along the straight segment (all joints sharing one
+// profile): the S-curve of the unit move under the tightest of each joint's limits scaled by
+// 1 / |delta_j|. No straight trajectory is faster; it exceeds lower_bound_duration when
+// different joints bind different limits.
+[[nodiscard]] double straight_optimal_duration(const JointVector& delta, const JointLimits& limits);
 
 }  // namespace parry::plan
