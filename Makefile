@@ -71,7 +71,7 @@ TEST_BINS     := $(patsubst tests/unit/%_test.cpp,$(BUILD)/tests/%,$(UNIT_TESTS)
 BENCH_BINS    := $(patsubst tests/bench/%_bench.cpp,$(BUILD)/bench/%,$(BENCHES))
 HEADER_CHECKS := $(patsubst include/parry/%.hpp,$(BUILD)/header-check/%.o,$(HEADERS))
 
-.PHONY: all deps test demo bench table deploy clean help _all _test _demo _bench _table _deploy
+.PHONY: all deps test demo bench table deploy clean help _all _test _demo _bench _table _deploy soak _soak
 # Objects are chained through pattern rules; keep them so rebuilds stay incremental.
 .SECONDARY:
 .DEFAULT_GOAL := all
@@ -92,6 +92,8 @@ table: deps
 	@$(INNER) _table
 deploy: deps
 	@$(INNER) _deploy
+soak: deps
+	@$(INNER) _soak
 
 deps:
 	@tools/install-deps.sh $(DEB_PACKAGES)
@@ -104,6 +106,7 @@ help:
 	@echo "make bench      run the benchmarks (query, IK, table build throughput)"
 	@echo "make table      build $(TABLE) from $(CELL)"
 	@echo "make deploy     install parryd, the cell and its table: HOST=user@box or DESTDIR=DIR"
+	@echo "make soak       parryd against the EGM test robot for SOAK_SECONDS (600) with throws, then a foreign flood"
 	@echo "make clean      remove $(BUILD)/"
 
 # ---- inner targets ----
@@ -142,6 +145,11 @@ _test: _all
 _demo: $(TOOL_BINS) $(PARRYD) $(TABLE)
 	$(BUILD)/parry-table inspect $(TABLE) --png $(BUILD)/tables/sim-coverage.png --cell $(CELL)
 	@sh board/sim/demo.sh $(BUILD) $(CELL) $(TABLE) $(DEMO_THROWS) $(DEMO_PROTOCOL) $(DEMO_SEED) $(DEMO_PERCEPTION)
+
+# The long soak (`make test` runs the same script for SOAK_SECONDS=60).
+SOAK_SECONDS ?= 600
+_soak: _all
+	@SOAK_SECONDS=$(SOAK_SECONDS) sh tests/integration/parryd_soak.sh $(BUILD)
 
 # Shell benches (tests/bench/*.sh BUILD_DIR) measure whole processes, e.g. parryd's EGM latency.
 _bench: _all

@@ -111,6 +111,10 @@ struct EgmConfig {
     // The robot controller: only datagrams from this address are accepted, every reply goes to
     // the source endpoint (address and port) of the newest one received (egm.md §2.1).
     char robot_address[kIpv4TextCapacity] = "127.0.0.1";
+    // The controller's source port (its UdpUc device's "Local Port Number", egm.md §2.1): with a
+    // port set, only datagrams from robot_address AND this port are accepted. 0 = any port (the
+    // simulated controller binds a free one); a production cell should name it.
+    int robot_port = 0;
     // s: how far ahead of the robot's measured feedback the streamed setpoint is taken. The
     // controller lags the reference by 10-20 ms, "usually around 20 ms" from writing a position
     // to its effect on the robot (egm.md §2.2, ABB manual S5 §1.3): 0.020 s.

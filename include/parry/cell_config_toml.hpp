@@ -816,11 +816,13 @@ public:
         if (!table(root, "", "egm", Need::kOptional, t)) return false;
         if (t == nullptr) return true;
         static constexpr const char* kKeys[] = {"listen_address", "port",          "robot_address",
-                                                "lookahead",      "watchdog_cycles", "receive_buffer_bytes"};
+                                                "robot_port",     "lookahead",       "watchdog_cycles",
+                                                "receive_buffer_bytes"};
         return check_keys(*t, "egm", kKeys, count_of(kKeys), "[egm]") &&
                ipv4_address(*t, "egm", "listen_address", true, egm.listen_address, Need::kOptional) &&
                integer(*t, "egm", "port", 1, 65535, egm.port, Need::kOptional) &&
                ipv4_address(*t, "egm", "robot_address", false, egm.robot_address, Need::kOptional) &&
+               integer(*t, "egm", "robot_port", 0, 65535, egm.robot_port, Need::kOptional) &&
                number(*t, "egm", "lookahead", kEgmLookahead, egm.lookahead, Need::kOptional) &&
                integer(*t, "egm", "watchdog_cycles", 1, kMaxEgmWatchdogCycles, egm.watchdog_cycles,
                        Need::kOptional) &&

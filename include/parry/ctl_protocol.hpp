@@ -11,7 +11,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 2;
+inline constexpr std::uint32_t kVersion = 3;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -84,6 +84,7 @@ struct Response {
     std::uint64_t egm_dropped_truncated = 0;
     std::uint64_t egm_dropped_malformed = 0;
     std::uint64_t egm_stale_drained = 0;
+    std::uint64_t egm_dropped_old = 0;      // seqno not newer than the last taken: duplicate or reordered
     std::uint64_t egm_send_errors = 0;
     std::uint64_t cycle_overruns = 0;       // control cycles whose work exceeded [realtime] cycle_budget
     std::uint64_t intercepts_by_alternative = 0;  // committed with a neighbouring tunnel's trajectory

@@ -302,6 +302,11 @@ void ControlModule::Run() {
                 push_fault(control::Cause::kSafetyFilter, now, "safety filter clamped: %s joint %d",
                            execute::safety_rule_name(fault.rule), fault.joint + 1);
             }
+        } else if (machine_.state() == State::kFault) {
+            // Latched: the last position sent, at rest. Not the measured one: a fault may come
+            // from the link itself, and a damaged datagram's joints must never become a command.
+            out.position = filter_.previous().position;
+            out.velocity.setZero();
         } else {
             // Not moving: hold where the robot is (home before any feedback).
             out.position = measured_;
@@ -377,6 +382,7 @@ void ControlModule::publish() {
     shared_.egm_truncated.store(c.dropped_truncated, r);
     shared_.egm_malformed.store(c.dropped_malformed, r);
     shared_.egm_stale.store(c.stale_drained, r);
+    shared_.egm_old.store(c.dropped_old, r);
     shared_.egm_send_errors.store(c.send_errors, r);
 }
 

@@ -9,7 +9,8 @@
 //      trajectory fails it —, CAN enable/e-stop, cycle overrun, table validity, perception
 //      liveness, the clear-fault request of parryctl or the PLC);
 //   4. in EXECUTING / HOLD / RETURNING with motion permitted, takes the SetpointStreamer's
-//      setpoint, otherwise holds the measured position (home before any feedback); every
+//      setpoint; in FAULT it repeats the last position sent, at rest; otherwise it holds the
+//      measured position (home before any feedback); every
 //      setpoint goes through the SafetyFilter (a clamp raises a fault on the next step);
 //   5. replies exactly once to the message it received (degrees, deg/s at the EGM boundary).
 // No allocation, no file I/O: log records and setpoint samples go to SPSC rings.

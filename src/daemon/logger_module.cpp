@@ -1,8 +1,10 @@
 #include "daemon/logger_module.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -12,6 +14,7 @@
 #include <cstring>
 
 #include "execute/setpoint_streamer.hpp"
+#include "parry/crc32c.hpp"
 #include "parry/ctl_protocol.hpp"
 
 namespace parry::daemon {
@@ -90,13 +93,35 @@ bool LoggerModule::open_ctl(const char* path, char* why, std::size_t why_capacit
         return false;
     }
     ::unlink(path);
-    if (::bind(ctl_fd_, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+    // Sending to a Unix socket needs write permission on it: owner and group only, so only
+    // parryd's group can command it and nobody else can even ask for the status. The socket is
+    // created 0600 (umask) and opened to the group after, never briefly open to all.
+    const mode_t previous_umask = ::umask(0177);
+    const int bound = ::bind(ctl_fd_, reinterpret_cast<const sockaddr*>(&address), sizeof address);
+    ::umask(previous_umask);
+    if (bound != 0 || ::chmod(path, 0660) != 0) {
         std::snprintf(why, why_capacity, "ctl socket %s: %s", path, std::strerror(errno));
         ::close(ctl_fd_);
         ctl_fd_ = -1;
         return false;
     }
     return true;
+}
+
+void LoggerModule::set_record_dir(const char* dir) {
+    record_dir_ = dir;
+    record_base_ = 0;
+    if (dir == nullptr) return;
+    DIR* d = ::opendir(dir);
+    if (d == nullptr) return;  // reported when the first record cannot be created
+    while (const dirent* e = ::readdir(d)) {
+        unsigned long long number = 0;
+        char tail = 0;
+        if (std::sscanf(e->d_name, "intercept-%llu.tx%c", &number, &tail) == 2 && tail == 't' && number > record_base_) {
+            record_base_ = number;
+        }
+    }
+    ::closedir(d);
 }
 
 void LoggerModule::add_log(LogRing& ring) {
@@ -220,6 +245,7 @@ void LoggerModule::serve_ctl() {
         response.egm_dropped_truncated = shared_.egm_truncated.load(r);
         response.egm_dropped_malformed = shared_.egm_malformed.load(r);
         response.egm_stale_drained = shared_.egm_stale.load(r);
+        response.egm_dropped_old = shared_.egm_old.load(r);
         response.egm_send_errors = shared_.egm_send_errors.load(r);
         response.cycle_overruns = shared_.overruns.load(r);
         response.intercepts_by_alternative = shared_.alternatives.load(r);
@@ -252,7 +278,12 @@ void LoggerModule::record_printf(const char* format, ...) {
     va_start(args, format);
     const int n = std::vsnprintf(text, sizeof text, format, args);
     va_end(args);
-    if (n > 0) (void)!::write(record_fd_, text, static_cast<std::size_t>(n) < sizeof text ? static_cast<std::size_t>(n) : sizeof text - 1);
+    if (n <= 0) return;
+    const std::size_t size = static_cast<std::size_t>(n) < sizeof text ? static_cast<std::size_t>(n) : sizeof text - 1;
+    const auto* bytes = reinterpret_cast<const unsigned char*>(text);
+    record_crc_ = crc32c_update(record_crc_, bytes, size);
+    for (std::size_t i = 0; i < size; ++i) record_lines_ += text[i] == '\n' ? 1 : 0;
+    if (::write(record_fd_, text, size) != static_cast<ssize_t>(size)) emit(LogLevel::kError, "flight record: short write");
 }
 
 void LoggerModule::drain_samples(std::uint64_t up_to) {
@@ -307,9 +338,11 @@ void LoggerModule::write_record(const LogRecord& r) {
                 if (record_fd_ >= 0) ::close(record_fd_);
                 char path[600];
                 std::snprintf(path, sizeof path, "%s/intercept-%04llu.txt", record_dir_,
-                              static_cast<unsigned long long>(r.u));
-                record_fd_ = ::open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+                              static_cast<unsigned long long>(record_base_ + r.u));
+                record_fd_ = ::open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
                 record_intercept_ = r.u;
+                record_crc_ = kCrc32cInit;
+                record_lines_ = 0;
                 if (record_fd_ < 0) {
                     char why[700];
                     std::snprintf(why, sizeof why, "flight record %s: %s", path, std::strerror(errno));
@@ -328,9 +361,16 @@ void LoggerModule::write_record(const LogRecord& r) {
                 drain_samples(r.u);
                 record_printf("outcome %s %s duration %.6f clamped %.0f\n", outcome_name(r.a),
                               control::cause_name(static_cast<control::Cause>(r.c)), r.x, r.y);
+                const std::uint32_t crc = crc32c_final(record_crc_);
+                record_printf("end lines %llu crc32c %08x\n", static_cast<unsigned long long>(record_lines_),
+                              static_cast<unsigned>(crc));
                 if (::fsync(record_fd_) != 0) emit(LogLevel::kError, "flight record: fsync failed");
                 ::close(record_fd_);
                 record_fd_ = -1;
+                // The new name must survive a power cut too.
+                const int dir_fd = ::open(record_dir_, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+                if (dir_fd < 0 || ::fsync(dir_fd) != 0) emit(LogLevel::kError, "flight record: directory fsync failed");
+                if (dir_fd >= 0) ::close(dir_fd);
             }
             break;
     }

@@ -6,7 +6,11 @@
 //     machine's transition log, writing each record to stderr as one journald-friendly line
 //     `parryd[PID]: <level> <message>`;
 //   * writes the per-intercept flight record DIR/intercept-NNNN.txt (prediction, budget,
-//     every streamed setpoint, outcome), fsync'ed when the intercept ends;
+//     every streamed setpoint, outcome), closed by the trailer line `end lines N crc32c X` (N
+//     lines before it, X the CRC-32C of every byte before it) and fsync'ed with its directory
+//     when the intercept ends: a record without a valid trailer is partial (parryd died while
+//     writing it; `parryctl records DIR` tells). Numbers continue after the highest record already
+//     in DIR, and a record is never overwritten (O_EXCL), so a restart loses nothing;
 //   * re-verifies the mapped table's checksums every [realtime] table_check_period: a table
 //     changed under parryd (a corrupted slot) clears SharedStatus::table_valid, and the control
 //     thread faults (table-invalid);
@@ -30,10 +34,12 @@ public:
     LoggerModule(const LoggerModule&) = delete;
     LoggerModule& operator=(const LoggerModule&) = delete;
 
-    // Binds the ctl socket (an existing socket file is replaced). False with `why` set.
+    // Binds the ctl socket (an existing socket file is replaced), mode 0660: parryd's user and
+    // group may command it, nobody else may send to it at all. False with `why` set.
     [[nodiscard]] bool open_ctl(const char* path, char* why, std::size_t why_capacity);
-    // Where flight records go (nullptr: none). The directory must exist.
-    void set_record_dir(const char* dir) { record_dir_ = dir; }
+    // Where flight records go (nullptr: none). The directory must exist; its highest record
+    // number is read here (init time), new records continue from it.
+    void set_record_dir(const char* dir);
     // A further log source (drained after the control records). Init time only.
     void add_log(LogRing& ring);
     // Re-verify `table` (as loaded for `cell_hash`) every `period` s.
@@ -77,6 +83,9 @@ private:
     const char* record_dir_ = nullptr;
     int record_fd_ = -1;
     std::uint64_t record_intercept_ = 0;
+    std::uint64_t record_base_ = 0;  // the highest record number in the directory at start
+    std::uint32_t record_crc_ = 0;   // CRC-32C state over the record so far
+    std::uint64_t record_lines_ = 0;
     char last_prediction_[160] = {};
 };
 

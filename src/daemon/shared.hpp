@@ -110,7 +110,7 @@ struct SharedStatus {
     std::atomic<std::uint64_t> cycles{0}, transitions{0}, committed{0}, skipped{0}, completed{0}, faults{0};
     std::atomic<std::uint64_t> clamps{0}, log_dropped{0}, timeouts{0};
     std::atomic<std::uint64_t> egm_received{0}, egm_replied{0}, egm_foreign{0}, egm_truncated{0};
-    std::atomic<std::uint64_t> egm_malformed{0}, egm_stale{0}, egm_send_errors{0};
+    std::atomic<std::uint64_t> egm_malformed{0}, egm_stale{0}, egm_send_errors{0}, egm_old{0};
     // clear-fault handshake: the ctl side bumps clear_request; the control thread, on its next
     // cycle, feeds clear_fault to the state machine and publishes clear_result then clear_ack.
     std::atomic<std::uint32_t> clear_request{0};

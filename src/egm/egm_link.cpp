@@ -13,6 +13,11 @@ namespace parry {
 
 namespace {
 
+[[nodiscard]] bool is_complete_robot_message(const EgmRobot& m) {
+    return m.has_header && m.header.has_seqno && m.has_feedback && m.feedback.has_joints &&
+           m.feedback.joints.count == 6 && m.has_motor_state && m.has_mci_state && m.has_rapid_exec_state;
+}
+
 [[nodiscard]] std::int64_t monotonic_ms() {
     timespec now{};
     ::clock_gettime(CLOCK_MONOTONIC, &now);
@@ -45,10 +50,13 @@ EgmLinkError EgmLink::init(const EgmConfig& config) {
     if (::inet_pton(AF_INET, config.listen_address, &listen) != 1 ||
         ::inet_pton(AF_INET, config.robot_address, &robot) != 1 || config.port < 0 || config.port > 65535 ||
         config.receive_buffer_bytes < kEgmMinReceiveBufferBytes ||
-        config.receive_buffer_bytes > kEgmMaxReceiveBufferBytes) {
+        config.receive_buffer_bytes > kEgmMaxReceiveBufferBytes || config.robot_port < 0 ||
+        config.robot_port > 65535) {
         return EgmLinkError::kBadConfig;
     }
     robot_address_ = robot.s_addr;
+    robot_port_ = htons(static_cast<std::uint16_t>(config.robot_port));
+    has_seqno_ = false;
 
     receive_capacity_ = static_cast<std::size_t>(config.receive_buffer_bytes);
     receive_buffer_ = new (std::nothrow) unsigned char[receive_capacity_];
@@ -80,6 +88,20 @@ EgmLinkError EgmLink::init(const EgmConfig& config) {
     }
     socklen_t length = sizeof local;
     if (::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &length) == 0) local_port_ = ntohs(local.sin_port);
+    // With the robot's port known, the kernel itself filters: a datagram from any other endpoint
+    // is dropped before it takes room in the receive queue, so a flood from elsewhere cannot
+    // crowd the robot's messages out of it (the address check below stays as a second gate).
+    if (robot_port_ != 0) {
+        sockaddr_in robot_endpoint{};
+        robot_endpoint.sin_family = AF_INET;
+        robot_endpoint.sin_addr = robot;
+        robot_endpoint.sin_port = robot_port_;
+        if (::connect(fd_, reinterpret_cast<const sockaddr*>(&robot_endpoint), sizeof robot_endpoint) != 0) {
+            last_errno_ = errno;
+            close();
+            return EgmLinkError::kBind;
+        }
+    }
     return EgmLinkError::kOk;
 }
 
@@ -100,7 +122,8 @@ bool EgmLink::drain(EgmRobot& out, bool& failed) {
             failed = !kept;
             break;
         }
-        if (source.sin_family != AF_INET || source.sin_addr.s_addr != robot_address_) {
+        if (source.sin_family != AF_INET || source.sin_addr.s_addr != robot_address_ ||
+            (robot_port_ != 0 && source.sin_port != robot_port_)) {
             ++counters_.dropped_foreign;
             continue;
         }
@@ -109,11 +132,27 @@ bool EgmLink::drain(EgmRobot& out, bool& failed) {
             ++counters_.dropped_truncated;
             continue;
         }
-        const EgmDecodeStatus status = decode_egm_robot(receive_buffer_, size, scratch_);
+        EgmDecodeStatus status = decode_egm_robot(receive_buffer_, size, scratch_);
+        // A datagram cut at a field boundary still parses; one without the fields every
+        // controller message carries (header seqno, the six measured joints, motor, MCI and RAPID
+        // states) is not a message to act on: its missing states would read as "robot stopped".
+        if (status == EgmDecodeStatus::kOk && !is_complete_robot_message(scratch_)) status = EgmDecodeStatus::kMissingRequiredField;
         if (status != EgmDecodeStatus::kOk) {
             last_decode_status_ = status;
             ++counters_.dropped_malformed;
             continue;
+        }
+        if (scratch_.has_header && scratch_.header.has_seqno) {
+            const std::uint32_t seqno = scratch_.header.seqno;
+            const auto ahead = static_cast<std::int32_t>(seqno - last_seqno_);
+            // Another source port is another controller socket (a restart): a count of its own.
+            if (has_seqno_ && source.sin_port == seqno_port_ && ahead <= 0 && ahead > -kReorderWindow) {
+                ++counters_.dropped_old;
+                continue;
+            }
+            last_seqno_ = seqno;
+            seqno_port_ = source.sin_port;
+            has_seqno_ = true;
         }
         ++counters_.received;
         if (kept) ++counters_.stale_drained;

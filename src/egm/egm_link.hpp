@@ -17,10 +17,19 @@
 //   * the controller keeps sending whether or not we keep up, and "the receiver has to make sure
 //     that its queue is emptied" (egm.md §2.2): every wake-up drains the socket and keeps only
 //     the NEWEST valid EgmRobot; older ones count as stale_drained;
-//   * only datagrams whose source address is the configured robot controller are decoded
-//     (others: dropped_foreign); a datagram larger than the receive buffer is detected with
+//   * only datagrams whose source address (and, with [egm] robot_port set, port) is the
+//     configured robot controller are decoded (others: dropped_foreign); with a robot_port the
+//     socket is also connect()ed to that endpoint, so the kernel drops everything else before it
+//     is queued (a flood from elsewhere never fills the queue the robot's messages wait in); a datagram larger than the receive buffer is detected with
 //     MSG_TRUNC and dropped (dropped_truncated: never decode half a message, egm.md §1.3); one
-//     the codec refuses is dropped (dropped_malformed);
+//     the codec refuses, or one without the fields every controller message carries (header
+//     seqno, six feedback joints, motor/MCI/RAPID states: a datagram cut at a field boundary
+//     still parses) is dropped (dropped_malformed; last_decode_status() kMissingRequiredField);
+//   * a message whose header seqno is not newer than the last one taken (a duplicate, or one
+//     overtaken by a newer one on the way: reordered) is dropped (dropped_old): parryd never acts
+//     on older feedback than it already has. Only the last kReorderWindow seqnos count as old: one
+//     further behind is the controller starting a new EGM session (its count restarts) — or a
+//     corrupted seqno was taken before — and is taken, so a bad seqno costs at most that many;
 //   * the reply goes to the source endpoint (address AND port) of the newest message, exactly
 //     once per message handed out (egm.md §2.1: "send exactly one reply per received message").
 //
@@ -45,7 +54,7 @@ enum class EgmLinkError : std::uint8_t {
     kNoMemory,         // the receive buffer could not be allocated
     kSocket,           // socket() failed (last_errno())
     kSocketOption,     // setsockopt(SO_REUSEADDR) failed
-    kBind,             // bind() failed: address not local, port in use (last_errno())
+    kBind,             // bind() failed: address not local, port in use; or connect() to robot_port (last_errno())
     kNotOpen,          // reply() before init()
     kNothingToAnswer,  // reply() with no message since the last reply: one reply per message
     kEncode,           // the EgmSensor does not encode (too many values)
@@ -91,6 +100,7 @@ struct EgmLinkCounters {
     std::uint64_t dropped_truncated = 0;  // larger than the receive buffer (MSG_TRUNC)
     std::uint64_t dropped_malformed = 0;  // the codec refused them (last_decode_status())
     std::uint64_t stale_drained = 0;      // valid, but superseded by a newer one in the same drain
+    std::uint64_t dropped_old = 0;        // seqno not newer than the last taken (duplicate, reordered)
     std::uint64_t send_errors = 0;        // sendto() failures
     std::uint64_t receive_errors = 0;     // poll()/recvfrom() failures other than EAGAIN/EINTR
 };
@@ -99,6 +109,8 @@ class EgmLink {
 public:
     // The send buffer: a joint-mode EgmSensor with every field is about 260 B (egm.md §1.3).
     static constexpr std::size_t kSendBufferBytes = 512;
+    // Seqnos up to this far behind the last one taken are late datagrams (32 ms at 4 ms).
+    static constexpr std::int32_t kReorderWindow = 8;
 
     EgmLink() = default;
     ~EgmLink();
@@ -136,6 +148,10 @@ private:
     std::size_t receive_capacity_ = 0;
     unsigned char send_buffer_[kSendBufferBytes] = {};
     std::uint32_t robot_address_ = 0;  // network order
+    std::uint16_t robot_port_ = 0;     // network order; 0: any port
+    bool has_seqno_ = false;
+    std::uint32_t last_seqno_ = 0;
+    std::uint16_t seqno_port_ = 0;     // network order: the source port last_seqno_ came from
     sockaddr_in peer_{};
     bool has_peer_ = false;
     bool reply_due_ = false;

@@ -4,7 +4,7 @@
 //     tests/integration/parryd_intercept.sh runs against a real parryd:
 //
 //   build/tests/parryd_robot --robot --port P --home Q1,...,Q6 --schedule run:N,silence:MS,...
-//                            --out REPLIES.txt
+//                            --out REPLIES.txt [--source-port P] [--latency LATENCY.txt]
 //
 //     sends one EgmRobot every 4 ms (motors on, MCI running, RAPID running) whose feedback
 //     joints are the previous reply's planned joints (a robot that follows perfectly; home
@@ -13,11 +13,13 @@
 //     At the end it prints `sent N replies R missing M unmatched U latency-us ...`: replies
 //     matched in time, messages without a reply in their window, replies that came too late
 //     (the peer is not a real controller: on a loaded VM it, or parryd, may be descheduled).
-//     Exits 0 if any reply came. The reply file carries parryd's reply seqnos, from which the
+//     --source-port binds that port (a cell's [egm] robot_port); --latency writes one line per
+//     matched reply: `MS_SINCE_START LATENCY_US`. Exits 0 if any reply came. The reply file carries parryd's reply seqnos, from which the
 //     caller checks exactly one reply per message independently of timing.
 #include <gtest/gtest.h>
 #include <time.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,6 +40,8 @@ int robot_main(int argc, char** argv) {
     double home[6] = {};
     std::string schedule = "run:250";
     const char* out_path = nullptr;
+    const char* latency_path = nullptr;
+    int source_port = 0;
     for (int i = 2; i < argc; ++i) {
         const bool v = i + 1 < argc;
         if (std::strcmp(argv[i], "--port") == 0 && v) {
@@ -53,6 +57,10 @@ int robot_main(int argc, char** argv) {
             schedule = argv[++i];
         } else if (std::strcmp(argv[i], "--out") == 0 && v) {
             out_path = argv[++i];
+        } else if (std::strcmp(argv[i], "--latency") == 0 && v) {
+            latency_path = argv[++i];
+        } else if (std::strcmp(argv[i], "--source-port") == 0 && v) {
+            source_port = std::atoi(argv[++i]);
         } else {
             std::fprintf(stderr, "parryd_robot: bad argument %s\n", argv[i]);
             return 2;
@@ -64,7 +72,11 @@ int robot_main(int argc, char** argv) {
     }
     FILE* out = std::fopen(out_path, "w");
     if (out == nullptr) return 2;
-    parry::test::EgmTestRobot robot("127.0.0.1");
+    FILE* latency_out = latency_path != nullptr ? std::fopen(latency_path, "w") : nullptr;
+    if (latency_path != nullptr && latency_out == nullptr) return 2;
+    std::size_t latency_written = 0;
+    const auto started = std::chrono::steady_clock::now();
+    parry::test::EgmTestRobot robot("127.0.0.1", static_cast<std::uint16_t>(source_port));
     if (!robot.ok()) {
         std::fprintf(stderr, "parryd_robot: %s\n", robot.error().c_str());
         return 2;
@@ -110,9 +122,18 @@ int robot_main(int argc, char** argv) {
                     for (int j = 0; j < 6; ++j) message.joints_deg[j] = r.planned_joints[j];
                 }
             }
+            if (latency_out != nullptr) {
+                const auto& latency = robot.stats().latency_ns;
+                const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - started).count();
+                for (; latency_written < latency.size(); ++latency_written) {
+                    std::fprintf(latency_out, "%lld %.1f\n", static_cast<long long>(ms),
+                                 static_cast<double>(latency[latency_written]) / 1e3);
+                }
+            }
             ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
         }
     }
+    if (latency_out != nullptr) std::fclose(latency_out);
     robot.receive_replies(20, 0);
     robot.finish();
     std::fclose(out);

@@ -2,9 +2,11 @@
 // (include/parry/ctl_protocol.hpp).
 //
 //   parryctl [--socket PATH] [--timeout MS] status|stats|clear-fault
+//   parryctl records DIR     checks parryd's flight records (tools/ctl/flight_records.hpp): one
+//                            line per record (complete / partial / corrupt) and a summary
 //
-// Exit status: 0 ok, 1 parryd answered with an error (clear-fault refused, ...), 2 usage,
-// 3 no answer (parryd not running, wrong socket).
+// Exit status: 0 ok, 1 parryd answered with an error (clear-fault refused, ...) or a record is
+// corrupt, 2 usage, 3 no answer (parryd not running, wrong socket).
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -15,6 +17,10 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <string>
+#include <vector>
+
+#include "ctl/flight_records.hpp"
 #include "parry/ctl_protocol.hpp"
 
 namespace {
@@ -48,6 +54,7 @@ void print_status(const parry::ctl::Response& r) {
     line("egm-dropped-truncated", r.egm_dropped_truncated);
     line("egm-dropped-malformed", r.egm_dropped_malformed);
     line("egm-stale-drained", r.egm_stale_drained);
+    line("egm-dropped-old", r.egm_dropped_old);
     line("egm-send-errors", r.egm_send_errors);
     line("cycle-overruns", r.cycle_overruns);
     line("table-valid", r.table_valid);
@@ -80,9 +87,29 @@ void print_stats(const parry::ctl::Response& r) {
     }
 }
 
+int records_main(const char* dir) {
+    std::vector<parry::ctl::RecordCheck> records;
+    std::string error;
+    if (!parry::ctl::check_flight_records(dir, records, error)) {
+        std::fprintf(stderr, "parryctl records: %s\n", error.c_str());
+        return 2;
+    }
+    int counts[3] = {};
+    for (const parry::ctl::RecordCheck& r : records) {
+        ++counts[static_cast<int>(r.state)];
+        std::printf("%s %s lines %llu setpoints %llu outcome %s%s%s\n", r.name.c_str(),
+                    parry::ctl::record_state_name(r.state), static_cast<unsigned long long>(r.lines),
+                    static_cast<unsigned long long>(r.setpoints), r.outcome.empty() ? "-" : r.outcome.c_str(),
+                    r.why.empty() ? "" : ": ", r.why.c_str());
+    }
+    std::printf("records %zu complete %d partial %d corrupt %d\n", records.size(), counts[0], counts[1], counts[2]);
+    return counts[2] == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc == 3 && std::strcmp(argv[1], "records") == 0) return records_main(argv[2]);
     const char* socket_path = parry::ctl::kDefaultCtlSocket;
     const char* command = nullptr;
     int timeout_ms = 2000;

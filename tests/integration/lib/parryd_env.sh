@@ -12,6 +12,7 @@
 #   start_parryd ARGS...   parryd on that cell and its table (or $table_file), log in $work/parryd.err,
 #                          pid in $parryd_pid
 #   start_robot SCHEDULE   the EGM test robot process (build/tests/parryd_robot --robot) on $port
+#                          (with $robot_args appended, e.g. --source-port P --latency FILE)
 #   stop PID                SIGTERM, wait, and its exit status in $stopped_rc
 # Expects $build (the build directory) to be set before it is sourced.
 set -eu
@@ -67,7 +68,7 @@ rt_peer=
 if command -v chrt >/dev/null 2>&1 && chrt -f 60 true 2>/dev/null; then rt_peer="chrt -f 60"; fi
 start_robot() {
     $rt_peer "$build/tests/parryd_robot" --robot --port "$port" --home "$home" --schedule "$1" \
-        --out "$work/replies.txt" >"$work/robot.out" 2>&1 &
+        --out "$work/replies.txt" ${robot_args:-} >"$work/robot.out" 2>&1 &
     robot_pid=$!
     spawned="$spawned $robot_pid"
 }

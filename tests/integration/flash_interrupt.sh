@@ -1,0 +1,70 @@
+#!/bin/sh
+# Tables, nothing lost (issue 7 §4): a flash interrupted at every step, and at random moments
+# from outside, leaves a slot directory parryd boots from (the old table or the new one, never
+# neither); a table built for another robot or cell is refused although its checksums are valid.
+#   * every step of tools/flash/slot_install.hpp (each write, fsync and rename): the test hook
+#     PARRY_FLASH_CRASH_AFTER=N SIGKILLs parry-flash right after it;
+#   * kill -9 from outside after a random delay (FLASH_KILLS, default 20, seeded);
+#   * after each: `parryd --check --slots DIR` accepts the slot directory, its table is the old or
+#     the new one byte for byte, and the next flash completes.
+# Usage: tests/integration/flash_interrupt.sh BUILD_DIR
+set -eu
+build=${1:-build}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cell=tests/cells/tiny.toml
+pass=0
+check() {
+    desc=$1
+    shift
+    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; cat "$work/boot.log" 2>/dev/null; exit 1; fi
+}
+"$build/parry-table" build "$cell" -o "$work/old.parry" --insat off >/dev/null
+# The "new" table is a second copy (the builder is deterministic): what is checked is that the
+# slot parryd boots holds a whole, valid table, byte for byte.
+cp "$work/old.parry" "$work/new.parry"
+boots_old_or_new() {
+    "$build/parryd" --cell "$cell" --slots "$1" --check >"$work/boot.log" 2>&1 || return 1
+    slot=$(sed -n 's/.*table ok (slot \([ab]\)).*/\1/p' "$work/boot.log" | head -n 1)
+    [ -n "$slot" ] && { cmp -s "$1/slot-$slot.parry" "$work/old.parry" || cmp -s "$1/slot-$slot.parry" "$work/new.parry"; }
+}
+fresh_box() {
+    rm -rf "$1"
+    "$build/parry-flash" "$work/old.parry" --to "$1" >/dev/null
+}
+
+step=1
+while [ "$step" -le 10 ]; do
+    fresh_box "$work/box"
+    rc=0
+    PARRY_FLASH_CRASH_AFTER=$step "$build/parry-flash" "$work/new.parry" --to "$work/box" >/dev/null 2>&1 || rc=$?
+    check "step $step: parry-flash was killed there (status $rc)" test "$rc" -eq 137
+    check "step $step: parryd boots the old or the new table" boots_old_or_new "$work/box"
+    check "step $step: the next flash completes and boots" sh -c "'$build/parry-flash' '$work/new.parry' --to '$work/box' >/dev/null && '$build/parryd' --cell '$cell' --slots '$work/box' --check >/dev/null 2>&1"
+    step=$((step + 1))
+done
+
+kills=${FLASH_KILLS:-20}
+i=1
+killed=0
+while [ "$i" -le "$kills" ]; do
+    fresh_box "$work/box"
+    "$build/parry-flash" "$work/new.parry" --to "$work/box" >/dev/null 2>&1 &
+    pid=$!
+    sleep "$(awk -v i="$i" 'BEGIN { srand(i); printf "%.4f", rand() * 0.03 }')"
+    kill -9 "$pid" 2>/dev/null && killed=$((killed + 1)) || true
+    wait "$pid" 2>/dev/null || true
+    check "kill $i: parryd boots the old or the new table" boots_old_or_new "$work/box"
+    i=$((i + 1))
+done
+echo "flash: $kills outside kills, $killed of them landed before parry-flash finished"
+
+# Another robot: the same cell on a URDF with one joint limit changed (a different arm variant).
+sed 's|^urdf = .*|urdf = "'"$work"'/other.urdf"|' "$cell" >"$work/other-robot.toml"
+sed '0,/velocity="[0-9.]*"/s//velocity="9.99"/' board/robots/irb1600_6_12.urdf >"$work/other.urdf"
+check "the other robot's URDF differs" sh -c "! cmp -s board/robots/irb1600_6_12.urdf '$work/other.urdf'"
+"$build/parry-table" build "$work/other-robot.toml" -o "$work/other-robot.parry" --insat off >/dev/null
+check "the other robot's table is valid on its own" sh -c "'$build/parryd' --cell '$work/other-robot.toml' --table '$work/other-robot.parry' --check >/dev/null 2>&1"
+check "a table for another robot is refused (cell mismatch)" sh -c "! '$build/parryd' --cell '$cell' --table '$work/other-robot.parry' --check 2>'$work/boot.log'; grep -q 'cell mismatch' '$work/boot.log'"
+check "a table for another cell is refused (cell mismatch)" sh -c "! '$build/parryd' --cell board/sim/cell.toml --table '$work/old.parry' --check 2>'$work/boot.log'; grep -q 'cell mismatch' '$work/boot.log'"
+echo "$pass checks passed"

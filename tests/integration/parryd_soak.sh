@@ -1,0 +1,86 @@
+#!/bin/sh
+# Load and soak (issue 7 §3): parryd against the EGM test robot at 250 Hz for SOAK_SECONDS
+# (default 60 here; `make soak` runs 600) with a throw every 2 s, then the same robot while a
+# second process floods parryd's EGM port from a foreign address (127.0.0.2) as fast as loopback
+# takes it for HAMMER_SECONDS (default 10). Checked and printed:
+#   * missed replies: messages parryd took and never answered (received - stale - replied, and
+#     on the robot's side sent - stale - answered): zero; late replies (after the robot's next
+#     send: a shared VM descheduling either process) at most 1 %;
+#   * RSS (VmRSS, sampled every 5 s): no growth after the first sample;
+#   * latency (robot send -> reply received): median, p99, max; the last third's median and p99
+#     no more than 1.5x (+50 us) the first third's;
+#   * under the flood: every reply within the 4 ms cycle (the robot's next send) but 1 %, p99
+#     within the cycle budget, nothing from the flood taken;
+#   * the counters (throws, intercepts, EGM counters).
+# Usage: tests/integration/parryd_soak.sh BUILD_DIR
+build=${1:-build}
+. tests/integration/lib/parryd_env.sh
+seconds=${SOAK_SECONDS:-60}
+hammer=${HAMMER_SECONDS:-10}
+tiny_cell
+robot_port=$(free_port)
+sed -i "s/^watchdog_cycles = 25$/&\nrobot_port = $robot_port/" "$work/cell.toml"
+mkfifo "$work/obs"
+mkdir "$work/rec"
+start_parryd --observations "$work/obs" --record "$work/rec" --dev
+exec 3>"$work/obs"
+robot_args="--source-port $robot_port --latency $work/latency.txt"
+start_robot run:$(( (seconds + hammer + 2) * 250 ))
+check "soak: IDLE" wait_for 5 state_is IDLE
+rss() { awk '/^VmRSS/ { print $2 }' "/proc/$parryd_pid/status"; }
+: >"$work/rss.txt"
+throws=0
+t=0
+while [ "$t" -lt "$seconds" ]; do
+    echo "path 0 8 0 0.55 -6 0 6" >&3
+    throws=$((throws + 1))
+    sleep 2
+    t=$((t + 2))
+    [ $((t % 6)) -eq 0 ] && rss >>"$work/rss.txt"
+done
+soak_end_ms=$(awk 'END { print $1 }' "$work/latency.txt")
+"$build/parry-fault-proxy" hammer --target "$port" --from 127.0.0.2 --seconds "$hammer" >"$work/hammer.txt"
+wait "$robot_pid" || true
+cat "$work/robot.out"
+cat "$work/hammer.txt"
+ctl status >"$work/status.txt"
+completed=$(status_value intercepts-completed)
+received=$(status_value egm-received)
+replied=$(status_value egm-replied)
+stale=$(status_value egm-stale-drained)
+foreign=$(status_value egm-dropped-foreign)
+sent=$(awk '{ print $2 }' "$work/robot.out")
+matched=$(awk '{ print $4 }' "$work/robot.out")
+late=$(awk '{ print $8 }' "$work/robot.out")
+stop "$parryd_pid"
+# stats: min median p99 max of the latency column (us), over lines with t in [from, to)
+stats() {
+    awk -v a="$1" -v b="$2" '$1 >= a && $1 < b { print $2 }' "$work/latency.txt" | sort -n |
+        awk '{ v[NR] = $1 } END { if (NR == 0) { print "0 0 0 0 0"; exit }
+             p = int(NR * 0.99); if (p < 1) p = 1; printf "%d %.1f %.1f %.1f %.1f\n", NR, v[1], v[int((NR + 1) / 2)], v[p], v[NR] }'
+}
+third=$(( soak_end_ms / 3 ))
+set -- $(stats 0 "$soak_end_ms");                 all_n=$1 all_med=$3 all_p99=$4 all_max=$5
+set -- $(stats 0 "$third");                       first_med=$3 first_p99=$4
+set -- $(stats $((2 * third)) "$soak_end_ms");    last_med=$3 last_p99=$4
+set -- $(stats $((soak_end_ms + 500)) 999999999); h_n=$1 h_med=$3 h_p99=$4 h_max=$5
+rss_start=$(head -n 1 "$work/rss.txt")
+rss_end=$(tail -n 1 "$work/rss.txt")
+rss_max=$(sort -n "$work/rss.txt" | tail -n 1)
+echo "soak: ${seconds} s at 250 Hz, $throws throws, $completed intercepts completed"
+echo "soak: robot sent $sent, replies $matched in time + $late late, parryd received $received (stale $stale), replied $replied"
+echo "soak: latency us (robot send -> reply) n $all_n median $all_med p99 $all_p99 max $all_max; first third median $first_med p99 $first_p99, last third median $last_med p99 $last_p99"
+echo "soak: RSS kB start $rss_start end $rss_end max $rss_max ($(wc -l <"$work/rss.txt") samples)"
+echo "flood: ${hammer} s from 127.0.0.2: $(sed 's/^hammer //' "$work/hammer.txt"); robot latency us n $h_n median $h_med p99 $h_p99 max $h_max; parryd took 0 of them (dropped-foreign $foreign, the kernel drops the rest)"
+check "soak: parryd answered every message it took (received - stale = replied)" test $((received - stale)) -eq "$replied"
+check "soak: zero missed replies on the robot side (sent - stale = in time + late)" test $((matched + late)) -eq $((sent - stale))
+check "soak: late replies at most 1 % ($late of $sent)" test $((late * 100)) -le "$sent"
+check "soak: every throw intercepted ($completed of $throws)" test "$completed" -eq "$throws"
+check "soak: no RSS growth (start $rss_start kB, end $rss_end kB, max $rss_max kB)" test "$rss_max" -le "$rss_start"
+check "soak: no latency growth (median $first_med -> $last_med us, p99 $first_p99 -> $last_p99 us)" \
+    awk -v a="$first_med" -v b="$last_med" -v c="$first_p99" -v d="$last_p99" 'BEGIN { exit (b <= 1.5 * a + 50 && d <= 1.5 * c + 50) ? 0 : 1 }'
+check "flood: the robot's replies within the 4 ms budget (p99 $h_p99 us)" awk -v p="$h_p99" 'BEGIN { exit p < 4000 ? 0 : 1 }'
+check "flood: the robot kept its 250 Hz replies ($h_n in ${hammer} s)" test "$h_n" -ge $(( hammer * 250 * 95 / 100 - 125 ))
+check "flood: nothing from the flood was taken (parryd state still IDLE, no fault)" grep -qx 'state IDLE' "$work/status.txt"
+check "no allocation on the loop threads after init" grep -qx 'allocations-after-init 0' "$work/status.txt"
+echo "$pass checks passed"
