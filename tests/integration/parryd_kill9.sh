@@ -14,7 +14,6 @@ rounds=${KILL9_ROUNDS:-50}
 seed=${KILL9_SEED:-7}
 tiny_cell
 mkdir "$work/rec"
-start_robot run:100000
 throw="path 0 8 0 0.55 -6 0 6"
 records() { "$build/parryctl" records "$work/rec"; }
 summary() { records | tail -n 1; }
@@ -26,14 +25,17 @@ while [ "$i" -le "$rounds" ]; do
     rm -f "$work/obs"
     mkfifo "$work/obs"
     start_parryd --observations "$work/obs" --record "$work/rec" --dev
+    # A fresh robot at home each time: one killed mid-trajectory stands where parryd left it.
+    start_robot run:2500
     check "kill $i: parryd up, IDLE" wait_for 5 state_is IDLE
     echo "$throw" >"$work/obs"
-    # ms after the throw: 0..1399 (the intercept streams ~0.5 s, holds 0.5 s, returns ~0.4 s).
-    delay=$(awk -v s="$seed" -v i="$i" 'BEGIN { srand(s * 1000 + i); printf "%.3f", int(rand() * 1400) / 1000 }')
+    # s after the throw: 0..1.3 (the intercept streams ~0.36 s, holds 0.5 s, returns ~0.36 s).
+    delay=$(awk -v s="$seed" -v i="$i" 'BEGIN { srand(s * 1000 + i); printf "%.3f", int(rand() * 1300) / 1000 }')
     sleep "$delay"
     kill -9 "$parryd_pid"
     wait "$parryd_pid" 2>/dev/null || true
     kills=$((kills + 1))
+    stop "$robot_pid"
     records >"$work/records.txt" || true
     corrupt=$(awk '$1 == "records" { print $8 }' "$work/records.txt")
     partial=$(awk '$1 == "records" { print $6 }' "$work/records.txt")
@@ -56,9 +58,8 @@ check "records numbered without reuse: as many files as intercepts started" test
 first=$(awk '$2 == "complete" { print $1; exit }' "$work/records.txt")
 second=$(awk '$2 == "complete" { n++; if (n == 2) { print $1; exit } }' "$work/records.txt")
 head -c 700 "$work/rec/$first" >"$work/rec/intercept-cut.txt"
-check "a record cut mid-line reads as partial" sh -c "records | grep -q '^intercept-cut.txt partial .*the last line is cut'"
+check "a record cut mid-line reads as partial" sh -c "'$build/parryctl' records '$work/rec' | grep -q '^intercept-cut.txt partial .*the last line is cut'"
 size=$(wc -c <"$work/rec/$second")
 printf 'Z' | dd of="$work/rec/$second" bs=1 seek=$((size / 2)) conv=notrunc 2>/dev/null
-check "a flipped byte reads as corrupt, and parryctl records fails" sh -c "records | grep -q '^$second corrupt .*CRC-32C'; ! records >/dev/null"
-stop "$robot_pid"
+check "a flipped byte reads as corrupt, and parryctl records fails" sh -c "'$build/parryctl' records '$work/rec' | grep -q '^$second corrupt .*CRC-32C' && ! '$build/parryctl' records '$work/rec' >/dev/null"
 echo "$pass checks passed"

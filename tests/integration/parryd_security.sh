@@ -17,7 +17,11 @@ sed -i "s/^watchdog_cycles = 25$/&\nrobot_port = $robot_port/" "$work/cell.toml"
 chmod 755 "$work"
 chmod 644 "$work/cell.toml" "$work/tiny.parry"
 if [ "$(id -u)" = 0 ] && command -v setpriv >/dev/null 2>&1; then
-    # parryd as an unprivileged user nobody, group nogroup (what User=/Group= do in the unit).
+    # parryd as an unprivileged user nobody, group nogroup (what User=/Group= do in the unit),
+    # its socket in a directory of its own (RuntimeDirectory= in the unit).
+    mkdir "$work/run"
+    chown 65534:65534 "$work/run"
+    ctl_sock="$work/run/ctl.sock"
     setpriv --reuid=65534 --regid=65534 --clear-groups "$build/parryd" --cell "$work/cell.toml" --table "$work/tiny.parry" \
         --socket "$ctl_sock" --dev >/dev/null 2>"$work/parryd.err" &
     parryd_pid=$!
@@ -26,8 +30,10 @@ if [ "$(id -u)" = 0 ] && command -v setpriv >/dev/null 2>&1; then
     check "ctl: parryd (as nobody) serves its socket" wait_for 5 as --reuid=65534 --regid=65534 --clear-groups
     check "ctl: the socket is mode 0660" test "$(stat -c %a "$ctl_sock")" = 660
     check "ctl: another user in parryd's group may command" as --reuid=12345 --regid=12345 --groups=65534
-    check "ctl: another user outside the group cannot even read the status" sh -c "! as --reuid=12345 --regid=12345 --clear-groups; grep -q 'Permission denied' '$work/as.err'"
+    denied() { ! as --reuid=12345 --regid=12345 --clear-groups && grep -q 'Permission denied' "$work/as.err"; }
+    check "ctl: another user outside the group cannot even read the status" denied
     stop "$parryd_pid"
+    ctl_sock="$work/ctl.sock"
 else
     echo "skip ctl permissions: needs root and setpriv to act as other users"
 fi
@@ -50,8 +56,7 @@ for _ in range(200):
     s.sendto(bytes([0x0a, 0x04, 0x08, 0x9f, 0x8d, 0x06, 0x22, 0x02, 0x08, 0x01]), ("127.0.0.1", int(sys.argv[1])))
 PY
 sleep 0.2
-check "network: foreign datagrams took nothing (still IDLE, nothing taken as old or malformed)" \
-    sh -c "state_is IDLE 2>/dev/null || '$build/parryctl' --socket '$ctl_sock' status | grep -qx 'state IDLE'"
+check "network: after the foreign datagrams parryd is still IDLE" state_is IDLE
 check "network: the robot's own messages still all answered" test $(( $(status_value egm-received) - $(status_value egm-stale-drained) )) -eq "$(status_value egm-replied)"
 check "network: the home setpoints never moved" awk 'NR == 1 { for (i = 4; i <= 9; ++i) h[i] = $i } { for (i = 4; i <= 9; ++i) if ($i != h[i]) bad = 1 } END { exit bad ? 1 : 0 }' "$work/replies.txt"
 stop "$parryd_pid"
