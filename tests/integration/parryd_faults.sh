@@ -128,6 +128,10 @@ table_check_period = 0.2"
     }
 
     # ---- the table slot corrupted in place under the running parryd, mid-throw ----
+    # A segment of its own: the stretch before (the last recovery) is closed first.
+    cleans=$(grep -c '^segment clean ' "$work/proxy.txt")
+    kill -HUP "$proxy_pid"
+    wait_for 2 sh -c "test \$(grep -c '^segment clean ' '$work/proxy.txt') -gt $cleans"
     before=$(completed)
     echo "$throw" >&3
     wait_for 3 state_is EXECUTING || true
@@ -141,6 +145,7 @@ table_check_period = 0.2"
     kill -HUP "$proxy_pid"
     wait_for 2 sh -c "test \$(grep -c '^segment clean ' '$work/proxy.txt') -gt $cleans"
     seg=$(grep '^segment clean ' "$work/proxy.txt" | tail -n 1)
+    sed -i '$d' "$work/proxy.txt"  # the table's segment is reported on its own row, not as a clean stretch
     echo "$round table-corrupted table-invalid $got $(field "$seg" checked) $(field "$seg" violations) - -" >>"$work/results.txt"
     check "round $round: table corrupted mid-throw: $got (expected table-invalid), $(field "$seg" violations) violations" \
         sh -c "test '$got' = table-invalid && test '$(field "$seg" violations)' = 0"
@@ -187,6 +192,7 @@ fi
 echo "clock step: $clock_step"
 
 if [ -n "${FAULTS_MATRIX:-}" ]; then
+    mkdir -p "$(dirname "$FAULTS_MATRIX")"
     {
         echo "# Fault matrix (issue 7 §2)"
         echo
