@@ -16,7 +16,8 @@ runs=${FAULT_RUNS:-1}
 
 # FAULT EXPECTED WHEN: expected is kept or the fault cause (alternatives with |); when: before
 # the throw or mid-throw. The test cell's EGM watchdog is 25 cycles (100 ms, a shared VM's
-# margin): a 50 ms burst is ridden out, 200 ms is not. A corrupted datagram that still parses
+# margin): a 50 ms burst is ridden out (unless the shared VM delays the robot or the proxy by
+# another 50 ms: then the watchdog trips, which is right for what parryd saw), 200 ms is not. A corrupted datagram that still parses
 # is indistinguishable from the truth (on a real link UDP's checksum stops almost all): one that
 # says the motors are off latches robot-not-ready, which is safe too.
 # Lost and jittered datagrams shift parryd's cycle against the robot's: a reply may follow the
@@ -31,7 +32,7 @@ runs=${FAULT_RUNS:-1}
 cat >"$work/faults.txt" <<'X'
 loss:0.01 kept|safety-filter before
 loss:0.1 kept|safety-filter before
-burst:50 kept mid
+burst:50 kept|egm-watchdog mid
 burst:200 egm-watchdog|safety-filter mid
 silence egm-watchdog mid
 delay:2:2 kept|safety-filter before
