@@ -20,12 +20,16 @@ seconds=${SOAK_SECONDS:-60}
 hammer=${HAMMER_SECONDS:-10}
 tiny_cell
 robot_port=$(free_port)
-sed -i "s/^watchdog_cycles = 25$/&\nrobot_port = $robot_port/" "$work/cell.toml"
+# The EGM watchdog is not under test here (parryd_faults.sh does it): 250 cycles (1 s, the
+# controller's own \CommTimeout scale), so a shared VM stalling the test robot for 100 ms does
+# not end the soak in FAULT.
+sed -i "s/^watchdog_cycles = 25$/watchdog_cycles = 250\nrobot_port = $robot_port/" "$work/cell.toml"
 mkfifo "$work/obs"
 mkdir "$work/rec"
 start_parryd --observations "$work/obs" --record "$work/rec" --dev
 exec 3>"$work/obs"
 robot_args="--source-port $robot_port --latency $work/latency.txt"
+robot_started=$(date +%s%N)
 start_robot run:$(( (seconds + hammer + 2) * 250 ))
 check "soak: IDLE" wait_for 5 state_is IDLE
 rss() { awk '/^VmRSS/ { print $2 }' "/proc/$parryd_pid/status"; }
@@ -39,7 +43,8 @@ while [ "$t" -lt "$seconds" ]; do
     t=$((t + 2))
     [ $((t % 6)) -eq 0 ] && rss >>"$work/rss.txt"
 done
-soak_end_ms=$(awk 'END { print $1 }' "$work/latency.txt")
+# The robot's latency stamps are ms since its start (its file is buffered: read it only at the end).
+soak_end_ms=$(( ($(date +%s%N) - robot_started) / 1000000 ))
 "$build/parry-fault-proxy" hammer --target "$port" --from 127.0.0.2 --seconds "$hammer" >"$work/hammer.txt"
 wait "$robot_pid" || true
 cat "$work/robot.out"
