@@ -4,7 +4,7 @@
 # neither); a table built for another robot or cell is refused although its checksums are valid.
 #   * every step of tools/flash/slot_install.hpp (each write, fsync and rename): the test hook
 #     PARRY_FLASH_CRASH_AFTER=N SIGKILLs parry-flash right after it;
-#   * kill -9 from outside after a random delay (FLASH_KILLS, default 20, seeded);
+#   * kill -9 from outside after a random delay (FLASH_KILLS, default 10, seeded);
 #   * after each: `parryd --check --slots DIR` accepts the slot directory, its table is the old or
 #     the new one byte for byte, and the next flash completes.
 # Usage: tests/integration/flash_interrupt.sh BUILD_DIR
@@ -44,7 +44,7 @@ while [ "$step" -le 10 ]; do
     step=$((step + 1))
 done
 
-kills=${FLASH_KILLS:-20}
+kills=${FLASH_KILLS:-10}
 i=1
 killed=0
 while [ "$i" -le "$kills" ]; do

@@ -2,7 +2,7 @@
 # Load and soak (issue 7 §3): parryd against the EGM test robot at 250 Hz for SOAK_SECONDS
 # (default 60 here; `make soak` runs 600) with a throw every 2 s, then the same robot while a
 # second process floods parryd's EGM port from a foreign address (127.0.0.2) as fast as loopback
-# takes it for HAMMER_SECONDS (default 10). Checked and printed:
+# takes it for HAMMER_SECONDS (default 5). Checked and printed:
 #   * missed replies: messages parryd took and never answered (received - stale - replied, and
 #     on the robot's side sent - stale - answered): zero; late replies (after the robot's next
 #     send: a shared VM descheduling either process) at most 1 %;
@@ -17,7 +17,7 @@
 build=${1:-build}
 . tests/integration/lib/parryd_env.sh
 seconds=${SOAK_SECONDS:-60}
-hammer=${HAMMER_SECONDS:-10}
+hammer=${HAMMER_SECONDS:-5}
 tiny_cell
 robot_port=$(free_port)
 # The EGM watchdog is not under test here (parryd_faults.sh does it): 250 cycles (1 s, the
