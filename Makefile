@@ -9,7 +9,14 @@
 #   tests/bench/*_bench.cpp      one benchmark binary each, build/bench/<name>
 #   tests/bench/*.sh             whole-process benchmarks run by `make bench`
 #   tests/integration/*.sh       shell tests run against the real binaries by `make test`
+#   tests/fuzz/*_fuzz.cpp        one libFuzzer target each (clang), build/fuzz/<name>; a line
+#                                `// fuzz-sources: FILE...` in it links more project sources;
+#                                crashes it once found stay in tests/fuzz/regressions/<name>/
 #   include/parry/*.hpp          the contract; each header must also compile alone as firmware code
+# Sanitizers (make test): build/asan holds the firmware library, parryd and every unit test that
+# includes a src/ header or no tools/ header, under ASan + UBSan; the integration tests named
+# *parryd* run once more against it. build/tsan holds parryd under ThreadSanitizer for
+# tests/integration/parryd_intercept.sh. Both reuse the main build's (uninstrumented) host tools.
 
 BUILD      ?= build
 CXX        := g++
@@ -24,8 +31,8 @@ DEMO_PERCEPTION ?= camera
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
                 liburdfdom-headers-dev libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev \
                 rt-tests protobuf-compiler libprotobuf-dev libopencv-dev libmujoco-dev libompl-dev \
-                libegl-dev libosmesa6-dev
-# toml++ is used header-only in noexcept mode (cell_config_toml.hpp), so firmware can share it.
+                libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev
+# toml++ is used in noexcept mode (cell_config_toml.hpp), so firmware can share it.
 PKGS := eigen3 urdfdom libpng zlib
 # Host tools and tests only (never the firmware): OpenCV (calibration; the test oracle for
 # triangulation), OMPL (the planner baselines), MuJoCo (the simulated cell; it ships no .pc file).
@@ -46,11 +53,15 @@ HOST_PKG_LIBS   := -lopencv_calib3d -lopencv_imgproc -lopencv_core -lompl -lmujo
 WARNINGS   := -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wdouble-promotion \
               -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
 CXXSTD     := -std=c++20
-OPT        ?= -O2 -g
+# -g1 (line tables: file:line in backtraces and sanitizer reports) instead of full -g: full debug
+# info made the heavy translation units ~40 % slower to compile. OPT="-O2 -g" for a debugger.
+OPT        ?= -O2 -g1
 CPPFLAGS   := -Iinclude -MMD -MP
 # Eigen's allocation checks are assertions: keep them alive (no NDEBUG) so tests can trip them.
-FW_FLAGS   := $(CXXSTD) $(OPT) $(WARNINGS) $(PKG_CFLAGS) -pthread -fno-exceptions -fno-rtti
-HOST_FLAGS := $(CXXSTD) $(OPT) $(WARNINGS) $(PKG_CFLAGS) $(HOST_PKG_CFLAGS) -pthread
+FW_COMMON   := $(CXXSTD) $(WARNINGS) $(PKG_CFLAGS) -pthread -fno-exceptions -fno-rtti
+HOST_COMMON := $(CXXSTD) $(WARNINGS) $(PKG_CFLAGS) $(HOST_PKG_CFLAGS) -pthread
+FW_FLAGS   := $(OPT) $(FW_COMMON)
+HOST_FLAGS := $(OPT) $(HOST_COMMON)
 
 SRC_SOURCES   := $(shell find src -name '*.cpp' 2>/dev/null | sort)
 SRC_MAIN      := src/parryd_main.cpp
@@ -71,7 +82,7 @@ TEST_BINS     := $(patsubst tests/unit/%_test.cpp,$(BUILD)/tests/%,$(UNIT_TESTS)
 BENCH_BINS    := $(patsubst tests/bench/%_bench.cpp,$(BUILD)/bench/%,$(BENCHES))
 HEADER_CHECKS := $(patsubst include/parry/%.hpp,$(BUILD)/header-check/%.o,$(HEADERS))
 
-.PHONY: all deps test demo bench table deploy clean help _all _test _demo _bench _table _deploy
+.PHONY: all deps test demo bench table deploy clean help fuzz _all _test _demo _bench _table _deploy _fuzz
 # Objects are chained through pattern rules; keep them so rebuilds stay incremental.
 .SECONDARY:
 .DEFAULT_GOAL := all
@@ -92,6 +103,8 @@ table: deps
 	@$(INNER) _table
 deploy: deps
 	@$(INNER) _deploy
+fuzz: deps
+	@$(INNER) _fuzz
 
 deps:
 	@tools/install-deps.sh $(DEB_PACKAGES)
@@ -102,6 +115,7 @@ help:
 	@echo "make test       build, then run every unit and integration test"
 	@echo "make demo       build the default table, run parryd against the simulated cell (parry-sim): DEMO_THROWS balls"
 	@echo "make bench      run the benchmarks (query, IK, table build throughput)"
+	@echo "make fuzz       run every fuzz target FUZZ_SECONDS (default $(FUZZ_SECONDS)) s, FUZZ_JOBS at a time"
 	@echo "make table      build $(TABLE) from $(CELL)"
 	@echo "make deploy     install parryd, the cell and its table: HOST=user@box or DESTDIR=DIR"
 	@echo "make clean      remove $(BUILD)/"
@@ -136,8 +150,7 @@ _deploy: $(TOOL_BINS) $(PARRYD)
 	@$(MAKE) --no-print-directory _table CELL=$(CELL) TABLE=$(DEPLOY_TABLE)
 	@sh board/deploy/deploy.sh $(DEPLOY_ARGS) $(if $(HOST),--host $(HOST),--destdir $(DESTDIR))
 
-_test: _all
-	@tests/run-all.sh $(BUILD)
+# _test (make test) is defined after the sanitizer and fuzz sections it depends on.
 
 _demo: $(TOOL_BINS) $(PARRYD) $(TABLE)
 	$(BUILD)/parry-table inspect $(TABLE) --png $(BUILD)/tables/sim-coverage.png --cell $(CELL)
@@ -167,7 +180,15 @@ $(BUILD)/header-check/%.o: include/parry/%.hpp
 	@echo "header-check $<"
 	@printf '#include "parry/%s"\n' $(notdir $<) | $(CXX) -Iinclude -MMD -MP -MF $(@:.o=.d) -MT $@ $(FW_FLAGS) -x c++ -c - -o $@
 
-$(TOOL_LIB): $(call obj,$(TOOL_LIB_SRCS))
+# toml++'s implementation, once per tree (cell_config_toml.hpp), in both libraries; a binary
+# linking both takes whichever its linker reaches first.
+TOML_IMPL_CODE := '\#define TOML_IMPLEMENTATION\n\#include "parry/cell_config_toml.hpp"\n'
+$(BUILD)/obj/toml_impl.o: include/parry/cell_config_toml.hpp
+	@mkdir -p $(dir $@)
+	@echo "toml++ implementation $@"
+	@printf $(TOML_IMPL_CODE) | $(CXX) $(CPPFLAGS) -MF $(@:.o=.d) -MT $@ $(FW_FLAGS) -x c++ -c - -o $@
+
+$(TOOL_LIB): $(call obj,$(TOOL_LIB_SRCS)) $(BUILD)/obj/toml_impl.o
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
@@ -177,7 +198,7 @@ $(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(1)))): $(call obj,$(1)) 
 endef
 $(foreach m,$(TOOL_MAINS),$(eval $(call tool_binary,$(m))))
 
-$(FIRMWARE_LIB): $(call obj,$(SRC_LIB_SRCS))
+$(FIRMWARE_LIB): $(call obj,$(SRC_LIB_SRCS)) $(BUILD)/obj/toml_impl.o
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
@@ -214,6 +235,108 @@ $(BUILD)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
 $(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) -lbenchmark
+
+# ---- sanitizer trees: build/asan (ASan + UBSan) and build/tsan (ThreadSanitizer) ----
+# -O1 is the sanitizers' usual level (fast to build, still catches what -O2 hides rarely).
+SAN_OPT   := -O1 -g1 -fno-omit-frame-pointer
+ASAN_SAN  := -fsanitize=address,undefined -fno-sanitize-recover=all
+TSAN_SAN  := -fsanitize=thread
+empty :=
+space := $(empty) $(empty)
+SRC_DIRS  := $(notdir $(patsubst %/,%,$(wildcard src/*/)))
+TOOL_DIRS := $(notdir $(patsubst %/,%,$(wildcard tools/*/)))
+SAN_TESTS := $(sort $(shell grep -lE '\#include "($(subst $(space),|,$(SRC_DIRS)))/' $(UNIT_TESTS) /dev/null) \
+                    $(shell grep -LE '\#include "($(subst $(space),|,$(TOOL_DIRS)))/' $(UNIT_TESTS) /dev/null))
+SAN_TESTS := $(filter-out /dev/null,$(SAN_TESTS))
+TOOL_LINKS = $(foreach b,$(TOOL_BINS),$(1)/$(notdir $(b)))
+
+# $(1) tree name, $(2) sanitizer flags
+define sanitizer_tree
+$(BUILD)/$(1)/obj/src/%.o: src/%.cpp
+	@mkdir -p $$(dir $$@)
+	@echo "$(1) $$<"
+	@$$(CXX) $$(CPPFLAGS) $$(SAN_OPT) $$(FW_COMMON) $(2) -Isrc -c $$< -o $$@
+$(BUILD)/$(1)/obj/tests/%.o: tests/%.cpp
+	@mkdir -p $$(dir $$@)
+	@echo "$(1) $$<"
+	@$$(CXX) $$(CPPFLAGS) $$(SAN_OPT) $$(HOST_COMMON) $(2) -Itools -Isrc -c $$< -o $$@
+$(BUILD)/$(1)/obj/toml_impl.o: include/parry/cell_config_toml.hpp
+	@mkdir -p $$(dir $$@)
+	@printf $$(TOML_IMPL_CODE) | $$(CXX) $$(CPPFLAGS) -MF $$(@:.o=.d) -MT $$@ $$(SAN_OPT) $$(FW_COMMON) $(2) -x c++ -c - -o $$@
+$(BUILD)/$(1)/libparryd.a: $$(patsubst %.cpp,$(BUILD)/$(1)/obj/%.o,$$(SRC_LIB_SRCS)) $(BUILD)/$(1)/obj/toml_impl.o
+	@rm -f $$@ && ar rcs $$@ $$^
+$(BUILD)/$(1)/parryd: $(BUILD)/$(1)/obj/$$(SRC_MAIN:.cpp=.o) $(BUILD)/$(1)/libparryd.a
+	$$(CXX) $$(SAN_OPT) $$(FW_COMMON) $(2) $$^ -o $$@ $$(PKG_LIBS)
+$(BUILD)/$(1)/tests/%: $(BUILD)/$(1)/obj/tests/unit/%_test.o $$(TOOL_LIB) $(BUILD)/$(1)/libparryd.a
+	@mkdir -p $$(dir $$@)
+	$$(CXX) $$(SAN_OPT) $$(HOST_COMMON) $(2) $$^ -o $$@ $$(PKG_LIBS) $$(HOST_PKG_LIBS) $$(TEST_EXTRA_LIBS) -lgtest -lgtest_main
+# The host tools the integration tests call, uninstrumented: links to the main build's.
+$(call TOOL_LINKS,$(BUILD)/$(1)): $(BUILD)/$(1)/%: $(BUILD)/%
+	@mkdir -p $$(dir $$@)
+	@ln -sf ../$$* $$@
+$(BUILD)/$(1)/obj/tests/unit/egm_codec_test.o: $(PROTO_DIR)/egm.pb.h
+$(BUILD)/$(1)/obj/tests/unit/egm_codec_test.o: CPPFLAGS += -isystem $(PROTO_DIR) $(PROTOBUF_CFLAGS)
+$(BUILD)/$(1)/tests/egm_codec: $(BUILD)/obj/proto/egm.pb.o
+$(BUILD)/$(1)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
+endef
+$(eval $(call sanitizer_tree,asan,$(ASAN_SAN)))
+$(eval $(call sanitizer_tree,tsan,$(TSAN_SAN)))
+ASAN_ALL := $(BUILD)/asan/parryd $(patsubst tests/unit/%_test.cpp,$(BUILD)/asan/tests/%,$(SAN_TESTS)) \
+            $(call TOOL_LINKS,$(BUILD)/asan)
+# parryd_intercept drives parryd with the main build's EGM test robot (build/tests/parryd_robot).
+TSAN_ALL := $(BUILD)/tsan/parryd $(call TOOL_LINKS,$(BUILD)/tsan) $(BUILD)/tsan/tests/parryd_robot
+$(BUILD)/tsan/tests/parryd_robot: $(BUILD)/tests/parryd_robot
+	@mkdir -p $(dir $@)
+	@ln -sf ../../tests/parryd_robot $@
+
+# ---- fuzzing: libFuzzer targets built by clang 14 with ASan + UBSan ----
+FUZZ_CXX        := clang++-14
+FUZZ_SECONDS    ?= 600
+FUZZ_CI_SECONDS ?= 30
+FUZZ_JOBS       ?= 2
+FUZZ_SRCS  := $(sort $(wildcard tests/fuzz/*_fuzz.cpp))
+FUZZ_NAMES := $(patsubst tests/fuzz/%_fuzz.cpp,%,$(FUZZ_SRCS))
+FUZZ_BINS  := $(addprefix $(BUILD)/fuzz/,$(FUZZ_NAMES))
+FUZZ_SEEDS := $(BUILD)/fuzz/seeds/.made
+FUZZ_FLAGS := $(CXXSTD) -O1 -g1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined \
+              -fno-sanitize-recover=all $(WARNINGS) $(PKG_CFLAGS) -pthread -DTOML_HEADER_ONLY=1
+
+$(BUILD)/fuzz/obj/%.o: %.cpp
+	@mkdir -p $(dir $@)
+	@echo "fuzz $<"
+	@$(FUZZ_CXX) $(CPPFLAGS) $(FUZZ_FLAGS) -Itools -Isrc -c $< -o $@
+
+define fuzz_target
+$(BUILD)/fuzz/$(1): $(BUILD)/fuzz/obj/tests/fuzz/$(1)_fuzz.o $(patsubst %.cpp,$(BUILD)/fuzz/obj/%.o,$(shell sed -n 's|^// fuzz-sources: *||p' tests/fuzz/$(1)_fuzz.cpp))
+	$$(FUZZ_CXX) $$(FUZZ_FLAGS) $$^ -o $$@ $$(PKG_LIBS)
+endef
+$(foreach n,$(FUZZ_NAMES),$(eval $(call fuzz_target,$(n))))
+
+# The seeds come from the project's own producers (tests/fuzz/seed_corpus.cpp, make-corpus.sh).
+$(BUILD)/fuzz/seed-corpus: $(BUILD)/obj/tests/fuzz/seed_corpus.o $(TOOL_LIB) $(FIRMWARE_LIB)
+	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS)
+$(FUZZ_SEEDS): $(BUILD)/fuzz/seed-corpus $(BUILD)/parry-table tests/fuzz/make-corpus.sh tests/fuzz/egm.dict \
+               $(wildcard board/*/cell.toml tests/cells/*.toml) include/parry/cell_config_toml.hpp
+	@tests/fuzz/make-corpus.sh $(BUILD)
+	@touch $@
+
+_fuzz: $(FUZZ_BINS) $(FUZZ_SEEDS)
+	@tests/fuzz/run.sh $(BUILD) $(FUZZ_SECONDS) $(FUZZ_JOBS)
+
+# ---- make test ----
+# The main tests, then the sanitizer runs and the short fuzz runs (each after the one before:
+# they share ports, shm names and the 2 cores). The sanitizer trees and fuzz targets are
+# prerequisites too, so -j2 compiles them while the main tests run (those mostly wait on
+# sockets and timers).
+_test: _test-main _test-sanitizers _test-fuzz
+.PHONY: _test-main _test-sanitizers _test-fuzz
+_test-main: _all
+	@tests/run-all.sh $(BUILD)
+_test-sanitizers: _test-main $(ASAN_ALL) $(TSAN_ALL)
+	@tests/run-all.sh $(BUILD)/asan all '*parryd*'
+	@tests/run-all.sh $(BUILD)/tsan none parryd_intercept
+_test-fuzz: _test-sanitizers $(FUZZ_BINS) $(FUZZ_SEEDS)
+	@tests/fuzz/run.sh $(BUILD) $(FUZZ_CI_SECONDS) 2
 
 clean:
 	rm -rf $(BUILD)

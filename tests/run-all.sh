@@ -1,9 +1,23 @@
 #!/bin/sh
 # Runs every unit test binary and every integration test once, prints one line per suite and a
 # final "N passed, N failed" line; exits non-zero if anything failed.
-# Usage: tests/run-all.sh BUILD_DIR
+# Usage: tests/run-all.sh BUILD_DIR [UNITS [INTEGRATION]]
+#   UNITS        all (default): every BUILD_DIR/tests/* binary; none: no unit test
+#   INTEGRATION  a shell pattern of tests/integration/*.sh names (default *)
+# For a sanitizer tree (build/asan, build/tsan) every report of the sanitizers, in whichever
+# process of a test it happens (parryd, a test robot), goes to BUILD_DIR/sanitizer-logs/ and
+# fails that test.
 set -u
 build=${1:-build}
+units=${2:-all}
+integration=${3:-*}
+san_logs="$build/sanitizer-logs"
+rm -rf "$san_logs"
+mkdir -p "$san_logs"
+san_logs=$(cd "$san_logs" && pwd)
+export ASAN_OPTIONS="detect_leaks=1:log_path=$san_logs/asan"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$san_logs/ubsan"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:log_path=$san_logs/tsan"
 passed=0
 failed=0
 failed_names=""
@@ -16,7 +30,8 @@ run() {  # name, command...
     shift
     t0=$(date +%s)
     mkdir -p "$log_dir/$(dirname "$name")"
-    if "$@" >"$log_dir/$name.log" 2>&1; then
+    reports_before=$(ls "$san_logs" | wc -l)
+    if "$@" >"$log_dir/$name.log" 2>&1 && [ "$(ls "$san_logs" | wc -l)" -eq "$reports_before" ]; then
         status=ok
         passed=$((passed + 1))
     else
@@ -25,14 +40,17 @@ run() {  # name, command...
         failed_names="$failed_names $name"
     fi
     printf '%-36s %-6s %4ss\n' "$name" "$status" "$(( $(date +%s) - t0 ))"
-    if [ "$status" = FAILED ]; then tail -n 40 "$log_dir/$name.log" | sed 's/^/    | /'; fi
+    if [ "$status" = FAILED ]; then
+        tail -n 40 "$log_dir/$name.log" | sed 's/^/    | /'
+        for r in $(ls -t "$san_logs" | head -n 2); do head -n 30 "$san_logs/$r" | sed 's/^/    | /'; done
+    fi
 }
 
 for t in "$build"/tests/*; do
-    [ -x "$t" ] || continue
+    [ "$units" = all ] && [ -x "$t" ] || continue
     run "unit/$(basename "$t")" "$t" --gtest_brief=1
 done
-for t in tests/integration/*.sh; do
+for t in tests/integration/$integration.sh; do
     [ -f "$t" ] || continue
     run "integration/$(basename "$t" .sh)" sh "$t" "$build"
 done

@@ -10,6 +10,7 @@
 //
 // Everything here is firmware-grade (no exceptions, no RTTI, no heap) and little-endian.
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -85,6 +86,60 @@ static_assert(sizeof(std::atomic<std::uint64_t>) == 8, "shm layout");
 }
 inline constexpr std::uint64_t kCameraShmDataOffset = 4096;  // page-aligned pixels
 static_assert(sizeof(CameraShmHeader) <= kCameraShmDataOffset, "shm header fits before the pixels");
+
+// The reader's checks of what another process wrote. The writer may be buggy or hostile, so the
+// reader copies each value once (the shared bytes can change under it), checks the copy and uses
+// only the copy.
+struct CameraShmLayout {
+    std::uint32_t slot_count = 0;
+    std::uint64_t slot_capacity = 0;
+    std::uint64_t data_offset = 0;
+};
+// A segment of this version whose every slot lies inside the `mapped_bytes` mapping; false
+// leaves `layout` unspecified. Sizes are compared by division: no product can wrap.
+[[nodiscard]] inline bool read_camera_shm_layout(const CameraShmHeader& h, std::uint64_t mapped_bytes,
+                                                 CameraShmLayout& layout) {
+    layout.slot_count = h.slot_count;
+    layout.slot_capacity = h.slot_capacity;
+    layout.data_offset = h.data_offset;
+    return h.magic == kCameraShmMagic && h.version == kCameraShmVersion && h.header_bytes == sizeof(CameraShmHeader) &&
+           layout.slot_count >= 1 && layout.slot_count <= kCameraShmMaxSlots &&
+           layout.data_offset >= sizeof(CameraShmHeader) && layout.data_offset <= mapped_bytes &&
+           layout.slot_capacity <= (mapped_bytes - layout.data_offset) / layout.slot_count;
+}
+
+struct CameraShmFrameInfo {
+    double capture_time = 0.0;
+    std::uint32_t width = 0;
+    std::uint32_t height = 0;
+    std::uint32_t stride = 0;
+    std::uint32_t format = 0;
+    std::uint64_t bytes = 0;
+};
+// One copy of a slot's fields (read between the two seqlock loads).
+[[nodiscard]] inline CameraShmFrameInfo read_camera_shm_frame(const CameraShmSlot& slot) {
+    CameraShmFrameInfo f;
+    f.capture_time = slot.capture_time;
+    f.width = slot.width;
+    f.height = slot.height;
+    f.stride = slot.stride;
+    f.format = slot.format;
+    f.bytes = slot.bytes;
+    return f;
+}
+// A frame a StereoFrameView can describe: a known format, an even non-zero width whose rows fit
+// in the stride, every row inside the slot, sizes that fit an int, a finite timestamp.
+[[nodiscard]] inline bool camera_shm_frame_valid(const CameraShmFrameInfo& f, std::uint64_t slot_capacity) {
+    constexpr std::uint32_t kMaxSide = 1u << 30;
+    if (!known_pixel_format(f.format) || f.width == 0 || f.width % 2 != 0 || f.height == 0 || f.width > kMaxSide ||
+        f.height > kMaxSide || f.stride > kMaxSide || !std::isfinite(f.capture_time)) {
+        return false;
+    }
+    const auto row_bytes = static_cast<std::uint64_t>(f.width) *
+                           static_cast<std::uint64_t>(bytes_per_pixel(static_cast<PixelFormat>(f.format)));
+    return f.stride >= row_bytes && f.bytes >= static_cast<std::uint64_t>(f.stride) * f.height &&
+           f.bytes <= slot_capacity;
+}
 
 // ---- the recording file ----
 //

@@ -49,14 +49,17 @@
 #ifndef TOML_EXCEPTIONS
 #define TOML_EXCEPTIONS 0
 #endif
+// toml++'s implementation is compiled once per build tree (the Makefile's toml_impl.o, in both
+// libraries: TOML_IMPLEMENTATION before this header), not in every including translation unit
+// (that cost each of them ~6 s). Define TOML_HEADER_ONLY 1 for a standalone program.
 #ifndef TOML_HEADER_ONLY
-#define TOML_HEADER_ONLY 1
+#define TOML_HEADER_ONLY 0
 #endif
 #if TOML_EXCEPTIONS
 #error "parry uses toml++ in noexcept mode: define TOML_EXCEPTIONS 0 (or leave it undefined)"
 #endif
-#if !TOML_HEADER_ONLY
-#error "parry uses toml++ header-only (the Makefile links no libtomlplusplus): TOML_HEADER_ONLY 1"
+#if TOML_SHARED_LIB
+#error "parry compiles toml++ itself in noexcept mode (Debian's libtomlplusplus is built with exceptions)"
 #endif
 #include <toml++/toml.h>
 
@@ -1239,6 +1242,28 @@ private:
 
 }  // namespace cell_toml_detail
 
+// Parses and validates the text of a cell config; `path` names it in messages and anchors its
+// relative paths (robot.urdf, [camera] calibration). Same results as load_cell_config.
+[[nodiscard]] inline ConfigStatus parse_cell_config(std::string_view text, const char* path, CellConfig& out,
+                                                    ErrorText& error) {
+    error = ErrorText{};
+    toml::parse_result parsed = toml::parse(text, std::string_view(path));
+    if (!parsed) {
+        const toml::parse_error& e = parsed.error();
+        const std::string_view what = e.description();
+        error.set("%s: TOML syntax error at line %u, column %u: %.*s", path,
+                  static_cast<unsigned>(e.source().begin.line), static_cast<unsigned>(e.source().begin.column),
+                  static_cast<int>(what.size()), what.data());
+        return ConfigStatus::kSyntaxError;
+    }
+
+    cell_toml_detail::Reader reader(path, error);
+    CellConfig cell;
+    if (!reader.read_cell(parsed.table(), cell)) return reader.status();
+    out = cell;
+    return ConfigStatus::kOk;
+}
+
 // Parses and validates `path` (a board/<cell>/cell.toml). On kOk, `out` holds the cell and
 // `error` is empty; otherwise `out` is untouched and `error` says what is wrong and where.
 [[nodiscard]] inline ConfigStatus load_cell_config(const char* path, CellConfig& out, ErrorText& error) {
@@ -1269,22 +1294,7 @@ private:
         error.set("%s: larger than %zu bytes; a cell.toml is a few kilobytes", path, kMaxCellTomlBytes);
         return ConfigStatus::kFileError;
     }
-
-    toml::parse_result parsed = toml::parse(std::string_view(text), std::string_view(path));
-    if (!parsed) {
-        const toml::parse_error& e = parsed.error();
-        const std::string_view what = e.description();
-        error.set("%s: TOML syntax error at line %u, column %u: %.*s", path,
-                  static_cast<unsigned>(e.source().begin.line), static_cast<unsigned>(e.source().begin.column),
-                  static_cast<int>(what.size()), what.data());
-        return ConfigStatus::kSyntaxError;
-    }
-
-    cell_toml_detail::Reader reader(path, error);
-    CellConfig cell;
-    if (!reader.read_cell(parsed.table(), cell)) return reader.status();
-    out = cell;
-    return ConfigStatus::kOk;
+    return parse_cell_config(text, path, out, error);
 }
 
 }  // namespace parry

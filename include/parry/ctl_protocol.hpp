@@ -5,7 +5,9 @@
 // magic + version reject a mismatched pair. parryd answers from its non-real-time thread to the
 // client's (autobound) address; the control thread never touches the socket.
 // Firmware-grade: plain data, no allocation.
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 namespace parry::ctl {
@@ -104,6 +106,21 @@ struct Response {
 };
 
 static_assert(std::is_trivially_copyable_v<Request> && std::is_trivially_copyable_v<Response>);
+
+// parryd's reading of a received datagram (any bytes from any local client): kOk with `out` set
+// only for a whole request of this version naming a known command; kBadRequest otherwise.
+[[nodiscard]] inline Result parse_request(const void* bytes, std::size_t size, Request& out) {
+    if (bytes == nullptr || size != sizeof(Request)) return Result::kBadRequest;
+    Request request;
+    std::memcpy(&request, bytes, sizeof request);
+    if (request.magic != kMagic || request.version != kVersion) return Result::kBadRequest;
+    switch (request.command) {
+        case Command::kStatus:
+        case Command::kStats:
+        case Command::kClearFault: out = request; return Result::kOk;
+    }
+    return Result::kBadRequest;
+}
 static_assert(sizeof(Response) < 8192, "one datagram");
 
 }  // namespace parry::ctl

@@ -33,6 +33,7 @@ namespace parry {
 
 inline constexpr std::int64_t kHandEyeFormat = 1;
 inline constexpr std::size_t kMaxHandEyeFileBytes = 64 * 1024;
+inline constexpr int kMaxHandEyeSamples = 1000000;  // fits the int it is stored in
 
 struct HandEyeCalibration {
     Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();
@@ -130,8 +131,9 @@ namespace hand_eye_detail {
         stats[i] = v;
     }
     const toml::node* count = residuals->get("samples");
-    if (count == nullptr || count->as_integer() == nullptr || count->as_integer()->get() < 3) {
-        error.set("%s: residuals.samples must be an integer >= 3", path);
+    if (count == nullptr || count->as_integer() == nullptr || count->as_integer()->get() < 3 ||
+        count->as_integer()->get() > kMaxHandEyeSamples) {
+        error.set("%s: residuals.samples must be an integer 3..%d", path, kMaxHandEyeSamples);
         return false;
     }
     Eigen::Matrix3d R;

@@ -210,6 +210,7 @@ struct Rectification {
 namespace calibration_detail {
 
 inline constexpr int kLineCapacity = 1024;
+inline constexpr int kMaxImageSide = 65536;  // px, image_width / image_height
 inline constexpr double kMaxBaseline = 1.0;   // m
 inline constexpr double kMinBaseline = 0.01;  // m
 
@@ -664,8 +665,11 @@ private:
     for (const char* name : {"image_width", "image_height"}) {
         const calibration_detail::YamlEntry* e = yaml.find(name);
         if (e == nullptr) continue;
-        if (e->is_matrix || e->values[0] < 1.0 || e->values[0] != std::floor(e->values[0])) {
-            return yaml.fail(CalibrationStatus::kBadValue, e->line, "%s must be a positive integer", name);
+        // Bounded before the cast: a double beyond int's range converts to undefined behaviour.
+        if (e->is_matrix || !(e->values[0] >= 1.0 && e->values[0] <= calibration_detail::kMaxImageSide) ||
+            e->values[0] != std::floor(e->values[0])) {
+            return yaml.fail(CalibrationStatus::kBadValue, e->line, "%s must be an integer 1..%d", name,
+                             calibration_detail::kMaxImageSide);
         }
         (name[6] == 'w' ? cal.width : cal.height) = static_cast<int>(e->values[0]);
     }

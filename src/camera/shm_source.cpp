@@ -39,13 +39,12 @@ CameraStatus ShmSource::open(const char* name) {
     header_ = static_cast<CameraShmHeader*>(map);
     mapped_bytes_ = static_cast<std::size_t>(st.st_size);
     const CameraShmHeader& h = *header_;
-    if (h.magic != kCameraShmMagic || h.version != kCameraShmVersion || h.header_bytes != sizeof(CameraShmHeader) ||
-        h.slot_count < 1 || h.slot_count > kCameraShmMaxSlots || h.data_offset < sizeof(CameraShmHeader) ||
-        camera_shm_bytes(h.data_offset, h.slot_count, h.slot_capacity) > mapped_bytes_) {
+    if (!read_camera_shm_layout(h, mapped_bytes_, layout_)) {
         e.set("camera shm %s: not a parry camera segment of version %u (magic %08x, version %u, %u slots of %llu "
-              "bytes in %zu)",
+              "bytes at offset %llu in %zu)",
               name_, kCameraShmVersion, h.magic, h.version, h.slot_count,
-              static_cast<unsigned long long>(h.slot_capacity), mapped_bytes_);
+              static_cast<unsigned long long>(h.slot_capacity), static_cast<unsigned long long>(h.data_offset),
+              mapped_bytes_);
         close();
         return fail(CameraStatus::kCorrupt, e);
     }
@@ -63,31 +62,33 @@ CameraStatus ShmSource::next(StereoFrameView& frame, double timeout) {
     for (;;) {
         const std::uint64_t n = header_->published.load(std::memory_order_acquire);
         if (n > last_) {
-            const CameraShmSlot& slot = header_->slots[(n - 1) % header_->slot_count];
+            const std::uint64_t index = (n - 1) % layout_.slot_count;
+            const CameraShmSlot& slot = header_->slots[index];
             if (slot.sequence.load(std::memory_order_acquire) == 2 * n) {
-                const auto format = slot.format;
-                if (!known_pixel_format(format) || slot.bytes > header_->slot_capacity ||
-                    slot.bytes < static_cast<std::uint64_t>(slot.stride) * slot.height || slot.width % 2 != 0) {
-                    e.set("camera shm %s: frame %llu has format %u, %ux%u, stride %u, %llu bytes: damaged", name_,
-                          static_cast<unsigned long long>(n), format, slot.width, slot.height, slot.stride,
-                          static_cast<unsigned long long>(slot.bytes));
+                const CameraShmFrameInfo info = read_camera_shm_frame(slot);
+                std::atomic_thread_fence(std::memory_order_acquire);
+                const bool copied_whole = slot.sequence.load(std::memory_order_relaxed) == 2 * n;
+                if (copied_whole && !camera_shm_frame_valid(info, layout_.slot_capacity)) {
+                    e.set("camera shm %s: frame %llu has format %u, %ux%u, stride %u, %llu bytes, time %g: damaged",
+                          name_, static_cast<unsigned long long>(n), info.format, info.width, info.height, info.stride,
+                          static_cast<unsigned long long>(info.bytes), info.capture_time);
                     return fail(CameraStatus::kCorrupt, e);
                 }
-                frame.data = reinterpret_cast<const std::uint8_t*>(header_) + header_->data_offset +
-                             ((n - 1) % header_->slot_count) * header_->slot_capacity;
-                frame.width = static_cast<int>(slot.width);
-                frame.height = static_cast<int>(slot.height);
-                frame.stride = static_cast<int>(slot.stride);
-                frame.format = static_cast<PixelFormat>(format);
-                frame.capture_time = slot.capture_time;
-                frame.sequence = n;
-                std::atomic_thread_fence(std::memory_order_acquire);
-                if (slot.sequence.load(std::memory_order_relaxed) == 2 * n) {
+                if (copied_whole) {
+                    frame.data = reinterpret_cast<const std::uint8_t*>(header_) + layout_.data_offset +
+                                 index * layout_.slot_capacity;
+                    frame.width = static_cast<int>(info.width);
+                    frame.height = static_cast<int>(info.height);
+                    frame.stride = static_cast<int>(info.stride);
+                    frame.format = static_cast<PixelFormat>(info.format);
+                    frame.capture_time = info.capture_time;
+                    frame.sequence = n;
                     last_ = n;
                     return CameraStatus::kOk;
                 }
             }
-            continue;  // overwritten while reading the fields: take the newest again
+            // Being written (or overwritten while its fields were copied): retry below, and a
+            // writer that never finishes a slot ends in a timeout rather than a busy loop.
         }
         if (monotonic_now() >= deadline) return CameraStatus::kTimeout;
         timespec pause{0, 100000};
@@ -98,7 +99,7 @@ CameraStatus ShmSource::next(StereoFrameView& frame, double timeout) {
 bool ShmSource::intact(const StereoFrameView& frame) const {
     if (header_ == nullptr || frame.sequence == 0) return false;
     std::atomic_thread_fence(std::memory_order_acquire);
-    return header_->slots[(frame.sequence - 1) % header_->slot_count].sequence.load(std::memory_order_relaxed) ==
+    return header_->slots[(frame.sequence - 1) % layout_.slot_count].sequence.load(std::memory_order_relaxed) ==
            2 * frame.sequence;
 }
 
@@ -110,6 +111,7 @@ void ShmSource::close() {
     if (header_ != nullptr) ::munmap(header_, mapped_bytes_);
     header_ = nullptr;
     mapped_bytes_ = 0;
+    layout_ = CameraShmLayout{};
 }
 
 }  // namespace parry::camera

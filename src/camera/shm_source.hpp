@@ -28,6 +28,7 @@ private:
     char name_[64] = {};
     CameraShmHeader* header_ = nullptr;
     std::size_t mapped_bytes_ = 0;
+    CameraShmLayout layout_;  // checked at open(); the header in the mapping may change afterwards
     std::uint64_t last_ = 0;
 };
 

@@ -6,12 +6,19 @@
 #include <cerrno>
 #include <cstddef>
 
-// glibc's own entry points, so the interposer needs no dlsym (which itself allocates).
+// glibc's own entry points, so the interposer needs no dlsym (which itself allocates). Under
+// AddressSanitizer or ThreadSanitizer (make test's build/asan and build/tsan) the sanitizer's
+// allocator must serve every block, since its free() receives them: forward to its interceptors.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define PARRY_UNDERLYING(name) __interceptor_##name
+#else
+#define PARRY_UNDERLYING(name) __libc_##name
+#endif
 extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
+void* PARRY_UNDERLYING(malloc)(std::size_t size);
+void* PARRY_UNDERLYING(calloc)(std::size_t count, std::size_t size);
+void* PARRY_UNDERLYING(realloc)(void* pointer, std::size_t size);
+void* PARRY_UNDERLYING(memalign)(std::size_t alignment, std::size_t size);
 }
 
 namespace {
@@ -25,27 +32,27 @@ inline void note() {
 extern "C" {
 void* malloc(std::size_t size) {
     note();
-    return __libc_malloc(size);
+    return PARRY_UNDERLYING(malloc)(size);
 }
 void* calloc(std::size_t count, std::size_t size) {
     note();
-    return __libc_calloc(count, size);
+    return PARRY_UNDERLYING(calloc)(count, size);
 }
 void* realloc(void* pointer, std::size_t size) {
     note();
-    return __libc_realloc(pointer, size);
+    return PARRY_UNDERLYING(realloc)(pointer, size);
 }
 void* memalign(std::size_t alignment, std::size_t size) {
     note();
-    return __libc_memalign(alignment, size);
+    return PARRY_UNDERLYING(memalign)(alignment, size);
 }
 void* aligned_alloc(std::size_t alignment, std::size_t size) {
     note();
-    return __libc_memalign(alignment, size);
+    return PARRY_UNDERLYING(memalign)(alignment, size);
 }
 int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
     note();
-    void* p = __libc_memalign(alignment, size);
+    void* p = PARRY_UNDERLYING(memalign)(alignment, size);
     if (p == nullptr) return ENOMEM;
     *out = p;
     return 0;

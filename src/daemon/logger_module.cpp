@@ -165,19 +165,18 @@ void LoggerModule::flush() { drain(); }
 
 void LoggerModule::serve_ctl() {
     for (;;) {
-        ctl::Request request;
+        unsigned char datagram[sizeof(ctl::Request) + 1];  // one byte more: an over-long datagram is seen as such
         sockaddr_un peer{};
         socklen_t peer_length = sizeof peer;
-        const ssize_t got = ::recvfrom(ctl_fd_, &request, sizeof request, 0, reinterpret_cast<sockaddr*>(&peer),
+        const ssize_t got = ::recvfrom(ctl_fd_, datagram, sizeof datagram, 0, reinterpret_cast<sockaddr*>(&peer),
                                        &peer_length);
         if (got < 0) return;
         static ctl::Response response;  // logger thread only; too large for a small stack
         response = ctl::Response{};
         const auto r = std::memory_order_relaxed;
-        if (got != static_cast<ssize_t>(sizeof request) || request.magic != ctl::kMagic ||
-            request.version != ctl::kVersion) {
-            response.result = ctl::Result::kBadRequest;
-        } else if (request.command == ctl::Command::kClearFault) {
+        ctl::Request request;
+        response.result = ctl::parse_request(datagram, static_cast<std::size_t>(got), request);
+        if (response.result == ctl::Result::kOk && request.command == ctl::Command::kClearFault) {
             const std::uint32_t id = shared_.clear_request.load(r) + 1;
             shared_.clear_request.store(id, std::memory_order_release);
             response.result = ctl::Result::kNoAnswer;
@@ -188,8 +187,6 @@ void LoggerModule::serve_ctl() {
                 }
                 ::poll(nullptr, 0, 1);
             }
-        } else if (request.command != ctl::Command::kStatus && request.command != ctl::Command::kStats) {
-            response.result = ctl::Result::kBadRequest;
         }
         const auto state = static_cast<control::State>(shared_.state.load(r));
         copy_name(response.state, sizeof response.state, control::state_name(state));

@@ -1,0 +1,72 @@
+#!/bin/sh
+# Seeds and dictionaries for the fuzz targets, from real inputs the project produces:
+#   build/fuzz/seeds/<target>/   seeds (seed-corpus writes the encoder/writer-made ones)
+#   build/fuzz/dict/<target>.dict  libFuzzer dictionaries
+# EGM messages also come from the libprotobuf peer (protoc --encode of tests/proto/egm.proto),
+# tables from parry-table on tests/cells/tiny.toml, cell configs from board/*/cell.toml and
+# tests/cells/, the ZED calibration from board/sim.
+# Usage: tests/fuzz/make-corpus.sh BUILD_DIR   (run from the repository root)
+set -eu
+build=${1:-build}
+seeds=$build/fuzz/seeds
+dicts=$build/fuzz/dict
+rm -rf "$seeds" "$dicts"
+mkdir -p "$seeds" "$dicts"
+"$build/fuzz/seed-corpus" "$seeds" >/dev/null
+
+encode() {  # target, message type, seed name; text-format message on stdin
+    mkdir -p "$seeds/$1"
+    protoc --proto_path=tests/proto --encode="abb.egm.$2" tests/proto/egm.proto >"$seeds/$1/$3"
+}
+encode egm_robot EgmRobot protobuf-full <<'MSG'
+header { seqno: 4294967295 tm: 1000 mtype: MSGTYPE_DATA }
+feedBack { joints { joints: [0, 1.5, -2.5, 3, 4, 5] } cartesian { pos { x: 1 y: 2 z: 3 } orient { u0: 1 u1: 0 u2: 0 u3: 0 } }
+           externalJoints { joints: [7] } time { sec: 123 usec: 456 } timeStamp { sec: 1 nsec: 2 } }
+planned { joints { joints: [0, 0, 0, 0, 0, 0] } time { sec: 123 usec: 460 } }
+motorState { state: MOTORS_ON } mciState { state: MCI_RUNNING } mciConvergenceMet: true
+testSignals { signals: [1, 2, 3] } rapidExecState { state: RAPID_RUNNING }
+measuredForce { fcActive: false force: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6] } utilizationRate: 37.5 moveIndex: 9
+CollisionInfo { collsionTriggered: true collDetQuota: [0.5, 0.25] } RAPIDfromRobot { digVal: true dnum: [1, 2] }
+torqueRef { joints: [1, 2, 3, 4, 5, 6] }
+MSG
+encode egm_robot EgmRobot protobuf-stopped <<'MSG'
+header { seqno: 1 tm: 2 mtype: MSGTYPE_DATA } feedBack { joints { joints: [0, 0, 0, 0, 0, 0] } time { sec: 1 usec: 2 } }
+motorState { state: MOTORS_OFF } mciState { state: MCI_STOPPED } rapidExecState { state: RAPID_STOPPED }
+MSG
+encode egm_sensor EgmSensor protobuf-full <<'MSG'
+header { seqno: 3 tm: 12 mtype: MSGTYPE_CORRECTION }
+planned { joints { joints: [1, 2, 3, 4, 5, 6] } externalJoints { joints: [9] } }
+speedRef { joints { joints: [0, 0, 0, 0, 0, 0] } externalJoints { joints: [0] } }
+RAPIDtoRobot { digVal: true dnum: [4] }
+MSG
+
+mkdir -p "$seeds/table"
+"$build/parry-table" build tests/cells/tiny.toml -o "$build/fuzz/tiny.parry" >/dev/null
+"$build/parry-table" build tests/cells/tiny.toml --shard 0/2 -o "$build/fuzz/tiny-shard.parry" >/dev/null
+# The first byte (table_fuzz.cpp): bit 0 recomputes the CRCs after a mutation, bit 1 allows a shard.
+for flags in 0 1; do { printf "\\$flags"; cat "$build/fuzz/tiny.parry"; } >"$seeds/table/tiny-$flags"; done
+{ printf '\003'; cat "$build/fuzz/tiny-shard.parry"; } >"$seeds/table/tiny-shard"
+rm -f "$build/fuzz/tiny.parry" "$build/fuzz/tiny-shard.parry"
+
+mkdir -p "$seeds/cell_config"
+for f in board/*/cell.toml tests/cells/*.toml; do
+    cp "$f" "$seeds/cell_config/$(echo "$f" | tr / _)"
+done
+for pick in 1 2 3 4; do  # the first byte picks the loader: 1..4 = the ZED file at each size
+    { printf "\\$pick"; cat board/sim/zed2i-sim.conf; } >"$seeds/stereo_calibration/zed-$pick"
+done
+
+cp tests/fuzz/egm.dict "$dicts/egm_robot.dict"
+cp tests/fuzz/egm.dict "$dicts/egm_sensor.dict"
+# TOML: every quoted word of the parsers (key, section and choice names) and the TOML syntax.
+toml_dict() {  # header, dict
+    { grep -o '"[A-Za-z_][A-Za-z0-9_.+-]*"' "$1" | sort -u
+      printf '%s\n' '"["' '"]"' '"[["' '"]]"' '"="' '"\\""' '"true"' '"false"' '"1e309"' '"-0.0"' '"nan"' '"inf"' \
+          '"0x7fffffffffffffff"' '"9223372036854775808"' '","' '"\\n"' '"#"' '"{"' '"}"'
+    } >"$2"
+}
+toml_dict include/parry/cell_config_toml.hpp "$dicts/cell_config.dict"
+toml_dict include/parry/hand_eye_file.hpp "$dicts/hand_eye.dict"
+{ grep -o '"[A-Za-z_][A-Za-z0-9_]*"' include/parry/stereo_calibration.hpp | sort -u
+  printf '%s\n' '"%YAML:1.0"' '"!!opencv-matrix"' '"data: ["' '"]"' '"1e39"' '"1e309"' '"\\n"' ; } >"$dicts/stereo_calibration.dict"
+echo "fuzz seeds: $(find "$seeds" -type f | wc -l) files in $seeds"
