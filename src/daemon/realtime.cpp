@@ -11,9 +11,16 @@
 namespace parry::daemon {
 
 bool lock_memory(char* why, std::size_t capacity) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    // make test's sanitizer builds: their shadow memory is terabytes of reserved address space,
+    // and locking it would fault all of it in. Reported like any other mlockall failure.
+    std::snprintf(why, capacity, "mlockall: not done in a sanitizer build (its shadow memory cannot be locked)");
+    return false;
+#else
     if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return true;
     std::snprintf(why, capacity, "mlockall: %s", std::strerror(errno));
     return false;
+#endif
 }
 
 bool start_thread(pthread_t& thread, void* (*body)(void*), void* argument, const ThreadSpec& spec, bool& rt_ok,

@@ -41,12 +41,11 @@ RAPIDtoRobot { digVal: true dnum: [4] }
 MSG
 
 mkdir -p "$seeds/table"
-"$build/parry-table" build tests/cells/tiny.toml -o "$build/fuzz/tiny.parry" >/dev/null
-"$build/parry-table" build tests/cells/tiny.toml --shard 0/2 -o "$build/fuzz/tiny-shard.parry" >/dev/null
+# Without INSAT: the file format is the same, the build 10x quicker.
+"$build/parry-table" build tests/cells/tiny.toml -o "$build/fuzz/tiny.parry" --insat off >/dev/null
 # The first byte (table_fuzz.cpp): bit 0 recomputes the CRCs after a mutation, bit 1 allows a shard.
-for flags in 0 1; do { printf "\\$flags"; cat "$build/fuzz/tiny.parry"; } >"$seeds/table/tiny-$flags"; done
-{ printf '\003'; cat "$build/fuzz/tiny-shard.parry"; } >"$seeds/table/tiny-shard"
-rm -f "$build/fuzz/tiny.parry" "$build/fuzz/tiny-shard.parry"
+for flags in 0 1 3; do { printf "\\$flags"; cat "$build/fuzz/tiny.parry"; } >"$seeds/table/tiny-$flags"; done
+rm -f "$build/fuzz/tiny.parry"
 
 mkdir -p "$seeds/cell_config"
 for f in board/*/cell.toml tests/cells/*.toml; do

@@ -3,6 +3,8 @@
 // and replayed (round trip, pacing, damage), V4L2 without a camera, and the [camera] dispatch.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -10,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 #include <thread>
@@ -134,6 +137,53 @@ TEST(ShmCamera, MissingOrForeignSegmentsFailClearly) {
         EXPECT_EQ(source.open(name.c_str()), CameraStatus::kCorrupt);
         EXPECT_TRUE(contains(source.error().c_str(), "not a parry camera segment")) << source.error().c_str();
     }
+}
+
+// The writer is another process and may go wrong after open(): parryd's reader keeps the layout
+// it checked, refuses a damaged frame, and a slot left half-written ends in a timeout.
+TEST(ShmCamera, AWriterDamagingTheSegmentAfterOpenIsRefusedNotFollowed) {
+    const std::string name = unique_name("hostile");
+    std::string error;
+    const int width = 16, height = 4;
+    auto writer = sim::CameraShmWriter::create(name, width, height, PixelFormat::kBgr24, 2, error);
+    ASSERT_TRUE(writer) << error;
+    camera::ShmSource source;
+    ASSERT_EQ(source.open(name.c_str()), CameraStatus::kOk) << source.error().c_str();
+    const std::size_t bytes = camera_shm_bytes(kCameraShmDataOffset, 2, static_cast<std::uint64_t>(3 * width * height));
+    const int fd = ::shm_open(name.c_str(), O_RDWR, 0);
+    ASSERT_GE(fd, 0);
+    void* map = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    ::close(fd);
+    ASSERT_NE(map, MAP_FAILED);
+    auto* header = static_cast<CameraShmHeader*>(map);
+    const std::vector<std::uint8_t> pixels(static_cast<std::size_t>(3 * width * height), 7);
+    StereoFrameView frame;
+
+    ASSERT_EQ(writer->publish(pixels.data(), pixels.size(), 0.5), 1u);
+    header->slot_count = 0;  // would divide by zero; a huge capacity or offset would read outside
+    header->slot_capacity = ~0ull;
+    header->data_offset = ~0ull;
+    ASSERT_EQ(source.next(frame, 0.1), CameraStatus::kOk);
+    EXPECT_EQ(frame.data, static_cast<const std::uint8_t*>(map) + kCameraShmDataOffset);  // the layout of open()
+
+    // A slot whose rows do not fit its stride (or a non-finite time) is damage, not a frame.
+    header->slot_count = 2;
+    header->slot_capacity = pixels.size();
+    header->data_offset = kCameraShmDataOffset;
+    ASSERT_EQ(writer->publish(pixels.data(), pixels.size(), 0.6), 2u);
+    header->slots[1].stride = 3;
+    EXPECT_EQ(source.next(frame, 0.1), CameraStatus::kCorrupt);
+    EXPECT_TRUE(contains(source.error().c_str(), "damaged")) << source.error().c_str();
+    ASSERT_EQ(writer->publish(pixels.data(), pixels.size(), std::numeric_limits<double>::quiet_NaN()), 3u);
+    EXPECT_EQ(source.next(frame, 0.1), CameraStatus::kCorrupt);
+
+    // A slot left odd (being written) forever: the reader gives up at its timeout.
+    ASSERT_EQ(writer->publish(pixels.data(), pixels.size(), 0.8), 4u);
+    header->slots[1].sequence.store(7);
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(source.next(frame, 0.05), CameraStatus::kTimeout);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+    ::munmap(map, bytes);
 }
 
 struct TempPath {
