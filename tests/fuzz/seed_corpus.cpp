@@ -4,8 +4,10 @@
 // stereoCalibrate-style YAML. tests/fuzz/make-corpus.sh adds what the command-line tools and the
 // repository provide (tables, cell configs, the ZED file, libprotobuf-encoded EGM messages).
 // Usage: seed-corpus CORPUS_DIR  (writes CORPUS_DIR/<target>/<seed>)
+#include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
