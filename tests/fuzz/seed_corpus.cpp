@@ -198,10 +198,12 @@ void stereo_seeds() {
             fs << "K1" << as(K) << "D1" << as(D) << "K2" << as(K) << "D2" << as(D) << "R" << as(R) << "T" << as(T);
             if (variant != 0) fs << "R1" << as(R1) << "R2" << as(R2) << "P1" << as(P1) << "P2" << as(P2) << "Q" << as(Q);
         }
-        std::ifstream in(path, std::ios::binary);
-        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::string text(1, '\0');  // the first byte: the YAML loader
+        std::FILE* in = std::fopen(path.c_str(), "rb");
+        char chunk[4096];
+        for (std::size_t got = 0; in != nullptr && (got = std::fread(chunk, 1, sizeof chunk, in)) > 0;) text.append(chunk, got);
+        if (in != nullptr) std::fclose(in);
         std::remove(path.c_str());
-        text.insert(text.begin(), '\0');
         write_seed("stereo_calibration", "opencv-" + std::to_string(variant), text.data(), text.size());
     }
 }

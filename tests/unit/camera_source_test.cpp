@@ -163,8 +163,8 @@ TEST(ShmCamera, AWriterDamagingTheSegmentAfterOpenIsRefusedNotFollowed) {
     header->slot_count = 0;  // would divide by zero; a huge capacity or offset would read outside
     header->slot_capacity = ~0ull;
     header->data_offset = ~0ull;
-    ASSERT_EQ(source.next(frame, 0.1), CameraStatus::kOk);
-    EXPECT_EQ(frame.data, static_cast<const std::uint8_t*>(map) + kCameraShmDataOffset);  // the layout of open()
+    ASSERT_EQ(source.next(frame, 0.1), CameraStatus::kOk);  // in the layout of open(): slot 0's pixels
+    EXPECT_EQ(std::vector<std::uint8_t>(frame.data, frame.data + pixels.size()), pixels);
 
     // A slot whose rows do not fit its stride (or a non-finite time) is damage, not a frame.
     header->slot_count = 2;

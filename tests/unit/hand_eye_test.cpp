@@ -200,7 +200,8 @@ TEST(HandEyeFile, RoundTripsExactlyAndRejectsBrokenFiles) {
         {replaced("rotation = [", "rotation = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5] #"),
          "is not a rotation"},
         {replaced("translation = [", "translation = [\"x\", "), "translation"},
-        {replaced("samples = 8", "samples = 2"), "residuals.samples must be an integer >= 3"},
+        {replaced("samples = 8", "samples = 2"), "residuals.samples must be an integer 3..1000000"},
+        {replaced("samples = 8", "samples = 4294967298"), "residuals.samples must be an integer 3..1000000"},
         {replaced("angle_max = ", "angle_max = -"), "residuals.angle_max must be a number >= 0"},
         {replaced("format = 1", "format = 1 ="), "TOML syntax error at line"},
     };
