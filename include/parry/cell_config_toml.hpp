@@ -61,6 +61,18 @@
 #if TOML_SHARED_LIB
 #error "parry compiles toml++ itself in noexcept mode (Debian's libtomlplusplus is built with exceptions)"
 #endif
+// toml++ 3.3's parser asserts preconditions its own code then handles as input errors: a table
+// header "[" followed by a newline, '=', '#', '.' or ',' (tests/fuzz/regressions/) trips
+// `assert(is_bare_key_character(*cp) || ...)` in parse_key(), whose next lines report exactly
+// that input as "expected bare key starting character". An assert there aborts the reader of a
+// bad file (parryd at start-up) and under NDEBUG it becomes an assumption, i.e. undefined
+// behaviour. So its assertions are off (the parser's error paths stay) and NDEBUG is refused.
+#if defined(NDEBUG)
+#error "parry keeps assertions on (no NDEBUG): toml++ would turn its parser's assertions into assumptions"
+#endif
+#ifndef TOML_ASSERT
+#define TOML_ASSERT(expr) static_assert(true)
+#endif
 #include <toml++/toml.h>
 
 namespace parry {
