@@ -237,10 +237,13 @@ $(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) -lbenchmark
 
 # ---- sanitizer trees: build/asan (ASan + UBSan) and build/tsan (ThreadSanitizer) ----
-# -O1 is the sanitizers' usual level (fast to build, still catches what -O2 hides rarely).
-SAN_OPT   := -O1 -g1 -fno-omit-frame-pointer
+# -O1 is the sanitizers' usual level (quicker to build). At -O1 gcc's flow-based
+# -Wformat-truncation guesses wider ranges than at -O2 (the main build keeps it); -Wtsan says
+# TSan ignores atomic_thread_fence: the only fences are the camera shm and sim clock seqlocks,
+# whose other side is another process, which TSan does not see anyway.
+SAN_OPT   := -O1 -g1 -fno-omit-frame-pointer -Wno-format-truncation
 ASAN_SAN  := -fsanitize=address,undefined -fno-sanitize-recover=all
-TSAN_SAN  := -fsanitize=thread
+TSAN_SAN  := -fsanitize=thread -Wno-tsan
 empty :=
 space := $(empty) $(empty)
 SRC_DIRS  := $(notdir $(patsubst %/,%,$(wildcard src/*/)))
