@@ -9,10 +9,14 @@
 // glibc's own entry points, so the interposer needs no dlsym (which itself allocates). Under
 // AddressSanitizer or ThreadSanitizer (make test's build/asan and build/tsan) the sanitizer's
 // allocator must serve every block, since its free() receives them: forward to its interceptors.
+// The interposer itself stays uninstrumented: the sanitizer runtime calls malloc while it is
+// still setting itself up (TSan crashed in its function-entry hook there).
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define PARRY_UNDERLYING(name) __interceptor_##name
+#define PARRY_INTERPOSER __attribute__((no_sanitize("address", "thread", "undefined")))
 #else
 #define PARRY_UNDERLYING(name) __libc_##name
+#define PARRY_INTERPOSER
 #endif
 extern "C" {
 void* PARRY_UNDERLYING(malloc)(std::size_t size);
@@ -24,33 +28,33 @@ void* PARRY_UNDERLYING(memalign)(std::size_t alignment, std::size_t size);
 namespace {
 thread_local bool t_in_loop = false;
 std::atomic<std::uint64_t> g_loop_allocations{0};
-inline void note() {
+PARRY_INTERPOSER inline void note() {
     if (t_in_loop) g_loop_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
 extern "C" {
-void* malloc(std::size_t size) {
+PARRY_INTERPOSER void* malloc(std::size_t size) {
     note();
     return PARRY_UNDERLYING(malloc)(size);
 }
-void* calloc(std::size_t count, std::size_t size) {
+PARRY_INTERPOSER void* calloc(std::size_t count, std::size_t size) {
     note();
     return PARRY_UNDERLYING(calloc)(count, size);
 }
-void* realloc(void* pointer, std::size_t size) {
+PARRY_INTERPOSER void* realloc(void* pointer, std::size_t size) {
     note();
     return PARRY_UNDERLYING(realloc)(pointer, size);
 }
-void* memalign(std::size_t alignment, std::size_t size) {
+PARRY_INTERPOSER void* memalign(std::size_t alignment, std::size_t size) {
     note();
     return PARRY_UNDERLYING(memalign)(alignment, size);
 }
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
+PARRY_INTERPOSER void* aligned_alloc(std::size_t alignment, std::size_t size) {
     note();
     return PARRY_UNDERLYING(memalign)(alignment, size);
 }
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+PARRY_INTERPOSER int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
     note();
     void* p = PARRY_UNDERLYING(memalign)(alignment, size);
     if (p == nullptr) return ENOMEM;
