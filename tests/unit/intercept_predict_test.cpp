@@ -10,7 +10,9 @@
 #include "../support/throw_sim.hpp"
 #include "../support/uniform_tunnels.hpp"
 #include "parry/cell_config_toml.hpp"
+#include "parry/table_query.hpp"
 #include "predict/crossing_predictor.hpp"
+#include "predict/fitted_path.hpp"
 #include "predict/intercept_tracker.hpp"
 
 namespace {
@@ -150,6 +152,38 @@ TEST(CrossingPredictor, WithoutDragEqualsTheAnalyticParabolaQuery) {
         EXPECT_LT((c.outer.point - analytic.outer.point).norm(), 1e-9);
         EXPECT_LT((c.inner.point - analytic.inner.point).norm(), 1e-9);
     }
+}
+
+// The fitted path eq. (1)'s fallback tests candidate shield poses against: without drag it is
+// the parabola, in position and in its crossing of any plane (the alternative search is then
+// the one table_query_test checks against brute force).
+TEST(FittedPath, WithoutDragIsTheParabolaInPositionAndPlaneCrossings) {
+    const Cell& cell = sim_cell();
+    const CrossingPredictor predictor(cell.outer, cell.inner, cell.T_world_base, PerceptionConfig{});
+    std::mt19937_64 rng(41);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    int crossings = 0;
+    for (int i = 0; i < 200; ++i) {
+        const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, 0.0);
+        const TrajectoryEstimate e = exact_estimate(f);
+        const parry::predict::FittedPath path(predictor, e);
+        parry::BallisticPath world;
+        world.p0 = cell.T_world_base * f.launch.p;
+        world.v0 = cell.T_world_base.linear() * f.launch.v;
+        const double t = 0.8 * std::abs(unit(rng));
+        EXPECT_LT((path.position(e.t_ref + t) - world.position(t)).norm(), 1e-9) << "flight " << i;
+        const Eigen::Vector3d normal = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+        const Eigen::Vector3d point = world.position(t) + 0.01 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+        const double analytic = parry::plane_crossing_time(world, point, normal, 0.0);
+        const double fitted = path.plane_crossing(point, normal, e.t_ref);
+        // The fitted path reports entering crossings (against the normal), the parabola any.
+        if (!std::isfinite(fitted)) continue;
+        ++crossings;
+        EXPECT_NEAR(fitted - e.t_ref, parry::plane_crossing_time(world, point, normal, fitted - e.t_ref - 1e-6), 1e-9)
+            << "flight " << i << " analytic first crossing " << analytic;
+        EXPECT_LT(std::abs(normal.dot(path.position(fitted) - point)), 1e-9);
+    }
+    EXPECT_GT(crossings, 50);
 }
 
 TEST(CrossingPredictor, CrossingCovarianceMatchesMonteCarlo) {
