@@ -17,7 +17,8 @@
 
 namespace parry::daemon {
 
-// CLOCK_MONOTONIC in s, the one clock of every module (include/parry/monotonic_clock.hpp).
+// The one clock of every module, in s: CLOCK_MONOTONIC, or a lock-step simulator's clock page
+// under parryd --sim-clock (include/parry/monotonic_clock.hpp).
 using parry::monotonic_now;
 using parry::on_sim_clock;
 using parry::wall_monotonic_now;

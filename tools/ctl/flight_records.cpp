@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <sstream>
 
 #include "parry/crc32c.hpp"
@@ -28,7 +27,9 @@ RecordCheck check_flight_record(const std::string& path) {
         c.why = "cannot be read";
         return c;
     }
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ostringstream text;
+    text << in.rdbuf();
+    const std::string bytes = text.str();
     if (bytes.rfind("parryd flight record, intercept ", 0) != 0) {
         c.why = "does not start with the flight record header";
         return c;
