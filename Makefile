@@ -249,8 +249,9 @@ $(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)
 # -Wformat-truncation guesses wider ranges than at -O2 (the main build keeps it); -Wtsan says
 # TSan ignores atomic_thread_fence: the only fences are the camera shm and sim clock seqlocks,
 # whose other side is another process, which TSan does not see anyway.
-SAN_OPT   := -O1 -g1 -fno-omit-frame-pointer -Wno-format-truncation
-ASAN_SAN  := -fsanitize=address,undefined -fno-sanitize-recover=all
+SAN_OPT   := -O1 -g1 -fno-omit-frame-pointer -Wno-format-truncation -Wno-mismatched-new-delete
+# vptr checks need the RTTI the firmware (and toml++ compiled with it) does not have.
+ASAN_SAN  := -fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=all
 TSAN_SAN  := -fsanitize=thread -Wno-tsan
 empty :=
 space := $(empty) $(empty)
