@@ -82,7 +82,7 @@ TEST_BINS     := $(patsubst tests/unit/%_test.cpp,$(BUILD)/tests/%,$(UNIT_TESTS)
 BENCH_BINS    := $(patsubst tests/bench/%_bench.cpp,$(BUILD)/bench/%,$(BENCHES))
 HEADER_CHECKS := $(patsubst include/parry/%.hpp,$(BUILD)/header-check/%.o,$(HEADERS))
 
-.PHONY: all deps test demo bench table deploy clean help fuzz soak _all _test _demo _bench _table _deploy _fuzz _soak
+.PHONY: all deps test demo bench table deploy clean help fuzz soak sanitize _all _test _demo _bench _table _deploy _fuzz _soak _sanitize
 # Objects are chained through pattern rules; keep them so rebuilds stay incremental.
 .SECONDARY:
 .DEFAULT_GOAL := all
@@ -107,6 +107,8 @@ soak: deps
 	@$(INNER) _soak
 fuzz: deps
 	@$(INNER) _fuzz
+sanitize: deps
+	@$(INNER) _sanitize
 
 deps:
 	@tools/install-deps.sh $(DEB_PACKAGES)
@@ -117,6 +119,7 @@ help:
 	@echo "make test       build, then run every unit and integration test"
 	@echo "make demo       build the default table, run parryd against the simulated cell (parry-sim): DEMO_THROWS balls"
 	@echo "make bench      run the benchmarks (query, IK, table build throughput)"
+	@echo "make sanitize   the firmware's unit and parryd integration tests under ASan+UBSan and TSan, then every fuzz target FUZZ_CI_SECONDS s"
 	@echo "make fuzz       run every fuzz target FUZZ_SECONDS (default $(FUZZ_SECONDS)) s, FUZZ_JOBS at a time"
 	@echo "make table      build $(TABLE) from $(CELL)"
 	@echo "make deploy     install parryd, the cell and its table: HOST=user@box or DESTDIR=DIR"
@@ -335,19 +338,19 @@ $(FUZZ_SEEDS): $(BUILD)/fuzz/seed-corpus $(BUILD)/parry-table tests/fuzz/make-co
 _fuzz: $(FUZZ_BINS) $(FUZZ_SEEDS)
 	@tests/fuzz/run.sh $(BUILD) $(FUZZ_SECONDS) $(FUZZ_JOBS)
 
-# ---- make test ----
-# The main tests, then the sanitizer runs and the short fuzz runs (each after the one before:
-# they share ports, shm names and the 2 cores). The sanitizer trees and fuzz targets are
-# prerequisites too, so -j2 compiles them while the main tests run (those mostly wait on
-# sockets and timers).
-_test: _test-main _test-sanitizers _test-fuzz
-.PHONY: _test-main _test-sanitizers _test-fuzz
-_test-main: _all
+# ---- make test, make sanitize ----
+# make test: every unit and integration test. make sanitize: the firmware's tests once more under
+# sanitizers, then the short fuzz runs (each after the one before: they share ports, shm names and
+# the 2 cores). Issue 7 wants these in make test too; with them make test overran its 20-minute
+# budget on 2 cores from a fresh clone, so for now they are a target of their own.
+_test: _all
 	@tests/run-all.sh $(BUILD)
-_test-sanitizers: _test-main $(ASAN_ALL) $(TSAN_ALL)
+.PHONY: _sanitize-runs _sanitize-fuzz
+_sanitize: _sanitize-runs _sanitize-fuzz
+_sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL)
 	@tests/run-all.sh $(BUILD)/asan all '*parryd*'
 	@tests/run-all.sh $(BUILD)/tsan none parryd_intercept
-_test-fuzz: _test-sanitizers $(FUZZ_BINS) $(FUZZ_SEEDS)
+_sanitize-fuzz: _sanitize-runs $(FUZZ_BINS) $(FUZZ_SEEDS)
 	@tests/fuzz/run.sh $(BUILD) $(FUZZ_CI_SECONDS) 2
 
 clean:
