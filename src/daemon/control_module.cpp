@@ -295,8 +295,11 @@ void ControlModule::Run() {
         bool clamped = false;
         if (machine_.motion_permitted()) {
             wanted = streamer_.at(now);
+            // The robot applies one setpoint per controller cycle: a reply that arrives early
+            // (jitter after a late one) still takes effect a whole cycle after the previous one.
+            const double cycle = 0.001 * config_.cycle_ms;
             double dt = now - last_reply_;
-            if (!(dt > 0.0 && dt < 0.1)) dt = 0.001 * config_.cycle_ms;
+            dt = dt > 0.0 && dt < 0.1 ? std::max(dt, cycle) : cycle;
             const execute::SafetyFault fault = filter_.filter(wanted, dt, out);
             if (!fault.ok()) {
                 clamped = true;
