@@ -72,7 +72,9 @@ void SetpointInvariants::check(const EgmSensor& reply) {
     if (hold) ++counts_.holds;
     const std::uint32_t tm = reply.has_header && reply.header.has_tm ? reply.header.tm : previous_tm_;
     if (have_previous_ && !hold) {
-        const double dt = (static_cast<double>(tm - previous_tm_) + 1.0) * 1e-3;
+        // The robot applies one setpoint per 4 ms cycle, however close together two replies came
+        // (tm counts whole ms: one more for its rounding).
+        const double dt = (std::max(static_cast<double>(tm - previous_tm_), 4.0) + 1.0) * 1e-3;
         for (int j = 0; j < kJointCount; ++j) {
             const double dq = std::abs(q[j] - previous_q_[j]);
             const double dv = std::abs(v[j] - previous_v_[j]);
