@@ -1262,6 +1262,13 @@ private:
 
 }  // namespace cell_toml_detail
 
+// A TOML syntax error as a message naming the file, line and column (every TOML file we read).
+inline void set_toml_syntax_error(const toml::parse_error& e, const char* path, ErrorText& error) {
+    const std::string_view what = e.description();
+    error.set("%s: TOML syntax error at line %u, column %u: %.*s", path, static_cast<unsigned>(e.source().begin.line),
+              static_cast<unsigned>(e.source().begin.column), static_cast<int>(what.size()), what.data());
+}
+
 // Parses and validates the text of a cell config; `path` names it in messages and anchors its
 // relative paths (robot.urdf, [camera] calibration). Same results as load_cell_config.
 [[nodiscard]] inline ConfigStatus parse_cell_config(std::string_view text, const char* path, CellConfig& out,
@@ -1269,11 +1276,7 @@ private:
     error = ErrorText{};
     toml::parse_result parsed = toml::parse(text, std::string_view(path));
     if (!parsed) {
-        const toml::parse_error& e = parsed.error();
-        const std::string_view what = e.description();
-        error.set("%s: TOML syntax error at line %u, column %u: %.*s", path,
-                  static_cast<unsigned>(e.source().begin.line), static_cast<unsigned>(e.source().begin.column),
-                  static_cast<int>(what.size()), what.data());
+        set_toml_syntax_error(parsed.error(), path, error);
         return ConfigStatus::kSyntaxError;
     }
 

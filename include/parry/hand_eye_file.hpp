@@ -94,11 +94,7 @@ namespace hand_eye_detail {
     using hand_eye_detail::numbers;
     toml::parse_result parsed = toml::parse(text, std::string_view(path));
     if (!parsed) {
-        const toml::parse_error& e = parsed.error();
-        const std::string_view what = e.description();
-        error.set("%s: TOML syntax error at line %u, column %u: %.*s", path,
-                  static_cast<unsigned>(e.source().begin.line), static_cast<unsigned>(e.source().begin.column),
-                  static_cast<int>(what.size()), what.data());
+        set_toml_syntax_error(parsed.error(), path, error);
         return false;
     }
     const toml::table& root = parsed.table();
