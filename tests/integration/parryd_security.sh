@@ -57,10 +57,14 @@ for _ in range(200):
 PY
 sleep 0.2
 check "network: after the foreign datagrams parryd is still IDLE" state_is IDLE
-check "network: the robot's own messages still all answered" test $(( $(status_value egm-received) - $(status_value egm-stale-drained) )) -eq "$(status_value egm-replied)"
+# The counters are compared in one snapshot taken after the robot's schedule has ended: read
+# while it still sends, a message can arrive between two reads.
+wait "$robot_pid"
+ctl status >"$work/status.txt"
+counter() { awk -v k="$1" '$1 == k { print $2 }' "$work/status.txt"; }
+check "network: the robot's own messages still all answered" test $(( $(counter egm-received) - $(counter egm-stale-drained) )) -eq "$(counter egm-replied)"
 check "network: the home setpoints never moved" awk 'NR == 1 { for (i = 4; i <= 9; ++i) h[i] = $i } { for (i = 4; i <= 9; ++i) if ($i != h[i]) bad = 1 } END { exit bad ? 1 : 0 }' "$work/replies.txt"
 stop "$parryd_pid"
-stop "$robot_pid"
 
 unit=board/deploy/parryd.service
 for key in 'NoNewPrivileges=yes' 'CapabilityBoundingSet=$' 'ProtectSystem=strict' 'ReadWritePaths=/var/lib/parry/records' \
