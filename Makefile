@@ -138,6 +138,13 @@ firmware-rules:
 
 _table: $(TABLE)
 
+# The tiny test cell's table, without INSAT (tests/integration/lib/parryd_env.sh): built once,
+# copied by every integration test that runs parryd on that cell.
+TEST_TABLE := $(BUILD)/tables/tiny-test.parry
+$(TEST_TABLE): $(BUILD)/parry-table tests/cells/tiny.toml board/robots/irb1600_6_12.urdf
+	@mkdir -p $(dir $@)
+	$(BUILD)/parry-table build tests/cells/tiny.toml -o $@ --insat off >/dev/null
+
 $(TABLE): $(BUILD)/parry-table $(CELL) $(shell find board -type f 2>/dev/null)
 	@mkdir -p $(dir $@)
 	$(BUILD)/parry-table build $(CELL) -o $@
@@ -343,13 +350,13 @@ _fuzz: $(FUZZ_BINS) $(FUZZ_SEEDS)
 # sanitizers, then the short fuzz runs (each after the one before: they share ports, shm names and
 # the 2 cores). Issue 7 wants these in make test too; with them make test overran its 20-minute
 # budget on 2 cores from a fresh clone, so for now they are a target of their own.
-_test: _all
-	@tests/run-all.sh $(BUILD)
+_test: _all $(TEST_TABLE)
+	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)
 .PHONY: _sanitize-runs _sanitize-fuzz
 _sanitize: _sanitize-runs _sanitize-fuzz
-_sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL)
-	@tests/run-all.sh $(BUILD)/asan all '*parryd*'
-	@tests/run-all.sh $(BUILD)/tsan none parryd_intercept
+_sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL) $(TEST_TABLE)
+	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/asan all '*parryd*'
+	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/tsan none parryd_intercept
 _sanitize-fuzz: _sanitize-runs $(FUZZ_BINS) $(FUZZ_SEEDS)
 	@tests/fuzz/run.sh $(BUILD) $(FUZZ_CI_SECONDS) 2
 

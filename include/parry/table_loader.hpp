@@ -412,8 +412,9 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
             return LoadStatus::kBadContent;
         }
         if (!std::isfinite(r.duration) || !(r.duration >= 0.0) || !std::isfinite(r.block_time) ||
-            !(r.block_time >= 0.0)) {
-            error.set("%s: bad content: trajectory %u duration/block time not finite and >= 0", name, i);
+            !(r.block_time >= 0.0) || !(r.block_time <= r.duration)) {
+            error.set("%s: bad content: trajectory %u duration/block time not finite, >= 0 and block time <= duration",
+                      name, i);
             return LoadStatus::kBadContent;
         }
         if (!std::isfinite(r.centerline_distance) || !detail::all_finite(r.shield_position, 3) ||

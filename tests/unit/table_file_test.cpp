@@ -565,6 +565,15 @@ TEST(TableLoader, SemanticChecks) {
         expect_content_error(b, "infinite duration", "duration");
     }
     {
+        // eq. (1) takes block_time as the execution time: a shield "in place" after the move
+        // ended is a table defect, not a slow trajectory.
+        Bytes b = valid;
+        traj(b, 1)->block_time = std::nextafter(traj(b, 1)->duration, 1e9);
+        expect_content_error(b, "block time after the end", "block time <= duration");
+        traj(b, 1)->block_time = -1e-12;
+        expect_content_error(b, "negative block time", "block time");
+    }
+    {
         Bytes b = valid;
         reinterpret_cast<table::ControlPoint*>(at(b, table::Section::kControlPoints))[3].q[1] = std::nan("");
         expect_content_error(b, "NaN control point", "control point 3");

@@ -8,7 +8,7 @@
 #              writes $work/cell.toml (the tiny test cell, absolute URDF, [egm] on a free port,
 #              [realtime] with REALTIME_KEYS — by default a full 4 ms cycle_budget, as a shared VM
 #              needs —, then EXTRA_TOML) and builds its table $work/tiny.parry once (without INSAT:
-#              parryd is under test, not the planner)
+#              parryd is under test, not the planner), or copies $PARRY_TEST_TABLE if set
 #   start_parryd ARGS...   parryd on that cell and its table (or $table_file), log in $work/parryd.err,
 #                          pid in $parryd_pid
 #   start_robot SCHEDULE   the EGM test robot process (build/tests/parryd_robot --robot) on $port
@@ -53,6 +53,11 @@ tiny_cell() {
     sed "s|^urdf = .*|urdf = \"$(pwd)/board/robots/irb1600_6_12.urdf\"|" tests/cells/tiny.toml >"$work/cell.toml"
     printf '\n[egm]\nport = %s\nwatchdog_cycles = 25\n[realtime]\n%s\n%s\n' "$port" "${1:-cycle_budget = 0.004}" \
         "${2:-}" >>"$work/cell.toml"
+    # The table does not depend on the [egm]/[realtime]/[camera]/[can] keys added here (they are
+    # not in the cell hash), so make test builds it once for every test (PARRY_TEST_TABLE).
+    if [ ! -f "$work/tiny.parry" ] && [ -n "${PARRY_TEST_TABLE:-}" ]; then
+        cp "$PARRY_TEST_TABLE" "$work/tiny.parry"
+    fi
     [ -f "$work/tiny.parry" ] || "$build/parry-table" build "$work/cell.toml" -o "$work/tiny.parry" --insat off >/dev/null
     home=$(awk -F'[][]' '/^home *=/ { gsub(/ /, "", $2); print $2 }' "$work/cell.toml")
 }
