@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <random>
 #include <unistd.h>
 #include <string>
@@ -13,6 +14,7 @@
 #include "parry/cell_config_toml.hpp"
 #include "parry/hand_eye_file.hpp"
 #include "parry/kinematics.hpp"
+#include "sim/stereo_camera.hpp"
 
 namespace {
 
@@ -288,6 +290,17 @@ TEST(HandEyeFile, CameraHandEyeKeyLoadsTheCalibrationAsTBaseCamera) {
     EXPECT_LT((solution.T_base_camera.translation() - true_camera().translation()).norm(), 0.01);
     EXPECT_GT((config.camera.T_base_camera().translation() - inline_default.translation()).norm(), 0.1);
     EXPECT_EQ(loaded.samples, 12);
+    {
+        // The simulated cell's camera renders from the same mount, loaded by itself from the
+        // same cell: parry-sim and parryd cannot disagree on where the camera is.
+        parry::CellConfig fresh;
+        ASSERT_EQ(parry::load_cell_config((dir + "/cell.toml").c_str(), fresh, load_error), parry::ConfigStatus::kOk);
+        std::string why;
+        const std::unique_ptr<parry::sim::StereoCamera> camera = parry::sim::StereoCamera::create(fresh, 1, why);
+        ASSERT_NE(camera, nullptr) << why;
+        const Eigen::Isometry3d expected = fresh.robot.T_world_base() * solution.T_base_camera;
+        EXPECT_LT((camera->T_world_camera().matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-15);
+    }
 
     // Both mounts: an error naming both keys.
     write_text(dir + "/cell.toml", with_both);
@@ -307,6 +320,9 @@ TEST(HandEyeFile, CameraHandEyeKeyLoadsTheCalibrationAsTBaseCamera) {
     std::remove((dir + "/cam.toml").c_str());
     EXPECT_FALSE(parry::load_camera_hand_eye(config.camera, loaded, load_error));
     EXPECT_NE(std::string(load_error.c_str()).find("cannot open"), std::string::npos) << load_error.c_str();
+    std::string why;
+    EXPECT_EQ(parry::sim::StereoCamera::create(config, 1, why), nullptr);
+    EXPECT_NE(why.find("camera.hand_eye: " + dir + "/cam.toml"), std::string::npos) << why;
     std::remove((dir + "/cell.toml").c_str());
     ASSERT_EQ(std::system(("rmdir " + dir).c_str()), 0);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "parry/error_text.hpp"
+#include "parry/hand_eye_file.hpp"
 
 namespace parry::sim {
 namespace {
@@ -43,7 +44,14 @@ std::unique_ptr<StereoCamera> StereoCamera::create(const CellConfig& cell, std::
         error = why.c_str();
         return nullptr;
     }
-    c->T_world_camera_ = cell.robot.T_world_base() * cell.camera.T_base_camera();
+    // The simulated camera stands where the cell places it, from whichever source parryd reads
+    // (the hand-eye file or the inline mount), so the two can never disagree.
+    HandEyeCalibration hand_eye;
+    if (!load_camera_hand_eye(c->camera_, hand_eye, why)) {
+        error = why.c_str();
+        return nullptr;
+    }
+    c->T_world_camera_ = cell.robot.T_world_base() * c->camera_.T_base_camera();
     c->rng_.seed(seed);
     const int w = c->camera_.width, h = c->camera_.height;
     for (int eye = 0; eye < 2; ++eye) {
