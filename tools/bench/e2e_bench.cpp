@@ -84,15 +84,24 @@ std::string slurp(const std::string& path) {
 
 // parryd's start on CLOCK_MONOTONIC: now minus its uptime (parryctl status), read between two
 // clock readings. NaN while parryd does not answer.
+// The uptime is read somewhere inside the window of a parryctl process start, which on a
+// loaded host lasts tens of ms, and every event of the report is placed with this offset: the
+// reading from the narrowest of several windows is taken.
 double parryd_start(const std::string& parryctl, const std::string& socket, const std::string& scratch) {
-    const double before = wall_now();
-    if (run_to({parryctl, "--socket", socket, "status"}, scratch) != 0) return std::nan("");
-    const double after_reading = wall_now();
-    const std::string text = slurp(scratch);
-    const std::size_t at = text.find("uptime ");
-    if (at == std::string::npos) return std::nan("");
-    // The process start costs a few ms: take the middle of the two readings.
-    return 0.5 * (before + after_reading) - std::atof(text.c_str() + at + 7);
+    double start = std::nan(""), narrowest = 1e9;
+    for (int attempt = 0; attempt < 8; ++attempt) {
+        const double before = wall_now();
+        if (run_to({parryctl, "--socket", socket, "status"}, scratch) != 0) return std::nan("");
+        const double window = wall_now() - before;
+        const std::string text = slurp(scratch);
+        const std::size_t at = text.find("uptime ");
+        if (at == std::string::npos) return std::nan("");
+        if (window < narrowest) {
+            narrowest = window;
+            start = before + 0.5 * window - std::atof(text.c_str() + at + 7);
+        }
+    }
+    return start;
 }
 
 int parse(int argc, char** argv, Options& o) {
