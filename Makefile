@@ -31,9 +31,10 @@ DEMO_PERCEPTION ?= camera
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
                 liburdfdom-headers-dev libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev \
                 rt-tests protobuf-compiler libprotobuf-dev libopencv-dev libmujoco-dev libompl-dev \
-                libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev
-# toml++ is used in noexcept mode (cell_config_toml.hpp), so firmware can share it.
-PKGS := eigen3 urdfdom libpng zlib
+                libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev libssl-dev
+# toml++ is used in noexcept mode (cell_config_toml.hpp), so firmware can share it. libcrypto
+# (OpenSSL 3): the Ed25519 table signature, verified by parryd and parry-flash, made by parry-table.
+PKGS := eigen3 urdfdom libpng zlib libcrypto
 # Host tools and tests only (never the firmware): OpenCV (calibration; the test oracle for
 # triangulation), OMPL (the planner baselines), MuJoCo (the simulated cell; it ships no .pc file).
 HOST_PKGS := opencv4 ompl

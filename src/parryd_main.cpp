@@ -47,6 +47,7 @@
 #include "parry/sim_clock.hpp"
 #include "parry/table_loader.hpp"
 #include "parry/table_query.hpp"
+#include "parry/table_signature.hpp"
 
 namespace {
 
@@ -158,9 +159,23 @@ int main(int argc, char** argv) {
                      parry::file_status_name(urdf));
         return 1;
     }
+    // [table] public_key: only a table signed with its private key is used (table_signature.hpp).
+    // Checked here once, at load: OpenSSL allocates, and the logger's periodic re-verification
+    // (CRCs) already catches bytes changing under the mapping; whoever could rewrite the slot in
+    // place with valid CRCs could as well replace the key file itself.
+    parry::TablePublicKey public_key;
+    const bool signed_only = g_cell.table_signing.public_key_path[0] != '\0';
+    if (signed_only && !public_key.load(g_cell.table_signing.public_key_path, error)) {
+        std::fprintf(stderr, "parryd: config: table.public_key: %s\n", error.c_str());
+        return 1;
+    }
+    const parry::TableAuthenticator* authenticator = signed_only ? &public_key : nullptr;
     char slot = '-';
-    const parry::LoadStatus status = table_path != nullptr ? g_table.open(table_path, hash, error)
-                                                           : parry::open_active_slot(slots_dir, hash, g_table, error, &slot);
+    const parry::LoadStatus status =
+        table_path != nullptr
+            ? g_table.open(table_path, hash, error, parry::HashCheck::kVerify, parry::ShardPolicy::kRequireComplete,
+                           authenticator)
+            : parry::open_active_slot(slots_dir, hash, g_table, error, &slot, parry::HashCheck::kVerify, authenticator);
     if (status != parry::LoadStatus::kOk) {
         std::fprintf(stderr, "parryd: table refused (%s): %s\n", parry::load_status_name(status), error.c_str());
         return 1;
@@ -172,6 +187,7 @@ int main(int argc, char** argv) {
     std::printf("parryd: cell '%s' (hash %016llx): table ok%s: %u tunnels, %u trajectories, built by %s\n",
                 g_cell.name, static_cast<unsigned long long>(hash), source, g_table.tunnel_count(),
                 g_table.trajectory_count(), g_table.header().tool_version);
+    if (signed_only) std::printf("parryd: table signature ok (Ed25519, key %s)\n", public_key.path());
     if (check) return 0;
     std::fflush(stdout);
 

@@ -269,6 +269,13 @@ struct PerceptionConfig {
     double drag_prior_sigma = 0.01;
 };
 
+// [table]: how the table is trusted. Not hashed (the key signs tables, it does not shape them).
+struct TableSigningConfig {
+    // The Ed25519 public key (PEM) every table must be signed with (table_signature.hpp),
+    // resolved relative to the cell.toml's folder; empty: tables are not required to be signed.
+    char public_key_path[kPathCapacity] = {};
+};
+
 struct CellConfig {
     char name[64] = {};
     RobotConfig robot;
@@ -285,6 +292,7 @@ struct CellConfig {
     CanConfig can;  // not hashed
     RealtimeConfig realtime;  // not hashed
     PerceptionConfig perception;  // not hashed
+    TableSigningConfig table_signing;  // not hashed
 };
 
 }  // namespace parry

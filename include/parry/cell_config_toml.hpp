@@ -13,7 +13,7 @@
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
 //     silently);
 //   * every key is required except those with a default ([collision], [planner], [egm], [perception],
-//     [camera], [can] and [realtime] keys, [[obstacles]]); types are checked (an integer is accepted where a
+//     [camera], [can], [realtime] and [table] keys, [[obstacles]]); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
 //   * cross-checks: robot.limits.lower < upper, robot.home within the limits, the inner dome
@@ -617,7 +617,7 @@ public:
         static constexpr const char* kKeys[] = {"name",    "robot",     "shield",    "protected_object",
                                                 "domes",   "ball",      "obstacles", "collision",
                                                 "planner", "egm",       "camera",    "can",
-                                                "realtime",  "perception"};
+                                                "realtime",  "perception", "table"};
         if (!check_keys(root, "", kKeys, count_of(kKeys), "the top level")) return false;
         if (!identifier(root, "", "name", cell.name, sizeof cell.name)) return false;
         // Reserved for a later issue: accepted, must be a table, not read yet.
@@ -625,7 +625,8 @@ public:
                read_protected_object(root, cell.protected_object) && read_domes(root, cell) &&
                read_obstacles(root, cell) && read_collision(root, cell.collision) && read_planner(root, cell) &&
                read_egm(root, cell.egm) && read_camera(root, cell.camera) && read_can(root, cell.can) &&
-               read_realtime(root, cell.realtime) && read_perception(root, cell.perception);
+               read_realtime(root, cell.realtime) && read_perception(root, cell.perception) &&
+               read_table_signing(root, cell.table_signing);
     }
 
     // [camera]: optional, and so is each key (defaults in CameraConfig). Not part of cell_hash().
@@ -905,6 +906,17 @@ public:
                       Need::kOptional) &&
                number(*t, "realtime", "table_check_period", kTableCheckPeriod, rt.table_check_period,
                       Need::kOptional);
+    }
+
+    // [table]: optional, and so is its key. Not part of cell_hash().
+    bool read_table_signing(const toml::table& root, TableSigningConfig& signing) {
+        signing = TableSigningConfig{};
+        const toml::table* t = nullptr;
+        if (!table(root, "", "table", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {"public_key"};
+        return check_keys(*t, "table", kKeys, count_of(kKeys), "[table]") &&
+               optional_path(*t, "table", "public_key", signing.public_key_path);
     }
 
     // [perception]: optional, and so is each key (defaults in PerceptionConfig). Not part of cell_hash().

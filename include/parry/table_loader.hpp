@@ -32,6 +32,8 @@
 //                   control points degree+1..kMaxControlPoints and inside the section,
 //                   reserved0 == 0, finite durations >= 0, all values finite; every control
 //                   point finite.
+//   kUnsigned       (only with a TableAuthenticator, after every check above) no signature
+//   kBadSignature   (idem) the signature is malformed or does not verify (table_signature.hpp)
 //
 // A/B slots: see open_active_slot() below and tables/FORMAT.md.
 #include <fcntl.h>
@@ -65,6 +67,8 @@ enum class LoadStatus : std::uint8_t {
     kBadPayloadCrc,
     kCellMismatch,
     kBadContent,
+    kUnsigned,
+    kBadSignature,
 };
 
 [[nodiscard]] constexpr const char* load_status_name(LoadStatus status) {
@@ -81,6 +85,8 @@ enum class LoadStatus : std::uint8_t {
         case LoadStatus::kBadPayloadCrc: return "bad-payload-crc";
         case LoadStatus::kCellMismatch: return "cell-mismatch";
         case LoadStatus::kBadContent: return "bad-content";
+        case LoadStatus::kUnsigned: return "unsigned";
+        case LoadStatus::kBadSignature: return "bad-signature";
     }
     return "unknown";
 }
@@ -432,6 +438,17 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
     return LoadStatus::kOk;
 }
 
+// A check of where a table comes from, run by TableView::open() and open_active_slot() after the
+// table passed validate_table(), on the bytes that will be used: the Ed25519 signature of
+// table_signature.hpp. Kept behind this interface so the loader itself needs no crypto library.
+class TableAuthenticator {
+public:
+    virtual ~TableAuthenticator() = default;
+    // kOk, kUnsigned or kBadSignature; `error` names `path` and what is wrong.
+    [[nodiscard]] virtual LoadStatus authenticate(const char* path, const unsigned char* data, std::size_t size,
+                                                  ErrorText& error) const = 0;
+};
+
 class TableView {
 public:
     TableView() = default;
@@ -447,11 +464,13 @@ public:
         return *this;
     }
 
-    // Maps and validates `path`. On failure the view is left as it was (still showing the table
-    // it held, if any) and `error` says which file failed which check.
+    // Maps and validates `path` (and authenticates it when `authenticator` is given). On failure
+    // the view is left as it was (still showing the table it held, if any) and `error` says which
+    // file failed which check.
     [[nodiscard]] LoadStatus open(const char* path, std::uint64_t expected_cell_hash, ErrorText& error,
                                   HashCheck hash_check = HashCheck::kVerify,
-                                  ShardPolicy shard_policy = ShardPolicy::kRequireComplete) {
+                                  ShardPolicy shard_policy = ShardPolicy::kRequireComplete,
+                                  const TableAuthenticator* authenticator = nullptr) {
         const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
         if (fd < 0) {
             error.set("%s: open failed: %s", path, std::strerror(errno));
@@ -483,8 +502,10 @@ public:
             return LoadStatus::kOpenFailed;
         }
         const auto* bytes = static_cast<const unsigned char*>(map);
-        const LoadStatus status =
-            validate_table(bytes, size, path, expected_cell_hash, hash_check, shard_policy, error);
+        LoadStatus status = validate_table(bytes, size, path, expected_cell_hash, hash_check, shard_policy, error);
+        if (status == LoadStatus::kOk && authenticator != nullptr) {
+            status = authenticator->authenticate(path, bytes, size, error);
+        }
         if (status != LoadStatus::kOk) {
             ::munmap(map, size);
             return status;
@@ -653,10 +674,12 @@ enum class ActiveFile : std::uint8_t { kValid, kMissing, kGarbage };
 // either loaded; `which_slot_used` (may be null) gets 'a' or 'b', or '\0' if none did. On a
 // fallback `error` holds a note saying why (a log line, not a failure); after a clean load it
 // is empty. If both fail the result is the first slot's status and `error` names both files
-// and both failed checks; `view` is then left as it was.
+// and both failed checks; `view` is then left as it was. With an `authenticator`, a slot whose
+// table it refuses counts as failed like any other check.
 [[nodiscard]] inline LoadStatus open_active_slot(const char* dir, std::uint64_t expected_cell_hash, TableView& view,
                                                  ErrorText& error, char* which_slot_used,
-                                                 HashCheck hash_check = HashCheck::kVerify) {
+                                                 HashCheck hash_check = HashCheck::kVerify,
+                                                 const TableAuthenticator* authenticator = nullptr) {
     if (which_slot_used != nullptr) *which_slot_used = '\0';
     error.text[0] = '\0';
     ErrorText active_error;
@@ -669,7 +692,8 @@ enum class ActiveFile : std::uint8_t { kValid, kMissing, kGarbage };
     if (!slot_file_path(dir, first, path, sizeof path)) {
         first_error.set("%s/slot-%c.parry: open failed: path too long", dir, first);
     } else {
-        first_status = view.open(path, expected_cell_hash, first_error, hash_check, ShardPolicy::kRequireComplete);
+        first_status = view.open(path, expected_cell_hash, first_error, hash_check, ShardPolicy::kRequireComplete,
+                                 authenticator);
     }
     if (first_status == LoadStatus::kOk && active == ActiveFile::kValid) {
         if (which_slot_used != nullptr) *which_slot_used = first;
@@ -688,7 +712,8 @@ enum class ActiveFile : std::uint8_t { kValid, kMissing, kGarbage };
     if (!slot_file_path(dir, second, path, sizeof path)) {
         second_error.set("%s/slot-%c.parry: open failed: path too long", dir, second);
     } else {
-        second_status = view.open(path, expected_cell_hash, second_error, hash_check, ShardPolicy::kRequireComplete);
+        second_status = view.open(path, expected_cell_hash, second_error, hash_check, ShardPolicy::kRequireComplete,
+                                  authenticator);
     }
     const char* why_first = active == ActiveFile::kValid ? "active slot" : "default slot (active unusable)";
     if (second_status == LoadStatus::kOk) {

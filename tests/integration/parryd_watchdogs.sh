@@ -61,7 +61,7 @@ table_file="$work/live.parry"
 start_parryd --dev
 start_robot run:700
 check "table: IDLE with a valid table" wait_for 5 state_is IDLE
-check "table: re-verified while running" wait_for 2 sh -c "test \$('$build/parryctl' --socket '$ctl_sock' status | awk '\$1 == \"table-checks\" { print \$2 }') -ge 2"
+check "table: re-verified while running" wait_for 2 table_checks_at_least 2
 size=$(wc -c <"$work/live.parry")
 printf 'XXXXXXXX' | dd of="$work/live.parry" bs=1 seek=$(( size / 2 )) conv=notrunc 2>/dev/null
 check "table: the corruption trips table-invalid" wait_for 2 state_is 'FAULT (fault: table-invalid)'

@@ -1,10 +1,11 @@
 // parry-flash: install a validated table into the controller's A/B slot directory.
 //
-//   parry-flash FILE --to DIR [--cell-hash HEX]
-//   parry-flash FILE --to HOST:DIR [--cell-hash HEX]     (through ssh/scp)
+//   parry-flash FILE --to DIR [--cell-hash HEX] [--public-key PUBLIC.pem]
+//   parry-flash FILE --to HOST:DIR [--cell-hash HEX] [--public-key PUBLIC.pem]   (through ssh/scp)
 //
 // The table is validated first (every check of include/parry/table_loader.hpp; its cell hash
-// too when --cell-hash is given; shard files are refused). It then goes into the slot that is
+// too when --cell-hash is given; shard files are refused; with --public-key its signature FILE.sig
+// must verify, include/parry/table_signature.hpp). It then goes into the slot that is
 // not in use, is verified on disk, and only then does `active` switch to it; the previous
 // table stays in the other slot as the controller's fallback. tables/FORMAT.md lists the steps.
 //
@@ -20,10 +21,11 @@ namespace {
 
 void usage(std::FILE* out) {
     std::fprintf(out,
-                 "usage: parry-flash FILE --to DIR [--cell-hash HEX]\n"
-                 "       parry-flash FILE --to HOST:DIR [--cell-hash HEX]\n"
+                 "usage: parry-flash FILE --to DIR [--cell-hash HEX] [--public-key PUBLIC.pem]\n"
+                 "       parry-flash FILE --to HOST:DIR [--cell-hash HEX] [--public-key PUBLIC.pem]\n"
                  "Validates FILE and installs it into the inactive slot of the slot directory\n"
                  "(slot-a.parry / slot-b.parry / active), keeping the previous table as fallback.\n"
+                 "FILE.sig, if present, is installed with it; --public-key requires it to verify.\n"
                  "A local DIR containing ':' can be written as ./DIR.\n");
 }
 
@@ -50,6 +52,8 @@ int main(int argc, char** argv) {
                 return 2;
             }
             options.cell_hash = value;
+        } else if (arg == "--public-key" && i + 1 < argc) {
+            options.public_key_path = argv[++i];
         } else if (!arg.empty() && arg[0] == '-') {
             std::fprintf(stderr, "parry-flash: unknown option %s\n", arg.c_str());
             usage(stderr);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "parry/table_loader.hpp"
+#include "parry/table_signature.hpp"
 
 namespace parry {
 
@@ -99,25 +100,33 @@ bool make_directories(const std::string& dir, const InstallLog& log, std::string
     return fsync_dir(parent, error);
 }
 
-// Writes `size` bytes to `path` (truncating), with the crash hooks of the slot write when
-// `slot_steps` is set. Leaves the file fsynced and closed on success.
+// Which crash hooks a write passes: the slot table's, `active`'s, or none (the signature).
+enum class WriteHooks : std::uint8_t { kSlot, kActive, kNone };
+
+void maybe_crash_at(const InstallOptions& options, WriteHooks hooks, FlashStep slot_step, FlashStep active_step) {
+    if (hooks == WriteHooks::kSlot) maybe_crash(options, slot_step);
+    if (hooks == WriteHooks::kActive) maybe_crash(options, active_step);
+}
+
+// Writes `size` bytes to `path` (truncating), passing the crash hooks `hooks` names. Leaves the
+// file fsynced and closed on success.
 bool write_file_synced(const std::string& path, const unsigned char* data, std::size_t size,
-                       const InstallOptions& options, bool slot_steps, std::string& error) {
+                       const InstallOptions& options, WriteHooks hooks, std::string& error) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) {
         error = path + ": cannot create: " + errno_text();
         return false;
     }
-    const std::size_t half = slot_steps ? size / 2 : size;
+    const std::size_t half = hooks == WriteHooks::kSlot ? size / 2 : size;
     bool ok = write_all(fd, data, half);
-    if (ok && slot_steps) maybe_crash(options, FlashStep::kMidTmpWrite);
+    if (ok && hooks == WriteHooks::kSlot) maybe_crash(options, FlashStep::kMidTmpWrite);
     ok = ok && write_all(fd, data + half, size - half);
     if (!ok) {
         error = path + ": write: " + errno_text();
         ::close(fd);
         return false;
     }
-    maybe_crash(options, slot_steps ? FlashStep::kAfterTmpWrite : FlashStep::kAfterActiveTmp);
+    maybe_crash_at(options, hooks, FlashStep::kAfterTmpWrite, FlashStep::kAfterActiveTmp);
     if (::fsync(fd) != 0) {
         error = path + ": fsync: " + errno_text();
         ::close(fd);
@@ -127,7 +136,7 @@ bool write_file_synced(const std::string& path, const unsigned char* data, std::
         error = path + ": close: " + errno_text();
         return false;
     }
-    maybe_crash(options, slot_steps ? FlashStep::kAfterTmpFsync : FlashStep::kAfterActiveFsync);
+    maybe_crash_at(options, hooks, FlashStep::kAfterTmpFsync, FlashStep::kAfterActiveFsync);
     return true;
 }
 
@@ -143,21 +152,53 @@ HashCheck hash_check_of(const InstallOptions& options) {
     return options.cell_hash.has_value() ? HashCheck::kVerify : HashCheck::kSkip;
 }
 
-bool validate_source(const std::string& file, const InstallOptions& options, TableView& view,
+// The table to install, validated (and authenticated with --public-key), with its signature
+// file's bytes when FILE.sig exists.
+struct Source {
+    TableView view;
+    TablePublicKey key;
+    std::optional<std::string> signature;
+    [[nodiscard]] const TableAuthenticator* authenticator() const { return key.loaded() ? &key : nullptr; }
+};
+
+bool read_signature_file(const std::string& path, std::optional<std::string>& signature, std::string& error) {
+    char text[kSignatureFileBytes + 1];
+    const long got = detail::read_small_file(path.c_str(), text, sizeof text);
+    if (got < 0 && errno == ENOENT) return true;
+    unsigned char parsed[kEd25519SignatureBytes];
+    if (got < 0 || !parse_signature_file(text, static_cast<std::size_t>(got), parsed)) {
+        error = "refusing to flash: " + path + (got < 0 ? ": cannot read: " + errno_text() : ": malformed signature file");
+        return false;
+    }
+    signature = std::string(text, static_cast<std::size_t>(got));
+    return true;
+}
+
+bool validate_source(const std::string& file, const InstallOptions& options, Source& source,
                      const InstallLog& log, std::string& error) {
     ErrorText text;
-    const LoadStatus status = view.open(file.c_str(), options.cell_hash.value_or(0), text, hash_check_of(options),
-                                        ShardPolicy::kRequireComplete);
+    if (!options.public_key_path.empty() && !source.key.load(options.public_key_path.c_str(), text)) {
+        error = std::string("--public-key: ") + text.c_str();
+        return false;
+    }
+    const LoadStatus status = source.view.open(file.c_str(), options.cell_hash.value_or(0), text,
+                                               hash_check_of(options), ShardPolicy::kRequireComplete,
+                                               source.authenticator());
     if (status != LoadStatus::kOk) {
         error = std::string("refusing to flash: ") + text.c_str() + " [" + load_status_name(status) + "]";
         return false;
     }
+    if (!read_signature_file(file + kSignatureSuffix, source.signature, error)) return false;
+    const TableView& view = source.view;
     const table::TableHeader& h = view.header();
+    const char* signature_note = source.authenticator() != nullptr ? ", signature verified"
+                                 : source.signature                ? ", signed (signature not checked)"
+                                                                   : ", unsigned";
     log("validated " + file + ": " + std::to_string(view.size()) + " bytes, cell hash " +
                   hex64(h.cell_hash) + (options.cell_hash ? " (matches --cell-hash)" : " (not checked)") + ", " +
                   std::to_string(view.trajectory_count()) + " trajectories, " + std::to_string(view.tunnel_count()) +
                   " tunnels, built by \"" + std::string(h.tool_version, strnlen(h.tool_version, sizeof h.tool_version)) +
-                  "\"");
+                  "\"" + signature_note);
     return true;
 }
 
@@ -189,9 +230,9 @@ int run_command(const std::vector<std::string>& args, const std::string& stdin_p
 
 std::string quote(const std::string& s) { return "'" + s + "'"; }  // callers allow no quote chars
 
-// The remote half of install_remote. Arguments: DIR CKSUM SIZE UPLOAD.
+// The remote half of install_remote. Arguments: DIR CKSUM SIZE UPLOAD SIGNATURE_UPLOAD (or -).
 constexpr const char* kRemoteScript = R"SH(set -eu
-dir=$1; want_sum=$2; want_size=$3; upload=$4
+dir=$1; want_sum=$2; want_size=$3; upload=$4; signature=$5
 cd "$dir"
 matches() { set -- $(cksum < "$1"); [ "$1" = "$want_sum" ] && [ "$2" = "$want_size" ]; }
 sync_path() { sync "$1" 2>/dev/null || sync; }
@@ -204,6 +245,7 @@ if [ -z "$slot" ]; then
   if [ -f slot-a.parry ]; then slot=b; else slot=a; fi
   echo "remote: $dir/active missing or garbage; installing into slot $slot"
 fi
+if [ "$signature" = - ]; then rm -f "slot-$slot.parry.sig"; else mv -f "$signature" "slot-$slot.parry.sig"; fi
 mv -f "$upload" "slot-$slot.parry.tmp"
 sync_path "slot-$slot.parry.tmp"
 mv -f "slot-$slot.parry.tmp" "slot-$slot.parry"
@@ -261,7 +303,7 @@ bool split_remote_target(const std::string& target, std::string& host, std::stri
 
 bool install_local(const std::string& file, const std::string& dir, const InstallOptions& options,
                    const InstallLog& log, std::string& error) {
-    TableView source;
+    Source source;
     if (!validate_source(file, options, source, log, error)) return false;
     if (!make_directories(dir, log, error)) return false;
 
@@ -271,7 +313,8 @@ bool install_local(const std::string& file, const std::string& dir, const Instal
         TableView current;
         ErrorText note;
         const LoadStatus status =
-            open_active_slot(dir.c_str(), options.cell_hash.value_or(0), current, note, &in_use, hash_check_of(options));
+            open_active_slot(dir.c_str(), options.cell_hash.value_or(0), current, note, &in_use, hash_check_of(options),
+                             source.authenticator());
         if (status == LoadStatus::kOk) {
             log(std::string("slot ") + in_use + " holds the table in use" +
                           (note.empty() ? "" : std::string(" (") + note.c_str() + ")"));
@@ -284,9 +327,29 @@ bool install_local(const std::string& file, const std::string& dir, const Instal
     const std::string slot_tmp = slot_path + ".tmp";
     const std::string active_path = dir + "/active";
     const std::string active_tmp = active_path + ".tmp";
+    const std::string signature_path = slot_path + kSignatureSuffix;
+    const std::string signature_tmp = signature_path + ".tmp";
+
+    // 0: the slot's signature first (the slot is not in use, so a crash between this and the
+    // table's rename leaves a mismatched pair only in a slot that is refused when signatures are
+    // required and ignored when not): the new one, or none, so a stale one never stays behind.
+    if (source.signature) {
+        const auto* bytes = reinterpret_cast<const unsigned char*>(source.signature->data());
+        if (!write_file_synced(signature_tmp, bytes, source.signature->size(), options, WriteHooks::kNone, error) ||
+            !rename_file(signature_tmp, signature_path, error)) {
+            return false;
+        }
+        log("wrote " + signature_path + " (via " + signature_tmp + ", fsynced, renamed)");
+    } else if (::unlink(signature_path.c_str()) == 0) {
+        log("removed " + signature_path + " (the new table is unsigned)");
+    } else if (errno != ENOENT) {
+        error = signature_path + ": cannot remove the old signature: " + errno_text();
+        return false;
+    }
 
     // 1-3: the new table under a temporary name, durable before it gets its real name.
-    if (!write_file_synced(slot_tmp, source.data(), source.size(), options, true, error)) return false;
+    const TableView& table = source.view;
+    if (!write_file_synced(slot_tmp, table.data(), table.size(), options, WriteHooks::kSlot, error)) return false;
     // 4: atomic replace: slot-X.parry is the old file or the complete new one, never a mix.
     if (!rename_file(slot_tmp, slot_path, error)) return false;
     maybe_crash(options, FlashStep::kAfterSlotRename);
@@ -295,27 +358,37 @@ bool install_local(const std::string& file, const std::string& dir, const Instal
     maybe_crash(options, FlashStep::kAfterDirFsync);
     log("wrote " + slot_path + " (via " + slot_tmp + ", fsynced, renamed, directory fsynced)");
 
-    // 6: read back what the disk holds, validate it like the controller will, compare bytes.
+    // 6: read back what the disk holds, validate (and authenticate) it like the controller will,
+    // compare bytes, the signature's too.
     {
         TableView installed;
         ErrorText text;
         const LoadStatus status = installed.open(slot_path.c_str(), options.cell_hash.value_or(0), text,
-                                                 hash_check_of(options), ShardPolicy::kRequireComplete);
+                                                 hash_check_of(options), ShardPolicy::kRequireComplete,
+                                                 source.authenticator());
         if (status != LoadStatus::kOk) {
             error = std::string("installed copy fails validation, active left unchanged: ") + text.c_str();
             return false;
         }
-        if (installed.size() != source.size() || std::memcmp(installed.data(), source.data(), source.size()) != 0) {
+        if (installed.size() != table.size() || std::memcmp(installed.data(), table.data(), table.size()) != 0) {
             error = slot_path + ": installed copy differs from " + file + ", active left unchanged";
+            return false;
+        }
+        std::optional<std::string> installed_signature;
+        if (!read_signature_file(signature_path, installed_signature, error)) return false;
+        if (installed_signature != source.signature) {
+            error = signature_path + ": installed signature differs from " + file + kSignatureSuffix +
+                    ", active left unchanged";
             return false;
         }
     }
     maybe_crash(options, FlashStep::kAfterVerify);
-    log("verified " + slot_path + " (re-opened, validated, byte-identical to " + file + ")");
+    log("verified " + slot_path + " (re-opened, validated" +
+        (source.authenticator() != nullptr ? ", signature verified" : "") + ", byte-identical to " + file + ")");
 
     // 7-10: flip `active` the same way: temp file, fsync, atomic rename, directory fsync.
     const unsigned char text[2] = {static_cast<unsigned char>(slot), '\n'};
-    if (!write_file_synced(active_tmp, text, sizeof text, options, false, error)) return false;
+    if (!write_file_synced(active_tmp, text, sizeof text, options, WriteHooks::kActive, error)) return false;
     if (!rename_file(active_tmp, active_path, error)) return false;
     maybe_crash(options, FlashStep::kAfterActiveRename);
     if (!fsync_dir(dir, error)) return false;
@@ -341,9 +414,10 @@ bool install_remote(const std::string& file, const std::string& host, const std:
         error = "PARRY_FLASH_CRASH_AFTER is only supported for local installs";
         return false;
     }
-    TableView source;
+    Source source;
     if (!validate_source(file, options, source, log, error)) return false;
-    const std::uint32_t sum = posix_cksum(source.data(), source.size());
+    const TableView& table = source.view;
+    const std::uint32_t sum = posix_cksum(table.data(), table.size());
     const std::string upload = ".parry-flash-upload." + std::to_string(::getpid()) + ".tmp";
 
     // The script goes to ssh's stdin from a local temporary file.
@@ -380,8 +454,20 @@ bool install_remote(const std::string& file, const std::string& host, const std:
         return false;
     }
     log("copied " + file + " to " + host + ":" + remote_upload + " (cksum " + std::to_string(sum) + ")");
+    std::string signature_upload = "-";
+    if (source.signature) {
+        signature_upload = upload + kSignatureSuffix;
+        const std::string signature_file = file + kSignatureSuffix;
+        if (int rc = run_command({"scp", "-q", "-B", signature_file, host + ":" + dir + "/" + signature_upload}, "");
+            rc != 0) {
+            error = signature_file + " -> " + host + ":" + dir + "/" + signature_upload + ": scp failed (exit " +
+                    std::to_string(rc) + ")";
+            return false;
+        }
+        log("copied " + signature_file + " to " + host + ":" + dir + "/" + signature_upload);
+    }
     const std::string command = "sh -s -- " + quote(dir) + " " + std::to_string(sum) + " " +
-                                std::to_string(source.size()) + " " + quote(upload);
+                                std::to_string(table.size()) + " " + quote(upload) + " " + quote(signature_upload);
     if (int rc = run_command(with(ssh, command), script_path); rc != 0) {
         error = host + ":" + dir + ": remote install script failed (exit " + std::to_string(rc) +
                 "); the slot in use was not touched";

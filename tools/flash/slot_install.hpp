@@ -36,6 +36,10 @@ using InstallLog = std::function<void(const std::string&)>;
 
 struct InstallOptions {
     std::optional<std::uint64_t> cell_hash;  // check the table's cell hash when given
+    // The box's Ed25519 public key (PEM, include/parry/table_signature.hpp): when given, FILE
+    // must carry a signature FILE.sig that verifies, or nothing is written. Either way a
+    // FILE.sig next to FILE is installed with it as slot-X.parry.sig.
+    std::string public_key_path;
     std::optional<FlashStep> crash_after;    // TEST ONLY, see FlashStep
 };
 
@@ -43,8 +47,9 @@ struct InstallOptions {
 [[nodiscard]] bool install_local(const std::string& file, const std::string& dir, const InstallOptions& options,
                                  const InstallLog& log, std::string& error);
 
-// Copies `file` to HOST:DIR/.parry-flash-upload.<pid>.tmp with scp, then runs the same atomic
-// steps remotely with a small sh script fed to `ssh HOST sh -s`: check the upload's cksum,
+// Copies `file` (and `file`.sig if there is one) to HOST:DIR/.parry-flash-upload.<pid>.tmp with
+// scp, then runs the same atomic steps remotely with a small sh script fed to `ssh HOST sh -s`:
+// check the upload's cksum, move the signature to slot-X.parry.sig (or remove a stale one),
 // pick the slot `active` does not name (slot b if `active` is unusable and slot-a.parry
 // exists, else a), rename into slot-X.parry.tmp, sync, rename to slot-X.parry, sync the
 // directory, re-check the cksum, write active.tmp, sync, rename to active, sync. The remote

@@ -5,6 +5,8 @@
 //   parry-table inspect FILE [--png OUT] [--cell CELL.toml]
 //   parry-table query FILE --p0 X,Y,Z --v0 VX,VY,VZ [--frame base|world] [--cell CELL.toml]
 //   parry-table sample FILE [--throws N] [--seed S] [--distance MIN,MAX]
+//   parry-table keygen --out DIR
+//   parry-table sign FILE --key PRIVATE.pem
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +27,7 @@
 #include "table/table_coverage.hpp"
 #include "table/sample_throws.hpp"
 #include "table/table_file.hpp"
+#include "table/table_signing.hpp"
 
 namespace {
 
@@ -38,7 +41,9 @@ int usage(const char* problem) {
                  "  parry-table merge -o OUT PART...\n"
                  "  parry-table inspect FILE [--png OUT] [--cell CELL.toml]\n"
                  "  parry-table query FILE --p0 X,Y,Z --v0 VX,VY,VZ [--frame base|world] [--cell CELL.toml]\n"
-                 "  parry-table sample FILE [--throws N] [--seed S] [--distance MIN,MAX]\n");
+                 "  parry-table sample FILE [--throws N] [--seed S] [--distance MIN,MAX]\n"
+                 "  parry-table keygen --out DIR      (Ed25519 pair: DIR/table-signing.key.pem, .pub.pem)\n"
+                 "  parry-table sign FILE --key PRIVATE.pem   (writes FILE.sig)\n");
     return 2;
 }
 
@@ -189,6 +194,35 @@ int command_merge(const Args& args) {
         return 1;
     }
     std::printf("merged %zu parts into %s (%zu tunnels)\n", parts.size(), out_path->c_str(), merged.tunnel_count());
+    return 0;
+}
+
+int command_keygen(const Args& args) {
+    const auto dir = args.get("--out");
+    if (!dir || !args.positional.empty()) return usage("keygen needs --out DIR and nothing else");
+    std::string private_path;
+    std::string public_path;
+    std::string error;
+    if (!parry::generate_signing_keys(*dir, private_path, public_path, error)) {
+        std::fprintf(stderr, "parry-table: keygen: %s\n", error.c_str());
+        return 1;
+    }
+    std::printf("private key %s (mode 0600: keep it on the build host)\npublic key %s (for the box: [table] "
+                "public_key)\n",
+                private_path.c_str(), public_path.c_str());
+    return 0;
+}
+
+int command_sign(const Args& args) {
+    const auto key = args.get("--key");
+    if (!key || args.positional.size() != 1) return usage("sign needs one FILE and --key PRIVATE.pem");
+    std::string signature_path;
+    std::string error;
+    if (!parry::sign_table_file(args.positional[0], *key, signature_path, error)) {
+        std::fprintf(stderr, "parry-table: sign: %s\n", error.c_str());
+        return 1;
+    }
+    std::printf("signed %s: %s\n", args.positional[0].c_str(), signature_path.c_str());
     return 0;
 }
 
@@ -410,6 +444,8 @@ int main(int argc, char** argv) {
     else if (command == "inspect") known = {"--png", "--cell"};
     else if (command == "query") known = {"--p0", "--v0", "--frame", "--cell"};
     else if (command == "sample") known = {"--throws", "--seed", "--distance"};
+    else if (command == "keygen") known = {"--out"};
+    else if (command == "sign") known = {"--key"};
     else if (command == "--help" || command == "-h") {
         usage(nullptr);
         return 0;
@@ -420,5 +456,7 @@ int main(int argc, char** argv) {
     if (command == "merge") return command_merge(args);
     if (command == "inspect") return command_inspect(args);
     if (command == "sample") return command_sample(args);
+    if (command == "keygen") return command_keygen(args);
+    if (command == "sign") return command_sign(args);
     return command_query(args);
 }

@@ -306,12 +306,7 @@ bool encode_table(const TableContent& content, std::vector<unsigned char>& bytes
     return true;
 }
 
-bool write_table(const TableContent& content, const std::string& path, std::string& error) {
-    std::vector<unsigned char> bytes;
-    if (!encode_table(content, bytes, error)) {
-        error = path + ": " + error;
-        return false;
-    }
+bool write_file_atomically(const std::string& path, const unsigned char* data, std::size_t size, std::string& error) {
     std::string temp = path + ".tmp.XXXXXX";
     const int fd = ::mkstemp(temp.data());
     if (fd < 0) {
@@ -326,8 +321,8 @@ bool write_table(const TableContent& content, const std::string& path, std::stri
     };
     if (::fchmod(fd, 0644) != 0) return fail(temp + ": fchmod: " + errno_text());
     std::size_t done = 0;
-    while (done < bytes.size()) {
-        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    while (done < size) {
+        const ssize_t n = ::write(fd, data + done, size - done);
         if (n < 0 && errno == EINTR) continue;
         if (n <= 0) return fail(temp + ": write: " + errno_text());
         done += static_cast<std::size_t>(n);
@@ -344,6 +339,15 @@ bool write_table(const TableContent& content, const std::string& path, std::stri
         return false;
     }
     return fsync_directory_of(path, error);
+}
+
+bool write_table(const TableContent& content, const std::string& path, std::string& error) {
+    std::vector<unsigned char> bytes;
+    if (!encode_table(content, bytes, error)) {
+        error = path + ": " + error;
+        return false;
+    }
+    return write_file_atomically(path, bytes.data(), bytes.size(), error);
 }
 
 bool read_table(const std::string& path, TableContent& content, std::string& error,

@@ -69,6 +69,9 @@ struct TableContent {
 // fsyncs the directory.
 [[nodiscard]] bool encode_table(const TableContent& content, std::vector<unsigned char>& bytes, std::string& error);
 [[nodiscard]] bool write_table(const TableContent& content, const std::string& path, std::string& error);
+// `size` bytes to `path`, mode 0644, the same way: temporary file, fsync, rename, directory fsync.
+[[nodiscard]] bool write_file_atomically(const std::string& path, const unsigned char* data, std::size_t size,
+                                         std::string& error);
 
 // File -> content, through TableView (every check of table_loader.hpp). The cell hash is
 // checked only when `expected_cell_hash` is given (inspect/merge pass nullopt); shard files are

@@ -3,7 +3,7 @@
 #   check      DESC COMMAND...   counts a passing check, or prints parryd's log and exits 1
 #   wait_for   SECONDS COMMAND... polls every 50 ms until COMMAND succeeds
 #   ctl        parryctl on $ctl_sock (default $work/ctl.sock)
-#   state_is STATE, status_value KEY
+#   state_is STATE, status_value KEY, table_checks_at_least N (the logger's table re-verifications)
 #   tiny_cell [REALTIME_KEYS [EXTRA_TOML]]
 #              writes $work/cell.toml (the tiny test cell, absolute URDF, [egm] on a free port,
 #              [realtime] with REALTIME_KEYS — by default a full 4 ms cycle_budget, as a shared VM
@@ -44,6 +44,7 @@ wait_for() {
 ctl() { "$build/parryctl" --socket "$ctl_sock" "$@"; }
 state_is() { ctl status | grep -q "^state $1"; }
 status_value() { ctl status | awk -v k="$1" '$1 == k { print $2 }'; }
+table_checks_at_least() { test "$(status_value table-checks)" -ge "$1"; }
 free_port() {
     python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])' 2>/dev/null ||
         echo $(( 20000 + $$ % 20000 ))
