@@ -151,10 +151,13 @@ for bad in "$work/unsigned.parry" "$work/forged.parry" "$work/other-key.parry"; 
     check "flash: $(basename "$bad") left the slots untouched" cmp -s "$work/before.txt" "$work/after.txt"
 done
 check "flash: parryd still boots slot a" slots_boot a
-# Without --public-key parry-flash installs an unsigned table (and removes slot b's stale
-# signature, there is none here); a box that requires signatures falls back past it.
-"$build/parry-flash" "$work/unsigned.parry" --to "$work/box" >/dev/null
-check "flash: no signature file is left for the unsigned slot" test ! -e "$work/box/slot-b.parry.sig"
-check "boot: the unsigned active slot b is refused, slot a is used" slots_boot a
-check "boot: the fallback says why" grep -q 'fell back to slot a.*slot-b.parry: unsigned' "$work/check.log"
+check "flash: the signed table again goes to slot b" flash "$table"
+check "flash: parryd boots slot b, signature ok" slots_boot b
+# Without --public-key parry-flash installs an unsigned table into slot a and removes the
+# signature slot a's previous table had; a box that requires signatures falls back past it.
+check "flash: slot a has a signature before" test -f "$work/box/slot-a.parry.sig"
+"$build/parry-flash" "$work/unsigned.parry" --to "$work/box" >"$work/flash.log"
+check "flash: the unsigned table's slot keeps no stale signature" test ! -e "$work/box/slot-a.parry.sig"
+check "boot: the unsigned active slot a is refused, slot b is used" slots_boot b
+check "boot: the fallback says why" grep -q 'fell back to slot b.*slot-a.parry: unsigned' "$work/check.log"
 echo "$pass checks passed"

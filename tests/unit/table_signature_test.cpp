@@ -187,6 +187,7 @@ TEST_F(TableSignature, OneFlippedByteAnywhereInTheTableFails) {
         EXPECT_FALSE(key_.verify(changed.data(), changed.size(), signature)) << "byte " << at;
     }
     // A forged table whose CRCs were recomputed passes every loader check but the signature.
+    int forged_past_the_loader = 0;
     for (int trial = 0; trial < 20; ++trial) {
         Bytes forged = bytes_;
         const std::size_t at = std::uniform_int_distribution<std::size_t>(sizeof(table::TableHeader) + 16,
@@ -197,9 +198,11 @@ TEST_F(TableSignature, OneFlippedByteAnywhereInTheTableFails) {
         TableView plain;
         const LoadStatus unauthenticated = plain.open(table_.c_str(), kCellA, text_);
         if (unauthenticated != LoadStatus::kOk) continue;  // the flip broke a semantic check instead
+        ++forged_past_the_loader;
         EXPECT_EQ(open(table_), LoadStatus::kBadSignature) << "byte " << at << ": " << message();
         EXPECT_NE(message().find("does not verify"), std::string::npos) << message();
     }
+    EXPECT_GE(forged_past_the_loader, 10);
     // The untouched table still loads.
     write_bytes(table_, bytes_);
     EXPECT_EQ(open(table_), LoadStatus::kOk) << message();
