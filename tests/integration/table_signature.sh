@@ -9,7 +9,7 @@
 #   * a missing, garbage, private or RSA key file refuses the start as a config error;
 #   * parry-flash --public-key installs a signed table with its signature, refuses an unsigned or
 #     forged one and leaves the active slot as it was; parryd boots the slots, falling back past
-#     an unsigned slot.
+#     an unsigned slot; the same through --to HOST:DIR (stand-ins for ssh and scp).
 # Without [table] public_key an unsigned table loads as before.
 # Usage: tests/integration/table_signature.sh BUILD_DIR
 build=${1:-build}
@@ -160,4 +160,26 @@ check "flash: slot a has a signature before" test -f "$work/box/slot-a.parry.sig
 check "flash: the unsigned table's slot keeps no stale signature" test ! -e "$work/box/slot-a.parry.sig"
 check "boot: the unsigned active slot a is refused, slot b is used" slots_boot b
 check "boot: the fallback says why" grep -q 'fell back to slot b.*slot-a.parry: unsigned' "$work/check.log"
+# --to HOST:DIR, through stand-ins for ssh and scp that run the "remote" side locally: the
+# signature travels with the table, and an unsigned table removes the slot's old one.
+mkdir "$work/fakebin"
+printf '%s\n' '#!/bin/sh' 'while [ $# -gt 0 ]; do case "$1" in -o) shift 2 ;; -*) shift ;; *) break ;; esac; done' \
+    'shift' 'exec sh -c "$*"' >"$work/fakebin/ssh"
+printf '%s\n' '#!/bin/sh' 'while [ $# -gt 0 ]; do case "$1" in -*) shift ;; *) break ;; esac; done' \
+    'exec cp "$1" "${2#*:}"' >"$work/fakebin/scp"
+chmod +x "$work/fakebin/ssh" "$work/fakebin/scp"
+remote_flash() {  # TABLE [--public-key FILE]
+    table_arg=$1
+    shift
+    PATH="$work/fakebin:$PATH" "$build/parry-flash" "$table_arg" --to "fakehost:$work/rbox" "$@" >"$work/flash.log" 2>&1
+}
+public="$work/keys/table-signing.pub.pem"
+check "remote: a signed table is installed" remote_flash "$table" --public-key "$public"
+check "remote: its signature is installed with it" cmp -s "$table.sig" "$work/rbox/slot-a.parry.sig"
+check "remote: an unsigned table is refused with --public-key" sh -c "! PATH='$work/fakebin:$PATH' '$build/parry-flash' '$work/unsigned.parry' --to 'fakehost:$work/rbox' --public-key '$public' 2>/dev/null"
+check "remote: the signed table again goes to slot b" remote_flash "$table"
+check "remote: parryd boots slot b, signature ok" sh -c "'$build/parryd' --cell '$work/cell.toml' --slots '$work/rbox' --check 2>&1 | grep -q 'table ok (slot b)'"
+check "remote: an unsigned table goes to slot a" remote_flash "$work/unsigned.parry"
+check "remote: and slot a's old signature is gone" test ! -e "$work/rbox/slot-a.parry.sig"
+check "remote: nothing else left behind" test "$(ls "$work/rbox" | tr '\n' ' ')" = "active slot-a.parry slot-b.parry slot-b.parry.sig "
 echo "$pass checks passed"

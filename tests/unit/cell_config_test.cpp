@@ -1773,6 +1773,47 @@ TEST(CellHash, BoardFilesHashWithTheirUrdf) {
     EXPECT_EQ(cell_hash(sim, scratch, size), hs);
 }
 
+TEST(CellConfigLoad, TablePublicKeyIsOptionalResolvedAndNotHashed) {
+    const auto bytes = urdf_bytes();
+    TempDir a;
+    const Loaded base = load_doc(a, base_doc());
+    ASSERT_EQ(base.status, ConfigStatus::kOk) << base.message;
+    EXPECT_STREQ(base.cell.table_signing.public_key_path, "");  // none: tables need no signature
+    const auto with_table = [](const std::string& key, const std::string& value) {
+        Doc doc = base_doc();
+        doc.sections.push_back({"[table]", {{key, value}}});
+        return doc;
+    };
+    {  // relative to the cell's folder, like [camera] hand_eye; a signing key never changes the hash
+        TempDir dir;
+        const Loaded r = load_doc(dir, with_table("public_key", "\"keys/box.pub.pem\""));
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+        EXPECT_EQ(std::string(r.cell.table_signing.public_key_path), dir.file("keys/box.pub.pem"));
+        EXPECT_EQ(cell_hash(r.cell, bytes.data(), bytes.size()), cell_hash(base.cell, bytes.data(), bytes.size()));
+    }
+    {
+        TempDir dir;
+        const Loaded r = load_doc(dir, with_table("public_key", "\"/etc/parry/table.pub.pem\""));
+        ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+        EXPECT_STREQ(r.cell.table_signing.public_key_path, "/etc/parry/table.pub.pem");
+    }
+    struct Case {
+        const char* key;
+        const char* value;
+        ConfigStatus status;
+        const char* named;
+    };
+    const Case cases[] = {
+        {"public_key", "\"\"", ConfigStatus::kOutOfRange, "table.public_key is empty"},
+        {"public_key", "5", ConfigStatus::kWrongType, "table.public_key"},
+        {"private_key", "\"k.pem\"", ConfigStatus::kUnknownKey, "unknown key table.private_key"},
+    };
+    for (const Case& c : cases) {
+        TempDir dir;
+        expect_rejected(load_doc(dir, with_table(c.key, c.value)), c.status, c.named, c.named);
+    }
+}
+
 TEST(ReadSmallFile, ReadsTheWholeFileOrSaysWhyNot) {
     TempDir dir;
     write_file(dir.file("f.bin"), std::string("hello\0world", 11));
