@@ -330,7 +330,7 @@ bool install_local(const std::string& file, const std::string& dir, const Instal
     const std::string signature_path = slot_path + kSignatureSuffix;
     const std::string signature_tmp = signature_path + ".tmp";
 
-    // 0: the slot's signature first (the slot is not in use, so a crash between this and the
+    // 1b: the slot's signature first (the slot is not in use, so a crash between this and the
     // table's rename leaves a mismatched pair only in a slot that is refused when signatures are
     // required and ignored when not): the new one, or none, so a stale one never stays behind.
     if (source.signature) {
