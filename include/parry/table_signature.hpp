@@ -157,8 +157,8 @@ public:
         BIO_free(bio);
         char reason[128];
         if (key == nullptr) {
-            error.set("%s: not a PEM public key (%s)", path,
-                      detail::openssl_reason(reason, sizeof reason, "no BEGIN PUBLIC KEY block"));
+            error.set("%s: not a PEM public key (expected a BEGIN PUBLIC KEY block; OpenSSL: %s)", path,
+                      detail::openssl_reason(reason, sizeof reason, "no key found"));
             return false;
         }
         if (EVP_PKEY_get_base_id(key) != EVP_PKEY_ED25519) {
@@ -200,9 +200,9 @@ public:
         char text[kSignatureFileBytes + 1];
         const long got = detail::read_small_file(sig_path, text, sizeof text);
         if (got < 0 && errno == ENOENT) {
-            error.set("%s: unsigned: no signature file %s, and the cell's [table] public_key requires one "
+            error.set("%s: unsigned: no signature file %s, and tables must be signed with the key %s "
                       "(parry-table sign)",
-                      path, sig_path);
+                      path, sig_path, path_);
             return LoadStatus::kUnsigned;
         }
         if (got < 0) {
