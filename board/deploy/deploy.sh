@@ -10,10 +10,13 @@
 #   the cell's URDF                             -> /etc/parry/robots/NAME.urdf                0644
 #       (the installed cell.toml's `urdf =` is rewritten to "robots/NAME.urdf": relative paths
 #        are relative to the cell file's folder, so the installed cell loads where it lands)
+#   the files the cell names in calibration =, hand_eye =, public_key =
+#                                               -> /etc/parry/NAME (keys rewritten to NAME)   0644
 #   board/deploy/parryd.service                 -> /etc/systemd/system/                       0644
 #   rt-tune.sh, can-up.sh, board/check-rt.sh    -> /usr/local/lib/parry/                      0755
-#   FILE, through parry-flash                   -> /var/lib/parry/slots (the unit's --slots):
-#       A/B slots, the table in use stays as the fallback
+#   FILE (and FILE.sig), through parry-flash    -> /var/lib/parry/slots (the unit's --slots):
+#       A/B slots, the table in use stays as the fallback; with public_key = in the cell,
+#       parry-flash --public-key refuses a table whose signature does not verify
 #
 # --destdir DIR: everything under DIR, owned by whoever runs this (no root needed). The system
 #   user "parry" is NOT created (only a note is printed) and systemctl is not run.
@@ -98,6 +101,24 @@ case "$urdf_rel" in /*) urdf_src=$urdf_rel ;; *) urdf_src=$cell_dir/$urdf_rel ;;
 [ -f "$urdf_src" ] || die "$cell: its URDF $urdf_src does not exist"
 urdf_name=$(basename "$urdf_src")
 urdf_dest=$etc_dir/robots/$urdf_name
+# The other files a cell names (camera calibration, hand-eye calibration, the table signing
+# public key) go next to the installed cell, their keys rewritten to the bare file name.
+cell_files=""   # "key:source" pairs
+flash_key=""
+cell_file_names=""
+for key in calibration hand_eye public_key; do
+    value=$(sed -n "s/^[[:space:]]*$key[[:space:]]*=[[:space:]]*\"\([^\"]*\)\".*/\1/p" "$cell")
+    [ -n "$value" ] || continue
+    [ "$(echo "$value" | wc -l)" -eq 1 ] || die "$cell: more than one '$key =' line"
+    case "$value" in /*) src=$value ;; *) src=$cell_dir/$value ;; esac
+    [ -f "$src" ] || die "$cell: its $key file $src does not exist"
+    name=$(basename "$src")
+    case " $cell_file_names " in *" $name "*) die "$cell: two files named $name: rename one" ;; esac
+    cell_files="$cell_files $key:$src"
+    cell_file_names="$cell_file_names $name"
+    # A cell that wants signed tables gets none flashed that would not verify on the box.
+    [ "$key" = public_key ] && flash_key="--public-key $src"
+done
 
 bins=""
 for b in parryd parryctl parry-flash; do
@@ -136,13 +157,21 @@ stage_into() {  # ROOT
     done
     run install -m 0644 "$unit" "$root$unit_dir/parryd.service"
     run install -m 0644 "$urdf_src" "$root$urdf_dest"
+    rewrite="s#^\([[:space:]]*urdf[[:space:]]*=[[:space:]]*\)\"[^\"]*\"#\1\"robots/$urdf_name\"#"
+    for pair in $cell_files; do
+        key=${pair%%:*}
+        src=${pair#*:}
+        run install -m 0644 "$src" "$root$etc_dir/$(basename "$src")"
+        rewrite="$rewrite;s#^\([[:space:]]*$key[[:space:]]*=[[:space:]]*\)\"[^\"]*\"#\1\"$(basename "$src")\"#"
+    done
     # The cell with its URDF path pointing at the copy next to it (the hash covers the URDF's
-    # bytes, not its path, so the table still belongs to the installed cell).
+    # bytes, not its path, so the table still belongs to the installed cell), and the same for
+    # the other files it names.
     if [ "$dry_run" -eq 1 ]; then
-        say "would write $root$cell_dest: $cell with urdf = \"robots/$urdf_name\" (was \"$urdf_rel\")"
+        say "would write $root$cell_dest: $cell with urdf = \"robots/$urdf_name\" (was \"$urdf_rel\")${cell_file_names:+ and$cell_file_names next to it}"
     else
         tmp=$root$cell_dest.tmp.$$
-        sed "s#^\([[:space:]]*urdf[[:space:]]*=[[:space:]]*\)\"[^\"]*\"#\1\"robots/$urdf_name\"#" "$cell" >"$tmp"
+        sed "$rewrite" "$cell" >"$tmp"
         chmod 0644 "$tmp"
         mv -f "$tmp" "$root$cell_dest"
         say "wrote $root$cell_dest (urdf = \"robots/$urdf_name\", was \"$urdf_rel\")"
@@ -159,7 +188,7 @@ if [ -n "$destdir" ]; then
             "on the box: useradd --system --user-group --no-create-home --home-dir /var/lib/parry --shell /usr/sbin/nologin parry"
         # The installed cell must load and the table must belong to it, before any slot changes.
         run "$build/parryd" --cell "$destdir$cell_dest" --table "$table" --check
-        run "$build/parry-flash" "$table" --to "$destdir$slots_dest"
+        run "$build/parry-flash" "$table" $flash_key --to "$destdir$slots_dest"
         say "note: DESTDIR mode: systemctl is not run (on the box: systemctl daemon-reload && systemctl enable --now parryd)"
         say "done: $destdir"
     fi
@@ -200,7 +229,7 @@ install_all 0755 $bin_dir $bins
 install_all 0755 $lib_dir $(for s in $scripts; do basename "$s"; done | tr '\n' ' ')
 install_all 0644 $unit_dir parryd.service
 install_all 0644 $etc_dir/robots $urdf_name
-install_all 0644 $etc_dir $(basename "$cell_dest")
+install_all 0644 $etc_dir $(basename "$cell_dest")$cell_file_names
 if [ -n "\$root" ]; then
     say "test root \$root: would run: useradd --system --user-group --no-create-home --home-dir /var/lib/parry --shell /usr/sbin/nologin parry (if missing)"
 elif id parry >/dev/null 2>&1; then
@@ -233,6 +262,6 @@ run ssh $ssh_opts "$host" "mkdir -m 0700 $rtmp"
 run scp -q -B "$tarball" "$host:$rtmp/parry-deploy.tar"
 # -t: sudo may need to ask for a password on the box's terminal.
 run ssh -t $ssh_opts "$host" "cd $rtmp && tar -xf parry-deploy.tar && sudo sh $rtmp/remote-install.sh '$rroot' \"\$(id -un)\"; rc=\$?; rm -rf $rtmp; exit \$rc"
-run "$build/parry-flash" "$table" --to "$host:$rroot$slots_dest"
+run "$build/parry-flash" "$table" $flash_key --to "$host:$rroot$slots_dest"
 say "done: $host. parryd was not (re)started; to start it now: ssh -t $host sudo systemctl enable --now parryd" \
     "(or: sudo systemctl restart parryd if it was running)"

@@ -79,6 +79,31 @@ check "slots hold only slot-a, slot-b, active" sh -c "[ \"\$(ls '$root/var/lib/p
 table=$build/tables/tiny.parry
 check "make deploy built the cell's own table $table" test -f "$table"
 
+# A cell that names more files (a camera calibration, a table signing key) in folders of its
+# own: each lands next to the installed cell, its key rewritten, and the cell loads there; the
+# table must verify against the key before any slot changes.
+named=$work/named
+mkdir -p "$named/cam" "$named/keys"
+sed "s|^urdf = .*|urdf = \"$(pwd)/board/robots/irb1600_6_12.urdf\"|" "$cell" >"$named/cell.toml"
+printf '\n[camera]\ncalibration = "cam/zed2i.conf"\ncalibration_format = "zed-conf"\n[table]\npublic_key = "keys/table-signing.pub.pem"\n' >>"$named/cell.toml"
+cp board/sim/zed2i-sim.conf "$named/cam/zed2i.conf"
+"$build/parry-table" keygen --out "$named/keys" >/dev/null
+cp "$table" "$named/unsigned.parry"
+cp "$table" "$named/signed.parry"
+"$build/parry-table" sign "$named/signed.parry" --key "$named/keys/table-signing.key.pem" >/dev/null
+named_root=$work/named-root
+check "an unsigned table is refused for a cell with public_key, no slot written" \
+    sh -c "! sh board/deploy/deploy.sh --build '$build' --cell '$named/cell.toml' --table '$named/unsigned.parry' --destdir '$named_root' >'$work/named0.log' 2>&1 && test ! -e '$named_root/var/lib/parry/slots/active'"
+sh board/deploy/deploy.sh --build "$build" --cell "$named/cell.toml" --table "$named/signed.parry" --destdir "$named_root" >"$work/named.log" 2>&1 ||
+    { cat "$work/named.log"; exit 1; }
+check "the calibration and the public key land next to the installed cell" \
+    sh -c "cmp -s '$named/cam/zed2i.conf' '$named_root/etc/parry/zed2i.conf' && cmp -s '$named/keys/table-signing.pub.pem' '$named_root/etc/parry/table-signing.pub.pem' && test ! -e '$named_root/etc/parry/table-signing.key.pem'"
+check "their keys name the copies" \
+    sh -c "grep -q '^calibration = \"zed2i.conf\"' '$named_root/etc/parry/cell.toml' && grep -q '^public_key = \"table-signing.pub.pem\"' '$named_root/etc/parry/cell.toml'"
+check "the signature was flashed with the table" test -f "$named_root/var/lib/parry/slots/slot-a.parry.sig"
+"$build/parryd" --cell "$named_root/etc/parry/cell.toml" --slots "$named_root/var/lib/parry/slots" --check >"$work/named-boot.log" 2>&1 || true
+check "parryd --check on that installed cell: the signed table is ok (slot a)" grep -q 'table ok (slot a)' "$work/named-boot.log"
+
 # --dry-run changes nothing.
 tree "$root" >"$work/tree-before-dry"
 ls -l "$root/var/lib/parry/slots" >"$work/slots-before-dry"
