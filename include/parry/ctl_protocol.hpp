@@ -13,7 +13,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 3;
+inline constexpr std::uint32_t kVersion = 4;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -100,6 +100,14 @@ struct Response {
     std::uint64_t can_lost = 0;             // PARRY_COMMAND frames missing by the counter
     std::uint64_t can_sent = 0;
     std::uint64_t can_send_errors = 0;
+    // camera frames (perception thread) and the ones kept from the fit
+    std::uint64_t camera_frames = 0;
+    std::uint64_t camera_frames_dropped = 0;  // sequence numbers skipped
+    std::uint64_t camera_frames_frozen = 0;   // the same image again: not fed to the fit
+    std::uint64_t camera_frames_stale = 0;    // timestamp went backwards: rejected
+    std::uint64_t camera_frames_off_clock = 0;  // capture time ahead of parryd's clock or > 0.5 s old: rejected
+    std::uint64_t camera_time_jumps = 0;      // timestamps jumped forward: track reset
+    std::uint64_t camera_clock_steps = 0;     // timestamps stepped back for good: new time base, track reset
     // stats
     std::int32_t timing_count = 0;
     std::int32_t reserved2 = 0;

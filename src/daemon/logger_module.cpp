@@ -255,6 +255,13 @@ void LoggerModule::serve_ctl() {
         response.can_lost = shared_.can.lost.load(r);
         response.can_sent = shared_.can.sent.load(r);
         response.can_send_errors = shared_.can.send_errors.load(r);
+        response.camera_frames = shared_.camera_frames.load(r);
+        response.camera_frames_dropped = shared_.camera_dropped.load(r);
+        response.camera_frames_frozen = shared_.camera_frozen.load(r);
+        response.camera_frames_stale = shared_.camera_stale.load(r);
+        response.camera_frames_off_clock = shared_.camera_off_clock.load(r);
+        response.camera_time_jumps = shared_.camera_jumps.load(r);
+        response.camera_clock_steps = shared_.camera_clock_steps.load(r);
         shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
         shared_.egm_interval.summarize("egm-interval", response.timings[1]);
         shared_.cycle_work.summarize("cycle-work", response.timings[2]);

@@ -11,6 +11,20 @@ namespace {
 constexpr double kFrameWait = 0.02;  // s, one next() at most: Run() returns to check `stop`
 constexpr double kTrackLost = 0.1;   // s without a detection and the track is dropped
 std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
+unsigned long long ull(std::uint64_t v) { return static_cast<unsigned long long>(v); }
+// A recording, and a lock-step simulator's frames (simulated time until parryd follows the sim
+// clock), are taken as captured now at their first frame; other sources are on parryd's clock.
+bool foreign_clock(const CameraConfig& camera) {
+    return camera.source == CameraSourceKind::kReplay || (camera.source == CameraSourceKind::kShm && camera.lockstep);
+}
+const char* rejection_reason(camera::FrameVerdict v) {
+    switch (v) {
+        case camera::FrameVerdict::kFrozen: return "same image again";
+        case camera::FrameVerdict::kStale: return "time behind its sequence";
+        case camera::FrameVerdict::kOffClock: return "capture time off parryd's clock";
+        default: return "?";
+    }
+}
 }  // namespace
 
 PerceptionModule::PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits,
@@ -27,6 +41,7 @@ bool PerceptionModule::init(char* why, std::size_t why_capacity) {
         std::snprintf(why, why_capacity, "ball detector: %s", error.c_str());
         return false;
     }
+    screen_.configure(1.0 / cell_.camera.fps, !foreign_clock(cell_.camera));
     return true;
 }
 
@@ -47,6 +62,44 @@ void PerceptionModule::lose_track(double now, const char* why) {
     const predict::InterceptPlan& plan = tracker_.plan();
     log_text(log_, LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s", why, plan.frames,
          predict::track_status_name(plan.status), plan.tunnel_ever_changed ? ", tunnel changed after the commit" : "");
+}
+
+bool PerceptionModule::screen(const StereoFrameView& frame, double now) {
+    const camera::FrameCheck c = screen_.check(frame.sequence, frame.capture_time, now, camera::frame_fingerprint(frame));
+    constexpr auto r = std::memory_order_relaxed;
+    shared_.camera_frames.fetch_add(1, r);
+    if (c.dropped > 0) {
+        shared_.camera_dropped.fetch_add(c.dropped, r);
+        log_text(log_, LogLevel::kWarning, now, "camera: %llu frames dropped before frame %llu", ull(c.dropped),
+                 ull(frame.sequence));
+    }
+    if (!c.fed()) {
+        (c.verdict == camera::FrameVerdict::kFrozen  ? shared_.camera_frozen
+         : c.verdict == camera::FrameVerdict::kStale ? shared_.camera_stale
+                                                     : shared_.camera_off_clock)
+            .fetch_add(1, r);
+        if (c.verdict != rejecting_) {
+            rejecting_ = c.verdict;
+            rejected_run_ = 0;
+            log_text(log_, LogLevel::kWarning, now, "camera: frame %llu %s (%s, %+.3f s): kept from the fit",
+                     ull(frame.sequence), camera::frame_verdict_name(c.verdict), rejection_reason(c.verdict), c.time_error);
+        }
+        ++rejected_run_;
+        return false;
+    }
+    if (rejecting_ != camera::FrameVerdict::kAccept) {
+        log_text(log_, LogLevel::kNotice, now, "camera: %llu %s frames until frame %llu", ull(rejected_run_),
+                 camera::frame_verdict_name(rejecting_), ull(frame.sequence));
+        rejecting_ = camera::FrameVerdict::kAccept;
+    }
+    if (c.resets_track()) {
+        (c.verdict == camera::FrameVerdict::kJump ? shared_.camera_jumps : shared_.camera_clock_steps).fetch_add(1, r);
+        log_text(log_, LogLevel::kWarning, now, "camera: frame %llu %s: %+.3f s off its sequence number, track reset",
+                 ull(frame.sequence), camera::frame_verdict_name(c.verdict), c.time_error);
+        lose_track(now, camera::frame_verdict_name(c.verdict));
+        clock_mapped_ = false;  // a foreign clock is mapped to now again
+    }
+    return true;
 }
 
 void PerceptionModule::Run() {
@@ -80,11 +133,12 @@ void PerceptionModule::Run() {
     }
     if (last_status_ != camera::CameraStatus::kOk) log_text(log_, LogLevel::kNotice, now, "camera: frames again");
     last_status_ = status;
-    // A recording, and a lock-step simulator's frames (simulated time until parryd follows the
-    // sim clock), are taken as captured now at their first frame.
-    const bool foreign_clock = cell_.camera.source == CameraSourceKind::kReplay ||
-                               (cell_.camera.source == CameraSourceKind::kShm && cell_.camera.lockstep);
-    if (foreign_clock && !clock_mapped_) {
+    if (!screen(frame, now)) {
+        source_->done(frame);
+        if (tracking_ && now - last_detection_ > kTrackLost) lose_track(now, "no usable frames");
+        return;
+    }
+    if (foreign_clock(cell_.camera) && !clock_mapped_) {
         clock_offset_ = now - frame.capture_time;
         clock_mapped_ = true;
     }
@@ -100,6 +154,9 @@ void PerceptionModule::Run() {
         if (tracking_ && captured - last_detection_ > kTrackLost) lose_track(detected, detect::detection_status_name(d.status));
         return;
     }
+    // Frames with a ball but further apart than the fit may bridge (a burst of drops on a
+    // source that does not time out meanwhile): the track ends, this detection starts the next.
+    if (tracking_ && captured - last_detection_ > kTrackLost) lose_track(detected, "frame gap");
     if (!tracking_) {
         tracker_.reset();
         tracking_ = true;

@@ -14,10 +14,16 @@
 // shm frames); a paced recording, and a lock-step simulator's frames, are taken as captured now
 // at their first frame (its time is mapped to the moment it is read), so T_d = received -
 // captured holds for every source.
+// Every frame passes camera::FrameScreen first (frame_screen.hpp): dropped frames are counted
+// and the track goes on with the frames there are; a frozen frame (the same image again) and a
+// frame whose timestamp went backwards never reach the fit; a forward jump, or a clock stepped
+// back for good, resets the track (a foreign clock is mapped anew). Counted in SharedStatus
+// (`parryctl status` camera-*), a log line per event (per run of frozen/stale frames).
 // No allocation after open(), no file I/O in Run(); log lines go to an SPSC ring.
 #include <cstddef>
 #include <cstdint>
 
+#include "camera/frame_screen.hpp"
 #include "camera/open_camera.hpp"
 #include "daemon/shared.hpp"
 #include "detect/ball_detector.hpp"
@@ -46,6 +52,8 @@ public:
 
 private:
     void lose_track(double now, const char* why);
+    // FrameScreen's verdict on `frame`, counted and logged; true: detect it and feed the fit.
+    [[nodiscard]] bool screen(const StereoFrameView& frame, double now);
     void hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at, double work_s);
 
     const CellConfig& cell_;
@@ -61,6 +69,9 @@ private:
     TableQuery query_;  // the fastest feasible alternative to a commit that eq. (1) may reject
     double clock_offset_ = 0.0;  // added to a frame's capture time (replay: recording -> now)
     bool clock_mapped_ = false;
+    camera::FrameScreen screen_;
+    camera::FrameVerdict rejecting_ = camera::FrameVerdict::kAccept;  // the run of rejected frames under way
+    std::uint64_t rejected_run_ = 0;
     bool tracking_ = false;
     bool handed_over_ = false;
     double last_detection_ = 0.0;

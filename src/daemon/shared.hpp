@@ -137,6 +137,9 @@ struct SharedStatus {
     // ball is tracked but not yet committed.
     std::atomic<double> perception_frame_time{-1e9};
     std::atomic<bool> ball_tracked{false};
+    // Perception's camera frames and FrameScreen's verdicts on them (src/camera/frame_screen.hpp).
+    std::atomic<std::uint64_t> camera_frames{0}, camera_dropped{0}, camera_frozen{0}, camera_stale{0};
+    std::atomic<std::uint64_t> camera_off_clock{0}, camera_jumps{0}, camera_clock_steps{0};
     // µs, the longest EgmRobot → EgmSensor latency since the CAN thread last reported it.
     std::atomic<std::uint32_t> latency_peak_us{0};
     std::atomic<bool> stop{false};

@@ -66,6 +66,13 @@ void print_status(const parry::ctl::Response& r) {
     line("can-lost", r.can_lost);
     line("can-sent", r.can_sent);
     line("can-send-errors", r.can_send_errors);
+    line("camera-frames", r.camera_frames);
+    line("camera-frames-dropped", r.camera_frames_dropped);
+    line("camera-frames-frozen", r.camera_frames_frozen);
+    line("camera-frames-stale", r.camera_frames_stale);
+    line("camera-frames-off-clock", r.camera_frames_off_clock);
+    line("camera-time-jumps", r.camera_time_jumps);
+    line("camera-clock-steps", r.camera_clock_steps);
 }
 
 void print_stats(const parry::ctl::Response& r) {

@@ -8,8 +8,10 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "parry/cell_config_toml.hpp"
+#include "sim/camera_faults.hpp"
 #include "sim/camera_recording.hpp"
 #include "sim/camera_shm_writer.hpp"
 #include "sim/stereo_camera.hpp"
@@ -19,7 +21,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: parry-sim camera [--cell FILE] [--record FILE] [--shm] [--lockstep] [--seed S] [--frames N]\n"
-    "                        [--truth FILE]\n"
+    "                        [--truth FILE] [--faults LIST] [--delay S]\n"
     "  Renders one simulated throw toward the protected object with the cell's [camera] (from the\n"
     "  launch, at [camera] fps) and writes it\n"
     "    --record FILE  as a recording (include/parry/camera_frame.hpp) the replay source plays;\n"
@@ -27,7 +29,14 @@ constexpr const char* kUsage =
     "    --lockstep     waiting for parryd to acknowledge each frame (up to 5 s each).\n"
     "  --cell FILE   default board/sim/cell.toml; --seed S (default 1) picks the throw, clutter and noise;\n"
     "  --frames N    default: until the ball reaches the protected object, at most 300;\n"
-    "  --truth FILE  CSV of every frame: sequence, capture_time, ball centre in the base frame (m).\n";
+    "  --delay S     wait S s after creating the shared memory before the first frame (a reader\n"
+    "                started meanwhile sees the throw from its launch);\n"
+    "  --truth FILE  CSV of every frame: sequence, capture_time, ball centre in the base frame (m);\n"
+    "  --faults LIST camera faults by seeded schedule (frames from 1; a dropped frame leaves a gap in\n"
+    "                the sequence numbers): drop:P, burst:K:N (frames K..K+N-1 lost), freeze:K:N (frames\n"
+    "                K+1..K+N repeat frame K's image, new timestamps), freeze-time:K:N (and its\n"
+    "                timestamp), back:K:S[:N] / fwd:K:S[:N] (frames K.. stamped S s earlier / later,\n"
+    "                N frames or, without N, for good); prints what it injected.\n";
 
 struct Throw {
     Eigen::Vector3d start;     // world, m
@@ -55,16 +64,19 @@ Throw random_throw(const CellConfig& cell, std::uint64_t seed) {
 }  // namespace
 
 int camera_command(int argc, char** argv) {
-    std::string cell_path = "board/sim/cell.toml", record, truth;
+    std::string cell_path = "board/sim/cell.toml", record, truth, faults_spec;
     bool shm = false, lockstep = false;
     std::uint64_t seed = 1;
     long frames = -1;
+    double delay = 0.0;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         const bool has_value = i + 1 < argc;
         if (arg == "--cell" && has_value) cell_path = argv[++i];
         else if (arg == "--record" && has_value) record = argv[++i];
         else if (arg == "--truth" && has_value) truth = argv[++i];
+        else if (arg == "--faults" && has_value) faults_spec = argv[++i];
+        else if (arg == "--delay" && has_value) delay = std::strtod(argv[++i], nullptr);
         else if (arg == "--seed" && has_value) seed = std::strtoull(argv[++i], nullptr, 10);
         else if (arg == "--frames" && has_value) frames = std::strtol(argv[++i], nullptr, 10);
         else if (arg == "--shm") shm = true;
@@ -81,8 +93,18 @@ int camera_command(int argc, char** argv) {
         std::fprintf(stderr, "parry-sim camera: give --record FILE and/or --shm\n%s", kUsage);
         return 2;
     }
+    if (!(delay >= 0.0 && delay <= 60.0)) {
+        std::fprintf(stderr, "parry-sim camera: --delay must be 0..60 s\n");
+        return 2;
+    }
     if (frames == 0 || frames < -1 || frames > 100000) {
         std::fprintf(stderr, "parry-sim camera: --frames must be 1..100000\n");
+        return 2;
+    }
+    CameraFaultSchedule faults;
+    std::string fault_error;
+    if (!faults_spec.empty() && !faults.parse(faults_spec, seed, fault_error)) {
+        std::fprintf(stderr, "parry-sim camera: %s\n", fault_error.c_str());
         return 2;
     }
     CellConfig cell;
@@ -134,25 +156,38 @@ int camera_command(int argc, char** argv) {
     }
     const Eigen::Isometry3d base_world = cell.robot.T_world_base().inverse();
     StereoImage image;
+    std::vector<std::uint8_t> held;  // a frozen camera's image, and its timestamp
+    double held_time = 0.0;
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     const auto start = std::chrono::steady_clock::now();
     const double start_s = std::chrono::duration<double>(start.time_since_epoch()).count();
     int status = 0;
     for (long k = 0; k < frames && status == 0; ++k) {
         const double t = static_cast<double>(k) * period;
-        camera->render({&ball, 1}, t, image);
+        camera->render({&ball, 1}, t, image);  // every frame, dropped or not: the noise stays the same
         const auto sequence = static_cast<std::uint64_t>(k + 1);
-        if (recording && !recording->write(image.bgr.data(), image.bgr.size(), sequence, t, why)) {
+        const FrameFate fate = faults.fate(sequence);
+        if (fate.hold_image) {
+            held = image.bgr;
+            held_time = t;
+        }
+        const bool frozen = fate.frozen && !held.empty();
+        const std::vector<std::uint8_t>& pixels = frozen ? held : image.bgr;
+        const double stamp = (frozen && fate.held_time ? held_time : t) + fate.time_shift;
+        if (fate.dropped) {
+            // lost: nothing published; the truth still has the frame
+        } else if (recording && !recording->write(pixels.data(), pixels.size(), sequence, stamp, why)) {
             std::fprintf(stderr, "parry-sim camera: %s\n", why.c_str());
             status = 1;
         }
-        if (writer) {
+        if (writer && !fate.dropped) {
             if (!lockstep) {
                 std::this_thread::sleep_until(start + std::chrono::duration<double>(t + cell.camera.capture_latency));
             }
             // Real time: the capture time on CLOCK_MONOTONIC (steady_clock), as a V4L2 timestamp
             // is, so parryd's T_d is real; lock-step: simulated time from the launch.
-            const double capture = lockstep ? t : start_s + t;
-            const std::uint64_t n = writer->publish(image.bgr.data(), image.bgr.size(), capture);
+            const double capture = lockstep ? stamp : start_s + stamp;
+            const std::uint64_t n = writer->publish(pixels.data(), pixels.size(), capture, sequence);
             if (lockstep && !writer->wait_acknowledged(n, 5.0)) {
                 std::fprintf(stderr, "parry-sim camera: frame %llu not acknowledged within 5 s\n",
                              static_cast<unsigned long long>(n));
@@ -171,6 +206,7 @@ int camera_command(int argc, char** argv) {
         std::fprintf(stderr, "parry-sim camera: %s\n", why.c_str());
         status = 1;
     }
+    if (status == 0 && !faults.empty()) std::printf("parry-sim camera: %s\n", faults.summary().c_str());
     if (status == 0) {
         std::printf("parry-sim camera: %ld frames of %dx%d at %g fps (seed %llu, throw from %.2f %.2f %.2f m, %.3f s)%s%s\n",
                     frames, width, height, cell.camera.fps, static_cast<unsigned long long>(seed), th.start.x(),

@@ -64,9 +64,11 @@ CameraShmWriter::~CameraShmWriter() {
     ::shm_unlink(name_.c_str());
 }
 
-std::uint64_t CameraShmWriter::publish(const std::uint8_t* pixels, std::size_t bytes, double capture_time) {
+std::uint64_t CameraShmWriter::publish(const std::uint8_t* pixels, std::size_t bytes, double capture_time,
+                                       std::uint64_t number) {
     if (bytes != static_cast<std::size_t>(stride_) * static_cast<std::size_t>(height_)) return 0;
-    const std::uint64_t n = header_->published.load(std::memory_order_relaxed) + 1;
+    const std::uint64_t last = header_->published.load(std::memory_order_relaxed);
+    const std::uint64_t n = number > last ? number : last + 1;
     const std::uint64_t index = (n - 1) % header_->slot_count;
     CameraShmSlot& slot = header_->slots[index];
     slot.sequence.store(2 * n - 1, std::memory_order_relaxed);

@@ -21,8 +21,9 @@ public:
     CameraShmWriter& operator=(const CameraShmWriter&) = delete;
 
     // Publishes the next frame (numbers count from 1) and returns its number, 0 if `bytes` is
-    // not height * stride.
-    std::uint64_t publish(const std::uint8_t* pixels, std::size_t bytes, double capture_time);
+    // not height * stride. A `number` past the next one leaves a gap in the numbers (the frames
+    // a camera dropped); 0 or one not past the last published: the next number.
+    std::uint64_t publish(const std::uint8_t* pixels, std::size_t bytes, double capture_time, std::uint64_t number = 0);
     // Lock-step: waits until the reader has acknowledged `frame`. False after `timeout` s.
     [[nodiscard]] bool wait_acknowledged(std::uint64_t frame, double timeout) const;
     [[nodiscard]] std::uint64_t published() const;
