@@ -54,28 +54,32 @@ run() {
             NF { d[$1] = 1 } END { lo = 1; while (d[lo]) ++lo; hi = n; while (d[hi]) --hi
                                    for (k in d) if (k + 0 > lo && k + 0 < hi) ++c; print c + 0 }')
     injected=$(sed -n 's/.*faults: dropped \([0-9]*\) frozen \([0-9]*\) time-shifted \([0-9]*\).*/\1 \2 \3/p' "$work/sim.out")
+    injected=${injected:-0 0 0}
     dropped=$(counter camera-frames-dropped) frozen=$(counter camera-frames-frozen) stale=$(counter camera-frames-stale)
     off=$(counter camera-frames-off-clock) jumps=$(counter camera-time-jumps) steps=$(counter camera-clock-steps)
     fit=$(fitted)
+    # Published frames parryd did not take (a loaded machine: it reads the newest of 3 slots, or
+    # it started after the first): they may show as drops, or as fewer frozen/stale frames.
+    missed=$(( 44 - ${injected%% *} - $(counter camera-frames) ))
     resets=$(grep -c 'track reset' "$log" || true)
     commit=$(grep -o 'camera fit: [0-9]* frames, [a-z]* commit' "$log" | head -n 1)
     state=$(sed -n 's/^state //p' "$work/status.txt")
-    echo "$name: ${3:-none}: injected (dropped frozen shifted) ${injected:-0 0 0}, $seen_drops drops visible;" \
+    echo "$name: ${3:-none}: injected (dropped frozen shifted) $injected, $seen_drops drops visible, $missed missed;" \
         "parryd: frames $(counter camera-frames) dropped $dropped frozen $frozen stale $stale off-clock $off" \
         "jumps $jumps clock-steps $steps; fit $fit observations; ${commit:-no commit}; $state"
     grep -E 'camera: [0-9]* frames dropped|camera: frame|camera: [0-9]* [a-z-]* frames|track lost' "$log" | head -n 12 | sed 's/^/    /'
-    echo "| ${3:-none}$([ "$2" = lockstep ] && echo ' (lock-step)') | ${injected:-0 0 0} | $dropped | $frozen | $stale | $off | $jumps | $steps | $fit | ${commit:-none} | $state |" >>"$work/rows.txt"
+    echo "| ${3:-none}$([ "$2" = lockstep ] && echo ' (lock-step)') | $injected | $dropped | $frozen | $stale | $off | $jumps | $steps | $fit | ${commit:-none} | $state |" >>"$work/rows.txt"
 }
 : >"$work/rows.txt"
 
 run clean realtime ""
 clean_fit=$fit
-check "clean: every frame taken, none rejected, the camera fit commits" \
-    test "$dropped$frozen$stale$off$jumps$steps" = 000000 -a -n "$commit" -a "$(counter camera-frames)" -eq 44
+check "clean: no frame rejected, no drop but frames parryd missed ($missed), the camera fit commits" \
+    test "$frozen$stale$off$jumps$steps" = 00000 -a -n "$commit" -a "$dropped" -le "$missed"
 
 run frozen realtime freeze:3:4,freeze-time:20:3,back:30:0.05:1
 check "frozen: the 4 + 3 repeated images counted frozen, the one frame stamped back counted stale" \
-    test "$frozen" -eq 7 -a "$stale" -eq 1 -a "$dropped$off$jumps$steps" = 0000
+    test "$frozen" -le 7 -a "$frozen" -ge $((7 - missed)) -a "$stale" -eq 1 -a "$off$jumps$steps" = 000
 # The clean run's fit count itself varies by a frame or two (the detector's window follows the
 # track, and a loaded machine delays frames past the track's 0.1 s), so the 8 kept back are
 # judged within a band that a screen letting the repeated images through (a difference of 1,
@@ -87,11 +91,11 @@ check "frozen: one log line per run of frozen frames, and where it ended" sh -c 
 check "frozen: the track went on (the camera fit commits, no reset)" test -n "$commit" -a "$resets" -eq 0
 
 run drop realtime drop:0.2
-check "drop 20 %: every visible gap counted ($dropped of $seen_drops), a log line each, the fit commits" sh -c \
-    "test '$dropped' -eq '$seen_drops' -a '$seen_drops' -gt 0 && grep -q 'frames dropped before frame' '$log' && test -n '$commit' -a '$frozen$stale$off$jumps$steps' = 00000"
+check "drop 20 %: every visible gap counted ($dropped of $seen_drops, $missed missed), a log line each, the fit commits" sh -c \
+    "test '$dropped' -ge '$seen_drops' -a '$dropped' -le $((seen_drops + missed)) -a '$seen_drops' -gt 0 && grep -q 'frames dropped before frame' '$log' && test -n '$commit' -a '$frozen$stale$off$jumps$steps' = 00000"
 
 run burst realtime burst:3:3,burst:20:15
-check "bursts: the 3 + 15 lost frames counted dropped" test "$dropped" -eq 18
+check "bursts: the 3 + 15 lost frames counted dropped" test "$dropped" -ge 18 -a "$dropped" -le $((18 + missed))
 check "bursts: 30 ms bridged (the camera fit commits), 150 ms ends the track before frame 35" sh -c \
     "test -n '$commit' && sed -n '/camera: 15 frames dropped before frame 35/q;p' '$log' | grep -q 'track lost (no frames)'"
 

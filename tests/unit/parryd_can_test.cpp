@@ -9,7 +9,8 @@
 //
 //     listens on PATH, takes parryd's connection, then plays the schedule, one PARRY_COMMAND
 //     every 20 ms: enable:MS (Enable), estop:MS (EStop), disable:MS (Enable clear), reset:MS
-//     (Enable + FaultReset), silence:MS (nothing sent). Every frame parryd sends is written to
+//     (Enable + FaultReset), silence:MS (nothing sent), enable-until-usr1:MS (Enable until the
+//     test sends SIGUSR1, at most MS: the next step, e.g. an EStop, starts at once). Every frame parryd sends is written to
 //     FRAMES.txt: `status STATE FAULTS COUNTER ENABLED` or `result ID OUTCOME REASON MARGIN_MS`
 //     (`bad ...` for a frame that fails its checks). Exits 0 once the schedule is done.
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -274,6 +276,9 @@ TEST(CanModule, StatusStateFollowsTheStateMachine) {
 
 // ---- the PLC peer process -----------------------------------------------------------------------
 
+volatile std::sig_atomic_t g_usr1 = 0;
+void on_usr1(int) { g_usr1 = 1; }
+
 int peer_main(int argc, char** argv) {
     const char* bus_path_arg = nullptr;
     const char* out_path = nullptr;
@@ -322,16 +327,19 @@ int peer_main(int argc, char** argv) {
         }
     };
     std::uint8_t counter = 0;
+    std::signal(SIGUSR1, on_usr1);
     for (const auto& [kind, value] : parry::test::parse_schedule(schedule)) {
-        if (kind != "enable" && kind != "estop" && kind != "disable" && kind != "reset" && kind != "silence") {
+        const bool until_usr1 = kind == "enable-until-usr1";
+        if (kind != "enable" && kind != "estop" && kind != "disable" && kind != "reset" && kind != "silence" &&
+            !until_usr1) {
             std::fprintf(stderr, "parryd_can: bad schedule step %s\n", kind.c_str());
             return 2;
         }
         const double end = now_s() + static_cast<double>(value) * 1e-3;
-        while (now_s() < end) {
+        while (now_s() < end && !(until_usr1 && g_usr1 != 0)) {
             if (kind != "silence") {
                 parry::can::Command c;
-                c.enable = kind == "enable" || kind == "reset";
+                c.enable = kind == "enable" || kind == "reset" || until_usr1;
                 c.estop = kind == "estop";
                 c.fault_reset = kind == "reset";
                 c.counter = counter;
@@ -342,7 +350,7 @@ int peer_main(int argc, char** argv) {
             const double period_end = now_s() + parry::can::kCommandPeriodMs * 1e-3;
             for (;;) {
                 const double left = period_end - now_s();
-                if (left <= 0.0) break;
+                if (left <= 0.0 || (until_usr1 && g_usr1 != 0)) break;
                 can_frame f{};
                 if (parry::can::receive_frame(bus.fd(), f, static_cast<int>(left * 1e3) + 1).ok()) record(f);
             }

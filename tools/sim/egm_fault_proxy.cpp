@@ -64,7 +64,7 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& error) {
 }
 
 EgmFaultProxy::EgmFaultProxy(const ProxyConfig& config)
-    : config_(config), rng_(config.seed), invariants_(config.limits) {}
+    : config_(config), rng_(config.seed), invariants_(config.limits, config.grace) {}
 
 EgmFaultProxy::~EgmFaultProxy() {
     for (const int fd : {robot_fd_, parryd_fd_, foreign_addr_fd_, foreign_port_fd_}) {

@@ -58,6 +58,7 @@ struct ProxyConfig {
     std::uint64_t seed = 1;
     JointLimits limits;
     std::vector<FaultSpec> faults;
+    int grace = 3;  // replies still allowed to move after motion is declared forbidden (SIGUSR2)
 };
 
 class EgmFaultProxy {

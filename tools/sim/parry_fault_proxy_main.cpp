@@ -2,7 +2,7 @@
 // flood (issue 7 §2, §3).
 //
 //   parry-fault-proxy proxy --listen PORT --parryd PORT --cell CELL.toml --report FILE
-//                           [--faults F1,F2,...] [--seed N] [--source-port PORT]
+//                           [--faults F1,F2,...] [--seed N] [--source-port PORT] [--grace N]
 //       The robot sends to 127.0.0.1:--listen; the proxy forwards to parryd on 127.0.0.1:--parryd
 //       (from --source-port) and passes parryd's replies back, checking every one against the
 //       cell's joint limits (tools/sim/setpoint_invariants.hpp). The fault list is driven by
@@ -73,9 +73,11 @@ int proxy_main(int argc, char** argv) {
     config.parryd_port = static_cast<std::uint16_t>(std::atoi(arg(argc, argv, "--parryd", "0")));
     config.source_port = static_cast<std::uint16_t>(std::atoi(arg(argc, argv, "--source-port", "0")));
     config.seed = std::strtoull(arg(argc, argv, "--seed", "1"), nullptr, 10);
+    config.grace = std::atoi(arg(argc, argv, "--grace", "3"));
     const char* cell_path = arg(argc, argv, "--cell", nullptr);
     const char* report_path = arg(argc, argv, "--report", nullptr);
-    if (config.listen_port == 0 || config.parryd_port == 0 || cell_path == nullptr || report_path == nullptr) {
+    if (config.listen_port == 0 || config.parryd_port == 0 || cell_path == nullptr || report_path == nullptr ||
+        config.grace < 0) {
         std::fprintf(stderr, "parry-fault-proxy proxy: --listen, --parryd, --cell and --report are required\n");
         return 2;
     }
