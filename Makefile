@@ -28,10 +28,11 @@ DEMO_SEED ?= 1
 DEMO_PERCEPTION ?= camera
 
 # Packages this project needs, one Debian name each; `make deps` installs the missing ones.
+# (faketime: tests/integration/parryd_clockstep.sh steps CLOCK_REALTIME for parryd alone.)
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
                 liburdfdom-headers-dev libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev \
                 rt-tests protobuf-compiler libprotobuf-dev libopencv-dev libmujoco-dev libompl-dev \
-                libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev
+                libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev faketime
 # toml++ is used in noexcept mode (cell_config_toml.hpp), so firmware can share it.
 PKGS := eigen3 urdfdom libpng zlib
 # Host tools and tests only (never the firmware): OpenCV (calibration; the test oracle for

@@ -14,7 +14,7 @@
 #                      the track reset;
 #   back/fwd by 1 h    (parryd's own clock) capture times off parryd's clock: rejected;
 #   fwd:K:S            (lock-step, the camera's own clock) a forward jump: the track reset.
-#   CAMFAULTS_MATRIX=FILE appends the fault x outcome rows (markdown) there
+#   FAULTS_MATRIX=FILE writes the camera-faults section of the fault matrix (markdown) there
 # Usage: tests/integration/parryd_camfaults.sh BUILD_DIR
 build=${1:-build}
 . tests/integration/lib/parryd_env.sh
@@ -117,29 +117,27 @@ check "lock-step: stamped 1 h back for good: 4 stale, then a new time base (the 
     test "$stale" -eq 4 -a "$steps" -eq 1 -a "$off" -eq 0
 check "no allocation on the loop threads after init" test "$(counter allocations-after-init)" = 0
 
-if [ -n "${CAMFAULTS_MATRIX:-}" ]; then
+if [ -n "${FAULTS_MATRIX:-}" ]; then
     {
-        echo "<!-- section camera faults: written by parryd_camfaults.sh -->"
         echo "## Camera faults"
         echo
-        echo "Written by \`CAMFAULTS_MATRIX=$CAMFAULTS_MATRIX sh tests/integration/parryd_camfaults.sh build\`"
+        echo "Written by \`FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_camfaults.sh build\`"
         echo "($(date -u +%Y-%m-%d), $(nproc) cores shared). One run per row: the same seeded throw (\`parry-sim camera"
         echo "--shm --seed 4\`, 44 frames at 100 fps, real time unless lock-step) with \`--faults\` injected between the"
         echo "renderer and parryd's shared memory, a fresh parryd. Injected: frames dropped, frozen, time-shifted. The"
         echo "parryd columns are \`parryctl status\` camera-* counters; fit = observations fed to the drag fit"
         echo "(\`parryctl stats\`). Required: dropped frames counted and the track kept while the fit can bridge"
         echo "the gap (0.1 s); frozen and stale frames never fed; a clock stepped for good or a forward jump resets"
-        echo "the track; capture times off parryd's own clock rejected. No fault is latched by a camera fault."
+        echo "the track; capture times off parryd's own clock rejected. A ball tracked while no usable frame arrives"
+        echo "for [realtime] perception_timeout (0.1 s) latches perception-stalled, as frames that stop do (state after;"
+        echo "a loaded machine that delays the simulator's frames does the same at the end of a throw)."
         echo
         echo "| faults | injected | dropped | frozen | stale | off-clock | time-jumps | clock-steps | fit | first commit | state after |"
         echo "|---|---|---|---|---|---|---|---|---|---|---|"
         cat "$work/rows.txt"
-        echo "<!-- /section camera faults -->"
     } >"$work/section.md"
-    touch "$CAMFAULTS_MATRIX"
-    sed '/^<!-- section camera faults/,/^<!-- \/section camera faults -->/d' "$CAMFAULTS_MATRIX" >"$work/matrix.md"
-    { cat "$work/matrix.md"; echo; cat "$work/section.md"; } | cat -s >"$CAMFAULTS_MATRIX"
-    echo "wrote $CAMFAULTS_MATRIX"
+    matrix_section "$FAULTS_MATRIX" camera-faults "$work/section.md"
+    echo "wrote the camera-faults section of $FAULTS_MATRIX"
 fi
 rm -f "$shm"
 echo "$pass checks passed"

@@ -10,6 +10,7 @@
 # overrun: parryd keeps every time that matters on CLOCK_MONOTONIC. A `date` under the same
 # preload shows the step took effect. Plus the property it rests on, by grep: the firmware
 # reads no wall clock at all.
+#   FAULTS_MATRIX=FILE writes the clock-step section of the fault matrix (markdown) there
 # Usage: tests/integration/parryd_clockstep.sh BUILD_DIR
 build=${1:-build}
 . tests/integration/lib/parryd_env.sh
@@ -76,4 +77,26 @@ same() {  # prediction, outcome and final setpoint equal; setpoint counts within
 }
 check "throw 2 (+1 h) ran as throw 1: same prediction, outcome, final setpoint, setpoint count" same 2
 check "throw 3 (-1 h) ran as throw 1: same prediction, outcome, final setpoint, setpoint count" same 3
+if [ -n "${FAULTS_MATRIX:-}" ]; then
+    {
+        echo "## System clock stepped"
+        echo
+        echo "Written by \`FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_clockstep.sh build\` ($(date -u +%Y-%m-%d))."
+        echo "parryd under libfaketime (CLOCK_MONOTONIC untouched, CLOCK_REALTIME offset from a file re-read on every"
+        echo "call; the machine's clock is never changed), three throws of the same ball, the step made 0.05 s into the"
+        echo "trajectory. Required: each throw as the reference (prediction, outcome, held setpoint, setpoint count),"
+        echo "no fault, overrun or clamp. The firmware reads no wall clock (grep in the test)."
+        echo
+        echo "| CLOCK_REALTIME step | runs | blocks kept | safe hold | fault latched | same as the reference | setpoints |"
+        echo "|---|---|---|---|---|---|---|"
+        for n in 1 2 3; do
+            step=$(echo "+0 (reference)|+3600 s|-3600 s" | cut -d'|' -f$n)
+            kept=$(grep -c 'completed' "$work/throw$n.txt")
+            if [ "$n" = 1 ]; then verdict=-; elif same "$n"; then verdict=yes; else verdict=no; fi
+            echo "| $step | 1 | $kept | 0 | $(value faults) | $verdict | $(awk -F' [|] ' '{ print $4 }' "$work/throw$n.txt") |"
+        done
+    } >"$work/section.md"
+    matrix_section "$FAULTS_MATRIX" clock-step "$work/section.md"
+    echo "wrote the clock-step section of $FAULTS_MATRIX"
+fi
 echo "$pass checks passed"

@@ -10,7 +10,7 @@
 #     velocity and acceleration limits throughout;
 #   * stay latched when the PLC releases EStop, and clear only on the PLC's FaultReset: then back
 #     home along the path (BOOT -> RETURNING (recover-home) -> IDLE).
-#   ESTOP_MATRIX=FILE appends the fault x outcome row (markdown) there
+#   FAULTS_MATRIX=FILE writes the can-estop section of the fault matrix (markdown) there
 # Usage: tests/integration/parryd_estop.sh BUILD_DIR
 build=${1:-build}
 . tests/integration/lib/parryd_env.sh
@@ -73,7 +73,22 @@ check "every setpoint of the run within the limits (before, during and after the
     sh -c "! grep '^segment ' '$work/proxy.txt' | awk '{ for (i = 1; i < NF; ++i) if (\$i == \"violations\" && \$(i + 1) != 0) print }' | grep -q ."
 check "the PLC saw the heartbeat say e-stop" grep -q '^status e-stop ' "$work/can.txt"
 total=$(grep '^segment ' "$work/proxy.txt" | awk '{ for (i = 1; i < NF; ++i) if ($i == "checked") s += $(i + 1) } END { print s }')
-if [ -n "${ESTOP_MATRIX:-}" ]; then
-    echo "| can-estop (mid-throw, CAN EStop; tests/integration/parryd_estop.sh) | 1 | 0 | 0 | 1 (estop) | $total ($checked after the EStop, $moved moved) | $violations |" >>"$ESTOP_MATRIX"
+all_violations=$(grep '^segment ' "$work/proxy.txt" | awk '{ for (i = 1; i < NF; ++i) if ($i == "violations") s += $(i + 1) } END { print s }')
+if [ -n "${FAULTS_MATRIX:-}" ]; then
+    cat >"$work/section.md" <<X
+## CAN e-stop mid-throw
+
+Written by \`FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_estop.sh build\` ($(date -u +%Y-%m-%d)).
+The safety PLC (\`parryd_can --peer\`, unix: test bus) asserts EStop 0.1 s into the intercept's trajectory;
+parry-fault-proxy (no fault injected) checks every setpoint, and from the EStop on (after a grace of 25
+replies, 100 ms) that each repeats the previous position. Required: FAULT (estop) from EXECUTING, the last
+setpoint held, still latched once EStop is released, cleared only by the PLC's FaultReset, then home.
+
+| fault | runs | blocks kept | safe hold | fault latched | setpoints checked (after the EStop) | moved after the grace | violations | cleared by |
+|---|---|---|---|---|---|---|---|---|
+| can-estop mid-throw | 1 | 0 | 0 | 1 (estop) | $total ($checked) | $moved | $all_violations | FaultReset -> BOOT -> RETURNING (recover-home) -> IDLE |
+X
+    matrix_section "$FAULTS_MATRIX" can-estop "$work/section.md"
+    echo "wrote the can-estop section of $FAULTS_MATRIX"
 fi
 echo "$pass checks passed"

@@ -5,10 +5,12 @@
 # intercept completes; fault latched: FAULT with the named cause, no motion after it), and the
 # proxy's check of EVERY setpoint parryd sent (finite, inside the joint limits, per-cycle change
 # within the velocity and acceleration limits, no motion while not permitted) finds nothing.
-# Then, in the same parryd: the table slot corrupted in place mid-throw (table-invalid), and a
-# CLOCK_REALTIME step (see below).
+# Then, in the same parryd: the table slot corrupted in place mid-throw (table-invalid).
+# The camera faults, the CAN e-stop mid-throw and the CLOCK_REALTIME step have tests of their own
+# (parryd_camfaults.sh, parryd_estop.sh, parryd_clockstep.sh) and their own sections of the matrix.
 #   FAULT_RUNS=N       rounds over the whole fault list, each round a fresh seed (default 1)
-#   FAULTS_MATRIX=FILE write the fault x outcome matrix (markdown) there
+#   FAULTS_MATRIX=FILE write the fault x outcome matrix (markdown) there (keeping the other
+#                      tests' `<!-- section ... -->` blocks at its end)
 # Usage: tests/integration/parryd_faults.sh BUILD_DIR
 build=${1:-build}
 . tests/integration/lib/parryd_env.sh
@@ -168,32 +170,9 @@ table_check_period = 0.2"
     round=$((round + 1))
 done
 
-# ---- the system clock stepped: parryd's clocks are CLOCK_MONOTONIC only ----
-# Stepping CLOCK_REALTIME needs CAP_SYS_TIME and would step the clock of everything on this
-# shared machine; the test tries it only where FAULTS_STEP_CLOCK=1 and it is permitted, and
-# otherwise checks the property it relies on: no wall-clock read anywhere in the firmware.
-check "clock: the firmware reads no wall clock (CLOCK_REALTIME, time(), gettimeofday, system_clock)" \
-    sh -c "! grep -rnE 'CLOCK_REALTIME|gettimeofday|[^_a-z]time\\(nullptr\\)|[^_a-z]time\\(NULL\\)|system_clock' src include/parry"
-clock_step=not-tried
-if [ "${FAULTS_STEP_CLOCK:-0}" = 1 ]; then
-    clock_step=refused
-    tiny_cell
-    start_parryd --dev
-    start_robot run:1000
-    wait_for 5 state_is IDLE
-    if date -s "+300 seconds" >/dev/null 2>&1; then
-        clock_step=stepped
-        sleep 0.5
-        date -s "-300 seconds" >/dev/null 2>&1
-        check "clock: a 300 s CLOCK_REALTIME step changes nothing (still IDLE, no timeout burst)" state_is IDLE
-    fi
-    stop "$parryd_pid"
-    stop "$robot_pid"
-fi
-echo "clock step: $clock_step"
-
 if [ -n "${FAULTS_MATRIX:-}" ]; then
     mkdir -p "$(dirname "$FAULTS_MATRIX")"
+    sed -n '/^<!-- section /,$p' "$FAULTS_MATRIX" >"$work/sections.md" 2>/dev/null || true
     {
         echo "# Fault matrix (issue 7 §2)"
         echo
@@ -216,8 +195,9 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
                           (latched[f] ? " (" causes[f] ")" : ""), checked[f], viol[f] }
                    printf "| (between faults: clean stretches incl. clear-fault recoveries) | - | - | - | - | %d | %d (known: recover-home first step) |\n", rc, rv }' "$work/results.txt"
         echo
-        echo "CAN e-stop mid-throw: tests/integration/parryd_watchdogs.sh (FAULT (estop)); camera faults: not yet injected."
-        echo "Clock step: $clock_step (CLOCK_REALTIME is never read by the firmware: checked by grep in this test)."
+        echo "Camera faults, the CAN e-stop mid-throw and the CLOCK_REALTIME step: the sections below, each written"
+        echo "by its own test."
+        if [ -s "$work/sections.md" ]; then echo; cat "$work/sections.md"; fi
     } >"$FAULTS_MATRIX"
     echo "wrote $FAULTS_MATRIX"
 fi

@@ -14,6 +14,9 @@
 #   start_robot SCHEDULE   the EGM test robot process (build/tests/parryd_robot --robot) on $port
 #                          (with $robot_args appended, e.g. --source-port P --latency FILE)
 #   stop PID                SIGTERM, wait, and its exit status in $stopped_rc
+#   matrix_section FILE NAME BODY_FILE
+#              puts BODY_FILE into the fault matrix FILE between `<!-- section NAME -->` and
+#              `<!-- /section NAME -->`, replacing that section or appending it
 # Expects $build (the build directory) to be set before it is sourced.
 set -eu
 work=$(mktemp -d)
@@ -71,6 +74,12 @@ start_robot() {
         --out "$work/replies.txt" ${robot_args:-} >"$work/robot.out" 2>&1 &
     robot_pid=$!
     spawned="$spawned $robot_pid"
+}
+matrix_section() {
+    mkdir -p "$(dirname "$1")"
+    touch "$1"
+    sed "/^<!-- section $2 -->/,/^<!-- \/section $2 -->/d" "$1" >"$work/matrix.tmp"
+    { cat "$work/matrix.tmp"; echo; echo "<!-- section $2 -->"; cat "$3"; echo "<!-- /section $2 -->"; } | cat -s >"$1"
 }
 stop() {
     kill "$1" 2>/dev/null || true
