@@ -105,7 +105,7 @@ struct Response {
     std::uint64_t camera_frames_dropped = 0;  // sequence numbers skipped
     std::uint64_t camera_frames_frozen = 0;   // the same image again: not fed to the fit
     std::uint64_t camera_frames_stale = 0;    // timestamp went backwards: rejected
-    std::uint64_t camera_frames_off_clock = 0;  // capture time ahead of parryd's clock or > 0.5 s old: rejected
+    std::uint64_t camera_frames_off_clock = 0;  // capture time ahead of parryd's clock or > 2 s old: rejected
     std::uint64_t camera_time_jumps = 0;      // timestamps jumped forward: track reset
     std::uint64_t camera_clock_steps = 0;     // timestamps stepped back for good: new time base, track reset
     // stats

@@ -49,7 +49,7 @@ struct FrameCheck {
 class FrameScreen {
 public:
     static constexpr int kStepsToRebase = 5;
-    static constexpr double kMaxAge = 0.5;        // s, own clock: older frames are of no use
+    static constexpr double kMaxAge = 2.0;        // s, own clock: no camera delivers frames this old
     static constexpr double kAheadSlack = 0.002;  // s, own clock: capture times up to this ahead of now
 
     // `period`: the camera's nominal frame period (s); `own_clock`: frame times are parryd's
