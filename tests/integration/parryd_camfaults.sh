@@ -132,7 +132,7 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
         echo "for [realtime] perception_timeout (0.1 s) latches perception-stalled, as frames that stop do (state after;"
         echo "a loaded machine that delays the simulator's frames does the same at the end of a throw)."
         echo
-        echo "| faults | injected | dropped | frozen | stale | off-clock | time-jumps | clock-steps | fit | first commit | state after |"
+        echo "| faults | injected (dropped frozen shifted) | dropped | frozen | stale | off-clock | time-jumps | clock-steps | fit | first commit | state after |"
         echo "|---|---|---|---|---|---|---|---|---|---|---|"
         cat "$work/rows.txt"
     } >"$work/section.md"
