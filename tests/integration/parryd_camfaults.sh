@@ -49,8 +49,9 @@ run() {
     cp "$work/parryd.err" "$work/$name.err"
     log="$work/$name.err"
     # The injected drops parryd can see as sequence gaps: those between its first and last frame.
+    rendered=$(sed -n 's/.*camera: \([0-9]*\) frames of.*/\1/p' "$work/sim.out")
     seen_drops=$(sed -n 's/.*(dropped frames \(.*\))/\1/p' "$work/sim.out" | tr ' ' '\n' |
-        awk -v n="$(sed -n 's/.*camera: \([0-9]*\) frames of.*/\1/p' "$work/sim.out")" '
+        awk -v n="$rendered" '
             NF { d[$1] = 1 } END { lo = 1; while (d[lo]) ++lo; hi = n; while (d[hi]) --hi
                                    for (k in d) if (k + 0 > lo && k + 0 < hi) ++c; print c + 0 }')
     injected=$(sed -n 's/.*faults: dropped \([0-9]*\) frozen \([0-9]*\) time-shifted \([0-9]*\).*/\1 \2 \3/p' "$work/sim.out")
@@ -60,7 +61,7 @@ run() {
     fit=$(fitted)
     # Published frames parryd did not take (a loaded machine: it reads the newest of 3 slots, or
     # it started after the first): they may show as drops, or as fewer frozen/stale frames.
-    missed=$(( 44 - ${injected%% *} - $(counter camera-frames) ))
+    missed=$(( rendered - ${injected%% *} - $(counter camera-frames) ))
     resets=$(grep -c 'track reset' "$log" || true)
     commit=$(grep -o 'camera fit: [0-9]* frames, [a-z]* commit' "$log" | head -n 1)
     state=$(sed -n 's/^state //p' "$work/status.txt")
