@@ -257,6 +257,9 @@ struct PerceptionConfig {
     double robust_scale = 3.0;
     // Commit once the probability that the ball crosses both chosen cells reaches this.
     double commit_probability = 0.95;
+    // Also commit as soon as one trajectory (the most likely tunnel's or a neighbour's) stops every
+    // crossing of that likelihood (src/predict/cover_check.hpp).
+    bool commit_covers = true;
     // s: kept free between the commit and the latest start of the blocking trajectory (query,
     // first EGM setpoint, controller lag): commit when now >= arrival - block_time - margin.
     double deadline_margin = 0.05;

@@ -916,7 +916,8 @@ public:
         static constexpr const char* kKeys[] = {
             "gauss_newton_iterations", "integrator_steps", "prediction_step",  "prediction_horizon",
             "robust_loss",             "robust_scale",     "commit_probability", "deadline_margin",
-            "min_observations",        "drag",             "drag_prior",         "drag_prior_sigma"};
+            "min_observations",        "drag",             "drag_prior",         "drag_prior_sigma",
+            "commit_covers"};
         PerceptionConfig& p = perception;
         if (!check_keys(*t, "perception", kKeys, count_of(kKeys), "[perception]") ||
             !integer(*t, "perception", "gauss_newton_iterations", 1, kMaxGaussNewtonIterations,
@@ -933,6 +934,7 @@ public:
             !integer(*t, "perception", "min_observations", 3, kPerceptionWindowCapacity, p.min_observations,
                      Need::kOptional) ||
             !boolean(*t, "perception", "drag", p.drag, Need::kOptional) ||
+            !boolean(*t, "perception", "commit_covers", p.commit_covers, Need::kOptional) ||
             !number(*t, "perception", "drag_prior", kDragCoefficient, p.drag_prior, Need::kOptional) ||
             !number(*t, "perception", "drag_prior_sigma", kDragCoefficient, p.drag_prior_sigma, Need::kOptional)) {
             return false;

@@ -13,7 +13,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 3;
+inline constexpr std::uint32_t kVersion = 4;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -100,6 +100,12 @@ struct Response {
     std::uint64_t can_lost = 0;             // PARRY_COMMAND frames missing by the counter
     std::uint64_t can_sent = 0;
     std::uint64_t can_send_errors = 0;
+    // The camera fit's commits, by the criterion that fired (predict::CommitReason), and those whose
+    // tunnel the refined prediction at the end of the track no longer is.
+    std::uint64_t commits_confident = 0;
+    std::uint64_t commits_covers = 0;
+    std::uint64_t commits_deadline = 0;
+    std::uint64_t commits_wrong_tunnel = 0;
     // stats
     std::int32_t timing_count = 0;
     std::int32_t reserved2 = 0;

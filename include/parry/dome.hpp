@@ -104,6 +104,25 @@ struct DomeGrid {
         return p;
     }
 
+    // `cell` and its neighbours on the same face (up to 9), into `out`; returns how many.
+    [[nodiscard]] int neighbourhood(std::int32_t cell, std::int32_t out[9]) const {
+        const int f = face_of_cell(cell);
+        if (f < 0) return 0;
+        const std::int32_t local = cell - first_cell[f];
+        const std::int32_t iu = local / nv[f];
+        const std::int32_t iv = local % nv[f];
+        int count = 0;
+        for (std::int32_t du = -1; du <= 1; ++du) {
+            for (std::int32_t dv = -1; dv <= 1; ++dv) {
+                const std::int32_t u = iu + du;
+                const std::int32_t v = iv + dv;
+                if (u < 0 || v < 0 || u >= nu[f] || v >= nv[f]) continue;
+                out[count++] = first_cell[f] + u * nv[f] + v;
+            }
+        }
+        return count;
+    }
+
     [[nodiscard]] bool contains(const Eigen::Vector3d& p) const {
         return ((p - center).cwiseAbs() - half).maxCoeff() <= 0.0;
     }

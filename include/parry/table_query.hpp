@@ -48,6 +48,19 @@ struct TableAnswer {
     return best;
 }
 
+// How far (m) the ball's centre may pass from the shield plate's centre, in the plate's plane, and
+// still be stopped: the plate's inscribed radius less the ball's radius (the square's in-plane
+// rotation is not needed for that test).
+[[nodiscard]] inline double plate_reach(const table::DomeSection& dome) { return 0.5 * dome.shield_side - dome.ball_radius; }
+
+// The ball's centre, where it crosses the plate's plane (through `plate_center`, normal
+// `plate_normal`), is within `reach` of the plate's centre.
+[[nodiscard]] inline bool within_plate(const Eigen::Vector3d& ball_center, const Eigen::Vector3d& plate_center,
+                                       const Eigen::Vector3d& plate_normal, double reach) {
+    const Eigen::Vector3d offset = ball_center - plate_center;
+    return (offset - offset.dot(plate_normal) * plate_normal).norm() <= reach;
+}
+
 // Another tunnel's trajectory that also stops a ball, for when the tunnel's own cannot
 // (eq. (1) fails, or the table has none for it).
 struct Alternative {
@@ -103,9 +116,8 @@ public:
     // The fastest trajectory (least block_time) among the tunnels next to `answer`'s (its outer
     // and inner cells and their neighbours on the same faces, 3 x 3 each) whose blocking pose stops
     // the ball in time: the ball crosses that shield plane after entering D_o
-    // (answer.location.outer.time), with its centre no farther from the plate's centre than the
-    // plate's inscribed radius less the ball's radius (the square's in-plane rotation is not
-    // needed for that test), and no sooner than `ready_after` (the caller's T_d + T_p + the EGM
+    // (answer.location.outer.time), with its centre within plate_reach of the plate's centre
+    // (within_plate), and no sooner than `ready_after` (the caller's T_d + T_p + the EGM
     // lag) plus its block_time. At most 81 candidates, each one plane crossing of the path.
     // `path`, in world and on the same clock as `answer`, is a BallisticPath or anything with
     //   double plane_crossing(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double t_min) const
@@ -115,11 +127,11 @@ public:
     [[nodiscard]] Alternative fastest_alternative(const TableAnswer& answer, const Path& path, double ready_after) const {
         Alternative best;
         if (answer.location.status != LocateStatus::kFound) return best;
-        const double reach = 0.5 * table_.dome().shield_side - table_.dome().ball_radius;
+        const double reach = plate_reach(table_.dome());
         std::int32_t outer_cells[9];
         std::int32_t inner_cells[9];
-        const int outer_count = neighbourhood(outer_, answer.location.outer_cell, outer_cells);
-        const int inner_count = neighbourhood(inner_, answer.location.inner_cell, inner_cells);
+        const int outer_count = outer_.neighbourhood(answer.location.outer_cell, outer_cells);
+        const int inner_count = inner_.neighbourhood(answer.location.inner_cell, inner_cells);
         for (int o = 0; o < outer_count; ++o) {
             for (int i = 0; i < inner_count; ++i) {
                 const std::uint32_t entry = table_.tunnel_entry(outer_cells[o], inner_cells[i]);
@@ -131,8 +143,7 @@ public:
                 const Eigen::Vector3d n(record->shield_normal[0], record->shield_normal[1], record->shield_normal[2]);
                 const double t = crossing(path, c, n, answer.location.outer.time);
                 if (!(t >= ready_after + record->block_time)) continue;
-                const Eigen::Vector3d offset = path.position(t) - c;
-                if ((offset - offset.dot(n) * n).norm() > reach) continue;
+                if (!within_plate(path.position(t), c, n, reach)) continue;
                 best = {true, entry, outer_cells[o], inner_cells[i], t, record->block_time};
             }
         }
@@ -159,25 +170,6 @@ private:
     [[nodiscard]] static double crossing(const Path& path, const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
                                          double t_min) {
         return path.plane_crossing(point, normal, t_min);
-    }
-
-    // `cell` and its neighbours on the same face (up to 9), into `out`; returns how many.
-    [[nodiscard]] static int neighbourhood(const DomeGrid& grid, std::int32_t cell, std::int32_t out[9]) {
-        const int f = grid.face_of_cell(cell);
-        if (f < 0) return 0;
-        const std::int32_t local = cell - grid.first_cell[f];
-        const std::int32_t iu = local / grid.nv[f];
-        const std::int32_t iv = local % grid.nv[f];
-        int count = 0;
-        for (std::int32_t du = -1; du <= 1; ++du) {
-            for (std::int32_t dv = -1; dv <= 1; ++dv) {
-                const std::int32_t u = iu + du;
-                const std::int32_t v = iv + dv;
-                if (u < 0 || v < 0 || u >= grid.nu[f] || v >= grid.nv[f]) continue;
-                out[count++] = grid.first_cell[f] + u * grid.nv[f] + v;
-            }
-        }
-        return count;
     }
 
     const TableView& table_;

@@ -255,6 +255,10 @@ void LoggerModule::serve_ctl() {
         response.can_lost = shared_.can.lost.load(r);
         response.can_sent = shared_.can.sent.load(r);
         response.can_send_errors = shared_.can.send_errors.load(r);
+        response.commits_confident = shared_.commits_confident.load(r);
+        response.commits_covers = shared_.commits_covers.load(r);
+        response.commits_deadline = shared_.commits_deadline.load(r);
+        response.commits_wrong_tunnel = shared_.commits_wrong_tunnel.load(r);
         shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
         shared_.egm_interval.summarize("egm-interval", response.timings[1]);
         shared_.cycle_work.summarize("cycle-work", response.timings[2]);

@@ -45,8 +45,14 @@ void PerceptionModule::lose_track(double now, const char* why) {
     tracking_ = false;
     shared_.ball_tracked.store(false, std::memory_order_release);
     const predict::InterceptPlan& plan = tracker_.plan();
+    // The refined prediction at the track's end is the best estimate of the true tunnel.
+    const bool wrong_tunnel = plan.committed && plan.tunnel_changed;
+    if (wrong_tunnel) shared_.commits_wrong_tunnel.fetch_add(1, std::memory_order_relaxed);
     log_text(log_, LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s", why, plan.frames,
-         predict::track_status_name(plan.status), plan.tunnel_ever_changed ? ", tunnel changed after the commit" : "");
+             predict::track_status_name(plan.status),
+             wrong_tunnel              ? ", the committed tunnel was wrong"
+             : plan.tunnel_ever_changed ? ", tunnel changed after the commit and back"
+                                        : "");
 }
 
 void PerceptionModule::Run() {
@@ -121,6 +127,12 @@ void PerceptionModule::Run() {
 void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at,
                                  double work_s) {
     handed_over_ = true;
+    switch (plan.reason) {
+        case predict::CommitReason::kConfident: shared_.commits_confident.fetch_add(1, std::memory_order_relaxed); break;
+        case predict::CommitReason::kCovers: shared_.commits_covers.fetch_add(1, std::memory_order_relaxed); break;
+        case predict::CommitReason::kDeadline: shared_.commits_deadline.fetch_add(1, std::memory_order_relaxed); break;
+        case predict::CommitReason::kNone: break;
+    }
     InterceptCommit c;
     c.serial = ++serial_;
     c.status = AnswerStatus::kTrajectory;
@@ -130,7 +142,7 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
     c.observed_at = capture_time;
     c.received_at = received_at;
     // Path time from the observation, as the control thread's eq. (1) reads it.
-    c.ball_at_shield = plan.ball_at_shield_time - capture_time;
+    c.ball_at_shield = plan.committed_ball_at_shield_time - capture_time;
     c.T_d = received_at - capture_time;
     c.query_s = work_s;
     // The alternatives are searched only when the own trajectory starts too late: the search

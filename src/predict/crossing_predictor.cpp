@@ -8,6 +8,7 @@ namespace parry::predict {
 namespace {
 
 using fit::BallState;
+using CrossingJacobian = Eigen::Matrix<double, 4, fit::kParameterCount>;
 using fit::BallTangent;
 
 constexpr double kEdgeSlack = 1e-9;  // m: a crossing exactly on a face edge still counts
@@ -34,6 +35,36 @@ struct WorldStep {
     [[nodiscard]] Eigen::Vector3d position(double s) const { return hermite(pa, va, pb, vb, h, s); }
     [[nodiscard]] Eigen::Vector3d velocity(double s) const { return hermite(va, aa, vb, ab, h, s); }
 };
+
+[[nodiscard]] const BallState& state_of(const BallState& x) { return x; }
+[[nodiscard]] const BallState& state_of(const BallTangent& y) { return y.x; }
+
+// The step from a to b (base frame) in world.
+template <class State>
+[[nodiscard]] WorldStep world_step(const fit::DragModel& model, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                   const State& a, const State& b, double h) {
+    const BallState& xa = state_of(a);
+    const BallState& xb = state_of(b);
+    return WorldStep{R * xa.p + t, R * xa.v, R * model.acceleration(xa.v),
+                     R * xb.p + t, R * xb.v, R * model.acceleration(xb.v), h};
+}
+
+// d(point, time)/d theta of a crossing, at fraction s of the step a -> b, of a plane with normal
+// n that the path crosses with `velocity` (world): the crossing time moves along the path as
+// dt/dtheta = -n^T dp/dtheta / n^T v.
+[[nodiscard]] CrossingJacobian crossing_jacobian(const BallTangent& a, const BallTangent& b, double h, double s,
+                                                 const Eigen::Matrix3d& R, const Eigen::Vector3d& n,
+                                                 const Eigen::Vector3d& velocity) {
+    const fit::Sensitivity dp = hermite(a.dp_dvk, a.dv_dvk, b.dp_dvk, b.dv_dvk, h, s);
+    fit::PointJacobian j;
+    j.leftCols<3>() = R;
+    j.rightCols<4>() = R * dp;
+    const Eigen::Matrix<double, 1, fit::kParameterCount> dt = -(n.transpose() * j) / n.dot(velocity);
+    CrossingJacobian out;
+    out.topRows<3>() = j + velocity * dt;
+    out.row(3) = dt;
+    return out;
+}
 
 // Fraction s in (0, 1] at which f(s) = n.position(s) - offset changes sign from > 0 to <= 0,
 // if it does; bisection on the interpolant.
@@ -101,17 +132,10 @@ LocateStatus CrossingPredictor::predict(const fit::TrajectoryEstimate& estimate,
     DomeGrid const* boxes[2] = {&outer_, &inner_};
     DomeCrossing* crossings[2] = {&out.outer, &out.inner};
     int next = 0;  // the dome looked for: outer first, then inner
-    WorldStep step;
-    step.h = step_;
     for (int i = 0; i < step_count_ && next < 2; ++i) {
         BallTangent b = a;
         model.step(step_, b);
-        step.pa = R * a.x.p + t_world_base_;
-        step.va = R * a.x.v;
-        step.aa = R * model.acceleration(a.x.v);
-        step.pb = R * b.x.p + t_world_base_;
-        step.vb = R * b.x.v;
-        step.ab = R * model.acceleration(b.x.v);
+        const WorldStep step = world_step(model, R, t_world_base_, a, b, step_);
         // Both domes may be entered within one step: look again in the same step after a hit.
         while (next < 2) {
             double s = 0.0;
@@ -127,16 +151,10 @@ LocateStatus CrossingPredictor::predict(const fit::TrajectoryEstimate& estimate,
             c.velocity = step.velocity(s);
             c.cell = box.cell_at(face, c.point);
             // Linearised uncertainty: d(point, time)/d theta at the crossing.
-            const fit::Sensitivity dp = hermite(a.dp_dvk, a.dv_dvk, b.dp_dvk, b.dv_dvk, step_, s);
-            fit::PointJacobian j;
-            j.leftCols<3>() = R;
-            j.rightCols<4>() = R * dp;
-            const Eigen::Vector3d n = face_normal(face);
-            const double closing = n.dot(c.velocity);
-            const Eigen::Matrix<double, 1, fit::kParameterCount> dt = -(n.transpose() * j) / closing;
-            const fit::PointJacobian jc = j + c.velocity * dt;
-            c.point_covariance = jc * estimate.covariance * jc.transpose();
-            c.time_sigma = std::sqrt(std::max(0.0, (dt * estimate.covariance * dt.transpose())(0, 0)));
+            const CrossingJacobian j = crossing_jacobian(a, b, step_, s, R, face_normal(face), c.velocity);
+            const Eigen::Matrix4d covariance = j * estimate.covariance * j.transpose();
+            c.point_covariance = covariance.topLeftCorner<3, 3>();
+            c.time_sigma = std::sqrt(std::max(0.0, covariance(3, 3)));
             if (c.cell >= 0) {
                 const Eigen::Vector3d lo = box.cell_point(c.cell, 0.0, 0.0);
                 const Eigen::Vector3d hi = box.cell_point(c.cell, 1.0, 1.0);
@@ -167,34 +185,53 @@ LocateStatus CrossingPredictor::predict(const fit::TrajectoryEstimate& estimate,
     return out.status;
 }
 
-double CrossingPredictor::plane_crossing_time(const fit::TrajectoryEstimate& estimate, const Eigen::Vector3d& point,
-                                              const Eigen::Vector3d& normal, double after) const {
+template <class State>
+bool CrossingPredictor::march_to_plane(const fit::TrajectoryEstimate& estimate, const Eigen::Vector3d& point,
+                                       const Eigen::Vector3d& normal, double after, PlaneStep<State>& hit) const {
     const fit::DragModel model = estimate.model();
-    const Eigen::Matrix3d& R = R_world_base_;
-    BallState a = estimate.start;
     const double offset = normal.dot(point);
-    WorldStep step;
-    step.h = step_;
+    State a = hit.a;
     for (int i = 0; i < step_count_; ++i) {
-        BallState b = a;
+        State b = a;
         model.step(step_, b);
-        const double t_b = estimate.t_ref + (i + 1) * step_;
-        if (t_b > after) {
-            step.pa = R * a.p + t_world_base_;
-            step.va = R * a.v;
-            step.aa = R * model.acceleration(a.v);
-            step.pb = R * b.p + t_world_base_;
-            step.vb = R * b.v;
-            step.ab = R * model.acceleration(b.v);
+        if (estimate.t_ref + (i + 1) * step_ > after) {
+            const WorldStep step = world_step(model, R_world_base_, t_world_base_, a, b, step_);
             double s = 0.0;
-            if (entering_root(step, normal, offset, s)) {
-                const double t = estimate.t_ref + (i + s) * step_;
-                if (t >= after) return t;
+            if (entering_root(step, normal, offset, s) && estimate.t_ref + (i + s) * step_ >= after) {
+                hit.a = a;
+                hit.b = b;
+                hit.s = s;
+                hit.time = estimate.t_ref + (i + s) * step_;
+                hit.point = step.position(s);
+                hit.velocity = step.velocity(s);
+                return true;
             }
         }
         a = b;
     }
-    return std::numeric_limits<double>::quiet_NaN();
+    return false;
+}
+
+double CrossingPredictor::plane_crossing_time(const fit::TrajectoryEstimate& estimate, const Eigen::Vector3d& point,
+                                              const Eigen::Vector3d& normal, double after) const {
+    PlaneStep<BallState> hit;
+    hit.a = estimate.start;
+    return march_to_plane(estimate, point, normal, after, hit) ? hit.time : std::numeric_limits<double>::quiet_NaN();
+}
+
+bool CrossingPredictor::plane_crossing(const fit::TrajectoryEstimate& estimate, const Eigen::Vector3d& point,
+                                       const Eigen::Vector3d& normal, double after, PlaneCrossing& out) const {
+    out = PlaneCrossing{};
+    PlaneStep<BallTangent> hit;
+    hit.a = BallTangent::at_start(estimate.start);
+    if (!march_to_plane(estimate, point, normal, after, hit)) return false;
+    out.found = true;
+    out.time = hit.time;
+    out.point = hit.point;
+    out.velocity = hit.velocity;
+    const CrossingJacobian j = crossing_jacobian(hit.a, hit.b, step_, hit.s, R_world_base_, normal, hit.velocity);
+    out.covariance = j * estimate.covariance * j.transpose();
+    return true;
 }
 
 Eigen::Vector3d CrossingPredictor::position(const fit::TrajectoryEstimate& estimate, double t) const {

@@ -39,6 +39,17 @@ struct CrossingPrediction {
     double tunnel_probability = 0.0;  // lower bound on P(both crossings in their cells)
 };
 
+// Where and when the path crosses a plane (e.g. the shield's blocking plane), and the joint
+// linearised uncertainty of that point and time.
+struct PlaneCrossing {
+    bool found = false;
+    double time = 0.0;                                   // s, on the observations' clock
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();     // world, on the plane
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // world
+    // Of (point (world), time): m^2, m s, s^2; rank <= 3 (the point moves in the plane).
+    Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();
+};
+
 // P(x in [lo, hi]) for x ~ N(mean, sigma^2); an indicator when sigma is zero.
 [[nodiscard]] double interval_probability(double mean, double sigma, double lo, double hi);
 
@@ -55,6 +66,11 @@ public:
     [[nodiscard]] double plane_crossing_time(const fit::TrajectoryEstimate& estimate, const Eigen::Vector3d& point,
                                              const Eigen::Vector3d& normal, double after) const;
 
+    // The same crossing with its uncertainty (the march also carries the sensitivities, about
+    // twice the work); false (and out.found false) when there is none within the horizon.
+    [[nodiscard]] bool plane_crossing(const fit::TrajectoryEstimate& estimate, const Eigen::Vector3d& point,
+                                      const Eigen::Vector3d& normal, double after, PlaneCrossing& out) const;
+
     // Where the path is (world) at time `t` of the observations' clock, marched with the same
     // steps as the crossings (t before the window's start: its start).
     [[nodiscard]] Eigen::Vector3d position(const fit::TrajectoryEstimate& estimate, double t) const;
@@ -63,6 +79,20 @@ public:
     [[nodiscard]] const DomeGrid& inner() const { return inner_; }
 
 private:
+    // The step in which the path first enters the plane's negative side after `after`: its ends
+    // (a: the march's start on input), the fraction s, and the crossing (world).
+    template <class State>
+    struct PlaneStep {
+        State a, b;
+        double s = 0.0;
+        double time = 0.0;
+        Eigen::Vector3d point = Eigen::Vector3d::Zero();
+        Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+    };
+    template <class State>
+    [[nodiscard]] bool march_to_plane(const fit::TrajectoryEstimate& estimate, const Eigen::Vector3d& point,
+                                      const Eigen::Vector3d& normal, double after, PlaneStep<State>& hit) const;
+
     DomeGrid outer_;
     DomeGrid inner_;
     Eigen::Matrix3d R_world_base_;

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <limits>
 
+#include "parry/table_query.hpp"
+#include "predict/cover_check.hpp"
+
 namespace parry::predict {
 
 namespace {
@@ -10,7 +13,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }
 
 FlashedTunnels::FlashedTunnels(const TableView& table)
-    : table_(table), outer_(table.outer_grid()), inner_(table.inner_grid()) {
+    : table_(table), plate_reach_(parry::plate_reach(table.dome())), outer_(table.outer_grid()), inner_(table.inner_grid()) {
     const double* m = table.dome().T_world_base;
     Eigen::Matrix3d rotation;
     rotation << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
@@ -40,6 +43,7 @@ const char* commit_reason_name(CommitReason reason) {
     switch (reason) {
         case CommitReason::kNone: return "none";
         case CommitReason::kConfident: return "confident";
+        case CommitReason::kCovers: return "covers";
         case CommitReason::kDeadline: return "deadline";
     }
     return "?";
@@ -59,6 +63,7 @@ const char* track_status_name(TrackStatus status) {
 
 CommitReason commit_decision(const PerceptionConfig& config, const CommitInputs& inputs) {
     if (inputs.tunnel_probability >= config.commit_probability) return CommitReason::kConfident;
+    if (inputs.covered) return CommitReason::kCovers;
     // A NaN arrival (the path never reaches the plane) never forces a commit.
     if (inputs.now >= inputs.arrival_time - inputs.block_time - config.deadline_margin) {
         return CommitReason::kDeadline;
@@ -70,7 +75,8 @@ InterceptTracker::InterceptTracker(const PerceptionConfig& config, const TunnelT
     : config_(config),
       tunnels_(tunnels),
       fitter_(config, tunnels.T_world_base().linear().transpose() * Eigen::Vector3d(0.0, 0.0, -9.81)),
-      predictor_(tunnels.outer(), tunnels.inner(), tunnels.T_world_base(), config) {}
+      predictor_(tunnels.outer(), tunnels.inner(), tunnels.T_world_base(), config),
+      likely_radius_(likely_radius(config.commit_probability)) {}
 
 void InterceptTracker::reset() {
     fitter_.reset();
@@ -114,30 +120,68 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
         return plan;
     }
     plan.trajectory_id = answer.trajectory_id;
-    plan.ball_at_shield_time =
-        predictor_.plane_crossing_time(estimate_, answer.shield_point, answer.shield_normal, c.outer.time);
+    // Before the commit the covers test needs the crossing's uncertainty too (the same march
+    // with the sensitivities).
+    const bool test_covers =
+        !plan.committed && config_.commit_covers && c.tunnel_probability < config_.commit_probability;
+    PlaneCrossing at_shield;
+    if (test_covers) {
+        plan.ball_at_shield_time =
+            predictor_.plane_crossing(estimate_, answer.shield_point, answer.shield_normal, c.outer.time, at_shield)
+                ? at_shield.time
+                : kNaN;
+    } else {
+        plan.ball_at_shield_time =
+            predictor_.plane_crossing_time(estimate_, answer.shield_point, answer.shield_normal, c.outer.time);
+    }
     const double arrival = std::isnan(plan.ball_at_shield_time) ? c.inner.time : plan.ball_at_shield_time;
     plan.latest_start = arrival - answer.block_time - config_.deadline_margin;
     if (plan.committed) {
         plan.status = settled;
         return plan;
     }
-    const CommitReason reason =
-        commit_decision(config_, CommitInputs{observation.t, c.tunnel_probability, arrival, answer.block_time});
+    CommitInputs inputs{observation.t, c.tunnel_probability, arrival, answer.block_time, false};
+    CoverChoice cover;
+    if (test_covers && at_shield.found) {
+        LikelyCrossings likely;
+        likely_crossings(at_shield, answer.shield_normal, likely_radius_, likely);
+        cover = covering_trajectory(tunnels_, likely, c.outer.cell, c.inner.cell, answer, observation.t,
+                                    config_.deadline_margin);
+        inputs.covered = cover.found;
+    }
+    const CommitReason reason = commit_decision(config_, inputs);
     if (reason == CommitReason::kNone) {
         plan.status = TrackStatus::kTracking;
         return plan;
     }
+    if (reason == CommitReason::kCovers && cover.answer.trajectory_id != answer.trajectory_id) {
+        const TunnelAnswer& a = cover.answer;
+        const double at = predictor_.plane_crossing_time(estimate_, a.shield_point, a.shield_normal, c.outer.time);
+        commit(reason, observation.t, cover.outer_cell, cover.inner_cell, a.trajectory_id, at,
+               (std::isnan(at) ? c.inner.time : at) - a.block_time - config_.deadline_margin);
+    } else {
+        commit(reason, observation.t, c.outer.cell, c.inner.cell, answer.trajectory_id, plan.ball_at_shield_time,
+               plan.latest_start);
+    }
+    return plan;
+}
+
+void InterceptTracker::commit(CommitReason reason, double now, std::int32_t outer_cell, std::int32_t inner_cell,
+                              std::uint32_t trajectory_id, double ball_at_shield_time, double latest_start) {
+    InterceptPlan& plan = plan_;
     plan.committed = true;
     plan.reason = reason;
-    plan.commit_time = observation.t;
+    plan.commit_time = now;
     plan.commit_frame = plan.frames;
-    plan.committed_outer_cell = c.outer.cell;
-    plan.committed_inner_cell = c.inner.cell;
-    plan.committed_trajectory_id = answer.trajectory_id;
-    plan.committed_latest_start = plan.latest_start;
+    plan.committed_outer_cell = outer_cell;
+    plan.committed_inner_cell = inner_cell;
+    plan.committed_trajectory_id = trajectory_id;
+    plan.committed_ball_at_shield_time = ball_at_shield_time;
+    plan.committed_latest_start = latest_start;
     plan.status = TrackStatus::kCommitted;
-    return plan;
+    // A neighbour's trajectory: the prediction is not its tunnel.
+    plan.tunnel_changed =
+        outer_cell != plan.crossings.outer.cell || inner_cell != plan.crossings.inner.cell;
 }
 
 }  // namespace parry::predict

@@ -10,10 +10,13 @@
 //   if (plan.committed) ... start plan.committed_trajectory_id (once; later frames refine it)
 //
 // Commit rule: commit as soon as the probability that the ball crosses both predicted cells
-// (a lower bound from the crossing covariances) reaches perception.commit_probability, or when
-// waiting longer would make the trajectory late: now >= arrival - block_time - deadline_margin,
-// with arrival the time the ball reaches the shield's blocking plane. After the commit the fit
-// goes on; the plan reports whether the tunnel it now predicts differs from the committed one.
+// (a lower bound from the crossing covariances) reaches perception.commit_probability; or as soon
+// as one trajectory, the most likely tunnel's or a neighbour's, stops every likely ball
+// (perception.commit_covers; predict/cover_check.hpp: then the committed tunnel is that
+// trajectory's); or when waiting longer would make the trajectory late: now >= arrival -
+// block_time - deadline_margin, with arrival the time the ball reaches the shield's blocking
+// plane. After the commit the fit goes on; the plan reports whether the tunnel it now predicts
+// differs from the committed one.
 #include <Eigen/Geometry>
 #include <cstdint>
 
@@ -43,6 +46,8 @@ public:
     [[nodiscard]] virtual const DomeGrid& inner() const = 0;
     [[nodiscard]] virtual Eigen::Isometry3d T_world_base() const = 0;
     [[nodiscard]] virtual TunnelAnswer lookup(std::int32_t outer_cell, std::int32_t inner_cell) const = 0;
+    // m: how far from the plate's centre the ball's centre may cross its plane and be stopped.
+    [[nodiscard]] virtual double plate_reach() const = 0;
 };
 
 // The flashed table (TableView must outlive it).
@@ -53,9 +58,11 @@ public:
     [[nodiscard]] const DomeGrid& inner() const override { return inner_; }
     [[nodiscard]] Eigen::Isometry3d T_world_base() const override { return T_world_base_; }
     [[nodiscard]] TunnelAnswer lookup(std::int32_t outer_cell, std::int32_t inner_cell) const override;
+    [[nodiscard]] double plate_reach() const override { return plate_reach_; }
 
 private:
     const TableView& table_;
+    double plate_reach_ = 0.0;
     DomeGrid outer_;
     DomeGrid inner_;
     Eigen::Isometry3d T_world_base_ = Eigen::Isometry3d::Identity();
@@ -64,6 +71,7 @@ private:
 enum class CommitReason : std::uint8_t {
     kNone = 0,
     kConfident,  // tunnel probability >= perception.commit_probability
+    kCovers,     // one trajectory stops every likely ball (cover_check.hpp)
     kDeadline,   // the latest start time has come
 };
 [[nodiscard]] const char* commit_reason_name(CommitReason reason);
@@ -73,6 +81,7 @@ struct CommitInputs {
     double tunnel_probability = 0.0;  // lower bound, CrossingPrediction::tunnel_probability
     double arrival_time = 0.0;        // s, ball at the shield's blocking plane
     double block_time = 0.0;          // s, trajectory start to shield in place
+    bool covered = false;             // a trajectory stops every likely ball
 };
 // The commit rule alone (InterceptTracker applies it to trajectories that exist).
 [[nodiscard]] CommitReason commit_decision(const PerceptionConfig& config, const CommitInputs& inputs);
@@ -101,7 +110,8 @@ struct InterceptPlan {
     double ball_at_shield_time = 0.0;  // s, ball at the trajectory's blocking plane; NaN: never
     double latest_start = 0.0;         // s, arrival - block_time - margin
 
-    // The commitment (fixed once made).
+    // The commitment (fixed once made). A kCovers commit's cells are its trajectory's tunnel,
+    // which may be a neighbour of the predicted one.
     bool committed = false;
     CommitReason reason = CommitReason::kNone;
     double commit_time = 0.0;  // s, capture time of the frame that committed
@@ -109,6 +119,7 @@ struct InterceptPlan {
     std::int32_t committed_outer_cell = -1;
     std::int32_t committed_inner_cell = -1;
     std::uint32_t committed_trajectory_id = table::kNoTrajectory;
+    double committed_ball_at_shield_time = 0.0;  // s, ball at the committed trajectory's plane; NaN: never
     double committed_latest_start = 0.0;
     // The newest prediction's tunnel is not the committed one (now / at any frame since).
     bool tunnel_changed = false;
@@ -127,12 +138,16 @@ public:
     [[nodiscard]] const CrossingPredictor& predictor() const { return predictor_; }
 
 private:
+    void commit(CommitReason reason, double now, std::int32_t outer_cell, std::int32_t inner_cell,
+                std::uint32_t trajectory_id, double ball_at_shield_time, double latest_start);
+
     PerceptionConfig config_;
     const TunnelTable& tunnels_;
     fit::TrajectoryFitter fitter_;
     CrossingPredictor predictor_;
     fit::TrajectoryEstimate estimate_;
     InterceptPlan plan_;
+    double likely_radius_;  // Mahalanobis radius of the likely crossings (commit_probability)
 };
 
 }  // namespace parry::predict

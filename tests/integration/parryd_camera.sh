@@ -34,6 +34,12 @@ frames=$(( $(wc -l <"$work/truth.csv") - 1 ))
 check "every recorded frame was processed, the ball fitted in most ($frames frames)" sh -c \
     "awk -v n=$frames '\$1 == \"frame-processing\" && \$2 == n { f = 1 } \$1 == \"fit\" && \$2 >= n / 2 { g = 1 } END { exit (f && g) ? 0 : 1 }' '$work/stats.txt'"
 check "no allocation on the loop threads after init" test "$(status_value allocations-after-init)" = 0
+ctl status >"$work/status.txt"
+check "parryctl status counts the one commit by its criterion" sh -c \
+    "awk '\$1 ~ /^commits-(confident|covers|deadline)\$/ { n++; s += \$2 } END { exit (n == 3 && s == 1) ? 0 : 1 }' '$work/status.txt'"
+check "and whether its tunnel was wrong at the track's end" sh -c \
+    "awk '\$1 == \"commits-wrong-tunnel\" && \$2 <= 1 { f = 1 } END { exit f ? 0 : 1 }' '$work/status.txt'"
+grep '^commits-' "$work/status.txt" | sed 's/^/    /'
 grep -E 'camera fit|TRACKING ->' "$work/parryd.err" | sed 's/^/    /'
 stop "$parryd_pid"
 stop "$robot_pid"

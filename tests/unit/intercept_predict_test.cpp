@@ -1,9 +1,10 @@
 // Dome crossings of the fitted flight against brute force (dense sampling of a fine-step path)
-// and against the analytic parabola query, their covariance against Monte Carlo, and the
-// commit rule frame by frame.
+// and against the analytic parabola query, their covariance against Monte Carlo, the covers
+// criterion against dense sampling of the likely crossings, and the commit rule frame by frame.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "../support/uniform_tunnels.hpp"
 #include "parry/cell_config_toml.hpp"
 #include "parry/table_query.hpp"
+#include "predict/cover_check.hpp"
 #include "predict/crossing_predictor.hpp"
 #include "predict/fitted_path.hpp"
 #include "predict/intercept_tracker.hpp"
@@ -243,6 +245,212 @@ TEST(CrossingPredictor, IntervalProbability) {
     EXPECT_EQ(parry::predict::interval_probability(1.3, 0.0, 0.0, 1.0), 0.0);
 }
 
+// ---- the covers criterion ----
+
+using parry::predict::LikelyCrossings;
+using parry::predict::PlaneCrossing;
+
+TEST(CoverCheck, LikelyRadiusHoldsTheProbabilityOfAThreeDimensionalGaussian) {
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> normal;
+    for (const double p : {0.5, 0.9, 0.95, 0.999}) {
+        const double r = parry::predict::likely_radius(p);
+        constexpr int kSamples = 200000;
+        int inside = 0;
+        for (int i = 0; i < kSamples; ++i) {
+            const Eigen::Vector3d z(normal(rng), normal(rng), normal(rng));
+            if (z.norm() <= r) ++inside;
+        }
+        EXPECT_NEAR(static_cast<double>(inside) / kSamples, p, 4.0 * std::sqrt(p * (1 - p) / kSamples) + 1e-4) << p;
+    }
+}
+
+TEST(CoverCheck, TheHullOfTheFourteenDirectionsHoldsTheBallOfItsInradius) {
+    // Brute force: the support of the 14 directions in every one of many directions is at least
+    // the inradius, and reaches it (to sampling precision) somewhere.
+    LikelyCrossings unit;
+    PlaneCrossing c;
+    c.found = true;
+    c.velocity = Eigen::Vector3d(-1.0, 0.0, 0.0);  // speed 1: the time axis is metres too
+    c.covariance.diagonal() << 0.0, 1.0, 1.0, 1.0;  // u, v in the x = 0 plane, time
+    parry::predict::likely_crossings(c, Eigen::Vector3d::UnitX(), parry::predict::kHullInradius, unit);
+    ASSERT_TRUE(unit.valid);
+    std::mt19937_64 rng(6);
+    std::normal_distribution<double> normal;
+    double least = 1e9;
+    for (int i = 0; i < 200000; ++i) {
+        const Eigen::Vector3d d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+        double support = -1e9;
+        for (int k = 0; k < LikelyCrossings::kCount; ++k) {
+            const Eigen::Vector3d x(unit.point[k].y(), unit.point[k].z(), unit.time[k]);
+            EXPECT_NEAR(x.norm(), 1.0, 1e-12);
+            support = std::max(support, x.dot(d));
+        }
+        least = std::min(least, support);
+    }
+    EXPECT_GE(least, parry::predict::kHullInradius - 1e-12);
+    EXPECT_LT(least, parry::predict::kHullInradius + 2e-3);
+}
+
+// A random crossing of a random reference plane, and a random plate nearby.
+struct CoverCase {
+    PlaneCrossing crossing;
+    Eigen::Vector3d plane_normal, plate_center, plate_normal;
+    double reach = 0.1, ready_by = 0.0;
+};
+
+CoverCase random_case(std::mt19937_64& rng, double scale) {
+    std::normal_distribution<double> normal;
+    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+    CoverCase k;
+    k.plane_normal = Eigen::Vector3d(1.0, 0.3 * uniform(rng), 0.3 * uniform(rng)).normalized();
+    k.plate_normal = (k.plane_normal + 0.2 * Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng))).normalized();
+    k.crossing.found = true;
+    k.crossing.time = 0.5;
+    k.crossing.velocity = -12.0 * (k.plane_normal + 0.4 * Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)));
+    // The plate 0-0.3 m behind the plane, its centre up to 0.1 m off the mean path.
+    const double depth = 0.3 * (0.5 + 0.5 * uniform(rng));
+    const Eigen::Vector3d along = k.crossing.velocity * (depth / -k.plane_normal.dot(k.crossing.velocity));
+    k.plate_center = along + 0.1 * Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng));
+    // (point, time) covariance: the point in the plane, correlated with the time.
+    Eigen::Matrix<double, 4, 3> J;
+    for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 3; ++c) J(r, c) = normal(rng);
+    }
+    J.topRows<3>() = (Eigen::Matrix3d::Identity() - k.plane_normal * k.plane_normal.transpose()) * J.topRows<3>();
+    J.topRows<3>() *= scale;
+    J.row(3) *= scale / 12.0;
+    k.crossing.covariance = J * J.transpose();
+    k.ready_by = k.crossing.time + depth / 12.0 - 0.02 * (1.0 + uniform(rng));
+    return k;
+}
+
+// Stops (the same model as cover_check.hpp: along the mean velocity to the plate's plane).
+bool stops(const CoverCase& k, const Eigen::Vector3d& point, double time) {
+    const double closing = k.plate_normal.dot(k.crossing.velocity);
+    const double dt = k.plate_normal.dot(k.plate_center - point) / closing;
+    return closing < 0.0 && parry::within_plate(point + dt * k.crossing.velocity, k.plate_center, k.plate_normal, k.reach) &&
+           time + dt >= k.ready_by;
+}
+
+// Dense sampling: whether every point of the ellipsoid of Mahalanobis radius `radius` (its
+// surface, which decides for a convex stop set, from `directions` random directions; a Cholesky
+// factor, not the eigen decomposition cover_check uses) stops.
+bool ellipsoid_stops(const CoverCase& k, double radius, int directions, std::mt19937_64& rng) {
+    const Eigen::Vector3d u = k.plane_normal.unitOrthogonal();
+    const Eigen::Vector3d v = k.plane_normal.cross(u);
+    Eigen::Matrix<double, 3, 4> B = Eigen::Matrix<double, 3, 4>::Zero();
+    B.block<1, 3>(0, 0) = u.transpose();
+    B.block<1, 3>(1, 0) = v.transpose();
+    B(2, 3) = 1.0;
+    const Eigen::Matrix3d C = B * k.crossing.covariance * B.transpose() + 1e-18 * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d L = C.llt().matrixL();
+    std::normal_distribution<double> normal;
+    for (int i = 0; i < directions; ++i) {
+        const Eigen::Vector3d w = radius * L * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+        if (!stops(k, k.crossing.point + w[0] * u + w[1] * v, k.crossing.time + w[2])) return false;
+    }
+    return true;
+}
+
+parry::predict::Coverage rule(const CoverCase& k, double radius) {
+    LikelyCrossings likely;
+    parry::predict::likely_crossings(k.crossing, k.plane_normal, radius, likely);
+    return parry::predict::coverage(likely, k.plate_center, k.plate_normal, k.reach, k.ready_by);
+}
+
+TEST(CoverCheck, ATinyCovarianceIsCoveredAHugeOneIsNot) {
+    std::mt19937_64 rng(7);
+    const double r = parry::predict::likely_radius(0.95);
+    int tiny_on_plate = 0;
+    for (int n = 0; n < 200; ++n) {
+        CoverCase k = random_case(rng, 1e-5);
+        const bool mean_stops = stops(k, k.crossing.point, k.crossing.time);
+        tiny_on_plate += mean_stops;
+        EXPECT_EQ(rule(k, r).stops_all, mean_stops) << n;  // 10 µm: the mean decides
+        k.crossing.covariance *= 1e8;                      // 10 cm sigmas against a 10 cm reach
+        EXPECT_FALSE(rule(k, r).stops_all) << n;
+    }
+    EXPECT_GT(tiny_on_plate, 20);
+    EXPECT_LT(tiny_on_plate, 180);
+}
+
+TEST(CoverCheck, AgreesWithDenseSamplingOfTheLikelyEllipsoid) {
+    std::mt19937_64 rng(8);
+    std::mt19937_64 draw(9);
+    std::normal_distribution<double> normal;
+    const double p = 0.95;
+    const double r = parry::predict::likely_radius(p);
+    int fired = 0, not_fired = 0;
+    for (int n = 0; n < 400; ++n) {
+        const CoverCase k = random_case(rng, 0.012);
+        const parry::predict::Coverage c = rule(k, r);
+        if (c.stops_all) {
+            ++fired;
+            // Fired: the whole likely ellipsoid stops (the hull holds it)...
+            EXPECT_TRUE(ellipsoid_stops(k, r, 4000, draw)) << n;
+            // ...so at least p of the Gaussian's samples do.
+            constexpr int kSamples = 4000;
+            const Eigen::Matrix4d C = k.crossing.covariance + 1e-18 * Eigen::Matrix4d::Identity();
+            const Eigen::Matrix4d L = C.llt().matrixL();
+            int stopped = 0;
+            for (int i = 0; i < kSamples; ++i) {
+                const Eigen::Vector4d x = L * Eigen::Vector4d(normal(draw), normal(draw), normal(draw), normal(draw));
+                stopped += stops(k, k.crossing.point + x.head<3>(), k.crossing.time + x[3]);
+            }
+            EXPECT_GE(static_cast<double>(stopped) / kSamples, p - 4.0 * std::sqrt(p * (1 - p) / kSamples)) << n;
+        } else {
+            ++not_fired;
+            // Not fired: some point of the sampled ellipsoid (radius r / inradius) fails.
+            EXPECT_FALSE(ellipsoid_stops(k, 1.001 * r / parry::predict::kHullInradius, 20000, draw)) << n;
+        }
+    }
+    std::printf("covers fired in %d of %d random cases\n", fired, fired + not_fired);
+    EXPECT_GT(fired, 40);
+    EXPECT_GT(not_fired, 40);
+}
+
+// The tracker's covers criterion by brute force: every trajectory of the tunnel and its
+// neighbours (any tunnel whose cells are within one of the predicted ones: the whole grid
+// searched), tested with the sampled likely crossings of the fitted path at the tunnel's plane.
+int cell_distance(const parry::DomeGrid& grid, std::int32_t a, std::int32_t b) {
+    const int fa = grid.face_of_cell(a), fb = grid.face_of_cell(b);
+    if (fa != fb) return 1 << 20;
+    const int la = a - grid.first_cell[fa], lb = b - grid.first_cell[fb];
+    return std::max(std::abs(la / grid.nv[fa] - lb / grid.nv[fb]), std::abs(la % grid.nv[fa] - lb % grid.nv[fb]));
+}
+
+bool covers_with(const parry::predict::InterceptTracker& tracker, const parry::predict::TunnelTable& tunnels,
+                 const parry::predict::InterceptPlan& plan, double now, const PerceptionConfig& config,
+                 const parry::predict::TunnelAnswer& candidate) {
+    const auto own = tunnels.lookup(plan.crossings.outer.cell, plan.crossings.inner.cell);
+    PlaneCrossing at;
+    if (!own.has_trajectory || !candidate.has_trajectory ||
+        !tracker.predictor().plane_crossing(tracker.estimate(), own.shield_point, own.shield_normal,
+                                            plan.crossings.outer.time, at)) {
+        return false;
+    }
+    LikelyCrossings likely;
+    parry::predict::likely_crossings(at, own.shield_normal, parry::predict::likely_radius(config.commit_probability),
+                                     likely);
+    return parry::predict::coverage(likely, candidate.shield_point, candidate.shield_normal, tunnels.plate_reach(),
+                                    now + config.deadline_margin + candidate.block_time)
+        .stops_all;
+}
+
+bool covers_brute_force(const parry::predict::InterceptTracker& tracker, const parry::predict::TunnelTable& tunnels,
+                        const parry::predict::InterceptPlan& plan, double now, const PerceptionConfig& config) {
+    if (!config.commit_covers) return false;
+    for (std::int32_t o = 0; o < tunnels.outer().cell_count; ++o) {
+        if (cell_distance(tunnels.outer(), o, plan.crossings.outer.cell) > 1) continue;
+        for (std::int32_t i = 0; i < tunnels.inner().cell_count; ++i) {
+            if (cell_distance(tunnels.inner(), i, plan.crossings.inner.cell) > 1) continue;
+            if (covers_with(tracker, tunnels, plan, now, config, tunnels.lookup(o, i))) return true;
+        }
+    }
+    return false;
+}
+
 // ---- the commit rule ----
 
 using parry::predict::CommitInputs;
@@ -273,6 +481,7 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
         const sim::StereoCamera camera =
             sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 700.0);
         int committed_flights = 0;
+        int reasons[4] = {};
         for (int n = 0; n < 30; ++n) {
             const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, sim::reference_drag());
             const auto frames = sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, &rng);
@@ -284,19 +493,35 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                 if (plan.frames < config.min_observations) {
                     EXPECT_EQ(plan.status, parry::predict::TrackStatus::kFitting);
                 }
+                const bool covered = !before && plan.locate == LocateStatus::kFound && covers_brute_force(tracker, tunnels, plan, o.t, config);
                 if (!before && plan.committed) {
                     at_commit = plan;
-                    // The rule held at this frame...
+                    ++reasons[static_cast<int>(plan.reason)];
+                    // The rule held at this frame, the first criterion that holds named...
                     const bool confident = plan.crossings.tunnel_probability >= commit_probability;
                     const bool late = o.t >= plan.latest_start;
-                    EXPECT_TRUE(confident || late);
-                    EXPECT_EQ(plan.reason, confident ? CommitReason::kConfident : CommitReason::kDeadline);
-                    EXPECT_EQ(plan.committed_outer_cell, plan.crossings.outer.cell);
-                    EXPECT_EQ(plan.committed_trajectory_id, plan.trajectory_id);
-                    EXPECT_FALSE(plan.tunnel_ever_changed);
+                    EXPECT_TRUE(confident || covered || late);
+                    EXPECT_EQ(plan.reason, confident ? CommitReason::kConfident
+                                           : covered ? CommitReason::kCovers
+                                                     : CommitReason::kDeadline);
+                    if (plan.reason == CommitReason::kCovers) {
+                        // ...a covering trajectory of the tunnel or a neighbour's...
+                        const auto own = tunnels.lookup(plan.crossings.outer.cell, plan.crossings.inner.cell);
+                        EXPECT_TRUE(cell_distance(cell.outer, plan.committed_outer_cell, plan.crossings.outer.cell) <= 1);
+                        EXPECT_TRUE(cell_distance(cell.inner, plan.committed_inner_cell, plan.crossings.inner.cell) <= 1);
+                        if (covers_with(tracker, tunnels, plan, o.t, config, own)) {
+                            EXPECT_EQ(plan.committed_trajectory_id, plan.trajectory_id);  // its own, when it covers
+                        }
+                        EXPECT_EQ(plan.tunnel_changed, plan.committed_trajectory_id != plan.trajectory_id);
+                    } else {
+                        EXPECT_EQ(plan.committed_outer_cell, plan.crossings.outer.cell);
+                        EXPECT_EQ(plan.committed_trajectory_id, plan.trajectory_id);
+                        EXPECT_FALSE(plan.tunnel_ever_changed);
+                    }
                 } else if (!before && plan.status == parry::predict::TrackStatus::kTracking) {
                     // ...and not at any tracked frame before it.
                     EXPECT_LT(plan.crossings.tunnel_probability, commit_probability);
+                    EXPECT_FALSE(covered);
                     EXPECT_LT(o.t, plan.latest_start);
                 }
                 if (plan.committed) {
@@ -315,6 +540,8 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
             if (tracker.plan().committed) ++committed_flights;
         }
         EXPECT_GT(committed_flights, 20) << "commit probability " << commit_probability;
+        std::printf("commit probability %g: %d confident, %d covers, %d deadline commits\n", commit_probability,
+                    reasons[1], reasons[2], reasons[3]);
     }
 }
 

@@ -56,13 +56,15 @@ TEST(PerceptionConfig, AbsentSectionGivesTheDefaults) {
     EXPECT_EQ(r.cell.perception.robust_loss, defaults.robust_loss);
     EXPECT_EQ(r.cell.perception.commit_probability, defaults.commit_probability);
     EXPECT_TRUE(r.cell.perception.drag);
+    EXPECT_TRUE(r.cell.perception.commit_covers);
 }
 
 TEST(PerceptionConfig, EveryKeyIsRead) {
     const Loaded r = load_with(
         "[perception]\ngauss_newton_iterations = 5\nintegrator_steps = 2\nprediction_step = 0.002\n"
         "prediction_horizon = 2.5\nrobust_loss = \"huber\"\nrobust_scale = 2.5\ncommit_probability = 0.8\n"
-        "deadline_margin = 0.07\nmin_observations = 9\ndrag = false\ndrag_prior = 0.03\ndrag_prior_sigma = 0\n");
+        "deadline_margin = 0.07\nmin_observations = 9\ndrag = false\ndrag_prior = 0.03\ndrag_prior_sigma = 0\n"
+        "commit_covers = false\n");
     ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
     const parry::PerceptionConfig& p = r.cell.perception;
     EXPECT_EQ(p.gauss_newton_iterations, 5);
@@ -77,6 +79,7 @@ TEST(PerceptionConfig, EveryKeyIsRead) {
     EXPECT_FALSE(p.drag);
     EXPECT_EQ(p.drag_prior, 0.03);
     EXPECT_EQ(p.drag_prior_sigma, 0.0);
+    EXPECT_FALSE(p.commit_covers);
     // Online settings: the table built for the cell stays valid.
     const Loaded plain = load_with("");
     EXPECT_EQ(parry::cell_hash(plain.cell, nullptr, 0), parry::cell_hash(r.cell, nullptr, 0));

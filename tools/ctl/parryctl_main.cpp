@@ -43,6 +43,10 @@ void print_status(const parry::ctl::Response& r) {
     line("intercepts-completed", r.intercepts_completed);
     line("intercepts-skipped", r.intercepts_skipped);
     line("intercepts-by-alternative", r.intercepts_by_alternative);
+    line("commits-confident", r.commits_confident);
+    line("commits-covers", r.commits_covers);
+    line("commits-deadline", r.commits_deadline);
+    line("commits-wrong-tunnel", r.commits_wrong_tunnel);
     line("faults", r.faults);
     line("safety-clamps", r.safety_clamps);
     line("log-dropped", r.log_dropped);
