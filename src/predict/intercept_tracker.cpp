@@ -180,8 +180,8 @@ void InterceptTracker::commit(CommitReason reason, double now, std::int32_t oute
     plan.committed_latest_start = latest_start;
     plan.status = TrackStatus::kCommitted;
     // A neighbour's trajectory: the prediction is not its tunnel.
-    plan.tunnel_changed =
-        outer_cell != plan.crossings.outer.cell || inner_cell != plan.crossings.inner.cell;
+    plan.tunnel_changed = outer_cell != plan.crossings.outer.cell || inner_cell != plan.crossings.inner.cell;
+    plan.tunnel_ever_changed = plan.tunnel_changed;
 }
 
 }  // namespace parry::predict

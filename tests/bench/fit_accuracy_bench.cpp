@@ -340,7 +340,7 @@ void print_tables() {
                 "ball (miss: it crosses the blocking plane outside the plate's reach; late: before commit + block\n"
                 "time); chg: the last frame's prediction is not the committed tunnel; old: the earlier 'late',\n"
                 "commit + block time after the true D_i arrival; true: the true tunnel's own trajectory misses the\n"
-                "true ball (% of flights: the stand-in table's own limit).\n\n");
+                "true ball (%% of flights: the stand-in table's own limit).\n\n");
 }
 
 // The whole perception step per frame (fit + crossings + lookup + rule), 40 frames into a flight.

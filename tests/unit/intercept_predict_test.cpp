@@ -383,7 +383,7 @@ TEST(CoverCheck, AgreesWithDenseSamplingOfTheLikelyEllipsoid) {
     const double r = parry::predict::likely_radius(p);
     int fired = 0, not_fired = 0;
     for (int n = 0; n < 400; ++n) {
-        const CoverCase k = random_case(rng, 0.012);
+        const CoverCase k = random_case(rng, 0.008);
         const parry::predict::Coverage c = rule(k, r);
         if (c.stops_all) {
             ++fired;
@@ -472,14 +472,19 @@ TEST(CommitDecision, ConfidentDeadlineOrWait) {
 
 TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
     const Cell& cell = sim_cell();
-    for (const double commit_probability : {0.95, 0.999999}) {  // confident early / deadline-driven
+    struct Variant {
+        double commit_probability, plate_reach, focal_px;
+    };
+    // Confident early / deadline-driven / a plate reaching 0.3 m, the sharper camera: often covered.
+    for (const Variant variant : {Variant{0.95, 0.10, 700.0}, Variant{0.999999, 0.10, 700.0}, Variant{0.95, 0.30, 1400.0}}) {
+        const double commit_probability = variant.commit_probability;
         PerceptionConfig config;
         config.commit_probability = commit_probability;
-        const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25);
+        const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25, 0.2, -1, variant.plate_reach);
         parry::predict::InterceptTracker tracker(config, tunnels);
         std::mt19937_64 rng(41);
         const sim::StereoCamera camera =
-            sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 700.0);
+            sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), variant.focal_px);
         int committed_flights = 0;
         int reasons[4] = {};
         for (int n = 0; n < 30; ++n) {
@@ -540,8 +545,11 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
             if (tracker.plan().committed) ++committed_flights;
         }
         EXPECT_GT(committed_flights, 20) << "commit probability " << commit_probability;
-        std::printf("commit probability %g: %d confident, %d covers, %d deadline commits\n", commit_probability,
-                    reasons[1], reasons[2], reasons[3]);
+        std::printf("commit probability %g, plate reach %.2f m: %d confident, %d covers, %d deadline commits\n",
+                    commit_probability, variant.plate_reach, reasons[1], reasons[2], reasons[3]);
+        if (variant.plate_reach > 0.2) {
+            EXPECT_GE(reasons[static_cast<int>(CommitReason::kCovers)], 3);
+        }
     }
 }
 
