@@ -6,6 +6,8 @@
 #   * the commit comes from the camera fit and names its cells and trajectory;
 #   * the control thread acts on it (TRACKING -> EXECUTING or a logged skip);
 #   * frame-processing and fit timings are counted; no allocation after init;
+#   * parryctl status counts the commit by its criterion, and as wrong-tunnel when the track's
+#     end log line says the refined prediction left the committed tunnel;
 #   * live: parry-sim camera --shm renders a throw in real time into the shared memory parryd
 #     reads, and is killed mid-throw (the camera unplugged): parryd logs the lost frames and the
 #     lost track, stays up, and never reports a fault other than perception-stalled.
@@ -34,13 +36,15 @@ frames=$(( $(wc -l <"$work/truth.csv") - 1 ))
 check "every recorded frame was processed, the ball fitted in most ($frames frames)" sh -c \
     "awk -v n=$frames '\$1 == \"frame-processing\" && \$2 == n { f = 1 } \$1 == \"fit\" && \$2 >= n / 2 { g = 1 } END { exit (f && g) ? 0 : 1 }' '$work/stats.txt'"
 check "no allocation on the loop threads after init" test "$(status_value allocations-after-init)" = 0
+check "the track ends after the recording" wait_for 2 grep -q 'track lost' "$work/parryd.err"
 ctl status >"$work/status.txt"
 check "parryctl status counts the one commit by its criterion" sh -c \
     "awk '\$1 ~ /^commits-(confident|covers|deadline)\$/ { n++; s += \$2 } END { exit (n == 3 && s == 1) ? 0 : 1 }' '$work/status.txt'"
-check "and whether its tunnel was wrong at the track's end" sh -c \
-    "awk '\$1 == \"commits-wrong-tunnel\" && \$2 <= 1 { f = 1 } END { exit f ? 0 : 1 }' '$work/status.txt'"
+wrong=$(grep -c 'track lost.*the committed tunnel was wrong' "$work/parryd.err")
+check "and counts it wrong-tunnel as the track-end log line says ($wrong)" \
+    test "$(awk '$1 == "commits-wrong-tunnel" { print $2 }' "$work/status.txt")" = "$wrong"
 grep '^commits-' "$work/status.txt" | sed 's/^/    /'
-grep -E 'camera fit|TRACKING ->' "$work/parryd.err" | sed 's/^/    /'
+grep -E 'camera fit|TRACKING ->|track lost' "$work/parryd.err" | sed 's/^/    /'
 stop "$parryd_pid"
 stop "$robot_pid"
 
