@@ -91,8 +91,10 @@ Coverage coverage(const LikelyCrossings& samples, const Eigen::Vector3d& plate_c
         const Eigen::Vector3d at_plate = samples.point[i] + dt * samples.velocity;
         const Eigen::Vector3d offset = at_plate - plate_center;
         c.margin = std::min(c.margin, reach - (offset - offset.dot(plate_normal) * plate_normal).norm());
-        c.stops_all = c.stops_all && within_plate(at_plate, plate_center, plate_normal, reach) &&
-                      samples.time[i] + dt >= ready_by;
+        if (!within_plate(at_plate, plate_center, plate_normal, reach) || !(samples.time[i] + dt >= ready_by)) {
+            c.stops_all = false;  // the other samples cannot change that
+            return c;
+        }
     }
     return c;
 }

@@ -48,8 +48,8 @@ struct LikelyCrossings {
 void likely_crossings(const PlaneCrossing& crossing, const Eigen::Vector3d& plane_normal, double radius,
                       LikelyCrossings& out);
 
-// The least lateral margin (m: reach less the offset from the plate's centre) over the samples,
-// and whether the plate stops every sample in time (then margin >= 0).
+// Whether the plate stops every sample in time, and then the least lateral margin over them (m:
+// reach less the offset from the plate's centre; the test stops at the first sample not stopped).
 struct Coverage {
     bool stops_all = false;
     double margin = 0.0;
