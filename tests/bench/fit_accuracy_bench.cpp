@@ -73,9 +73,12 @@ const Scene& scene() {
 
 double plate_reach() { return 0.5 * scene().cell.shield.side - scene().cell.ball_radius; }
 
-sim::UniformTunnels bench_tunnels() {
+// What-if: the same stand-in table with a plate stopping balls farther from its centre.
+constexpr double kWideReach = 0.30;
+
+sim::UniformTunnels bench_tunnels(double reach = plate_reach()) {
     const Scene& s = scene();
-    return sim::UniformTunnels(s.outer, s.inner, s.T_world_base, kBlockTime, 0.2, -1, plate_reach());
+    return sim::UniformTunnels(s.outer, s.inner, s.T_world_base, kBlockTime, 0.2, -1, reach);
 }
 
 parry::PerceptionConfig fine_prediction() {
@@ -228,12 +231,12 @@ struct RuleStats {
     CommitStats by_reason[4];  // CommitReason order
 };
 
-RuleStats commit_stats(const std::vector<Flight>& all, bool drag, bool covers) {
+RuleStats commit_stats(const std::vector<Flight>& all, bool drag, bool covers, double reach = plate_reach()) {
     const Scene& s = scene();
     parry::PerceptionConfig config;
     config.drag = drag;
     config.commit_covers = covers;
-    const sim::UniformTunnels tunnels = bench_tunnels();
+    const sim::UniformTunnels tunnels = bench_tunnels(reach);
     const parry::predict::CrossingPredictor truth(s.outer, s.inner, s.T_world_base, fine_prediction());
     parry::predict::InterceptTracker tracker(config, tunnels);
     RuleStats st;
@@ -327,6 +330,11 @@ void print_tables() {
                                  "gravity only, after"};
         print_commit_header();
         for (int i = 0; i < 4; ++i) print_commit(labels[i], rules[i]);
+        char wide[2][40];
+        std::snprintf(wide[0], sizeof wide[0], "what-if reach %.2f m, before", kWideReach);
+        std::snprintf(wide[1], sizeof wide[1], "what-if reach %.2f m, after", kWideReach);
+        print_commit(wide[0], commit_stats(all, true, false, kWideReach));
+        print_commit(wide[1], commit_stats(all, true, true, kWideReach));
         std::printf("\n== f = %.0f px: the same by the criterion that fired\n", focal);
         std::printf("%-27s %4s | %-29s | %-23s\n", "fit, rule: criterion", "cmt", "commit after launch [ms]",
                     "% of these commits");
@@ -340,7 +348,9 @@ void print_tables() {
                 "ball (miss: it crosses the blocking plane outside the plate's reach; late: before commit + block\n"
                 "time); chg: the last frame's prediction is not the committed tunnel; old: the earlier 'late',\n"
                 "commit + block time after the true D_i arrival; true: the true tunnel's own trajectory misses the\n"
-                "true ball (%% of flights: the stand-in table's own limit).\n\n");
+                "true ball (%% of flights: the stand-in table's own limit); what-if: the drag fit with the\n"
+                "stand-in table's plates stopping balls up to %.2f m from their centre (the cell's: %.2f m).\n\n",
+                kWideReach, plate_reach());
 }
 
 // The whole perception step per frame (fit + crossings + lookup + rule), 40 frames into a flight.
