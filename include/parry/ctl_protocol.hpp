@@ -13,7 +13,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 4;
+inline constexpr std::uint32_t kVersion = 5;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -108,6 +108,12 @@ struct Response {
     std::uint64_t camera_frames_off_clock = 0;  // capture time ahead of parryd's clock or > 2 s old: rejected
     std::uint64_t camera_time_jumps = 0;      // timestamps jumped forward: track reset
     std::uint64_t camera_clock_steps = 0;     // timestamps stepped back for good: new time base, track reset
+    // The camera fit's commits, by the criterion that fired (predict::CommitReason), and those whose
+    // tunnel the refined prediction at the end of the track no longer is.
+    std::uint64_t commits_confident = 0;
+    std::uint64_t commits_covers = 0;
+    std::uint64_t commits_deadline = 0;
+    std::uint64_t commits_wrong_tunnel = 0;
     // stats
     std::int32_t timing_count = 0;
     std::int32_t reserved2 = 0;

@@ -262,6 +262,10 @@ void LoggerModule::serve_ctl() {
         response.camera_frames_off_clock = shared_.camera_off_clock.load(r);
         response.camera_time_jumps = shared_.camera_jumps.load(r);
         response.camera_clock_steps = shared_.camera_clock_steps.load(r);
+        response.commits_confident = shared_.commits_confident.load(r);
+        response.commits_covers = shared_.commits_covers.load(r);
+        response.commits_deadline = shared_.commits_deadline.load(r);
+        response.commits_wrong_tunnel = shared_.commits_wrong_tunnel.load(r);
         shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
         shared_.egm_interval.summarize("egm-interval", response.timings[1]);
         shared_.cycle_work.summarize("cycle-work", response.timings[2]);
