@@ -1,5 +1,6 @@
 // The report's figures (e2e_report.hpp): outcome against launch distance, the time budget of
 // every throw, RMS joint torque against the paper's.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -54,8 +55,10 @@ PngImage budget_chart(const E2eReport& report) {
     chart.title = "Time budget per executed intercept (throw index)";
     chart.y_label = "ms";
     chart.stacked = true;
-    const char* names[] = {"T_obs first sight to commit", "T_d observation age", "T_p query", "T_e execution",
-                           "overhead"};
+    // T_e is parryd's eq. (1) execution time, the controller's lag included; the overhead without
+    // that lag (the table's figure has it) so the stack counts it once.
+    const char* names[] = {"T_obs first sight to commit", "T_d observation age", "T_p query",
+                           "T_e block time + controller lag", "overhead: commit to first setpoint"};
     for (int k = 0; k < 5; ++k) chart.bars.push_back({names[k], series_color(k), {}, {}});
     ChartSeries available{"time available (first sight to shield)", Rgb{0, 0, 0}, {}, {}};
     ChartSeries paper{"paper: 82.9 + 212 + 50 ms", Rgb{200, 0, 0}, {}, {}};
@@ -63,7 +66,8 @@ PngImage budget_chart(const E2eReport& report) {
     for (const E2eThrow& t : report.throws) {
         if (!t.executed) continue;  // the others have no T_e (e2e.csv says why)
         chart.categories.push_back(std::to_string(t.index));
-        const double values[5] = {t.T_obs, t.T_d, t.T_p, t.T_e, t.overhead};
+        const double values[5] = {t.T_obs, t.T_d, t.T_p, t.T_e,
+                                  t.overhead >= 0.0 ? std::max(t.overhead - report.control_lag, 0.0) : -1.0};
         for (int k = 0; k < 5; ++k) chart.bars[static_cast<std::size_t>(k)].values.push_back(ms(values[k]));
         available.values.push_back(t.T_t >= 0.0 ? ms(t.T_t + std::max(t.T_obs, 0.0)) : kNaN);
         paper.values.push_back(82.9 + 212.0 + 50.0);
