@@ -31,6 +31,7 @@ enum class CameraStatus : std::uint8_t {
     kFormatError,  // the device cannot deliver the configured size/format/rate, or a frame has another one
     kFileError,    // a recording cannot be opened or read
     kCorrupt,      // a recording or shm header that is not ours or is damaged
+    kReplaced,     // shm: the writer restarted with a new segment, now followed (no frame this call)
 };
 
 [[nodiscard]] constexpr const char* camera_status_name(CameraStatus s) {
@@ -43,6 +44,7 @@ enum class CameraStatus : std::uint8_t {
         case CameraStatus::kFormatError: return "format-error";
         case CameraStatus::kFileError: return "file-error";
         case CameraStatus::kCorrupt: return "corrupt";
+        case CameraStatus::kReplaced: return "replaced";
     }
     return "?";
 }

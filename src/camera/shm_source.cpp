@@ -13,6 +13,9 @@
 #include "parry/monotonic_clock.hpp"
 
 namespace parry::camera {
+namespace {
+constexpr double kIdentityCheckPeriod = 1.0;  // s without a frame between checks of the name
+}  // namespace
 
 CameraStatus ShmSource::open(const char* name) {
     close();
@@ -38,6 +41,9 @@ CameraStatus ShmSource::open(const char* name) {
     }
     header_ = static_cast<CameraShmHeader*>(map);
     mapped_bytes_ = static_cast<std::size_t>(st.st_size);
+    device_ = static_cast<unsigned long long>(st.st_dev);
+    inode_ = static_cast<unsigned long long>(st.st_ino);
+    next_identity_check_ = monotonic_now() + kIdentityCheckPeriod;
     const CameraShmHeader& h = *header_;
     if (!read_camera_shm_layout(h, mapped_bytes_, layout_)) {
         e.set("camera shm %s: not a parry camera segment of version %u (magic %08x, version %u, %u slots of %llu "
@@ -90,10 +96,32 @@ CameraStatus ShmSource::next(StereoFrameView& frame, double timeout) {
             // Being written (or overwritten while its fields were copied): retry below, and a
             // writer that never finishes a slot ends in a timeout rather than a busy loop.
         }
-        if (monotonic_now() >= deadline) return CameraStatus::kTimeout;
+        const double now = monotonic_now();
+        if (now >= next_identity_check_) {
+            next_identity_check_ = now + kIdentityCheckPeriod;
+            if (!still_the_mapped_segment()) {
+                char name[sizeof name_];
+                std::snprintf(name, sizeof name, "%s", name_);
+                const CameraStatus reopened = open(name);
+                if (reopened != CameraStatus::kOk) return reopened;
+                e.set("camera shm %s: its writer made a new segment: following that one", name_);
+                return fail(CameraStatus::kReplaced, e);
+            }
+        }
+        if (now >= deadline) return CameraStatus::kTimeout;
         timespec pause{0, 100000};
         nanosleep(&pause, nullptr);
     }
+}
+
+bool ShmSource::still_the_mapped_segment() const {
+    const int fd = ::shm_open(name_, O_RDONLY, 0);
+    if (fd < 0) return true;
+    struct stat st {};
+    const bool same = ::fstat(fd, &st) != 0 || (static_cast<unsigned long long>(st.st_dev) == device_ &&
+                                                 static_cast<unsigned long long>(st.st_ino) == inode_);
+    ::close(fd);
+    return same;
 }
 
 bool ShmSource::intact(const StereoFrameView& frame) const {

@@ -19,6 +19,8 @@ public:
     // Maps `name` (e.g. "/parry-camera"); the writer must have created it.
     [[nodiscard]] CameraStatus open(const char* name);
     // Polls `published` every 100 us until a frame newer than the last one handed out arrives.
+    // While none comes, once a second: if the name now holds another segment (the writer
+    // restarted: it unlinks and creates anew) the new one is mapped in place of the dead one.
     [[nodiscard]] CameraStatus next(StereoFrameView& frame, double timeout) override;
     void done(const StereoFrameView& frame) override;
     [[nodiscard]] bool intact(const StereoFrameView& frame) const override;
@@ -30,6 +32,13 @@ private:
     std::size_t mapped_bytes_ = 0;
     CameraShmLayout layout_;  // checked at open(); the header in the mapping may change afterwards
     std::uint64_t last_ = 0;
+    // The mapped segment's identity, to notice a new one under the same name.
+    unsigned long long device_ = 0, inode_ = 0;
+    double next_identity_check_ = 0.0;
+
+    // True if the name still refers to the mapped segment (or to nothing: the writer is gone and
+    // its frames stay readable until another writer comes).
+    [[nodiscard]] bool still_the_mapped_segment() const;
 };
 
 }  // namespace parry::camera

@@ -127,7 +127,8 @@ void PerceptionModule::Run() {
     const double now = monotonic_now();
     if (status != camera::CameraStatus::kOk) {
         if (status != camera::CameraStatus::kTimeout && status != last_status_) {
-            log_text(log_, LogLevel::kError, now, "camera: %s: %s", camera::camera_status_name(status), source_->error().c_str());
+            log_text(log_, status == camera::CameraStatus::kReplaced ? LogLevel::kNotice : LogLevel::kError, now,
+                     "camera: %s: %s", camera::camera_status_name(status), source_->error().c_str());
         }
         last_status_ = status;
         if (tracking_ && now - last_detection_ > kTrackLost) lose_track(now, "no frames");

@@ -78,6 +78,36 @@ TEST(ShmCamera, FramesRoundTripWithTheirTimestamps) {
     EXPECT_EQ(writer->publish(pixels.data(), pixels.size() - 1, 9.0), 0u);  // wrong size: refused
 }
 
+// A simulator killed and started again unlinks the old segment and creates a new one under the
+// same name; a reader left on the dead mapping would wait for ever.
+TEST(ShmCamera, AReaderFollowsAWriterThatRestartedWithANewSegment) {
+    const std::string name = unique_name("restart");
+    std::string error;
+    const int width = 2 * 32, height = 8;
+    const std::vector<std::uint8_t> pixels(static_cast<std::size_t>(3 * width * height), 7);
+    auto first = sim::CameraShmWriter::create(name, width, height, PixelFormat::kBgr24, 3, error);
+    ASSERT_TRUE(first) << error;
+    camera::ShmSource source;
+    ASSERT_EQ(source.open(name.c_str()), CameraStatus::kOk) << source.error().c_str();
+    StereoFrameView frame;
+    for (int k = 1; k <= 3; ++k) first->publish(pixels.data(), pixels.size(), 0.01 * k);
+    ASSERT_EQ(source.next(frame, 0.1), CameraStatus::kOk);
+    EXPECT_EQ(frame.sequence, 3u);
+    first.reset();  // the writer is gone (its segment unlinked): no new segment, nothing to follow
+    EXPECT_EQ(source.next(frame, 1.3), CameraStatus::kTimeout);
+
+    auto second = sim::CameraShmWriter::create(name, width, height, PixelFormat::kBgr24, 3, error);
+    ASSERT_TRUE(second) << error;
+    second->publish(pixels.data(), pixels.size(), 5.0);  // number 1, below the 3 already read
+    EXPECT_EQ(source.next(frame, 1.3), CameraStatus::kReplaced);
+    EXPECT_TRUE(contains(source.error().c_str(), name + ": its writer made a new segment")) << source.error().c_str();
+    ASSERT_EQ(source.next(frame, 0.1), CameraStatus::kOk);
+    EXPECT_EQ(frame.sequence, 1u);
+    EXPECT_EQ(frame.capture_time, 5.0);
+    source.done(frame);
+    EXPECT_EQ(second->acknowledged(), 1u);  // acknowledged in the new segment, where a lock-step writer waits
+}
+
 TEST(ShmCamera, LockStepWriterWaitsForTheAcknowledgement) {
     const std::string name = unique_name("lockstep");
     std::string error;

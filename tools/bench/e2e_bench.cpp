@@ -1,7 +1,6 @@
 #include "bench/e2e_bench.hpp"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -20,7 +19,6 @@
 #include <vector>
 
 #include "bench/e2e_report.hpp"
-#include "parry/cell_config_toml.hpp"
 
 namespace parry::bench {
 namespace {
@@ -257,19 +255,6 @@ int run_e2e_bench(int argc, char** argv) {
                                        "--record",          o.report + "/records", "--socket", socket, "--dev"};
     if (oracle) parryd.insert(parryd.end(), {"--observations", fifo});
     if (o.lockstep) parryd.insert(parryd.end(), {"--sim-clock", clock});
-    if (!oracle) {
-        // A camera segment left by a run that was killed would be opened by parryd before this
-        // run's simulator replaces it, and parryd would wait on the dead one for ever.
-        CellConfig cell;
-        ErrorText error;
-        if (load_cell_config(o.cell.c_str(), cell, error) != ConfigStatus::kOk) {
-            std::fprintf(stderr, "parry-bench e2e: %s\n", error.c_str());
-            return 1;
-        }
-        if (::shm_unlink(cell.camera.shm_name) == 0) {
-            std::printf("e2e: removed the camera shared memory %s an earlier run left\n", cell.camera.shm_name);
-        }
-    }
     const pid_t parryd_pid = spawn(parryd, o.report + "/parryd.out", o.report + "/parryd.log");
     int code = 0;
     auto stop_parryd = [&] {
