@@ -117,7 +117,7 @@ for key in calibration hand_eye public_key; do
     cell_files="$cell_files $key:$src"
     cell_file_names="$cell_file_names $name"
     # A cell that wants signed tables gets none flashed that would not verify on the box.
-    [ "$key" = public_key ] && flash_key="--public-key $src"
+    if [ "$key" = public_key ]; then flash_key="--public-key $src"; fi
 done
 
 bins=""
