@@ -35,8 +35,18 @@ check "soak: IDLE" wait_for 5 state_is IDLE
 rss() { awk '/^VmRSS/ { print $2 }' "/proc/$parryd_pid/status"; }
 : >"$work/rss.txt"
 throws=0
+host_stalls=0
 t=0
 while [ "$t" -lt "$seconds" ]; do
+    # This VM now and then holds parryd's SCHED_FIFO control thread off its CPU for 5-15 ms (the
+    # robot sees replies that late): one such cycle latches cycle-overrun, as it must on a real
+    # box (parryd_watchdogs.sh checks that). Leak and drift are under test here, so the soak
+    # clears that fault as an operator would, counts it, and goes on.
+    if ctl status | grep -q '^state FAULT (fault: cycle-overrun)'; then
+        ctl clear-fault >/dev/null
+        host_stalls=$((host_stalls + 1))
+        wait_for 2 state_is IDLE || true
+    fi
     echo "path 0 8 0 0.55 -6 0 6" >&3
     throws=$((throws + 1))
     sleep 2
@@ -76,7 +86,7 @@ set -- $(stats $((soak_end_ms + 500)) 999999999); h_n=$1 h_med=$3 h_p99=$4 h_max
 rss_start=$(head -n 1 "$work/rss.txt")
 rss_end=$(tail -n 1 "$work/rss.txt")
 rss_max=$(sort -n "$work/rss.txt" | tail -n 1)
-echo "soak: ${seconds} s at 250 Hz, $throws throws, $completed intercepts completed, $skipped skipped, $faults faults"
+echo "soak: ${seconds} s at 250 Hz, $throws throws, $completed intercepts completed, $skipped skipped, $faults faults ($host_stalls cycle-overruns cleared)"
 echo "soak: robot sent $sent, replies $matched in time + $late late, parryd received $received (stale $stale), replied $replied"
 echo "soak: latency us (robot send -> reply) n $all_n median $all_med p99 $all_p99 max $all_max; first third median $first_med p99 $first_p99, last third median $last_med p99 $last_p99"
 echo "soak: RSS kB start $rss_start end $rss_end max $rss_max ($(wc -l <"$work/rss.txt") samples)"
@@ -87,6 +97,7 @@ check "soak: late replies at most 1 % ($late of $sent)" test $((late * 100)) -le
 # A throw lost to the known recover/return first-step clamp (see parryd_faults.sh) under a
 # loaded VM's jitter shows as a fault here: at most 10 % of the throws, and printed.
 check "soak: the throws intercepted ($completed of $throws, at least 90 %)" test $((completed * 10)) -ge $((throws * 9))
+check "soak: host stalls (cycle-overrun faults cleared) at most one per 10 s ($host_stalls)" test $((host_stalls * 10)) -le "$seconds"
 check "soak: no RSS growth (start $rss_start kB, end $rss_end kB, max $rss_max kB)" test "$rss_max" -le "$rss_start"
 check "soak: no latency growth (median $first_med -> $last_med us; p99 $first_p99 -> $last_p99 us, < 4 ms)" \
     awk -v a="$first_med" -v b="$last_med" -v d="$last_p99" 'BEGIN { exit (b <= 1.5 * a + 50 && d < 4000) ? 0 : 1 }'
