@@ -13,7 +13,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 5;
+inline constexpr std::uint32_t kVersion = 6;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -113,6 +113,7 @@ struct Response {
     std::uint64_t commits_confident = 0;
     std::uint64_t commits_covers = 0;
     std::uint64_t commits_deadline = 0;
+    std::uint64_t commits_last_view = 0;
     std::uint64_t commits_wrong_tunnel = 0;
     // stats
     std::int32_t timing_count = 0;

@@ -95,6 +95,29 @@ enum class CalibrationStatus : std::uint8_t {
     return {c.K(0, 0) * d.x() + c.K(0, 1) * d.y() + c.K(0, 2), c.K(1, 1) * d.y() + c.K(1, 2)};
 }
 
+// Whether a ball of radius `ball_radius` centred at `X_left` (the left eye's frame) lies whole
+// inside both eyes' images and at a depth in [camera.depth_min, camera.depth_max]: what a detector
+// can find at all, occlusions aside. The distortion polynomial folds points far outside the view
+// back into the image, so the pinhole projection must be inside too (a lens's mild barrel: a few
+// px of margin).
+[[nodiscard]] inline bool ball_in_view(const StereoCalibration& calibration, const CameraConfig& camera,
+                                       double ball_radius, const Eigen::Vector3d& X_left) {
+    if (!(X_left.z() >= camera.depth_min && X_left.z() <= camera.depth_max)) return false;
+    for (int eye = 0; eye < 2; ++eye) {
+        const Eigen::Vector3d c = eye == 0 ? X_left : Eigen::Vector3d(calibration.R * X_left + calibration.T);
+        if (!(c.z() > ball_radius)) return false;
+        const CameraIntrinsics& intrinsics = eye == 0 ? calibration.left : calibration.right;
+        const double r = intrinsics.K(0, 0) * ball_radius / c.z();
+        auto inside = [&](const Eigen::Vector2d& px) {
+            return std::isfinite(px.x()) && std::isfinite(px.y()) && px.x() >= r && px.y() >= r &&
+                   px.x() <= camera.width - 1 - r && px.y() <= camera.height - 1 - r;
+        };
+        const Eigen::Vector3d pinhole = intrinsics.K * (c / c.z());
+        if (!inside(project_point(intrinsics, c)) || !inside(pinhole.head<2>())) return false;
+    }
+    return true;
+}
+
 // Raw pixel -> normalised undistorted (x, y): fixed-point iteration of the inverse model, run
 // until it moves less than 1e-12 (at most 50 steps; OpenCV's default stops after 5).
 [[nodiscard]] inline Eigen::Vector2d undistort_pixel(const CameraIntrinsics& c, const Eigen::Vector2d& uv) {

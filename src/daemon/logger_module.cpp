@@ -265,6 +265,7 @@ void LoggerModule::serve_ctl() {
         response.commits_confident = shared_.commits_confident.load(r);
         response.commits_covers = shared_.commits_covers.load(r);
         response.commits_deadline = shared_.commits_deadline.load(r);
+        response.commits_last_view = shared_.commits_last_view.load(r);
         response.commits_wrong_tunnel = shared_.commits_wrong_tunnel.load(r);
         shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
         shared_.egm_interval.summarize("egm-interval", response.timings[1]);

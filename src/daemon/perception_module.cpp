@@ -177,9 +177,20 @@ void PerceptionModule::Run() {
     observation.p = d.position_base;
     observation.covariance = d.covariance_base;
     const predict::InterceptPlan& plan = tracker_.on_observation(observation);
+    // Waiting for the deadline is waiting for frames: when the ball will be out of view at the
+    // next one, this frame is the last word.
+    if (!plan.committed && plan.status == predict::TrackStatus::kTracking &&
+        !in_view_at(captured + 1.0 / cell_.camera.fps)) {
+        (void)tracker_.commit_last_view(captured);
+    }
     const double fitted = monotonic_now();
     shared_.fit.record(to_ns(fitted - detected));
     if (plan.committed && !handed_over_) hand_over(plan, captured, now, fitted - now);
+}
+
+bool PerceptionModule::in_view_at(double t) const {
+    const Eigen::Vector3d world = predict::FittedPath(tracker_.predictor(), tracker_.estimate()).position(t);
+    return detector_.sees(tunnels_.T_world_base().inverse() * world);
 }
 
 void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at,
@@ -189,6 +200,7 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
         case predict::CommitReason::kConfident: shared_.commits_confident.fetch_add(1, std::memory_order_relaxed); break;
         case predict::CommitReason::kCovers: shared_.commits_covers.fetch_add(1, std::memory_order_relaxed); break;
         case predict::CommitReason::kDeadline: shared_.commits_deadline.fetch_add(1, std::memory_order_relaxed); break;
+        case predict::CommitReason::kLastView: shared_.commits_last_view.fetch_add(1, std::memory_order_relaxed); break;
         case predict::CommitReason::kNone: break;
     }
     InterceptCommit c;

@@ -55,6 +55,8 @@ private:
     // FrameScreen's verdict on `frame`, counted and logged; true: detect it and feed the fit.
     [[nodiscard]] bool screen(const StereoFrameView& frame, double now);
     void hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at, double work_s);
+    // Whether the fitted flight puts the whole ball inside both images at capture time t.
+    [[nodiscard]] bool in_view_at(double t) const;
 
     const CellConfig& cell_;
     CommitRing& commits_;

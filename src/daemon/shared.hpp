@@ -138,6 +138,7 @@ struct SharedStatus {
     std::atomic<std::uint64_t> commits_confident{0};
     std::atomic<std::uint64_t> commits_covers{0};
     std::atomic<std::uint64_t> commits_deadline{0};
+    std::atomic<std::uint64_t> commits_last_view{0};
     std::atomic<std::uint64_t> commits_wrong_tunnel{0};
     // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a
     // ball is tracked but not yet committed.

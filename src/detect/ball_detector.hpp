@@ -101,6 +101,10 @@ public:
     // nullptr to search the whole image.
     [[nodiscard]] BallDetection detect(const StereoFrameView& frame, const Eigen::Vector3d* predicted_base);
 
+    // Whether the whole ball at `base` (base frame) would be in both images and the depth range.
+    [[nodiscard]] bool sees(const Eigen::Vector3d& base) const {
+        return ball_in_view(cal_, camera_, ball_radius_, T_base_camera_.inverse() * base);
+    }
     [[nodiscard]] const Rectification& rectification() const { return rect_; }
     [[nodiscard]] const StereoCalibration& calibration() const { return cal_; }
 

@@ -99,8 +99,27 @@ Coverage coverage(const LikelyCrossings& samples, const Eigen::Vector3d& plate_c
     return c;
 }
 
+namespace {
+// f(outer, inner) for every tunnel of the 3 x 3 x 3 x 3 neighbourhood but (outer_cell, inner_cell)
+// itself; stops when f returns true.
+template <class F>
+void for_each_neighbour(const TunnelTable& tunnels, std::int32_t outer_cell, std::int32_t inner_cell, F f) {
+    std::int32_t outer_cells[9];
+    std::int32_t inner_cells[9];
+    const int outer_count = tunnels.outer().neighbourhood(outer_cell, outer_cells);
+    const int inner_count = tunnels.inner().neighbourhood(inner_cell, inner_cells);
+    for (int o = 0; o < outer_count; ++o) {
+        for (int i = 0; i < inner_count; ++i) {
+            if (outer_cells[o] == outer_cell && inner_cells[i] == inner_cell) continue;
+            if (f(outer_cells[o], inner_cells[i])) return;
+        }
+    }
+}
+}  // namespace
+
 CoverChoice covering_trajectory(const TunnelTable& tunnels, const LikelyCrossings& samples, std::int32_t outer_cell,
-                                std::int32_t inner_cell, const TunnelAnswer& own, double now, double deadline_margin) {
+                                std::int32_t inner_cell, const TunnelAnswer& own, double now, double deadline_margin,
+                                Prefer prefer) {
     CoverChoice best;
     const double reach = tunnels.plate_reach();
     const double ready = now + deadline_margin;
@@ -110,19 +129,22 @@ CoverChoice covering_trajectory(const TunnelTable& tunnels, const LikelyCrossing
     };
     if (!samples.valid) return best;
     if (own.has_trajectory) consider(outer_cell, inner_cell, own);
-    if (best.found) return best;
-    std::int32_t outer_cells[9];
-    std::int32_t inner_cells[9];
-    const int outer_count = tunnels.outer().neighbourhood(outer_cell, outer_cells);
-    const int inner_count = tunnels.inner().neighbourhood(inner_cell, inner_cells);
-    for (int o = 0; o < outer_count; ++o) {
-        for (int i = 0; i < inner_count; ++i) {
-            if (outer_cells[o] == outer_cell && inner_cells[i] == inner_cell) continue;
-            const TunnelAnswer a = tunnels.lookup(outer_cells[o], inner_cells[i]);
-            if (a.has_trajectory) consider(outer_cells[o], inner_cells[i], a);
-        }
-    }
+    if (best.found && prefer == Prefer::kOwn) return best;
+    for_each_neighbour(tunnels, outer_cell, inner_cell, [&](std::int32_t o, std::int32_t i) {
+        const TunnelAnswer a = tunnels.lookup(o, i);
+        if (a.has_trajectory) consider(o, i, a);
+        return false;
+    });
     return best;
+}
+
+TunnelAnswer neighbouring_trajectory(const TunnelTable& tunnels, std::int32_t outer_cell, std::int32_t inner_cell) {
+    TunnelAnswer found;
+    for_each_neighbour(tunnels, outer_cell, inner_cell, [&](std::int32_t o, std::int32_t i) {
+        found = tunnels.lookup(o, i);
+        return found.has_trajectory;
+    });
+    return found;
 }
 
 }  // namespace parry::predict

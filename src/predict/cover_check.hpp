@@ -58,7 +58,9 @@ struct Coverage {
                                 const Eigen::Vector3d& plate_normal, double reach, double ready_by);
 
 // The trajectory that stops every sample: the most likely tunnel's own (`own`, for cells
-// outer_cell / inner_cell) when it does, else the neighbouring tunnel's with the largest margin.
+// outer_cell / inner_cell) when it does and `prefer` is kOwn, else the tunnel's of the
+// neighbourhood (own included) with the largest margin.
+enum class Prefer : std::uint8_t { kOwn, kLargestMargin };
 struct CoverChoice {
     bool found = false;
     std::int32_t outer_cell = -1;
@@ -68,6 +70,11 @@ struct CoverChoice {
 };
 [[nodiscard]] CoverChoice covering_trajectory(const TunnelTable& tunnels, const LikelyCrossings& samples,
                                               std::int32_t outer_cell, std::int32_t inner_cell, const TunnelAnswer& own,
-                                              double now, double deadline_margin);
+                                              double now, double deadline_margin, Prefer prefer = Prefer::kOwn);
+
+// Some trajectory of the tunnels next to (outer_cell, inner_cell), for a reference plane when that
+// tunnel has none (has_trajectory false when no neighbour has one either).
+[[nodiscard]] TunnelAnswer neighbouring_trajectory(const TunnelTable& tunnels, std::int32_t outer_cell,
+                                                   std::int32_t inner_cell);
 
 }  // namespace parry::predict

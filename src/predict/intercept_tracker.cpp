@@ -45,6 +45,7 @@ const char* commit_reason_name(CommitReason reason) {
         case CommitReason::kConfident: return "confident";
         case CommitReason::kCovers: return "covers";
         case CommitReason::kDeadline: return "deadline";
+        case CommitReason::kLastView: return "last-view";
     }
     return "?";
 }
@@ -113,39 +114,62 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
         plan.status = plan.committed ? settled : TrackStatus::kNoTunnel;
         return plan;
     }
-    const TunnelAnswer answer = tunnels_.lookup(c.outer.cell, c.inner.cell);
-    if (!answer.has_trajectory) {
-        plan.unreachable = answer.reason;
-        plan.status = plan.committed ? settled : TrackStatus::kNoTrajectory;
-        return plan;
-    }
-    plan.trajectory_id = answer.trajectory_id;
-    // Before the commit the covers test needs the crossing's uncertainty too (the same march
-    // with the sensitivities).
-    const bool test_covers =
-        !plan.committed && config_.commit_covers && c.tunnel_probability < config_.commit_probability;
-    PlaneCrossing at_shield;
-    if (test_covers) {
-        plan.ball_at_shield_time =
-            predictor_.plane_crossing(estimate_, answer.shield_point, answer.shield_normal, c.outer.time, at_shield)
-                ? at_shield.time
-                : kNaN;
-    } else {
-        plan.ball_at_shield_time =
-            predictor_.plane_crossing_time(estimate_, answer.shield_point, answer.shield_normal, c.outer.time);
-    }
-    const double arrival = std::isnan(plan.ball_at_shield_time) ? c.inner.time : plan.ball_at_shield_time;
-    plan.latest_start = arrival - answer.block_time - config_.deadline_margin;
+    const TunnelAnswer own = tunnels_.lookup(c.outer.cell, c.inner.cell);
     if (plan.committed) {
+        if (own.has_trajectory) {
+            plan.trajectory_id = own.trajectory_id;
+            plan.ball_at_shield_time =
+                predictor_.plane_crossing_time(estimate_, own.shield_point, own.shield_normal, c.outer.time);
+            const double arrival = std::isnan(plan.ball_at_shield_time) ? c.inner.time : plan.ball_at_shield_time;
+            plan.latest_start = arrival - own.block_time - config_.deadline_margin;
+        } else {
+            plan.unreachable = own.reason;
+        }
         plan.status = settled;
         return plan;
     }
+    // The ball's crossing, with its uncertainty, of a reference plane: the tunnel's own shield
+    // plane, or a neighbour's when the table has no trajectory for it.
+    const TunnelAnswer reference = own.has_trajectory ? own : neighbouring_trajectory(tunnels_, c.outer.cell, c.inner.cell);
+    PlaneCrossing at_reference;
+    const bool crossed = reference.has_trajectory &&
+                         predictor_.plane_crossing(estimate_, reference.shield_point, reference.shield_normal,
+                                                   c.outer.time, at_reference);
+    // The aim: of the tunnel's own trajectory and its neighbours', the one whose plate stops the
+    // predicted ball in time with the largest margin, else the own one (then eq. (1)'s
+    // alternative at the hand-over is the last chance). The plate reaches less than half a cell
+    // from the tunnel's centreline, so a ball predicted off it is stopped surely, or at all, by
+    // a neighbour's trajectory only.
+    CoverChoice aim{own.has_trajectory, c.outer.cell, c.inner.cell, own, 0.0};
+    if (crossed) {
+        LikelyCrossings mean;
+        likely_crossings(at_reference, reference.shield_normal, 0.0, mean);
+        const CoverChoice stopping = covering_trajectory(tunnels_, mean, c.outer.cell, c.inner.cell, own, observation.t,
+                                                         0.0, Prefer::kLargestMargin);
+        if (stopping.found) aim = stopping;
+    }
+    if (!aim.found) {
+        plan.unreachable = own.reason;
+        plan.status = TrackStatus::kNoTrajectory;
+        return plan;
+    }
+    const TunnelAnswer& answer = aim.answer;
+    plan.trajectory_id = answer.trajectory_id;
+    plan.aim_outer_cell = aim.outer_cell;
+    plan.aim_inner_cell = aim.inner_cell;
+    plan.ball_at_shield_time =
+        answer.trajectory_id == reference.trajectory_id
+            ? (crossed ? at_reference.time : kNaN)
+            : predictor_.plane_crossing_time(estimate_, answer.shield_point, answer.shield_normal, c.outer.time);
+    const double arrival = std::isnan(plan.ball_at_shield_time) ? c.inner.time : plan.ball_at_shield_time;
+    plan.latest_start = arrival - answer.block_time - config_.deadline_margin;
+
     CommitInputs inputs{observation.t, c.tunnel_probability, arrival, answer.block_time, false};
     CoverChoice cover;
-    if (test_covers && at_shield.found) {
+    if (config_.commit_covers && c.tunnel_probability < config_.commit_probability && crossed) {
         LikelyCrossings likely;
-        likely_crossings(at_shield, answer.shield_normal, likely_radius_, likely);
-        cover = covering_trajectory(tunnels_, likely, c.outer.cell, c.inner.cell, answer, observation.t,
+        likely_crossings(at_reference, reference.shield_normal, likely_radius_, likely);
+        cover = covering_trajectory(tunnels_, likely, c.outer.cell, c.inner.cell, own, observation.t,
                                     config_.deadline_margin);
         inputs.covered = cover.found;
     }
@@ -156,14 +180,24 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
     }
     if (reason == CommitReason::kCovers && cover.answer.trajectory_id != answer.trajectory_id) {
         const TunnelAnswer& a = cover.answer;
-        const double at = predictor_.plane_crossing_time(estimate_, a.shield_point, a.shield_normal, c.outer.time);
+        const double at = a.trajectory_id == reference.trajectory_id
+                              ? at_reference.time
+                              : predictor_.plane_crossing_time(estimate_, a.shield_point, a.shield_normal, c.outer.time);
         commit(reason, observation.t, cover.outer_cell, cover.inner_cell, a.trajectory_id, at,
                (std::isnan(at) ? c.inner.time : at) - a.block_time - config_.deadline_margin);
     } else {
-        commit(reason, observation.t, c.outer.cell, c.inner.cell, answer.trajectory_id, plan.ball_at_shield_time,
+        commit(reason, observation.t, aim.outer_cell, aim.inner_cell, answer.trajectory_id, plan.ball_at_shield_time,
                plan.latest_start);
     }
     return plan;
+}
+
+bool InterceptTracker::commit_last_view(double now) {
+    InterceptPlan& plan = plan_;
+    if (plan.committed || plan.status != TrackStatus::kTracking) return false;
+    commit(CommitReason::kLastView, now, plan.aim_outer_cell, plan.aim_inner_cell, plan.trajectory_id,
+           plan.ball_at_shield_time, plan.latest_start);
+    return true;
 }
 
 void InterceptTracker::commit(CommitReason reason, double now, std::int32_t outer_cell, std::int32_t inner_cell,

@@ -15,7 +15,10 @@
 // (perception.commit_covers; predict/cover_check.hpp: then the committed tunnel is that
 // trajectory's); or when waiting longer would make the trajectory late: now >= arrival -
 // block_time - deadline_margin, with arrival the time the ball reaches the shield's blocking
-// plane. After the commit the fit goes on; the plan reports whether the tunnel it now predicts
+// plane; or when the caller says no later frame will show the ball (commit_last_view). The
+// trajectory committed to is the aim (InterceptPlan::trajectory_id): of the predicted tunnel's
+// and its neighbours', the one whose plate stops the predicted ball in time with the largest
+// margin (the own one when none does). After the commit the fit goes on; the plan reports whether the tunnel it now predicts
 // differs from the committed one.
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -73,6 +76,7 @@ enum class CommitReason : std::uint8_t {
     kConfident,  // tunnel probability >= perception.commit_probability
     kCovers,     // one trajectory stops every likely ball (cover_check.hpp)
     kDeadline,   // the latest start time has come
+    kLastView,   // the ball leaves the camera's view before the next frame (commit_last_view)
 };
 [[nodiscard]] const char* commit_reason_name(CommitReason reason);
 
@@ -106,12 +110,17 @@ struct InterceptPlan {
 
     // The newest prediction.
     CrossingPrediction crossings;  // cells, points (world), times, covariances, probabilities
+    // Before the commit: the aim, the trajectory a commit now would start (the tunnel's own or
+    // a neighbour's: the one whose plate stops the predicted ball best) and its tunnel. After
+    // it: the newest prediction's own trajectory.
     std::uint32_t trajectory_id = table::kNoTrajectory;
+    std::int32_t aim_outer_cell = -1;
+    std::int32_t aim_inner_cell = -1;
     double ball_at_shield_time = 0.0;  // s, ball at the trajectory's blocking plane; NaN: never
     double latest_start = 0.0;         // s, arrival - block_time - margin
 
-    // The commitment (fixed once made). A kCovers commit's cells are its trajectory's tunnel,
-    // which may be a neighbour of the predicted one.
+    // The commitment (fixed once made). Its cells are its trajectory's tunnel, which may be a
+    // neighbour of the predicted one (the aim's, or a covering trajectory's).
     bool committed = false;
     CommitReason reason = CommitReason::kNone;
     double commit_time = 0.0;  // s, capture time of the frame that committed
@@ -132,6 +141,10 @@ public:
 
     void reset();
     const InterceptPlan& on_observation(const fit::Observation& observation);
+    // Commits to the aim now, at `now` (the capture time of the newest observation): no later
+    // frame will show the ball. False when there is nothing to commit (already committed, or
+    // the newest observation gave no aim).
+    bool commit_last_view(double now);
 
     [[nodiscard]] const InterceptPlan& plan() const { return plan_; }
     [[nodiscard]] const fit::TrajectoryEstimate& estimate() const { return estimate_; }

@@ -39,7 +39,7 @@ check "no allocation on the loop threads after init" test "$(status_value alloca
 check "the track ends after the recording" wait_for 2 grep -q 'track lost' "$work/parryd.err"
 ctl status >"$work/status.txt"
 check "parryctl status counts the one commit by its criterion" sh -c \
-    "awk '\$1 ~ /^commits-(confident|covers|deadline)\$/ { n++; s += \$2 } END { exit (n == 3 && s == 1) ? 0 : 1 }' '$work/status.txt'"
+    "awk '\$1 ~ /^commits-(confident|covers|deadline|last-view)\$/ { n++; s += \$2 } END { exit (n == 4 && s == 1) ? 0 : 1 }' '$work/status.txt'"
 wrong=$(grep -c 'track lost.*the committed tunnel was wrong' "$work/parryd.err")
 check "and counts it wrong-tunnel as the track-end log line says ($wrong)" \
     test "$(awk '$1 == "commits-wrong-tunnel" { print $2 }' "$work/status.txt")" = "$wrong"

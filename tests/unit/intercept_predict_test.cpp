@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -451,6 +452,52 @@ bool covers_brute_force(const parry::predict::InterceptTracker& tracker, const p
     return false;
 }
 
+// The aim by brute force: the lateral margin (plate reach less the offset from its centre) with
+// which a trajectory's plate stops the fitted path, marched to the plate's own plane (the tracker
+// goes there straight from its reference plane), in time: crossing no sooner than now +
+// block_time + slack. -inf when it does not.
+double stop_margin(const parry::predict::InterceptTracker& tracker, const parry::predict::TunnelTable& tunnels,
+                   const parry::predict::InterceptPlan& plan, double now, const parry::predict::TunnelAnswer& candidate,
+                   double slack) {
+    constexpr double kNever = -std::numeric_limits<double>::infinity();
+    if (!candidate.has_trajectory) return kNever;
+    const double t = tracker.predictor().plane_crossing_time(tracker.estimate(), candidate.shield_point,
+                                                            candidate.shield_normal, plan.crossings.outer.time);
+    if (!(t >= now + candidate.block_time + slack)) return kNever;
+    const Eigen::Vector3d offset = tracker.predictor().position(tracker.estimate(), t) - candidate.shield_point;
+    return tunnels.plate_reach() - (offset - offset.dot(candidate.shield_normal) * candidate.shield_normal).norm();
+}
+
+// Checks the plan's aim against stop_margin over the whole grid: one that stops the ball about as
+// well as the best, the own trajectory when none does; returns whether the aim is a neighbour's.
+bool expect_aim_is_best(const parry::predict::InterceptTracker& tracker, const parry::predict::TunnelTable& tunnels,
+                        const parry::predict::InterceptPlan& plan, double now) {
+    constexpr double kTolerance = 0.01;  // m; the straight line between nearby planes, a few mm off
+    constexpr double kTimeSlack = 0.003;  // s; the same on the time
+    const std::int32_t outer = plan.crossings.outer.cell, inner = plan.crossings.inner.cell;
+    double best = -std::numeric_limits<double>::infinity();
+    for (std::int32_t o = 0; o < tunnels.outer().cell_count; ++o) {
+        if (cell_distance(tunnels.outer(), o, outer) > 1) continue;
+        for (std::int32_t i = 0; i < tunnels.inner().cell_count; ++i) {
+            if (cell_distance(tunnels.inner(), i, inner) > 1) continue;
+            best = std::max(best, stop_margin(tracker, tunnels, plan, now, tunnels.lookup(o, i), kTimeSlack));
+        }
+    }
+    const parry::predict::TunnelAnswer aim = tunnels.lookup(plan.aim_outer_cell, plan.aim_inner_cell);
+    EXPECT_TRUE(aim.has_trajectory);
+    EXPECT_EQ(aim.trajectory_id, plan.trajectory_id);
+    const bool neighbour = plan.aim_outer_cell != outer || plan.aim_inner_cell != inner;
+    const double margin = stop_margin(tracker, tunnels, plan, now, aim, -kTimeSlack);
+    if (margin > -kTolerance) {
+        EXPECT_GE(margin, best - 2.0 * kTolerance) << "a trajectory stops the ball better than the aim";
+    } else {
+        EXPECT_FALSE(neighbour) << "the aim is a neighbour's that does not stop the ball";
+        EXPECT_TRUE(tunnels.lookup(outer, inner).has_trajectory);
+        EXPECT_LT(best, kTolerance) << "a trajectory stops the ball, the aim does not";
+    }
+    return neighbour;
+}
+
 // ---- the commit rule ----
 
 using parry::predict::CommitInputs;
@@ -486,7 +533,8 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
         const sim::StereoCamera camera =
             sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), variant.focal_px);
         int committed_flights = 0;
-        int reasons[4] = {};
+        int reasons[5] = {};
+        int aimed_at_neighbour = 0;  // frames
         for (int n = 0; n < 30; ++n) {
             const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, sim::reference_drag());
             const auto frames = sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, &rng);
@@ -515,19 +563,24 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                         EXPECT_TRUE(cell_distance(cell.outer, plan.committed_outer_cell, plan.crossings.outer.cell) <= 1);
                         EXPECT_TRUE(cell_distance(cell.inner, plan.committed_inner_cell, plan.crossings.inner.cell) <= 1);
                         if (covers_with(tracker, tunnels, plan, o.t, config, own)) {
-                            EXPECT_EQ(plan.committed_trajectory_id, plan.trajectory_id);  // its own, when it covers
+                            EXPECT_EQ(plan.committed_trajectory_id, own.trajectory_id);  // its own, when it covers
                         }
-                        EXPECT_EQ(plan.tunnel_changed, plan.committed_trajectory_id != plan.trajectory_id);
+                        EXPECT_EQ(plan.tunnel_changed, plan.committed_trajectory_id != own.trajectory_id);
                     } else {
-                        EXPECT_EQ(plan.committed_outer_cell, plan.crossings.outer.cell);
+                        // ...or the aim.
+                        aimed_at_neighbour += expect_aim_is_best(tracker, tunnels, plan, o.t);
+                        EXPECT_EQ(plan.committed_outer_cell, plan.aim_outer_cell);
+                        EXPECT_EQ(plan.committed_inner_cell, plan.aim_inner_cell);
                         EXPECT_EQ(plan.committed_trajectory_id, plan.trajectory_id);
-                        EXPECT_FALSE(plan.tunnel_ever_changed);
+                        EXPECT_EQ(plan.tunnel_ever_changed, plan.aim_outer_cell != plan.crossings.outer.cell ||
+                                                                plan.aim_inner_cell != plan.crossings.inner.cell);
                     }
                 } else if (!before && plan.status == parry::predict::TrackStatus::kTracking) {
                     // ...and not at any tracked frame before it.
                     EXPECT_LT(plan.crossings.tunnel_probability, commit_probability);
                     EXPECT_FALSE(covered);
                     EXPECT_LT(o.t, plan.latest_start);
+                    aimed_at_neighbour += expect_aim_is_best(tracker, tunnels, plan, o.t);
                 }
                 if (plan.committed) {
                     EXPECT_EQ(plan.committed_trajectory_id, at_commit.committed_trajectory_id);
@@ -545,35 +598,96 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
             if (tracker.plan().committed) ++committed_flights;
         }
         EXPECT_GT(committed_flights, 20) << "commit probability " << commit_probability;
-        std::printf("commit probability %g, plate reach %.2f m: %d confident, %d covers, %d deadline commits\n",
-                    commit_probability, variant.plate_reach, reasons[1], reasons[2], reasons[3]);
+        EXPECT_GT(aimed_at_neighbour, 0) << "no frame aimed at a neighbour's trajectory";
+        EXPECT_EQ(reasons[static_cast<int>(CommitReason::kLastView)], 0);  // only when the caller says so
+        std::printf("commit probability %g, plate reach %.2f m: %d confident, %d covers, %d deadline commits; "
+                    "%d frames aimed at a neighbour\n",
+                    commit_probability, variant.plate_reach, reasons[1], reasons[2], reasons[3], aimed_at_neighbour);
         if (variant.plate_reach > 0.2) {
             EXPECT_GE(reasons[static_cast<int>(CommitReason::kCovers)], 3);
         }
     }
 }
 
-TEST(InterceptTracker, NeverCommitsToATunnelWithoutTrajectory) {
+TEST(InterceptTracker, ATunnelWithoutTrajectoryIsStoodInForByANeighbourThatStopsTheBallOrNotCommitted) {
     const Cell& cell = sim_cell();
     std::mt19937_64 rng(42);
-    const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, sim::reference_drag());
-    CrossingPrediction truth;
-    const CrossingPredictor predictor(cell.outer, cell.inner, cell.T_world_base, PerceptionConfig{});
-    ASSERT_EQ(predictor.predict(exact_estimate(f), truth), LocateStatus::kFound);
-    const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25, 0.2, truth.outer.cell);
-    parry::predict::InterceptTracker tracker(PerceptionConfig{}, tunnels);
-    const auto frames = sim::observe(f, sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 1400.0),
-                                     cell.T_world_base, cell.inner, 100.0, nullptr);
-    for (const auto& o : frames) {
-        const auto& plan = tracker.on_observation(o);
-        EXPECT_FALSE(plan.committed);
+    const auto camera = sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 1400.0);
+    int stood_in = 0, never_aimed = 0;
+    for (int n = 0; n < 20; ++n) {
+        const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, sim::reference_drag());
+        CrossingPrediction truth;
+        const CrossingPredictor predictor(cell.outer, cell.inner, cell.T_world_base, PerceptionConfig{});
+        if (predictor.predict(exact_estimate(f), truth) != LocateStatus::kFound) continue;
+        // Every tunnel through the true outer cell has no trajectory.
+        const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25, 0.2, truth.outer.cell);
+        parry::predict::InterceptTracker tracker(PerceptionConfig{}, tunnels);
+        bool aimed = false;
+        for (const auto& o : sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, nullptr)) {
+            const bool before = tracker.plan().committed;
+            const auto& plan = tracker.on_observation(o);
+            if (plan.status == parry::predict::TrackStatus::kNoTrajectory) {
+                EXPECT_EQ(plan.unreachable, parry::table::Unreachable::kNoIk);
+                EXPECT_EQ(plan.crossings.outer.cell, truth.outer.cell);
+            }
+            if (before || plan.locate != LocateStatus::kFound || plan.crossings.outer.cell != truth.outer.cell) continue;
+            if (plan.status == parry::predict::TrackStatus::kTracking || plan.committed) {
+                aimed = true;
+                EXPECT_TRUE(expect_aim_is_best(tracker, tunnels, plan, o.t)) << "flight " << n;
+            }
+            if (plan.committed) {
+                EXPECT_NE(plan.committed_outer_cell, truth.outer.cell);
+                EXPECT_TRUE(tunnels.lookup(plan.committed_outer_cell, plan.committed_inner_cell).has_trajectory);
+                ++stood_in;
+            }
+        }
+        never_aimed += !aimed;
+        // A rejected frame leaves the plan as it was and says why.
+        const auto& plan = tracker.on_observation(sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, nullptr).back());
+        EXPECT_EQ(plan.status, parry::predict::TrackStatus::kRejectedObservation);
+        EXPECT_EQ(plan.add, parry::fit::AddStatus::kTimeNotIncreasing);
     }
-    EXPECT_EQ(tracker.plan().status, parry::predict::TrackStatus::kNoTrajectory);
-    EXPECT_EQ(tracker.plan().unreachable, parry::table::Unreachable::kNoIk);
-    // A rejected frame leaves the plan as it was and says why.
-    const auto& plan = tracker.on_observation(frames.back());
-    EXPECT_EQ(plan.status, parry::predict::TrackStatus::kRejectedObservation);
-    EXPECT_EQ(plan.add, parry::fit::AddStatus::kTimeNotIncreasing);
+    std::printf("%d flights committed to a neighbour standing in, %d never aimed\n", stood_in, never_aimed);
+    EXPECT_GT(stood_in, 0);
+    EXPECT_GT(never_aimed, 0);  // where no neighbour's plate reaches the ball, no commit
+}
+
+TEST(InterceptTracker, CommitsToTheAimWhenTheCallerSaysTheBallLeavesTheView) {
+    const Cell& cell = sim_cell();
+    std::mt19937_64 rng(43);
+    PerceptionConfig config;
+    config.commit_probability = 0.999999;  // no confident commit: only the deadline or the caller
+    config.commit_covers = false;
+    const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25);
+    parry::predict::InterceptTracker tracker(config, tunnels);
+    const auto camera = sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 700.0);
+    int tracked = 0, committed = 0;
+    for (int n = 0; n < 10; ++n) {
+        const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, sim::reference_drag());
+        tracker.reset();
+        EXPECT_FALSE(tracker.commit_last_view(0.0));  // nothing to commit to yet
+        for (const auto& o : sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, &rng)) {
+            const auto& plan = tracker.on_observation(o);
+            if (plan.status != parry::predict::TrackStatus::kTracking) {
+                if (plan.committed) break;  // the deadline came first
+                continue;
+            }
+            ++tracked;
+            const parry::predict::InterceptPlan aim = plan;
+            ASSERT_TRUE(tracker.commit_last_view(o.t));
+            EXPECT_EQ(plan.reason, CommitReason::kLastView);
+            EXPECT_EQ(plan.commit_time, o.t);
+            EXPECT_EQ(plan.committed_trajectory_id, aim.trajectory_id);
+            EXPECT_EQ(plan.committed_outer_cell, aim.aim_outer_cell);
+            EXPECT_EQ(plan.committed_inner_cell, aim.aim_inner_cell);
+            EXPECT_EQ(plan.committed_latest_start, aim.latest_start);
+            EXPECT_FALSE(tracker.commit_last_view(o.t));  // once
+            ++committed;
+            break;
+        }
+    }
+    EXPECT_EQ(committed, tracked);
+    EXPECT_GE(tracked, 5);
 }
 
 }  // namespace

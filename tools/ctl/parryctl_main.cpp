@@ -46,6 +46,7 @@ void print_status(const parry::ctl::Response& r) {
     line("commits-confident", r.commits_confident);
     line("commits-covers", r.commits_covers);
     line("commits-deadline", r.commits_deadline);
+    line("commits-last-view", r.commits_last_view);
     line("commits-wrong-tunnel", r.commits_wrong_tunnel);
     line("faults", r.faults);
     line("safety-clamps", r.safety_clamps);

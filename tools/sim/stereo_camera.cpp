@@ -77,23 +77,7 @@ std::unique_ptr<StereoCamera> StereoCamera::create(const CellConfig& cell, std::
 }
 
 bool StereoCamera::sees(const Eigen::Vector3d& world) const {
-    const Eigen::Vector3d left = T_world_camera_.inverse() * world;
-    if (left.z() < camera_.depth_min || left.z() > camera_.depth_max) return false;
-    for (int eye = 0; eye < 2; ++eye) {
-        const Eigen::Vector3d c = eye == 0 ? left : Eigen::Vector3d(calibration_.R * left + calibration_.T);
-        if (c.z() <= ball_radius_) return false;
-        const CameraIntrinsics& intrinsics = eye == 0 ? calibration_.left : calibration_.right;
-        const double r = intrinsics.K(0, 0) * ball_radius_ / c.z();
-        auto inside = [&](const Eigen::Vector2d& px) {
-            return std::isfinite(px.x()) && std::isfinite(px.y()) && px.x() >= r && px.y() >= r &&
-                   px.x() <= camera_.width - 1 - r && px.y() <= camera_.height - 1 - r;
-        };
-        // The distortion polynomial folds points far outside the view back into the image, so
-        // the pinhole projection must be inside too (the lens's mild barrel: a few px of margin).
-        const Eigen::Vector3d pinhole = intrinsics.K * (c / c.z());
-        if (!inside(project_point(intrinsics, c)) || !inside(pinhole.head<2>())) return false;
-    }
-    return true;
+    return ball_in_view(calibration_, camera_, ball_radius_, T_world_camera_.inverse() * world);
 }
 
 void StereoCamera::make_background() {
