@@ -261,7 +261,8 @@ struct PerceptionConfig {
     // crossing of that likelihood (src/predict/cover_check.hpp).
     bool commit_covers = true;
     // s: kept free between the commit and the latest start of the blocking trajectory (query,
-    // first EGM setpoint, controller lag): commit when now >= arrival - block_time - margin.
+    // first EGM setpoint, controller lag): commit at the last frame before now >= arrival -
+    // block_time - margin.
     double deadline_margin = 0.05;
     int min_observations = 6;
     // Fit the drag coefficient k of p'' = g - k|p'|p' (false: gravity only, k = 0).

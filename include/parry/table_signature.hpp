@@ -145,11 +145,19 @@ public:
             error.set("%s: more than %zu bytes, not a PEM public key", path, sizeof text);
             return false;
         }
-        const auto length = static_cast<std::size_t>(size);
+        return load_pem(text, static_cast<std::size_t>(size), path, error);
+    }
+
+    // The same from the file's bytes; `name` is the file the errors name.
+    [[nodiscard]] bool load_pem(const char* text, std::size_t length, const char* name, ErrorText& error) {
+        if (length == 0 || length > kMaxKeyFileBytes) {
+            error.set("%s: %zu bytes, not a PEM public key", name, length);
+            return false;
+        }
         if (contains(text, length, "PRIVATE KEY-----")) {
             error.set("%s: holds a private key; the box gets only the public key (parry-table keygen writes "
                       "table-signing.pub.pem), the private one stays on the build host",
-                      path);
+                      name);
             return false;
         }
         BIO* bio = BIO_new_mem_buf(text, static_cast<int>(length));
@@ -157,20 +165,20 @@ public:
         BIO_free(bio);
         char reason[128];
         if (key == nullptr) {
-            error.set("%s: not a PEM public key (expected a BEGIN PUBLIC KEY block; OpenSSL: %s)", path,
+            error.set("%s: not a PEM public key (expected a BEGIN PUBLIC KEY block; OpenSSL: %s)", name,
                       detail::openssl_reason(reason, sizeof reason, "no key found"));
             return false;
         }
         if (EVP_PKEY_get_base_id(key) != EVP_PKEY_ED25519) {
             const char* algorithm = EVP_PKEY_get0_type_name(key);
-            error.set("%s: key type %s; table signatures need an Ed25519 key", path,
+            error.set("%s: key type %s; table signatures need an Ed25519 key", name,
                       algorithm != nullptr ? algorithm : "unknown");
             EVP_PKEY_free(key);
             return false;
         }
         EVP_PKEY_free(key_);
         key_ = key;
-        std::snprintf(path_, sizeof path_, "%s", path);
+        std::snprintf(path_, sizeof path_, "%s", name);
         return true;
     }
 

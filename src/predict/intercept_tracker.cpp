@@ -66,7 +66,7 @@ CommitReason commit_decision(const PerceptionConfig& config, const CommitInputs&
     if (inputs.tunnel_probability >= config.commit_probability) return CommitReason::kConfident;
     if (inputs.covered) return CommitReason::kCovers;
     // A NaN arrival (the path never reaches the plane) never forces a commit.
-    if (inputs.now >= inputs.arrival_time - inputs.block_time - config.deadline_margin) {
+    if (inputs.now + inputs.next_frame_in >= inputs.arrival_time - inputs.block_time - config.deadline_margin) {
         return CommitReason::kDeadline;
     }
     return CommitReason::kNone;
@@ -83,6 +83,7 @@ void InterceptTracker::reset() {
     fitter_.reset();
     estimate_ = fit::TrajectoryEstimate{};
     plan_ = InterceptPlan{};
+    last_observation_time_ = kNaN;
 }
 
 const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& observation) {
@@ -92,6 +93,9 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
         plan.status = TrackStatus::kRejectedObservation;
         return plan;
     }
+    // The next frame is expected as far off as the last one was.
+    const double frame_interval = std::isnan(last_observation_time_) ? 0.0 : observation.t - last_observation_time_;
+    last_observation_time_ = observation.t;
     ++plan.frames;
     plan.trajectory_id = table::kNoTrajectory;
     plan.ball_at_shield_time = kNaN;
@@ -136,17 +140,23 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
                          predictor_.plane_crossing(estimate_, reference.shield_point, reference.shield_normal,
                                                    c.outer.time, at_reference);
     // The aim: of the tunnel's own trajectory and its neighbours', the one whose plate stops the
-    // predicted ball in time with the largest margin, else the own one (then eq. (1)'s
-    // alternative at the hand-over is the last chance). The plate reaches less than half a cell
-    // from the tunnel's centreline, so a ball predicted off it is stopped surely, or at all, by
-    // a neighbour's trajectory only.
+    // predicted ball with the largest margin, in time with deadline_margin to spare, else in
+    // time at all (the deadline has passed: it is committed to at once), else the own one (then
+    // eq. (1)'s alternative at the hand-over is the last chance). The plate reaches less than
+    // half a cell from the tunnel's centreline, so a ball predicted off it is stopped surely, or
+    // at all, by a neighbour's trajectory only.
     CoverChoice aim{own.has_trajectory, c.outer.cell, c.inner.cell, own, 0.0};
     if (crossed) {
         LikelyCrossings mean;
         likely_crossings(at_reference, reference.shield_normal, 0.0, mean);
-        const CoverChoice stopping = covering_trajectory(tunnels_, mean, c.outer.cell, c.inner.cell, own, observation.t,
-                                                         0.0, Prefer::kLargestMargin);
-        if (stopping.found) aim = stopping;
+        for (const double spare : {config_.deadline_margin, 0.0}) {
+            const CoverChoice stopping = covering_trajectory(tunnels_, mean, c.outer.cell, c.inner.cell, own,
+                                                             observation.t, spare, Prefer::kLargestMargin);
+            if (stopping.found) {
+                aim = stopping;
+                break;
+            }
+        }
     }
     if (!aim.found) {
         plan.unreachable = own.reason;
@@ -164,7 +174,7 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
     const double arrival = std::isnan(plan.ball_at_shield_time) ? c.inner.time : plan.ball_at_shield_time;
     plan.latest_start = arrival - answer.block_time - config_.deadline_margin;
 
-    CommitInputs inputs{observation.t, c.tunnel_probability, arrival, answer.block_time, false};
+    CommitInputs inputs{observation.t, c.tunnel_probability, arrival, answer.block_time, false, frame_interval};
     CoverChoice cover;
     if (config_.commit_covers && c.tunnel_probability < config_.commit_probability && crossed) {
         LikelyCrossings likely;

@@ -13,15 +13,16 @@
 // (a lower bound from the crossing covariances) reaches perception.commit_probability; or as soon
 // as one trajectory, the most likely tunnel's or a neighbour's, stops every likely ball
 // (perception.commit_covers; predict/cover_check.hpp: then the committed tunnel is that
-// trajectory's); or when waiting longer would make the trajectory late: now >= arrival -
-// block_time - deadline_margin, with arrival the time the ball reaches the shield's blocking
-// plane; or when the caller says no later frame will show the ball (commit_last_view). The
+// trajectory's); or when waiting for the next frame would make the trajectory late: now +
+// the last frame interval >= arrival - block_time - deadline_margin, with arrival the time the
+// ball reaches the shield's blocking plane; or when the caller says no later frame will show the ball (commit_last_view). The
 // trajectory committed to is the aim (InterceptPlan::trajectory_id): of the predicted tunnel's
 // and its neighbours', the one whose plate stops the predicted ball in time with the largest
 // margin (the own one when none does). After the commit the fit goes on; the plan reports whether the tunnel it now predicts
 // differs from the committed one.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 
 #include "fit/trajectory_fit.hpp"
 #include "parry/cell_config.hpp"
@@ -86,6 +87,7 @@ struct CommitInputs {
     double arrival_time = 0.0;        // s, ball at the shield's blocking plane
     double block_time = 0.0;          // s, trajectory start to shield in place
     bool covered = false;             // a trajectory stops every likely ball
+    double next_frame_in = 0.0;       // s, until the next observation is expected
 };
 // The commit rule alone (InterceptTracker applies it to trajectories that exist).
 [[nodiscard]] CommitReason commit_decision(const PerceptionConfig& config, const CommitInputs& inputs);
@@ -161,6 +163,7 @@ private:
     fit::TrajectoryEstimate estimate_;
     InterceptPlan plan_;
     double likely_radius_;  // Mahalanobis radius of the likely crossings (commit_probability)
+    double last_observation_time_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace parry::predict

@@ -3,7 +3,7 @@
 #   build/fuzz/seeds/<target>/   seeds (seed-corpus writes the encoder/writer-made ones)
 #   build/fuzz/dict/<target>.dict  libFuzzer dictionaries
 # EGM messages also come from the libprotobuf peer (protoc --encode of tests/proto/egm.proto),
-# tables from parry-table on tests/cells/tiny.toml, cell configs from board/*/cell.toml and
+# tables, a public key and a table signature from parry-table, cell configs from board/*/cell.toml and
 # tests/cells/, the ZED calibration from board/sim.
 # Usage: tests/fuzz/make-corpus.sh BUILD_DIR   (run from the repository root)
 set -eu
@@ -47,6 +47,15 @@ mkdir -p "$seeds/table"
 for flags in 0 1 3; do { printf "\\$flags"; cat "$build/fuzz/tiny.parry"; } >"$seeds/table/tiny-$flags"; done
 rm -f "$build/fuzz/tiny.parry"
 
+mkdir -p "$seeds/table_signature"
+# parry-table's own key pair and signature: the public key and the .sig line a box reads.
+"$build/parry-table" keygen --out "$build/fuzz/keys" >/dev/null
+printf 'parry' >"$build/fuzz/keys/signed"
+"$build/parry-table" sign "$build/fuzz/keys/signed" --key "$build/fuzz/keys/table-signing.key.pem" >/dev/null
+cp "$build/fuzz/keys/table-signing.pub.pem" "$seeds/table_signature/public-key"
+cp "$build/fuzz/keys/signed.sig" "$seeds/table_signature/signature"
+rm -rf "$build/fuzz/keys"
+
 mkdir -p "$seeds/cell_config"
 for f in board/*/cell.toml tests/cells/*.toml; do
     cp "$f" "$seeds/cell_config/$(echo "$f" | tr / _)"
@@ -68,4 +77,6 @@ toml_dict include/parry/cell_config_toml.hpp "$dicts/cell_config.dict"
 toml_dict include/parry/hand_eye_file.hpp "$dicts/hand_eye.dict"
 { grep -o '"[A-Za-z_][A-Za-z0-9_]*"' include/parry/stereo_calibration.hpp | sort -u
   printf '%s\n' '"%YAML:1.0"' '"!!opencv-matrix"' '"data: ["' '"]"' '"1e39"' '"1e309"' '"\\n"' ; } >"$dicts/stereo_calibration.dict"
+printf '%s\n' '"-----BEGIN PUBLIC KEY-----"' '"-----END PUBLIC KEY-----"' '"-----BEGIN PRIVATE KEY-----"' \
+    '"-----BEGIN RSA PUBLIC KEY-----"' '"ed25519 "' '"MCowBQYDK2VwAyEA"' '"\x0a"' >"$dicts/table_signature.dict"
 echo "fuzz seeds: $(find "$seeds" -type f | wc -l) files in $seeds"

@@ -30,7 +30,10 @@ start_parryd --observations "$work/obs" --record "$work/rec" --dev
 exec 3>"$work/obs"
 robot_args="--source-port $robot_port --latency $work/latency.txt"
 robot_started=$(date +%s%N)
-start_robot run:$(( (seconds + hammer + 2) * 250 ))
+# The robot's schedule is a count of messages; the soak loop's ctl calls make it run a few s
+# over `seconds`: 5 s of slack, and the flood's expected reply count is taken from the part of
+# the flood the robot was still sending in.
+start_robot run:$(( (seconds + hammer + 5) * 250 ))
 check "soak: IDLE" wait_for 5 state_is IDLE
 rss() { awk '/^VmRSS/ { print $2 }' "/proc/$parryd_pid/status"; }
 : >"$work/rss.txt"
@@ -56,6 +59,7 @@ done
 # The robot's latency stamps are ms since its start (its file is buffered: read it only at the end).
 soak_end_ms=$(( ($(date +%s%N) - robot_started) / 1000000 ))
 "$build/parry-fault-proxy" hammer --target "$port" --from 127.0.0.2 --seconds "$hammer" >"$work/hammer.txt"
+hammer_end_ms=$(( ($(date +%s%N) - robot_started) / 1000000 ))
 wait "$robot_pid" || true
 cat "$work/robot.out"
 cat "$work/hammer.txt"
@@ -82,7 +86,9 @@ third=$(( soak_end_ms / 3 ))
 set -- $(stats 0 "$soak_end_ms");                 all_n=$1 all_med=$3 all_p99=$4 all_max=$5
 set -- $(stats 0 "$third");                       first_med=$3 first_p99=$4
 set -- $(stats $((2 * third)) "$soak_end_ms");    last_med=$3 last_p99=$4
-set -- $(stats $((soak_end_ms + 500)) 999999999); h_n=$1 h_med=$3 h_p99=$4 h_max=$5
+set -- $(stats $((soak_end_ms + 500)) "$hammer_end_ms"); h_n=$1 h_med=$3 h_p99=$4 h_max=$5
+robot_last_ms=$(awk '$1 > m { m = $1 } END { printf "%d\n", m }' "$work/latency.txt")
+flood_window_ms=$(( (robot_last_ms < hammer_end_ms ? robot_last_ms : hammer_end_ms) - soak_end_ms - 500 ))
 rss_start=$(head -n 1 "$work/rss.txt")
 rss_end=$(tail -n 1 "$work/rss.txt")
 rss_max=$(sort -n "$work/rss.txt" | tail -n 1)
@@ -102,7 +108,8 @@ check "soak: no RSS growth (start $rss_start kB, end $rss_end kB, max $rss_max k
 check "soak: no latency growth (median $first_med -> $last_med us; p99 $first_p99 -> $last_p99 us, < 4 ms)" \
     awk -v a="$first_med" -v b="$last_med" -v d="$last_p99" 'BEGIN { exit (b <= 1.5 * a + 50 && d < 4000) ? 0 : 1 }'
 check "flood: the robot's replies within the 4 ms budget (p99 $h_p99 us)" awk -v p="$h_p99" 'BEGIN { exit p < 4000 ? 0 : 1 }'
-check "flood: the robot kept its 250 Hz replies ($h_n in ${hammer} s)" test "$h_n" -ge $(( hammer * 250 * 95 / 100 - 125 ))
+check "flood: the robot sent through most of the flood (${flood_window_ms} ms of it)" test "$flood_window_ms" -ge $(( hammer * 1000 / 2 ))
+check "flood: the robot kept its 250 Hz replies ($h_n in $flood_window_ms ms)" test "$h_n" -ge $(( flood_window_ms * 250 * 95 / 100000 - 5 ))
 check "flood: nothing from the flood was taken (parryd state still IDLE, no fault)" grep -qx 'state IDLE' "$work/status.txt"
 check "no allocation on the loop threads after init" grep -qx 'allocations-after-init 0' "$work/status.txt"
 echo "$pass checks passed"

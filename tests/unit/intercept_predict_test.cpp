@@ -455,45 +455,50 @@ bool covers_brute_force(const parry::predict::InterceptTracker& tracker, const p
 // The aim by brute force: the lateral margin (plate reach less the offset from its centre) with
 // which a trajectory's plate stops the fitted path, marched to the plate's own plane (the tracker
 // goes there straight from its reference plane), in time: crossing no sooner than now +
-// block_time + slack. -inf when it does not.
+// block_time + spare. -inf when it does not.
 double stop_margin(const parry::predict::InterceptTracker& tracker, const parry::predict::TunnelTable& tunnels,
                    const parry::predict::InterceptPlan& plan, double now, const parry::predict::TunnelAnswer& candidate,
-                   double slack) {
+                   double spare) {
     constexpr double kNever = -std::numeric_limits<double>::infinity();
     if (!candidate.has_trajectory) return kNever;
     const double t = tracker.predictor().plane_crossing_time(tracker.estimate(), candidate.shield_point,
                                                             candidate.shield_normal, plan.crossings.outer.time);
-    if (!(t >= now + candidate.block_time + slack)) return kNever;
+    if (!(t >= now + candidate.block_time + spare)) return kNever;
     const Eigen::Vector3d offset = tracker.predictor().position(tracker.estimate(), t) - candidate.shield_point;
     return tunnels.plate_reach() - (offset - offset.dot(candidate.shield_normal) * candidate.shield_normal).norm();
 }
 
 // Checks the plan's aim against stop_margin over the whole grid: one that stops the ball about as
-// well as the best, the own trajectory when none does; returns whether the aim is a neighbour's.
+// well as the best of those in time with the deadline margin to spare, else of those in time at
+// all, the own trajectory when none is; returns whether the aim is a neighbour's.
 bool expect_aim_is_best(const parry::predict::InterceptTracker& tracker, const parry::predict::TunnelTable& tunnels,
-                        const parry::predict::InterceptPlan& plan, double now) {
+                        const parry::predict::InterceptPlan& plan, double now, double deadline_margin) {
     constexpr double kTolerance = 0.01;  // m; the straight line between nearby planes, a few mm off
     constexpr double kTimeSlack = 0.003;  // s; the same on the time
     const std::int32_t outer = plan.crossings.outer.cell, inner = plan.crossings.inner.cell;
-    double best = -std::numeric_limits<double>::infinity();
-    for (std::int32_t o = 0; o < tunnels.outer().cell_count; ++o) {
-        if (cell_distance(tunnels.outer(), o, outer) > 1) continue;
-        for (std::int32_t i = 0; i < tunnels.inner().cell_count; ++i) {
-            if (cell_distance(tunnels.inner(), i, inner) > 1) continue;
-            best = std::max(best, stop_margin(tracker, tunnels, plan, now, tunnels.lookup(o, i), kTimeSlack));
-        }
-    }
     const parry::predict::TunnelAnswer aim = tunnels.lookup(plan.aim_outer_cell, plan.aim_inner_cell);
     EXPECT_TRUE(aim.has_trajectory);
     EXPECT_EQ(aim.trajectory_id, plan.trajectory_id);
     const bool neighbour = plan.aim_outer_cell != outer || plan.aim_inner_cell != inner;
-    const double margin = stop_margin(tracker, tunnels, plan, now, aim, -kTimeSlack);
-    if (margin > -kTolerance) {
-        EXPECT_GE(margin, best - 2.0 * kTolerance) << "a trajectory stops the ball better than the aim";
-    } else {
+    for (const double spare : {deadline_margin, 0.0}) {
+        double best = -std::numeric_limits<double>::infinity();
+        for (std::int32_t o = 0; o < tunnels.outer().cell_count; ++o) {
+            if (cell_distance(tunnels.outer(), o, outer) > 1) continue;
+            for (std::int32_t i = 0; i < tunnels.inner().cell_count; ++i) {
+                if (cell_distance(tunnels.inner(), i, inner) > 1) continue;
+                best = std::max(best, stop_margin(tracker, tunnels, plan, now, tunnels.lookup(o, i), spare + kTimeSlack));
+            }
+        }
+        if (best < kTolerance) continue;  // none clearly stops the ball with this much to spare
+        const double margin = stop_margin(tracker, tunnels, plan, now, aim, spare - kTimeSlack);
+        EXPECT_GE(margin, best - 2.0 * kTolerance) << "a trajectory stops the ball better than the aim (spare " << spare
+                                                    << " s)";
+        return neighbour;
+    }
+    // None clearly stops it: the aim stops it at the edge, or is the own trajectory.
+    if (stop_margin(tracker, tunnels, plan, now, aim, -kTimeSlack) < -kTolerance) {
         EXPECT_FALSE(neighbour) << "the aim is a neighbour's that does not stop the ball";
         EXPECT_TRUE(tunnels.lookup(outer, inner).has_trajectory);
-        EXPECT_LT(best, kTolerance) << "a trajectory stops the ball, the aim does not";
     }
     return neighbour;
 }
@@ -515,6 +520,9 @@ TEST(CommitDecision, ConfidentDeadlineOrWait) {
     EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.65, 0.2, 1.0, 0.3}), CommitReason::kDeadline);
     EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.9, 0.0, 1.0, 0.3}), CommitReason::kDeadline);
     EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.9, 0.0, std::nan(""), 0.3}), CommitReason::kNone);
+    // The last frame before the latest start: the next one, 10 ms on, would be too late.
+    EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.6399, 0.2, 1.0, 0.3, false, 0.01}), CommitReason::kNone);
+    EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.64, 0.2, 1.0, 0.3, false, 0.01}), CommitReason::kDeadline);
 }
 
 TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
@@ -540,7 +548,10 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
             const auto frames = sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, &rng);
             tracker.reset();
             parry::predict::InterceptPlan at_commit;
+            double previous = std::nan("");
             for (const auto& o : frames) {
+                const double interval = std::isnan(previous) ? 0.0 : o.t - previous;
+                previous = o.t;
                 const bool before = tracker.plan().committed;
                 const parry::predict::InterceptPlan& plan = tracker.on_observation(o);
                 if (plan.frames < config.min_observations) {
@@ -552,7 +563,7 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                     ++reasons[static_cast<int>(plan.reason)];
                     // The rule held at this frame, the first criterion that holds named...
                     const bool confident = plan.crossings.tunnel_probability >= commit_probability;
-                    const bool late = o.t >= plan.latest_start;
+                    const bool late = o.t + interval >= plan.latest_start;
                     EXPECT_TRUE(confident || covered || late);
                     EXPECT_EQ(plan.reason, confident ? CommitReason::kConfident
                                            : covered ? CommitReason::kCovers
@@ -568,7 +579,7 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                         EXPECT_EQ(plan.tunnel_changed, plan.committed_trajectory_id != own.trajectory_id);
                     } else {
                         // ...or the aim.
-                        aimed_at_neighbour += expect_aim_is_best(tracker, tunnels, plan, o.t);
+                        aimed_at_neighbour += expect_aim_is_best(tracker, tunnels, plan, o.t, config.deadline_margin);
                         EXPECT_EQ(plan.committed_outer_cell, plan.aim_outer_cell);
                         EXPECT_EQ(plan.committed_inner_cell, plan.aim_inner_cell);
                         EXPECT_EQ(plan.committed_trajectory_id, plan.trajectory_id);
@@ -579,8 +590,8 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                     // ...and not at any tracked frame before it.
                     EXPECT_LT(plan.crossings.tunnel_probability, commit_probability);
                     EXPECT_FALSE(covered);
-                    EXPECT_LT(o.t, plan.latest_start);
-                    aimed_at_neighbour += expect_aim_is_best(tracker, tunnels, plan, o.t);
+                    EXPECT_LT(o.t + interval, plan.latest_start);
+                    aimed_at_neighbour += expect_aim_is_best(tracker, tunnels, plan, o.t, config.deadline_margin);
                 }
                 if (plan.committed) {
                     EXPECT_EQ(plan.committed_trajectory_id, at_commit.committed_trajectory_id);
@@ -621,7 +632,8 @@ TEST(InterceptTracker, ATunnelWithoutTrajectoryIsStoodInForByANeighbourThatStops
         if (predictor.predict(exact_estimate(f), truth) != LocateStatus::kFound) continue;
         // Every tunnel through the true outer cell has no trajectory.
         const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25, 0.2, truth.outer.cell);
-        parry::predict::InterceptTracker tracker(PerceptionConfig{}, tunnels);
+        const PerceptionConfig config;
+        parry::predict::InterceptTracker tracker(config, tunnels);
         bool aimed = false;
         for (const auto& o : sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, nullptr)) {
             const bool before = tracker.plan().committed;
@@ -633,7 +645,7 @@ TEST(InterceptTracker, ATunnelWithoutTrajectoryIsStoodInForByANeighbourThatStops
             if (before || plan.locate != LocateStatus::kFound || plan.crossings.outer.cell != truth.outer.cell) continue;
             if (plan.status == parry::predict::TrackStatus::kTracking || plan.committed) {
                 aimed = true;
-                EXPECT_TRUE(expect_aim_is_best(tracker, tunnels, plan, o.t)) << "flight " << n;
+                EXPECT_TRUE(expect_aim_is_best(tracker, tunnels, plan, o.t, config.deadline_margin)) << "flight " << n;
             }
             if (plan.committed) {
                 EXPECT_NE(plan.committed_outer_cell, truth.outer.cell);
