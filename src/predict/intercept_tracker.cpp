@@ -57,6 +57,7 @@ const char* track_status_name(TrackStatus status) {
         case TrackStatus::kNoTunnel: return "no-tunnel";
         case TrackStatus::kNoTrajectory: return "no-trajectory";
         case TrackStatus::kTracking: return "tracking";
+        case TrackStatus::kTooLate: return "too-late";
         case TrackStatus::kCommitted: return "committed";
     }
     return "?";
@@ -146,6 +147,7 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
     // half a cell from the tunnel's centreline, so a ball predicted off it is stopped surely, or
     // at all, by a neighbour's trajectory only.
     CoverChoice aim{own.has_trajectory, c.outer.cell, c.inner.cell, own, 0.0};
+    bool aim_stops = false;
     if (crossed) {
         LikelyCrossings mean;
         likely_crossings(at_reference, reference.shield_normal, 0.0, mean);
@@ -154,6 +156,7 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
                                                              observation.t, spare, Prefer::kLargestMargin);
             if (stopping.found) {
                 aim = stopping;
+                aim_stops = true;
                 break;
             }
         }
@@ -173,6 +176,12 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
             : predictor_.plane_crossing_time(estimate_, answer.shield_point, answer.shield_normal, c.outer.time);
     const double arrival = std::isnan(plan.ball_at_shield_time) ? c.inner.time : plan.ball_at_shield_time;
     plan.latest_start = arrival - answer.block_time - config_.deadline_margin;
+    // Nothing nearby stops the predicted ball in time and the own trajectory would start after
+    // the ball is past: a commit now could only be skipped, a better prediction may still find one.
+    if (!aim_stops && !(observation.t <= plan.latest_start + config_.deadline_margin)) {
+        plan.status = TrackStatus::kTooLate;
+        return plan;
+    }
 
     CommitInputs inputs{observation.t, c.tunnel_probability, arrival, answer.block_time, false, frame_interval};
     CoverChoice cover;

@@ -98,6 +98,7 @@ enum class TrackStatus : std::uint8_t {
     kNoTunnel,                 // the predicted path flies through no tunnel (see `locate`)
     kNoTrajectory,             // a tunnel the table has no trajectory for (see `unreachable`)
     kTracking,                 // a trajectory exists, not committed yet
+    kTooLate,                  // no trajectory nearby is in time for the predicted ball: no commit
     kCommitted,                // committed (the prediction may have moved on: tunnel_changed)
 };
 [[nodiscard]] const char* track_status_name(TrackStatus status);

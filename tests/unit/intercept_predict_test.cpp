@@ -664,6 +664,36 @@ TEST(InterceptTracker, ATunnelWithoutTrajectoryIsStoodInForByANeighbourThatStops
     EXPECT_GT(never_aimed, 0);  // where no neighbour's plate reaches the ball, no commit
 }
 
+TEST(InterceptTracker, DoesNotCommitWhenEveryTrajectoryNearbyIsTooLate) {
+    const Cell& cell = sim_cell();
+    std::mt19937_64 rng(44);
+    const auto camera = sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 1400.0);
+    for (const double block_time : {5.0, 0.25}) {  // slower than any flight / quick enough
+        const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, block_time);
+        parry::predict::InterceptTracker tracker(PerceptionConfig{}, tunnels);
+        int too_late = 0, committed = 0;
+        for (int n = 0; n < 10; ++n) {
+            const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, sim::reference_drag());
+            tracker.reset();
+            for (const auto& o : sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, nullptr)) {
+                const auto& plan = tracker.on_observation(o);
+                if (plan.status == parry::predict::TrackStatus::kTooLate) {
+                    ++too_late;
+                    EXPECT_GT(o.t, plan.latest_start + PerceptionConfig{}.deadline_margin);
+                    EXPECT_FALSE(tracker.commit_last_view(o.t));
+                }
+            }
+            committed += tracker.plan().committed;
+        }
+        if (block_time > 1.0) {
+            EXPECT_EQ(committed, 0);
+            EXPECT_GT(too_late, 100);
+        } else {
+            EXPECT_GE(committed, 5);
+        }
+    }
+}
+
 TEST(InterceptTracker, CommitsToTheAimWhenTheCallerSaysTheBallLeavesTheView) {
     const Cell& cell = sim_cell();
     std::mt19937_64 rng(43);

@@ -146,6 +146,9 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
                 if (std::isfinite(query_ns)) t.T_p = query_ns * 1e-9;
                 if (s.find(": no-tunnel") != std::string::npos) t.skip = "skip-no-tunnel";
                 if (s.find(": unreachable") != std::string::npos) t.skip = "skip-unreachable";
+            } else if (s.find("track lost") != std::string::npos && s.find(": too-late") != std::string::npos &&
+                       !t.committed) {
+                t.skip = "skip-budget";  // the tracker found every trajectory too late: eq. (1) decided
             } else if (s.find("TRACKING -> IDLE (skip-") != std::string::npos && !t.executed) {
                 const std::size_t open = s.find("(skip-");
                 t.skip = s.substr(open + 1, s.find(')', open) - open - 1);

@@ -21,7 +21,7 @@ enum class E2eFate {
     kNoCommit,        // tracked, but the track ended without a commit
     kNoTunnel,        // the predicted path flies through no tunnel
     kUnreachable,     // a tunnel without a trajectory
-    kBudgetSkip,      // eq. (1) fails: T_t < T_d + T_p + T_e, no alternative in time
+    kBudgetSkip,      // eq. (1) fails: T_t < T_d + T_p + T_e, no alternative in time (or the tracker saw none in time)
     kOtherSkip,       // another skip (no deadline, robot not ready)
     kLate,            // executed, the ball reached D_i while the arm was still moving
     kMissedAtPose,    // executed, the arm reached its pose, the ball still got past the shield
