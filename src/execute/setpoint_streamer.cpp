@@ -94,7 +94,20 @@ JointVector SetpointStreamer::goal() const {
 
 StreamError SetpointStreamer::start_recovery(const JointVector& measured, double now) {
     if (!std::isfinite(now)) return StreamError::kBadTime;
-    if (phase_ == StreamPhase::kAtHome || count_ == 0) return StreamError::kNoPath;
+    if (phase_ == StreamPhase::kAtHome || count_ == 0) {
+        // Home by the command, not yet by the arm (a fault while it settled there): the offset
+        // fades out as from a path of length zero.
+        if (!measured.allFinite() || !((measured - home_).cwiseAbs().maxCoeff() <= kOffPathTolerance)) {
+            return StreamError::kNoPath;
+        }
+        recovery_along_path_ = false;
+        recovery_from_ = 0.0;
+        recovery_offset_ = measured - home_;
+        recovery_duration_ = kRecoveryMinTime;
+        return_time_ = now;
+        phase_ = StreamPhase::kRecovering;
+        return StreamError::kOk;
+    }
     // The nearest path point (max-norm): a dense scan, then a golden-section refinement around
     // the best sample. Bounded work (kScan + kRefine evaluations), run once per recovery.
     constexpr int kScan = 256;
@@ -126,6 +139,7 @@ StreamError SetpointStreamer::start_recovery(const JointVector& measured, double
         best_d = distance(refined);
     }
     if (!(best_d <= kOffPathTolerance)) return StreamError::kOffPath;
+    recovery_along_path_ = true;
     recovery_from_ = best_s;
     recovery_offset_ = measured - evaluate(view, best_s, 0);
     // Quintic smoothstep: peak rate 15/8 · s*/D.
@@ -186,8 +200,9 @@ Setpoint SetpointStreamer::at(double now) {
                 const double smooth = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
                 const double rate = 30.0 * x * x * (1.0 - x) * (1.0 - x) / recovery_duration_;  // d smooth / dt
                 const double sigma = recovery_from_ * (1.0 - smooth);
-                out.position = evaluate(view, sigma, 0) + (1.0 - smooth) * recovery_offset_;
-                out.velocity = -recovery_from_ * rate * evaluate(view, sigma, 1) - rate * recovery_offset_;
+                out.position = (recovery_along_path_ ? evaluate(view, sigma, 0) : home_) + (1.0 - smooth) * recovery_offset_;
+                out.velocity = -rate * recovery_offset_;
+                if (recovery_along_path_) out.velocity -= recovery_from_ * rate * evaluate(view, sigma, 1);
             }
             break;
         }

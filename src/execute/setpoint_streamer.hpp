@@ -16,7 +16,9 @@
 // played from s* back to 0 with a quintic time scaling σ(t) (at rest at both ends) whose peak
 // rate |σ'| is kRecoverySpeed, so every joint moves at most at that fraction of its planned
 // peak speed. The arm's small offset from that path point fades out along the same scaling,
-// so the first setpoint is where the arm stands.
+// so the first setpoint is where the arm stands. With no path to follow (the command was home
+// already, the arm still settling there), an arm within kOffPathTolerance of home is brought
+// there the same way, in kRecoveryMinTime.
 //
 // Pure logic: no allocation, no I/O; times in s, joints in rad.
 #include <cstdint>
@@ -49,7 +51,7 @@ enum class StreamError : std::uint8_t {
     kBusy,               // start() while a intercept is running (phase is not kAtHome)
     kNotHolding,         // start_return() while not holding the goal
     kBadTime,            // now is not finite
-    kNoPath,             // start_recovery() without a trajectory to recover along
+    kNoPath,             // start_recovery() without a trajectory to recover along, away from home
     kOffPath,            // start_recovery() from a configuration too far from that trajectory's path
 };
 [[nodiscard]] const char* stream_error_name(StreamError error);
@@ -101,6 +103,7 @@ private:
     double duration_ = 0.0;
     double start_time_ = 0.0;
     double return_time_ = 0.0;
+    bool recovery_along_path_ = false;  // false: from next to home, no path (home by the command)
     double recovery_from_ = 0.0;      // s*, the path time recovery starts at
     double recovery_duration_ = 0.0;  // s
     JointVector recovery_offset_ = JointVector::Zero();  // measured - q(s*), faded out

@@ -260,6 +260,54 @@ TEST(SetpointStreamer, RecoveryGoesHomeSlowlyAlongThePathFromWhereTheArmStopped)
     }
 }
 
+TEST(SetpointStreamer, RecoveryBringsAnArmJustShortOfHomeThereWithoutAPath) {
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    const JointVector home = home_pose();
+    for (const bool after_a_return : {false, true}) {
+        SetpointStreamer streamer(0.02, home);
+        if (after_a_return) {  // a whole intercept and its return: home by the command
+            Spline s = rest_to_rest(rng, home, 10, 0.6);
+            ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
+            double t = 0.0;
+            for (; streamer.phase() == StreamPhase::kExecuting; t += 0.004) (void)streamer.at(t);
+            ASSERT_EQ(streamer.start_return(t), StreamError::kOk);
+            for (; streamer.phase() == StreamPhase::kReturning; t += 0.004) (void)streamer.at(t);
+            ASSERT_EQ(streamer.phase(), StreamPhase::kAtHome);
+        }
+        JointVector measured = home;
+        for (int j = 0; j < kJointCount; ++j) measured[j] += 0.015 * unit(rng);
+        const double t0 = 30.0;
+        ASSERT_EQ(streamer.start_recovery(measured, t0), StreamError::kOk);
+        EXPECT_EQ(streamer.phase(), StreamPhase::kRecovering);
+        JointVector previous = measured;
+        double end = t0;
+        for (double now = t0 - 0.02; streamer.phase() == StreamPhase::kRecovering && now < t0 + 5.0; now += 0.004) {
+            const parry::execute::Setpoint p = streamer.at(now);
+            if (now == t0 - 0.02) {
+                EXPECT_LT((p.position - measured).cwiseAbs().maxCoeff(), 1e-12) << "starts where the arm stands";
+            }
+            // Straight towards home, never past it, gently: the quintic's peak rate 15/8 per 0.5 s.
+            for (int j = 0; j < kJointCount; ++j) {
+                EXPECT_LE(std::abs(p.position[j] - home[j]), std::abs(measured[j] - home[j]) + 1e-12);
+                EXPECT_LE(std::abs(p.position[j] - previous[j]),
+                          0.004 * 1.875 / SetpointStreamer::kRecoveryMinTime * std::abs(measured[j] - home[j]) + 1e-12);
+            }
+            const double h = 1e-6;
+            SetpointStreamer ahead = streamer, behind = streamer;
+            const JointVector d = (ahead.at(now + h).position - behind.at(now - h).position) / (2 * h);
+            if (ahead.phase() == StreamPhase::kRecovering && behind.phase() == StreamPhase::kRecovering) {
+                EXPECT_LT((d - p.velocity).cwiseAbs().maxCoeff(), 1e-5);
+            }
+            previous = p.position;
+            end = now;
+        }
+        EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
+        EXPECT_NEAR(end - t0, SetpointStreamer::kRecoveryMinTime - 0.02, 0.005);  // less the lookahead
+        EXPECT_LT((previous - home).cwiseAbs().maxCoeff(), 1e-6);
+    }
+}
+
 TEST(SetpointStreamer, RecoveryRefusesWithoutAPathOrFarFromIt) {
     std::mt19937 rng(12);
     const JointVector home = home_pose();
@@ -267,6 +315,9 @@ TEST(SetpointStreamer, RecoveryRefusesWithoutAPathOrFarFromIt) {
     JointVector away = home;
     away[0] += 0.3;
     EXPECT_EQ(streamer.start_recovery(away, 1.0), StreamError::kNoPath);
+    away[0] = home[0] + 1.01 * SetpointStreamer::kOffPathTolerance;
+    EXPECT_EQ(streamer.start_recovery(away, 1.0), StreamError::kNoPath);
+    EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
     Spline s = rest_to_rest(rng, home, 10, 0.6);
     ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
     JointVector off = parry::evaluate(s.view, 0.3, 0);
