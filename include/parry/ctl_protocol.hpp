@@ -109,12 +109,12 @@ struct Response {
     std::uint64_t camera_time_jumps = 0;      // timestamps jumped forward: track reset
     std::uint64_t camera_clock_steps = 0;     // timestamps stepped back for good: new time base, track reset
     // The camera fit's commits, by the criterion that fired (predict::CommitReason), and those whose
-    // tunnel the refined prediction at the end of the track no longer is.
+    // trajectory's plate the refined prediction at the end of the track passes outside.
     std::uint64_t commits_confident = 0;
     std::uint64_t commits_covers = 0;
     std::uint64_t commits_deadline = 0;
     std::uint64_t commits_last_view = 0;
-    std::uint64_t commits_wrong_tunnel = 0;
+    std::uint64_t commits_would_miss = 0;
     // stats
     std::int32_t timing_count = 0;
     std::int32_t reserved2 = 0;

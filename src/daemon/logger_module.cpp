@@ -266,7 +266,7 @@ void LoggerModule::serve_ctl() {
         response.commits_covers = shared_.commits_covers.load(r);
         response.commits_deadline = shared_.commits_deadline.load(r);
         response.commits_last_view = shared_.commits_last_view.load(r);
-        response.commits_wrong_tunnel = shared_.commits_wrong_tunnel.load(r);
+        response.commits_would_miss = shared_.commits_would_miss.load(r);
         shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
         shared_.egm_interval.summarize("egm-interval", response.timings[1]);
         shared_.cycle_work.summarize("cycle-work", response.timings[2]);

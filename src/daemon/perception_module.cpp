@@ -60,14 +60,12 @@ void PerceptionModule::lose_track(double now, const char* why) {
     tracking_ = false;
     shared_.ball_tracked.store(false, std::memory_order_release);
     const predict::InterceptPlan& plan = tracker_.plan();
-    // The refined prediction at the track's end is the best estimate of the true tunnel.
-    const bool wrong_tunnel = plan.committed && plan.tunnel_changed;
-    if (wrong_tunnel) shared_.commits_wrong_tunnel.fetch_add(1, std::memory_order_relaxed);
+    // The refined prediction at the track's end is the best estimate of the true path.
+    const bool misses = plan.committed && plan.committed_misses;
+    if (misses) shared_.commits_would_miss.fetch_add(1, std::memory_order_relaxed);
     log_text(log_, LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s", why, plan.frames,
              predict::track_status_name(plan.status),
-             wrong_tunnel              ? ", the committed tunnel was wrong"
-             : plan.tunnel_ever_changed ? ", tunnel changed after the commit and back"
-                                        : "");
+             misses ? ", the refined path misses the plate" : "");
 }
 
 bool PerceptionModule::screen(const StereoFrameView& frame, double now) {

@@ -133,13 +133,13 @@ struct SharedStatus {
     std::atomic<std::uint64_t> table_checks{0};
     std::atomic<std::uint64_t> overruns{0};
     std::atomic<std::uint64_t> alternatives{0};  // intercepts that took a neighbouring tunnel's trajectory
-    // Perception's commits by criterion (confident, covers, deadline), and those whose tunnel the
-    // refined prediction at the track's end differs from.
+    // Perception's commits by criterion (confident, covers, deadline, last view), and those whose
+    // trajectory's plate the refined prediction at the track's end passes outside.
     std::atomic<std::uint64_t> commits_confident{0};
     std::atomic<std::uint64_t> commits_covers{0};
     std::atomic<std::uint64_t> commits_deadline{0};
     std::atomic<std::uint64_t> commits_last_view{0};
-    std::atomic<std::uint64_t> commits_wrong_tunnel{0};
+    std::atomic<std::uint64_t> commits_would_miss{0};
     // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a
     // ball is tracked but not yet committed.
     std::atomic<double> perception_frame_time{-1e9};

@@ -121,6 +121,11 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
     }
     const TunnelAnswer own = tunnels_.lookup(c.outer.cell, c.inner.cell);
     if (plan.committed) {
+        const TunnelAnswer committed = tunnels_.lookup(plan.committed_outer_cell, plan.committed_inner_cell);
+        const double at = predictor_.plane_crossing_time(estimate_, committed.shield_point, committed.shield_normal,
+                                                         c.outer.time);
+        plan.committed_misses = !(std::isfinite(at) && within_plate(predictor_.position(estimate_, at), committed.shield_point,
+                                                                    committed.shield_normal, tunnels_.plate_reach()));
         if (own.has_trajectory) {
             plan.trajectory_id = own.trajectory_id;
             plan.ball_at_shield_time =
@@ -235,6 +240,7 @@ void InterceptTracker::commit(CommitReason reason, double now, std::int32_t oute
     // A neighbour's trajectory: the prediction is not its tunnel.
     plan.tunnel_changed = outer_cell != plan.crossings.outer.cell || inner_cell != plan.crossings.inner.cell;
     plan.tunnel_ever_changed = plan.tunnel_changed;
+    plan.committed_misses = false;
 }
 
 }  // namespace parry::predict

@@ -136,6 +136,9 @@ struct InterceptPlan {
     // The newest prediction's tunnel is not the committed one (now / at any frame since).
     bool tunnel_changed = false;
     bool tunnel_ever_changed = false;
+    // The committed trajectory's plate does not stop the newest prediction's path (where it
+    // crosses the plate's plane: the place, not the time); false until a prediction says so.
+    bool committed_misses = false;
 };
 
 class InterceptTracker {

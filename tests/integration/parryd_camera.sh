@@ -6,8 +6,8 @@
 #   * the commit comes from the camera fit and names its cells and trajectory;
 #   * the control thread acts on it (TRACKING -> EXECUTING or a logged skip);
 #   * frame-processing and fit timings are counted; no allocation after init;
-#   * parryctl status counts the commit by its criterion, and as wrong-tunnel when the track's
-#     end log line says the refined prediction left the committed tunnel;
+#   * parryctl status counts the commit by its criterion, and as would-miss when the track's
+#     end log line says the refined prediction passes outside the committed trajectory's plate;
 #   * live: parry-sim camera --shm renders a throw in real time into the shared memory parryd
 #     reads, and is killed mid-throw (the camera unplugged): parryd logs the lost frames and the
 #     lost track, stays up, and never reports a fault other than perception-stalled.
@@ -40,9 +40,9 @@ check "the track ends after the recording" wait_for 2 grep -q 'track lost' "$wor
 ctl status >"$work/status.txt"
 check "parryctl status counts the one commit by its criterion" sh -c \
     "awk '\$1 ~ /^commits-(confident|covers|deadline|last-view)\$/ { n++; s += \$2 } END { exit (n == 4 && s == 1) ? 0 : 1 }' '$work/status.txt'"
-wrong=$(grep -c 'track lost.*the committed tunnel was wrong' "$work/parryd.err")
-check "and counts it wrong-tunnel as the track-end log line says ($wrong)" \
-    test "$(awk '$1 == "commits-wrong-tunnel" { print $2 }' "$work/status.txt")" = "$wrong"
+misses=$(grep -c "track lost.*the refined path misses the plate" "$work/parryd.err" || true)
+check "and counts it would-miss as the track-end log line says ($misses)" \
+    test "$(awk '$1 == "commits-would-miss" { print $2 }' "$work/status.txt")" = "$misses"
 grep '^commits-' "$work/status.txt" | sed 's/^/    /'
 grep -E 'camera fit|TRACKING ->|track lost' "$work/parryd.err" | sed 's/^/    /'
 stop "$parryd_pid"

@@ -543,6 +543,7 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
         int committed_flights = 0;
         int reasons[5] = {};
         int aimed_at_neighbour = 0;  // frames
+        int misses = 0;              // frames after the commit whose path misses the committed plate
         for (int n = 0; n < 30; ++n) {
             const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, sim::reference_drag());
             const auto frames = sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, &rng);
@@ -604,12 +605,22 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                     if (plan.tunnel_changed) {
                         EXPECT_TRUE(plan.tunnel_ever_changed);
                     }
+                    if (before && plan.locate == LocateStatus::kFound) {
+                        // Misses: the refined path crosses the committed plate's plane off the plate.
+                        const auto c = tunnels.lookup(plan.committed_outer_cell, plan.committed_inner_cell);
+                        const double margin = stop_margin(tracker, tunnels, plan, -1e9, c, 0.0);
+                        if (std::abs(margin) > 1e-9) {
+                            EXPECT_EQ(plan.committed_misses, !(margin > 0.0));
+                        }
+                        misses += plan.committed_misses;
+                    }
                 }
             }
             if (tracker.plan().committed) ++committed_flights;
         }
         EXPECT_GT(committed_flights, 20) << "commit probability " << commit_probability;
         EXPECT_GT(aimed_at_neighbour, 0) << "no frame aimed at a neighbour's trajectory";
+        EXPECT_GT(misses, 0) << "no refined path missed the committed plate";
         EXPECT_EQ(reasons[static_cast<int>(CommitReason::kLastView)], 0);  // only when the caller says so
         std::printf("commit probability %g, plate reach %.2f m: %d confident, %d covers, %d deadline commits; "
                     "%d frames aimed at a neighbour\n",

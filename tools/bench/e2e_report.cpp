@@ -149,6 +149,7 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
             } else if (s.find("track lost") != std::string::npos && s.find(": too-late") != std::string::npos &&
                        !t.committed) {
                 t.skip = "skip-budget";  // the tracker found every trajectory too late: eq. (1) decided
+                t.slack = std::nan("");  // by how much is not logged
             } else if (s.find("TRACKING -> IDLE (skip-") != std::string::npos && !t.executed) {
                 const std::size_t open = s.find("(skip-");
                 t.skip = s.substr(open + 1, s.find(')', open) - open - 1);

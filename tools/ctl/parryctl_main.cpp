@@ -47,7 +47,7 @@ void print_status(const parry::ctl::Response& r) {
     line("commits-covers", r.commits_covers);
     line("commits-deadline", r.commits_deadline);
     line("commits-last-view", r.commits_last_view);
-    line("commits-wrong-tunnel", r.commits_wrong_tunnel);
+    line("commits-would-miss", r.commits_would_miss);
     line("faults", r.faults);
     line("safety-clamps", r.safety_clamps);
     line("log-dropped", r.log_dropped);
