@@ -45,16 +45,15 @@ mkdir -p "$seeds/table"
 "$build/parry-table" build tests/cells/tiny.toml -o "$build/fuzz/tiny.parry" --insat off >/dev/null
 # The first byte (table_fuzz.cpp): bit 0 recomputes the CRCs after a mutation, bit 1 allows a shard.
 for flags in 0 1 3; do { printf "\\$flags"; cat "$build/fuzz/tiny.parry"; } >"$seeds/table/tiny-$flags"; done
-rm -f "$build/fuzz/tiny.parry"
 
 mkdir -p "$seeds/table_signature"
-# parry-table's own key pair and signature: the public key and the .sig line a box reads.
-"$build/parry-table" keygen --out "$build/fuzz/keys" >/dev/null
-printf 'parry' >"$build/fuzz/keys/signed"
-"$build/parry-table" sign "$build/fuzz/keys/signed" --key "$build/fuzz/keys/table-signing.key.pem" >/dev/null
-cp "$build/fuzz/keys/table-signing.pub.pem" "$seeds/table_signature/public-key"
-cp "$build/fuzz/keys/signed.sig" "$seeds/table_signature/signature"
+# parry-table's own key pair and its signature of that table: the public key and the .sig line a box reads.
 rm -rf "$build/fuzz/keys"
+"$build/parry-table" keygen --out "$build/fuzz/keys" >/dev/null
+"$build/parry-table" sign "$build/fuzz/tiny.parry" --key "$build/fuzz/keys/table-signing.key.pem" >/dev/null
+cp "$build/fuzz/keys/table-signing.pub.pem" "$seeds/table_signature/public-key"
+cp "$build/fuzz/tiny.parry.sig" "$seeds/table_signature/signature"
+rm -rf "$build/fuzz/keys" "$build/fuzz/tiny.parry" "$build/fuzz/tiny.parry.sig"
 
 mkdir -p "$seeds/cell_config"
 for f in board/*/cell.toml tests/cells/*.toml; do
