@@ -115,6 +115,9 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
         const double t = after(line, " t=");
         if (std::isfinite(t)) events.push_back({parryd_start + t, line});
     }
+    // parryd's logger writes each thread's ring in turn: a commit (perception) may follow the
+    // intercept it started (control) in the file. Their times order them.
+    std::stable_sort(events.begin(), events.end(), [](const LogEvent& a, const LogEvent& b) { return a.time < b.time; });
     out.control_lag = control_lag;
     for (std::size_t i = 0; i < out.throws.size(); ++i) {
         E2eThrow& t = out.throws[i];
