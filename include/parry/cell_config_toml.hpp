@@ -1283,16 +1283,108 @@ inline void set_toml_syntax_error(const toml::parse_error& e, const char* path, 
               static_cast<unsigned>(e.source().begin.column), static_cast<int>(what.size()), what.data());
 }
 
+// Where a byte >= 0x80 stands outside a string or comment: line and column (1-based; the column
+// counts bytes), or line 0 when there is none. TOML allows non-ASCII text only inside strings
+// (quoted keys included) and comments. toml++ 3.3 (Debian 12) reaches __builtin_unreachable on
+// such a character where a bare key or whitespace may stand (is_non_ascii_horizontal_whitespace,
+// found by the cell_config fuzz target: 'r' U+FEDF ...), so every TOML text we read is checked
+// here first.
+struct TextPosition {
+    unsigned line = 0;
+    unsigned column = 0;
+};
+[[nodiscard]] inline TextPosition toml_non_ascii_outside_strings(std::string_view text) {
+    enum class Mode { kCode, kComment, kBasic, kLiteral, kMultilineBasic, kMultilineLiteral };
+    Mode mode = Mode::kCode;
+    unsigned line = 1, column = 1;
+    const auto opens = [&](std::size_t i, char quote) {
+        return i + 2 < text.size() && text[i] == quote && text[i + 1] == quote && text[i + 2] == quote;
+    };
+    // A closing triple quote may follow up to two quotes of the string: the run's last three close it.
+    const auto run_end = [&](std::size_t i, char quote) {
+        while (i + 1 < text.size() && text[i + 1] == quote) ++i;
+        return i;
+    };
+    std::size_t read_to = 0;  // bytes before it belong to a token already read (escape, triple quote)
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (i >= read_to) {
+            switch (mode) {
+                case Mode::kCode:
+                    if (c == '#') {
+                        mode = Mode::kComment;
+                    } else if (opens(i, '"') || opens(i, '\'')) {
+                        mode = c == '"' ? Mode::kMultilineBasic : Mode::kMultilineLiteral;
+                        read_to = i + 3;
+                    } else if (c == '"') {
+                        mode = Mode::kBasic;
+                    } else if (c == '\'') {
+                        mode = Mode::kLiteral;
+                    } else if (static_cast<unsigned char>(c) >= 0x80) {
+                        return {line, column};
+                    }
+                    break;
+                case Mode::kComment:
+                    if (c == '\n') mode = Mode::kCode;
+                    break;
+                case Mode::kBasic:  // a newline ends it too: unterminated, toml++ says so
+                    if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') read_to = i + 2;
+                    else if (c == '"' || c == '\n') mode = Mode::kCode;
+                    break;
+                case Mode::kLiteral:
+                    if (c == '\'' || c == '\n') mode = Mode::kCode;
+                    break;
+                case Mode::kMultilineBasic:
+                    if (c == '\\') {
+                        read_to = i + 2;
+                    } else if (opens(i, '"')) {
+                        read_to = run_end(i, '"') + 1;
+                        mode = Mode::kCode;
+                    }
+                    break;
+                case Mode::kMultilineLiteral:
+                    if (opens(i, '\'')) {
+                        read_to = run_end(i, '\'') + 1;
+                        mode = Mode::kCode;
+                    }
+                    break;
+            }
+        }
+        if (c == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+    }
+    return {};
+}
+
+// toml::parse with the guard above; false with `error` set ("<path>: TOML syntax error at line L,
+// column C: ...") when the text is not TOML.
+[[nodiscard]] inline bool parse_toml_text(std::string_view text, const char* path, toml::parse_result& out,
+                                          ErrorText& error) {
+    const TextPosition bad = toml_non_ascii_outside_strings(text);
+    if (bad.line != 0) {
+        error.set("%s: TOML syntax error at line %u, column %u: a non-ASCII character outside a string or comment",
+                  path, bad.line, bad.column);
+        return false;
+    }
+    out = toml::parse(text, std::string_view(path));
+    if (!out) {
+        set_toml_syntax_error(out.error(), path, error);
+        return false;
+    }
+    return true;
+}
+
 // Parses and validates the text of a cell config; `path` names it in messages and anchors its
 // relative paths (robot.urdf, [camera] calibration). Same results as load_cell_config.
 [[nodiscard]] inline ConfigStatus parse_cell_config(std::string_view text, const char* path, CellConfig& out,
                                                     ErrorText& error) {
     error = ErrorText{};
-    toml::parse_result parsed = toml::parse(text, std::string_view(path));
-    if (!parsed) {
-        set_toml_syntax_error(parsed.error(), path, error);
-        return ConfigStatus::kSyntaxError;
-    }
+    toml::parse_result parsed;
+    if (!parse_toml_text(text, path, parsed, error)) return ConfigStatus::kSyntaxError;
 
     cell_toml_detail::Reader reader(path, error);
     CellConfig cell;

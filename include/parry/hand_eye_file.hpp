@@ -92,11 +92,8 @@ namespace hand_eye_detail {
 [[nodiscard]] inline bool parse_hand_eye(std::string_view text, const char* path, HandEyeCalibration& out,
                                          ErrorText& error) {
     using hand_eye_detail::numbers;
-    toml::parse_result parsed = toml::parse(text, std::string_view(path));
-    if (!parsed) {
-        set_toml_syntax_error(parsed.error(), path, error);
-        return false;
-    }
+    toml::parse_result parsed;
+    if (!parse_toml_text(text, path, parsed, error)) return false;
     const toml::table& root = parsed.table();
     const toml::node* format = root.get("format");
     if (format == nullptr || format->as_integer() == nullptr || format->as_integer()->get() != kHandEyeFormat) {

@@ -26,6 +26,7 @@
 #include "parry/cell_config_toml.hpp"
 #include "parry/cell_hash.hpp"
 #include "parry/dome.hpp"
+#include "parry/hand_eye_file.hpp"
 
 namespace parry {
 
@@ -1836,6 +1837,45 @@ TEST(ReadSmallFile, ReadsTheWholeFileOrSaysWhyNot) {
     EXPECT_EQ(errno, ENOENT);
     EXPECT_EQ(read_small_file(dir.path().c_str(), buffer, sizeof buffer, size), FileStatus::kReadError);
     EXPECT_STREQ(file_status_name(FileStatus::kTooLarge), "too-large");
+}
+
+// toml++ 3.3 reaches __builtin_unreachable on a non-ASCII character where a bare key may stand
+// (found by the cell_config fuzz target); TOML allows such characters only in strings and
+// comments, which every reader of ours checks first.
+TEST(TomlText, NonAsciiOutsideStringsAndCommentsIsFoundWhereItStands) {
+    const auto at = [](std::string_view text) {
+        const TextPosition p = toml_non_ascii_outside_strings(text);
+        return std::to_string(p.line) + ":" + std::to_string(p.column);
+    };
+    EXPECT_EQ(at("a = 1\n"), "0:0");
+    EXPECT_EQ(at("r\xef\xbb\x9f" "xcX  =\n"), "1:2");  // the fuzz target's input
+    const std::string fine =
+        "# S\xc3\xbc" "d\n"
+        "name = \"S\xc3\xbc" "d \\\" still \xc3\xbc\"\n"
+        "lit = 'S\xc3\xbc" "d\\'\n"
+        "ml = \"\"\"\nS\xc3\xbc" "d \\\"\"\" \xc3\xbc\n\"\"\"\"\n"
+        "ml2 = '''S\xc3\xbc" "d''''\n"
+        "\"S\xc3\xbc" "d\" = 1\n"
+        "x = 1 # \xc3\xbc\n";
+    EXPECT_EQ(at(fine), "0:0");
+    EXPECT_EQ(at(fine + "y = 2\n\xc3\xbc = 3\n"), "11:1");
+    EXPECT_EQ(at("a = [1, 2] \xe2\x80\x83\n"), "1:12");  // an em space between tokens
+    EXPECT_EQ(at("a = \"abc\n\xc3\xbc = 1\n"), "2:1");  // an unterminated string ends at its line
+}
+
+TEST(TomlText, EveryTomlReaderRefusesIt) {
+    const std::string text = "r\xef\xbb\x9f" "xcX  =\n";
+    CellConfig cell;
+    ErrorText error;
+    EXPECT_EQ(parse_cell_config(text, "fuzz.toml", cell, error), ConfigStatus::kSyntaxError);
+    EXPECT_STREQ(error.c_str(),
+                 "fuzz.toml: TOML syntax error at line 1, column 2: a non-ASCII character outside a string or comment");
+    HandEyeCalibration hand_eye;
+    EXPECT_FALSE(parse_hand_eye(text, "hand-eye.toml", hand_eye, error));
+    EXPECT_STREQ(error.c_str(),
+                 "hand-eye.toml: TOML syntax error at line 1, column 2: a non-ASCII character outside a string or comment");
+    const std::string fine = "name = \"S\xc3\xbc" "d\"  # \xc3\xbc\n";
+    EXPECT_NE(parse_cell_config(fine, "fine.toml", cell, error), ConfigStatus::kSyntaxError) << error.c_str();
 }
 
 }  // namespace
