@@ -1283,20 +1283,33 @@ inline void set_toml_syntax_error(const toml::parse_error& e, const char* path, 
               static_cast<unsigned>(e.source().begin.column), static_cast<int>(what.size()), what.data());
 }
 
-// Where a byte >= 0x80 stands outside a string or comment: line and column (1-based; the column
-// counts bytes), or line 0 when there is none. TOML allows non-ASCII text only inside strings
-// (quoted keys included) and comments. toml++ 3.3 (Debian 12) reaches __builtin_unreachable on
-// such a character where a bare key or whitespace may stand (is_non_ascii_horizontal_whitespace,
-// found by the cell_config fuzz target: 'r' U+FEDF ...), so every TOML text we read is checked
-// here first.
+// Where a byte >= 0x80 stands where toml++ looks for whitespace: outside strings and comments,
+// and in a multi-line basic string right after a line-ending backslash (the whitespace it
+// trims). Line and column (1-based; the column counts bytes), or line 0 when there is none.
+// toml++ 3.3 (Debian 12) reaches __builtin_unreachable on most non-ASCII characters it tests
+// for whitespace (is_non_ascii_horizontal_whitespace; found by the cell_config fuzz target with
+// 'r' U+FEDF, upstream marzer/tomlplusplus #190 and #295, fixed after 3.3), and TOML allows
+// non-ASCII text only inside strings and comments, so every TOML text we read is checked here
+// first. The second place is valid TOML that this refuses: a line-ending backslash followed by
+// a line that starts with a non-ASCII character.
 struct TextPosition {
     unsigned line = 0;
     unsigned column = 0;
 };
 [[nodiscard]] inline TextPosition toml_non_ascii_outside_strings(std::string_view text) {
-    enum class Mode { kCode, kComment, kBasic, kLiteral, kMultilineBasic, kMultilineLiteral };
-    Mode mode = Mode::kCode;
-    unsigned line = 1, column = 1;
+    const auto position_of = [&](std::size_t at) {
+        TextPosition p{1, 1};
+        for (std::size_t i = 0; i < at; ++i) {
+            if (text[i] == '\n') {
+                ++p.line;
+                p.column = 1;
+            } else {
+                ++p.column;
+            }
+        }
+        return p;
+    };
+    const auto non_ascii = [&](std::size_t i) { return static_cast<unsigned char>(text[i]) >= 0x80; };
     const auto opens = [&](std::size_t i, char quote) {
         return i + 2 < text.size() && text[i] == quote && text[i + 1] == quote && text[i + 2] == quote;
     };
@@ -1305,56 +1318,58 @@ struct TextPosition {
         while (i + 1 < text.size() && text[i + 1] == quote) ++i;
         return i;
     };
-    std::size_t read_to = 0;  // bytes before it belong to a token already read (escape, triple quote)
+    const auto blank = [&](std::size_t i) { return text[i] == ' ' || text[i] == '\t' || text[i] == '\r'; };
+    enum class Mode { kCode, kComment, kBasic, kLiteral, kMultilineBasic, kMultilineLiteral };
+    Mode mode = Mode::kCode;
     for (std::size_t i = 0; i < text.size(); ++i) {
         const char c = text[i];
-        if (i >= read_to) {
-            switch (mode) {
-                case Mode::kCode:
-                    if (c == '#') {
-                        mode = Mode::kComment;
-                    } else if (opens(i, '"') || opens(i, '\'')) {
-                        mode = c == '"' ? Mode::kMultilineBasic : Mode::kMultilineLiteral;
-                        read_to = i + 3;
-                    } else if (c == '"') {
-                        mode = Mode::kBasic;
-                    } else if (c == '\'') {
-                        mode = Mode::kLiteral;
-                    } else if (static_cast<unsigned char>(c) >= 0x80) {
-                        return {line, column};
+        switch (mode) {
+            case Mode::kCode:
+                if (c == '#') {
+                    mode = Mode::kComment;
+                } else if (opens(i, '"') || opens(i, '\'')) {
+                    mode = c == '"' ? Mode::kMultilineBasic : Mode::kMultilineLiteral;
+                    i += 2;
+                } else if (c == '"') {
+                    mode = Mode::kBasic;
+                } else if (c == '\'') {
+                    mode = Mode::kLiteral;
+                } else if (non_ascii(i)) {
+                    return position_of(i);
+                }
+                break;
+            case Mode::kComment:
+                if (c == '\n') mode = Mode::kCode;
+                break;
+            case Mode::kBasic:  // a newline ends it too: unterminated, toml++ says so
+                if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') ++i;
+                else if (c == '"' || c == '\n') mode = Mode::kCode;
+                break;
+            case Mode::kLiteral:
+                if (c == '\'' || c == '\n') mode = Mode::kCode;
+                break;
+            case Mode::kMultilineBasic:
+                if (c == '\\') {
+                    std::size_t j = i + 1;
+                    while (j < text.size() && blank(j)) ++j;
+                    if (j < text.size() && text[j] == '\n') {  // line-ending: the whitespace after it is trimmed
+                        while (j < text.size() && (blank(j) || text[j] == '\n')) ++j;
+                        if (j < text.size() && non_ascii(j)) return position_of(j);
+                        i = j - 1;
+                    } else {
+                        ++i;  // an escape
                     }
-                    break;
-                case Mode::kComment:
-                    if (c == '\n') mode = Mode::kCode;
-                    break;
-                case Mode::kBasic:  // a newline ends it too: unterminated, toml++ says so
-                    if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') read_to = i + 2;
-                    else if (c == '"' || c == '\n') mode = Mode::kCode;
-                    break;
-                case Mode::kLiteral:
-                    if (c == '\'' || c == '\n') mode = Mode::kCode;
-                    break;
-                case Mode::kMultilineBasic:
-                    if (c == '\\') {
-                        read_to = i + 2;
-                    } else if (opens(i, '"')) {
-                        read_to = run_end(i, '"') + 1;
-                        mode = Mode::kCode;
-                    }
-                    break;
-                case Mode::kMultilineLiteral:
-                    if (opens(i, '\'')) {
-                        read_to = run_end(i, '\'') + 1;
-                        mode = Mode::kCode;
-                    }
-                    break;
-            }
-        }
-        if (c == '\n') {
-            ++line;
-            column = 1;
-        } else {
-            ++column;
+                } else if (opens(i, '"')) {
+                    i = run_end(i, '"');
+                    mode = Mode::kCode;
+                }
+                break;
+            case Mode::kMultilineLiteral:
+                if (opens(i, '\'')) {
+                    i = run_end(i, '\'');
+                    mode = Mode::kCode;
+                }
+                break;
         }
     }
     return {};

@@ -1861,6 +1861,11 @@ TEST(TomlText, NonAsciiOutsideStringsAndCommentsIsFoundWhereItStands) {
     EXPECT_EQ(at(fine + "y = 2\n\xc3\xbc = 3\n"), "11:1");
     EXPECT_EQ(at("a = [1, 2] \xe2\x80\x83\n"), "1:12");  // an em space between tokens
     EXPECT_EQ(at("a = \"abc\n\xc3\xbc = 1\n"), "2:1");  // an unterminated string ends at its line
+    // toml++ trims the whitespace after a line-ending backslash with the same test (upstream #190).
+    EXPECT_EQ(at("s = \"\"\"\\\n\xc2\xa7\"\"\"\n"), "2:1");
+    EXPECT_EQ(at("s = \"\"\"\\  \n\n   \xc2\xa7\"\"\"\n"), "3:4");
+    EXPECT_EQ(at("s = \"\"\"\\\n  x\xc2\xa7\"\"\"\n"), "0:0");
+    EXPECT_EQ(at("s = \"\"\"a\\\\\n\xc2\xa7\"\"\"\n"), "0:0");  // an escaped backslash, then a newline
 }
 
 TEST(TomlText, EveryTomlReaderRefusesIt) {
