@@ -1283,33 +1283,21 @@ inline void set_toml_syntax_error(const toml::parse_error& e, const char* path, 
               static_cast<unsigned>(e.source().begin.column), static_cast<int>(what.size()), what.data());
 }
 
-// Where a byte >= 0x80 stands where toml++ looks for whitespace: outside strings and comments,
-// and in a multi-line basic string right after a line-ending backslash (the whitespace it
-// trims). Line and column (1-based; the column counts bytes), or line 0 when there is none.
-// toml++ 3.3 (Debian 12) reaches __builtin_unreachable on most non-ASCII characters it tests
-// for whitespace (is_non_ascii_horizontal_whitespace; found by the cell_config fuzz target with
-// 'r' U+FEDF, upstream marzer/tomlplusplus #190 and #295, fixed after 3.3), and TOML allows
-// non-ASCII text only inside strings and comments, so every TOML text we read is checked here
-// first. The second place is valid TOML that this refuses: a line-ending backslash followed by
-// a line that starts with a non-ASCII character.
+// Where a byte >= 0x80 stands outside a comment: line and column (1-based; the column counts
+// bytes), or line 0 when there is none. toml++ 3.3 (Debian 12) reaches __builtin_unreachable on
+// most non-ASCII characters it tests for whitespace (is_non_ascii_horizontal_whitespace: found by
+// the cell_config and hand_eye fuzz targets; upstream marzer/tomlplusplus #190 and #295, fixed
+// after 3.3). It tests them in bare keys, in values it scans ahead (a quote right after a number
+// does not open a string there) and after a line-ending backslash in a multi-line string, but
+// never inside a comment. So parry's TOML files are ASCII but for their comments, and every
+// TOML text we read is checked here first. Strings are followed only to tell a comment's '#'
+// from one inside a string: a quote this takes for an opening one, wrongly or not, can only
+// make it refuse more.
 struct TextPosition {
     unsigned line = 0;
     unsigned column = 0;
 };
-[[nodiscard]] inline TextPosition toml_non_ascii_outside_strings(std::string_view text) {
-    const auto position_of = [&](std::size_t at) {
-        TextPosition p{1, 1};
-        for (std::size_t i = 0; i < at; ++i) {
-            if (text[i] == '\n') {
-                ++p.line;
-                p.column = 1;
-            } else {
-                ++p.column;
-            }
-        }
-        return p;
-    };
-    const auto non_ascii = [&](std::size_t i) { return static_cast<unsigned char>(text[i]) >= 0x80; };
+[[nodiscard]] inline TextPosition toml_non_ascii_outside_comments(std::string_view text) {
     const auto opens = [&](std::size_t i, char quote) {
         return i + 2 < text.size() && text[i] == quote && text[i + 1] == quote && text[i + 2] == quote;
     };
@@ -1318,59 +1306,61 @@ struct TextPosition {
         while (i + 1 < text.size() && text[i + 1] == quote) ++i;
         return i;
     };
-    const auto blank = [&](std::size_t i) { return text[i] == ' ' || text[i] == '\t' || text[i] == '\r'; };
     enum class Mode { kCode, kComment, kBasic, kLiteral, kMultilineBasic, kMultilineLiteral };
     Mode mode = Mode::kCode;
+    TextPosition at{1, 1};
     for (std::size_t i = 0; i < text.size(); ++i) {
         const char c = text[i];
+        if (static_cast<unsigned char>(c) >= 0x80 && mode != Mode::kComment) return at;
+        std::size_t last = i;  // the last byte of this token
         switch (mode) {
             case Mode::kCode:
                 if (c == '#') {
                     mode = Mode::kComment;
                 } else if (opens(i, '"') || opens(i, '\'')) {
                     mode = c == '"' ? Mode::kMultilineBasic : Mode::kMultilineLiteral;
-                    i += 2;
+                    last = i + 2;
                 } else if (c == '"') {
                     mode = Mode::kBasic;
                 } else if (c == '\'') {
                     mode = Mode::kLiteral;
-                } else if (non_ascii(i)) {
-                    return position_of(i);
                 }
                 break;
             case Mode::kComment:
                 if (c == '\n') mode = Mode::kCode;
                 break;
             case Mode::kBasic:  // a newline ends it too: unterminated, toml++ says so
-                if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') ++i;
+                if (c == '\\' && i + 1 < text.size() && text[i + 1] == '"') last = i + 1;
+                else if (c == '\\' && i + 1 < text.size() && text[i + 1] == '\\') last = i + 1;
                 else if (c == '"' || c == '\n') mode = Mode::kCode;
                 break;
             case Mode::kLiteral:
                 if (c == '\'' || c == '\n') mode = Mode::kCode;
                 break;
             case Mode::kMultilineBasic:
-                if (c == '\\') {
-                    std::size_t j = i + 1;
-                    while (j < text.size() && blank(j)) ++j;
-                    if (j < text.size() && text[j] == '\n') {  // line-ending: the whitespace after it is trimmed
-                        while (j < text.size() && (blank(j) || text[j] == '\n')) ++j;
-                        if (j < text.size() && non_ascii(j)) return position_of(j);
-                        i = j - 1;
-                    } else {
-                        ++i;  // an escape
-                    }
+                if (c == '\\' && i + 1 < text.size() && (text[i + 1] == '"' || text[i + 1] == '\\')) {
+                    last = i + 1;
                 } else if (opens(i, '"')) {
-                    i = run_end(i, '"');
+                    last = run_end(i, '"');
                     mode = Mode::kCode;
                 }
                 break;
             case Mode::kMultilineLiteral:
                 if (opens(i, '\'')) {
-                    i = run_end(i, '\'');
+                    last = run_end(i, '\'');
                     mode = Mode::kCode;
                 }
                 break;
         }
+        for (; i <= last; ++i) {  // the token's bytes are ASCII: quotes, backslashes, a newline
+            if (text[i] == '\n') {
+                ++at.line;
+                at.column = 1;
+            } else {
+                ++at.column;
+            }
+        }
+        --i;
     }
     return {};
 }
@@ -1379,9 +1369,10 @@ struct TextPosition {
 // column C: ...") when the text is not TOML.
 [[nodiscard]] inline bool parse_toml_text(std::string_view text, const char* path, toml::parse_result& out,
                                           ErrorText& error) {
-    const TextPosition bad = toml_non_ascii_outside_strings(text);
+    const TextPosition bad = toml_non_ascii_outside_comments(text);
     if (bad.line != 0) {
-        error.set("%s: TOML syntax error at line %u, column %u: a non-ASCII character outside a string or comment",
+        error.set("%s: line %u, column %u: a non-ASCII character outside a comment (parry's TOML files are ASCII "
+                  "but for their comments)",
                   path, bad.line, bad.column);
         return false;
     }

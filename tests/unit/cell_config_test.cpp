@@ -1839,33 +1839,29 @@ TEST(ReadSmallFile, ReadsTheWholeFileOrSaysWhyNot) {
     EXPECT_STREQ(file_status_name(FileStatus::kTooLarge), "too-large");
 }
 
-// toml++ 3.3 reaches __builtin_unreachable on a non-ASCII character where a bare key may stand
-// (found by the cell_config fuzz target); TOML allows such characters only in strings and
-// comments, which every reader of ours checks first.
-TEST(TomlText, NonAsciiOutsideStringsAndCommentsIsFoundWhereItStands) {
+// toml++ 3.3 reaches __builtin_unreachable on non-ASCII characters it tests for whitespace
+// (found by the cell_config and hand_eye fuzz targets); every reader of ours refuses them first,
+// but for comments, where toml++ never tests them.
+TEST(TomlText, NonAsciiOutsideCommentsIsFoundWhereItStands) {
     const auto at = [](std::string_view text) {
-        const TextPosition p = toml_non_ascii_outside_strings(text);
+        const TextPosition p = toml_non_ascii_outside_comments(text);
         return std::to_string(p.line) + ":" + std::to_string(p.column);
     };
     EXPECT_EQ(at("a = 1\n"), "0:0");
-    EXPECT_EQ(at("r\xef\xbb\x9f" "xcX  =\n"), "1:2");  // the fuzz target's input
-    const std::string fine =
-        "# S\xc3\xbc" "d\n"
-        "name = \"S\xc3\xbc" "d \\\" still \xc3\xbc\"\n"
-        "lit = 'S\xc3\xbc" "d\\'\n"
-        "ml = \"\"\"\nS\xc3\xbc" "d \\\"\"\" \xc3\xbc\n\"\"\"\"\n"
-        "ml2 = '''S\xc3\xbc" "d''''\n"
-        "\"S\xc3\xbc" "d\" = 1\n"
-        "x = 1 # \xc3\xbc\n";
-    EXPECT_EQ(at(fine), "0:0");
-    EXPECT_EQ(at(fine + "y = 2\n\xc3\xbc = 3\n"), "11:1");
-    EXPECT_EQ(at("a = [1, 2] \xe2\x80\x83\n"), "1:12");  // an em space between tokens
-    EXPECT_EQ(at("a = \"abc\n\xc3\xbc = 1\n"), "2:1");  // an unterminated string ends at its line
-    // toml++ trims the whitespace after a line-ending backslash with the same test (upstream #190).
-    EXPECT_EQ(at("s = \"\"\"\\\n\xc2\xa7\"\"\"\n"), "2:1");
-    EXPECT_EQ(at("s = \"\"\"\\  \n\n   \xc2\xa7\"\"\"\n"), "3:4");
-    EXPECT_EQ(at("s = \"\"\"\\\n  x\xc2\xa7\"\"\"\n"), "0:0");
-    EXPECT_EQ(at("s = \"\"\"a\\\\\n\xc2\xa7\"\"\"\n"), "0:0");  // an escaped backslash, then a newline
+    EXPECT_EQ(at("# S\xc3\xbc" "d\nx = 1 # \xc3\xbc\n# \xe2\x80\x83\n"), "0:0");
+    EXPECT_EQ(at("r\xef\xbb\x9f" "xcX  =\n"), "1:2");                         // the cell_config target's input
+    EXPECT_EQ(at("t = [1.5, -0.2'\xef\xb3\xbf" "5]\n"), "1:16");              // the hand_eye target's
+    EXPECT_EQ(at("s = \"\"\"\\\n\xc2\xa7\"\"\"\n"), "2:1");                   // upstream #190
+    EXPECT_EQ(at("a = [1, 2] \xe2\x80\x83\n"), "1:12");                      // an em space between tokens
+    EXPECT_EQ(at("name = \"S\xc3\xbc" "d\"\n"), "1:10");                     // in a string too
+    // A '#' inside a string starts no comment; escapes and closing quote runs are followed.
+    EXPECT_EQ(at("a = \"# \xc3\xbc\"\n"), "1:8");
+    EXPECT_EQ(at("a = \"\\\"# \xc3\xbc\"\n"), "1:10");
+    EXPECT_EQ(at("a = \"\\\\\" # \xc3\xbc\n"), "0:0");
+    EXPECT_EQ(at("s = '# \xc3\xbc'\n"), "1:8");
+    EXPECT_EQ(at("s = \"\"\"\n# \xc3\xbc\n\"\"\"\n"), "2:3");
+    EXPECT_EQ(at("s = \"\"\"x\\\"\"\"\"\" # \xc3\xbc\n"), "0:0");
+    EXPECT_EQ(at("s = '''x'''' # \xc3\xbc\ny = 1\n\xc3\xbc"), "3:1");
 }
 
 TEST(TomlText, EveryTomlReaderRefusesIt) {
@@ -1873,15 +1869,14 @@ TEST(TomlText, EveryTomlReaderRefusesIt) {
     CellConfig cell;
     ErrorText error;
     EXPECT_EQ(parse_cell_config(text, "fuzz.toml", cell, error), ConfigStatus::kSyntaxError);
-    EXPECT_STREQ(error.c_str(),
-                 "fuzz.toml: TOML syntax error at line 1, column 2: a non-ASCII character outside a string or comment");
+    EXPECT_STREQ(error.c_str(), "fuzz.toml: line 1, column 2: a non-ASCII character outside a comment (parry's TOML "
+                                "files are ASCII but for their comments)");
     HandEyeCalibration hand_eye;
     EXPECT_FALSE(parse_hand_eye(text, "hand-eye.toml", hand_eye, error));
-    EXPECT_STREQ(error.c_str(),
-                 "hand-eye.toml: TOML syntax error at line 1, column 2: a non-ASCII character outside a string or comment");
-    const std::string fine = "name = \"S\xc3\xbc" "d\"  # \xc3\xbc\n";
+    EXPECT_STREQ(error.c_str(), "hand-eye.toml: line 1, column 2: a non-ASCII character outside a comment (parry's "
+                                "TOML files are ASCII but for their comments)");
+    const std::string fine = "name = \"Sued\"  # S\xc3\xbc" "d\n";
     EXPECT_NE(parse_cell_config(fine, "fine.toml", cell, error), ConfigStatus::kSyntaxError) << error.c_str();
 }
-
 }  // namespace
 }  // namespace parry
