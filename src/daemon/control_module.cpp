@@ -246,6 +246,10 @@ void ControlModule::Run() {
     if (machine_.state() == State::kBoot && have_feedback_ && !in.at_home && status_.ready() && received) {
         const execute::StreamError e = streamer_.start_recovery(measured_, now);
         in.recovery_started = e == execute::StreamError::kOk;
+        // The filter's last setpoint may still be the motion before the fault: the cycle that
+        // cleared it may have had no EgmRobot to hold the arm with (and reset the filter). The
+        // recovery starts where the arm stands, at rest.
+        if (in.recovery_started) (void)filter_.reset(measured_);
         if (!in.recovery_started && !recovery_refused_) {
             recovery_refused_ = true;
             push_note(now, "away from home and no way back along the last trajectory (%s): jog the arm home",
