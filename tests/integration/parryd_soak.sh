@@ -40,16 +40,19 @@ rss() { awk '/^VmRSS/ { print $2 }' "/proc/$parryd_pid/status"; }
 throws=0
 host_stalls=0
 t=0
-while [ "$t" -lt "$seconds" ]; do
-    # This VM now and then holds parryd's SCHED_FIFO control thread off its CPU for 5-15 ms (the
-    # robot sees replies that late): one such cycle latches cycle-overrun, as it must on a real
-    # box (parryd_watchdogs.sh checks that). Leak and drift are under test here, so the soak
-    # clears that fault as an operator would, counts it, and goes on.
+# This VM now and then holds parryd's SCHED_FIFO control thread off its CPU for 5-15 ms (the
+# robot sees replies that late): one such cycle latches cycle-overrun, as it must on a real box
+# (parryd_watchdogs.sh checks that). Leak and drift are under test here, so the soak clears that
+# fault as an operator would, counts it, and goes on.
+clear_host_stall() {
     if ctl status | grep -q '^state FAULT (fault: cycle-overrun)'; then
         ctl clear-fault >/dev/null
         host_stalls=$((host_stalls + 1))
         wait_for 2 state_is IDLE || true
     fi
+}
+while [ "$t" -lt "$seconds" ]; do
+    clear_host_stall
     echo "path 0 8 0 0.55 -6 0 6" >&3
     throws=$((throws + 1))
     sleep 2
@@ -57,6 +60,7 @@ while [ "$t" -lt "$seconds" ]; do
     [ $((t % 6)) -eq 0 ] && rss >>"$work/rss.txt"
 done
 # The robot's latency stamps are ms since its start (its file is buffered: read it only at the end).
+clear_host_stall  # one at the loop's end too: the flood's check wants IDLE
 soak_end_ms=$(( ($(date +%s%N) - robot_started) / 1000000 ))
 "$build/parry-fault-proxy" hammer --target "$port" --from 127.0.0.2 --seconds "$hammer" >"$work/hammer.txt"
 hammer_end_ms=$(( ($(date +%s%N) - robot_started) / 1000000 ))
