@@ -208,6 +208,18 @@ double distance_to_path(const BsplineView& view, const JointVector& q) {
     return best;
 }
 
+// While recovering, the feed-forward is the derivative of the positions (a central difference
+// of two copies of the streamer).
+void expect_recovery_velocity_is_derivative(const SetpointStreamer& streamer, double now, const JointVector& velocity,
+                                            double tolerance) {
+    const double h = 1e-6;
+    SetpointStreamer ahead = streamer, behind = streamer;
+    const JointVector d = (ahead.at(now + h).position - behind.at(now - h).position) / (2 * h);
+    if (ahead.phase() == StreamPhase::kRecovering && behind.phase() == StreamPhase::kRecovering) {
+        EXPECT_LT((d - velocity).cwiseAbs().maxCoeff(), tolerance);
+    }
+}
+
 TEST(SetpointStreamer, RecoveryGoesHomeSlowlyAlongThePathFromWhereTheArmStopped) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -244,15 +256,7 @@ TEST(SetpointStreamer, RecoveryGoesHomeSlowlyAlongThePathFromWhereTheArmStopped)
             for (int j = 0; j < kJointCount; ++j) {
                 EXPECT_LE(step[j], 0.004 * (SetpointStreamer::kRecoverySpeed * peak[j] + 0.05) + 1e-9) << "joint " << j;
             }
-            // The feed-forward is the derivative of the positions (central difference).
-            const double h = 1e-6;
-            SetpointStreamer probe = streamer;
-            const JointVector ahead = probe.at(now + h).position;
-            SetpointStreamer probe2 = streamer;
-            const JointVector behind = probe2.at(now - h).position;
-            if (probe.phase() == StreamPhase::kRecovering) {
-                EXPECT_LT(((ahead - behind) / (2 * h) - p.velocity).cwiseAbs().maxCoeff(), 1e-4);
-            }
+            expect_recovery_velocity_is_derivative(streamer, now, p.velocity, 1e-4);
             previous = p.position;
         }
         EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
@@ -293,12 +297,7 @@ TEST(SetpointStreamer, RecoveryBringsAnArmJustShortOfHomeThereWithoutAPath) {
                 EXPECT_LE(std::abs(p.position[j] - previous[j]),
                           0.004 * 1.875 / SetpointStreamer::kRecoveryMinTime * std::abs(measured[j] - home[j]) + 1e-12);
             }
-            const double h = 1e-6;
-            SetpointStreamer ahead = streamer, behind = streamer;
-            const JointVector d = (ahead.at(now + h).position - behind.at(now - h).position) / (2 * h);
-            if (ahead.phase() == StreamPhase::kRecovering && behind.phase() == StreamPhase::kRecovering) {
-                EXPECT_LT((d - p.velocity).cwiseAbs().maxCoeff(), 1e-5);
-            }
+            expect_recovery_velocity_is_derivative(streamer, now, p.velocity, 1e-5);
             previous = p.position;
             end = now;
         }
