@@ -356,10 +356,12 @@ _test: _all $(TEST_TABLE)
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)
 .PHONY: _sanitize-runs _sanitize-fuzz
 _sanitize: _sanitize-runs _sanitize-fuzz
-_sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL) $(TEST_TABLE)
+# Everything is built before the first run: a build on the 2 cores beside parryd's timing checks
+# made them fail (a compile of the fuzz targets overlapped the ASan integration tests).
+_sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL) $(TEST_TABLE) $(FUZZ_BINS) $(FUZZ_SEEDS)
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/asan all '*parryd*'
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/tsan none parryd_intercept
-_sanitize-fuzz: _sanitize-runs $(FUZZ_BINS) $(FUZZ_SEEDS)
+_sanitize-fuzz: _sanitize-runs
 	@tests/fuzz/run.sh $(BUILD) $(FUZZ_CI_SECONDS) 2
 
 clean:

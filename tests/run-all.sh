@@ -6,7 +6,7 @@
 #   INTEGRATION  a shell pattern of tests/integration/*.sh names (default *)
 # For a sanitizer tree (build/asan, build/tsan) every report of the sanitizers, in whichever
 # process of a test it happens (parryd, a test robot), goes to BUILD_DIR/sanitizer-logs/ and
-# fails that test.
+# fails that test. Each test gets TEST_TIMEOUT seconds (600); a test still running then fails.
 set -u
 build=${1:-build}
 units=${2:-all}
@@ -15,12 +15,15 @@ san_logs="$build/sanitizer-logs"
 rm -rf "$san_logs"
 mkdir -p "$san_logs"
 san_logs=$(cd "$san_logs" && pwd)
-export ASAN_OPTIONS="detect_leaks=1:log_path=$san_logs/asan"
+# verify_asan_link_order=0: parryd_clockstep preloads libfaketime ahead of the ASan runtime.
+export ASAN_OPTIONS="detect_leaks=1:verify_asan_link_order=0:log_path=$san_logs/asan"
+export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$san_logs/ubsan"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:log_path=$san_logs/tsan"
 passed=0
 failed=0
 failed_names=""
+test_timeout=${TEST_TIMEOUT:-600}
 log_dir="$build/test-logs"
 mkdir -p "$log_dir"
 start=$(date +%s)
@@ -31,7 +34,10 @@ run() {  # name, command...
     t0=$(date +%s)
     mkdir -p "$log_dir/$(dirname "$name")"
     reports_before=$(ls "$san_logs" | wc -l)
-    if "$@" >"$log_dir/$name.log" 2>&1 && [ "$(ls "$san_logs" | wc -l)" -eq "$reports_before" ]; then
+    # A test that hangs (a FIFO nobody opens, a process that never exits) fails instead of
+    # stalling the whole run.
+    if timeout -k 10 "$test_timeout" "$@" >"$log_dir/$name.log" 2>&1 &&
+        [ "$(ls "$san_logs" | wc -l)" -eq "$reports_before" ]; then
         status=ok
         passed=$((passed + 1))
     else

@@ -28,7 +28,7 @@ mkfifo "$work/obs"
 mkdir -p "$work/rec"
 FAKETIME_TIMESTAMP_FILE="$work/clock" FAKETIME_NO_CACHE=1 FAKETIME_DONT_FAKE_MONOTONIC=1 LD_PRELOAD="$faketime_lib" \
     start_parryd --observations "$work/obs" --record "$work/rec" --dev
-exec 3>"$work/obs"
+hold_observations
 start_robot run:3000
 check "parryd under libfaketime reaches IDLE" wait_for 5 state_is IDLE
 # throw N STEP: one throw; the clock file set to STEP once the arm moves.

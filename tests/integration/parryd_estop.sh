@@ -38,7 +38,7 @@ proxy_pid=$!
 spawned="$spawned $proxy_pid"
 mkfifo "$work/obs"
 start_parryd --observations "$work/obs" --dev
-exec 3>"$work/obs"
+hold_observations
 port=$proxy_port
 start_robot run:5000
 check "the PLC's enable brings parryd to IDLE" wait_for 5 state_is IDLE

@@ -87,7 +87,7 @@ table_check_period = 0.2"
     proxy_pid=$!
     spawned="$spawned $proxy_pid"
     start_parryd --observations "$work/obs" --record "$work/rec" --dev
-    exec 3>"$work/obs"  # keep the FIFO open: parryd sees one stream of observations
+    hold_observations  # parryd sees one stream of observations
     port=$proxy_port
     start_robot run:30000
     port=$parryd_port

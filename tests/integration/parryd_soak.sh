@@ -27,7 +27,7 @@ sed -i "s/^watchdog_cycles = 25$/watchdog_cycles = 250\nrobot_port = $robot_port
 mkfifo "$work/obs"
 mkdir "$work/rec"
 start_parryd --observations "$work/obs" --record "$work/rec" --dev
-exec 3>"$work/obs"
+hold_observations
 robot_args="--source-port $robot_port --latency $work/latency.txt"
 robot_started=$(date +%s%N)
 # The robot's schedule is a count of messages; the soak loop's ctl calls make it run a few s

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
+#include <cstdlib>
 #include <random>
 #include <thread>
 #include <vector>
@@ -323,11 +324,12 @@ TEST(BallDetector, DetectAllocatesNothing) {
     loop.join();
     EXPECT_EQ(found, 10);
     EXPECT_EQ(daemon::alloc_guard_count(), 0u);
-    // The guard does count: one allocation on a loop thread shows.
+    // The guard does count: one allocation on a loop thread shows. Through malloc itself: under
+    // AddressSanitizer operator new is the sanitizer's and bypasses the interposed malloc.
     std::thread leak([] {
         daemon::alloc_guard_enter_loop();
-        std::vector<int> v(3);
-        EXPECT_EQ(v.size(), 3u);
+        void* (*volatile allocate)(std::size_t) = std::malloc;
+        std::free(allocate(16));
     });
     leak.join();
     EXPECT_GE(daemon::alloc_guard_count(), 1u);

@@ -14,6 +14,9 @@
 #   start_robot SCHEDULE   the EGM test robot process (build/tests/parryd_robot --robot) on $port
 #                          (with $robot_args appended, e.g. --source-port P --latency FILE)
 #   stop PID                SIGTERM, wait, and its exit status in $stopped_rc
+#   hold_observations       opens $work/obs (parryd's --observations FIFO) on fd 3, read-write:
+#                           that open never blocks, so a parryd that died before opening the FIFO
+#                           fails the next check instead of hanging the test; closing fd 3 is EOF
 #   matrix_section FILE NAME BODY_FILE
 #              puts BODY_FILE into the fault matrix FILE between `<!-- section NAME -->` and
 #              `<!-- /section NAME -->`, replacing that section or appending it
@@ -65,6 +68,7 @@ tiny_cell() {
     [ -f "$work/tiny.parry" ] || "$build/parry-table" build "$work/cell.toml" -o "$work/tiny.parry" --insat off >/dev/null
     home=$(awk -F'[][]' '/^home *=/ { gsub(/ /, "", $2); print $2 }' "$work/cell.toml")
 }
+hold_observations() { exec 3<>"$work/obs"; }
 start_parryd() {
     "$build/parryd" --cell "$work/cell.toml" --table "${table_file:-$work/tiny.parry}" --socket "$ctl_sock" "$@" \
         >"$work/parryd.out" 2>"$work/parryd.err" &
