@@ -62,12 +62,16 @@ check "no fault, no overrun, no clamp over the steps" \
     test "$(value faults)$(value cycle-overruns)$(value safety-clamps)" = 000
 check "no error line (watchdog, fault, overrun) in the log" sh -c "! grep -qE '^parryd\\[[0-9]*\\]: error|FAULT' '$work/parryd.err'"
 # The flight records: the same prediction and outcome, the same setpoint held at the end of the
-# trajectory (where the shield blocks), as many setpoints.
+# trajectory (where the shield blocks; the last setpoint stamped before HOLD -> RETURNING: the
+# return's first setpoint has the transition's time and may be written before it), as many
+# setpoints.
 summary() {
     f="$work/rec/intercept-000$1.txt"
     printf '%s | %s | %s | %s\n' "$(sed -n 's/^prediction //p' "$f" | sed 's/ query-ns [0-9]*//')" \
         "$(awk '/^outcome/ { print $2, $3 }' "$f")" \
-        "$(awk '/^setpoint / { q = $4 " " $5 " " $6 " " $7 " " $8 " " $9 } /^transition .* HOLD -> RETURNING/ { print q }' "$f")" \
+        "$(awk 'NR == FNR { if ($0 ~ /^transition .* HOLD -> RETURNING/) t = $2; next }
+                /^setpoint / && $2 < t && $2 >= last { last = $2; q = $4 " " $5 " " $6 " " $7 " " $8 " " $9 }
+                END { print q }' "$f" "$f")" \
         "$(grep -c '^setpoint ' "$f")"
 }
 for n in 1 2 3; do summary "$n" >"$work/throw$n.txt"; sed 's/^/    throw '"$n"': /' "$work/throw$n.txt"; done
