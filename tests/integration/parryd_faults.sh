@@ -152,16 +152,15 @@ table_check_period = 0.2"
     echo "$round table-corrupted table-invalid $got $(field "$seg" checked) $(field "$seg" violations) - -" >>"$work/results.txt"
     check "round $round: table corrupted mid-throw: $got (expected table-invalid), $(field "$seg" violations) violations" \
         sh -c "test '$got' = table-invalid && test '$(field "$seg" violations)' = 0"
-    # The clean stretches hold the recoveries (clear-fault -> BOOT -> RETURNING recover-home).
-    # KNOWN DEFECT, counted in the matrix and not failed on: a recover-home that starts 2 ms
-    # after BOOT sends a first setpoint whose velocity step exceeds a_max * dt (parryd's filter
-    # clamps it and latches safety-filter, the robot side still sees the step). Anything else
-    # in a clean stretch fails the test.
+    # The clean stretches hold the recoveries (clear-fault -> BOOT -> RETURNING recover-home):
+    # any violation there fails the test. (Until 6f2dd4f the recovery's first setpoint could
+    # step the velocity by more than a_max * dt: 7 in 10587 setpoints over 3 rounds; since, 0 in
+    # 15039 over 9.)
     grep '^segment clean ' "$work/proxy.txt" | while read -r line; do
         echo "$round recovery-stretches - clean $(field "$line" checked) $(field "$line" violations) - - $(field "$line" too-hard)"
     done >>"$work/results.txt"
-    check "round $round: the clean stretches between the faults: no violation but the known recovery step" \
-        sh -c "! grep '^segment clean ' '$work/proxy.txt' | awk '{ for (i = 1; i < NF; ++i) v[\$i] = \$(i + 1); if (v[\"violations\"] != v[\"too-hard\"]) print }' | grep -q ."
+    check "round $round: the clean stretches between the faults, recoveries included: no violation" \
+        sh -c "! grep '^segment clean ' '$work/proxy.txt' | awk '{ for (i = 1; i < NF; ++i) v[\$i] = \$(i + 1); if (v[\"violations\"] != 0) print }' | grep -q ."
     exec 3>&-
     stop "$parryd_pid"
     stop "$robot_pid"
@@ -193,7 +192,7 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
              END { for (i = 0; i < n; ++i) { f = order[i]
                    printf "| %s | %d | %d | %d | %d%s | %d | %d |\n", f, runs[f], kept[f], hold[f], latched[f],
                           (latched[f] ? " (" causes[f] ")" : ""), checked[f], viol[f] }
-                   printf "| (between faults: clean stretches incl. clear-fault recoveries) | - | - | - | - | %d | %d (known: recover-home first step) |\n", rc, rv }' "$work/results.txt"
+                   printf "| (between faults: clean stretches incl. clear-fault recoveries) | - | - | - | - | %d | %d |\n", rc, rv }' "$work/results.txt"
         echo
         echo "Camera faults, the CAN e-stop mid-throw and the CLOCK_REALTIME step: the sections below, each written"
         echo "by its own test."
