@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <thread>
@@ -411,10 +412,26 @@ int run_planner_bench(int argc, char** argv) {
     const Eigen::Vector3d shield_com =
         cell.robot.link6_to_tool0 * Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset - 0.5 * cell.config.shield.thickness);
     double flight_sum = 0.0;
+    // The limits' floor: per throw, the fastest any trajectory to any collision-free goal of its
+    // tunnel can be (the slowest joint's time-optimal S-curve under v, a and j, obstacles and the
+    // ball ignored); per table trajectory, the same bound for its own goal.
+    std::vector<double> floor_any_goal, floor_our_goal, our_execution;
     for (std::size_t k = 0; k < throws.size(); ++k) {
         const TableAnswer& a = answers[k];
         flight_sum += a.location.inner.time;
         const plan::TunnelGoals goals = tunnels.goals(a.location.outer_cell, a.location.inner_cell);
+        if (!goals.covered_at_home) {
+            double fastest = std::numeric_limits<double>::infinity();
+            for (const plan::GoalCandidate& c : goals.candidates)
+                if (clearance(c.goal) >= check.min_clearance) fastest = std::min(fastest, plan::lower_bound_duration(c.goal - home, limits));
+            if (std::isfinite(fastest)) floor_any_goal.push_back(fastest);
+        }
+        if (a.status == AnswerStatus::kTrajectory && a.trajectory->duration > 0.0) {
+            JointVector goal;
+            for (int j = 0; j < kJointCount; ++j) goal[j] = a.trajectory->goal[j];
+            floor_our_goal.push_back(plan::lower_bound_duration(goal - home, limits));
+            our_execution.push_back(a.trajectory->duration);
+        }
         for (Column& column : columns) {
             const Plan p = column.planner(throws[k].path, goals);
             Outcome o;
@@ -560,6 +577,25 @@ int run_planner_bench(int argc, char** argv) {
           "(query time in Table I); on the sim protocol the ball flies about 1 s, so those ms and its jerk-free TOPP-RA timing never "
           "decide a block. It only differs behind the pole and, on the hardware protocol, in time.\n";
     md += limits_md;
+    {
+        const Stats any = stats_of(floor_any_goal), own = stats_of(floor_our_goal), ours = stats_of(our_execution);
+        const auto below = [](const std::vector<double>& v, double limit) {
+            return 100.0 * static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) /
+                   static_cast<double>(std::max<std::size_t>(v.size(), 1));
+        };
+        std::snprintf(line, sizeof line,
+                      "\n# The limits' floor\n\nThe slowest joint's time-optimal rest-to-rest S-curve under the cell's "
+                      "velocity, acceleration and jerk limits: no trajectory of any planner to that goal is faster, "
+                      "obstacles ignored.\n\n"
+                      "| | throws | mean ± sd (s) | max (s) | at most 0.25 s |\n|---|---|---|---|---|\n"
+                      "| floor, fastest collision-free goal of the tunnel | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n"
+                      "| floor, the goal of our table trajectory | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n"
+                      "| our table trajectory, same throws | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n",
+                      floor_any_goal.size(), any.mean, any.sd, any.max, below(floor_any_goal, 0.25), floor_our_goal.size(),
+                      own.mean, own.sd, own.max, below(floor_our_goal, 0.25), our_execution.size(), ours.mean, ours.sd,
+                      ours.max, below(our_execution, 0.25));
+        md += line;
+    }
     std::printf("%s", md.c_str());
     if (!options.out.empty()) {
         mkdir(options.out.c_str(), 0755);
