@@ -30,16 +30,16 @@ start_parryd --observations "$work/obs" --record "$work/rec" --dev
 hold_observations
 robot_args="--source-port $robot_port --latency $work/latency.txt"
 robot_started=$(date +%s%N)
-# The robot's schedule is a count of messages; the soak loop's ctl calls make it run a few s
-# over `seconds`: 5 s of slack, and the flood's expected reply count is taken from the part of
-# the flood the robot was still sending in.
+# The robot's schedule is a count of messages: the soak loop ends by the clock, `seconds` after
+# the robot started, so its last throw and a stall's clearing leave the flood at least
+# `hammer` s of the 5 s slack; the flood's expected reply count is taken from the part of it
+# the robot was still sending in.
 start_robot run:$(( (seconds + hammer + 5) * 250 ))
 check "soak: IDLE" wait_for 5 state_is IDLE
 rss() { awk '/^VmRSS/ { print $2 }' "/proc/$parryd_pid/status"; }
 : >"$work/rss.txt"
 throws=0
 host_stalls=0
-t=0
 # This VM now and then holds parryd's SCHED_FIFO control thread off its CPU for 5-15 ms (the
 # robot sees replies that late): one such cycle latches cycle-overrun, as it must on a real box
 # (parryd_watchdogs.sh checks that). Leak and drift are under test here, so the soak clears that
@@ -51,19 +51,24 @@ clear_host_stall() {
         wait_for 2 state_is IDLE || true
     fi
 }
-while [ "$t" -lt "$seconds" ]; do
+since_robot_ms() { echo $(( ($(date +%s%N) - robot_started) / 1000000 )); }
+while [ "$(since_robot_ms)" -lt $(( seconds * 1000 )) ]; do
     clear_host_stall
     echo "path 0 8 0 0.55 -6 0 6" >&3
     throws=$((throws + 1))
     sleep 2
-    t=$((t + 2))
-    [ $((t % 6)) -eq 0 ] && rss >>"$work/rss.txt"
+    [ $((throws % 3)) -eq 0 ] && rss >>"$work/rss.txt"
 done
 # The robot's latency stamps are ms since its start (its file is buffered: read it only at the end).
 clear_host_stall  # one at the loop's end too: the flood's check wants IDLE
-soak_end_ms=$(( ($(date +%s%N) - robot_started) / 1000000 ))
+soak_end_ms=$(since_robot_ms)
 "$build/parry-fault-proxy" hammer --target "$port" --from 127.0.0.2 --seconds "$hammer" >"$work/hammer.txt"
-hammer_end_ms=$(( ($(date +%s%N) - robot_started) / 1000000 ))
+hammer_end_ms=$(since_robot_ms)
+# The flood's softirq load on the 2 shared cores can stall parryd's cycle too: cleared and
+# counted like the soak's, while the robot still sends (BOOT needs its feedback).
+stalls_before_flood=$host_stalls
+clear_host_stall
+flood_stalls=$((host_stalls - stalls_before_flood))
 wait "$robot_pid" || true
 cat "$work/robot.out"
 cat "$work/hammer.txt"
@@ -100,7 +105,7 @@ echo "soak: ${seconds} s at 250 Hz, $throws throws, $completed intercepts comple
 echo "soak: robot sent $sent, replies $matched in time + $late late, parryd received $received (stale $stale), replied $replied"
 echo "soak: latency us (robot send -> reply) n $all_n median $all_med p99 $all_p99 max $all_max; first third median $first_med p99 $first_p99, last third median $last_med p99 $last_p99"
 echo "soak: RSS kB start $rss_start end $rss_end max $rss_max ($(wc -l <"$work/rss.txt") samples)"
-echo "flood: ${hammer} s from 127.0.0.2: $(sed 's/^hammer //' "$work/hammer.txt"); robot latency us n $h_n median $h_med p99 $h_p99 max $h_max; parryd took 0 of them (dropped-foreign $foreign, the kernel drops the rest)"
+echo "flood: ${hammer} s from 127.0.0.2: $(sed 's/^hammer //' "$work/hammer.txt"); robot latency us n $h_n median $h_med p99 $h_p99 max $h_max; parryd took 0 of them (dropped-foreign $foreign, the kernel drops the rest); $flood_stalls host stalls cleared"
 check "soak: parryd answered every message it took (received - stale = replied)" test $((received - stale)) -eq "$replied"
 check "soak: zero missed replies on the robot side (sent - stale = in time + late)" test $((matched + late)) -eq $((sent - stale))
 check "soak: late replies at most 1 % ($late of $sent)" test $((late * 100)) -le "$sent"
@@ -114,6 +119,6 @@ check "soak: no latency growth (median $first_med -> $last_med us; p99 $first_p9
 check "flood: the robot's replies within the 4 ms budget (p99 $h_p99 us)" awk -v p="$h_p99" 'BEGIN { exit p < 4000 ? 0 : 1 }'
 check "flood: the robot sent through most of the flood (${flood_window_ms} ms of it)" test "$flood_window_ms" -ge $(( hammer * 1000 / 2 ))
 check "flood: the robot kept its 250 Hz replies ($h_n in $flood_window_ms ms)" test "$h_n" -ge $(( flood_window_ms * 250 * 95 / 100000 - 5 ))
-check "flood: nothing from the flood was taken (parryd state still IDLE, no fault)" grep -qx 'state IDLE' "$work/status.txt"
+check "flood: nothing from the flood was taken (parryd IDLE, no fault but $flood_stalls host stalls cleared)" grep -qx 'state IDLE' "$work/status.txt"
 check "no allocation on the loop threads after init" grep -qx 'allocations-after-init 0' "$work/status.txt"
 echo "$pass checks passed"

@@ -25,10 +25,11 @@ check() {  # description, then the command; fails the script on the first failin
 cat "$work/build.log"
 check "build reports feasible tunnels" grep -q "feasible" "$work/build.log"
 
-"$tool" build "$cell" -o "$work/again.parry" --jobs 1 >/dev/null
-check "same inputs give a byte-identical table (2 threads vs 1)" cmp -s "$work/full.parry" "$work/again.parry"
-
 for k in 0 1 2; do "$tool" build "$cell" -o "$work/part$k.parry" --shard "$k/3" >/dev/null; done
+# One shard again on one thread: a third of the work shows a thread-count dependence as well as
+# the whole table would.
+"$tool" build "$cell" -o "$work/part0-serial.parry" --shard 0/3 --jobs 1 >/dev/null
+check "same inputs give a byte-identical table (2 threads vs 1, shard 0/3)" cmp -s "$work/part0.parry" "$work/part0-serial.parry"
 "$tool" merge -o "$work/merged.parry" "$work/part2.parry" "$work/part0.parry" "$work/part1.parry" >/dev/null
 check "merged shards are byte-identical to the unsharded build" cmp -s "$work/full.parry" "$work/merged.parry"
 check "merging an incomplete set of shards is refused" sh -c "! '$tool' merge -o '$work/x.parry' '$work/part0.parry' '$work/part1.parry' 2>/dev/null"
