@@ -16,7 +16,9 @@
 #   stop PID                SIGTERM, wait, and its exit status in $stopped_rc
 #   hold_observations       opens $work/obs (parryd's --observations FIFO) on fd 3, read-write:
 #                           that open never blocks, so a parryd that died before opening the FIFO
-#                           fails the next check instead of hanging the test; closing fd 3 is EOF
+#                           fails the next check instead of hanging the test; closing fd 3 is EOF.
+#                           Then waits (5 s at most) until parryd answers parryctl: by then its EGM
+#                           socket is bound, so a robot started next loses no message
 #   matrix_section FILE NAME BODY_FILE
 #              puts BODY_FILE into the fault matrix FILE between `<!-- section NAME -->` and
 #              `<!-- /section NAME -->`, replacing that section or appending it
@@ -68,7 +70,10 @@ tiny_cell() {
     [ -f "$work/tiny.parry" ] || "$build/parry-table" build "$work/cell.toml" -o "$work/tiny.parry" --insat off >/dev/null
     home=$(awk -F'[][]' '/^home *=/ { gsub(/ /, "", $2); print $2 }' "$work/cell.toml")
 }
-hold_observations() { exec 3<>"$work/obs"; }
+hold_observations() {
+    exec 3<>"$work/obs"
+    wait_for 5 ctl status || true
+}
 start_parryd() {
     "$build/parryd" --cell "$work/cell.toml" --table "${table_file:-$work/tiny.parry}" --socket "$ctl_sock" "$@" \
         >"$work/parryd.out" 2>"$work/parryd.err" &
