@@ -69,6 +69,7 @@ hammer_end_ms=$(since_robot_ms)
 stalls_before_flood=$host_stalls
 clear_host_stall
 flood_stalls=$((host_stalls - stalls_before_flood))
+flood_state=$(ctl status | sed -n 's/^state //p')  # now: a later stall is not the flood's
 wait "$robot_pid" || true
 cat "$work/robot.out"
 cat "$work/hammer.txt"
@@ -120,6 +121,6 @@ check "soak: no latency growth (median $first_med -> $last_med us; p99 $first_p9
 check "flood: the robot's replies within the 4 ms budget (p99 $h_p99 us)" awk -v p="$h_p99" 'BEGIN { exit p < 4000 ? 0 : 1 }'
 check "flood: the robot sent through most of the flood (${flood_window_ms} ms of it)" test "$flood_window_ms" -ge $(( hammer * 1000 / 2 ))
 check "flood: the robot kept its 250 Hz replies ($h_n in $flood_window_ms ms)" test "$h_n" -ge $(( flood_window_ms * 250 * 95 / 100000 - 5 ))
-check "flood: nothing from the flood was taken (parryd IDLE, no fault but $flood_stalls host stalls cleared)" grep -qx 'state IDLE' "$work/status.txt"
+check "flood: nothing from the flood was taken (parryd IDLE, no fault but $flood_stalls host stalls cleared)" test "$flood_state" = IDLE
 check "no allocation on the loop threads after init" grep -qx 'allocations-after-init 0' "$work/status.txt"
 echo "$pass checks passed"
