@@ -1,185 +1,295 @@
-// The report charts: the axes cover the data on round ticks, every bar and point lands where its
-// value says (read back from the pixels, not from the drawing code), and the PNG file holds
-// exactly the pixels drawn (read back with libpng).
+// The report charts: the script handed to gnuplot carries every series value, label and title
+// as given (read back from the script's data block and quoted strings), gnuplot turns it into a
+// PNG or SVG of the size asked for (read from the file's header), and a missing gnuplot or a bad
+// output path is an error that says so. The tests that run gnuplot skip when it is not installed.
+// No pixel is compared: the drawing is gnuplot's.
 #include "report/chart.hpp"
 
 #include <gtest/gtest.h>
 #include <png.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <random>
-#include <unistd.h>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "report/png_image.hpp"
 
 namespace parry {
 namespace {
 
-bool same(Rgb a, Rgb b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
+// The rows of the data block `name` of a script, each split into numbers (NaN as written).
+std::vector<std::vector<double>> data_block(const std::string& script, const std::string& name) {
+    std::vector<std::vector<double>> rows;
+    const std::size_t start = script.find(name + " << EOD\n");
+    if (start == std::string::npos) return rows;
+    std::istringstream lines(script.substr(script.find('\n', start) + 1));
+    std::string line;
+    while (std::getline(lines, line) && line != "EOD") {
+        std::istringstream fields(line);
+        std::vector<double> row;
+        std::string field;
+        while (fields >> field) row.push_back(field == "NaN" ? std::nan("") : std::stod(field));
+        rows.push_back(row);
+    }
+    return rows;
+}
 
-// Columns holding `color` anywhere in the plot area, grouped into contiguous runs; for each run
-// the highest and lowest row of that colour.
-struct ColourRun {
-    int first_column = 0, last_column = 0, top = 0, bottom = 0;
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+std::string temporary_path(const std::string& ending) {
+    std::string path = "/tmp/parry-chart-test-XXXXXX" + ending;
+    const int fd = mkstemps(path.data(), static_cast<int>(ending.size()));
+    if (fd >= 0) close(fd);
+    return path;
+}
+
+std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+struct PngSize {
+    bool valid = false;
+    std::uint32_t width = 0, height = 0;
 };
-std::vector<ColourRun> colour_runs(const PngImage& image, const ChartLayout& layout, Rgb color) {
-    std::vector<ColourRun> runs;
-    bool inside = false;
-    for (int x = layout.left; x < layout.left + layout.width; ++x) {
-        int top = -1;
-        int bottom = -1;
-        for (int y = layout.top - 2; y <= layout.top + layout.height + 1; ++y) {
-            if (!same(image.at(x, y), color)) continue;
-            if (top < 0) top = y;
-            bottom = y;
-        }
-        if (top < 0) {
-            inside = false;
-            continue;
-        }
-        if (!inside) runs.push_back({x, x, top, bottom});
-        inside = true;
-        ColourRun& run = runs.back();
-        run.last_column = x;
-        run.top = std::min(run.top, top);
-        run.bottom = std::max(run.bottom, bottom);
-    }
-    return runs;
+// The PNG signature and the IHDR chunk that must follow it.
+PngSize png_size(const std::string& bytes) {
+    static const std::string kSignature = "\x89PNG\r\n\x1a\n";
+    PngSize size;
+    if (bytes.size() < 24 || bytes.compare(0, 8, kSignature) != 0 || bytes.compare(12, 4, "IHDR") != 0) return size;
+    auto be32 = [&](std::size_t at) {
+        std::uint32_t v = 0;
+        for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(bytes[at + i]);
+        return v;
+    };
+    return {true, be32(16), be32(20)};
 }
 
-TEST(NiceAxis, CoversTheDataOnRoundTicks) {
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<double> exponent(-4.0, 4.0);
-    for (int trial = 0; trial < 2000; ++trial) {
-        const double scale = std::pow(10.0, exponent(rng));
-        std::uniform_real_distribution<double> value(-scale, scale);
-        const double a = value(rng);
-        const double b = value(rng);
-        const ChartAxis axis = nice_axis(std::min(a, b), std::max(a, b));
-        ASSERT_LE(axis.low, std::min(a, b));
-        ASSERT_GE(axis.high, std::max(a, b));
-        const double mantissa = axis.step / std::pow(10.0, std::floor(std::log10(axis.step) + 1e-12));
-        ASSERT_TRUE(std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 || std::abs(mantissa - 5) < 1e-9)
-            << axis.step;
-        const double ticks = (axis.high - axis.low) / axis.step;
-        ASSERT_NEAR(ticks, std::round(ticks), 1e-6);
-        ASSERT_GE(ticks, 2.0);
-        ASSERT_LE(ticks, 14.0);
-    }
-    const ChartAxis flat = nice_axis(3.0, 3.0);
-    EXPECT_LT(flat.low, 3.0);
-    EXPECT_GT(flat.high, 3.0);
-}
+// Draws `script`; skips the test when gnuplot is not installed.
+#define DRAW_OR_SKIP(script)                                                                        \
+    do {                                                                                            \
+        std::string draw_error;                                                                     \
+        if (!draw_chart(script, draw_error)) {                                                      \
+            if (contains(draw_error, "gnuplot not found")) GTEST_SKIP() << draw_error;              \
+            FAIL() << draw_error;                                                                   \
+        }                                                                                           \
+    } while (false)
 
-TEST(BarChart, EveryBarEndsAtItsValue) {
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<double> value(20.0, 300.0);
+BarChart budget_like_chart() {
     BarChart chart;
-    chart.title = "RMS torque";
-    for (int c = 0; c < 6; ++c) chart.categories.push_back("J" + std::to_string(c + 1));
-    for (int s = 0; s < 3; ++s) {
-        ChartSeries series{"planner " + std::to_string(s), series_color(s), {}, {}};
-        for (int c = 0; c < 6; ++c) series.values.push_back(value(rng));
-        chart.bars.push_back(series);
-    }
-    chart.bars[1].values[2] = std::nan("");  // a missing value draws no bar
-    ChartLayout layout;
-    const PngImage image = render_bar_chart(chart, &layout);
-    for (int s = 0; s < 3; ++s) {
-        const std::vector<ColourRun> runs = colour_runs(image, layout, chart.bars[s].color);
-        std::vector<double> expected;
-        for (double v : chart.bars[s].values) {
-            if (std::isfinite(v)) expected.push_back(v);
-        }
-        ASSERT_EQ(runs.size(), expected.size()) << "series " << s;
-        for (std::size_t i = 0; i < runs.size(); ++i) {
-            EXPECT_NEAR(runs[i].top, layout.y_pixel(expected[i]), 1) << "series " << s << " bar " << i;
-            EXPECT_NEAR(runs[i].bottom, layout.y_pixel(0.0), 1);
-            if (i > 0) {
-                EXPECT_GT(runs[i].first_column, runs[i - 1].last_column);
-            }
-        }
-    }
-}
-
-TEST(BarChart, StackedSegmentsAddUpAndMarkersSitAtTheirValues) {
-    BarChart chart;
+    chart.title = "Time budget against the paper's";
+    chart.run = "20 throws, hardware protocol, seed 1, commit abc1234";
+    chart.x_label = "throw index";
+    chart.y_label = "time (ms)";
+    chart.reference = "paper: Table I";
     chart.stacked = true;
     chart.categories = {"1", "2", "3", "4"};
-    chart.bars = {{"T_d", series_color(0), {0.05, 0.08, 0.02, 0.10}, {}},
-                  {"T_p", series_color(1), {0.01, 0.00, 0.03, 0.01}, {}},
-                  {"T_e", series_color(2), {0.20, 0.31, 0.15, 0.25}, {}}};
-    chart.markers = {{"available", Rgb{0, 0, 0}, {0.30, 0.35, 0.40, 0.28}, {}}};
-    ChartLayout layout;
-    const PngImage image = render_bar_chart(chart, &layout);
-    const std::vector<ColourRun> top_segments = colour_runs(image, layout, chart.bars[2].color);
-    ASSERT_EQ(top_segments.size(), 4u);
-    for (std::size_t c = 0; c < 4; ++c) {
-        const double total = chart.bars[0].values[c] + chart.bars[1].values[c] + chart.bars[2].values[c];
-        const int marker = layout.y_pixel(chart.markers[0].values[c]);
-        EXPECT_NEAR(top_segments[c].top, layout.y_pixel(total), 1) << c;
-        EXPECT_NEAR(top_segments[c].bottom, layout.y_pixel(chart.bars[0].values[c] + chart.bars[1].values[c]), 1) << c;
-        const int centre = (top_segments[c].first_column + top_segments[c].last_column) / 2;
-        EXPECT_TRUE(same(image.at(centre, marker), chart.markers[0].color)) << c;
-    }
+    chart.bars = {{"T_d", {50, 80, 20, 100}, ""}, {"T_p", {1, std::nan(""), 3, 1}, ""}, {"T_e", {200, 310, 150, 250}, ""}};
+    chart.markers = {{"eq1-skip against", {300, 350, 400, 280}, "#000000"}};
+    return chart;
 }
 
-TEST(ScatterChart, EveryPointIsWhereItsCoordinatesSay) {
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> distance(6.0, 12.0);
-    std::uniform_real_distribution<double> slack(-0.4, 0.2);
-    ScatterChart chart{"outcome", "launch distance (m)", "slack (s)", {}};
-    for (int s = 0; s < 2; ++s) {
-        ChartSeries series{s == 0 ? "blocked" : "hit", series_color(s + 2), {}, {}};
-        for (int i = 0; i < 40; ++i) {
-            series.x.push_back(distance(rng));
-            series.values.push_back(slack(rng));
+TEST(GnuplotQuote, ReadsBackAsWrittenAndExpandsNothing) {
+    EXPECT_EQ(gnuplot_quote("against"), "'against'");
+    EXPECT_EQ(gnuplot_quote("it's"), "'it''s'");
+    EXPECT_EQ(gnuplot_quote("a \"b\" $c `d` \\n"), "'a \"b\" $c `d` \\n'");
+    EXPECT_EQ(gnuplot_quote("two\nlines"), "'two lines'");
+}
+
+TEST(BarChartScript, CarriesEverySeriesValueInOrder) {
+    const BarChart chart = budget_like_chart();
+    const std::string script = gnuplot_script(chart, ChartFile{"/tmp/x.png"});
+    const std::vector<std::vector<double>> rows = data_block(script, "$data");
+    ASSERT_EQ(rows.size(), chart.categories.size());
+    for (std::size_t c = 0; c < rows.size(); ++c) {
+        ASSERT_EQ(rows[c].size(), chart.bars.size() + chart.markers.size()) << c;
+        for (std::size_t s = 0; s < chart.bars.size(); ++s) {
+            const double want = chart.bars[s].values[c];
+            if (std::isnan(want)) {
+                EXPECT_TRUE(std::isnan(rows[c][s])) << c << "," << s;
+            } else {
+                EXPECT_DOUBLE_EQ(rows[c][s], want) << c << "," << s;
+            }
         }
-        chart.series.push_back(series);
+        EXPECT_DOUBLE_EQ(rows[c].back(), chart.markers[0].values[c]) << c;
     }
-    ChartLayout layout;
-    const PngImage image = render_scatter_chart(chart, &layout);
-    EXPECT_LE(layout.x.low, 6.0);
-    EXPECT_GE(layout.x.high, 12.0);
-    for (const ChartSeries& series : chart.series) {
-        for (std::size_t i = 0; i < series.x.size(); ++i) {
-            // A later point of the other series may cover this one's centre, not all of its 7x7.
-            int hits = 0;
-            for (int dy = -3; dy <= 3; ++dy) {
-                for (int dx = -3; dx <= 3; ++dx) {
-                    hits += same(image.at(layout.x_pixel(series.x[i]) + dx, layout.y_pixel(series.values[i]) + dy),
-                                 series.color);
+    EXPECT_TRUE(contains(script, "rowstacked"));
+    EXPECT_TRUE(contains(script, "using ($0-0.45):4:(0.9):(0) title 'eq1-skip against' with vectors"));  // column 4
+}
+
+TEST(BarChartScript, CarriesTheLabelsTitleRunAndReference) {
+    const BarChart chart = budget_like_chart();
+    const std::string script = gnuplot_script(chart, ChartFile{"/tmp/x.png", 800, 500});
+    EXPECT_TRUE(contains(script, "set terminal pngcairo noenhanced size 800,500"));  // T_d stays T_d
+    EXPECT_TRUE(contains(script, "set output '/tmp/x.png'"));
+    EXPECT_TRUE(contains(script, "set title 'Time budget against the paper''s'.\"\\n\".'" + chart.run +
+                                     "'.\"\\n\".'paper: Table I'\n"));
+    EXPECT_TRUE(contains(script, "set xlabel 'throw index'"));
+    EXPECT_TRUE(contains(script, "set ylabel 'time (ms)'"));
+    for (const ChartSeries& s : chart.bars) EXPECT_TRUE(contains(script, "title '" + s.name + "'")) << s.name;
+    EXPECT_TRUE(contains(script, "with vectors nohead lw 3 lc rgb '#000000'"));
+    EXPECT_TRUE(contains(script, "set xtics nomirror ('1' 0, '2' 1, '3' 2, '4' 3)"));
+}
+
+TEST(BarChartScript, GroupedBarsAndThinnedLabels) {
+    BarChart chart;
+    chart.title = "many";
+    ChartSeries series{"s", {}, ""};
+    for (int c = 0; c < 200; ++c) {
+        chart.categories.push_back(std::to_string(c));
+        series.values.push_back(c);
+    }
+    chart.bars = {series};
+    const std::string script = gnuplot_script(chart, ChartFile{"/tmp/x.png"});
+    EXPECT_TRUE(contains(script, "clustered"));
+    EXPECT_EQ(data_block(script, "$data").size(), 200u);
+    const std::string tics = script.substr(script.find("set xtics"), script.find('\n', script.find("set xtics")) -
+                                                                          script.find("set xtics"));
+    int labels = 0;
+    for (std::size_t at = tics.find('\''); at != std::string::npos; at = tics.find('\'', at + 1)) ++labels;
+    EXPECT_LE(labels / 2, 30) << tics;
+    EXPECT_TRUE(contains(tics, "'0' 0"));
+}
+
+TEST(BarChartScript, SvgWhenThePathSaysSo) {
+    EXPECT_TRUE(contains(gnuplot_script(budget_like_chart(), ChartFile{"/tmp/x.svg"}), "set terminal svg noenhanced"));
+}
+
+TEST(HeatMapScript, CarriesEveryPanelInPercent) {
+    HeatMap map;
+    map.title = "Reachable tunnels per outer cell";
+    map.value_label = "reachable (%)";
+    map.missing = "pinched";
+    map.panels = {{"+x: 50 %", "cell along y", "cell along z", 3, 2, {0.1, 0.5, std::nan(""), 0.9, 1.0, 0.7}},
+                  {"-y: 20 %", "cell along x", "cell along z", 1, 2, {0.2, 0.3}}};
+    const std::string script = gnuplot_script(map, ChartFile{"/tmp/x.png"});
+    for (std::size_t p = 0; p < map.panels.size(); ++p) {
+        const HeatMapPanel& panel = map.panels[p];
+        const std::vector<std::vector<double>> rows = data_block(script, "$panel" + std::to_string(p));
+        ASSERT_EQ(rows.size(), static_cast<std::size_t>(panel.rows)) << p;
+        for (int r = 0; r < panel.rows; ++r) {
+            ASSERT_EQ(rows[static_cast<std::size_t>(r)].size(), static_cast<std::size_t>(panel.columns));
+            for (int c = 0; c < panel.columns; ++c) {
+                const double want = panel.values[static_cast<std::size_t>(r * panel.columns + c)];
+                const double got = rows[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+                if (std::isnan(want)) {
+                    EXPECT_TRUE(std::isnan(got));
+                } else {
+                    EXPECT_NEAR(got, 100.0 * want, 1e-9);
                 }
             }
-            EXPECT_GT(hits, 0) << series.name << " " << i;
         }
+        EXPECT_TRUE(contains(script, "set title '" + panel.title + "'"));
+        EXPECT_TRUE(contains(script, "set xlabel '" + panel.x_label + "'"));
     }
+    EXPECT_TRUE(contains(script, "multiplot layout 1,2"));
+    EXPECT_TRUE(contains(script, "'grey: pinched'"));
 }
 
+TEST(DrawChart, PngOfTheSizeAsked) {
+    const std::string path = temporary_path(".png");
+    DRAW_OR_SKIP(gnuplot_script(budget_like_chart(), ChartFile{path, 640, 360}));
+    const PngSize size = png_size(slurp(path));
+    std::remove(path.c_str());
+    ASSERT_TRUE(size.valid);
+    EXPECT_EQ(size.width, 640u);
+    EXPECT_EQ(size.height, 360u);
+}
+
+TEST(DrawChart, SvgDocument) {
+    const std::string path = temporary_path(".svg");
+    DRAW_OR_SKIP(gnuplot_script(budget_like_chart(), ChartFile{path}));
+    const std::string svg = slurp(path);
+    std::remove(path.c_str());
+    EXPECT_TRUE(svg.rfind("<?xml", 0) == 0 || svg.rfind("<svg", 0) == 0) << svg.substr(0, 80);
+    EXPECT_TRUE(contains(svg, "</svg>"));
+    EXPECT_TRUE(contains(svg, "eq1-skip against"));
+}
+
+TEST(DrawChart, HeatMapAndEmptyChartAreImagesToo) {
+    HeatMap map;
+    map.title = "coverage";
+    map.panels = {{"+x", "u", "v", 2, 2, {0.0, 0.5, std::nan(""), 1.0}}};
+    const std::string path = temporary_path(".png");
+    DRAW_OR_SKIP(gnuplot_script(map, ChartFile{path, 500, 400}));
+    PngSize size = png_size(slurp(path));
+    EXPECT_TRUE(size.valid && size.width == 500u && size.height == 400u);
+    BarChart empty;
+    empty.title = "no throws";
+    DRAW_OR_SKIP(gnuplot_script(empty, ChartFile{path, 300, 200}));
+    size = png_size(slurp(path));
+    std::remove(path.c_str());
+    EXPECT_TRUE(size.valid && size.width == 300u && size.height == 200u);
+}
+
+TEST(DrawChart, UnwritableOutputIsGnuplotsError) {
+    std::string error;
+    const std::string script = gnuplot_script(budget_like_chart(), ChartFile{"/nonexistent-dir/x.png"});
+    if (draw_chart(script, error)) FAIL() << "drew into a missing folder";
+    if (contains(error, "gnuplot not found")) GTEST_SKIP() << error;
+    EXPECT_TRUE(contains(error, "gnuplot failed")) << error;
+    EXPECT_TRUE(contains(error, "cannot open file")) << error;
+}
+
+TEST(DrawChart, MissingGnuplotSaysHowToInstallIt) {
+    const char* saved = std::getenv("PATH");
+    const std::string path = saved != nullptr ? saved : "";
+    setenv("PATH", "/nonexistent-dir", 1);
+    std::string error;
+    const bool drawn = draw_chart(gnuplot_script(budget_like_chart(), ChartFile{"/tmp/never.png"}), error);
+    setenv("PATH", path.c_str(), 1);
+    EXPECT_FALSE(drawn);
+    EXPECT_EQ(error, "gnuplot not found (apt-get install gnuplot-nox)");
+}
+
+TEST(ReportChartExtension, PngUnlessSvgIsAsked) {
+    std::string extension, error;
+    unsetenv("PARRY_CHART_FORMAT");
+    ASSERT_TRUE(report_chart_extension(extension, error));
+    EXPECT_EQ(extension, "png");
+    setenv("PARRY_CHART_FORMAT", "svg", 1);
+    ASSERT_TRUE(report_chart_extension(extension, error));
+    EXPECT_EQ(extension, "svg");
+    setenv("PARRY_CHART_FORMAT", "pdf", 1);
+    EXPECT_FALSE(report_chart_extension(extension, error));
+    EXPECT_EQ(error, "PARRY_CHART_FORMAT 'pdf': want png or svg");
+    unsetenv("PARRY_CHART_FORMAT");
+}
+
+// The scene render's canvas (parry-sim render): the file holds exactly the pixels drawn.
 TEST(PngImage, FileHoldsThePixelsDrawn) {
-    BarChart chart{"a chart", "y", {"A", "B"}, {{"s", series_color(0), {1.0, 2.0}, {}}}, false, {}};
-    const PngImage image = render_bar_chart(chart);
-    char path[] = "/tmp/parry-chart-XXXXXX";
-    const int fd = mkstemp(path);
-    ASSERT_GE(fd, 0);
-    close(fd);
+    PngImage image(7, 5, Rgb{255, 255, 255});
+    image.fill_rect(2, 1, 3, 2, Rgb{10, 200, 30});
+    image.fill_rect(6, 4, 9, 9, Rgb{1, 2, 3});  // clipped at the edge
+    const std::string path = temporary_path(".png");
     std::string error;
     ASSERT_TRUE(image.write(path, error)) << error;
-
     png_image read{};
     read.version = PNG_IMAGE_VERSION;
-    ASSERT_TRUE(png_image_begin_read_from_file(&read, path)) << read.message;
+    ASSERT_TRUE(png_image_begin_read_from_file(&read, path.c_str())) << read.message;
     read.format = PNG_FORMAT_RGB;
     std::vector<png_byte> pixels(PNG_IMAGE_SIZE(read));
     ASSERT_TRUE(png_image_finish_read(&read, nullptr, pixels.data(), 0, nullptr)) << read.message;
-    std::remove(path);
+    std::remove(path.c_str());
     ASSERT_EQ(static_cast<int>(read.width), image.width());
     ASSERT_EQ(static_cast<int>(read.height), image.height());
     for (int y = 0; y < image.height(); ++y) {
         for (int x = 0; x < image.width(); ++x) {
             const png_byte* p = &pixels[static_cast<std::size_t>(3 * (y * image.width() + x))];
-            ASSERT_TRUE(same(image.at(x, y), Rgb{p[0], p[1], p[2]})) << x << "," << y;
+            const Rgb want = image.at(x, y);
+            ASSERT_TRUE(want.r == p[0] && want.g == p[1] && want.b == p[2]) << x << "," << y;
         }
     }
+    EXPECT_EQ(image.at(3, 2).g, 200);
+    EXPECT_EQ(image.at(6, 4).b, 3);
 }
 
 TEST(PngImage, UnwritablePathIsAnErrorNamingIt) {

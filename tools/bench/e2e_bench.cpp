@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bench/e2e_report.hpp"
+#include "report/chart.hpp"
 
 namespace parry::bench {
 namespace {
@@ -199,7 +200,7 @@ int report_run(const Options& o) {
         std::printf("e2e: parryd FAULTed and was cleared (parryctl clear-fault) %d times: see the fate parryd-fault\n",
                     faults_cleared);
     }
-    if (!write_e2e_charts(o.report, report, error)) std::fprintf(stderr, "parry-bench e2e: charts: %s\n", error.c_str());
+    write_e2e_charts(o.report, report);
     // The picture: the first blocked throw at its decision (else the cell at home).
     std::vector<std::string> render = {o.build + "/parry-sim", "render", "--cell", o.cell, "--out", o.report + "/scene.png"};
     for (const E2eThrow& t : report.throws) {
@@ -213,7 +214,6 @@ int report_run(const Options& o) {
         break;
     }
     if (run_to(render, "/dev/null") == 0) std::printf("e2e: picture %s/scene.png\n", o.report.c_str());
-    std::printf("e2e: charts %s/outcome-vs-distance.png, time-budget.png, rms-torque.png\n", o.report.c_str());
     std::printf("e2e: report in %s/ (e2e.txt, e2e.csv, throws.csv, sim.txt, parryd.log, records/)\n", o.report.c_str());
     return 0;
 }
@@ -335,7 +335,7 @@ int run_e2e_bench(int argc, char** argv) {
         std::ofstream run(o.report + "/e2e-run.txt");
         run.precision(12);
         run << "parryd_start " << start << "\nsim_time " << (o.lockstep ? 1 : 0) << "\ncontrol_lag " << lag
-            << "\nfaults_cleared " << faults_cleared << "\ntitle " << title << '\n';
+            << "\nfaults_cleared " << faults_cleared << "\ntitle " << title << ", commit " << source_commit() << '\n';
     }
     if (const int reported = report_run(o); reported != 0) return reported;
     return code;

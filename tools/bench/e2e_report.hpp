@@ -62,7 +62,9 @@ struct E2eReport {
 [[nodiscard]] std::string e2e_summary(const E2eReport& report);
 // DIR/e2e.csv (one row per throw), DIR/e2e.txt (lines + summary).
 [[nodiscard]] bool write_e2e_report(const std::string& dir, const E2eReport& report, std::string& error);
-// DIR/outcome-vs-distance.png, DIR/time-budget.png, DIR/rms-torque.png (e2e_charts.cpp).
-[[nodiscard]] bool write_e2e_charts(const std::string& dir, const E2eReport& report, std::string& error);
+// DIR/outcome-vs-distance.png, DIR/time-budget.png, DIR/rms-torque.png (e2e_charts.cpp; .svg with
+// PARRY_CHART_FORMAT=svg), drawn by gnuplot; says on stdout which it drew and on stderr which it
+// skipped and why.
+void write_e2e_charts(const std::string& dir, const E2eReport& report);
 
 }  // namespace parry::bench

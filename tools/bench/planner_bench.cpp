@@ -129,19 +129,24 @@ double paper_percent(const std::string& figure) {
 }
 
 // Table I (finds, blocks, with the paper's blocks as markers) as STEM.png and Table II's J1-J3
-// RMS torques as STEM-torque.png.
-bool write_charts(const std::vector<Column>& columns, const std::string& protocol, const std::string& stem,
-                  std::string& error) {
+// RMS torques as STEM-torque.png (.svg: report_chart_extension); `run` names the run.
+void write_charts(const std::vector<Column>& columns, const std::string& run, const std::string& stem) {
     BarChart rates;
-    rates.title = "Table I, " + protocol + " protocol";
-    rates.y_label = "% of throws";
-    ChartSeries finds{"finds a solution", series_color(0), {}, {}}, blocks{"blocks", series_color(1), {}, {}};
-    ChartSeries paper{"paper: blocks", series_color(2), {}, {}};
+    rates.title = "Table I: planners finding and blocking";
+    rates.run = run;
+    rates.x_label = "planner";
+    rates.y_label = "throws (%)";
+    rates.reference = "paper: Table I, blocks (red)";
+    ChartSeries finds{"finds a solution", {}, ""}, blocks{"blocks", {}, ""};
+    ChartSeries paper{"paper: blocks", {}, "#c80000"};
     BarChart torque;
-    torque.title = "Table II, " + protocol + " protocol: RMS torque";
-    torque.y_label = "Nm";
+    torque.title = "Table II: RMS joint torque";
+    torque.run = run;
+    torque.x_label = "planner";
+    torque.y_label = "RMS torque (Nm)";
+    torque.reference = "paper: Table II";
     std::vector<ChartSeries> joints;
-    for (int j = 0; j < 3; ++j) joints.push_back({"J" + std::to_string(j + 1), series_color(j), {}, {}});
+    for (int j = 0; j < 3; ++j) joints.push_back({"J" + std::to_string(j + 1), {}, ""});
     for (const Column& column : columns) {
         rates.categories.push_back(column.label);
         torque.categories.push_back(column.label);
@@ -165,7 +170,7 @@ bool write_charts(const std::vector<Column>& columns, const std::string& protoco
     rates.bars = {finds, blocks};
     rates.markers = {paper};
     torque.bars = joints;
-    return render_bar_chart(rates).write(stem + ".png", error) && render_bar_chart(torque).write(stem + "-torque.png", error);
+    draw_report_charts({{stem, rates}, {stem + "-torque", torque}}, "parry-bench planners");
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -602,12 +607,11 @@ int run_planner_bench(int argc, char** argv) {
         const std::string stem = options.out + "/planners-" + options.protocol;
         std::ofstream(stem + ".md") << md;
         std::ofstream(stem + ".csv") << csv;
-        std::string chart_error;
-        if (!write_charts(columns, options.protocol, stem, chart_error)) {
-            std::fprintf(stderr, "parry-bench: %s\n", chart_error.c_str());
-            return 1;
-        }
-        std::printf("\nwrote %s.md, %s.csv, %s.png and %s-torque.png\n", stem.c_str(), stem.c_str(), stem.c_str(), stem.c_str());
+        std::printf("\nwrote %s.md and %s.csv\n", stem.c_str(), stem.c_str());
+        write_charts(columns,
+                     options.protocol + " protocol, " + std::to_string(throws.size()) + " throws, seed " +
+                         std::to_string(options.seed) + ", commit " + source_commit(),
+                     stem);
     }
     return 0;
 }

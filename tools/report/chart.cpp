@@ -1,229 +1,267 @@
 #include "report/chart.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <limits>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+extern char** environ;
 
 namespace parry {
 namespace {
 
-constexpr Rgb kWhite{255, 255, 255};
-constexpr Rgb kInk{30, 30, 30};
-constexpr Rgb kGrid{222, 222, 222};
-constexpr int kWidth = 1100;
-constexpr int kHeight = 600;
-constexpr int kText = 2;        // text scale: 12 px per character, 14 px high
-constexpr int kLineHeight = 20;
+constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                                    "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+constexpr int kPaletteSize = sizeof kPalette / sizeof kPalette[0];
+// More category labels than this overlap at the default size, so only every k-th is printed.
+constexpr std::size_t kMostCategoryLabels = 30;
 
-std::string tick_label(double value, double step) {
-    const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+bool ends_with(const std::string& text, const std::string& tail) {
+    return text.size() >= tail.size() && text.compare(text.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+std::string number(double value) {
+    if (!std::isfinite(value)) return "NaN";
     char text[32];
-    std::snprintf(text, sizeof text, "%.*f", decimals, std::abs(value) < 0.5 * step ? 0.0 : value);
+    std::snprintf(text, sizeof text, "%.9g", value);
     return text;
 }
 
-int legend_width(const std::vector<const ChartSeries*>& entries) {
-    int widest = 0;
-    for (const ChartSeries* s : entries) widest = std::max(widest, PngImage::text_width(s->name, kText));
-    return entries.empty() ? 0 : widest + 50;
+// noenhanced: labels such as "T_obs" are printed as written, not as subscripts.
+std::string preamble(const ChartFile& file) {
+    const std::string size = std::to_string(file.width) + "," + std::to_string(file.height);
+    std::string script = ends_with(file.path, ".svg")
+                             ? "set terminal svg noenhanced size " + size + " font 'sans,12' background rgb 'white'\n"
+                             : "set terminal pngcairo noenhanced size " + size + " font 'sans,11'\n";
+    return script + "set output " + gnuplot_quote(file.path) + "\n";
 }
 
-// Title and y label on top, legend on the right; returns the plot area with its axes unset.
-ChartLayout frame(PngImage& image, const std::string& title, const std::string& y_label,
-                  const std::vector<const ChartSeries*>& legend, int bottom_margin) {
-    image.draw_text(10, 8, title, kText, kInk);
-    image.draw_text(10, 30, y_label, kText, kInk);
-    ChartLayout layout;
-    layout.left = 100;
-    layout.top = 56;
-    layout.width = kWidth - layout.left - legend_width(legend) - 20;
-    layout.height = kHeight - layout.top - bottom_margin;
-    const int legend_left = layout.left + layout.width + 20;
-    for (std::size_t i = 0; i < legend.size(); ++i) {
-        const int y = layout.top + static_cast<int>(i) * kLineHeight;
-        image.fill_rect(legend_left, y, 20, 14, legend[i]->color);
-        image.draw_text(legend_left + 28, y, legend[i]->name, kText, kInk);
+// The title's lines, joined by gnuplot's string concatenation; empty lines are left out.
+std::string title_expression(const std::vector<std::string>& lines) {
+    std::string expression;
+    for (const std::string& line : lines) {
+        if (line.empty()) continue;
+        expression += (expression.empty() ? "" : ".\"\\n\".") + gnuplot_quote(line);
     }
-    return layout;
+    return expression.empty() ? "''" : expression;
 }
 
-void draw_value_axis(PngImage& image, const ChartLayout& layout) {
-    const ChartAxis& y = layout.y;
-    const int count = static_cast<int>(std::lround((y.high - y.low) / y.step));
-    for (int i = 0; i <= count; ++i) {
-        const double value = y.low + i * y.step;
-        const int py = layout.y_pixel(value);
-        image.fill_rect(layout.left, py, layout.width, 1, kGrid);
-        const std::string label = tick_label(value, y.step);
-        image.draw_text(layout.left - 8 - PngImage::text_width(label, kText), py - 7, label, kText, kInk);
+std::string color_of(const ChartSeries& series, int position) {
+    return series.color.empty() ? kPalette[position % kPaletteSize] : series.color;
+}
+
+// Runs argv[0] (looked up in PATH) with stdin from /dev/null and `capture_fd` (1 or 2) read into
+// `captured`, the other output discarded. Its exit status, or -1 with `spawn_errno` set when it
+// could not be started.
+int run_capturing(const std::vector<std::string>& argv, int capture_fd, std::string& captured, int& spawn_errno) {
+    int pipe_fds[2];
+    if (::pipe2(pipe_fds, O_CLOEXEC) != 0) {
+        spawn_errno = errno;
+        return -1;
     }
-    image.fill_rect(layout.left - 1, layout.top, 1, layout.height + 1, kInk);
-    image.fill_rect(layout.left - 1, layout.top + layout.height, layout.width + 1, 1, kInk);
-}
-
-// Labels under evenly spaced slots, every k-th one so that none overlap.
-void draw_category_labels(PngImage& image, const ChartLayout& layout, const std::vector<std::string>& labels) {
-    if (labels.empty()) return;
-    const double slot = static_cast<double>(layout.width) / static_cast<double>(labels.size());
-    int widest = 0;
-    for (const std::string& label : labels) widest = std::max(widest, PngImage::text_width(label, kText));
-    const int every = std::max(1, static_cast<int>(std::ceil((widest + 12) / slot)));
-    for (std::size_t i = 0; i < labels.size(); i += static_cast<std::size_t>(every)) {
-        const int centre = layout.left + static_cast<int>((static_cast<double>(i) + 0.5) * slot);
-        image.draw_text(centre - PngImage::text_width(labels[i], kText) / 2, layout.top + layout.height + 10,
-                        labels[i], kText, kInk);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, capture_fd == 1 ? 2 : 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], capture_fd);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    pid_t pid = -1;
+    spawn_errno = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(pipe_fds[1]);
+    if (spawn_errno != 0) {
+        ::close(pipe_fds[0]);
+        return -1;
     }
+    char buffer[4096];
+    for (;;) {
+        const ssize_t n = ::read(pipe_fds[0], buffer, sizeof buffer);
+        if (n > 0) {
+            captured.append(buffer, static_cast<std::size_t>(n));
+        } else if (n == 0 || errno != EINTR) {
+            break;
+        }
+    }
+    ::close(pipe_fds[0]);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-void fill_between(PngImage& image, int x, int width, int y_a, int y_b, Rgb color) {
-    const int top = std::min(y_a, y_b);
-    image.fill_rect(x, top, width, std::max(y_a, y_b) - top, color);
+std::string trimmed(std::string text) {
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+    const std::size_t first = text.find_first_not_of(" \t\n");
+    return first == std::string::npos ? "" : text.substr(first);
 }
 
 }  // namespace
 
-ChartAxis nice_axis(double low, double high, int ticks) {
-    if (!std::isfinite(low) || !std::isfinite(high)) return {};
-    if (high < low) std::swap(low, high);
-    if (high - low <= 0.0) {
-        const double pad = low == 0.0 ? 1.0 : 0.1 * std::abs(low);
-        low -= pad;
-        high += pad;
+std::string gnuplot_quote(const std::string& text) {
+    // Inside single quotes gnuplot expands nothing; a quote is written twice.
+    std::string quoted = "'";
+    for (const char c : text) {
+        if (c == '\'') {
+            quoted += "''";
+        } else {
+            quoted += std::iscntrl(static_cast<unsigned char>(c)) ? ' ' : c;
+        }
     }
-    const double raw = (high - low) / std::max(1, ticks);
-    const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
-    const double normalised = raw / magnitude;
-    const double step = (normalised < 1.5 ? 1.0 : normalised < 3.0 ? 2.0 : normalised < 7.0 ? 5.0 : 10.0) * magnitude;
-    return {std::floor(low / step + 1e-9) * step, std::ceil(high / step - 1e-9) * step, step};
+    return quoted + "'";
 }
 
-int ChartLayout::y_pixel(double value) const {
-    return top + height - static_cast<int>(std::lround((value - y.low) / (y.high - y.low) * height));
-}
-
-int ChartLayout::x_pixel(double value) const {
-    return left + static_cast<int>(std::lround((value - x.low) / (x.high - x.low) * width));
-}
-
-Rgb series_color(int index) {
-    constexpr Rgb kPalette[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40},
-                                {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {23, 190, 207}};
-    constexpr int kCount = sizeof kPalette / sizeof kPalette[0];
-    return kPalette[((index % kCount) + kCount) % kCount];
-}
-
-PngImage render_bar_chart(const BarChart& chart, ChartLayout* layout_out) {
-    PngImage image(kWidth, kHeight, kWhite);
-    std::vector<const ChartSeries*> legend;
-    for (const ChartSeries& s : chart.bars) legend.push_back(&s);
-    for (const ChartSeries& s : chart.markers) legend.push_back(&s);
-    ChartLayout layout = frame(image, chart.title, chart.y_label, legend, 50);
-
+std::string gnuplot_script(const BarChart& chart, const ChartFile& file) {
+    std::string script = preamble(file);
+    script += "set title " + title_expression({chart.title, chart.run, chart.reference}) + "\n";
+    script += "set xlabel " + gnuplot_quote(chart.x_label) + "\nset ylabel " + gnuplot_quote(chart.y_label) + "\n";
     const std::size_t categories = chart.categories.size();
-    double low = 0.0;
-    double high = 0.0;
-    for (std::size_t c = 0; c < categories; ++c) {
-        double positive = 0.0;
-        double negative = 0.0;
-        for (const ChartSeries& s : chart.bars) {
-            const double v = c < s.values.size() ? s.values[c] : std::numeric_limits<double>::quiet_NaN();
-            if (!std::isfinite(v)) continue;
-            if (chart.stacked) {
-                (v >= 0.0 ? positive : negative) += v;
-            } else {
-                positive = std::max(positive, v);
-                negative = std::min(negative, v);
-            }
-        }
-        for (const ChartSeries& m : chart.markers) {
-            if (c < m.values.size() && std::isfinite(m.values[c])) {
-                positive = std::max(positive, m.values[c]);
-                negative = std::min(negative, m.values[c]);
-            }
-        }
-        high = std::max(high, positive);
-        low = std::min(low, negative);
+    if (categories == 0) {
+        return script + "unset xtics\nset xrange [0:1]\nset yrange [0:1]\n"
+                        "set label 'no data' at graph 0.5, graph 0.5 center\nplot 2 notitle\nunset output\n";
     }
-    layout.y = nice_axis(low, high);
-    draw_value_axis(image, layout);
-
-    const double slot = categories == 0 ? 0.0 : static_cast<double>(layout.width) / static_cast<double>(categories);
-    const int series_count = std::max<int>(1, static_cast<int>(chart.bars.size()));
-    const double group = 0.8 * slot;
-    const int bar_width = std::max(1, static_cast<int>(chart.stacked ? group : group / series_count) - 1);
-    const int zero = layout.y_pixel(0.0);
-    for (std::size_t c = 0; c < categories; ++c) {
-        const double group_left = layout.left + static_cast<double>(c) * slot + 0.1 * slot;
-        double positive = 0.0;
-        double negative = 0.0;
-        for (std::size_t j = 0; j < chart.bars.size(); ++j) {
-            const ChartSeries& s = chart.bars[j];
-            if (c >= s.values.size() || !std::isfinite(s.values[c])) continue;
-            const double v = s.values[c];
-            if (chart.stacked) {
-                double& base = v >= 0.0 ? positive : negative;
-                fill_between(image, static_cast<int>(group_left), bar_width, layout.y_pixel(base), layout.y_pixel(base + v),
-                             s.color);
-                base += v;
-            } else {
-                const int x = static_cast<int>(group_left + static_cast<double>(j) * group / series_count);
-                fill_between(image, x, bar_width, zero, layout.y_pixel(v), s.color);
-            }
-        }
-        for (const ChartSeries& m : chart.markers) {
-            if (c < m.values.size() && std::isfinite(m.values[c])) {
-                image.fill_rect(static_cast<int>(group_left) - 2, layout.y_pixel(m.values[c]) - 1,
-                                static_cast<int>(group) + 4, 3, m.color);
-            }
-        }
+    script += "set key below height 1\nset grid ytics lc rgb '#dddddd'\n";
+    script += "set style data histograms\n";
+    script += chart.stacked ? "set style histogram rowstacked\nset boxwidth 0.8\n" : "set style histogram clustered gap 1\n";
+    script += "set style fill solid 0.9 border lc rgb '#404040'\n";
+    script += "set xrange [-0.6:" + number(static_cast<double>(categories) - 0.4) + "]\n";
+    script += "set yrange [*<0:0<*]\n";
+    const std::size_t every = (categories + kMostCategoryLabels - 1) / kMostCategoryLabels;
+    script += "set xtics nomirror (";
+    for (std::size_t c = 0; c < categories; c += every) {
+        script += (c == 0 ? "" : ", ") + gnuplot_quote(chart.categories[c]) + " " + std::to_string(c);
     }
-    draw_category_labels(image, layout, chart.categories);
-    if (layout_out != nullptr) *layout_out = layout;
-    return image;
+    script += ")\n";
+    // One row per category: the bars' values, then the markers'.
+    script += "$data << EOD\n";
+    for (std::size_t c = 0; c < categories; ++c) {
+        std::string row;
+        for (const std::vector<ChartSeries>* group : {&chart.bars, &chart.markers}) {
+            for (const ChartSeries& s : *group) row += (row.empty() ? "" : " ") + number(c < s.values.size() ? s.values[c] : std::nan(""));
+        }
+        script += row + "\n";
+    }
+    script += "EOD\nplot ";
+    int column = 1;
+    for (const ChartSeries& s : chart.bars) {
+        script += (column == 1 ? "" : ", ") + std::string("$data using ") + std::to_string(column) + " title " +
+                  gnuplot_quote(s.name) + " lc rgb " + gnuplot_quote(color_of(s, column - 1));
+        ++column;
+    }
+    for (const ChartSeries& s : chart.markers) {
+        script += (column == 1 ? "" : ", ") + std::string("$data using ($0-0.45):") + std::to_string(column) +
+                  ":(0.9):(0) title " + gnuplot_quote(s.name) + " with vectors nohead lw 3 lc rgb " +
+                  gnuplot_quote(color_of(s, column - 1));
+        ++column;
+    }
+    return script + "\nunset output\n";
 }
 
-PngImage render_scatter_chart(const ScatterChart& chart, ChartLayout* layout_out) {
-    PngImage image(kWidth, kHeight, kWhite);
-    std::vector<const ChartSeries*> legend;
-    for (const ChartSeries& s : chart.series) legend.push_back(&s);
-    ChartLayout layout = frame(image, chart.title, chart.y_label, legend, 70);
+std::string gnuplot_script(const HeatMap& map, const ChartFile& file) {
+    std::string script = preamble(file);
+    // viridis, as five stops
+    script += "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 '#fde725')\n";
+    script += "set cbrange [0:100]\nset cblabel " + gnuplot_quote(map.value_label) + "\n";
+    for (std::size_t p = 0; p < map.panels.size(); ++p) {
+        const HeatMapPanel& panel = map.panels[p];
+        script += "$panel" + std::to_string(p) + " << EOD\n";
+        for (int row = 0; row < panel.rows; ++row) {
+            std::string line;
+            for (int col = 0; col < panel.columns; ++col) {
+                const std::size_t i = static_cast<std::size_t>(row * panel.columns + col);
+                line += (col == 0 ? "" : " ") + number(i < panel.values.size() ? 100.0 * panel.values[i] : std::nan(""));
+            }
+            script += line + "\n";
+        }
+        script += "EOD\n";
+    }
+    if (map.panels.empty()) {
+        return script + "set title " + title_expression({map.title, map.run}) +
+               "\nunset xtics\nunset ytics\nset label 'no panels' at graph 0.5, graph 0.5 center\nplot 2 notitle\n"
+               "unset output\n";
+    }
+    script += "set multiplot layout 1," + std::to_string(map.panels.size()) + " title " +
+              title_expression({map.title, map.run}) + "\n";
+    script += "set size ratio -1\nunset colorbox\n";
+    // The NaN cells are left undrawn, so the grey behind the grid shows through them.
+    script += "set object 1 rectangle from graph 0, graph 0 to graph 1, graph 1 behind fillcolor rgb '#bebebe' "
+              "fillstyle solid noborder\n";
+    script += "set bmargin 5\nset label 1 " + gnuplot_quote("grey: " + map.missing) + " at screen 0.01, screen 0.025 left\n";
+    for (std::size_t p = 0; p < map.panels.size(); ++p) {
+        const HeatMapPanel& panel = map.panels[p];
+        if (p == 1) script += "unset label 1\n";
+        if (p + 1 == map.panels.size()) script += "set colorbox\n";
+        script += "set title " + gnuplot_quote(panel.title) + "\nset xlabel " + gnuplot_quote(panel.x_label) +
+                  "\nset ylabel " + gnuplot_quote(panel.y_label) + "\n";
+        script += "set xrange [-0.5:" + number(panel.columns - 0.5) + "]\nset yrange [-0.5:" + number(panel.rows - 0.5) +
+                  "]\n";
+        script += "plot $panel" + std::to_string(p) + " matrix with image notitle\n";
+    }
+    return script + "unset multiplot\nunset output\n";
+}
 
-    double x_low = std::numeric_limits<double>::infinity();
-    double x_high = -x_low;
-    double y_low = x_low;
-    double y_high = -x_low;
-    for (const ChartSeries& s : chart.series) {
-        for (std::size_t i = 0; i < s.values.size() && i < s.x.size(); ++i) {
-            if (!std::isfinite(s.x[i]) || !std::isfinite(s.values[i])) continue;
-            x_low = std::min(x_low, s.x[i]);
-            x_high = std::max(x_high, s.x[i]);
-            y_low = std::min(y_low, s.values[i]);
-            y_high = std::max(y_high, s.values[i]);
+bool draw_chart(const std::string& script, std::string& error) {
+    std::string path = (std::filesystem::temp_directory_path() / "parry-chart-XXXXXX.gp").string();
+    const int fd = ::mkstemps(path.data(), 3);
+    if (fd < 0) {
+        error = "cannot create a temporary gnuplot script: " + std::string(std::strerror(errno));
+        return false;
+    }
+    ::close(fd);
+    std::ofstream(path) << script;
+    std::string messages;
+    int spawn_errno = 0;
+    const int status = run_capturing({"gnuplot", path}, 2, messages, spawn_errno);
+    std::remove(path.c_str());
+    if (status < 0) {
+        error = spawn_errno == ENOENT ? "gnuplot not found (apt-get install gnuplot-nox)"
+                                      : "cannot run gnuplot: " + std::string(std::strerror(spawn_errno));
+        return false;
+    }
+    if (status != 0) {
+        error = "gnuplot failed (exit " + std::to_string(status) + "): " + trimmed(messages);
+        return false;
+    }
+    return true;
+}
+
+bool report_chart_extension(std::string& extension, std::string& error) {
+    const char* format = std::getenv("PARRY_CHART_FORMAT");
+    extension = format == nullptr || *format == '\0' ? "png" : format;
+    if (extension == "png" || extension == "svg") return true;
+    error = "PARRY_CHART_FORMAT '" + extension + "': want png or svg";
+    return false;
+}
+
+void draw_report_charts(const std::vector<ReportChart>& charts, const std::string& tool) {
+    std::string extension, error;
+    const bool format_known = report_chart_extension(extension, error);
+    for (const ReportChart& chart : charts) {
+        const std::string path = chart.stem + "." + (format_known ? extension : "png");
+        if (format_known && draw_chart(gnuplot_script(chart.chart, ChartFile{path}), error)) {
+            std::printf("%s: chart %s\n", tool.c_str(), path.c_str());
+        } else {
+            std::fprintf(stderr, "%s: chart %s skipped: %s\n", tool.c_str(), path.c_str(), error.c_str());
         }
     }
-    if (!std::isfinite(x_low)) x_low = x_high = y_low = y_high = 0.0;
-    layout.x = nice_axis(x_low, x_high, 8);
-    layout.y = nice_axis(y_low, y_high);
-    draw_value_axis(image, layout);
-    const int x_ticks = static_cast<int>(std::lround((layout.x.high - layout.x.low) / layout.x.step));
-    for (int i = 0; i <= x_ticks; ++i) {
-        const double value = layout.x.low + i * layout.x.step;
-        const int px = layout.x_pixel(value);
-        image.fill_rect(px, layout.top + layout.height, 1, 6, kInk);
-        const std::string label = tick_label(value, layout.x.step);
-        image.draw_text(px - PngImage::text_width(label, kText) / 2, layout.top + layout.height + 10, label, kText, kInk);
-    }
-    image.draw_text(layout.left + (layout.width - PngImage::text_width(chart.x_label, kText)) / 2,
-                    layout.top + layout.height + 36, chart.x_label, kText, kInk);
-    for (const ChartSeries& s : chart.series) {
-        for (std::size_t i = 0; i < s.values.size() && i < s.x.size(); ++i) {
-            if (!std::isfinite(s.x[i]) || !std::isfinite(s.values[i])) continue;
-            image.fill_rect(layout.x_pixel(s.x[i]) - 3, layout.y_pixel(s.values[i]) - 3, 7, 7, s.color);
-        }
-    }
-    if (layout_out != nullptr) *layout_out = layout;
-    return image;
+}
+
+std::string source_commit() {
+    std::string commit;
+    int spawn_errno = 0;
+    if (run_capturing({"git", "rev-parse", "--short", "HEAD"}, 1, commit, spawn_errno) != 0) return "unknown";
+    commit = trimmed(commit);
+    return commit.empty() ? "unknown" : commit;
 }
 
 }  // namespace parry

@@ -2,7 +2,7 @@
 //
 //   parry-table build CELL.toml -o OUT [--shard K/N] [--jobs J] [--insat on|off]
 //   parry-table merge -o OUT PART...
-//   parry-table inspect FILE [--png OUT] [--cell CELL.toml]
+//   parry-table inspect FILE [--png OUT.png|OUT.svg] [--cell CELL.toml]
 //   parry-table query FILE --p0 X,Y,Z --v0 VX,VY,VZ [--frame base|world] [--cell CELL.toml]
 //   parry-table sample FILE [--throws N] [--seed S] [--distance MIN,MAX]
 //   parry-table keygen --out DIR
@@ -39,7 +39,7 @@ int usage(const char* problem) {
                  "usage:\n"
                  "  parry-table build CELL.toml -o OUT [--shard K/N] [--jobs J] [--insat on|off]\n"
                  "  parry-table merge -o OUT PART...\n"
-                 "  parry-table inspect FILE [--png OUT] [--cell CELL.toml]\n"
+                 "  parry-table inspect FILE [--png OUT.png|OUT.svg] [--cell CELL.toml]\n"
                  "  parry-table query FILE --p0 X,Y,Z --v0 VX,VY,VZ [--frame base|world] [--cell CELL.toml]\n"
                  "  parry-table sample FILE [--throws N] [--seed S] [--distance MIN,MAX]\n"
                  "  parry-table keygen --out DIR      (Ed25519 pair: DIR/table-signing.key.pem, .pub.pem)\n"
@@ -277,12 +277,16 @@ int command_inspect(const Args& args) {
                     coverage.outer.nu[f], coverage.outer.nv[f], face.open(), face.reachable,
                     100.0 * face.reachable_fraction());
     }
+    // A heat-map gnuplot cannot draw is skipped: the figures above are the report.
     if (const auto png = args.get("--png")) {
-        if (!parry::write_coverage_png(coverage, *png, error)) {
-            std::fprintf(stderr, "parry-table: %s\n", error.c_str());
-            return 1;
+        parry::HeatMap map = parry::coverage_heat_map(coverage);
+        map.run = path + ", built by " + content.tool_version + ", commit " + parry::source_commit();
+        const parry::ChartFile file{*png, std::max(700, 380 * static_cast<int>(map.panels.size()) + 120), 520};
+        if (parry::draw_chart(parry::gnuplot_script(map, file), error)) {
+            std::printf("  heat-map        %s\n", png->c_str());
+        } else {
+            std::fprintf(stderr, "parry-table: chart %s skipped: %s\n", png->c_str(), error.c_str());
         }
-        std::printf("  heat-map        %s\n", png->c_str());
     }
     return 0;
 }

@@ -6,7 +6,6 @@
 #include <set>
 
 #include "parry/table_loader.hpp"
-#include "report/png_image.hpp"
 
 namespace parry {
 
@@ -53,62 +52,39 @@ TableCoverage table_coverage(const TableContent& content) {
     return coverage;
 }
 
-bool write_coverage_png(const TableCoverage& coverage, const std::string& path, std::string& error) {
-    constexpr int kCell = 28, kGap = 44, kTitle = 40, kLegend = 60;
+HeatMap coverage_heat_map(const TableCoverage& coverage) {
+    HeatMap map;
+    map.title = "Reachable tunnels per outer cell";
+    map.value_label = "reachable open tunnels (%)";
+    map.missing = "every tunnel of the cell pinched";
     const DomeGrid& grid = coverage.outer;
-    struct Panel {
-        int face, columns, rows;
-        bool transpose;  // true: u runs down the rows
-    };
-    std::vector<Panel> panels;
+    static constexpr const char* kAxis = "xyz";
     for (int f = 0; f < kFaceCount; ++f) {
         if (!grid.face_is_cut(f)) continue;
         // Keep world z vertical: for x and y faces z is one of (u, v).
-        const bool z_is_u = face_u_axis(f) == 2;
-        panels.push_back(Panel{f, z_is_u ? grid.nv[f] : grid.nu[f], z_is_u ? grid.nu[f] : grid.nv[f], z_is_u});
-    }
-    int width = kGap, height = 0;
-    for (const Panel& p : panels) {
-        width += p.columns * kCell + kGap;
-        height = std::max(height, p.rows * kCell);
-    }
-    width = std::max(width, 420);
-    PngImage image(width, kTitle + height + kGap + kLegend, Rgb{255, 255, 255});
-    const Rgb ink{20, 20, 20};
-    image.draw_text(kGap, 10, "reachable tunnels per outer cell", 2, ink);
-    int left = kGap;
-    for (const Panel& p : panels) {
-        const int top = kTitle + (height - p.rows * kCell);
-        for (int iu = 0; iu < grid.nu[p.face]; ++iu) {
-            for (int iv = 0; iv < grid.nv[p.face]; ++iv) {
-                const std::size_t cell = static_cast<std::size_t>(grid.first_cell[p.face] + iu * grid.nv[p.face] + iv);
-                const double share = coverage.per_outer_cell[cell].reachable_fraction();
-                const int column = p.transpose ? iv : iu;
-                const int row_from_bottom = p.transpose ? iu : iv;
-                const Rgb color = std::isnan(share) ? Rgb{190, 190, 190} : heat_color(share);
-                image.fill_rect(left + column * kCell + 1, top + (p.rows - 1 - row_from_bottom) * kCell + 1, kCell - 2,
-                                kCell - 2, color);
+        const bool transpose = face_u_axis(f) == 2;
+        HeatMapPanel panel;
+        const CellCoverage& face = coverage.per_face[static_cast<std::size_t>(f)];
+        char title[64];
+        std::snprintf(title, sizeof title, "%s: %.0f %%", face_name(f), 100.0 * face.reachable_fraction());
+        panel.title = title;
+        panel.x_label = std::string("cell along ") + kAxis[transpose ? face_v_axis(f) : face_u_axis(f)];
+        panel.y_label = std::string("cell along ") + kAxis[transpose ? face_u_axis(f) : face_v_axis(f)];
+        panel.columns = transpose ? grid.nv[f] : grid.nu[f];
+        panel.rows = transpose ? grid.nu[f] : grid.nv[f];
+        panel.values.assign(static_cast<std::size_t>(panel.columns * panel.rows), std::nan(""));
+        for (int iu = 0; iu < grid.nu[f]; ++iu) {
+            for (int iv = 0; iv < grid.nv[f]; ++iv) {
+                const std::size_t cell = static_cast<std::size_t>(grid.first_cell[f] + iu * grid.nv[f] + iv);
+                const int column = transpose ? iv : iu;
+                const int row = transpose ? iu : iv;
+                panel.values[static_cast<std::size_t>(row * panel.columns + column)] =
+                    coverage.per_outer_cell[cell].reachable_fraction();
             }
         }
-        const CellCoverage& face = coverage.per_face[static_cast<std::size_t>(p.face)];
-        char label[64];
-        std::snprintf(label, sizeof label, "%s %.0f%%", face_name(p.face), 100.0 * face.reachable_fraction());
-        image.draw_text(left, kTitle + height + 8, label, 2, ink);
-        // Which world axes run across and up this panel.
-        static constexpr const char* kAxis = "xyz";
-        const int across = p.transpose ? face_v_axis(p.face) : face_u_axis(p.face);
-        const int up = p.transpose ? face_u_axis(p.face) : face_v_axis(p.face);
-        std::snprintf(label, sizeof label, "h:%c v:%c", kAxis[across], kAxis[up]);
-        image.draw_text(left, kTitle + height + 26, label, 1, ink);
-        left += p.columns * kCell + kGap;
+        map.panels.push_back(panel);
     }
-    const int legend_top = kTitle + height + kGap;
-    for (int i = 0; i <= 100; ++i) image.fill_rect(kGap + 3 * i, legend_top, 3, 14, heat_color(i / 100.0));
-    image.draw_text(kGap, legend_top + 20, "0%", 2, ink);
-    image.draw_text(kGap + 300 - PngImage::text_width("100%", 2), legend_top + 20, "100%", 2, ink);
-    image.fill_rect(kGap + 330, legend_top, 14, 14, Rgb{190, 190, 190});
-    image.draw_text(kGap + 350, legend_top, "pinched", 2, ink);
-    return image.write(path, error);
+    return map;
 }
 
 }  // namespace parry

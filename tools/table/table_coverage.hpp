@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "parry/dome.hpp"
+#include "report/chart.hpp"
 #include "table/table_file.hpp"
 
 namespace parry {
@@ -33,8 +34,9 @@ struct TableCoverage {
 
 [[nodiscard]] TableCoverage table_coverage(const TableContent& content);
 
-// One panel per cut outer face; each cell coloured by the share of its open tunnels that are
-// reachable (grey: every tunnel pinched). Vertical is world z where the face spans it.
-[[nodiscard]] bool write_coverage_png(const TableCoverage& coverage, const std::string& path, std::string& error);
+// The heat-map `parry-table inspect --png` draws: one panel per cut outer face; each cell coloured
+// by the share of its open tunnels that are reachable (grey: every tunnel pinched). Vertical is
+// world z where the face spans it. The caller names the run (`HeatMap::run`).
+[[nodiscard]] HeatMap coverage_heat_map(const TableCoverage& coverage);
 
 }  // namespace parry
