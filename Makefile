@@ -33,7 +33,8 @@ DEMO_PERCEPTION ?= camera
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
                 liburdfdom-headers-dev libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev gnuplot-nox \
                 rt-tests protobuf-compiler libprotobuf-dev libopencv-dev libmujoco-dev libompl-dev \
-                libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev libssl-dev faketime
+                libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev libssl-dev faketime \
+                libglpk-dev
 # toml++ is used in noexcept mode (cell_config_toml.hpp), so firmware can share it. libcrypto
 # (OpenSSL 3): the Ed25519 table signature, verified by parryd and parry-flash, made by parry-table.
 PKGS := eigen3 urdfdom libpng zlib libcrypto
@@ -252,6 +253,9 @@ $(BUILD)/obj/tests/unit/egm_codec_test.o: $(PROTO_DIR)/egm.pb.h
 $(BUILD)/obj/tests/unit/egm_codec_test.o: CPPFLAGS += -isystem $(PROTO_DIR) $(PROTOBUF_CFLAGS)
 $(BUILD)/tests/egm_codec: $(BUILD)/obj/proto/egm.pb.o
 $(BUILD)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
+
+# GLPK (Debian ships no .pc file for it) is online_trajectory_test's LP oracle, for that test alone.
+$(BUILD)/tests/online_trajectory: TEST_EXTRA_LIBS := -lglpk
 
 $(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
