@@ -35,8 +35,9 @@ struct Trajectory {
     }
 };
 
-// The synchronised plan: duration = the largest joint minimum time; out is left untouched unless
-// the result is kOk.
+// The synchronised plan: duration = the largest joint minimum time (or, when a joint with a moving
+// target cannot be stretched to it, the first of a few longer ones that every joint meets); out is
+// left untouched unless the result is kOk.
 [[nodiscard]] inline OtgResult plan(const JointVector& q0, const JointVector& qd0, const JointVector& qdd0,
                                     const JointVector& q_target, const JointVector& qd_target,
                                     const JointLimits& limits, Trajectory& out) {
@@ -48,14 +49,22 @@ struct Trajectory {
         if (r != OtgResult::kOk) return r;
         duration = std::max(duration, axes[j].min_duration());
     }
+    // A joint that must end moving cannot always be stretched to every longer duration (a
+    // slower cruise may not fit); a few longer common durations are tried before giving up.
     JointProfile profiles[kJointCount];
-    for (int j = 0; j < kJointCount; ++j) {
-        const OtgResult r = retime_axis(axes[j], duration, profiles[j]);
-        if (r != OtgResult::kOk) return r;
+    OtgResult r = OtgResult::kOk;
+    for (int attempt = 0; attempt < 6; ++attempt) {
+        const double t = attempt == 0 ? duration : duration * (1.0 + 0.05 * std::ldexp(1.0, attempt - 1));
+        for (int j = 0; j < kJointCount && (r = retime_axis(axes[j], t, profiles[j])) == OtgResult::kOk; ++j) {
+        }
+        if (r == OtgResult::kOk) {
+            for (int j = 0; j < kJointCount; ++j) out.joints[j] = profiles[j];
+            out.duration = t;
+            return r;
+        }
+        if (r != OtgResult::kDurationInfeasible) return r;
     }
-    for (int j = 0; j < kJointCount; ++j) out.joints[j] = profiles[j];
-    out.duration = duration;
-    return OtgResult::kOk;
+    return r;
 }
 
 }  // namespace parry::otg

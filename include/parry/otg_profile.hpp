@@ -322,7 +322,6 @@ inline bool solve_stretched(const Chain& c, const Motion& optimum, double durati
             }
             break;
         }
-        if (optimum.has_peak && side == 0) break;
     }
     return false;
 }

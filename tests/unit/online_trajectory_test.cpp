@@ -185,6 +185,16 @@ TEST(OnlineTrajectory, SixJointsArriveTogether) {
             continue;
         }
         ASSERT_EQ(res, OtgResult::kOk) << "case " << i;
+        if (!move_on && i % 10 == 0) {  // the common duration is the slowest joint's minimum
+            double slowest = 0.0;
+            for (int j = 0; j < kJointCount; ++j) {
+                JointProfile p;
+                ASSERT_EQ(plan_time_optimal({q0[j], qd0[j], qdd0[j]}, qf[j], 0.0, parry::otg::axis_limits(lim, j), p),
+                          OtgResult::kOk);
+                slowest = std::max(slowest, p.duration);
+            }
+            ASSERT_NEAR(traj.duration, slowest, 1e-12 * (1.0 + slowest)) << "case " << i;
+        }
         for (int j = 0; j < kJointCount; ++j) {
             const JointProfile& p = traj.joints[j];
             ASSERT_TRUE(check_profile(p, {q0[j], qd0[j], qdd0[j]}, qf[j], qdf[j], parry::otg::axis_limits(lim, j)))
