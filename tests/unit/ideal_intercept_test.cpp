@@ -1,10 +1,9 @@
-// The physical ceiling (tools/bench/ideal_intercept): the full-throttle reach time against a
-// brute-force integration of the same jerk law, and the ideal controller on throws whose answer is
-// known: a ball flown straight into the plate at home, one never seen, one seen too late.
+// The physical ceiling (tools/bench/ideal_intercept) on throws whose answer is known: a ball seen
+// right at the plate at home, one never seen, one seen too late (the full-throttle reach time it
+// uses is otg::fastest_reach_time, tested in online_trajectory_test.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "../repo_file.hpp"
 #include "bench/ideal_intercept.hpp"
@@ -13,42 +12,8 @@
 
 namespace {
 
-using parry::bench::full_throttle_time;
 using parry::bench::IdealInterceptor;
 using parry::sim::BallState;
-
-// The first time the full-throttle law (jerk +J to a = A, hold, jerk -J so that v lands on V,
-// cruise) covers `distance`, by explicit integration at 1 us: a different method from the closed
-// form under test.
-double integrated_reach_time(double distance, double v_max, double a_max, double j_max) {
-    constexpr double dt = 1e-6;
-    double x = 0.0, v = 0.0, a = 0.0, t = 0.0;
-    while (x < distance) {
-        // Start the ramp down when, ramping now, the velocity would land on the limit.
-        const double j = v + 0.5 * a * a / j_max >= v_max ? -j_max : (a < a_max ? j_max : 0.0);
-        const double a_next = std::clamp(a + j * dt, 0.0, a_max);
-        const double v_next = std::min(v + 0.5 * (a + a_next) * dt, v_max);
-        x += 0.5 * (v + v_next) * dt;
-        v = v_next;
-        a = v >= v_max ? 0.0 : a_next;
-        t += dt;
-    }
-    return t;
-}
-
-TEST(FullThrottle, MatchesABruteForceIntegrationOfTheSameLaw) {
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    for (int i = 0; i < 40; ++i) {
-        const double v = 0.5 + 7.0 * unit(rng), a = 5.0 + 95.0 * unit(rng), j = 100.0 + 1900.0 * unit(rng);
-        const double d = 3.0 * unit(rng) * unit(rng);
-        EXPECT_NEAR(full_throttle_time(d, v, a, j), integrated_reach_time(d, v, a, j), 2e-5)
-            << "d " << d << " v " << v << " a " << a << " j " << j;
-    }
-    EXPECT_EQ(full_throttle_time(0.0, 2.0, 30.0, 600.0), 0.0);
-    // Within the first jerk ramp: x = J t^3 / 6.
-    EXPECT_NEAR(full_throttle_time(600.0 * 0.01 * 0.01 * 0.01 / 6.0, 2.0, 30.0, 600.0), 0.01, 1e-12);
-}
 
 class IdealInterceptTest : public ::testing::Test {
 protected:

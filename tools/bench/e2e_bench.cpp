@@ -189,7 +189,22 @@ int report_run(const Options& o) {
     report.title = title;
     report.faults_cleared = faults_cleared;
     std::string error;
-    if (!read_e2e_report(o.report, start, sim_time != 0, lag, report, error) || !write_e2e_report(o.report, report, error)) {
+    if (!read_e2e_report(o.report, start, sim_time != 0, lag, report, error)) {
+        std::fprintf(stderr, "parry-bench e2e: %s\n", error.c_str());
+        return 1;
+    }
+    // The ceilings need the cell and its table; without them the report goes on without ceilings.
+    CellSetup cell;
+    TableView table;
+    ErrorText table_error;
+    if (!load_cell_setup(o.cell, cell, error)) {
+        std::fprintf(stderr, "parry-bench e2e: no ceilings: %s\n", error.c_str());
+    } else {
+        const bool have_table = table.open(o.table.c_str(), cell.cell_hash, table_error) == LoadStatus::kOk;
+        if (!have_table) std::fprintf(stderr, "parry-bench e2e: no table ceiling: %s: %s\n", o.table.c_str(), table_error.c_str());
+        add_ideal_intercepts(report, cell, have_table ? &table : nullptr);
+    }
+    if (!write_e2e_report(o.report, report, error)) {
         std::fprintf(stderr, "parry-bench e2e: %s\n", error.c_str());
         return 1;
     }

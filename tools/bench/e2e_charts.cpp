@@ -62,6 +62,7 @@ BarChart budget_chart(const E2eReport& report) {
     for (const char* name : names) chart.bars.push_back({name, {}, ""});
     ChartSeries available{"time available (first sight to shield)", {}, "#000000"};
     ChartSeries paper{"paper: 82.9 + 212 + 50 ms", {}, "#c80000"};
+    ChartSeries ideal{"ideal controller: first sight to shield in place", {}, "#009600"};
     auto ms = [](double s) { return s >= 0.0 ? 1000.0 * s : kNaN; };
     for (const E2eThrow& t : report.throws) {
         if (!t.executed) continue;  // the others have no T_e (e2e.csv says why)
@@ -71,8 +72,10 @@ BarChart budget_chart(const E2eReport& report) {
         for (int k = 0; k < 5; ++k) chart.bars[static_cast<std::size_t>(k)].values.push_back(ms(values[k]));
         available.values.push_back(t.T_t >= 0.0 ? ms(t.T_t + std::max(t.T_obs, 0.0)) : kNaN);
         paper.values.push_back(82.9 + 212.0 + 50.0);
+        ideal.values.push_back(report.has_ideal ? ms(t.ideal.floor) : kNaN);
     }
     chart.markers = {available, paper};
+    if (report.has_ideal) chart.markers.push_back(ideal);
     return chart;
 }
 

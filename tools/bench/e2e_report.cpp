@@ -9,6 +9,9 @@
 #include <map>
 #include <sstream>
 
+#include "sim/launcher.hpp"
+#include "sim/sim_model.hpp"
+
 namespace parry::bench {
 
 const char* e2e_fate_name(E2eFate fate) {
@@ -79,7 +82,7 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
     }
     for (const char* need : {"index", "distance_m", "flight_time_s", "outcome", "decided_after_s", "launched_at_s",
                              "launched_wall_s", "first_sight_s", "moving_s", "rms_moving_total_j1_Nm", "decided_ball_x",
-                             "decided_q1"}) {
+                             "decided_q1", "launch_x", "launch_vx"}) {
         if (column.count(need) == 0) {
             error = dir + "/throws.csv: no column '" + need + "' (parry-sim too old?)";
             return false;
@@ -102,6 +105,10 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
         for (int j = 0; j < 3; ++j) t.rms[j] = std::atof(f[j1 + j].c_str());
         for (int a = 0; a < 3; ++a) t.decided_ball[a] = std::atof(f[column["decided_ball_x"] + a].c_str());
         for (int j = 0; j < 6; ++j) t.decided_q[j] = std::atof(f[column["decided_q1"] + j].c_str());
+        for (int a = 0; a < 3; ++a) {
+            t.launch_position[a] = std::atof(f[column["launch_x"] + a].c_str());
+            t.launch_velocity[a] = std::atof(f[column["launch_vx"] + a].c_str());
+        }
         launch.push_back(num(sim_time ? "launched_at_s" : "launched_wall_s"));
         out.throws.push_back(t);
     }
@@ -198,6 +205,19 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
     return true;
 }
 
+void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableView* table) {
+    const IdealInterceptor ideal(cell, table);
+    const double drag = sim::drag_constant(cell.config.ball_radius, sim::kBallMass);
+    for (E2eThrow& t : report.throws) {
+        sim::BallState launch;
+        launch.position = Eigen::Vector3d(t.launch_position[0], t.launch_position[1], t.launch_position[2]);
+        launch.velocity = Eigen::Vector3d(t.launch_velocity[0], t.launch_velocity[1], t.launch_velocity[2]);
+        const int steps = static_cast<int>(std::ceil((t.flight_time + 0.5) / sim::kFlightStep));
+        t.ideal = ideal.evaluate(sim::ball_flight(launch, sim::kFlightStep, steps, drag), sim::kFlightStep, t.first_sight);
+    }
+    report.has_ideal = true;
+}
+
 std::string e2e_throw_line(const E2eThrow& t) {
     char text[512];
     auto ms = [](double s) { return s >= 0.0 ? 1000.0 * s : std::nan(""); };
@@ -260,6 +280,18 @@ std::string e2e_summary(const E2eReport& report) {
                   "home (%.1f %%)\n",
                   report.title.c_str(), n, blocked, pct(blocked), by_intercept, pct(by_intercept), at_home, pct(at_home));
     s << line;
+    if (report.has_ideal) {
+        int ceiling = 0, table_ceiling = 0;
+        for (const E2eThrow& t : all) {
+            ceiling += t.ideal.blockable ? 1 : 0;
+            table_ceiling += t.ideal.table_blockable ? 1 : 0;
+        }
+        std::snprintf(line, sizeof line,
+                      "  ceiling %.1f %% (%d: an ideal controller knowing the ball at first sight, obstacles ignored), "
+                      "table ceiling %.1f %% (%d: the best table trajectory); blocked = %.1f %% of the ceiling\n",
+                      pct(ceiling), ceiling, pct(table_ceiling), table_ceiling, ceiling > 0 ? 100.0 * blocked / ceiling : 0.0);
+        s << line;
+    }
     const std::pair<const char*, const std::vector<double>*> rows[] = {
         {"T_obs perception: first sight to commit", &obs}, {"T_d  age of the committing observation", &td},
         {"T_p  planning query", &tp},                      {"T_e  execution", &te},
@@ -295,14 +327,16 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
         return false;
     }
     csv << "index,distance_m,flight_time_s,outcome,fate,first_sight_s,tracked,committed,executed,skip,T_obs_s,T_d_s,T_p_s,"
-           "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm\n";
+           "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm,ideal_blockable,ideal_slack_s,"
+           "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s\n";
     csv.precision(9);
     for (const E2eThrow& t : report.throws) {
         csv << t.index << ',' << t.distance << ',' << t.flight_time << ',' << t.outcome << ',' << e2e_fate_name(t.fate) << ','
             << t.first_sight << ',' << t.tracked << ',' << t.committed << ',' << t.executed << ',' << t.skip << ','
             << t.T_obs << ',' << t.T_d << ',' << t.T_p << ',' << t.T_e << ',' << t.T_t << ',' << t.overhead << ','
             << t.slack << ',' << t.decided_after << ',' << t.moving << ',' << t.rms[0] << ',' << t.rms[1] << ','
-            << t.rms[2] << '\n';
+            << t.rms[2] << ',' << t.ideal.blockable << ',' << t.ideal.slack << ',' << t.ideal.floor << ','
+            << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << '\n';
         txt << e2e_throw_line(t) << '\n';
     }
     txt << e2e_summary(report);

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/ideal_intercept.hpp"
+
 namespace parry::bench {
 
 // Why a throw was not blocked (or that it was).
@@ -40,6 +42,8 @@ struct E2eThrow {
     double moving = 0.0;        // s
     double decided_q[6] = {};   // rad, the arm at the decision
     double decided_ball[3] = {};  // m, world, the ball at the decision
+    double launch_position[3] = {}, launch_velocity[3] = {};  // m, m/s, world: the true flight's start
+    IdealIntercept ideal;       // what an ideal controller could have done (ideal_intercept.hpp)
     bool tracked = false, committed = false, executed = false, faulted = false;
     double moved_max = 0.0;     // rad, the arm's largest excursion from home
     double started_after = -1.0;  // s after launch parryd started the intercept
@@ -53,11 +57,14 @@ struct E2eReport {
     std::string title;       // the run, in words
     double control_lag = 0.0;  // s, the simulated controller's lag (part of the overhead)
     int faults_cleared = 0;    // parryd FAULTs the run cleared (parryctl clear-fault)
+    bool has_ideal = false;    // the throws' `ideal` is filled in (add_ideal_intercepts)
 };
 
 // Reads DIR/throws.csv and DIR/parryd.log. False with `error` set when a file is missing or bad.
 [[nodiscard]] bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time, double control_lag,
                                    E2eReport& out, std::string& error);
+// Fills every throw's `ideal` from its launch state (the simulator's drag flight) and first sight.
+void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableView* table);
 [[nodiscard]] std::string e2e_throw_line(const E2eThrow& t);
 [[nodiscard]] std::string e2e_summary(const E2eReport& report);
 // DIR/e2e.csv (one row per throw), DIR/e2e.txt (lines + summary).

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "parry/kinematics.hpp"
+#include "parry/online_trajectory.hpp"
 #include "parry/table_query.hpp"
 
 namespace parry::bench {
@@ -40,30 +41,6 @@ void for_each_ring_direction(const Eigen::Vector3d& axis, double radius, const a
 }
 
 }  // namespace
-
-double full_throttle_time(double distance, double velocity, double acceleration, double jerk) {
-    if (!(distance > 0.0)) return 0.0;
-    // The peak acceleration: the limit, or less when the velocity limit comes first.
-    const double peak = std::min(acceleration, std::sqrt(velocity * jerk));
-    const double ramp = peak / jerk;                                    // s, each jerk phase
-    const double hold = std::max(0.0, (velocity - peak * ramp) / peak);  // s, at the peak
-    const double v1 = 0.5 * peak * ramp;                                // after the first ramp
-    const double x1 = peak * ramp * ramp / 6.0;
-    if (distance <= x1) return std::cbrt(6.0 * distance / jerk);
-    const double x2 = x1 + v1 * hold + 0.5 * peak * hold * hold;
-    if (distance <= x2) return ramp + (-v1 + std::sqrt(v1 * v1 + 2.0 * peak * (distance - x1))) / peak;
-    const double v2 = v1 + peak * hold;
-    auto third = [&](double tau) { return v2 * tau + 0.5 * peak * tau * tau - jerk * tau * tau * tau / 6.0; };
-    const double x3 = x2 + third(ramp);
-    if (distance > x3) return 2.0 * ramp + hold + (distance - x3) / velocity;
-    // The velocity only grows on the last ramp, so its distance is monotone: bisect.
-    double lo = 0.0, hi = ramp;
-    for (int i = 0; i < 60; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        (x2 + third(mid) < distance ? lo : hi) = mid;
-    }
-    return ramp + hold + 0.5 * (lo + hi);
-}
 
 IdealInterceptor::IdealInterceptor(const CellSetup& cell, const TableView* table)
     : cell_(cell),
@@ -122,9 +99,8 @@ void IdealInterceptor::upper_bound(const std::vector<sim::BallState>& flight, do
                     double reach_time = 0.0;
                     for (int j = 0; j < kJointCount; ++j) {
                         if (j == kFreeJoint) continue;
-                        reach_time = std::max(reach_time, full_throttle_time(std::abs(solutions.q[s][j] - home[j]),
-                                                                             limits.velocity[j], limits.acceleration[j],
-                                                                             limits.jerk[j]));
+                        reach_time = std::max(reach_time, otg::fastest_reach_time(solutions.q[s][j] - home[j], 0.0, 0.0,
+                                                                                  otg::axis_limits(limits, j)));
                     }
                     // The floor: the quickest pose still in time; until one is, the best-slack pose's.
                     const bool in_time = available >= reach_time;

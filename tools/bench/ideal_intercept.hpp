@@ -36,10 +36,6 @@ struct IdealIntercept {
     double table_floor = -1.0;      // s, that trajectory's block time (-1: no trajectory stops it)
 };
 
-// Time (s) for a joint at rest to cover `distance` (rad, >= 0) at full throttle, final state free:
-// jerk up to the acceleration limit, hold it, jerk down to arrive at the velocity limit, cruise.
-[[nodiscard]] double full_throttle_time(double distance, double velocity, double acceleration, double jerk);
-
 class IdealInterceptor {
 public:
     // `table` may be null: then only the upper bound is computed.

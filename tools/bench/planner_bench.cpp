@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/ideal_intercept.hpp"
 #include "cell/cell_setup.hpp"
 #include "dynamics/rnea.hpp"
 #include "parry/kinematics.hpp"
@@ -171,6 +172,40 @@ void write_charts(const std::vector<Column>& columns, const std::string& run, co
     rates.markers = {paper};
     torque.bars = joints;
     draw_report_charts({{stem, rates}, {stem + "-torque", torque}}, "parry-bench planners");
+}
+
+// The physical ceiling of these throws (ideal_intercept.hpp), the ball known exactly from its launch
+// (the hardware protocol's first sight; the sim protocol has no camera here), its path sampled
+// every millisecond to D_i.
+std::string ceiling_section(const CellSetup& cell, const TableView& table, const std::vector<SampleThrow>& throws,
+                            const std::vector<TableAnswer>& answers) {
+    constexpr double kStep = 0.001;  // s
+    const IdealInterceptor ideal(cell, &table);
+    int ceiling = 0, table_ceiling = 0;
+    std::vector<double> floors;
+    for (std::size_t k = 0; k < throws.size(); ++k) {
+        std::vector<sim::BallState> flight;
+        for (double t = 0.0; t <= answers[k].location.inner.time + 0.05; t += kStep)
+            flight.push_back({throws[k].path.position(t), throws[k].path.velocity(t)});
+        const IdealIntercept r = ideal.evaluate(flight, kStep, 0.0);
+        ceiling += r.blockable;
+        table_ceiling += r.table_blockable;
+        if (r.floor >= 0.0) floors.push_back(r.floor);
+    }
+    const double n = static_cast<double>(std::max<std::size_t>(throws.size(), 1));
+    const Stats f = stats_of(floors);
+    char text[1024];
+    std::snprintf(text, sizeof text,
+                  "\n# The physical ceiling\n\nAn ideal controller that knows each ball exactly from its launch and "
+                  "starts then from rest at home, under the cell's velocity, acceleration and jerk limits, with no "
+                  "perception, query or overhead time (tools/bench/ideal_intercept.hpp):\n\n"
+                  "| bound | throws it blocks |\n|---|---|\n"
+                  "| ceiling: any plate pose along the path between the domes, normal within 30 deg of the ball's "
+                  "direction, arriving at any speed, obstacles ignored | %.1f %% |\n"
+                  "| table ceiling: the best of the table's trajectories | %.1f %% |\n\n"
+                  "The ceiling's reach time of its best pose: %.3f ± %.3f s (max %.3f).\n",
+                  100.0 * ceiling / n, 100.0 * table_ceiling / n, f.mean, f.sd, f.max);
+    return text;
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -601,6 +636,7 @@ int run_planner_bench(int argc, char** argv) {
                       ours.max, below(our_execution, 0.25));
         md += line;
     }
+    md += ceiling_section(cell, view, throws, answers);
     std::printf("%s", md.c_str());
     if (!options.out.empty()) {
         mkdir(options.out.c_str(), 0755);
