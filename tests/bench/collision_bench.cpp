@@ -1,19 +1,22 @@
-// Primitive-pair distances (cell/distance) and whole-robot clearance queries (cell/collision_model).
+// Primitive-pair distances (parry/collision_distance), whole-robot clearance queries and motion
+// certificates (parry/collision_model).
 // For comparison: FCL took 0.5–3.6 µs per primitive pair on this project's machines, which is why
 // the table builder uses these hand-written distances.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
-#include <cstdlib>
-#include <string>
-
+#include "../repo_file.hpp"
 #include "cell/cell_setup.hpp"
-#include "cell/collision_model.hpp"
-#include "cell/distance.hpp"
+#include "parry/collision_distance.hpp"
+#include "parry/collision_model.hpp"
 
 namespace {
 
@@ -122,16 +125,25 @@ Poses fk(const double q[6]) {  // IRB 1600-6/1.2, irb1600.md §1.2
     return o;
 }
 
-parry::CollisionModelInput robot_input(int obstacles) {
+// The input's lists and the spans into them.
+struct RobotInput {
+    std::vector<parry::LinkPrimitive> primitives;
+    std::vector<parry::Obstacle> obstacles;
+    parry::CollisionModelInput in;
+};
+
+std::unique_ptr<RobotInput> robot_input(int obstacles) {
     // The project's own robot: primitives as the URDF carries them.
     parry::RobotModel robot;
     std::string error;
-    if (!parry::load_robot_model("board/robots/irb1600_6_12.urdf", robot, error)) {
-        std::fprintf(stderr, "collision_bench: %s (run from the repository root)\n", error.c_str());
+    if (!parry::load_robot_model(parry::testing::repo_file("board/robots/irb1600_6_12.urdf"), robot, error)) {
+        std::fprintf(stderr, "collision_bench: %s\n", error.c_str());
         std::exit(1);
     }
-    parry::CollisionModelInput in;
-    in.robot = parry::link_primitives(robot);
+    auto input = std::make_unique<RobotInput>();
+    parry::CollisionModelInput& in = input->in;
+    input->primitives = parry::link_primitives(robot);
+    in.robot = input->primitives;
     in.margin = 0.02;
     in.T_world_base.translation() = Vector3d(0, 0, 0.45);
     in.pedestal_height = 0.45;
@@ -144,9 +156,20 @@ parry::CollisionModelInput robot_input(int obstacles) {
         o.center = Vector3d(1.0 * std::cos(a), 1.0 * std::sin(a), 0.0);
         o.radius = 0.04;
         o.height = 3.0;
-        in.obstacles.push_back(o);
+        input->obstacles.push_back(o);
     }
-    return in;
+    in.obstacles = input->obstacles;
+    return input;
+}
+
+std::unique_ptr<parry::CollisionModel> built(const parry::CollisionModelInput& in) {
+    auto m = std::make_unique<parry::CollisionModel>();
+    parry::ErrorText error;
+    if (m->build(in, error) != parry::CollisionModelStatus::kOk) {
+        std::fprintf(stderr, "collision_bench: %s\n", error.c_str());
+        std::exit(1);
+    }
+    return m;
 }
 
 std::vector<Poses> random_poses() {
@@ -166,11 +189,13 @@ enum class Query { kClearance, kInCollision, kCapped };
 void BM_Robot(benchmark::State& state) {
     const int obstacles = static_cast<int>(state.range(0));
     const Query query = static_cast<Query>(state.range(1));
-    parry::CollisionModelInput in = robot_input(obstacles);
+    const std::unique_ptr<RobotInput> input = robot_input(obstacles);
+    parry::CollisionModelInput in = input->in;
     if (state.range(2) == 0) {  // self pairs + floor only: the "~20 pair" case
         in.pedestal_height = 0.0;
     }
-    const parry::CollisionModel m(in);
+    const std::unique_ptr<parry::CollisionModel> model = built(in);
+    const parry::CollisionModel& m = *model;
     std::vector<Poses> poses = random_poses();
     if (state.range(3) == 1) {  // collision-free poses only (what most table-builder checks see)
         std::vector<Poses> free;
@@ -218,7 +243,8 @@ BENCHMARK(BM_Robot)->Name("robot/capped(0.02)/self+floor+pedestal+2poles/free_po
 
 // Unpruned reference: every pair evaluated (what a naive loop would cost).
 void BM_RobotUnpruned(benchmark::State& state) {
-    const parry::CollisionModel m(robot_input(2));
+    const std::unique_ptr<parry::CollisionModel> model = built(robot_input(2)->in);
+    const parry::CollisionModel& m = *model;
     const std::vector<Poses> poses = random_poses();
     Shape posed[parry::kMaxRobotPrimitives];
     const int n = static_cast<int>(m.pairs().size());
@@ -236,7 +262,8 @@ BENCHMARK(BM_RobotUnpruned)->Name("robot/unpruned_all_pairs/self+floor+pedestal+
 
 // Posing the 9 robot primitives alone (the fixed cost of every query).
 void BM_RobotPoseOnly(benchmark::State& state) {
-    const parry::CollisionModel m(robot_input(0));
+    const std::unique_ptr<parry::CollisionModel> model = built(robot_input(0)->in);
+    const parry::CollisionModel& m = *model;
     const std::vector<Poses> poses = random_poses();
     Shape posed[parry::kMaxRobotPrimitives];
     int i = 0;
@@ -247,6 +274,44 @@ void BM_RobotPoseOnly(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_RobotPoseOnly)->Name("robot/pose_primitives_only");
+
+// ---------------------------------------------------------------- motion certificates
+// A typical online re-aim in the sim cell: 0.3 s from home to a goal up to 0.3 rad away on the
+// main axes and 0.6 rad on the wrist, smoothstep in time (within every speed limit), certified
+// at the cell's max_joint_step.
+void BM_CertifyMotion(benchmark::State& state) {
+    parry::CellSetup cell;
+    std::string error;
+    if (!parry::load_cell_setup(parry::testing::repo_file("board/sim/cell.toml"), cell, error)) {
+        std::fprintf(stderr, "collision_bench: %s\n", error.c_str());
+        std::exit(1);
+    }
+    constexpr double kDuration = 0.3;
+    const parry::JointVector home = cell.config.robot.home;
+    std::vector<parry::JointVector> goals(kPosePool);
+    for (parry::JointVector& goal : goals) {
+        for (int j = 0; j < parry::kJointCount; ++j) goal[j] = home[j] + (j < 3 ? uni(-0.3, 0.3) : uni(-0.6, 0.6));
+    }
+    const double step = cell.config.collision.max_joint_step;
+    int i = 0;
+    int certified = 0;
+    int samples = 0;
+    for (auto _ : state) {
+        const parry::JointVector delta = goals[i] - home;
+        const auto position_at = [&](double t) {
+            const double u = std::clamp(t / kDuration, 0.0, 1.0);
+            return parry::JointVector(home + u * u * (3.0 - 2.0 * u) * delta);
+        };
+        const parry::CertifyResult r = cell.collision->certify_motion(position_at, kDuration, step, 0.0, 1000);
+        benchmark::DoNotOptimize(r.time);
+        certified += r.status == parry::CertifyStatus::kCertified;
+        samples += r.samples;
+        i = (i + 1) & (kPosePool - 1);
+    }
+    state.counters["certified%"] = 100.0 * certified / static_cast<double>(state.iterations());
+    state.counters["samples"] = samples / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_CertifyMotion)->Name("robot/certify_motion/sim_cell/0.3s_move")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

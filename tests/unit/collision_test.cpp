@@ -1,17 +1,24 @@
-// Exact primitive distances (cell/distance) against brute-force oracles, and the collision model
-// (cell/collision_model) against an unpruned evaluation of its pairs.
+// Exact primitive distances (parry/collision_distance) against brute-force oracles, the collision
+// model (parry/collision_model) against an unpruned evaluation of its pairs, and its motion
+// certificate.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
 #include <limits>
 #include <numbers>
 #include <random>
 #include <vector>
 
-#include "cell/collision_model.hpp"
-#include "cell/distance.hpp"
+#include "../repo_file.hpp"
+#include "cell/cell_setup.hpp"
+#include "parry/collision_distance.hpp"
+#include "parry/collision_model.hpp"
 
 namespace {
 
@@ -494,8 +501,39 @@ parry::Obstacle post(const char* name, Vector3d c, Vector3d h) {
     return o;
 }
 
-parry::CollisionModelInput cell_input() {
-    parry::CollisionModelInput in;
+// A CollisionModelInput whose lists are vectors (they hide the base's spans), so a test can
+// edit them in place; built() points the spans at them.
+struct InputLists : parry::CollisionModelInput {
+    std::vector<parry::LinkPrimitive> robot;
+    std::vector<parry::Obstacle> obstacles;
+    std::vector<parry::BodyPair> self_pairs{parry::kDefaultSelfPairs.begin(),
+                                            parry::kDefaultSelfPairs.end()};
+};
+
+parry::CollisionModelStatus build(const InputLists& lists, parry::CollisionModel& model,
+                                  parry::ErrorText& error) {
+    parry::CollisionModelInput in = lists;
+    in.robot = lists.robot;
+    in.obstacles = lists.obstacles;
+    in.self_pairs = lists.self_pairs;
+    return model.build(in, error);
+}
+
+parry::CollisionModelStatus build_status(const InputLists& lists) {
+    const auto model = std::make_unique<parry::CollisionModel>();
+    parry::ErrorText error;
+    return build(lists, *model, error);
+}
+
+std::unique_ptr<const parry::CollisionModel> built(const InputLists& lists) {
+    auto model = std::make_unique<parry::CollisionModel>();
+    parry::ErrorText error;
+    EXPECT_EQ(build(lists, *model, error), parry::CollisionModelStatus::kOk) << error.c_str();
+    return model;
+}
+
+InputLists cell_input() {
+    InputLists in;
     in.robot = irb1600_primitives();
     in.margin = 0.02;
     in.T_world_base.translation() = Vector3d(0.2, -0.1, 0.45);
@@ -508,10 +546,10 @@ parry::CollisionModelInput cell_input() {
 }
 
 TEST(CollisionModel, PairListMatchesTheDocumentedDefaults) {
-    const parry::CollisionModel m(cell_input());
-    ASSERT_EQ(m.robot_primitive_count(), 8);
+    const auto m = built(cell_input());
+    ASSERT_EQ(m->robot_primitive_count(), 8);
     int self = 0, floor = 0, ped = 0, obst = 0;
-    for (const parry::CollisionPair& p : m.pairs()) {
+    for (const parry::CollisionPair& p : m->pairs()) {
         switch (p.kind) {
             case parry::PairKind::kSelf: ++self; break;
             case parry::PairKind::kFloor: ++floor; break;
@@ -523,11 +561,11 @@ TEST(CollisionModel, PairListMatchesTheDocumentedDefaults) {
     EXPECT_EQ(floor, 6);         // link_2..link_6, shield
     EXPECT_EQ(ped, 6);
     EXPECT_EQ(obst, 2 * 7);      // link_1..link_6, shield
-    EXPECT_GT(m.static_clearance(), 0.5);  // base_link vs the two obstacles, constant
+    EXPECT_GT(m->static_clearance(), 0.5);  // base_link vs the two obstacles, constant
 }
 
 TEST(CollisionModel, PrunedQueryEqualsUnprunedPairMinimum) {
-    const parry::CollisionModel m(cell_input());
+    const auto m = built(cell_input());
     Rng r(31);
     const double lo[6] = {-3.14, -1.1, -4.1, -3.49, -2.0, -6.98};
     const double hi[6] = {3.14, 1.92, 0.96, 3.49, 2.0, 6.98};
@@ -538,21 +576,21 @@ TEST(CollisionModel, PrunedQueryEqualsUnprunedPairMinimum) {
         Isometry3d poses[8];
         fk(q, poses);
         Shape posed[parry::kMaxRobotPrimitives];
-        m.posed_primitives(poses, posed);
+        m->posed_primitives(poses, posed);
         double brute = std::numeric_limits<double>::infinity();
-        for (int i = 0; i < static_cast<int>(m.pairs().size()); ++i) {
-            brute = std::min(brute, m.pair_distance(posed, i));
+        for (int i = 0; i < static_cast<int>(m->pairs().size()); ++i) {
+            brute = std::min(brute, m->pair_distance(posed, i));
         }
-        const double c = m.clearance(poses);
+        const double c = m->clearance(poses);
         ASSERT_EQ(c, brute) << trial;
-        const parry::ClosestPair cp = m.closest_pair(poses);
+        const parry::ClosestPair cp = m->closest_pair(poses);
         ASSERT_EQ(cp.distance, c);
-        ASSERT_EQ(m.pair_distance(posed, cp.pair), c);
-        ASSERT_EQ(m.in_collision(poses), c <= 0.0);
-        ASSERT_EQ(m.clearance_capped(poses, 0.05), std::min(c, 0.05));
+        ASSERT_EQ(m->pair_distance(posed, cp.pair), c);
+        ASSERT_EQ(m->in_collision(poses), c <= 0.0);
+        ASSERT_EQ(m->clearance_capped(poses, 0.05), std::min(c, 0.05));
         // 7-frame layout of parry::forward_links
-        ASSERT_EQ(m.clearance_arm(poses + 1), c);
-        ASSERT_EQ(m.in_collision_arm(poses + 1), c <= 0.0);
+        ASSERT_EQ(m->clearance_arm(poses + 1), c);
+        ASSERT_EQ(m->in_collision_arm(poses + 1), c <= 0.0);
         colliding += c <= 0.0;
     }
     EXPECT_GT(colliding, 100);
@@ -564,7 +602,7 @@ TEST(CollisionModel, HandPlacedObstaclesAndExplanations) {
     // the shield's back face vs the forearm box (which ends on the J5 axis): 0.065 − 0.005 = 0.06;
     // next comes link_1 (box top z 0.654) vs link_3 (capsule axis z 0.9415, r 0.17):
     // 0.9415 − 0.17 − 0.654 − self_margin 0.005 = 0.1125.
-    parry::CollisionModelInput in;
+    InputLists in;
     in.robot = irb1600_primitives();
     in.margin = 0.02;
     in.self_margin = 0.005;
@@ -575,57 +613,57 @@ TEST(CollisionModel, HandPlacedObstaclesAndExplanations) {
     Isometry3d poses[8];
     fk(q0, poses);
     {
-        const parry::CollisionModel m(in);
-        const parry::ClosestPair cp = m.closest_pair(poses);
+        const auto m = built(in);
+        const parry::ClosestPair cp = m->closest_pair(poses);
         EXPECT_NEAR(cp.distance, 0.065 - 0.005, 1e-12);
-        EXPECT_EQ(m.pair_name(cp.pair), "link_4 vs shield");
-        parry::CollisionModelInput without_shield = in;
+        EXPECT_STREQ(m->pair_name(cp.pair).c_str(), "link_4 vs shield");
+        InputLists without_shield = in;
         without_shield.has_shield = false;
-        const parry::CollisionModel arm_only(without_shield);
-        const parry::ClosestPair arm = arm_only.closest_pair(poses);
+        const auto arm_only = built(without_shield);
+        const parry::ClosestPair arm = arm_only->closest_pair(poses);
         EXPECT_NEAR(arm.distance, 0.4865 + 0.475 - 0.02 - 0.17 - (0.388 + 0.266) - 0.005, 1e-12);
-        EXPECT_EQ(arm_only.pair_name(arm.pair), "link_1 vs link_3");
+        EXPECT_STREQ(arm_only->pair_name(arm.pair).c_str(), "link_1 vs link_3");
     }
     // A pole beside link_2 (capsule x = 0.15, y = −0.18, r 0.125): pole axis at (0.15, −0.40),
     // r 0.05, margin 0.02 → 0.40 − 0.18 − 0.125 − 0.05 − 0.02 = 0.025. link_1's box (y >= −0.165)
     // is 0.165 beyond the margin.
     in.obstacles.push_back(pole("pole_a", 0.15, -0.40, 0.05, 2.0));
     in.obstacles.push_back(pole("pole_far", 3.0, 3.0, 0.05, 2.0));
-    const parry::CollisionModel m(in);
-    const parry::ClosestPair cp = m.closest_pair(poses);
+    const auto m = built(in);
+    const parry::ClosestPair cp = m->closest_pair(poses);
     EXPECT_NEAR(cp.distance, 0.025, 1e-12);
-    EXPECT_EQ(m.pair_name(cp.pair), "link_2 vs obstacle 'pole_a'");
-    EXPECT_EQ(m.describe(cp), "link_2 vs obstacle 'pole_a': 0.0250 m");
-    EXPECT_FALSE(m.in_collision(poses));
-    EXPECT_NEAR(m.clearance(poses), 0.025, 1e-12);
-    EXPECT_EQ(m.clearance_capped(poses, 0.01), 0.01);
+    EXPECT_STREQ(m->pair_name(cp.pair).c_str(), "link_2 vs obstacle 'pole_a'");
+    EXPECT_STREQ(m->describe(cp).c_str(), "link_2 vs obstacle 'pole_a': 0.0250 m");
+    EXPECT_FALSE(m->in_collision(poses));
+    EXPECT_NEAR(m->clearance(poses), 0.025, 1e-12);
+    EXPECT_EQ(m->clearance_capped(poses, 0.01), 0.01);
 
     // Upper arm forward and down, forearm folded back: the wrist ends up in the base / pedestal.
     const double q_down[6] = {0, 1.9, 0.0, 0, 0, 0};
     fk(q_down, poses);
-    const parry::ClosestPair cf = m.closest_pair(poses);
+    const parry::ClosestPair cf = m->closest_pair(poses);
     EXPECT_TRUE(cf.colliding());
-    EXPECT_TRUE(m.in_collision(poses));
-    EXPECT_NE(m.describe(cf).find(": colliding"), std::string::npos);
+    EXPECT_TRUE(m->in_collision(poses));
+    EXPECT_NE(std::strstr(m->describe(cf).c_str(), ": colliding"), nullptr);
 
     // A short pole (top at base z 0.45) overlapping link_1's box face x = 0.318 by 1 µm, and one
     // 1 mm clear of it. link_2 (x = 0.15, y = −0.18) is 0.10 away, link_3 above the pole's top.
     fk(q0, poses);
-    parry::CollisionModelInput in2 = in;
+    InputLists in2 = in;
     in2.obstacles = {pole("touch", 0.318 + 0.02 + 0.05 - 1e-6, 0.0, 0.05, 0.9)};
-    const parry::CollisionModel m2(in2);
-    EXPECT_TRUE(m2.in_collision(poses));
-    EXPECT_EQ(m2.describe(m2.closest_pair(poses)), "link_1 vs obstacle 'touch': colliding");
+    const auto m2 = built(in2);
+    EXPECT_TRUE(m2->in_collision(poses));
+    EXPECT_STREQ(m2->describe(m2->closest_pair(poses)).c_str(), "link_1 vs obstacle 'touch': colliding");
     in2.obstacles = {pole("touch", 0.318 + 0.02 + 0.05 + 0.001, 0.0, 0.05, 0.9)};
-    const parry::CollisionModel m3(in2);
-    EXPECT_NEAR(m3.clearance(poses), 0.001, 1e-12);
-    EXPECT_EQ(m3.pair_name(m3.closest_pair(poses).pair), "link_1 vs obstacle 'touch'");
+    const auto m3 = built(in2);
+    EXPECT_NEAR(m3->clearance(poses), 0.001, 1e-12);
+    EXPECT_STREQ(m3->pair_name(m3->closest_pair(poses).pair).c_str(), "link_1 vs obstacle 'touch'");
 }
 
 TEST(CollisionModel, FrameHandlingMatchesWorldComputation) {
     // Obstacles are given in world; the model works in base. Compare one pair with the same
     // distance computed directly in world coordinates.
-    parry::CollisionModelInput in = cell_input();
+    InputLists in = cell_input();
     in.self_pairs.clear();
     in.floor = false;
     in.pedestal_height = 0.0;
@@ -633,8 +671,8 @@ TEST(CollisionModel, FrameHandlingMatchesWorldComputation) {
     in.has_shield = false;
     in.robot.resize(4);  // base, link_1, link_2, link_3
     in.obstacle_bodies = parry::body_bit(3);
-    const parry::CollisionModel m(in);
-    ASSERT_EQ(m.pairs().size(), 1u);
+    const auto m = built(in);
+    ASSERT_EQ(m->pairs().size(), 1u);
     Rng r(3);
     for (int trial = 0; trial < 200; ++trial) {
         double q[6];
@@ -647,29 +685,29 @@ TEST(CollisionModel, FrameHandlingMatchesWorldComputation) {
                                                  T * Vector3d(0.18, 0.035, -0.02), 0.17 + 0.02);
         const Shape box = parry::geom::box(Vector3d(1.2, 0.4, 0.8), Matrix3d::Identity(),
                                            Vector3d(0.1, 0.2, 0.3));
-        ASSERT_NEAR(m.clearance(poses), parry::geom::distance(link3, box), 1e-12);
+        ASSERT_NEAR(m->clearance(poses), parry::geom::distance(link3, box), 1e-12);
     }
     // The floor in base coordinates of a yawed, raised base: a link_3 capsule end 0.05 m above
     // the floor.
-    parry::CollisionModelInput f = cell_input();
+    InputLists f = cell_input();
     f.self_pairs.clear();
     f.pedestal_height = 0.0;
     f.obstacles.clear();
     f.has_shield = false;
-    const parry::CollisionModel mf(f);
+    const auto mf = built(f);
     Isometry3d poses[8];
     for (Isometry3d& p : poses) p = Isometry3d::Identity();
     // every body far up except link_3, placed so its capsule's lowest point is 0.05 m above z=0
     for (int b = 1; b < 8; ++b) poses[b].translation() = Vector3d(0, 0, 5);
     poses[3].translation() = Vector3d(0, 0, -0.45 + 0.02 + 0.17 + 0.02 + 0.05);
-    EXPECT_NEAR(mf.clearance(poses), 0.05, 1e-12);
-    EXPECT_EQ(mf.pair_name(mf.closest_pair(poses).pair), "link_3 vs floor");
+    EXPECT_NEAR(mf->clearance(poses), 0.05, 1e-12);
+    EXPECT_STREQ(mf->pair_name(mf->closest_pair(poses).pair).c_str(), "link_3 vs floor");
 }
 
 TEST(CollisionModel, CylinderObstacleIsConservative) {
     // A sphere straight above a pole's top: the capsule model reports less clearance than the
     // true cylinder (by the pole radius), never more.
-    parry::CollisionModelInput in;
+    InputLists in;
     in.has_shield = false;
     in.floor = false;
     in.self_pairs.clear();
@@ -680,25 +718,25 @@ TEST(CollisionModel, CylinderObstacleIsConservative) {
     in.robot = {s};
     in.margin = 0.0;
     in.obstacles = {pole("p", 0.0, 0.0, 0.04, 1.0)};
-    const parry::CollisionModel m(in);
+    const auto m = built(in);
     Isometry3d poses[8];
     for (Isometry3d& p : poses) p = Isometry3d::Identity();
     poses[5].translation() = Vector3d(0, 0, 1.5);
-    EXPECT_NEAR(m.clearance(poses), 0.5 - 0.1 - 0.04, 1e-12);  // true cylinder: 0.4
+    EXPECT_NEAR(m->clearance(poses), 0.5 - 0.1 - 0.04, 1e-12);  // true cylinder: 0.4
     poses[5].translation() = Vector3d(0.5, 0, 0.5);  // beside the side: exact
-    EXPECT_NEAR(m.clearance(poses), 0.5 - 0.04 - 0.1, 1e-12);
+    EXPECT_NEAR(m->clearance(poses), 0.5 - 0.04 - 0.1, 1e-12);
 }
 
 TEST(CollisionModel, StaticClearanceAndShieldGeometry) {
-    parry::CollisionModelInput in = cell_input();
+    InputLists in = cell_input();
     // a post overlapping the base (world (0.2, −0.1) is the base origin)
     in.obstacles.push_back(post("in_base", Vector3d(0.2, -0.1, 0.5), Vector3d(0.05, 0.05, 0.05)));
-    const parry::CollisionModel m(in);
-    EXPECT_EQ(m.static_clearance(), 0.0);
-    EXPECT_EQ(m.static_closest(), "base_link vs obstacle 'in_base'");
+    const auto m = built(in);
+    EXPECT_EQ(m->static_clearance(), 0.0);
+    EXPECT_STREQ(m->static_closest(), "base_link vs obstacle 'in_base'");
 
     // The shield: front face at tool0 z = offset. A sphere on the tool0 axis in front of it.
-    parry::CollisionModelInput s;
+    InputLists s;
     s.floor = false;
     s.margin = 0.0;
     s.self_margin = 0.0;
@@ -711,67 +749,71 @@ TEST(CollisionModel, StaticClearanceAndShieldGeometry) {
     ball.radius = 0.05;
     s.robot = {ball};
     s.self_pairs = {{3, 7}};
-    const parry::CollisionModel ms(s);
+    const auto ms = built(s);
     Isometry3d poses[8];
     for (Isometry3d& p : poses) p = Isometry3d::Identity();
     poses[3].translation() = Vector3d(0.1, -0.05, 0.01 + 0.05 + 0.2);  // 0.2 in front
-    EXPECT_NEAR(ms.clearance(poses), 0.2, 1e-12);
+    EXPECT_NEAR(ms->clearance(poses), 0.2, 1e-12);
     poses[3].translation() = Vector3d(0.0, 0.0, -0.05 - 0.3);  // 0.3 behind the back face (z=0)
-    EXPECT_NEAR(ms.clearance(poses), 0.3, 1e-12);
+    EXPECT_NEAR(ms->clearance(poses), 0.3, 1e-12);
     poses[3].translation() = Vector3d(0.15 + 0.05 + 0.1, 0.0, 0.005);  // 0.1 beside the edge
-    EXPECT_NEAR(ms.clearance(poses), 0.1, 1e-12);
-    EXPECT_EQ(ms.pair_name(0), "link_3 vs shield");
+    EXPECT_NEAR(ms->clearance(poses), 0.1, 1e-12);
+    EXPECT_STREQ(ms->pair_name(0).c_str(), "link_3 vs shield");
     s.self_margin = 0.01;  // a required gap is subtracted from the exact distance
-    EXPECT_NEAR(parry::CollisionModel(s).clearance(poses), 0.1 - 0.01, 1e-12);
+    EXPECT_NEAR(built(s)->clearance(poses), 0.1 - 0.01, 1e-12);
 }
 
 TEST(CollisionModel, ShieldWristPairs) {
     // Documented in collision_model.hpp: the shield is checked against the forearm box (0.065 m
     // clear at J5 = 0, the plate's back face to the J5 axis); it overlaps link_6's capsule and
     // sits a constant 0.009 m from link_5's J5 housing, so those two pairs are left out.
-    parry::CollisionModelInput in = cell_input();
+    InputLists in = cell_input();
     in.obstacles.clear();
     in.self_margin = 0.005;
     const double q0[6] = {0, 0, 0, 0, 0, 0};
     Isometry3d poses[8];
     fk(q0, poses);
     in.self_pairs = {{4, 7}};
-    EXPECT_NEAR(parry::CollisionModel(in).clearance(poses), 0.065 - 0.005, 1e-12);
+    EXPECT_NEAR(built(in)->clearance(poses), 0.065 - 0.005, 1e-12);
     // Bent to theta the plate's plane comes to 0.065 - 0.056 sin(theta) of the box's top edge...
     const double bent[6] = {0, 0, 0, 0, 1.0, 0};
     fk(bent, poses);
-    EXPECT_NEAR(parry::CollisionModel(in).clearance(poses), 0.065 - 0.056 * std::sin(1.0) - 0.005, 1e-9);
+    EXPECT_NEAR(built(in)->clearance(poses), 0.065 - 0.056 * std::sin(1.0) - 0.005, 1e-9);
     // ... and folded back past 90 degrees onto the forearm it collides.
     const double folded[6] = {0, 0, 0, 0, 1.9, 0};
     fk(folded, poses);
-    EXPECT_TRUE(parry::CollisionModel(in).in_collision(poses));
+    EXPECT_TRUE(built(in)->in_collision(poses));
     in.self_pairs = {{6, 7}};
     fk(q0, poses);
-    EXPECT_TRUE(parry::CollisionModel(in).in_collision(poses));
+    EXPECT_TRUE(built(in)->in_collision(poses));
     in.self_pairs = {{5, 7}};
     in.floor = false;
     in.pedestal_height = 0.0;
     for (double j5 : {0.0, 0.7, -1.9}) {
         const double q[6] = {0.3, 0.2, -0.4, 1.0, j5, 2.0};
         fk(q, poses);
-        EXPECT_NEAR(parry::CollisionModel(in).clearance(poses), 0.065 - 0.056 - 0.005, 1e-12);
+        EXPECT_NEAR(built(in)->clearance(poses), 0.065 - 0.056 - 0.005, 1e-12);
     }
 }
 
 TEST(CollisionModel, RejectsBadInput) {
-    parry::CollisionModelInput in = cell_input();
+    InputLists in = cell_input();
     in.robot[0].link = 8;
-    EXPECT_THROW(parry::CollisionModel{in}, std::invalid_argument);
+    EXPECT_EQ(build_status(in), parry::CollisionModelStatus::kInvalidInput);
     in = cell_input();
     in.robot[1].half.x() = -1;
-    EXPECT_THROW(parry::CollisionModel{in}, std::invalid_argument);
+    EXPECT_EQ(build_status(in), parry::CollisionModelStatus::kInvalidInput);
     in = cell_input();
     in.margin = -0.01;
-    EXPECT_THROW(parry::CollisionModel{in}, std::invalid_argument);
+    EXPECT_EQ(build_status(in), parry::CollisionModelStatus::kInvalidInput);
     in = cell_input();
     const parry::LinkPrimitive extra = in.robot[2];
     in.robot.resize(40, extra);
-    EXPECT_THROW(parry::CollisionModel{in}, std::invalid_argument);
+    parry::CollisionModel model;
+    parry::ErrorText error;
+    EXPECT_EQ(build(in, model, error), parry::CollisionModelStatus::kOverCapacity);
+    EXPECT_NE(std::strstr(error.c_str(), "kMaxRobotPrimitives"), nullptr) << error.c_str();
+    EXPECT_EQ(model.robot_primitive_count(), 0);  // a failed build leaves the model empty
 }
 
 TEST(CollisionModel, InputFromCell) {
@@ -783,14 +825,262 @@ TEST(CollisionModel, InputFromCell) {
     cell.collision.self_margin = 0.004;
     cell.obstacle_count = 1;
     cell.obstacles[0] = pole("pole", 2, 2, 0.04, 3);
-    const parry::CollisionModelInput in = parry::collision_input_from_cell(cell, irb1600_primitives());
+    const std::vector<parry::LinkPrimitive> primitives = irb1600_primitives();
+    const parry::CollisionModelInput in =
+        parry::collision_input_from_cell(cell, parry::irb1600_6_12_geometry(), primitives);
     EXPECT_EQ(in.margin, 0.03);
     EXPECT_EQ(in.self_margin, 0.004);
     EXPECT_EQ(in.obstacles.size(), 1u);
     EXPECT_EQ(in.pedestal_height, 0.45);
     EXPECT_TRUE(in.T_world_base.translation().isApprox(Vector3d(1, 2, 0.45)));
-    const parry::CollisionModel m(in);
-    EXPECT_EQ(m.robot_primitive_count(), 8);
+    const auto m = std::make_unique<parry::CollisionModel>();
+    parry::ErrorText error;
+    ASSERT_EQ(m->build(in, error), parry::CollisionModelStatus::kOk) << error.c_str();
+    EXPECT_EQ(m->robot_primitive_count(), 8);
+}
+
+// ------------------------------------------------------------------ the sim cell's model
+const parry::CellSetup& sim_cell() {
+    static const parry::CellSetup* const cell = [] {
+        auto* c = new parry::CellSetup;
+        std::string error;
+        if (!parry::load_cell_setup(parry::testing::repo_file("board/sim/cell.toml"), *c, error)) {
+            ADD_FAILURE() << error;
+        }
+        return c;
+    }();
+    return *cell;
+}
+
+// Every documented pair of the sim cell evaluated with the primitive distances alone, from
+// shapes posed here: an independent path to the model's clearance.
+double brute_force_clearance(const parry::CellSetup& cell, const parry::JointVector& q) {
+    using parry::geom::distance;
+    Isometry3d frames[parry::kArmFrameCount];
+    parry::forward_links(cell.geometry(), q, frames);
+    auto pose_of = [&](int body) {
+        return body == 0 ? Isometry3d::Identity() : frames[body - 1];
+    };
+    struct Posed {
+        int body;
+        Shape shape;
+    };
+    std::vector<Posed> robot;
+    for (const parry::LinkPrimitive& p : parry::link_primitives(cell.robot)) {
+        const Isometry3d T = pose_of(p.link);
+        robot.push_back({p.link, p.kind == parry::PrimitiveKind::kBox
+                                     ? parry::geom::box(T * p.p0, T.linear() * p.rotation, p.half, p.radius)
+                                     : parry::geom::capsule(T * p.p0, T * p.p1, p.radius)});
+    }
+    const parry::ShieldConfig& shield = cell.config.shield;
+    const Isometry3d tool0 = pose_of(parry::kBodyTool0);
+    robot.push_back({parry::kBodyTool0,
+                     parry::geom::box(tool0 * Vector3d(0, 0, shield.offset - 0.5 * shield.thickness),
+                                      tool0.linear(),
+                                      Vector3d(0.5 * shield.side, 0.5 * shield.side, 0.5 * shield.thickness))});
+    const Isometry3d base_world = cell.T_world_base.inverse();
+    const double margin = cell.config.collision.margin;
+    const double self_margin = cell.config.collision.self_margin;
+    const parry::geom::HalfSpace floor{base_world.linear() * Vector3d::UnitZ(),
+                                       -cell.T_world_base.translation().z()};
+    const double h = cell.config.robot.pedestal_height;
+    const Shape pedestal = parry::geom::box(Vector3d(0, 0, -0.5 * h), Matrix3d::Identity(),
+                                            Vector3d(cell.config.robot.pedestal_half_xy.x(),
+                                                     cell.config.robot.pedestal_half_xy.y(), 0.5 * h));
+    double best = std::numeric_limits<double>::infinity();
+    for (const Posed& a : robot) {
+        for (const Posed& b : robot) {
+            for (const parry::BodyPair& pair : parry::kDefaultSelfPairs) {
+                if (a.body == pair.a && b.body == pair.b) best = std::min(best, distance(a.shape, b.shape, self_margin));
+            }
+        }
+        if (a.body >= 2) {
+            best = std::min(best, distance(a.shape, floor, margin));
+            best = std::min(best, distance(a.shape, pedestal, margin));
+        }
+        if (a.body >= 1) {
+            for (int k = 0; k < cell.config.obstacle_count; ++k) {
+                const parry::Obstacle& o = cell.config.obstacles[k];
+                const Shape pole = parry::geom::capsule(base_world * o.center,
+                                                        base_world * Vector3d(o.center + Vector3d(0, 0, o.height)),
+                                                        o.radius);
+                best = std::min(best, distance(a.shape, pole, margin));
+            }
+        }
+    }
+    return best;
+}
+
+TEST(SimCellModel, ClearanceEqualsEveryPairEvaluated) {
+    const parry::CellSetup& cell = sim_cell();
+    ASSERT_EQ(cell.config.obstacle_count, 1);
+    ASSERT_EQ(cell.config.obstacles[0].kind, parry::ObstacleKind::kCylinder);
+    Rng r(2024);
+    int colliding = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+        parry::JointVector q;
+        for (int j = 0; j < parry::kJointCount; ++j) q[j] = r.uni(cell.limits().lower[j], cell.limits().upper[j]);
+        const double c = cell.collision->clearance(q);
+        ASSERT_NEAR(c, brute_force_clearance(cell, q), 1e-12) << trial;
+        colliding += c <= 0.0;
+    }
+    EXPECT_GT(colliding, 100);
+    EXPECT_LT(colliding, 1900);
+}
+
+// home + s(t) (goal - home), s a smoothstep over [0, duration].
+struct SmoothMove {
+    parry::JointVector home;
+    parry::JointVector goal;
+    double duration;
+    parry::JointVector operator()(double t) const {
+        const double u = std::clamp(t / duration, 0.0, 1.0);
+        return home + u * u * (3.0 - 2.0 * u) * (goal - home);
+    }
+};
+
+// A few degrees on every joint, from the sim cell's home: clear of everything all the way.
+parry::JointVector small_step_from_home() {
+    parry::JointVector delta;
+    delta << 0.05, 0.05, -0.05, 0.1, 0.05, 0.3;
+    return delta;
+}
+
+TEST(SimCellModel, LeverArmsBoundTheArm) {
+    const parry::CollisionModel& m = *sim_cell().collision;
+    // Joint 1's lever arm at least reaches the shield's far corner at home; each joint's is at
+    // least the next one's (it carries everything the next one carries).
+    const parry::JointVector home = sim_cell().config.robot.home;
+    EXPECT_GT(m.lever_arm(1), 0.749 + 0.15);
+    for (int j = 1; j < parry::kJointCount; ++j) EXPECT_GE(m.lever_arm(j), m.lever_arm(j + 1)) << j;
+    // No primitive vertex gets farther from an axis than the bound, at random configurations.
+    Rng r(5);
+    for (int trial = 0; trial < 200; ++trial) {
+        parry::JointVector q = home;
+        for (int j = 0; j < parry::kJointCount; ++j) q[j] += r.uni(-1.0, 1.0);
+        Isometry3d frames[parry::kArmFrameCount];
+        parry::forward_links(sim_cell().geometry(), q, frames);
+        Isometry3d poses[8];
+        poses[0] = Isometry3d::Identity();
+        for (int b = 1; b < 8; ++b) poses[b] = frames[b - 1];
+        Shape posed[parry::kMaxRobotPrimitives];
+        m.posed_primitives(poses, posed);
+        for (int i = 0; i < m.robot_primitive_count(); ++i) {
+            const int body = m.primitive_body(i);
+            for (int j = 1; j <= std::min(body, parry::kJointCount); ++j) {
+                const Vector3d origin = frames[j - 1].translation();
+                const Vector3d axis = frames[j - 1].linear().col(j == 1 ? 2 : (j == 4 || j == 6 ? 0 : 1));
+                for (const Vector3d& p : sample_core(posed[i], 3).pts) {
+                    const Vector3d off = p - origin;
+                    const double to_axis = (off - off.dot(axis) * axis).norm() + posed[i].radius;
+                    ASSERT_LE(to_axis, m.lever_arm(j) + 1e-12) << "joint " << j << " primitive " << i;
+                }
+            }
+        }
+    }
+}
+
+TEST(SimCellModel, ShortMoveAroundHomeIsCertified) {
+    const parry::CellSetup& cell = sim_cell();
+    const parry::CollisionModel& m = *cell.collision;
+    const parry::JointVector home = cell.config.robot.home;
+    const parry::JointVector delta = small_step_from_home();
+    const SmoothMove move{home, home + delta, 0.3};
+    const double step = cell.config.collision.max_joint_step;
+    const parry::CertifyResult r = m.certify_motion(move, move.duration, step, 0.0, 1000);
+    ASSERT_EQ(r.status, parry::CertifyStatus::kCertified);
+    EXPECT_EQ(r.time, move.duration);
+    // J6 (7.854 rad/s) is the fastest joint: one sample per 0.02 / 7.854 s.
+    EXPECT_EQ(r.samples, static_cast<int>(std::ceil(move.duration * 7.854 / step)) + 1);
+    EXPECT_LE(r.sample_period, step / 7.854);
+    EXPECT_NEAR(r.swept_margin, m.swept_margin(r.sample_period), 0.0);
+    EXPECT_GT(r.swept_margin, 0.005);
+    EXPECT_LT(r.swept_margin, 0.03);
+    // A required clearance the home pose lacks refuses the motion at its start.
+    const double at_home = m.clearance(home);
+    const parry::CertifyResult tight = m.certify_motion(move, move.duration, step, at_home, 1000);
+    EXPECT_EQ(tight.status, parry::CertifyStatus::kColliding);
+    EXPECT_EQ(tight.time, 0.0);
+    // Standing still is a motion too: one sample.
+    const parry::CertifyResult still = m.certify_motion(move, 0.0, step, 0.0, 1);
+    EXPECT_EQ(still.status, parry::CertifyStatus::kCertified);
+    EXPECT_EQ(still.samples, 1);
+}
+
+TEST(SimCellModel, SwingIntoThePoleIsRefusedBeforeTheContact) {
+    const parry::CellSetup& cell = sim_cell();
+    const parry::CollisionModel& m = *cell.collision;
+    const parry::JointVector home = cell.config.robot.home;
+    // The pole stands at world (0.75, 0.45), 0.54 rad to the left of the shield at home and just
+    // beyond its reach: turning J1 towards it while J2 leans the arm forward drives the shield in.
+    parry::JointVector goal = home;
+    goal[0] = 0.54;
+    goal[1] = 0.4;
+    const SmoothMove move{home, goal, 0.6};  // peak speeds 1.35 and 1.25 rad/s, within the limits
+    const double step = cell.config.collision.max_joint_step;
+    const parry::CertifyResult r = m.certify_motion(move, move.duration, step, 0.0, 1000);
+    ASSERT_EQ(r.status, parry::CertifyStatus::kColliding);
+
+    // Fine scans: the first contact (clearance 0) and the first instant below what a sample needs.
+    double contact = -1.0;
+    double below_required = -1.0;
+    for (double t = 0.0; t <= move.duration && contact < 0.0; t += 1e-5) {
+        const double c = m.clearance(move(t));
+        if (below_required < 0.0 && c < r.swept_margin) below_required = t;
+        if (c <= 0.0) contact = t;
+    }
+    ASSERT_GT(contact, 0.0);
+    Isometry3d frames[parry::kArmFrameCount];
+    parry::forward_links(cell.geometry(), move(contact), frames);
+    EXPECT_NE(std::strstr(m.describe(m.closest_pair_arm(frames)).c_str(), "'pole'"), nullptr)
+        << m.describe(m.closest_pair_arm(frames)).c_str();
+    EXPECT_LE(r.time, contact + r.sample_period);
+    EXPECT_GE(r.time, below_required - 1e-5);
+    EXPECT_LE(r.time, below_required + r.sample_period);
+    std::printf("pole contact at %.4f s, refused at the sample %.4f s (swept margin %.4f m)\n", contact,
+                r.time, r.swept_margin);
+}
+
+TEST(SimCellModel, CertificationRefusesWhatItCannotBound) {
+    const parry::CellSetup& cell = sim_cell();
+    const parry::CollisionModel& m = *cell.collision;
+    const parry::JointVector home = cell.config.robot.home;
+    const parry::JointVector delta = small_step_from_home();
+    const double step = cell.config.collision.max_joint_step;
+    // Too long for the budget: refused before anything is evaluated.
+    int calls = 0;
+    const SmoothMove slow{home, home + delta, 30.0};
+    const auto counted = [&](double t) {
+        ++calls;
+        return slow(t);
+    };
+    const parry::CertifyResult budget = m.certify_motion(counted, slow.duration, step, 0.0, 1000);
+    EXPECT_EQ(budget.status, parry::CertifyStatus::kBudgetExceeded);
+    EXPECT_GT(budget.samples, 1000);
+    EXPECT_EQ(calls, 0);
+    // Faster than the joint speed limits: the sample spacing gives it away.
+    const SmoothMove jump{home, home + 10.0 * delta, 0.1};
+    const parry::CertifyResult fast = m.certify_motion(jump, jump.duration, step, 0.0, 1000);
+    EXPECT_EQ(fast.status, parry::CertifyStatus::kTooFast);
+    EXPECT_GT(fast.time, 0.0);
+    // Nonsense arguments.
+    EXPECT_EQ(m.certify_motion(slow, -1.0, step, 0.0, 1000).status, parry::CertifyStatus::kInvalidArgument);
+    EXPECT_EQ(m.certify_motion(slow, 0.3, 0.0, 0.0, 1000).status, parry::CertifyStatus::kInvalidArgument);
+    const auto nan_at_end = [&](double t) {
+        return t < 0.3 ? slow(t) : parry::JointVector::Constant(std::nan(""));
+    };
+    const parry::CertifyResult nan = m.certify_motion(nan_at_end, 0.3, step, 0.0, 1000);
+    EXPECT_EQ(nan.status, parry::CertifyStatus::kInvalidArgument);
+    EXPECT_EQ(nan.time, 0.3);
+    // A model without speed limits cannot bound anything.
+    const std::vector<parry::LinkPrimitive> primitives = parry::link_primitives(cell.robot);
+    parry::CollisionModelInput in = parry::collision_input_from_cell(cell.config, cell.geometry(), primitives);
+    in.max_velocity.setZero();
+    const auto unlimited = std::make_unique<parry::CollisionModel>();
+    parry::ErrorText error;
+    ASSERT_EQ(unlimited->build(in, error), parry::CollisionModelStatus::kOk);
+    EXPECT_EQ(unlimited->certify_motion(slow, 0.3, step, 0.0, 1000).status,
+              parry::CertifyStatus::kInvalidArgument);
 }
 
 }  // namespace

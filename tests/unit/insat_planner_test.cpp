@@ -4,6 +4,8 @@
 // INSAT twice gives the same bytes.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "../repo_file.hpp"
 #include "cell/cell_setup.hpp"
 #include "plan/insat_planner.hpp"
@@ -50,7 +52,8 @@ TEST(InsatPlanner, FindsACertifiedDetourAroundThePoleWhereTheStraightLineCollide
     ASSERT_FALSE(straight.free) << "the straight move must collide for this test to mean anything";
     Eigen::Isometry3d frames[parry::kArmFrameCount];
     parry::forward_links(fx.cell.geometry(), home + straight.first_contact * (goal - home), frames);
-    EXPECT_NE(fx.cell.collision->describe(fx.cell.collision->closest_pair_arm(frames)).find("pole"), std::string::npos);
+    EXPECT_NE(std::strstr(fx.cell.collision->describe(fx.cell.collision->closest_pair_arm(frames)).c_str(), "pole"),
+              nullptr);
 
     const parry::JointLimits& limits = fx.cell.limits();
     const parry::plan::InsatPlanner insat(limits, clearance, v1.segment_settings());

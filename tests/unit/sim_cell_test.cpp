@@ -3,7 +3,9 @@
 // balls thrown at a shield held at home, and lock-step determinism.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "../repo_file.hpp"
 #include "parry/kinematics.hpp"
@@ -59,10 +61,13 @@ TEST(Adjudicator, EnteringTheInnerDomeFirstIsAHitEvenWithATouchInTheSameStep) {
 // ---- MuJoCo's contacts of the arm against the project's collision model (no margins)
 
 TEST_F(SimCellTest, ArmContactsAgreeWithTheCollisionModel) {
-    CollisionModelInput input = collision_input_from_cell(cell.config, link_primitives(cell.robot));
+    const std::vector<LinkPrimitive> primitives = link_primitives(cell.robot);
+    CollisionModelInput input = collision_input_from_cell(cell.config, cell.geometry(), primitives);
     input.margin = 0.0;
     input.self_margin = 0.0;
-    const CollisionModel reference(input);
+    const auto reference = std::make_unique<CollisionModel>();
+    ErrorText error;
+    ASSERT_EQ(reference->build(input, error), CollisionModelStatus::kOk) << error.c_str();
     mjModel* m = model->model();
     mjData* d = model->data();
     std::mt19937_64 gen(17);
@@ -83,7 +88,7 @@ TEST_F(SimCellTest, ArmContactsAgreeWithTheCollisionModel) {
         }
         Eigen::Isometry3d frames[kArmFrameCount];
         forward_links(cell.geometry(), q, frames);
-        const double clearance = reference.clearance_arm(frames);
+        const double clearance = reference->clearance_arm(frames);
         // Exact within 1 mm: MuJoCo's convex solver and the pole's cylinder (the model's capsule
         // hull) may disagree only on grazing poses.
         if (clearance > 1e-3) {

@@ -59,11 +59,12 @@ bool load_cell_setup(const std::string& cell_toml, CellSetup& setup, std::string
         }
     }
     setup.T_world_base = setup.config.robot.T_world_base();
-    try {
-        setup.collision = std::make_unique<CollisionModel>(
-            collision_input_from_cell(setup.config, link_primitives(setup.robot)));
-    } catch (const std::exception& e) {
-        error = cell_toml + ": cannot build the collision model: " + e.what();
+    const std::vector<LinkPrimitive> primitives = link_primitives(setup.robot);
+    setup.collision = std::make_unique<CollisionModel>();
+    ErrorText collision_error;
+    if (setup.collision->build(collision_input_from_cell(setup.config, setup.robot.geometry, primitives),
+                               collision_error) != CollisionModelStatus::kOk) {
+        error = cell_toml + ": cannot build the collision model: " + collision_error.c_str();
         return false;
     }
     const DomeConfig& domes = setup.config.domes;

@@ -5,10 +5,11 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
-#include "cell/collision_model.hpp"
 #include "cell/robot_model.hpp"
 #include "parry/cell_config.hpp"
+#include "parry/collision_model.hpp"
 #include "parry/dome.hpp"
 
 namespace parry {

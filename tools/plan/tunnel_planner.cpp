@@ -6,9 +6,9 @@
 #include <numbers>
 #include <vector>
 
-#include "cell/distance.hpp"
 #include "domes/tunnel_coverage.hpp"
 #include "domes/tunnels.hpp"
+#include "parry/collision_distance.hpp"
 #include "parry/kinematics.hpp"
 
 namespace parry::plan {
@@ -140,11 +140,7 @@ double TunnelPlanner::straight_block_time(const JointVector& goal, const std::ve
     return after;
 }
 
-double TunnelPlanner::clearance(const JointVector& q) const {
-    Eigen::Isometry3d frames[kArmFrameCount];
-    forward_links(cell_.geometry(), q, frames);
-    return cell_.collision->clearance_arm(frames);
-}
+double TunnelPlanner::clearance(const JointVector& q) const { return cell_.collision->clearance(q); }
 
 TunnelGoals TunnelPlanner::goals(std::int32_t outer_cell, std::int32_t inner_cell) const {
     TunnelGoals goals;

@@ -7,7 +7,7 @@
 //     URDF's fixed flange->tool0 joints, a site "tool0" at its origin): the URDF's joint origins
 //     and axes, and its inertials (the cell's declared set, checked by load_robot_model);
 //   * collision geoms: exactly the primitives of the project's collision model
-//     (cell/collision_model.hpp: the URDF's capsules/boxes, the shield box on tool0), no margin;
+//     (parry/collision_model.hpp: the URDF's capsules/boxes, the shield box on tool0), no margin;
 //   * the shield's mass (cell [shield] mass) as a box inertia on tool0;
 //   * the static cell: floor plane z = 0, the pedestal box, the obstacles (a cylinder obstacle is
 //     a MuJoCo cylinder here, the physical shape; the planner's capsule is its conservative hull);

@@ -21,7 +21,7 @@ bool build_table(const CellSetup& cell, const BuildOptions& options, TableConten
         Eigen::Isometry3d frames[kArmFrameCount];
         forward_links(cell.geometry(), cell.config.robot.home, frames);
         error = cell.config_path + ": robot.home is in collision (" +
-                cell.collision->describe(cell.collision->closest_pair_arm(frames)) + ")";
+                cell.collision->describe(cell.collision->closest_pair_arm(frames)).c_str() + ")";
         return false;
     }
     if (options.shard_count == 0 || options.shard_index >= options.shard_count) {

@@ -1,14 +1,80 @@
-#include "cell/distance.hpp"
-
-#include <Eigen/Geometry>
+#pragma once
+// Exact Euclidean distances between the convex shapes of the collision model.
+//
+// Every shape is a convex *core* swept by a sphere of `radius` (Minkowski sum core ⊕ ball):
+//   point   + r  = sphere
+//   segment + r  = capsule
+//   box     + r  = (rounded) oriented box; a box with one zero half-extent is a rectangle, so the
+//                  shield plate can be an exact thin box or a rectangle swept by a small radius.
+// plus the half-space {x : n·x <= offset} (the floor).
+//
+// For swept shapes dist(A ⊕ B(rA), B ⊕ B(rB)) = max(0, dist(coreA, coreB) − rA − rB) exactly, so
+// all the work is on the cores. Distances are 0 when the shapes touch or overlap (never negative).
+//
+// Why hand-written and not FCL: the offline table builder asks millions of clearance queries.
+// FCL costs 0.5–3.6 µs per primitive query on this project's machines; the closed forms below take
+// 3–40 ns and box–box GJK 90–170 ns (tests/bench/collision_bench.cpp).
+//
+// Methods (all exact up to rounding, ~1e-12 m at metre scale):
+//   point–point, point–segment, point–box    closed form
+//   segment–segment                          unconstrained minimiser if inside [0,1]², else the best
+//                                            of the four boundary edges (robust when parallel or
+//                                            when either segment has zero length)
+//   segment–box (incl. rectangle)            squared distance along the segment is a convex
+//                                            piecewise quadratic in t; its pieces change where the
+//                                            segment crosses a slab plane, so each of the ≤ 7 pieces
+//                                            is minimised in closed form
+//   box–box (incl. rectangle–box)            GJK on support functions (boxes are polytopes, so GJK
+//                                            terminates on the exact closest features)
+//   anything–half-space                      closed form via the support function
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <utility>
 
 namespace parry::geom {
 
-namespace {
+enum class CoreKind : std::uint8_t { kPoint = 0, kSegment = 1, kBox = 2 };
+
+struct Shape {
+    CoreKind kind = CoreKind::kPoint;
+    Eigen::Vector3d a = Eigen::Vector3d::Zero();           // point; segment start; box centre
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();           // segment end (unused otherwise)
+    Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();    // box: orthonormal columns = box axes
+    Eigen::Vector3d half = Eigen::Vector3d::Zero();        // box half-extents, each >= 0 (0 allowed)
+    double radius = 0.0;                                   // sweep radius, >= 0
+};
+
+// {x : normal·x <= offset}; `normal` must be a unit vector.
+struct HalfSpace {
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+    double offset = 0.0;
+};
+
+// ---- squared distances between cores ----
+[[nodiscard]] inline double point_segment_sq(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                             const Eigen::Vector3d& b) {
+    const Eigen::Vector3d d = b - a;
+    const double dd = d.squaredNorm();
+    double t = dd > 0.0 ? (p - a).dot(d) / dd : 0.0;
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    return (a + t * d - p).squaredNorm();
+}
+[[nodiscard]] inline double point_box_sq(const Eigen::Vector3d& p, const Eigen::Vector3d& centre,
+                                         const Eigen::Matrix3d& axes, const Eigen::Vector3d& half) {
+    const Eigen::Vector3d r = p - centre;
+    double s = 0.0;
+    for (int i = 0; i < 3; ++i) {  // (axesᵀ r)_i against the half-extent
+        const double x = axes(0, i) * r[0] + axes(1, i) * r[1] + axes(2, i) * r[2];
+        const double e = (x < 0.0 ? -x : x) - half[i];
+        if (e > 0.0) s += e * e;
+    }
+    return s;
+}
+
+namespace distance_detail {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
@@ -29,12 +95,12 @@ inline double point_aabb_sq_local(const Vector3d& p, const Vector3d& half) {
 }
 
 // ---------------------------------------------------------------- GJK
-Vector3d core_centre(const Shape& s) {
+inline Vector3d core_centre(const Shape& s) {
     return s.kind == CoreKind::kSegment ? Vector3d(0.5 * (s.a + s.b)) : s.a;
 }
 
 // A point of the core maximising dir·x.
-Vector3d support(const Shape& s, const Vector3d& dir) {
+inline Vector3d support(const Shape& s, const Vector3d& dir) {
     switch (s.kind) {
         case CoreKind::kPoint:
             return s.a;
@@ -58,7 +124,7 @@ struct Simplex {
 };
 
 // Closest point to the origin on segment p[ia]p[ib]; writes the surviving vertex indices.
-double closest_on_segment(const Vector3d& A, const Vector3d& B, Vector3d& out, int keep[2], int& m,
+inline double closest_on_segment(const Vector3d& A, const Vector3d& B, Vector3d& out, int keep[2], int& m,
                           int ia, int ib) {
     const Vector3d d = B - A;
     const double dd = d.squaredNorm();
@@ -81,7 +147,7 @@ double closest_on_segment(const Vector3d& A, const Vector3d& B, Vector3d& out, i
 }
 
 // Closest point to the origin on triangle (A,B,C) = (p[ia],p[ib],p[ic]), by Voronoi regions.
-double closest_on_triangle(const Vector3d& A, const Vector3d& B, const Vector3d& C, Vector3d& out,
+inline double closest_on_triangle(const Vector3d& A, const Vector3d& B, const Vector3d& C, Vector3d& out,
                            int keep[3], int& m, int ia, int ib, int ic) {
     const Vector3d ab = B - A;
     const Vector3d ac = C - A;
@@ -173,7 +239,7 @@ double closest_on_triangle(const Vector3d& A, const Vector3d& B, const Vector3d&
 
 // Replaces the simplex by the smallest sub-simplex supporting its closest point to the origin and
 // writes that point to v. Returns false when the origin lies inside the tetrahedron.
-bool reduce_simplex(Simplex& s, Vector3d& v) {
+inline bool reduce_simplex(Simplex& s, Vector3d& v) {
     int keep[3] = {0, 0, 0};
     int m = 0;
     switch (s.n) {
@@ -227,10 +293,10 @@ bool reduce_simplex(Simplex& s, Vector3d& v) {
     return true;
 }
 
-}  // namespace
+}  // namespace distance_detail
 
 // ---------------------------------------------------------------- constructors
-Shape sphere(const Vector3d& centre, double radius) {
+[[nodiscard]] inline Shape sphere(const Eigen::Vector3d& centre, double radius) {
     Shape s;
     s.kind = CoreKind::kPoint;
     s.a = centre;
@@ -238,7 +304,8 @@ Shape sphere(const Vector3d& centre, double radius) {
     return s;
 }
 
-Shape capsule(const Vector3d& p0, const Vector3d& p1, double radius) {
+[[nodiscard]] inline Shape capsule(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                   double radius) {
     Shape s;
     s.kind = CoreKind::kSegment;
     s.a = p0;
@@ -247,7 +314,8 @@ Shape capsule(const Vector3d& p0, const Vector3d& p1, double radius) {
     return s;
 }
 
-Shape box(const Vector3d& centre, const Matrix3d& axes, const Vector3d& half, double radius) {
+[[nodiscard]] inline Shape box(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes,
+                               const Eigen::Vector3d& half, double radius = 0.0) {
     Shape s;
     s.kind = CoreKind::kBox;
     s.a = centre;
@@ -257,17 +325,18 @@ Shape box(const Vector3d& centre, const Matrix3d& axes, const Vector3d& half, do
     return s;
 }
 
-Shape rectangle(const Vector3d& centre, const Matrix3d& axes, double half_x, double half_y,
-                double radius) {
-    return box(centre, axes, Vector3d(half_x, half_y, 0.0), radius);
+// A rectangle in the plane spanned by axes.col(0), axes.col(1) (its normal is axes.col(2)).
+[[nodiscard]] inline Shape rectangle(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes,
+                                     double half_x, double half_y, double radius = 0.0) {
+    return box(centre, axes, Eigen::Vector3d(half_x, half_y, 0.0), radius);
 }
 
 // ---------------------------------------------------------------- core distances
-double segment_segment_sq(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0,
-                          const Vector3d& q1) {
-    const Vector3d d1 = p1 - p0;
-    const Vector3d d2 = q1 - q0;
-    const Vector3d r = p0 - q0;
+[[nodiscard]] inline double segment_segment_sq(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                               const Eigen::Vector3d& q0, const Eigen::Vector3d& q1) {
+    const Eigen::Vector3d d1 = p1 - p0;
+    const Eigen::Vector3d d2 = q1 - q0;
+    const Eigen::Vector3d r = p0 - q0;
     const double a = d1.squaredNorm();
     const double e = d2.squaredNorm();
     const double b = d1.dot(d2);
@@ -290,7 +359,10 @@ double segment_segment_sq(const Vector3d& p0, const Vector3d& p1, const Vector3d
     return std::min(std::min(m0, m1), std::min(m2, m3));
 }
 
-double segment_aabb_sq_local(const Vector3d& p, const Vector3d& d, const Vector3d& half) {
+// The segment p + t d, t in [0, 1], against the origin-centred axis-aligned box `half` (the box's
+// own frame).
+[[nodiscard]] inline double segment_aabb_sq_local(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
+                                                  const Eigen::Vector3d& half) {
     // f(t) = Σ_i φ_i(p_i + t d_i), φ_i(x) = max(0, |x| − h_i)²: convex, C¹, quadratic between the
     // parameters where the segment crosses a plane x_i = ±h_i. On each piece an axis is either
     // below (−h), inside, or above (+h); the piece's quadratic A t² + 2 B t + C is minimised in
@@ -344,7 +416,7 @@ double segment_aabb_sq_local(const Vector3d& p, const Vector3d& d, const Vector3
         } else {
             ts = B > 0.0 ? lo : hi;  // B == 0 too: the piece is flat (inside: 0)
         }
-        const double v = point_aabb_sq_local(p + ts * d, half);
+        const double v = distance_detail::point_aabb_sq_local(p + ts * d, half);
         if (v < best) {
             best = v;
             if (best == 0.0) return 0.0;
@@ -355,12 +427,14 @@ double segment_aabb_sq_local(const Vector3d& p, const Vector3d& d, const Vector3
     return best;
 }
 
-double segment_box_sq(const Vector3d& p0, const Vector3d& p1, const Vector3d& centre,
-                      const Matrix3d& axes, const Vector3d& half) {
-    const Vector3d r = p0 - centre;
-    const Vector3d e = p1 - p0;
-    Vector3d pl;
-    Vector3d dl;
+// Box given by centre, axes (orthonormal columns), half-extents.
+[[nodiscard]] inline double segment_box_sq(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                           const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes,
+                                           const Eigen::Vector3d& half) {
+    const Eigen::Vector3d r = p0 - centre;
+    const Eigen::Vector3d e = p1 - p0;
+    Eigen::Vector3d pl;
+    Eigen::Vector3d dl;
     for (int i = 0; i < 3; ++i) {  // axesᵀ · r, axesᵀ · e
         pl[i] = axes(0, i) * r[0] + axes(1, i) * r[1] + axes(2, i) * r[2];
         dl[i] = axes(0, i) * e[0] + axes(1, i) * e[1] + axes(2, i) * e[2];
@@ -368,7 +442,9 @@ double segment_box_sq(const Vector3d& p0, const Vector3d& p1, const Vector3d& ce
     return segment_aabb_sq_local(pl, dl, half);
 }
 
-double gjk_core_distance(const Shape& s, const Shape& t) {
+// GJK distance between any two cores (swept radii ignored). Used for box–box; exposed so tests can
+// cross-check every closed form against it. Returns the (non-squared) core distance, 0 on overlap.
+[[nodiscard]] inline double gjk_core_distance(const Shape& s, const Shape& t) {
     // Exact for polytope cores (points, segments, boxes): GJK's support points are vertices, the
     // simplex reaches the closest features in finitely many steps and the duality gap then closes
     // to rounding. Tolerances are absolute in metres.
@@ -376,22 +452,23 @@ double gjk_core_distance(const Shape& s, const Shape& t) {
     constexpr double kZeroSq = 1e-24;    // |v| ≤ 1e-12 m counts as touching
     constexpr int kMaxIterations = 64;
 
-    Simplex simplex;
-    Vector3d v = core_centre(s) - core_centre(t);  // a genuine point of A − B
+    distance_detail::Simplex simplex;
+    // A genuine point of A − B.
+    Eigen::Vector3d v = distance_detail::core_centre(s) - distance_detail::core_centre(t);
     if (v.squaredNorm() <= kZeroSq) return 0.0;
     simplex.p[0] = v;
     simplex.n = 1;
     for (int iter = 0; iter < kMaxIterations; ++iter) {
         const double vv = v.squaredNorm();
-        const Vector3d w = support(s, -v) - support(t, v);
+        const Eigen::Vector3d w = distance_detail::support(s, -v) - distance_detail::support(t, v);
         // w minimises x·v over A − B, so the distance is at least v·w/|v|.
         if (vv - v.dot(w) <= kGapTol * std::sqrt(vv)) return std::sqrt(vv);
         for (int k = 0; k < simplex.n; ++k) {
             if (simplex.p[k] == w) return std::sqrt(vv);
         }
         simplex.p[simplex.n++] = w;
-        Vector3d nv;
-        if (!reduce_simplex(simplex, nv)) return 0.0;
+        Eigen::Vector3d nv;
+        if (!distance_detail::reduce_simplex(simplex, nv)) return 0.0;
         const double nvv = nv.squaredNorm();
         if (nvv <= kZeroSq) return 0.0;
         if (nvv >= vv) return std::sqrt(vv);  // no progress: rounding floor reached
@@ -400,7 +477,8 @@ double gjk_core_distance(const Shape& s, const Shape& t) {
     return v.norm();
 }
 
-double core_min_along(const Shape& s, const Vector3d& normal) {
+// Minimum of normal·x over the core (the support function in direction −normal).
+[[nodiscard]] inline double core_min_along(const Shape& s, const Eigen::Vector3d& normal) {
     switch (s.kind) {
         case CoreKind::kPoint:
             return normal.dot(s.a);
@@ -415,8 +493,10 @@ double core_min_along(const Shape& s, const Vector3d& normal) {
     return normal.dot(s.a);
 }
 
-// ---------------------------------------------------------------- swept distances
-double distance(const Shape& s, const Shape& t, double inflate) {
+// ---------------------------------------------------------------- swept distances (>= 0)
+// `inflate` grows the pair's combined radius: the result is max(0, exact distance − inflate),
+// i.e. the clearance left beyond a required gap of `inflate`.
+[[nodiscard]] inline double distance(const Shape& s, const Shape& t, double inflate = 0.0) {
     const Shape* x = &s;
     const Shape* y = &t;
     if (x->kind > y->kind) std::swap(x, y);
@@ -425,18 +505,20 @@ double distance(const Shape& s, const Shape& t, double inflate) {
         case CoreKind::kPoint:
             switch (y->kind) {
                 case CoreKind::kPoint:
-                    return swept((x->a - y->a).squaredNorm(), radii);
+                    return distance_detail::swept((x->a - y->a).squaredNorm(), radii);
                 case CoreKind::kSegment:
-                    return swept(point_segment_sq(x->a, y->a, y->b), radii);
+                    return distance_detail::swept(point_segment_sq(x->a, y->a, y->b), radii);
                 case CoreKind::kBox:
-                    return swept(point_box_sq(x->a, y->a, y->axes, y->half), radii);
+                    return distance_detail::swept(point_box_sq(x->a, y->a, y->axes, y->half),
+                                                  radii);
             }
             break;
         case CoreKind::kSegment:
             if (y->kind == CoreKind::kSegment) {
-                return swept(segment_segment_sq(x->a, x->b, y->a, y->b), radii);
+                return distance_detail::swept(segment_segment_sq(x->a, x->b, y->a, y->b), radii);
             }
-            return swept(segment_box_sq(x->a, x->b, y->a, y->axes, y->half), radii);
+            return distance_detail::swept(segment_box_sq(x->a, x->b, y->a, y->axes, y->half),
+                                          radii);
         case CoreKind::kBox: {
             const double d = gjk_core_distance(*x, *y) - radii;
             return d > 0.0 ? d : 0.0;
@@ -445,7 +527,7 @@ double distance(const Shape& s, const Shape& t, double inflate) {
     return 0.0;
 }
 
-double distance(const Shape& s, const HalfSpace& h, double inflate) {
+[[nodiscard]] inline double distance(const Shape& s, const HalfSpace& h, double inflate = 0.0) {
     const double d = core_min_along(s, h.normal) - h.offset - s.radius - inflate;
     return d > 0.0 ? d : 0.0;
 }
