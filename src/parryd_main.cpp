@@ -4,6 +4,7 @@
 //       start-up only: config, cell hash, table validation (A/B fallback), then exit
 //   parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]
 //          [--record DIR] [--socket PATH] [--dev] [--alloc-probe] [--sim-clock /NAME]
+//          [--intercept-mode commit-once|continuous]
 //       the daemon: init (config, cell hash, table, EGM link, CAN bus, preallocated modules,
 //       mlockall, SCHED_FIFO + CPU affinity from [realtime]), then the threads —
 //         control    (RT, paced by EGM)   ControlModule::Run()
@@ -21,6 +22,8 @@
 //       parryd's clock is a lock-step simulator's clock page (parry/sim_clock.hpp, parry-sim run
 //       --lockstep --clock-shm /NAME), waited for up to 10 s at init, so that a lock-step run is
 //       deterministic end to end.
+//       --intercept-mode overrides [perception] mode (to measure both modes on the same cell);
+//       continuous mode needs the camera path (not --observations).
 // Exit status: 0 clean, 1 init failed, 2 usage, 3 an allocation happened on a loop thread.
 #include <pthread.h>
 #include <signal.h>
@@ -39,9 +42,12 @@
 #include "daemon/perception_module.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/systemd_notify.hpp"
+#include "execute/collision_certifier.hpp"
 #include "parry/cell_config_toml.hpp"
 #include "parry/cell_hash.hpp"
+#include "parry/collision_model.hpp"
 #include "parry/hand_eye_file.hpp"
+#include "parry/irb1600_collision.hpp"
 #include "parry/ctl_protocol.hpp"
 #include "parry/monotonic_clock.hpp"
 #include "parry/sim_clock.hpp"
@@ -61,6 +67,8 @@ parry::TableView g_table;
 parry::EgmLink g_link;
 parry::daemon::SharedStatus g_shared;
 parry::daemon::CommitRing g_commits;
+parry::daemon::AimRing g_aims;
+parry::CollisionModel g_collision;
 parry::daemon::ThrowResultRing g_throw_results;
 parry::daemon::SystemdNotifier g_systemd;
 
@@ -68,7 +76,8 @@ int usage(const char* problem) {
     std::fprintf(stderr,
                  "parryd: %s\nusage: parryd --cell CELL.toml (--table FILE | --slots DIR) --check\n"
                  "       parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]\n"
-                 "              [--record DIR] [--socket PATH] [--dev] [--sim-clock /NAME]\n",
+                 "              [--record DIR] [--socket PATH] [--dev] [--sim-clock /NAME]\n"
+                 "              [--intercept-mode commit-once|continuous]\n",
                  problem);
     return 2;
 }
@@ -99,6 +108,7 @@ int main(int argc, char** argv) {
     const char* record_dir = nullptr;
     const char* socket_path = parry::ctl::kDefaultCtlSocket;
     const char* sim_clock = nullptr;
+    const char* intercept_mode = nullptr;
     bool check = false;
     bool dev = false;
     for (int i = 1; i < argc; ++i) {
@@ -117,6 +127,8 @@ int main(int argc, char** argv) {
             record_dir = argv[++i];
         } else if (std::strcmp(argv[i], "--socket") == 0 && has_value) {
             socket_path = argv[++i];
+        } else if (std::strcmp(argv[i], "--intercept-mode") == 0 && has_value) {
+            intercept_mode = argv[++i];
         } else if (std::strcmp(argv[i], "--check") == 0) {
             check = true;
         } else if (std::strcmp(argv[i], "--dev") == 0) {
@@ -134,6 +146,30 @@ int main(int argc, char** argv) {
     if (parry::load_cell_config(cell_path, g_cell, error) != parry::ConfigStatus::kOk) {
         std::fprintf(stderr, "parryd: config: %s\n", error.c_str());
         return 1;
+    }
+    if (intercept_mode != nullptr) {
+        if (std::strcmp(intercept_mode, "continuous") == 0) {
+            g_cell.perception.mode = parry::InterceptMode::kContinuous;
+        } else if (std::strcmp(intercept_mode, "commit-once") == 0) {
+            g_cell.perception.mode = parry::InterceptMode::kCommitOnce;
+        } else {
+            return usage("--intercept-mode takes commit-once or continuous");
+        }
+    }
+    const bool continuous = g_cell.perception.mode == parry::InterceptMode::kContinuous;
+    if (continuous && observations != nullptr) {
+        return usage("continuous interception needs the camera path: drop --observations or use commit-once");
+    }
+    // The cell's collision model, which certifies every motion continuous mode generates.
+    {
+        parry::LinkPrimitive primitives[parry::kIrb1600PrimitiveCount];
+        const int count = parry::irb1600_6_12_primitives(primitives);
+        const parry::CollisionModelInput input = parry::collision_input_from_cell(
+            g_cell, parry::irb1600_6_12_geometry(), std::span<const parry::LinkPrimitive>(primitives, static_cast<std::size_t>(count)));
+        if (g_collision.build(input, error) != parry::CollisionModelStatus::kOk) {
+            std::fprintf(stderr, "parryd: %s: collision model: %s\n", cell_path, error.c_str());
+            return 1;
+        }
     }
     parry::HandEyeCalibration hand_eye;
     if (!parry::load_camera_hand_eye(g_cell.camera, hand_eye, error)) {
@@ -252,10 +288,14 @@ int main(int argc, char** argv) {
     control_config.cycle_budget = g_cell.realtime.cycle_budget;
     control_config.perception_timeout = g_cell.realtime.perception_timeout;
     control_config.can_enable_timeout = g_cell.can.enable_timeout;
-    static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_throw_results, g_shared);
+    control_config.continuous = continuous;
+    // Clearance beyond the cell's margins, as the table's planner requires of its trajectories.
+    static const parry::execute::CollisionCertifier certifier(g_collision, 1e-3, g_cell.robot.limits.velocity);
+    static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_aims, certifier,
+                                                g_throw_results, g_shared);
     static parry::TableQuery query(g_table);
     static parry::daemon::PerceptionInput perception(query, g_commits, g_shared, control_config.egm_lag);
-    static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_shared);
+    static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_aims, certifier, g_shared);
     // Predictions are logged before the transitions they cause: the perception ring in use first.
     static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(),
                                               observations != nullptr ? perception.log() : camera_perception.log(),

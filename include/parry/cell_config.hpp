@@ -243,7 +243,16 @@ enum class RobustLoss : std::uint8_t {
 // Observations the fit keeps (the newest ones; 1.28 s at 100 fps, longer than any flight).
 inline constexpr int kPerceptionWindowCapacity = 128;
 
+// How parryd acts on a ball: commit once to a table trajectory from rest at home, or move at the
+// first prediction and re-aim at every fit (src/predict/aim_search.hpp).
+enum class InterceptMode : std::uint8_t { kCommitOnce = 0, kContinuous = 1 };
+inline constexpr const char* kInterceptModeNames[] = {"commit-once", "continuous"};
+
 struct PerceptionConfig {
+    InterceptMode mode = InterceptMode::kCommitOnce;
+    // rad (largest joint): continuous mode re-aims only when the pose that stops the newest
+    // prediction is this far from the current aim (or the current aim no longer stops it).
+    double reaim_threshold = 0.02;
     // Gauss-Newton iterations per frame (fixed: the fit's time is the same every frame).
     int gauss_newton_iterations = 2;
     // RK4 steps between two consecutive observations (10 ms at 100 fps; one step is accurate to

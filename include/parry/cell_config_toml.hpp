@@ -216,6 +216,7 @@ inline constexpr Range kCommitProbability{0.0, 1.0, true, false, "probability"};
 inline constexpr Range kDeadlineMargin{0.0, 1.0, false, false, "s"};
 inline constexpr Range kDragCoefficient{0.0, 1.0, false, false, "1/m"};
 inline constexpr const char* kRobustLossNames[] = {"huber", "cauchy"};
+inline constexpr Range kReaimThreshold{0.0, 1.0, true, false, "rad"};
 
 enum class Need : std::uint8_t { kRequired, kOptional };
 
@@ -929,7 +930,7 @@ public:
             "gauss_newton_iterations", "integrator_steps", "prediction_step",  "prediction_horizon",
             "robust_loss",             "robust_scale",     "commit_probability", "deadline_margin",
             "min_observations",        "drag",             "drag_prior",         "drag_prior_sigma",
-            "commit_covers"};
+            "commit_covers",           "mode",             "reaim_threshold"};
         PerceptionConfig& p = perception;
         if (!check_keys(*t, "perception", kKeys, count_of(kKeys), "[perception]") ||
             !integer(*t, "perception", "gauss_newton_iterations", 1, kMaxGaussNewtonIterations,
@@ -948,8 +949,14 @@ public:
             !boolean(*t, "perception", "drag", p.drag, Need::kOptional) ||
             !boolean(*t, "perception", "commit_covers", p.commit_covers, Need::kOptional) ||
             !number(*t, "perception", "drag_prior", kDragCoefficient, p.drag_prior, Need::kOptional) ||
-            !number(*t, "perception", "drag_prior_sigma", kDragCoefficient, p.drag_prior_sigma, Need::kOptional)) {
+            !number(*t, "perception", "drag_prior_sigma", kDragCoefficient, p.drag_prior_sigma, Need::kOptional) ||
+            !number(*t, "perception", "reaim_threshold", kReaimThreshold, p.reaim_threshold, Need::kOptional)) {
             return false;
+        }
+        if (t->get("mode") != nullptr) {
+            int mode = 0;
+            if (!choice(*t, "perception", "mode", kInterceptModeNames, count_of(kInterceptModeNames), mode)) return false;
+            p.mode = static_cast<InterceptMode>(mode);
         }
         if (t->get("robust_loss") != nullptr) {
             int loss = 0;

@@ -13,7 +13,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 6;
+inline constexpr std::uint32_t kVersion = 7;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -115,6 +115,15 @@ struct Response {
     std::uint64_t commits_deadline = 0;
     std::uint64_t commits_last_view = 0;
     std::uint64_t commits_would_miss = 0;
+    // Continuous interception (perception.mode = "continuous"): motions sent, re-aims among them,
+    // fits whose new choice was held back as an outlier, aims refused certification, fits whose
+    // best aim failed eq. (1), and re-aims the control thread refused (stale or late).
+    std::uint64_t aims_first = 0;
+    std::uint64_t aims_reaim = 0;
+    std::uint64_t aims_outliers = 0;
+    std::uint64_t aims_refused_certification = 0;
+    std::uint64_t aims_too_late = 0;
+    std::uint64_t aims_refused_by_control = 0;
     // stats
     std::int32_t timing_count = 0;
     std::int32_t reserved2 = 0;

@@ -19,7 +19,8 @@ std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 
 }  // namespace
 
 ControlModule::ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,
-                             ThrowResultRing& throw_results, SharedStatus& shared)
+                             AimRing& aims, const execute::MotionCertifier& certifier, ThrowResultRing& throw_results,
+                             SharedStatus& shared)
     : config_(config),
       link_(link),
       table_(table),
@@ -28,6 +29,9 @@ ControlModule::ControlModule(const ControlConfig& config, EgmLink& link, const T
       shared_(shared),
       machine_(machine_config(config)),
       streamer_(config.lookahead, config.home),
+      aims_(aims),
+      certifier_(certifier),
+      online_(config.lookahead, config.home, config.limits),
       filter_(config.limits) {
     measured_ = config.home;
     (void)filter_.reset(config.home);
@@ -93,6 +97,58 @@ void ControlModule::take_alternative_if_needed(double now) {
     ++alternatives_;
 }
 
+void ControlModule::take_aims(double now) {
+    using control::State;
+    while (aims_.try_pop(incoming_)) {
+        const predict::AimUpdate& a = incoming_;
+        last_frame_time_ = std::max(last_frame_time_, a.received_at);
+        if (a.base == 0) {
+            // A first motion must still be able to start on time from home.
+            const bool waiting = machine_.state() == State::kIdle || machine_.state() == State::kTracking;
+            if (waiting && a.switch_time > now + config_.lookahead) {
+                first_aim_ = a;
+                first_aim_pending_ = true;
+            } else {
+                shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
+            }
+            continue;
+        }
+        const execute::ReaimResult r = machine_.state() == State::kExecuting
+                                           ? online_.reaim(a.motion, a.switch_time, a.serial, a.base, now)
+                                           : execute::ReaimResult::kNotExecuting;
+        if (r != execute::ReaimResult::kTaken) {
+            shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
+            push_note(now, "re-aim %u (from %u) refused: %s", a.serial, a.base, execute::reaim_result_name(r));
+        }
+    }
+}
+
+// eq. (1) for the first motion: T_t until the ball is at the plate, T_d the detection delay,
+// T_p everything since, T_e from now until the plate is in place (the motion starts at its switch
+// time on the command clock, which the controller reaches lookahead - egm_lag after sending).
+const control::ThrowCommit* ControlModule::first_aim_commit(double now) {
+    const predict::AimUpdate& a = first_aim_;
+    throw_commit_.status = AnswerStatus::kTrajectory;
+    throw_commit_.budget.T_t = a.ball_time - a.observed_at;
+    throw_commit_.budget.T_d = a.received_at - a.observed_at;
+    throw_commit_.budget.T_p = now - a.received_at;
+    throw_commit_.budget.T_e = a.switch_time - config_.lookahead + a.motion.approach.duration + config_.egm_lag - now;
+    commit_ = InterceptCommit{};
+    commit_.status = AnswerStatus::kTrajectory;
+    commit_.received_at = a.received_at;
+    shared_.handover.record(to_ns(now - a.received_at));
+    return &throw_commit_;
+}
+
+void ControlModule::publish_aim_taken() {
+    using control::State;
+    const State state = machine_.state();
+    const std::uint32_t taken = state == State::kExecuting                             ? online_.newest_serial()
+                                : state == State::kIdle || state == State::kTracking ? 0u
+                                                                                     : kNoAimWanted;
+    shared_.aim_taken.store(taken, std::memory_order_release);
+}
+
 void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason) {
     can::ThrowResult r;
     r.throw_id = ++throw_id_;
@@ -128,10 +184,15 @@ void ControlModule::end_intercept(std::uint8_t outcome, control::Cause cause, do
 void ControlModule::on_transition(const control::TransitionRecord& t) {
     using control::State;
     if (t.to == State::kExecuting) {
-        const table::TrajectoryRecord* record = table_.trajectory(commit_.trajectory_id);
-        const execute::StreamError e =
-            record == nullptr ? execute::StreamError::kInvalidTrajectory
-                              : streamer_.start(*record, table_.control_points(*record), t.time);
+        const table::TrajectoryRecord* record =
+            config_.continuous ? nullptr : table_.trajectory(commit_.trajectory_id);
+        execute::StreamError e = execute::StreamError::kInvalidTrajectory;
+        if (config_.continuous) {
+            e = online_.start(first_aim_.motion, first_aim_.switch_time, first_aim_.serial);
+            first_aim_pending_ = false;
+        } else if (record != nullptr) {
+            e = streamer_.start(*record, table_.control_points(*record), t.time);
+        }
         ++committed_;
         intercept_ = committed_;
         intercept_start_ = t.time;
@@ -145,8 +206,14 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
         r.x = t.detail;
         r.y = throw_commit_.budget.T_t;
         r.z = throw_commit_.budget.T_e;
-        std::snprintf(r.text, sizeof r.text, "trajectory %u cells %d/%d T_d %.4f T_p %.4f", commit_.trajectory_id,
-                      commit_.outer_cell, commit_.inner_cell, throw_commit_.budget.T_d, throw_commit_.budget.T_p);
+        if (config_.continuous) {
+            std::snprintf(r.text, sizeof r.text, "trajectory aim-%u (online) starts_in=%.4f T_d %.4f T_p %.4f",
+                          first_aim_.serial, first_aim_.switch_time - config_.lookahead - t.time,
+                          throw_commit_.budget.T_d, throw_commit_.budget.T_p);
+        } else {
+            std::snprintf(r.text, sizeof r.text, "trajectory %u cells %d/%d T_d %.4f T_p %.4f", commit_.trajectory_id,
+                          commit_.outer_cell, commit_.inner_cell, throw_commit_.budget.T_d, throw_commit_.budget.T_p);
+        }
         push_log(r);
         if (e != execute::StreamError::kOk) {
             LogRecord f;
@@ -158,7 +225,12 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
             safety_fault_ = true;  // trips FAULT (safety-filter) on the next step: nothing moves
         }
     } else if (t.to == State::kReturning && t.cause != control::Cause::kRecoverHome) {
-        (void)streamer_.start_return(t.time);
+        if (!config_.continuous) {
+            (void)streamer_.start_return(t.time);
+        } else if (const execute::StreamError e = online_.start_return(t.time, certifier_); e != execute::StreamError::kOk) {
+            push_note(t.time, "no certified way home from the aim (%s): the arm stays", execute::stream_error_name(e));
+            safety_fault_ = true;  // FAULT on the next step; BOOT then tries the slow recovery
+        }
     } else if (t.to == State::kFault) {
         ++faults_;
         end_intercept(1, t.cause, t.time);
@@ -176,6 +248,7 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
         }
     } else if (t.to == State::kIdle && t.from == State::kBoot) {
         streamer_.reset_home();  // at home (checked): whatever the streamer held is over
+        online_.reset_home();
         recovery_refused_ = false;
     }
 }
@@ -203,8 +276,10 @@ void ControlModule::Run() {
         ++timeouts_;
     }
 
-    // The perception hand-off: one prediction at a time.
-    if (!pending_) {
+    // The perception hand-off: one prediction at a time (continuous mode: every aim sent).
+    if (config_.continuous) {
+        take_aims(now);
+    } else if (!pending_) {
         if (commits_.try_pop(commit_)) {
             pending_ = true;
             last_frame_time_ = commit_.received_at;
@@ -238,13 +313,17 @@ void ControlModule::Run() {
     // Perception's liveness: its newest frame, and whether it holds a track not yet committed.
     const double frame_time = shared_.perception_frame_time.load(std::memory_order_acquire);
     if (frame_time > last_frame_time_) last_frame_time_ = frame_time;
-    in.ball_tracked = pending_ || shared_.ball_tracked.load(std::memory_order_acquire);
+    const bool tracked = shared_.ball_tracked.load(std::memory_order_acquire);
+    in.ball_tracked = pending_ || first_aim_pending_ || tracked;
     in.last_frame_time = last_frame_time_;
     in.safety_fault = safety_fault_;
-    in.trajectory_done = streamer_.phase() == execute::StreamPhase::kHolding;
-    in.returned_home = machine_.state() == State::kReturning && streamer_.phase() == execute::StreamPhase::kAtHome;
+    const execute::StreamPhase phase = config_.continuous ? online_.phase() : streamer_.phase();
+    // Continuous: the intercept goes on, ready for re-aims, while the ball is tracked.
+    in.trajectory_done = phase == execute::StreamPhase::kHolding && !(config_.continuous && tracked);
+    in.returned_home = machine_.state() == State::kReturning && phase == execute::StreamPhase::kAtHome;
     if (machine_.state() == State::kBoot && have_feedback_ && !in.at_home && status_.ready() && received) {
-        const execute::StreamError e = streamer_.start_recovery(measured_, now);
+        const execute::StreamError e = config_.continuous ? online_.start_recovery(measured_, now, certifier_)
+                                                          : streamer_.start_recovery(measured_, now);
         in.recovery_started = e == execute::StreamError::kOk;
         // The filter's last setpoint may still be the motion before the fault: the cycle that
         // cleared it may have had no EgmRobot to hold the arm with (and reset the filter). The
@@ -259,7 +338,13 @@ void ControlModule::Run() {
     const std::uint32_t clear_request = shared_.clear_request.load(std::memory_order_acquire);
     const bool clearing = clear_request != clear_seen_;
     in.clear_fault = clearing;
-    if (pending_ && machine_.state() == State::kTracking) {
+    if (first_aim_pending_ && !(first_aim_.switch_time > now + config_.lookahead)) {
+        first_aim_pending_ = false;  // its start has passed: perception sends the next from home again
+        shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (first_aim_pending_ && machine_.state() == State::kTracking) {
+        in.commit = first_aim_commit(now);
+    } else if (pending_ && machine_.state() == State::kTracking) {
         throw_commit_.status = commit_.status;
         // eq. (1) from the observation: T_t until the ball is at the shield plane, T_d the
         // detection delay, T_p everything since (query + hand-over), T_e block time + EGM lag.
@@ -275,12 +360,13 @@ void ControlModule::Run() {
     }
     const State before = machine_.state();
     if (machine_.step(in)) {
-        if (in.commit != nullptr && before == State::kTracking) pending_ = false;
+        if (in.commit != nullptr && before == State::kTracking) pending_ = first_aim_pending_ = false;
         on_transition(machine_.last_transition());
     } else if (in.commit != nullptr) {
-        pending_ = false;  // not taken (cannot happen: TRACKING with a commit always moves)
+        pending_ = first_aim_pending_ = false;  // not taken (cannot happen: TRACKING with a commit always moves)
     }
-    if (pending_ && machine_.state() != State::kIdle && machine_.state() != State::kTracking) pending_ = false;
+    if (machine_.state() != State::kIdle && machine_.state() != State::kTracking) pending_ = first_aim_pending_ = false;
+    if (config_.continuous) publish_aim_taken();
     if (clearing) {
         clear_seen_ = clear_request;
         ctl::Result result = ctl::Result::kOk;
@@ -298,7 +384,7 @@ void ControlModule::Run() {
         execute::Setpoint out;
         bool clamped = false;
         if (machine_.motion_permitted()) {
-            wanted = streamer_.at(now);
+            wanted = config_.continuous ? online_.at(now) : streamer_.at(now);
             // The robot applies one setpoint per controller cycle: a reply that arrives early
             // (jitter after a late one) still takes effect a whole cycle after the previous one.
             const double cycle = 0.001 * config_.cycle_ms;
@@ -376,7 +462,7 @@ void ControlModule::publish() {
     const auto r = std::memory_order_relaxed;
     shared_.state.store(static_cast<std::uint8_t>(machine_.state()), r);
     shared_.fault_cause.store(static_cast<std::uint8_t>(machine_.fault_cause()), r);
-    shared_.stream_phase.store(static_cast<std::uint8_t>(streamer_.phase()), r);
+    shared_.stream_phase.store(static_cast<std::uint8_t>(config_.continuous ? online_.phase() : streamer_.phase()), r);
     shared_.cycles.store(cycles_, r);
     shared_.timeouts.store(timeouts_, r);
     shared_.transitions.store(machine_.transition_count(), r);

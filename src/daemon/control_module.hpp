@@ -13,6 +13,11 @@
 //      measured position (home before any feedback); every
 //      setpoint goes through the SafetyFilter (a clamp raises a fault on the next step);
 //   5. replies exactly once to the message it received (degrees, deg/s at the EGM boundary).
+// In continuous mode (ControlConfig::continuous) the motions come from the perception thread's
+// AimRing instead of the table: the first one is the commit (eq. (1) from its own timing), the
+// re-aims switch in at their switch times (OnlineStreamer), the intercept ends once the motion is
+// done and the ball is no longer tracked, and the way home and the recovery after a fault are
+// certified motions of the same generator.
 // No allocation, no file I/O: log records and setpoint samples go to SPSC rings.
 #include <cstdarg>
 #include <cstdint>
@@ -20,6 +25,8 @@
 #include "control/state_machine.hpp"
 #include "daemon/shared.hpp"
 #include "egm/egm_link.hpp"
+#include "execute/motion_certifier.hpp"
+#include "execute/online_streamer.hpp"
 #include "execute/safety_filter.hpp"
 #include "execute/setpoint_streamer.hpp"
 #include "parry/cell_config.hpp"
@@ -39,12 +46,14 @@ struct ControlConfig {
     double cycle_budget = 0.002;  // s, [realtime] cycle_budget: more work than this is an overrun
     double perception_timeout = 0.1;  // s, [realtime] perception_timeout
     double can_enable_timeout = 0.1;  // s, [can] enable_timeout
+    bool continuous = false;      // [perception] mode = "continuous"
 };
 
 class ControlModule {
 public:
     ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,
-                  ThrowResultRing& throw_results, SharedStatus& shared);
+                  AimRing& aims, const execute::MotionCertifier& certifier, ThrowResultRing& throw_results,
+                  SharedStatus& shared);
 
     // One control cycle.
     void Run();
@@ -58,6 +67,11 @@ private:
     void end_intercept(std::uint8_t outcome, control::Cause cause, double now);
     void report_throw(can::Outcome outcome, std::uint8_t reason);
     void take_alternative_if_needed(double now);
+    // Continuous mode: this cycle's aims (the first motion waits for the state machine, re-aims
+    // go to the streamer), and the commit the first one makes.
+    void take_aims(double now);
+    [[nodiscard]] const control::ThrowCommit* first_aim_commit(double now);
+    void publish_aim_taken();
     void push_log(const LogRecord& record);
     void push_text(LogKind kind, LogLevel level, control::Cause cause, double now, const char* format, va_list args);
     void push_fault(control::Cause cause, double now, const char* format, ...) __attribute__((format(printf, 4, 5)));
@@ -72,6 +86,12 @@ private:
     SharedStatus& shared_;
     control::StateMachine machine_;
     execute::SetpointStreamer streamer_;
+    AimRing& aims_;
+    const execute::MotionCertifier& certifier_;
+    execute::OnlineStreamer online_;
+    predict::AimUpdate incoming_;     // scratch for a popped aim
+    predict::AimUpdate first_aim_;    // the first motion, until the state machine takes it
+    bool first_aim_pending_ = false;
     execute::SafetyFilter filter_;
     LogRing log_;
     SampleRing samples_;

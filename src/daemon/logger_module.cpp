@@ -267,6 +267,12 @@ void LoggerModule::serve_ctl() {
         response.commits_deadline = shared_.commits_deadline.load(r);
         response.commits_last_view = shared_.commits_last_view.load(r);
         response.commits_would_miss = shared_.commits_would_miss.load(r);
+        response.aims_first = shared_.aims_first.load(r);
+        response.aims_reaim = shared_.aims_reaim.load(r);
+        response.aims_outliers = shared_.aims_outliers.load(r);
+        response.aims_refused_certification = shared_.aims_refused_certification.load(r);
+        response.aims_too_late = shared_.aims_too_late.load(r);
+        response.aims_refused_by_control = shared_.aims_refused_by_control.load(r);
         shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
         shared_.egm_interval.summarize("egm-interval", response.timings[1]);
         shared_.cycle_work.summarize("cycle-work", response.timings[2]);
@@ -274,7 +280,8 @@ void LoggerModule::serve_ctl() {
         shared_.handover.summarize("perception-handover", response.timings[4]);
         shared_.frame_processing.summarize("frame-processing", response.timings[5]);
         shared_.fit.summarize("fit", response.timings[6]);
-        response.timing_count = 7;
+        shared_.aim_search.summarize("aim-search-and-certify", response.timings[7]);
+        response.timing_count = 8;
         (void)::sendto(ctl_fd_, &response, sizeof response, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&peer),
                        peer_length);
     }

@@ -19,6 +19,10 @@
 // frame whose timestamp went backwards never reach the fit; a forward jump, or a clock stepped
 // back for good, resets the track (a foreign clock is mapped anew). Counted in SharedStatus
 // (`parryctl status` camera-*), a log line per event (per run of frozen/stale frames).
+// In continuous mode (perception.mode) the commit rule does not act: at every fit whose path
+// crosses the domes a ReaimPlanner decides the first motion and the re-aims, each a certified
+// motion sent to the control thread through the AimRing (predict/reaim_planner.hpp); the ball
+// stays "tracked" until the track ends, which is when the control thread may end the intercept.
 // No allocation after open(), no file I/O in Run(); log lines go to an SPSC ring.
 #include <cstddef>
 #include <cstdint>
@@ -32,12 +36,15 @@
 #include "parry/table_loader.hpp"
 #include "parry/table_query.hpp"
 #include "predict/intercept_tracker.hpp"
+#include "predict/reaim_planner.hpp"
 
 namespace parry::daemon {
 
 class PerceptionModule {
 public:
-    PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits, SharedStatus& shared);
+    // `certifier` certifies continuous mode's motions (it must outlive the module).
+    PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits, AimRing& aims,
+                     const execute::MotionCertifier& certifier, SharedStatus& shared);
     PerceptionModule(const PerceptionModule&) = delete;
     PerceptionModule& operator=(const PerceptionModule&) = delete;
 
@@ -55,6 +62,8 @@ private:
     // FrameScreen's verdict on `frame`, counted and logged; true: detect it and feed the fit.
     [[nodiscard]] bool screen(const StereoFrameView& frame, double now);
     void hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at, double work_s);
+    // Continuous mode: the first motion or a re-aim for this fit, if the ReaimPlanner says so.
+    void aim(const predict::InterceptPlan& plan, double capture_time, double received_at);
     // Whether the fitted flight puts the whole ball inside both images at capture time t.
     [[nodiscard]] bool in_view_at(double t) const;
 
@@ -69,6 +78,10 @@ private:
     predict::FlashedTunnels tunnels_;
     predict::InterceptTracker tracker_;
     TableQuery query_;  // the fastest feasible alternative to a commit that eq. (1) may reject
+    AimRing& aims_;
+    predict::AimSearch aim_search_;
+    predict::ReaimPlanner reaimer_;
+    predict::AimUpdate update_;  // the one being built (too large for the stack of every frame)
     double clock_offset_ = 0.0;  // added to a frame's capture time (replay: recording -> now)
     bool clock_mapped_ = false;
     camera::FrameScreen screen_;

@@ -14,6 +14,7 @@
 #include "parry/monotonic_clock.hpp"
 #include "parry/spsc_ring.hpp"
 #include "parry/table_query.hpp"
+#include "predict/reaim_planner.hpp"
 
 namespace parry::daemon {
 
@@ -53,6 +54,10 @@ struct InterceptCommit {
     Alternative alternative;              // for when the tunnel's own trajectory cannot be used
 };
 using CommitRing = SpscRing<InterceptCommit, 8>;
+// Continuous interception: the perception thread's certified motions (predict/reaim_planner.hpp).
+using AimRing = SpscRing<predict::AimUpdate, 4>;
+// SharedStatus::aim_taken while no aim is wanted (the intercept holds or goes home).
+inline constexpr std::uint32_t kNoAimWanted = 0xFFFFFFFFu;
 
 enum class LogLevel : std::uint8_t { kInfo, kNotice, kWarning, kError };
 [[nodiscard]] const char* log_level_name(LogLevel level);
@@ -140,6 +145,14 @@ struct SharedStatus {
     std::atomic<std::uint64_t> commits_deadline{0};
     std::atomic<std::uint64_t> commits_last_view{0};
     std::atomic<std::uint64_t> commits_would_miss{0};
+    // Continuous interception. Perception: motions sent (first, re-aims), fits whose new choice
+    // was held back (outliers), aims refused certification, fits with no aim in time; the search
+    // and the certification it includes. Control: the newest motion it took this intercept (0:
+    // none, the arm at home), re-aims it refused (stale base or past their switch time).
+    std::atomic<std::uint64_t> aims_first{0}, aims_reaim{0}, aims_outliers{0}, aims_refused_certification{0};
+    std::atomic<std::uint64_t> aims_too_late{0}, aims_refused_by_control{0};
+    std::atomic<std::uint32_t> aim_taken{0};
+    TimingStat aim_search;
     // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a
     // ball is tracked but not yet committed.
     std::atomic<double> perception_frame_time{-1e9};

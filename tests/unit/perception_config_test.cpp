@@ -57,6 +57,8 @@ TEST(PerceptionConfig, AbsentSectionGivesTheDefaults) {
     EXPECT_EQ(r.cell.perception.commit_probability, defaults.commit_probability);
     EXPECT_TRUE(r.cell.perception.drag);
     EXPECT_TRUE(r.cell.perception.commit_covers);
+    EXPECT_EQ(r.cell.perception.mode, parry::InterceptMode::kCommitOnce);
+    EXPECT_EQ(r.cell.perception.reaim_threshold, defaults.reaim_threshold);
 }
 
 TEST(PerceptionConfig, EveryKeyIsRead) {
@@ -64,7 +66,7 @@ TEST(PerceptionConfig, EveryKeyIsRead) {
         "[perception]\ngauss_newton_iterations = 5\nintegrator_steps = 2\nprediction_step = 0.002\n"
         "prediction_horizon = 2.5\nrobust_loss = \"huber\"\nrobust_scale = 2.5\ncommit_probability = 0.8\n"
         "deadline_margin = 0.07\nmin_observations = 9\ndrag = false\ndrag_prior = 0.03\ndrag_prior_sigma = 0\n"
-        "commit_covers = false\n");
+        "commit_covers = false\nmode = \"continuous\"\nreaim_threshold = 0.05\n");
     ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
     const parry::PerceptionConfig& p = r.cell.perception;
     EXPECT_EQ(p.gauss_newton_iterations, 5);
@@ -80,6 +82,8 @@ TEST(PerceptionConfig, EveryKeyIsRead) {
     EXPECT_EQ(p.drag_prior, 0.03);
     EXPECT_EQ(p.drag_prior_sigma, 0.0);
     EXPECT_FALSE(p.commit_covers);
+    EXPECT_EQ(p.mode, parry::InterceptMode::kContinuous);
+    EXPECT_EQ(p.reaim_threshold, 0.05);
     // Online settings: the table built for the cell stays valid.
     const Loaded plain = load_with("");
     EXPECT_EQ(parry::cell_hash(plain.cell, nullptr, 0), parry::cell_hash(r.cell, nullptr, 0));
@@ -110,6 +114,9 @@ TEST(PerceptionConfig, BadValuesAreRejectedNamingTheKey) {
         {"drag_prior = -0.1", ConfigStatus::kOutOfRange, "perception.drag_prior"},
         {"drag_prior_sigma = nan", ConfigStatus::kOutOfRange, "perception.drag_prior_sigma"},
         {"prediction_step = 0.05\nprediction_horizon = 0.04", ConfigStatus::kInconsistent, "perception.prediction_step"},
+        {"mode = \"eager\"", ConfigStatus::kOutOfRange, "perception.mode"},
+        {"mode = 1", ConfigStatus::kWrongType, "perception.mode"},
+        {"reaim_threshold = 0", ConfigStatus::kOutOfRange, "perception.reaim_threshold"},
         {"gauss_newton_iteration = 3", ConfigStatus::kUnknownKey, "perception.gauss_newton_iteration"},
     };
     for (const Case& c : cases) {

@@ -32,6 +32,7 @@ struct Options {
     bool position_only = false, lockstep = false, any_launch = false, keep_faults = false;
     bool from = false;  // only the report, of the run already in `report`
     std::string oracle_age = "0.0829";
+    std::string intercept_mode;  // empty: the cell's [perception] mode
     std::string report, cell = "board/sim/cell.toml", table, build;
 };
 
@@ -129,8 +130,10 @@ int parse(int argc, char** argv, Options& o) {
             }
             o.throws = static_cast<int>(n);
         } else if (has_value && (a == "--protocol" || a == "--seed" || a == "--perception" || a == "--report" ||
-                                 a == "--cell" || a == "--table" || a == "--build" || a == "--oracle-age")) {
+                                 a == "--cell" || a == "--table" || a == "--build" || a == "--oracle-age" ||
+                                 a == "--intercept-mode")) {
             std::string& v = a == "--protocol"     ? o.protocol
+                             : a == "--intercept-mode" ? o.intercept_mode
                              : a == "--seed"       ? o.seed
                              : a == "--perception" ? o.perception
                              : a == "--report"     ? o.report
@@ -151,6 +154,15 @@ int parse(int argc, char** argv, Options& o) {
     }
     if (o.perception != "camera" && o.perception != "oracle") {
         std::fprintf(stderr, "parry-bench e2e: --perception '%s': want camera or oracle\n", o.perception.c_str());
+        return 2;
+    }
+    if (!o.intercept_mode.empty() && o.intercept_mode != "commit-once" && o.intercept_mode != "continuous") {
+        std::fprintf(stderr, "parry-bench e2e: --intercept-mode '%s': want commit-once or continuous\n",
+                     o.intercept_mode.c_str());
+        return 2;
+    }
+    if (o.intercept_mode == "continuous" && o.perception != "camera") {
+        std::fprintf(stderr, "parry-bench e2e: --intercept-mode continuous runs on the camera path: add --perception camera\n");
         return 2;
     }
     if (o.lockstep && o.perception == "camera") {
@@ -269,6 +281,7 @@ int run_e2e_bench(int argc, char** argv) {
     std::vector<std::string> parryd = {o.build + "/parryd", "--cell", o.cell,   "--table", o.table,
                                        "--record",          o.report + "/records", "--socket", socket, "--dev"};
     if (oracle) parryd.insert(parryd.end(), {"--observations", fifo});
+    if (!o.intercept_mode.empty()) parryd.insert(parryd.end(), {"--intercept-mode", o.intercept_mode});
     if (o.lockstep) parryd.insert(parryd.end(), {"--sim-clock", clock});
     const pid_t parryd_pid = spawn(parryd, o.report + "/parryd.out", o.report + "/parryd.log");
     int code = 0;
@@ -303,8 +316,9 @@ int run_e2e_bench(int argc, char** argv) {
     if (o.position_only) sim.push_back("--position-only");
     if (o.lockstep) sim.insert(sim.end(), {"--lockstep", "--clock-shm", clock});
     char title[400];
-    std::snprintf(title, sizeof title, "%d throws, %s protocol, seed %s, perception %s%s%s%s%s", o.throws,
+    std::snprintf(title, sizeof title, "%d throws, %s protocol, seed %s, perception %s%s%s%s%s%s", o.throws,
                   o.protocol.c_str(), o.seed.c_str(), o.perception.c_str(),
+                  o.intercept_mode.empty() ? "" : (", " + o.intercept_mode).c_str(),
                   oracle ? (" (T_d " + o.oracle_age + " s)").c_str() : "",
                   !oracle && !o.any_launch ? ", launches in the camera's view" : "",
                   o.lockstep ? ", lock-step on the sim clock" : ", real time",

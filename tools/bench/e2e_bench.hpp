@@ -16,12 +16,13 @@
 //                        parryctl clear-fault, as an operator would, and counts it)
 //   --any-launch         camera path: also throws the camera cannot see at launch (the sim
 //                        protocol's sides); by default such draws are drawn again (--in-view)
+//   --intercept-mode M   parryd's --intercept-mode (commit-once | continuous; default: the cell's)
 namespace parry::bench {
 
 inline constexpr const char* kE2eBenchUsage =
     "e2e [--throws N] [--protocol sim|hardware] [--seed S] [--perception camera|oracle] [--position-only]\n"
     "                  [--lockstep] [--any-launch] [--keep-faults] [--oracle-age S] [--report DIR] [--cell CELL.toml] [--table FILE]\n"
-    "                  [--build DIR]";
+    "                  [--build DIR] [--intercept-mode commit-once|continuous]";
 
 int run_e2e_bench(int argc, char** argv);
 

@@ -165,9 +165,20 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
                 t.skip = s.substr(open + 1, s.find(')', open) - open - 1);
                 const double slack = after(s, "slack=");
                 if (std::isfinite(slack)) t.slack = slack;
+            } else if (s.find("(re-aim, from ") != std::string::npos) {
+                ++t.reaims;
             } else if (s.find(" started: trajectory ") != std::string::npos && !t.executed) {
                 t.executed = true;
                 t.started_after = e.time - launch[i];
+                // Continuous mode: the first motion is its own commit, and it starts in starts_in.
+                const double starts_in = after(s, "starts_in=");
+                if (!t.committed) {
+                    t.committed = true;
+                    committed_at = e.time;
+                }
+                if (t.first_sight >= 0.0) {
+                    t.first_motion = t.started_after + (std::isfinite(starts_in) ? starts_in : 0.0) - t.first_sight;
+                }
                 t.T_d = after(s, "T_d ");
                 t.T_p = after(s, "T_p ");
                 t.T_t = after(s, "T_t=");
@@ -254,7 +265,8 @@ std::string e2e_summary(const E2eReport& report) {
     const std::vector<E2eThrow>& all = report.throws;
     const int n = static_cast<int>(all.size());
     std::map<E2eFate, int> fates;
-    std::vector<double> obs, td, tp, te, oh, rms[3];
+    std::vector<double> obs, td, tp, te, oh, rms[3], first_motion;
+    int reaims = 0;
     int moved = 0;
     for (const E2eThrow& t : all) {
         ++fates[t.fate];
@@ -264,6 +276,8 @@ std::string e2e_summary(const E2eReport& report) {
             tp.push_back(t.T_p);
             te.push_back(t.T_e);
             oh.push_back(t.overhead);
+            first_motion.push_back(t.first_motion);
+            reaims += t.reaims;
         }
         if (t.moving > 0.0) {
             ++moved;
@@ -302,6 +316,15 @@ std::string e2e_summary(const E2eReport& report) {
         std::snprintf(line, sizeof line, "    %-42s %8.3f / %8.3f  (%d)\n", name, 1000.0 * st.mean, 1000.0 * st.p95, st.n);
         s << line;
     }
+    {
+        const Stat fm = stat(first_motion);
+        std::snprintf(line, sizeof line, "    %-42s %8.3f / %8.3f  (%d)\n", "first sight to first motion", 1000.0 * fm.mean,
+                      1000.0 * fm.p95, fm.n);
+        s << line;
+        std::snprintf(line, sizeof line, "  re-aims: %d over %d executed throws (%.2f per throw)\n", reaims, fm.n,
+                      fm.n > 0 ? static_cast<double>(reaims) / fm.n : 0.0);
+        s << line;
+    }
     const Stat r1 = stat(rms[0]), r2 = stat(rms[1]), r3 = stat(rms[2]);
     std::snprintf(line, sizeof line, "  RMS joint torque J1-J3 while moving (%d throws): %.1f %.1f %.1f Nm\n", moved,
                   r1.mean, r2.mean, r3.mean);
@@ -328,7 +351,7 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
     }
     csv << "index,distance_m,flight_time_s,outcome,fate,first_sight_s,tracked,committed,executed,skip,T_obs_s,T_d_s,T_p_s,"
            "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm,ideal_blockable,ideal_slack_s,"
-           "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s\n";
+           "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s,first_motion_s,reaims\n";
     csv.precision(9);
     for (const E2eThrow& t : report.throws) {
         csv << t.index << ',' << t.distance << ',' << t.flight_time << ',' << t.outcome << ',' << e2e_fate_name(t.fate) << ','
@@ -336,7 +359,8 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
             << t.T_obs << ',' << t.T_d << ',' << t.T_p << ',' << t.T_e << ',' << t.T_t << ',' << t.overhead << ','
             << t.slack << ',' << t.decided_after << ',' << t.moving << ',' << t.rms[0] << ',' << t.rms[1] << ','
             << t.rms[2] << ',' << t.ideal.blockable << ',' << t.ideal.slack << ',' << t.ideal.floor << ','
-            << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << '\n';
+            << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << ','
+            << t.first_motion << ',' << t.reaims << '\n';
         txt << e2e_throw_line(t) << '\n';
     }
     txt << e2e_summary(report);

@@ -48,6 +48,8 @@ struct E2eThrow {
     double moved_max = 0.0;     // rad, the arm's largest excursion from home
     double started_after = -1.0;  // s after launch parryd started the intercept
     double T_obs = -1.0, T_d = -1.0, T_p = -1.0, T_t = -1.0, T_e = -1.0, slack = 0.0, overhead = -1.0;  // s
+    double first_motion = -1.0;  // s, first sight to the intercept's first moving setpoint
+    int reaims = 0;              // continuous mode: re-aims sent for this ball
     std::string skip;           // parryd's skip cause, if any
     E2eFate fate = E2eFate::kHitOther;
 };

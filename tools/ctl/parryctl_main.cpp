@@ -48,6 +48,12 @@ void print_status(const parry::ctl::Response& r) {
     line("commits-deadline", r.commits_deadline);
     line("commits-last-view", r.commits_last_view);
     line("commits-would-miss", r.commits_would_miss);
+    line("aims-first", r.aims_first);
+    line("aims-reaim", r.aims_reaim);
+    line("aims-outliers-ignored", r.aims_outliers);
+    line("aims-refused-certification", r.aims_refused_certification);
+    line("aims-too-late", r.aims_too_late);
+    line("aims-refused-by-control", r.aims_refused_by_control);
     line("faults", r.faults);
     line("safety-clamps", r.safety_clamps);
     line("log-dropped", r.log_dropped);

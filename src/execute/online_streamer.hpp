@@ -1,0 +1,78 @@
+#pragma once
+// Continuous interception's setpoints: follows the online trajectory generator's motions
+// (include/parry/online_trajectory.hpp) the aim search sends, and switches to a re-aimed one at
+// its switch time without a jump: a re-aim starts from the state the motion it replaces has at
+// that time, so position, velocity and acceleration carry on.
+//
+// Times: a motion's start and switch times are on the command clock, now + lookahead, the
+// time whose position the setpoint of `now` commands (the lookahead compensates the
+// controller's lag, egm.md §2.2). Each motion carries a serial; a re-aim names the serial it
+// starts from (its base) and is taken only while that is the newest motion taken and its switch
+// time still lies ahead, so the control thread never waits for one and never jumps.
+//
+// The way home (after the hold) and the way back after a fault are motions of the same
+// generator, at rest at both ends, certified collision-free (motion_certifier.hpp) before they
+// start; the recovery runs at kRecoverySpeed of the planned speeds, like the table path's.
+// Pure logic: no allocation, no I/O; times in s, joints in rad.
+#include <cstdint>
+
+#include "execute/aim_motion.hpp"
+#include "execute/motion_certifier.hpp"
+#include "execute/setpoint_streamer.hpp"
+#include "parry/online_trajectory.hpp"
+
+namespace parry::execute {
+
+enum class ReaimResult : std::uint8_t {
+    kTaken = 0,
+    kNotExecuting,  // no intercept running (or on its way home)
+    kStale,         // its base is not the newest motion taken
+    kLate,          // its switch time has passed on the command clock
+};
+[[nodiscard]] const char* reaim_result_name(ReaimResult result);
+
+class OnlineStreamer {
+public:
+    // lookahead: s, >= 0. home: where the arm rests between intercepts.
+    OnlineStreamer(double lookahead, const JointVector& home, const JointLimits& limits);
+
+    // The first motion of an intercept, from home at rest, starting at `start_time` (command
+    // clock); only from kAtHome.
+    [[nodiscard]] StreamError start(const AimMotion& motion, double start_time, std::uint32_t serial);
+    // A re-aim: `motion` from the state of motion `base` at `switch_time` (command clock).
+    [[nodiscard]] ReaimResult reaim(const AimMotion& motion, double switch_time, std::uint32_t serial,
+                                    std::uint32_t base, double now);
+    // From kHolding: home at rest, certified first (kNoPath when it is not).
+    [[nodiscard]] StreamError start_return(double now, const MotionCertifier& certifier);
+    // After a fault, from the arm at rest at `measured`: home slowly, certified first.
+    [[nodiscard]] StreamError start_recovery(const JointVector& measured, double now, const MotionCertifier& certifier);
+
+    // The setpoint for this cycle; switches to a due re-aim and advances the phase (kExecuting
+    // -> kHolding at the motion's end, kReturning/kRecovering -> kAtHome).
+    [[nodiscard]] Setpoint at(double now);
+    void reset_home();
+
+    [[nodiscard]] StreamPhase phase() const { return phase_; }
+    [[nodiscard]] std::uint32_t newest_serial() const { return has_pending_ ? pending_serial_ : serial_; }
+    [[nodiscard]] const JointVector& goal() const { return goal_; }
+
+private:
+    [[nodiscard]] StreamError start_home_motion(const JointVector& from, const JointLimits& limits, double now,
+                                                const MotionCertifier& certifier, StreamPhase phase);
+    double lookahead_ = 0.0;
+    JointVector home_ = JointVector::Zero();
+    JointLimits limits_;
+    StreamPhase phase_ = StreamPhase::kAtHome;
+    AimMotion motion_;
+    double start_ = 0.0;
+    std::uint32_t serial_ = 0;
+    AimMotion pending_;
+    AimMotion home_motion_;  // the way home being planned and certified
+    double pending_start_ = 0.0;
+    std::uint32_t pending_serial_ = 0;
+    bool has_pending_ = false;
+    JointVector goal_ = JointVector::Zero();
+    Setpoint last_{};
+};
+
+}  // namespace parry::execute

@@ -1,0 +1,171 @@
+// Continuous interception's aim (src/predict/aim_search, reaim_planner) on the simulated cell:
+// the aim's plate stops the predicted ball (checked by forward kinematics against the path),
+// its motion starts where the arm is and arrives when it says; certification refusals and
+// late balls are reported; the re-aim planner sends the first motion, keeps an aim that still
+// stops the ball, holds back a fit that moves the prediction beyond its uncertainty and re-aims
+// when the next agrees, builds only on motions it sent.
+#include <gtest/gtest.h>
+
+#include "../repo_file.hpp"
+#include "cell/cell_setup.hpp"
+#include "execute/collision_certifier.hpp"
+#include "parry/irb1600_collision.hpp"
+#include "predict/reaim_planner.hpp"
+
+namespace {
+
+using parry::JointVector;
+using parry::predict::AimDecision;
+using parry::predict::AimStatus;
+
+class AimTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        std::string error;
+        ASSERT_TRUE(parry::load_cell_setup(parry::testing::repo_file("board/sim/cell.toml"), cell, error)) << error;
+        parry::LinkPrimitive primitives[parry::kIrb1600PrimitiveCount];
+        const int n = parry::irb1600_6_12_primitives(primitives);
+        parry::ErrorText e;
+        ASSERT_EQ(model.build(parry::collision_input_from_cell(cell.config, parry::irb1600_6_12_geometry(),
+                                                               std::span<const parry::LinkPrimitive>(primitives, n)),
+                              e),
+                  parry::CollisionModelStatus::kOk)
+            << e.c_str();
+        certifier = std::make_unique<parry::execute::CollisionCertifier>(model, 1e-3, cell.limits().velocity);
+        settings.shield_offset = cell.config.shield.offset;
+        settings.plate_reach = 0.5 * cell.config.shield.side - cell.config.ball_radius;
+        search = std::make_unique<parry::predict::AimSearch>(parry::irb1600_6_12_geometry(), cell.limits(), settings,
+                                                             certifier.get());
+    }
+    // A drag flight (base frame) from `from` (world) toward the protected object at `speed`.
+    parry::fit::TrajectoryEstimate flight(const Eigen::Vector3d& from_world, const Eigen::Vector3d& to_world,
+                                          double speed) const {
+        parry::fit::TrajectoryEstimate e;
+        const Eigen::Isometry3d T_base_world = cell.T_world_base.inverse();
+        e.start.p = T_base_world * from_world;
+        e.start.v = T_base_world.linear() * (to_world - from_world).normalized() * speed;
+        e.start.v += T_base_world.linear() * Eigen::Vector3d(0.0, 0.0, 0.5 * 9.81 * (to_world - from_world).norm() / speed);
+        e.k = 0.0221;
+        e.gravity = T_base_world.linear() * Eigen::Vector3d(0.0, 0.0, -9.81);
+        e.t_ref = 0.0;
+        return e;
+    }
+    // D_o and D_i entry times of a flight, marched at 1 ms.
+    // and where it enters D_i (world).
+    void domes(const parry::fit::TrajectoryEstimate& e, double& from, double& until, Eigen::Vector3d* at_inner = nullptr) const {
+        parry::fit::BallState x = e.start;
+        from = until = -1.0;
+        for (int i = 0; i < 3000 && until < 0.0; ++i) {
+            const Eigen::Vector3d w = cell.T_world_base * x.p;
+            if (from < 0.0 && cell.outer.contains(w)) from = 0.001 * i;
+            if (cell.inner.contains(w)) {
+                until = 0.001 * i;
+                if (at_inner != nullptr) *at_inner = w;
+            }
+            e.model().step(0.001, x);
+        }
+    }
+    parry::CellSetup cell;
+    parry::CollisionModel model;
+    std::unique_ptr<parry::execute::CollisionCertifier> certifier;
+    parry::predict::AimSettings settings;
+    std::unique_ptr<parry::predict::AimSearch> search;
+};
+
+TEST_F(AimTest, TheAimsPlateStopsThePredictedBallWhenItSaysAndItsMotionIsCertified) {
+    const JointVector home = cell.config.robot.home, rest = JointVector::Zero();
+    const Eigen::Vector3d target = cell.config.protected_object.center;
+    int found = 0;
+    for (const double y : {-1.0, 0.0, 1.0}) {
+        const auto e = flight(Eigen::Vector3d(8.0, y, 1.3), target, 10.0);
+        double from = 0.0, until = 0.0;
+        domes(e, from, until);
+        ASSERT_GT(from, 0.0);
+        ASSERT_GT(until, from);
+        parry::predict::Aim aim;
+        search->search(e, from, until, 0.01, home, rest, rest, 0.1, aim);
+        ASSERT_EQ(aim.status, AimStatus::kFound) << parry::predict::aim_status_name(aim.status) << " y " << y;
+        ++found;
+        // The plate at the target pose stops the path, at the aim's ball time.
+        const parry::predict::PlateCheck check = search->check_plate(e, from, until, aim.target);
+        EXPECT_TRUE(check.stops);
+        EXPECT_NEAR(check.ball_time, aim.ball_time, 0.006);  // one sample step
+        EXPECT_GE(aim.slack, 0.0);
+        EXPECT_NEAR(aim.arrival + aim.slack, aim.ball_time, 1e-12);
+        // The motion starts at home at rest and passes the target at the arrival.
+        JointVector q, qd, qdd;
+        aim.motion.sample(0.0, q, qd, qdd);
+        EXPECT_LT((q - home).cwiseAbs().maxCoeff(), 1e-9);
+        EXPECT_LT(qd.cwiseAbs().maxCoeff(), 1e-9);
+        aim.motion.sample(aim.arrival - aim.start_time, q, qd, qdd);
+        EXPECT_LT((q - aim.target).cwiseAbs().maxCoeff(), 1e-8);
+        EXPECT_EQ(certifier->certify(aim.motion), parry::execute::Certification::kCertified);
+    }
+    EXPECT_EQ(found, 3);
+}
+
+TEST_F(AimTest, RefusalsAndLateBallsAreReported) {
+    const JointVector home = cell.config.robot.home, rest = JointVector::Zero();
+    const auto e = flight(Eigen::Vector3d(8.0, 0.5, 1.3), cell.config.protected_object.center, 10.0);
+    double from = 0.0, until = 0.0;
+    domes(e, from, until);
+    class Never final : public parry::execute::MotionCertifier {
+    public:
+        parry::execute::Certification certify(const parry::execute::AimMotion&) const override {
+            return parry::execute::Certification::kColliding;
+        }
+        bool pose_clear(const JointVector&) const override { return true; }
+    } never;
+    const parry::predict::AimSearch refusing(parry::irb1600_6_12_geometry(), cell.limits(), settings, &never);
+    parry::predict::Aim aim;
+    refusing.search(e, from, until, 0.01, home, rest, rest, 0.1, aim);
+    EXPECT_EQ(aim.status, AimStatus::kNotCertified);
+    EXPECT_EQ(aim.refused, parry::predict::AimSearch::kCertifyAttempts);
+    // Starting as the ball enters D_o: found, but too late.
+    search->search(e, from, until, 0.01, home, rest, rest, from, aim);
+    ASSERT_EQ(aim.status, AimStatus::kFound);
+    EXPECT_LT(aim.slack, 0.0);
+    // Starting after it: no window.
+    search->search(e, from, until, 0.01, home, rest, rest, until + 0.01, aim);
+    EXPECT_EQ(aim.status, AimStatus::kNoWindow);
+}
+
+TEST_F(AimTest, ThePlannerSendsTheFirstMotionKeepsAGoodAimAndReaimsOnAgreement) {
+    const JointVector home = cell.config.robot.home;
+    parry::predict::ReaimPlanner planner(*search, home, cell.config.perception.reaim_threshold);
+    parry::predict::AimUpdate update;
+    const Eigen::Vector3d target = cell.config.protected_object.center;
+    const auto e = flight(Eigen::Vector3d(8.0, 0.0, 1.3), target, 10.0);
+    double from = 0.0, until = 0.0;
+    Eigen::Vector3d at = Eigen::Vector3d::Zero(), at2 = Eigen::Vector3d::Zero();
+    domes(e, from, until, &at);
+    ASSERT_EQ(planner.on_fit(e, from, until, at, 0.01, 0, 0.1, update), AimDecision::kFirst);
+    EXPECT_EQ(update.base, 0u);
+    const std::uint32_t first = update.serial;
+    const parry::predict::AimUpdate first_update = update;
+    // The same prediction again, from the motion the control thread took: kept.
+    EXPECT_EQ(planner.on_fit(e, from, until, at, 0.01, first, 0.15, update), AimDecision::kKeep);
+    // A motion it never sent: not built on.
+    EXPECT_EQ(planner.on_fit(e, from, until, at, 0.01, first + 100, 0.15, update), AimDecision::kUnknownBase);
+    // The ball now flies 0.3 m to the side: the first fit that says so is held back, the next re-aims.
+    const auto moved = flight(Eigen::Vector3d(8.0, 0.0, 1.3), target + Eigen::Vector3d(0.0, 0.3, 0.0), 10.0);
+    double from2 = 0.0, until2 = 0.0;
+    domes(moved, from2, until2, &at2);
+    ASSERT_GT(until2, from2);
+    EXPECT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, first, 0.2, update), AimDecision::kOutlier);
+    ASSERT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, first, 0.21, update), AimDecision::kReaim);
+    EXPECT_EQ(update.base, first);
+    EXPECT_GT(update.serial, first);
+    EXPECT_GE(update.slack, 0.0);
+    // The re-aim starts from the state of the first motion at its switch time.
+    JointVector q, qd, qdd, q1, qd1, qdd1;
+    update.motion.sample(0.0, q, qd, qdd);
+    first_update.motion.sample(0.21 - first_update.switch_time, q1, qd1, qdd1);
+    EXPECT_LT((q - q1).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((qd - qd1).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((qdd - qdd1).cwiseAbs().maxCoeff(), 1e-9);
+    planner.reset();
+    EXPECT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, first, 0.22, update), AimDecision::kUnknownBase);
+}
+
+}  // namespace

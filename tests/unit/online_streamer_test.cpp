@@ -1,0 +1,134 @@
+// Continuous interception's setpoints (src/execute/online_streamer): a motion from home, a re-aim
+// switching in at its time without a jump in position or velocity, re-aims refused when stale or
+// late, the way home and the recovery only when certified, and every setpoint of a whole
+// intercept passing the safety filter at the EGM rate.
+#include <gtest/gtest.h>
+
+#include "execute/online_streamer.hpp"
+#include "execute/safety_filter.hpp"
+
+namespace {
+
+using parry::JointVector;
+using parry::execute::AimMotion;
+using parry::execute::Certification;
+using parry::execute::OnlineStreamer;
+using parry::execute::ReaimResult;
+using parry::execute::StreamError;
+using parry::execute::StreamPhase;
+
+class FixedCertifier final : public parry::execute::MotionCertifier {
+public:
+    explicit FixedCertifier(bool certify) : certify_(certify) {}
+    Certification certify(const AimMotion&) const override {
+        ++calls;
+        return certify_ ? Certification::kCertified : Certification::kColliding;
+    }
+    bool pose_clear(const JointVector&) const override { return certify_; }
+    mutable int calls = 0;
+
+private:
+    bool certify_;
+};
+
+parry::JointLimits sim_limits() {
+    parry::JointLimits l;
+    l.lower << -3.1416, -1.0995, -4.1015, -3.4906, -2.0071, -6.9813;
+    l.upper << 3.1416, 1.9198, 0.9599, 3.4906, 2.0071, 6.9813;
+    l.velocity << 2.618, 2.7925, 2.967, 5.585, 6.9813, 7.854;
+    l.acceleration << 30, 30, 30, 60, 60, 60;
+    l.jerk << 600, 600, 600, 600, 600, 600;
+    return l;
+}
+
+const JointVector kHome = (JointVector() << 0.0, -0.10, 0.35, 0.0, -0.25, 0.0).finished();
+constexpr double kLookahead = 0.016;
+
+AimMotion rest_motion(const JointVector& q, const JointVector& qd, const JointVector& qdd, const JointVector& target) {
+    AimMotion m;
+    EXPECT_EQ(parry::otg::plan(q, qd, qdd, target, JointVector::Zero(), sim_limits(), m.approach), parry::otg::OtgResult::kOk);
+    return m;
+}
+
+TEST(OnlineStreamer, ReaimSwitchesInWithoutAJumpAndEveryCyclePassesTheSafetyFilter) {
+    const parry::JointLimits limits = sim_limits();
+    OnlineStreamer streamer(kLookahead, kHome, limits);
+    FixedCertifier yes(true);
+    const JointVector first_target = kHome + (JointVector() << 0.4, 0.2, -0.3, 0.1, 0.2, 0.0).finished();
+    const AimMotion first = rest_motion(kHome, JointVector::Zero(), JointVector::Zero(), first_target);
+    const double t0 = 1.0;
+    ASSERT_EQ(streamer.start(first, t0 + kLookahead + 0.01, 1), StreamError::kOk);
+    parry::execute::SafetyFilter filter(limits);
+    ASSERT_EQ(filter.reset(kHome), parry::execute::SafetyInit::kOk);
+    // 4 ms EGM cycles; a re-aim decided at 1.1 s switches in 10 ms later on the command clock.
+    const double switch_at = 1.1 + kLookahead + 0.01;
+    bool reaimed = false;
+    JointVector before_q = kHome, before_v = JointVector::Zero();
+    for (int k = 0; k < 500; ++k) {
+        const double now = t0 + 0.004 * k;
+        if (!reaimed && now >= 1.1) {
+            JointVector q, qd, qdd;
+            first.sample(switch_at - (t0 + kLookahead + 0.01), q, qd, qdd);
+            const JointVector second_target = kHome + (JointVector() << -0.3, 0.4, -0.5, -0.2, 0.3, 0.0).finished();
+            const AimMotion second = rest_motion(q, qd, qdd, second_target);
+            EXPECT_EQ(streamer.reaim(second, switch_at, 2, 7, now), ReaimResult::kStale);  // not from motion 1
+            EXPECT_EQ(streamer.reaim(second, now, 2, 1, now), ReaimResult::kLate);
+            ASSERT_EQ(streamer.reaim(second, switch_at, 2, 1, now), ReaimResult::kTaken);
+            EXPECT_EQ(streamer.newest_serial(), 2u);
+            reaimed = true;
+        }
+        const parry::execute::Setpoint s = streamer.at(now);
+        parry::execute::Setpoint out;
+        const parry::execute::SafetyFault fault = filter.filter(s, 0.004, out);
+        ASSERT_TRUE(fault.ok()) << "cycle " << k << ": " << parry::execute::safety_rule_name(fault.rule) << " joint "
+                                << fault.joint;
+        if (reaimed && k > 0) {
+            // Continuity: no setpoint moves further than the velocity limit allows in one cycle.
+            EXPECT_LE(((s.position - before_q).array().abs() - limits.velocity.array() * 0.004).maxCoeff(), 1e-9);
+        }
+        before_q = s.position;
+        before_v = s.velocity;
+        if (streamer.phase() == StreamPhase::kHolding) break;
+    }
+    ASSERT_EQ(streamer.phase(), StreamPhase::kHolding);
+    EXPECT_LT((streamer.goal() - (kHome + (JointVector() << -0.3, 0.4, -0.5, -0.2, 0.3, 0.0).finished())).norm(), 1e-9);
+    EXPECT_LT(before_v.norm(), 1e-12);
+    // Home: only once certified.
+    FixedCertifier no(false);
+    EXPECT_EQ(streamer.start_return(3.0, no), StreamError::kNoPath);
+    EXPECT_EQ(streamer.phase(), StreamPhase::kHolding);
+    ASSERT_EQ(streamer.start_return(3.0, yes), StreamError::kOk);
+    EXPECT_EQ(streamer.phase(), StreamPhase::kReturning);
+    for (int k = 0; k < 1000 && streamer.phase() != StreamPhase::kAtHome; ++k) {
+        const parry::execute::Setpoint s = streamer.at(3.0 + 0.004 * k);
+        parry::execute::Setpoint out;
+        ASSERT_TRUE(filter.filter(s, 0.004, out).ok()) << "return cycle " << k;
+    }
+    EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
+    EXPECT_LT((streamer.at(10.0).position - kHome).norm(), 1e-12);
+}
+
+TEST(OnlineStreamer, StartsOnlyFromHomeAndRecoversSlowlyWhenCertified) {
+    OnlineStreamer streamer(kLookahead, kHome, sim_limits());
+    const JointVector away = kHome + JointVector::Constant(0.2);
+    EXPECT_EQ(streamer.start(rest_motion(away, JointVector::Zero(), JointVector::Zero(), kHome), 1.0, 1),
+              StreamError::kNotFromHome);
+    EXPECT_EQ(streamer.reaim(AimMotion{}, 2.0, 2, 1, 1.0), ReaimResult::kNotExecuting);
+    FixedCertifier no(false), yes(true);
+    EXPECT_EQ(streamer.start_recovery(away, 1.0, no), StreamError::kNoPath);
+    ASSERT_EQ(streamer.start_recovery(away, 1.0, yes), StreamError::kOk);
+    EXPECT_EQ(streamer.phase(), StreamPhase::kRecovering);
+    // At a quarter of the speed limits (kRecoverySpeed): never faster than that.
+    const parry::JointLimits limits = sim_limits();
+    double peak = 0.0;
+    int k = 0;
+    for (; k < 5000 && streamer.phase() != StreamPhase::kAtHome; ++k) {
+        const parry::execute::Setpoint s = streamer.at(1.0 + 0.004 * k);
+        peak = std::max(peak, (s.velocity.array().abs() / limits.velocity.array()).maxCoeff());
+    }
+    EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
+    EXPECT_LE(peak, parry::execute::SetpointStreamer::kRecoverySpeed + 1e-9);
+    EXPECT_GT(peak, 0.0);
+}
+
+}  // namespace
