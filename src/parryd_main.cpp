@@ -22,8 +22,7 @@
 //       parryd's clock is a lock-step simulator's clock page (parry/sim_clock.hpp, parry-sim run
 //       --lockstep --clock-shm /NAME), waited for up to 10 s at init, so that a lock-step run is
 //       deterministic end to end.
-//       --intercept-mode overrides [perception] mode (to measure both modes on the same cell);
-//       continuous mode needs the camera path (not --observations).
+//       --intercept-mode overrides [perception] mode (to measure both modes on the same cell).
 // Exit status: 0 clean, 1 init failed, 2 usage, 3 an allocation happened on a loop thread.
 #include <pthread.h>
 #include <signal.h>
@@ -157,9 +156,6 @@ int main(int argc, char** argv) {
         }
     }
     const bool continuous = g_cell.perception.mode == parry::InterceptMode::kContinuous;
-    if (continuous && observations != nullptr) {
-        return usage("continuous interception needs the camera path: drop --observations or use commit-once");
-    }
     // The cell's collision model, which certifies every motion continuous mode generates.
     {
         parry::LinkPrimitive primitives[parry::kIrb1600PrimitiveCount];
@@ -296,6 +292,8 @@ int main(int argc, char** argv) {
     static parry::TableQuery query(g_table);
     static parry::daemon::PerceptionInput perception(query, g_commits, g_shared, control_config.egm_lag);
     static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_aims, certifier, g_shared);
+    static parry::daemon::AimSender observation_aims(g_cell, g_table, certifier, g_aims, g_shared, perception.log());
+    if (continuous) perception.set_aim_sender(&observation_aims);
     // Predictions are logged before the transitions they cause: the perception ring in use first.
     static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(),
                                               observations != nullptr ? perception.log() : camera_perception.log(),

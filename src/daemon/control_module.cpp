@@ -132,7 +132,7 @@ const control::ThrowCommit* ControlModule::first_aim_commit(double now) {
     throw_commit_.budget.T_t = a.ball_time - a.observed_at;
     throw_commit_.budget.T_d = a.received_at - a.observed_at;
     throw_commit_.budget.T_p = now - a.received_at;
-    throw_commit_.budget.T_e = a.switch_time - config_.lookahead + a.motion.approach.duration + config_.egm_lag - now;
+    throw_commit_.budget.T_e = a.switch_time - config_.lookahead + a.motion.arrival() + config_.egm_lag - now;
     commit_ = InterceptCommit{};
     commit_.status = AnswerStatus::kTrajectory;
     commit_.received_at = a.received_at;

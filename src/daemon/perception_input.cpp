@@ -123,6 +123,33 @@ void PerceptionInput::handle_line(const char* line, double received_at) {
     const TableAnswer answer = query_.query_base(path);
     const double t1 = monotonic_now();
     shared_.query.record(static_cast<std::uint64_t>((t1 - t0) * 1e9));
+    if (aims_ != nullptr) {
+        if (answer.location.status != LocateStatus::kFound) return;
+        const double observed_at = received_at - v[0];
+        estimate_.status = fit::FitStatus::kOk;
+        estimate_.t_ref = observed_at;
+        estimate_.start.p = path.p0;
+        estimate_.start.v = path.v0;
+        estimate_.gravity = path.gravity;
+        estimate_.k = 0.0;  // the line's path is drag-free
+        AimPrediction p;
+        p.estimate = &estimate_;
+        p.from = observed_at + answer.location.outer.time;
+        p.until = observed_at + answer.location.inner.time;
+        p.crossing = answer.location.inner.point;
+        p.observed_at = observed_at;
+        p.received_at = received_at;
+        p.frames = 1;
+        if (answer.status == AnswerStatus::kTrajectory) {
+            p.table.record = answer.trajectory;
+            p.table.points = answer.control_points;
+            p.table.ball_time = observed_at + answer.ball_at_shield_time;
+        }
+        // No motion in this intercept yet: a new ball (a later line may re-aim the same one).
+        if (shared_.aim_taken.load(std::memory_order_acquire) == 0) aims_->reset();
+        aims_->on_prediction(p);
+        return;
+    }
 
     InterceptCommit c;
     c.serial = ++serial_;

@@ -15,8 +15,11 @@
 //     the track is lost before any prediction.
 // A FIFO is opened read-write so it never reports end of file; a regular file is followed like
 // `tail -f`. Run() is one poll of the input (up to 10 ms) and the lines it brought.
+// With an AimSender (continuous mode) a path is a prediction for it instead of a commit: the
+// drag-free path from its observation, the first motion (or a re-aim) if it says so.
 #include <cstddef>
 
+#include "daemon/aim_sender.hpp"
 #include "daemon/shared.hpp"
 #include "parry/table_query.hpp"
 
@@ -26,6 +29,8 @@ class PerceptionInput {
 public:
     // egm_lag: s, the controller's lag, part of the time an alternative trajectory must beat.
     PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag);
+    // Continuous mode: predictions go to `aims` (which must outlive this), not to the commit ring.
+    void set_aim_sender(AimSender* aims) { aims_ = aims; }
     ~PerceptionInput();
     PerceptionInput(const PerceptionInput&) = delete;
     PerceptionInput& operator=(const PerceptionInput&) = delete;
@@ -42,6 +47,8 @@ private:
 
     const TableQuery& query_;
     CommitRing& commits_;
+    AimSender* aims_ = nullptr;
+    fit::TrajectoryEstimate estimate_;  // continuous mode: the path as a prediction
     SharedStatus& shared_;
     double egm_lag_ = 0.0;
     LogRing log_;

@@ -27,32 +27,16 @@ const char* rejection_reason(camera::FrameVerdict v) {
 }
 }  // namespace
 
-namespace {
-
-predict::AimSettings aim_settings(const CellConfig& cell, const TableView& table) {
-    predict::AimSettings s;
-    s.shield_offset = cell.shield.offset;
-    s.plate_reach = plate_reach(table.dome());
-    return s;
-}
-
-// Time between deciding a motion and its switch on the command clock: the hand-over to the
-// control thread (one EGM cycle at most) and a cycle of margin.
-constexpr double kSwitchLead = 0.010;  // s
-
-}  // namespace
-
 PerceptionModule::PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits, AimRing& aims,
                                    const execute::MotionCertifier& certifier, SharedStatus& shared)
     : cell_(cell),
+      table_(table),
       commits_(commits),
       shared_(shared),
       tunnels_(table),
       tracker_(cell.perception, tunnels_),
       query_(table),
-      aims_(aims),
-      aim_search_(irb1600_6_12_geometry(), cell.robot.limits, aim_settings(cell, table), &certifier),
-      reaimer_(aim_search_, cell.robot.home, cell.perception.reaim_threshold) {}
+      aims_(cell, table, certifier, aims, shared, log_) {}
 
 bool PerceptionModule::init(char* why, std::size_t why_capacity) {
     ErrorText error;
@@ -187,7 +171,7 @@ void PerceptionModule::Run() {
     if (tracking_ && captured - last_detection_ > kTrackLost) lose_track(detected, "frame gap");
     if (!tracking_) {
         tracker_.reset();
-        reaimer_.reset();
+        aims_.reset();
         tracking_ = true;
         handed_over_ = false;
         shared_.ball_tracked.store(true, std::memory_order_release);
@@ -225,35 +209,24 @@ void PerceptionModule::aim(const predict::InterceptPlan& plan, double capture_ti
         plan.locate != LocateStatus::kFound) {
         return;
     }
-    const double started = monotonic_now();
-    const std::uint32_t taken = shared_.aim_taken.load(std::memory_order_acquire);
-    if (taken == kNoAimWanted) return;
-    const double switch_time = started + cell_.egm.lookahead + kSwitchLead;
-    // The lateral uncertainty: the larger of the two crossings' (each covariance is rank 2, in its
-    // face: half its trace is the mean variance across the path).
-    const double sigma = std::sqrt(0.5 * std::max(plan.crossings.outer.point_covariance.trace(),
-                                                  plan.crossings.inner.point_covariance.trace()));
-    const predict::AimDecision decision =
-        reaimer_.on_fit(tracker_.estimate(), plan.crossings.outer.time, plan.crossings.inner.time,
-                        plan.crossings.inner.point, sigma, taken, switch_time, update_);
-    shared_.aim_search.record(to_ns(monotonic_now() - started));
-    constexpr auto r = std::memory_order_relaxed;
-    const predict::Aim& searched = reaimer_.last_aim();
-    if (searched.refused > 0) shared_.aims_refused_certification.fetch_add(static_cast<std::uint64_t>(searched.refused), r);
-    switch (decision) {
-        case predict::AimDecision::kOutlier: shared_.aims_outliers.fetch_add(1, r); return;
-        case predict::AimDecision::kTooLate: shared_.aims_too_late.fetch_add(1, r); return;
-        case predict::AimDecision::kFirst:
-        case predict::AimDecision::kReaim: break;
-        default: return;
+    AimPrediction p;
+    p.estimate = &tracker_.estimate();
+    p.from = plan.crossings.outer.time;
+    p.until = plan.crossings.inner.time;
+    p.crossing = plan.crossings.inner.point;
+    // The larger of the two crossings' uncertainties (each covariance is rank 2, in its face:
+    // half its trace is the mean variance across the path).
+    p.lateral_sigma = std::sqrt(0.5 * std::max(plan.crossings.outer.point_covariance.trace(),
+                                               plan.crossings.inner.point_covariance.trace()));
+    p.observed_at = capture_time;
+    p.received_at = received_at;
+    p.frames = plan.frames;
+    if (table::is_trajectory(plan.trajectory_id) && std::isfinite(plan.ball_at_shield_time)) {
+        p.table.record = table_.trajectory(plan.trajectory_id);
+        p.table.points = p.table.record != nullptr ? table_.control_points(*p.table.record) : nullptr;
+        p.table.ball_time = plan.ball_at_shield_time;
     }
-    (decision == predict::AimDecision::kFirst ? shared_.aims_first : shared_.aims_reaim).fetch_add(1, r);
-    update_.observed_at = capture_time;
-    update_.received_at = received_at;
-    log_text(log_, LogLevel::kInfo, received_at, "aim %u (%s, from %u): %d frames, slack %.3f s, arrives %s in %.3f s",
-             update_.serial, predict::aim_decision_name(decision), update_.base, plan.frames, update_.slack,
-             update_.moving ? "moving" : "at rest", update_.motion.approach.duration);
-    if (!aims_.try_push(update_)) log_text(log_, LogLevel::kWarning, received_at, "perception: aim ring full, aim dropped");
+    aims_.on_prediction(p);
 }
 
 void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at,

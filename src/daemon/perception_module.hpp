@@ -20,8 +20,8 @@
 // back for good, resets the track (a foreign clock is mapped anew). Counted in SharedStatus
 // (`parryctl status` camera-*), a log line per event (per run of frozen/stale frames).
 // In continuous mode (perception.mode) the commit rule does not act: at every fit whose path
-// crosses the domes a ReaimPlanner decides the first motion and the re-aims, each a certified
-// motion sent to the control thread through the AimRing (predict/reaim_planner.hpp); the ball
+// crosses the domes the AimSender decides the first motion and the re-aims, each a certified
+// motion sent to the control thread through the AimRing (daemon/aim_sender.hpp); the ball
 // stays "tracked" until the track ends, which is when the control thread may end the intercept.
 // No allocation after open(), no file I/O in Run(); log lines go to an SPSC ring.
 #include <cstddef>
@@ -29,6 +29,7 @@
 
 #include "camera/frame_screen.hpp"
 #include "camera/open_camera.hpp"
+#include "daemon/aim_sender.hpp"
 #include "daemon/shared.hpp"
 #include "detect/ball_detector.hpp"
 #include "parry/cell_config.hpp"
@@ -36,7 +37,6 @@
 #include "parry/table_loader.hpp"
 #include "parry/table_query.hpp"
 #include "predict/intercept_tracker.hpp"
-#include "predict/reaim_planner.hpp"
 
 namespace parry::daemon {
 
@@ -68,6 +68,7 @@ private:
     [[nodiscard]] bool in_view_at(double t) const;
 
     const CellConfig& cell_;
+    const TableView& table_;
     CommitRing& commits_;
     SharedStatus& shared_;
     LogRing log_;
@@ -78,10 +79,7 @@ private:
     predict::FlashedTunnels tunnels_;
     predict::InterceptTracker tracker_;
     TableQuery query_;  // the fastest feasible alternative to a commit that eq. (1) may reject
-    AimRing& aims_;
-    predict::AimSearch aim_search_;
-    predict::ReaimPlanner reaimer_;
-    predict::AimUpdate update_;  // the one being built (too large for the stack of every frame)
+    AimSender aims_;
     double clock_offset_ = 0.0;  // added to a frame's capture time (replay: recording -> now)
     bool clock_mapped_ = false;
     camera::FrameScreen screen_;

@@ -52,6 +52,7 @@ ReaimResult OnlineStreamer::reaim(const AimMotion& motion, double switch_time, s
 StreamError OnlineStreamer::start_home_motion(const JointVector& from, const JointLimits& limits, double now,
                                               const MotionCertifier& certifier, StreamPhase phase) {
     const JointVector rest = JointVector::Zero();
+    home_motion_.from_table = false;
     home_motion_.has_brake = false;
     if (otg::plan(from, rest, rest, home_, rest, limits, home_motion_.approach) != otg::OtgResult::kOk ||
         certifier.certify(home_motion_) != Certification::kCertified) {

@@ -148,6 +148,7 @@ bool AimSearch::plan_motion(const JointVector& q, const JointVector& qd, const J
                             double start_time, double ball_time, Aim& out) const {
     const JointVector rest = JointVector::Zero();
     execute::AimMotion& m = out.motion;
+    m.from_table = false;
     m.has_brake = false;
     if (otg::plan(q, qd, qdd, target, rest, limits_, m.approach) != otg::OtgResult::kOk) return false;
     out.moving = false;

@@ -44,7 +44,7 @@ void ReaimPlanner::remember(const AimUpdate& update) {
 
 AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double from, double until,
                                  const Eigen::Vector3d& crossing, double lateral_sigma, std::uint32_t taken,
-                                 double switch_time, AimUpdate& out) {
+                                 double switch_time, const TableCandidate& table, AimUpdate& out) {
     const bool agrees = have_previous_ && (crossing - previous_crossing_).norm() <=
                                               kAgreementSigmas * lateral_sigma + kAgreementSlack;
     previous_crossing_ = crossing;
@@ -60,10 +60,25 @@ AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double
     if (current != nullptr) {
         // The current aim stands while its plate stops the newest prediction after it arrives.
         const PlateCheck check = search_.check_plate(estimate, from, until, current->target);
-        const double arrival = current->start_time + current->motion.approach.duration;
+        const double arrival = current->start_time + current->motion.arrival();
         const bool in_time = current->moving ? std::abs(check.ball_time - arrival) <= kTimingTolerance + AimSearch::kArrivalLead
                                              : check.ball_time >= arrival;
         if (check.stops && in_time) return AimDecision::kKeep;
+    }
+    // The first motion: the table's trajectory when it arrives with more slack.
+    const double table_slack =
+        table.record != nullptr ? table.ball_time - (switch_time + table.record->block_time) : -1e9;
+    if (current == nullptr && table_slack >= 0.0 && (aim_.status != AimStatus::kFound || table_slack > aim_.slack) &&
+        out.motion.set_table(*table.record, table.points)) {
+        out.serial = ++serial_;
+        out.base = 0;
+        out.switch_time = switch_time;
+        out.moving = false;
+        for (int j = 0; j < kJointCount; ++j) out.target[j] = table.record->goal[j];
+        out.ball_time = table.ball_time;
+        out.slack = table_slack;
+        remember(out);
+        return AimDecision::kFirst;
     }
     if (aim_.status != AimStatus::kFound) return AimDecision::kNoAim;
     if (aim_.slack < 0.0) return AimDecision::kTooLate;

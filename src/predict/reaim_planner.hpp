@@ -37,6 +37,14 @@ struct AimUpdate {
     double received_at = 0.0;  // s, monotonic: when perception had it
 };
 
+// A table trajectory that stops the predicted ball (the tracker's aim), offered for the first
+// motion: from home at rest and certified offline, it is taken when it arrives with more slack.
+struct TableCandidate {
+    const table::TrajectoryRecord* record = nullptr;
+    const table::ControlPoint* points = nullptr;
+    double ball_time = 0.0;  // s, when the predicted ball crosses its plate
+};
+
 enum class AimDecision : std::uint8_t {
     kNoAim = 0,    // no pose in the window (or none certified)
     kFirst,        // the first motion: send it
@@ -64,9 +72,11 @@ public:
     // world), `lateral_sigma` (m) its uncertainty across the path (AimSearch::search); `taken` is the
     // control thread's newest motion (0: none this intercept, the arm at home at rest);
     // `switch_time` is when a motion sent now would take over. On kFirst / kReaim `out` is the
-    // update to send (its observed/received times are the caller's to fill in).
+    // update to send (its observed/received times are the caller's to fill in). `table` (record
+    // null: none) competes for the first motion.
     AimDecision on_fit(const fit::TrajectoryEstimate& estimate, double from, double until, const Eigen::Vector3d& crossing,
-                       double lateral_sigma, std::uint32_t taken, double switch_time, AimUpdate& out);
+                       double lateral_sigma, std::uint32_t taken, double switch_time, const TableCandidate& table,
+                       AimUpdate& out);
 
     [[nodiscard]] const Aim& last_aim() const { return aim_; }
 

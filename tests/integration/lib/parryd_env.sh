@@ -74,8 +74,10 @@ hold_observations() {
     exec 3<>"$work/obs"
     wait_for 5 ctl status || true
 }
+# PARRYD_INTERCEPT_MODE=continuous runs the same tests with parryd --intercept-mode continuous.
 start_parryd() {
-    "$build/parryd" --cell "$work/cell.toml" --table "${table_file:-$work/tiny.parry}" --socket "$ctl_sock" "$@" \
+    "$build/parryd" --cell "$work/cell.toml" --table "${table_file:-$work/tiny.parry}" --socket "$ctl_sock" \
+        ${PARRYD_INTERCEPT_MODE:+--intercept-mode "$PARRYD_INTERCEPT_MODE"} "$@" \
         >"$work/parryd.out" 2>"$work/parryd.err" &
     parryd_pid=$!
     spawned="$spawned $parryd_pid"

@@ -1,0 +1,56 @@
+#include "daemon/aim_sender.hpp"
+
+#include "parry/table_query.hpp"
+
+namespace parry::daemon {
+
+namespace {
+
+predict::AimSettings aim_settings(const CellConfig& cell, const TableView& table) {
+    predict::AimSettings s;
+    s.shield_offset = cell.shield.offset;
+    s.plate_reach = plate_reach(table.dome());
+    return s;
+}
+
+std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
+
+}  // namespace
+
+AimSender::AimSender(const CellConfig& cell, const TableView& table, const execute::MotionCertifier& certifier,
+                     AimRing& aims, SharedStatus& shared, LogRing& log)
+    : cell_(cell),
+      aims_(aims),
+      shared_(shared),
+      log_(log),
+      search_(irb1600_6_12_geometry(), cell.robot.limits, aim_settings(cell, table), &certifier),
+      planner_(search_, cell.robot.home, cell.perception.reaim_threshold) {}
+
+void AimSender::on_prediction(const AimPrediction& p) {
+    const double started = monotonic_now();
+    const std::uint32_t taken = shared_.aim_taken.load(std::memory_order_acquire);
+    if (taken == kNoAimWanted) return;
+    const double switch_time = started + cell_.egm.lookahead + kSwitchLead;
+    const predict::AimDecision decision = planner_.on_fit(*p.estimate, p.from, p.until, p.crossing, p.lateral_sigma,
+                                                          taken, switch_time, p.table, update_);
+    shared_.aim_search.record(to_ns(monotonic_now() - started));
+    constexpr auto r = std::memory_order_relaxed;
+    const int refused = planner_.last_aim().refused;
+    if (refused > 0) shared_.aims_refused_certification.fetch_add(static_cast<std::uint64_t>(refused), r);
+    switch (decision) {
+        case predict::AimDecision::kOutlier: shared_.aims_outliers.fetch_add(1, r); return;
+        case predict::AimDecision::kTooLate: shared_.aims_too_late.fetch_add(1, r); return;
+        case predict::AimDecision::kFirst:
+        case predict::AimDecision::kReaim: break;
+        default: return;
+    }
+    (decision == predict::AimDecision::kFirst ? shared_.aims_first : shared_.aims_reaim).fetch_add(1, r);
+    update_.observed_at = p.observed_at;
+    update_.received_at = p.received_at;
+    log_text(log_, LogLevel::kInfo, p.received_at, "aim %u (%s, from %u): %d frames, slack %.3f s, arrives %s in %.3f s",
+             update_.serial, predict::aim_decision_name(decision), update_.base, p.frames, update_.slack,
+             update_.motion.from_table ? "by the table" : update_.moving ? "moving" : "at rest", update_.motion.arrival());
+    if (!aims_.try_push(update_)) log_text(log_, LogLevel::kWarning, p.received_at, "perception: aim ring full, aim dropped");
+}
+
+}  // namespace parry::daemon

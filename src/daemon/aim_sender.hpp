@@ -1,0 +1,48 @@
+#pragma once
+// Continuous interception on the perception side, for either input (the camera's fit or the
+// observation FIFO's predicted paths): each prediction goes to the ReaimPlanner
+// (predict/reaim_planner.hpp), and the first motion or re-aim it decides goes to the control
+// thread through the AimRing, counted in SharedStatus and logged. Owned by the perception thread;
+// no allocation after construction.
+#include "daemon/shared.hpp"
+#include "parry/cell_config.hpp"
+#include "parry/table_loader.hpp"
+#include "predict/reaim_planner.hpp"
+
+namespace parry::daemon {
+
+// One prediction of a ball that crosses the domes.
+struct AimPrediction {
+    const fit::TrajectoryEstimate* estimate = nullptr;  // base frame, the monotonic clock
+    double from = 0.0, until = 0.0;                     // s, its D_o and D_i crossings
+    Eigen::Vector3d crossing = Eigen::Vector3d::Zero(); // world, where it enters D_i
+    double lateral_sigma = 0.0;                         // m, its uncertainty across the path
+    double observed_at = 0.0, received_at = 0.0;        // s, the observation behind it
+    int frames = 0;                                     // observations behind it (for the log)
+    predict::TableCandidate table;                      // the table's trajectory for it, if any
+};
+
+class AimSender {
+public:
+    // Time between deciding a motion and its switch on the command clock: the hand-over to the
+    // control thread (one EGM cycle at most) and a cycle of margin.
+    static constexpr double kSwitchLead = 0.010;  // s
+
+    // `certifier` must outlive this.
+    AimSender(const CellConfig& cell, const TableView& table, const execute::MotionCertifier& certifier, AimRing& aims,
+              SharedStatus& shared, LogRing& log);
+
+    void reset() { planner_.reset(); }  // a new ball
+    void on_prediction(const AimPrediction& prediction);
+
+private:
+    const CellConfig& cell_;
+    AimRing& aims_;
+    SharedStatus& shared_;
+    LogRing& log_;
+    predict::AimSearch search_;
+    predict::ReaimPlanner planner_;
+    predict::AimUpdate update_;  // the one being built (too large for the stack of every frame)
+};
+
+}  // namespace parry::daemon
