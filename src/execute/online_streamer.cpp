@@ -10,6 +10,7 @@ const char* reaim_result_name(ReaimResult result) {
         case ReaimResult::kNotExecuting: return "not-executing";
         case ReaimResult::kStale: return "stale";
         case ReaimResult::kLate: return "late";
+        case ReaimResult::kQueueFull: return "queue-full";
     }
     return "?";
 }
@@ -31,7 +32,7 @@ StreamError OnlineStreamer::start(const AimMotion& motion, double start_time, st
     motion_ = motion;
     start_ = start_time;
     serial_ = serial;
-    has_pending_ = false;
+    pending_count_ = 0;
     goal_ = motion.end();
     phase_ = StreamPhase::kExecuting;
     return StreamError::kOk;
@@ -41,11 +42,15 @@ ReaimResult OnlineStreamer::reaim(const AimMotion& motion, double switch_time, s
                                   std::uint32_t base, double now) {
     if (phase_ != StreamPhase::kExecuting && phase_ != StreamPhase::kHolding) return ReaimResult::kNotExecuting;
     if (base != newest_serial()) return ReaimResult::kStale;
-    if (!(switch_time > now + lookahead_)) return ReaimResult::kLate;
-    pending_ = motion;
-    pending_start_ = switch_time;
-    pending_serial_ = serial;
-    has_pending_ = true;
+    if (!(switch_time > now + lookahead_) ||
+        (pending_count_ > 0 && !(switch_time > pending_[pending_count_ - 1].start))) {
+        return ReaimResult::kLate;
+    }
+    if (pending_count_ == kMaxPending) return ReaimResult::kQueueFull;
+    Pending& p = pending_[pending_count_++];
+    p.motion = motion;
+    p.start = switch_time;
+    p.serial = serial;
     return ReaimResult::kTaken;
 }
 
@@ -60,7 +65,7 @@ StreamError OnlineStreamer::start_home_motion(const JointVector& from, const Joi
     }
     motion_ = home_motion_;
     start_ = now + lookahead_;
-    has_pending_ = false;
+    pending_count_ = 0;
     goal_ = home_;
     phase_ = phase;
     return StreamError::kOk;
@@ -91,13 +96,17 @@ Setpoint OnlineStreamer::at(double now) {
         return last_;
     }
     const double command_time = now + lookahead_;
-    if (has_pending_ && command_time >= pending_start_) {
-        motion_ = pending_;
-        start_ = pending_start_;
-        serial_ = pending_serial_;
-        has_pending_ = false;
+    int due = 0;
+    while (due < pending_count_ && command_time >= pending_[due].start) ++due;
+    if (due > 0) {
+        const Pending& p = pending_[due - 1];  // the newest due: those before it are over
+        motion_ = p.motion;
+        start_ = p.start;
+        serial_ = p.serial;
         goal_ = motion_.end();
         phase_ = StreamPhase::kExecuting;
+        for (int i = due; i < pending_count_; ++i) pending_[i - due] = pending_[i];
+        pending_count_ -= due;
     }
     const double t = std::max(command_time - start_, 0.0);
     JointVector q, qd, qdd;
@@ -114,7 +123,7 @@ Setpoint OnlineStreamer::at(double now) {
 
 void OnlineStreamer::reset_home() {
     phase_ = StreamPhase::kAtHome;
-    has_pending_ = false;
+    pending_count_ = 0;
     goal_ = home_;
     last_ = Setpoint{home_, JointVector::Zero()};
 }

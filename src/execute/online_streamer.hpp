@@ -8,7 +8,9 @@
 // time whose position the setpoint of `now` commands (the lookahead compensates the
 // controller's lag, egm.md §2.2). Each motion carries a serial; a re-aim names the serial it
 // starts from (its base) and is taken only while that is the newest motion taken and its switch
-// time still lies ahead, so the control thread never waits for one and never jumps.
+// time still lies ahead, so the control thread never waits for one and never jumps. Re-aims
+// taken wait in order (up to kMaxPending) until their switch times: a re-aim built on one that
+// has not switched in yet must find it in place at its own switch.
 //
 // The way home (after the hold) and the way back after a fault are motions of the same
 // generator, at rest at both ends, certified collision-free (motion_certifier.hpp) before they
@@ -28,11 +30,14 @@ enum class ReaimResult : std::uint8_t {
     kNotExecuting,  // no intercept running (or on its way home)
     kStale,         // its base is not the newest motion taken
     kLate,          // its switch time has passed on the command clock
+    kQueueFull,     // kMaxPending re-aims wait for their switch times already
 };
 [[nodiscard]] const char* reaim_result_name(ReaimResult result);
 
 class OnlineStreamer {
 public:
+    static constexpr int kMaxPending = 2;
+
     // lookahead: s, >= 0. home: where the arm rests between intercepts.
     OnlineStreamer(double lookahead, const JointVector& home, const JointLimits& limits);
 
@@ -53,7 +58,9 @@ public:
     void reset_home();
 
     [[nodiscard]] StreamPhase phase() const { return phase_; }
-    [[nodiscard]] std::uint32_t newest_serial() const { return has_pending_ ? pending_serial_ : serial_; }
+    [[nodiscard]] std::uint32_t newest_serial() const {
+        return pending_count_ > 0 ? pending_[pending_count_ - 1].serial : serial_;
+    }
     [[nodiscard]] const JointVector& goal() const { return goal_; }
 
 private:
@@ -66,11 +73,14 @@ private:
     AimMotion motion_;
     double start_ = 0.0;
     std::uint32_t serial_ = 0;
-    AimMotion pending_;
+    struct Pending {
+        AimMotion motion;
+        double start = 0.0;
+        std::uint32_t serial = 0;
+    };
+    Pending pending_[kMaxPending];  // in switch-time order
+    int pending_count_ = 0;
     AimMotion home_motion_;  // the way home being planned and certified
-    double pending_start_ = 0.0;
-    std::uint32_t pending_serial_ = 0;
-    bool has_pending_ = false;
     JointVector goal_ = JointVector::Zero();
     Setpoint last_{};
 };

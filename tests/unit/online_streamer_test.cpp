@@ -1,6 +1,6 @@
-// Continuous interception's setpoints (src/execute/online_streamer): a motion from home, a re-aim
-// switching in at its time without a jump in position or velocity, re-aims refused when stale or
-// late, the way home and the recovery only when certified, and every setpoint of a whole
+// Continuous interception's setpoints (src/execute/online_streamer): a motion from home, re-aims
+// switching in at their times without a jump in position or velocity (one built on another that
+// has not switched in yet waits behind it), re-aims refused when stale, late or too many, the way home and the recovery only when certified, and every setpoint of a whole
 // intercept passing the safety filter at the EGM rate.
 #include <gtest/gtest.h>
 
@@ -75,6 +75,14 @@ TEST(OnlineStreamer, ReaimSwitchesInWithoutAJumpAndEveryCyclePassesTheSafetyFilt
             EXPECT_EQ(streamer.reaim(second, now, 2, 1, now), ReaimResult::kLate);
             ASSERT_EQ(streamer.reaim(second, switch_at, 2, 1, now), ReaimResult::kTaken);
             EXPECT_EQ(streamer.newest_serial(), 2u);
+            // A third, built on the second before the second has switched in: it waits behind it.
+            const double third_at = switch_at + 0.006;
+            second.sample(third_at - switch_at, q, qd, qdd);
+            const AimMotion third = rest_motion(q, qd, qdd, kHome + (JointVector() << -0.2, 0.5, -0.6, -0.1, 0.4, 0.0).finished());
+            EXPECT_EQ(streamer.reaim(third, switch_at - 0.001, 3, 2, now), ReaimResult::kLate);  // before the second
+            ASSERT_EQ(streamer.reaim(third, third_at, 3, 2, now), ReaimResult::kTaken);
+            EXPECT_EQ(streamer.reaim(third, third_at + 0.01, 4, 3, now), ReaimResult::kQueueFull);
+            EXPECT_EQ(streamer.newest_serial(), 3u);
             reaimed = true;
         }
         const parry::execute::Setpoint s = streamer.at(now);
@@ -91,7 +99,7 @@ TEST(OnlineStreamer, ReaimSwitchesInWithoutAJumpAndEveryCyclePassesTheSafetyFilt
         if (streamer.phase() == StreamPhase::kHolding) break;
     }
     ASSERT_EQ(streamer.phase(), StreamPhase::kHolding);
-    EXPECT_LT((streamer.goal() - (kHome + (JointVector() << -0.3, 0.4, -0.5, -0.2, 0.3, 0.0).finished())).norm(), 1e-9);
+    EXPECT_LT((streamer.goal() - (kHome + (JointVector() << -0.2, 0.5, -0.6, -0.1, 0.4, 0.0).finished())).norm(), 1e-9);
     EXPECT_LT(before_v.norm(), 1e-12);
     // Home: only once certified.
     FixedCertifier no(false);
