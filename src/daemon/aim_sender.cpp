@@ -10,6 +10,7 @@ predict::AimSettings aim_settings(const CellConfig& cell, const TableView& table
     predict::AimSettings s;
     s.shield_offset = cell.shield.offset;
     s.plate_reach = plate_reach(table.dome());
+    s.home = cell.robot.home;
     return s;
 }
 

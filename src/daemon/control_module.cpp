@@ -222,14 +222,14 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
             f.time = t.time;
             std::snprintf(f.text, sizeof f.text, "streamer refused the trajectory: %s", execute::stream_error_name(e));
             push_log(f);
-            safety_fault_ = true;  // trips FAULT (safety-filter) on the next step: nothing moves
+            motion_refused_ = true;  // trips FAULT (safety-filter) on the next step: nothing moves
         }
     } else if (t.to == State::kReturning && t.cause != control::Cause::kRecoverHome) {
         if (!config_.continuous) {
             (void)streamer_.start_return(t.time);
         } else if (const execute::StreamError e = online_.start_return(t.time, certifier_); e != execute::StreamError::kOk) {
             push_note(t.time, "no certified way home from the aim (%s): the arm stays", execute::stream_error_name(e));
-            safety_fault_ = true;  // FAULT on the next step; BOOT then tries the slow recovery
+            motion_refused_ = true;  // FAULT on the next step; BOOT then tries the slow recovery
         }
     } else if (t.to == State::kFault) {
         ++faults_;
@@ -316,7 +316,8 @@ void ControlModule::Run() {
     const bool tracked = shared_.ball_tracked.load(std::memory_order_acquire);
     in.ball_tracked = pending_ || first_aim_pending_ || tracked;
     in.last_frame_time = last_frame_time_;
-    in.safety_fault = safety_fault_;
+    in.safety_fault = safety_fault_ || motion_refused_;
+    motion_refused_ = false;
     const execute::StreamPhase phase = config_.continuous ? online_.phase() : streamer_.phase();
     // Continuous: the intercept goes on, ready for re-aims, while the ball is tracked.
     in.trajectory_done = phase == execute::StreamPhase::kHolding && !(config_.continuous && tracked);

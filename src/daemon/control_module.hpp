@@ -108,6 +108,7 @@ private:
     control::ThrowCommit throw_commit_{};
     double last_frame_time_ = -1e9;
     bool safety_fault_ = false;      // the filter clamped the previous cycle's setpoint
+    bool motion_refused_ = false;    // the streamer refused the motion a transition started
     bool recovery_refused_ = false;  // logged once per BOOT away from home
     bool overran_ = false;           // the previous cycle's work exceeded config_.cycle_budget
     double overrun_work_ = 0.0;      // s, that cycle's work

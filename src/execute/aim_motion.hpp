@@ -24,6 +24,7 @@ struct AimMotion {
     double points[kMaxSplineControlPoints][kJointCount] = {};
     double spline_duration = 0.0;
     double block_time = 0.0;
+    bool reversed = false;  // from_table: played backwards, end to start (the way home)
 
     // Copies a table trajectory; false (and nothing changed) when its shape is out of range.
     [[nodiscard]] bool set_table(const table::TrajectoryRecord& record, const table::ControlPoint* control_points) {
@@ -33,6 +34,7 @@ struct AimMotion {
             return false;
         }
         from_table = true;
+        reversed = false;
         has_brake = false;
         degree = record.degree;
         count = record.control_point_count;
@@ -50,10 +52,13 @@ struct AimMotion {
     // Past the end the arm rests where the motion ends.
     void sample(double t, JointVector& q, JointVector& qd, JointVector& qdd) const {
         if (from_table) {
+            // Reversed, q(T - t): a rest-to-rest curve backwards is rest-to-rest within the same limits.
             const BsplineView spline{degree, count, points, spline_duration};
-            const double at = std::clamp(t, 0.0, spline_duration);
+            const double clamped = std::clamp(t, 0.0, spline_duration);
+            const double at = reversed ? spline_duration - clamped : clamped;
+            const double sign = reversed ? -1.0 : 1.0;
             q = evaluate(spline, at);
-            qd = t < spline_duration ? evaluate(spline, at, 1) : JointVector::Zero();
+            qd = t < spline_duration ? JointVector(sign * evaluate(spline, at, 1)) : JointVector::Zero();
             qdd = t < spline_duration ? evaluate(spline, at, 2) : JointVector::Zero();
         } else if (has_brake && t >= approach.duration) {
             brake.sample(std::min(t - approach.duration, brake.duration), q, qd, qdd);

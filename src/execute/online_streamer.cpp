@@ -74,6 +74,14 @@ StreamError OnlineStreamer::start_home_motion(const JointVector& from, const Joi
 StreamError OnlineStreamer::start_return(double now, const MotionCertifier& certifier) {
     if (phase_ != StreamPhase::kHolding) return StreamError::kNotHolding;
     if (!std::isfinite(now)) return StreamError::kBadTime;
+    if (motion_.from_table && !motion_.reversed) {
+        // Still on the table's trajectory: back along it, the way certified offline.
+        motion_.reversed = true;
+        start_ = now + lookahead_;
+        goal_ = home_;
+        phase_ = StreamPhase::kReturning;
+        return StreamError::kOk;
+    }
     return start_home_motion(goal_, limits_, now, certifier, StreamPhase::kReturning);
 }
 

@@ -47,7 +47,8 @@ public:
     // A re-aim: `motion` from the state of motion `base` at `switch_time` (command clock).
     [[nodiscard]] ReaimResult reaim(const AimMotion& motion, double switch_time, std::uint32_t serial,
                                     std::uint32_t base, double now);
-    // From kHolding: home at rest, certified first (kNoPath when it is not).
+    // From kHolding: home at rest — back along a table trajectory, else a generated motion
+    // certified first (kNoPath when it is not).
     [[nodiscard]] StreamError start_return(double now, const MotionCertifier& certifier);
     // After a fault, from the arm at rest at `measured`: home slowly, certified first.
     [[nodiscard]] StreamError start_recovery(const JointVector& measured, double now, const MotionCertifier& certifier);

@@ -34,7 +34,7 @@ const char* aim_status_name(AimStatus status) {
 
 AimSearch::AimSearch(const ArmGeometry& geometry, const JointLimits& limits, const AimSettings& settings,
                      const execute::MotionCertifier* certifier)
-    : geometry_(geometry), limits_(limits), settings_(settings), certifier_(certifier) {}
+    : geometry_(geometry), limits_(limits), settings_(settings), certifier_(certifier), home_position_(settings.home) {}
 
 int AimSearch::sample_path(const fit::TrajectoryEstimate& estimate, double from, double until, Sample* out) const {
     const fit::DragModel model = estimate.model();
@@ -132,7 +132,8 @@ void AimSearch::search(const fit::TrajectoryEstimate& estimate, double from, dou
     out.status = AimStatus::kNotCertified;
     for (int c = 0; c < kept; ++c) {
         if (!plan_motion(q, qd, qdd, best[c].target, start_time, best[c].ball_time, out) ||
-            (certifier_ != nullptr && certifier_->certify(out.motion) != execute::Certification::kCertified)) {
+            (certifier_ != nullptr && (certifier_->certify(out.motion) != execute::Certification::kCertified ||
+                                       !way_home_certified(out.motion.end())))) {
             ++out.refused;
             continue;
         }
@@ -198,6 +199,14 @@ bool AimSearch::plan_motion(const JointVector& q, const JointVector& qd, const J
     // No moving arrival fits: the late rest motion, for its (negative) slack.
     m.has_brake = false;
     return otg::plan(q, qd, qdd, target, rest, limits_, m.approach) == otg::OtgResult::kOk;
+}
+
+bool AimSearch::way_home_certified(const JointVector& from) const {
+    const JointVector rest = JointVector::Zero();
+    home_.from_table = false;
+    home_.has_brake = false;
+    return otg::plan(from, rest, rest, home_position_, rest, limits_, home_.approach) == otg::OtgResult::kOk &&
+           certifier_->certify(home_) == execute::Certification::kCertified;
 }
 
 PlateCheck AimSearch::check_plate(const fit::TrajectoryEstimate& estimate, double from, double until,

@@ -12,7 +12,7 @@
 // its inscribed disc, so rolling the plate about its normal, which is J6 alone, changes nothing
 // it stops. A candidate's time is the slowest joint's fastest reach of the pose (arriving at any
 // speed); its slack is the ball's time there less that. The best candidates, in order of slack,
-// get their motion planned and certified until one passes:
+// get their motion planned and certified, with the way home from its end, until one passes:
 //   * at rest, when the time-optimal move to the pose at rest arrives before the ball;
 //   * else moving: the approach re-timed to pass the pose kArrivalLead before the ball, with each
 //     joint's arrival velocity the one it would reach at full throttle (scaled down until every
@@ -30,6 +30,7 @@
 namespace parry::predict {
 
 struct AimSettings {
+    JointVector home = JointVector::Zero();  // rad, where the arm returns after an intercept
     double sample_step = 0.005;       // s between the plate positions tried along the path
     double cone_angle = 0.35;         // rad, the ring of normals around the incoming direction
     double shield_offset = 0.01;      // m, tool0 origin to the plate's front face along tool0 z
@@ -88,6 +89,8 @@ public:
                                          const JointVector& q) const;
 
 private:
+    // Whether the way home from `from` at rest (OnlineStreamer::start_return's) is certified.
+    [[nodiscard]] bool way_home_certified(const JointVector& from) const;
     // The motion to `target` for a ball there at `ball_time`: at rest if in time, else moving.
     [[nodiscard]] bool plan_motion(const JointVector& q, const JointVector& qd, const JointVector& qdd,
                                    const JointVector& target, double start_time, double ball_time, Aim& out) const;
@@ -102,6 +105,8 @@ private:
     JointLimits limits_;
     AimSettings settings_;
     const execute::MotionCertifier* certifier_;
+    JointVector home_position_;
+    mutable execute::AimMotion home_;  // scratch of way_home_certified
 };
 
 }  // namespace parry::predict

@@ -34,6 +34,7 @@ protected:
         certifier = std::make_unique<parry::execute::CollisionCertifier>(model, 1e-3, cell.limits().velocity);
         settings.shield_offset = cell.config.shield.offset;
         settings.plate_reach = 0.5 * cell.config.shield.side - cell.config.ball_radius;
+        settings.home = cell.config.robot.home;
         search = std::make_unique<parry::predict::AimSearch>(parry::irb1600_6_12_geometry(), cell.limits(), settings,
                                                              certifier.get());
     }

@@ -139,4 +139,42 @@ TEST(OnlineStreamer, StartsOnlyFromHomeAndRecoversSlowlyWhenCertified) {
     EXPECT_GT(peak, 0.0);
 }
 
+TEST(OnlineStreamer, ATableFirstMotionGoesHomeBackAlongItself) {
+    const parry::JointLimits limits = sim_limits();
+    OnlineStreamer streamer(kLookahead, kHome, limits);
+    // A clamped cubic from home to goal, at rest at both ends (three repeated points each).
+    const JointVector goal = kHome + (JointVector() << 0.3, 0.2, -0.2, 0.1, 0.1, 0.0).finished();
+    parry::table::ControlPoint points[7];
+    for (int i = 0; i < 7; ++i) {
+        const JointVector q = i < 3 ? kHome : i > 3 ? goal : JointVector(0.5 * (kHome + goal));
+        for (int j = 0; j < 6; ++j) points[i].q[j] = q[j];
+    }
+    parry::table::TrajectoryRecord record{};
+    record.control_point_count = 7;
+    record.degree = 3;
+    record.duration = 0.8;
+    record.block_time = 0.6;
+    AimMotion motion;
+    ASSERT_TRUE(motion.set_table(record, points));
+    EXPECT_EQ(motion.arrival(), 0.6);
+    ASSERT_EQ(streamer.start(motion, 1.0 + kLookahead, 1), StreamError::kOk);
+    parry::execute::SafetyFilter filter(limits);
+    ASSERT_EQ(filter.reset(kHome), parry::execute::SafetyInit::kOk);
+    double now = 1.0;
+    for (; streamer.phase() != StreamPhase::kHolding && now < 3.0; now += 0.004) {
+        parry::execute::Setpoint out;
+        ASSERT_TRUE(filter.filter(streamer.at(now), 0.004, out).ok()) << now;
+    }
+    EXPECT_LT((streamer.goal() - goal).cwiseAbs().maxCoeff(), 1e-12);
+    FixedCertifier no(false);  // the table's path needs no certification of its own
+    ASSERT_EQ(streamer.start_return(now, no), StreamError::kOk);
+    EXPECT_EQ(no.calls, 0);
+    for (; streamer.phase() != StreamPhase::kAtHome && now < 5.0; now += 0.004) {
+        parry::execute::Setpoint out;
+        ASSERT_TRUE(filter.filter(streamer.at(now), 0.004, out).ok()) << now;
+    }
+    EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
+    EXPECT_LT((streamer.at(now).position - kHome).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 }  // namespace
