@@ -35,6 +35,7 @@ void AimSender::on_prediction(const AimPrediction& p) {
     const predict::AimDecision decision = planner_.on_fit(*p.estimate, p.from, p.until, p.crossing, p.lateral_sigma,
                                                           taken, switch_time, p.table, update_);
     shared_.aim_search.record(to_ns(monotonic_now() - started));
+    if (planner_.last_aim().certify_seconds > 0.0) shared_.aim_certify.record(to_ns(planner_.last_aim().certify_seconds));
     constexpr auto r = std::memory_order_relaxed;
     const int refused = planner_.last_aim().refused;
     if (refused > 0) shared_.aims_refused_certification.fetch_add(static_cast<std::uint64_t>(refused), r);

@@ -281,7 +281,8 @@ void LoggerModule::serve_ctl() {
         shared_.frame_processing.summarize("frame-processing", response.timings[5]);
         shared_.fit.summarize("fit", response.timings[6]);
         shared_.aim_search.summarize("aim-search-and-certify", response.timings[7]);
-        response.timing_count = 8;
+        shared_.aim_certify.summarize("aim-certify", response.timings[8]);
+        response.timing_count = 9;
         (void)::sendto(ctl_fd_, &response, sizeof response, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&peer),
                        peer_length);
     }

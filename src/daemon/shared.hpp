@@ -153,6 +153,7 @@ struct SharedStatus {
     std::atomic<std::uint64_t> aims_too_late{0}, aims_refused_by_control{0};
     std::atomic<std::uint32_t> aim_taken{0};
     TimingStat aim_search;
+    TimingStat aim_certify;  // the part of aim_search that plans and certifies motions
     // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a
     // ball is tracked but not yet committed.
     std::atomic<double> perception_frame_time{-1e9};

@@ -57,6 +57,7 @@ void AimSearch::search(const fit::TrajectoryEstimate& estimate, double from, dou
     out.status = AimStatus::kNoWindow;
     out.candidates = 0;
     out.refused = 0;
+    out.certify_seconds = 0.0;
     out.start_time = start_time;
     Sample samples[kMaxSamples];
     const int count = sample_path(estimate, std::max(from, start_time), until, samples);
@@ -130,6 +131,7 @@ void AimSearch::search(const fit::TrajectoryEstimate& estimate, double from, dou
     }
     if (kept == 0) return;
     out.status = AimStatus::kNotCertified;
+    const double certify_started = wall_monotonic_now();
     for (int c = 0; c < kept; ++c) {
         if (!plan_motion(q, qd, qdd, best[c].target, start_time, best[c].ball_time, out) ||
             (certifier_ != nullptr && (certifier_->certify(out.motion) != execute::Certification::kCertified ||
@@ -141,8 +143,9 @@ void AimSearch::search(const fit::TrajectoryEstimate& estimate, double from, dou
         out.target = best[c].target;
         out.ball_time = best[c].ball_time;
         out.slack = best[c].ball_time - out.arrival;
-        return;
+        break;
     }
+    out.certify_seconds = wall_monotonic_now() - certify_started;
 }
 
 bool AimSearch::plan_motion(const JointVector& q, const JointVector& qd, const JointVector& qdd, const JointVector& target,

@@ -25,6 +25,7 @@
 #include "execute/motion_certifier.hpp"
 #include "fit/trajectory_fit.hpp"
 #include "parry/kinematics.hpp"
+#include "parry/monotonic_clock.hpp"
 #include "parry/online_trajectory.hpp"
 
 namespace parry::predict {
@@ -56,6 +57,7 @@ struct Aim {
     execute::AimMotion motion;
     int candidates = 0;        // poses timed
     int refused = 0;           // candidates whose plan or certification failed
+    double certify_seconds = 0.0;  // wall time planning and certifying the best candidates
 };
 
 // Where the current plate pose meets the newest prediction.
