@@ -27,6 +27,14 @@ struct ArmGeometry {
     double j4_frame_offset = 0.0;
 };
 
+// Two unit vectors completing the unit `axis` to a right-handed orthonormal frame (e1, e2, axis),
+// e.g. a plate's in-plane axes around its normal.
+inline void complete_frame(const Eigen::Vector3d& axis, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+    const Eigen::Vector3d helper = std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+    e1 = helper.cross(axis).normalized();
+    e2 = axis.cross(e1);
+}
+
 // IRB 1600-6/1.2 (irb1600.md §4.1, ROS-I joint origins §1.2).
 [[nodiscard]] constexpr ArmGeometry irb1600_6_12_geometry() {
     return ArmGeometry{0.150, 0.4865, 0.475, 0.600, 0.065, 0.300};

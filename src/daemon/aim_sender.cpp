@@ -14,7 +14,6 @@ predict::AimSettings aim_settings(const CellConfig& cell, const TableView& table
     return s;
 }
 
-std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
 
 }  // namespace
 

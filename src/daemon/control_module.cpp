@@ -15,7 +15,6 @@ control::StateMachineConfig machine_config(const ControlConfig& c) {
     m.perception_timeout = c.perception_timeout;
     return m;
 }
-std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
 }  // namespace
 
 ControlModule::ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,

@@ -10,7 +10,6 @@ namespace parry::daemon {
 namespace {
 constexpr double kFrameWait = 0.02;  // s, one next() at most: Run() returns to check `stop`
 constexpr double kTrackLost = 0.1;   // s without a detection and the track is dropped
-std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
 unsigned long long ull(std::uint64_t v) { return static_cast<unsigned long long>(v); }
 // A recording, and a lock-step simulator's frames (simulated time until parryd follows the sim
 // clock), are taken as captured now at their first frame; other sources are on parryd's clock.

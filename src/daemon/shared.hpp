@@ -24,6 +24,9 @@ using parry::monotonic_now;
 using parry::on_sim_clock;
 using parry::wall_monotonic_now;
 
+// Seconds as the whole nanoseconds a TimingStat records (negative: 0).
+[[nodiscard]] inline std::uint64_t to_ns(double s) { return s > 0.0 ? static_cast<std::uint64_t>(s * 1e9) : 0; }
+
 // One timing counter: a single writer thread records, any thread reads (relaxed atomics: a
 // reader may see a sample half-counted, never a torn value).
 class TimingStat {

@@ -7,13 +7,6 @@ namespace parry::predict {
 
 namespace {
 
-// Two unit vectors completing `axis` to a right-handed orthonormal frame.
-void complete_frame(const Eigen::Vector3d& axis, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
-    const Eigen::Vector3d helper = std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
-    e1 = helper.cross(axis).normalized();
-    e2 = axis.cross(e1);
-}
-
 struct Candidate {
     JointVector target;
     double ball_time;
@@ -67,10 +60,44 @@ void AimSearch::search(const fit::TrajectoryEstimate& estimate, double from, dou
     Candidate best[kCertifyAttempts];
     int kept = 0;
     IkSolutions solutions;
+    otg::AxisPlan axis;
     const Eigen::Isometry3d T_now = forward_tool0(geometry_, q);
     const Eigen::Vector3d plate_now = T_now * Eigen::Vector3d(0.0, 0.0, settings_.shield_offset);
     const double shift_limit = std::max(0.0, settings_.plate_reach - kCoverSigmas * lateral_sigma);
-    otg::AxisPlan axis;
+    // Times every IK branch of a plate pose for a ball there at `ball_time`; keeps the best
+    // kCertifyAttempts by slack. Joints stop being timed once a candidate cannot be kept.
+    const auto consider_pose = [&](const Eigen::Isometry3d& T_base_tool0, double ball_time) {
+        const int solution_count = inverse_tool0(geometry_, limits_, T_base_tool0, solutions, q[3]);
+        for (int i = 0; i < solution_count; ++i) {
+            JointVector target = solutions.q[i];
+            target[5] = std::clamp(q[5], limits_.lower[5], limits_.upper[5]);
+            ++out.candidates;
+            const double needed = kept < kCertifyAttempts ? -1e9 : best[kept - 1].slack;
+            const double allowed = ball_time - start_time - needed;
+            double duration = 0.0;
+            for (int j = 0; j < kJointCount && duration <= allowed; ++j) {
+                const otg::AxisLimits lim = otg::axis_limits(limits_, j);
+                double reach = otg::fastest_reach_time(target[j] - q[j], qd[j], qdd[j], lim);
+                // A start outside the limits (braking) has no such bound: its time at rest.
+                if (!std::isfinite(reach)) {
+                    reach = otg::prepare_axis({q[j], qd[j], qdd[j]}, target[j], 0.0, lim, axis) == otg::OtgResult::kOk
+                                ? axis.min_duration()
+                                : 1e9;
+                }
+                duration = std::max(duration, reach);
+            }
+            const double slack = ball_time - start_time - duration;
+            if (!(duration <= allowed) || !(slack > needed)) continue;
+            if (certifier_ != nullptr && !certifier_->pose_clear(target)) continue;
+            int at = std::min(kept, kCertifyAttempts - 1);
+            while (at > 0 && best[at - 1].slack < slack) {
+                best[at] = best[at - 1];
+                --at;
+            }
+            best[at] = {target, ball_time, slack};
+            kept = std::min(kept + 1, kCertifyAttempts);
+        }
+    };
     for (int k = 0; k < count; ++k) {
         const Sample& s = samples[k];
         const Eigen::Vector3d incoming = -s.velocity.normalized();  // the plate faces the thrower
@@ -87,45 +114,15 @@ void AimSearch::search(const fit::TrajectoryEstimate& estimate, double from, dou
             complete_frame(normal, x_axis, y_axis);
             Eigen::Isometry3d T_base_tool0 = Eigen::Isometry3d::Identity();
             T_base_tool0.linear() << x_axis, y_axis, normal;
-            // Toward the plate as it is now, in the plate's plane.
+            // Centred on the ball, and shifted toward the plate as it is now, in the plate's plane.
             Eigen::Vector3d toward = plate_now - s.position;
             toward -= toward.dot(normal) * normal;
             const double shift = std::min(shift_limit, toward.norm());
-            for (int o = 0; o < kOffsets; ++o) {
-            if (o == 1 && !(shift > 1e-3)) break;
-            const Eigen::Vector3d center = o == 0 ? s.position : Eigen::Vector3d(s.position + shift * toward.normalized());
-            T_base_tool0.translation() = center - settings_.shield_offset * normal;
-            const int solution_count = inverse_tool0(geometry_, limits_, T_base_tool0, solutions, q[3]);
-            for (int i = 0; i < solution_count; ++i) {
-                JointVector target = solutions.q[i];
-                target[5] = std::clamp(q[5], limits_.lower[5], limits_.upper[5]);
-                ++out.candidates;
-                // The slack a candidate must beat to be kept: joints stop being timed once it cannot.
-                const double needed = kept < kCertifyAttempts ? -1e9 : best[kept - 1].slack;
-                const double allowed = s.time - start_time - needed;
-                double duration = 0.0;
-                for (int j = 0; j < kJointCount && duration <= allowed; ++j) {
-                    const otg::AxisLimits lim = otg::axis_limits(limits_, j);
-                    double reach = otg::fastest_reach_time(target[j] - q[j], qd[j], qdd[j], lim);
-                    // A start outside the limits (braking) has no such bound: its time at rest.
-                    if (!std::isfinite(reach)) {
-                        reach = otg::prepare_axis({q[j], qd[j], qdd[j]}, target[j], 0.0, lim, axis) == otg::OtgResult::kOk
-                                    ? axis.min_duration()
-                                    : 1e9;
-                    }
-                    duration = std::max(duration, reach);
-                }
-                const double slack = s.time - start_time - duration;
-                if (!(duration <= allowed) || !(slack > needed)) continue;
-                if (certifier_ != nullptr && !certifier_->pose_clear(target)) continue;
-                int at = std::min(kept, kCertifyAttempts - 1);
-                while (at > 0 && best[at - 1].slack < slack) {
-                    best[at] = best[at - 1];
-                    --at;
-                }
-                best[at] = {target, s.time, slack};
-                kept = std::min(kept + 1, kCertifyAttempts);
-            }
+            T_base_tool0.translation() = s.position - settings_.shield_offset * normal;
+            consider_pose(T_base_tool0, s.time);
+            if (shift > 1e-3) {
+                T_base_tool0.translation() += shift * toward.normalized();
+                consider_pose(T_base_tool0, s.time);
             }
         }
     }

@@ -21,13 +21,6 @@ constexpr struct {
 } kNormalRings[] = {{0.0, 1}, {0.5, 6}, {1.0, 8}}, kOffsetRings[] = {{0.0, 1}, {0.5, 8}, {1.0, 8}};
 constexpr int kFreeJoint = 5;  // J6: the plate's roll about its own normal
 
-// Two unit vectors completing `axis` to a right-handed orthonormal frame.
-void complete_frame(const Eigen::Vector3d& axis, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
-    const Eigen::Vector3d helper = std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
-    e1 = helper.cross(axis).normalized();
-    e2 = axis.cross(e1);
-}
-
 template <class Visit>
 void for_each_ring_direction(const Eigen::Vector3d& axis, double radius, const auto& rings, Visit&& visit) {
     Eigen::Vector3d e1, e2;
