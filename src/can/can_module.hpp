@@ -1,5 +1,5 @@
 #pragma once
-// The CAN module (issue 3 §4), run by its own real-time thread: the safety PLC's side of parryd.
+// The CAN module, run by its own real-time thread: the safety PLC's side of parryd.
 // Each Run() waits on the bus until the next PARRY_STATUS is due (10 ms, 100 Hz), then
 //   * drains every received frame: valid PARRY_COMMANDs publish Enable/EStop and their time into
 //     SharedStatus::can (the control thread judges freshness against [can] enable_timeout);

@@ -1,5 +1,5 @@
 #pragma once
-// parryd's supervisory state machine (issue 3 §3):
+// parryd's supervisory state machine:
 //
 //   BOOT ──boot-complete──► IDLE ──ball-tracked──► TRACKING ──intercept-committed──► EXECUTING
 //     ▲                      ▲ ▲                      │ track-lost / skip-*          │ trajectory-done

@@ -1,5 +1,5 @@
 #pragma once
-// The perception module, run by the perception thread (issue 4, wired into parryd): each Run()
+// The perception module, run by the perception thread: each Run()
 // takes the next stereo frame from the camera source [camera] names (waiting up to 20 ms), finds
 // the ball (BallDetector: a window around the previous detection while tracking, the full frame
 // on acquisition), feeds the observation to the InterceptTracker (drag Gauss-Newton fit, dome

@@ -1,5 +1,5 @@
 #pragma once
-// The last gate before EGM (issue 3 §2 "Safety filter"): every outgoing setpoint, relative to the
+// The last gate before EGM: every outgoing setpoint, relative to the
 // previously sent one, must be
 //   finite                      position and velocity feed-forward
 //   inside the joint limits     lower <= q <= upper, |v| <= v_max

@@ -1,5 +1,5 @@
 #pragma once
-// Turns one table trajectory into the per-cycle EGM setpoints (issue 3 §2 "Streaming").
+// Turns one table trajectory into the per-cycle EGM setpoints.
 //
 // start() copies the trajectory's control points into the streamer (fixed capacity), so the
 // table slot it came from may be remapped while the intercept runs. Each cycle at(now) gives

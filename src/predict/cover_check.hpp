@@ -1,5 +1,5 @@
 #pragma once
-// The commit rule's third criterion (issue 4): commit as soon as one trajectory of the table
+// The commit rule's third criterion: commit as soon as one trajectory of the table
 // stops every likely ball, even while the crossing cells are still uncertain; its plate is
 // larger than a cell's uncertainty allows to be certain of.
 //

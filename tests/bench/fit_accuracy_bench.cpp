@@ -8,7 +8,7 @@
 // Table 1: crossing error at D_o and D_i (mean, p95) against frames used: the drag fit and the
 // paper's gravity-only unweighted parabola on the same frames. Table 2: the same against throw
 // distance, at 20 frames. Table 3: the commit rule (perception.commit_probability, deadline from
-// a 0.25 s block time), without (perception.commit_covers = false, the rule before issue 4's
+// a 0.25 s block time), without (perception.commit_covers = false: confident or deadline only, no
 // covers criterion) and with the covers criterion: when it commits, why, how often the committed
 // tunnel is wrong and how often the committed trajectory would not stop the true ball (its
 // flight, marched at 0.5 ms steps, crosses the trajectory's blocking plane farther than the

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Tables, nothing lost (issue 7 §4): a flash interrupted at every step, and at random moments
+# Tables, nothing lost: a flash interrupted at every step, and at random moments
 # from outside, leaves a slot directory parryd boots from (the old table or the new one, never
 # neither); a table built for another robot or cell is refused although its checksums are valid.
 #   * every step of tools/flash/slot_install.hpp (each write, fsync and rename): the test hook

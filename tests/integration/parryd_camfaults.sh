@@ -1,5 +1,5 @@
 #!/bin/sh
-# Camera faults between the simulated camera and parryd (issue 7 §2), on real processes: parry-sim
+# Camera faults between the simulated camera and parryd, on real processes: parry-sim
 # camera --shm --faults renders the same seeded throw (seed 4) into the shared memory parryd's
 # perception thread reads, with one fault per run, and a fresh parryd each run (the EGM test
 # robot as the arm). What parryd must do (src/camera/frame_screen.hpp), checked by its

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The system clock stepped mid-throw (issue 7 §2), without touching this machine's clock:
+# The system clock stepped mid-throw, without touching this machine's clock:
 # parryd runs under libfaketime (Debian's faketime), CLOCK_MONOTONIC left alone
 # (FAKETIME_DONT_FAKE_MONOTONIC=1), CLOCK_REALTIME / time() / gettimeofday offset by what a
 # timestamp file says, re-read on every call (FAKETIME_NO_CACHE=1). Three throws of the same ball

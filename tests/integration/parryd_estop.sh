@@ -1,5 +1,5 @@
 #!/bin/sh
-# A CAN e-stop mid-throw (issue 7 §2), on real processes: the safety PLC (build/tests/parryd_can
+# A CAN e-stop mid-throw, on real processes: the safety PLC (build/tests/parryd_can
 # --peer on the unix: test bus), the EGM test robot behind parry-fault-proxy (no fault injected:
 # it checks every setpoint parryd sends), parryd with an intercept under way. The PLC asserts
 # EStop while parryd streams the trajectory; parryd must

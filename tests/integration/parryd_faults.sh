@@ -1,5 +1,5 @@
 #!/bin/sh
-# Fault injection on real processes (issue 7 §2): the EGM test robot -> parry-fault-proxy ->
+# Fault injection on real processes: the EGM test robot -> parry-fault-proxy ->
 # parryd, a throw per fault, the fault started before the throw (network faults) or mid-throw
 # (robot and link faults). For each fault: the outcome parryd must reach (blocks kept: the
 # intercept completes; fault latched: FAULT with the named cause, no motion after it), and the
@@ -173,7 +173,7 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
     mkdir -p "$(dirname "$FAULTS_MATRIX")"
     sed -n '/^<!-- section /,$p' "$FAULTS_MATRIX" >"$work/sections.md" 2>/dev/null || true
     {
-        echo "# Fault matrix (issue 7 §2)"
+        echo "# Fault matrix"
         echo
         echo "Written by \`FAULT_RUNS=$runs FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_faults.sh build\`"
         echo "($(date -u +%Y-%m-%d), $(nproc) cores shared). Each run: one throw (the tiny test cell's lob from 8 m)"

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Nothing lost (issue 7 §4): parryd killed with SIGKILL at a random point of a throw, again and
+# Nothing lost: parryd killed with SIGKILL at a random point of a throw, again and
 # again (KILL9_ROUNDS, default 50), against the EGM test robot, one record directory for all.
 # After every kill (`parryctl records DIR`):
 #   * no record is corrupt, at most one new partial record per kill (the one being written);

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Only the right people in (issue 7 §4), on a real parryd:
+# Only the right people in, on a real parryd:
 #   * the ctl socket is 0660: its owner and its group may command parryd (status, clear-fault),
 #     any other user cannot even read the status (checked with setpriv as other users when the
 #     test runs as root; skipped otherwise);

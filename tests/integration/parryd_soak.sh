@@ -1,5 +1,5 @@
 #!/bin/sh
-# Load and soak (issue 7 §3): parryd against the EGM test robot at 250 Hz for SOAK_SECONDS
+# Load and soak: parryd against the EGM test robot at 250 Hz for SOAK_SECONDS
 # (default 60 here; `make soak` runs 600) with a throw every 2 s, then the same robot while a
 # second process floods parryd's EGM port from a foreign address (127.0.0.2) as fast as loopback
 # takes it for HAMMER_SECONDS (default 5). Checked and printed:

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Table authenticity (issue 7 §4) on the real tools and parryd: `parry-table keygen` makes a key
+# Table authenticity on the real tools and parryd: `parry-table keygen` makes a key
 # pair, `parry-table sign` signs the tiny test cell's table, and with [table] public_key set
 #   * parryd --check and a running parryd accept the signed table; the logger's periodic
 #     re-verification keeps running on it and still trips table-invalid on a change in place;

@@ -1,6 +1,6 @@
 #pragma once
 // A UDP proxy between the robot controller (parry-sim, or the EGM test robot) and parryd that
-// injects EGM faults by a seeded schedule (issue 7 §2), and checks every setpoint parryd sends
+// injects EGM faults by a seeded schedule, and checks every setpoint parryd sends
 // back (SetpointInvariants) before passing it on to the robot.
 //
 //   robot ──EgmRobot──► proxy :listen ──(faults)──► parryd :port      (from 127.0.0.1:source_port)

@@ -1,5 +1,5 @@
 // parry-fault-proxy: EGM fault injection between the robot and parryd, and a foreign-address
-// flood (issue 7 §2, §3).
+// flood.
 //
 //   parry-fault-proxy proxy --listen PORT --parryd PORT --cell CELL.toml --report FILE
 //                           [--faults F1,F2,...] [--seed N] [--source-port PORT] [--grace N]

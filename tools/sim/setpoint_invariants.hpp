@@ -1,5 +1,5 @@
 #pragma once
-// The robot side's check of every setpoint parryd sends (issue 7 §2), independent of parryd's own
+// The robot side's check of every setpoint parryd sends, independent of parryd's own
 // safety filter: each EgmSensor must carry six planned joints and six speed references that are
 //   finite;
 //   inside the joint limits (lower <= q <= upper, |v| <= v_max);
