@@ -27,7 +27,7 @@ ControlModule::ControlModule(const ControlConfig& config, EgmLink& link, const T
       throw_results_(throw_results),
       shared_(shared),
       machine_(machine_config(config)),
-      streamer_(config.lookahead, config.home),
+      streamer_(config.home),
       aims_(aims),
       certifier_(certifier),
       online_(config.lookahead, config.home, config.limits),
@@ -390,7 +390,7 @@ void ControlModule::Run() {
             const double cycle = 0.001 * config_.cycle_ms;
             double dt = now - last_reply_;
             dt = dt > 0.0 && dt < 0.1 ? std::max(dt, cycle) : cycle;
-            const execute::SafetyFault fault = filter_.filter(wanted, dt, out);
+            const execute::SafetyFault fault = filter_.filter(wanted, now, dt, out);
             if (!fault.ok()) {
                 clamped = true;
                 safety_fault_ = true;

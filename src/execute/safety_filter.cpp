@@ -15,6 +15,7 @@ const char* safety_rule_name(SafetyRule rule) {
         case SafetyRule::kPositionStep: return "position-step";
         case SafetyRule::kVelocityLimit: return "velocity-limit";
         case SafetyRule::kAccelerationStep: return "acceleration-step";
+        case SafetyRule::kJerkStep: return "jerk-step";
     }
     return "unknown";
 }
@@ -33,9 +34,10 @@ SafetyFilter::SafetyFilter(const JointLimits& limits) : limits_(limits) {
     limits_ok_ = true;
     for (int j = 0; j < kJointCount; ++j) {
         const bool finite = std::isfinite(limits.lower[j]) && std::isfinite(limits.upper[j]) &&
-                            std::isfinite(limits.velocity[j]) && std::isfinite(limits.acceleration[j]);
+                            std::isfinite(limits.velocity[j]) && std::isfinite(limits.acceleration[j]) &&
+                            std::isfinite(limits.jerk[j]);
         if (!finite || !(limits.lower[j] <= limits.upper[j]) || !(limits.velocity[j] > 0.0) ||
-            !(limits.acceleration[j] > 0.0))
+            !(limits.acceleration[j] > 0.0) || !(limits.jerk[j] > 0.0))
             limits_ok_ = false;
     }
 }
@@ -46,6 +48,9 @@ SafetyInit SafetyFilter::reset(const JointVector& position) {
     if (!limits_.contains(position)) return SafetyInit::kOutsideLimits;
     previous_.position = position;
     previous_.velocity.setZero();
+    previous_acceleration_.setZero();
+    previous_interval_ = 0.0;
+    previous_time_known_ = false;
     ready_ = true;
     return SafetyInit::kOk;
 }
@@ -69,7 +74,7 @@ struct Tally {
 
 }  // namespace
 
-SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
+SafetyFault SafetyFilter::filter(const Setpoint& in, double sample_time, double dt, Setpoint& out) {
     Tally tally;
     if (!limits_ok_ || !ready_) {
         tally.note(SafetyRule::kNotConfigured, -1);
@@ -83,7 +88,11 @@ SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
         ++fault_count_;
         return tally.fault;
     }
+    double interval = dt;
+    if (previous_time_known_ && std::isfinite(sample_time) && sample_time > previous_time_)
+        interval = sample_time - previous_time_;
     Setpoint result;
+    JointVector acceleration;
     for (int j = 0; j < kJointCount; ++j) {
         const double q_prev = previous_.position[j];
         const double v_prev = previous_.velocity[j];
@@ -118,21 +127,37 @@ SafetyFault SafetyFilter::filter(const Setpoint& in, double dt, Setpoint& out) {
             tally.note(SafetyRule::kNotFinite, j);
             v = 0.0;
         }
+        // The velocities the jerk bound admits: a = (v - v_prev) / h within j_max (h + h_prev) / 2
+        // of the previous acceleration.
+        const double a_prev = previous_acceleration_[j];
+        const double da = limits_.jerk[j] * 0.5 * (interval + previous_interval_);
+        const double jerk_lo = v_prev + interval * (a_prev - da);
+        const double jerk_hi = v_prev + interval * (a_prev + da);
+        const double jerk_slack = kRoundingSlack * interval * (std::abs(a_prev) + da);
         const bool too_fast = std::abs(v) > v_max * kTolerance;
         const bool too_sudden = std::abs(v - v_prev) > dv * kTolerance;
+        const bool too_jerky = v < jerk_lo - jerk_slack || v > jerk_hi + jerk_slack;
         if (too_fast) tally.note(SafetyRule::kVelocityLimit, j);
         if (too_sudden) tally.note(SafetyRule::kAccelerationStep, j);
-        if (too_fast || too_sudden) {
+        if (too_jerky) tally.note(SafetyRule::kJerkStep, j);
+        if (too_fast || too_sudden || too_jerky) {
             const double vlo = std::max(-v_max, v_prev - dv);
             const double vhi = std::min(v_max, v_prev + dv);
-            v = std::clamp(v, std::min(vlo, v_prev), std::max(vhi, v_prev));
+            // Nearest to the jerk interval within the hard interval: the nearest point of their
+            // intersection when they meet.
+            v = std::clamp(std::clamp(v, jerk_lo, jerk_hi), std::min(vlo, v_prev), std::max(vhi, v_prev));
             while (std::abs(v - v_prev) > dv) v = std::nextafter(v, v_prev);
         }
         result.position[j] = q;
         result.velocity[j] = v;
+        acceleration[j] = (v - v_prev) / interval;
     }
     out = result;
     previous_ = result;
+    previous_acceleration_ = acceleration;
+    previous_interval_ = interval;
+    previous_time_ = sample_time;
+    previous_time_known_ = std::isfinite(sample_time);
     if (!tally.fault.ok()) ++fault_count_;
     return tally.fault;
 }

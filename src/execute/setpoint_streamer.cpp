@@ -31,8 +31,7 @@ const char* stream_error_name(StreamError error) {
     return "unknown";
 }
 
-SetpointStreamer::SetpointStreamer(double lookahead, const JointVector& home)
-    : lookahead_(std::isfinite(lookahead) && lookahead > 0.0 ? lookahead : 0.0), home_(home) {
+SetpointStreamer::SetpointStreamer(const JointVector& home) : home_(home) {
     last_.position = home_;
 }
 
@@ -164,7 +163,7 @@ Setpoint SetpointStreamer::at(double now) {
             out.position = home_;
             break;
         case StreamPhase::kExecuting: {
-            const double t = now - start_time_ + lookahead_;
+            const double t = now - start_time_;
             if (t >= duration_) {
                 phase_ = StreamPhase::kHolding;
                 out.position = goal();
@@ -179,7 +178,7 @@ Setpoint SetpointStreamer::at(double now) {
             out.position = goal();
             break;
         case StreamPhase::kReturning: {
-            const double t = now - return_time_ + lookahead_;
+            const double t = now - return_time_;
             if (t >= duration_) {
                 phase_ = StreamPhase::kAtHome;
                 out.position = home_;
@@ -191,7 +190,7 @@ Setpoint SetpointStreamer::at(double now) {
             break;
         }
         case StreamPhase::kRecovering: {
-            const double tau = (now - return_time_ + lookahead_) / recovery_duration_;
+            const double tau = (now - return_time_) / recovery_duration_;
             if (tau >= 1.0) {
                 phase_ = StreamPhase::kAtHome;
                 out.position = home_;

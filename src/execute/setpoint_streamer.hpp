@@ -3,10 +3,11 @@
 //
 // start() copies the trajectory's control points into the streamer (fixed capacity), so the
 // table slot it came from may be remapped while the intercept runs. Each cycle at(now) gives
-//   position = q(now - start + lookahead), velocity = q'(now - start + lookahead)
-// (the velocity is the EGM speed feed-forward; the lookahead compensates the controller's lag,
-// egm.md §2.2/§2.6), clamped to [0, T]. Once the lookahead time reaches T the streamer holds the
-// goal with zero velocity. start_return(now) then plays the same path backwards, q(T - t): the
+//   position = q(now - start), velocity = q'(now - start)
+// (the velocity is the EGM speed feed-forward), clamped to [0, T]. No lookahead: a trajectory
+// started at the commit cannot lead the controller's lag without skipping its own beginning,
+// which would step the acceleration from zero; eq. (1) charges that lag (T_e = block time + EGM
+// lag) instead. Once the time reaches T the streamer holds the goal with zero velocity. start_return(now) then plays the same path backwards, q(T - t): the
 // reversed curve of a rest-to-rest trajectory is rest-to-rest, and |q^(k)| is unchanged for every
 // k, so it stays within the limits the forward trajectory was planned for. Then it is at home.
 //
@@ -63,8 +64,8 @@ public:
     static constexpr double kRecoveryMinTime = 0.5; // s, however short the way back
     static constexpr double kOffPathTolerance = 0.02;  // rad, per joint, from the nearest path point
 
-    // lookahead: s, >= 0 (non-finite or negative counts as 0). home: where every trajectory starts.
-    SetpointStreamer(double lookahead, const JointVector& home);
+    // home: where every trajectory starts.
+    explicit SetpointStreamer(const JointVector& home);
 
     // Starts `spline` (copied) at `start_time`; only from kAtHome.
     [[nodiscard]] StreamError start(const BsplineView& spline, double start_time);
@@ -75,7 +76,7 @@ public:
     [[nodiscard]] StreamError start_return(double now);
 
     // The setpoint for this cycle; advances the phase (kExecuting → kHolding, kReturning → kAtHome)
-    // when the lookahead time passes the trajectory's end. A non-finite `now` holds the last setpoint.
+    // when the time passes the trajectory's end. A non-finite `now` holds the last setpoint.
     [[nodiscard]] Setpoint at(double now);
 
     // After a fault, from `measured` (any phase but kAtHome): home along the last trajectory's
@@ -86,7 +87,6 @@ public:
     void reset_home();
 
     [[nodiscard]] StreamPhase phase() const { return phase_; }
-    [[nodiscard]] double lookahead() const { return lookahead_; }
     [[nodiscard]] double duration() const { return duration_; }
     [[nodiscard]] const JointVector& home() const { return home_; }
     [[nodiscard]] JointVector goal() const;
@@ -95,7 +95,6 @@ public:
 
 private:
     [[nodiscard]] StreamError check_and_begin(double start_time);
-    double lookahead_ = 0.0;
     JointVector home_ = JointVector::Zero();
     StreamPhase phase_ = StreamPhase::kAtHome;
     int degree_ = 0;

@@ -87,7 +87,7 @@ TEST(OnlineStreamer, ReaimSwitchesInWithoutAJumpAndEveryCyclePassesTheSafetyFilt
         }
         const parry::execute::Setpoint s = streamer.at(now);
         parry::execute::Setpoint out;
-        const parry::execute::SafetyFault fault = filter.filter(s, 0.004, out);
+        const parry::execute::SafetyFault fault = filter.filter(s, now, 0.004, out);
         ASSERT_TRUE(fault.ok()) << "cycle " << k << ": " << parry::execute::safety_rule_name(fault.rule) << " joint "
                                 << fault.joint;
         if (reaimed && k > 0) {
@@ -110,7 +110,7 @@ TEST(OnlineStreamer, ReaimSwitchesInWithoutAJumpAndEveryCyclePassesTheSafetyFilt
     for (int k = 0; k < 1000 && streamer.phase() != StreamPhase::kAtHome; ++k) {
         const parry::execute::Setpoint s = streamer.at(3.0 + 0.004 * k);
         parry::execute::Setpoint out;
-        ASSERT_TRUE(filter.filter(s, 0.004, out).ok()) << "return cycle " << k;
+        ASSERT_TRUE(filter.filter(s, 3.0 + 0.004 * k, 0.004, out).ok()) << "return cycle " << k;
     }
     EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
     EXPECT_LT((streamer.at(10.0).position - kHome).norm(), 1e-12);
@@ -163,7 +163,7 @@ TEST(OnlineStreamer, ATableFirstMotionGoesHomeBackAlongItself) {
     double now = 1.0;
     for (; streamer.phase() != StreamPhase::kHolding && now < 3.0; now += 0.004) {
         parry::execute::Setpoint out;
-        ASSERT_TRUE(filter.filter(streamer.at(now), 0.004, out).ok()) << now;
+        ASSERT_TRUE(filter.filter(streamer.at(now), now, 0.004, out).ok()) << now;
     }
     EXPECT_LT((streamer.goal() - goal).cwiseAbs().maxCoeff(), 1e-12);
     FixedCertifier no(false);  // the table's path needs no certification of its own
@@ -171,7 +171,7 @@ TEST(OnlineStreamer, ATableFirstMotionGoesHomeBackAlongItself) {
     EXPECT_EQ(no.calls, 0);
     for (; streamer.phase() != StreamPhase::kAtHome && now < 5.0; now += 0.004) {
         parry::execute::Setpoint out;
-        ASSERT_TRUE(filter.filter(streamer.at(now), 0.004, out).ok()) << now;
+        ASSERT_TRUE(filter.filter(streamer.at(now), now, 0.004, out).ok()) << now;
     }
     EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
     EXPECT_LT((streamer.at(now).position - kHome).cwiseAbs().maxCoeff(), 1e-12);

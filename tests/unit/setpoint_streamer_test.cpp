@@ -1,5 +1,5 @@
 // The setpoint streamer against the shared B-spline evaluation and dense-sampling oracles:
-// lookahead timing, clamping to the end, holding, the reversed return staying rest-to-rest and
+// timing from the start (no lookahead: the first setpoint is the trajectory's start), clamping to the end, holding, the reversed return staying rest-to-rest and
 // inside the forward trajectory's velocity/acceleration/jerk bounds, and the copy at start.
 #include <gtest/gtest.h>
 
@@ -46,20 +46,19 @@ JointVector home_pose() {
     return h;
 }
 
-TEST(SetpointStreamer, FollowsTrajectoryWithLookaheadAndFeedForward) {
+TEST(SetpointStreamer, FollowsTrajectoryFromItsStartWithFeedForward) {
     std::mt19937 rng(3);
     const JointVector home = home_pose();
     for (int trial = 0; trial < 20; ++trial) {
         const double duration = 0.4 + 0.05 * trial;
-        const double lookahead = 0.004 * (trial % 6);
         Spline s = rest_to_rest(rng, home, 9 + trial % 5, duration);
-        SetpointStreamer streamer(lookahead, home);
+        SetpointStreamer streamer(home);
         const double t0 = 100.0 + trial;
         ASSERT_EQ(streamer.start(s.view, t0), StreamError::kOk);
         for (int k = 0; k <= 400; ++k) {
             const double now = t0 + k * 0.004;
             const auto sp = streamer.at(now);
-            const double tau = now - t0 + lookahead;
+            const double tau = now - t0;
             if (tau < duration) {
                 EXPECT_EQ(streamer.phase(), StreamPhase::kExecuting);
                 EXPECT_LT((sp.position - parry::evaluate(s.view, tau)).cwiseAbs().maxCoeff(), 1e-12);
@@ -83,10 +82,10 @@ TEST(SetpointStreamer, BeforeStartTimeHoldsHomeAndTheCopySurvivesTheSource) {
     std::mt19937 rng(5);
     const JointVector home = home_pose();
     Spline s = rest_to_rest(rng, home, 10, 0.8);
-    SetpointStreamer streamer(0.02, home);
+    SetpointStreamer streamer(home);
     EXPECT_EQ(streamer.at(0.0).position, home);
     ASSERT_EQ(streamer.start(s.view, 10.0), StreamError::kOk);
-    const JointVector expected = parry::evaluate(s.view, 0.3 + 0.02);
+    const JointVector expected = parry::evaluate(s.view, 0.3);
     // The table slot is remapped: overwrite the source points.
     for (auto& row : s.points)
         for (double& v : row) v = std::nan("");
@@ -99,7 +98,7 @@ TEST(SetpointStreamer, RejectsBadStarts) {
     std::mt19937 rng(9);
     const JointVector home = home_pose();
     Spline s = rest_to_rest(rng, home, 10, 0.8);
-    SetpointStreamer streamer(0.02, home);
+    SetpointStreamer streamer(home);
     BsplineView bad = s.view;
     bad.duration = 0.0;
     EXPECT_EQ(streamer.start(bad, 0.0), StreamError::kInvalidTrajectory);
@@ -126,7 +125,7 @@ TEST(SetpointStreamer, StartsFromATableRecord) {
     record.control_point_count = 12;
     record.degree = 5;
     record.duration = 0.7;
-    SetpointStreamer streamer(0.0, home);
+    SetpointStreamer streamer(home);
     ASSERT_EQ(streamer.start(record, cps, 1.0), StreamError::kOk);
     for (int k = 0; k < 100; ++k) {
         const double t = k * 0.007;
@@ -142,7 +141,6 @@ TEST(SetpointStreamer, ReturnIsReversedPathRestToRestWithinTheSameLimits) {
     const JointVector home = home_pose();
     for (int trial = 0; trial < 12; ++trial) {
         const double duration = 0.5 + 0.1 * trial;
-        const double lookahead = (trial % 3) / 64.0;  // binary fractions: sample times are exact
         Spline s = rest_to_rest(rng, home, 8 + trial, duration);
         // Forward maxima by dense sampling of the analytic derivatives.
         JointVector vmax = JointVector::Zero(), amax = JointVector::Zero(), jmax = JointVector::Zero();
@@ -153,18 +151,18 @@ TEST(SetpointStreamer, ReturnIsReversedPathRestToRestWithinTheSameLimits) {
             amax = amax.cwiseMax(parry::evaluate(s.view, t, 2).cwiseAbs());
             jmax = jmax.cwiseMax(parry::evaluate(s.view, t, 3).cwiseAbs());
         }
-        SetpointStreamer streamer(lookahead, home);
+        SetpointStreamer streamer(home);
         ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
         (void)streamer.at(duration + 1.0);
         ASSERT_EQ(streamer.phase(), StreamPhase::kHolding);
         const double r0 = 64.0;
         ASSERT_EQ(streamer.start_return(r0), StreamError::kOk);
-        // Sample q_r(t) = streamed position at r0 + t - lookahead, t in [0, T].
+        // Sample q_r(t) = streamed position at r0 + t, t in [0, T] (binary fractions: exact times).
         const double h = 1.0 / 8192;
         const int samples = static_cast<int>(duration / h);
         std::vector<JointVector> q(samples + 1), v(samples + 1);
         for (int k = 0; k <= samples; ++k) {
-            const auto sp = streamer.at(r0 + k * h - lookahead);
+            const auto sp = streamer.at(r0 + k * h);
             q[k] = sp.position;
             v[k] = sp.velocity;
             // Exactly the forward path reversed.
@@ -226,7 +224,7 @@ TEST(SetpointStreamer, RecoveryGoesHomeSlowlyAlongThePathFromWhereTheArmStopped)
     const JointVector home = home_pose();
     for (int trial = 0; trial < 12; ++trial) {
         Spline s = rest_to_rest(rng, home, 10, 0.6);
-        SetpointStreamer streamer(0.02, home);
+        SetpointStreamer streamer(home);
         ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
         // The planned peak speed per joint (dense oracle).
         JointVector peak = JointVector::Zero();
@@ -240,11 +238,11 @@ TEST(SetpointStreamer, RecoveryGoesHomeSlowlyAlongThePathFromWhereTheArmStopped)
         const double t0 = 50.0;
         ASSERT_EQ(streamer.start_recovery(measured, t0), StreamError::kOk);
         EXPECT_EQ(streamer.phase(), StreamPhase::kRecovering);
-        // Play it with zero lookahead semantics checked through the setpoints themselves.
+        // The control thread's cycles from the recovery's start.
         JointVector previous = measured;
         bool first = true;
         int cycles = 0;
-        for (double now = t0 - 0.02; streamer.phase() == StreamPhase::kRecovering && cycles < 5000; now += 0.004, ++cycles) {
+        for (double now = t0; streamer.phase() == StreamPhase::kRecovering && cycles < 5000; now += 0.004, ++cycles) {
             const parry::execute::Setpoint p = streamer.at(now);
             if (first) {
                 EXPECT_LT((p.position - measured).cwiseAbs().maxCoeff(), 1e-9) << "starts where the arm stands";
@@ -269,7 +267,7 @@ TEST(SetpointStreamer, RecoveryBringsAnArmJustShortOfHomeThereWithoutAPath) {
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     const JointVector home = home_pose();
     for (const bool after_a_return : {false, true}) {
-        SetpointStreamer streamer(0.02, home);
+        SetpointStreamer streamer(home);
         if (after_a_return) {  // a whole intercept and its return: home by the command
             Spline s = rest_to_rest(rng, home, 10, 0.6);
             ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
@@ -286,9 +284,9 @@ TEST(SetpointStreamer, RecoveryBringsAnArmJustShortOfHomeThereWithoutAPath) {
         EXPECT_EQ(streamer.phase(), StreamPhase::kRecovering);
         JointVector previous = measured;
         double end = t0;
-        for (double now = t0 - 0.02; streamer.phase() == StreamPhase::kRecovering && now < t0 + 5.0; now += 0.004) {
+        for (double now = t0; streamer.phase() == StreamPhase::kRecovering && now < t0 + 5.0; now += 0.004) {
             const parry::execute::Setpoint p = streamer.at(now);
-            if (now == t0 - 0.02) {
+            if (now == t0) {
                 EXPECT_LT((p.position - measured).cwiseAbs().maxCoeff(), 1e-12) << "starts where the arm stands";
             }
             // Straight towards home, never past it, gently: the quintic's peak rate 15/8 per 0.5 s.
@@ -302,7 +300,7 @@ TEST(SetpointStreamer, RecoveryBringsAnArmJustShortOfHomeThereWithoutAPath) {
             end = now;
         }
         EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
-        EXPECT_NEAR(end - t0, SetpointStreamer::kRecoveryMinTime - 0.02, 0.005);  // less the lookahead
+        EXPECT_NEAR(end - t0, SetpointStreamer::kRecoveryMinTime, 0.005);
         EXPECT_LT((previous - home).cwiseAbs().maxCoeff(), 1e-6);
     }
 }
@@ -310,7 +308,7 @@ TEST(SetpointStreamer, RecoveryBringsAnArmJustShortOfHomeThereWithoutAPath) {
 TEST(SetpointStreamer, RecoveryRefusesWithoutAPathOrFarFromIt) {
     std::mt19937 rng(12);
     const JointVector home = home_pose();
-    SetpointStreamer streamer(0.0, home);
+    SetpointStreamer streamer(home);
     JointVector away = home;
     away[0] += 0.3;
     EXPECT_EQ(streamer.start_recovery(away, 1.0), StreamError::kNoPath);
