@@ -214,7 +214,8 @@ int report_run(const Options& o) {
     } else {
         const bool have_table = table.open(o.table.c_str(), cell.cell_hash, table_error) == LoadStatus::kOk;
         if (!have_table) std::fprintf(stderr, "parry-bench e2e: no table ceiling: %s: %s\n", o.table.c_str(), table_error.c_str());
-        add_ideal_intercepts(report, cell, have_table ? &table : nullptr);
+        add_ideal_intercepts(report, cell, have_table ? &table : nullptr,
+                             o.perception == "oracle" ? std::atof(o.oracle_age.c_str()) : std::nan(""));
     }
     if (!write_e2e_report(o.report, report, error)) {
         std::fprintf(stderr, "parry-bench e2e: %s\n", error.c_str());

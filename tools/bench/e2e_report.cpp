@@ -82,7 +82,8 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
     }
     for (const char* need : {"index", "distance_m", "flight_time_s", "outcome", "decided_after_s", "launched_at_s",
                              "launched_wall_s", "first_sight_s", "moving_s", "rms_moving_total_j1_Nm", "decided_ball_x",
-                             "decided_q1", "launch_x", "launch_vx"}) {
+                             "decided_q1", "launch_x", "launch_vx", "plate_crossed", "plate_offset_m",
+                             "plate_edge_margin_m"}) {
         if (column.count(need) == 0) {
             error = dir + "/throws.csv: no column '" + need + "' (parry-sim too old?)";
             return false;
@@ -108,6 +109,10 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
         for (int a = 0; a < 3; ++a) {
             t.launch_position[a] = std::atof(f[column["launch_x"] + a].c_str());
             t.launch_velocity[a] = std::atof(f[column["launch_vx"] + a].c_str());
+        }
+        if (num("plate_crossed") != 0.0) {
+            t.plate_offset = num("plate_offset_m");
+            t.plate_edge_margin = num("plate_edge_margin_m");
         }
         launch.push_back(num(sim_time ? "launched_at_s" : "launched_wall_s"));
         out.throws.push_back(t);
@@ -216,7 +221,7 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
     return true;
 }
 
-void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableView* table) {
+void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableView* table, double oracle_due) {
     const IdealInterceptor ideal(cell, table);
     const double drag = sim::drag_constant(cell.config.ball_radius, sim::kBallMass);
     for (E2eThrow& t : report.throws) {
@@ -224,7 +229,9 @@ void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableV
         launch.position = Eigen::Vector3d(t.launch_position[0], t.launch_position[1], t.launch_position[2]);
         launch.velocity = Eigen::Vector3d(t.launch_velocity[0], t.launch_velocity[1], t.launch_velocity[2]);
         const int steps = static_cast<int>(std::ceil((t.flight_time + 0.5) / sim::kFlightStep));
-        t.ideal = ideal.evaluate(sim::ball_flight(launch, sim::kFlightStep, steps, drag), sim::kFlightStep, t.first_sight);
+        double known = t.first_sight;
+        if (oracle_due >= 0.0 && !(known >= 0.0 && known <= oracle_due)) known = oracle_due;
+        t.ideal = ideal.evaluate(sim::ball_flight(launch, sim::kFlightStep, steps, drag), sim::kFlightStep, known);
     }
     report.has_ideal = true;
 }
@@ -265,8 +272,8 @@ std::string e2e_summary(const E2eReport& report) {
     const std::vector<E2eThrow>& all = report.throws;
     const int n = static_cast<int>(all.size());
     std::map<E2eFate, int> fates;
-    std::vector<double> obs, td, tp, te, oh, rms[3], first_motion;
-    int reaims = 0;
+    std::vector<double> obs, td, tp, te, oh, rms[3], first_motion, plate_offset, plate_miss;
+    int reaims = 0, plate_inside = 0, plate_never = 0;
     int moved = 0;
     for (const E2eThrow& t : all) {
         ++fates[t.fate];
@@ -278,6 +285,13 @@ std::string e2e_summary(const E2eReport& report) {
             oh.push_back(t.overhead);
             first_motion.push_back(t.first_motion);
             reaims += t.reaims;
+            if (std::isnan(t.plate_offset)) {
+                ++plate_never;
+            } else {
+                plate_offset.push_back(t.plate_offset);
+                if (t.plate_edge_margin >= 0.0) ++plate_inside;
+                else plate_miss.push_back(-t.plate_edge_margin);
+            }
         }
         if (t.moving > 0.0) {
             ++moved;
@@ -325,6 +339,15 @@ std::string e2e_summary(const E2eReport& report) {
                       fm.n > 0 ? static_cast<double>(reaims) / fm.n : 0.0);
         s << line;
     }
+    {
+        const Stat off = stat(plate_offset), miss = stat(plate_miss);
+        std::snprintf(line, sizeof line,
+                      "  the plate where the ball met its plane (executed throws): offset from its centre %.0f / %.0f mm "
+                      "(mean / p95, %d); inside the plate %d, outside %d (by %.0f / %.0f mm), never met %d\n",
+                      1000.0 * off.mean, 1000.0 * off.p95, off.n, plate_inside, miss.n, 1000.0 * miss.mean,
+                      1000.0 * miss.p95, plate_never);
+        s << line;
+    }
     const Stat r1 = stat(rms[0]), r2 = stat(rms[1]), r3 = stat(rms[2]);
     std::snprintf(line, sizeof line, "  RMS joint torque J1-J3 while moving (%d throws): %.1f %.1f %.1f Nm\n", moved,
                   r1.mean, r2.mean, r3.mean);
@@ -351,7 +374,8 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
     }
     csv << "index,distance_m,flight_time_s,outcome,fate,first_sight_s,tracked,committed,executed,skip,T_obs_s,T_d_s,T_p_s,"
            "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm,ideal_blockable,ideal_slack_s,"
-           "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s,first_motion_s,reaims\n";
+           "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s,first_motion_s,reaims,"
+           "plate_offset_m,plate_edge_margin_m\n";
     csv.precision(9);
     for (const E2eThrow& t : report.throws) {
         csv << t.index << ',' << t.distance << ',' << t.flight_time << ',' << t.outcome << ',' << e2e_fate_name(t.fate) << ','
@@ -360,7 +384,7 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
             << t.slack << ',' << t.decided_after << ',' << t.moving << ',' << t.rms[0] << ',' << t.rms[1] << ','
             << t.rms[2] << ',' << t.ideal.blockable << ',' << t.ideal.slack << ',' << t.ideal.floor << ','
             << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << ','
-            << t.first_motion << ',' << t.reaims << '\n';
+            << t.first_motion << ',' << t.reaims << ',' << t.plate_offset << ',' << t.plate_edge_margin << '\n';
         txt << e2e_throw_line(t) << '\n';
     }
     txt << e2e_summary(report);

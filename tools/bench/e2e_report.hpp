@@ -8,6 +8,7 @@
 // parryd's log times are "t=" seconds since its start on its clock; `parryd_start` is that start
 // on the clock of throws.csv's launched_wall_s (CLOCK_MONOTONIC, real time) or launched_at_s
 // (simulated time: lock-step with parryd on the sim clock).
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,9 @@ struct E2eThrow {
     double T_obs = -1.0, T_d = -1.0, T_p = -1.0, T_t = -1.0, T_e = -1.0, slack = 0.0, overhead = -1.0;  // s
     double first_motion = -1.0;  // s, first sight to the intercept's first moving setpoint
     int reaims = 0;              // continuous mode: re-aims sent for this ball
+    // Where the ball met the shield's contact plane (parry-sim's plate_crossing.hpp): offset from
+    // the plate's centre and margin inside its edge (< 0 outside), m; NaN when it never did.
+    double plate_offset = std::nan(""), plate_edge_margin = std::nan("");
     std::string skip;           // parryd's skip cause, if any
     E2eFate fate = E2eFate::kHitOther;
 };
@@ -65,8 +69,10 @@ struct E2eReport {
 // Reads DIR/throws.csv and DIR/parryd.log. False with `error` set when a file is missing or bad.
 [[nodiscard]] bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time, double control_lag,
                                    E2eReport& out, std::string& error);
-// Fills every throw's `ideal` from its launch state (the simulator's drag flight) and first sight.
-void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableView* table);
+// Fills every throw's `ideal` from its launch state (the simulator's drag flight) and first sight,
+// or `oracle_due` s after the launch when that is earlier (the oracle path tells parryd the whole
+// flight then, before the camera could see the ball; NaN on the camera path).
+void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableView* table, double oracle_due);
 [[nodiscard]] std::string e2e_throw_line(const E2eThrow& t);
 [[nodiscard]] std::string e2e_summary(const E2eReport& report);
 // DIR/e2e.csv (one row per throw), DIR/e2e.txt (lines + summary).

@@ -27,7 +27,8 @@ SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& 
       model_(model),
       motion_(motion, cell.config.robot.home),
       drag_(drag_constant(cell.config.ball_radius, kBallMass)),
-      adjudicator_(cell.config.domes) {
+      adjudicator_(cell.config.domes),
+      plate_crossing_(cell.config.shield.side, cell.config.ball_radius) {
     ball_.position = kParked;
     const mjModel* m = model_.model();
     role_of_geom_pair_.assign(static_cast<std::size_t>(m->ngeom * m->ngeom), -1);
@@ -94,6 +95,7 @@ void SimCell::launch(const Throw& t) {
     ball_acceleration_ = ball_acceleration(ball_.velocity, drag_);
     ball_in_flight_ = true;
     adjudicator_.reset();
+    plate_crossing_.reset();
     contacts_ = RobotContacts{};
     torques_ = TorqueSums{};
     peak_utilization_ = 0.0;
@@ -147,8 +149,21 @@ void SimCell::physics_step() {
     bool ball_shield = false;
     bool ball_arm = false;
     detect_contacts(ball_shield, ball_arm);
-    if (ball_in_flight_) (void)adjudicator_.step(time(), ball_.position, ball_shield, ball_arm);
+    if (ball_in_flight_) {
+        (void)adjudicator_.step(time(), ball_.position, ball_shield, ball_arm);
+        step_plate_crossing();
+    }
     accumulate_torques();
+}
+
+void SimCell::step_plate_crossing() {
+    const mjData* d = model_.data();
+    const int g = model_.shield_geom;
+    Eigen::Matrix3d axes;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) axes(r, c) = d->geom_xmat[9 * g + 3 * r + c];  // row-major
+    const Eigen::Vector3d box_centre(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    plate_crossing_.step(time(), ball_.position, box_centre + 0.5 * cell_.config.shield.thickness * axes.col(2), axes);
 }
 
 void SimCell::detect_contacts(bool& ball_shield, bool& ball_arm) {

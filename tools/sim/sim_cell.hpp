@@ -21,6 +21,7 @@
 #include "sim/adjudicator.hpp"
 #include "sim/egm_motion.hpp"
 #include "sim/launcher.hpp"
+#include "sim/plate_crossing.hpp"
 #include "sim/sim_model.hpp"
 
 namespace parry::sim {
@@ -84,6 +85,7 @@ public:
     [[nodiscard]] const BallState& ball() const { return ball_; }
 
     [[nodiscard]] const Adjudicator& adjudicator() const { return adjudicator_; }
+    [[nodiscard]] PlateCrossing plate_crossing() const { return plate_crossing_.result(); }
     [[nodiscard]] const RobotContacts& contacts() const { return contacts_; }
     [[nodiscard]] const TorqueSums& torques() const { return torques_; }
     [[nodiscard]] const EgmMotion& motion() const { return motion_; }
@@ -96,6 +98,7 @@ public:
 private:
     void physics_step();
     void detect_contacts(bool& ball_shield, bool& ball_arm);
+    void step_plate_crossing();
     void accumulate_torques();
 
     const CellSetup& cell_;
@@ -107,6 +110,7 @@ private:
     Eigen::Vector3d ball_acceleration_ = Eigen::Vector3d::Zero();
     bool ball_in_flight_ = false;
     Adjudicator adjudicator_;
+    PlateCrossingTracker plate_crossing_;
     RobotContacts contacts_;
     TorqueSums torques_;
     double peak_utilization_ = 0.0;

@@ -230,7 +230,8 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
     }
     out << ",moving_s,peak_utilization_pct,moved_max_rad,home_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,"
            "launched_at_s,launched_wall_s,first_sight_s,decided_ball_x,decided_ball_y,decided_ball_z,decided_q1,decided_q2,"
-           "decided_q3,decided_q4,decided_q5,decided_q6,oracle_line\n";
+           "decided_q3,decided_q4,decided_q5,decided_q6,plate_crossed,plate_crossing_extrapolated,plate_crossing_s,"
+           "plate_offset_m,plate_edge_margin_m,oracle_line\n";
     out.precision(9);
     for (const ThrowRecord& r : records) {
         const Throw& t = r.shot;
@@ -255,6 +256,9 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
             << t.first_sight;
         for (int a = 0; a < 3; ++a) out << ',' << r.decided_ball[a];
         for (int j = 0; j < 6; ++j) out << ',' << r.decided_joints[j];
+        const PlateCrossing& c = r.plate_crossing;
+        out << ',' << (c.crossed ? 1 : 0) << ',' << (c.extrapolated ? 1 : 0) << ',' << (c.time - r.launched_at) << ','
+            << c.offset << ',' << c.edge_margin;
         out << ",\"" << line << "\"\n";
     }
 }

@@ -137,12 +137,14 @@ bool SimRunner::run() {
                 record.decided_ball = world_.ball().position;
                 record.decided_after = world_.adjudicator().decided_at() - launched;
                 record.ball_touched_arm = world_.adjudicator().arm_touched();
+                record.plate_crossing = world_.plate_crossing();
                 world_.park_ball();
             }
             // A ball that somehow misses D_i and the shield ends with its flight (+0.5 s).
             if (decided < 0.0 && since > record.shot.flight_time + 0.5) {
                 decided = world_.time();
                 record.decided_after = since;
+                record.plate_crossing = world_.plate_crossing();
                 world_.park_ball();
             }
             return told && decided >= 0.0 && world_.time() - decided >= config_.after_decision - 1e-9 && rested();

@@ -71,6 +71,7 @@ struct ThrowRecord {
     Outcome outcome = Outcome::kPending;
     double decided_after = 0.0;     // s after launch
     bool ball_touched_arm = false;
+    PlateCrossing plate_crossing;   // where the ball met the shield's plane
     RobotContacts contacts;
     TorqueSums torques;             // RMS over the throw and over the arm's motion
     double peak_utilization = 0.0;  // %
