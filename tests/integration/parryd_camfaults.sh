@@ -122,7 +122,7 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
     {
         echo "## Camera faults"
         echo
-        echo "Written by \`FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_camfaults.sh build\`"
+        echo "Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_camfaults.sh build\`"
         echo "($(date -u +%Y-%m-%d), $(nproc) cores shared). One run per row: the same seeded throw (\`parry-sim camera"
         echo "--shm --seed 4\`, 44 frames at 100 fps, real time unless lock-step) with \`--faults\` injected between the"
         echo "renderer and parryd's shared memory, a fresh parryd. Injected: frames dropped, frozen, time-shifted. The"

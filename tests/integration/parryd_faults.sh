@@ -23,14 +23,15 @@ runs=${FAULT_RUNS:-1}
 # is indistinguishable from the truth (on a real link UDP's checksum stops almost all): one that
 # says the motors are off latches robot-not-ready, which is safe too.
 # Lost and jittered datagrams shift parryd's cycle against the robot's: a reply may follow the
-# previous one after less than 4 ms, and the first setpoint of RETURNING (the streamer starts
-# the reversed trajectory `lookahead` into it: a velocity step right at a_max * 4 ms) then
-# exceeds the acceleration step for that shorter cycle; parryd's own safety filter clamps it and
-# latches safety-filter. Safe (nothing beyond the limits left parryd), but a lost intercept
-# cycle: the known weakness these alternatives record (see the fault matrix). Likewise a gap of
-# about the watchdog's 100 ms may end with a message just before the 25th silent cycle: the
-# filter then takes its fallback dt (4 ms, for gaps >= 0.1 s) against 100 ms of streamed motion
-# and latches safety-filter instead of egm-watchdog: latched either way.
+# previous one after less than 4 ms. The proxy checks each setpoint against the cycle it arrived
+# in, parryd's safety filter against the times it was sampled at; where a motion's own step is
+# near a limit, parryd may clamp and latch safety-filter: safe (nothing beyond the limits left
+# parryd), but a lost intercept, which these alternatives record (see the fault matrix). Likewise
+# a gap of about the watchdog's 100 ms may end with a message just before the 25th silent cycle:
+# the filter then takes its fallback dt (4 ms, for gaps >= 0.1 s) against 100 ms of streamed
+# motion and latches safety-filter instead of egm-watchdog: latched either way.
+# With PARRYD_INTERCEPT_MODE=continuous every throw gets refitted paths after the first (below):
+# parryd re-aims mid-motion under the fault.
 cat >"$work/faults.txt" <<'X'
 loss:0.01 kept|safety-filter before
 loss:0.1 kept|safety-filter before
@@ -51,6 +52,20 @@ X
 faults=$(awk '{ printf "%s%s", (NR > 1 ? "," : ""), $1 }' "$work/faults.txt")
 
 throw="path 0 8 0 0.55 -6 0 6"
+# The same throw refitted 0.3 m/s more sideways (about 0.35 m at the shield, off the first aim's
+# plate), seen 40 and 80 ms after the first: the first refit disagrees with the fit before it and
+# is held back as an outlier, the second agrees with it and re-aims.
+refit1="path 0 7.76 0.012 0.782152 -6 0.3 5.6076"
+refit2="path 0 7.52 0.024 0.998608 -6 0.3 5.2152"
+send_throw() {
+    echo "$throw" >&3
+    if [ "${PARRYD_INTERCEPT_MODE:-}" = continuous ]; then
+        sleep 0.04
+        echo "$refit1" >&3
+        sleep 0.04
+        echo "$refit2" >&3
+    fi
+}
 completed() { status_value intercepts-completed; }
 outcome_of() {  # the state after the throw: kept / the fault cause / hold
     s=$(ctl status | sed -n 's/^state //p')
@@ -95,7 +110,7 @@ table_check_period = 0.2"
     while read -r fault expected when; do
         before=$(completed)
         if [ "$when" = before ]; then kill -USR1 "$proxy_pid"; sleep 0.05; fi
-        echo "$throw" >&3
+        send_throw
         if [ "$when" = mid ]; then
             wait_for 3 state_is EXECUTING || true
             sleep 0.1
@@ -136,7 +151,7 @@ table_check_period = 0.2"
     kill -HUP "$proxy_pid"
     wait_for 2 sh -c "test \$(grep -c '^segment clean ' '$work/proxy.txt') -gt $cleans"
     before=$(completed)
-    echo "$throw" >&3
+    send_throw
     wait_for 3 state_is EXECUTING || true
     size=$(wc -c <"$work/live.parry")
     printf 'XXXXXXXX' | dd of="$work/live.parry" bs=1 seek=$(( size / 2 )) conv=notrunc 2>/dev/null
@@ -161,6 +176,12 @@ table_check_period = 0.2"
     done >>"$work/results.txt"
     check "round $round: the clean stretches between the faults, recoveries included: no violation" \
         sh -c "! grep '^segment clean ' '$work/proxy.txt' | awk '{ for (i = 1; i < NF; ++i) v[\$i] = \$(i + 1); if (v[\"violations\"] != 0) print }' | grep -q ."
+    if [ "${PARRYD_INTERCEPT_MODE:-}" = continuous ]; then
+        reaims=$(status_value aims-reaim)
+        echo "$reaims" >>"$work/reaims.txt"
+        check "round $round: continuous: parryd re-aimed under the faults ($reaims re-aims, $(status_value aims-first) first motions, $(status_value aims-outliers-ignored) outliers ignored)" \
+            test "$reaims" -gt 0
+    fi
     exec 3>&-
     stop "$parryd_pid"
     stop "$robot_pid"
@@ -173,15 +194,19 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
     mkdir -p "$(dirname "$FAULTS_MATRIX")"
     sed -n '/^<!-- section /,$p' "$FAULTS_MATRIX" >"$work/sections.md" 2>/dev/null || true
     {
-        echo "# Fault matrix"
+        echo "# Fault matrix${PARRYD_INTERCEPT_MODE:+, intercept mode $PARRYD_INTERCEPT_MODE}"
         echo
-        echo "Written by \`FAULT_RUNS=$runs FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_faults.sh build\`"
-        echo "($(date -u +%Y-%m-%d), $(nproc) cores shared). Each run: one throw (the tiny test cell's lob from 8 m)"
+        echo "Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }FAULT_RUNS=$runs FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_faults.sh build\`"
+        echo "($(date -u +%Y-%m-%d), at $(git rev-parse --short HEAD 2>/dev/null || echo 'an unknown commit'), $(nproc) cores shared). Each run: one throw (the tiny test cell's lob from 8 m)"
         echo "through parry-fault-proxy (seed = round) with the fault started before the throw or mid-throw."
         echo "Outcomes: **blocks kept** = the intercept completed (EXECUTING -> HOLD -> RETURNING -> IDLE);"
         echo "**safe hold** = no intercept completed, no fault; **fault latched** = FAULT with the cause named."
         echo "Setpoints: every EgmSensor parryd sent during the fault, checked by the proxy (finite, joint limits,"
         echo "velocity/acceleration per cycle, no motion while not permitted). EGM watchdog: 25 cycles (100 ms)."
+        if [ -s "$work/reaims.txt" ]; then
+            echo "Intercept mode continuous: each throw a first path and two refitted ones 40 and 80 ms later; parryd re-aimed"
+            echo "$(awk '{ s += $1 } END { print s }' "$work/reaims.txt") times over the $runs round(s) (parryctl status aims-reaim)."
+        fi
         echo
         echo "| fault | runs | blocks kept | safe hold | fault latched | setpoints checked | violations |"
         echo "|---|---|---|---|---|---|---|"
