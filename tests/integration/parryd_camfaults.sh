@@ -63,7 +63,13 @@ run() {
     # it started after the first): they may show as drops, or as fewer frozen/stale frames.
     missed=$(( rendered - ${injected%% *} - $(counter camera-frames) ))
     resets=$(grep -c 'track reset' "$log" || true)
+    # The fit acts: a commit (commit-once); in continuous mode the aim search decides on it (a
+    # first motion, or none in time: this throw fails eq. (1) in either mode).
     commit=$(grep -o 'camera fit: [0-9]* frames, [a-z]* commit' "$log" | head -n 1)
+    if [ "${PARRYD_INTERCEPT_MODE:-}" = continuous ]; then
+        aims="$(counter aims-first) $(counter aims-too-late) $(counter aims-refused-certification)"
+        [ "$aims" != "0 0 0" ] && commit="aims (first, too late, refused certification) $aims"
+    fi
     state=$(sed -n 's/^state //p' "$work/status.txt")
     echo "$name: ${3:-none}: injected (dropped frozen shifted) $injected, $seen_drops drops visible, $missed missed;" \
         "parryd: frames $(counter camera-frames) dropped $dropped frozen $frozen stale $stale off-clock $off" \
@@ -123,7 +129,7 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
         echo "## Camera faults"
         echo
         echo "Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_camfaults.sh build\`"
-        echo "($(date -u +%Y-%m-%d), $(nproc) cores shared). One run per row: the same seeded throw (\`parry-sim camera"
+        echo "($(date -u +%Y-%m-%d), at $(git rev-parse --short HEAD 2>/dev/null || echo "an unknown commit"), $(nproc) cores shared). One run per row: the same seeded throw (\`parry-sim camera"
         echo "--shm --seed 4\`, 44 frames at 100 fps, real time unless lock-step) with \`--faults\` injected between the"
         echo "renderer and parryd's shared memory, a fresh parryd. Injected: frames dropped, frozen, time-shifted. The"
         echo "parryd columns are \`parryctl status\` camera-* counters; fit = observations fed to the drag fit"

@@ -85,7 +85,7 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
     {
         echo "## System clock stepped"
         echo
-        echo "Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_clockstep.sh build\` ($(date -u +%Y-%m-%d))."
+        echo "Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_clockstep.sh build\` ($(date -u +%Y-%m-%d), at $(git rev-parse --short HEAD 2>/dev/null || echo "an unknown commit"))."
         echo "parryd under libfaketime (CLOCK_MONOTONIC untouched, CLOCK_REALTIME offset from a file re-read on every"
         echo "call; the machine's clock is never changed), three throws of the same ball, the step made 0.05 s into the"
         echo "trajectory. Required: each throw as the reference (prediction, outcome, held setpoint, setpoint count),"

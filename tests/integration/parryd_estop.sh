@@ -78,7 +78,7 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
     cat >"$work/section.md" <<X
 ## CAN e-stop mid-throw
 
-Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_estop.sh build\` ($(date -u +%Y-%m-%d)).
+Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_estop.sh build\` ($(date -u +%Y-%m-%d), at $(git rev-parse --short HEAD 2>/dev/null || echo "an unknown commit")).
 The safety PLC (\`parryd_can --peer\`, unix: test bus) asserts EStop 0.1 s into the intercept's trajectory;
 parry-fault-proxy (no fault injected) checks every setpoint, and from the EStop on (after a grace of 25
 replies, 100 ms) that each repeats the previous position. Required: FAULT (estop) from EXECUTING, the last
