@@ -20,14 +20,33 @@ check() {
     if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; cat "$work/boot.log" 2>/dev/null; exit 1; fi
 }
 "$build/parry-table" build "$cell" -o "$work/old.parry" --insat off >/dev/null
-# The "new" table is a second copy (the builder is deterministic): what is checked is that the
-# slot parryd boots holds a whole, valid table, byte for byte.
-cp "$work/old.parry" "$work/new.parry"
-boots_old_or_new() {
-    "$build/parryd" --cell "$cell" --slots "$1" --check >"$work/boot.log" 2>&1 || return 1
+# The "new" table: the old one with another tool_version in its header (header CRC re-sealed,
+# tables/FORMAT.md), so the two differ byte for byte and the slot parryd boots tells which it is.
+python3 - "$work/old.parry" "$work/new.parry" <<'PY'
+import struct, sys
+def crc32c(data):
+    crc = 0xFFFFFFFF
+    for b in data:
+        crc ^= b
+        for _ in range(8):
+            crc = (crc >> 1) ^ (0x82F63B78 if crc & 1 else 0)
+    return crc ^ 0xFFFFFFFF
+table = bytearray(open(sys.argv[1], "rb").read())
+assert crc32c(table[:36] + b"\0\0\0\0" + table[40:176]) == struct.unpack_from("<I", table, 36)[0], "header CRC"
+table[40:72] = b"parry-table new".ljust(32, b"\0")
+struct.pack_into("<I", table, 36, crc32c(table[:36] + b"\0\0\0\0" + table[40:176]))
+open(sys.argv[2], "wb").write(table)
+PY
+check "the new table differs from the old and is valid" sh -c "! cmp -s '$work/old.parry' '$work/new.parry' && '$build/parryd' --cell '$cell' --table '$work/new.parry' --check >/dev/null 2>&1"
+# Which table the slot directory boots: old, new, or none (parryd refuses it, or its slot is neither).
+booted() {
+    "$build/parryd" --cell "$cell" --slots "$1" --check >"$work/boot.log" 2>&1 || { echo none; return; }
     slot=$(sed -n 's/.*table ok (slot \([ab]\)).*/\1/p' "$work/boot.log" | head -n 1)
-    [ -n "$slot" ] && { cmp -s "$1/slot-$slot.parry" "$work/old.parry" || cmp -s "$1/slot-$slot.parry" "$work/new.parry"; }
+    if [ -n "$slot" ] && cmp -s "$1/slot-$slot.parry" "$work/old.parry"; then echo old
+    elif [ -n "$slot" ] && cmp -s "$1/slot-$slot.parry" "$work/new.parry"; then echo new
+    else echo none; fi
 }
+boots_old_or_new() { b=$(booted "$1"); [ "$b" = old ] || [ "$b" = new ]; }
 fresh_box() {
     rm -rf "$1"
     "$build/parry-flash" "$work/old.parry" --to "$1" >/dev/null
@@ -39,7 +58,11 @@ while [ "$step" -le 10 ]; do
     rc=0
     PARRY_FLASH_CRASH_AFTER=$step "$build/parry-flash" "$work/new.parry" --to "$work/box" >/dev/null 2>&1 || rc=$?
     check "step $step: parry-flash was killed there (status $rc)" test "$rc" -eq 137
-    check "step $step: parryd boots the old or the new table" boots_old_or_new "$work/box"
+    # The flip is the rename of `active` (step 9): the old table until then, the new one after.
+    want=old
+    [ "$step" -ge 9 ] && want=new
+    got=$(booted "$work/box")
+    check "step $step: parryd boots the $want table ($got)" test "$got" = "$want"
     check "step $step: the next flash completes and boots" sh -c "'$build/parry-flash' '$work/new.parry' --to '$work/box' >/dev/null && '$build/parryd' --cell '$cell' --slots '$work/box' --check >/dev/null 2>&1"
     step=$((step + 1))
 done
@@ -54,10 +77,12 @@ while [ "$i" -le "$kills" ]; do
     sleep "$(awk -v i="$i" 'BEGIN { srand(i); printf "%.4f", rand() * 0.03 }')"
     kill -9 "$pid" 2>/dev/null && killed=$((killed + 1)) || true
     wait "$pid" 2>/dev/null || true
-    check "kill $i: parryd boots the old or the new table" boots_old_or_new "$work/box"
+    got=$(booted "$work/box")
+    check "kill $i: parryd boots the old or the new table ($got)" boots_old_or_new "$work/box"
+    eval "count_$got=\$(( \${count_$got:-0} + 1 ))"
     i=$((i + 1))
 done
-echo "flash: $kills outside kills, $killed of them landed before parry-flash finished"
+echo "flash: $kills outside kills, $killed of them landed before parry-flash finished; booted old ${count_old:-0}, new ${count_new:-0}"
 
 # Another robot: the same cell on a URDF with one joint limit changed (a different arm variant).
 sed 's|^urdf = .*|urdf = "'"$work"'/other.urdf"|' "$cell" >"$work/other-robot.toml"
