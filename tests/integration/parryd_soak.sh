@@ -107,6 +107,11 @@ echo "soak: robot sent $sent, replies $matched in time + $late late, parryd rece
 echo "soak: latency us (robot send -> reply) n $all_n median $all_med p99 $all_p99 max $all_max; first third median $first_med p99 $first_p99, last third median $last_med p99 $last_p99"
 echo "soak: RSS kB start $rss_start end $rss_end max $rss_max ($(wc -l <"$work/rss.txt") samples)"
 echo "flood: ${hammer} s from 127.0.0.2: $(sed 's/^hammer //' "$work/hammer.txt"); robot latency us n $h_n median $h_med p99 $h_p99 max $h_max; parryd took 0 of them (dropped-foreign $foreign, the kernel drops the rest); $flood_stalls host stalls cleared"
+# What a shared VM's stalls are allowed, in numbers, beside what they took.
+echo "soak: bounds allowed for host stalls: late replies <= 1 % ($(( sent / 100 )) of $sent; took $late)," \
+    "cycle-overrun faults cleared <= 1 per 10 s ($(( seconds / 10 )); took $host_stalls), throws intercepted" \
+    ">= 90 % counting one lost throw per stall ($(( (throws * 9 + 9) / 10 - host_stalls )) of $throws needed; took $completed);" \
+    "missed replies, RSS growth, foreign datagrams taken: 0"
 check "soak: parryd answered every message it took (received - stale = replied)" test $((received - stale)) -eq "$replied"
 check "soak: zero missed replies on the robot side (sent - stale = in time + late)" test $((matched + late)) -eq $((sent - stale))
 check "soak: late replies at most 1 % ($late of $sent)" test $((late * 100)) -le "$sent"
