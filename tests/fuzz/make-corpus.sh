@@ -43,8 +43,16 @@ MSG
 mkdir -p "$seeds/table"
 # Without INSAT: the file format is the same, the build 10x quicker.
 "$build/parry-table" build tests/cells/tiny.toml -o "$build/fuzz/tiny.parry" --insat off >/dev/null
+# The table target's seed is the tiny cell shrunk (small domes and protected object: 64 tunnels,
+# about 60 KB): libFuzzer cuts every input to -max_len (1 MB unless a seed is larger), and the tiny
+# cell's 1.6 MB table, cut, died at the size check, every mutation of it too.
+sed -e 's/^inner_half = .*/inner_half = [0.15, 0.15, 0.15]/' -e 's/^outer_half = .*/outer_half = [0.50, 0.50, 0.50]/' \
+    -e 's/^half = .*/half = [0.10, 0.10, 0.10]/' -e "s|^urdf = .*|urdf = \"$(pwd)/board/robots/irb1600_6_12.urdf\"|" \
+    tests/cells/tiny.toml >"$build/fuzz/micro.toml"
+"$build/parry-table" build "$build/fuzz/micro.toml" -o "$build/fuzz/micro.parry" --insat off >/dev/null
 # The first byte (table_fuzz.cpp): bit 0 recomputes the CRCs after a mutation, bit 1 allows a shard.
-for flags in 0 1 3; do { printf "\\$flags"; cat "$build/fuzz/tiny.parry"; } >"$seeds/table/tiny-$flags"; done
+for flags in 0 1 3; do { printf "\\$flags"; cat "$build/fuzz/micro.parry"; } >"$seeds/table/micro-$flags"; done
+rm -f "$build/fuzz/micro.toml" "$build/fuzz/micro.parry"
 
 mkdir -p "$seeds/table_signature"
 # parry-table's own key pair and its signature of that table: the public key and the .sig line a box reads.

@@ -1,12 +1,16 @@
 // The table loader (a flashed table file, mapped by parryd) on arbitrary images, header and every
 // section. The first input byte picks how: bit 0 set recomputes both CRCs and the size field
 // after the mutation (so the semantic checks behind them are reached), bit 1 allows a shard.
+// The mutator aims half of its mutations at the first 4 KB (the header, the dome section, the
+// starts of the others: where the loader's checks read), not at the control points that fill the
+// rest of a table.
 // On an image the loader accepts, every accessor is used on every entry, trajectory and control
 // point, and the constant-time query runs on lines through the domes: an accepted image must be
 // safe to read everywhere.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <algorithm>
 #include <cstring>
 #include <new>
 
@@ -62,6 +66,25 @@ void read_everything(const parry::TableView& view) {
 }
 
 }  // namespace
+
+extern "C" std::size_t LLVMFuzzerMutate(std::uint8_t* data, std::size_t size, std::size_t max_size);
+
+extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
+                                              unsigned int seed) {
+    constexpr std::size_t kHead = 4096;
+    if (size <= kHead + 1 || (seed & 1u) != 0) return LLVMFuzzerMutate(data, size, max_size);
+    // The head, mutated in place to a length that still fits; the tail is put back behind it. The
+    // mutation may use the head's room (up to 2 kHead) as scratch: the part of the tail there is saved.
+    std::uint8_t* head = data + 1;
+    const std::size_t tail = size - 1 - kHead;
+    const std::size_t saved_size = std::min(tail, kHead);
+    static std::uint8_t saved[kHead];
+    std::memcpy(saved, head + kHead, saved_size);
+    const std::size_t grown = LLVMFuzzerMutate(head, kHead, std::min(max_size - 1 - tail, 2 * kHead));
+    std::memmove(head + grown + saved_size, head + kHead + saved_size, tail - saved_size);
+    std::memcpy(head + grown, saved, saved_size);
+    return 1 + grown + tail;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size < 1) return 0;
