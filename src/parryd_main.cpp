@@ -45,6 +45,7 @@
 #include "parry/cell_config_toml.hpp"
 #include "parry/cell_hash.hpp"
 #include "parry/collision_model.hpp"
+#include "parry/command_line.hpp"
 #include "parry/hand_eye_file.hpp"
 #include "parry/irb1600_collision.hpp"
 #include "parry/ctl_protocol.hpp"
@@ -100,6 +101,8 @@ void* loop_body(void* argument) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parryd")) return 2;
     const char* cell_path = nullptr;
     const char* table_path = nullptr;
     const char* slots_dir = nullptr;

@@ -42,6 +42,8 @@ check "inspect writes a PNG" sh -c "head -c 8 '$work/heat.png' | od -An -tx1 | g
 "$tool" query "$work/full.parry" --frame world --p0 8.1,0,1.2 --v0 -16,0,1.4 >"$work/query.log"
 cat "$work/query.log"
 check "a throw at the front face finds its tunnel" grep -q "^tunnel: outer cell" "$work/query.log"
+"$tool" query "$work/full.parry" --frame=world --p0=8.1,0,1.2 --v0=-16,0,1.4 >"$work/query-gnu.log"
+check "the GNU --opt=value form, a negative value included, gives the same answer" cmp -s "$work/query.log" "$work/query-gnu.log"
 "$tool" query "$work/full.parry" --frame world --p0 8,5,1 --v0 -10,0,2 >"$work/miss.log"
 check "a throw that misses the domes says so" grep -q "no tunnel" "$work/miss.log"
 

@@ -9,6 +9,7 @@
 
 #include "bench/e2e_bench.hpp"
 #include "bench/planner_bench.hpp"
+#include "parry/command_line.hpp"
 
 namespace {
 
@@ -32,6 +33,8 @@ int usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parry-bench")) return 2;
     if (argc < 2) return usage();
     for (const Subcommand& s : kSubcommands) {
         if (std::strcmp(argv[1], s.name) == 0) return s.run(argc - 1, argv + 1);

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "calib/hand_eye.hpp"
+#include "parry/command_line.hpp"
 
 namespace {
 
@@ -94,6 +95,8 @@ int handeye(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parry-calib")) return 2;
     if (argc < 2) return usage();
     if (std::strcmp(argv[1], "handeye") == 0) return handeye(argc - 2, argv + 2);
     return usage();

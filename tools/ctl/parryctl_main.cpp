@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "ctl/flight_records.hpp"
+#include "parry/command_line.hpp"
 #include "parry/ctl_protocol.hpp"
 
 namespace {
@@ -127,6 +128,8 @@ int records_main(const char* dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parryctl")) return 2;
     if (argc == 3 && std::strcmp(argv[1], "records") == 0) return records_main(argv[2]);
     const char* socket_path = parry::ctl::kDefaultCtlSocket;
     const char* command = nullptr;

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "parry/command_line.hpp"
 #include "slot_install.hpp"
 
 namespace {
@@ -32,6 +33,8 @@ void usage(std::FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parry-flash")) return 2;
     std::string file;
     std::string target;
     parry::InstallOptions options;

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "parry/cell_config_toml.hpp"
+#include "parry/command_line.hpp"
 #include "sim/egm_fault_proxy.hpp"
 #include "sim/egm_robot_codec.hpp"
 
@@ -197,6 +198,8 @@ int hammer_main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parry-fault-proxy")) return 2;
     if (argc >= 2 && std::strcmp(argv[1], "proxy") == 0) return proxy_main(argc, argv);
     if (argc >= 2 && std::strcmp(argv[1], "hammer") == 0) return hammer_main(argc, argv);
     std::fprintf(stderr, "usage: parry-fault-proxy proxy|hammer ... (see tools/sim/parry_fault_proxy_main.cpp)\n");

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "parry/command_line.hpp"
 #include "sim/camera_command.hpp"
 #include "sim/sim_commands.hpp"
 
@@ -29,6 +30,8 @@ void usage(std::FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parry-sim")) return 2;
     if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;

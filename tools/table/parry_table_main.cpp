@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "cell/cell_setup.hpp"
+#include "parry/command_line.hpp"
 #include "parry/table_query.hpp"
 #include "table/table_builder.hpp"
 #include "table/table_coverage.hpp"
@@ -438,6 +439,8 @@ int command_sample(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parry-table")) return 2;
     if (argc < 2) return usage(nullptr);
     const std::string command = argv[1];
     Args args;
