@@ -230,6 +230,9 @@ $(BUILD)/parryd: $(call obj,$(SRC_MAIN)) $(FIRMWARE_LIB)
 $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) $(TEST_EXTRA_LIBS) -lgtest -lgtest_main
+# Tests that count allocations link parryd's interposer (tests/support/count_allocations.cpp).
+ALLOC_COUNTING_TESTS := ball_detector trajectory_fit
+$(addprefix $(BUILD)/tests/,$(ALLOC_COUNTING_TESTS)): $(BUILD)/obj/tests/support/count_allocations.o
 
 # ---- test-only protobuf peer: egm_codec_test checks our EGM codec against libprotobuf ----
 # The firmware never links libprotobuf; only build/tests/egm_codec does.
@@ -299,6 +302,7 @@ $(BUILD)/$(1)/parryd: $(BUILD)/$(1)/obj/$$(SRC_MAIN:.cpp=.o) $(BUILD)/$(1)/libpa
 $(BUILD)/$(1)/tests/%: $(BUILD)/$(1)/obj/tests/unit/%_test.o $$(TOOL_LIB) $(BUILD)/$(1)/libparryd.a
 	@mkdir -p $$(dir $$@)
 	$$(CXX) $$(SAN_OPT) $$(HOST_COMMON) $(2) $$^ -o $$@ $$(PKG_LIBS) $$(HOST_PKG_LIBS) $$(TEST_EXTRA_LIBS) -lgtest -lgtest_main
+$(addprefix $(BUILD)/$(1)/tests/,$(ALLOC_COUNTING_TESTS)): $(BUILD)/$(1)/obj/tests/support/count_allocations.o
 # The host tools the integration tests call, uninstrumented: links to the main build's.
 $(call TOOL_LINKS,$(BUILD)/$(1)): $(BUILD)/$(1)/%: $(BUILD)/%
 	@mkdir -p $$(dir $$@)

@@ -22,7 +22,7 @@ const char* cause_name(Cause cause) {
         case Cause::kBootComplete: return "boot-complete";
         case Cause::kBallTracked: return "ball-tracked";
         case Cause::kTrackLost: return "track-lost";
-        case Cause::kThrowCommitted: return "intercept-committed";
+        case Cause::kInterceptCommitted: return "intercept-committed";
         case Cause::kTrajectoryDone: return "trajectory-done";
         case Cause::kHoldElapsed: return "hold-elapsed";
         case Cause::kReturnedHome: return "returned-home";
@@ -173,7 +173,7 @@ bool StateMachine::step(const CycleInputs& in) {
                     } else if (!in.robot.ready() || !(egm_armed_ && egm_silent_ < config_.egm_silent_cycles)) {
                         transition(State::kIdle, Cause::kSkipRobotNotReady, in.now);
                     } else {
-                        transition(State::kExecuting, Cause::kThrowCommitted, in.now, c.budget.slack());
+                        transition(State::kExecuting, Cause::kInterceptCommitted, in.now, c.budget.slack());
                     }
                 }
                 return true;

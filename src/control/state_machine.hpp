@@ -31,7 +31,7 @@ enum class Cause : std::uint8_t {
     kBootComplete,
     kBallTracked,
     kTrackLost,
-    kThrowCommitted,
+    kInterceptCommitted,
     kTrajectoryDone,
     kHoldElapsed,
     kReturnedHome,
@@ -62,7 +62,7 @@ struct TransitionRecord {
     State to = State::kBoot;
     Cause cause = Cause::kBootComplete;
     double time = 0.0;    // s, the cycle's `now`
-    double detail = 0.0;  // kSkipBudget / kThrowCommitted: the eq. (1) slack (s); else 0
+    double detail = 0.0;  // kSkipBudget / kInterceptCommitted: the eq. (1) slack (s); else 0
 };
 
 inline constexpr std::size_t kTransitionLogCapacity = 64;

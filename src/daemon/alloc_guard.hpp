@@ -1,6 +1,7 @@
 #pragma once
-// The allocation guard: parryd interposes malloc and friends (alloc_guard.cpp, linked only into
-// build/parryd) and counts every allocation made by a thread that declared itself a loop
+// The allocation guard: parryd interposes malloc and friends (alloc_guard.inc, compiled into
+// build/parryd's main only, and into the tests that count allocations through
+// tests/support/count_allocations.cpp) and counts every allocation made by a thread that declared itself a loop
 // thread after its init. The count must stay 0; parryctl status shows it, and parryd exits
 // with status 3 at shutdown if it is not.
 #include <cstdint>

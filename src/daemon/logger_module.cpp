@@ -324,7 +324,7 @@ void LoggerModule::write_transition(const control::TransitionRecord& t) {
     char text[256];
     std::snprintf(text, sizeof text, "state %s -> %s (%s) t=%.3f%s", control::state_name(t.from),
                   control::state_name(t.to), control::cause_name(t.cause), t.time - shared_.start_time, "");
-    if (t.cause == control::Cause::kSkipBudget || t.cause == control::Cause::kThrowCommitted) {
+    if (t.cause == control::Cause::kSkipBudget || t.cause == control::Cause::kInterceptCommitted) {
         const std::size_t used = std::strlen(text);
         std::snprintf(text + used, sizeof text - used, " slack=%.3f s", t.detail);
     }

@@ -1,5 +1,5 @@
 #pragma once
-// The perception module's stand-in until the perception issue (camera, detection, fitting):
+// parryd's other perception input (--observations), beside the camera's (perception_module.hpp):
 // a non-real-time thread reads predicted ballistic paths as text lines from a FIFO or a file
 // and, for each, queries the table (constant time) and hands a small InterceptCommit to the
 // control thread through the SPSC CommitRing.

@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/alloc_guard.inc"
+#include "daemon/alloc_guard.hpp"
 #include "../support/sim_camera_fixture.hpp"
 
 namespace parry {

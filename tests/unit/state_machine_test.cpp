@@ -73,7 +73,7 @@ TEST(StateMachine, FullThrowCycleLogsEveryTransition) {
     EXPECT_EQ(d.m.state(), State::kIdle);
     EXPECT_TRUE(d.m.motion_permitted());  // IDLE holds home
     const auto log = drain(d.m);
-    const Cause causes[] = {Cause::kBootComplete, Cause::kBallTracked, Cause::kThrowCommitted,
+    const Cause causes[] = {Cause::kBootComplete, Cause::kBallTracked, Cause::kInterceptCommitted,
                             Cause::kTrajectoryDone, Cause::kHoldElapsed, Cause::kReturnedHome};
     const State to[] = {State::kIdle, State::kTracking, State::kExecuting, State::kHold, State::kReturning, State::kIdle};
     ASSERT_EQ(log.size(), 6u);

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "../support/throw_sim.hpp"
-#include "daemon/alloc_guard.inc"
+#include "daemon/alloc_guard.hpp"
 #include "fit/trajectory_fit.hpp"
 #include "parry/cell_config_toml.hpp"
 
