@@ -3,17 +3,9 @@
 # and let parryd's start-up verify it; a corrupted active slot falls back to the previous table,
 # and a table built for another cell is refused.
 # Usage: tests/integration/flash_boot.sh BUILD_DIR
-set -eu
+. tests/integration/lib/check.sh
 build=${1:-build}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 cell=tests/cells/tiny.toml
-pass=0
-check() {
-    desc=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; exit 1; fi
-}
 
 # Any valid table will do here: without INSAT detours it builds in seconds.
 "$build/parry-table" build "$cell" -o "$work/t1.parry" --insat off >/dev/null

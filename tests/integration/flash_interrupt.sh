@@ -8,17 +8,10 @@
 #   * after each: `parryd --check --slots DIR` accepts the slot directory, its table is the old or
 #     the new one byte for byte, and the next flash completes.
 # Usage: tests/integration/flash_interrupt.sh BUILD_DIR
-set -eu
+. tests/integration/lib/check.sh
+fail_log="$work/boot.log"
 build=${1:-build}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 cell=tests/cells/tiny.toml
-pass=0
-check() {
-    desc=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; cat "$work/boot.log" 2>/dev/null; exit 1; fi
-}
 "$build/parry-table" build "$cell" -o "$work/old.parry" --insat off >/dev/null
 # The "new" table: the old one with another tool_version in its header (header CRC re-sealed,
 # tables/FORMAT.md), so the two differ byte for byte and the slot parryd boots tells which it is.

@@ -3,23 +3,9 @@
 # is its header plus one record per frame, the truth CSV has a row per frame, and bad
 # arguments or a broken cell are refused with a message and exit status.
 # Usage: tests/integration/sim_camera.sh BUILD_DIR
-set -eu
+. tests/integration/lib/check.sh
 build=${1:-build}
 tool="$build/parry-sim"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0
-check() {  # description, then the command; fails the script on the first failing check
-    desc=$1
-    shift
-    if "$@"; then
-        pass=$((pass + 1))
-        echo "ok   $desc"
-    else
-        echo "FAIL $desc"
-        exit 1
-    fi
-}
 
 "$tool" camera --record "$work/a.rec" --truth "$work/a.csv" --seed 7 --frames 12 >"$work/a.log"
 cat "$work/a.log"

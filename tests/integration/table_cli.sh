@@ -2,24 +2,10 @@
 # parry-table as a user runs it, on a small real cell: build, determinism, shards + merge,
 # inspect with heat-map, query, and clear errors for corrupt tables and broken configs.
 # Usage: tests/integration/table_cli.sh BUILD_DIR
-set -eu
+. tests/integration/lib/check.sh
 build=${1:-build}
 tool="$build/parry-table"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 cell=tests/cells/tiny.toml
-pass=0
-check() {  # description, then the command; fails the script on the first failing check
-    desc=$1
-    shift
-    if "$@"; then
-        pass=$((pass + 1))
-        echo "ok   $desc"
-    else
-        echo "FAIL $desc"
-        exit 1
-    fi
-}
 
 "$tool" build "$cell" -o "$work/full.parry" >"$work/build.log"
 cat "$work/build.log"

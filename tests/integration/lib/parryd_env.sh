@@ -1,6 +1,6 @@
 # Shared by the integration tests that run a real parryd (sourced, not run):
 #   work       a temporary directory, removed at exit with every process started through spawn
-#   check      DESC COMMAND...   counts a passing check, or prints parryd's log and exits 1
+#   check      DESC COMMAND...   (lib/check.sh) counts a passing check, or prints parryd's log and exits 1
 #   wait_for   SECONDS COMMAND... polls every 50 ms until COMMAND succeeds
 #   ctl        parryctl on $ctl_sock (default $work/ctl.sock)
 #   state_is STATE, status_value KEY, table_checks_at_least N (the logger's table re-verifications)
@@ -23,22 +23,9 @@
 #              puts BODY_FILE into the fault matrix FILE between `<!-- section NAME -->` and
 #              `<!-- /section NAME -->`, replacing that section or appending it
 # Expects $build (the build directory) to be set before it is sourced.
-set -eu
-work=$(mktemp -d)
-spawned=""
-cleanup() {
-    for p in $spawned; do kill "$p" 2>/dev/null || true; done
-    rm -rf "$work"
-}
-trap cleanup EXIT
-[ -n "${KEEP_WORK:-}" ] && trap "cp -r $work /tmp/parryd_keep; cleanup" EXIT
-pass=0
+. tests/integration/lib/check.sh
+fail_log="$work/parryd.err"  # what a failed check prints: parryd's log
 ctl_sock="$work/ctl.sock"
-check() {
-    desc=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; echo "--- parryd log"; cat "$work/parryd.err" 2>/dev/null; exit 1; fi
-}
 wait_for() {
     limit=$(( $1 * 20 ))
     shift
