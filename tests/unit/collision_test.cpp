@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "../repo_file.hpp"
+#include "../support/sim_cell_setup.hpp"
 #include "cell/cell_setup.hpp"
 #include "parry/collision_distance.hpp"
 #include "parry/collision_model.hpp"
@@ -840,17 +841,7 @@ TEST(CollisionModel, InputFromCell) {
 }
 
 // ------------------------------------------------------------------ the sim cell's model
-const parry::CellSetup& sim_cell() {
-    static const parry::CellSetup* const cell = [] {
-        auto* c = new parry::CellSetup;
-        std::string error;
-        if (!parry::load_cell_setup(parry::testing::repo_file("board/sim/cell.toml"), *c, error)) {
-            ADD_FAILURE() << error;
-        }
-        return c;
-    }();
-    return *cell;
-}
+const parry::CellSetup& sim_cell() { return parry::testing::sim_cell_setup(); }
 
 // Every documented pair of the sim cell evaluated with the primitive distances alone, from
 // shapes posed here: an independent path to the model's clearance.

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "../repo_file.hpp"
+#include "../support/sim_cell_setup.hpp"
 #include "cell/cell_setup.hpp"
 #include "plan/insat_planner.hpp"
 #include "plan/spline_check.hpp"
@@ -19,17 +20,13 @@ namespace {
 using parry::JointVector;
 
 struct Fixture {
-    parry::CellSetup cell;
+    const parry::CellSetup& cell;
     std::unique_ptr<parry::plan::TunnelPlanner> tunnels;
 };
 
 const Fixture& sim_cell() {
     static const Fixture* fixture = [] {
-        auto* fx = new Fixture;
-        std::string error;
-        if (!parry::load_cell_setup(parry::testing::repo_file("board/sim/cell.toml"), fx->cell, error)) {
-            ADD_FAILURE() << error;
-        }
+        auto* fx = new Fixture{parry::testing::sim_cell_setup(), nullptr};
         parry::plan::TunnelPlannerOptions options;
         options.insat = false;
         fx->tunnels = std::make_unique<parry::plan::TunnelPlanner>(fx->cell, options);

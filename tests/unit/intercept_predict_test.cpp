@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "../support/sim_cell.hpp"
 #include "../support/throw_sim.hpp"
 #include "../support/uniform_tunnels.hpp"
 #include "parry/cell_config_toml.hpp"
@@ -27,26 +28,7 @@ using parry::predict::CrossingPrediction;
 using parry::predict::CrossingPredictor;
 namespace sim = parry::sim_throw;
 
-struct Cell {
-    parry::CellConfig config;
-    parry::DomeGrid outer, inner;
-    Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();
-};
-
-const Cell& sim_cell() {
-    static const Cell* cell = [] {
-        auto* c = new Cell;
-        parry::ErrorText error;
-        EXPECT_EQ(parry::load_cell_config("board/sim/cell.toml", c->config, error), parry::ConfigStatus::kOk)
-            << error.c_str();
-        const parry::DomeConfig& d = c->config.domes;
-        c->outer = parry::DomeGrid::make(d.center, d.outer_half, d.outer_faces, d.cell_size);
-        c->inner = parry::DomeGrid::make(d.center, d.inner_half, d.inner_faces, d.cell_size);
-        c->T_world_base = c->config.robot.T_world_base();
-        return c;
-    }();
-    return *cell;
-}
+using parry::testing::sim_cell;
 
 // An estimate that is exactly the flight's true state at launch.
 TrajectoryEstimate exact_estimate(const sim::Flight& f) {
@@ -105,7 +87,7 @@ double border_distance(const parry::DomeGrid& box, int face, const Eigen::Vector
 }
 
 TEST(CrossingPredictor, MatchesDenseSamplingOfTheDragPath) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     const CrossingPredictor predictor(cell.outer, cell.inner, cell.T_world_base, PerceptionConfig{});
     std::mt19937_64 rng(31);
     int compared = 0;
@@ -134,7 +116,7 @@ TEST(CrossingPredictor, MatchesDenseSamplingOfTheDragPath) {
 }
 
 TEST(CrossingPredictor, WithoutDragEqualsTheAnalyticParabolaQuery) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     const CrossingPredictor predictor(cell.outer, cell.inner, cell.T_world_base, PerceptionConfig{});
     std::mt19937_64 rng(32);
     for (int i = 0; i < 300; ++i) {
@@ -161,7 +143,7 @@ TEST(CrossingPredictor, WithoutDragEqualsTheAnalyticParabolaQuery) {
 // the parabola, in position and in its crossing of any plane (the alternative search is then
 // the one table_query_test checks against brute force).
 TEST(FittedPath, WithoutDragIsTheParabolaInPositionAndPlaneCrossings) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     const CrossingPredictor predictor(cell.outer, cell.inner, cell.T_world_base, PerceptionConfig{});
     std::mt19937_64 rng(41);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -190,7 +172,7 @@ TEST(FittedPath, WithoutDragIsTheParabolaInPositionAndPlaneCrossings) {
 }
 
 TEST(CrossingPredictor, CrossingCovarianceMatchesMonteCarlo) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     const CrossingPredictor predictor(cell.outer, cell.inner, cell.T_world_base, PerceptionConfig{});
     std::mt19937_64 rng(33);
     sim::Flight f;
@@ -526,7 +508,7 @@ TEST(CommitDecision, ConfidentDeadlineOrWait) {
 }
 
 TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     struct Variant {
         double commit_probability, plate_reach, focal_px;
     };
@@ -632,7 +614,7 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
 }
 
 TEST(InterceptTracker, ATunnelWithoutTrajectoryIsStoodInForByANeighbourThatStopsTheBallOrNotCommitted) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     std::mt19937_64 rng(42);
     const auto camera = sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 1400.0);
     int stood_in = 0, never_aimed = 0;
@@ -676,7 +658,7 @@ TEST(InterceptTracker, ATunnelWithoutTrajectoryIsStoodInForByANeighbourThatStops
 }
 
 TEST(InterceptTracker, DoesNotCommitWhenEveryTrajectoryNearbyIsTooLate) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     std::mt19937_64 rng(44);
     const auto camera = sim::forward_camera(cell.T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 1400.0);
     for (const double block_time : {5.0, 0.25}) {  // slower than any flight / quick enough
@@ -706,7 +688,7 @@ TEST(InterceptTracker, DoesNotCommitWhenEveryTrajectoryNearbyIsTooLate) {
 }
 
 TEST(InterceptTracker, CommitsToTheAimWhenTheCallerSaysTheBallLeavesTheView) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     std::mt19937_64 rng(43);
     PerceptionConfig config;
     config.commit_probability = 0.999999;  // no confident commit: only the deadline or the caller

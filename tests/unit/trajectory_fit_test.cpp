@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "../support/sim_cell.hpp"
 #include "../support/throw_sim.hpp"
 #include "daemon/alloc_guard.hpp"
 #include "fit/trajectory_fit.hpp"
@@ -21,25 +22,7 @@ using parry::fit::TrajectoryEstimate;
 using parry::fit::TrajectoryFitter;
 namespace sim = parry::sim_throw;
 
-struct Cell {
-    parry::CellConfig config;
-    parry::DomeGrid inner;
-    Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();
-};
-
-const Cell& sim_cell() {
-    static const Cell* cell = [] {
-        auto* c = new Cell;
-        parry::ErrorText error;
-        EXPECT_EQ(parry::load_cell_config("board/sim/cell.toml", c->config, error), parry::ConfigStatus::kOk)
-            << error.c_str();
-        const parry::DomeConfig& d = c->config.domes;
-        c->inner = parry::DomeGrid::make(d.center, d.inner_half, d.inner_faces, d.cell_size);
-        c->T_world_base = c->config.robot.T_world_base();
-        return c;
-    }();
-    return *cell;
-}
+using parry::testing::sim_cell;
 
 sim::StereoCamera camera(double focal_px) {
     return sim::forward_camera(sim_cell().T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), focal_px);
@@ -103,7 +86,7 @@ TEST(DragModel, SensitivitiesMatchCentralDifferencesOfTheFineReference) {
 }
 
 TEST(TrajectoryFit, RecoversP0V0AndKFromNoiselessFrames) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     PerceptionConfig config;
     config.drag_prior_sigma = 0.0;  // no prior: the data alone
     TrajectoryFitter fitter(config, parry::fit::gravity_in_base(cell.config.robot));
@@ -122,7 +105,7 @@ TEST(TrajectoryFit, RecoversP0V0AndKFromNoiselessFrames) {
 }
 
 TEST(TrajectoryFit, PaperParabolaIsExactWithoutDragAndBiasedWithIt) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     PerceptionConfig config;
     TrajectoryFitter fitter(config, parry::fit::gravity_in_base(cell.config.robot));
     std::mt19937_64 rng(8);
@@ -148,7 +131,7 @@ struct Consistency {
 };
 
 Consistency consistency(parry::RobustLoss loss, int frames_used, std::uint64_t seed) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     PerceptionConfig config;
     config.robust_loss = loss;
     config.drag_prior = sim::reference_drag();  // the prior is centred on the truth
@@ -190,7 +173,7 @@ TEST(TrajectoryFit, CauchyCovarianceIsConservative) {
 }
 
 TEST(TrajectoryFit, RobustWeightsRejectInjectedOutliers) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     PerceptionConfig robust;
     PerceptionConfig plain;
     plain.robust_loss = parry::RobustLoss::kHuber;
@@ -250,7 +233,7 @@ TEST(TrajectoryFit, RejectsBadObservationsByValue) {
 }
 
 TEST(TrajectoryFit, WindowKeepsTheNewestFramesAndMovesItsReferenceTime) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     PerceptionConfig config;
     config.drag_prior_sigma = 0.0;
     TrajectoryFitter fitter(config, parry::fit::gravity_in_base(cell.config.robot));
@@ -271,7 +254,7 @@ TEST(TrajectoryFit, WindowKeepsTheNewestFramesAndMovesItsReferenceTime) {
 }
 
 TEST(TrajectoryFit, AddAndFitNeverAllocate) {
-    const Cell& cell = sim_cell();
+    const parry::testing::SimCell& cell = sim_cell();
     std::mt19937_64 rng(3);
     const sim::Flight f = sim::random_flight(rng, cell.inner, cell.T_world_base, sim::reference_drag());
     const auto frames = sim::observe(f, camera(700.0), cell.T_world_base, cell.inner, 100.0, &rng);
