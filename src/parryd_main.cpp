@@ -9,7 +9,7 @@
 //       mlockall, SCHED_FIFO + CPU affinity from [realtime]), then the threads —
 //         control    (RT, paced by EGM)   ControlModule::Run()
 //         CAN        (RT, 100 Hz)         CanModule::Run()          [when the bus is up]
-//         perception (RT, paced by input) PerceptionInput::Run() with --observations, else
+//         perception (RT, paced by input) ObservationInput::Run() with --observations, else
 //                                         PerceptionModule::Run() on the [camera] frames
 //         logger     (non-RT)             LoggerModule::Run(): log lines, flight records, parryctl,
 //                                         table re-verification, systemd notifications
@@ -33,11 +33,11 @@
 #include <cstring>
 #include <type_traits>
 
-#include "can/can_module.hpp"
 #include "daemon/alloc_guard.inc"
+#include "daemon/can_module.hpp"
 #include "daemon/control_module.hpp"
 #include "daemon/logger_module.hpp"
-#include "daemon/perception_input.hpp"
+#include "daemon/observation_input.hpp"
 #include "daemon/perception_module.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/systemd_notify.hpp"
@@ -293,18 +293,18 @@ int main(int argc, char** argv) {
     static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_aims, certifier,
                                                 g_throw_results, g_shared);
     static parry::TableQuery query(g_table);
-    static parry::daemon::PerceptionInput perception(query, g_commits, g_shared, control_config.egm_lag);
+    static parry::daemon::ObservationInput observation_input(query, g_commits, g_shared, control_config.egm_lag);
     static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_aims, certifier, g_shared);
-    static parry::daemon::AimSender observation_aims(g_cell, g_table, certifier, g_aims, g_shared, perception.log());
-    if (continuous) perception.set_aim_sender(&observation_aims);
+    static parry::daemon::AimSender observation_aims(g_cell, g_table, certifier, g_aims, g_shared, observation_input.log());
+    if (continuous) observation_input.set_aim_sender(&observation_aims);
     // Predictions are logged before the transitions they cause: the perception ring in use first.
     static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(),
-                                              observations != nullptr ? perception.log() : camera_perception.log(),
+                                              observations != nullptr ? observation_input.log() : camera_perception.log(),
                                               control.samples());
     logger.add_log(can.log());
     logger.watch_table(g_table, hash, g_cell.realtime.table_check_period);
     logger.set_notifier(g_systemd);
-    if (observations != nullptr && !perception.open(observations, why, sizeof why)) {
+    if (observations != nullptr && !observation_input.open(observations, why, sizeof why)) {
         LoggerModule::line(LogLevel::kError, "observations: %s", why);
         return 1;
     }
@@ -382,7 +382,7 @@ int main(int argc, char** argv) {
     if (!refuse && can.is_open())
         start(threads[2], &loop_body<parry::daemon::CanModule>, &can, parry::daemon::can_thread_spec(rt));
     if (!refuse && observations != nullptr)
-        start(threads[3], &loop_body<parry::daemon::PerceptionInput>, &perception,
+        start(threads[3], &loop_body<parry::daemon::ObservationInput>, &observation_input,
               parry::daemon::perception_thread_spec(rt));
     if (!refuse && camera)
         start(threads[3], &loop_body<parry::daemon::PerceptionModule>, &camera_perception,

@@ -1,5 +1,5 @@
 // INSAT's trajectory optimiser against the truth: dense samples of every returned spline respect
-// every limit; on a free straight move it matches planner v1's optimum (and never beats the
+// every limit; on a free straight move it matches the straight-line planner's optimum (and never beats the
 // jerk-limited time-optimal lower bound); interior waypoints are passed within tolerance.
 #include <gtest/gtest.h>
 
@@ -48,7 +48,7 @@ void expect_within_limits(const SplineTrajectory& s, const JointLimits& limits, 
     EXPECT_LT(s.at(0.0, 1).norm() + s.at(s.duration, 1).norm() + s.at(0.0, 2).norm() + s.at(s.duration, 2).norm(), 1e-9);
 }
 
-TEST(InsatTrajOpt, FreeStraightMoveMatchesPlannerV1WithinAFewPercent) {
+TEST(InsatTrajOpt, FreeStraightMoveMatchesStraightLinePlannerWithinAFewPercent) {
     const JointLimits limits = default_limits();
     const parry::plan::TrajectoryOptimizer optimizer(limits);
     const parry::plan::RestToRestProfiles profiles;
@@ -67,7 +67,7 @@ TEST(InsatTrajOpt, FreeStraightMoveMatchesPlannerV1WithinAFewPercent) {
         worst = std::max(worst, s.duration / v1);
         best = std::min(best, s.duration / v1);
     }
-    std::printf("optimiser / planner v1 duration on 40 free straight moves: %.3f .. %.3f\n", best, worst);
+    std::printf("optimiser / straight-line planner duration on 40 free straight moves: %.3f .. %.3f\n", best, worst);
     EXPECT_LT(worst, 1.03);
 }
 

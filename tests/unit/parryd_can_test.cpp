@@ -28,8 +28,8 @@
 #include <vector>
 
 #include "../support/schedule.hpp"
-#include "can/can_module.hpp"
 #include "control/state_machine.hpp"
+#include "daemon/can_module.hpp"
 #include "parry/can_frames.hpp"
 #include "parry/can_link.hpp"
 

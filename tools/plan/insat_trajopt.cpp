@@ -146,7 +146,7 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
     const std::vector<double> fractions = waypoint_fractions(waypoints, limits_);
 
     const RestToRestProfiles::Choice straight = profiles_.fastest(goal - start, limits_, settings_.max_control_points);
-    // At least planner v1's count for the same straight move (so a straight move can only do
+    // At least the straight-line planner's count for the same straight move (so a straight move can only do
     // better: it starts from v1's trajectory), two more per interior waypoint.
     const int n = std::clamp(std::max(straight.shape->control_point_count, K > 1 ? settings_.min_control_points + 2 * (K - 1) : 0),
                              2 * kRestPoints, settings_.max_control_points);
@@ -198,7 +198,7 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
     };
 
     // Warm start: the parent's spline, re-timed so it ends at the parent's waypoint, then a
-    // straight run to the new waypoint; a direct move, planner v1's trajectory; otherwise the
+    // straight run to the new waypoint; a direct move, the straight-line planner's trajectory; otherwise the
     // waypoint polyline, sampled at the Greville abscissae (which reproduces a straight line exactly).
     const double parent_fraction = fractions[static_cast<std::size_t>(K - 1)];
     auto polyline = [&](double s) {

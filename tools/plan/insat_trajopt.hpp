@@ -72,7 +72,7 @@ public:
 private:
     JointLimits limits_;
     TrajOptSettings settings_;
-    RestToRestProfiles profiles_;  // sizes the spline like planner v1 would for the same move
+    RestToRestProfiles profiles_;  // sizes the spline like the straight-line planner would for the same move
 };
 
 // Joint-space arc length of a spline, by fine sampling.

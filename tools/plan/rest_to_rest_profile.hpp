@@ -1,5 +1,5 @@
 #pragma once
-// Planner v1's time law: a straight joint-space segment q(t) = q0 + (q1 - q0) s(t / T), where
+// The straight-line planner's time law: a straight joint-space segment q(t) = q0 + (q1 - q0) s(t / T), where
 // s is a normalised clamped cubic B-spline profile from 0 to 1 that starts and ends at rest
 // (zero velocity and acceleration). All joints share s, so the path stays on the segment and the
 // trajectory is itself a clamped B-spline in joint space with control points q0 + (q1 - q0) c_i.

@@ -1,5 +1,5 @@
 #pragma once
-// Planner v1: for one goal configuration, the minimum-time rest-to-rest trajectory along the
+// The straight-line planner: for one goal configuration, the minimum-time rest-to-rest trajectory along the
 // straight joint-space segment from home (rest_to_rest_profile.hpp), rejected if any point of
 // the segment collides.
 //

@@ -50,7 +50,7 @@ struct TunnelPlan {
 
 // One goal configuration for a tunnel: an IK solution of one target pose.
 struct GoalCandidate {
-    double duration = 0.0;  // s, planner v1's (or, for INSAT's order, the lower bound)
+    double duration = 0.0;  // s, the straight-line planner's (or, for INSAT's order, the lower bound)
     JointVector goal;
     int target = 0;         // index of the target pose along the centerline
 };
@@ -70,7 +70,7 @@ struct TunnelGoals {
     int covering_targets = 0;
     int ik_solutions = 0;
     std::vector<GoalTarget> targets;
-    std::vector<GoalCandidate> candidates;  // by planner v1's duration, shortest first
+    std::vector<GoalCandidate> candidates;  // by the straight-line planner's duration, shortest first
 };
 
 struct TunnelPlannerOptions {

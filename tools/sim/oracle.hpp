@@ -1,7 +1,7 @@
 #pragma once
 // Perception for now: an ORACLE that knows the simulated flight and tells parryd what a perfect
 // fit of a gravity-only ballistic model would say, through parryd's test input
-// (src/daemon/perception_input.hpp): one line `path AGE PX PY PZ VX VY VZ` per throw, the ball
+// (src/daemon/observation_input.hpp): one line `path AGE PX PY PZ VX VY VZ` per throw, the ball
 // seen AGE s ago at P with velocity V, in the robot's BASE frame.
 //
 // The parabola is the least-squares gravity-only fit to the simulated drag flight NEAR THE DOMES:

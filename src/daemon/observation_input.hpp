@@ -25,15 +25,15 @@
 
 namespace parry::daemon {
 
-class PerceptionInput {
+class ObservationInput {
 public:
     // egm_lag: s, the controller's lag, part of the time an alternative trajectory must beat.
-    PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag);
+    ObservationInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag);
     // Continuous mode: predictions go to `aims` (which must outlive this), not to the commit ring.
     void set_aim_sender(AimSender* aims) { aims_ = aims; }
-    ~PerceptionInput();
-    PerceptionInput(const PerceptionInput&) = delete;
-    PerceptionInput& operator=(const PerceptionInput&) = delete;
+    ~ObservationInput();
+    ObservationInput(const ObservationInput&) = delete;
+    ObservationInput& operator=(const ObservationInput&) = delete;
 
     // Opens the input (init time). False with `why` set when it cannot be opened.
     [[nodiscard]] bool open(const char* path, char* why, std::size_t why_capacity);

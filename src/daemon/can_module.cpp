@@ -1,4 +1,4 @@
-#include "can/can_module.hpp"
+#include "daemon/can_module.hpp"
 
 #include <poll.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-// Planner v1 against the truth: dense evaluation of the produced B-spline must respect every
+// The straight-line planner against the truth: dense evaluation of the produced B-spline must respect every
 // limit; the duration must be near the jerk-limited time-optimal lower bound; the certified
 // segment check must agree with brute-force dense sampling of a clearance function.
 #include <gtest/gtest.h>
@@ -31,7 +31,7 @@ JointVector random_within(std::mt19937& rng, const JointLimits& limits) {
     return q;
 }
 
-TEST(PlannerV1, DenseSamplesRespectEveryLimitAndEndsAreAtRest) {
+TEST(StraightLinePlanner, DenseSamplesRespectEveryLimitAndEndsAreAtRest) {
     const JointLimits limits = default_limits();
     const parry::plan::RestToRestProfiles profiles;
     std::mt19937 rng(3);
@@ -84,7 +84,7 @@ TEST(PlannerV1, DenseSamplesRespectEveryLimitAndEndsAreAtRest) {
                 "duration / per-joint lower bound: mean %.4f\n", ratio_sum / 300, worst_ratio, bound_ratio_sum / 300);
 }
 
-TEST(PlannerV1, TimeOptimalDurationMatchesTheClosedFormsOfEachRegime) {
+TEST(StraightLinePlanner, TimeOptimalDurationMatchesTheClosedFormsOfEachRegime) {
     using parry::plan::time_optimal_duration;
     const double v = 2.6, a = 30.0, j = 600.0;
     // Jerk only (short moves): four jerk phases of d / 2 each way, T = (32 d / j)^(1/3).
@@ -106,7 +106,7 @@ TEST(PlannerV1, TimeOptimalDurationMatchesTheClosedFormsOfEachRegime) {
     }
 }
 
-TEST(PlannerV1, CertifiedSegmentCheckAgreesWithDenseSampling) {
+TEST(StraightLinePlanner, CertifiedSegmentCheckAgreesWithDenseSampling) {
     // A synthetic workspace: a "tool point" moved by the joints with a known Lipschitz bound
     // and a spherical obstacle; dense sampling is the oracle.
     std::mt19937 rng(5);

@@ -1,4 +1,4 @@
-#include "daemon/perception_input.hpp"
+#include "daemon/observation_input.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -14,14 +14,14 @@
 
 namespace parry::daemon {
 
-PerceptionInput::PerceptionInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag)
+ObservationInput::ObservationInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag)
     : query_(query), commits_(commits), shared_(shared), egm_lag_(egm_lag) {}
 
-PerceptionInput::~PerceptionInput() {
+ObservationInput::~ObservationInput() {
     if (fd_ >= 0) ::close(fd_);
 }
 
-bool PerceptionInput::open(const char* path, char* why, std::size_t why_capacity) {
+bool ObservationInput::open(const char* path, char* why, std::size_t why_capacity) {
     struct stat st {};
     if (::stat(path, &st) != 0) {
         std::snprintf(why, why_capacity, "%s: %s", path, std::strerror(errno));
@@ -36,11 +36,11 @@ bool PerceptionInput::open(const char* path, char* why, std::size_t why_capacity
     return true;
 }
 
-void PerceptionInput::note(LogLevel level, double now, const char* text) {
+void ObservationInput::note(LogLevel level, double now, const char* text) {
     if (!log_text(log_, level, now, "%s", text)) ++dropped_;
 }
 
-void PerceptionInput::Run() {
+void ObservationInput::Run() {
     if (fd_ < 0) {
         const timespec pause{0, 10000000};
         ::nanosleep(&pause, nullptr);
@@ -70,7 +70,7 @@ void PerceptionInput::Run() {
     }
 }
 
-void PerceptionInput::handle_line(const char* line, double received_at) {
+void ObservationInput::handle_line(const char* line, double received_at) {
     while (*line == ' ' || *line == '\t') ++line;
     if (*line == '\0' || *line == '#') return;
     // A keyword, then its numbers.
