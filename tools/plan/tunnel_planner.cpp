@@ -10,6 +10,7 @@
 #include "domes/tunnels.hpp"
 #include "parry/collision_distance.hpp"
 #include "parry/kinematics.hpp"
+#include "parry/table_format.hpp"
 
 namespace parry::plan {
 namespace {

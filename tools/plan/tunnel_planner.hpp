@@ -29,7 +29,7 @@
 #include "plan/insat_planner.hpp"
 #include "plan/rest_to_rest_profile.hpp"
 #include "plan/straight_line_planner.hpp"
-#include "table/table_file.hpp"
+#include "plan/trajectory_data.hpp"
 
 namespace parry::plan {
 

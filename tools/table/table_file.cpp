@@ -139,16 +139,6 @@ bool fsync_directory_of(const std::string& path, std::string& error) {
 
 }  // namespace
 
-bool TrajectoryData::operator==(const TrajectoryData& other) const {
-    if (degree != other.degree || control_points.size() != other.control_points.size()) return false;
-    for (std::size_t i = 0; i < control_points.size(); ++i) {
-        if (control_points[i] != other.control_points[i]) return false;
-    }
-    return duration == other.duration && block_time == other.block_time &&
-           centerline_distance == other.centerline_distance && shield_position == other.shield_position &&
-           shield_normal == other.shield_normal && goal == other.goal;
-}
-
 std::size_t TableContent::expected_tunnel_count() const {
     if (dome.outer.cell_count < 0 || dome.inner.cell_count < 0) return 0;
     return static_cast<std::size_t>(dome.outer.cell_count) * static_cast<std::size_t>(dome.inner.cell_count);

@@ -19,22 +19,9 @@
 #include "parry/dome.hpp"
 #include "parry/joints.hpp"
 #include "parry/table_format.hpp"
+#include "plan/trajectory_data.hpp"
 
 namespace parry {
-
-struct TrajectoryData {
-    int degree = 3;                           // 1..table::kMaxDegree
-    std::vector<JointVector> control_points;  // degree+1 .. table::kMaxControlPoints
-    double duration = 0.0;                    // s
-    double block_time = 0.0;                  // s
-    double centerline_distance = 0.0;         // m
-    Eigen::Vector3d shield_position = Eigen::Vector3d::Zero();
-    Eigen::Vector3d shield_normal = Eigen::Vector3d::Zero();
-    JointVector goal = JointVector::Zero();
-
-    // Exact (bitwise for doubles apart from +-0/NaN) equality, for tests.
-    [[nodiscard]] bool operator==(const TrajectoryData& other) const;
-};
 
 struct TableContent {
     table::DomeSection dome{};
