@@ -24,6 +24,18 @@ enum class InertialSet : std::uint8_t {
 // Bit i set = face i is cut into cells. Face order is DomeFace's (dome.hpp).
 using FaceMask = std::uint8_t;
 
+// [robot.drives]: what the joint drives can do, for the physical simulated arm (parry-sim) and
+// nothing else. Optional: a cell without it has drives.present = false.
+struct DriveConfig {
+    bool present = false;
+    JointVector torque = JointVector::Zero();                     // Nm, the torque limit at rest
+    JointVector torque_at_max_speed = JointVector::Constant(1.0);  // fraction of torque left at the velocity limit
+    JointVector viscous = JointVector::Zero();                    // Nm s/rad
+    JointVector coulomb = JointVector::Zero();                    // Nm
+    double servo_bandwidth = 15.0;                                // Hz, the position loop's natural frequency
+    JointVector tracking_limit = JointVector::Constant(0.2);      // rad, supervision: larger error stops the robot
+};
+
 struct RobotConfig {
     char urdf_path[kPathCapacity] = {};  // resolved relative to the cell.toml's folder
     char variant[32] = {};               // "6/1.2"
@@ -34,6 +46,7 @@ struct RobotConfig {
     Eigen::Vector2d pedestal_half_xy = Eigen::Vector2d::Zero();  // m, pedestal box, base frame
     JointVector home = JointVector::Zero();
     JointLimits limits;
+    DriveConfig drives;
 
     [[nodiscard]] Eigen::Isometry3d T_world_base() const {
         Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

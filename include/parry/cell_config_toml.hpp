@@ -12,7 +12,7 @@
 //   * the file must be TOML; syntax errors come with line and column;
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
 //     silently);
-//   * every key is required except those with a default ([collision], [planner], [egm], [perception],
+//   * every key is required except those with a default ([robot.drives] but its torque, [collision], [planner], [egm], [perception],
 //     [camera], [can], [realtime] and [table] keys, [[obstacles]]); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
@@ -136,6 +136,12 @@ inline constexpr Range kJointAngle{-4.0 * kPi, 4.0 * kPi, false, false, "rad, no
 inline constexpr Range kJointVelocity{0.0, 20.0, true, false, "rad/s"};
 inline constexpr Range kJointAcceleration{0.0, 1000.0, true, false, "rad/s^2"};
 inline constexpr Range kJointJerk{0.0, 100000.0, true, false, "rad/s^3"};
+inline constexpr Range kDriveTorque{0.0, 100000.0, true, false, "Nm"};
+inline constexpr Range kTorqueFraction{0.0, 1.0, true, false, "fraction of the torque at rest"};
+inline constexpr Range kFrictionViscous{0.0, 10000.0, false, false, "Nm s/rad"};
+inline constexpr Range kFrictionCoulomb{0.0, 10000.0, false, false, "Nm"};
+inline constexpr Range kServoBandwidth{0.0, 200.0, true, false, "Hz"};
+inline constexpr Range kTrackingLimit{0.0, 3.2, true, false, "rad"};
 inline constexpr Range kPedestalHeight{0.0, 3.0, false, false, "m"};
 inline constexpr Range kPedestalHalf{0.0, 2.0, false, false, "m"};
 inline constexpr Range kShieldSide{0.0, 1.0, true, false, "m"};
@@ -978,7 +984,8 @@ public:
         if (!table(root, "", "robot", Need::kRequired, t)) return false;
         static constexpr const char* kKeys[] = {"urdf",           "variant",         "inertials",
                                                 "base_xy",        "base_yaw",        "pedestal_height",
-                                                "pedestal_half_xy", "home",          "limits"};
+                                                "pedestal_half_xy", "home",          "limits",
+                                                "drives"};
         if (!check_keys(*t, "robot", kKeys, count_of(kKeys), "[robot]")) return false;
 
         std::string_view urdf;
@@ -1008,7 +1015,7 @@ public:
             }
         }
 
-        if (!read_limits(*t, robot.limits)) return false;
+        if (!read_limits(*t, robot.limits) || !read_drives(*t, robot.drives)) return false;
 
         if (!numbers(*t, "robot", "home", kJointCount, kJointAngle, robot.home.data())) return false;
         for (int i = 0; i < kJointCount; ++i) {
@@ -1038,6 +1045,27 @@ public:
                numbers(*t, "robot.limits", "acceleration", kJointCount, kJointAcceleration,
                        limits.acceleration.data()) &&
                numbers(*t, "robot.limits", "jerk", kJointCount, kJointJerk, limits.jerk.data());
+    }
+
+    // [robot.drives]: optional; inside it only `torque` is required. Not part of cell_hash().
+    bool read_drives(const toml::table& robot, DriveConfig& drives) {
+        drives = DriveConfig{};
+        const toml::table* t = nullptr;
+        if (!table(robot, "robot", "drives", Need::kOptional, t)) return false;
+        if (t == nullptr) return true;
+        static constexpr const char* kKeys[] = {"torque",  "torque_at_max_speed", "viscous",
+                                                "coulomb", "servo_bandwidth",     "tracking_limit"};
+        auto optional_joints = [&](const char* key, const Range& range, JointVector& out) {
+            return t->get(key) == nullptr || numbers(*t, "robot.drives", key, kJointCount, range, out.data());
+        };
+        drives.present = true;
+        return check_keys(*t, "robot.drives", kKeys, count_of(kKeys), "[robot.drives]") &&
+               numbers(*t, "robot.drives", "torque", kJointCount, kDriveTorque, drives.torque.data()) &&
+               optional_joints("torque_at_max_speed", kTorqueFraction, drives.torque_at_max_speed) &&
+               optional_joints("viscous", kFrictionViscous, drives.viscous) &&
+               optional_joints("coulomb", kFrictionCoulomb, drives.coulomb) &&
+               number(*t, "robot.drives", "servo_bandwidth", kServoBandwidth, drives.servo_bandwidth, Need::kOptional) &&
+               optional_joints("tracking_limit", kTrackingLimit, drives.tracking_limit);
     }
 
     bool read_shield(const toml::table& root, ShieldConfig& shield) {

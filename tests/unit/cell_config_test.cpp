@@ -191,6 +191,13 @@ Doc base_doc() {
                            {"velocity", "[2.618, 2.7925, 2.967, 5.585, 6.9813, 7.854]"},
                            {"acceleration", "[30.0, 30.0, 30.0, 60.0, 60.0, 60.0]"},
                            {"jerk", "[600.0, 600.0, 600.0, 600.0, 600.0, 600.0]"}}});
+    d.sections.push_back({"[robot.drives]",
+                          {{"torque", "[800.0, 790.0, 250.0, 30.0, 31.0, 20.0]"},
+                           {"torque_at_max_speed", "[0.7, 0.6, 0.5, 0.4, 0.3, 1.0]"},
+                           {"viscous", "[15.0, 14.0, 5.0, 0.3, 0.2, 0.1]"},
+                           {"coulomb", "[30.0, 29.0, 12.0, 1.5, 1.4, 1.0]"},
+                           {"servo_bandwidth", "12.5"},
+                           {"tracking_limit", "[0.2, 0.3, 0.4, 0.5, 0.6, 0.7]"}}});
     d.sections.push_back(
         {"[shield]", {{"side", "0.30"}, {"thickness", "0.01"}, {"offset", "0.01"}, {"mass", "1.0"}}});
     d.sections.push_back({"[ball]", {{"radius", "0.05"}}});
@@ -261,8 +268,8 @@ Doc base_doc() {
     return d;
 }
 
-bool is_optional(const std::string& table, const std::string& /*key*/) {
-    return table == "collision" || table == "planner" || table == "egm" || table == "can" || table == "realtime" ||
+bool is_optional(const std::string& table, const std::string& key) {
+    return (table == "robot.drives" && key != "torque") || table == "collision" || table == "planner" || table == "egm" || table == "can" || table == "realtime" ||
            table.rfind("camera", 0) == 0;
 }
 
@@ -915,6 +922,47 @@ TEST(CellConfigLoad, EgmKeysAreRead) {
     EXPECT_EQ(edges.cell.egm.lookahead, 0.0);
     EXPECT_EQ(edges.cell.egm.watchdog_cycles, 250);
     EXPECT_EQ(edges.cell.egm.receive_buffer_bytes, 65536);
+}
+
+TEST(CellConfigLoad, DrivesAreReadAndOptional) {
+    TempDir dir;
+    const Loaded r = load_doc(dir, base_doc());
+    ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+    const DriveConfig& d = r.cell.robot.drives;
+    EXPECT_TRUE(d.present);
+    EXPECT_EQ(d.torque, (JointVector() << 800.0, 790.0, 250.0, 30.0, 31.0, 20.0).finished());
+    EXPECT_EQ(d.torque_at_max_speed, (JointVector() << 0.7, 0.6, 0.5, 0.4, 0.3, 1.0).finished());
+    EXPECT_EQ(d.viscous, (JointVector() << 15.0, 14.0, 5.0, 0.3, 0.2, 0.1).finished());
+    EXPECT_EQ(d.coulomb, (JointVector() << 30.0, 29.0, 12.0, 1.5, 1.4, 1.0).finished());
+    EXPECT_EQ(d.servo_bandwidth, 12.5);
+    EXPECT_EQ(d.tracking_limit, (JointVector() << 0.2, 0.3, 0.4, 0.5, 0.6, 0.7).finished());
+    const DriveConfig defaults;
+    {  // no section: no drives
+        TempDir dir2;
+        Doc doc = base_doc();
+        doc.erase_section("[robot.drives]");
+        const Loaded none = load_doc(dir2, doc);
+        ASSERT_EQ(none.status, ConfigStatus::kOk) << none.message;
+        EXPECT_FALSE(none.cell.robot.drives.present);
+    }
+    {  // torque alone: the rest at the defaults
+        TempDir dir2;
+        Doc doc = base_doc();
+        doc.section("[robot.drives]").entries.resize(1);
+        const Loaded torque_only = load_doc(dir2, doc);
+        ASSERT_EQ(torque_only.status, ConfigStatus::kOk) << torque_only.message;
+        EXPECT_TRUE(torque_only.cell.robot.drives.present);
+        EXPECT_EQ(torque_only.cell.robot.drives.torque[1], 790.0);
+        EXPECT_EQ(torque_only.cell.robot.drives.coulomb, defaults.coulomb);
+        EXPECT_EQ(torque_only.cell.robot.drives.tracking_limit, defaults.tracking_limit);
+        EXPECT_EQ(torque_only.cell.robot.drives.servo_bandwidth, defaults.servo_bandwidth);
+    }
+    {  // a zero torque limit holds nothing: refused
+        TempDir dir2;
+        Doc doc = base_doc();
+        doc.set("[robot.drives]", "torque", "[800.0, 0.0, 250.0, 30.0, 31.0, 20.0]");
+        expect_rejected(load_doc(dir2, doc), ConfigStatus::kOutOfRange, "robot.drives.torque[1]", "torque 0");
+    }
 }
 
 TEST(CellConfigLoad, EgmSectionAndKeysAreOptional) {

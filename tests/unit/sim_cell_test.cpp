@@ -1,6 +1,7 @@
 // The simulated cell's world (tools/sim/sim_cell, adjudicator, sim_runner with the scripted
 // sensor): the referee's rules, MuJoCo's contacts against the project's own collision model,
-// balls thrown at a shield held at home, and lock-step determinism.
+// balls thrown at a shield held at home, and lock-step determinism of both arm models (the
+// physical one, with and without a supervision stop).
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -165,30 +166,39 @@ TEST_F(SimCellTest, BallsAtTheShieldAreBlockedBallsBesideItHit) {
 
 // ---- lock-step determinism
 
-std::vector<sim::ThrowRecord> scripted_run(const CellSetup& cell, std::uint64_t seed) {
+struct RunResult {
+    std::vector<sim::ThrowRecord> records;
+    sim::ControllerStop stop;
+    JointVector joints;
+};
+
+RunResult scripted_run(const CellSetup& cell, std::uint64_t seed, int throws, sim::ArmModel arm) {
     std::string error;
     auto m = sim::SimModel::load(cell, error);
     sim::EgmMotionConfig motion;
     motion.velocity_limit = cell.limits().velocity;
-    sim::SimCell world(cell, *m, motion);
+    sim::SimCell world(cell, *m, motion, arm);
     sim::ScriptedSensor sensor(cell);
     sim::RunConfig config;
-    config.throws = 8;
+    config.throws = throws;
     config.seed = seed;
     config.lockstep = true;
     config.distribution = sim::protocol_distribution(sim::Protocol::kSim);
     sim::SimRunner::Hooks hooks;
     hooks.perception = [&](const std::string& line) { EXPECT_TRUE(sensor.perceive(line)); };
     sim::SimRunner runner(cell, world, sensor, config, hooks);
-    EXPECT_TRUE(runner.run());
+    const bool ran = runner.run();
+    EXPECT_EQ(ran, !runner.stats().stop.stopped);
     EXPECT_EQ(runner.stats().missing, 0u);
-    return runner.records();
+    return {runner.records(), runner.stats().stop, world.joints()};
 }
 
 TEST_F(SimCellTest, LockStepRunsAreDeterministicThrowByThrow) {
-    const auto a = scripted_run(cell, 5);
-    const auto b = scripted_run(cell, 5);
-    const auto c = scripted_run(cell, 6);
+    // The kinematic arm: the scripted sensor checks no collisions and drives some throws' shield
+    // into the pole, which stops the physical controller (below).
+    const auto a = scripted_run(cell, 5, 8, sim::ArmModel::kKinematic).records;
+    const auto b = scripted_run(cell, 5, 8, sim::ArmModel::kKinematic).records;
+    const auto c = scripted_run(cell, 6, 8, sim::ArmModel::kKinematic).records;
     ASSERT_EQ(a.size(), 8u);
     ASSERT_EQ(b.size(), 8u);
     int blocked = 0, differ = 0;
@@ -207,5 +217,36 @@ TEST_F(SimCellTest, LockStepRunsAreDeterministicThrowByThrow) {
     EXPECT_LT(blocked, 8);
     EXPECT_EQ(differ, 8);
 }
+
+TEST_F(SimCellTest, PhysicalLockStepRunsRepeatExactly) {
+    // The scripted sensor checks no collisions: with the pole standing, some throws drive the
+    // shield into it, which stops the physical controller (the run below shows it, twice alike).
+    const int obstacles = cell.config.obstacle_count;
+    cell.config.obstacle_count = 0;
+    const RunResult a = scripted_run(cell, 5, 6, sim::ArmModel::kPhysical);
+    const RunResult b = scripted_run(cell, 5, 6, sim::ArmModel::kPhysical);
+    cell.config.obstacle_count = obstacles;
+    ASSERT_FALSE(a.stop.stopped) << a.stop.describe();
+    ASSERT_EQ(a.records.size(), 6u);
+    ASSERT_EQ(b.records.size(), 6u);
+    int moved = 0;
+    for (std::size_t i = 0; i < a.records.size(); ++i) {
+        EXPECT_EQ(a.records[i].outcome, b.records[i].outcome) << i;
+        EXPECT_EQ(a.records[i].decided_after, b.records[i].decided_after) << i;
+        EXPECT_EQ(a.records[i].decided_joints, b.records[i].decided_joints) << i;
+        EXPECT_EQ(a.records[i].tracking_error_max, b.records[i].tracking_error_max) << i;
+        EXPECT_EQ(a.records[i].torques.moving.rms_total(), b.records[i].torques.moving.rms_total()) << i;
+        moved += a.records[i].tracking_error_max > 1e-4;
+    }
+    EXPECT_GT(moved, 0);  // the servo had something to track
+    EXPECT_EQ(a.joints, b.joints);
+
+    const RunResult stopped_a = scripted_run(cell, 5, 4, sim::ArmModel::kPhysical);
+    const RunResult stopped_b = scripted_run(cell, 5, 4, sim::ArmModel::kPhysical);
+    ASSERT_TRUE(stopped_a.stop.stopped);
+    EXPECT_EQ(stopped_a.stop.describe(), stopped_b.stop.describe());
+    EXPECT_EQ(stopped_a.joints, stopped_b.joints);
+}
+
 
 }  // namespace

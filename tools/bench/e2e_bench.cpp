@@ -29,7 +29,7 @@ struct Options {
     std::string protocol = "hardware";
     std::string seed = "1";
     std::string perception = "camera";
-    bool position_only = false, lockstep = false, any_launch = false, keep_faults = false;
+    bool position_only = false, kinematic = false, lockstep = false, any_launch = false, keep_faults = false;
     bool from = false;  // only the report, of the run already in `report`
     std::string oracle_age = "0.0829";
     std::string intercept_mode;  // empty: the cell's [perception] mode
@@ -112,6 +112,8 @@ int parse(int argc, char** argv, Options& o) {
         const bool has_value = i + 1 < argc;
         if (a == "--position-only") {
             o.position_only = true;
+        } else if (a == "--kinematic") {
+            o.kinematic = true;
         } else if (a == "--lockstep") {
             o.lockstep = true;
         } else if (has_value && a == "--from") {
@@ -314,15 +316,17 @@ int run_e2e_bench(int argc, char** argv) {
         if (!o.any_launch) sim.push_back("--in-view");
     }
     if (o.position_only) sim.push_back("--position-only");
+    if (o.kinematic) sim.push_back("--kinematic");
     if (o.lockstep) sim.insert(sim.end(), {"--lockstep", "--clock-shm", clock});
     char title[400];
-    std::snprintf(title, sizeof title, "%d throws, %s protocol, seed %s, perception %s%s%s%s%s%s", o.throws,
+    std::snprintf(title, sizeof title, "%d throws, %s protocol, seed %s, perception %s%s%s%s%s%s%s", o.throws,
                   o.protocol.c_str(), o.seed.c_str(), o.perception.c_str(),
                   o.intercept_mode.empty() ? "" : (", " + o.intercept_mode).c_str(),
                   oracle ? (" (T_d " + o.oracle_age + " s)").c_str() : "",
                   !oracle && !o.any_launch ? ", launches in the camera's view" : "",
                   o.lockstep ? ", lock-step on the sim clock" : ", real time",
-                  o.position_only ? ", position-only sensor (no speedRef)" : "");
+                  o.position_only ? ", position-only sensor (no speedRef)" : "",
+                  o.kinematic ? ", kinematic arm" : ", physical arm");
     std::printf("e2e: %s; parryd on %s with %s\n", title, o.cell.c_str(), o.table.c_str());
     std::fflush(stdout);
     // The simulated controller is a hard real-time peer, as the IRC5 is: SCHED_FIFO when allowed.

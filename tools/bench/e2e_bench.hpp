@@ -12,6 +12,7 @@
 //                        --oracle-age late (default 0.0829 s, the paper's perception time)
 //   --lockstep           lock-step, parryd on the simulator's clock (oracle only): deterministic
 //   --position-only      the simulated controller drops parryd's speedRef feed-forward
+//   --kinematic          parry-sim's kinematic arm instead of the physical one (MuJoCo dynamics)
 //   --keep-faults        leave a parryd FAULT standing (by default the run clears it with
 //                        parryctl clear-fault, as an operator would, and counts it)
 //   --any-launch         camera path: also throws the camera cannot see at launch (the sim
@@ -21,7 +22,7 @@ namespace parry::bench {
 
 inline constexpr const char* kE2eBenchUsage =
     "e2e [--throws N] [--protocol sim|hardware] [--seed S] [--perception camera|oracle] [--position-only]\n"
-    "                  [--lockstep] [--any-launch] [--keep-faults] [--oracle-age S] [--report DIR] [--cell CELL.toml] [--table FILE]\n"
+    "                  [--kinematic] [--lockstep] [--any-launch] [--keep-faults] [--oracle-age S] [--report DIR] [--cell CELL.toml] [--table FILE]\n"
     "                  [--build DIR] [--intercept-mode commit-once|continuous]";
 
 int run_e2e_bench(int argc, char** argv);

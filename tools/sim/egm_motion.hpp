@@ -15,10 +15,9 @@
 //     are held in between;
 //   * Level "filtering" (ABB's default, level 1): first-order low-pass at `bandwidth` on the
 //     speed; level "raw" (level 0): no low-pass (ABB warns the real robot then vibrates);
-//   * the servo below the EGM layer tracks the filtered speed exactly (the IRC5's own servo loop
-//     is far faster than EGM's position loop), so the joint positions are the integral of the
-//     commanded speed: the simulated arm is driven kinematically, its torques come from inverse
-//     dynamics (sim_cell.hpp).
+//   * position() is the motor reference, the integral of the commanded speed: what the servo
+//     below the EGM layer tracks. The kinematic arm IS that reference; the physical arm follows
+//     it within its drives' torque (joint_servo.hpp, sim_cell.hpp).
 #include <cstdint>
 #include <deque>
 

@@ -1,6 +1,8 @@
 #include "sim/sim_cell.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 
 namespace parry::sim {
 
@@ -22,12 +24,45 @@ JointVector TorqueSum::rms_dynamic() const {
     return samples > 0 ? JointVector((dynamic / static_cast<double>(samples)).cwiseSqrt()) : JointVector::Zero();
 }
 
-SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& motion)
+std::string ControllerStop::describe() const {
+    if (!stopped) return "running";
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "supervision: joint %d tracking error %.4f rad beyond its limit %.4f rad at t = %.3f s "
+                  "(motors off, the arm held)",
+                  joint + 1, error, limit, time);
+    return text;
+}
+
+std::string physical_arm_missing(const CellSetup& cell) {
+    if (cell.config.robot.drives.present) return "";
+    return cell.config_path + " has no [robot.drives] (torque limits, friction): the physical arm needs them "
+                              "(board/README.md), or run the kinematic arm (--kinematic)";
+}
+
+SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& motion, ArmModel arm)
     : cell_(cell),
       model_(model),
       motion_(motion, cell.config.robot.home),
+      arm_(arm),
+      servo_(cell.config.robot.drives, cell.limits().velocity, model.model()->nv),
+      q_(cell.config.robot.home),
       drag_(drag_constant(cell.config.ball_radius, kBallMass)),
       adjudicator_(cell.config.domes) {
+    if (arm_ == ArmModel::kPhysical) {
+        if (const std::string missing = physical_arm_missing(cell); !missing.empty()) throw std::invalid_argument(missing);
+        // The drives' friction, as MuJoCo applies it: damping (implicit in its integrator) and
+        // frictionloss (a constraint).
+        mjModel* mm = model_.model();
+        const DriveConfig& drives = cell.config.robot.drives;
+        for (int j = 0; j < kJointCount; ++j) {
+            mm->dof_damping[model_.joint_dof[j]] = drives.viscous[j];
+            mm->dof_frictionloss[model_.joint_dof[j]] = drives.coulomb[j];
+            model_.data()->qpos[model_.joint_qpos[j]] = q_[j];
+            model_.data()->qvel[model_.joint_dof[j]] = 0.0;
+        }
+        jacobian_.assign(static_cast<std::size_t>(3 * mm->nv), 0.0);
+    }
     ball_.position = kParked;
     const mjModel* m = model_.model();
     role_of_geom_pair_.assign(static_cast<std::size_t>(m->ngeom * m->ngeom), -1);
@@ -54,7 +89,7 @@ EgmRobot SimCell::robot_message() const {
     const EgmClock clock{whole_seconds(t), static_cast<std::uint64_t>(std::llround((t - std::floor(t)) * 1e6))};
     r.has_feedback = true;
     r.feedback.has_joints = true;
-    r.feedback.joints = egm_joints_to_degrees(motion_.position());
+    r.feedback.joints = egm_joints_to_degrees(joints());
     r.feedback.has_time = true;
     r.feedback.time = clock;
     r.has_planned = true;
@@ -63,13 +98,13 @@ EgmRobot SimCell::robot_message() const {
     r.planned.has_time = true;
     r.planned.time = clock;
     r.has_motor_state = true;
-    r.motor_state = EgmMotorState::kOn;
+    r.motor_state = stop_.stopped ? EgmMotorState::kOff : EgmMotorState::kOn;
     r.has_mci_state = true;
-    r.mci_state = EgmMciState::kRunning;
+    r.mci_state = stop_.stopped ? EgmMciState::kError : EgmMciState::kRunning;
     r.has_mci_convergence_met = true;
     r.mci_convergence_met = false;
     r.has_rapid_exec_state = true;
-    r.rapid_exec_state = EgmRapidExecState::kRunning;
+    r.rapid_exec_state = stop_.stopped ? EgmRapidExecState::kStopped : EgmRapidExecState::kRunning;
     r.has_utilization_rate = true;
     r.utilization_rate = motion_.utilization();
     return r;
@@ -85,6 +120,7 @@ bool SimCell::apply_sensor(const EgmSensor& sensor, double answered_time) {
         return false;
     }
     if (!position.allFinite() || !speed.allFinite()) return false;
+    if (stop_.stopped) return true;  // read, but a stopped controller moves nothing
     motion_.add_reference(answered_time, position, speed);
     return true;
 }
@@ -112,7 +148,8 @@ void SimCell::advance_cycle() {
 
 void SimCell::sync_model() {
     mjData* d = model_.data();
-    for (int j = 0; j < kJointCount; ++j) {
+    // The physical arm's state lives in MuJoCo already.
+    for (int j = 0; arm_ == ArmModel::kKinematic && j < kJointCount; ++j) {
         d->qpos[model_.joint_qpos[j]] = motion_.position()[j];
         d->qvel[model_.joint_dof[j]] = motion_.velocity()[j];
         d->qacc[model_.joint_dof[j]] = motion_.acceleration()[j];
@@ -135,20 +172,88 @@ void SimCell::sync_model() {
 
 void SimCell::physics_step() {
     const double t = time();
-    motion_.step(t, kPhysicsStep);
+    if (!stop_.stopped) motion_.step(t, kPhysicsStep);
     peak_utilization_ = std::max(peak_utilization_, motion_.utilization());
+    if (arm_ == ArmModel::kPhysical) step_physical_arm();
     if (ball_in_flight_) {
         ball_ = ball_step(ball_, kPhysicsStep, drag_);
         ball_acceleration_ = ball_acceleration(ball_.velocity, drag_);
     }
     ++step_;
+    if (arm_ == ArmModel::kPhysical) supervise();
     sync_model();
     mj_kinematics(model_.model(), model_.data());
     bool ball_shield = false;
     bool ball_arm = false;
     detect_contacts(ball_shield, ball_arm);
     if (ball_in_flight_) (void)adjudicator_.step(time(), ball_.position, ball_shield, ball_arm);
-    accumulate_torques();
+    if (arm_ == ArmModel::kPhysical) {
+        accumulate_drive_torques();
+    } else {
+        accumulate_torques();
+    }
+}
+
+void SimCell::step_physical_arm() {
+    const mjModel* m = model_.model();
+    mjData* d = model_.data();
+    if (stop_.stopped) {
+        // Motors off, brakes on: the arm stays where it stopped.
+        torque_.setZero();
+        return;
+    }
+    // The ball out of the scene while MuJoCo steps: it exerts no force (see the header).
+    double* ball_q = d->qpos + model_.ball_qpos;
+    ball_q[0] = kParked.x();
+    ball_q[1] = kParked.y();
+    ball_q[2] = kParked.z();
+    ball_q[3] = 1.0;
+    ball_q[4] = ball_q[5] = ball_q[6] = 0.0;
+    mju_zero(d->qvel + model_.ball_dof, 6);
+    mj_step1(m, d);
+    const ServoReference reference{motion_.position(), motion_.velocity(), motion_.acceleration()};
+    bool saturated[kJointCount] = {};
+    torque_ = servo_.torque(m, d, model_.joint_dof, reference, saturated);
+    gravity_ = gravity_torque();
+    mju_zero(d->qfrc_applied, m->nv);
+    for (int j = 0; j < kJointCount; ++j) d->qfrc_applied[model_.joint_dof[j]] = torque_[j];
+    mj_step2(m, d);
+    for (int j = 0; j < kJointCount; ++j) {
+        q_[j] = d->qpos[model_.joint_qpos[j]];
+        qd_[j] = d->qvel[model_.joint_dof[j]];
+    }
+}
+
+void SimCell::supervise() {
+    if (stop_.stopped) return;
+    const JointVector error = tracking_error();
+    const JointVector& limit = cell_.config.robot.drives.tracking_limit;
+    for (int j = 0; j < kJointCount; ++j) {
+        if (std::abs(error[j]) <= limit[j]) continue;
+        stop_ = ControllerStop{true, time(), j, error[j], limit[j]};
+        qd_.setZero();
+        mju_zero(model_.data()->qvel, model_.model()->nv);
+        return;
+    }
+}
+
+JointVector SimCell::gravity_torque() const {
+    // The torque that holds the arm against gravity at the state of mj_step1: sum over the arm's
+    // bodies of J_com^T m (-g).
+    const mjModel* m = model_.model();
+    const mjData* d = model_.data();
+    mjtNum* jacp = jacobian_.data();
+    JointVector tau = JointVector::Zero();
+    for (const int body : model_.link_body) {
+        mj_jacBodyCom(m, d, jacp, nullptr, body);
+        for (int j = 0; j < kJointCount; ++j) {
+            const int dof = model_.joint_dof[j];
+            for (int a = 0; a < 3; ++a) {
+                tau[j] -= m->body_mass[body] * m->opt.gravity[a] * jacp[static_cast<std::size_t>(a * m->nv + dof)];
+            }
+        }
+    }
+    return tau;
 }
 
 void SimCell::detect_contacts(bool& ball_shield, bool& ball_arm) {
@@ -182,6 +287,11 @@ void SimCell::detect_contacts(bool& ball_shield, bool& ball_arm) {
             }
         }
     }
+}
+
+void SimCell::accumulate_drive_torques() {
+    torques_.throw_window.add(torque_, gravity_);
+    if (qd_.cwiseAbs().maxCoeff() > kMovingSpeed) torques_.moving.add(torque_, gravity_);
 }
 
 void SimCell::accumulate_torques() {

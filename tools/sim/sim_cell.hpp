@@ -1,25 +1,34 @@
 #pragma once
-// The simulated cell's physical world, one EGM cycle at a time: the arm driven by the emulated
-// EGM control law (egm_motion.hpp), the ball flying under gravity and drag (ball_flight.hpp),
-// MuJoCo for contacts (sim_model.hpp's explicit pairs) and inverse dynamics, the referee
-// (adjudicator.hpp). No sockets, no clocks: the caller (sim_runner.hpp) decides when a cycle
-// runs and what the sensor answered, which is what makes lock-step runs deterministic.
+// The simulated cell's physical world, one EGM cycle at a time: the emulated EGM control law
+// (egm_motion.hpp) turning the sensor's references into a motor reference, the arm following it,
+// the ball flying under gravity and drag (ball_flight.hpp), MuJoCo for contacts (sim_model.hpp's
+// explicit pairs) and dynamics, the referee (adjudicator.hpp). No sockets, no clocks: the caller
+// (sim_runner.hpp) decides when a cycle runs and what the sensor answered, which is what makes
+// lock-step runs deterministic.
 //
-// Why kinematic driving (qpos/qvel set from the control law, torques from mj_inverse) rather than
-// MuJoCo servo actuators: the IRC5's servo tracks its speed reference far faster than EGM's
-// position loop, so what EGM documents — and what decides whether the shield is in time — is the
-// reference-level law, which is reproduced exactly here; servo actuators would add a second,
-// invented loop with its own lag and overshoot. mj_inverse then gives the joint torques that
-// motion needs (rigid-body dynamics of the URDF's inertials + shield), the figure the paper
-// reports (RMS joint torque). Contacts are detected (and recorded) but exert no force: the arm
-// cannot be pushed, and the ball is kinematic too (the throw is decided at its first touch).
+// Two arm models:
+//   physical   (default) MuJoCo steps the arm (mj_step at kPhysicsStep) under the joint torques
+//              of the IRC5-like servo (joint_servo.hpp) that tracks the motor reference within
+//              the drives' torque limits and against their friction ([robot.drives]); the
+//              URDF's inertials plus the shield. The joint torques reported are the drives'.
+//              The arm's contacts with the world and itself push it. Tracking error beyond the
+//              drives' tracking_limit is a supervision error: the controller stops (motors
+//              off, brakes on, the arm held where it is), as an IRC5 would, and stays stopped.
+//   kinematic  the joints ARE the motor reference (a servo that tracks exactly); the torques
+//              that motion needs come from inverse dynamics (mj_inverse); contacts exert no
+//              force. The model before the drives existed, kept for comparison.
+// In both, the ball is kinematic (its throw is decided at its first touch of the shield): in
+// the physical model it is taken out of the scene while MuJoCo steps the arm and put back for
+// the contact detection.
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "parry/egm_messages.hpp"
 #include "sim/adjudicator.hpp"
 #include "sim/egm_motion.hpp"
+#include "sim/joint_servo.hpp"
 #include "sim/launcher.hpp"
 #include "sim/sim_model.hpp"
 
@@ -58,19 +67,38 @@ struct TorqueSums {
     TorqueSum moving;
 };
 
+enum class ArmModel : std::uint8_t { kPhysical = 0, kKinematic = 1 };
+
+// Why the simulated controller stopped (stopped == false: it runs).
+struct ControllerStop {
+    bool stopped = false;
+    double time = 0.0;   // s
+    int joint = -1;      // 0..5
+    double error = 0.0;  // rad, reference minus measured position
+    double limit = 0.0;  // rad, the drive's tracking_limit
+    [[nodiscard]] std::string describe() const;
+};
+
+// Empty if `cell` can have the physical arm, else why not (no [robot.drives]).
+[[nodiscard]] std::string physical_arm_missing(const CellSetup& cell);
+
 class SimCell {
 public:
-    SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& motion);
+    // The physical model needs the cell's [robot.drives] (physical_arm_missing(); else throws
+    // std::invalid_argument).
+    SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& motion,
+            ArmModel arm = ArmModel::kPhysical);
 
     [[nodiscard]] double time() const { return static_cast<double>(step_) * kPhysicsStep; }
     [[nodiscard]] long cycle() const { return step_ / kStepsPerCycle; }
 
     // The EgmRobot of the current cycle: feedback (measured joints) and planned (the reference in
-    // force), in degrees, stamped with time(); motors on, MCI and RAPID running.
+    // force), in degrees, stamped with time(); motors on, MCI and RAPID running (once stopped:
+    // motors off, MCI error, RAPID stopped).
     [[nodiscard]] EgmRobot robot_message() const;
 
     // A sensor reply answering the EgmRobot of `answered_time`. False (and nothing applied) if it
-    // has no 6-joint planned position or a speedRef of another size.
+    // has no 6-joint planned position or a speedRef of another size. Ignored once stopped.
     bool apply_sensor(const EgmSensor& sensor, double answered_time);
 
     // Runs one EGM cycle (kStepsPerCycle physics steps).
@@ -86,7 +114,19 @@ public:
     [[nodiscard]] const Adjudicator& adjudicator() const { return adjudicator_; }
     [[nodiscard]] const RobotContacts& contacts() const { return contacts_; }
     [[nodiscard]] const TorqueSums& torques() const { return torques_; }
+    // The EGM layer: the reference in force and the motor reference it generates.
     [[nodiscard]] const EgmMotion& motion() const { return motion_; }
+    [[nodiscard]] ArmModel arm() const { return arm_; }
+    // The arm as measured (kinematic model: the motor reference itself).
+    [[nodiscard]] const JointVector& joints() const { return arm_ == ArmModel::kPhysical ? q_ : motion_.position(); }
+    [[nodiscard]] const JointVector& joint_speeds() const {
+        return arm_ == ArmModel::kPhysical ? qd_ : motion_.velocity();
+    }
+    // Motor reference minus measured position (rad); zero in the kinematic model.
+    [[nodiscard]] JointVector tracking_error() const { return motion_.position() - joints(); }
+    // The drives' torques of the last physics step (physical model), Nm.
+    [[nodiscard]] const JointVector& drive_torque() const { return torque_; }
+    [[nodiscard]] const ControllerStop& stop() const { return stop_; }
     [[nodiscard]] double peak_utilization() const { return peak_utilization_; }
     [[nodiscard]] const SimModel& model() const { return model_; }
 
@@ -95,12 +135,24 @@ public:
 
 private:
     void physics_step();
+    void step_physical_arm();
+    void supervise();
     void detect_contacts(bool& ball_shield, bool& ball_arm);
     void accumulate_torques();
+    void accumulate_drive_torques();
+    [[nodiscard]] JointVector gravity_torque() const;
 
     const CellSetup& cell_;
     SimModel& model_;
     EgmMotion motion_;
+    ArmModel arm_;
+    JointServo servo_;
+    JointVector q_;                          // physical model: measured joints
+    JointVector qd_ = JointVector::Zero();
+    JointVector torque_ = JointVector::Zero();
+    JointVector gravity_ = JointVector::Zero();  // static gravity torque at the state torque_ was computed for
+    ControllerStop stop_;
+    mutable std::vector<mjtNum> jacobian_;  // 3 x nv, scratch of gravity_torque()
     double drag_;
     long step_ = 0;
     BallState ball_;

@@ -142,7 +142,7 @@ int render_command(int argc, char** argv) {
     }
     EgmMotionConfig motion;
     motion.velocity_limit = cell.limits().velocity;
-    SimCell world(cell, *model, motion);
+    SimCell world(cell, *model, motion, ArmModel::kKinematic);  // a still scene: no drives needed
     Launcher launcher(cell.config, protocol_distribution(Protocol::kSim), seed);
     const Throw t = launcher.next();
     Throw shown = t;

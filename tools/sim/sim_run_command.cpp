@@ -30,7 +30,7 @@ void usage(FILE* out) {
                  "usage: parry-sim run [--cell CELL.toml] [--throws N] [--protocol sim|hardware] [--seed S]\n"
                  "                     [--lockstep] [--oracle-fifo PATH] [--camera] [--report DIR] [--scripted]\n"
                  "                     [--clock-shm /NAME] [--oracle-age S] [--oracle-sight S] [--lag S] [--gain K]\n"
-                 "                     [--bandwidth HZ] [--in-view] [--position-only]"
+                 "                     [--bandwidth HZ] [--in-view] [--position-only] [--kinematic]"
                   " [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
                  "  Acts as the robot controller on the cell's [egm] link (UDP client to parryd), launches N seeded\n"
                  "  throws, writes the oracle's `path` line of each to --oracle-fifo (parryd --observations) and\n"
@@ -41,6 +41,9 @@ void usage(FILE* out) {
                  "  --in-view    keeps only throws the camera sees at launch (both eyes, depth range): others are\n"
                  "               drawn again, counted in the summary\n"
                  "  --position-only  the controller drops the sensor's speedRef (a sensor streaming positions only)\n"
+                 "  --kinematic  the arm follows the motor reference exactly (no drives, torques by inverse dynamics)\n"
+                 "               instead of MuJoCo's dynamics under the cell's [robot.drives]; a tracking error beyond\n"
+                 "               their tracking_limit stops the physical controller and ends the run (exit 3)\n"
                  "  --clock-shm  publishes the simulated time in that POSIX shm page (include/parry/sim_clock.hpp)\n"
                  "  --oracle-age T_d (s, default 0.05); --oracle-sight first sight after launch (s, default 0);\n"
                  "  --lag EGM control lag (s, default 0.016, >= 0.004);\n"
@@ -57,6 +60,7 @@ struct Options {
     std::string report;
     std::string clock_shm;
     bool scripted = false;
+    ArmModel arm = ArmModel::kPhysical;
     EgmMotionConfig motion;
     bool distance_set = false, flight_set = false;
     double distance[2] = {}, flight[2] = {};
@@ -99,6 +103,8 @@ int parse(int argc, char** argv, Options& o) {
             o.camera = true;
         } else if (a == "--position-only") {
             o.motion.position_only = true;
+        } else if (a == "--kinematic") {
+            o.arm = ArmModel::kKinematic;
         } else if (a == "--in-view") {
             o.in_view = true;
         } else if (a == "--lockstep") {
@@ -228,7 +234,8 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
     for (const char* kind : {"rms_total", "rms_dynamic", "rms_moving_total", "rms_moving_dynamic"}) {
         for (int j = 1; j <= 6; ++j) out << ',' << kind << "_j" << j << "_Nm";
     }
-    out << ",moving_s,peak_utilization_pct,moved_max_rad,home_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,"
+    out << ",moving_s,peak_utilization_pct,moved_max_rad,home_error_rad,tracking_error_max_rad,"
+           "decided_tracking_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,"
            "launched_at_s,launched_wall_s,first_sight_s,decided_ball_x,decided_ball_y,decided_ball_z,decided_q1,decided_q2,"
            "decided_q3,decided_q4,decided_q5,decided_q6,oracle_line\n";
     out.precision(9);
@@ -250,7 +257,8 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
         out << ',' << static_cast<double>(r.torques.moving.samples) * kPhysicsStep;
         std::string line = r.prediction.line;
         if (!line.empty() && line.back() == '\n') line.pop_back();
-        out << ',' << r.peak_utilization << ',' << r.moved_max << ',' << r.home_error << ',' << (r.settled ? 1 : 0) << ','
+        out << ',' << r.peak_utilization << ',' << r.moved_max << ',' << r.home_error << ',' << r.tracking_error_max
+            << ',' << r.decided_tracking_error << ',' << (r.settled ? 1 : 0) << ','
             << r.prediction.fit_rms << ',' << r.prediction.fit_max << ',' << r.launched_at << ',' << r.launched_wall << ','
             << t.first_sight;
         for (int a = 0; a < 3; ++a) out << ',' << r.decided_ball[a];
@@ -261,12 +269,15 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
 
 std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, const Options& o) {
     int blocked = 0, hit = 0, with_contact = 0, not_home = 0, moved = 0;
+    double tracking_max = 0.0, decided_tracking_max = 0.0;
     JointVector rms_total = JointVector::Zero(), rms_dynamic = JointVector::Zero();
     for (const ThrowRecord& r : records) {
         blocked += r.outcome == Outcome::kBlocked;
         hit += r.outcome == Outcome::kHit;
         with_contact += r.contacts.total() > 0;
         not_home += !r.settled;
+        tracking_max = std::max(tracking_max, r.tracking_error_max);
+        if (r.outcome != Outcome::kPending) decided_tracking_max = std::max(decided_tracking_max, r.decided_tracking_error);
         if (r.torques.moving.samples > 0) {
             ++moved;
             rms_total += r.torques.moving.rms_total();
@@ -276,8 +287,8 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
     const double n = records.empty() ? 1.0 : static_cast<double>(records.size());
     rms_total /= std::max(1, moved);
     rms_dynamic /= std::max(1, moved);
-    char text[1024];
-    std::snprintf(text, sizeof text,
+    char text[1400];
+    const int head = std::snprintf(text, sizeof text,
                   "summary: %zu throws (protocol %s, seed %llu, %s), %d blocked (%.1f %%), %d hit, %d pending\n"
                   "  arm contacts (self/floor/pedestal/obstacle) in %d throws; arm not back home after %d\n"
                   "  mean RMS torque J1-J3 while moving (%d throws) %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
@@ -295,6 +306,11 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   s.wall_time > 0 ? s.sim_time / s.wall_time : 0.0,
                   s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0, s.filtered,
                   o.in_view ? "" : " (--in-view off)");
+    std::snprintf(text + head, sizeof text - static_cast<std::size_t>(head),
+                  "  arm: %s; servo tracking error up to %.4f rad (at the decisions up to %.4f rad)\n%s%s%s",
+                  o.arm == ArmModel::kPhysical ? "physical (MuJoCo dynamics, [robot.drives])" : "kinematic",
+                  tracking_max, decided_tracking_max, s.stop.stopped ? "  CONTROLLER STOPPED: " : "",
+                  s.stop.stopped ? s.stop.describe().c_str() : "", s.stop.stopped ? "\n" : "");
     return text;
 }
 
@@ -314,8 +330,12 @@ int run_command(int argc, char** argv) {
         std::fprintf(stderr, "parry-sim run: %s\n", error.c_str());
         return 1;
     }
+    if (const std::string missing = physical_arm_missing(cell); o.arm == ArmModel::kPhysical && !missing.empty()) {
+        std::fprintf(stderr, "parry-sim run: %s\n", missing.c_str());
+        return 1;
+    }
     o.motion.velocity_limit = cell.limits().velocity;
-    SimCell world(cell, *model, o.motion);
+    SimCell world(cell, *model, o.motion, o.arm);
 
     std::unique_ptr<EgmUdpPeer> udp;
     std::unique_ptr<ScriptedSensor> scripted;
@@ -419,6 +439,11 @@ int run_command(int argc, char** argv) {
         std::ofstream(o.report + "/summary.txt") << text;
     }
     clock.close(true);
+    if (runner.stats().stop.stopped) {
+        std::fprintf(stderr, "parry-sim run: the simulated controller stopped: %s\n",
+                     runner.stats().stop.describe().c_str());
+        return 3;
+    }
     if (!ok) {
         std::fprintf(stderr, "parry-sim run: sending to the EGM sensor failed\n");
         return 1;

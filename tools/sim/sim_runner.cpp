@@ -27,9 +27,8 @@ SimRunner::SimRunner(const CellSetup& cell, SimCell& world, EgmPeer& peer, const
     : cell_(cell), world_(world), peer_(peer), config_(config), hooks_(std::move(hooks)) {}
 
 bool SimRunner::at_rest_home() const {
-    const EgmMotion& m = world_.motion();
-    return (m.position() - cell_.config.robot.home).cwiseAbs().maxCoeff() < config_.home_tolerance &&
-           m.velocity().cwiseAbs().maxCoeff() < config_.rest_speed;
+    return (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff() < config_.home_tolerance &&
+           world_.joint_speeds().cwiseAbs().maxCoeff() < config_.rest_speed;
 }
 
 bool SimRunner::cycle() {
@@ -77,6 +76,10 @@ bool SimRunner::cycle() {
     }
     world_.advance_cycle();
     ++stats_.cycles;
+    if (world_.stop().stopped && stopped_at_ < 0.0) {
+        stopped_at_ = world_.time();
+        stats_.stop = world_.stop();
+    }
     if (hooks_.after_cycle) hooks_.after_cycle(world_);
     if (at_rest_home()) {
         if (rest_since_ < 0.0) rest_since_ = world_.time();
@@ -90,6 +93,7 @@ bool SimRunner::run_until(const std::function<bool()>& done, double max_time) {
     const double end = world_.time() + max_time;
     while (!done() && world_.time() < end - 1e-9) {
         if (!cycle()) return false;
+        if (stopped_at_ >= 0.0 && world_.time() - stopped_at_ >= config_.stop_report - 1e-9) return false;
     }
     return true;
 }
@@ -129,11 +133,14 @@ bool SimRunner::run() {
                 if (config_.lockstep && config_.lockstep_handover > 0.0) sleep_until(monotonic() + config_.lockstep_handover);
             }
             record.moved_max = std::max(record.moved_max,
-                                        (world_.motion().position() - cell_.config.robot.home).cwiseAbs().maxCoeff());
+                                        (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff());
+            record.tracking_error_max =
+                std::max(record.tracking_error_max, world_.tracking_error().cwiseAbs().maxCoeff());
             if (decided < 0.0 && world_.adjudicator().outcome() != Outcome::kPending) {
                 decided = world_.time();
                 record.outcome = world_.adjudicator().outcome();
-                record.decided_joints = world_.motion().position();
+                record.decided_joints = world_.joints();
+                record.decided_tracking_error = world_.tracking_error().cwiseAbs().maxCoeff();
                 record.decided_ball = world_.ball().position;
                 record.decided_after = world_.adjudicator().decided_at() - launched;
                 record.ball_touched_arm = world_.adjudicator().arm_touched();
@@ -149,7 +156,7 @@ bool SimRunner::run() {
         };
         ok = run_until(finished, config_.throw_timeout);
         record.settled = rested();
-        record.home_error = (world_.motion().position() - cell_.config.robot.home).cwiseAbs().maxCoeff();
+        record.home_error = (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff();
         record.contacts = world_.contacts();
         record.torques = world_.torques();
         record.peak_utilization = world_.peak_utilization();

@@ -12,6 +12,10 @@
 //              same deterministic peer: the same outcomes, throw by throw.
 // In both modes a reply takes effect `lag` after the EgmRobot it answers (egm_motion.hpp).
 //
+// A controller that stopped (SimCell's supervision) keeps sending its error state (motors off)
+// for `stop_report` s, then stops sending, as the IRC5 ends its EGM session; the run ends there
+// (run() returns false, stats().stop says why).
+//
 // Per throw: wait until the arm rests at home, launch, hand the oracle's prediction to the
 // perception sink when it is due (simulated time), run until the throw is decided and the arm
 // rests at home again (or a time-out), record the throw.
@@ -57,6 +61,7 @@ struct RunConfig {
     double home_tolerance = 0.05;
     double after_decision = 0.3;    // s of simulated time at least after a throw is decided
     double throw_timeout = 8.0;     // s after launch: the throw ends whatever the arm does
+    double stop_report = 0.2;       // s of error-state EgmRobots after the controller stopped
     // Lock-step: wall time the simulator waits after handing the oracle's line to the perception
     // sink before the next EgmRobot, so that parryd has taken it in before that cycle (the same
     // cycle every run, whatever the load), as a deterministic run needs.
@@ -77,6 +82,8 @@ struct ThrowRecord {
     bool settled = true;            // the arm came back to rest at home before throw_timeout
     double moved_max = 0.0;         // rad, largest joint excursion from home during the throw
     double home_error = 0.0;        // rad, largest joint error from home when the throw ended
+    double tracking_error_max = 0.0;      // rad, largest servo tracking error during the throw (any joint)
+    double decided_tracking_error = 0.0;  // rad, the same at the decision
     double launched_at = 0.0;       // s of simulated time at the launch
     double launched_wall = 0.0;     // s, CLOCK_MONOTONIC at the launch (real time; lock-step: when it ran)
     // The moment of the decision (parry-sim render --joints --ball shows it).
@@ -96,6 +103,7 @@ struct RunStats {
     double sim_time = 0.0;            // s
     double wall_time = 0.0;           // s
     int filtered = 0;                 // throws the launch filter rejected (drawn again)
+    ControllerStop stop;              // the simulated controller stopped (the run ended there)
 };
 
 class SimRunner {
@@ -113,7 +121,8 @@ public:
     // Publishes the simulated time there every cycle (optional).
     void set_clock(SimClockWriter* clock) { clock_ = clock; }
 
-    // Runs config.throws throws; false if the peer failed to send (stats tell how far it got).
+    // Runs config.throws throws; false if the peer failed to send or the controller stopped
+    // (stats tell how far it got, and stats().stop whether it stopped).
     bool run();
 
     [[nodiscard]] const std::vector<ThrowRecord>& records() const { return records_; }
@@ -134,6 +143,7 @@ private:
     RunStats stats_;
     double rest_since_ = -1.0;
     double wall_start_ = 0.0;
+    double stopped_at_ = -1.0;
     bool have_previous_ = false;
     double previous_time_ = 0.0;
 };
