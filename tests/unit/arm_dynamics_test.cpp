@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../repo_file.hpp"
+#include "sim/joint_reference.hpp"
 #include "sim/sim_runner.hpp"
 
 namespace {
@@ -35,16 +36,7 @@ protected:
     sim::EgmMotionConfig motion;
 };
 
-EgmSensor reference(const JointVector& q, const JointVector& speed) {
-    EgmSensor s;
-    s.has_planned = true;
-    s.planned.has_joints = true;
-    s.planned.joints = egm_joints_to_degrees(q);
-    s.has_speed_ref = true;
-    s.speed_ref.has_joints = true;
-    s.speed_ref.joints = egm_joints_to_degrees(speed);
-    return s;
-}
+EgmSensor reference(const JointVector& q, const JointVector& speed) { return sim::joint_reference(q, speed); }
 
 // Streams references gliding linearly (with speedRef) from the arm's pose to `to` in `duration`
 // s, then holds `to` for `hold` s: one reference per EGM cycle, as a sensor in lock-step does.

@@ -1,6 +1,7 @@
 // parry-calib: camera calibration for the cell.
 //
 //   parry-calib handeye --samples FILE --out FILE [--method park|tsai|horaud|andreff|daniilidis]
+//   parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...]   (limits_command.hpp)
 //
 // handeye: the eye-to-hand calibration of the stereo camera against the robot base from robot
 // poses and board poses (tools/calib/hand_eye.hpp for the sample format). Prints T_base_camera,
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "calib/hand_eye.hpp"
+#include "calib/limits_command.hpp"
 
 namespace {
 
@@ -96,5 +98,6 @@ int handeye(int argc, char** argv) {
 int main(int argc, char** argv) {
     if (argc < 2) return usage();
     if (std::strcmp(argv[1], "handeye") == 0) return handeye(argc - 2, argv + 2);
+    if (std::strcmp(argv[1], "limits") == 0) return parry::calib::limits_command(argc - 2, argv + 2);
     return usage();
 }

@@ -4,6 +4,7 @@
 
 #include "parry/dome.hpp"
 #include "parry/kinematics.hpp"
+#include "sim/joint_reference.hpp"
 
 namespace parry::sim {
 
@@ -68,15 +69,7 @@ bool ScriptedSensor::send(const EgmRobot& robot) {
             phase_ = Phase::kHome;
         }
     }
-    reply_ = EgmSensor{};
-    reply_.has_header = true;
-    reply_.header = {true, ++seqno_, true, robot.header.tm, true, EgmMessageType::kCorrection};
-    reply_.has_planned = true;
-    reply_.planned.has_joints = true;
-    reply_.planned.joints = egm_joints_to_degrees(setpoint_);
-    reply_.has_speed_ref = true;
-    reply_.speed_ref.has_joints = true;
-    reply_.speed_ref.joints = egm_joints_to_degrees(speed);
+    reply_ = joint_reference(setpoint_, speed, ++seqno_, robot.header.tm);
     have_reply_ = true;
     return true;
 }
