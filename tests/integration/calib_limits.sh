@@ -5,6 +5,7 @@
 #     joint identified) and an [egm] lookahead; DIR/report.md lists the excursions; a plot per joint
 #     when gnuplot is there;
 #   * a production-mode cell is refused (exit 1, says why), nothing written;
+#   * --robot with no controller on the cell's [egm] link: exit 1, "does not answer", nothing moved;
 #   * a bad --joints is a usage error (exit 2).
 # Usage: tests/integration/calib_limits.sh BUILD_DIR
 build=${1:-build}
@@ -29,6 +30,10 @@ rc=0
 check "a production-mode cell is refused (exit $rc)" test "$rc" -eq 1
 check "  and says why" grep -q 'development mode only' "$work/err.txt"
 check "  nothing written" test ! -e "$work/refused/limits.toml"
+rc=0
+"$build/parry-calib" limits --robot --cell "$work/cell.toml" --out "$work/silent" --joints 1 --poses mid >/dev/null 2>"$work/err.txt" || rc=$?
+check "--robot with no controller there exits 1 (got $rc)" test "$rc" -eq 1
+check "  and says the controller does not answer" grep -q 'does not answer.*nothing moved' "$work/err.txt"
 rc=0
 "$build/parry-calib" limits --cell "$work/cell.toml" --out "$work/out" --joints 7 >/dev/null 2>"$work/err.txt" || rc=$?
 check "--joints 7 is a usage error (exit $rc)" test "$rc" -eq 2

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "calib/egm_sensor_link.hpp"
 #include "calib/limits_session.hpp"
 #include "calib/sim_controller_link.hpp"
 #include "report/chart.hpp"
@@ -20,9 +21,12 @@ namespace {
 int usage() {
     std::fprintf(stderr,
                  "usage: parry-calib limits --cell CELL.toml --out DIR [--joints 1,2,...] [--poses folded,mid,stretched]\n"
+                 "                          [--robot]\n"
                  "  Identifies the largest joint accelerations (jerk = 20 x acceleration) whose excitation S-curves\n"
                  "  the robot still tracks within the shield's tolerance, streamed over EGM to the cell's physical\n"
-                 "  simulated arm (parry-sim's MuJoCo arm under [robot.drives], in-process, lock-step). Writes\n"
+                 "  simulated arm (parry-sim's MuJoCo arm under [robot.drives], in-process, lock-step), or with\n"
+                 "  --robot to the robot controller on the cell's [egm] UDP link, as parryd would (a real IRC5\n"
+                 "  running board/irb1600-zed2i/rapid/ParryEGM.mod, or parry-sim run --idle S). Writes\n"
                  "  DIR/limits.toml (proposed [robot.limits] acceleration/jerk with a 0.8 margin, [egm] lookahead),\n"
                  "  DIR/report.md and DIR/joint<N>.png. Development mode only ([realtime] mode).\n"
                  "  Exit 0 done, 1 bad input or the session stopped (what was measured is still written), 2 usage.\n");
@@ -107,8 +111,13 @@ int limits_command(int argc, char** argv) {
     LimitsPlan plan;
     plan.joints = {0, 1, 2, 3, 4, 5};
     plan.poses = {0, 1, 2};
+    bool robot = false;
     for (int i = 0; i < argc; ++i) {
         const std::string a = argv[i];
+        if (a == "--robot") {
+            robot = true;
+            continue;
+        }
         if (i + 1 >= argc) return usage();
         const char* v = argv[++i];
         if (a == "--cell") {
@@ -143,7 +152,7 @@ int limits_command(int argc, char** argv) {
                      cell_path.c_str());
         return 1;
     }
-    if (const std::string missing = sim::physical_arm_missing(cell); !missing.empty()) {
+    if (const std::string missing = sim::physical_arm_missing(cell); !robot && !missing.empty()) {
         std::fprintf(stderr, "parry-calib limits: %s\n", missing.c_str());
         return 1;
     }
@@ -153,17 +162,29 @@ int limits_command(int argc, char** argv) {
         std::fprintf(stderr, "parry-calib limits: --out %s: %s\n", out.c_str(), ec.message().c_str());
         return 1;
     }
-    std::unique_ptr<sim::SimModel> model = sim::SimModel::load(cell, error);
-    std::unique_ptr<sim::SimModel> peer = sim::SimModel::load(cell, error);
-    if (!model || !peer) {
-        std::fprintf(stderr, "parry-calib limits: %s\n", error.c_str());
-        return 1;
-    }
     sim::EgmMotionConfig egm;  // ABB's documented defaults, as parry-sim runs them
     egm.velocity_limit = cell.limits().velocity;
-    sim::SimCell world(cell, *model, egm);
-    SimControllerLink link(world);
-    LimitsSession session(cell, link, egm);
+    std::unique_ptr<sim::SimModel> model, peer;
+    std::unique_ptr<sim::SimCell> world;
+    std::unique_ptr<ControllerLink> link;
+    if (robot) {
+        auto udp = std::make_unique<EgmSensorLink>();
+        if (!udp->open(cell.config.egm, 0.5, error)) {
+            std::fprintf(stderr, "parry-calib limits: %s: %s\n", cell_path.c_str(), error.c_str());
+            return 1;
+        }
+        link = std::move(udp);
+    } else {
+        model = sim::SimModel::load(cell, error);
+        peer = sim::SimModel::load(cell, error);
+        if (!model || !peer) {
+            std::fprintf(stderr, "parry-calib limits: %s\n", error.c_str());
+            return 1;
+        }
+        world = std::make_unique<sim::SimCell>(cell, *model, egm);
+        link = std::make_unique<SimControllerLink>(*world);
+    }
+    LimitsSession session(cell, *link, egm);
     const std::vector<ExcitationPose> poses = excitation_poses(cell.config);
     session.on_excursion = [&](const Excursion& e) {
         std::printf("joint %d %-9s a %7.2f rad/s^2  amplitude %+.3f rad  lag %5.1f ms  tracking error %.4f rad "
@@ -173,7 +194,7 @@ int limits_command(int argc, char** argv) {
         std::fflush(stdout);
     };
     LimitsResult result = session.run(plan);
-    if (world.stop().stopped) result.error += " (the simulated controller: " + world.stop().describe() + ")";
+    if (world && world->stop().stopped) result.error += " (the simulated controller: " + world->stop().describe() + ")";
 
     const std::string commit = source_commit();
     const JointLimits& current = cell.limits();
@@ -186,7 +207,9 @@ int limits_command(int argc, char** argv) {
          << "# at every excitation pose, jerk 20 x acceleration. Joints not identified keep the cell's values.\n";
     report << "# Joint limits identified on " << cell_path << "\n\n"
            << "`parry-calib limits --cell " << cell_path << " --out " << out << "` at commit " << commit
-           << ", against the physical simulated arm (MuJoCo, `[robot.drives]`), EGM in lock-step.\n\n";
+           << (robot ? ", against the robot controller on the cell's [egm] link (" + std::string(cell.config.egm.listen_address) +
+                           ":" + std::to_string(cell.config.egm.port) + ").\n\n"
+                     : std::string(", against the physical simulated arm (MuJoCo, `[robot.drives]`), EGM in lock-step.\n\n"));
     if (!result.ok) report << "**The session stopped early:** " << result.error << "\n\n";
     report << "| joint | identified (rad/s²) | proposed acceleration | proposed jerk | drive model at the poses: (torque "
               "derated at v_max − friction at v_max − gravity) / M_jj (rad/s²) | note |\n|---|---|---|---|---|---|\n";
@@ -194,7 +217,7 @@ int limits_command(int argc, char** argv) {
         const int j = jr.joint;
         std::ostringstream capability;
         capability.precision(4);
-        for (std::size_t k = 0; k < plan.poses.size(); ++k) {
+        for (std::size_t k = 0; peer && k < plan.poses.size(); ++k) {
             const JointVector& q = poses[static_cast<std::size_t>(plan.poses[k])].q;
             capability << (k ? ", " : "") << pose_names[static_cast<std::size_t>(plan.poses[k])] << ' '
                        << drive_capability(cell, *peer, q, j);

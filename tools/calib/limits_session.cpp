@@ -213,6 +213,7 @@ LimitsResult LimitsSession::run(const LimitsPlan& plan) {
         result.error = "the robot controller does not answer (no EgmRobot with feedback joints); nothing moved";
         return result;
     }
+    const JointVector start = measured_;
     JointVector at = measured_;
     link_.reply(sim::joint_reference(at, JointVector::Zero()));
     auto stop = [&](const std::string& where) {
@@ -270,6 +271,12 @@ LimitsResult LimitsSession::run(const LimitsPlan& plan) {
                                   passed);
             }
         }
+    }
+    // Back where the session found the arm (home, for ParryEGM.mod's session loop).
+    if (!stream_rest_to_rest(at, start, kPoseScale, kPoseAcceleration, kExcitationJerkRatio * kPoseAcceleration,
+                             nullptr) ||
+        !hold(start, 0.3, nullptr)) {
+        return stop("the move back to the start");
     }
     std::vector<double> lags;
     for (const Excursion& e : result.excursions) lags.push_back(e.reference_lag);

@@ -4,7 +4,8 @@
 // limits_identify.hpp: to each excitation pose, then per joint the excursions, acceleration
 // stepped up by kLevelRatio from kFirstLevel until one fails (tracking error beyond the
 // tolerance), then refined between the last level that passed and the first that failed. It
-// never goes past a level that failed, and between excursions the arm rests at the pose. An
+// never goes past a level that failed, and between excursions the arm rests at the pose; at the
+// end it goes back to where the session found it. An
 // excursion during which any joint's tracking error passes kAbortTolerances of its tolerances
 // (the excited joint loads the others) is braked to rest there (at the last level that passed)
 // and the arm brought back to the pose slowly.

@@ -30,7 +30,7 @@ void usage(FILE* out) {
                  "usage: parry-sim run [--cell CELL.toml] [--throws N] [--protocol sim|hardware] [--seed S]\n"
                  "                     [--lockstep] [--oracle-fifo PATH] [--camera] [--report DIR] [--scripted]\n"
                  "                     [--clock-shm /NAME] [--oracle-age S] [--oracle-sight S] [--lag S] [--gain K]\n"
-                 "                     [--bandwidth HZ] [--in-view] [--position-only] [--kinematic]"
+                 "                     [--bandwidth HZ] [--in-view] [--position-only] [--kinematic] [--idle S]"
                   " [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
                  "  Acts as the robot controller on the cell's [egm] link (UDP client to parryd), launches N seeded\n"
                  "  throws, writes the oracle's `path` line of each to --oracle-fifo (parryd --observations) and\n"
@@ -41,6 +41,7 @@ void usage(FILE* out) {
                  "  --in-view    keeps only throws the camera sees at launch (both eyes, depth range): others are\n"
                  "               drawn again, counted in the summary\n"
                  "  --position-only  the controller drops the sensor's speedRef (a sensor streaming positions only)\n"
+                 "  --idle S     no throws: only S s of EGM cycles, the controller for a sensor such as parry-calib limits\n"
                  "  --kinematic  the arm follows the motor reference exactly (no drives, torques by inverse dynamics)\n"
                  "               instead of MuJoCo's dynamics under the cell's [robot.drives]; a tracking error beyond\n"
                  "               their tracking_limit stops the physical controller and ends the run (exit 3)\n"
@@ -115,6 +116,11 @@ int parse(int argc, char** argv, Options& o) {
         } else if (a == "--cell" || a == "--oracle-fifo" || a == "--report" || a == "--clock-shm") {
             if ((v = value("a path")) == nullptr) return 2;
             (a == "--cell" ? o.cell : a == "--oracle-fifo" ? o.oracle_fifo : a == "--report" ? o.report : o.clock_shm) = v;
+        } else if (a == "--idle") {
+            if ((v = value("seconds")) == nullptr) return 2;
+            if (!number(v, x) || x <= 0.0 || x > 86400.0) return bad(v, "want seconds > 0");
+            o.run.throws = 0;
+            o.run.warmup = x;
         } else if (a == "--throws") {
             if ((v = value("a count")) == nullptr) return 2;
             if (!number(v, x) || x < 1 || x > 1e6 || x != std::floor(x)) return bad(v, "want a whole number >= 1");
