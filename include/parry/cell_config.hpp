@@ -32,6 +32,7 @@ struct DriveConfig {
     JointVector torque_at_max_speed = JointVector::Constant(1.0);  // fraction of torque left at the velocity limit
     JointVector viscous = JointVector::Zero();                    // Nm s/rad
     JointVector coulomb = JointVector::Zero();                    // Nm
+    JointVector armature = JointVector::Zero();                   // kg m^2, motor rotor inertia through the gear
     double servo_bandwidth = 15.0;                                // Hz, the position loop's natural frequency
     JointVector tracking_limit = JointVector::Constant(0.2);      // rad, supervision: larger error stops the robot
 };

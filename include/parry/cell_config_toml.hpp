@@ -140,6 +140,7 @@ inline constexpr Range kDriveTorque{0.0, 100000.0, true, false, "Nm"};
 inline constexpr Range kTorqueFraction{0.0, 1.0, true, false, "fraction of the torque at rest"};
 inline constexpr Range kFrictionViscous{0.0, 10000.0, false, false, "Nm s/rad"};
 inline constexpr Range kFrictionCoulomb{0.0, 10000.0, false, false, "Nm"};
+inline constexpr Range kArmature{0.0, 1000.0, false, false, "kg m^2"};
 inline constexpr Range kServoBandwidth{0.0, 200.0, true, false, "Hz"};
 inline constexpr Range kTrackingLimit{0.0, 3.2, true, false, "rad"};
 inline constexpr Range kPedestalHeight{0.0, 3.0, false, false, "m"};
@@ -1053,8 +1054,8 @@ public:
         const toml::table* t = nullptr;
         if (!table(robot, "robot", "drives", Need::kOptional, t)) return false;
         if (t == nullptr) return true;
-        static constexpr const char* kKeys[] = {"torque",  "torque_at_max_speed", "viscous",
-                                                "coulomb", "servo_bandwidth",     "tracking_limit"};
+        static constexpr const char* kKeys[] = {"torque",   "torque_at_max_speed", "viscous",       "coulomb",
+                                                "armature", "servo_bandwidth",     "tracking_limit"};
         auto optional_joints = [&](const char* key, const Range& range, JointVector& out) {
             return t->get(key) == nullptr || numbers(*t, "robot.drives", key, kJointCount, range, out.data());
         };
@@ -1064,6 +1065,7 @@ public:
                optional_joints("torque_at_max_speed", kTorqueFraction, drives.torque_at_max_speed) &&
                optional_joints("viscous", kFrictionViscous, drives.viscous) &&
                optional_joints("coulomb", kFrictionCoulomb, drives.coulomb) &&
+               optional_joints("armature", kArmature, drives.armature) &&
                number(*t, "robot.drives", "servo_bandwidth", kServoBandwidth, drives.servo_bandwidth, Need::kOptional) &&
                optional_joints("tracking_limit", kTrackingLimit, drives.tracking_limit);
     }

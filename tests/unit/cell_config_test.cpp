@@ -196,6 +196,7 @@ Doc base_doc() {
                            {"torque_at_max_speed", "[0.7, 0.6, 0.5, 0.4, 0.3, 1.0]"},
                            {"viscous", "[15.0, 14.0, 5.0, 0.3, 0.2, 0.1]"},
                            {"coulomb", "[30.0, 29.0, 12.0, 1.5, 1.4, 1.0]"},
+                           {"armature", "[4.0, 3.9, 1.5, 0.3, 0.25, 0.2]"},
                            {"servo_bandwidth", "12.5"},
                            {"tracking_limit", "[0.2, 0.3, 0.4, 0.5, 0.6, 0.7]"}}});
     d.sections.push_back(
@@ -934,6 +935,7 @@ TEST(CellConfigLoad, DrivesAreReadAndOptional) {
     EXPECT_EQ(d.torque_at_max_speed, (JointVector() << 0.7, 0.6, 0.5, 0.4, 0.3, 1.0).finished());
     EXPECT_EQ(d.viscous, (JointVector() << 15.0, 14.0, 5.0, 0.3, 0.2, 0.1).finished());
     EXPECT_EQ(d.coulomb, (JointVector() << 30.0, 29.0, 12.0, 1.5, 1.4, 1.0).finished());
+    EXPECT_EQ(d.armature, (JointVector() << 4.0, 3.9, 1.5, 0.3, 0.25, 0.2).finished());
     EXPECT_EQ(d.servo_bandwidth, 12.5);
     EXPECT_EQ(d.tracking_limit, (JointVector() << 0.2, 0.3, 0.4, 0.5, 0.6, 0.7).finished());
     const DriveConfig defaults;
@@ -954,6 +956,7 @@ TEST(CellConfigLoad, DrivesAreReadAndOptional) {
         EXPECT_TRUE(torque_only.cell.robot.drives.present);
         EXPECT_EQ(torque_only.cell.robot.drives.torque[1], 790.0);
         EXPECT_EQ(torque_only.cell.robot.drives.coulomb, defaults.coulomb);
+        EXPECT_EQ(torque_only.cell.robot.drives.armature, defaults.armature);
         EXPECT_EQ(torque_only.cell.robot.drives.tracking_limit, defaults.tracking_limit);
         EXPECT_EQ(torque_only.cell.robot.drives.servo_bandwidth, defaults.servo_bandwidth);
     }

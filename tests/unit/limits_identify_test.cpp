@@ -1,7 +1,8 @@
 // parry-calib limits (tools/calib/signal_fit, limits_identify, limits_session) against exact
 // signals and the physical simulated arm: Savitzky-Golay derivatives of polynomials and a known
 // delay by cross-correlation; on the 250 kg-estimate cell, J1 (no gravity) identifies within 15 %
-// of what its drive implies, tau_max / M_11 at the excitation pose (MuJoCo's mass matrix); bad
+// of what its drive implies, tau_max / M_11 at the excitation pose (MuJoCo's mass matrix plus
+// the rotor's armature); bad
 // input stops with a message before anything moves (a pose out of reach, a controller that does
 // not answer), and a controller that stops (supervision) ends the session with the arm held.
 #include <gtest/gtest.h>
@@ -98,13 +99,14 @@ TEST_F(LimitsSessionTest, J1IdentifiesWithin15PercentOfItsDriveOverM11) {
     ASSERT_EQ(r.joints.size(), 1u);
     ASSERT_TRUE(r.joints[0].identified) << r.joints[0].note;
     EXPECT_FALSE(r.joints[0].capped);
-    // The peer: MuJoCo's M_11 at the pose; J1's axis is vertical, so g_1 = 0.
+    // The peer: MuJoCo's M_11 of the arm at the pose plus the J1 rotor's inertia (the cell's
+    // armature); J1's axis is vertical, so g_1 = 0.
     std::string error;
     auto peer = sim::SimModel::load(cell, error);
     const JointVector q = calib::excitation_poses(cell.config)[2].q;
     for (int j = 0; j < kJointCount; ++j) peer->data()->qpos[peer->joint_qpos[j]] = q[j];
     mj_forward(peer->model(), peer->data());
-    const double m11 = peer->data()->qM[peer->model()->dof_Madr[peer->joint_dof[0]]];
+    const double m11 = peer->data()->qM[peer->model()->dof_Madr[peer->joint_dof[0]]] + cell.config.robot.drives.armature[0];
     const double capability = cell.config.robot.drives.torque[0] / m11;
     EXPECT_NEAR(r.joints[0].acceleration, capability, 0.15 * capability) << "M_11 " << m11;
     std::printf("J1 identified %.2f rad/s^2, tau / M_11 = %.2f rad/s^2\n", r.joints[0].acceleration, capability);

@@ -63,7 +63,7 @@ double drive_capability(const CellSetup& cell, sim::SimModel& model, const Joint
     m->opt.disableflags = saved;
     const int dof = model.joint_dof[joint];
     const double gravity = std::abs(d->qfrc_inverse[dof]);
-    const double inertia = d->qM[m->dof_Madr[dof]];
+    const double inertia = d->qM[m->dof_Madr[dof]] + cell.config.robot.drives.armature[joint];  // the rotor too
     const DriveConfig& drives = cell.config.robot.drives;
     const double v_max = cell.limits().velocity[joint];
     const double v = v_max;  // 0.6 rad excursions accelerate up to the velocity limit

@@ -52,12 +52,13 @@ SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& 
     if (arm_ == ArmModel::kPhysical) {
         if (const std::string missing = physical_arm_missing(cell); !missing.empty()) throw std::invalid_argument(missing);
         // The drives' friction, as MuJoCo applies it: damping (implicit in its integrator) and
-        // frictionloss (a constraint).
+        // frictionloss (a constraint); their rotors' inertia as the dofs' armature.
         mjModel* mm = model_.model();
         const DriveConfig& drives = cell.config.robot.drives;
         for (int j = 0; j < kJointCount; ++j) {
             mm->dof_damping[model_.joint_dof[j]] = drives.viscous[j];
             mm->dof_frictionloss[model_.joint_dof[j]] = drives.coulomb[j];
+            mm->dof_armature[model_.joint_dof[j]] = drives.armature[j];
             model_.data()->qpos[model_.joint_qpos[j]] = q_[j];
             model_.data()->qvel[model_.joint_dof[j]] = 0.0;
         }
