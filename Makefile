@@ -164,6 +164,7 @@ DEPLOY_ARGS       = --build $(BUILD) --cell $(CELL) --table $(DEPLOY_TABLE) $(if
 _deploy: $(TOOL_BINS) $(PARRYD)
 	@if [ -n "$(HOST)" ] && [ -n "$(DESTDIR)" ]; then echo "make deploy: give HOST=... or DESTDIR=..., not both" >&2; exit 2; fi
 	@if [ -z "$(HOST)" ] && [ -z "$(DESTDIR)" ]; then echo "make deploy: give HOST=user@box (over ssh) or DESTDIR=DIR (a local staging root)" >&2; exit 2; fi
+	@sh board/deploy/deploy.sh --check-inputs --cell $(CELL)
 	@$(MAKE) --no-print-directory _table CELL=$(CELL) TABLE=$(DEPLOY_TABLE)
 	@sh board/deploy/deploy.sh $(DEPLOY_ARGS) $(if $(HOST),--host $(HOST),--destdir $(DESTDIR))
 

@@ -51,6 +51,7 @@ table=""
 destdir=""
 host=""
 no_flash=0
+check_inputs=0
 while [ $# -gt 0 ]; do
     case "$1" in
         --dry-run) dry_run=1 ;;
@@ -60,15 +61,16 @@ while [ $# -gt 0 ]; do
         --destdir) [ $# -ge 2 ] || usage; destdir=$2; shift ;;
         --host) [ $# -ge 2 ] || usage; host=$2; shift ;;
         --no-flash) no_flash=1 ;;  # internal: the staging step of --host
+        --check-inputs) check_inputs=1 ;;  # make deploy, before it builds the table: the cell's files only
         -h|--help) usage ;;
         *) echo "$me: unknown argument '$1'" >&2; usage ;;
     esac
     shift
 done
 [ -n "$cell" ] || { echo "$me: --cell is required" >&2; usage; }
-[ -n "$table" ] || [ "$no_flash" -eq 1 ] || { echo "$me: --table is required" >&2; usage; }
+[ -n "$table" ] || [ "$no_flash" -eq 1 ] || [ "$check_inputs" -eq 1 ] || { echo "$me: --table is required" >&2; usage; }
 if [ -n "$destdir" ] && [ -n "$host" ]; then die "give --destdir or --host, not both"; fi
-if [ -z "$destdir" ] && [ -z "$host" ]; then
+if [ -z "$destdir" ] && [ -z "$host" ] && [ "$check_inputs" -eq 0 ]; then
     die "give --destdir DIR (a local staging root) or --host HOST (over ssh); refusing to install into / of this machine"
 fi
 case "$host" in -*|*[\ \'\"\\\;\|\&\$\`]*) die "bad host '$host'" ;; esac
@@ -103,6 +105,24 @@ urdf_name=$(basename "$urdf_src")
 urdf_dest=$etc_dir/robots/$urdf_name
 # The other files a cell names (camera calibration, hand-eye calibration, the table signing
 # public key) go next to the installed cell, their keys rewritten to the bare file name.
+# What to do about a missing file, by the key that names it.
+how_to_get() {  # KEY FILE
+    case "$1" in
+        calibration)
+            echo "the stereo camera's calibration. A ZED: its factory file, by the serial number on the" \
+                "camera's label (ZED_Explorer prints it too), from https://calib.stereolabs.com/?SN=<serial>," \
+                "saved as SN<serial>.conf next to the cell with calibration = \"SN<serial>.conf\" and" \
+                "calibration_format = \"zed-conf\". Any other camera (or a ZED calibrated anew): an OpenCV" \
+                "stereoCalibrate YAML (K1 D1 K2 D2 R T, T in metres) with calibration_format = \"opencv-yaml\"" \
+                "(board/irb1600-zed2i/COMMISSIONING.md, camera calibration)" ;;
+        hand_eye)
+            echo "the camera's mount from build/parry-calib handeye --images DIR --poses FILE --out $(basename "$2")" \
+                "(board/irb1600-zed2i/COMMISSIONING.md, hand-eye), or drop hand_eye = and give [camera.T_base_camera]" ;;
+        public_key)
+            echo "the table signing key's public half: build/parry-table keygen --out DIR writes" \
+                "DIR/table-signing.pub.pem (board/README.md, signing tables)" ;;
+    esac
+}
 cell_files=""   # "key:source" pairs
 flash_key=""
 cell_file_names=""
@@ -111,7 +131,7 @@ for key in calibration hand_eye public_key; do
     [ -n "$value" ] || continue
     [ "$(echo "$value" | wc -l)" -eq 1 ] || die "$cell: more than one '$key =' line"
     case "$value" in /*) src=$value ;; *) src=$cell_dir/$value ;; esac
-    [ -f "$src" ] || die "$cell: its $key file $src does not exist"
+    [ -f "$src" ] || die "$cell: its $key file $src does not exist: $(how_to_get "$key" "$src")"
     name=$(basename "$src")
     case " $cell_file_names " in *" $name "*) die "$cell: two files named $name: rename one" ;; esac
     cell_files="$cell_files $key:$src"
@@ -119,6 +139,10 @@ for key in calibration hand_eye public_key; do
     # A cell that wants signed tables gets none flashed that would not verify on the box.
     if [ "$key" = public_key ]; then flash_key="--public-key $src"; fi
 done
+if [ "$check_inputs" -eq 1 ]; then
+    say "the files $cell names are there: $urdf_rel$cell_file_names"
+    exit 0
+fi
 
 bins=""
 for b in parryd parryctl parry-flash; do
