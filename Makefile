@@ -50,9 +50,9 @@ PKG_CFLAGS := $(patsubst -I%,-isystem %,$(filter-out -I/usr/include,$(foreach f,
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 # OMPL's .pc adds -std=c++14 (dropped) and names boost .so files that Debian ships only with the
 # -dev packages; libompl.so carries its own dependencies, so -lompl is all it needs. Of OpenCV's
-# 55 libraries only the three we call are linked.
+# 55 libraries only the four we call are linked (imgcodecs: the PNGs of the calibration tools).
 HOST_PKG_CFLAGS := $(patsubst -I%,-isystem %,$(filter-out -I/usr/include -std=%,$(shell pkg-config --cflags $(HOST_PKGS) 2>/dev/null)))
-HOST_PKG_LIBS   := -lopencv_calib3d -lopencv_imgproc -lopencv_core -lompl -lmujoco
+HOST_PKG_LIBS   := -lopencv_calib3d -lopencv_imgcodecs -lopencv_imgproc -lopencv_core -lompl -lmujoco
 
 WARNINGS   := -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wdouble-promotion \
               -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference

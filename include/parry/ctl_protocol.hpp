@@ -13,7 +13,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 7;
+inline constexpr std::uint32_t kVersion = 8;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -124,6 +124,12 @@ struct Response {
     std::uint64_t aims_refused_certification = 0;
     std::uint64_t aims_too_late = 0;
     std::uint64_t aims_refused_by_control = 0;
+    // The robot's measured joints of the newest EGM feedback (rad) and how old they are at the
+    // answer (`parryctl pose`). The six are read one by one: exact while the arm stands still.
+    std::uint32_t has_feedback = 0;
+    std::uint32_t reserved3 = 0;
+    double feedback_joints[6] = {};
+    double feedback_age_s = 0.0;
     // stats
     std::int32_t timing_count = 0;
     std::int32_t reserved2 = 0;

@@ -264,7 +264,11 @@ void ControlModule::Run() {
     ++cycles_;
     if (received) {
         if (robot_.has_feedback && robot_.feedback.has_joints) {
-            have_feedback_ = egm_joints_to_radians(robot_.feedback.joints, measured_) || have_feedback_;
+            if (egm_joints_to_radians(robot_.feedback.joints, measured_)) {
+                have_feedback_ = true;
+                for (int j = 0; j < kJointCount; ++j) shared_.feedback_joints[j].store(measured_[j], std::memory_order_relaxed);
+                shared_.feedback_time.store(now, std::memory_order_relaxed);
+            }
         }
         status_.motors_on = robot_.has_motor_state && robot_.motor_state == EgmMotorState::kOn;
         status_.mci_running = robot_.has_mci_state && robot_.mci_state == EgmMciState::kRunning;

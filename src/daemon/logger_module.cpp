@@ -255,6 +255,10 @@ void LoggerModule::serve_ctl() {
         response.can_lost = shared_.can.lost.load(r);
         response.can_sent = shared_.can.sent.load(r);
         response.can_send_errors = shared_.can.send_errors.load(r);
+        const double feedback_time = shared_.feedback_time.load(r);
+        response.has_feedback = feedback_time >= 0.0 ? 1 : 0;
+        response.feedback_age_s = feedback_time >= 0.0 ? monotonic_now() - feedback_time : 0.0;
+        for (int j = 0; j < 6; ++j) response.feedback_joints[j] = shared_.feedback_joints[j].load(r);
         response.camera_frames = shared_.camera_frames.load(r);
         response.camera_frames_dropped = shared_.camera_dropped.load(r);
         response.camera_frames_frozen = shared_.camera_frozen.load(r);

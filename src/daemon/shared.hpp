@@ -164,6 +164,9 @@ struct SharedStatus {
     // Perception's camera frames and FrameScreen's verdicts on them (src/camera/frame_screen.hpp).
     std::atomic<std::uint64_t> camera_frames{0}, camera_dropped{0}, camera_frozen{0}, camera_stale{0};
     std::atomic<std::uint64_t> camera_off_clock{0}, camera_jumps{0}, camera_clock_steps{0};
+    // Control: the newest EGM feedback's joints (rad) and when it came (monotonic s; < 0: none yet).
+    std::atomic<double> feedback_joints[6] = {};
+    std::atomic<double> feedback_time{-1.0};
     // µs, the longest EgmRobot → EgmSensor latency since the CAN thread last reported it.
     std::atomic<std::uint32_t> latency_peak_us{0};
     std::atomic<bool> stop{false};

@@ -5,17 +5,8 @@
 # real cell's 1280x720 mode reads) in a copy of the cell, the same command installs it and
 # parryd's start-up check passes on the installed cell and slots.
 # Usage: tests/integration/deploy_real_cell.sh BUILD_DIR
-set -eu
 build=${1:-build}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0
-check() {
-    desc=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; exit 1; fi
-}
-mk() { env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make --no-print-directory "$@"; }
+. tests/integration/lib/checks.sh
 
 cell=board/irb1600-zed2i/cell.toml
 if mk deploy BUILD="$build" CELL="$cell" DESTDIR="$work/shipped" >"$work/shipped.log" 2>&1; then

@@ -1,7 +1,9 @@
 #include "calib/hand_eye.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -249,6 +251,90 @@ bool solve_hand_eye(const std::vector<HandEyeSample>& samples, HandEyeMethod met
     out.calibration.position_rms = std::sqrt(position_square / n);
     out.calibration.angle_rms = std::sqrt(angle_square / n);
     return true;
+}
+
+bool check_rotation_spread(const std::vector<HandEyeSample>& samples, std::string& error) {
+    constexpr double kDegree = 3.14159265358979323846 / 180.0;
+    constexpr double kMinRotation = 3.0 * kDegree, kMinSpread = 5.0 * kDegree;
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    int motions = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+        for (std::size_t j = i + 1; j < samples.size(); ++j) {
+            const Eigen::AngleAxisd motion(samples[i].T_base_tool0.linear().transpose() * samples[j].T_base_tool0.linear());
+            if (motion.angle() < kMinRotation) continue;
+            scatter += motion.axis() * motion.axis().transpose();
+            ++motions;
+        }
+    }
+    if (motions == 0) {
+        error = "degenerate poses: no two of the " + std::to_string(samples.size()) +
+                " poses differ by 3 deg of rotation; turn the board between poses";
+        return false;
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter / motions);
+    // The second largest eigenvalue: the mean squared sine of the axes' angle off the main axis.
+    const double spread = std::asin(std::sqrt(std::max(0.0, eigen.eigenvalues()[1])));
+    if (spread < kMinSpread) {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "degenerate poses: every rotation between the poses is about one axis of the flange (the axes "
+                      "spread %.2f deg, less than 5 deg); tilt the board about a second axis too",
+                      spread / kDegree);
+        error = text;
+        return false;
+    }
+    return true;
+}
+
+bool solve_hand_eye_rejecting(const std::vector<HandEyeSample>& samples, HandEyeMethod method, HandEyeSolution& out,
+                              std::vector<RejectedSample>& rejected, std::string& error) {
+    rejected.clear();
+    std::vector<bool> kept(samples.size(), true);
+    for (;;) {
+        std::vector<HandEyeSample> used;
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            if (kept[i]) used.push_back(samples[i]);
+        }
+        if (!check_rotation_spread(used, error) || !solve_hand_eye(used, method, out, error)) return false;
+        std::vector<double> combined;
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            const Residual r = residual(samples[i], out.T_base_camera, out.T_tool0_board);
+            combined.push_back(std::hypot(r.position.norm(), kMetresPerRadian * r.rotation.norm()));
+        }
+        std::vector<double> of_kept;
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            if (kept[i]) of_kept.push_back(combined[i]);
+        }
+        const auto median = [](std::vector<double> v) {
+            std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+            return v[v.size() / 2];
+        };
+        const double m = median(of_kept);
+        for (double& v : of_kept) v = std::abs(v - m);
+        const double sigma = std::max(1.4826 * median(of_kept), 1e-4);
+        const double limit = m + 5.0 * sigma;
+        std::size_t worst = samples.size();
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            if (kept[i] && combined[i] > limit && (worst == samples.size() || combined[i] > combined[worst])) worst = i;
+        }
+        // Out, residuals filled for every sample: those of the final solution.
+        out.position_residuals.clear();
+        out.angle_residuals.clear();
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            const Residual r = residual(samples[i], out.T_base_camera, out.T_tool0_board);
+            out.position_residuals.push_back(r.position.norm());
+            out.angle_residuals.push_back(r.rotation.norm());
+        }
+        if (worst == samples.size() || 3 * (rejected.size() + 1) > samples.size()) return true;
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "hand-eye outlier: residual %.2f mm and %.3f deg, beyond the median %.2f mm + 5 robust sigmas "
+                      "= %.2f mm (angles weighed 0.1 m per rad)",
+                      out.position_residuals[worst] * 1e3, out.angle_residuals[worst] * 180.0 / 3.14159265358979323846,
+                      m * 1e3, limit * 1e3);
+        rejected.push_back({worst, text});
+        kept[worst] = false;
+    }
 }
 
 std::string format_hand_eye(const HandEyeCalibration& c) {

@@ -44,6 +44,25 @@ struct HandEyeSolution {
 [[nodiscard]] bool solve_hand_eye(const std::vector<HandEyeSample>& samples, HandEyeMethod method,
                                   HandEyeSolution& out, std::string& error);
 
+// Whether the samples' robot rotations determine the calibration: false with `error` when no
+// two poses differ by more than 3 deg of rotation, or when every rotation between two poses is
+// about (nearly) one axis of the flange (the axes' spread below 5 deg), e.g. only J6 turned.
+[[nodiscard]] bool check_rotation_spread(const std::vector<HandEyeSample>& samples, std::string& error);
+
+// A sample left out of the solution, and why.
+struct RejectedSample {
+    std::size_t index = 0;
+    std::string reason;
+};
+
+// solve_hand_eye, then outliers out: a sample whose residual (position and 0.1 m per rad of
+// angle) exceeds the median by more than 5 robust sigmas (1.4826 MAD, at least 0.1 mm) is left
+// out and the rest solved again, until none is; at most a third of the samples go. The
+// residuals of `out` are those of every sample against the final solution.
+[[nodiscard]] bool solve_hand_eye_rejecting(const std::vector<HandEyeSample>& samples, HandEyeMethod method,
+                                            HandEyeSolution& out, std::vector<RejectedSample>& rejected,
+                                            std::string& error);
+
 // The calibration file text (include/parry/hand_eye_file.hpp), exact to the last bit.
 [[nodiscard]] std::string format_hand_eye(const HandEyeCalibration& calibration);
 

@@ -1,11 +1,17 @@
 // parry-calib: camera calibration for the cell.
 //
-//   parry-calib handeye --samples FILE --out FILE [--method park|tsai|horaud|andreff|daniilidis]
+//   parry-calib handeye --samples FILE --out FILE [--method M]
+//   parry-calib handeye --images DIR --poses FILE --board SPEC [--cell CELL.toml] --out FILE [--method M]
 //
-// handeye: the eye-to-hand calibration of the stereo camera against the robot base from robot
-// poses and board poses (tools/calib/hand_eye.hpp for the sample format). Prints T_base_camera,
-// the board on the flange and per-sample residuals, writes the calibration file the firmware
-// loads (include/parry/hand_eye_file.hpp). Exit status 0 ok, 1 bad input or no solution, 2 usage.
+// handeye: the eye-to-hand calibration of the stereo camera against the robot base. From
+// samples of robot poses and board poses (tools/calib/hand_eye.hpp for the format), or from a
+// folder of images of a board on the flange and the robot pose of each (tools/calib/
+// flange_pose.hpp; the board is found and its pose solved with the cell's left-eye calibration).
+// Prints T_base_camera, the board on the flange, per-sample residuals and what it left out and
+// why, and the [camera.T_base_camera] lines for the cell; writes the calibration file the
+// firmware loads through [camera] hand_eye (include/parry/hand_eye_file.hpp). Exit status 0 ok,
+// 1 bad input or no solution, 2 usage.
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -14,6 +20,10 @@
 #include <string>
 
 #include "calib/hand_eye.hpp"
+#include "calib/hand_eye_images.hpp"
+#include "parry/hand_eye_file.hpp"
+#include "parry/cell_config_toml.hpp"
+#include "parry/stereo_calibration.hpp"
 
 namespace {
 
@@ -21,7 +31,12 @@ constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
 
 int usage() {
     std::fprintf(stderr,
-                 "usage: parry-calib handeye --samples FILE --out FILE [--method park|tsai|horaud|andreff|daniilidis]\n");
+                 "usage: parry-calib handeye --samples FILE --out FILE [--method park|tsai|horaud|andreff|daniilidis]\n"
+                 "       parry-calib handeye --images DIR --poses FILE --board SPEC [--cell CELL.toml] --out FILE [--method M]\n"
+                 "         SPEC: chessboard:COLUMNSxROWS:SQUARE (inner corners, square side in m), e.g. chessboard:7x6:0.03\n"
+                 "         --cell: its [camera] calibration gives the left eye's intrinsics (default board/sim/cell.toml)\n"
+                 "       --compare CELL.toml: also prints how far the result is from that cell's T_base_camera (in the\n"
+                 "         simulated cell: the truth)\n");
     return 2;
 }
 
@@ -32,40 +47,121 @@ void print_pose(const char* name, const Eigen::Isometry3d& T) {
                 t.y(), t.z(), aa.angle() * kDegreesPerRadian, aa.axis().x(), aa.axis().y(), aa.axis().z());
 }
 
+// The cell's inline form: translation and roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll).
+void print_cell_lines(const Eigen::Isometry3d& T) {
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    const double roll = std::atan2(R(2, 1), R(2, 2));
+    const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+    const double yaw = std::atan2(R(1, 0), R(0, 0));
+    std::printf("for the cell, either [camera] hand_eye = \"<the --out file>\" or, inline:\n"
+                "[camera.T_base_camera]\ntranslation = [%.6f, %.6f, %.6f]  # m\nrpy = [%.9f, %.9f, %.9f]  # rad\n",
+                t.x(), t.y(), t.z(), roll, pitch, yaw);
+}
+
+bool read_text(const std::string& path, std::string& text) {
+    std::ifstream in(path);
+    if (!in) {
+        std::fprintf(stderr, "parry-calib: %s: cannot open: %s\n", path.c_str(), std::strerror(errno));
+        return false;
+    }
+    std::stringstream s;
+    s << in.rdbuf();
+    text = s.str();
+    return true;
+}
+
+// The samples of --images/--poses/--board, with a line per image; false (message printed) when
+// the input cannot be used at all.
+bool image_samples(const std::string& images, const std::string& poses, const std::string& board_text,
+                   const std::string& cell_path, std::vector<parry::calib::HandEyeSample>& samples,
+                   std::vector<std::string>& names) {
+    parry::calib::BoardSpec board;
+    std::string error;
+    if (!parry::calib::parse_board_spec(board_text, board, error)) {
+        std::fprintf(stderr, "parry-calib: --board %s\n", error.c_str());
+        return false;
+    }
+    parry::CellConfig cell;
+    parry::StereoCalibration calibration;
+    parry::ErrorText why;
+    if (parry::load_cell_config(cell_path.c_str(), cell, why) != parry::ConfigStatus::kOk ||
+        parry::load_stereo_calibration(cell.camera, calibration, why) != parry::CalibrationStatus::kOk) {
+        std::fprintf(stderr, "parry-calib: %s\n", why.c_str());
+        return false;
+    }
+    std::vector<parry::calib::ImageSample> found;
+    if (!parry::calib::read_image_samples(images, poses, board, calibration.left, found, error)) {
+        std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
+        return false;
+    }
+    std::printf("image  board  reprojection rms / max [px]\n");
+    for (const parry::calib::ImageSample& s : found) {
+        if (s.usable) {
+            std::printf("%s  found  %.3f / %.3f\n", s.pose.image.c_str(), s.view.reprojection_rms,
+                        s.view.reprojection_max);
+            samples.push_back(s.sample);
+            names.push_back(s.pose.image);
+        } else {
+            std::printf("%s  rejected: %s\n", s.pose.image.c_str(), s.reason.c_str());
+        }
+    }
+    std::printf("%zu of %zu images usable\n", samples.size(), found.size());
+    return true;
+}
+
 int handeye(int argc, char** argv) {
-    std::string samples_path, out_path, method_name = "park";
+    std::string samples_path, out_path, method_name = "park", images, poses, board, cell = "board/sim/cell.toml", compare;
     for (int i = 0; i < argc; ++i) {
         const std::string arg = argv[i];
         if (i + 1 >= argc) return usage();
-        if (arg == "--samples") {
-            samples_path = argv[++i];
-        } else if (arg == "--out") {
-            out_path = argv[++i];
-        } else if (arg == "--method") {
-            method_name = argv[++i];
-        } else {
-            return usage();
-        }
+        const std::string value = argv[++i];
+        if (arg == "--samples") samples_path = value;
+        else if (arg == "--out") out_path = value;
+        else if (arg == "--method") method_name = value;
+        else if (arg == "--images") images = value;
+        else if (arg == "--poses") poses = value;
+        else if (arg == "--board") board = value;
+        else if (arg == "--cell") cell = value;
+        else if (arg == "--compare") compare = value;
+        else return usage();
     }
-    if (samples_path.empty() || out_path.empty()) return usage();
+    const bool from_images = !images.empty() || !poses.empty() || !board.empty();
+    if (out_path.empty() || (from_images == !samples_path.empty())) return usage();
+    if (from_images && (images.empty() || poses.empty() || board.empty())) {
+        std::fprintf(stderr, "parry-calib: --images, --poses and --board go together\n");
+        return usage();
+    }
     parry::calib::HandEyeMethod method;
     if (!parry::calib::parse_hand_eye_method(method_name, method)) {
         std::fprintf(stderr, "parry-calib: --method %s: must be park, tsai, horaud, andreff or daniilidis\n",
                      method_name.c_str());
         return 2;
     }
-    std::ifstream in(samples_path);
-    if (!in) {
-        std::fprintf(stderr, "parry-calib: %s: cannot open: %s\n", samples_path.c_str(), std::strerror(errno));
-        return 1;
-    }
-    std::stringstream text;
-    text << in.rdbuf();
     std::string error;
     std::vector<parry::calib::HandEyeSample> samples;
+    std::vector<std::string> names;
+    if (from_images) {
+        if (!image_samples(images, poses, board, cell, samples, names)) return 1;
+        if (samples.size() < 3) {
+            std::fprintf(stderr,
+                         "parry-calib: too few poses: %zu image(s) with the board found, hand-eye calibration needs at "
+                         "least 3 (15 or more, turned about different axes, for millimetres)\n",
+                         samples.size());
+            return 1;
+        }
+    } else {
+        std::string text;
+        if (!read_text(samples_path, text)) return 1;
+        if (!parry::calib::parse_hand_eye_samples(text, samples_path, samples, error)) {
+            std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
+            return 1;
+        }
+        for (std::size_t i = 0; i < samples.size(); ++i) names.push_back(std::to_string(i + 1));
+    }
     parry::calib::HandEyeSolution solution;
-    if (!parry::calib::parse_hand_eye_samples(text.str(), samples_path, samples, error) ||
-        !parry::calib::solve_hand_eye(samples, method, solution, error)) {
+    std::vector<parry::calib::RejectedSample> rejected;
+    if (!parry::calib::solve_hand_eye_rejecting(samples, method, solution, rejected, error)) {
         std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
         return 1;
     }
@@ -73,13 +169,32 @@ int handeye(int argc, char** argv) {
     print_pose("T_tool0_board", solution.T_tool0_board);
     std::printf("sample  position [mm]  angle [deg]\n");
     for (std::size_t i = 0; i < samples.size(); ++i) {
-        std::printf("%6zu  %13.3f  %11.4f\n", i + 1, solution.position_residuals[i] * 1e3,
+        std::printf("%s  %.3f  %.4f", names[i].c_str(), solution.position_residuals[i] * 1e3,
                     solution.angle_residuals[i] * kDegreesPerRadian);
+        for (const parry::calib::RejectedSample& r : rejected) {
+            if (r.index == i) std::printf("  left out: %s", r.reason.c_str());
+        }
+        std::printf("\n");
     }
     const parry::HandEyeCalibration& c = solution.calibration;
-    std::printf("residuals over %d samples: position rms %.3f mm, max %.3f mm; angle rms %.4f deg, max %.4f deg\n",
-                c.samples, c.position_rms * 1e3, c.position_max * 1e3, c.angle_rms * kDegreesPerRadian,
+    std::printf("residuals over %d samples (%zu left out): position rms %.3f mm, max %.3f mm; angle rms %.4f deg, max "
+                "%.4f deg\n",
+                c.samples, rejected.size(), c.position_rms * 1e3, c.position_max * 1e3, c.angle_rms * kDegreesPerRadian,
                 c.angle_max * kDegreesPerRadian);
+    print_cell_lines(solution.T_base_camera);
+    if (!compare.empty()) {
+        parry::CellConfig other;
+        parry::HandEyeCalibration loaded;
+        parry::ErrorText why;
+        if (parry::load_cell_config(compare.c_str(), other, why) != parry::ConfigStatus::kOk ||
+            !parry::load_camera_hand_eye(other.camera, loaded, why)) {
+            std::fprintf(stderr, "parry-calib: --compare %s\n", why.c_str());
+            return 1;
+        }
+        const Eigen::Isometry3d off = other.camera.T_base_camera().inverse() * solution.T_base_camera;
+        std::printf("differs from %s's T_base_camera by %.3f mm and %.4f deg\n", compare.c_str(),
+                    off.translation().norm() * 1e3, Eigen::AngleAxisd(off.linear()).angle() * kDegreesPerRadian);
+    }
     std::ofstream out(out_path);
     out << parry::calib::format_hand_eye(c);
     out.close();

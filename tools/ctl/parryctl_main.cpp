@@ -2,6 +2,10 @@
 // (include/parry/ctl_protocol.hpp).
 //
 //   parryctl [--socket PATH] [--timeout MS] status|stats|clear-fault
+//   parryctl [--socket PATH] [--timeout MS] pose [IMAGE]
+//                            the flange's pose from parryd's newest EGM feedback, one line of a
+//                            hand-eye poses file (tools/calib/flange_pose.hpp): IMAGE (default
+//                            "pose") X Y Z mm QW QX QY QZ; the joints and the feedback's age on stderr
 //   parryctl records DIR     checks parryd's flight records (tools/ctl/flight_records.hpp): one
 //                            line per record (complete / partial / corrupt) and a summary
 //
@@ -20,13 +24,39 @@
 #include <string>
 #include <vector>
 
+#include "calib/flange_pose.hpp"
 #include "ctl/flight_records.hpp"
 #include "parry/ctl_protocol.hpp"
+#include "parry/kinematics.hpp"
 
 namespace {
 
+// The flange pose by forward kinematics of the measured joints; refused when parryd has none or
+// they are older than kMaxFeedbackAge (the EGM session stopped: the pose may be stale).
+constexpr double kMaxFeedbackAge = 0.5;  // s; EGM sends every 4 ms
+int print_pose(const parry::ctl::Response& r, const char* image) {
+    if (r.has_feedback == 0) {
+        std::fprintf(stderr, "parryctl: parryd has had no EGM feedback yet (is the controller's EGM session running?)\n");
+        return 1;
+    }
+    if (!(r.feedback_age_s <= kMaxFeedbackAge)) {
+        std::fprintf(stderr, "parryctl: the newest EGM feedback is %.1f s old (more than %.1f s): the EGM session has "
+                     "stopped, the pose may not be the robot's\n", r.feedback_age_s, kMaxFeedbackAge);
+        return 1;
+    }
+    parry::JointVector q;
+    for (int j = 0; j < 6; ++j) q[j] = r.feedback_joints[j];
+    std::fprintf(stderr, "parryctl: joints [deg] %.3f %.3f %.3f %.3f %.3f %.3f, feedback %.0f ms old\n",
+                 q[0] * 180.0 / 3.14159265358979323846, q[1] * 180.0 / 3.14159265358979323846,
+                 q[2] * 180.0 / 3.14159265358979323846, q[3] * 180.0 / 3.14159265358979323846,
+                 q[4] * 180.0 / 3.14159265358979323846, q[5] * 180.0 / 3.14159265358979323846, r.feedback_age_s * 1e3);
+    std::fputs(parry::calib::format_flange_pose(image, parry::forward_tool0(parry::irb1600_6_12_geometry(), q)).c_str(),
+               stdout);
+    return 0;
+}
+
 int usage(const char* problem) {
-    std::fprintf(stderr, "parryctl: %s\nusage: parryctl [--socket PATH] [--timeout MS] status|stats|clear-fault\n",
+    std::fprintf(stderr, "parryctl: %s\nusage: parryctl [--socket PATH] [--timeout MS] status|stats|clear-fault|pose [IMAGE]\n",
                  problem);
     return 2;
 }
@@ -130,6 +160,7 @@ int main(int argc, char** argv) {
     if (argc == 3 && std::strcmp(argv[1], "records") == 0) return records_main(argv[2]);
     const char* socket_path = parry::ctl::kDefaultCtlSocket;
     const char* command = nullptr;
+    const char* image = nullptr;  // pose: the line's label
     int timeout_ms = 2000;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--socket") == 0 && i + 1 < argc) {
@@ -138,13 +169,15 @@ int main(int argc, char** argv) {
             timeout_ms = std::atoi(argv[++i]);
         } else if (command == nullptr && argv[i][0] != '-') {
             command = argv[i];
+        } else if (command != nullptr && std::strcmp(command, "pose") == 0 && image == nullptr && argv[i][0] != '-') {
+            image = argv[i];
         } else {
             return usage("unknown or incomplete argument");
         }
     }
     if (command == nullptr) return usage("a command is required");
     parry::ctl::Request request;
-    if (std::strcmp(command, "status") == 0) request.command = parry::ctl::Command::kStatus;
+    if (std::strcmp(command, "status") == 0 || std::strcmp(command, "pose") == 0) request.command = parry::ctl::Command::kStatus;
     else if (std::strcmp(command, "stats") == 0) request.command = parry::ctl::Command::kStats;
     else if (std::strcmp(command, "clear-fault") == 0) request.command = parry::ctl::Command::kClearFault;
     else return usage("unknown command");
@@ -183,6 +216,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "parryctl: malformed answer (parryd of another version?)\n");
         return 3;
     }
+    if (std::strcmp(command, "pose") == 0) return print_pose(response, image != nullptr ? image : "pose");
     if (request.command == parry::ctl::Command::kStats) print_stats(response);
     else print_status(response);
     if (request.command == parry::ctl::Command::kClearFault) {

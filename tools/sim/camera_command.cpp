@@ -36,7 +36,8 @@ constexpr const char* kUsage =
     "                the sequence numbers): drop:P, burst:K:N (frames K..K+N-1 lost), freeze:K:N (frames\n"
     "                K+1..K+N repeat frame K's image, new timestamps), freeze-time:K:N (and its\n"
     "                timestamp), back:K:S[:N] / fwd:K:S[:N] (frames K.. stamped S s earlier / later,\n"
-    "                N frames or, without N, for good); prints what it injected.\n";
+    "                N frames or, without N, for good); prints what it injected.\n"
+    "  parry-sim camera --board SPEC ... renders hand-eye calibration images instead (--board SPEC --help).\n";
 
 struct Throw {
     Eigen::Vector3d start;     // world, m
@@ -64,6 +65,9 @@ Throw random_throw(const CellConfig& cell, std::uint64_t seed) {
 }  // namespace
 
 int camera_command(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) {
+        if (std::strcmp(argv[i], "--board") == 0) return board_images_command(argc, argv);
+    }
     std::string cell_path = "board/sim/cell.toml", record, truth, faults_spec;
     bool shm = false, lockstep = false;
     std::uint64_t seed = 1;

@@ -4,5 +4,7 @@
 namespace parry::sim {
 
 int camera_command(int argc, char** argv);  // argv[0] is "camera"
+// `parry-sim camera --board ...`: hand-eye calibration images (board_images_command.cpp).
+int board_images_command(int argc, char** argv);
 
 }  // namespace parry::sim
