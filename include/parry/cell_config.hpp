@@ -221,6 +221,8 @@ struct CameraConfig {
     double epipolar_tolerance_px = 3.0;  // px, allowed row mismatch of a rectified pair
     double sim_noise = 2.0;              // simulator only: sensor noise, 1-sigma in 8-bit counts
     int sim_distractors = 6;             // simulator only: ball-coloured clutter objects
+    // simulator only: the distractors' colour (0..255); negative: the ball's own (ball_rgb)
+    double sim_distractor_rgb[3] = {-1.0, -1.0, -1.0};
 
     [[nodiscard]] Eigen::Isometry3d T_base_camera() const {
         if (hand_eye_loaded) return hand_eye_T_base_camera;

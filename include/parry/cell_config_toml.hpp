@@ -700,9 +700,10 @@ public:
         const toml::table* sim = nullptr;
         if (!table(*t, "camera", "sim", Need::kOptional, sim)) return false;
         if (sim != nullptr) {
-            static constexpr const char* kSimKeys[] = {"noise", "distractors"};
+            static constexpr const char* kSimKeys[] = {"noise", "distractors", "distractor_rgb"};
             if (!check_keys(*sim, "camera.sim", kSimKeys, count_of(kSimKeys), "[camera.sim]") ||
                 !number(*sim, "camera.sim", "noise", kSimNoise, camera.sim_noise, Need::kOptional) ||
+                !optional_numbers(*sim, "camera.sim", "distractor_rgb", kRgb, camera.sim_distractor_rgb) ||
                 !integer(*sim, "camera.sim", "distractors", 0, kMaxSimDistractors, camera.sim_distractors,
                          Need::kOptional)) {
                 return false;

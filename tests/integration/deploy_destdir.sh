@@ -5,20 +5,10 @@
 # the fallback slot. Then the --host path with stand-in ssh/scp/sudo on PATH (a real box cannot
 # be reached from here), and --dry-run changing nothing.
 # Usage: tests/integration/deploy_destdir.sh BUILD_DIR
-set -eu
 build=${1:-build}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+. tests/integration/lib/checks.sh
 cell=tests/cells/tiny.toml
 root=$work/root
-pass=0
-check() {
-    desc=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; exit 1; fi
-}
-# A sub-make of its own, not a part of the `make test` that may be running this.
-mk() { env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make --no-print-directory "$@"; }
 tree() {  # mode, size, checksum of every file under $1, slots aside
     (cd "$1" && find . -path ./var/lib/parry/slots -prune -o -print | sort | while read -r f; do
         if [ -f "$f" ]; then echo "$(stat -c %a "$f") $(cksum <"$f") $f"; else echo "$(stat -c %a "$f") dir $f"; fi

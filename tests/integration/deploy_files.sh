@@ -3,17 +3,9 @@
 # script parses, rt-tune.sh's dry run changes nothing and its real run is idempotent (on a fake
 # /proc + /sys tree), can-up.sh fails clearly without CAN, check-rt.sh measures and decides.
 # Usage: tests/integration/deploy_files.sh BUILD_DIR
-set -eu
 build=${1:-build}
 repo=$(pwd)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pass=0
-check() {
-    desc=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok   $desc"; else echo "FAIL $desc"; exit 1; fi
-}
+. tests/integration/lib/checks.sh
 skip() { echo "skip $*"; }
 
 unit=board/deploy/parryd.service

@@ -2,6 +2,7 @@
 //
 //   parry-calib handeye --samples FILE --out FILE [--method M]
 //   parry-calib handeye --images DIR --poses FILE --board SPEC [--cell CELL.toml] --out FILE [--method M]
+//   parry-calib hsv --recording FILE --truth CSV --out DIR [--cell CELL.toml] [--evaluate]
 //
 // handeye: the eye-to-hand calibration of the stereo camera against the robot base. From
 // samples of robot poses and board poses (tools/calib/hand_eye.hpp for the format), or from a
@@ -11,16 +12,23 @@
 // why, and the [camera.T_base_camera] lines for the cell; writes the calibration file the
 // firmware loads through [camera] hand_eye (include/parry/hand_eye_file.hpp). Exit status 0 ok,
 // 1 bad input or no solution, 2 usage.
+//
+// hsv: the ball's colour band from a recording of it (tools/calib/hsv_calibration.hpp).
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "calib/hand_eye.hpp"
 #include "calib/hand_eye_images.hpp"
+#include "calib/hsv_calibration.hpp"
 #include "parry/hand_eye_file.hpp"
 #include "parry/cell_config_toml.hpp"
 #include "parry/stereo_calibration.hpp"
@@ -36,7 +44,10 @@ int usage() {
                  "         SPEC: chessboard:COLUMNSxROWS:SQUARE (inner corners, square side in m), e.g. chessboard:7x6:0.03\n"
                  "         --cell: its [camera] calibration gives the left eye's intrinsics (default board/sim/cell.toml)\n"
                  "       --compare CELL.toml: also prints how far the result is from that cell's T_base_camera (in the\n"
-                 "         simulated cell: the truth)\n");
+                 "         simulated cell: the truth)\n"
+                 "       parry-calib hsv --recording FILE --truth CSV [--recording FILE --truth CSV ...] --out DIR [--cell CELL.toml] [--evaluate]\n"
+                 "         proposes [camera] hsv_lower, hsv_upper, min_pixels from the recorded ball (CSV: parry-sim camera\n"
+                 "         --truth's base-frame centres), writes DIR/band.toml and mask PNGs; --evaluate: judges the cell's band\n");
     return 2;
 }
 
@@ -206,10 +217,139 @@ int handeye(int argc, char** argv) {
     return 0;
 }
 
+void print_score(const char* what, const parry::calib::BandScore& s) {
+    std::printf("%s: detection %.2f %% (%d of %d frames with the ball in view), false-blob frames %.2f %% (%d of %d)\n",
+                what, 100.0 * s.detection_rate(), s.detected, s.visible, 100.0 * s.false_rate(), s.false_frames,
+                s.frames);
+}
+
+// The band's masks of up to 8 frames spread over the recording, each beside its frame.
+bool write_masks(const std::string& dir, const std::vector<parry::calib::RecordedFrame>& frames,
+                 const parry::calib::ColourBand& band) {
+    const std::size_t count = std::min<std::size_t>(8, frames.size());
+    for (std::size_t k = 0; k < count; ++k) {
+        const parry::calib::RecordedFrame& f = frames[k * (frames.size() - 1) / std::max<std::size_t>(1, count - 1)];
+        const std::string stem = dir + "/" + std::to_string(f.sequence);
+        if (!cv::imwrite(stem + "-mask.png", parry::calib::band_mask(f.bgr, band)) ||
+            !cv::imwrite(stem + "-frame.png", f.bgr)) {
+            std::fprintf(stderr, "parry-calib: cannot write %s-mask.png\n", stem.c_str());
+            return false;
+        }
+    }
+    std::printf("wrote the band's masks of %zu frames to %s/ (SEQUENCE-mask.png beside SEQUENCE-frame.png)\n", count,
+                dir.c_str());
+    return true;
+}
+
+int hsv(int argc, char** argv) {
+    std::vector<std::string> recordings, truths;
+    std::string out_dir, cell_path = "board/sim/cell.toml";
+    bool evaluate = false;
+    for (int i = 0; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--evaluate") {
+            evaluate = true;
+            continue;
+        }
+        if (i + 1 >= argc) return usage();
+        const std::string value = argv[++i];
+        if (arg == "--recording") recordings.push_back(value);
+        else if (arg == "--out") out_dir = value;
+        else if (arg == "--truth") truths.push_back(value);
+        else if (arg == "--cell") cell_path = value;
+        else return usage();
+    }
+    if (recordings.empty() || out_dir.empty() || truths.size() != recordings.size()) {
+        std::fprintf(stderr, "parry-calib: hsv: every --recording FILE needs its --truth CSV, in the same order\n");
+        return usage();
+    }
+    parry::CellConfig cell;
+    parry::StereoCalibration calibration;
+    parry::HandEyeCalibration mount;
+    parry::ErrorText why;
+    if (parry::load_cell_config(cell_path.c_str(), cell, why) != parry::ConfigStatus::kOk ||
+        parry::load_stereo_calibration(cell.camera, calibration, why) != parry::CalibrationStatus::kOk ||
+        !parry::load_camera_hand_eye(cell.camera, mount, why)) {
+        std::fprintf(stderr, "parry-calib: %s\n", why.c_str());
+        return 1;
+    }
+    std::string error;
+    std::vector<parry::calib::RecordedFrame> frames, first;
+    std::vector<parry::calib::BallInFrame> balls;
+    for (std::size_t r = 0; r < recordings.size(); ++r) {
+        std::vector<parry::calib::RecordedFrame> these;
+        std::vector<parry::calib::BallInFrame> where;
+        if (!parry::calib::read_recording(recordings[r], these, error)) {
+            std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
+            return 1;
+        }
+        if (these[0].bgr.cols != 2 * cell.camera.width || these[0].bgr.rows != cell.camera.height) {
+            std::fprintf(stderr, "parry-calib: %s: frames of %dx%d, %s's [camera] gives %dx%d (two eyes of %dx%d)\n",
+                         recordings[r].c_str(), these[0].bgr.cols, these[0].bgr.rows, cell_path.c_str(),
+                         2 * cell.camera.width, cell.camera.height, cell.camera.width, cell.camera.height);
+            return 1;
+        }
+        if (!parry::calib::ball_from_truth(truths[r], cell.camera, calibration, cell.ball_radius, these, where, error)) {
+            std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
+            return 1;
+        }
+        if (r == 0) first = these;
+        frames.insert(frames.end(), these.begin(), these.end());
+        balls.insert(balls.end(), where.begin(), where.end());
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) {
+        std::fprintf(stderr, "parry-calib: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
+        return 1;
+    }
+    parry::calib::ColourBand band;
+    if (evaluate) {
+        for (int k = 0; k < 3; ++k) {
+            band.lower[k] = cell.camera.hsv_lower[k];
+            band.upper[k] = cell.camera.hsv_upper[k];
+        }
+        band.min_pixels = cell.camera.min_pixels;
+        std::printf("%s's band: hsv_lower = [%.1f, %.1f, %.1f], hsv_upper = [%.1f, %.1f, %.1f], min_pixels = %d\n",
+                    cell_path.c_str(), band.lower[0], band.lower[1], band.lower[2], band.upper[0], band.upper[1],
+                    band.upper[2], band.min_pixels);
+        print_score("on all frames", parry::calib::score_band(frames, balls, band));
+        return write_masks(out_dir, first, band) ? 0 : 1;
+    }
+    parry::calib::Proposal proposal;
+    if (!parry::calib::propose_band(frames, balls, proposal, error)) {
+        std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
+        return 1;
+    }
+    band = proposal.band;
+    char lines[512];
+    std::snprintf(lines, sizeof lines,
+                  "hsv_lower = [%.1f, %.1f, %.1f]\nhsv_upper = [%.1f, %.1f, %.1f]\nmin_pixels = %d\n",
+                  std::floor(band.lower[0] * 10.0) / 10.0, std::floor(band.lower[1] * 10.0) / 10.0,
+                  std::floor(band.lower[2] * 10.0) / 10.0, std::ceil(band.upper[0] * 10.0) / 10.0, band.upper[1],
+                  band.upper[2], band.min_pixels);
+    std::printf("fitted to %d core pixels of the ball in %d frames (the band %.0f robust sigmas beyond them):\n%s",
+                proposal.core_pixels, proposal.fitted.visible, proposal.margin, lines);
+    print_score("on the fitting frames (even sequence numbers)", proposal.fitted);
+    print_score("expected (the other frames, not used for the fit)", proposal.expected);
+    const std::string band_path = out_dir + "/band.toml";
+    std::ofstream out(band_path);
+    out << "# parry-calib hsv: the colour band for the cell's [camera], from " << recordings.size() << " recording(s)\n"
+        << lines;
+    out.close();
+    if (!out) {
+        std::fprintf(stderr, "parry-calib: %s: cannot write\n", band_path.c_str());
+        return 1;
+    }
+    std::printf("wrote %s (paste into the cell's [camera])\n", band_path.c_str());
+    return write_masks(out_dir, first, band) ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     if (argc < 2) return usage();
     if (std::strcmp(argv[1], "handeye") == 0) return handeye(argc - 2, argv + 2);
+    if (std::strcmp(argv[1], "hsv") == 0) return hsv(argc - 2, argv + 2);
     return usage();
 }

@@ -85,7 +85,8 @@ void StereoCamera::make_background() {
     background_.assign(static_cast<std::size_t>(stride) * h, 0);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     const double scale = w / 1280.0;
-    const double ball_bgr[3] = {camera_.ball_rgb[2], camera_.ball_rgb[1], camera_.ball_rgb[0]};
+    const double* distractor_rgb = camera_.sim_distractor_rgb[0] >= 0.0 ? camera_.sim_distractor_rgb : camera_.ball_rgb;
+    const double distractor_bgr[3] = {distractor_rgb[2], distractor_rgb[1], distractor_rgb[0]};
     for (int eye = 0; eye < 2; ++eye) {
         std::uint8_t* base = background_.data() + 3 * eye * w;
         auto put = [&](int x, int y, const double* bgr) {
@@ -111,7 +112,7 @@ void StereoCamera::make_background() {
                 for (int x = x0; x < x0 + bw; ++x) put(x, y, tint);
             }
         }
-        // Distractors of the ball's colour, different in each eye (no stereo partner).
+        // Distractors of the ball's colour (or [camera.sim] distractor_rgb), different in each eye (no stereo partner).
         for (int i = 0; i < camera_.sim_distractors; ++i) {
             const double cx = unit(rng_) * w, cy = unit(rng_) * h;
             const double size = (6.0 + 24.0 * unit(rng_)) * scale + 4.0;
@@ -129,7 +130,7 @@ void StereoCamera::make_background() {
                         case 2: inside = (dx * dx) / (4.0 * size * size) + (dy * dy) / (0.16 * size * size) <= 1.0; break;
                         default: inside = dx * dx + dy * dy <= 0.36 * size * size; break;  // a disc, one eye only
                     }
-                    if (inside) put(x, y, ball_bgr);
+                    if (inside) put(x, y, distractor_bgr);
                 }
             }
         }

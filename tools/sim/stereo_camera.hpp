@@ -5,7 +5,7 @@
 // (angular radius asin(R/|c|)), anti-aliased over one pixel, averaged over kExposureSamples
 // instants of the exposure (motion blur), shaded darker towards the rim. The background is
 // generated once per seed: a gradient, grey-ish clutter and [camera.sim] distractors of the
-// ball's own colour (rectangles, tilted squares, elongated ellipses, single-eye discs).
+// ball's own colour or distractor_rgb (rectangles, tilted squares, elongated ellipses, single-eye discs).
 // Sensor noise ([camera.sim] noise, 8-bit counts) is added to every pixel of every frame.
 //
 //   std::string error;
