@@ -37,7 +37,7 @@ for s in 31 32 33 34; do record $s; done
     { cat "$work/judge.log"; exit 1; }
 sed -n 's/^on all frames/unseen throws/p' "$work/judge.log"
 rates() {  # the detection at least $1 %, the false-blob frames at most $2 %
-    awk -v d="$1" -v f="$2" '/^on all frames/ { det = $5 + 0; fal = $(NF - 3) + 0; found = 1 }
+    awk -v d="$1" -v f="$2" '/^on all frames/ { det = $5 + 0; fal = $(NF - 4) + 0; found = 1 }
         END { exit !(found && det >= d && fal <= f) }' "$work/judge.log"
 }
 check "on unseen throws: >= 99 % of the ball-in-view frames detected, <= 0.1 % frames with a false blob" rates 99 0.1
