@@ -29,12 +29,12 @@ DEMO_PERCEPTION ?= camera
 
 # Packages this project needs, one Debian name each; `make deps` installs the missing ones.
 # (faketime: tests/integration/parryd_clockstep.sh steps CLOCK_REALTIME for parryd alone;
-# gnuplot-nox: the report charts, tools/report/chart.hpp.)
+# gnuplot-nox: the report charts, tools/report/chart.hpp; stress-ng: the load of board/check-rt.sh.)
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
                 liburdfdom-headers-dev libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev gnuplot-nox \
                 rt-tests protobuf-compiler libprotobuf-dev libopencv-dev libmujoco-dev libompl-dev \
                 libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev libssl-dev faketime \
-                libglpk-dev
+                libglpk-dev stress-ng
 # toml++ is used in noexcept mode (cell_config_toml.hpp), so firmware can share it. libcrypto
 # (OpenSSL 3): the Ed25519 table signature, verified by parryd and parry-flash, made by parry-table.
 PKGS := eigen3 urdfdom libpng zlib libcrypto

@@ -12,7 +12,7 @@
 #        are relative to the cell file's folder, so the installed cell loads where it lands)
 #   the files the cell names in calibration =, hand_eye =, public_key =
 #                                               -> /etc/parry/NAME (keys rewritten to NAME)   0644
-#   board/deploy/parryd.service                 -> /etc/systemd/system/                       0644
+#   board/deploy/parryd.service, parry-rt-tune.service -> /etc/systemd/system/              0644
 #   rt-tune.sh, can-up.sh, board/check-rt.sh    -> /usr/local/lib/parry/                      0755
 #   FILE (and FILE.sig), through parry-flash    -> /var/lib/parry/slots (the unit's --slots):
 #       A/B slots, the table in use stays as the fallback; with public_key = in the cell,
@@ -78,7 +78,8 @@ case "$host" in -*|*[\ \'\"\\\;\|\&\$\`]*) die "bad host '$host'" ;; esac
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/../.." && pwd)
 unit=$here/parryd.service
-[ -f "$unit" ] || die "$unit not found"
+rt_unit=$here/parry-rt-tune.service
+[ -f "$unit" ] && [ -f "$rt_unit" ] || die "$unit or $rt_unit not found"
 
 # ---- where things go: read from the unit ---------------------------------------------------
 exec_start=$(sed -n 's/^ExecStart=//p' "$unit")
@@ -180,6 +181,7 @@ stage_into() {  # ROOT
         run install -m 0755 "$s" "$root$lib_dir/$(basename "$s")"
     done
     run install -m 0644 "$unit" "$root$unit_dir/parryd.service"
+    run install -m 0644 "$rt_unit" "$root$unit_dir/parry-rt-tune.service"
     run install -m 0644 "$urdf_src" "$root$urdf_dest"
     rewrite="s#^\([[:space:]]*urdf[[:space:]]*=[[:space:]]*\)\"[^\"]*\"#\1\"robots/$urdf_name\"#"
     for pair in $cell_files; do
@@ -251,7 +253,7 @@ install_all() {  # MODE DIR FILE...
 }
 install_all 0755 $bin_dir $bins
 install_all 0755 $lib_dir $(for s in $scripts; do basename "$s"; done | tr '\n' ' ')
-install_all 0644 $unit_dir parryd.service
+install_all 0644 $unit_dir parryd.service parry-rt-tune.service
 install_all 0644 $etc_dir/robots $urdf_name
 install_all 0644 $etc_dir $(basename "$cell_dest")$cell_file_names
 if [ -n "\$root" ]; then

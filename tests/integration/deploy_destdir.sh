@@ -26,7 +26,8 @@ done
 if [ -x "$build/parryctl" ]; then
     check "/usr/local/bin/parryctl installed, mode 755" mode_is 755 /usr/local/bin/parryctl
 fi
-for f in /etc/parry/cell.toml /etc/parry/robots/irb1600_6_12.urdf /etc/systemd/system/parryd.service; do
+for f in /etc/parry/cell.toml /etc/parry/robots/irb1600_6_12.urdf /etc/systemd/system/parryd.service \
+    /etc/systemd/system/parry-rt-tune.service; do
     check "$f installed, mode 644" mode_is 644 "$f"
 done
 check "installed binaries are the built ones" cmp -s "$build/parryd" "$root/usr/local/bin/parryd"

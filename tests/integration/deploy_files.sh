@@ -116,5 +116,41 @@ else
         sh -c "sh board/check-rt.sh --loops 100 1000 2>&1 | grep -q 'cyclictest not found'"
 fi
 check "check-rt.sh rejects a missing threshold" sh -c "sh board/check-rt.sh --loops 10 >/dev/null 2>&1; [ \$? -eq 2 ]"
+# The cell's verdict: worst latency + [realtime] cycle_budget against the 4 ms EGM cycle, its exit
+# status the one the printed sum calls for; then one second under stress-ng load.
+if command -v cyclictest >/dev/null 2>&1; then
+    sed 's/^cycle_budget = .*/cycle_budget = 0.0035/' board/irb1600-zed2i/cell.toml >"$work/rt-cell.toml"
+    sh board/check-rt.sh --seconds 1 --cell "$work/rt-cell.toml" >"$work/rtc.log" 2>&1 && rtc=0 || rtc=$?
+    sed -n 's/^check-rt: \(PASS\|FAIL\): /     measured here: \1 /p' "$work/rtc.log"
+    verdict_matches() {
+        awk -v rc="$rtc" '/^check-rt: (PASS|FAIL): max latency/ { sum = $13 + 0; seen = 1; pass = ($2 == "PASS:")
+            ok = (pass == (sum <= 4000)) && (rc == (pass ? 0 : 1)) && $10 == 3500 && $5 + $10 == sum }
+            END { exit !(seen && ok) }' "$work/rtc.log"
+    }
+    check "check-rt.sh --cell: latency + the cell's 3500 us budget against 4000 us, exit status to match" verdict_matches
+    if command -v stress-ng >/dev/null 2>&1; then
+        sh board/check-rt.sh --seconds 1 --stress 1 --cell "$work/rt-cell.toml" >"$work/rts.log" 2>&1 || true
+        check "check-rt.sh --stress 1: measured under stress-ng load, with a verdict" \
+            sh -c "grep -q '^check-rt: under load: stress-ng' '$work/rts.log' && grep -q '^check-rt: \(PASS\|FAIL\): .*under stress-ng load' '$work/rts.log'"
+    else
+        skip "check-rt.sh --stress: stress-ng is not installed (make deps installs it)"
+    fi
+fi
+check "check-rt.sh --cell: a missing cell is a usage error" sh -c "sh board/check-rt.sh --cell '$work/none.toml' >/dev/null 2>&1; [ \$? -eq 2 ]"
+
+# ---- the rt-tune oneshot unit ----------------------------------------------------------------
+rt_unit=board/deploy/parry-rt-tune.service
+for key in 'Type=oneshot' 'RemainAfterExit=yes' 'Before=parryd.service' 'ExecStart=/usr/local/lib/parry/rt-tune.sh'; do
+    check "parry-rt-tune.service sets $key" grep -q "^$key" "$rt_unit"
+done
+check "parryd.service wants parry-rt-tune.service and starts after it" \
+    sh -c "grep -q '^Wants=.*parry-rt-tune.service' '$unit' && grep -q '^After=.*parry-rt-tune.service' '$unit'"
+check "the rt-tune unit's script is where deploy installs the scripts (can-up.sh's folder)" \
+    sh -c "[ \"\$(dirname \$(sed -n 's/^ExecStart=//p' '$rt_unit'))\" = \"\$(dirname \$(sed -n 's/^ExecStartPre=[-+@!:]*\([^ ]*can-up\.sh\).*/\1/p' '$unit'))\" ]"
+if command -v systemd-analyze >/dev/null 2>&1; then
+    sed "s#^ExecStart=/usr/local/lib/parry/rt-tune.sh#ExecStart=$repo/board/deploy/rt-tune.sh --dry-run#" "$rt_unit" >"$work/unit/parry-rt-tune.service"
+    check "systemd-analyze verify: parry-rt-tune.service (ExecStart = the repository's rt-tune.sh) is clean" \
+        sh -c "systemd-analyze verify '$work/unit/parry-rt-tune.service' >'$work/verify-rt.log' 2>&1 && [ ! -s '$work/verify-rt.log' ]"
+fi
 
 echo "$pass checks passed"
