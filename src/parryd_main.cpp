@@ -311,7 +311,9 @@ int main(int argc, char** argv) {
     bool camera = false;
     if (observations == nullptr) {
         camera = camera_perception.init(why, sizeof why);
-        if (camera && !camera_perception.open_source(why, sizeof why)) {
+        const bool opened = camera && camera_perception.open_source(why, sizeof why);
+        if (opened && why[0] != '\0') LoggerModule::line(LogLevel::kWarning, "camera: %s", why);
+        if (camera && !opened) {
             if (!dev) {
                 LoggerModule::line(LogLevel::kError, "camera: %s (production mode: refusing to start)", why);
                 return 1;

@@ -214,7 +214,8 @@ struct CameraConfig {
     double depth_max = 15.0;             // m; ZED 2i stereo depth beyond that is guesswork
     Eigen::Vector3d bounds_min = Eigen::Vector3d(-3.0, -8.0, -1.0);  // m, base frame
     Eigen::Vector3d bounds_max = Eigen::Vector3d(16.0, 8.0, 6.0);    // m, base frame
-    double exposure = 0.002;             // s, shutter open time (motion blur)
+    double exposure = 0.002;             // s, shutter open time (motion blur); set on a V4L2 camera
+    double gain = -1.0;                  // V4L2 camera's gain control (device units); < 0: left as it is
     double capture_latency = 0.010;      // s, mid-exposure to frame available
     int search_window_px = 48;           // px, half size of the tracked search window
     double centroid_sigma_px = 0.3;      // px, 1-sigma centroid noise (the covariance's input)

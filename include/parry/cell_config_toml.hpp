@@ -163,6 +163,7 @@ inline constexpr int kMaxSimDistractors = 32;
 inline constexpr Range kCameraFps{0.0, 200.0, true, false, "frames/s"};
 inline constexpr Range kCameraDepth{0.0, 100.0, true, false, "m"};
 inline constexpr Range kCameraExposure{0.0, 0.1, true, false, "s"};
+inline constexpr Range kCameraGain{-1.0, 65535.0, false, false, "device units, -1: the camera's own"};
 inline constexpr Range kCameraLatency{0.0, 1.0, false, false, "s"};
 inline constexpr Range kCentroidSigma{0.0, 20.0, true, false, "px"};
 inline constexpr Range kEpipolarTolerance{0.0, 100.0, true, false, "px"};
@@ -640,7 +641,7 @@ public:
             "source",       "device",       "replay_path",      "shm_name",        "lockstep",
             "width",        "height",       "fps",              "calibration",     "calibration_format",
             "hsv_lower",    "hsv_upper",    "ball_rgb",         "min_pixels",      "depth_min",
-            "depth_max",    "bounds_min",   "bounds_max",       "exposure",        "capture_latency",
+            "depth_max",    "bounds_min",   "bounds_max",       "exposure",        "gain",            "capture_latency",
             "search_window_px", "centroid_sigma_px", "epipolar_tolerance_px", "T_base_camera", "hand_eye", "sim"};
         if (!check_keys(*t, "camera", kKeys, count_of(kKeys), "[camera]")) return false;
         int source = static_cast<int>(camera.source);
@@ -677,6 +678,7 @@ public:
             !optional_vector(*t, "camera", "bounds_min", kCoordinate, camera.bounds_min) ||
             !optional_vector(*t, "camera", "bounds_max", kCoordinate, camera.bounds_max) ||
             !number(*t, "camera", "exposure", kCameraExposure, camera.exposure, Need::kOptional) ||
+            !number(*t, "camera", "gain", kCameraGain, camera.gain, Need::kOptional) ||
             !number(*t, "camera", "capture_latency", kCameraLatency, camera.capture_latency, Need::kOptional) ||
             !integer(*t, "camera", "search_window_px", 4, kMaxCameraWidth, camera.search_window_px,
                      Need::kOptional) ||

@@ -8,9 +8,12 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+
+#include "camera/v4l2_controls.hpp"
 
 namespace parry::camera {
 namespace {
@@ -32,8 +35,41 @@ CameraStatus V4l2Source::device_error(const char* call) {
     return fail(CameraStatus::kDeviceError, e);
 }
 
+void V4l2Source::warn(const char* format, ...) {
+    const std::size_t used = std::strlen(warnings_);
+    if (used + 3 >= sizeof warnings_) return;
+    if (used > 0) std::snprintf(warnings_ + used, sizeof warnings_ - used, "; ");
+    const std::size_t at = std::strlen(warnings_);
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(warnings_ + at, sizeof warnings_ - at, format, args);
+    va_end(args);
+}
+
+void V4l2Source::set_control(unsigned id, const char* name, double wanted, const char* key) {
+    v4l2_queryctrl query{};
+    query.id = id;
+    if (xioctl(fd_, VIDIOC_QUERYCTRL, &query) != 0 || (query.flags & V4L2_CTRL_FLAG_DISABLED) != 0) {
+        warn("camera %s has no control %s: [camera] %s not applied", device_, name, key);
+        return;
+    }
+    bool clamped = false;
+    const long value = control_value(wanted, {query.minimum, query.maximum, query.step}, clamped);
+    if (clamped) {
+        warn("camera %s: [camera] %s gives %s %.0f, outside the device's %d..%d: set to %ld", device_, key, name,
+             wanted, query.minimum, query.maximum, value);
+    }
+    v4l2_control control{};
+    control.id = id;
+    control.value = static_cast<std::int32_t>(value);
+    if (xioctl(fd_, VIDIOC_S_CTRL, &control) != 0) {
+        warn("camera %s: setting %s to %ld failed: %s", device_, name, value, std::strerror(errno));
+    }
+}
+
 CameraStatus V4l2Source::open(const CameraConfig& config) {
     close();
+    warnings_[0] = '\0';
     std::snprintf(device_, sizeof device_, "%s", config.device);
     latency_ = config.capture_latency;
     fd_ = ::open(device_, O_RDWR | O_NONBLOCK | O_CLOEXEC);
@@ -85,6 +121,16 @@ CameraStatus V4l2Source::open(const CameraConfig& config) {
         close();
         return fail(CameraStatus::kFormatError, e);
     }
+    // Manual exposure first: with the automatic one on, the device ignores an absolute time.
+    v4l2_control manual{};
+    manual.id = V4L2_CID_EXPOSURE_AUTO;
+    manual.value = V4L2_EXPOSURE_MANUAL;
+    if (xioctl(fd_, VIDIOC_S_CTRL, &manual) != 0) {
+        warn("camera %s: exposure_auto cannot be set to manual (%s): the exposure may stay automatic", device_,
+             std::strerror(errno));
+    }
+    set_control(V4L2_CID_EXPOSURE_ABSOLUTE, "exposure_time_absolute", config.exposure / kExposureUnit, "exposure");
+    if (config.gain >= 0.0) set_control(V4L2_CID_GAIN, "gain", config.gain, "gain");
     v4l2_requestbuffers request{};
     request.count = kBufferCount;
     request.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;

@@ -3,7 +3,9 @@
 // (2x672x376 at 100 fps, 2x1280x720 at 60 fps, ...), mmap streaming buffers. The frame's
 // capture_time is the driver's CLOCK_MONOTONIC buffer timestamp minus [camera]
 // capture_latency, i.e. the middle of the exposure (a driver without monotonic buffer
-// timestamps gets the dequeue time instead).
+// timestamps gets the dequeue time instead). The exposure ([camera] exposure, manual) and the
+// gain ([camera] gain, when given) are set as UVC controls; a control the device lacks, refuses
+// or cannot take the value of is a warning (warnings()), not a failure.
 #include <cstddef>
 
 #include "camera/camera_source.hpp"
@@ -21,8 +23,9 @@ public:
     V4l2Source& operator=(const V4l2Source&) = delete;
 
     // Opens config.device and sets 2*width x height YUYV at config.fps; fails unless the device
-    // takes exactly that.
+    // takes exactly that. Then the controls; what did not go as asked is in warnings().
     [[nodiscard]] CameraStatus open(const CameraConfig& config);
+    [[nodiscard]] const char* warnings() const { return warnings_; }
     [[nodiscard]] CameraStatus next(StereoFrameView& frame, double timeout) override;
     void done(const StereoFrameView& frame) override;
     [[nodiscard]] bool intact(const StereoFrameView&) const override { return true; }
@@ -30,6 +33,8 @@ public:
 
 private:
     CameraStatus device_error(const char* call);
+    void set_control(unsigned id, const char* name, double wanted, const char* key);
+    void warn(const char* format, ...) __attribute__((format(printf, 2, 3)));
     void requeue();
 
     struct Buffer {
@@ -46,6 +51,7 @@ private:
     int height_ = 0;
     int stride_ = 0;
     double latency_ = 0.0;
+    char warnings_[512] = {};
 };
 
 }  // namespace parry::camera

@@ -58,6 +58,7 @@ bool PerceptionModule::open_source(char* why, std::size_t why_capacity) {
         std::snprintf(why, why_capacity, "%s", error.c_str());
         return false;
     }
+    std::snprintf(why, why_capacity, "%s", source_ == &sources_.v4l2 ? sources_.v4l2.warnings() : "");
     return true;
 }
 

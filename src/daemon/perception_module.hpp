@@ -51,7 +51,8 @@ public:
     // Calibration and detector buffers (init time). False with `why` naming the file or key.
     [[nodiscard]] bool init(char* why, std::size_t why_capacity);
     // The camera source. False with `why` naming the device, file or shared memory; Run() then
-    // retries every 0.5 s (a camera plugged in, a simulator started, later).
+    // retries every 0.5 s (a camera plugged in, a simulator started, later). True with `why`
+    // holding the V4L2 camera's control warnings, or empty.
     [[nodiscard]] bool open_source(char* why, std::size_t why_capacity);
     void Run();
 
