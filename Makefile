@@ -29,12 +29,12 @@ DEMO_PERCEPTION ?= camera
 
 # Packages this project needs, one Debian name each; `make deps` installs the missing ones.
 # (faketime: tests/integration/parryd_clockstep.sh steps CLOCK_REALTIME for parryd alone;
-# gnuplot-nox: the report charts, tools/report/chart.hpp.)
+# gnuplot-nox: the report charts, tools/report/chart.hpp; stress-ng: the load of board/check-rt.sh.)
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libtomlplusplus-dev liburdfdom-dev \
                 liburdfdom-headers-dev libgtest-dev libbenchmark-dev libpng-dev zlib1g-dev gnuplot-nox \
                 rt-tests protobuf-compiler libprotobuf-dev libopencv-dev libmujoco-dev libompl-dev \
                 libegl-dev libosmesa6-dev clang-14 libfuzzer-14-dev libclang-rt-14-dev libssl-dev faketime \
-                libglpk-dev
+                libglpk-dev stress-ng
 # toml++ is used in noexcept mode (cell_config_toml.hpp), so firmware can share it. libcrypto
 # (OpenSSL 3): the Ed25519 table signature, verified by parryd and parry-flash, made by parry-table.
 PKGS := eigen3 urdfdom libpng zlib libcrypto
@@ -50,9 +50,9 @@ PKG_CFLAGS := $(patsubst -I%,-isystem %,$(filter-out -I/usr/include,$(foreach f,
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 # OMPL's .pc adds -std=c++14 (dropped) and names boost .so files that Debian ships only with the
 # -dev packages; libompl.so carries its own dependencies, so -lompl is all it needs. Of OpenCV's
-# 55 libraries only the three we call are linked.
+# 55 libraries only the four we call are linked (imgcodecs: the PNGs of the calibration tools).
 HOST_PKG_CFLAGS := $(patsubst -I%,-isystem %,$(filter-out -I/usr/include -std=%,$(shell pkg-config --cflags $(HOST_PKGS) 2>/dev/null)))
-HOST_PKG_LIBS   := -lopencv_calib3d -lopencv_imgproc -lopencv_core -lompl -lmujoco
+HOST_PKG_LIBS   := -lopencv_calib3d -lopencv_imgcodecs -lopencv_imgproc -lopencv_core -lompl -lmujoco
 
 WARNINGS   := -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wdouble-promotion \
               -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference
@@ -164,6 +164,7 @@ DEPLOY_ARGS       = --build $(BUILD) --cell $(CELL) --table $(DEPLOY_TABLE) $(if
 _deploy: $(TOOL_BINS) $(PARRYD)
 	@if [ -n "$(HOST)" ] && [ -n "$(DESTDIR)" ]; then echo "make deploy: give HOST=... or DESTDIR=..., not both" >&2; exit 2; fi
 	@if [ -z "$(HOST)" ] && [ -z "$(DESTDIR)" ]; then echo "make deploy: give HOST=user@box (over ssh) or DESTDIR=DIR (a local staging root)" >&2; exit 2; fi
+	@sh board/deploy/deploy.sh --check-inputs --cell $(CELL)
 	@$(MAKE) --no-print-directory _table CELL=$(CELL) TABLE=$(DEPLOY_TABLE)
 	@sh board/deploy/deploy.sh $(DEPLOY_ARGS) $(if $(HOST),--host $(HOST),--destdir $(DESTDIR))
 

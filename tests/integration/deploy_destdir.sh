@@ -9,8 +9,6 @@
 build=${1:-build}
 cell=tests/cells/tiny.toml
 root=$work/root
-# A sub-make of its own, not a part of the `make test` that may be running this.
-mk() { env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make --no-print-directory "$@"; }
 tree() {  # mode, size, checksum of every file under $1, slots aside
     (cd "$1" && find . -path ./var/lib/parry/slots -prune -o -print | sort | while read -r f; do
         if [ -f "$f" ]; then echo "$(stat -c %a "$f") $(cksum <"$f") $f"; else echo "$(stat -c %a "$f") dir $f"; fi
@@ -28,7 +26,8 @@ done
 if [ -x "$build/parryctl" ]; then
     check "/usr/local/bin/parryctl installed, mode 755" mode_is 755 /usr/local/bin/parryctl
 fi
-for f in /etc/parry/cell.toml /etc/parry/robots/irb1600_6_12.urdf /etc/systemd/system/parryd.service; do
+for f in /etc/parry/cell.toml /etc/parry/robots/irb1600_6_12.urdf /etc/systemd/system/parryd.service \
+    /etc/systemd/system/parry-rt-tune.service; do
     check "$f installed, mode 644" mode_is 644 "$f"
 done
 check "installed binaries are the built ones" cmp -s "$build/parryd" "$root/usr/local/bin/parryd"

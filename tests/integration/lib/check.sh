@@ -1,7 +1,9 @@
 # The start every integration test shares (sourced): set -eu; a work directory, removed at exit
 # with the processes listed in $spawned (KEEP_WORK=1 copies it to /tmp/parryd_keep first);
 #   check DESC COMMAND...   runs COMMAND: "ok   DESC" and one more in $pass, or "FAIL DESC", the
-#                           file $fail_log names (when set), and the script ends with status 1.
+#                           file $fail_log names (when set), and the script ends with status 1;
+#   mk ARGS...              make ARGS of its own, not a part of the `make test` that may be running
+#                           the test.
 set -eu
 work=$(mktemp -d)
 spawned=""
@@ -25,3 +27,4 @@ check() {
         exit 1
     fi
 }
+mk() { env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make --no-print-directory "$@"; }
