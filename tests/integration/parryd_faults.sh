@@ -21,7 +21,8 @@ runs=${FAULT_RUNS:-1}
 # margin): a 50 ms burst is ridden out (unless the shared VM delays the robot or the proxy by
 # another 50 ms: then the watchdog trips, which is right for what parryd saw), 200 ms is not. A corrupted datagram that still parses
 # is indistinguishable from the truth (on a real link UDP's checksum stops almost all): one that
-# says the motors are off latches robot-not-ready, which is safe too.
+# says the motors are off latches robot-not-ready, which is safe too, or, arriving while the
+# throw is tracked, skips it (skip-robot-not-ready: a safe hold).
 # Lost and jittered datagrams shift parryd's cycle against the robot's: a reply may follow the
 # previous one after less than 4 ms. The proxy checks each setpoint against the cycle it arrived
 # in, parryd's safety filter against the times it was sampled at; where a motion's own step is
@@ -43,7 +44,7 @@ delay:1:8 kept|safety-filter before
 duplicate:0.3 kept|safety-filter before
 reorder:0.3 kept|safety-filter before
 truncate:0.1 kept|safety-filter before
-corrupt:0.1 kept|robot-not-ready|safety-filter before
+corrupt:0.1 kept|hold|robot-not-ready|safety-filter before
 foreign-address kept before
 foreign-port kept before
 motors-off robot-not-ready mid
