@@ -6,9 +6,14 @@
 // when the next agrees, builds only on motions it sent.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
 #include "../repo_file.hpp"
 #include "cell/cell_setup.hpp"
 #include "execute/collision_certifier.hpp"
+#include "execute/safety_filter.hpp"
 #include "parry/irb1600_collision.hpp"
 #include "predict/reaim_planner.hpp"
 
@@ -103,6 +108,69 @@ TEST_F(AimTest, TheAimsPlateStopsThePredictedBallWhenItSaysAndItsMotionIsCertifi
         EXPECT_EQ(certifier->certify(aim.motion), parry::execute::Certification::kCertified);
     }
     EXPECT_EQ(found, 3);
+}
+
+// A moving arrival is the approach and then the brake, played one after the other: at the seam
+// the acceleration carries on, and the whole motion sampled at jittered EGM times (late replies,
+// early ones after them) passes the safety filter, jerk rule included.
+TEST_F(AimTest, AMovingArrivalsApproachAndBrakeJoinWithoutAJerk) {
+    const JointVector home = cell.config.robot.home, rest = JointVector::Zero();
+    const Eigen::Vector3d target = cell.config.protected_object.center;
+    std::mt19937 rng(17);
+    int moving = 0;
+    double worst_seam = 0.0;
+    for (const double y : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
+        for (const double speed : {12.0, 16.0}) {
+            // A first aim from home; then, part of the way there, a ball from elsewhere that the
+            // arm, already moving, can only reach moving (re-aims from the commanded state).
+            const auto first = flight(Eigen::Vector3d(8.0, y, 1.3), target, 10.0);
+            double first_from = 0.0, first_until = 0.0;
+            domes(first, first_from, first_until);
+            parry::predict::Aim first_aim;
+            search->search(first, first_from, first_until, 0.01, home, rest, rest, 0.0, first_aim);
+            if (first_aim.status != AimStatus::kFound) continue;
+            const auto e = flight(Eigen::Vector3d(8.0, -y, 1.0), target, speed);
+            double from = 0.0, until = 0.0;
+            domes(e, from, until);
+            for (double start = 0.02; start < std::min(from, first_aim.motion.duration()); start += 0.02) {
+                JointVector q, qd, qdd;
+                first_aim.motion.sample(start, q, qd, qdd);
+                parry::predict::Aim aim;
+                search->search(e, from, until, 0.01, q, qd, qdd, start, aim);
+                if (aim.status != AimStatus::kFound || !aim.motion.has_brake) continue;
+                ++moving;
+                const parry::execute::AimMotion& m = aim.motion;
+                JointVector q0, v0, a0, q1, v1, a1;
+                m.approach.sample(m.approach.duration, q0, v0, a0);
+                m.brake.sample(0.0, q1, v1, a1);
+                EXPECT_LT((q1 - q0).cwiseAbs().maxCoeff(), 1e-9);
+                EXPECT_LT((v1 - v0).cwiseAbs().maxCoeff(), 1e-9);
+                worst_seam = std::max(worst_seam, (a1 - a0).cwiseAbs().maxCoeff());
+                EXPECT_LT((a1 - a0).cwiseAbs().maxCoeff(), 1e-9) << "the acceleration jumps at the seam";
+                // From the seam's neighbourhood on, as the control thread plays it: the filter
+                // starts at rest at a cycle before the seam would be unfair, so it follows the
+                // whole motion from its start state, played from home by the first aim.
+                parry::execute::SafetyFilter filter(cell.limits());
+                ASSERT_EQ(filter.reset(home), parry::execute::SafetyInit::kOk);
+                double t = 0.0, last = 0.0;
+                for (int k = 0; t < start + m.duration() + 0.02; ++k) {
+                    const double late = std::uniform_real_distribution<double>(0.0, 0.003)(rng);
+                    t += k % 5 == 3 ? 0.004 + late : k % 5 == 4 ? 0.004 - late : 0.004;
+                    parry::execute::Setpoint in, out;
+                    JointVector acceleration;
+                    if (t < start) first_aim.motion.sample(t, in.position, in.velocity, acceleration);
+                    else m.sample(t - start, in.position, in.velocity, acceleration);
+                    const parry::execute::SafetyFault fault = filter.filter(in, t, std::max(t - last, 0.004), out);
+                    last = t;
+                    ASSERT_TRUE(fault.ok()) << parry::execute::safety_rule_name(fault.rule) << " joint " << fault.joint
+                                            << " at " << t - start << " s of " << m.duration() << " (brake from "
+                                            << m.approach.duration << " s)";
+                }
+            }
+        }
+    }
+    std::printf("moving arrivals checked: %d, largest acceleration step at the seam %.3g rad/s^2\n", moving, worst_seam);
+    EXPECT_GT(moving, 5);  // the re-aims did ask for moving arrivals
 }
 
 TEST_F(AimTest, RefusalsAndLateBallsAreReported) {
