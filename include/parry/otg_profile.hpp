@@ -72,6 +72,23 @@ struct JointProfile {
     double brake_duration = 0.0;  // s, the leading part that brings a start outside the limits in
     double target_p = 0.0, target_v = 0.0;
 
+    // Where the segments themselves end: the target only to the generator's accuracy (1e-8), so a
+    // motion that carries on from a profile's end (a brake after a moving arrival) starts here,
+    // not at the target, or the velocity would step by that much.
+    void end_state(double& p, double& v, double& a) const {
+        if (count == 0) {
+            p = target_p;
+            v = target_v;
+            a = 0.0;
+            return;
+        }
+        const Segment& s = segments[count - 1];
+        const double x = duration - s.start_time;
+        p = s.p + x * (s.v + x * (0.5 * s.a + x * s.jerk / 6.0));
+        v = s.v + x * (s.a + 0.5 * x * s.jerk);
+        a = s.a + x * s.jerk;
+    }
+
     // Past the end the joint moves on at the target velocity with zero acceleration.
     void sample(double t, double& p, double& v, double& a) const {
         t = std::max(t, 0.0);

@@ -180,16 +180,18 @@ bool AimSearch::plan_motion(const JointVector& q, const JointVector& qd, const J
     if (ok) {
         m.approach.duration = available;
         for (otg::JointProfile& p : m.approach.joints) p.duration = available;
-        // The brake: time-optimal to rest from the pose at the arrival velocity, inside the limits.
+        // The brake: time-optimal to rest from the pose at the arrival velocity, inside the limits,
+        // from where the approach's segments end (JointProfile::end_state), so the two join
+        // without a step the safety filter's jerk rule would see.
         JointVector at, v, a;
-        m.approach.sample(available, at, v, a);
+        for (int j = 0; j < kJointCount; ++j) m.approach.joints[j].end_state(at[j], v[j], a[j]);
         JointVector stop;
         for (int j = 0; j < kJointCount; ++j) {
             const double A = limits_.acceleration[j], J = limits_.jerk[j], s = std::abs(v[j]);
             const double distance = s >= A * A / J ? 0.5 * s * (s / A + A / J) : s * std::sqrt(s / J);
             stop[j] = at[j] + (v[j] >= 0.0 ? distance : -distance);
         }
-        if (limits_.contains(stop) && otg::plan(at, v, rest, stop, rest, limits_, m.brake) == otg::OtgResult::kOk) {
+        if (limits_.contains(stop) && otg::plan(at, v, a, stop, rest, limits_, m.brake) == otg::OtgResult::kOk) {
             m.has_brake = true;
             out.moving = true;
             out.arrival = start_time + available;

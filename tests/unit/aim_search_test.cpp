@@ -119,8 +119,8 @@ TEST_F(AimTest, AMovingArrivalsApproachAndBrakeJoinWithoutAJerk) {
     std::mt19937 rng(17);
     int moving = 0;
     double worst_seam = 0.0;
-    for (const double y : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
-        for (const double speed : {12.0, 16.0}) {
+    for (double y = -1.2; y <= 1.2; y += 0.1) {
+        for (double speed = 10.0; speed <= 20.0; speed += 2.0) {
             // A first aim from home; then, part of the way there, a ball from elsewhere that the
             // arm, already moving, can only reach moving (re-aims from the commanded state).
             const auto first = flight(Eigen::Vector3d(8.0, y, 1.3), target, 10.0);
@@ -132,7 +132,7 @@ TEST_F(AimTest, AMovingArrivalsApproachAndBrakeJoinWithoutAJerk) {
             const auto e = flight(Eigen::Vector3d(8.0, -y, 1.0), target, speed);
             double from = 0.0, until = 0.0;
             domes(e, from, until);
-            for (double start = 0.02; start < std::min(from, first_aim.motion.duration()); start += 0.02) {
+            for (double start = 0.02; start < std::min(from, first_aim.motion.duration()); start += 0.005) {
                 JointVector q, qd, qdd;
                 first_aim.motion.sample(start, q, qd, qdd);
                 parry::predict::Aim aim;
@@ -140,8 +140,9 @@ TEST_F(AimTest, AMovingArrivalsApproachAndBrakeJoinWithoutAJerk) {
                 if (aim.status != AimStatus::kFound || !aim.motion.has_brake) continue;
                 ++moving;
                 const parry::execute::AimMotion& m = aim.motion;
+                // The approach as played up to the seam (its segments' end), and the brake after it.
                 JointVector q0, v0, a0, q1, v1, a1;
-                m.approach.sample(m.approach.duration, q0, v0, a0);
+                for (int j = 0; j < parry::kJointCount; ++j) m.approach.joints[j].end_state(q0[j], v0[j], a0[j]);
                 m.brake.sample(0.0, q1, v1, a1);
                 EXPECT_LT((q1 - q0).cwiseAbs().maxCoeff(), 1e-9);
                 EXPECT_LT((v1 - v0).cwiseAbs().maxCoeff(), 1e-9);
