@@ -15,8 +15,8 @@ namespace {
 using parry::CellConfig;
 using parry::ConfigStatus;
 
-// board/sim/cell.toml with an absolute URDF path, `top_level` keys before it and `extra` after it,
-// loaded from /tmp.
+// board/sim/cell.toml without its own [perception] section (the tests write theirs), with an
+// absolute URDF path, `top_level` keys before it and `extra` after it, loaded from /tmp.
 struct Loaded {
     ConfigStatus status;
     CellConfig cell;
@@ -34,6 +34,9 @@ Loaded load_with(const std::string& extra, const std::string& top_level = "") {
     const std::size_t at = doc.find(relative);
     EXPECT_NE(at, std::string::npos);
     doc.replace(at, relative.size(), "\"" + std::string(cwd) + "/board/robots/irb1600_6_12.urdf\"");
+    if (const std::size_t section = doc.find("\n[perception]\n"); section != std::string::npos) {
+        doc.erase(section + 1, doc.find("\n[", section + 1) - section);
+    }
     doc = top_level + "\n" + doc + "\n" + extra + "\n";
     const std::string path = "/tmp/parry-perception-config-" + std::to_string(getpid()) + ".toml";
     {
