@@ -360,9 +360,9 @@ _fuzz: $(FUZZ_BINS) $(FUZZ_SEEDS)
 # ---- make test, make sanitize ----
 # make test: every unit and integration test. make sanitize: the firmware's tests once more under
 # sanitizers, then the short fuzz runs (each after the one before: they share ports, shm names and
-# the 2 cores). Issue 7 wants these in make test too; on this 2-core VM make test takes about
-# 17 min from a fresh clone and these add about 7.5 min of build and 8.7 min of runs, past the
-# 20-minute budget, so for now they are a target of their own.
+# the 2 cores). They are a target of their own, which .ci/run runs after make test: on this
+# 2-core VM they add about 7.5 min of build and 8.7 min of runs, which would take make test past
+# its 20-minute budget from a fresh clone.
 _test: _all $(TEST_TABLE)
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)
 .PHONY: _sanitize-runs _sanitize-fuzz
