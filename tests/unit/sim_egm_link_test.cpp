@@ -66,8 +66,10 @@ private:
             unsigned char out[512];
             std::size_t written = 0;
             if (encode_egm_sensor(s, out, sizeof out, written) != EgmEncodeStatus::kOk) continue;
-            ::sendto(fd_, out, written, 0, reinterpret_cast<sockaddr*>(&from), n);
+            // Counted before the send: the peer may read the reply and check the count before
+            // this thread runs again.
             ++answered;
+            ::sendto(fd_, out, written, 0, reinterpret_cast<sockaddr*>(&from), n);
         }
     }
     double offset_;
