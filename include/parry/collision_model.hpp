@@ -21,7 +21,7 @@
 // Poses are "body frame in the base frame" (base = base_link). base_link is the identity by
 // definition, so body 0's primitives are posed once at build time.
 //
-// Margins (cell.toml [collision], README): a pair is "colliding" when its exact distance is <=
+// Margins (cell.toml [collision], board/README.md): a pair is "colliding" when its exact distance is <=
 // its required gap, and clearance() reports the distance left beyond that gap:
 //   * `margin` for robot vs floor, pedestal and obstacles (dress pack, cables, tracking error);
 //     it applies to every robot primitive, the shield included;
