@@ -214,13 +214,10 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
     return true;
 }
 
-}  // namespace detail
-
-// Validates a table image in memory. `data` must be 8-byte aligned (a mapping is page aligned);
-// `name` is used in messages. On kOk every accessor of TableView may trust the image.
-[[nodiscard]] inline LoadStatus validate_table(const unsigned char* data, std::size_t size, const char* name,
-                                               std::uint64_t expected_cell_hash, HashCheck hash_check,
-                                               ShardPolicy shard_policy, ErrorText& error) {
+// The steps of validate_table(), in its order: each reports the first problem it finds, as
+// validate_table() does.
+[[nodiscard]] inline LoadStatus check_image(const unsigned char* data, std::size_t size, const char* name,
+                                            ErrorText& error) {
     using namespace table;
     if (data == nullptr && size != 0) {
         error.set("%s: open failed: no data", name);
@@ -234,8 +231,13 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
         error.set("%s: too small: %zu bytes, a header needs %zu", name, size, sizeof(TableHeader));
         return LoadStatus::kTooSmall;
     }
-    TableHeader header;
-    std::memcpy(&header, data, sizeof header);
+    return LoadStatus::kOk;
+}
+
+// Magic, version, sizes and the header's own CRC.
+[[nodiscard]] inline LoadStatus check_header(const table::TableHeader& header, std::size_t size, const char* name,
+                                             ErrorText& error) {
+    using namespace table;
     if (std::memcmp(header.magic, kMagic, sizeof kMagic) != 0) {
         error.set("%s: bad magic: not a parry table", name);
         return LoadStatus::kBadMagic;
@@ -254,17 +256,22 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
                   static_cast<unsigned long long>(header.file_size), size);
         return LoadStatus::kBadSize;
     }
-    {
-        TableHeader zeroed = header;
-        zeroed.header_crc = 0;
-        const std::uint32_t crc = crc32c(&zeroed, sizeof zeroed);
-        if (crc != header.header_crc) {
-            error.set("%s: bad header CRC: stored 0x%08x, computed 0x%08x", name, header.header_crc, crc);
-            return LoadStatus::kBadHeaderCrc;
-        }
+    TableHeader zeroed = header;
+    zeroed.header_crc = 0;
+    const std::uint32_t crc = crc32c(&zeroed, sizeof zeroed);
+    if (crc != header.header_crc) {
+        error.set("%s: bad header CRC: stored 0x%08x, computed 0x%08x", name, header.header_crc, crc);
+        return LoadStatus::kBadHeaderCrc;
     }
+    return LoadStatus::kOk;
+}
 
-    // Sections: packed in Section order, each aligned, the file ending right after the last.
+// Sections packed in Section order, each aligned, the file ending right after the last; the
+// record counts agree with the dome.
+[[nodiscard]] inline LoadStatus check_section_layout(const unsigned char* data, std::size_t size,
+                                                     const table::TableHeader& header, const char* name,
+                                                     ErrorText& error) {
+    using namespace table;
     std::uint64_t expected_offset = align_to_section(header.header_size);
     for (int s = 0; s < kSectionCount; ++s) {
         const SectionRef& ref = header.sections[s];
@@ -304,7 +311,6 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
     const SectionRef& dome_ref = header.sections[static_cast<int>(Section::kDome)];
     const SectionRef& tunnel_ref = header.sections[static_cast<int>(Section::kTunnels)];
     const SectionRef& traj_ref = header.sections[static_cast<int>(Section::kTrajectories)];
-    const SectionRef& cp_ref = header.sections[static_cast<int>(Section::kControlPoints)];
     if (dome_ref.count != 1) {
         error.set("%s: bad sections: %u dome records, expected 1", name, dome_ref.count);
         return LoadStatus::kBadSections;
@@ -321,13 +327,17 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
                   kNoTrajectory);
         return LoadStatus::kBadSections;
     }
+    return LoadStatus::kOk;
+}
 
-    {
-        const std::uint32_t crc = crc32c(data + header.header_size, size - header.header_size);
-        if (crc != header.payload_crc) {
-            error.set("%s: bad payload CRC: stored 0x%08x, computed 0x%08x", name, header.payload_crc, crc);
-            return LoadStatus::kBadPayloadCrc;
-        }
+// The payload's CRC, then the cell the table was built for.
+[[nodiscard]] inline LoadStatus check_payload(const unsigned char* data, std::size_t size,
+                                              const table::TableHeader& header, std::uint64_t expected_cell_hash,
+                                              HashCheck hash_check, const char* name, ErrorText& error) {
+    const std::uint32_t crc = crc32c(data + header.header_size, size - header.header_size);
+    if (crc != header.payload_crc) {
+        error.set("%s: bad payload CRC: stored 0x%08x, computed 0x%08x", name, header.payload_crc, crc);
+        return LoadStatus::kBadPayloadCrc;
     }
     if (hash_check == HashCheck::kVerify && header.cell_hash != expected_cell_hash) {
         error.set("%s: cell mismatch: built for cell hash %016llx, this cell is %016llx", name,
@@ -335,8 +345,14 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
                   static_cast<unsigned long long>(expected_cell_hash));
         return LoadStatus::kCellMismatch;
     }
+    return LoadStatus::kOk;
+}
 
-    // ---- semantic checks ----
+// The header's own fields and the zero padding between sections.
+[[nodiscard]] inline LoadStatus check_header_content(const unsigned char* data, std::size_t size,
+                                                     const table::TableHeader& header, ShardPolicy shard_policy,
+                                                     const char* name, ErrorText& error) {
+    using namespace table;
     if (std::memchr(header.tool_version, '\0', sizeof header.tool_version) == nullptr) {
         error.set("%s: bad content: tool_version not NUL-terminated", name);
         return LoadStatus::kBadContent;
@@ -362,17 +378,30 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
             if (s < kSectionCount) end = header.sections[s].offset + header.sections[s].size;
         }
     }
-    if (!detail::check_dome_record(dome->inner, "inner", name, error) ||
-        !detail::check_dome_record(dome->outer, "outer", name, error)) {
+    return LoadStatus::kOk;
+}
+
+[[nodiscard]] inline LoadStatus check_dome_section(const table::DomeSection& dome, const char* name,
+                                                   ErrorText& error) {
+    if (!check_dome_record(dome.inner, "inner", name, error) ||
+        !check_dome_record(dome.outer, "outer", name, error)) {
         return LoadStatus::kBadContent;
     }
-    if (!detail::all_finite(dome->T_world_base, 12) || !detail::all_finite(dome->home, 6) ||
-        !std::isfinite(dome->cell_size) || !(dome->cell_size > 0.0) || !std::isfinite(dome->shield_side) ||
-        !(dome->shield_side > 0.0) || !std::isfinite(dome->ball_radius) || !(dome->ball_radius >= 0.0)) {
+    if (!all_finite(dome.T_world_base, 12) || !all_finite(dome.home, 6) ||
+        !std::isfinite(dome.cell_size) || !(dome.cell_size > 0.0) || !std::isfinite(dome.shield_side) ||
+        !(dome.shield_side > 0.0) || !std::isfinite(dome.ball_radius) || !(dome.ball_radius >= 0.0)) {
         error.set("%s: bad content: dome section has a non-finite or non-positive value", name);
         return LoadStatus::kBadContent;
     }
+    return LoadStatus::kOk;
+}
 
+// Every tunnel names a stored trajectory or a known reason.
+[[nodiscard]] inline LoadStatus check_tunnel_entries(const unsigned char* data, const table::TableHeader& header,
+                                                     const char* name, ErrorText& error) {
+    using namespace table;
+    const SectionRef& tunnel_ref = header.sections[static_cast<int>(Section::kTunnels)];
+    const SectionRef& traj_ref = header.sections[static_cast<int>(Section::kTrajectories)];
     const auto* entries = reinterpret_cast<const std::uint32_t*>(data + tunnel_ref.offset);
     for (std::uint32_t t = 0; t < tunnel_ref.count; ++t) {
         const std::uint32_t entry = entries[t];
@@ -395,7 +424,15 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
             return LoadStatus::kBadContent;
         }
     }
+    return LoadStatus::kOk;
+}
 
+// Every trajectory record and the control points it names.
+[[nodiscard]] inline LoadStatus check_trajectories(const unsigned char* data, const table::TableHeader& header,
+                                                   const char* name, ErrorText& error) {
+    using namespace table;
+    const SectionRef& traj_ref = header.sections[static_cast<int>(Section::kTrajectories)];
+    const SectionRef& cp_ref = header.sections[static_cast<int>(Section::kControlPoints)];
     const auto* trajectories = reinterpret_cast<const TrajectoryRecord*>(data + traj_ref.offset);
     for (std::uint32_t i = 0; i < traj_ref.count; ++i) {
         const TrajectoryRecord& r = trajectories[i];
@@ -423,20 +460,47 @@ inline bool check_dome_record(const table::DomeRecord& dome, const char* which, 
                       name, i);
             return LoadStatus::kBadContent;
         }
-        if (!std::isfinite(r.centerline_distance) || !detail::all_finite(r.shield_position, 3) ||
-            !detail::all_finite(r.shield_normal, 3) || !detail::all_finite(r.goal, 6)) {
+        if (!std::isfinite(r.centerline_distance) || !all_finite(r.shield_position, 3) ||
+            !all_finite(r.shield_normal, 3) || !all_finite(r.goal, 6)) {
             error.set("%s: bad content: trajectory %u has a non-finite value", name, i);
             return LoadStatus::kBadContent;
         }
     }
     const auto* points = reinterpret_cast<const ControlPoint*>(data + cp_ref.offset);
     for (std::uint32_t i = 0; i < cp_ref.count; ++i) {
-        if (!detail::all_finite(points[i].q, 6)) {
+        if (!all_finite(points[i].q, 6)) {
             error.set("%s: bad content: control point %u not finite", name, i);
             return LoadStatus::kBadContent;
         }
     }
     return LoadStatus::kOk;
+}
+
+}  // namespace detail
+
+// Validates a table image in memory. `data` must be 8-byte aligned (a mapping is page aligned);
+// `name` is used in messages. On kOk every accessor of TableView may trust the image. The order:
+// the image, the header and its CRC, the section layout, the payload CRC and the cell, the content.
+[[nodiscard]] inline LoadStatus validate_table(const unsigned char* data, std::size_t size, const char* name,
+                                               std::uint64_t expected_cell_hash, HashCheck hash_check,
+                                               ShardPolicy shard_policy, ErrorText& error) {
+    using namespace table;
+    LoadStatus status = detail::check_image(data, size, name, error);
+    if (status != LoadStatus::kOk) return status;
+    TableHeader header;
+    std::memcpy(&header, data, sizeof header);
+    if ((status = detail::check_header(header, size, name, error)) != LoadStatus::kOk) return status;
+    if ((status = detail::check_section_layout(data, size, header, name, error)) != LoadStatus::kOk) return status;
+    if ((status = detail::check_payload(data, size, header, expected_cell_hash, hash_check, name, error)) !=
+        LoadStatus::kOk)
+        return status;
+    if ((status = detail::check_header_content(data, size, header, shard_policy, name, error)) != LoadStatus::kOk)
+        return status;
+    const std::uint64_t dome_offset = header.sections[static_cast<int>(Section::kDome)].offset;
+    const auto* dome = reinterpret_cast<const DomeSection*>(data + dome_offset);
+    if ((status = detail::check_dome_section(*dome, name, error)) != LoadStatus::kOk) return status;
+    if ((status = detail::check_tunnel_entries(data, header, name, error)) != LoadStatus::kOk) return status;
+    return detail::check_trajectories(data, header, name, error);
 }
 
 // A check of where a table comes from, run by TableView::open() and open_active_slot() after the

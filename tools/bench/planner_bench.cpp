@@ -238,77 +238,73 @@ bool parse(int argc, char** argv, Options& o) {
     return true;
 }
 
-}  // namespace
+// The cell, its table and every planner of the comparison, with what they share.
+struct Bench {
+    Bench(const CellSetup& cell_setup, const TableView& view)
+        : cell(cell_setup),
+          query(view),
+          tunnels(cell, [] {
+              plan::TunnelPlannerOptions o;
+              o.insat = false;  // only its goals are used here
+              return o;
+          }()),
+          clearance([this](const JointVector& q) { return tunnels.clearance(q); }),
+          check(tunnels.segment_settings()),
+          limits(cell.limits()),
+          home(cell.config.robot.home),
+          rrt(limits, clearance, check),
+          fitter(limits),
+          insat(limits, clearance, check),
+          cores(static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))),
+          epase(limits, clearance, check, plan::InsatSettings{}, cores) {}
+    Bench(const Bench&) = delete;  // the planners hold references into it
+    Bench& operator=(const Bench&) = delete;
 
-int run_planner_bench(int argc, char** argv) {
-    Options options;
-    if (!parse(argc, argv, options)) return 2;
-    CellSetup cell;
-    std::string error;
-    if (!load_cell_setup(options.cell, cell, error)) {
-        std::fprintf(stderr, "parry-bench: %s\n", error.c_str());
-        return 1;
-    }
-    TableView view;
-    ErrorText load_error;
-    if (view.open(options.table.c_str(), cell.cell_hash, load_error) != LoadStatus::kOk) {
-        std::fprintf(stderr, "parry-bench: %s: %s (build it with `make table`)\n", options.table.c_str(), load_error.c_str());
-        return 1;
-    }
-    const TableQuery query(view);
-    plan::TunnelPlannerOptions goal_options;
-    goal_options.insat = false;  // only its goals are used here
-    const plan::TunnelPlanner tunnels(cell, goal_options);
-    const plan::ClearanceFunction clearance = [&](const JointVector& q) { return tunnels.clearance(q); };
-    const plan::SegmentCheckSettings& check = tunnels.segment_settings();
-    const JointLimits& limits = cell.limits();
-    const JointVector home = cell.config.robot.home;
-    plan::RrtConnectPlanner::seed(static_cast<std::uint32_t>(options.seed));
-    const plan::RrtConnectPlanner rrt(limits, clearance, check);
-    const plan::TrajectoryOptimizer fitter(limits);
-    const plan::InsatPlanner insat(limits, clearance, check);
-    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    const plan::EpasePlanner epase(limits, clearance, check, plan::InsatSettings{}, cores);
+    const CellSetup& cell;
+    const TableQuery query;
+    const plan::TunnelPlanner tunnels;
+    const plan::ClearanceFunction clearance;
+    const plan::SegmentCheckSettings& check;
+    const JointLimits& limits;
+    const JointVector home;
+    const plan::RrtConnectPlanner rrt;
+    const plan::TrajectoryOptimizer fitter;
+    const plan::InsatPlanner insat;
+    const int cores;
+    const plan::EpasePlanner epase;
+    // Latency breakdown of the successful full-strength RRT-Connect attempts, in ms.
+    std::vector<double> rrt_plan_ms, rrt_simplify_ms, rrt_parameterise_ms;
 
-    const bool hardware = options.protocol == "hardware";
-    ThrowDistribution distribution;
-    if (hardware) {  // about 350 ms from first sight to impact
-        distribution.min_distance = 6.0;
-        distribution.max_distance = 8.0;
-        distribution.min_speed = 17.0;
-        distribution.max_speed = 23.0;
-    } else {  // the paper's simulation: 6-12 m, ~1.07 s mean flight
-        distribution.min_distance = 6.0;
-        distribution.max_distance = 12.0;
-        distribution.min_speed = 6.0;
-        distribution.max_speed = 12.0;
-    }
-    const double overhead = hardware ? kHardwarePerception + kHardwareOverhead : 0.0;
+    using Attempt = std::function<std::optional<Trajectory>(const JointVector& goal, double budget)>;
 
-    // Online planners: the tunnel's goals in order of their time-optimal lower bound, the first
-    // success within the budget wins.
     // The same criterion as the table's block_time (tunnel_planner.cpp), by sampling backward
     // from the end every millisecond: generous to the online planners (no motion bound between
     // samples).
-    const double block_position_tolerance = 0.5 * cell.config.planner.pose_tolerance_position;
-    const double block_angle_tolerance = 0.5 * cell.config.planner.pose_tolerance_angle;
-    auto plate_pose = [&](const JointVector& q) { return cell.T_world_base * forward_tool0(cell.geometry(), q); };
-    auto sampled_block_time = [&](const StateAt& state, double duration, const JointVector& goal) {
+    double sampled_block_time(const StateAt& state, double duration, const JointVector& goal) const {
         constexpr double kStep = 0.001;  // s
+        const double position_tolerance = 0.5 * cell.config.planner.pose_tolerance_position;
+        const double angle_tolerance = 0.5 * cell.config.planner.pose_tolerance_angle;
+        const Eigen::Vector3d plate_offset(0.0, 0.0, cell.config.shield.offset);
         const Eigen::Isometry3d final_pose = plate_pose(goal);
-        const Eigen::Vector3d final_center = final_pose * Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset);
+        const Eigen::Vector3d final_center = final_pose * plate_offset;
         JointVector q, qd, qdd;
         for (double t = duration; t > 0.0; t -= kStep) {
             state(t, q, qd, qdd);
             const Eigen::Isometry3d pose = plate_pose(q);
             const double angle = Eigen::AngleAxisd(final_pose.linear().transpose() * pose.linear()).angle();
-            if ((pose * Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset) - final_center).norm() > block_position_tolerance ||
-                angle > block_angle_tolerance)
+            if ((pose * plate_offset - final_center).norm() > position_tolerance || angle > angle_tolerance)
                 return std::min(duration, t + kStep);
         }
         return 0.0;
-    };
-    auto online = [&](const plan::TunnelGoals& goals, const std::function<std::optional<Trajectory>(const JointVector&, double)>& attempt) {
+    }
+
+    Eigen::Isometry3d plate_pose(const JointVector& q) const {
+        return cell.T_world_base * forward_tool0(cell.geometry(), q);
+    }
+
+    // Online planners: the tunnel's goals in order of their time-optimal lower bound, the first
+    // success within the budget wins.
+    Plan online(const plan::TunnelGoals& goals, const Attempt& attempt) const {
         Plan p;
         const auto started = Clock::now();
         if (goals.covered_at_home) {
@@ -335,32 +331,34 @@ int run_planner_bench(int argc, char** argv) {
         }
         p.query = seconds_since(started);
         return p;
-    };
+    }
+
     // Shared by the geometric baselines: TOPP-RA along the smooth interpolation, or along the
     // polyline itself when the smooth one leaves free space.
-    auto parameterise = [&](const std::vector<JointVector>& path) -> std::optional<Trajectory> {
+    std::optional<Trajectory> parameterise(const std::vector<JointVector>& path) const {
         plan::TimedPath timed = plan::parameterise_spline(path, limits);
         bool free = timed.ok();
-        for (std::size_t i = 1; free && i < timed.q.size(); ++i) free = plan::check_segment(timed.q[i - 1], timed.q[i], clearance, check).free;
+        for (std::size_t i = 1; free && i < timed.q.size(); ++i)
+            free = plan::check_segment(timed.q[i - 1], timed.q[i], clearance, check).free;
         if (!free) timed = plan::parameterise_polyline(path, limits);
         if (!timed.ok()) return std::nullopt;
         const double duration = timed.duration();
         return Trajectory{duration, timed_state(std::move(timed))};
-    };
+    }
+
     // The same geometric path, timed under our velocity, acceleration AND jerk limits: INSAT's
     // B-spline optimiser through its vertices (duration bisection, limits by the convex hull),
     // the first collision-free iterate. This is what makes the execution times comparable with
     // ours; TOPP-RA above ignores the jerk limit, which only favours the baselines.
-    auto parameterise_jerk_limited = [&](const std::vector<JointVector>& path) -> std::optional<Trajectory> {
+    std::optional<Trajectory> parameterise_jerk_limited(const std::vector<JointVector>& path) const {
         const auto fitted = fitter.optimize(path, nullptr);
         for (const auto& s : fitted.iterates) {
             if (plan::check_spline(s, clearance, check).free) return Trajectory{s.duration, spline_state(s)};
         }
         return std::nullopt;
-    };
-    // Latency breakdown of the successful full-strength RRT-Connect attempts.
-    std::vector<double> rrt_plan_ms, rrt_simplify_ms, rrt_parameterise_ms;
-    auto rrt_full = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
+    }
+
+    std::optional<Trajectory> rrt_full(const JointVector& goal, double budget) {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, true);
         if (!g.solved) return std::nullopt;
         const auto parameterise_started = Clock::now();
@@ -370,164 +368,233 @@ int run_planner_bench(int argc, char** argv) {
         rrt_simplify_ms.push_back(g.simplify_time * 1e3);
         rrt_parameterise_ms.push_back(seconds_since(parameterise_started) * 1e3);
         return trajectory;
-    };
-    auto epase_online = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
-        const plan::SearchPlan s = epase.plan(home, goal, budget);
-        if (!s.solved) return std::nullopt;
-        return parameterise(s.path);
-    };
-    auto rrt_full_jerk = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
+    }
+    std::optional<Trajectory> rrt_full_jerk(const JointVector& goal, double budget) const {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, true);
         if (!g.solved) return std::nullopt;
         return parameterise_jerk_limited(g.path);
-    };
-    auto epase_jerk = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
-        const plan::SearchPlan s = epase.plan(home, goal, budget);
-        if (!s.solved) return std::nullopt;
-        return parameterise_jerk_limited(s.path);
-    };
-    auto rrt_paper = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
+    }
+    std::optional<Trajectory> rrt_paper(const JointVector& goal, double budget) const {
         const plan::GeometricPlan g = rrt.plan(home, goal, budget, false);
         if (!g.solved) return std::nullopt;
         return parameterise_jerk_limited(g.path);
-    };
-    auto insat_online = [&](const JointVector& goal, double budget) -> std::optional<Trajectory> {
+    }
+    std::optional<Trajectory> epase_toppra(const JointVector& goal, double budget) const {
+        const plan::SearchPlan s = epase.plan(home, goal, budget);
+        if (!s.solved) return std::nullopt;
+        return parameterise(s.path);
+    }
+    std::optional<Trajectory> epase_jerk(const JointVector& goal, double budget) const {
+        const plan::SearchPlan s = epase.plan(home, goal, budget);
+        if (!s.solved) return std::nullopt;
+        return parameterise_jerk_limited(s.path);
+    }
+    std::optional<Trajectory> insat_online(const JointVector& goal, double budget) const {
         const auto r = insat.plan(home, goal, 1 << 20, budget);
         if (!r.trajectory) return std::nullopt;
         return Trajectory{r.trajectory->duration, spline_state(*r.trajectory)};
-    };
+    }
 
+    // Ours: the table's answer, the query timed over repeats (one is close to the clock's resolution).
+    Plan table_answer(const BallisticPath& path) const {
+        Plan p;
+        constexpr int kRepeats = 200;
+        TableAnswer a;
+        const auto started = Clock::now();
+        for (int r = 0; r < kRepeats; ++r) a = query.query_world(path);
+        p.query = seconds_since(started) / kRepeats;
+        p.found = a.status == AnswerStatus::kTrajectory;
+        if (p.found) {
+            p.execution = a.trajectory->duration;
+            p.block = a.trajectory->block_time;
+            for (int j = 0; j < kJointCount; ++j) p.final_q[j] = a.trajectory->goal[j];
+            plan::SplineTrajectory s;
+            s.duration = a.trajectory->duration;
+            for (int i = 0; i < a.trajectory->control_point_count; ++i) {
+                JointVector q;
+                for (int j = 0; j < kJointCount; ++j) q[j] = a.control_points[i].q[j];
+                s.control_points.push_back(q);
+            }
+            p.state = spline_state(std::move(s));
+        }
+        return p;
+    }
+};
+
+// The columns of Table I, each with the paper's figures beside it.
+std::vector<Column> make_columns(Bench& bench) {
+    auto online = [&bench](std::optional<Trajectory> (Bench::*attempt)(const JointVector&, double)) {
+        return [&bench, attempt](const BallisticPath&, const plan::TunnelGoals& g) {
+            return bench.online(g, [&bench, attempt](const JointVector& goal, double budget) {
+                return (bench.*attempt)(goal, budget);
+            });
+        };
+    };
+    auto online_const = [&bench](std::optional<Trajectory> (Bench::*attempt)(const JointVector&, double) const) {
+        return [&bench, attempt](const BallisticPath&, const plan::TunnelGoals& g) {
+            return bench.online(g, [&bench, attempt](const JointVector& goal, double budget) {
+                return (bench.*attempt)(goal, budget);
+            });
+        };
+    };
     std::vector<Column> columns;
     columns.push_back({"ours (table)", "ours", "70.33 %", "68.9 %", "0.109 ± 0.033", "0.31 ± 0.2",
-                       [&](const BallisticPath& path, const plan::TunnelGoals&) {
-                           Plan p;
-                           constexpr int kRepeats = 200;  // one query is close to the clock's resolution
-                           TableAnswer a;
-                           const auto started = Clock::now();
-                           for (int r = 0; r < kRepeats; ++r) a = query.query_world(path);
-                           p.query = seconds_since(started) / kRepeats;
-                           p.found = a.status == AnswerStatus::kTrajectory;
-                           if (p.found) {
-                               p.execution = a.trajectory->duration;
-                               p.block = a.trajectory->block_time;
-                               for (int j = 0; j < kJointCount; ++j) p.final_q[j] = a.trajectory->goal[j];
-                               plan::SplineTrajectory s;
-                               s.duration = a.trajectory->duration;
-                               for (int i = 0; i < a.trajectory->control_point_count; ++i) {
-                                   JointVector q;
-                                   for (int j = 0; j < kJointCount; ++j) q[j] = a.control_points[i].q[j];
-                                   s.control_points.push_back(q);
-                               }
-                               p.state = spline_state(std::move(s));
-                           }
-                           return p;
-                       }, {}});
-    columns.push_back({"RRT-Connect + simplifier + TOPP-RA (v, a limits; NO jerk limit)", "RRT+TOPPRA", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
-                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_full); }, {}});
-    columns.push_back({"RRT-Connect + simplifier + jerk-limited B-spline (our v, a, j limits)", "RRT+jerk", "-", "-", "-", "-",
-                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_full_jerk); }, {}});
-    columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)", "RRT paper", "59.81 %", "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97",
-                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, rrt_paper); }, {}});
-    columns.push_back({"ePA*SE (reduced, see below) + TOPP-RA (NO jerk limit)", "EPS+TOPPRA", "50.71 %", "9.57 % (11)", "231 ± 377", "1.8 ± 0.87",
-                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, epase_online); }, {}});
+                       [&bench](const BallisticPath& path, const plan::TunnelGoals&) { return bench.table_answer(path); },
+                       {}});
+    columns.push_back({"RRT-Connect + simplifier + TOPP-RA (v, a limits; NO jerk limit)", "RRT+TOPPRA", "59.81 %",
+                       "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97", online(&Bench::rrt_full), {}});
+    columns.push_back({"RRT-Connect + simplifier + jerk-limited B-spline (our v, a, j limits)", "RRT+jerk", "-", "-",
+                       "-", "-", online_const(&Bench::rrt_full_jerk), {}});
+    columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)", "RRT paper", "59.81 %",
+                       "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97", online_const(&Bench::rrt_paper), {}});
+    columns.push_back({"ePA*SE (reduced, see below) + TOPP-RA (NO jerk limit)", "EPS+TOPPRA", "50.71 %", "9.57 % (11)",
+                       "231 ± 377", "1.8 ± 0.87", online_const(&Bench::epase_toppra), {}});
     columns.push_back({"ePA*SE (reduced, see below) + jerk-limited B-spline", "EPS+jerk", "-", "-", "-", "-",
-                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, epase_jerk); }, {}});
-    columns.push_back({"online INSAT (no table)", "INSAT", "-", "-", "-", "-",
-                       [&](const BallisticPath&, const plan::TunnelGoals& g) { return online(g, insat_online); }, {}});
+                       online_const(&Bench::epase_jerk), {}});
+    columns.push_back({"online INSAT (no table)", "INSAT", "-", "-", "-", "-", online_const(&Bench::insat_online), {}});
+    return columns;
+}
 
-    // Throws that cross both domes (the paper verified each of its 200 does).
-    std::vector<SampleThrow> throws;
-    std::vector<TableAnswer> answers;
+// The protocol's throws, about 350 ms from first sight to impact (hardware) or the paper's
+// simulation, 6-12 m and about 1.07 s of flight.
+ThrowDistribution protocol_distribution(bool hardware) {
+    ThrowDistribution distribution;
+    distribution.min_distance = 6.0;
+    distribution.max_distance = hardware ? 8.0 : 12.0;
+    distribution.min_speed = hardware ? 17.0 : 6.0;
+    distribution.max_speed = hardware ? 23.0 : 12.0;
+    return distribution;
+}
+
+// Throws that cross both domes (the paper verified each of its 200 does), with the table's answer.
+void sample_crossing_throws(const Bench& bench, const Options& options, std::vector<SampleThrow>& throws,
+                            std::vector<TableAnswer>& answers) {
+    const ThrowDistribution distribution = protocol_distribution(options.protocol == "hardware");
     for (std::uint64_t batch = 0; static_cast<int>(throws.size()) < options.throws && batch < 100; ++batch) {
-        for (const SampleThrow& t : sample_throws(cell.inner, distribution, options.throws, options.seed * 1000 + batch)) {
+        for (const SampleThrow& t :
+             sample_throws(bench.cell.inner, distribution, options.throws, options.seed * 1000 + batch)) {
             if (static_cast<int>(throws.size()) >= options.throws) break;
-            const TableAnswer a = query.query_world(t.path);
+            const TableAnswer a = bench.query.query_world(t.path);
             if (a.location.status != LocateStatus::kFound) continue;
             throws.push_back(t);
             answers.push_back(a);
         }
     }
+}
+
+// RMS joint torques along a found trajectory: RNEA with the shield as a point mass at the plate's
+// centre, in link_6's frame.
+JointVector rms_torque(const CellSetup& cell, const Plan& p) {
+    constexpr double kTorqueStep = 0.002;  // s
+    const Eigen::Vector3d shield_com = cell.robot.link6_to_tool0 *
+                                       Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset - 0.5 * cell.config.shield.thickness);
+    JointVector q, qd, qdd, sum = JointVector::Zero();
+    int samples = 0;
+    for (double t = 0.0; t <= p.execution; t += kTorqueStep, ++samples) {
+        p.state(t, q, qd, qdd);
+        const JointVector tau =
+            dynamics::inverse_dynamics(cell.robot, q, qd, qdd, 9.81, cell.config.shield.mass, shield_com);
+        sum += tau.cwiseAbs2();
+    }
+    return (sum / samples).cwiseSqrt();
+}
+
+// Whether a plan blocks its throw: its final plate stops the ball before D_i, and the plate is
+// in place (query + shield in place + the protocol's overhead) before the ball crosses it.
+Outcome judge(const CellSetup& cell, const Plan& p, const SampleThrow& thrown, const TableAnswer& answer,
+              double overhead) {
+    Outcome o;
+    o.found = p.found;
+    o.query = p.query;
+    o.execution = p.execution;
+    o.block = p.block;
+    if (p.found && p.state && p.execution > 0.0) o.rms_torque = rms_torque(cell, p);
+    if (!p.found) return o;
     const double half_side = 0.5 * cell.config.shield.side;
-    // The shield as a point mass at the plate's centre, in link_6's frame.
-    const Eigen::Vector3d shield_com =
-        cell.robot.link6_to_tool0 * Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset - 0.5 * cell.config.shield.thickness);
-    double flight_sum = 0.0;
-    // The limits' floor: per throw, the fastest any trajectory to any collision-free goal of its
-    // tunnel can be (the slowest joint's time-optimal S-curve under v, a and j, obstacles and the
-    // ball ignored); per table trajectory, the same bound for its own goal.
-    std::vector<double> floor_any_goal, floor_our_goal, our_execution;
-    for (std::size_t k = 0; k < throws.size(); ++k) {
-        const TableAnswer& a = answers[k];
-        flight_sum += a.location.inner.time;
-        const plan::TunnelGoals goals = tunnels.goals(a.location.outer_cell, a.location.inner_cell);
+    const Eigen::Isometry3d T_world_tool0 = cell.T_world_base * forward_tool0(cell.geometry(), p.final_q);
+    const Eigen::Vector3d normal = T_world_tool0.linear().col(2);
+    const Eigen::Vector3d center = T_world_tool0.translation() + cell.config.shield.offset * normal;
+    const double t = plane_crossing_time(thrown.path, center, normal, 0.0);
+    bool stops = std::isfinite(t) && t <= answer.location.inner.time + 1e-9;
+    if (stops) {
+        const Eigen::Vector3d d = thrown.path.position(t) - center;
+        stops = std::abs(d.dot(T_world_tool0.linear().col(0))) <= half_side &&
+                std::abs(d.dot(T_world_tool0.linear().col(1))) <= half_side;
+    }
+    o.blocked_zero_query = stops && overhead + p.block < t;
+    o.blocked = stops && overhead + p.query + p.block < t;
+    o.misses = !stops;
+    o.late = stops && !o.blocked;
+    return o;
+}
+
+// The limits' floor: per throw, the fastest any trajectory to any collision-free goal of its
+// tunnel can be (the slowest joint's time-optimal S-curve under v, a and j, obstacles and the
+// ball ignored); per table trajectory, the same bound for its own goal.
+struct Floors {
+    std::vector<double> any_goal, our_goal, our_execution;
+
+    void add(const Bench& bench, const plan::TunnelGoals& goals, const TableAnswer& a) {
         if (!goals.covered_at_home) {
             double fastest = std::numeric_limits<double>::infinity();
             for (const plan::GoalCandidate& c : goals.candidates)
-                if (clearance(c.goal) >= check.min_clearance) fastest = std::min(fastest, plan::lower_bound_duration(c.goal - home, limits));
-            if (std::isfinite(fastest)) floor_any_goal.push_back(fastest);
+                if (bench.clearance(c.goal) >= bench.check.min_clearance)
+                    fastest = std::min(fastest, plan::lower_bound_duration(c.goal - bench.home, bench.limits));
+            if (std::isfinite(fastest)) any_goal.push_back(fastest);
         }
         if (a.status == AnswerStatus::kTrajectory && a.trajectory->duration > 0.0) {
             JointVector goal;
             for (int j = 0; j < kJointCount; ++j) goal[j] = a.trajectory->goal[j];
-            floor_our_goal.push_back(plan::lower_bound_duration(goal - home, limits));
+            our_goal.push_back(plan::lower_bound_duration(goal - bench.home, bench.limits));
             our_execution.push_back(a.trajectory->duration);
         }
-        for (Column& column : columns) {
-            const Plan p = column.planner(throws[k].path, goals);
-            Outcome o;
-            o.found = p.found;
-            o.query = p.query;
-            o.execution = p.execution;
-            o.block = p.block;
-            if (p.found && p.state && p.execution > 0.0) {
-                constexpr double kTorqueStep = 0.002;  // s
-                JointVector q, qd, qdd, sum = JointVector::Zero();
-                int samples = 0;
-                for (double t = 0.0; t <= p.execution; t += kTorqueStep, ++samples) {
-                    p.state(t, q, qd, qdd);
-                    const JointVector tau = dynamics::inverse_dynamics(cell.robot, q, qd, qdd, 9.81, cell.config.shield.mass, shield_com);
-                    sum += tau.cwiseAbs2();
-                }
-                o.rms_torque = (sum / samples).cwiseSqrt();
-            }
-            if (p.found) {
-                const Eigen::Isometry3d T_world_tool0 = cell.T_world_base * forward_tool0(cell.geometry(), p.final_q);
-                const Eigen::Vector3d normal = T_world_tool0.linear().col(2);
-                const Eigen::Vector3d center = T_world_tool0.translation() + cell.config.shield.offset * normal;
-                const double t = plane_crossing_time(throws[k].path, center, normal, 0.0);
-                bool stops = std::isfinite(t) && t <= a.location.inner.time + 1e-9;
-                if (stops) {
-                    const Eigen::Vector3d d = throws[k].path.position(t) - center;
-                    stops = std::abs(d.dot(T_world_tool0.linear().col(0))) <= half_side &&
-                            std::abs(d.dot(T_world_tool0.linear().col(1))) <= half_side;
-                }
-                // In time when the shield holds its blocking pose before the ball reaches it.
-                o.blocked_zero_query = stops && overhead + p.block < t;
-                o.blocked = stops && overhead + p.query + p.block < t;
-                o.misses = !stops;
-                o.late = stops && !o.blocked;
-            }
-            column.outcomes.push_back(o);
-        }
-        if ((k + 1) % 20 == 0) std::fprintf(stderr, "  %zu/%zu throws\n", k + 1, throws.size());
     }
 
-    const double n = static_cast<double>(throws.size());
-    std::string md;
+    [[nodiscard]] std::string section() const {
+        const Stats any = stats_of(any_goal), own = stats_of(our_goal), ours = stats_of(our_execution);
+        const auto below = [](const std::vector<double>& v, double limit) {
+            return 100.0 * static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) /
+                   static_cast<double>(std::max<std::size_t>(v.size(), 1));
+        };
+        char line[1024];
+        std::snprintf(line, sizeof line,
+                      "\n# The limits' floor\n\nThe slowest joint's time-optimal rest-to-rest S-curve under the cell's "
+                      "velocity, acceleration and jerk limits: no trajectory of any planner to that goal is faster, "
+                      "obstacles ignored.\n\n"
+                      "| | throws | mean ± sd (s) | max (s) | at most 0.25 s |\n|---|---|---|---|---|\n"
+                      "| floor, fastest collision-free goal of the tunnel | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n"
+                      "| floor, the goal of our table trajectory | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n"
+                      "| our table trajectory, same throws | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n",
+                      any_goal.size(), any.mean, any.sd, any.max, below(any_goal, 0.25), our_goal.size(), own.mean,
+                      own.sd, own.max, below(our_goal, 0.25), our_execution.size(), ours.mean, ours.sd, ours.max,
+                      below(our_execution, 0.25));
+        return line;
+    }
+};
+// Table I (finds, blocks, times, with the paper's figures), the CSV of every outcome, and what
+// limits each planner's block rate.
+struct TableOne {
+    std::string md, csv, limits_md;
+};
+TableOne table_one(const std::vector<Column>& columns, const std::vector<TableAnswer>& answers, const Options& options,
+                   double mean_flight, int argc, char** argv) {
+    const bool hardware = options.protocol == "hardware";
+    const double n = static_cast<double>(answers.size());
+    TableOne out;
     char line[1024];
     std::string command = "build/parry-bench";
     for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
-    md += "Measured with `" + command + "`, on the table built by `build/parry-table build " + options.cell + " -o " +
-          options.table + " --jobs 2` (deterministic: the same cell and tools give the same bytes).\n\n";
+    out.md += "Measured with `" + command + "`, on the table built by `build/parry-table build " + options.cell +
+              " -o " + options.table + " --jobs 2` (deterministic: the same cell and tools give the same bytes).\n\n";
     std::snprintf(line, sizeof line,
                   "# Table I — %s protocol, %zu throws (seed %llu), mean time to D_i %.3f s, online budget %.1f s%s\n\n",
-                  options.protocol.c_str(), throws.size(), static_cast<unsigned long long>(options.seed), flight_sum / n,
+                  options.protocol.c_str(), answers.size(), static_cast<unsigned long long>(options.seed), mean_flight,
                   kOnlineBudget, hardware ? ", perception 82.9 ms + overhead 50 ms subtracted" : "");
-    md += line;
-    md += "| planner | finds a solution | successfully blocks | blocks, zero query time | query time (ms) mean ± sd (max) | execution time (s) mean ± sd | shield in place (s) mean ± sd | paper: found / blocks / query ms / execution s |\n";
-    md += "|---|---|---|---|---|---|---|---|\n";
-    std::string csv = "planner,throw,found,blocked,blocked_zero_query,misses,late,query_s,execution_s,block_s\n";
-    std::string limits_md =
+    out.md += line;
+    out.md += "| planner | finds a solution | successfully blocks | blocks, zero query time | query time (ms) mean ± sd (max) | execution time (s) mean ± sd | shield in place (s) mean ± sd | paper: found / blocks / query ms / execution s |\n";
+    out.md += "|---|---|---|---|---|---|---|---|\n";
+    out.csv = "planner,throw,found,blocked,blocked_zero_query,misses,late,query_s,execution_s,block_s\n";
+    out.limits_md =
         "\n# What limits the block rate\n\nPer planner, of the throws it does not block: no solution found, found but "
         "the final shield pose does not stop the ball (geometry), found and stops it but the shield is not in place in "
         "time. Collisions are not a category: every trajectory counted as found is collision-free (certified check).\n\n"
@@ -547,41 +614,51 @@ int run_planner_bench(int argc, char** argv) {
                 executions.push_back(o.execution);
                 blocks.push_back(o.block);
             }
-            std::snprintf(line, sizeof line, "\"%s\",%zu,%d,%d,%d,%d,%d,%.9f,%.6f,%.6f\n", column.name.c_str(), k, o.found,
-                          o.blocked, o.blocked_zero_query, o.misses, o.late, o.query, o.execution, o.block);
-            csv += line;
+            std::snprintf(line, sizeof line, "\"%s\",%zu,%d,%d,%d,%d,%d,%.9f,%.6f,%.6f\n", column.name.c_str(), k,
+                          o.found, o.blocked, o.blocked_zero_query, o.misses, o.late, o.query, o.execution, o.block);
+            out.csv += line;
         }
         const Stats q = stats_of(queries), e = stats_of(executions), b = stats_of(blocks);
-        std::snprintf(line, sizeof line, "| %s | %.2f %% | %.2f %% | %.2f %% | %.4f ± %.4f (%.4f) | %.3f ± %.3f | %.3f ± %.3f | %s / %s / %s / %s |\n",
-                      column.name.c_str(), 100.0 * found / n, 100.0 * blocked / n, 100.0 * zero / n, q.mean, q.sd, q.max,
-                      e.mean, e.sd, b.mean, b.sd, column.paper_found.c_str(), column.paper_blocked.c_str(), column.paper_query.c_str(),
-                      column.paper_execution.c_str());
-        md += line;
+        std::snprintf(line, sizeof line,
+                      "| %s | %.2f %% | %.2f %% | %.2f %% | %.4f ± %.4f (%.4f) | %.3f ± %.3f | %.3f ± %.3f | %s / %s / %s / %s |\n",
+                      column.name.c_str(), 100.0 * found / n, 100.0 * blocked / n, 100.0 * zero / n, q.mean, q.sd,
+                      q.max, e.mean, e.sd, b.mean, b.sd, column.paper_found.c_str(), column.paper_blocked.c_str(),
+                      column.paper_query.c_str(), column.paper_execution.c_str());
+        out.md += line;
         std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d |\n", column.name.c_str(),
-                      static_cast<int>(column.outcomes.size()) - blocked, static_cast<int>(column.outcomes.size()) - found,
-                      misses, late);
-        limits_md += line;
+                      static_cast<int>(column.outcomes.size()) - blocked,
+                      static_cast<int>(column.outcomes.size()) - found, misses, late);
+        out.limits_md += line;
     }
     // Why the table has no trajectory for a throw: the tunnel's unreachable reason.
     int reasons[8] = {};
     for (const TableAnswer& a : answers)
         if (a.status != AnswerStatus::kTrajectory) ++reasons[static_cast<unsigned>(a.reason) & 7u];
-    limits_md += "\nOurs, throws without a table trajectory, by the tunnel's reason:";
+    out.limits_md += "\nOurs, throws without a table trajectory, by the tunnel's reason:";
     for (unsigned r = 1; r < 8; ++r) {
         if (reasons[r] == 0) continue;
-        std::snprintf(line, sizeof line, " %s %d;", table::unreachable_name(static_cast<table::Unreachable>(r)), reasons[r]);
-        limits_md += line;
+        std::snprintf(line, sizeof line, " %s %d;", table::unreachable_name(static_cast<table::Unreachable>(r)),
+                      reasons[r]);
+        out.limits_md += line;
     }
-    limits_md += "\n";
-    md += "\nExecution time: the trajectory's duration, rest to rest (the paper's figure). Shield in place: the time "
-          "from which the shield stays within half the pose tolerances of its final pose (ours: the table's certified "
-          "block_time; online planners: sampled every 1 ms); a block needs query + shield in place" +
-          std::string(hardware ? " + perception + overhead" : "") + " < the ball's time to the shield plane.\n";
-    md += "TOPP-RA (as a user would run it) has no jerk limit, ours has: its rows are faster than physically allowed "
-          "on this robot's assumed limits. The rows marked jerk-limited time the same kind of path under our v, a AND j "
-          "limits (the even comparison).\n";
-    md += "\n# Table II — RMS joint torque (Nm), mean ± sd over the found trajectories (RNEA, paper-model inertials + the shield)\n\n";
+    out.limits_md += "\n";
+    out.md += "\nExecution time: the trajectory's duration, rest to rest (the paper's figure). Shield in place: the time "
+              "from which the shield stays within half the pose tolerances of its final pose (ours: the table's "
+              "certified block_time; online planners: sampled every 1 ms); a block needs query + shield in place" +
+              std::string(hardware ? " + perception + overhead" : "") + " < the ball's time to the shield plane.\n";
+    out.md += "TOPP-RA (as a user would run it) has no jerk limit, ours has: its rows are faster than physically "
+              "allowed on this robot's assumed limits. The rows marked jerk-limited time the same kind of path under "
+              "our v, a AND j limits (the even comparison).\n";
+    return out;
+}
+
+// Table II: RMS joint torques of the found trajectories, with the paper's rows.
+std::string table_two(const std::vector<Column>& columns) {
+    std::string md =
+        "\n# Table II — RMS joint torque (Nm), mean ± sd over the found trajectories (RNEA, paper-model inertials + "
+        "the shield)\n\n";
     md += "| planner | J1 | J2 | J3 | J4 | J5 | J6 |\n|---|---|---|---|---|---|---|\n";
+    char line[256];
     for (const Column& column : columns) {
         std::snprintf(line, sizeof line, "| %s |", column.name.c_str());
         md += line;
@@ -598,51 +675,82 @@ int run_planner_bench(int argc, char** argv) {
     md += "| paper: RRT-C | 102 ± 40 | 130.2 ± 49 | 43.6 ± 24 | 0.35 ± 1.3 | 0.13 ± 0.35 | 0.015 ± 0.12 |\n";
     md += "| paper: ePA*SE | 61.4 ± 38 | 131 ± 52 | 39.5 ± 14 | 0.34 ± 1.3 | 0.11 ± 0.25 | 0.012 ± 0.09 |\n";
     md += "| paper: ours | 11 ± 11 | 24.5 ± 21 | 16.2 ± 16 | 0.031 ± 0.02 | 0.036 ± 0.03 | 0.0003 ± 0.0003 |\n";
+    return md;
+}
+
+// Where the full-strength RRT-Connect spends its time, and why the reduced ePA*SE matches ours.
+std::string baseline_notes(const Bench& bench) {
     auto median = [](std::vector<double> v) {
         if (v.empty()) return 0.0;
         std::sort(v.begin(), v.end());
         return v[v.size() / 2];
     };
+    char line[512];
     std::snprintf(line, sizeof line,
                   "\nRRT-Connect (full strength), successful attempts (%zu): median plan %.3f ms, simplify + certified "
                   "re-check %.3f ms, TOPP-RA + collision re-check %.3f ms\n",
-                  rrt_plan_ms.size(), median(rrt_plan_ms), median(rrt_simplify_ms), median(rrt_parameterise_ms));
-    md += line;
+                  bench.rrt_plan_ms.size(), median(bench.rrt_plan_ms), median(bench.rrt_simplify_ms),
+                  median(bench.rrt_parameterise_ms));
+    std::string md = line;
     md += "\nePA*SE is REDUCED (tools/plan/baselines/epase.hpp): weighted A* on INSAT's lattice with each expansion's "
-          "edges checked in parallel (one thread per core, " + std::to_string(cores) +
+          "edges checked in parallel (one thread per core, " + std::to_string(bench.cores) +
           " here), not ePA*SE's edge-level OPEN list with its independence check; it returns the path wA* returns, only "
           "its wall time can differ. Where it matches ours, this is why: its first expansion tries the snap-to-goal edge, "
           "the straight joint-space segment from home to the goal, and wherever that is free (every tunnel the table "
           "serves with a straight move, i.e. all but the INSAT detours) it finds our very segment in one expansion "
           "(query time in Table I); on the sim protocol the ball flies about 1 s, so those ms and its jerk-free TOPP-RA timing never "
           "decide a block. It only differs behind the pole and, on the hardware protocol, in time.\n";
-    md += limits_md;
-    {
-        const Stats any = stats_of(floor_any_goal), own = stats_of(floor_our_goal), ours = stats_of(our_execution);
-        const auto below = [](const std::vector<double>& v, double limit) {
-            return 100.0 * static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) /
-                   static_cast<double>(std::max<std::size_t>(v.size(), 1));
-        };
-        std::snprintf(line, sizeof line,
-                      "\n# The limits' floor\n\nThe slowest joint's time-optimal rest-to-rest S-curve under the cell's "
-                      "velocity, acceleration and jerk limits: no trajectory of any planner to that goal is faster, "
-                      "obstacles ignored.\n\n"
-                      "| | throws | mean ± sd (s) | max (s) | at most 0.25 s |\n|---|---|---|---|---|\n"
-                      "| floor, fastest collision-free goal of the tunnel | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n"
-                      "| floor, the goal of our table trajectory | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n"
-                      "| our table trajectory, same throws | %zu | %.3f ± %.3f | %.3f | %.1f %% |\n",
-                      floor_any_goal.size(), any.mean, any.sd, any.max, below(floor_any_goal, 0.25), floor_our_goal.size(),
-                      own.mean, own.sd, own.max, below(floor_our_goal, 0.25), our_execution.size(), ours.mean, ours.sd,
-                      ours.max, below(our_execution, 0.25));
-        md += line;
+    return md;
+}
+
+}  // namespace
+
+int run_planner_bench(int argc, char** argv) {
+    Options options;
+    if (!parse(argc, argv, options)) return 2;
+    CellSetup cell;
+    std::string error;
+    if (!load_cell_setup(options.cell, cell, error)) {
+        std::fprintf(stderr, "parry-bench: %s\n", error.c_str());
+        return 1;
     }
-    md += ceiling_section(cell, view, throws, answers);
+    TableView view;
+    ErrorText load_error;
+    if (view.open(options.table.c_str(), cell.cell_hash, load_error) != LoadStatus::kOk) {
+        std::fprintf(stderr, "parry-bench: %s: %s (build it with `make table`)\n", options.table.c_str(),
+                     load_error.c_str());
+        return 1;
+    }
+    plan::RrtConnectPlanner::seed(static_cast<std::uint32_t>(options.seed));
+    Bench bench(cell, view);
+    std::vector<Column> columns = make_columns(bench);
+    std::vector<SampleThrow> throws;
+    std::vector<TableAnswer> answers;
+    sample_crossing_throws(bench, options, throws, answers);
+
+    const double overhead = options.protocol == "hardware" ? kHardwarePerception + kHardwareOverhead : 0.0;
+    double flight_sum = 0.0;
+    Floors floors;
+    for (std::size_t k = 0; k < throws.size(); ++k) {
+        const TableAnswer& a = answers[k];
+        flight_sum += a.location.inner.time;
+        const plan::TunnelGoals goals = bench.tunnels.goals(a.location.outer_cell, a.location.inner_cell);
+        floors.add(bench, goals, a);
+        for (Column& column : columns)
+            column.outcomes.push_back(judge(cell, column.planner(throws[k].path, goals), throws[k], a, overhead));
+        if ((k + 1) % 20 == 0) std::fprintf(stderr, "  %zu/%zu throws\n", k + 1, throws.size());
+    }
+
+    const TableOne one =
+        table_one(columns, answers, options, flight_sum / static_cast<double>(throws.size()), argc, argv);
+    const std::string md = one.md + table_two(columns) + baseline_notes(bench) + one.limits_md + floors.section() +
+                           ceiling_section(cell, view, throws, answers);
     std::printf("%s", md.c_str());
     if (!options.out.empty()) {
         mkdir(options.out.c_str(), 0755);
         const std::string stem = options.out + "/planners-" + options.protocol;
         std::ofstream(stem + ".md") << md;
-        std::ofstream(stem + ".csv") << csv;
+        std::ofstream(stem + ".csv") << one.csv;
         std::printf("\nwrote %s.md and %s.csv\n", stem.c_str(), stem.c_str());
         write_charts(columns,
                      options.protocol + " protocol, " + std::to_string(throws.size()) + " throws, seed " +
