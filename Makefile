@@ -1,8 +1,10 @@
 # parry — GNU Make drives everything. `make help` lists the targets.
 #
 # Layout conventions the rules below rely on (so adding a file never means editing this file):
-#   src/**/*.cpp                 firmware sources (-fno-exceptions -fno-rtti): build/libparryd.a,
-#   src/parryd_main.cpp          plus this main, is build/parryd; tests link the library too
+#   src/core/*.cpp               the compiled half of include/parry/ (firmware flags) and toml++'s
+#                                implementation: build/libparrycore.a, linked by everything
+#   src/**/*.cpp                 the other firmware sources (-fno-exceptions -fno-rtti):
+#   src/parryd_main.cpp          build/libparryd.a, plus this main, is build/parryd; tests link it too
 #   tools/<stage>/*.cpp          host-tool library build/libparrytools.a ...
 #   tools/<stage>/*_main.cpp     ... except these: each is a binary, build/<name with _ as ->
 #   tests/unit/*_test.cpp        one GoogleTest binary each, build/tests/<name>
@@ -69,7 +71,8 @@ HOST_FLAGS := $(OPT) $(HOST_COMMON)
 
 SRC_SOURCES   := $(shell find src -name '*.cpp' 2>/dev/null | sort)
 SRC_MAIN      := src/parryd_main.cpp
-SRC_LIB_SRCS  := $(filter-out $(SRC_MAIN),$(SRC_SOURCES))
+CORE_SRCS     := $(filter src/core/%,$(SRC_SOURCES))
+SRC_LIB_SRCS  := $(filter-out $(SRC_MAIN) $(CORE_SRCS),$(SRC_SOURCES))
 TOOL_ALL      := $(shell find tools -name '*.cpp' 2>/dev/null | sort)
 TOOL_MAINS    := $(filter %_main.cpp,$(TOOL_ALL))
 TOOL_LIB_SRCS := $(filter-out %_main.cpp,$(TOOL_ALL))
@@ -80,6 +83,7 @@ HEADERS       := $(sort $(wildcard include/parry/*.hpp))
 obj = $(patsubst %.cpp,$(BUILD)/obj/%.o,$(1))
 TOOL_LIB      := $(BUILD)/libparrytools.a
 FIRMWARE_LIB  := $(BUILD)/libparryd.a
+CORE_LIB      := $(BUILD)/libparrycore.a
 TOOL_BINS     := $(foreach m,$(TOOL_MAINS),$(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(m)))))
 PARRYD        := $(if $(SRC_SOURCES),$(BUILD)/parryd)
 TEST_BINS     := $(patsubst tests/unit/%_test.cpp,$(BUILD)/tests/%,$(UNIT_TESTS))
@@ -203,32 +207,35 @@ $(BUILD)/header-check/%.o: include/parry/%.hpp
 	@echo "header-check $<"
 	@printf '#include "parry/%s"\n' $(notdir $<) | $(CXX) -Iinclude -MMD -MP -MF $(@:.o=.d) -MT $@ $(FW_FLAGS) -x c++ -c - -o $@
 
-# toml++'s implementation, once per tree (cell_config_toml.hpp), in both libraries; a binary
-# linking both takes whichever its linker reaches first.
+# toml++'s implementation, once per tree (cell_config_toml.hpp), in the core library.
 TOML_IMPL_CODE := '\#define TOML_IMPLEMENTATION\n\#include "parry/cell_config_toml.hpp"\n'
 $(BUILD)/obj/toml_impl.o: include/parry/cell_config_toml.hpp
 	@mkdir -p $(dir $@)
 	@echo "toml++ implementation $@"
 	@printf $(TOML_IMPL_CODE) | $(CXX) $(CPPFLAGS) -MF $(@:.o=.d) -MT $@ $(FW_FLAGS) -x c++ -c - -o $@
 
-$(TOOL_LIB): $(call obj,$(TOOL_LIB_SRCS)) $(BUILD)/obj/toml_impl.o
+$(TOOL_LIB): $(call obj,$(TOOL_LIB_SRCS))
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
 define tool_binary
-$(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(1)))): $(call obj,$(1)) $(TOOL_LIB)
+$(BUILD)/$(subst _,-,$(patsubst %_main.cpp,%,$(notdir $(1)))): $(call obj,$(1)) $(TOOL_LIB) $(CORE_LIB)
 	$$(CXX) $$(HOST_FLAGS) $$^ -o $$@ $$(PKG_LIBS) $$(HOST_PKG_LIBS)
 endef
 $(foreach m,$(TOOL_MAINS),$(eval $(call tool_binary,$(m))))
 
-$(FIRMWARE_LIB): $(call obj,$(SRC_LIB_SRCS)) $(BUILD)/obj/toml_impl.o
+$(FIRMWARE_LIB): $(call obj,$(SRC_LIB_SRCS))
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/parryd: $(call obj,$(SRC_MAIN)) $(FIRMWARE_LIB)
+$(CORE_LIB): $(call obj,$(CORE_SRCS)) $(BUILD)/obj/toml_impl.o
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/parryd: $(call obj,$(SRC_MAIN)) $(FIRMWARE_LIB) $(CORE_LIB)
 	$(CXX) $(FW_FLAGS) $^ -o $@ $(PKG_LIBS)
 
-$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB) $(FIRMWARE_LIB)
+$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB) $(FIRMWARE_LIB) $(CORE_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) $(TEST_EXTRA_LIBS) -lgtest -lgtest_main
 # Tests that count allocations link parryd's interposer (tests/support/count_allocations.cpp).
@@ -261,7 +268,7 @@ $(BUILD)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
 # GLPK (Debian ships no .pc file for it) is online_trajectory_test's LP oracle, for that test alone.
 $(BUILD)/tests/online_trajectory: TEST_EXTRA_LIBS := -lglpk
 
-$(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)
+$(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB) $(CORE_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) -lbenchmark
 
@@ -296,7 +303,8 @@ $(BUILD)/$(1)/obj/tests/%.o: tests/%.cpp
 $(BUILD)/$(1)/obj/toml_impl.o: include/parry/cell_config_toml.hpp
 	@mkdir -p $$(dir $$@)
 	@printf $$(TOML_IMPL_CODE) | $$(CXX) $$(CPPFLAGS) -MF $$(@:.o=.d) -MT $$@ $$(SAN_OPT) $$(FW_COMMON) $(2) -x c++ -c - -o $$@
-$(BUILD)/$(1)/libparryd.a: $$(patsubst %.cpp,$(BUILD)/$(1)/obj/%.o,$$(SRC_LIB_SRCS)) $(BUILD)/$(1)/obj/toml_impl.o
+# The tree's firmware library holds the core as well.
+$(BUILD)/$(1)/libparryd.a: $$(patsubst %.cpp,$(BUILD)/$(1)/obj/%.o,$$(SRC_LIB_SRCS) $$(CORE_SRCS)) $(BUILD)/$(1)/obj/toml_impl.o
 	@rm -f $$@ && ar rcs $$@ $$^
 $(BUILD)/$(1)/parryd: $(BUILD)/$(1)/obj/$$(SRC_MAIN:.cpp=.o) $(BUILD)/$(1)/libparryd.a
 	$$(CXX) $$(SAN_OPT) $$(FW_COMMON) $(2) $$^ -o $$@ $$(PKG_LIBS)
@@ -341,13 +349,13 @@ $(BUILD)/fuzz/obj/%.o: %.cpp
 	@$(FUZZ_CXX) $(CPPFLAGS) $(FUZZ_FLAGS) -Itools -Isrc -c $< -o $@
 
 define fuzz_target
-$(BUILD)/fuzz/$(1): $(BUILD)/fuzz/obj/tests/fuzz/$(1)_fuzz.o $(patsubst %.cpp,$(BUILD)/fuzz/obj/%.o,$(shell sed -n 's|^// fuzz-sources: *||p' tests/fuzz/$(1)_fuzz.cpp))
+$(BUILD)/fuzz/$(1): $(BUILD)/fuzz/obj/tests/fuzz/$(1)_fuzz.o $(patsubst %.cpp,$(BUILD)/fuzz/obj/%.o,$(CORE_SRCS) $(shell sed -n 's|^// fuzz-sources: *||p' tests/fuzz/$(1)_fuzz.cpp))
 	$$(FUZZ_CXX) $$(FUZZ_FLAGS) $$^ -o $$@ $$(PKG_LIBS)
 endef
 $(foreach n,$(FUZZ_NAMES),$(eval $(call fuzz_target,$(n))))
 
 # The seeds come from the project's own producers (tests/fuzz/seed_corpus.cpp, make-corpus.sh).
-$(BUILD)/fuzz/seed-corpus: $(BUILD)/obj/tests/fuzz/seed_corpus.o $(TOOL_LIB) $(FIRMWARE_LIB)
+$(BUILD)/fuzz/seed-corpus: $(BUILD)/obj/tests/fuzz/seed_corpus.o $(TOOL_LIB) $(FIRMWARE_LIB) $(CORE_LIB)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS)
 $(FUZZ_SEEDS): $(BUILD)/fuzz/seed-corpus $(BUILD)/parry-table tests/fuzz/make-corpus.sh tests/fuzz/egm.dict \
                $(wildcard board/*/cell.toml tests/cells/*.toml) include/parry/cell_config_toml.hpp

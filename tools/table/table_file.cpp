@@ -9,6 +9,7 @@
 #include <cstring>
 #include <unordered_map>
 
+#include "parry/crc32c.hpp"
 #include "parry/table_loader.hpp"
 
 namespace parry {
