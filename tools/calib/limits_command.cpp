@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "calib/drive_capability.hpp"
 #include "calib/egm_sensor_link.hpp"
 #include "calib/limits_session.hpp"
 #include "calib/sim_controller_link.hpp"
@@ -46,30 +47,6 @@ bool parse_list(const char* text, const std::vector<std::string>& names, std::ve
         out.push_back(index);
     }
     return !out.empty();
-}
-
-// What the drive model of the cell implies (rad/s^2): (torque derated at the speed the
-// excursion has when it stops accelerating, less friction there, less gravity at the pose) /
-// M_jj at the pose, from MuJoCo.
-double drive_capability(const CellSetup& cell, sim::SimModel& model, const JointVector& q, int joint) {
-    mjModel* m = model.model();
-    mjData* d = model.data();
-    const int saved = m->opt.disableflags;
-    m->opt.disableflags |= mjDSBL_CONSTRAINT | mjDSBL_CONTACT;
-    for (int j = 0; j < kJointCount; ++j) d->qpos[model.joint_qpos[j]] = q[j];
-    mju_zero(d->qvel, m->nv);
-    mju_zero(d->qacc, m->nv);
-    mj_inverse(m, d);
-    m->opt.disableflags = saved;
-    const int dof = model.joint_dof[joint];
-    const double gravity = std::abs(d->qfrc_inverse[dof]);
-    const double inertia = d->qM[m->dof_Madr[dof]] + cell.config.robot.drives.armature[joint];  // the rotor too
-    const DriveConfig& drives = cell.config.robot.drives;
-    const double v_max = cell.limits().velocity[joint];
-    const double v = v_max;  // 0.6 rad excursions accelerate up to the velocity limit
-    const double torque = drives.torque[joint] * (1.0 - (1.0 - drives.torque_at_max_speed[joint]) * v / v_max) -
-                          drives.coulomb[joint] - drives.viscous[joint] * v - gravity;
-    return torque / inertia;
 }
 
 void plot_joint(const std::string& path, const std::vector<const Excursion*>& shown, const std::string& title,
@@ -211,16 +188,22 @@ int limits_command(int argc, char** argv) {
                            ":" + std::to_string(cell.config.egm.port) + ").\n\n"
                      : std::string(", against the physical simulated arm (MuJoCo, `[robot.drives]`), EGM in lock-step.\n\n"));
     if (!result.ok) report << "**The session stopped early:** " << result.error << "\n\n";
-    report << "| joint | identified (rad/s²) | proposed acceleration | proposed jerk | drive model at the poses: (torque "
-              "derated at v_max − friction at v_max − gravity) / M_jj (rad/s²) | note |\n|---|---|---|---|---|---|\n";
+    report << "| joint | identified (rad/s²) | proposed acceleration | proposed jerk | drive model at the poses: the "
+              "largest level the joint alone follows within the tolerance [followed with no torque shortfall, the "
+              "speed where it starts] (rad/s², rad/s; tools/calib/drive_capability.hpp) | note |\n|---|---|---|---|---|---|\n";
     for (const JointResult& jr : result.joints) {
         const int j = jr.joint;
         std::ostringstream capability;
         capability.precision(4);
         for (std::size_t k = 0; peer && k < plan.poses.size(); ++k) {
-            const JointVector& q = poses[static_cast<std::size_t>(plan.poses[k])].q;
-            capability << (k ? ", " : "") << pose_names[static_cast<std::size_t>(plan.poses[k])] << ' '
-                       << drive_capability(cell, *peer, q, j);
+            const int p = plan.poses[k];
+            const auto e = std::find_if(result.excursions.begin(), result.excursions.end(),
+                                        [&](const Excursion& x) { return x.joint == j && x.pose == p; });
+            if (e == result.excursions.end()) continue;
+            const DriveCapability c = drive_capability(cell, *peer, egm, poses[static_cast<std::size_t>(p)].q, j, e->amplitude);
+            capability << (k ? ", " : "") << pose_names[static_cast<std::size_t>(p)] << ' ' << c.acceleration
+                       << (c.bounded ? "" : " (not bounded up to 20 v_max)") << " [exact " << c.exact << ", short at "
+                       << c.speed << " rad/s]";
         }
         if (jr.identified) {
             acceleration[j] = plan.margin * jr.acceleration;
