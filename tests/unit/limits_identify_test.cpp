@@ -1,19 +1,23 @@
 // parry-calib limits (tools/calib/signal_fit, limits_identify, limits_session) against exact
 // signals and the physical simulated arm: Savitzky-Golay derivatives of polynomials and a known
-// delay by cross-correlation; on the 250 kg-estimate cell, J1 (no gravity) identifies within 15 %
-// of what its drive implies, tau_max / M_11 at the excitation pose (MuJoCo's mass matrix plus
-// the rotor's armature); bad
-// input stops with a message before anything moves (a pose out of reach, a controller that does
-// not answer), and a controller that stops (supervision) ends the session with the arm held.
+// delay by cross-correlation; on the 250 kg-estimate cell, J1-J3 identify within 15 % of what
+// their drives imply at each excitation pose (drive_capability.hpp: the joint alone, MuJoCo's
+// M_jj and g_j plus the rotor's armature, the torque derated at the speeds reached, friction),
+// and with every torque limit x 0.7 they identify at the ratio the drive model implies (J1,
+// without gravity, at about 0.7x); bad input stops with a message before anything moves (a pose
+// out of reach, a controller that does not answer), and a controller that stops (supervision)
+// ends the session with the arm held.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 
 #include "../repo_file.hpp"
+#include "calib/drive_capability.hpp"
 #include "calib/sim_controller_link.hpp"
 #include "calib/signal_fit.hpp"
 
@@ -49,8 +53,7 @@ TEST(SignalFit, CrossCorrelationFindsAKnownDelay) {
     EXPECT_NEAR(calib::cross_correlation_lag(x, x, dt, 0.2), 0.0, 1e-12);
 }
 
-class LimitsSessionTest : public ::testing::Test {
-protected:
+struct EstimateCell {
     // The sim cell with the 250 kg-estimate inertials: its J1-J3 capability lies below what a
     // jerk = 20 x a excitation can reach within the velocity limits (the paper model's does not).
     void load(const std::string& extra_sed = "") {
@@ -88,33 +91,94 @@ protected:
     std::unique_ptr<calib::SimControllerLink> link;
 };
 
-TEST_F(LimitsSessionTest, J1IdentifiesWithin15PercentOfItsDriveOverM11) {
-    load();
+class LimitsSessionTest : public ::testing::Test, public EstimateCell {};
+
+// J1-J3 at the three poses on the 250 kg-estimate cell with its torque limits x `torque_scale`:
+// what the session identified per pose and what the drive model implies there, for the
+// direction the session went. Computed once per scale (the tests below share them).
+struct Identified {
+    calib::LimitsResult result;
+    double capability[3][3] = {};  // [joint][pose], rad/s^2
+    bool bounded[3][3] = {};
+};
+
+const Identified& identified_250kg(double torque_scale) {
+    static std::map<double, Identified> cache;
+    if (const auto it = cache.find(torque_scale); it != cache.end()) return it->second;
+    EstimateCell run;
+    run.load();
+    run.cell.config.robot.drives.torque *= torque_scale;
+    run.world = std::make_unique<sim::SimCell>(run.cell, *run.model, run.egm);
+    run.link = std::make_unique<calib::SimControllerLink>(*run.world);
     calib::LimitsPlan plan;
-    plan.joints = {0};
-    plan.poses = {2};  // stretched: J1's largest inertia, the pose that bounds it
-    calib::LimitsSession session(cell, *link, egm);
-    const calib::LimitsResult r = session.run(plan);
-    ASSERT_TRUE(r.ok) << r.error;
-    ASSERT_EQ(r.joints.size(), 1u);
-    ASSERT_TRUE(r.joints[0].identified) << r.joints[0].note;
-    EXPECT_FALSE(r.joints[0].capped);
-    // The peer: MuJoCo's M_11 of the arm at the pose plus the J1 rotor's inertia (the cell's
-    // armature); J1's axis is vertical, so g_1 = 0.
+    plan.joints = {0, 1, 2};
+    plan.poses = {0, 1, 2};
+    Identified out;
+    calib::LimitsSession session(run.cell, *run.link, run.egm);
+    out.result = session.run(plan);
     std::string error;
-    auto peer = sim::SimModel::load(cell, error);
-    const JointVector q = calib::excitation_poses(cell.config)[2].q;
-    for (int j = 0; j < kJointCount; ++j) peer->data()->qpos[peer->joint_qpos[j]] = q[j];
-    mj_forward(peer->model(), peer->data());
-    const double m11 = peer->data()->qM[peer->model()->dof_Madr[peer->joint_dof[0]]] + cell.config.robot.drives.armature[0];
-    const double capability = cell.config.robot.drives.torque[0] / m11;
-    EXPECT_NEAR(r.joints[0].acceleration, capability, 0.15 * capability) << "M_11 " << m11;
-    std::printf("J1 identified %.2f rad/s^2, tau / M_11 = %.2f rad/s^2\n", r.joints[0].acceleration, capability);
+    auto peer = sim::SimModel::load(run.cell, error);
+    const std::vector<calib::ExcitationPose> poses = calib::excitation_poses(run.cell.config);
+    for (const calib::Excursion& e : out.result.excursions) {
+        if (out.capability[e.joint][e.pose] > 0.0) continue;
+        const calib::DriveCapability c = calib::drive_capability(run.cell, *peer, run.egm, poses[static_cast<std::size_t>(e.pose)].q, e.joint, e.amplitude);
+        out.capability[e.joint][e.pose] = c.acceleration;
+        out.bounded[e.joint][e.pose] = c.bounded;
+    }
+    return cache.emplace(torque_scale, std::move(out)).first->second;
+}
+
+TEST(LimitsIdentification, J1ToJ3IdentifyWithin15PercentOfTheirDrivesAtEachPose) {
+    const Identified& id = identified_250kg(1.0);
+    ASSERT_TRUE(id.result.ok) << id.result.error;
+    for (const calib::JointResult& jr : id.result.joints) {
+        ASSERT_TRUE(jr.identified) << "J" << jr.joint + 1 << ": " << jr.note;
+        for (int p = 0; p < 3; ++p) {
+            const double found = jr.per_pose[static_cast<std::size_t>(p)], drive = id.capability[jr.joint][p];
+            std::printf("J%d pose %d: identified %.2f rad/s^2, drive model %.2f%s\n", jr.joint + 1, p, found, drive,
+                        id.bounded[jr.joint][p] ? "" : " (not bounded up to 20 v_max)");
+            if (id.bounded[jr.joint][p]) {
+                EXPECT_NEAR(found, drive, 0.15 * drive) << "J" << jr.joint + 1 << " pose " << p;
+            } else {
+                // The drives follow every level the excitation reaches: the session says so.
+                EXPECT_NE(jr.note.find("a lower bound"), std::string::npos) << jr.note;
+            }
+        }
+    }
     // It stepped up from the first level, never jumped: the levels tried rise until one fails.
-    ASSERT_GE(r.excursions.size(), 3u);
-    EXPECT_EQ(r.excursions.front().acceleration, calib::kFirstLevel);
-    EXPECT_GT(r.lookahead, 0.010);
-    EXPECT_LT(r.lookahead, 0.040);
+    EXPECT_EQ(id.result.excursions.front().acceleration, calib::kFirstLevel);
+    EXPECT_GT(id.result.lookahead, 0.010);
+    EXPECT_LT(id.result.lookahead, 0.040);
+}
+
+TEST(LimitsIdentification, TorqueLimitsTimesPoint7IdentifyAtTheRatioTheDrivesImply) {
+    const Identified& full = identified_250kg(1.0);
+    const Identified& weak = identified_250kg(0.7);
+    ASSERT_TRUE(full.result.ok) << full.result.error;
+    // The session ends normally (no supervision stop): the excited joint's load on the others
+    // stays within the abort band.
+    ASSERT_TRUE(weak.result.ok) << weak.result.error;
+    for (std::size_t k = 0; k < weak.result.joints.size(); ++k) {
+        const calib::JointResult& w = weak.result.joints[k];
+        const calib::JointResult& f = full.result.joints[k];
+        for (int p = 0; p < 3; ++p) {
+            const double found = w.per_pose[static_cast<std::size_t>(p)];
+            const double drive = weak.capability[w.joint][p];
+            if (found == 0.0) {
+                // Below the first level: the drive model says so too.
+                EXPECT_LT(drive, calib::kFirstLevel) << "J" << w.joint + 1 << " pose " << p;
+                continue;
+            }
+            if (!full.bounded[w.joint][p]) continue;  // no unscaled figure to scale
+            const double ratio = found / f.per_pose[static_cast<std::size_t>(p)];
+            const double implied = drive / full.capability[w.joint][p];
+            std::printf("J%d pose %d: x0.7 torque identifies %.3f x, the drive model %.3f x\n", w.joint + 1, p, ratio,
+                        implied);
+            EXPECT_NEAR(ratio, implied, 0.15 * implied) << "J" << w.joint + 1 << " pose " << p;
+            // J1 carries no gravity: only its friction keeps it from 0.7 x.
+            if (w.joint == 0) EXPECT_NEAR(ratio, 0.7, 0.15 * 0.7) << "pose " << p;
+        }
+    }
 }
 
 TEST_F(LimitsSessionTest, APoseOutOfReachStopsBeforeAnythingMoves) {

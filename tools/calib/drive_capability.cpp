@@ -11,7 +11,7 @@
 namespace parry::calib {
 namespace {
 constexpr double kRest = 0.15;  // s after each leg: the motion settles
-constexpr int kBisections = 24;
+constexpr int kBisections = 16;  // 20 v_max / 2^16: about 1e-3 rad/s^2
 
 struct Followed {
     double error = 0.0;          // rad, largest |EGM layer's motion - joint|
@@ -144,6 +144,7 @@ DriveCapability drive_capability(const CellSetup& cell, sim::SimModel& model, co
     out.acceleration = low;
     out.exact = exact_low;
     out.bounded = high < top;
+    out.exact_bounded = exact_high < top;
     for (int j = 0; j < kJointCount; ++j) m->dof_armature[model.joint_dof[j]] = saved_armature[j];
     m->opt.disableflags = saved_flags;
     return out;

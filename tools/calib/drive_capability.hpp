@@ -28,6 +28,7 @@ struct DriveCapability {
     double exact = 0.0;         // rad/s^2: the largest level whose demand stays within the torque
     double speed = 0.0;         // rad/s: |v| where the torque first falls short just above `exact`
     bool bounded = false;       // false: followed within the tolerance up to 20 v_max
+    bool exact_bounded = false;  // false: never short of torque up to 20 v_max (`speed` 0)
 };
 
 // `model`: the cell's model as SimModel::load gives it (the drives' armature is written in for
