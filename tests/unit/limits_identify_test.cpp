@@ -91,6 +91,50 @@ struct EstimateCell {
     std::unique_ptr<calib::SimControllerLink> link;
 };
 
+// The excursion's motion, sampled finely: it goes exactly `amplitude` out and back to rest,
+// never past its ends, within the velocity limit and jerk 20 a, and its largest acceleration is
+// the level, both ways, for levels that stop at the far end and levels that turn there, up to
+// what excursion_reach() says; just above that no excursion is planned.
+TEST(ExcursionPlan, ReachesItsLevelWithinItsAmplitudeAndLimits) {
+    for (const double v_max : {2.618, 7.854}) {
+        const double reach = calib::excursion_reach(calib::kExcitationAmplitude, v_max);
+        EXPECT_GT(reach, calib::kExcitationJerkRatio * v_max) << v_max;  // beyond what stopping reaches
+        for (const double amplitude : {calib::kExcitationAmplitude, -calib::kExcitationAmplitude}) {
+            for (const double level : {5.0, 30.0, 0.9 * calib::kExcitationJerkRatio * v_max, 1.3 * calib::kExcitationJerkRatio * v_max, reach}) {
+                if (level > reach) continue;
+                calib::ExcursionLegs legs;
+                ASSERT_TRUE(calib::plan_excursion(0.3, amplitude, v_max, level, legs)) << v_max << ' ' << level;
+                double lowest = 1e9, highest = -1e9, peak_a = 0.0, peak_v = 0.0, peak_j = 0.0, last_a = 0.0;
+                const double dt = 1e-5;
+                for (double t = 0.0; t <= legs.duration() + 0.01; t += dt) {
+                    double p = 0.0, v = 0.0, a = 0.0;
+                    legs.sample(t, p, v, a);
+                    lowest = std::min(lowest, p);
+                    highest = std::max(highest, p);
+                    peak_a = std::max(peak_a, std::abs(a));
+                    peak_v = std::max(peak_v, std::abs(v));
+                    if (t > 0.0) peak_j = std::max(peak_j, std::abs(a - last_a) / dt);
+                    last_a = a;
+                }
+                double p = 0.0, v = 0.0, a = 0.0;
+                legs.sample(legs.duration() + 1.0, p, v, a);
+                EXPECT_NEAR(p, 0.3, 1e-6);
+                EXPECT_NEAR(v, 0.0, 1e-6);
+                EXPECT_NEAR(lowest, std::min(0.3, 0.3 + amplitude), 1e-6) << v_max << ' ' << level;
+                EXPECT_NEAR(highest, std::max(0.3, 0.3 + amplitude), 1e-6) << v_max << ' ' << level;
+                EXPECT_LE(peak_v, v_max * (1.0 + 1e-9));
+                // At the reach the plateau is a point, which the sampling sees within a jerk step.
+                EXPECT_NEAR(peak_a, level, calib::kExcitationJerkRatio * level * dt) << v_max << ' ' << level;
+                EXPECT_LE(peak_j, calib::kExcitationJerkRatio * level * (1.0 + 1e-6));
+                EXPECT_TRUE(legs.turns || level <= calib::kExcitationJerkRatio * v_max) << level;
+                EXPECT_TRUE(!legs.turns || level > 5.0) << level;
+            }
+        }
+        calib::ExcursionLegs legs;
+        EXPECT_FALSE(calib::plan_excursion(0.3, calib::kExcitationAmplitude, v_max, 1.01 * reach, legs));
+    }
+}
+
 class LimitsSessionTest : public ::testing::Test, public EstimateCell {};
 
 // J1-J3 at the three poses on the 250 kg-estimate cell with its torque limits x `torque_scale`:
@@ -175,8 +219,16 @@ TEST(LimitsIdentification, TorqueLimitsTimesPoint7IdentifyAtTheRatioTheDrivesImp
             std::printf("J%d pose %d: x0.7 torque identifies %.3f x, the drive model %.3f x\n", w.joint + 1, p, ratio,
                         implied);
             EXPECT_NEAR(ratio, implied, 0.15 * implied) << "J" << w.joint + 1 << " pose " << p;
-            // J1 carries no gravity: only its friction keeps it from 0.7 x.
-            if (w.joint == 0) EXPECT_NEAR(ratio, 0.7, 0.15 * 0.7) << "pose " << p;
+        }
+        // Per joint (the least over the poses): J1 carries no gravity, and only its friction and
+        // the derating keep it from 0.7 x. J2 and J3 hold gravity, which does not scale: there
+        // the drive model's ratio above is the expectation, not 0.7.
+        if (w.joint == 0) {
+            ASSERT_TRUE(w.identified && f.identified) << w.note << f.note;
+            const double ratio = w.acceleration / f.acceleration;
+            std::printf("J1: x0.7 torque identifies %.3f x (%.2f against %.2f rad/s^2)\n", ratio, w.acceleration,
+                        f.acceleration);
+            EXPECT_NEAR(ratio, 0.7, 0.15 * 0.7);
         }
     }
 }

@@ -4,13 +4,11 @@
 #include <cmath>
 
 #include "calib/limits_identify.hpp"
-#include "parry/otg_profile.hpp"
 #include "sim/joint_servo.hpp"
 #include "sim/sim_cell.hpp"
 
 namespace parry::calib {
 namespace {
-constexpr double kRest = 0.15;  // s after each leg: the motion settles
 constexpr int kBisections = 16;  // 20 v_max / 2^16: about 1e-3 rad/s^2
 
 struct Followed {
@@ -38,52 +36,46 @@ public:
         sim::EgmMotion motion(law, pose_);
         double q = pose_[joint_], v = 0.0;
         Followed out;
-        const double legs[2][2] = {{pose_[joint_], pose_[joint_] + amplitude}, {pose_[joint_] + amplitude, pose_[joint_]}};
-        double t = 0.0;
-        for (const auto& leg : legs) {
-            otg::JointProfile profile;
-            const otg::AxisLimits lim{cell_.limits().velocity[joint_], a, kExcitationJerkRatio * a};
-            if (otg::plan_time_optimal({leg[0], 0.0, 0.0}, leg[1], 0.0, lim, profile) != otg::OtgResult::kOk) {
-                out.planned = false;
-                return out;
+        ExcursionLegs legs;
+        if (!plan_excursion(pose_[joint_], amplitude, cell_.limits().velocity[joint_], a, legs)) {
+            out.planned = false;
+            return out;
+        }
+        for (double t = 0.0; t < legs.duration() + kRestBetween; t += sim::kEgmCycle) {
+            JointVector reference = pose_, speed = JointVector::Zero();
+            double ignored = 0.0;
+            legs.sample(t, reference[joint_], speed[joint_], ignored);
+            motion.add_reference(t, reference, speed);
+            const double q_before = motion.position()[joint_];
+            const double v_before = motion.velocity()[joint_];
+            for (int k = 0; k < sim::kStepsPerCycle; ++k) {
+                motion.step(t + k * sim::kPhysicsStep, sim::kPhysicsStep);
+                // The servo's torque for the joint's state, then the joint's own dynamics.
+                set_state(q, v, 0.0);
+                mj_fwdPosition(m, d);
+                mj_fwdVelocity(m, d);
+                const sim::ServoReference ref{motion.position(), motion.velocity(), motion.acceleration()};
+                bool saturated[kJointCount] = {};
+                const double tau = servo_.torque(m, d, model_.joint_dof, ref, saturated)[joint_];
+                const double inertia = d->qM[m->dof_Madr[dof]];
+                const double acceleration =
+                    (tau - d->qfrc_bias[dof] - drives.viscous[joint_] * v - drives.coulomb[joint_] * sign(v)) / inertia;
+                v += acceleration * sim::kPhysicsStep;
+                q += v * sim::kPhysicsStep;
+                out.error = std::max(out.error, std::abs(motion.position()[joint_] - q));
             }
-            const double start = t;
-            for (; t < start + profile.duration + kRest; t += sim::kEgmCycle) {
-                JointVector reference = pose_, speed = JointVector::Zero();
-                double ignored = 0.0;
-                profile.sample(t - start, reference[joint_], speed[joint_], ignored);
-                motion.add_reference(t, reference, speed);
-                const JointVector before = motion.position();  // the other joints stay at the pose
-                const double v_before = motion.velocity()[joint_];
-                for (int k = 0; k < sim::kStepsPerCycle; ++k) {
-                    motion.step(t + k * sim::kPhysicsStep, sim::kPhysicsStep);
-                    // The servo's torque for the joint's state, then the joint's own dynamics.
-                    set_state(q, v, 0.0);
-                    mj_fwdPosition(m, d);
-                    mj_fwdVelocity(m, d);
-                    const sim::ServoReference ref{motion.position(), motion.velocity(), motion.acceleration()};
-                    bool saturated[kJointCount] = {};
-                    const double tau = servo_.torque(m, d, model_.joint_dof, ref, saturated)[joint_];
-                    const double inertia = d->qM[m->dof_Madr[dof]];
-                    const double acceleration =
-                        (tau - d->qfrc_bias[dof] - drives.viscous[joint_] * v - drives.coulomb[joint_] * sign(v)) / inertia;
-                    v += acceleration * sim::kPhysicsStep;
-                    q += v * sim::kPhysicsStep;
-                    out.error = std::max(out.error, std::abs(motion.position()[joint_] - q));
-                }
-                // The demand of the motion itself, over the cycle: within a cycle the held speedRef
-                // makes the EGM layer's acceleration ripple (about +-20 % at 1 ms), too briefly to
-                // count as a shortfall.
-                const double speed_mean = 0.5 * (v_before + motion.velocity()[joint_]);
-                const double a_mean = (motion.velocity()[joint_] - v_before) / sim::kEgmCycle;
-                set_state(0.5 * (before[joint_] + motion.position()[joint_]), speed_mean, a_mean);
-                mj_inverse(m, d);
-                const double demand = d->qfrc_inverse[dof] + drives.viscous[joint_] * speed_mean +
-                                      drives.coulomb[joint_] * sign(speed_mean);
-                if (!out.short_of_torque && std::abs(demand) > servo_.available(joint_, speed_mean)) {
-                    out.short_of_torque = true;
-                    out.binding_speed = std::abs(speed_mean);
-                }
+            // The demand of the motion itself, over the cycle: within a cycle the held speedRef
+            // makes the EGM layer's acceleration ripple (about +-20 % at 1 ms), too briefly to
+            // count as a shortfall.
+            const double speed_mean = 0.5 * (v_before + motion.velocity()[joint_]);
+            const double a_mean = (motion.velocity()[joint_] - v_before) / sim::kEgmCycle;
+            set_state(0.5 * (q_before + motion.position()[joint_]), speed_mean, a_mean);
+            mj_inverse(m, d);
+            const double demand = d->qfrc_inverse[dof] + drives.viscous[joint_] * speed_mean +
+                                  drives.coulomb[joint_] * sign(speed_mean);
+            if (!out.short_of_torque && std::abs(demand) > servo_.available(joint_, speed_mean)) {
+                out.short_of_torque = true;
+                out.binding_speed = std::abs(speed_mean);
             }
         }
         return out;
@@ -124,8 +116,7 @@ DriveCapability drive_capability(const CellSetup& cell, sim::SimModel& model, co
     }
     ReducedJoint reduced(cell, model, egm, pose, joint);
     const double tolerance = joint_tolerance(cell, pose, joint);
-    // The S-curve reaches its acceleration only while a^2 / jerk = a / 20 fits in the velocity limit.
-    const double top = kExcitationJerkRatio * cell.limits().velocity[joint];
+    const double top = excursion_reach(std::abs(amplitude), cell.limits().velocity[joint]);
     DriveCapability out;
     double low = 0.0, high = top, exact_low = 0.0, exact_high = top;
     for (int i = 0; i < kBisections; ++i) {

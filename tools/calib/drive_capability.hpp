@@ -10,13 +10,13 @@
 // the other joints, no constraint solver), and tau the servo's torque saturated at
 //   torque_j (1 - (1 - torque_at_max_speed_j) |v| / v_max_j),
 // integrated at the physics step. What it follows is the EGM layer's motion (egm_motion.hpp)
-// of the excursion's S-curves out and back. So the figure counts the derating and the friction
+// of the excursion (plan_excursion). So the figure counts the derating and the friction
 // at the speeds the excursion reaches, gravity where the joint is, and how long the torque may
 // fall short before the error leaves the tolerance; `exact` is the level up to which it never
 // falls short at all (the EGM cycle's mean demand within the drive's torque).
 //
-// A level above 20 v_max asks for less than it names (its S-curve cannot reach its acceleration
-// within the velocity limit): the search stops there.
+// The search ends at the largest level an excursion reaches (excursion_reach): above it the
+// excitation asks for less than it names.
 #include "cell/cell_setup.hpp"
 #include "sim/egm_motion.hpp"
 #include "sim/sim_model.hpp"
@@ -27,8 +27,8 @@ struct DriveCapability {
     double acceleration = 0.0;  // rad/s^2: the largest level followed within the tolerance
     double exact = 0.0;         // rad/s^2: the largest level whose demand stays within the torque
     double speed = 0.0;         // rad/s: |v| where the torque first falls short just above `exact`
-    bool bounded = false;       // false: followed within the tolerance up to 20 v_max
-    bool exact_bounded = false;  // false: never short of torque up to 20 v_max (`speed` 0)
+    bool bounded = false;        // false: followed within the tolerance up to excursion_reach()
+    bool exact_bounded = false;  // false: never short of torque up to excursion_reach() (`speed` 0)
 };
 
 // `model`: the cell's model as SimModel::load gives it (the drives' armature is written in for

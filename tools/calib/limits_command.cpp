@@ -202,7 +202,7 @@ int limits_command(int argc, char** argv) {
             if (e == result.excursions.end()) continue;
             const DriveCapability c = drive_capability(cell, *peer, egm, poses[static_cast<std::size_t>(p)].q, j, e->amplitude);
             capability << (k ? ", " : "") << pose_names[static_cast<std::size_t>(p)] << ' ' << c.acceleration
-                       << (c.bounded ? "" : " (not bounded up to 20 v_max)") << " [" << c.exact;
+                       << (c.bounded ? "" : " (not bounded up to the excursions' reach)") << " [" << c.exact;
             if (c.exact_bounded) {
                 capability << ", short at " << c.speed << " rad/s]";
             } else {

@@ -11,7 +11,85 @@ namespace {
 // Half width of the Savitzky-Golay window: 5 samples either side at 250 Hz (+-20 ms).
 constexpr int kSgHalf = 5;
 constexpr double kMaxLag = 0.2;  // s, the search range of the lag
+constexpr int kBisections = 60;
+
+// Rad: the distance a rest-to-rest velocity change of v takes (acceleration a, jerk j).
+double change_distance(double v, double a, double j) {
+    return v >= a * a / j ? v * v / (2.0 * a) + v * a / (2.0 * j) : v * std::sqrt(v / j);
+}
+
+// Rad: from +v to the standstill in the middle of a turn from +v to -v that reaches a
+// (2 v >= a^2 / j): the jerk ramp to -a, then half the plateau.
+double turn_distance(double v, double a, double j) {
+    const double ramp = a / j;
+    const double after_ramp = v - 0.5 * a * ramp;
+    return v * ramp - j * ramp * ramp * ramp / 6.0 + after_ramp * after_ramp / (2.0 * a);
+}
+
+// The turning speed of a turning excursion of `amplitude` at level a (0: none reaches it): the
+// largest v <= velocity_limit with speeding up to v and turning from it within the amplitude,
+// at least a / 40 (the turn's velocity change reaches a).
+double turning_speed(double amplitude, double velocity_limit, double a) {
+    const double j = kExcitationJerkRatio * a;
+    auto fits = [&](double v) { return change_distance(v, a, j) + turn_distance(v, a, j) <= amplitude; };
+    double low = 0.5 * a * a / j;
+    if (low > velocity_limit || !fits(low)) return 0.0;
+    if (fits(velocity_limit)) return velocity_limit;
+    double high = velocity_limit;
+    for (int i = 0; i < kBisections; ++i) (fits(0.5 * (low + high)) ? low : high) = 0.5 * (low + high);
+    return low;
+}
+
+// Whether a rest-to-rest S-curve of `amplitude` reaches a: its peak speed (the velocity limit, or
+// what the amplitude lets it reach) takes at least a^2 / j.
+bool stopping_reaches(double amplitude, double velocity_limit, double a) {
+    const double j = kExcitationJerkRatio * a;
+    const double v = a * a / j;
+    return v <= velocity_limit && 2.0 * change_distance(v, a, j) <= amplitude;
+}
 }  // namespace
+
+void ExcursionLegs::sample(double t, double& p, double& v, double& a) const {
+    if (t < out.duration) {
+        out.sample(t, p, v, a);
+    } else if (t < out.duration + rest) {
+        out.sample(out.duration, p, v, a);
+    } else {
+        back.sample(std::min(t - out.duration - rest, back.duration), p, v, a);
+    }
+}
+
+bool plan_excursion(double start, double amplitude, double velocity_limit, double acceleration, ExcursionLegs& legs) {
+    const double far = start + amplitude, way = amplitude >= 0.0 ? 1.0 : -1.0;
+    const double jerk = kExcitationJerkRatio * acceleration;
+    legs.turns = !stopping_reaches(std::abs(amplitude), velocity_limit, acceleration);
+    legs.rest = legs.turns ? 0.0 : kRestBetween;
+    if (!legs.turns) {
+        const otg::AxisLimits lim{velocity_limit, acceleration, jerk};
+        return otg::plan_time_optimal({start, 0.0, 0.0}, far, 0.0, lim, legs.out) == otg::OtgResult::kOk &&
+               otg::plan_time_optimal({far, 0.0, 0.0}, start, 0.0, lim, legs.back) == otg::OtgResult::kOk;
+    }
+    const double v = turning_speed(std::abs(amplitude), velocity_limit, acceleration);
+    if (v == 0.0) return false;
+    // Out: speeding up to v, then turning at the far end, to -v where the turn began.
+    const otg::AxisLimits lim{v, acceleration, jerk};
+    const double turned = far - way * turn_distance(v, acceleration, jerk);
+    if (otg::plan_time_optimal({start, 0.0, 0.0}, turned, -way * v, lim, legs.out) != otg::OtgResult::kOk) return false;
+    otg::AxisState end;
+    legs.out.end_state(end.p, end.v, end.a);
+    return otg::plan_time_optimal(end, start, 0.0, lim, legs.back) == otg::OtgResult::kOk;
+}
+
+double excursion_reach(double amplitude, double velocity_limit) {
+    // Reached levels form an interval from 0: its end by bisection, up to the turn's 40 v_max.
+    double low = 0.0, high = 2.0 * kExcitationJerkRatio * velocity_limit;
+    auto reaches = [&](double a) {
+        return stopping_reaches(amplitude, velocity_limit, a) || turning_speed(amplitude, velocity_limit, a) > 0.0;
+    };
+    if (reaches(high)) return high;
+    for (int i = 0; i < kBisections; ++i) (reaches(0.5 * (low + high)) ? low : high) = 0.5 * (low + high);
+    return low;
+}
 
 std::vector<ExcitationPose> excitation_poses(const CellConfig& cell) {
     const JointVector& home = cell.robot.home;

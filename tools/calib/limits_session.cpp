@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "parry/kinematics.hpp"
 #include "parry/otg_profile.hpp"
@@ -13,7 +14,39 @@ namespace {
 constexpr double kCycle = 0.004;       // s, EGM (egm.md §2.2)
 constexpr double kPoseScale = 0.3;     // moves between poses: 30 % of the velocity limit ...
 constexpr double kPoseAcceleration = 2.0;  // ... 2 rad/s^2, 40 rad/s^3
-constexpr double kRestBetween = 0.15;  // s at rest after each leg of an excursion
+
+// Rad: where a joint in `state` comes to rest braking within `lim` without turning back (the
+// nearest target whose time-optimal profile never reverses), and that profile in `brake`; NaN if
+// none was planned. Mid-turn the acceleration may still point away from rest: a target that
+// ignores it is overshot and turned back to, at full acceleration both ways.
+double brake_to_rest(const otg::AxisState& state, const otg::AxisLimits& lim, otg::JointProfile& brake) {
+    const double way = state.v >= 0.0 ? 1.0 : -1.0;
+    auto reverses = [&](double target, otg::JointProfile& profile) {
+        if (otg::plan_time_optimal(state, target, 0.0, lim, profile) != otg::OtgResult::kOk) return true;
+        for (double t = 0.0; t <= profile.duration; t += 1e-4) {
+            double p = 0.0, v = 0.0, a = 0.0;
+            profile.sample(t, p, v, a);
+            if (way * v < -1e-9) return true;
+        }
+        return false;
+    };
+    // Far enough: the distance at the limits from rest to this speed and back, with the current
+    // acceleration's own worth of speed.
+    const double speed = std::abs(state.v) + state.a * state.a / (2.0 * lim.jerk);
+    double near = 0.0, far = 2.0 * (speed * speed / lim.acceleration + speed * lim.acceleration / lim.jerk) + 1e-3;
+    if (reverses(state.p + way * far, brake)) return std::numeric_limits<double>::quiet_NaN();
+    for (int i = 0; i < 40; ++i) {
+        otg::JointProfile trial;
+        const double mid = 0.5 * (near + far);
+        if (reverses(state.p + way * mid, trial)) {
+            near = mid;
+        } else {
+            far = mid;
+            brake = trial;
+        }
+    }
+    return state.p + way * far;
+}
 
 std::string format(const char* f, double a, double b = 0.0, double c = 0.0) {
     char text[400];
@@ -56,7 +89,7 @@ bool LimitsSession::hold(const JointVector& q, double seconds, std::vector<Sampl
 }
 
 bool LimitsSession::stream_rest_to_rest(const JointVector& from, const JointVector& to, double velocity_scale,
-                                        double acceleration, double jerk, std::vector<Sample>* record, Watch* watch) {
+                                        double acceleration, double jerk, std::vector<Sample>* record) {
     otg::JointProfile profiles[kJointCount];
     double duration = 0.0;
     for (int j = 0; j < kJointCount; ++j) {
@@ -80,32 +113,48 @@ bool LimitsSession::stream_rest_to_rest(const JointVector& from, const JointVect
         JointVector q, v, a;
         for (int j = 0; j < kJointCount; ++j) profiles[j].sample(i * kCycle, q[j], v[j], a[j]);
         if (!cycle(q, v, record)) return false;
-        if (watch == nullptr) continue;
+    }
+    return true;
+}
+
+bool LimitsSession::stream_excursion(const ExcursionLegs& legs, const JointVector& q, std::vector<Sample>* record,
+                                     Watch& watch) {
+    const int j = watch.joint;
+    const int cycles = static_cast<int>(std::ceil(legs.duration() / kCycle)) + 1;
+    for (int i = 0; i < cycles; ++i) {
+        JointVector reference = q, speed = JointVector::Zero();
+        double ignored = 0.0;
+        legs.sample(i * kCycle, reference[j], speed[j], ignored);
+        if (!cycle(reference, speed, record)) return false;
         // The EGM layer's motion of what was sent, against the measured joints: the excited one
         // and those its motion loads.
-        const int j = watch->joint;
-        const bool beyond = ((measured_ - watch->model.position()).cwiseAbs() - watch->abort_error).maxCoeff() > 0.0;
-        watch->model.add_reference(record->back().time, q, v);
-        for (int k = 0; k < 4; ++k) watch->model.step(record->back().time + k * kCycle / 4, kCycle / 4);
+        const bool beyond = ((measured_ - watch.model.position()).cwiseAbs() - watch.abort_error).maxCoeff() > 0.0;
+        watch.model.add_reference(record->back().time, reference, speed);
+        for (int k = 0; k < 4; ++k) watch.model.step(record->back().time + k * kCycle / 4, kCycle / 4);
         if (!beyond) continue;
-        // The drives cannot follow: brake the reference to rest at the last level they followed.
-        watch->aborted = true;
-        const otg::AxisLimits lim{cell_.limits().velocity[j], watch->safe_acceleration,
-                                  kExcitationJerkRatio * watch->safe_acceleration};
-        const double stop = q[j] + v[j] * std::abs(v[j]) / (2.0 * watch->safe_acceleration);
+        // The drives cannot follow: bring the arm to rest from where it is and how it moves (by
+        // the last two feedbacks), at the last level they followed. Not the reference: in a turn
+        // the arm, overshooting, moves the other way, and braking the reference would pull the
+        // two further apart.
+        watch.aborted = true;
+        const otg::AxisLimits lim{cell_.limits().velocity[j], watch.safe_acceleration,
+                                  kExcitationJerkRatio * watch.safe_acceleration};
+        const std::size_t n = record->size();
+        const double moving = n >= 2 ? (measured_[j] - (*record)[n - 2].measured[j]) / kCycle : 0.0;
         otg::JointProfile brake;
-        if (otg::plan_time_optimal({q[j], v[j], a[j]}, stop, 0.0, lim, brake) != otg::OtgResult::kOk) {
+        const double stop = brake_to_rest({measured_[j], moving, 0.0}, lim, brake);
+        if (std::isnan(stop)) {
             error_ = "no brake for joint " + std::to_string(j + 1);
             return false;
         }
         for (int b = 1; b <= static_cast<int>(std::ceil(brake.duration / kCycle)); ++b) {
-            JointVector qb = q, vb = JointVector::Zero();
+            JointVector qb = reference, vb = JointVector::Zero();
             double ab = 0.0;
             brake.sample(b * kCycle, qb[j], vb[j], ab);
             if (!cycle(qb, vb, record)) return false;
         }
-        watch->stopped_at = q;
-        watch->stopped_at[j] = stop;
+        watch.stopped_at = reference;
+        watch.stopped_at[j] = stop;
         return true;
     }
     return true;
@@ -120,16 +169,18 @@ bool LimitsSession::excursion(int joint, int pose, const JointVector& q, double 
     out.jerk = kExcitationJerkRatio * acceleration;
     out.amplitude = direction * kExcitationAmplitude;
     out.tolerance = joint_tolerance(cell_, q, joint);
-    JointVector target = q;
-    target[joint] += out.amplitude;
+    ExcursionLegs legs;
+    if (!plan_excursion(q[joint], out.amplitude, cell_.limits().velocity[joint], acceleration, legs)) {
+        error_ = format("no excursion of joint %.0f reaches %.1f rad/s^2", joint + 1, acceleration);
+        return false;
+    }
+    out.turns = legs.turns;
     sim::EgmMotionConfig watched = egm_;
     watched.lag = lag_estimate_;
     JointVector abort_error;
     for (int j = 0; j < kJointCount; ++j) abort_error[j] = kAbortTolerances * joint_tolerance(cell_, q, j);
     Watch watch{joint, abort_error, safe_acceleration, sim::EgmMotion(watched, measured_)};
-    bool ok = stream_rest_to_rest(q, target, 1.0, out.acceleration, out.jerk, &out.samples, &watch);
-    if (ok && !watch.aborted) ok = hold(target, kRestBetween, &out.samples) &&
-                                  stream_rest_to_rest(target, q, 1.0, out.acceleration, out.jerk, &out.samples, &watch);
+    bool ok = stream_excursion(legs, q, &out.samples, watch);
     out.aborted = watch.aborted;
     if (ok && watch.aborted) {
         ok = hold(watch.stopped_at, kRestBetween, &out.samples) &&
@@ -196,14 +247,18 @@ LimitsResult LimitsSession::run(const LimitsPlan& plan) {
         JointResult jr;
         jr.joint = j;
         jr.per_pose.assign(plan.poses.size(), -1.0);  // not measured yet
+        jr.capped_at.assign(plan.poses.size(), false);
         result.joints.push_back(jr);
     }
     // What every joint measured at every pose counts, also when the session stops later.
     auto conclude = [&] {
         for (JointResult& jr : result.joints) {
             const bool complete = std::all_of(jr.per_pose.begin(), jr.per_pose.end(), [](double a) { return a >= 0.0; });
-            jr.acceleration = complete ? *std::min_element(jr.per_pose.begin(), jr.per_pose.end()) : 0.0;
+            const auto least = std::min_element(jr.per_pose.begin(), jr.per_pose.end());
+            jr.acceleration = complete ? *least : 0.0;
             jr.identified = jr.acceleration > 0.0;
+            // A lower bound only if the pose that bounds the joint is one.
+            jr.capped = jr.identified && jr.capped_at[static_cast<std::size_t>(least - jr.per_pose.begin())];
             if (!complete) jr.note += "not measured at every pose: not identified; ";
         }
     };
@@ -232,7 +287,7 @@ LimitsResult LimitsSession::run(const LimitsPlan& plan) {
         at = q;
         for (JointResult& jr : result.joints) {
             const int j = jr.joint;
-            const double cap = 0.9 * kExcitationJerkRatio * cell_.limits().velocity[j];
+            const double cap = 0.9 * excursion_reach(kExcitationAmplitude, cell_.limits().velocity[j]);
             double passed = 0.0, failed = 0.0;
             const int direction = direction_[static_cast<std::size_t>(p * kJointCount + j)];
             auto level = [&](double a) -> int {  // 1 passed, 0 failed, -1 the session stopped
@@ -264,10 +319,10 @@ LimitsResult LimitsSession::run(const LimitsPlan& plan) {
                            format("': the first level (%.1f rad/s^2) already failed, the drives cannot follow it; ",
                                   kFirstLevel);
             } else if (failed == 0.0) {
-                jr.capped = true;
+                jr.capped_at[pi] = true;
                 jr.note += "pose '" + poses_[static_cast<std::size_t>(p)].name +
-                           format("': no level failed up to %.1f rad/s^2 (jerk 20 x a reaches a only below 20 x "
-                                  "the velocity limit): a lower bound; ",
+                           format("': no level failed up to %.1f rad/s^2 (no excursion with jerk 20 x a reaches much "
+                                  "more within the velocity limit and 0.6 rad): a lower bound; ",
                                   passed);
             }
         }

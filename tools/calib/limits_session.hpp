@@ -7,8 +7,8 @@
 // never goes past a level that failed, and between excursions the arm rests at the pose; at the
 // end it goes back to where the session found it. An
 // excursion during which any joint's tracking error passes kAbortTolerances of its tolerances
-// (the excited joint loads the others) is braked to rest there (at the last level that passed)
-// and the arm brought back to the pose slowly.
+// (the excited joint loads the others) is ended: the arm is brought to rest from where it is and
+// how it moves (at the last level that passed), then back to the pose slowly.
 //
 // Each excursion goes out and back one way from the pose (up if its sweep stays inside the joint
 // limits and clear of collisions by the cell's collision model, else down): that is motion and
@@ -47,9 +47,10 @@ struct LimitsPlan {
 struct JointResult {
     int joint = 0;
     bool identified = false;   // some level passed at every pose
-    bool capped = false;       // no level failed up to what the velocity limit lets the excitation reach
+    bool capped = false;       // a lower bound: at the pose that bounds it no level failed up to the excitation's reach
     double acceleration = 0.0;  // rad/s^2: the largest that passed at every pose
     std::vector<double> per_pose;  // the same per pose (0: none passed)
+    std::vector<bool> capped_at;   // per pose: no level failed there
     std::string note;
 };
 
@@ -80,7 +81,9 @@ private:
         JointVector stopped_at = JointVector::Zero();
     };
     bool stream_rest_to_rest(const JointVector& from, const JointVector& to, double velocity_scale,
-                             double acceleration, double jerk, std::vector<Sample>* record, Watch* watch = nullptr);
+                             double acceleration, double jerk, std::vector<Sample>* record);
+    // An excursion's motion: the watched joint along `legs`, the others held at q.
+    bool stream_excursion(const ExcursionLegs& legs, const JointVector& q, std::vector<Sample>* record, Watch& watch);
     bool hold(const JointVector& q, double seconds, std::vector<Sample>* record);
     bool cycle(const JointVector& reference, const JointVector& speed, std::vector<Sample>* record);
     bool excursion(int joint, int pose, const JointVector& q, double acceleration, int direction,
