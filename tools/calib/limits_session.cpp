@@ -17,8 +17,8 @@ constexpr double kPoseAcceleration = 2.0;  // ... 2 rad/s^2, 40 rad/s^3
 
 // Rad: where a joint in `state` comes to rest braking within `lim` without turning back (the
 // nearest target whose time-optimal profile never reverses), and that profile in `brake`; NaN if
-// none was planned. Mid-turn the acceleration may still point away from rest: a target that
-// ignores it is overshot and turned back to, at full acceleration both ways.
+// none was planned. A target nearer than that would be overshot and turned back to at full
+// acceleration both ways, which is what made the drives lose the arm.
 double brake_to_rest(const otg::AxisState& state, const otg::AxisLimits& lim, otg::JointProfile& brake) {
     const double way = state.v >= 0.0 ? 1.0 : -1.0;
     auto reverses = [&](double target, otg::JointProfile& profile) {
