@@ -1,0 +1,472 @@
+#pragma once
+// The time-optimal motion of one jerk-limited axis, found apart from the online trajectory
+// generator: a discretised LP (GLPK) gives the optimum's shape on a grid, Newton's method then
+// solves that shape's exact arc durations, and forward integration shows the result is feasible.
+//
+// The optimum of a triple integrator under |v| <= V, |a| <= A, |j| <= J is a chain of arcs: full
+// jerk up or down, or zero jerk while riding a limit (a = +-A, or a = 0 at v = +-V). The grid
+// cannot place switches between its knots, so its duration is only an upper bound within a few
+// steps; the arcs' order is what it is trusted for. Given the order, the durations are the roots
+// of a square system: the final position, velocity and acceleration, plus each riding arc's entry
+// on its limit (one condition for an acceleration limit, two for a cruise).
+#include <glpk.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace parry::test {
+
+struct AxisBounds {
+    double velocity = 0.0, acceleration = 0.0, jerk = 0.0;
+};
+
+// A start (p = 0, v0, a0), a displacement d and a final velocity vf, reached with a = 0.
+struct AxisTask {
+    double v0 = 0.0, a0 = 0.0, d = 0.0, vf = 0.0;
+    AxisBounds bounds;
+};
+
+// ---- the grid LP ----
+// Piecewise-constant jerk on n uniform steps, integrated exactly, limits at the knots. The
+// velocity limit is tightened by J h^2 / 2, the most a step whose acceleration changes sign can
+// overshoot its knots by, so every LP-feasible profile is feasible in continuous time: the LP's
+// minimum duration is an upper bound on the true optimum and converges to it as h -> 0. Without
+// the tightening the LP would bounce along the limit between knots, faster than any true profile.
+// `kExceptFirstKnot` leaves the first knot at the plain limit, for the shape alone: from a start
+// on the velocity limit the tightened first knot is out of reach at every duration.
+enum class VelocityLimit : std::uint8_t { kEveryKnot, kExceptFirstKnot };
+
+// Returns the jerk of each step in units of J, or nothing when no profile of duration T exists.
+inline std::optional<std::vector<double>> grid_profile(const AxisTask& task, double T, int n,
+                                                       VelocityLimit limit = VelocityLimit::kEveryKnot) {
+    const AxisBounds& l = task.bounds;
+    const double h = T / n;
+    const double v_lim = l.velocity - 0.5 * l.jerk * h * h;
+    if (v_lim <= 0.0) return std::nullopt;
+    // Knot state = constant part + coefficients (per unit jerk J) times x, x in [-1, 1].
+    std::vector<double> ca(n, 0.0), cv(n, 0.0), cp(n, 0.0);
+    double a = task.a0, v = task.v0, p = 0.0;
+    glp_prob* lp = glp_create_prob();
+    glp_add_cols(lp, n);
+    for (int k = 1; k <= n; ++k) glp_set_col_bnds(lp, k, GLP_DB, -1.0, 1.0);
+    std::vector<int> ia{0}, ja{0};
+    std::vector<double> ar{0.0};
+    auto add_row = [&](const std::vector<double>& c, int upto, double scale, double lo, double hi) {
+        const int row = glp_add_rows(lp, 1);
+        for (int k = 0; k < upto; ++k) {
+            if (c[k] == 0.0) continue;
+            ia.push_back(row);
+            ja.push_back(k + 1);
+            ar.push_back(c[k] / scale);
+        }
+        if (lo == hi) glp_set_row_bnds(lp, row, GLP_FX, lo / scale, lo / scale);
+        else glp_set_row_bnds(lp, row, GLP_DB, lo / scale, hi / scale);
+    };
+    const double J = l.jerk;
+    const double d_scale = std::max({std::abs(task.d), l.velocity * T, 1e-9});
+    for (int k = 0; k < n; ++k) {
+        // Step k: p += h v + h^2/2 a + h^3/6 j, v += h a + h^2/2 j, a += h j (with j = J x_k).
+        for (int i = 0; i < k; ++i) {
+            cp[i] += h * cv[i] + 0.5 * h * h * ca[i];
+            cv[i] += h * ca[i];
+        }
+        cp[k] = J * h * h * h / 6.0;
+        cv[k] = 0.5 * J * h * h;
+        ca[k] = J * h;
+        p += h * v + 0.5 * h * h * a;
+        v += h * a;
+        const int upto = k + 1;
+        if (k + 1 < n) {
+            add_row(ca, upto, l.acceleration, -l.acceleration - a, l.acceleration - a);
+            const double v_knot = k == 0 && limit == VelocityLimit::kExceptFirstKnot ? l.velocity : v_lim;
+            add_row(cv, upto, l.velocity, -v_knot - v, v_knot - v);
+        } else {
+            add_row(ca, upto, l.acceleration, -a, -a);
+            add_row(cv, upto, l.velocity, task.vf - v, task.vf - v);
+            add_row(cp, upto, d_scale, task.d - p, task.d - p);
+        }
+    }
+    glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
+    glp_smcp parm;
+    glp_init_smcp(&parm);
+    parm.msg_lev = GLP_MSG_OFF;
+    parm.presolve = GLP_ON;
+    const int rc = glp_simplex(lp, &parm);
+    std::optional<std::vector<double>> out;
+    if (rc == 0 && (glp_get_status(lp) == GLP_OPT || glp_get_status(lp) == GLP_FEAS)) {
+        out.emplace(n);
+        for (int k = 0; k < n; ++k) (*out)[k] = glp_get_col_prim(lp, k + 1);
+    }
+    glp_delete_prob(lp);
+    return out;
+}
+
+struct GridOptimum {
+    double duration = 0.0;
+    std::vector<double> jerk;  // per step, in units of J
+};
+
+// The grid's least duration by bisection on [lo, hi] (lo infeasible, hi grown until feasible), for
+// its shape.
+inline std::optional<GridOptimum> grid_minimum(const AxisTask& task, double lo, double hi, int n, int bisections) {
+    std::optional<std::vector<double>> best;
+    for (int k = 0; k < 40 && !(best = grid_profile(task, hi, n, VelocityLimit::kExceptFirstKnot)); ++k) hi *= 1.1;
+    if (!best) return std::nullopt;
+    for (int k = 0; k < bisections; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        if (auto x = grid_profile(task, mid, n, VelocityLimit::kExceptFirstKnot)) {
+            hi = mid;
+            best = std::move(x);
+        } else {
+            lo = mid;
+        }
+    }
+    return GridOptimum{hi, std::move(*best)};
+}
+
+// ---- the exact profile of a shape ----
+enum class Arc : std::uint8_t { kJerkUp, kJerkDown, kAccelMax, kAccelMin, kCruiseMax, kCruiseMin };
+
+inline const char* arc_name(Arc a) {
+    switch (a) {
+        case Arc::kJerkUp: return "+j";
+        case Arc::kJerkDown: return "-j";
+        case Arc::kAccelMax: return "+A";
+        case Arc::kAccelMin: return "-A";
+        case Arc::kCruiseMax: return "+V";
+        case Arc::kCruiseMin: return "-V";
+    }
+    return "?";
+}
+
+struct Shape {
+    std::vector<Arc> arcs;
+    std::vector<double> durations;  // s, one per arc
+
+    [[nodiscard]] double duration() const {
+        double t = 0.0;
+        for (double x : durations) t += x;
+        return t;
+    }
+    [[nodiscard]] std::string describe() const {
+        std::string s;
+        for (std::size_t i = 0; i < arcs.size(); ++i) {
+            char part[48];
+            std::snprintf(part, sizeof part, "%s%s %.6g", i ? ", " : "", arc_name(arcs[i]), durations[i]);
+            s += part;
+        }
+        return s;
+    }
+};
+
+inline double arc_jerk(Arc a, double J) { return a == Arc::kJerkUp ? J : a == Arc::kJerkDown ? -J : 0.0; }
+
+struct KnotState {
+    double p = 0.0, v = 0.0, a = 0.0;
+};
+
+inline KnotState flow(KnotState s, double jerk, double t) {
+    s.p += t * (s.v + t * (0.5 * s.a + t * jerk / 6.0));
+    s.v += t * (s.a + 0.5 * t * jerk);
+    s.a += jerk * t;
+    return s;
+}
+
+// The arcs the grid solution rides, in order, with its step counts as first durations. A step at
+// full jerk is a jerk arc; a zero-jerk step whose knots both sit on a limit is a riding arc; any
+// other step holds a switch inside it and is shared between its neighbours.
+inline Shape shape_of(const AxisTask& task, const std::vector<double>& x, double T) {
+    const AxisBounds& l = task.bounds;
+    const int n = static_cast<int>(x.size());
+    const double h = T / n, J = l.jerk, A = l.acceleration;
+    const double v_lim = l.velocity - 0.5 * J * h * h;
+    constexpr double kTol = 1e-6;
+    Shape shape;
+    double carried = 0.0;  // the share of a switching step owed to the next arc
+    KnotState s{0.0, task.v0, task.a0};
+    for (int k = 0; k < n; ++k) {
+        const KnotState e = flow(s, J * x[k], h);
+        std::optional<Arc> arc;
+        if (x[k] >= 1.0 - kTol) arc = Arc::kJerkUp;
+        else if (x[k] <= -1.0 + kTol) arc = Arc::kJerkDown;
+        else if (std::abs(x[k]) <= kTol && std::min(std::abs(s.a), std::abs(e.a)) >= A * (1.0 - kTol))
+            arc = s.a > 0.0 ? Arc::kAccelMax : Arc::kAccelMin;
+        else if (std::abs(x[k]) <= kTol && std::max(std::abs(s.a), std::abs(e.a)) <= A * kTol &&
+                 std::min(std::abs(s.v), std::abs(e.v)) >= v_lim - l.velocity * kTol)
+            arc = s.v > 0.0 ? Arc::kCruiseMax : Arc::kCruiseMin;
+        if (!arc) {
+            if (!shape.durations.empty()) shape.durations.back() += 0.5 * h;
+            carried += shape.durations.empty() ? h : 0.5 * h;
+        } else if (!shape.arcs.empty() && shape.arcs.back() == *arc) {
+            shape.durations.back() += h + carried;
+            carried = 0.0;
+        } else {
+            shape.arcs.push_back(*arc);
+            shape.durations.push_back(h + carried);
+            carried = 0.0;
+        }
+        s = e;
+    }
+    if (!shape.durations.empty()) shape.durations.back() += carried;
+    return shape;
+}
+
+// The conditions the durations must meet, scaled to comparable sizes: each riding arc's entry on
+// its limit, then the final position, velocity and acceleration. With the Jacobian (columns: one
+// arc's duration) from the flow's sensitivity: lengthening arc i adds its end's state derivative
+// (v, a, jerk), which the later arcs carry forward as a free perturbation.
+inline void conditions(const AxisTask& task, const Shape& shape, Eigen::VectorXd& r, Eigen::MatrixXd& jac) {
+    const AxisBounds& l = task.bounds;
+    const int m = static_cast<int>(shape.arcs.size());
+    const double p_scale = l.velocity * l.velocity / l.acceleration;
+    std::vector<KnotState> knots(m + 1);
+    knots[0] = {0.0, task.v0, task.a0};
+    for (int i = 0; i < m; ++i) knots[i + 1] = flow(knots[i], arc_jerk(shape.arcs[i], l.jerk), shape.durations[i]);
+    struct Row {
+        int knot;
+        int component;  // 0 p, 1 v, 2 a
+        double target, scale;
+    };
+    std::vector<Row> rows;
+    for (int i = 0; i < m; ++i) {
+        switch (shape.arcs[i]) {
+            case Arc::kAccelMax: rows.push_back({i, 2, l.acceleration, l.acceleration}); break;
+            case Arc::kAccelMin: rows.push_back({i, 2, -l.acceleration, l.acceleration}); break;
+            case Arc::kCruiseMax:
+            case Arc::kCruiseMin:
+                rows.push_back({i, 2, 0.0, l.acceleration});
+                rows.push_back({i, 1, shape.arcs[i] == Arc::kCruiseMax ? l.velocity : -l.velocity, l.velocity});
+                break;
+            default: break;
+        }
+    }
+    rows.push_back({m, 0, task.d, p_scale});
+    rows.push_back({m, 1, task.vf, l.velocity});
+    rows.push_back({m, 2, 0.0, l.acceleration});
+    auto component = [](const KnotState& s, int c) { return c == 0 ? s.p : c == 1 ? s.v : s.a; };
+    // sensitivity[i][b]: d(state at knot b) / d(duration of arc i), b > i.
+    std::vector<std::vector<KnotState>> sens(m, std::vector<KnotState>(m + 1));
+    for (int i = 0; i < m; ++i) {
+        KnotState delta{knots[i + 1].v, knots[i + 1].a, arc_jerk(shape.arcs[i], l.jerk)};
+        for (int b = i + 1; b <= m; ++b) {
+            sens[i][b] = delta;
+            if (b < m) delta = flow(delta, 0.0, shape.durations[b]);
+        }
+    }
+    const int nr = static_cast<int>(rows.size());
+    r.resize(nr);
+    jac.setZero(nr, m);
+    for (int k = 0; k < nr; ++k) {
+        const Row& row = rows[k];
+        r[k] = (component(knots[row.knot], row.component) - row.target) / row.scale;
+        for (int i = 0; i < row.knot; ++i) jac(k, i) = component(sens[i][row.knot], row.component) / row.scale;
+    }
+}
+
+// Newton's method (least squares, minimum norm, when the shape's conditions are not square) with
+// a halving line search. Returns whether the conditions were met to rounding.
+inline bool solve_durations(const AxisTask& task, Shape& shape) {
+    Eigen::VectorXd r;
+    Eigen::MatrixXd jac;
+    conditions(task, shape, r, jac);
+    if (shape.arcs.empty()) return r.norm() < 1e-14;
+    for (int iteration = 0; iteration < 60; ++iteration) {
+        const double norm = r.norm();
+        if (norm < 1e-14) return true;
+        const Eigen::VectorXd step = jac.completeOrthogonalDecomposition().solve(-r);
+        Shape trial = shape;
+        double scale = 1.0;
+        bool improved = false;
+        for (int k = 0; k < 40 && !improved; ++k, scale *= 0.5) {
+            for (std::size_t i = 0; i < shape.durations.size(); ++i)
+                trial.durations[i] = shape.durations[i] + scale * step[static_cast<Eigen::Index>(i)];
+            Eigen::VectorXd rt;
+            Eigen::MatrixXd jt;
+            conditions(task, trial, rt, jt);
+            if (rt.norm() < norm) {
+                shape = trial;
+                r = rt;
+                jac = jt;
+                improved = true;
+            }
+        }
+        if (!improved) return norm < 1e-11;
+    }
+    return r.norm() < 1e-11;
+}
+
+// Forward integration of a shape, arc by arc, exactly: empty when it is feasible (no negative
+// duration, the limits held everywhere, the final state met), else what is wrong.
+inline std::string infeasibility(const AxisTask& task, const Shape& shape) {
+    const AxisBounds& l = task.bounds;
+    const double T = shape.duration();
+    KnotState s{0.0, task.v0, task.a0};
+    char text[160];
+    for (std::size_t i = 0; i < shape.arcs.size(); ++i) {
+        const double t = shape.durations[i], jerk = arc_jerk(shape.arcs[i], l.jerk);
+        if (t < -1e-12 * (1.0 + T)) {
+            std::snprintf(text, sizeof text, "arc %zu (%s) duration %.3g < 0", i, arc_name(shape.arcs[i]), t);
+            return text;
+        }
+        const KnotState e = flow(s, jerk, std::max(t, 0.0));
+        double v_ext = std::max(std::abs(s.v), std::abs(e.v));
+        if (jerk != 0.0 && -s.a / jerk > 0.0 && -s.a / jerk < t) v_ext = std::max(v_ext, std::abs(flow(s, jerk, -s.a / jerk).v));
+        if (v_ext > l.velocity * (1.0 + 1e-9)) {
+            std::snprintf(text, sizeof text, "arc %zu |v| %.9g > %.9g", i, v_ext, l.velocity);
+            return text;
+        }
+        if (std::max(std::abs(s.a), std::abs(e.a)) > l.acceleration * (1.0 + 1e-9)) {
+            std::snprintf(text, sizeof text, "arc %zu |a| %.9g > %.9g", i, std::max(std::abs(s.a), std::abs(e.a)),
+                          l.acceleration);
+            return text;
+        }
+        s = e;
+    }
+    if (std::abs(s.p - task.d) > 1e-9 * (1.0 + std::abs(task.d)) || std::abs(s.v - task.vf) > 1e-9 * l.velocity ||
+        std::abs(s.a) > 1e-9 * l.acceleration) {
+        std::snprintf(text, sizeof text, "ends at (%.12g, %.12g, %.12g)", s.p, s.v, s.a);
+        return text;
+    }
+    return {};
+}
+
+
+// ---- the shape's repairs ----
+// The grid loses arcs shorter than about a step, and the first solve shows which: a negative
+// duration (an arc that is not there), an acceleration past its limit at a jerk arc's end (a
+// hold the grid missed), a velocity past its limit where the acceleration crosses zero (a cruise
+// it missed). Each repair is the optimum's own structure (a riding arc is entered and left at
+// full jerk), not a case analysis of which shape to expect.
+
+inline bool is_riding(Arc a) { return a != Arc::kJerkUp && a != Arc::kJerkDown; }
+
+inline void merge_repeats(Shape& shape) {
+    for (std::size_t i = 1; i < shape.arcs.size();) {
+        if (shape.arcs[i] == shape.arcs[i - 1]) {
+            shape.durations[i - 1] += shape.durations[i];
+            shape.arcs.erase(shape.arcs.begin() + static_cast<std::ptrdiff_t>(i));
+            shape.durations.erase(shape.durations.begin() + static_cast<std::ptrdiff_t>(i));
+        } else {
+            ++i;
+        }
+    }
+}
+
+inline void insert_arc(Shape& shape, std::size_t at, Arc arc, double duration) {
+    shape.arcs.insert(shape.arcs.begin() + static_cast<std::ptrdiff_t>(at), arc);
+    shape.durations.insert(shape.durations.begin() + static_cast<std::ptrdiff_t>(at), duration);
+}
+
+// Every riding arc entered and left by a jerk arc, where the grid shows two riding arcs touching,
+// a riding arc at a start that is not on its limit, or a profile ending on an acceleration limit.
+inline void complete_arcs(const AxisTask& task, Shape& shape) {
+    const AxisBounds& l = task.bounds;
+    KnotState s{0.0, task.v0, task.a0};
+    for (std::size_t i = 0; i < shape.arcs.size(); ++i) {
+        const Arc arc = shape.arcs[i];
+        const bool entered = i > 0 && !is_riding(shape.arcs[i - 1]);
+        if (is_riding(arc) && !entered) {
+            const double want_a = arc == Arc::kAccelMax ? l.acceleration : arc == Arc::kAccelMin ? -l.acceleration : 0.0;
+            const bool on_limit = std::abs(s.a - want_a) <= 1e-9 * l.acceleration &&
+                                  (arc == Arc::kAccelMax || arc == Arc::kAccelMin ||
+                                   std::abs(std::abs(s.v) - l.velocity) <= 1e-9 * l.velocity);
+            if (i > 0 || !on_limit) {
+                insert_arc(shape, i, want_a > s.a ? Arc::kJerkUp : Arc::kJerkDown, 0.0);
+                continue;  // revisit the riding arc, now entered
+            }
+        }
+        s = flow(s, arc_jerk(arc, l.jerk), shape.durations[i]);
+    }
+    if (!shape.arcs.empty() && (shape.arcs.back() == Arc::kAccelMax || shape.arcs.back() == Arc::kAccelMin))
+        shape.arcs.push_back(shape.arcs.back() == Arc::kAccelMax ? Arc::kJerkDown : Arc::kJerkUp),
+            shape.durations.push_back(0.0);
+    merge_repeats(shape);
+}
+
+// One repair after a solve that left the shape infeasible; false when none applies.
+inline bool repair(const AxisTask& task, Shape& shape) {
+    const AxisBounds& l = task.bounds;
+    const double J = l.jerk;
+    // An arc that is not there.
+    std::size_t worst = shape.arcs.size();
+    for (std::size_t i = 0; i < shape.arcs.size(); ++i)
+        if (shape.durations[i] < 0.0 && (worst == shape.arcs.size() || shape.durations[i] < shape.durations[worst]))
+            worst = i;
+    if (worst < shape.arcs.size() && shape.durations[worst] < -1e-12 * (1.0 + shape.duration())) {
+        shape.arcs.erase(shape.arcs.begin() + static_cast<std::ptrdiff_t>(worst));
+        shape.durations.erase(shape.durations.begin() + static_cast<std::ptrdiff_t>(worst));
+        merge_repeats(shape);
+        return true;
+    }
+    KnotState s{0.0, task.v0, task.a0};
+    for (std::size_t i = 0; i < shape.arcs.size(); ++i) {
+        const Arc arc = shape.arcs[i];
+        const double t = std::max(shape.durations[i], 0.0), jerk = arc_jerk(arc, J);
+        const KnotState e = flow(s, jerk, t);
+        // A missed hold: the jerk arc runs past the acceleration limit; it stops there instead.
+        if (std::abs(e.a) > l.acceleration * (1.0 + 1e-9)) {
+            const double over = (std::abs(e.a) - l.acceleration) / J;
+            shape.durations[i] = t - over;
+            insert_arc(shape, i + 1, e.a > 0.0 ? Arc::kAccelMax : Arc::kAccelMin, over);
+            return true;
+        }
+        // A missed cruise: the velocity peaks past its limit where the acceleration crosses zero.
+        if (jerk != 0.0) {
+            const double tz = -s.a / jerk;
+            if (tz >= 0.0 && tz <= t && std::abs(flow(s, jerk, tz).v) > l.velocity * (1.0 + 1e-9)) {
+                const KnotState peak = flow(s, jerk, tz);
+                shape.durations[i] = tz;
+                insert_arc(shape, i + 1, peak.v > 0.0 ? Arc::kCruiseMax : Arc::kCruiseMin, 0.0);
+                insert_arc(shape, i + 2, arc, t - tz);
+                return true;
+            }
+        }
+        s = e;
+    }
+    return false;
+}
+
+// Solve, repair, solve again, a bounded number of times; empty, with the reason, when no feasible
+// profile came of it.
+inline std::optional<Shape> repaired_profile(const AxisTask& task, Shape shape, std::string& why) {
+    for (int round = 0; round < 10; ++round) {
+        complete_arcs(task, shape);
+        const bool solved = solve_durations(task, shape);
+        why = infeasibility(task, shape);
+        if (solved && why.empty()) {
+            for (double& t : shape.durations) t = std::max(t, 0.0);
+            return shape;
+        }
+        if (!solved && why.empty()) why = "Newton's method stalled";
+        if (!repair(task, shape)) return std::nullopt;
+    }
+    why = "no feasible shape after 10 repairs: " + why;
+    return std::nullopt;
+}
+
+// The exact profile of the grid's shape. When the grid lost a jerk arc outright (too few arcs for
+// the final state, which no limit violation points to), every single jerk arc the shape could be
+// missing is tried, and the fastest feasible result kept. Empty, with the reason, when nothing
+// feasible came of it: the oracle's failure, not the generator's.
+inline std::optional<Shape> exact_profile(const AxisTask& task, const Shape& grid_shape, std::string& why) {
+    if (auto direct = repaired_profile(task, grid_shape, why)) return direct;
+    std::optional<Shape> best;
+    std::string attempt_why;
+    for (std::size_t at = 0; at <= grid_shape.arcs.size(); ++at) {
+        for (Arc arc : {Arc::kJerkUp, Arc::kJerkDown}) {
+            Shape s = grid_shape;
+            insert_arc(s, at, arc, 0.0);
+            merge_repeats(s);
+            if (auto found = repaired_profile(task, s, attempt_why))
+                if (!best || found->duration() < best->duration()) best = std::move(found);
+        }
+    }
+    return best;
+}
+
+}  // namespace parry::test
