@@ -258,7 +258,8 @@ $(BUILD)/obj/tests/unit/egm_codec_test.o: CPPFLAGS += -isystem $(PROTO_DIR) $(PR
 $(BUILD)/tests/egm_codec: $(BUILD)/obj/proto/egm.pb.o
 $(BUILD)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
 
-# GLPK (Debian ships no .pc file for it) is online_trajectory_test's LP oracle, for that test alone.
+# GLPK (Debian ships no .pc file for it) solves online_trajectory_test's grid LP
+# (tests/support/jerk_limited_oracle.hpp), for that test alone.
 $(BUILD)/tests/online_trajectory: TEST_EXTRA_LIBS := -lglpk
 
 $(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)

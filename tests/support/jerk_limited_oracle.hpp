@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,62 +34,77 @@ struct AxisTask {
 
 // ---- the grid LP ----
 // Piecewise-constant jerk on n uniform steps, integrated exactly, limits at the knots. The
-// velocity limit is tightened by J h^2 / 2, the most a step whose acceleration changes sign can
-// overshoot its knots by, so every LP-feasible profile is feasible in continuous time: the LP's
-// minimum duration is an upper bound on the true optimum and converges to it as h -> 0. Without
-// the tightening the LP would bounce along the limit between knots, faster than any true profile.
-// `kExceptFirstKnot` leaves the first knot at the plain limit, for the shape alone: from a start
-// on the velocity limit the tightened first knot is out of reach at every duration.
-enum class VelocityLimit : std::uint8_t { kEveryKnot, kExceptFirstKnot };
+// velocity limit is tightened by J h^2 / 8, the most a step's velocity (a parabola of curvature
+// at most J) can bulge above the higher of its knots, so every LP-feasible profile is feasible in
+// continuous time: the LP's minimum duration is an upper bound on the true optimum and converges
+// to it as h -> 0. Without the tightening the grid bounces along the limit between its knots,
+// faster than any true profile, and its shape is no guide. `kFromSecondKnot` leaves the first
+// knot at the plain limit, for the shape alone: from a start on the velocity limit the tightened
+// first knot is out of reach at every duration.
+enum class VelocityLimit : std::uint8_t { kEveryKnot, kFromSecondKnot };
 
 // Returns the jerk of each step in units of J, or nothing when no profile of duration T exists.
-inline std::optional<std::vector<double>> grid_profile(const AxisTask& task, double T, int n,
-                                                       VelocityLimit limit = VelocityLimit::kEveryKnot) {
+inline std::optional<std::vector<double>> grid_profile(const AxisTask& task, double T, int n, VelocityLimit limit) {
     const AxisBounds& l = task.bounds;
     const double h = T / n;
-    const double v_lim = l.velocity - 0.5 * l.jerk * h * h;
+    const double v_lim = l.velocity - 0.125 * l.jerk * h * h;
     if (v_lim <= 0.0) return std::nullopt;
-    // Knot state = constant part + coefficients (per unit jerk J) times x, x in [-1, 1].
-    std::vector<double> ca(n, 0.0), cv(n, 0.0), cp(n, 0.0);
-    double a = task.a0, v = task.v0, p = 0.0;
+    // Columns, each scaled to order one: the jerk x_k (units of J) of step k, then per knot
+    // k = 1..n its acceleration (units of A), velocity (V) and position (P). Rows: each step's
+    // exact integration, which keeps the matrix sparse (a dense elimination of the states makes
+    // every knot's row hold all earlier steps).
+    const double J = l.jerk, A = l.acceleration, V = l.velocity;
+    const double P = std::max({std::abs(task.d), V * T, 1e-9});
+    auto x_col = [](int k) { return k + 1; };
+    auto a_col = [n](int k) { return n + 3 * (k - 1) + 1; };  // knot k >= 1
+    auto v_col = [n](int k) { return n + 3 * (k - 1) + 2; };
+    auto p_col = [n](int k) { return n + 3 * (k - 1) + 3; };
     glp_prob* lp = glp_create_prob();
-    glp_add_cols(lp, n);
-    for (int k = 1; k <= n; ++k) glp_set_col_bnds(lp, k, GLP_DB, -1.0, 1.0);
+    glp_add_cols(lp, 4 * n);
+    for (int k = 0; k < n; ++k) glp_set_col_bnds(lp, x_col(k), GLP_DB, -1.0, 1.0);
+    for (int k = 1; k <= n; ++k) {
+        if (k < n) {
+            glp_set_col_bnds(lp, a_col(k), GLP_DB, -1.0, 1.0);
+            const double v_knot = k == 1 && limit == VelocityLimit::kFromSecondKnot ? V : v_lim;
+            glp_set_col_bnds(lp, v_col(k), GLP_DB, -v_knot / V, v_knot / V);
+            glp_set_col_bnds(lp, p_col(k), GLP_FR, 0.0, 0.0);
+        } else {
+            glp_set_col_bnds(lp, a_col(k), GLP_FX, 0.0, 0.0);
+            glp_set_col_bnds(lp, v_col(k), GLP_FX, task.vf / V, task.vf / V);
+            glp_set_col_bnds(lp, p_col(k), GLP_FX, task.d / P, task.d / P);
+        }
+    }
     std::vector<int> ia{0}, ja{0};
     std::vector<double> ar{0.0};
-    auto add_row = [&](const std::vector<double>& c, int upto, double scale, double lo, double hi) {
-        const int row = glp_add_rows(lp, 1);
-        for (int k = 0; k < upto; ++k) {
-            if (c[k] == 0.0) continue;
-            ia.push_back(row);
-            ja.push_back(k + 1);
-            ar.push_back(c[k] / scale);
-        }
-        if (lo == hi) glp_set_row_bnds(lp, row, GLP_FX, lo / scale, lo / scale);
-        else glp_set_row_bnds(lp, row, GLP_DB, lo / scale, hi / scale);
+    auto add = [&](int row, int col, double value) {
+        ia.push_back(row);
+        ja.push_back(col);
+        ar.push_back(value);
     };
-    const double J = l.jerk;
-    const double d_scale = std::max({std::abs(task.d), l.velocity * T, 1e-9});
+    // Step k from knot k (the start when k = 0, whose terms move to the right-hand side):
+    // a' = a + h j, v' = v + h a + h^2/2 j, p' = p + h v + h^2/2 a + h^3/6 j, with j = J x_k.
     for (int k = 0; k < n; ++k) {
-        // Step k: p += h v + h^2/2 a + h^3/6 j, v += h a + h^2/2 j, a += h j (with j = J x_k).
-        for (int i = 0; i < k; ++i) {
-            cp[i] += h * cv[i] + 0.5 * h * h * ca[i];
-            cv[i] += h * ca[i];
-        }
-        cp[k] = J * h * h * h / 6.0;
-        cv[k] = 0.5 * J * h * h;
-        ca[k] = J * h;
-        p += h * v + 0.5 * h * h * a;
-        v += h * a;
-        const int upto = k + 1;
-        if (k + 1 < n) {
-            add_row(ca, upto, l.acceleration, -l.acceleration - a, l.acceleration - a);
-            const double v_knot = k == 0 && limit == VelocityLimit::kExceptFirstKnot ? l.velocity : v_lim;
-            add_row(cv, upto, l.velocity, -v_knot - v, v_knot - v);
+        const int row = glp_add_rows(lp, 3);
+        add(row, a_col(k + 1), 1.0);
+        add(row, x_col(k), -J * h / A);
+        add(row + 1, v_col(k + 1), 1.0);
+        add(row + 1, x_col(k), -0.5 * J * h * h / V);
+        add(row + 2, p_col(k + 1), 1.0);
+        add(row + 2, x_col(k), -J * h * h * h / (6.0 * P));
+        if (k == 0) {
+            const double a0 = task.a0, v0 = task.v0;
+            glp_set_row_bnds(lp, row, GLP_FX, a0 / A, a0 / A);
+            glp_set_row_bnds(lp, row + 1, GLP_FX, (v0 + h * a0) / V, (v0 + h * a0) / V);
+            const double p1 = h * v0 + 0.5 * h * h * a0;
+            glp_set_row_bnds(lp, row + 2, GLP_FX, p1 / P, p1 / P);
         } else {
-            add_row(ca, upto, l.acceleration, -a, -a);
-            add_row(cv, upto, l.velocity, task.vf - v, task.vf - v);
-            add_row(cp, upto, d_scale, task.d - p, task.d - p);
+            add(row, a_col(k), -1.0);
+            add(row + 1, v_col(k), -1.0);
+            add(row + 1, a_col(k), -h * A / V);
+            add(row + 2, p_col(k), -1.0);
+            add(row + 2, v_col(k), -h * V / P);
+            add(row + 2, a_col(k), -0.5 * h * h * A / P);
+            for (int r = 0; r < 3; ++r) glp_set_row_bnds(lp, row + r, GLP_FX, 0.0, 0.0);
         }
     }
     glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
@@ -111,22 +127,44 @@ struct GridOptimum {
     std::vector<double> jerk;  // per step, in units of J
 };
 
-// The grid's least duration by bisection on [lo, hi] (lo infeasible, hi grown until feasible), for
-// its shape.
-inline std::optional<GridOptimum> grid_minimum(const AxisTask& task, double lo, double hi, int n, int bisections) {
-    std::optional<std::vector<double>> best;
-    for (int k = 0; k < 40 && !(best = grid_profile(task, hi, n, VelocityLimit::kExceptFirstKnot)); ++k) hi *= 1.1;
-    if (!best) return std::nullopt;
-    for (int k = 0; k < bisections; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        if (auto x = grid_profile(task, mid, n, VelocityLimit::kExceptFirstKnot)) {
-            hi = mid;
-            best = std::move(x);
-        } else {
-            lo = mid;
+// Steps fine enough that a full-jerk ramp of the acceleration from 0 to A spans about four, and
+// the velocity tightening is at most V / 80; bounded, for the LP's cost.
+inline int grid_steps(const AxisTask& task, double T) {
+    const AxisBounds& l = task.bounds;
+    const double wanted = std::max(4.0 * T * l.jerk / l.acceleration, T / std::sqrt(0.1 * l.velocity / l.jerk));
+    return std::clamp(static_cast<int>(std::ceil(wanted)), 40, 100);
+}
+
+// The grid's least duration, for its shape, searched from `guess` outwards a step at a time (with
+// a moving target the durations that can be met need not form an interval), then bisected. The
+// grid is doubled, up to 200 steps, while it cannot meet a few steps above the guess: a start
+// whose velocity must rise close to the limit needs a fine grid, as the tightening grows with
+// the step.
+inline std::optional<GridOptimum> grid_minimum(const AxisTask& task, double guess, int bisections) {
+    auto solve = [&](double T, int steps) { return grid_profile(task, T, steps, VelocityLimit::kFromSecondKnot); };
+    for (int n = grid_steps(task, guess); n <= 200; n *= 2) {
+        const double step = 1.0 + 1.0 / n;
+        double below = guess;
+        for (int k = 0; k < 8 && solve(below, n); ++k) below /= step;
+        // A long cruise at the tightened limit takes longer by about V / v_lim.
+        const double h = guess / n, v_lim = task.bounds.velocity - 0.125 * task.bounds.jerk * h * h;
+        if (v_lim <= 0.0) continue;
+        double hi = std::max(below, guess * task.bounds.velocity / v_lim);
+        std::optional<std::vector<double>> best;
+        for (int k = 0; k < 8 && !(best = solve(hi *= step, n)); ++k) below = hi;
+        if (!best) continue;
+        for (int k = 0; k < bisections; ++k) {
+            const double mid = 0.5 * (below + hi);
+            if (auto x = solve(mid, n)) {
+                hi = mid;
+                best = std::move(x);
+            } else {
+                below = mid;
+            }
         }
+        return GridOptimum{hi, std::move(*best)};
     }
-    return GridOptimum{hi, std::move(*best)};
+    return std::nullopt;
 }
 
 // ---- the exact profile of a shape ----
@@ -177,14 +215,15 @@ inline KnotState flow(KnotState s, double jerk, double t) {
     return s;
 }
 
-// The arcs the grid solution rides, in order, with its step counts as first durations. A step at
-// full jerk is a jerk arc; a zero-jerk step whose knots both sit on a limit is a riding arc; any
+// The arcs a grid solution rides, in order, with its step counts as first durations. A step
+// whose knots both sit on a limit is a riding arc (on the velocity limit the grid may bounce
+// between its knots, so the jerk inside says nothing); a step at full jerk is a jerk arc; any
 // other step holds a switch inside it and is shared between its neighbours.
 inline Shape shape_of(const AxisTask& task, const std::vector<double>& x, double T) {
     const AxisBounds& l = task.bounds;
     const int n = static_cast<int>(x.size());
-    const double h = T / n, J = l.jerk, A = l.acceleration;
-    const double v_lim = l.velocity - 0.5 * J * h * h;
+    const double h = T / n, J = l.jerk, A = l.acceleration, V = l.velocity;
+    const double v_lim = V - 0.125 * J * h * h;
     constexpr double kTol = 1e-6;
     Shape shape;
     double carried = 0.0;  // the share of a switching step owed to the next arc
@@ -192,13 +231,15 @@ inline Shape shape_of(const AxisTask& task, const std::vector<double>& x, double
     for (int k = 0; k < n; ++k) {
         const KnotState e = flow(s, J * x[k], h);
         std::optional<Arc> arc;
-        if (x[k] >= 1.0 - kTol) arc = Arc::kJerkUp;
-        else if (x[k] <= -1.0 + kTol) arc = Arc::kJerkDown;
-        else if (std::abs(x[k]) <= kTol && std::min(std::abs(s.a), std::abs(e.a)) >= A * (1.0 - kTol))
-            arc = s.a > 0.0 ? Arc::kAccelMax : Arc::kAccelMin;
-        else if (std::abs(x[k]) <= kTol && std::max(std::abs(s.a), std::abs(e.a)) <= A * kTol &&
-                 std::min(std::abs(s.v), std::abs(e.v)) >= v_lim - l.velocity * kTol)
+        if (std::min(std::abs(s.v), std::abs(e.v)) >= v_lim - V * kTol && s.v * e.v > 0.0 &&
+            std::abs(s.v - e.v) <= V * kTol)
             arc = s.v > 0.0 ? Arc::kCruiseMax : Arc::kCruiseMin;
+        else if (std::min(std::abs(s.a), std::abs(e.a)) >= A * (1.0 - kTol) && s.a * e.a > 0.0)
+            arc = s.a > 0.0 ? Arc::kAccelMax : Arc::kAccelMin;
+        else if (x[k] >= 1.0 - kTol)
+            arc = Arc::kJerkUp;
+        else if (x[k] <= -1.0 + kTol)
+            arc = Arc::kJerkDown;
         if (!arc) {
             if (!shape.durations.empty()) shape.durations.back() += 0.5 * h;
             carried += shape.durations.empty() ? h : 0.5 * h;
@@ -224,9 +265,8 @@ inline void conditions(const AxisTask& task, const Shape& shape, Eigen::VectorXd
     const AxisBounds& l = task.bounds;
     const int m = static_cast<int>(shape.arcs.size());
     const double p_scale = l.velocity * l.velocity / l.acceleration;
-    std::vector<KnotState> knots(m + 1);
-    knots[0] = {0.0, task.v0, task.a0};
-    for (int i = 0; i < m; ++i) knots[i + 1] = flow(knots[i], arc_jerk(shape.arcs[i], l.jerk), shape.durations[i]);
+    std::vector<KnotState> knots{{0.0, task.v0, task.a0}};
+    for (int i = 0; i < m; ++i) knots.push_back(flow(knots.back(), arc_jerk(shape.arcs[i], l.jerk), shape.durations[i]));
     struct Row {
         int knot;
         int component;  // 0 p, 1 v, 2 a
@@ -451,22 +491,58 @@ inline std::optional<Shape> repaired_profile(const AxisTask& task, Shape shape, 
 
 // The exact profile of the grid's shape. When the grid lost a jerk arc outright (too few arcs for
 // the final state, which no limit violation points to), every single jerk arc the shape could be
-// missing is tried, and the fastest feasible result kept. Empty, with the reason, when nothing
-// feasible came of it: the oracle's failure, not the generator's.
+// missing is tried, between its arcs or splitting a jerk arc in two, and the fastest feasible
+// result kept. Empty, with the reason, when nothing feasible came of it: the oracle's failure,
+// not the generator's.
 inline std::optional<Shape> exact_profile(const AxisTask& task, const Shape& grid_shape, std::string& why) {
     if (auto direct = repaired_profile(task, grid_shape, why)) return direct;
     std::optional<Shape> best;
     std::string attempt_why;
+    auto attempt = [&](Shape s) {
+        merge_repeats(s);
+        if (auto found = repaired_profile(task, s, attempt_why))
+            if (!best || found->duration() < best->duration()) best = std::move(found);
+    };
     for (std::size_t at = 0; at <= grid_shape.arcs.size(); ++at) {
         for (Arc arc : {Arc::kJerkUp, Arc::kJerkDown}) {
             Shape s = grid_shape;
             insert_arc(s, at, arc, 0.0);
-            merge_repeats(s);
-            if (auto found = repaired_profile(task, s, attempt_why))
-                if (!best || found->duration() < best->duration()) best = std::move(found);
+            attempt(s);
+        }
+        if (at < grid_shape.arcs.size() && !is_riding(grid_shape.arcs[at])) {
+            const Arc arc = grid_shape.arcs[at];
+            Shape s = grid_shape;
+            s.durations[at] *= 0.5;
+            insert_arc(s, at + 1, arc == Arc::kJerkUp ? Arc::kJerkDown : Arc::kJerkUp, 0.0);
+            insert_arc(s, at + 2, arc, s.durations[at]);
+            attempt(s);
         }
     }
+    if (best) why.clear();
     return best;
+}
+
+// ---- the oracle ----
+struct OracleOutcome {
+    std::optional<Shape> profile;  // the exact profile, when a feasible one was found
+    std::string why;               // else what went wrong
+    double grid_duration = 0.0;    // the grid's least duration, s
+    int steps = 0;                 // the grid's
+};
+
+// The time-optimal profile of `task`, its grid search started at `guess` (the expected minimum
+// duration; the result does not depend on it beyond where the search starts).
+inline OracleOutcome time_optimal_profile(const AxisTask& task, double guess) {
+    OracleOutcome out;
+    const std::optional<GridOptimum> grid = grid_minimum(task, guess, 12);
+    if (!grid) {
+        out.why = "no grid of up to 200 steps meets the target within a few steps of the guess";
+        return out;
+    }
+    out.grid_duration = grid->duration;
+    out.steps = static_cast<int>(grid->jerk.size());
+    out.profile = exact_profile(task, shape_of(task, grid->jerk, grid->duration), out.why);
+    return out;
 }
 
 }  // namespace parry::test

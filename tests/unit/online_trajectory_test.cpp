@@ -1,8 +1,8 @@
 // The online trajectory generator against independent checks: every profile is verified
 // analytically (final state, limits on every segment), rest-to-rest durations against the
-// planner's closed-form S-curve, general durations against a discretised LP solved by GLPK, and
-// the fastest reach against forward integration of the full-throttle control law.
-#include <glpk.h>
+// planner's closed-form S-curve, general durations against an exact numeric optimum (a GLPK grid
+// LP's shape solved by Newton's method), and the fastest reach against forward integration of
+// the full-throttle control law.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "parry/online_trajectory.hpp"
+#include "../support/jerk_limited_oracle.hpp"
 #include "plan/rest_to_rest_profile.hpp"
 
 namespace {
@@ -224,102 +225,95 @@ TEST(OnlineTrajectory, RestToRestMatchesClosedForm) {
     }
 }
 
-// ---- the discretised oracle ----
-// Piecewise-constant jerk on N uniform steps, integrated exactly, limits at the knots. The
-// velocity limit is tightened by J h^2 / 2, the most a step whose acceleration changes sign can
-// overshoot its knots by, so every LP-feasible profile is feasible in continuous time: the LP's
-// minimum duration is an upper bound on the true optimum and converges to it as h -> 0.
-bool lp_feasible(const AxisState& s, double d, double vf, const AxisLimits& l, double T, int n) {
-    const double h = T / n;
-    const double v_lim = l.velocity - 0.5 * l.jerk * h * h;
-    if (v_lim <= 0.0) return false;
-    // Knot state = constant part + coefficients (per unit jerk J) times x, x in [-1, 1].
-    std::vector<double> ca(n, 0.0), cv(n, 0.0), cp(n, 0.0);
-    double a = s.a, v = s.v, p = 0.0;
-    glp_prob* lp = glp_create_prob();
-    glp_add_cols(lp, n);
-    for (int k = 1; k <= n; ++k) glp_set_col_bnds(lp, k, GLP_DB, -1.0, 1.0);
-    std::vector<int> ia{0}, ja{0};
-    std::vector<double> ar{0.0};
-    auto add_row = [&](const std::vector<double>& c, int upto, double scale, double lo, double hi) {
-        const int row = glp_add_rows(lp, 1);
-        for (int k = 0; k < upto; ++k) {
-            if (c[k] == 0.0) continue;
-            ia.push_back(row);
-            ja.push_back(k + 1);
-            ar.push_back(c[k] / scale);
-        }
-        if (lo == hi) glp_set_row_bnds(lp, row, GLP_FX, lo / scale, lo / scale);
-        else glp_set_row_bnds(lp, row, GLP_DB, lo / scale, hi / scale);
-    };
-    const double J = l.jerk;
-    const double d_scale = std::max({std::abs(d), l.velocity * T, 1e-9});
-    for (int k = 0; k < n; ++k) {
-        // Step k: p += h v + h^2/2 a + h^3/6 j, v += h a + h^2/2 j, a += h j (with j = J x_k).
-        for (int i = 0; i < k; ++i) {
-            cp[i] += h * cv[i] + 0.5 * h * h * ca[i];
-            cv[i] += h * ca[i];
-        }
-        cp[k] = J * h * h * h / 6.0;
-        cv[k] = 0.5 * J * h * h;
-        ca[k] = J * h;
-        p += h * v + 0.5 * h * h * a;
-        v += h * a;
-        const int upto = k + 1;
-        if (k + 1 < n) {
-            add_row(ca, upto, l.acceleration, -l.acceleration - a, l.acceleration - a);
-            add_row(cv, upto, l.velocity, -v_lim - v, v_lim - v);
-        } else {
-            add_row(ca, upto, l.acceleration, -a, -a);
-            add_row(cv, upto, l.velocity, vf - v, vf - v);
-            add_row(cp, upto, d_scale, d - p, d - p);
-        }
+// ---- the numeric optimum (tests/support/jerk_limited_oracle.hpp) ----
+enum class OracleCase { kInsideLimits, kMovingAway, kMovingTarget, kOutsideLimits };
+
+const char* oracle_case_name(OracleCase c) {
+    switch (c) {
+        case OracleCase::kInsideLimits: return "inside the limits, to rest";
+        case OracleCase::kMovingAway: return "moving away from the target, to rest";
+        case OracleCase::kMovingTarget: return "inside the limits, to a moving target";
+        case OracleCase::kOutsideLimits: return "outside the limits (after the brake)";
     }
-    glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
-    glp_smcp parm;
-    glp_init_smcp(&parm);
-    parm.msg_lev = GLP_MSG_OFF;
-    parm.presolve = GLP_ON;
-    const int rc = glp_simplex(lp, &parm);
-    const bool feasible = rc == 0 && (glp_get_status(lp) == GLP_OPT || glp_get_status(lp) == GLP_FEAS);
-    glp_delete_prob(lp);
-    return feasible;
+    return "?";
 }
 
-// General in-limit starts and targets: no profile on the LP's grid beats the OTG, and the LP's
-// best is within its discretisation bound above it.
-TEST(OnlineTrajectory, DiscretisedOptimumNeverBeatsOtg) {
-    Rng r(99);
-    constexpr int kSteps = 60;
-    double worst_gap = 0.0, worst_gap_in_steps = 0.0;
-    int cases = 0;
-    while (cases < 120) {
-        const AxisLimits l = random_limits(r);
-        AxisState s{0.0, r.uniform(-1.0, 1.0) * l.velocity, r.uniform(-1.0, 1.0) * l.acceleration};
-        if (std::abs(s.v + s.a * std::abs(s.a) / (2.0 * l.jerk)) > l.velocity) continue;
-        const double d = r.uniform(-1.0, 1.0) * std::pow(10.0, r.uniform(-2.0, 0.3));
-        const double vf = r.chance(0.5) ? 0.0 : r.uniform(-0.8, 0.8) * l.velocity;
-        JointProfile p;
-        ASSERT_EQ(plan_time_optimal(s, d, vf, l, p), OtgResult::kOk);
-        const double T = p.duration;
-        if (T < 1e-3) continue;
-        ++cases;
-        EXPECT_FALSE(lp_feasible(s, d, vf, l, T * (1.0 - 1e-6), kSteps)) << describe(s, d, vf, l) << " T " << T;
-        // The LP's minimum on this grid, by bisection.
-        double lo = T * (1.0 - 1e-6), hi = T * 1.05;
-        while (!lp_feasible(s, d, vf, l, hi, kSteps) && hi < 4.0 * T) hi *= 1.1;
-        ASSERT_TRUE(lp_feasible(s, d, vf, l, hi, kSteps)) << describe(s, d, vf, l);
-        for (int k = 0; k < 12; ++k) {
-            const double mid = 0.5 * (lo + hi);
-            (lp_feasible(s, d, vf, l, mid, kSteps) ? hi : lo) = mid;
-        }
-        worst_gap = std::max(worst_gap, hi - T);
-        worst_gap_in_steps = std::max(worst_gap_in_steps, (hi - T) / (hi / kSteps));
+// A start (p = 0) and target of the given kind; false when the draw does not fit the kind.
+bool draw_oracle_case(Rng& r, OracleCase kind, AxisLimits& l, AxisState& s, double& d, double& vf) {
+    l = random_limits(r);
+    const double k = kind == OracleCase::kOutsideLimits ? 2.0 : 1.0;
+    s = {0.0, r.uniform(-k, k) * l.velocity, r.uniform(-k, k) * l.acceleration};
+    const double vs = s.v + s.a * std::abs(s.a) / (2.0 * l.jerk);
+    const bool inside = std::abs(s.v) <= l.velocity && std::abs(s.a) <= l.acceleration && std::abs(vs) <= l.velocity;
+    if (inside != (kind != OracleCase::kOutsideLimits)) return false;
+    d = r.uniform(-1.0, 1.0) * std::pow(10.0, r.uniform(-2.0, 0.3));
+    if (kind == OracleCase::kMovingAway) {
+        if (std::abs(vs) < 0.1 * l.velocity) return false;
+        d = vs > 0.0 ? -std::abs(d) : std::abs(d);
     }
-    std::printf("LP oracle (%d steps): worst gap above the OTG %.3g s = %.2f grid steps\n", kSteps, worst_gap,
-                worst_gap_in_steps);
-    // Seven switching times rounded to the grid, each costing about a step.
-    EXPECT_LT(worst_gap_in_steps, 8.0);
+    vf = kind == OracleCase::kMovingTarget || (kind == OracleCase::kOutsideLimits && r.chance(0.5))
+             ? r.uniform(-0.8, 0.8) * l.velocity
+             : 0.0;
+    return true;
+}
+
+// The OTG's minimum duration against an exact profile built apart from it: the grid LP's shape,
+// its arc durations solved by Newton's method, its feasibility shown by forward integration. A
+// feasible profile faster than the OTG's is an OTG bug; a slower one, or none, is the oracle's
+// miss (the grid lost the optimum's shape), counted and shown. No profile on a grid whose every
+// knot meets the limits (feasible in continuous time) may beat the OTG either. After a brake the
+// motion from the braked state is compared: the brake itself is a policy, not an optimum.
+TEST(OnlineTrajectory, NumericOptimumMatchesOtgWithin1us) {
+    using namespace parry::test;
+    constexpr int kCasesPerKind = 60;
+    constexpr double kAgreement = 1e-6;  // s
+    int total = 0, total_agree = 0;
+    for (OracleCase kind :
+         {OracleCase::kInsideLimits, OracleCase::kMovingAway, OracleCase::kMovingTarget, OracleCase::kOutsideLimits}) {
+        Rng r(99 + static_cast<int>(kind));
+        int cases = 0, agree = 0, misses = 0;
+        double worst = 0.0;
+        while (cases < kCasesPerKind) {
+            AxisLimits l;
+            AxisState s;
+            double d = 0.0, vf = 0.0;
+            if (!draw_oracle_case(r, kind, l, s, d, vf)) continue;
+            AxisPlan plan;
+            ASSERT_EQ(prepare_axis(s, d, vf, l, plan), OtgResult::kOk) << describe(s, d, vf, l);
+            const AxisTask task{plan.braked.v, plan.braked.a, d - plan.braked.p, vf,
+                                {l.velocity, l.acceleration, l.jerk}};
+            const double T = plan.optimum.time;
+            if (T < 1e-3) continue;
+            ++cases;
+            const OracleOutcome oracle = time_optimal_profile(task, T);
+            const int steps = oracle.steps > 0 ? oracle.steps : grid_steps(task, T);
+            EXPECT_FALSE(grid_profile(task, T * (1.0 - 1e-6), steps, VelocityLimit::kEveryKnot))
+                << describe(s, d, vf, l) << " T " << T;
+            if (!oracle.profile) {
+                ++misses;
+                std::printf("  oracle miss (%s): %s; %s, OTG %.9g s\n", oracle_case_name(kind), oracle.why.c_str(),
+                            describe(s, d, vf, l).c_str(), T);
+                continue;
+            }
+            const double t_oracle = oracle.profile->duration();
+            EXPECT_LE(T, t_oracle + kAgreement) << "a feasible profile beats the OTG: " << oracle.profile->describe()
+                                                << "; " << describe(s, d, vf, l);
+            if (std::abs(T - t_oracle) <= kAgreement) {
+                ++agree;
+                worst = std::max(worst, std::abs(T - t_oracle));
+            } else if (t_oracle > T) {
+                ++misses;
+                std::printf("  oracle miss (%s): its profile %s is %.3g s slower; %s\n", oracle_case_name(kind),
+                            oracle.profile->describe().c_str(), t_oracle - T, describe(s, d, vf, l).c_str());
+            }
+        }
+        std::printf("%s: %d of %d within %.0e s of the numeric optimum (worst %.2g s), %d oracle misses\n",
+                    oracle_case_name(kind), agree, cases, kAgreement, worst, misses);
+        total += cases;
+        total_agree += agree;
+    }
+    // The oracle's own reach, so the comparison above cannot pass by finding nothing.
+    EXPECT_GE(total_agree, total - total / 20);
 }
 
 TEST(OnlineTrajectory, DegenerateCases) {
