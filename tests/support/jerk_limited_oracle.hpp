@@ -5,10 +5,12 @@
 //
 // The optimum of a triple integrator under |v| <= V, |a| <= A, |j| <= J is a chain of arcs: full
 // jerk up or down, or zero jerk while riding a limit (a = +-A, or a = 0 at v = +-V). The grid
-// cannot place switches between its knots, so its duration is only an upper bound within a few
-// steps; the arcs' order is what it is trusted for. Given the order, the durations are the roots
-// of a square system: the final position, velocity and acceleration, plus each riding arc's entry
-// on its limit (one condition for an acceleration limit, two for a cruise).
+// cannot place switches between its knots, so its duration is only within a few steps of the
+// optimum; the arcs' order is what it is trusted for. Given the order, the durations are the
+// roots of a square system: the final position, velocity and acceleration, plus each riding
+// arc's entry on its limit (one condition for an acceleration limit, two for a cruise). Arcs
+// shorter than a step can be lost; the solve shows where (a negative duration, a limit passed,
+// a final state out of reach) and the shape is repaired and solved again.
 #include <glpk.h>
 
 #include <Eigen/Dense>
@@ -111,7 +113,9 @@ inline std::optional<std::vector<double>> grid_profile(const AxisTask& task, dou
     glp_smcp parm;
     glp_init_smcp(&parm);
     parm.msg_lev = GLP_MSG_OFF;
-    parm.presolve = GLP_ON;
+    // The presolver is quicker, but its post-solve has returned jerks past their bounds (by 1e-3)
+    // as feasible: well enough for a shape, not for a proof that a duration can be met.
+    parm.presolve = limit == VelocityLimit::kEveryKnot ? GLP_OFF : GLP_ON;
     const int rc = glp_simplex(lp, &parm);
     std::optional<std::vector<double>> out;
     if (rc == 0 && (glp_get_status(lp) == GLP_OPT || glp_get_status(lp) == GLP_FEAS)) {
@@ -423,8 +427,7 @@ inline void complete_arcs(const AxisTask& task, Shape& shape) {
         s = flow(s, arc_jerk(arc, l.jerk), shape.durations[i]);
     }
     if (!shape.arcs.empty() && (shape.arcs.back() == Arc::kAccelMax || shape.arcs.back() == Arc::kAccelMin))
-        shape.arcs.push_back(shape.arcs.back() == Arc::kAccelMax ? Arc::kJerkDown : Arc::kJerkUp),
-            shape.durations.push_back(0.0);
+        insert_arc(shape, shape.arcs.size(), shape.arcs.back() == Arc::kAccelMax ? Arc::kJerkDown : Arc::kJerkUp, 0.0);
     merge_repeats(shape);
 }
 
