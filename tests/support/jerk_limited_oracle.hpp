@@ -492,35 +492,45 @@ inline std::optional<Shape> repaired_profile(const AxisTask& task, Shape shape, 
     return std::nullopt;
 }
 
-// The exact profile of the grid's shape. When the grid lost a jerk arc outright (too few arcs for
-// the final state, which no limit violation points to), every single jerk arc the shape could be
-// missing is tried, between its arcs or splitting a jerk arc in two, and the fastest feasible
-// result kept. Empty, with the reason, when nothing feasible came of it: the oracle's failure,
-// not the generator's.
+// The shape with one more jerk arc, every way: between two arcs (either sign), or splitting a
+// jerk arc in two around one of the other sign.
+inline std::vector<Shape> with_one_more_arc(const Shape& shape) {
+    std::vector<Shape> out;
+    for (std::size_t at = 0; at <= shape.arcs.size(); ++at) {
+        for (Arc arc : {Arc::kJerkUp, Arc::kJerkDown}) {
+            Shape s = shape;
+            insert_arc(s, at, arc, 0.0);
+            merge_repeats(s);
+            out.push_back(std::move(s));
+        }
+        if (at < shape.arcs.size() && !is_riding(shape.arcs[at])) {
+            const Arc arc = shape.arcs[at];
+            Shape s = shape;
+            s.durations[at] *= 0.5;
+            insert_arc(s, at + 1, arc == Arc::kJerkUp ? Arc::kJerkDown : Arc::kJerkUp, 0.0);
+            insert_arc(s, at + 2, arc, s.durations[at]);
+            out.push_back(std::move(s));
+        }
+    }
+    return out;
+}
+
+// The exact profile of the grid's shape. When the grid lost jerk arcs outright (too few arcs for
+// the final state, which no limit violation points to), every shape with one more jerk arc is
+// tried, then every shape with two, and the fastest feasible result kept. Empty, with the reason,
+// when nothing feasible came of it: the oracle's failure, not the generator's.
 inline std::optional<Shape> exact_profile(const AxisTask& task, const Shape& grid_shape, std::string& why) {
     if (auto direct = repaired_profile(task, grid_shape, why)) return direct;
     std::optional<Shape> best;
     std::string attempt_why;
-    auto attempt = [&](Shape s) {
-        merge_repeats(s);
+    auto attempt = [&](const Shape& s) {
         if (auto found = repaired_profile(task, s, attempt_why))
             if (!best || found->duration() < best->duration()) best = std::move(found);
     };
-    for (std::size_t at = 0; at <= grid_shape.arcs.size(); ++at) {
-        for (Arc arc : {Arc::kJerkUp, Arc::kJerkDown}) {
-            Shape s = grid_shape;
-            insert_arc(s, at, arc, 0.0);
-            attempt(s);
-        }
-        if (at < grid_shape.arcs.size() && !is_riding(grid_shape.arcs[at])) {
-            const Arc arc = grid_shape.arcs[at];
-            Shape s = grid_shape;
-            s.durations[at] *= 0.5;
-            insert_arc(s, at + 1, arc == Arc::kJerkUp ? Arc::kJerkDown : Arc::kJerkUp, 0.0);
-            insert_arc(s, at + 2, arc, s.durations[at]);
-            attempt(s);
-        }
-    }
+    const std::vector<Shape> one_more = with_one_more_arc(grid_shape);
+    for (const Shape& s : one_more) attempt(s);
+    for (std::size_t i = 0; i < one_more.size() && !best; ++i)
+        for (const Shape& s : with_one_more_arc(one_more[i])) attempt(s);
     if (best) why.clear();
     return best;
 }
