@@ -519,13 +519,13 @@ TEST(BoardCellFiles, SimLoadsWithTheDocumentedValues) {
     EXPECT_EQ(c.robot.home, home);
     EXPECT_TRUE(c.robot.limits.contains(c.robot.home));
 
-    // ROS-I 6/1.2 positions and velocities; assumed accelerations and jerks.
+    // ROS-I 6/1.2 positions and velocities; accelerations and jerks identified on the physical sim.
     JointVector lower, upper, velocity, acceleration, jerk;
     lower << -3.1416, -1.0995, -4.1015, -3.4906, -2.0071, -6.9813;
     upper << 3.1416, 1.9198, 0.9599, 3.4906, 2.0071, 6.9813;
     velocity << 2.618, 2.7925, 2.967, 5.585, 6.9813, 7.854;
-    acceleration << 30, 30, 30, 60, 60, 60;
-    jerk << 600, 600, 600, 600, 600, 600;
+    acceleration << 59.85, 46.57, 66.92, 72.76, 86.01, 86.01;
+    jerk << 1197.0, 931.3, 1338.0, 1455.0, 1720.0, 1720.0;
     EXPECT_EQ(c.robot.limits.lower, lower);
     EXPECT_EQ(c.robot.limits.upper, upper);
     EXPECT_EQ(c.robot.limits.velocity, velocity);
@@ -568,7 +568,7 @@ TEST(BoardCellFiles, SimLoadsWithTheDocumentedValues) {
     EXPECT_STREQ(c.egm.listen_address, "127.0.0.1");
     EXPECT_STREQ(c.egm.robot_address, "127.0.0.1");
     EXPECT_EQ(c.egm.port, 6510);
-    EXPECT_EQ(c.egm.lookahead, 0.020);
+    EXPECT_EQ(c.egm.lookahead, 0.02362);  // identified with the limits
     EXPECT_GE(c.egm.receive_buffer_bytes, 2048);
 }
 
