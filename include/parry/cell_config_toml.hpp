@@ -290,16 +290,10 @@ public:
     // Records the first error only; always returns false so callers can `return fail(...)`.
     [[gnu::format(printf, 4, 5)]] bool fail(ConfigStatus status, std::uint32_t line, const char* format, ...) {
         if (status_ != ConfigStatus::kOk) return false;
-        char message[ErrorText::kCapacity];
         va_list args;
         va_start(args, format);
-        std::vsnprintf(message, sizeof message, format, args);
+        error_.set_at(path_, line, format, args);
         va_end(args);
-        if (line > 0) {
-            error_.set("%s: %s (line %u)", path_, message, static_cast<unsigned>(line));
-        } else {
-            error_.set("%s: %s", path_, message);
-        }
         status_ = status;
         return false;
     }

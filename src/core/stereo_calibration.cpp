@@ -53,7 +53,7 @@ public:
         const std::size_t n = std::strlen(buffer_);
         if (n + 1 == sizeof buffer_ && buffer_[n - 1] != '\n') {
             status_ = CalibrationStatus::kFileError;
-            error_.set("%s: line %d is longer than %d characters", path_, line_, kLineCapacity - 2);
+            error_.set("%s: line too long: more than %d characters (line %d)", path_, kLineCapacity - 2, line_);
             return false;
         }
         line = buffer_;
@@ -192,16 +192,10 @@ public:
     }
 
     [[gnu::format(printf, 4, 5)]] CalibrationStatus fail(CalibrationStatus status, int line, const char* format, ...) {
-        char message[ErrorText::kCapacity];
         va_list args;
         va_start(args, format);
-        std::vsnprintf(message, sizeof message, format, args);
+        error_.set_at(path_, static_cast<unsigned>(line), format, args);
         va_end(args);
-        if (line > 0) {
-            error_.set("%s: line %d: %s", path_, line, message);
-        } else {
-            error_.set("%s: %s", path_, message);
-        }
         return status;
     }
 
@@ -394,15 +388,10 @@ public:
     }
 
     [[gnu::format(printf, 4, 5)]] CalibrationStatus fail(CalibrationStatus status, int line, const char* format, ...) {
-        char message[ErrorText::kCapacity];
         va_list args;
         va_start(args, format);
-        std::vsnprintf(message, sizeof message, format, args);
+        error_.set_at(path_, static_cast<unsigned>(line), format, args);
         va_end(args);
-        if (line > 0)
-            error_.set("%s: line %d: %s", path_, line, message);
-        else
-            error_.set("%s: %s", path_, message);
         return status;
     }
 

@@ -173,7 +173,7 @@ TEST(OpenCvYaml, BrokenFilesSayWhatAndWhere) {
         const std::string message = error.c_str();
         EXPECT_EQ(message.rfind(file.path + ": ", 0), 0u) << message;
         EXPECT_TRUE(contains(message, c.names)) << message;
-        EXPECT_EQ(contains(message, ": line "), c.has_line) << message;
+        EXPECT_EQ(contains(message, " (line "), c.has_line) << message;
     }
     {  // an unclosed data list
         std::string text = good.substr(0, good.find("]"));
@@ -344,7 +344,7 @@ TEST(ZedConf, BrokenFilesSayWhatAndWhere) {
         const std::string message = error.c_str();
         EXPECT_EQ(message.rfind(file.path + ": ", 0), 0u) << message;
         EXPECT_TRUE(contains(message, c.names)) << message;
-        EXPECT_EQ(contains(message, ": line "), c.has_line) << message;
+        EXPECT_EQ(contains(message, " (line "), c.has_line) << message;
     }
     file.write(good);
     StereoCalibration cal;
