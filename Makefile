@@ -232,7 +232,7 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) $(TEST_EXTRA_LIBS) -lgtest -lgtest_main
 # Tests that count allocations link parryd's interposer (tests/support/count_allocations.cpp).
-ALLOC_COUNTING_TESTS := ball_detector trajectory_fit
+ALLOC_COUNTING_TESTS := ball_detector trajectory_fit frame_recorder
 $(addprefix $(BUILD)/tests/,$(ALLOC_COUNTING_TESTS)): $(BUILD)/obj/tests/support/count_allocations.o
 
 # ---- test-only protobuf peer: egm_codec_test checks our EGM codec against libprotobuf ----

@@ -3,8 +3,8 @@
 //   parryd --cell CELL.toml (--table FILE | --slots DIR) --check
 //       start-up only: config, cell hash, table validation (A/B fallback), then exit
 //   parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]
-//          [--record DIR] [--socket PATH] [--dev] [--alloc-probe] [--sim-clock /NAME]
-//          [--intercept-mode commit-once|continuous]
+//          [--record DIR] [--record-frames DIR [--record-seconds S]] [--socket PATH] [--dev]
+//          [--alloc-probe] [--sim-clock /NAME] [--intercept-mode commit-once|continuous]
 //       the daemon: init (config, cell hash, table, EGM link, CAN bus, preallocated modules,
 //       mlockall, SCHED_FIFO + CPU affinity from [realtime]), then the threads —
 //         control    (RT, paced by EGM)   ControlModule::Run()
@@ -13,6 +13,10 @@
 //                                         PerceptionModule::Run() on the [camera] frames
 //         logger     (non-RT)             LoggerModule::Run(): log lines, flight records, parryctl,
 //                                         table re-verification, systemd notifications
+//         recorder   (non-RT)             FrameRecorder::Run() with --record-frames: each track's
+//                                         camera frames to DIR/track-NNNN.rec, a recording
+//                                         [camera] source = "replay" plays; the ring holds the
+//                                         last S s of frames (--record-seconds, default 2)
 //       until SIGINT/SIGTERM. In production mode ([realtime] mode, the default) missing real-time
 //       privileges refuse the start; in development mode (mode = "development" or --dev) they
 //       are warnings. A [can] bus marked required refuses the start when it cannot be opened; an
@@ -36,6 +40,7 @@
 #include "daemon/alloc_guard.inc"
 #include "daemon/can_module.hpp"
 #include "daemon/control_module.hpp"
+#include "daemon/frame_recorder.hpp"
 #include "daemon/logger_module.hpp"
 #include "daemon/observation_input.hpp"
 #include "daemon/perception_module.hpp"
@@ -76,8 +81,8 @@ int usage(const char* problem) {
     std::fprintf(stderr,
                  "parryd: %s\nusage: parryd --cell CELL.toml (--table FILE | --slots DIR) --check\n"
                  "       parryd --cell CELL.toml (--table FILE | --slots DIR) [--observations FIFO_OR_FILE]\n"
-                 "              [--record DIR] [--socket PATH] [--dev] [--sim-clock /NAME]\n"
-                 "              [--intercept-mode commit-once|continuous]\n",
+                 "              [--record DIR] [--record-frames DIR [--record-seconds S]] [--socket PATH]\n"
+                 "              [--dev] [--sim-clock /NAME] [--intercept-mode commit-once|continuous]\n",
                  problem);
     return 2;
 }
@@ -108,6 +113,8 @@ int main(int argc, char** argv) {
     const char* slots_dir = nullptr;
     const char* observations = nullptr;
     const char* record_dir = nullptr;
+    const char* record_frames_dir = nullptr;
+    double record_seconds = 2.0;
     const char* socket_path = parry::ctl::kDefaultCtlSocket;
     const char* sim_clock = nullptr;
     const char* intercept_mode = nullptr;
@@ -127,6 +134,12 @@ int main(int argc, char** argv) {
             sim_clock = argv[++i];
         } else if (std::strcmp(argv[i], "--record") == 0 && has_value) {
             record_dir = argv[++i];
+        } else if (std::strcmp(argv[i], "--record-frames") == 0 && has_value) {
+            record_frames_dir = argv[++i];
+        } else if (std::strcmp(argv[i], "--record-seconds") == 0 && has_value) {
+            char* end = nullptr;
+            record_seconds = std::strtod(argv[++i], &end);
+            if (end == argv[i] || *end != '\0') return usage("--record-seconds takes a number of seconds");
         } else if (std::strcmp(argv[i], "--socket") == 0 && has_value) {
             socket_path = argv[++i];
         } else if (std::strcmp(argv[i], "--intercept-mode") == 0 && has_value) {
@@ -143,6 +156,9 @@ int main(int argc, char** argv) {
     }
     if (cell_path == nullptr) return usage("--cell is required");
     if ((table_path == nullptr) == (slots_dir == nullptr)) return usage("give exactly one of --table and --slots");
+    if (record_frames_dir != nullptr && observations != nullptr) {
+        return usage("--record-frames records camera frames: it cannot go with --observations");
+    }
 
     parry::ErrorText error;
     if (parry::load_cell_config(cell_path, g_cell, error) != parry::ConfigStatus::kOk) {
@@ -330,6 +346,18 @@ int main(int argc, char** argv) {
             LoggerModule::line(LogLevel::kWarning, "camera: %s: running without perception (development mode)", why);
         }
     }
+    static parry::daemon::FrameRecorder recorder(g_shared);
+    if (camera && record_frames_dir != nullptr) {
+        using Setup = parry::daemon::FrameRecorder::Setup;
+        const Setup setup = recorder.init(record_frames_dir, record_seconds, g_cell.camera, why, sizeof why);
+        if (setup == Setup::kFailed) {
+            LoggerModule::line(LogLevel::kError, "%s", why);
+            return 1;
+        }
+        LoggerModule::line(setup == Setup::kReady ? LogLevel::kNotice : LogLevel::kWarning, "%s", why);
+        camera_perception.set_recorder(&recorder);
+        logger.add_log(recorder.log());
+    }
     if (!logger.open_ctl(socket_path, why, sizeof why)) {
         if (!dev) {
             LoggerModule::line(LogLevel::kError, "%s (production mode: refusing to start)", why);
@@ -357,7 +385,7 @@ int main(int argc, char** argv) {
     struct Started {
         pthread_t thread{};
         bool running = false;
-    } threads[4];
+    } threads[5];
     bool refuse = false;
     auto start = [&](Started& s, void* (*body)(void*), void* module, const parry::daemon::ThreadSpec& spec) {
         bool rt_ok = true;
@@ -389,11 +417,13 @@ int main(int argc, char** argv) {
     if (!refuse && camera)
         start(threads[3], &loop_body<parry::daemon::PerceptionModule>, &camera_perception,
               parry::daemon::perception_thread_spec(rt));
+    if (!refuse && camera && record_frames_dir != nullptr)
+        start(threads[4], &loop_body<parry::daemon::FrameRecorder>, &recorder, parry::daemon::recorder_thread_spec(rt));
     if (!refuse) {
-        LoggerModule::line(LogLevel::kNotice, "running: control, %s, %s, logger threads; ctl socket %s%s",
+        LoggerModule::line(LogLevel::kNotice, "running: control, %s, %s, logger%s threads; ctl socket %s%s",
                            can.is_open() ? "CAN" : "no CAN",
                            observations != nullptr ? "perception (test input)" : camera ? "perception (camera)" : "no perception",
-                           socket_path,
+                           camera && record_frames_dir != nullptr ? ", recorder" : "", socket_path,
                            dev ? " (development mode)" : "");
         (void)g_systemd.notify("READY=1");
         int received = 0;

@@ -1,7 +1,8 @@
 #pragma once
 // Stereo camera frames as parryd's camera sources hand them out, and the two byte layouts that
 // carry them between processes: the shared memory the simulated cell writes (lock-step capable)
-// and the recording file `parry-sim camera --record` writes and the replay source reads.
+// and the recording file `parry-sim camera --record` and `parryd --record-frames` write and the
+// replay source reads.
 //
 // A stereo frame is ONE image with both eyes side by side (left eye in columns 0..W/2-1), the
 // way a ZED 2i appears as a UVC camera. Pixels are YUYV (4 bytes per 2 pixels, from V4L2) or
@@ -170,5 +171,20 @@ struct RecordingFrame {
     double capture_time;  // s
 };
 static_assert(sizeof(RecordingFrame) == 24, "recording frame layout");
+
+// The header of a recording of frames of this shape, as every writer starts its file.
+[[nodiscard]] inline RecordingHeader recording_header(PixelFormat format, std::uint32_t width, std::uint32_t height,
+                                                      std::uint32_t stride, double fps, double exposure) {
+    RecordingHeader header{};
+    for (std::size_t i = 0; i < sizeof header.magic; ++i) header.magic[i] = kRecordingMagic[i];
+    header.version = kRecordingVersion;
+    header.format = static_cast<std::uint32_t>(format);
+    header.width = width;
+    header.height = height;
+    header.stride = stride;
+    header.fps = fps;
+    header.exposure = exposure;
+    return header;
+}
 
 }  // namespace parry

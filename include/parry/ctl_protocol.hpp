@@ -13,7 +13,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 8;
+inline constexpr std::uint32_t kVersion = 9;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -124,6 +124,13 @@ struct Response {
     std::uint64_t aims_refused_certification = 0;
     std::uint64_t aims_too_late = 0;
     std::uint64_t aims_refused_by_control = 0;
+    // parryd --record-frames: frames and throws written to DIR, throws whose write failed, frames
+    // the ring could not keep (full of throws not yet written), tracks not recorded.
+    std::uint64_t record_frames = 0;
+    std::uint64_t record_tracks = 0;
+    std::uint64_t record_write_failures = 0;
+    std::uint64_t record_frames_lost = 0;
+    std::uint64_t record_tracks_missed = 0;
     // The robot's measured joints of the newest EGM feedback (rad) and how old they are at the
     // answer (`parryctl pose`). The six are read one by one: exact while the arm stands still.
     std::uint32_t has_feedback = 0;

@@ -1,6 +1,5 @@
 #include "daemon/logger_module.hpp"
 
-#include <dirent.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -13,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "daemon/numbered_files.hpp"
 #include "execute/setpoint_streamer.hpp"
 #include "parry/crc32c.hpp"
 #include "parry/ctl_protocol.hpp"
@@ -110,18 +110,7 @@ bool LoggerModule::open_ctl(const char* path, char* why, std::size_t why_capacit
 
 void LoggerModule::set_record_dir(const char* dir) {
     record_dir_ = dir;
-    record_base_ = 0;
-    if (dir == nullptr) return;
-    DIR* d = ::opendir(dir);
-    if (d == nullptr) return;  // reported when the first record cannot be created
-    while (const dirent* e = ::readdir(d)) {
-        unsigned long long number = 0;
-        char tail = 0;
-        if (std::sscanf(e->d_name, "intercept-%llu.tx%c", &number, &tail) == 2 && tail == 't' && number > record_base_) {
-            record_base_ = number;
-        }
-    }
-    ::closedir(d);
+    record_base_ = dir != nullptr ? highest_numbered_file(dir, "intercept-", ".txt") : 0;
 }
 
 void LoggerModule::add_log(LogRing& ring) {
@@ -266,6 +255,11 @@ void LoggerModule::serve_ctl() {
         response.camera_frames_off_clock = shared_.camera_off_clock.load(r);
         response.camera_time_jumps = shared_.camera_jumps.load(r);
         response.camera_clock_steps = shared_.camera_clock_steps.load(r);
+        response.record_frames = shared_.record_frames.load(r);
+        response.record_tracks = shared_.record_tracks.load(r);
+        response.record_write_failures = shared_.record_failures.load(r);
+        response.record_frames_lost = shared_.record_frames_lost.load(r);
+        response.record_tracks_missed = shared_.record_tracks_missed.load(r);
         response.commits_confident = shared_.commits_confident.load(r);
         response.commits_covers = shared_.commits_covers.load(r);
         response.commits_deadline = shared_.commits_deadline.load(r);

@@ -66,6 +66,7 @@ void PerceptionModule::lose_track(double now, const char* why) {
     if (!tracking_) return;
     tracking_ = false;
     shared_.ball_tracked.store(false, std::memory_order_release);
+    if (recorder_ != nullptr) recorder_->track_ended();
     const predict::InterceptPlan& plan = tracker_.plan();
     // The refined prediction at the track's end is the best estimate of the true path.
     const bool misses = plan.committed && plan.committed_misses;
@@ -145,6 +146,7 @@ void PerceptionModule::Run() {
     }
     if (last_status_ != camera::CameraStatus::kOk) log_text(log_, LogLevel::kNotice, now, "camera: frames again");
     last_status_ = status;
+    if (recorder_ != nullptr) recorder_->capture(frame, *source_);
     if (!screen(frame, now)) {
         source_->done(frame);
         if (tracking_ && now - last_detection_ > kTrackLost) lose_track(now, "no usable frames");
@@ -175,6 +177,7 @@ void PerceptionModule::Run() {
         tracking_ = true;
         handed_over_ = false;
         shared_.ball_tracked.store(true, std::memory_order_release);
+        if (recorder_ != nullptr) recorder_->track_started();
     }
     last_detection_ = captured;
     last_position_ = d.position_base;

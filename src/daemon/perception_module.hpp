@@ -23,6 +23,8 @@
 // crosses the domes the AimSender decides the first motion and the re-aims, each a certified
 // motion sent to the control thread through the AimRing (daemon/aim_sender.hpp); the ball
 // stays "tracked" until the track ends, which is when the control thread may end the intercept.
+// With a FrameRecorder (parryd --record-frames) every frame the source hands out is copied into
+// its ring, and each track of the ball is marked there to be written after it (daemon/frame_recorder.hpp).
 // No allocation after open(), no file I/O in Run(); log lines go to an SPSC ring.
 #include <cstddef>
 #include <cstdint>
@@ -30,6 +32,7 @@
 #include "camera/frame_screen.hpp"
 #include "camera/open_camera.hpp"
 #include "daemon/aim_sender.hpp"
+#include "daemon/frame_recorder.hpp"
 #include "daemon/shared.hpp"
 #include "detect/ball_detector.hpp"
 #include "parry/cell_config.hpp"
@@ -54,6 +57,8 @@ public:
     // retries every 0.5 s (a camera plugged in, a simulator started, later). True with `why`
     // holding the V4L2 camera's control warnings, or empty.
     [[nodiscard]] bool open_source(char* why, std::size_t why_capacity);
+    // Init time; nullptr: no recording.
+    void set_recorder(FrameRecorder* recorder) { recorder_ = recorder; }
     void Run();
 
     [[nodiscard]] LogRing& log() { return log_; }
@@ -81,6 +86,7 @@ private:
     predict::InterceptTracker tracker_;
     TableQuery query_;  // the fastest feasible alternative to a commit that eq. (1) may reject
     AimSender aims_;
+    FrameRecorder* recorder_ = nullptr;
     double clock_offset_ = 0.0;  // added to a frame's capture time (replay: recording -> now)
     bool clock_mapped_ = false;
     camera::FrameScreen screen_;

@@ -31,6 +31,11 @@ struct ThreadSpec {
     return {"parryd-logger", 0, rt.logger_cpu};
 }
 
+// The recorder (parryd --record-frames) writes files: SCHED_OTHER beside the logger.
+[[nodiscard]] inline ThreadSpec recorder_thread_spec(const RealtimeConfig& rt) {
+    return {"parryd-record", 0, rt.logger_cpu};
+}
+
 // mlockall(MCL_CURRENT | MCL_FUTURE). False with `why` on failure.
 [[nodiscard]] bool lock_memory(char* why, std::size_t capacity);
 

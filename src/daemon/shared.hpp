@@ -164,6 +164,11 @@ struct SharedStatus {
     // Perception's camera frames and FrameScreen's verdicts on them (src/camera/frame_screen.hpp).
     std::atomic<std::uint64_t> camera_frames{0}, camera_dropped{0}, camera_frozen{0}, camera_stale{0};
     std::atomic<std::uint64_t> camera_off_clock{0}, camera_jumps{0}, camera_clock_steps{0};
+    // parryd --record-frames (daemon/frame_recorder.hpp). Recorder thread: frames and tracks
+    // written, tracks whose write failed. Perception: frames the ring could not keep, tracks not
+    // recorded (too many tracks waiting to be written).
+    std::atomic<std::uint64_t> record_frames{0}, record_tracks{0}, record_failures{0};
+    std::atomic<std::uint64_t> record_frames_lost{0}, record_tracks_missed{0};
     // Control: the newest EGM feedback's joints (rad) and when it came (monotonic s; < 0: none yet).
     std::atomic<double> feedback_joints[6] = {};
     std::atomic<double> feedback_time{-1.0};

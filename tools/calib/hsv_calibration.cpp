@@ -102,6 +102,7 @@ BandScore score_of(const std::vector<FrameBlobs>& blobs, const std::vector<BallI
                    const std::vector<std::size_t>& indices, int min_pixels) {
     BandScore s;
     for (std::size_t i : indices) {
+        if (!balls[i].known) continue;
         ++s.frames;
         if (blobs[i].stray >= min_pixels) ++s.false_frames;
         if (!balls[i].visible) continue;
@@ -214,6 +215,82 @@ bool ball_from_truth(const std::string& csv, const CameraConfig& camera, const S
     }
     if (matched == 0) {
         error = csv + ": no line matches a frame of the recording by sequence number";
+        return false;
+    }
+    return true;
+}
+
+bool ball_from_roi(const std::string& roi, int eye_width, int eye_height, const std::vector<RecordedFrame>& frames,
+                   std::vector<BallInFrame>& out, std::string& error) {
+    std::ifstream in(roi);
+    if (!in) {
+        error = roi + ": cannot open";
+        return false;
+    }
+    std::map<std::uint64_t, std::size_t> index;
+    for (std::size_t i = 0; i < frames.size(); ++i) index[frames[i].sequence] = i;
+    BallInFrame unknown;
+    unknown.known = false;
+    out.assign(frames.size(), unknown);
+    std::vector<bool> listed(frames.size(), false);
+    std::string line;
+    int marked = 0;
+    for (int number = 1; std::getline(in, line); ++number) {
+        const std::string where = roi + ":" + std::to_string(number) + ": ";
+        if (line.empty() || line[0] == '#') continue;
+        std::replace(line.begin(), line.end(), ',', ' ');
+        std::istringstream words(line);
+        unsigned long long sequence = 0;
+        double box[8];
+        int values = 0;
+        if (!(words >> sequence)) {
+            error = where + "expected SEQUENCE or SEQUENCE,X,Y,W,H,X,Y,W,H (px, the left eye's box then the right's)";
+            return false;
+        }
+        while (values < 8 && words >> box[values]) ++values;
+        words.clear();  // what stopped the numbers, if anything, is read as the rest
+        std::string rest;
+        const bool trailing = static_cast<bool>(words >> rest);
+        if ((values != 0 && values != 8) || trailing) {
+            error = where + "expected SEQUENCE or SEQUENCE,X,Y,W,H,X,Y,W,H (px, the left eye's box then the right's)";
+            return false;
+        }
+        const auto it = index.find(sequence);
+        if (it == index.end()) {
+            error = where + "frame " + std::to_string(sequence) + " is not in the recording";
+            return false;
+        }
+        if (listed[it->second]) {
+            error = where + "frame " + std::to_string(sequence) + " is listed twice";
+            return false;
+        }
+        listed[it->second] = true;
+        ++marked;
+        BallInFrame& b = out[it->second];
+        b.known = true;
+        if (values == 0) continue;  // no ball in this frame
+        for (int eye = 0; eye < 2; ++eye) {
+            const double x = box[4 * eye], y = box[4 * eye + 1], w = box[4 * eye + 2], h = box[4 * eye + 3];
+            if (!(w >= 1.0 && h >= 1.0 && x >= 0.0 && y >= 0.0 && x + w <= eye_width && y + h <= eye_height)) {
+                error = where + (eye == 0 ? "the left" : "the right") + " eye's box " + std::to_string(x) + "," +
+                        std::to_string(y) + " " + std::to_string(w) + "x" + std::to_string(h) + " is not inside its " +
+                        std::to_string(eye_width) + "x" + std::to_string(eye_height) + " image";
+                return false;
+            }
+            // Pixel k's centre is at k: the box's pixels run from x to x + w - 1.
+            const Eigen::Vector2d centre(x + 0.5 * (w - 1.0), y + 0.5 * (h - 1.0));
+            const double blur = 0.5 * (std::max(w, h) - std::min(w, h));
+            const Eigen::Vector2d along = w >= h ? Eigen::Vector2d(blur, 0.0) : Eigen::Vector2d(0.0, blur);
+            b.centre[eye] = centre;
+            b.radius[eye] = 0.5 * std::min(w, h);
+            b.swept[eye][0] = centre - along;
+            b.swept[eye][1] = centre + along;
+        }
+        b.present = true;
+        b.visible = true;
+    }
+    if (marked == 0) {
+        error = roi + ": marks no frame";
         return false;
     }
     return true;

@@ -1,7 +1,7 @@
 #pragma once
 // The ball's colour band from recorded frames of the user's own ball: where the ball is in each
 // frame (from a truth CSV of its base-frame centre, projected with the cell's calibration and
-// mount), the HSV of its core pixels (within 0.6 of its radius), candidate bands around them
+// mount; or from the boxes the user marked around it, an ROI file), the HSV of its core pixels (within 0.6 of its radius), candidate bands around them
 // (their hue arc and low saturation and value, less 0.5 % strays, widened by 0-8 robust sigmas),
 // and per band the blobs it makes (8-connected in-band pixels per eye) and the min_pixels that
 // keeps false blobs out.
@@ -23,6 +23,8 @@
 namespace parry::calib {
 
 struct BallInFrame {
+    bool known = true;                // where the ball is (or that it is absent) is known; an
+                                      // unmarked frame of an ROI file is neither fitted nor judged
     bool present = false;             // the truth has the ball at this frame
     bool visible = false;             // the whole ball inside both eyes and the depth band, and the truth
                                       // has it in the frames before and after (not launched or arriving
@@ -39,6 +41,20 @@ struct BallInFrame {
                                    const StereoCalibration& calibration, double ball_radius,
                                    const std::vector<RecordedFrame>& frames, std::vector<BallInFrame>& out,
                                    std::string& error);
+
+// `roi`: the ball as the user marked it in frames of the recording, one line per marked frame:
+//   SEQUENCE,X,Y,W,H,X,Y,W,H   the ball's box in the left eye, then in the right eye (px, each
+//                              eye's own image: X,Y its top-left pixel, W,H its size), drawn
+//                              tight around the ball's image, blur included
+//   SEQUENCE                   no ball anywhere in this frame
+// Lines starting with # are comments. Frames the file does not list are left out (neither fitted
+// nor judged): mark the frames you are sure of, with the ball wholly inside both eyes. The box's
+// centre is the ball's, its shorter side the diameter, its longer side the blur. False with
+// `error` naming the file and line (a malformed line, a box outside the eye, a sequence number
+// the recording lacks, a frame listed twice).
+[[nodiscard]] bool ball_from_roi(const std::string& roi, int eye_width, int eye_height,
+                                 const std::vector<RecordedFrame>& frames, std::vector<BallInFrame>& out,
+                                 std::string& error);
 
 struct ColourBand {
     double lower[3] = {0.0, 0.0, 0.0};      // H S V, OpenCV scales; H lower > upper wraps

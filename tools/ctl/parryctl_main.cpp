@@ -115,6 +115,11 @@ void print_status(const parry::ctl::Response& r) {
     line("camera-frames-off-clock", r.camera_frames_off_clock);
     line("camera-time-jumps", r.camera_time_jumps);
     line("camera-clock-steps", r.camera_clock_steps);
+    line("record-frames", r.record_frames);
+    line("record-tracks", r.record_tracks);
+    line("record-write-failures", r.record_write_failures);
+    line("record-frames-lost", r.record_frames_lost);
+    line("record-tracks-missed", r.record_tracks_missed);
 }
 
 void print_stats(const parry::ctl::Response& r) {

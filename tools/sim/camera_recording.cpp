@@ -15,15 +15,9 @@ std::unique_ptr<CameraRecordingWriter> CameraRecordingWriter::create(const std::
         error = path + ": cannot create: " + std::strerror(errno);
         return nullptr;
     }
-    RecordingHeader header{};
-    std::memcpy(header.magic, kRecordingMagic, sizeof header.magic);
-    header.version = kRecordingVersion;
-    header.format = static_cast<std::uint32_t>(format);
-    header.width = static_cast<std::uint32_t>(width);
-    header.height = static_cast<std::uint32_t>(height);
-    header.stride = static_cast<std::uint32_t>(width * bytes_per_pixel(format));
-    header.fps = fps;
-    header.exposure = exposure;
+    const auto stride = static_cast<std::uint32_t>(width * bytes_per_pixel(format));
+    const RecordingHeader header = recording_header(format, static_cast<std::uint32_t>(width),
+                                                    static_cast<std::uint32_t>(height), stride, fps, exposure);
     w->frame_bytes_ = static_cast<std::size_t>(header.stride) * header.height;
     if (std::fwrite(&header, sizeof header, 1, w->file_) != 1) {
         error = path + ": cannot write: " + std::strerror(errno);
