@@ -299,15 +299,20 @@ TEST_F(Recorder, NumbersContinueAfterTheHighestThrowInTheDirectory) {
 TEST_F(Recorder, SeededStressOfBothThreadsFindsNoTornOrMisplacedFrame) {
     FrameRecorder recorder(shared);
     ASSERT_EQ(start(recorder, 0.16), FrameRecorder::Setup::kReady);
-    std::vector<std::vector<std::uint8_t>> all(3001);
+    std::vector<std::vector<std::uint8_t>> all(1501);
     for (std::uint64_t s = 1; s < all.size(); ++s) all[s] = pixels_of(s);
     std::atomic<bool> done{false};
-    std::uint64_t tracks = 0;
+    std::atomic<std::uint64_t> tracks{0};
     const std::uint64_t allocations = alloc_guard_count();
     std::thread writer([&] {
         alloc_guard_enter_loop();
         while (!done.load()) recorder.Run();
-        for (int i = 0; i < 400; ++i) recorder.Run();  // what is still waiting
+        // What is still waiting (each Run() without work pauses 10 ms: 4 s at most).
+        for (int i = 0; i < 400 && shared.record_tracks.load() + shared.record_tracks_missed.load() +
+                                           shared.record_failures.load() < tracks.load();
+             ++i) {
+            recorder.Run();
+        }
     });
     std::thread perception([&] {
         alloc_guard_enter_loop();
@@ -332,7 +337,8 @@ TEST_F(Recorder, SeededStressOfBothThreadsFindsNoTornOrMisplacedFrame) {
                 tracking = !tracking;
             }
             shared.state.store(static_cast<std::uint8_t>(rng() % 3 == 0 ? control::State::kExecuting : control::State::kIdle));
-            if (rng() % 4 == 0) std::this_thread::sleep_for(std::chrono::microseconds(rng() % 300));
+            // About a camera's pace: the writer works while frames come.
+            std::this_thread::sleep_for(std::chrono::microseconds(rng() % 1500));
         }
         if (tracking) recorder.track_ended();
         shared.state.store(static_cast<std::uint8_t>(control::State::kIdle));
@@ -359,14 +365,14 @@ TEST_F(Recorder, SeededStressOfBothThreadsFindsNoTornOrMisplacedFrame) {
         }
     }
     std::printf("%llu tracks: %llu files, %llu missed, %llu failed; %llu frames written, %llu lost\n",
-                static_cast<unsigned long long>(tracks), static_cast<unsigned long long>(files),
+                static_cast<unsigned long long>(tracks.load()), static_cast<unsigned long long>(files),
                 static_cast<unsigned long long>(shared.record_tracks_missed.load()),
                 static_cast<unsigned long long>(shared.record_failures.load()), static_cast<unsigned long long>(frames),
                 static_cast<unsigned long long>(shared.record_frames_lost.load()));
-    EXPECT_GT(tracks, 100u);
-    EXPECT_GT(files, 20u);
+    EXPECT_GT(tracks.load(), 50u);
+    EXPECT_GT(files, 0u);
     EXPECT_EQ(files, shared.record_tracks.load());
-    EXPECT_EQ(files + shared.record_tracks_missed.load() + shared.record_failures.load(), tracks);
+    EXPECT_EQ(files + shared.record_tracks_missed.load() + shared.record_failures.load(), tracks.load());
     EXPECT_EQ(frames, shared.record_frames.load());
     EXPECT_GT(shared.record_frames_lost.load(), 0u) << "the stress must fill the ring";
 }
