@@ -135,7 +135,7 @@ protected:
     FakeSource source;
 };
 
-TEST_F(Recorder, AThrowRoundTripsThroughTheReplaySourceFromItsPreRollToItsTrackEnd) {
+TEST_F(Recorder, ATrackRoundTripsThroughTheReplaySourceFromItsPreRollToItsTrackEnd) {
     FrameRecorder recorder(shared);
     ASSERT_EQ(start(recorder, 1.0), FrameRecorder::Setup::kReady);
     EXPECT_EQ(recorder.capacity(), 100u);
@@ -167,7 +167,7 @@ TEST_F(Recorder, AThrowRoundTripsThroughTheReplaySourceFromItsPreRollToItsTrackE
     EXPECT_TRUE(any_contains(drain(recorder.log()), "recording track-0001.rec: "));
 }
 
-TEST_F(Recorder, AThrowNotYetWrittenKeepsItsFramesAndTheRestAreCountedLost) {
+TEST_F(Recorder, ATrackNotYetWrittenKeepsItsFramesAndTheRestAreCountedLost) {
     FrameRecorder recorder(shared);
     ASSERT_EQ(start(recorder, 0.2), FrameRecorder::Setup::kReady);
     ASSERT_EQ(recorder.capacity(), 20u);
@@ -262,7 +262,7 @@ TEST_F(Recorder, AFailedWriteIsCountedLoggedAndFreesTheFrames) {
     EXPECT_EQ(replay(dir / "track-0001.rec").size(), 20u);
 }
 
-TEST_F(Recorder, AnUnusableDirectoryIsAWarningThenAFailurePerThrow) {
+TEST_F(Recorder, AnUnusableDirectoryIsAWarningThenAFailurePerTrack) {
     FrameRecorder recorder(shared);
     const fs::path missing = dir / "missing";
     char why[300];
@@ -281,7 +281,7 @@ TEST_F(Recorder, AnUnusableDirectoryIsAWarningThenAFailurePerThrow) {
               FrameRecorder::Setup::kFailed);
 }
 
-TEST_F(Recorder, NumbersContinueAfterTheHighestThrowInTheDirectory) {
+TEST_F(Recorder, NumbersContinueAfterTheHighestTrackInTheDirectory) {
     std::ofstream(dir / "track-0007.rec") << "an earlier run's";
     std::ofstream(dir / "track-0099.txt") << "not a recording";
     FrameRecorder recorder(shared);
@@ -346,15 +346,16 @@ TEST_F(Recorder, SeededStressOfBothThreadsFindsNoTornOrMisplacedFrame) {
     });
     perception.join();
     writer.join();
-    if (alloc_guard_active()) EXPECT_EQ(alloc_guard_count(), allocations) << "allocations on the loop threads";
+    ASSERT_TRUE(alloc_guard_active()) << "the Makefile links the allocation guard into this test";
+    EXPECT_EQ(alloc_guard_count(), allocations) << "allocations on the loop threads";
     std::uint64_t files = 0, frames = 0, last = 0;
-    const auto throw_file = [&](std::uint64_t n) {
+    const auto track_file = [&](std::uint64_t n) {
         char name[32];
         std::snprintf(name, sizeof name, "track-%04llu.rec", static_cast<unsigned long long>(n));
         return dir / name;
     };
-    for (std::uint64_t n = 1; fs::exists(throw_file(n)); ++n) {
-        const fs::path file = throw_file(n);
+    for (std::uint64_t n = 1; fs::exists(track_file(n)); ++n) {
+        const fs::path file = track_file(n);
         ++files;
         for (const Recorded& r : replay(file)) {
             ASSERT_GT(r.sequence, last) << file << ": out of order or in two files";

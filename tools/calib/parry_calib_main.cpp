@@ -3,7 +3,7 @@
 //
 //   parry-calib handeye --samples FILE --out FILE [--method M]
 //   parry-calib handeye --images DIR --poses FILE --board SPEC [--cell CELL.toml] --out FILE [--method M]
-//   parry-calib hsv --recording FILE --truth CSV --out DIR [--cell CELL.toml] [--evaluate]
+//   parry-calib hsv --recording FILE (--truth CSV | --roi FILE) ... --out DIR [--cell CELL.toml] [--evaluate]
 //   parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...]   (limits_command.hpp)
 //
 // handeye: the eye-to-hand calibration of the stereo camera against the robot base. From
@@ -50,8 +50,15 @@ int usage() {
                  "       --compare CELL.toml: also prints how far the result is from that cell's T_base_camera (in the\n"
                  "         simulated cell: the truth)\n"
                  "       parry-calib hsv --recording FILE --truth CSV [--recording FILE --truth CSV ...] --out DIR [--cell CELL.toml] [--evaluate]\n"
-                 "         proposes [camera] hsv_lower, hsv_upper, min_pixels from the recorded ball (CSV: parry-sim camera\n"
-                 "         --truth's base-frame centres), writes DIR/band.toml and mask PNGs; --evaluate: judges the cell's band\n"
+                 "       parry-calib hsv --recording FILE --roi FILE [--recording FILE --roi FILE ...] --out DIR [--cell CELL.toml] [--evaluate]\n"
+                 "         proposes [camera] hsv_lower, hsv_upper, min_pixels from the recorded ball, writes DIR/band.toml and\n"
+                 "         mask PNGs; --evaluate: judges the cell's band. Each --recording is followed by where its ball is:\n"
+                 "         --truth CSV   its base-frame centre per frame (parry-sim camera --truth), or\n"
+                 "         --roi FILE    boxes marked by hand, a line per frame you are sure of: SEQUENCE,X,Y,W,H,X,Y,W,H (px,\n"
+                 "                       the ball's box in the left eye's own image, then in the right's: X,Y its top-left\n"
+                 "                       pixel, W,H its size, tight around the blurred ball, wholly inside the eye), or\n"
+                 "                       SEQUENCE alone (no ball anywhere in that frame); # starts a comment. Frames not\n"
+                 "                       listed are neither fitted nor judged\n"
                  "       parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...] [--robot]  (its own --help)\n");
     return 2;
 }
@@ -247,7 +254,8 @@ bool write_masks(const std::string& dir, const std::vector<parry::calib::Recorde
 }
 
 int hsv(int argc, char** argv) {
-    std::vector<std::string> recordings, truths;
+    std::vector<std::string> recordings;
+    std::vector<std::pair<bool, std::string>> wheres;  // per recording: (an ROI file?, its path)
     std::string out_dir, cell_path = "board/sim/cell.toml";
     bool evaluate = false;
     for (int i = 0; i < argc; ++i) {
@@ -260,12 +268,13 @@ int hsv(int argc, char** argv) {
         const std::string value = argv[++i];
         if (arg == "--recording") recordings.push_back(value);
         else if (arg == "--out") out_dir = value;
-        else if (arg == "--truth") truths.push_back(value);
+        else if (arg == "--truth") wheres.emplace_back(false, value);
+        else if (arg == "--roi") wheres.emplace_back(true, value);
         else if (arg == "--cell") cell_path = value;
         else return usage();
     }
-    if (recordings.empty() || out_dir.empty() || truths.size() != recordings.size()) {
-        std::fprintf(stderr, "parry-calib: hsv: every --recording FILE needs its --truth CSV, in the same order\n");
+    if (recordings.empty() || out_dir.empty() || wheres.size() != recordings.size()) {
+        std::fprintf(stderr, "parry-calib: hsv: every --recording FILE needs its --truth CSV or --roi FILE, in the same order\n");
         return usage();
     }
     parry::CellConfig cell;
@@ -294,7 +303,12 @@ int hsv(int argc, char** argv) {
                          2 * cell.camera.width, cell.camera.height, cell.camera.width, cell.camera.height);
             return 1;
         }
-        if (!parry::calib::ball_from_truth(truths[r], cell.camera, calibration, cell.ball_radius, these, where, error)) {
+        const auto& [is_roi, where_path] = wheres[r];
+        const bool found = is_roi ? parry::calib::ball_from_roi(where_path, cell.camera.width, cell.camera.height, these,
+                                                                 where, error)
+                                  : parry::calib::ball_from_truth(where_path, cell.camera, calibration, cell.ball_radius,
+                                                                  these, where, error);
+        if (!found) {
             std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
             return 1;
         }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "parry/cell_config_toml.hpp"
+#include "sim/ball_boxes.hpp"
 #include "sim/camera_faults.hpp"
 #include "sim/camera_recording.hpp"
 #include "sim/camera_shm_writer.hpp"
@@ -21,7 +22,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: parry-sim camera [--cell FILE] [--record FILE] [--shm] [--lockstep] [--seed S] [--frames N]\n"
-    "                        [--truth FILE] [--faults LIST] [--delay S]\n"
+    "                        [--truth FILE] [--roi FILE] [--faults LIST] [--delay S]\n"
     "  Renders one simulated throw toward the protected object with the cell's [camera] (from the\n"
     "  launch, at [camera] fps) and writes it\n"
     "    --record FILE  as a recording (include/parry/camera_frame.hpp) the replay source plays;\n"
@@ -32,6 +33,9 @@ constexpr const char* kUsage =
     "  --delay S     wait S s after creating the shared memory before the first frame (a reader\n"
     "                started meanwhile sees the throw from its launch);\n"
     "  --truth FILE  CSV of every frame: sequence, capture_time, ball centre in the base frame (m);\n"
+    "  --roi FILE    the ball's box in each eye per recorded frame with the whole ball in view, as a\n"
+    "                user marks it by hand for `parry-calib hsv --roi` (SEQUENCE,X,Y,W,H,X,Y,W,H: the\n"
+    "                blurred ball's bounding box, left eye then right; SEQUENCE alone: no ball);\n"
     "  --faults LIST camera faults by seeded schedule (frames from 1; a dropped frame leaves a gap in\n"
     "                the sequence numbers): drop:P, burst:K:N (frames K..K+N-1 lost), freeze:K:N (frames\n"
     "                K+1..K+N repeat frame K's image, new timestamps), freeze-time:K:N (and its\n"
@@ -68,7 +72,7 @@ int camera_command(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--board") == 0) return board_images_command(argc, argv);
     }
-    std::string cell_path = "board/sim/cell.toml", record, truth, faults_spec;
+    std::string cell_path = "board/sim/cell.toml", record, truth, roi, faults_spec;
     bool shm = false, lockstep = false;
     std::uint64_t seed = 1;
     long frames = -1;
@@ -79,6 +83,7 @@ int camera_command(int argc, char** argv) {
         if (arg == "--cell" && has_value) cell_path = argv[++i];
         else if (arg == "--record" && has_value) record = argv[++i];
         else if (arg == "--truth" && has_value) truth = argv[++i];
+        else if (arg == "--roi" && has_value) roi = argv[++i];
         else if (arg == "--faults" && has_value) faults_spec = argv[++i];
         else if (arg == "--delay" && has_value) delay = std::strtod(argv[++i], nullptr);
         else if (arg == "--seed" && has_value) seed = std::strtoull(argv[++i], nullptr, 10);
@@ -158,6 +163,15 @@ int camera_command(int argc, char** argv) {
         }
         std::fprintf(truth_file, "sequence,capture_time,x_base,y_base,z_base\n");
     }
+    std::FILE* roi_file = nullptr;
+    if (!roi.empty()) {
+        roi_file = std::fopen(roi.c_str(), "w");
+        if (roi_file == nullptr) {
+            std::fprintf(stderr, "parry-sim camera: cannot create %s: %s\n", roi.c_str(), std::strerror(errno));
+            return 1;
+        }
+        std::fprintf(roi_file, "# sequence, the ball's box in the left eye x,y,w,h, then in the right eye (px)\n");
+    }
     const Eigen::Isometry3d base_world = cell.robot.T_world_base().inverse();
     StereoImage image;
     std::vector<std::uint8_t> held;  // a frozen camera's image, and its timestamp
@@ -198,6 +212,16 @@ int camera_command(int argc, char** argv) {
                 status = 1;
             }
         }
+        if (roi_file != nullptr && !fate.dropped) {
+            const std::optional<std::array<EyeBox, 2>> boxes = ball_boxes(*camera, ball, t, cell.ball_radius);
+            if (boxes) {
+                const EyeBox &l = (*boxes)[0], &r = (*boxes)[1];
+                std::fprintf(roi_file, "%llu,%d,%d,%d,%d,%d,%d,%d,%d\n", static_cast<unsigned long long>(sequence), l.x,
+                             l.y, l.w, l.h, r.x, r.y, r.w, r.h);
+            } else if (!ball(t)) {
+                std::fprintf(roi_file, "%llu\n", static_cast<unsigned long long>(sequence));
+            }
+        }
         if (truth_file != nullptr) {
             const std::optional<Eigen::Vector3d> p = ball(t);
             const Eigen::Vector3d b = p ? Eigen::Vector3d(base_world * *p) : Eigen::Vector3d::Constant(NAN);
@@ -206,6 +230,7 @@ int camera_command(int argc, char** argv) {
         }
     }
     if (truth_file != nullptr) std::fclose(truth_file);
+    if (roi_file != nullptr) std::fclose(roi_file);
     if (recording && status == 0 && !recording->finish(why)) {
         std::fprintf(stderr, "parry-sim camera: %s\n", why.c_str());
         status = 1;
