@@ -61,7 +61,11 @@ rates() {  # the detection at least $1 %, the false-blob frames at most $2 %
 }
 check "on unseen throws: >= 99 % of the ball-in-view frames detected, <= 0.1 % frames with a false blob" rates 99 0.1
 
-# The band from the ball marked by hand, judged on the same unseen throws.
+# The band from the ball marked by hand, judged on the same unseen throws. The frames to mark
+# it in, as a user gets them:
+"$build/parry-calib" frames --recording "$work/11.rec" --out "$work/frames-11" >"$work/frames.log"
+check "parry-calib frames writes every frame as SEQUENCE.png" sh -c \
+    "[ \$(ls '$work/frames-11' | grep -c '^[0-9]*\.png\$') -eq \$(( \$(wc -l <'$work/11.csv') - 1 )) ] && grep -q 'eyes of 672x376 side by side' '$work/frames.log'"
 for s in 11 12 13; do hand_marked $s; done
 rois() { for s in "$@"; do printf ' --recording %s/%s.rec --roi %s/%s.roi' "$work" "$s" "$work" "$s"; done; }
 check "the hand-marked boxes cover most frames of the throws" sh -c "[ \$(cat '$work/11.roi' '$work/12.roi' '$work/13.roi' | grep -vc '^#') -ge 60 ]"

@@ -23,6 +23,10 @@ done
 "$build/parryctl" >"$work/ctl.txt" 2>&1 || true
 check "parry-calib takes handeye --images --poses --board" grep -q 'parry-calib handeye --images DIR --poses FILE --board SPEC' "$work/calib.txt"
 check "parry-calib takes hsv --recording --truth" grep -q 'parry-calib hsv --recording FILE --truth CSV' "$work/calib.txt"
+check "parry-calib takes hsv --recording --roi" grep -q 'parry-calib hsv --recording FILE --roi FILE' "$work/calib.txt"
+check "parry-calib takes frames --recording --out" grep -q 'parry-calib frames --recording FILE --out DIR' "$work/calib.txt"
+"$build/parryd" >"$work/parryd.txt" 2>&1 || true
+check "parryd takes --record-frames" grep -q -- '--record-frames DIR' "$work/parryd.txt"
 check "parry-sim camera takes --board --poses --out" grep -q 'usage: parry-sim camera --board SPEC --poses FILE --out DIR' "$work/board.txt"
 check "parryctl takes status, stats and pose" grep -q 'status|stats|clear-fault|pose \[IMAGE\]' "$work/ctl.txt"
 check "check-rt.sh takes --seconds, --stress and --cell" \

@@ -4,6 +4,7 @@
 //   parry-calib handeye --samples FILE --out FILE [--method M]
 //   parry-calib handeye --images DIR --poses FILE --board SPEC [--cell CELL.toml] --out FILE [--method M]
 //   parry-calib hsv --recording FILE (--truth CSV | --roi FILE) ... --out DIR [--cell CELL.toml] [--evaluate]
+//   parry-calib frames --recording FILE --out DIR
 //   parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...]   (limits_command.hpp)
 //
 // handeye: the eye-to-hand calibration of the stereo camera against the robot base. From
@@ -16,6 +17,7 @@
 // 1 bad input or no solution, 2 usage.
 //
 // hsv: the ball's colour band from a recording of it (tools/calib/hsv_calibration.hpp).
+// frames: every frame of a recording as DIR/SEQUENCE.png, to mark the ball in for hsv --roi.
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -59,6 +61,8 @@ int usage() {
                  "                       pixel, W,H its size, tight around the blurred ball, wholly inside the eye), or\n"
                  "                       SEQUENCE alone (no ball anywhere in that frame); # starts a comment. Frames not\n"
                  "                       listed are neither fitted nor judged\n"
+                 "       parry-calib frames --recording FILE --out DIR\n"
+                 "         writes every frame as DIR/SEQUENCE.png (both eyes side by side), to mark the ball in for --roi\n"
                  "       parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...] [--robot]  (its own --help)\n");
     return 2;
 }
@@ -253,6 +257,40 @@ bool write_masks(const std::string& dir, const std::vector<parry::calib::Recorde
     return true;
 }
 
+int frames(int argc, char** argv) {
+    std::string recording, out_dir;
+    for (int i = 0; i + 1 < argc; i += 2) {
+        const std::string arg = argv[i];
+        if (arg == "--recording") recording = argv[i + 1];
+        else if (arg == "--out") out_dir = argv[i + 1];
+        else return usage();
+    }
+    if (recording.empty() || out_dir.empty() || argc % 2 != 0) return usage();
+    std::vector<parry::calib::RecordedFrame> all;
+    std::string error;
+    if (!parry::calib::read_recording(recording, all, error)) {
+        std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
+        return 1;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) {
+        std::fprintf(stderr, "parry-calib: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
+        return 1;
+    }
+    for (const parry::calib::RecordedFrame& f : all) {
+        const std::string path = out_dir + "/" + std::to_string(f.sequence) + ".png";
+        if (!cv::imwrite(path, f.bgr)) {
+            std::fprintf(stderr, "parry-calib: cannot write %s\n", path.c_str());
+            return 1;
+        }
+    }
+    std::printf("wrote %zu frames of %dx%d (eyes of %dx%d side by side) to %s/SEQUENCE.png, sequence %llu..%llu\n",
+                all.size(), all[0].bgr.cols, all[0].bgr.rows, all[0].bgr.cols / 2, all[0].bgr.rows, out_dir.c_str(),
+                static_cast<unsigned long long>(all.front().sequence), static_cast<unsigned long long>(all.back().sequence));
+    return 0;
+}
+
 int hsv(int argc, char** argv) {
     std::vector<std::string> recordings;
     std::vector<std::pair<bool, std::string>> wheres;  // per recording: (an ROI file?, its path)
@@ -372,6 +410,7 @@ int main(int argc, char** argv) {
     if (argc < 2) return usage();
     if (std::strcmp(argv[1], "handeye") == 0) return handeye(argc - 2, argv + 2);
     if (std::strcmp(argv[1], "hsv") == 0) return hsv(argc - 2, argv + 2);
+    if (std::strcmp(argv[1], "frames") == 0) return frames(argc - 2, argv + 2);
     if (std::strcmp(argv[1], "limits") == 0) return parry::calib::limits_command(argc - 2, argv + 2);
     return usage();
 }
