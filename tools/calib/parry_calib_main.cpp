@@ -257,6 +257,14 @@ bool write_masks(const std::string& dir, const std::vector<parry::calib::Recorde
     return true;
 }
 
+// --out DIR and the folders above it; false (said on stderr) when it cannot be made.
+bool make_out_dir(const std::string& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) std::fprintf(stderr, "parry-calib: cannot create %s: %s\n", dir.c_str(), ec.message().c_str());
+    return !ec;
+}
+
 int frames(int argc, char** argv) {
     std::string recording, out_dir;
     for (int i = 0; i + 1 < argc; i += 2) {
@@ -272,12 +280,7 @@ int frames(int argc, char** argv) {
         std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
         return 1;
     }
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec) {
-        std::fprintf(stderr, "parry-calib: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
-        return 1;
-    }
+    if (!make_out_dir(out_dir)) return 1;
     for (const parry::calib::RecordedFrame& f : all) {
         const std::string path = out_dir + "/" + std::to_string(f.sequence) + ".png";
         if (!cv::imwrite(path, f.bgr)) {
@@ -354,12 +357,7 @@ int hsv(int argc, char** argv) {
         frames.insert(frames.end(), these.begin(), these.end());
         balls.insert(balls.end(), where.begin(), where.end());
     }
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec) {
-        std::fprintf(stderr, "parry-calib: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
-        return 1;
-    }
+    if (!make_out_dir(out_dir)) return 1;
     parry::calib::ColourBand band;
     if (evaluate) {
         for (int k = 0; k < 3; ++k) {
