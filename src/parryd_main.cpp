@@ -357,6 +357,9 @@ int main(int argc, char** argv) {
         LoggerModule::line(setup == Setup::kReady ? LogLevel::kNotice : LogLevel::kWarning, "%s", why);
         camera_perception.set_recorder(&recorder);
         logger.add_log(recorder.log());
+    } else if (record_frames_dir != nullptr) {
+        LoggerModule::line(LogLevel::kWarning, "--record-frames %s: no camera perception, nothing is recorded",
+                           record_frames_dir);
     }
     if (!logger.open_ctl(socket_path, why, sizeof why)) {
         if (!dev) {

@@ -4,10 +4,14 @@
 # DIR/track-0001.rec, and that recording replayed through parryd ([camera] source = "replay")
 # makes the same commit. Compared, between the live run and the replay:
 #   * the perception's commit line: frames fitted, commit criterion, outer/inner cells,
-#     trajectory id and ball-at-shield time (`prediction 1: ... camera fit: ...`);
-#   * the control thread's decision on it (the transition out of TRACKING, with its cause);
+#     trajectory id and ball-at-shield time (`prediction 1: ... camera fit: ...`), all functions
+#     of the frames and their capture times alone;
 #   * the recordings themselves: parryd's file is byte for byte the simulator's own --record of
 #     the track, and the replay, recorded again, gives the same bytes once more.
+# The control thread's decision on the commit (eq. (1), the transition out of TRACKING) is printed
+# but not compared: it adds the measured T_d and T_p, which a replay cannot reproduce (a lock-step
+# simulator renders slower than real time, so the live T_d is longer), and this throw's slack is
+# a few ms either way.
 # Both runs: no allocation on the loop threads after init (parryctl status, and the exit line).
 # Then the failures: an unusable DIR (a warning at start, a counted failure per track) and a
 # file-size limit as a full disk does to write() (a counted failure, no part file left, parryd up).
@@ -23,11 +27,9 @@ tiny_cell "cycle_budget = 0.004" "$camera"
 cp "$work/cell.toml" "$work/live.toml"
 mkdir "$work/live" "$work/again"
 
-# The outcome of a run, from parryd's log: the commit line and the decision on it.
-outcome() {
-    sed -n 's/.*\(prediction 1: .*camera fit: .* ball-at-shield=[-0-9.]* s\).*/\1/p' "$work/parryd.err" | head -1
-    sed -n 's/.*\(state TRACKING -> [A-Z]* ([a-z-]*)\).*/\1/p' "$work/parryd.err" | head -1
-}
+# From parryd's log: the perception's commit line, and the control thread's decision on it.
+commit_line() { sed -n 's/.*\(prediction 1: .*camera fit: .* ball-at-shield=[-0-9.]* s\).*/\1/p' "$work/parryd.err" | head -1; }
+decision() { sed -n 's/.*state TRACKING -> \([A-Z]* ([a-z-]*)\).* slack=\([-0-9.]* s\).*/\1, slack \2/p' "$work/parryd.err" | head -1; }
 finished_cleanly() { test "$stopped_rc" -eq 0 && grep -q 'stopped: 0 allocations on loop threads after init' "$work/parryd.err"; }
 
 # ---- live: the simulated camera in lock-step, parryd recording ----
@@ -47,12 +49,12 @@ value() { awk -v k="$1" '$1 == k { print $2 }' "$work/status.txt"; }
 check "parryctl status: $frames frames, 1 track, no failure, none lost or missed" test \
     "$(value record-frames) $(value record-tracks) $(value record-write-failures) $(value record-frames-lost) $(value record-tracks-missed)" = "$frames 1 0 0 0"
 check "no allocation on the loop threads with the recorder on" test "$(value allocations-after-init)" = 0
-outcome >"$work/live.outcome"
+commit_line >"$work/live.commit"
+echo "    live:   $(cat "$work/live.commit"); decision: $(decision)"
 stop "$parryd_pid"
 check "parryd stops cleanly: 0 allocations after init" finished_cleanly
 stop "$robot_pid"
-sed 's/^/    live:   /' "$work/live.outcome"
-check "the live run has a commit line and a decision" test "$(wc -l <"$work/live.outcome")" -eq 2
+check "the live run has a commit line" test -s "$work/live.commit"
 
 # ---- replay: parryd plays its own recording, recording it again ----
 sed -e 's|^source = "shm"|source = "replay"\nreplay_path = "'"$work"'/live/track-0001.rec"|' -e '/^lockstep = /d' \
@@ -61,10 +63,10 @@ start_robot run:6000
 start_parryd --dev --intercept-mode commit-once --record-frames "$work/again" --record-seconds 2
 check "replay: the recording plays to its end" wait_for 10 grep -q 'camera: end-of-stream' "$work/parryd.err"
 check "replay: the recorder writes the track again" wait_for 10 grep -q "recording track-0001.rec: $frames frames" "$work/parryd.err"
-outcome >"$work/replay.outcome"
-sed 's/^/    replay: /' "$work/replay.outcome"
-check "replay: the same commit line (frames, criterion, cells, trajectory, ball-at-shield) and decision" \
-    cmp "$work/live.outcome" "$work/replay.outcome"
+commit_line >"$work/replay.commit"
+echo "    replay: $(cat "$work/replay.commit"); decision: $(decision)"
+check "replay: the same commit line (frames, criterion, cells, trajectory, ball-at-shield)" \
+    cmp "$work/live.commit" "$work/replay.commit"
 check "replay: recorded again, the same bytes" cmp "$work/live/track-0001.rec" "$work/again/track-0001.rec"
 check "replay: no allocation on the loop threads" test "$(status_value allocations-after-init)" = 0
 stop "$parryd_pid"
