@@ -154,23 +154,24 @@ int camera_command(int argc, char** argv) {
             return 1;
         }
     }
-    std::FILE* truth_file = nullptr;
-    if (!truth.empty()) {
-        truth_file = std::fopen(truth.c_str(), "w");
-        if (truth_file == nullptr) {
-            std::fprintf(stderr, "parry-sim camera: cannot create %s: %s\n", truth.c_str(), std::strerror(errno));
-            return 1;
+    // A text output with its first line; nullptr when not asked for, or (said) when it cannot be made.
+    bool output_failed = false;
+    const auto open_text = [&](const std::string& path, const char* first_line) -> std::FILE* {
+        if (path.empty()) return nullptr;
+        std::FILE* f = std::fopen(path.c_str(), "w");
+        if (f == nullptr) {
+            std::fprintf(stderr, "parry-sim camera: cannot create %s: %s\n", path.c_str(), std::strerror(errno));
+            output_failed = true;
+            return nullptr;
         }
-        std::fprintf(truth_file, "sequence,capture_time,x_base,y_base,z_base\n");
-    }
-    std::FILE* roi_file = nullptr;
-    if (!roi.empty()) {
-        roi_file = std::fopen(roi.c_str(), "w");
-        if (roi_file == nullptr) {
-            std::fprintf(stderr, "parry-sim camera: cannot create %s: %s\n", roi.c_str(), std::strerror(errno));
-            return 1;
-        }
-        std::fprintf(roi_file, "# sequence, the ball's box in the left eye x,y,w,h, then in the right eye (px)\n");
+        std::fputs(first_line, f);
+        return f;
+    };
+    std::FILE* truth_file = open_text(truth, "sequence,capture_time,x_base,y_base,z_base\n");
+    std::FILE* roi_file = open_text(roi, "# sequence, the ball's box in the left eye x,y,w,h, then in the right eye (px)\n");
+    if (output_failed) {
+        if (truth_file != nullptr) std::fclose(truth_file);
+        return 1;
     }
     const Eigen::Isometry3d base_world = cell.robot.T_world_base().inverse();
     StereoImage image;
