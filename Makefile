@@ -318,7 +318,9 @@ $(eval $(call sanitizer_tree,tsan,$(TSAN_SAN)))
 ASAN_ALL := $(BUILD)/asan/parryd $(patsubst tests/unit/%_test.cpp,$(BUILD)/asan/tests/%,$(SAN_TESTS)) \
             $(call TOOL_LINKS,$(BUILD)/asan)
 # parryd_intercept drives parryd with the main build's EGM test robot (build/tests/parryd_robot).
-TSAN_ALL := $(BUILD)/tsan/parryd $(call TOOL_LINKS,$(BUILD)/tsan) $(BUILD)/tsan/tests/parryd_robot
+# frame_recorder: the hand-over between parryd's perception and recorder threads (its stress test).
+TSAN_ALL := $(BUILD)/tsan/parryd $(call TOOL_LINKS,$(BUILD)/tsan) $(BUILD)/tsan/tests/parryd_robot \
+            $(BUILD)/tsan/tests/frame_recorder
 $(BUILD)/tsan/tests/parryd_robot: $(BUILD)/tests/parryd_robot
 	@mkdir -p $(dir $@)
 	@ln -sf ../../tests/parryd_robot $@
@@ -372,6 +374,9 @@ _sanitize: _sanitize-runs _sanitize-fuzz
 _sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL) $(TEST_TABLE) $(FUZZ_BINS) $(FUZZ_SEEDS)
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/asan all '*parryd*'
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/tsan none parryd_intercept
+	@TSAN_OPTIONS=halt_on_error=1 $(BUILD)/tsan/tests/frame_recorder >$(BUILD)/tsan/frame_recorder.log 2>&1 || \
+		{ cat $(BUILD)/tsan/frame_recorder.log; exit 1; }
+	@echo "tsan/frame_recorder                  ok"
 _sanitize-fuzz: _sanitize-runs
 	@tests/fuzz/run.sh $(BUILD) $(FUZZ_CI_SECONDS) 2
 

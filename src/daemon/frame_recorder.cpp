@@ -181,7 +181,9 @@ void FrameRecorder::write_track(const Span& span) {
     char path[kPathCapacity + 48], part[kPathCapacity + 56];
     std::snprintf(path, sizeof path, "%s/%s", dir_, name);
     std::snprintf(part, sizeof part, "%s.part", path);
-    const Slot& first = slots_[span.start % capacity_];
+    // Copies: a slot may be overwritten as soon as its frame is written (released_).
+    const Slot first = slots_[span.start % capacity_];
+    Slot last = first;
     const RecordingHeader header = recording_header(first.format, first.width, first.height, first.stride, fps_, exposure_);
     const int fd = ::open(part, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     std::uint64_t written = 0;
@@ -194,8 +196,7 @@ void FrameRecorder::write_track(const Span& span) {
         failure = "cannot write";
         failure_errno = errno;
     }
-    std::uint64_t k = span.start;
-    for (; failure == nullptr && k < span.end; ++k) {
+    for (std::uint64_t k = span.start; failure == nullptr && k < span.end; ++k) {
         const Slot& s = slots_[k % capacity_];
         if (s.width != first.width || s.height != first.height || s.stride != first.stride || s.format != first.format) {
             log_text(log_, LogLevel::kWarning, monotonic_now(), "recording %s: frame %llu has another shape: the file ends before it",
@@ -209,6 +210,7 @@ void FrameRecorder::write_track(const Span& span) {
             break;
         }
         ++written;
+        last = s;
         released_.store(k + 1, std::memory_order_release);
     }
     if (failure == nullptr && ::fsync(fd) != 0) {
@@ -240,7 +242,6 @@ void FrameRecorder::write_track(const Span& span) {
     ++next_number_;
     shared_.record_frames.fetch_add(written, r);
     shared_.record_tracks.fetch_add(1, r);
-    const Slot& last = slots_[(span.start + written - 1) % capacity_];
     log_text(log_, LogLevel::kInfo, monotonic_now(), "recording %s: %llu frames, sequence %llu..%llu, %.3f s", name,
              ull(written), ull(first.sequence), ull(last.sequence), last.capture_time - first.capture_time);
 }
