@@ -239,7 +239,7 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB) $(FIRMWARE_LIB) $
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) $(TEST_EXTRA_LIBS) -lgtest -lgtest_main
 # Tests that count allocations link parryd's interposer (tests/support/count_allocations.cpp).
-ALLOC_COUNTING_TESTS := ball_detector trajectory_fit
+ALLOC_COUNTING_TESTS := ball_detector trajectory_fit frame_recorder
 $(addprefix $(BUILD)/tests/,$(ALLOC_COUNTING_TESTS)): $(BUILD)/obj/tests/support/count_allocations.o
 
 # ---- test-only protobuf peer: egm_codec_test checks our EGM codec against libprotobuf ----
@@ -327,7 +327,9 @@ $(eval $(call sanitizer_tree,tsan,$(TSAN_SAN)))
 ASAN_ALL := $(BUILD)/asan/parryd $(patsubst tests/unit/%_test.cpp,$(BUILD)/asan/tests/%,$(SAN_TESTS)) \
             $(call TOOL_LINKS,$(BUILD)/asan)
 # parryd_intercept drives parryd with the main build's EGM test robot (build/tests/parryd_robot).
-TSAN_ALL := $(BUILD)/tsan/parryd $(call TOOL_LINKS,$(BUILD)/tsan) $(BUILD)/tsan/tests/parryd_robot
+# frame_recorder: the hand-over between parryd's perception and recorder threads (its stress test).
+TSAN_ALL := $(BUILD)/tsan/parryd $(call TOOL_LINKS,$(BUILD)/tsan) $(BUILD)/tsan/tests/parryd_robot \
+            $(BUILD)/tsan/tests/frame_recorder
 $(BUILD)/tsan/tests/parryd_robot: $(BUILD)/tests/parryd_robot
 	@mkdir -p $(dir $@)
 	@ln -sf ../../tests/parryd_robot $@
@@ -381,6 +383,9 @@ _sanitize: _sanitize-runs _sanitize-fuzz
 _sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL) $(TEST_TABLE) $(FUZZ_BINS) $(FUZZ_SEEDS)
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/asan all '*parryd*'
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/tsan none parryd_intercept
+	@TSAN_OPTIONS=halt_on_error=1 $(BUILD)/tsan/tests/frame_recorder >$(BUILD)/tsan/frame_recorder.log 2>&1 || \
+		{ cat $(BUILD)/tsan/frame_recorder.log; exit 1; }
+	@echo "tsan/frame_recorder                  ok"
 _sanitize-fuzz: _sanitize-runs
 	@tests/fuzz/run.sh $(BUILD) $(FUZZ_CI_SECONDS) 2
 

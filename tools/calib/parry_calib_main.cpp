@@ -3,7 +3,8 @@
 //
 //   parry-calib handeye --samples FILE --out FILE [--method M]
 //   parry-calib handeye --images DIR --poses FILE --board SPEC [--cell CELL.toml] --out FILE [--method M]
-//   parry-calib hsv --recording FILE --truth CSV --out DIR [--cell CELL.toml] [--evaluate]
+//   parry-calib hsv --recording FILE (--truth CSV | --roi FILE) ... --out DIR [--cell CELL.toml] [--evaluate]
+//   parry-calib frames --recording FILE --out DIR
 //   parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...]   (limits_command.hpp)
 //
 // handeye: the eye-to-hand calibration of the stereo camera against the robot base. From
@@ -16,6 +17,7 @@
 // 1 bad input or no solution, 2 usage.
 //
 // hsv: the ball's colour band from a recording of it (tools/calib/hsv_calibration.hpp).
+// frames: every frame of a recording as DIR/SEQUENCE.png, to mark the ball in for hsv --roi.
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -50,8 +52,17 @@ int usage() {
                  "       --compare CELL.toml: also prints how far the result is from that cell's T_base_camera (in the\n"
                  "         simulated cell: the truth)\n"
                  "       parry-calib hsv --recording FILE --truth CSV [--recording FILE --truth CSV ...] --out DIR [--cell CELL.toml] [--evaluate]\n"
-                 "         proposes [camera] hsv_lower, hsv_upper, min_pixels from the recorded ball (CSV: parry-sim camera\n"
-                 "         --truth's base-frame centres), writes DIR/band.toml and mask PNGs; --evaluate: judges the cell's band\n"
+                 "       parry-calib hsv --recording FILE --roi FILE [--recording FILE --roi FILE ...] --out DIR [--cell CELL.toml] [--evaluate]\n"
+                 "         proposes [camera] hsv_lower, hsv_upper, min_pixels from the recorded ball, writes DIR/band.toml and\n"
+                 "         mask PNGs; --evaluate: judges the cell's band. Each --recording is followed by where its ball is:\n"
+                 "         --truth CSV   its base-frame centre per frame (parry-sim camera --truth), or\n"
+                 "         --roi FILE    boxes marked by hand, a line per frame you are sure of: SEQUENCE,X,Y,W,H,X,Y,W,H (px,\n"
+                 "                       the ball's box in the left eye's own image, then in the right's: X,Y its top-left\n"
+                 "                       pixel, W,H its size, tight around the blurred ball, wholly inside the eye), or\n"
+                 "                       SEQUENCE alone (no ball anywhere in that frame); # starts a comment. Frames not\n"
+                 "                       listed are neither fitted nor judged\n"
+                 "       parry-calib frames --recording FILE --out DIR\n"
+                 "         writes every frame as DIR/SEQUENCE.png (both eyes side by side), to mark the ball in for --roi\n"
                  "       parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...] [--robot]  (its own --help)\n");
     return 2;
 }
@@ -246,8 +257,46 @@ bool write_masks(const std::string& dir, const std::vector<parry::calib::Recorde
     return true;
 }
 
+// --out DIR and the folders above it; false (said on stderr) when it cannot be made.
+bool make_out_dir(const std::string& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) std::fprintf(stderr, "parry-calib: cannot create %s: %s\n", dir.c_str(), ec.message().c_str());
+    return !ec;
+}
+
+int frames(int argc, char** argv) {
+    std::string recording, out_dir;
+    for (int i = 0; i + 1 < argc; i += 2) {
+        const std::string arg = argv[i];
+        if (arg == "--recording") recording = argv[i + 1];
+        else if (arg == "--out") out_dir = argv[i + 1];
+        else return usage();
+    }
+    if (recording.empty() || out_dir.empty() || argc % 2 != 0) return usage();
+    std::vector<parry::calib::RecordedFrame> all;
+    std::string error;
+    if (!parry::calib::read_recording(recording, all, error)) {
+        std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
+        return 1;
+    }
+    if (!make_out_dir(out_dir)) return 1;
+    for (const parry::calib::RecordedFrame& f : all) {
+        const std::string path = out_dir + "/" + std::to_string(f.sequence) + ".png";
+        if (!cv::imwrite(path, f.bgr)) {
+            std::fprintf(stderr, "parry-calib: cannot write %s\n", path.c_str());
+            return 1;
+        }
+    }
+    std::printf("wrote %zu frames of %dx%d (eyes of %dx%d side by side) to %s/SEQUENCE.png, sequence %llu..%llu\n",
+                all.size(), all[0].bgr.cols, all[0].bgr.rows, all[0].bgr.cols / 2, all[0].bgr.rows, out_dir.c_str(),
+                static_cast<unsigned long long>(all.front().sequence), static_cast<unsigned long long>(all.back().sequence));
+    return 0;
+}
+
 int hsv(int argc, char** argv) {
-    std::vector<std::string> recordings, truths;
+    std::vector<std::string> recordings;
+    std::vector<std::pair<bool, std::string>> wheres;  // per recording: (an ROI file?, its path)
     std::string out_dir, cell_path = "board/sim/cell.toml";
     bool evaluate = false;
     for (int i = 0; i < argc; ++i) {
@@ -260,12 +309,13 @@ int hsv(int argc, char** argv) {
         const std::string value = argv[++i];
         if (arg == "--recording") recordings.push_back(value);
         else if (arg == "--out") out_dir = value;
-        else if (arg == "--truth") truths.push_back(value);
+        else if (arg == "--truth") wheres.emplace_back(false, value);
+        else if (arg == "--roi") wheres.emplace_back(true, value);
         else if (arg == "--cell") cell_path = value;
         else return usage();
     }
-    if (recordings.empty() || out_dir.empty() || truths.size() != recordings.size()) {
-        std::fprintf(stderr, "parry-calib: hsv: every --recording FILE needs its --truth CSV, in the same order\n");
+    if (recordings.empty() || out_dir.empty() || wheres.size() != recordings.size()) {
+        std::fprintf(stderr, "parry-calib: hsv: every --recording FILE needs its --truth CSV or --roi FILE, in the same order\n");
         return usage();
     }
     parry::CellConfig cell;
@@ -294,7 +344,12 @@ int hsv(int argc, char** argv) {
                          2 * cell.camera.width, cell.camera.height, cell.camera.width, cell.camera.height);
             return 1;
         }
-        if (!parry::calib::ball_from_truth(truths[r], cell.camera, calibration, cell.ball_radius, these, where, error)) {
+        const auto& [is_roi, where_path] = wheres[r];
+        const bool found = is_roi ? parry::calib::ball_from_roi(where_path, cell.camera.width, cell.camera.height, these,
+                                                                 where, error)
+                                  : parry::calib::ball_from_truth(where_path, cell.camera, calibration, cell.ball_radius,
+                                                                  these, where, error);
+        if (!found) {
             std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
             return 1;
         }
@@ -302,12 +357,7 @@ int hsv(int argc, char** argv) {
         frames.insert(frames.end(), these.begin(), these.end());
         balls.insert(balls.end(), where.begin(), where.end());
     }
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec) {
-        std::fprintf(stderr, "parry-calib: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
-        return 1;
-    }
+    if (!make_out_dir(out_dir)) return 1;
     parry::calib::ColourBand band;
     if (evaluate) {
         for (int k = 0; k < 3; ++k) {
@@ -358,6 +408,7 @@ int main(int argc, char** argv) {
     if (argc < 2) return usage();
     if (std::strcmp(argv[1], "handeye") == 0) return handeye(argc - 2, argv + 2);
     if (std::strcmp(argv[1], "hsv") == 0) return hsv(argc - 2, argv + 2);
+    if (std::strcmp(argv[1], "frames") == 0) return frames(argc - 2, argv + 2);
     if (std::strcmp(argv[1], "limits") == 0) return parry::calib::limits_command(argc - 2, argv + 2);
     return usage();
 }
