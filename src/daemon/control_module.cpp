@@ -253,7 +253,6 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
 }
 
 void ControlModule::Run() {
-    using control::State;
     const EgmWaitStatus wait = link_.wait_newest(config_.cycle_ms, robot_);
     const bool received = wait == EgmWaitStatus::kMessage;
     // On a lock-step simulator's clock (parryd --sim-clock) a wall-clock wait without an EgmRobot
@@ -263,23 +262,35 @@ void ControlModule::Run() {
     const double wall_start = wall_monotonic_now();  // latency and work are wall time on either clock
     ++cycles_;
     if (received) {
-        if (robot_.has_feedback && robot_.feedback.has_joints) {
-            if (egm_joints_to_radians(robot_.feedback.joints, measured_)) {
-                have_feedback_ = true;
-                for (int j = 0; j < kJointCount; ++j) shared_.feedback_joints[j].store(measured_[j], std::memory_order_relaxed);
-                shared_.feedback_time.store(now, std::memory_order_relaxed);
-            }
-        }
-        status_.motors_on = robot_.has_motor_state && robot_.motor_state == EgmMotorState::kOn;
-        status_.mci_running = robot_.has_mci_state && robot_.mci_state == EgmMciState::kRunning;
-        status_.rapid_running = robot_.has_rapid_exec_state && robot_.rapid_exec_state == EgmRapidExecState::kRunning;
-        if (last_receive_ > 0.0) shared_.egm_interval.record(to_ns(now - last_receive_));
-        last_receive_ = now;
+        read_robot(now);
     } else {
         ++timeouts_;
     }
+    take_prediction(now);
+    step_state_machine(now, received);
+    safety_fault_ = false;
+    if (received) reply(now, wall_start);
+    account_work(received, wall_start);
+    publish();
+}
 
-    // The perception hand-off: one prediction at a time (continuous mode: every aim sent).
+void ControlModule::read_robot(double now) {
+    if (robot_.has_feedback && robot_.feedback.has_joints) {
+        if (egm_joints_to_radians(robot_.feedback.joints, measured_)) {
+            have_feedback_ = true;
+            for (int j = 0; j < kJointCount; ++j) shared_.feedback_joints[j].store(measured_[j], std::memory_order_relaxed);
+            shared_.feedback_time.store(now, std::memory_order_relaxed);
+        }
+    }
+    status_.motors_on = robot_.has_motor_state && robot_.motor_state == EgmMotorState::kOn;
+    status_.mci_running = robot_.has_mci_state && robot_.mci_state == EgmMciState::kRunning;
+    status_.rapid_running = robot_.has_rapid_exec_state && robot_.rapid_exec_state == EgmRapidExecState::kRunning;
+    if (last_receive_ > 0.0) shared_.egm_interval.record(to_ns(now - last_receive_));
+    last_receive_ = now;
+}
+
+// The perception hand-off: one prediction at a time (continuous mode: every aim sent).
+void ControlModule::take_prediction(double now) {
     if (config_.continuous) {
         take_aims(now);
     } else if (!pending_) {
@@ -288,7 +299,10 @@ void ControlModule::Run() {
             last_frame_time_ = commit_.received_at;
         }
     }
+}
 
+control::CycleInputs ControlModule::cycle_inputs(double now, bool received) {
+    using control::State;
     control::CycleInputs in;
     in.now = now;
     in.robot = status_;
@@ -339,29 +353,40 @@ void ControlModule::Run() {
                       execute::stream_error_name(e));
         }
     }
-    const std::uint32_t clear_request = shared_.clear_request.load(std::memory_order_acquire);
-    const bool clearing = clear_request != clear_seen_;
-    in.clear_fault = clearing;
+    return in;
+}
+
+// The commit the state machine is offered this cycle, if any: continuous mode's first aim, or
+// the table's prediction with its eq. (1) budget.
+const control::ThrowCommit* ControlModule::offered_commit(double now) {
+    using control::State;
     if (first_aim_pending_ && !(first_aim_.switch_time > now + config_.lookahead)) {
         first_aim_pending_ = false;  // its start has passed: perception sends the next from home again
         shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
     }
-    if (first_aim_pending_ && machine_.state() == State::kTracking) {
-        in.commit = first_aim_commit(now);
-    } else if (pending_ && machine_.state() == State::kTracking) {
-        throw_commit_.status = commit_.status;
-        // eq. (1) from the observation: T_t until the ball is at the shield plane, T_d the
-        // detection delay, T_p everything since (query + hand-over), T_e block time + EGM lag.
-        const table::TrajectoryRecord* record =
-            commit_.status == AnswerStatus::kTrajectory ? table_.trajectory(commit_.trajectory_id) : nullptr;
-        throw_commit_.budget.T_t = commit_.ball_at_shield;
-        throw_commit_.budget.T_d = commit_.T_d;
-        throw_commit_.budget.T_p = now - commit_.received_at;
-        throw_commit_.budget.T_e = record != nullptr ? record->block_time + config_.egm_lag : std::nan("");
-        take_alternative_if_needed(now);
-        in.commit = &throw_commit_;
-        shared_.handover.record(to_ns(now - commit_.received_at));
-    }
+    if (first_aim_pending_ && machine_.state() == State::kTracking) return first_aim_commit(now);
+    if (!pending_ || machine_.state() != State::kTracking) return nullptr;
+    throw_commit_.status = commit_.status;
+    // eq. (1) from the observation: T_t until the ball is at the shield plane, T_d the
+    // detection delay, T_p everything since (query + hand-over), T_e block time + EGM lag.
+    const table::TrajectoryRecord* record =
+        commit_.status == AnswerStatus::kTrajectory ? table_.trajectory(commit_.trajectory_id) : nullptr;
+    throw_commit_.budget.T_t = commit_.ball_at_shield;
+    throw_commit_.budget.T_d = commit_.T_d;
+    throw_commit_.budget.T_p = now - commit_.received_at;
+    throw_commit_.budget.T_e = record != nullptr ? record->block_time + config_.egm_lag : std::nan("");
+    take_alternative_if_needed(now);
+    shared_.handover.record(to_ns(now - commit_.received_at));
+    return &throw_commit_;
+}
+
+void ControlModule::step_state_machine(double now, bool received) {
+    using control::State;
+    control::CycleInputs in = cycle_inputs(now, received);
+    const std::uint32_t clear_request = shared_.clear_request.load(std::memory_order_acquire);
+    const bool clearing = clear_request != clear_seen_;
+    in.clear_fault = clearing;
+    in.commit = offered_commit(now);
     const State before = machine_.state();
     if (machine_.step(in)) {
         if (in.commit != nullptr && before == State::kTracking) pending_ = first_aim_pending_ = false;
@@ -380,76 +405,87 @@ void ControlModule::Run() {
         shared_.clear_result.store(static_cast<std::uint32_t>(result), std::memory_order_relaxed);
         shared_.clear_ack.store(clear_request, std::memory_order_release);
     }
+}
 
-    // The setpoint of this cycle.
-    safety_fault_ = false;
-    if (received) {
-        execute::Setpoint wanted;
-        execute::Setpoint out;
-        bool clamped = false;
-        if (machine_.motion_permitted()) {
-            wanted = config_.continuous ? online_.at(now) : streamer_.at(now);
-            // The robot applies one setpoint per controller cycle: a reply that arrives early
-            // (jitter after a late one) still takes effect a whole cycle after the previous one.
-            const double cycle = 0.001 * config_.cycle_ms;
-            double dt = now - last_reply_;
-            dt = dt > 0.0 && dt < 0.1 ? std::max(dt, cycle) : cycle;
-            const execute::SafetyFault fault = filter_.filter(wanted, now, dt, out);
-            if (!fault.ok()) {
-                clamped = true;
-                safety_fault_ = true;
-                ++clamps_;
-                ++intercept_clamps_;
-                push_fault(control::Cause::kSafetyFilter, now, "safety filter clamped: %s joint %d",
-                           execute::safety_rule_name(fault.rule), fault.joint + 1);
-            }
-        } else if (machine_.state() == State::kFault) {
-            // Latched: the last position sent, at rest. Not the measured one: a fault may come
-            // from the link itself, and a damaged datagram's joints must never become a command.
-            out.position = filter_.previous().position;
-            out.velocity.setZero();
-        } else {
-            // Not moving: hold where the robot is (home before any feedback).
-            out.position = measured_;
-            out.velocity.setZero();
-            if (filter_.reset(measured_) != execute::SafetyInit::kOk) out = filter_.previous();
+// The setpoint of this cycle: the motion through the safety filter, the last one sent at rest
+// in FAULT, else the measured position held.
+execute::Setpoint ControlModule::cycle_setpoint(double now, bool& clamped) {
+    using control::State;
+    execute::Setpoint out;
+    clamped = false;
+    if (machine_.motion_permitted()) {
+        const execute::Setpoint wanted = config_.continuous ? online_.at(now) : streamer_.at(now);
+        // The robot applies one setpoint per controller cycle: a reply that arrives early
+        // (jitter after a late one) still takes effect a whole cycle after the previous one.
+        const double cycle = 0.001 * config_.cycle_ms;
+        double dt = now - last_reply_;
+        dt = dt > 0.0 && dt < 0.1 ? std::max(dt, cycle) : cycle;
+        const execute::SafetyFault fault = filter_.filter(wanted, now, dt, out);
+        if (!fault.ok()) {
+            clamped = true;
+            safety_fault_ = true;
+            ++clamps_;
+            ++intercept_clamps_;
+            push_fault(control::Cause::kSafetyFilter, now, "safety filter clamped: %s joint %d",
+                       execute::safety_rule_name(fault.rule), fault.joint + 1);
         }
-        sensor_ = EgmSensor{};
-        sensor_.has_header = true;
-        sensor_.header.has_seqno = true;
-        sensor_.header.seqno = ++sensor_seqno_;
-        sensor_.header.has_tm = true;
-        sensor_.header.tm = static_cast<std::uint32_t>((now - shared_.start_time) * 1000.0);
-        sensor_.header.has_mtype = true;
-        sensor_.header.mtype = EgmMessageType::kCorrection;
-        sensor_.has_planned = true;
-        sensor_.planned.has_joints = true;
-        sensor_.planned.joints = egm_joints_to_degrees(out.position);
-        sensor_.has_speed_ref = true;
-        sensor_.speed_ref.has_joints = true;
-        sensor_.speed_ref.joints = egm_joints_to_degrees(out.velocity);
-        (void)link_.reply(sensor_);
-        const double sent = wall_monotonic_now();
-        shared_.egm_latency.record(to_ns(sent - wall_start));
-        const auto latency_us = static_cast<std::uint32_t>(std::min(1e9, (sent - wall_start) * 1e6));
-        std::uint32_t peak = shared_.latency_peak_us.load(std::memory_order_relaxed);
-        while (latency_us > peak &&
-               !shared_.latency_peak_us.compare_exchange_weak(peak, latency_us, std::memory_order_relaxed)) {
-        }
-        last_reply_ = now;
-        if (intercept_ != 0) {
-            SetpointSample s;
-            s.intercept = intercept_;
-            s.time = now;
-            s.clamped = clamped;
-            for (int j = 0; j < kJointCount; ++j) {
-                s.position[j] = out.position[j];
-                s.velocity[j] = out.velocity[j];
-                s.measured[j] = measured_[j];
-            }
-            (void)samples_.try_push(s);
-        }
+    } else if (machine_.state() == State::kFault) {
+        // Latched: the last position sent, at rest. Not the measured one: a fault may come
+        // from the link itself, and a damaged datagram's joints must never become a command.
+        out.position = filter_.previous().position;
+        out.velocity.setZero();
+    } else {
+        // Not moving: hold where the robot is (home before any feedback).
+        out.position = measured_;
+        out.velocity.setZero();
+        if (filter_.reset(measured_) != execute::SafetyInit::kOk) out = filter_.previous();
     }
+    return out;
+}
+
+// Exactly one EgmSensor for the EgmRobot received (degrees, deg/s at the EGM boundary), timed,
+// and the setpoint kept for the flight record.
+void ControlModule::reply(double now, double wall_start) {
+    bool clamped = false;
+    const execute::Setpoint out = cycle_setpoint(now, clamped);
+    sensor_ = EgmSensor{};
+    sensor_.has_header = true;
+    sensor_.header.has_seqno = true;
+    sensor_.header.seqno = ++sensor_seqno_;
+    sensor_.header.has_tm = true;
+    sensor_.header.tm = static_cast<std::uint32_t>((now - shared_.start_time) * 1000.0);
+    sensor_.header.has_mtype = true;
+    sensor_.header.mtype = EgmMessageType::kCorrection;
+    sensor_.has_planned = true;
+    sensor_.planned.has_joints = true;
+    sensor_.planned.joints = egm_joints_to_degrees(out.position);
+    sensor_.has_speed_ref = true;
+    sensor_.speed_ref.has_joints = true;
+    sensor_.speed_ref.joints = egm_joints_to_degrees(out.velocity);
+    (void)link_.reply(sensor_);
+    const double sent = wall_monotonic_now();
+    shared_.egm_latency.record(to_ns(sent - wall_start));
+    const auto latency_us = static_cast<std::uint32_t>(std::min(1e9, (sent - wall_start) * 1e6));
+    std::uint32_t peak = shared_.latency_peak_us.load(std::memory_order_relaxed);
+    while (latency_us > peak &&
+           !shared_.latency_peak_us.compare_exchange_weak(peak, latency_us, std::memory_order_relaxed)) {
+    }
+    last_reply_ = now;
+    if (intercept_ != 0) {
+        SetpointSample s;
+        s.intercept = intercept_;
+        s.time = now;
+        s.clamped = clamped;
+        for (int j = 0; j < kJointCount; ++j) {
+            s.position[j] = out.position[j];
+            s.velocity[j] = out.velocity[j];
+            s.measured[j] = measured_[j];
+        }
+        (void)samples_.try_push(s);
+    }
+}
+
+void ControlModule::account_work(bool received, double wall_start) {
     const double work = wall_monotonic_now() - wall_start;
     shared_.cycle_work.record(to_ns(work));
     // On the sim clock the simulator waits for every reply: wall-clock work cannot make parryd late
@@ -459,7 +495,6 @@ void ControlModule::Run() {
         overrun_work_ = work;
         ++overruns_;
     }
-    publish();
 }
 
 void ControlModule::publish() {

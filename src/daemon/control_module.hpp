@@ -63,6 +63,16 @@ public:
     [[nodiscard]] SampleRing& samples() { return samples_; }
 
 private:
+    // The steps of Run(), in order.
+    void read_robot(double now);
+    void take_prediction(double now);
+    void step_state_machine(double now, bool received);
+    [[nodiscard]] control::CycleInputs cycle_inputs(double now, bool received);
+    [[nodiscard]] const control::ThrowCommit* offered_commit(double now);
+    void reply(double now, double wall_start);
+    [[nodiscard]] execute::Setpoint cycle_setpoint(double now, bool& clamped);
+    void account_work(bool received, double wall_start);
+
     void on_transition(const control::TransitionRecord& t);
     void end_intercept(std::uint8_t outcome, control::Cause cause, double now);
     void report_throw(can::Outcome outcome, std::uint8_t reason);
