@@ -46,7 +46,7 @@ void ControlModule::push_text(LogKind kind, LogLevel level, control::Cause cause
     r.kind = kind;
     r.level = level;
     r.time = now;
-    r.c = static_cast<std::uint8_t>(cause);
+    if (kind == LogKind::kFault) r.payload.fault = {cause};
     std::vsnprintf(r.text, sizeof r.text, format, args);
     push_log(r);
 }
@@ -163,20 +163,17 @@ void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason) {
     (void)throw_results_.try_push(r);  // full: the PLC misses a result, never the control cycle
 }
 
-void ControlModule::end_intercept(std::uint8_t outcome, control::Cause cause, double now) {
+void ControlModule::end_intercept(InterceptEnd outcome, control::Cause cause, double now) {
     if (intercept_ == 0) return;
-    report_throw(outcome == 0 ? can::Outcome::kIntercepted : can::Outcome::kAborted, 0);
+    report_throw(outcome == InterceptEnd::kCompleted ? can::Outcome::kIntercepted : can::Outcome::kAborted, 0);
     LogRecord r;
     r.kind = LogKind::kInterceptEnd;
-    r.level = outcome == 0 ? LogLevel::kNotice : LogLevel::kWarning;
-    r.u = intercept_;
-    r.a = outcome;
-    r.c = static_cast<std::uint8_t>(cause);
+    r.level = outcome == InterceptEnd::kCompleted ? LogLevel::kNotice : LogLevel::kWarning;
     r.time = now;
-    r.x = now - intercept_start_;
-    r.y = static_cast<double>(intercept_clamps_);
+    r.payload.end = {intercept_, outcome, cause, now - intercept_start_,
+                     static_cast<std::uint32_t>(intercept_clamps_)};
     push_log(r);
-    if (outcome == 0) ++completed_;
+    if (outcome == InterceptEnd::kCompleted) ++completed_;
     intercept_ = 0;
 }
 
@@ -199,12 +196,8 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
         LogRecord r;
         r.kind = LogKind::kInterceptStart;
         r.level = LogLevel::kNotice;
-        r.u = intercept_;
-        r.a = 0;
         r.time = t.time;
-        r.x = t.detail;
-        r.y = throw_commit_.budget.T_t;
-        r.z = throw_commit_.budget.T_e;
+        r.payload.start = {intercept_, t.detail, throw_commit_.budget.T_t, throw_commit_.budget.T_e};
         if (config_.continuous) {
             std::snprintf(r.text, sizeof r.text, "trajectory aim-%u (online) starts_in=%.4f T_d %.4f T_p %.4f",
                           first_aim_.serial, first_aim_.switch_time - config_.lookahead - t.time,
@@ -232,9 +225,9 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
         }
     } else if (t.to == State::kFault) {
         ++faults_;
-        end_intercept(1, t.cause, t.time);
+        end_intercept(InterceptEnd::kFault, t.cause, t.time);
     } else if (t.to == State::kIdle && t.from == State::kReturning) {
-        end_intercept(0, t.cause, t.time);
+        end_intercept(InterceptEnd::kCompleted, t.cause, t.time);
     } else if (t.to == State::kIdle && t.from == State::kTracking && control::is_skip_cause(t.cause)) {
         ++skipped_;
         switch (t.cause) {

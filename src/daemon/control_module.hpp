@@ -74,7 +74,7 @@ private:
     void account_work(bool received, double wall_start);
 
     void on_transition(const control::TransitionRecord& t);
-    void end_intercept(std::uint8_t outcome, control::Cause cause, double now);
+    void end_intercept(InterceptEnd outcome, control::Cause cause, double now);
     void report_throw(can::Outcome outcome, std::uint8_t reason);
     void take_alternative_if_needed(double now);
     // Continuous mode: this cycle's aims (the first motion waits for the state machine, re-aims

@@ -32,16 +32,17 @@ void emit(LogLevel level, const char* text) {
     }
 }
 
-const char* outcome_name(std::uint8_t outcome) {
+const char* outcome_name(InterceptEnd outcome) {
     switch (outcome) {
-        case 0: return "completed";
-        case 1: return "fault";
-        default: return "aborted";
+        case InterceptEnd::kCompleted: return "completed";
+        case InterceptEnd::kFault: return "fault";
+        case InterceptEnd::kAborted: return "aborted";
     }
+    return "?";
 }
 
-const char* answer_name(std::uint8_t status) {
-    switch (static_cast<AnswerStatus>(status)) {
+const char* answer_name(AnswerStatus status) {
+    switch (status) {
         case AnswerStatus::kTrajectory: return "trajectory";
         case AnswerStatus::kUnreachable: return "unreachable";
         case AnswerStatus::kNoTunnel: return "no-tunnel";
@@ -340,22 +341,26 @@ void LoggerModule::write_record(const LogRecord& r) {
             std::snprintf(text, sizeof text, "%s t=%.3f", r.text, t);
             record_printf("event %.6f %s\n", t, r.text);
             break;
-        case LogKind::kPrediction:
+        case LogKind::kPrediction: {
+            const PredictionLog& p = r.payload.prediction;
             std::snprintf(text, sizeof text, "prediction %llu: %s: %s ball-at-shield=%.3f s query=%.0f ns t=%.3f",
-                          static_cast<unsigned long long>(r.u), answer_name(r.a), r.text, r.x, r.y * 1e9, t);
+                          static_cast<unsigned long long>(p.serial), answer_name(p.status), r.text, p.ball_at_shield,
+                          p.work * 1e9, t);
             std::snprintf(last_prediction_, sizeof last_prediction_, "%s %s ball-at-shield %.6f query-ns %.0f",
-                          answer_name(r.a), r.text, r.x, r.y * 1e9);
+                          answer_name(p.status), r.text, p.ball_at_shield, p.work * 1e9);
             break;
-        case LogKind::kInterceptStart:
+        }
+        case LogKind::kInterceptStart: {
+            const InterceptStartLog& start = r.payload.start;
             std::snprintf(text, sizeof text, "intercept %llu started: %s T_t=%.3f T_e=%.3f slack=%.3f s t=%.3f",
-                          static_cast<unsigned long long>(r.u), r.text, r.y, r.z, r.x, t);
+                          static_cast<unsigned long long>(start.intercept), r.text, start.T_t, start.T_e, start.slack, t);
             if (record_dir_ != nullptr) {
                 if (record_fd_ >= 0) ::close(record_fd_);
                 char path[600];
                 std::snprintf(path, sizeof path, "%s/intercept-%04llu.txt", record_dir_,
-                              static_cast<unsigned long long>(record_base_ + r.u));
+                              static_cast<unsigned long long>(record_base_ + start.intercept));
                 record_fd_ = ::open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-                record_intercept_ = r.u;
+                record_intercept_ = start.intercept;
                 record_crc_ = kCrc32cInit;
                 record_lines_ = 0;
                 if (record_fd_ < 0) {
@@ -365,17 +370,20 @@ void LoggerModule::write_record(const LogRecord& r) {
                 }
                 record_printf("parryd flight record, intercept %llu\nprediction %s\nstart %.6f %s\n"
                               "budget T_t %.6f T_e %.6f slack %.6f\n",
-                              static_cast<unsigned long long>(r.u), last_prediction_, t, r.text, r.y, r.z, r.x);
+                              static_cast<unsigned long long>(start.intercept), last_prediction_, t, r.text, start.T_t,
+                              start.T_e, start.slack);
             }
             break;
-        case LogKind::kInterceptEnd:
-            std::snprintf(text, sizeof text, "intercept %llu %s (%s) after %.3f s, %.0f clamped setpoints t=%.3f",
-                          static_cast<unsigned long long>(r.u), outcome_name(r.a),
-                          control::cause_name(static_cast<control::Cause>(r.c)), r.x, r.y, t);
-            if (record_fd_ >= 0 && record_intercept_ == r.u) {
-                drain_samples(r.u);
-                record_printf("outcome %s %s duration %.6f clamped %.0f\n", outcome_name(r.a),
-                              control::cause_name(static_cast<control::Cause>(r.c)), r.x, r.y);
+        }
+        case LogKind::kInterceptEnd: {
+            const InterceptEndLog& end = r.payload.end;
+            std::snprintf(text, sizeof text, "intercept %llu %s (%s) after %.3f s, %u clamped setpoints t=%.3f",
+                          static_cast<unsigned long long>(end.intercept), outcome_name(end.outcome),
+                          control::cause_name(end.cause), end.duration, end.clamps, t);
+            if (record_fd_ >= 0 && record_intercept_ == end.intercept) {
+                drain_samples(end.intercept);
+                record_printf("outcome %s %s duration %.6f clamped %u\n", outcome_name(end.outcome),
+                              control::cause_name(end.cause), end.duration, end.clamps);
                 const std::uint32_t crc = crc32c_final(record_crc_);
                 record_printf("end lines %llu crc32c %08x\n", static_cast<unsigned long long>(record_lines_),
                               static_cast<unsigned>(crc));
@@ -388,6 +396,7 @@ void LoggerModule::write_record(const LogRecord& r) {
                 if (dir_fd >= 0) ::close(dir_fd);
             }
             break;
+        }
     }
     emit(r.level, text);
 }

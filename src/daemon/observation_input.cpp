@@ -169,10 +169,7 @@ void ObservationInput::handle_line(const char* line, double received_at) {
     r.kind = LogKind::kPrediction;
     r.level = LogLevel::kInfo;
     r.time = received_at;
-    r.a = static_cast<std::uint8_t>(answer.status);
-    r.u = c.serial;
-    r.x = c.ball_at_shield;
-    r.y = c.query_s;
+    r.payload.prediction = {c.serial, answer.status, c.ball_at_shield, c.query_s};
     std::snprintf(r.text, sizeof r.text, "p0 %.3f %.3f %.3f v0 %.3f %.3f %.3f cells %d/%d trajectory %d", v[1], v[2],
                   v[3], v[4], v[5], v[6], c.outer_cell, c.inner_cell,
                   answer.status == AnswerStatus::kTrajectory ? static_cast<int>(c.trajectory_id) : -1);

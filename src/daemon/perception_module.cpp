@@ -274,10 +274,7 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
     r.kind = LogKind::kPrediction;
     r.level = LogLevel::kInfo;
     r.time = received_at;
-    r.a = static_cast<std::uint8_t>(c.status);
-    r.u = c.serial;
-    r.x = c.ball_at_shield;
-    r.y = work_s;
+    r.payload.prediction = {c.serial, c.status, c.ball_at_shield, work_s};
     std::snprintf(r.text, sizeof r.text, "camera fit: %d frames, %s commit, cells %d/%d trajectory %u", plan.frames,
                   predict::commit_reason_name(plan.reason), c.outer_cell, c.inner_cell, c.trajectory_id);
     (void)log_.try_push(r);

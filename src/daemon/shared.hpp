@@ -13,6 +13,7 @@
 #include "parry/ctl_protocol.hpp"
 #include "parry/monotonic_clock.hpp"
 #include "parry/spsc_ring.hpp"
+#include "control/state_machine.hpp"
 #include "parry/table_query.hpp"
 #include "predict/reaim_planner.hpp"
 
@@ -67,20 +68,46 @@ enum class LogLevel : std::uint8_t { kInfo, kNotice, kWarning, kError };
 
 // (State transitions travel in the state machine's own TransitionLog ring.)
 enum class LogKind : std::uint8_t {
-    kText,            // text
-    kPrediction,      // perception: status in a, trajectory id in u, cells c/d, x = ball_at_shield, y = query s
-    kInterceptStart,  // control: u = intercept number, a = trajectory id, x = slack, y = T_t, z = T_e
-    kInterceptEnd,    // control: u = intercept number, a = outcome (0 completed, 1 fault, 2 aborted), c = cause, x = duration, y = clamps
-    kFault,           // control: c = cause, text
+    kText,            // text only
+    kPrediction,      // perception: LogRecord::Payload::prediction, the text describes it
+    kInterceptStart,  // control: Payload::start, the text names the trajectory
+    kInterceptEnd,    // control: Payload::end
+    kFault,           // control: Payload::fault, the text says what happened
+};
+
+// Each kind's own fields (trivial types: a LogRecord is copied through a ring).
+struct PredictionLog {
+    std::uint64_t serial;   // 1, 2, ... per prediction
+    AnswerStatus status;
+    double ball_at_shield;  // s after the observation
+    double work;            // s: the table query (observation input) or the frame's whole work (camera)
+};
+struct InterceptStartLog {
+    std::uint64_t intercept;  // 1, 2, ... per intercept
+    double slack, T_t, T_e;   // s, eq. (1)
+};
+enum class InterceptEnd : std::uint8_t { kCompleted = 0, kFault = 1, kAborted = 2 };
+struct InterceptEndLog {
+    std::uint64_t intercept;
+    InterceptEnd outcome;
+    control::Cause cause;
+    double duration;      // s
+    std::uint32_t clamps; // setpoints the safety filter clamped
+};
+struct FaultLog {
+    control::Cause cause;
 };
 
 struct LogRecord {
     LogKind kind = LogKind::kText;
     LogLevel level = LogLevel::kInfo;
-    std::uint8_t a = 0, b = 0, c = 0, d = 0;
-    std::uint64_t u = 0;
     double time = 0.0;  // monotonic s
-    double x = 0.0, y = 0.0, z = 0.0;
+    union Payload {
+        PredictionLog prediction;
+        InterceptStartLog start;
+        InterceptEndLog end;
+        FaultLog fault;
+    } payload = {};  // the member `kind` names; none for kText
     char text[96] = {};
 };
 using LogRing = SpscRing<LogRecord, 256>;
