@@ -103,11 +103,7 @@ void* loop_body(void* argument) {
     return nullptr;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    parry::LongOptions long_options(argc, argv);
-    if (!long_options.apply(argc, argv, "parryd")) return 2;
+struct Arguments {
     const char* cell_path = nullptr;
     const char* table_path = nullptr;
     const char* slots_dir = nullptr;
@@ -120,61 +116,72 @@ int main(int argc, char** argv) {
     const char* intercept_mode = nullptr;
     bool check = false;
     bool dev = false;
+};
+
+// The command line (usage above); 0, or the exit status.
+int parse_arguments(int argc, char** argv, Arguments& a) {
+    parry::LongOptions long_options(argc, argv);
+    if (!long_options.apply(argc, argv, "parryd")) return 2;
     for (int i = 1; i < argc; ++i) {
         const bool has_value = i + 1 < argc;
         if (std::strcmp(argv[i], "--cell") == 0 && has_value) {
-            cell_path = argv[++i];
+            a.cell_path = argv[++i];
         } else if (std::strcmp(argv[i], "--table") == 0 && has_value) {
-            table_path = argv[++i];
+            a.table_path = argv[++i];
         } else if (std::strcmp(argv[i], "--slots") == 0 && has_value) {
-            slots_dir = argv[++i];
+            a.slots_dir = argv[++i];
         } else if (std::strcmp(argv[i], "--observations") == 0 && has_value) {
-            observations = argv[++i];
+            a.observations = argv[++i];
         } else if (std::strcmp(argv[i], "--sim-clock") == 0 && has_value) {
-            sim_clock = argv[++i];
+            a.sim_clock = argv[++i];
         } else if (std::strcmp(argv[i], "--record") == 0 && has_value) {
-            record_dir = argv[++i];
+            a.record_dir = argv[++i];
         } else if (std::strcmp(argv[i], "--record-frames") == 0 && has_value) {
-            record_frames_dir = argv[++i];
+            a.record_frames_dir = argv[++i];
         } else if (std::strcmp(argv[i], "--record-seconds") == 0 && has_value) {
             char* end = nullptr;
-            record_seconds = std::strtod(argv[++i], &end);
+            a.record_seconds = std::strtod(argv[++i], &end);
             if (end == argv[i] || *end != '\0') return usage("--record-seconds takes a number of seconds");
         } else if (std::strcmp(argv[i], "--socket") == 0 && has_value) {
-            socket_path = argv[++i];
+            a.socket_path = argv[++i];
         } else if (std::strcmp(argv[i], "--intercept-mode") == 0 && has_value) {
-            intercept_mode = argv[++i];
+            a.intercept_mode = argv[++i];
         } else if (std::strcmp(argv[i], "--check") == 0) {
-            check = true;
+            a.check = true;
         } else if (std::strcmp(argv[i], "--dev") == 0) {
-            dev = true;
+            a.dev = true;
         } else if (std::strcmp(argv[i], "--alloc-probe") == 0) {
             g_alloc_probe = true;
         } else {
             return usage("unknown or incomplete argument");
         }
     }
-    if (cell_path == nullptr) return usage("--cell is required");
-    if ((table_path == nullptr) == (slots_dir == nullptr)) return usage("give exactly one of --table and --slots");
-    if (record_frames_dir != nullptr && observations != nullptr) {
+    if (a.cell_path == nullptr) return usage("--cell is required");
+    if ((a.table_path == nullptr) == (a.slots_dir == nullptr)) return usage("give exactly one of --table and --slots");
+    if (a.record_frames_dir != nullptr && a.observations != nullptr) {
         return usage("--record-frames records camera frames: it cannot go with --observations");
     }
 
+    return 0;
+}
+
+// Configure: the cell, its collision model, the camera's mount, the cell hash and the table,
+// checked and printed; `--check` ends here. 0, or the exit status.
+int configure(Arguments& a, std::uint64_t& hash) {
     parry::ErrorText error;
-    if (parry::load_cell_config(cell_path, g_cell, error) != parry::ConfigStatus::kOk) {
+    if (parry::load_cell_config(a.cell_path, g_cell, error) != parry::ConfigStatus::kOk) {
         std::fprintf(stderr, "parryd: config: %s\n", error.c_str());
         return 1;
     }
-    if (intercept_mode != nullptr) {
-        if (std::strcmp(intercept_mode, "continuous") == 0) {
+    if (a.intercept_mode != nullptr) {
+        if (std::strcmp(a.intercept_mode, "continuous") == 0) {
             g_cell.perception.mode = parry::InterceptMode::kContinuous;
-        } else if (std::strcmp(intercept_mode, "commit-once") == 0) {
+        } else if (std::strcmp(a.intercept_mode, "commit-once") == 0) {
             g_cell.perception.mode = parry::InterceptMode::kCommitOnce;
         } else {
             return usage("--intercept-mode takes commit-once or continuous");
         }
     }
-    const bool continuous = g_cell.perception.mode == parry::InterceptMode::kContinuous;
     // The cell's collision model, which certifies every motion continuous mode generates.
     {
         parry::LinkPrimitive primitives[parry::kIrb1600PrimitiveCount];
@@ -182,7 +189,7 @@ int main(int argc, char** argv) {
         const parry::CollisionModelInput input = parry::collision_input_from_cell(
             g_cell, parry::irb1600_6_12_geometry(), std::span<const parry::LinkPrimitive>(primitives, static_cast<std::size_t>(count)));
         if (g_collision.build(input, error) != parry::CollisionModelStatus::kOk) {
-            std::fprintf(stderr, "parryd: %s: collision model: %s\n", cell_path, error.c_str());
+            std::fprintf(stderr, "parryd: %s: collision model: %s\n", a.cell_path, error.c_str());
             return 1;
         }
     }
@@ -203,7 +210,6 @@ int main(int argc, char** argv) {
                         t.x(), t.y(), t.z());
         }
     }
-    std::uint64_t hash = 0;
     const parry::FileStatus urdf = parry::cell_hash_from_urdf_file(g_cell, g_urdf_scratch, sizeof g_urdf_scratch, hash);
     if (urdf != parry::FileStatus::kOk) {
         std::fprintf(stderr, "parryd: %s: cannot read the URDF: %s\n", g_cell.robot.urdf_path,
@@ -223,10 +229,10 @@ int main(int argc, char** argv) {
     const parry::TableAuthenticator* authenticator = signed_only ? &public_key : nullptr;
     char slot = '-';
     const parry::LoadStatus status =
-        table_path != nullptr
-            ? g_table.open(table_path, hash, error, parry::HashCheck::kVerify, parry::ShardPolicy::kRequireComplete,
+        a.table_path != nullptr
+            ? g_table.open(a.table_path, hash, error, parry::HashCheck::kVerify, parry::ShardPolicy::kRequireComplete,
                            authenticator)
-            : parry::open_active_slot(slots_dir, hash, g_table, error, &slot, parry::HashCheck::kVerify, authenticator);
+            : parry::open_active_slot(a.slots_dir, hash, g_table, error, &slot, parry::HashCheck::kVerify, authenticator);
     if (status != parry::LoadStatus::kOk) {
         std::fprintf(stderr, "parryd: table refused (%s): %s\n", parry::load_status_name(status), error.c_str());
         return 1;
@@ -234,36 +240,57 @@ int main(int argc, char** argv) {
     // A fallback to the other slot succeeds but leaves a note that must reach the log.
     if (!error.empty()) std::fprintf(stderr, "parryd: warning: %s\n", error.c_str());
     char source[16] = "";
-    if (slots_dir != nullptr) std::snprintf(source, sizeof source, " (slot %c)", slot);
+    if (a.slots_dir != nullptr) std::snprintf(source, sizeof source, " (slot %c)", slot);
     std::printf("parryd: cell '%s' (hash %016llx): table ok%s: %u tunnels, %u trajectories, built by %s\n",
                 g_cell.name, static_cast<unsigned long long>(hash), source, g_table.tunnel_count(),
                 g_table.trajectory_count(), g_table.header().tool_version);
     if (signed_only) std::printf("parryd: table signature ok (Ed25519, key %s)\n", public_key.path());
-    if (check) return 0;
-    std::fflush(stdout);
+    if (g_cell.realtime.mode == parry::RunMode::kDevelopment) a.dev = true;
+    return 0;
+}
 
-    // ---- the daemon: everything below is allocated before the loop starts ----
-    if (g_cell.realtime.mode == parry::RunMode::kDevelopment) dev = true;
+// The running daemon: its modules (static, built before any thread starts) and threads.
+struct Daemon {
+    parry::daemon::LoggerModule* logger = nullptr;
+    parry::daemon::ControlModule* control = nullptr;
+    parry::daemon::CanModule* can = nullptr;
+    parry::daemon::ObservationInput* observation_input = nullptr;
+    parry::daemon::PerceptionModule* camera_perception = nullptr;
+    parry::daemon::FrameRecorder* recorder = nullptr;
+    bool camera = false;     // perception runs on the [camera] frames
+    bool recording = false;  // --record-frames is on
+    sigset_t signals{};      // SIGINT/SIGTERM, taken by sigwait() in main's thread only
+    struct Started {
+        pthread_t thread{};
+        bool running = false;
+    } threads[5];
+};
+
+// Activate: every module built and every device opened (EGM, CAN, camera or test input, ctl
+// socket, recorders), memory locked, the stop signals blocked. 0, or the exit status; nothing
+// runs yet.
+int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
+    const bool continuous = g_cell.perception.mode == parry::InterceptMode::kContinuous;
     static parry::SimClockReader sim_clock_reader;
-    if (sim_clock != nullptr) {
-        if (!dev || observations == nullptr) {
+    if (a.sim_clock != nullptr) {
+        if (!a.dev || a.observations == nullptr) {
             LoggerModule::line(LogLevel::kError, "--sim-clock %s: only in development mode with --observations "
-                               "(simulated time is for lock-step tests; the camera runs on the wall clock)", sim_clock);
+                               "(simulated time is for lock-step tests; the camera runs on the wall clock)", a.sim_clock);
             return 1;
         }
-        parry::SimClockStatus opened = sim_clock_reader.open(sim_clock);
+        parry::SimClockStatus opened = sim_clock_reader.open(a.sim_clock);
         for (int attempt = 0; opened != parry::SimClockStatus::kOk && attempt < 200; ++attempt) {
             const timespec pause{0, 50000000};  // the simulator may start after parryd
             ::nanosleep(&pause, nullptr);
-            opened = sim_clock_reader.open(sim_clock);
+            opened = sim_clock_reader.open(a.sim_clock);
         }
         if (opened != parry::SimClockStatus::kOk) {
             LoggerModule::line(LogLevel::kError, "--sim-clock %s: %s (is parry-sim run --clock-shm %s running?)",
-                               sim_clock, parry::sim_clock_status_name(opened), sim_clock);
+                               a.sim_clock, parry::sim_clock_status_name(opened), a.sim_clock);
             return 1;
         }
         parry::use_sim_clock(&sim_clock_reader);
-        LoggerModule::line(LogLevel::kNotice, "clock: simulated time from %s (development mode)", sim_clock);
+        LoggerModule::line(LogLevel::kNotice, "clock: simulated time from %s (development mode)", a.sim_clock);
     }
     g_shared.start_time = parry::daemon::monotonic_now();
     g_shared.allocations_after_init = &parry::daemon::alloc_guard_count;
@@ -315,31 +342,30 @@ int main(int argc, char** argv) {
     if (continuous) observation_input.set_aim_sender(&observation_aims);
     // Predictions are logged before the transitions they cause: the perception ring in use first.
     static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(),
-                                              observations != nullptr ? observation_input.log() : camera_perception.log(),
+                                              a.observations != nullptr ? observation_input.log() : camera_perception.log(),
                                               control.samples());
     logger.add_log(can.log());
     logger.watch_table(g_table, hash, g_cell.realtime.table_check_period);
     logger.set_notifier(g_systemd);
-    if (observations != nullptr && !observation_input.open(observations, why, sizeof why)) {
+    if (a.observations != nullptr && !observation_input.open(a.observations, why, sizeof why)) {
         LoggerModule::line(LogLevel::kError, "observations: %s", why);
         return 1;
     }
     // Without the test input, the camera of [camera]. In production a camera that cannot be
     // opened refuses the start; in development mode the perception thread keeps retrying it
     // (a camera plugged in, a simulator started later).
-    bool camera = false;
-    if (observations == nullptr) {
-        camera = camera_perception.init(why, sizeof why);
-        const bool opened = camera && camera_perception.open_source(why, sizeof why);
+    if (a.observations == nullptr) {
+        d.camera = camera_perception.init(why, sizeof why);
+        const bool opened = d.camera && camera_perception.open_source(why, sizeof why);
         if (opened && why[0] != '\0') LoggerModule::line(LogLevel::kWarning, "camera: %s", why);
-        if (camera && !opened) {
-            if (!dev) {
+        if (d.camera && !opened) {
+            if (!a.dev) {
                 LoggerModule::line(LogLevel::kError, "camera: %s (production mode: refusing to start)", why);
                 return 1;
             }
             LoggerModule::line(LogLevel::kWarning, "camera: %s: retrying every 0.5 s (development mode)", why);
-        } else if (!camera) {
-            if (!dev) {
+        } else if (!d.camera) {
+            if (!a.dev) {
                 LoggerModule::line(LogLevel::kError, "camera: %s (production mode: refusing to start)", why);
                 return 1;
             }
@@ -347,9 +373,9 @@ int main(int argc, char** argv) {
         }
     }
     static parry::daemon::FrameRecorder recorder(g_shared);
-    if (camera && record_frames_dir != nullptr) {
+    if (d.camera && a.record_frames_dir != nullptr) {
         using Setup = parry::daemon::FrameRecorder::Setup;
-        const Setup setup = recorder.init(record_frames_dir, record_seconds, g_cell.camera, why, sizeof why);
+        const Setup setup = recorder.init(a.record_frames_dir, a.record_seconds, g_cell.camera, why, sizeof why);
         if (setup == Setup::kFailed) {
             LoggerModule::line(LogLevel::kError, "%s", why);
             return 1;
@@ -357,40 +383,48 @@ int main(int argc, char** argv) {
         LoggerModule::line(setup == Setup::kReady ? LogLevel::kNotice : LogLevel::kWarning, "%s", why);
         camera_perception.set_recorder(&recorder);
         logger.add_log(recorder.log());
-    } else if (record_frames_dir != nullptr) {
+    } else if (a.record_frames_dir != nullptr) {
         LoggerModule::line(LogLevel::kWarning, "--record-frames %s: no camera perception, nothing is recorded",
-                           record_frames_dir);
+                           a.record_frames_dir);
     }
-    if (!logger.open_ctl(socket_path, why, sizeof why)) {
-        if (!dev) {
+    if (!logger.open_ctl(a.socket_path, why, sizeof why)) {
+        if (!a.dev) {
             LoggerModule::line(LogLevel::kError, "%s (production mode: refusing to start)", why);
             return 1;
         }
         LoggerModule::line(LogLevel::kWarning, "%s: running without parryctl (--dev)", why);
     }
-    if (record_dir != nullptr) logger.set_record_dir(record_dir);
+    if (a.record_dir != nullptr) logger.set_record_dir(a.record_dir);
 
     if (!parry::daemon::lock_memory(why, sizeof why)) {
-        if (!dev) {
+        if (!a.dev) {
             LoggerModule::line(LogLevel::kError, "%s: production mode needs locked memory; refusing to start", why);
             return 1;
         }
         LoggerModule::line(LogLevel::kWarning, "%s: continuing unlocked (--dev)", why);
     }
 
-    // SIGINT/SIGTERM are taken by sigwait() in this thread only.
-    sigset_t signals;
-    sigemptyset(&signals);
-    sigaddset(&signals, SIGINT);
-    sigaddset(&signals, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    sigemptyset(&d.signals);
+    sigaddset(&d.signals, SIGINT);
+    sigaddset(&d.signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &d.signals, nullptr);
+    d.logger = &logger;
+    d.control = &control;
+    d.can = &can;
+    d.observation_input = &observation_input;
+    d.camera_perception = &camera_perception;
+    d.recorder = &recorder;
+    d.recording = d.camera && a.record_frames_dir != nullptr;
+    return 0;
+}
 
-    struct Started {
-        pthread_t thread{};
-        bool running = false;
-    } threads[5];
+
+// Starts the threads with the priorities and CPUs of [realtime]; false: parryd refuses to run
+// (the threads already started are stopped by deactivate()).
+bool start_threads(const Arguments& a, Daemon& d) {
+    char why[256] = "";
     bool refuse = false;
-    auto start = [&](Started& s, void* (*body)(void*), void* module, const parry::daemon::ThreadSpec& spec) {
+    auto start = [&](Daemon::Started& s, void* (*body)(void*), void* module, const parry::daemon::ThreadSpec& spec) {
         bool rt_ok = true;
         if (!parry::daemon::start_thread(s.thread, body, module, spec, rt_ok, why, sizeof why)) {
             LoggerModule::line(LogLevel::kError, "%s", why);
@@ -399,7 +433,7 @@ int main(int argc, char** argv) {
         }
         s.running = true;
         if (!rt_ok) {
-            if (dev) {
+            if (a.dev) {
                 LoggerModule::line(LogLevel::kWarning, "%s: continuing without real-time scheduling (--dev)", why);
             } else {
                 LoggerModule::line(LogLevel::kError, "%s: production mode needs real-time privileges; refusing to start",
@@ -409,36 +443,44 @@ int main(int argc, char** argv) {
         }
     };
     const parry::RealtimeConfig& rt = g_cell.realtime;
-    start(threads[0], &loop_body<parry::daemon::LoggerModule>, &logger, parry::daemon::logger_thread_spec(rt));
+    start(d.threads[0], &loop_body<parry::daemon::LoggerModule>, d.logger, parry::daemon::logger_thread_spec(rt));
     if (!refuse)
-        start(threads[1], &loop_body<parry::daemon::ControlModule>, &control, parry::daemon::control_thread_spec(rt));
-    if (!refuse && can.is_open())
-        start(threads[2], &loop_body<parry::daemon::CanModule>, &can, parry::daemon::can_thread_spec(rt));
-    if (!refuse && observations != nullptr)
-        start(threads[3], &loop_body<parry::daemon::ObservationInput>, &observation_input,
+        start(d.threads[1], &loop_body<parry::daemon::ControlModule>, d.control, parry::daemon::control_thread_spec(rt));
+    if (!refuse && d.can->is_open())
+        start(d.threads[2], &loop_body<parry::daemon::CanModule>, d.can, parry::daemon::can_thread_spec(rt));
+    if (!refuse && a.observations != nullptr)
+        start(d.threads[3], &loop_body<parry::daemon::ObservationInput>, d.observation_input,
               parry::daemon::perception_thread_spec(rt));
-    if (!refuse && camera)
-        start(threads[3], &loop_body<parry::daemon::PerceptionModule>, &camera_perception,
+    if (!refuse && d.camera)
+        start(d.threads[3], &loop_body<parry::daemon::PerceptionModule>, d.camera_perception,
               parry::daemon::perception_thread_spec(rt));
-    if (!refuse && camera && record_frames_dir != nullptr)
-        start(threads[4], &loop_body<parry::daemon::FrameRecorder>, &recorder, parry::daemon::recorder_thread_spec(rt));
-    if (!refuse) {
-        LoggerModule::line(LogLevel::kNotice, "running: control, %s, %s, logger%s threads; ctl socket %s%s",
-                           can.is_open() ? "CAN" : "no CAN",
-                           observations != nullptr ? "perception (test input)" : camera ? "perception (camera)" : "no perception",
-                           camera && record_frames_dir != nullptr ? ", recorder" : "", socket_path,
-                           dev ? " (development mode)" : "");
-        (void)g_systemd.notify("READY=1");
-        int received = 0;
-        sigwait(&signals, &received);
-        LoggerModule::line(LogLevel::kNotice, "signal %d: stopping", received);
-        (void)g_systemd.notify("STOPPING=1");
-    }
+    if (!refuse && d.recording)
+        start(d.threads[4], &loop_body<parry::daemon::FrameRecorder>, d.recorder, parry::daemon::recorder_thread_spec(rt));
+    return !refuse;
+}
+
+// Run: READY to systemd, then the threads do the work until SIGINT or SIGTERM.
+void run_until_signal(const Arguments& a, const Daemon& d) {
+    LoggerModule::line(LogLevel::kNotice, "running: control, %s, %s, logger%s threads; ctl socket %s%s",
+                       d.can->is_open() ? "CAN" : "no CAN",
+                       a.observations != nullptr ? "perception (test input)" : d.camera ? "perception (camera)" : "no perception",
+                       d.recording ? ", recorder" : "", a.socket_path,
+                       a.dev ? " (development mode)" : "");
+    (void)g_systemd.notify("READY=1");
+    int received = 0;
+    sigwait(&d.signals, &received);
+    LoggerModule::line(LogLevel::kNotice, "signal %d: stopping", received);
+    (void)g_systemd.notify("STOPPING=1");
+}
+
+// Deactivate: the threads stopped and joined, the logs flushed, the allocation guard read.
+// The exit status: 3 if a loop thread allocated, 1 if parryd refused to run, else 0.
+int deactivate(Daemon& d, bool started) {
     g_shared.stop.store(true);
-    for (Started& s : threads) {
+    for (Daemon::Started& s : d.threads) {
         if (s.running) pthread_join(s.thread, nullptr);
     }
-    logger.flush();
+    d.logger->flush();
     const std::uint64_t allocations = parry::daemon::alloc_guard_count();
     if (allocations != 0) {
         LoggerModule::line(LogLevel::kError, "%llu allocations on loop threads after init",
@@ -447,5 +489,21 @@ int main(int argc, char** argv) {
         return 3;
     }
     LoggerModule::line(LogLevel::kInfo, "stopped: 0 allocations on loop threads after init");
-    return refuse ? 1 : 0;
+    return started ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Arguments arguments;
+    if (const int status = parse_arguments(argc, argv, arguments); status != 0) return status;
+    std::uint64_t hash = 0;
+    if (const int status = configure(arguments, hash); status != 0) return status;
+    if (arguments.check) return 0;
+    std::fflush(stdout);
+    static Daemon daemon;
+    if (const int status = activate(arguments, hash, daemon); status != 0) return status;
+    const bool started = start_threads(arguments, daemon);
+    if (started) run_until_signal(arguments, daemon);
+    return deactivate(daemon, started);
 }
