@@ -299,6 +299,15 @@ struct PerceptionConfig {
     double drag_prior_sigma = 0.01;
 };
 
+// [ball] restitution and friction: how the simulated ball bounces off the shield, the arm and the
+// static cell (parry-sim's physical ball, tools/sim/ball_contact.hpp) and nothing else. Like
+// [robot.drives] it is not part of cell_hash(): no table depends on it. Defaults and their
+// derivation: board/README.md.
+struct BallContactConfig {
+    double restitution = 0.7;  // normal coefficient of restitution against a rigid, fixed surface
+    double friction = 0.6;     // Coulomb coefficient of sliding friction
+};
+
 // [table]: how the table is trusted. Not hashed (the key signs tables, it does not shape them).
 struct TableSigningConfig {
     // The Ed25519 public key (PEM) every table must be signed with (table_signature.hpp),
@@ -313,6 +322,7 @@ struct CellConfig {
     AxisBox protected_object;
     DomeConfig domes;
     double ball_radius = 0.05;  // m
+    BallContactConfig ball_contact;  // not hashed
     Obstacle obstacles[kMaxObstacles];
     int obstacle_count = 0;
     CollisionConfig collision;

@@ -12,7 +12,7 @@
 //   * the file must be TOML; syntax errors come with line and column;
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
 //     silently);
-//   * every key is required except those with a default ([robot.drives] but its torque, [collision], [planner], [egm], [perception],
+//   * every key is required except those with a default ([robot.drives] but its torque, [ball] but its radius, [collision], [planner], [egm], [perception],
 //     [camera], [can], [realtime] and [table] keys, [[obstacles]]); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
@@ -151,6 +151,9 @@ inline constexpr Range kShieldOffset{0.0, 0.5, false, false, "m"};
 inline constexpr Range kShieldMass{0.0, 10.0, true, false, "kg"};
 inline constexpr Range kBoxHalf{0.0, 10.0, true, false, "m"};
 inline constexpr Range kBallRadius{0.0, 0.5, true, false, "m"};
+// A spring-dashpot contact rebounds with at least e^-2 (critical damping, ball_contact.hpp).
+inline constexpr Range kBallRestitution{0.2, 1.0, false, false, "coefficient of restitution"};
+inline constexpr Range kBallFriction{0.0, 2.0, false, false, "Coulomb coefficient"};
 inline constexpr Range kObstacleRadius{0.0, 10.0, true, false, "m"};
 inline constexpr Range kObstacleHeight{0.0, 100.0, true, false, "m"};
 inline constexpr Range kObstacleHalf{0.0, 50.0, true, false, "m"};
@@ -1084,12 +1087,16 @@ public:
                number(*t, "shield", "mass", kShieldMass, shield.mass);
     }
 
+    // [ball]: radius required; restitution and friction (the simulator's contacts, not hashed) optional.
     bool read_ball(const toml::table& root, CellConfig& cell) {
         const toml::table* t = nullptr;
         if (!table(root, "", "ball", Need::kRequired, t)) return false;
-        static constexpr const char* kKeys[] = {"radius"};
+        static constexpr const char* kKeys[] = {"radius", "restitution", "friction"};
+        cell.ball_contact = BallContactConfig{};
         return check_keys(*t, "ball", kKeys, count_of(kKeys), "[ball]") &&
-               number(*t, "ball", "radius", kBallRadius, cell.ball_radius);
+               number(*t, "ball", "radius", kBallRadius, cell.ball_radius) &&
+               number(*t, "ball", "restitution", kBallRestitution, cell.ball_contact.restitution, Need::kOptional) &&
+               number(*t, "ball", "friction", kBallFriction, cell.ball_contact.friction, Need::kOptional);
     }
 
     bool read_protected_object(const toml::table& root, AxisBox& box) {

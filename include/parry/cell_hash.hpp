@@ -21,6 +21,7 @@
 //   * the [egm], [perception], [camera], [can] and [realtime] sections: network, perception, bus
 //     and scheduling settings are
 //     online concerns. Retuning them must not force a 5-hour rebuild.
+//   * [robot.drives] and [ball] restitution and friction: only the simulator's physics reads them.
 // Changing any geometry value changes the hash (tests/unit/cell_config_test.cpp checks each).
 //
 // The serialisation is canonical: a version tag, then fixed-width little-endian fields in the

@@ -201,7 +201,7 @@ Doc base_doc() {
                            {"tracking_limit", "[0.2, 0.3, 0.4, 0.5, 0.6, 0.7]"}}});
     d.sections.push_back(
         {"[shield]", {{"side", "0.30"}, {"thickness", "0.01"}, {"offset", "0.01"}, {"mass", "1.0"}}});
-    d.sections.push_back({"[ball]", {{"radius", "0.05"}}});
+    d.sections.push_back({"[ball]", {{"radius", "0.05"}, {"restitution", "0.65"}, {"friction", "0.55"}}});
     d.sections.push_back({"[protected_object]", {{"center", "[0.10, 0.0, 1.00]"}, {"half", "[0.25, 0.35, 0.45]"}}});
     d.sections.push_back({"[domes]",
                           {{"center", "[0.10, 0.0, 1.00]"},
@@ -270,7 +270,7 @@ Doc base_doc() {
 }
 
 bool is_optional(const std::string& table, const std::string& key) {
-    return (table == "robot.drives" && key != "torque") || table == "collision" || table == "planner" || table == "egm" || table == "can" || table == "realtime" ||
+    return (table == "robot.drives" && key != "torque") || (table == "ball" && key != "radius") || table == "collision" || table == "planner" || table == "egm" || table == "can" || table == "realtime" ||
            table.rfind("camera", 0) == 0;
 }
 
@@ -968,6 +968,24 @@ TEST(CellConfigLoad, DrivesAreReadAndOptional) {
     }
 }
 
+TEST(CellConfigLoad, BallRestitutionAndFrictionAreReadAndOptional) {
+    TempDir dir;
+    const Loaded r = load_doc(dir, base_doc());
+    ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
+    EXPECT_EQ(r.cell.ball_contact.restitution, 0.65);
+    EXPECT_EQ(r.cell.ball_contact.friction, 0.55);
+    TempDir dir2;
+    Doc doc = base_doc();
+    doc.section("[ball]").entries.resize(1);
+    const Loaded radius_only = load_doc(dir2, doc);
+    ASSERT_EQ(radius_only.status, ConfigStatus::kOk) << radius_only.message;
+    const BallContactConfig defaults;
+    EXPECT_EQ(radius_only.cell.ball_contact.restitution, defaults.restitution);
+    EXPECT_EQ(radius_only.cell.ball_contact.friction, defaults.friction);
+    EXPECT_EQ(defaults.restitution, 0.7);  // board/README.md
+    EXPECT_EQ(defaults.friction, 0.6);
+}
+
 TEST(CellConfigLoad, EgmSectionAndKeysAreOptional) {
     const EgmConfig defaults;
     EXPECT_EQ(defaults.port, 6510);
@@ -1289,6 +1307,10 @@ TEST(CellConfigBroken, OutOfRangeValues) {
         {"[shield]", 0, "mass", "11.0", R, "shield.mass"},
         {"[ball]", 0, "radius", "0.0", R, "ball.radius"},
         {"[ball]", 0, "radius", "0.6", R, "ball.radius"},
+        {"[ball]", 0, "restitution", "0.1", R, "ball.restitution"},
+        {"[ball]", 0, "restitution", "1.2", R, "ball.restitution"},
+        {"[ball]", 0, "friction", "-0.1", R, "ball.friction"},
+        {"[ball]", 0, "friction", "2.5", R, "ball.friction"},
         {"[protected_object]", 0, "center", "[0.1, 0.0, 1000.0]", R, "protected_object.center[2]"},
         {"[protected_object]", 0, "half", "[0.0, 0.35, 0.45]", R, "protected_object.half[0]"},
         {"[protected_object]", 0, "half", "[0.25, 0.45, 0.45]", I, "protected_object.half[1]"},  // sticks out of D_i
@@ -1612,10 +1634,13 @@ TEST(CellHash, TextNamesAndOnlineSectionsDoNotCount) {
         ASSERT_EQ(r.status, ConfigStatus::kOk) << r.message;
         EXPECT_EQ(cell_hash(r.cell, bytes.data(), bytes.size()), h);
     }
-    // The reserved section, a [camera] value, and [egm] left out entirely.
+    // The reserved section, a [camera] value, [egm] left out entirely, the ball's bounce (the
+    // simulator's alone).
     {
         Doc doc = base_doc();
         doc.erase_section("[egm]");
+        doc.set("[ball]", "restitution", "0.9");
+        doc.set("[ball]", "friction", "0.1");
         doc.set("[camera]", "fps", "30");
         doc.set("[can]", "interface", "\"can7\"");
         doc.set("[realtime]", "cycle_budget", "0.001");

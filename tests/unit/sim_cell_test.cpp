@@ -1,7 +1,7 @@
 // The simulated cell's world (tools/sim/sim_cell, adjudicator, sim_runner with the scripted
 // sensor): the referee's rules, MuJoCo's contacts against the project's own collision model,
-// balls thrown at a shield held at home, and lock-step determinism of both arm models (the
-// physical one, with and without a supervision stop).
+// kinematic balls thrown at a shield held at home, and lock-step determinism of both arm models
+// (the physical one, with its physical ball, with and without a supervision stop).
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -34,26 +34,31 @@ protected:
 
 // ---- the referee
 
+// The kinematic ball's rule (the physical one: sim_ball_test.cpp).
+sim::BallStep ball_at(double t, const Eigen::Vector3d& p, bool shield, bool arm) {
+    return sim::BallStep{t, p, 10.0, shield, arm};
+}
+
 TEST(Adjudicator, ShieldTouchOutsideTheInnerDomeBlocks) {
     DomeConfig d;
     d.center = Eigen::Vector3d(0.1, 0.0, 1.0);
     d.inner_half = Eigen::Vector3d(0.3, 0.4, 0.5);
-    sim::Adjudicator a(d);
-    EXPECT_EQ(a.step(0.1, Eigen::Vector3d(2.0, 0.0, 1.0), false, false), Outcome::kPending);
-    EXPECT_EQ(a.step(0.2, Eigen::Vector3d(0.8, 0.0, 1.0), true, false), Outcome::kBlocked);
+    sim::Adjudicator a(d, sim::RefereeRule::kFirstTouch);
+    EXPECT_EQ(a.step(ball_at(0.1, Eigen::Vector3d(2.0, 0.0, 1.0), false, false)), Outcome::kPending);
+    EXPECT_EQ(a.step(ball_at(0.2, Eigen::Vector3d(0.8, 0.0, 1.0), true, false)), Outcome::kBlocked);
     EXPECT_DOUBLE_EQ(a.decided_at(), 0.2);
     // Decided once: entering D_i afterwards changes nothing.
-    EXPECT_EQ(a.step(0.3, Eigen::Vector3d(0.1, 0.0, 1.0), false, false), Outcome::kBlocked);
+    EXPECT_EQ(a.step(ball_at(0.3, Eigen::Vector3d(0.1, 0.0, 1.0), false, false)), Outcome::kBlocked);
 }
 
 TEST(Adjudicator, EnteringTheInnerDomeFirstIsAHitEvenWithATouchInTheSameStep) {
     DomeConfig d;
     d.center = Eigen::Vector3d(0.1, 0.0, 1.0);
     d.inner_half = Eigen::Vector3d(0.3, 0.4, 0.5);
-    sim::Adjudicator a(d);
-    EXPECT_EQ(a.step(0.1, Eigen::Vector3d(0.9, 0.0, 1.0), false, true), Outcome::kPending);
+    sim::Adjudicator a(d, sim::RefereeRule::kFirstTouch);
+    EXPECT_EQ(a.step(ball_at(0.1, Eigen::Vector3d(0.9, 0.0, 1.0), false, true)), Outcome::kPending);
     EXPECT_TRUE(a.arm_touched());
-    EXPECT_EQ(a.step(0.2, Eigen::Vector3d(0.39, 0.0, 1.0), true, false), Outcome::kHit);
+    EXPECT_EQ(a.step(ball_at(0.2, Eigen::Vector3d(0.39, 0.0, 1.0), true, false)), Outcome::kHit);
     a.reset();
     EXPECT_EQ(a.outcome(), Outcome::kPending);
     EXPECT_FALSE(a.arm_touched());
@@ -105,7 +110,7 @@ TEST_F(SimCellTest, ArmContactsAgreeWithTheCollisionModel) {
     EXPECT_LE(disagreements, 3) << colliding << " colliding, " << free << " free";
 }
 
-// ---- balls at a shield held at home
+// ---- kinematic balls at a shield held at home (the physical ball: sim_ball_test.cpp)
 
 struct HoldHome : sim::EgmPeer {
     explicit HoldHome(const JointVector& home) : home_(home) {}
@@ -139,8 +144,8 @@ Outcome throw_at(sim::SimCell& world, const CellSetup& cell, const Eigen::Vector
     return world.adjudicator().outcome();
 }
 
-TEST_F(SimCellTest, BallsAtTheShieldAreBlockedBallsBesideItHit) {
-    sim::SimCell world(cell, *model, motion);
+TEST_F(SimCellTest, KinematicBallsAtTheShieldAreBlockedBallsBesideItHit) {
+    sim::SimCell world(cell, *model, motion, sim::ArmModel::kKinematic);
     const Eigen::Isometry3d T_home = cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home);
     const Eigen::Vector3d shield_centre = T_home.translation();
     const sim::Throw base;
@@ -236,6 +241,9 @@ TEST_F(SimCellTest, PhysicalLockStepRunsRepeatExactly) {
         EXPECT_EQ(a.records[i].decided_joints, b.records[i].decided_joints) << i;
         EXPECT_EQ(a.records[i].tracking_error_max, b.records[i].tracking_error_max) << i;
         EXPECT_EQ(a.records[i].torques.moving.rms_total(), b.records[i].torques.moving.rms_total()) << i;
+        EXPECT_EQ(a.records[i].impact.shield_impulse, b.records[i].impact.shield_impulse) << i;
+        EXPECT_EQ(a.records[i].impact.peak_torque, b.records[i].impact.peak_torque) << i;
+        EXPECT_EQ(a.records[i].impact.rebound, b.records[i].impact.rebound) << i;
         moved += a.records[i].tracking_error_max > 1e-4;
     }
     EXPECT_GT(moved, 0);  // the servo had something to track

@@ -231,7 +231,7 @@ int report_run(const Options& o) {
                     faults_cleared);
     }
     write_e2e_charts(o.report, report);
-    // The picture: the first blocked throw at its decision (else the cell at home).
+    // The picture: the first blocked throw at its first shield touch (else the cell at home).
     std::vector<std::string> render = {o.build + "/parry-sim", "render", "--cell", o.cell, "--out", o.report + "/scene.png"};
     for (const E2eThrow& t : report.throws) {
         if (t.fate != E2eFate::kBlocked) continue;
@@ -240,7 +240,7 @@ int report_run(const Options& o) {
                       t.decided_q[3], t.decided_q[4], t.decided_q[5]);
         std::snprintf(ball, sizeof ball, "%.6f,%.6f,%.6f", t.decided_ball[0], t.decided_ball[1], t.decided_ball[2]);
         render.insert(render.end(), {"--joints", joints, "--ball", ball});
-        std::printf("e2e: picture of blocked throw %d at its decision\n", t.index);
+        std::printf("e2e: picture of blocked throw %d at its first shield touch\n", t.index);
         break;
     }
     if (run_to(render, "/dev/null") == 0) std::printf("e2e: picture %s/scene.png\n", o.report.c_str());

@@ -83,7 +83,8 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
     for (const char* need : {"index", "distance_m", "flight_time_s", "outcome", "decided_after_s", "launched_at_s",
                              "launched_wall_s", "first_sight_s", "moving_s", "rms_moving_total_j1_Nm", "decided_ball_x",
                              "decided_q1", "launch_x", "launch_vx", "plate_crossed", "plate_offset_m",
-                             "plate_edge_margin_m"}) {
+                             "plate_edge_margin_m", "ball_touched_shield", "shield_impulse_Ns", "rebound_angle_rad",
+                             "ball_peak_torque_j1_Nm"}) {
         if (column.count(need) == 0) {
             error = dir + "/throws.csv: no column '" + need + "' (parry-sim too old?)";
             return false;
@@ -114,6 +115,10 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
             t.plate_offset = num("plate_offset_m");
             t.plate_edge_margin = num("plate_edge_margin_m");
         }
+        t.touched_shield = num("ball_touched_shield") != 0.0;
+        t.shield_impulse = num("shield_impulse_Ns");
+        t.rebound_angle = std::strtod(f[column["rebound_angle_rad"]].c_str(), nullptr);
+        for (int j = 0; j < 3; ++j) t.ball_peak_torque[j] = std::atof(f[column["ball_peak_torque_j1_Nm"] + j].c_str());
         launch.push_back(num(sim_time ? "launched_at_s" : "launched_wall_s"));
         out.throws.push_back(t);
     }
@@ -299,7 +304,7 @@ std::string e2e_summary(const E2eReport& report) {
         }
     }
     std::ostringstream s;
-    char line[400];
+    char line[512];
     const int by_intercept = fates[E2eFate::kBlocked], at_home = fates[E2eFate::kBlockedAtHome];
     const int blocked = by_intercept + at_home;
     auto pct = [n](int k) { return n > 0 ? 100.0 * k / n : 0.0; };
@@ -348,6 +353,26 @@ std::string e2e_summary(const E2eReport& report) {
                       1000.0 * miss.p95, plate_never);
         s << line;
     }
+    {
+        int referee[4] = {};  // blocked, deflected-but-hit, hit, pending
+        std::vector<double> impulse, angle, peak[3];
+        for (const E2eThrow& t : all) {
+            const int k = t.outcome == "blocked" ? 0 : t.outcome == "deflected-but-hit" ? 1 : t.outcome == "hit" ? 2 : 3;
+            ++referee[k];
+            if (!t.touched_shield) continue;
+            impulse.push_back(t.shield_impulse);
+            if (t.rebound_angle >= 0.0) angle.push_back(t.rebound_angle);
+            for (int j = 0; j < 3; ++j) peak[j].push_back(t.ball_peak_torque[j]);
+        }
+        const Stat imp = stat(impulse), ang = stat(angle), p1 = stat(peak[0]), p2 = stat(peak[1]), p3 = stat(peak[2]);
+        std::snprintf(line, sizeof line,
+                      "  referee: %d blocked (%.1f %%), %d deflected-but-hit (%.1f %%), %d hit (%.1f %%), %d pending\n"
+                      "  the ball on the shield (%d throws): impulse %.3f / %.3f N s (mean / p95), rebound %.2f / %.2f rad "
+                      "off incoming (%d), peak ball torque J1-J3 %.1f %.1f %.1f Nm (mean)\n",
+                      referee[0], pct(referee[0]), referee[1], pct(referee[1]), referee[2], pct(referee[2]), referee[3],
+                      imp.n, imp.mean, imp.p95, ang.mean, ang.p95, ang.n, p1.mean, p2.mean, p3.mean);
+        s << line;
+    }
     const Stat r1 = stat(rms[0]), r2 = stat(rms[1]), r3 = stat(rms[2]);
     std::snprintf(line, sizeof line, "  RMS joint torque J1-J3 while moving (%d throws): %.1f %.1f %.1f Nm\n", moved,
                   r1.mean, r2.mean, r3.mean);
@@ -375,7 +400,8 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
     csv << "index,distance_m,flight_time_s,outcome,fate,first_sight_s,tracked,committed,executed,skip,T_obs_s,T_d_s,T_p_s,"
            "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm,ideal_blockable,ideal_slack_s,"
            "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s,first_motion_s,reaims,"
-           "plate_offset_m,plate_edge_margin_m\n";
+           "plate_offset_m,plate_edge_margin_m,ball_touched_shield,shield_impulse_Ns,rebound_angle_rad,"
+           "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm\n";
     csv.precision(9);
     for (const E2eThrow& t : report.throws) {
         csv << t.index << ',' << t.distance << ',' << t.flight_time << ',' << t.outcome << ',' << e2e_fate_name(t.fate) << ','
@@ -384,7 +410,9 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
             << t.slack << ',' << t.decided_after << ',' << t.moving << ',' << t.rms[0] << ',' << t.rms[1] << ','
             << t.rms[2] << ',' << t.ideal.blockable << ',' << t.ideal.slack << ',' << t.ideal.floor << ','
             << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << ','
-            << t.first_motion << ',' << t.reaims << ',' << t.plate_offset << ',' << t.plate_edge_margin << '\n';
+            << t.first_motion << ',' << t.reaims << ',' << t.plate_offset << ',' << t.plate_edge_margin << ','
+            << t.touched_shield << ',' << t.shield_impulse << ',' << t.rebound_angle << ',' << t.ball_peak_torque[0] << ','
+            << t.ball_peak_torque[1] << ',' << t.ball_peak_torque[2] << '\n';
         txt << e2e_throw_line(t) << '\n';
     }
     txt << e2e_summary(report);

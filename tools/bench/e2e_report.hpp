@@ -36,7 +36,7 @@ enum class E2eFate {
 struct E2eThrow {
     int index = 0;
     double distance = 0.0, flight_time = 0.0;
-    std::string outcome;        // blocked, hit, pending
+    std::string outcome;        // blocked, deflected-but-hit, hit, pending (parry-sim's referee)
     double decided_after = 0.0; // s after launch
     double first_sight = -1.0;  // s after launch (simulated camera; -1 never)
     double rms[3] = {};         // Nm, J1-J3 while moving
@@ -54,6 +54,12 @@ struct E2eThrow {
     // Where the ball met the shield's contact plane (parry-sim's plate_crossing.hpp): offset from
     // the plate's centre and margin inside its edge (< 0 outside), m; NaN when it never did.
     double plate_offset = std::nan(""), plate_edge_margin = std::nan("");
+    // The physical ball on the shield (parry-sim's BallImpact): touched it, the impulse (N s), the
+    // rebound's angle off the incoming direction (rad, NaN none), the peak torque on J1-J3 (Nm).
+    bool touched_shield = false;
+    double shield_impulse = 0.0;
+    double rebound_angle = std::nan("");
+    double ball_peak_torque[3] = {};
     std::string skip;           // parryd's skip cause, if any
     E2eFate fate = E2eFate::kHitOther;
 };

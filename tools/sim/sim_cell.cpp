@@ -1,8 +1,11 @@
 #include "sim/sim_cell.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+
+#include "sim/ball_contact.hpp"
 
 namespace parry::sim {
 
@@ -22,6 +25,15 @@ JointVector TorqueSum::rms_total() const {
 }
 JointVector TorqueSum::rms_dynamic() const {
     return samples > 0 ? JointVector((dynamic / static_cast<double>(samples)).cwiseSqrt()) : JointVector::Zero();
+}
+
+Eigen::Vector3d BallImpact::rebound_direction() const {
+    return rebounded && rebound.norm() > 0.0 ? Eigen::Vector3d(rebound.normalized()) : Eigen::Vector3d::Zero();
+}
+
+double BallImpact::rebound_angle() const {
+    if (!rebounded || rebound.norm() == 0.0 || incoming.norm() == 0.0) return std::nan("");
+    return std::acos(std::clamp(incoming.normalized().dot(rebound.normalized()), -1.0, 1.0));
 }
 
 std::string ControllerStop::describe() const {
@@ -48,7 +60,7 @@ SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& 
       servo_(cell.config.robot.drives, cell.limits().velocity, model.model()->nv),
       q_(cell.config.robot.home),
       drag_(drag_constant(cell.config.ball_radius, kBallMass)),
-      adjudicator_(cell.config.domes),
+      adjudicator_(cell.config.domes, arm == ArmModel::kPhysical ? RefereeRule::kPhysical : RefereeRule::kFirstTouch),
       plate_crossing_(cell.config.shield.side, cell.config.ball_radius) {
     if (arm_ == ArmModel::kPhysical) {
         if (const std::string missing = physical_arm_missing(cell); !missing.empty()) throw std::invalid_argument(missing);
@@ -63,9 +75,10 @@ SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& 
             model_.data()->qpos[model_.joint_qpos[j]] = q_[j];
             model_.data()->qvel[model_.joint_dof[j]] = 0.0;
         }
-        jacobian_.assign(static_cast<std::size_t>(3 * mm->nv), 0.0);
     }
+    jacobian_.assign(static_cast<std::size_t>(3 * model_.model()->nv), 0.0);
     ball_.position = kParked;
+    place_ball(ball_, ball_acceleration_);
     const mjModel* m = model_.model();
     role_of_geom_pair_.assign(static_cast<std::size_t>(m->ngeom * m->ngeom), -1);
     for (int i = 0; i < m->npair; ++i) {
@@ -131,7 +144,10 @@ void SimCell::launch(const Throw& t) {
     ball_ = t.launch;
     ball_acceleration_ = ball_acceleration(ball_.velocity, drag_);
     ball_in_flight_ = true;
+    place_ball(ball_, ball_acceleration_);
     adjudicator_.reset();
+    impact_ = BallImpact{};
+    ball_on_shield_ = false;
     plate_crossing_.reset();
     contacts_ = RobotContacts{};
     torques_ = TorqueSums{};
@@ -143,6 +159,7 @@ void SimCell::park_ball() {
     ball_ = BallState{};
     ball_.position = kParked;
     ball_acceleration_.setZero();
+    place_ball(ball_, ball_acceleration_);
 }
 
 void SimCell::advance_cycle() {
@@ -150,25 +167,31 @@ void SimCell::advance_cycle() {
 }
 
 void SimCell::sync_model() {
+    // The physical arm's and ball's states live in MuJoCo already.
+    if (arm_ == ArmModel::kPhysical) return;
     mjData* d = model_.data();
-    // The physical arm's state lives in MuJoCo already.
-    for (int j = 0; arm_ == ArmModel::kKinematic && j < kJointCount; ++j) {
+    for (int j = 0; j < kJointCount; ++j) {
         d->qpos[model_.joint_qpos[j]] = motion_.position()[j];
         d->qvel[model_.joint_dof[j]] = motion_.velocity()[j];
         d->qacc[model_.joint_dof[j]] = motion_.acceleration()[j];
     }
+    place_ball(ball_, ball_acceleration_);
+}
+
+void SimCell::place_ball(const BallState& state, const Eigen::Vector3d& acceleration) {
+    mjData* d = model_.data();
     double* q = d->qpos + model_.ball_qpos;
-    q[0] = ball_.position.x();
-    q[1] = ball_.position.y();
-    q[2] = ball_.position.z();
+    q[0] = state.position.x();
+    q[1] = state.position.y();
+    q[2] = state.position.z();
     q[3] = 1.0;
     q[4] = q[5] = q[6] = 0.0;
     double* v = d->qvel + model_.ball_dof;
     double* a = d->qacc + model_.ball_dof;
     for (int k = 0; k < 3; ++k) {
-        v[k] = ball_.velocity[k];
+        v[k] = state.velocity[k];
         v[k + 3] = 0.0;
-        a[k] = ball_acceleration_[k];
+        a[k] = acceleration[k];
         a[k + 3] = 0.0;
     }
 }
@@ -177,8 +200,10 @@ void SimCell::physics_step() {
     const double t = time();
     if (!stop_.stopped) motion_.step(t, kPhysicsStep);
     peak_utilization_ = std::max(peak_utilization_, motion_.utilization());
-    if (arm_ == ArmModel::kPhysical) step_physical_arm();
-    if (ball_in_flight_) {
+    const Eigen::Vector3d velocity_before = ball_.velocity;
+    if (arm_ == ArmModel::kPhysical) {
+        step_physical_world();
+    } else if (ball_in_flight_) {
         ball_ = ball_step(ball_, kPhysicsStep, drag_);
         ball_acceleration_ = ball_acceleration(ball_.velocity, drag_);
     }
@@ -190,7 +215,8 @@ void SimCell::physics_step() {
     bool ball_arm = false;
     detect_contacts(ball_shield, ball_arm);
     if (ball_in_flight_) {
-        (void)adjudicator_.step(time(), ball_.position, ball_shield, ball_arm);
+        (void)adjudicator_.step(BallStep{time(), ball_.position, ball_.velocity.norm(), ball_shield, ball_arm});
+        if (arm_ == ArmModel::kPhysical) track_rebound(velocity_before, ball_shield);
         step_plate_crossing();
     }
     if (arm_ == ArmModel::kPhysical) {
@@ -200,34 +226,120 @@ void SimCell::physics_step() {
     }
 }
 
-void SimCell::step_physical_arm() {
-    const mjModel* m = model_.model();
+void SimCell::step_physical_world() {
+    mjModel* m = model_.model();
     mjData* d = model_.data();
-    if (stop_.stopped) {
-        // Motors off, brakes on: the arm stays where it stopped.
+    // Motors off, brakes on: the arm stays where it stopped; only a flying ball still moves.
+    if (stop_.stopped && !ball_in_flight_) {
         torque_.setZero();
         return;
     }
-    // The ball out of the scene while MuJoCo steps: it exerts no force (see the header).
-    double* ball_q = d->qpos + model_.ball_qpos;
-    ball_q[0] = kParked.x();
-    ball_q[1] = kParked.y();
-    ball_q[2] = kParked.z();
-    ball_q[3] = 1.0;
-    ball_q[4] = ball_q[5] = ball_q[6] = 0.0;
-    mju_zero(d->qvel + model_.ball_dof, 6);
+    if (!ball_in_flight_) place_ball(ball_, Eigen::Vector3d::Zero());
+    const JointVector held = q_;
     mj_step1(m, d);
-    const ServoReference reference{motion_.position(), motion_.velocity(), motion_.acceleration()};
-    bool saturated[kJointCount] = {};
-    torque_ = servo_.torque(m, d, model_.joint_dof, reference, saturated);
-    gravity_ = gravity_torque();
-    mju_zero(d->qfrc_applied, m->nv);
-    for (int j = 0; j < kJointCount; ++j) d->qfrc_applied[model_.joint_dof[j]] = torque_[j];
-    mj_step2(m, d);
+    const int substeps = ball_in_flight_ && ball_near_contact() ? kBallContactSubsteps : 1;
+    const double dt = kPhysicsStep / substeps;
+    m->opt.timestep = dt;
+    for (int k = 0; k < substeps; ++k) {
+        if (k > 0) mj_step1(m, d);
+        apply_drives_and_drag();
+        mj_step2(m, d);
+        if (ball_in_flight_) add_ball_contact_forces(dt);
+        if (stop_.stopped) {
+            for (int j = 0; j < kJointCount; ++j) {
+                d->qpos[model_.joint_qpos[j]] = held[j];
+                d->qvel[model_.joint_dof[j]] = 0.0;
+            }
+        }
+    }
+    m->opt.timestep = kPhysicsStep;
     for (int j = 0; j < kJointCount; ++j) {
         q_[j] = d->qpos[model_.joint_qpos[j]];
         qd_[j] = d->qvel[model_.joint_dof[j]];
     }
+    if (ball_in_flight_) {
+        for (int k = 0; k < 3; ++k) {
+            ball_.position[k] = d->qpos[model_.ball_qpos + k];
+            ball_.velocity[k] = d->qvel[model_.ball_dof + k];
+        }
+    }
+}
+
+void SimCell::apply_drives_and_drag() {
+    const mjModel* m = model_.model();
+    mjData* d = model_.data();
+    mju_zero(d->qfrc_applied, m->nv);
+    if (stop_.stopped) {
+        torque_.setZero();
+    } else {
+        const ServoReference reference{motion_.position(), motion_.velocity(), motion_.acceleration()};
+        bool saturated[kJointCount] = {};
+        torque_ = servo_.torque(m, d, model_.joint_dof, reference, saturated);
+        gravity_ = gravity_torque();
+        for (int j = 0; j < kJointCount; ++j) d->qfrc_applied[model_.joint_dof[j]] = torque_[j];
+    }
+    // The drag of ball_flight.hpp as a force at the ball's centre; MuJoCo adds gravity.
+    mjtNum* force = d->xfrc_applied + 6 * model_.ball_body;
+    mju_zero(force, 6);
+    if (!ball_in_flight_) return;
+    const Eigen::Vector3d v(d->qvel[model_.ball_dof], d->qvel[model_.ball_dof + 1], d->qvel[model_.ball_dof + 2]);
+    const Eigen::Vector3d drag = -kBallMass * drag_ * v.norm() * v;
+    for (int k = 0; k < 3; ++k) force[k] = drag[k];
+}
+
+bool SimCell::ball_near_contact() const {
+    // The ball's pairs are in the contact list from kBallContactMargin on (sim_model.cpp).
+    const mjModel* m = model_.model();
+    const mjData* d = model_.data();
+    for (int i = 0; i < d->ncon; ++i) {
+        const mjContact& c = d->contact[i];
+        const int role = role_of_geom_pair_[static_cast<std::size_t>(c.geom1 * m->ngeom + c.geom2)];
+        if (role >= static_cast<int>(PairRole::kBallShield)) return true;
+    }
+    return false;
+}
+
+void SimCell::add_ball_contact_forces(double dt) {
+    const mjModel* m = model_.model();
+    mjData* d = model_.data();
+    JointVector torque = JointVector::Zero();
+    bool touched = false;
+    for (int i = 0; i < d->ncon; ++i) {
+        const mjContact& c = d->contact[i];
+        const int role = role_of_geom_pair_[static_cast<std::size_t>(c.geom1 * m->ngeom + c.geom2)];
+        const bool on_shield = role == static_cast<int>(PairRole::kBallShield);
+        if (c.dist >= 0.0 || (!on_shield && role != static_cast<int>(PairRole::kBallRobot))) continue;
+        mjtNum local[6];
+        mj_contactForce(m, d, i, local);
+        // The contact frame's rows are the normal (geom1 towards geom2) and two tangents; the
+        // force acts on geom2, its opposite on geom1.
+        Eigen::Vector3d on_geom2 = Eigen::Vector3d::Zero();
+        for (int r = 0; r < 3; ++r) {
+            for (int a = 0; a < 3; ++a) on_geom2[a] += c.frame[3 * r + a] * local[r];
+        }
+        const bool arm_is_geom2 = c.geom2 != model_.ball_geom;
+        const Eigen::Vector3d on_arm = arm_is_geom2 ? on_geom2 : Eigen::Vector3d(-on_geom2);
+        if (on_shield) impact_.shield_impulse += dt * on_arm;
+        mj_jac(m, d, jacobian_.data(), nullptr, c.pos, m->geom_bodyid[arm_is_geom2 ? c.geom2 : c.geom1]);
+        for (int j = 0; j < kJointCount; ++j) {
+            for (int a = 0; a < 3; ++a) {
+                torque[j] += jacobian_[static_cast<std::size_t>(a * m->nv + model_.joint_dof[j])] * on_arm[a];
+            }
+        }
+        touched = true;
+    }
+    if (touched) impact_.peak_torque = impact_.peak_torque.cwiseMax(torque.cwiseAbs());
+}
+
+void SimCell::track_rebound(const Eigen::Vector3d& velocity_before, bool ball_shield) {
+    if (ball_shield && !ball_on_shield_ && !impact_.rebounded && impact_.incoming.isZero()) {
+        impact_.incoming = velocity_before;
+    }
+    if (!ball_shield && ball_on_shield_ && !impact_.rebounded) {
+        impact_.rebounded = true;
+        impact_.rebound = ball_.velocity;
+    }
+    ball_on_shield_ = ball_shield;
 }
 
 void SimCell::supervise() {
@@ -238,7 +350,7 @@ void SimCell::supervise() {
         if (std::abs(error[j]) <= limit[j]) continue;
         stop_ = ControllerStop{true, time(), j, error[j], limit[j]};
         qd_.setZero();
-        mju_zero(model_.data()->qvel, model_.model()->nv);
+        for (int k = 0; k < kJointCount; ++k) model_.data()->qvel[model_.joint_dof[k]] = 0.0;
         return;
     }
 }

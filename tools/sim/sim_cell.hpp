@@ -17,9 +17,16 @@
 //   kinematic  the joints ARE the motor reference (a servo that tracks exactly); the torques
 //              that motion needs come from inverse dynamics (mj_inverse); contacts exert no
 //              force. The model before the drives existed, kept for comparison.
-// In both, the ball is kinematic (its throw is decided at its first touch of the shield): in
-// the physical model it is taken out of the scene while MuJoCo steps the arm and put back for
-// the contact detection.
+// The ball follows the arm model:
+//   physical   a MuJoCo free body (0.1 kg, [ball] radius) under gravity and the drag of
+//              ball_flight.hpp (an external force, xfrc_applied), bouncing off the shield, the arm,
+//              the pole, the pedestal and the floor by [ball] restitution and friction
+//              (ball_contact.hpp; the world steps kBallContactSubsteps times finer while the
+//              ball is near a contact); it pushes the arm as the arm pushes it. The referee's
+//              rule is kPhysical (adjudicator.hpp): where the ball goes decides.
+//   kinematic  the ball flies the drag flight of ball_flight.hpp (RK4) through everything, put
+//              into MuJoCo only for the contact detection; the first touch of the shield decides
+//              (kFirstTouch). The model before the physical ball, kept for comparison.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -70,6 +77,22 @@ struct TorqueSums {
 
 enum class ArmModel : std::uint8_t { kPhysical = 0, kKinematic = 1 };
 
+// What the physical ball did to the arm in one throw (all zero for the kinematic ball).
+struct BallImpact {
+    // N s, world: the ball's contact forces on the shield, integrated over the throw.
+    Eigen::Vector3d shield_impulse = Eigen::Vector3d::Zero();
+    // Nm: the largest |torque| about each joint from the ball's contact forces on the arm
+    // (shield and links), J_contact^T F, over the throw's physics steps.
+    JointVector peak_torque = JointVector::Zero();
+    bool rebounded = false;  // the ball touched the shield and left it
+    Eigen::Vector3d incoming = Eigen::Vector3d::Zero();  // m/s, world: the step before its first shield touch
+    Eigen::Vector3d rebound = Eigen::Vector3d::Zero();   // m/s, world: the first step after that touch ended
+    // The unit rebound direction (zero if it never rebounded).
+    [[nodiscard]] Eigen::Vector3d rebound_direction() const;
+    // rad between the incoming and the rebound direction: pi straight back; NaN if no rebound.
+    [[nodiscard]] double rebound_angle() const;
+};
+
 // Why the simulated controller stopped (stopped == false: it runs).
 struct ControllerStop {
     bool stopped = false;
@@ -113,6 +136,7 @@ public:
     [[nodiscard]] const BallState& ball() const { return ball_; }
 
     [[nodiscard]] const Adjudicator& adjudicator() const { return adjudicator_; }
+    [[nodiscard]] const BallImpact& impact() const { return impact_; }
     [[nodiscard]] PlateCrossing plate_crossing() const { return plate_crossing_.result(); }
     [[nodiscard]] const RobotContacts& contacts() const { return contacts_; }
     [[nodiscard]] const TorqueSums& torques() const { return torques_; }
@@ -137,9 +161,14 @@ public:
 
 private:
     void physics_step();
-    void step_physical_arm();
+    void step_physical_world();
+    void apply_drives_and_drag();
+    [[nodiscard]] bool ball_near_contact() const;
+    void add_ball_contact_forces(double dt);
+    void place_ball(const BallState& state, const Eigen::Vector3d& acceleration);
     void supervise();
     void detect_contacts(bool& ball_shield, bool& ball_arm);
+    void track_rebound(const Eigen::Vector3d& velocity_before, bool ball_shield);
     void step_plate_crossing();
     void accumulate_torques();
     void accumulate_drive_torques();
@@ -155,13 +184,15 @@ private:
     JointVector torque_ = JointVector::Zero();
     JointVector gravity_ = JointVector::Zero();  // static gravity torque at the state torque_ was computed for
     ControllerStop stop_;
-    mutable std::vector<mjtNum> jacobian_;  // 3 x nv, scratch of gravity_torque()
+    mutable std::vector<mjtNum> jacobian_;  // 3 x nv, scratch of gravity_torque() and add_ball_contact_forces()
     double drag_;
     long step_ = 0;
     BallState ball_;
     Eigen::Vector3d ball_acceleration_ = Eigen::Vector3d::Zero();
     bool ball_in_flight_ = false;
     Adjudicator adjudicator_;
+    BallImpact impact_;
+    bool ball_on_shield_ = false;  // the last step's contact detection found the ball on the shield
     PlateCrossingTracker plate_crossing_;
     RobotContacts contacts_;
     TorqueSums torques_;

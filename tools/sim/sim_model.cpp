@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "sim/ball_contact.hpp"
+
 namespace parry::sim {
 namespace {
 
@@ -122,8 +124,16 @@ std::vector<PairSpec> pairs_of(const CellSetup& cell, const Layout& l) {
             for (const std::string& o : l.obstacles) pairs.push_back({g.name, o, PairRole::kObstacle});
         }
     }
+    // The ball meets the shield, not the flange behind it: link 6's conservative capsule (and any
+    // tool0 primitive) reaches a centimetre or two past the plate's front face, where the real
+    // flange sits behind the plate, in its shadow.
+    constexpr int kLink6 = kBodyTool0 - 1;
     for (const GeomEntry& g : l.robot) {
-        pairs.push_back({"ball", g.name, g.body == kBodyTool0 ? PairRole::kBallShield : PairRole::kBallRobot});
+        if (g.name == "shield") {
+            pairs.push_back({"ball", g.name, PairRole::kBallShield});
+        } else if (g.body != kLink6 && g.body != kBodyTool0) {
+            pairs.push_back({"ball", g.name, PairRole::kBallRobot});
+        }
     }
     pairs.push_back({"ball", "floor", PairRole::kBallStatic});
     if (l.pedestal) pairs.push_back({"ball", "pedestal", PairRole::kBallStatic});
@@ -223,7 +233,19 @@ std::string generate_mjcf(const CellSetup& cell) {
     xml.inertial(kBallMass, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * (0.4 * kBallMass * r * r));
     o << "<geom name=\"ball\" type=\"sphere\" size=\"" << r << "\" rgba=\"0.95 0.85 0.1 1\"/>\n</body>\n";
     o << "</worldbody>\n<contact>\n";
-    for (const PairSpec& p : pairs_of(cell, l)) o << "<pair geom1=\"" << p.a << "\" geom2=\"" << p.b << "\"/>\n";
+    // The ball's pairs: its bounce (ball_contact.hpp), included from kBallContactMargin on but
+    // inactive (gap) until it touches, so that the cell knows when to step finer.
+    const BallContactLaw law = ball_contact_law(c.ball_contact.restitution);
+    const double mu = c.ball_contact.friction;
+    for (const PairSpec& p : pairs_of(cell, l)) {
+        o << "<pair geom1=\"" << p.a << "\" geom2=\"" << p.b << '"';
+        if (p.role >= PairRole::kBallShield) {
+            o << " condim=\"3\" friction=\"" << mu << ' ' << mu << " 0.005 0.0001 0.0001\" solref=\"" << -law.stiffness
+              << ' ' << -law.damping << "\" solimp=\"0.99 0.99 0.001 0.5 2\" margin=\"" << kBallContactMargin
+              << "\" gap=\"" << kBallContactMargin << '"';
+        }
+        o << "/>\n";
+    }
     o << "</contact>\n</mujoco>\n";
     return o.str();
 }
@@ -261,6 +283,7 @@ std::unique_ptr<SimModel> SimModel::load(const CellSetup& cell, std::string& err
     sim->tool0_site = mj_name2id(m, mjOBJ_SITE, "tool0");
     sim->shield_geom = mj_name2id(m, mjOBJ_GEOM, "shield");
     sim->ball_body = mj_name2id(m, mjOBJ_BODY, "ball");
+    sim->ball_geom = mj_name2id(m, mjOBJ_GEOM, "ball");
     const int ball_joint = mj_name2id(m, mjOBJ_JOINT, "ball");
     sim->ball_qpos = m->jnt_qposadr[ball_joint];
     sim->ball_dof = m->jnt_dofadr[ball_joint];

@@ -14,7 +14,8 @@
 //   * the ball: a free body, sphere of [ball] radius, 0.1 kg (kBallMass).
 // Contacts are explicit <pair>s only (every geom has contype = conaffinity = 0), the same pairs
 // the collision model checks (default_self_pairs, floor/pedestal vs bodies 2..7, obstacles vs
-// bodies 1..7) plus the ball against everything, so the fused-base trap of URDF import
+// bodies 1..7) plus the ball against everything (but the primitives of link 6 and tool0, behind
+// the shield), so the fused-base trap of URDF import
 // (toolchain.md) cannot happen and every contact can be named.
 #include <mujoco/mujoco.h>
 
@@ -61,6 +62,7 @@ public:
     int tool0_site = -1;
     int shield_geom = -1;
     int ball_body = -1;
+    int ball_geom = -1;
     int ball_qpos = -1;      // free joint: 3 position + 4 quaternion
     int ball_dof = -1;       // 3 linear + 3 angular
 

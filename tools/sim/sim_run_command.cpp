@@ -44,7 +44,10 @@ void usage(FILE* out) {
                  "  --idle S     no throws: only S s of EGM cycles, the controller for a sensor such as parry-calib limits\n"
                  "  --kinematic  the arm follows the motor reference exactly (no drives, torques by inverse dynamics)\n"
                  "               instead of MuJoCo's dynamics under the cell's [robot.drives]; a tracking error beyond\n"
-                 "               their tracking_limit stops the physical controller and ends the run (exit 3)\n"
+                 "               their tracking_limit stops the physical controller and ends the run (exit 3).\n"
+                 "               The ball then flies kinematically through everything and its first shield touch\n"
+                 "               blocks; without it the ball is a MuJoCo body and blocked / deflected-but-hit / hit\n"
+                 "               follow where it goes (tools/sim/adjudicator.hpp)\n"
                  "  --clock-shm  publishes the simulated time in that POSIX shm page (include/parry/sim_clock.hpp)\n"
                  "  --oracle-age T_d (s, default 0.05); --oracle-sight first sight after launch (s, default 0);\n"
                  "  --lag EGM control lag (s, default 0.016, >= 0.004);\n"
@@ -218,17 +221,27 @@ private:
     int failed_ = 0;
 };
 
+// The physical ball's effect on the shield, or nothing when it never touched it.
+std::string impact_text(const ThrowRecord& r) {
+    if (!r.ball_touched_shield) return "";
+    const BallImpact& i = r.impact;
+    char text[200];
+    std::snprintf(text, sizeof text, "  shield impulse %.3f N s, rebound %.2f rad off incoming, peak ball torque J1-J3 %.1f %.1f %.1f Nm",
+                  i.shield_impulse.norm(), i.rebound_angle(), i.peak_torque[0], i.peak_torque[1], i.peak_torque[2]);
+    return text;
+}
+
 std::string throw_line(const ThrowRecord& r) {
     const JointVector total = r.torques.throw_window.rms_total();
     const JointVector moving = r.torques.moving.rms_total();
-    char text[512];
+    char text[800];
     std::snprintf(text, sizeof text,
                   "throw %3d  distance %5.2f m  flight %.3f s  %-7s at %.3f s  contacts %ld%s%s  "
-                  "rms J1-J3 %6.1f %6.1f %6.1f Nm (while moving %.2f s: %.1f %.1f %.1f)%s",
+                  "rms J1-J3 %6.1f %6.1f %6.1f Nm (while moving %.2f s: %.1f %.1f %.1f)%s%s",
                   r.shot.index, r.shot.distance, r.shot.flight_time, outcome_name(r.outcome), r.decided_after,
                   r.contacts.total(), r.contacts.first.empty() ? "" : " first ", r.contacts.first.c_str(),
                   total[0], total[1], total[2], static_cast<double>(r.torques.moving.samples) * kPhysicsStep,
-                  moving[0], moving[1], moving[2], r.settled ? "" : "  (arm not back home)");
+                  moving[0], moving[1], moving[2], r.settled ? "" : "  (arm not back home)", impact_text(r).c_str());
     return text;
 }
 
@@ -244,7 +257,9 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
            "decided_tracking_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,"
            "launched_at_s,launched_wall_s,first_sight_s,decided_ball_x,decided_ball_y,decided_ball_z,decided_q1,decided_q2,"
            "decided_q3,decided_q4,decided_q5,decided_q6,plate_crossed,plate_crossing_extrapolated,plate_crossing_s,"
-           "plate_offset_m,plate_edge_margin_m,oracle_line\n";
+           "plate_offset_m,plate_edge_margin_m,ball_touched_shield,shield_touch_after_s,shield_impulse_Ns,"
+           "shield_impulse_x_Ns,shield_impulse_y_Ns,shield_impulse_z_Ns,rebound_x,rebound_y,rebound_z,rebound_angle_rad,"
+           "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm,oracle_line\n";
     out.precision(9);
     for (const ThrowRecord& r : records) {
         const Throw& t = r.shot;
@@ -273,17 +288,30 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
         const PlateCrossing& c = r.plate_crossing;
         out << ',' << (c.crossed ? 1 : 0) << ',' << (c.extrapolated ? 1 : 0) << ',' << (c.time - r.launched_at) << ','
             << c.offset << ',' << c.edge_margin;
+        const BallImpact& impact = r.impact;
+        const Eigen::Vector3d rebound = impact.rebound_direction();
+        out << ',' << (r.ball_touched_shield ? 1 : 0) << ',' << r.shield_touch_after << ',' << impact.shield_impulse.norm();
+        for (int a = 0; a < 3; ++a) out << ',' << impact.shield_impulse[a];
+        for (int a = 0; a < 3; ++a) out << ',' << rebound[a];
+        out << ',' << impact.rebound_angle();
+        for (int j = 0; j < 3; ++j) out << ',' << impact.peak_torque[j];
         out << ",\"" << line << "\"\n";
     }
 }
 
 std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, const Options& o) {
-    int blocked = 0, hit = 0, with_contact = 0, not_home = 0, moved = 0;
+    int blocked = 0, deflected = 0, hit = 0, with_contact = 0, not_home = 0, moved = 0, on_shield = 0;
+    double impulse_sum = 0.0;
     double tracking_max = 0.0, decided_tracking_max = 0.0;
     JointVector rms_total = JointVector::Zero(), rms_dynamic = JointVector::Zero();
     for (const ThrowRecord& r : records) {
         blocked += r.outcome == Outcome::kBlocked;
         hit += r.outcome == Outcome::kHit;
+        deflected += r.outcome == Outcome::kDeflectedHit;
+        if (r.ball_touched_shield && o.arm == ArmModel::kPhysical) {
+            ++on_shield;
+            impulse_sum += r.impact.shield_impulse.norm();
+        }
         with_contact += r.contacts.total() > 0;
         not_home += !r.settled;
         tracking_max = std::max(tracking_max, r.tracking_error_max);
@@ -297,9 +325,10 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
     const double n = records.empty() ? 1.0 : static_cast<double>(records.size());
     rms_total /= std::max(1, moved);
     rms_dynamic /= std::max(1, moved);
-    char text[1400];
+    char text[1700];
     const int head = std::snprintf(text, sizeof text,
-                  "summary: %zu throws (protocol %s, seed %llu, %s), %d blocked (%.1f %%), %d hit, %d pending\n"
+                  "summary: %zu throws (protocol %s, seed %llu, %s), %d blocked (%.1f %%), %d deflected-but-hit, %d hit, "
+                  "%d pending\n"
                   "  arm contacts (self/floor/pedestal/obstacle) in %d throws; arm not back home after %d\n"
                   "  mean RMS torque J1-J3 while moving (%d throws) %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
                   "  EGM: %llu EgmRobot sent, %llu replies applied, %llu cycles without a new reply, %llu rejected"
@@ -308,7 +337,8 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   "  launcher: %d throws crossing both domes redrawn (out of the camera's view at launch)%s\n",
                   records.size(), protocol_name(o.protocol), static_cast<unsigned long long>(o.run.seed),
                   o.scripted ? "scripted sensor" : o.run.lockstep ? "lock-step" : "real time", blocked,
-                  100.0 * blocked / n, hit, static_cast<int>(records.size()) - blocked - hit, with_contact, not_home,
+                  100.0 * blocked / n, deflected, hit, static_cast<int>(records.size()) - blocked - deflected - hit,
+                  with_contact, not_home,
                   moved, rms_total[0], rms_total[1], rms_total[2], rms_dynamic[0], rms_dynamic[1], rms_dynamic[2],
                   static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.replies),
                   static_cast<unsigned long long>(s.missing), static_cast<unsigned long long>(s.rejected),
@@ -317,9 +347,13 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0, s.filtered,
                   o.in_view ? "" : " (--in-view off)");
     std::snprintf(text + head, sizeof text - static_cast<std::size_t>(head),
-                  "  arm: %s; servo tracking error up to %.4f rad (at the decisions up to %.4f rad)\n%s%s%s",
+                  "  arm: %s; servo tracking error up to %.4f rad (at the decisions up to %.4f rad)\n"
+                  "  ball: %s; mean shield impulse %.3f N s over the %d throws that touched it\n%s%s%s",
                   o.arm == ArmModel::kPhysical ? "physical (MuJoCo dynamics, [robot.drives])" : "kinematic",
-                  tracking_max, decided_tracking_max, s.stop.stopped ? "  CONTROLLER STOPPED: " : "",
+                  tracking_max, decided_tracking_max,
+                  o.arm == ArmModel::kPhysical ? "physical (a MuJoCo body, [ball] restitution and friction)"
+                                               : "kinematic (the drag flight through everything, first shield touch blocks)",
+                  on_shield > 0 ? impulse_sum / on_shield : 0.0, on_shield, s.stop.stopped ? "  CONTROLLER STOPPED: " : "",
                   s.stop.stopped ? s.stop.describe().c_str() : "", s.stop.stopped ? "\n" : "");
     return text;
 }

@@ -136,19 +136,30 @@ bool SimRunner::run() {
                                         (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff());
             record.tracking_error_max =
                 std::max(record.tracking_error_max, world_.tracking_error().cwiseAbs().maxCoeff());
-            if (decided < 0.0 && world_.adjudicator().outcome() != Outcome::kPending) {
-                decided = world_.time();
-                record.outcome = world_.adjudicator().outcome();
+            const Adjudicator& referee = world_.adjudicator();
+            auto snapshot = [&] {
                 record.decided_joints = world_.joints();
                 record.decided_tracking_error = world_.tracking_error().cwiseAbs().maxCoeff();
                 record.decided_ball = world_.ball().position;
-                record.decided_after = world_.adjudicator().decided_at() - launched;
-                record.ball_touched_arm = world_.adjudicator().arm_touched();
+            };
+            if (referee.shield_touched() && record.shield_touch_after < 0.0) {
+                record.shield_touch_after = referee.shield_touched_at() - launched;
+                snapshot();
+            }
+            if (decided < 0.0 && referee.outcome() != Outcome::kPending) {
+                decided = world_.time();
+                record.outcome = referee.outcome();
+                if (!referee.shield_touched()) snapshot();
+                record.decided_after = referee.decided_at() - launched;
+                record.ball_touched_arm = referee.arm_touched();
+                record.ball_touched_shield = referee.shield_touched();
+                record.impact = world_.impact();
                 record.plate_crossing = world_.plate_crossing();
                 world_.park_ball();
             }
-            // A ball that somehow misses D_i and the shield ends with its flight (+0.5 s).
-            if (decided < 0.0 && since > record.shot.flight_time + 0.5) {
+            // A ball that misses D_i and the arm ends with its flight (+0.5 s).
+            const bool touched = referee.shield_touched() || referee.arm_touched();
+            if (decided < 0.0 && !touched && since > record.shot.flight_time + 0.5) {
                 decided = world_.time();
                 record.decided_after = since;
                 record.plate_crossing = world_.plate_crossing();

@@ -18,7 +18,8 @@
 //
 // Per throw: wait until the arm rests at home, launch, hand the oracle's prediction to the
 // perception sink when it is due (simulated time), run until the throw is decided and the arm
-// rests at home again (or a time-out), record the throw.
+// rests at home again (or a time-out), record the throw. A ball the arm never touched that is
+// still undecided half a second after its planned flight time ends pending.
 //
 // Where a simulated camera goes: SimRunner::Hooks::after_cycle is called after every cycle with
 // the world at the new time (SimCell: ball state, arm state, MuJoCo model/data synced), the
@@ -76,6 +77,9 @@ struct ThrowRecord {
     Outcome outcome = Outcome::kPending;
     double decided_after = 0.0;     // s after launch
     bool ball_touched_arm = false;
+    bool ball_touched_shield = false;
+    double shield_touch_after = -1.0;  // s after launch the ball first touched the shield (-1 never)
+    BallImpact impact;              // the physical ball's impulse, torques and rebound (sim_cell.hpp)
     PlateCrossing plate_crossing;   // where the ball met the shield's plane
     RobotContacts contacts;
     TorqueSums torques;             // RMS over the throw and over the arm's motion
@@ -84,10 +88,11 @@ struct ThrowRecord {
     double moved_max = 0.0;         // rad, largest joint excursion from home during the throw
     double home_error = 0.0;        // rad, largest joint error from home when the throw ended
     double tracking_error_max = 0.0;      // rad, largest servo tracking error during the throw (any joint)
-    double decided_tracking_error = 0.0;  // rad, the same at the decision
+    double decided_tracking_error = 0.0;  // rad, the same at the first shield touch, else at the decision
     double launched_at = 0.0;       // s of simulated time at the launch
     double launched_wall = 0.0;     // s, CLOCK_MONOTONIC at the launch (real time; lock-step: when it ran)
-    // The moment of the decision (parry-sim render --joints --ball shows it).
+    // The moment of the first shield touch, else of the decision (parry-sim render --joints --ball
+    // shows it).
     JointVector decided_joints = JointVector::Zero();  // rad
     Eigen::Vector3d decided_ball = Eigen::Vector3d::Zero();  // world
 };
