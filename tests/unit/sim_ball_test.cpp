@@ -101,9 +101,14 @@ TEST(PhysicalReferee, ATouchedBallAtRestOrPastTheTimeoutIsBlockedAnUntouchedOneS
     (void)a.step(at(0.0, 0.5, 5.0, false, true));
     EXPECT_EQ(a.step(at(0.9 * sim::kBlockTimeout, 0.6, 1.0)), Outcome::kPending);
     EXPECT_EQ(a.step(at(sim::kBlockTimeout, 0.6, 1.0)), Outcome::kBlocked);
-    // Never touched, never in D_i: at rest, out of D_o, long after: pending.
+    // Never touched by the arm, never in D_i: off the floor, at rest, out of D_o, long after: pending.
     a.reset();
-    for (double t = 0.0; t < 3.0; t += 0.1) EXPECT_EQ(a.step(at(t, 0.5 + t, t < 1.0 ? 5.0 : 0.0)), Outcome::kPending);
+    sim::BallStep floor = at(0.0, 0.5, 5.0);
+    floor.touches_static = true;
+    EXPECT_EQ(a.step(floor), Outcome::kPending);
+    for (double t = 0.1; t < 3.0; t += 0.1) EXPECT_EQ(a.step(at(t, 0.5 + t, t < 1.0 ? 5.0 : 0.0)), Outcome::kPending);
+    EXPECT_TRUE(a.static_touched());
+    EXPECT_FALSE(a.arm_touched());
 }
 
 // ---- the ball in MuJoCo
@@ -276,6 +281,12 @@ TEST_F(SimBallTest, GlancingBallsAreDeflectedButHitMissingOnesHitFarOnesStayPend
     // Low on the side, far from the shield and the arm: a hit.
     EXPECT_EQ(throw_at(world, cell, Eigen::Vector3d(0.2, -0.3, 0.65), &touched), Outcome::kHit);
     EXPECT_FALSE(touched);
+    // At the pole beside the shield: it bounces off the pole, pending, the pole's touch recorded.
+    const Obstacle& pole = cell.config.obstacles[0];
+    EXPECT_EQ(throw_at(world, cell, Eigen::Vector3d(0.2, pole.center.y(), centre.z()), &touched), Outcome::kPending);
+    EXPECT_FALSE(touched);
+    EXPECT_TRUE(world.adjudicator().static_touched());
+    EXPECT_FALSE(world.adjudicator().arm_touched());
     // High over both domes: never near anything, pending.
     EXPECT_EQ(throw_at(world, cell, Eigen::Vector3d(0.2, 0.0, 3.5), &touched), Outcome::kPending);
     EXPECT_FALSE(touched);

@@ -83,7 +83,7 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
     for (const char* need : {"index", "distance_m", "flight_time_s", "outcome", "decided_after_s", "launched_at_s",
                              "launched_wall_s", "first_sight_s", "moving_s", "rms_moving_total_j1_Nm", "decided_ball_x",
                              "decided_q1", "launch_x", "launch_vx", "plate_crossed", "plate_offset_m",
-                             "plate_edge_margin_m", "ball_touched_shield", "shield_impulse_Ns", "rebound_angle_rad",
+                             "plate_edge_margin_m", "ball_touched_static", "ball_touched_shield", "shield_impulse_Ns", "rebound_angle_rad",
                              "ball_peak_torque_j1_Nm"}) {
         if (column.count(need) == 0) {
             error = dir + "/throws.csv: no column '" + need + "' (parry-sim too old?)";
@@ -116,6 +116,7 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
             t.plate_edge_margin = num("plate_edge_margin_m");
         }
         t.touched_shield = num("ball_touched_shield") != 0.0;
+        t.touched_static = num("ball_touched_static") != 0.0;
         t.shield_impulse = num("shield_impulse_Ns");
         t.rebound_angle = std::strtod(f[column["rebound_angle_rad"]].c_str(), nullptr);
         for (int j = 0; j < 3; ++j) t.ball_peak_torque[j] = std::atof(f[column["ball_peak_torque_j1_Nm"] + j].c_str());
@@ -355,10 +356,12 @@ std::string e2e_summary(const E2eReport& report) {
     }
     {
         int referee[4] = {};  // blocked, deflected-but-hit, hit, pending
+        int pending_static = 0;
         std::vector<double> impulse, angle, peak[3];
         for (const E2eThrow& t : all) {
             const int k = t.outcome == "blocked" ? 0 : t.outcome == "deflected-but-hit" ? 1 : t.outcome == "hit" ? 2 : 3;
             ++referee[k];
+            pending_static += k == 3 && t.touched_static;
             if (!t.touched_shield) continue;
             impulse.push_back(t.shield_impulse);
             if (t.rebound_angle >= 0.0) angle.push_back(t.rebound_angle);
@@ -366,10 +369,12 @@ std::string e2e_summary(const E2eReport& report) {
         }
         const Stat imp = stat(impulse), ang = stat(angle), p1 = stat(peak[0]), p2 = stat(peak[1]), p3 = stat(peak[2]);
         std::snprintf(line, sizeof line,
-                      "  referee: %d blocked (%.1f %%), %d deflected-but-hit (%.1f %%), %d hit (%.1f %%), %d pending\n"
+                      "  referee: %d blocked (%.1f %%), %d deflected-but-hit (%.1f %%), %d hit (%.1f %%), %d pending (%d of "
+                      "them after touching the floor, the pedestal or an obstacle)\n"
                       "  the ball on the shield (%d throws): impulse %.3f / %.3f N s (mean / p95), rebound %.2f / %.2f rad "
                       "off incoming (%d), peak ball torque J1-J3 %.1f %.1f %.1f Nm (mean)\n",
                       referee[0], pct(referee[0]), referee[1], pct(referee[1]), referee[2], pct(referee[2]), referee[3],
+                      pending_static,
                       imp.n, imp.mean, imp.p95, ang.mean, ang.p95, ang.n, p1.mean, p2.mean, p3.mean);
         s << line;
     }
@@ -400,7 +405,7 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
     csv << "index,distance_m,flight_time_s,outcome,fate,first_sight_s,tracked,committed,executed,skip,T_obs_s,T_d_s,T_p_s,"
            "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm,ideal_blockable,ideal_slack_s,"
            "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s,first_motion_s,reaims,"
-           "plate_offset_m,plate_edge_margin_m,ball_touched_shield,shield_impulse_Ns,rebound_angle_rad,"
+           "plate_offset_m,plate_edge_margin_m,ball_touched_static,ball_touched_shield,shield_impulse_Ns,rebound_angle_rad,"
            "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm\n";
     csv.precision(9);
     for (const E2eThrow& t : report.throws) {
@@ -411,7 +416,7 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
             << t.rms[2] << ',' << t.ideal.blockable << ',' << t.ideal.slack << ',' << t.ideal.floor << ','
             << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << ','
             << t.first_motion << ',' << t.reaims << ',' << t.plate_offset << ',' << t.plate_edge_margin << ','
-            << t.touched_shield << ',' << t.shield_impulse << ',' << t.rebound_angle << ',' << t.ball_peak_torque[0] << ','
+            << t.touched_static << ',' << t.touched_shield << ',' << t.shield_impulse << ',' << t.rebound_angle << ',' << t.ball_peak_torque[0] << ','
             << t.ball_peak_torque[1] << ',' << t.ball_peak_torque[2] << '\n';
         txt << e2e_throw_line(t) << '\n';
     }

@@ -57,6 +57,7 @@ struct E2eThrow {
     // The physical ball on the shield (parry-sim's BallImpact): touched it, the impulse (N s), the
     // rebound's angle off the incoming direction (rad, NaN none), the peak torque on J1-J3 (Nm).
     bool touched_shield = false;
+    bool touched_static = false;  // the floor, the pedestal or an obstacle (the pole stops it too)
     double shield_impulse = 0.0;
     double rebound_angle = std::nan("");
     double ball_peak_torque[3] = {};

@@ -23,6 +23,7 @@ Outcome Adjudicator::step(const BallStep& s) {
     if (outcome_ != Outcome::kPending) return outcome_;
     const bool touched_before = shield_touched_ || arm_touched_;
     arm_touched_ = arm_touched_ || s.touches_arm;
+    static_touched_ = static_touched_ || s.touches_static;
     if (s.touches_shield && !shield_touched_) shield_touched_at_ = s.time;
     shield_touched_ = shield_touched_ || s.touches_shield;
     const bool in_inner = inside(s.centre, domes_.center, domes_.inner_half);

@@ -15,7 +15,8 @@
 //                Both hits are decided at the step the centre enters D_i (a touch in that same
 //                step counts as a touch before). A ball the arm never touches and that never
 //                enters D_i (the launcher missed) stays pending; the runner ends it.
-// In both, a touch of the arm (not the shield) is recorded.
+// In both, a touch of the arm (not the shield) is recorded, and one of the static cell (the
+// floor, the pedestal, an obstacle such as the pole, which stops the physical ball too).
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -39,6 +40,7 @@ struct BallStep {
     double speed = 0.0;                                    // m/s
     bool touches_shield = false;
     bool touches_arm = false;                              // a link other than the shield
+    bool touches_static = false;                           // the floor, the pedestal or an obstacle
 };
 
 class Adjudicator {
@@ -54,6 +56,7 @@ public:
     [[nodiscard]] double decided_at() const { return decided_at_; }
     [[nodiscard]] bool arm_touched() const { return arm_touched_; }
     [[nodiscard]] bool shield_touched() const { return shield_touched_; }
+    [[nodiscard]] bool static_touched() const { return static_touched_; }
     [[nodiscard]] double shield_touched_at() const { return shield_touched_at_; }  // s, the first shield touch
     [[nodiscard]] RefereeRule rule() const { return rule_; }
 
@@ -66,6 +69,7 @@ private:
     double decided_at_ = 0.0;
     bool arm_touched_ = false;
     bool shield_touched_ = false;
+    bool static_touched_ = false;
     double shield_touched_at_ = -1.0;
     bool reached_outer_ = false;
     double first_touch_ = -1.0;  // s

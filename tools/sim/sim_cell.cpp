@@ -213,9 +213,11 @@ void SimCell::physics_step() {
     mj_kinematics(model_.model(), model_.data());
     bool ball_shield = false;
     bool ball_arm = false;
-    detect_contacts(ball_shield, ball_arm);
+    bool ball_static = false;
+    detect_contacts(ball_shield, ball_arm, ball_static);
     if (ball_in_flight_) {
-        (void)adjudicator_.step(BallStep{time(), ball_.position, ball_.velocity.norm(), ball_shield, ball_arm});
+        (void)adjudicator_.step(
+            BallStep{time(), ball_.position, ball_.velocity.norm(), ball_shield, ball_arm, ball_static});
         if (arm_ == ArmModel::kPhysical) track_rebound(velocity_before, ball_shield);
         step_plate_crossing();
     }
@@ -384,7 +386,7 @@ void SimCell::step_plate_crossing() {
     plate_crossing_.step(time(), ball_.position, box_centre + 0.5 * cell_.config.shield.thickness * axes.col(2), axes);
 }
 
-void SimCell::detect_contacts(bool& ball_shield, bool& ball_arm) {
+void SimCell::detect_contacts(bool& ball_shield, bool& ball_arm, bool& ball_static) {
     const mjModel* m = model_.model();
     mjData* d = model_.data();
     mj_collision(m, d);
@@ -396,7 +398,7 @@ void SimCell::detect_contacts(bool& ball_shield, bool& ball_arm) {
         switch (static_cast<PairRole>(role)) {
             case PairRole::kBallShield: ball_shield = true; break;
             case PairRole::kBallRobot: ball_arm = true; break;
-            case PairRole::kBallStatic: break;
+            case PairRole::kBallStatic: ball_static = true; break;
             case PairRole::kSelf:
             case PairRole::kFloor:
             case PairRole::kPedestal:

@@ -167,7 +167,7 @@ private:
     void add_ball_contact_forces(double dt);
     void place_ball(const BallState& state, const Eigen::Vector3d& acceleration);
     void supervise();
-    void detect_contacts(bool& ball_shield, bool& ball_arm);
+    void detect_contacts(bool& ball_shield, bool& ball_arm, bool& ball_static);
     void track_rebound(const Eigen::Vector3d& velocity_before, bool ball_shield);
     void step_plate_crossing();
     void accumulate_torques();

@@ -257,7 +257,7 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
            "decided_tracking_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,"
            "launched_at_s,launched_wall_s,first_sight_s,decided_ball_x,decided_ball_y,decided_ball_z,decided_q1,decided_q2,"
            "decided_q3,decided_q4,decided_q5,decided_q6,plate_crossed,plate_crossing_extrapolated,plate_crossing_s,"
-           "plate_offset_m,plate_edge_margin_m,ball_touched_shield,shield_touch_after_s,shield_impulse_Ns,"
+           "plate_offset_m,plate_edge_margin_m,ball_touched_static,ball_touched_shield,shield_touch_after_s,shield_impulse_Ns,"
            "shield_impulse_x_Ns,shield_impulse_y_Ns,shield_impulse_z_Ns,rebound_x,rebound_y,rebound_z,rebound_angle_rad,"
            "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm,oracle_line\n";
     out.precision(9);
@@ -290,7 +290,7 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
             << c.offset << ',' << c.edge_margin;
         const BallImpact& impact = r.impact;
         const Eigen::Vector3d rebound = impact.rebound_direction();
-        out << ',' << (r.ball_touched_shield ? 1 : 0) << ',' << r.shield_touch_after << ',' << impact.shield_impulse.norm();
+        out << ',' << (r.ball_touched_static ? 1 : 0) << ',' << (r.ball_touched_shield ? 1 : 0) << ',' << r.shield_touch_after << ',' << impact.shield_impulse.norm();
         for (int a = 0; a < 3; ++a) out << ',' << impact.shield_impulse[a];
         for (int a = 0; a < 3; ++a) out << ',' << rebound[a];
         out << ',' << impact.rebound_angle();
@@ -300,7 +300,7 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
 }
 
 std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, const Options& o) {
-    int blocked = 0, deflected = 0, hit = 0, with_contact = 0, not_home = 0, moved = 0, on_shield = 0;
+    int blocked = 0, deflected = 0, hit = 0, with_contact = 0, not_home = 0, moved = 0, on_shield = 0, pending_static = 0;
     double impulse_sum = 0.0;
     double tracking_max = 0.0, decided_tracking_max = 0.0;
     JointVector rms_total = JointVector::Zero(), rms_dynamic = JointVector::Zero();
@@ -308,6 +308,7 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
         blocked += r.outcome == Outcome::kBlocked;
         hit += r.outcome == Outcome::kHit;
         deflected += r.outcome == Outcome::kDeflectedHit;
+        pending_static += r.outcome == Outcome::kPending && r.ball_touched_static;
         if (r.ball_touched_shield && o.arm == ArmModel::kPhysical) {
             ++on_shield;
             impulse_sum += r.impact.shield_impulse.norm();
@@ -348,12 +349,13 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   o.in_view ? "" : " (--in-view off)");
     std::snprintf(text + head, sizeof text - static_cast<std::size_t>(head),
                   "  arm: %s; servo tracking error up to %.4f rad (at the decisions up to %.4f rad)\n"
-                  "  ball: %s; mean shield impulse %.3f N s over the %d throws that touched it\n%s%s%s",
+                  "  ball: %s; mean shield impulse %.3f N s over the %d throws that touched it; %d pending after "
+                  "touching the floor, the pedestal or an obstacle\n%s%s%s",
                   o.arm == ArmModel::kPhysical ? "physical (MuJoCo dynamics, [robot.drives])" : "kinematic",
                   tracking_max, decided_tracking_max,
                   o.arm == ArmModel::kPhysical ? "physical (a MuJoCo body, [ball] restitution and friction)"
                                                : "kinematic (the drag flight through everything, first shield touch blocks)",
-                  on_shield > 0 ? impulse_sum / on_shield : 0.0, on_shield, s.stop.stopped ? "  CONTROLLER STOPPED: " : "",
+                  on_shield > 0 ? impulse_sum / on_shield : 0.0, on_shield, pending_static, s.stop.stopped ? "  CONTROLLER STOPPED: " : "",
                   s.stop.stopped ? s.stop.describe().c_str() : "", s.stop.stopped ? "\n" : "");
     return text;
 }

@@ -153,6 +153,7 @@ bool SimRunner::run() {
                 record.decided_after = referee.decided_at() - launched;
                 record.ball_touched_arm = referee.arm_touched();
                 record.ball_touched_shield = referee.shield_touched();
+                record.ball_touched_static = referee.static_touched();
                 record.impact = world_.impact();
                 record.plate_crossing = world_.plate_crossing();
                 world_.park_ball();
@@ -162,6 +163,7 @@ bool SimRunner::run() {
             if (decided < 0.0 && !touched && since > record.shot.flight_time + 0.5) {
                 decided = world_.time();
                 record.decided_after = since;
+                record.ball_touched_static = referee.static_touched();
                 record.plate_crossing = world_.plate_crossing();
                 world_.park_ball();
             }

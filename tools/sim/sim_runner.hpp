@@ -78,6 +78,7 @@ struct ThrowRecord {
     double decided_after = 0.0;     // s after launch
     bool ball_touched_arm = false;
     bool ball_touched_shield = false;
+    bool ball_touched_static = false;  // the floor, the pedestal or an obstacle (before the decision)
     double shield_touch_after = -1.0;  // s after launch the ball first touched the shield (-1 never)
     BallImpact impact;              // the physical ball's impulse, torques and rebound (sim_cell.hpp)
     PlateCrossing plate_crossing;   // where the ball met the shield's plane
