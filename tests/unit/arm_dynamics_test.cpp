@@ -10,7 +10,7 @@
 #include <memory>
 #include <vector>
 
-#include "../repo_file.hpp"
+#include "../sim_cell_fixture.hpp"
 #include "sim/joint_reference.hpp"
 #include "sim/sim_runner.hpp"
 
@@ -18,22 +18,12 @@ namespace {
 
 using namespace parry;
 
-class ArmDynamicsTest : public ::testing::Test {
+class ArmDynamicsTest : public parry::testing::SimCellFixture {
 protected:
     void SetUp() override {
-        std::string error;
-        ASSERT_TRUE(load_cell_setup(parry::testing::repo_file("board/sim/cell.toml"), cell, error)) << error;
+        SimCellFixture::SetUp();
         ASSERT_TRUE(cell.config.robot.drives.present);
-        motion.velocity_limit = cell.limits().velocity;
     }
-    std::unique_ptr<sim::SimModel> load() {
-        std::string error;
-        auto m = sim::SimModel::load(cell, error);
-        EXPECT_NE(m, nullptr) << error;
-        return m;
-    }
-    CellSetup cell;
-    sim::EgmMotionConfig motion;
 };
 
 EgmSensor reference(const JointVector& q, const JointVector& speed) { return sim::joint_reference(q, speed); }

@@ -8,9 +8,10 @@
 #include <memory>
 #include <numbers>
 
-#include "../repo_file.hpp"
+#include "../sim_cell_fixture.hpp"
 #include "parry/kinematics.hpp"
 #include "sim/ball_contact.hpp"
+#include "sim/joint_reference.hpp"
 #include "sim/sim_cell.hpp"
 
 namespace {
@@ -113,29 +114,11 @@ TEST(PhysicalReferee, ATouchedBallAtRestOrPastTheTimeoutIsBlockedAnUntouchedOneS
 
 // ---- the ball in MuJoCo
 
-class SimBallTest : public ::testing::Test {
-protected:
-    void SetUp() override {
-        std::string error;
-        ASSERT_TRUE(load_cell_setup(parry::testing::repo_file("board/sim/cell.toml"), cell, error)) << error;
-        motion.velocity_limit = cell.limits().velocity;
-    }
-    std::unique_ptr<sim::SimModel> load() {
-        std::string error;
-        auto m = sim::SimModel::load(cell, error);
-        EXPECT_NE(m, nullptr) << error;
-        return m;
-    }
-    CellSetup cell;
-    sim::EgmMotionConfig motion;
-};
+using SimBallTest = parry::testing::SimCellFixture;
 
+// The sensor holding the arm at home, one EGM cycle at a time.
 struct HoldHome {
-    explicit HoldHome(const JointVector& home) {
-        sensor.has_planned = true;
-        sensor.planned.has_joints = true;
-        sensor.planned.joints = egm_joints_to_degrees(home);
-    }
+    explicit HoldHome(const JointVector& home) : sensor(sim::joint_reference(home, JointVector::Zero())) {}
     void cycle(sim::SimCell& world) const {
         (void)world.apply_sensor(sensor, world.time());
         world.advance_cycle();
