@@ -23,7 +23,9 @@ $rt_peer "$build/parry-sim" run --cell "$work/cell.toml" --throws $throws --prot
 cat "$work/sim.out"
 check "parry-sim run exits 0" test "$sim_rc" -eq 0
 check "one line per throw" test "$(grep -c '^throw ' "$work/sim.out")" -eq $throws
-check "every throw has an outcome" test "$(grep -cE '^throw .* (blocked|hit) +at ' "$work/sim.out")" -eq $throws
+# pending: the physical ball reached neither D_i nor the arm (the tiny cell's pole stops some).
+check "every throw has a referee's outcome" \
+    test "$(grep -cE '^throw .* (blocked|deflected-but-hit|hit|pending) +at ' "$work/sim.out")" -eq $throws
 check "a summary line" grep -q '^summary: '"$throws"' throws' "$work/sim.out"
 sent=$(awk '/EgmRobot sent/ { print $2 }' "$work/sim.out")
 applied=$(awk '/EgmRobot sent/ { print $5 }' "$work/sim.out")

@@ -221,9 +221,9 @@ private:
     int failed_ = 0;
 };
 
-// The physical ball's effect on the shield, or nothing when it never touched it.
+// The physical ball's effect on the shield, or whether the static cell touched it.
 std::string impact_text(const ThrowRecord& r) {
-    if (!r.ball_touched_shield) return "";
+    if (!r.ball_touched_shield) return r.ball_touched_static ? "  ball off the floor, the pedestal or an obstacle" : "";
     const BallImpact& i = r.impact;
     char text[200];
     std::snprintf(text, sizeof text, "  shield impulse %.3f N s, rebound %.2f rad off incoming, peak ball torque J1-J3 %.1f %.1f %.1f Nm",
