@@ -187,7 +187,8 @@ int configure(Arguments& a, std::uint64_t& hash) {
         parry::LinkPrimitive primitives[parry::kIrb1600PrimitiveCount];
         const int count = parry::irb1600_6_12_primitives(primitives);
         const parry::CollisionModelInput input = parry::collision_input_from_cell(
-            g_cell, parry::irb1600_6_12_geometry(), std::span<const parry::LinkPrimitive>(primitives, static_cast<std::size_t>(count)));
+            g_cell, parry::irb1600_6_12_geometry(),
+            std::span<const parry::LinkPrimitive>(primitives, static_cast<std::size_t>(count)));
         if (g_collision.build(input, error) != parry::CollisionModelStatus::kOk) {
             std::fprintf(stderr, "parryd: %s: collision model: %s\n", a.cell_path, error.c_str());
             return 1;
@@ -201,13 +202,15 @@ int configure(Arguments& a, std::uint64_t& hash) {
     {
         const Eigen::Vector3d t = g_cell.camera.T_base_camera().translation();
         if (g_cell.camera.hand_eye_loaded) {
-            std::printf("parryd: camera: T_base_camera from %s (%d samples, position rms %.3g m): translation "
-                        "%.6f %.6f %.6f m\n",
-                        g_cell.camera.hand_eye_path, hand_eye.samples, hand_eye.position_rms, t.x(), t.y(), t.z());
+            std::printf(
+                "parryd: camera: T_base_camera from %s (%d samples, position rms %.3g m): translation "
+                "%.6f %.6f %.6f m\n",
+                g_cell.camera.hand_eye_path, hand_eye.samples, hand_eye.position_rms, t.x(), t.y(), t.z());
         } else {
-            std::printf("parryd: camera: T_base_camera from [camera.T_base_camera] (or its default): "
-                        "translation %.6f %.6f %.6f m\n",
-                        t.x(), t.y(), t.z());
+            std::printf(
+                "parryd: camera: T_base_camera from [camera.T_base_camera] (or its default): "
+                "translation %.6f %.6f %.6f m\n",
+                t.x(), t.y(), t.z());
         }
     }
     const parry::FileStatus urdf = parry::cell_hash_from_urdf_file(g_cell, g_urdf_scratch, sizeof g_urdf_scratch, hash);
@@ -228,11 +231,11 @@ int configure(Arguments& a, std::uint64_t& hash) {
     }
     const parry::TableAuthenticator* authenticator = signed_only ? &public_key : nullptr;
     char slot = '-';
-    const parry::LoadStatus status =
-        a.table_path != nullptr
-            ? g_table.open(a.table_path, hash, error, parry::HashCheck::kVerify, parry::ShardPolicy::kRequireComplete,
-                           authenticator)
-            : parry::open_active_slot(a.slots_dir, hash, g_table, error, &slot, parry::HashCheck::kVerify, authenticator);
+    const parry::LoadStatus status = a.table_path != nullptr
+                                         ? g_table.open(a.table_path, hash, error, parry::HashCheck::kVerify,
+                                                        parry::ShardPolicy::kRequireComplete, authenticator)
+                                         : parry::open_active_slot(a.slots_dir, hash, g_table, error, &slot,
+                                                                   parry::HashCheck::kVerify, authenticator);
     if (status != parry::LoadStatus::kOk) {
         std::fprintf(stderr, "parryd: table refused (%s): %s\n", parry::load_status_name(status), error.c_str());
         return 1;
@@ -241,9 +244,9 @@ int configure(Arguments& a, std::uint64_t& hash) {
     if (!error.empty()) std::fprintf(stderr, "parryd: warning: %s\n", error.c_str());
     char source[16] = "";
     if (a.slots_dir != nullptr) std::snprintf(source, sizeof source, " (slot %c)", slot);
-    std::printf("parryd: cell '%s' (hash %016llx): table ok%s: %u tunnels, %u trajectories, built by %s\n",
-                g_cell.name, static_cast<unsigned long long>(hash), source, g_table.tunnel_count(),
-                g_table.trajectory_count(), g_table.header().tool_version);
+    std::printf("parryd: cell '%s' (hash %016llx): table ok%s: %u tunnels, %u trajectories, built by %s\n", g_cell.name,
+                static_cast<unsigned long long>(hash), source, g_table.tunnel_count(), g_table.trajectory_count(),
+                g_table.header().tool_version);
     if (signed_only) std::printf("parryd: table signature ok (Ed25519, key %s)\n", public_key.path());
     if (g_cell.realtime.mode == parry::RunMode::kDevelopment) a.dev = true;
     return 0;
@@ -274,8 +277,10 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
     static parry::SimClockReader sim_clock_reader;
     if (a.sim_clock != nullptr) {
         if (!a.dev || a.observations == nullptr) {
-            LoggerModule::line(LogLevel::kError, "--sim-clock %s: only in development mode with --observations "
-                               "(simulated time is for lock-step tests; the camera runs on the wall clock)", a.sim_clock);
+            LoggerModule::line(LogLevel::kError,
+                               "--sim-clock %s: only in development mode with --observations "
+                               "(simulated time is for lock-step tests; the camera runs on the wall clock)",
+                               a.sim_clock);
             return 1;
         }
         parry::SimClockStatus opened = sim_clock_reader.open(a.sim_clock);
@@ -310,8 +315,8 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
             LoggerModule::line(LogLevel::kError, "%s: [can] required = true: refusing to start", why);
             return 1;
         }
-        LoggerModule::line(LogLevel::kWarning, "%s: [can] is optional: running without the bus, enable taken as present",
-                           why);
+        LoggerModule::line(LogLevel::kWarning,
+                           "%s: [can] is optional: running without the bus, enable taken as present", why);
     } else {
         LoggerModule::line(LogLevel::kInfo, "CAN: %s open, enable timeout %.3f s", g_cell.can.interface,
                            g_cell.can.enable_timeout);
@@ -338,12 +343,13 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
     static parry::TableQuery query(g_table);
     static parry::daemon::ObservationInput observation_input(query, g_commits, g_shared, control_config.egm_lag);
     static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_aims, certifier, g_shared);
-    static parry::daemon::AimSender observation_aims(g_cell, g_table, certifier, g_aims, g_shared, observation_input.log());
+    static parry::daemon::AimSender observation_aims(g_cell, g_table, certifier, g_aims, g_shared,
+                                                     observation_input.log());
     if (continuous) observation_input.set_aim_sender(&observation_aims);
     // Predictions are logged before the transitions they cause: the perception ring in use first.
-    static parry::daemon::LoggerModule logger(g_shared, control.state_machine().log(), control.log(),
-                                              a.observations != nullptr ? observation_input.log() : camera_perception.log(),
-                                              control.samples());
+    static parry::daemon::LoggerModule logger(
+        g_shared, control.state_machine().log(), control.log(),
+        a.observations != nullptr ? observation_input.log() : camera_perception.log(), control.samples());
     logger.add_log(can.log());
     logger.watch_table(g_table, hash, g_cell.realtime.table_check_period);
     logger.set_notifier(g_systemd);
@@ -418,7 +424,6 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
     return 0;
 }
 
-
 // Starts the threads with the priorities and CPUs of [realtime]; false: parryd refuses to run
 // (the threads already started are stopped by deactivate()).
 bool start_threads(const Arguments& a, Daemon& d) {
@@ -436,8 +441,8 @@ bool start_threads(const Arguments& a, Daemon& d) {
             if (a.dev) {
                 LoggerModule::line(LogLevel::kWarning, "%s: continuing without real-time scheduling (--dev)", why);
             } else {
-                LoggerModule::line(LogLevel::kError, "%s: production mode needs real-time privileges; refusing to start",
-                                   why);
+                LoggerModule::line(LogLevel::kError,
+                                   "%s: production mode needs real-time privileges; refusing to start", why);
                 refuse = true;
             }
         }
@@ -445,7 +450,8 @@ bool start_threads(const Arguments& a, Daemon& d) {
     const parry::RealtimeConfig& rt = g_cell.realtime;
     start(d.threads[0], &loop_body<parry::daemon::LoggerModule>, d.logger, parry::daemon::logger_thread_spec(rt));
     if (!refuse)
-        start(d.threads[1], &loop_body<parry::daemon::ControlModule>, d.control, parry::daemon::control_thread_spec(rt));
+        start(d.threads[1], &loop_body<parry::daemon::ControlModule>, d.control,
+              parry::daemon::control_thread_spec(rt));
     if (!refuse && d.can->is_open())
         start(d.threads[2], &loop_body<parry::daemon::CanModule>, d.can, parry::daemon::can_thread_spec(rt));
     if (!refuse && a.observations != nullptr)
@@ -455,7 +461,8 @@ bool start_threads(const Arguments& a, Daemon& d) {
         start(d.threads[3], &loop_body<parry::daemon::PerceptionModule>, d.camera_perception,
               parry::daemon::perception_thread_spec(rt));
     if (!refuse && d.recording)
-        start(d.threads[4], &loop_body<parry::daemon::FrameRecorder>, d.recorder, parry::daemon::recorder_thread_spec(rt));
+        start(d.threads[4], &loop_body<parry::daemon::FrameRecorder>, d.recorder,
+              parry::daemon::recorder_thread_spec(rt));
     return !refuse;
 }
 
@@ -463,9 +470,10 @@ bool start_threads(const Arguments& a, Daemon& d) {
 void run_until_signal(const Arguments& a, const Daemon& d) {
     LoggerModule::line(LogLevel::kNotice, "running: control, %s, %s, logger%s threads; ctl socket %s%s",
                        d.can->is_open() ? "CAN" : "no CAN",
-                       a.observations != nullptr ? "perception (test input)" : d.camera ? "perception (camera)" : "no perception",
-                       d.recording ? ", recorder" : "", a.socket_path,
-                       a.dev ? " (development mode)" : "");
+                       a.observations != nullptr ? "perception (test input)"
+                       : d.camera                ? "perception (camera)"
+                                                 : "no perception",
+                       d.recording ? ", recorder" : "", a.socket_path, a.dev ? " (development mode)" : "");
     (void)g_systemd.notify("READY=1");
     int received = 0;
     sigwait(&d.signals, &received);

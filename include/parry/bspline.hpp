@@ -28,11 +28,11 @@ struct BsplineView {
     int degree = 0;
     int count = 0;
     const double (*points)[kJointCount] = nullptr;  // count rows of joint values, rad
-    double duration = 0.0;                             // s
+    double duration = 0.0;                          // s
 
     [[nodiscard]] bool valid() const {
-        return degree >= 1 && degree <= kMaxSplineDegree && count >= degree + 1 &&
-               count <= kMaxSplineControlPoints && points != nullptr && duration > 0.0;
+        return degree >= 1 && degree <= kMaxSplineDegree && count >= degree + 1 && count <= kMaxSplineControlPoints &&
+               points != nullptr && duration > 0.0;
     }
 };
 
@@ -51,8 +51,8 @@ inline int derivative_control_points(const BsplineView& spline, int order, Joint
         const int degree = p - d + 1;  // degree of the curve being differentiated
         for (int i = 0; i + 1 < count; ++i) {
             // Knots of the level d-1 curve are the original shifted by d-1.
-            const double span = clamped_uniform_knot(i + degree + 1 + d - 1, p, n) -
-                                clamped_uniform_knot(i + 1 + d - 1, p, n);
+            const double span =
+                clamped_uniform_knot(i + degree + 1 + d - 1, p, n) - clamped_uniform_knot(i + 1 + d - 1, p, n);
             if (span > 0.0) {
                 out[i] = (degree / span) * (out[i + 1] - out[i]);
             } else {

@@ -35,7 +35,7 @@ struct StereoFrameView {
     int height = 0;  // px
     int stride = 0;  // bytes per row
     PixelFormat format = PixelFormat::kBgr24;
-    double capture_time = 0.0;  // s, mid-exposure
+    double capture_time = 0.0;   // s, mid-exposure
     std::uint64_t sequence = 0;  // frame number from the source, increasing (gaps = dropped frames)
 
     [[nodiscard]] int eye_width() const { return width / 2; }
@@ -69,10 +69,10 @@ struct CameraShmSlot {
 struct CameraShmHeader {
     std::uint32_t magic;
     std::uint32_t version;
-    std::uint32_t slot_count;  // 1..kCameraShmMaxSlots
-    std::uint32_t header_bytes;  // sizeof(CameraShmHeader), a layout check
-    std::uint64_t slot_capacity;  // bytes per slot
-    std::uint64_t data_offset;    // bytes from the start of the mapping to slot 0
+    std::uint32_t slot_count;                 // 1..kCameraShmMaxSlots
+    std::uint32_t header_bytes;               // sizeof(CameraShmHeader), a layout check
+    std::uint64_t slot_capacity;              // bytes per slot
+    std::uint64_t data_offset;                // bytes from the start of the mapping to slot 0
     std::atomic<std::uint64_t> published;     // newest complete frame, 0 = none yet
     std::atomic<std::uint64_t> acknowledged;  // newest frame the reader has finished with
     CameraShmSlot slots[kCameraShmMaxSlots];
@@ -159,8 +159,8 @@ struct RecordingHeader {
     std::uint32_t height;
     std::uint32_t stride;  // bytes per row
     std::uint32_t reserved;
-    double fps;            // nominal; the frames' own timestamps rule
-    double exposure;       // s, what the frames were exposed with (informative)
+    double fps;       // nominal; the frames' own timestamps rule
+    double exposure;  // s, what the frames were exposed with (informative)
 };
 static_assert(sizeof(RecordingHeader) == 48, "recording header layout");
 

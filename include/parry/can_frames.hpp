@@ -31,15 +31,15 @@
 namespace parry::can {
 
 // ---- identifiers and lengths -------------------------------------------------------------------
-inline constexpr canid_t kCommandId = 0x010;      // low id: wins arbitration over our own traffic
+inline constexpr canid_t kCommandId = 0x010;  // low id: wins arbitration over our own traffic
 inline constexpr canid_t kStatusId = 0x100;
 inline constexpr canid_t kThrowResultId = 0x180;
 inline constexpr std::uint8_t kCommandDlc = 3;
 inline constexpr std::uint8_t kStatusDlc = 8;
 inline constexpr std::uint8_t kThrowResultDlc = 8;
-inline constexpr int kStatusPeriodMs = 10;        // 100 Hz
-inline constexpr int kCommandPeriodMs = 20;       // 50 Hz, what the PLC is expected to send
-inline constexpr int kCommandStaleMs = 100;       // parryd treats the command as lost after this
+inline constexpr int kStatusPeriodMs = 10;   // 100 Hz
+inline constexpr int kCommandPeriodMs = 20;  // 50 Hz, what the PLC is expected to send
+inline constexpr int kCommandStaleMs = 100;  // parryd treats the command as lost after this
 inline constexpr std::uint8_t kCounterModulus = 16;
 
 // ---- results -----------------------------------------------------------------------------------
@@ -140,8 +140,8 @@ inline constexpr std::uint16_t kDefined = 0x07FFu;         // bits 11-15 are res
 
 struct Status {
     State state = State::kBoot;
-    std::uint8_t counter = 0;   // 0..15
-    std::uint16_t faults = 0;   // fault:: bits, only kDefined ones
+    std::uint8_t counter = 0;  // 0..15
+    std::uint16_t faults = 0;  // fault:: bits, only kDefined ones
     bool enabled = false;
     bool egm_running = false;
     bool camera_ok = false;
@@ -180,13 +180,13 @@ enum class Outcome : std::uint8_t {
     kNotEnabled = 5,   // a throw was seen while not in kReady
 };
 inline constexpr std::uint8_t kOutcomeCount = 6;
-inline constexpr std::uint8_t kMaxReason = 6;             // table::Unreachable::kOtherShard
+inline constexpr std::uint8_t kMaxReason = 6;  // table::Unreachable::kOtherShard
 inline constexpr std::uint32_t kNoTunnelIndex = 0xFFFFFFu;
 
 struct ThrowResult {
     std::uint8_t throw_id = 0;
     Outcome outcome = Outcome::kNoTunnel;
-    std::uint8_t reason = 0;                   // 0, or 1..kMaxReason with Outcome::kUnreachable
+    std::uint8_t reason = 0;                      // 0, or 1..kMaxReason with Outcome::kUnreachable
     std::uint32_t tunnel_index = kNoTunnelIndex;  // 0..0xFFFFFE, or kNoTunnelIndex
     std::int16_t time_margin_ms = 0;
     friend constexpr bool operator==(const ThrowResult&, const ThrowResult&) = default;
@@ -211,7 +211,8 @@ inline void seal(can_frame& f) { f.data[f.len - 1] = frame_checksum(f.can_id, f.
 // Shared checks of every decoder, in the order a receiver wants them reported.
 [[nodiscard]] inline DecodeStatus check(const can_frame& f, canid_t id, std::uint8_t dlc) {
     if ((f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) return DecodeStatus::kNotStandardData;
-    if ((f.can_id & CAN_SFF_MASK) != id || (f.can_id & ~CAN_SFF_MASK & CAN_EFF_MASK) != 0) return DecodeStatus::kWrongId;
+    if ((f.can_id & CAN_SFF_MASK) != id || (f.can_id & ~CAN_SFF_MASK & CAN_EFF_MASK) != 0)
+        return DecodeStatus::kWrongId;
     if (f.len != dlc) return DecodeStatus::kWrongDlc;
     if (f.data[dlc - 1] != frame_checksum(id, f.data, dlc - 1u)) return DecodeStatus::kBadChecksum;
     return DecodeStatus::kOk;
@@ -260,7 +261,8 @@ inline void seal(can_frame& f) { f.data[f.len - 1] = frame_checksum(f.can_id, f.
 [[nodiscard]] inline EncodeStatus encode(const Command& c, can_frame& f) {
     if (c.counter >= kCounterModulus) return EncodeStatus::kBadValue;
     detail::begin(f, kCommandId, kCommandDlc);
-    f.data[0] = static_cast<std::uint8_t>(detail::bit(c.enable, 0) | detail::bit(c.estop, 1) | detail::bit(c.fault_reset, 2));
+    f.data[0] =
+        static_cast<std::uint8_t>(detail::bit(c.enable, 0) | detail::bit(c.estop, 1) | detail::bit(c.fault_reset, 2));
     f.data[1] = c.counter;
     detail::seal(f);
     return EncodeStatus::kOk;
@@ -304,7 +306,8 @@ inline void seal(can_frame& f) { f.data[f.len - 1] = frame_checksum(f.can_id, f.
     if (const DecodeStatus st = detail::check(f, kThrowResultId, kThrowResultDlc); st != DecodeStatus::kOk) return st;
     const std::uint8_t outcome = f.data[1] & 0x0Fu;
     const std::uint8_t reason = static_cast<std::uint8_t>(f.data[1] >> 4);
-    if (outcome >= kOutcomeCount || !valid_reason(static_cast<Outcome>(outcome), reason)) return DecodeStatus::kBadValue;
+    if (outcome >= kOutcomeCount || !valid_reason(static_cast<Outcome>(outcome), reason))
+        return DecodeStatus::kBadValue;
     ThrowResult r;
     r.throw_id = f.data[0];
     r.outcome = static_cast<Outcome>(outcome);
@@ -318,10 +321,10 @@ inline void seal(can_frame& f) { f.data[f.len - 1] = frame_checksum(f.can_id, f.
 
 // ---- rolling-counter supervision ---------------------------------------------------------------
 enum class CounterCheck : std::uint8_t {
-    kFirst = 0,     // first frame seen (or after reset()): accepted, nothing to compare with
-    kOk,            // previous + 1 (mod modulus)
-    kRepeated,      // same as the previous one: a stuck sender or a duplicated frame
-    kSkipped,       // frames lost (lost() says how many); accepted, the sequence restarts here
+    kFirst = 0,  // first frame seen (or after reset()): accepted, nothing to compare with
+    kOk,         // previous + 1 (mod modulus)
+    kRepeated,   // same as the previous one: a stuck sender or a duplicated frame
+    kSkipped,    // frames lost (lost() says how many); accepted, the sequence restarts here
 };
 class CounterMonitor {
 public:
@@ -332,8 +335,10 @@ public:
         lost_ = 0;
         if (have_) {
             const auto step = static_cast<std::uint16_t>((counter + modulus_ - last_) % modulus_);
-            if (step == 1) result = CounterCheck::kOk;
-            else if (step == 0) result = CounterCheck::kRepeated;
+            if (step == 1)
+                result = CounterCheck::kOk;
+            else if (step == 0)
+                result = CounterCheck::kRepeated;
             else {
                 result = CounterCheck::kSkipped;
                 lost_ = static_cast<std::uint16_t>(step - 1);

@@ -37,7 +37,8 @@ enum class LinkStatus : unsigned char {
 [[nodiscard]] constexpr const char* link_status_text(LinkStatus s) {
     switch (s) {
         case LinkStatus::kOk: return "ok";
-        case LinkStatus::kNoCanSupport: return "no CAN support in this kernel (socket(PF_CAN) failed: address family not supported)";
+        case LinkStatus::kNoCanSupport:
+            return "no CAN support in this kernel (socket(PF_CAN) failed: address family not supported)";
         case LinkStatus::kBadName: return "bad CAN interface name";
         case LinkStatus::kNoSuchInterface: return "no such CAN interface";
         case LinkStatus::kSocketError: return "cannot create CAN socket";

@@ -28,22 +28,22 @@ using FaceMask = std::uint8_t;
 // nothing else. Optional: a cell without it has drives.present = false.
 struct DriveConfig {
     bool present = false;
-    JointVector torque = JointVector::Zero();                     // Nm, the torque limit at rest
+    JointVector torque = JointVector::Zero();                      // Nm, the torque limit at rest
     JointVector torque_at_max_speed = JointVector::Constant(1.0);  // fraction of torque left at the velocity limit
-    JointVector viscous = JointVector::Zero();                    // Nm s/rad
-    JointVector coulomb = JointVector::Zero();                    // Nm
-    JointVector armature = JointVector::Zero();                   // kg m^2, motor rotor inertia through the gear
-    double servo_bandwidth = 15.0;                                // Hz, the position loop's natural frequency
-    JointVector tracking_limit = JointVector::Constant(0.2);      // rad, supervision: larger error stops the robot
+    JointVector viscous = JointVector::Zero();                     // Nm s/rad
+    JointVector coulomb = JointVector::Zero();                     // Nm
+    JointVector armature = JointVector::Zero();                    // kg m^2, motor rotor inertia through the gear
+    double servo_bandwidth = 15.0;                                 // Hz, the position loop's natural frequency
+    JointVector tracking_limit = JointVector::Constant(0.2);       // rad, supervision: larger error stops the robot
 };
 
 struct RobotConfig {
     char urdf_path[kPathCapacity] = {};  // resolved relative to the cell.toml's folder
     char variant[32] = {};               // "6/1.2"
     InertialSet inertials = InertialSet::kPaperModel;
-    Eigen::Vector2d base_xy = Eigen::Vector2d::Zero();  // world, m
-    double base_yaw = 0.0;                               // rad, about world z
-    double pedestal_height = 0.0;                        // m: base_link origin height above floor
+    Eigen::Vector2d base_xy = Eigen::Vector2d::Zero();           // world, m
+    double base_yaw = 0.0;                                       // rad, about world z
+    double pedestal_height = 0.0;                                // m: base_link origin height above floor
     Eigen::Vector2d pedestal_half_xy = Eigen::Vector2d::Zero();  // m, pedestal box, base frame
     JointVector home = JointVector::Zero();
     JointLimits limits;
@@ -94,12 +94,12 @@ struct Obstacle {
 };
 
 struct CollisionConfig {
-    double margin = 0.02;        // m, robot vs floor, pedestal and obstacles (dress pack, cables)
+    double margin = 0.02;  // m, robot vs floor, pedestal and obstacles (dress pack, cables)
     // m, robot vs itself. The link primitives already enclose every vertex of the arm's housings,
     // and the dress pack moves with the arm, so self pairs need far less than the environment.
     double self_margin = 0.005;
     double max_joint_step = 0.02;  // rad, no joint moves more than this between two checks
-    bool floor = true;           // the floor plane z = 0 is an obstacle
+    bool floor = true;             // the floor plane z = 0 is an obstacle
 };
 
 struct PlannerConfig {
@@ -197,13 +197,13 @@ inline constexpr int kShmNameCapacity = 64;
 
 struct CameraConfig {
     CameraSourceKind source = CameraSourceKind::kShm;
-    char device[kPathCapacity] = "/dev/video0";  // kV4l2
-    char replay_path[kPathCapacity] = {};         // kReplay, resolved relative to the cell.toml's folder
+    char device[kPathCapacity] = "/dev/video0";         // kV4l2
+    char replay_path[kPathCapacity] = {};               // kReplay, resolved relative to the cell.toml's folder
     char shm_name[kShmNameCapacity] = "/parry-camera";  // kShm, a POSIX shm name
     // kShm: parryd acknowledges every frame it has processed and the simulator waits for it.
     bool lockstep = false;
-    int width = 672;    // px, per eye
-    int height = 376;   // px, per eye
+    int width = 672;   // px, per eye
+    int height = 376;  // px, per eye
     double fps = 100.0;
     CalibrationFormat calibration_format = CalibrationFormat::kNominal;
     char calibration_path[kPathCapacity] = {};  // resolved relative to the cell.toml's folder
@@ -223,9 +223,9 @@ struct CameraConfig {
     double hsv_upper[3] = {22.0, 255.0, 255.0};
     // The ball's colour, RGB 0..255 (the simulator renders it; the loader checks it is in the band).
     double ball_rgb[3] = {255.0, 120.0, 20.0};
-    int min_pixels = 12;                 // px per eye: smaller blobs are noise
-    double depth_min = 0.5;              // m, along the optical axis
-    double depth_max = 15.0;             // m; ZED 2i stereo depth beyond that is guesswork
+    int min_pixels = 12;                                             // px per eye: smaller blobs are noise
+    double depth_min = 0.5;                                          // m, along the optical axis
+    double depth_max = 15.0;                                         // m; ZED 2i stereo depth beyond that is guesswork
     Eigen::Vector3d bounds_min = Eigen::Vector3d(-3.0, -8.0, -1.0);  // m, base frame
     Eigen::Vector3d bounds_max = Eigen::Vector3d(16.0, 8.0, 6.0);    // m, base frame
     double exposure = 0.002;             // s, shutter open time (motion blur); set on a V4L2 camera
@@ -321,17 +321,17 @@ struct CellConfig {
     ShieldConfig shield;
     AxisBox protected_object;
     DomeConfig domes;
-    double ball_radius = 0.05;  // m
+    double ball_radius = 0.05;       // m
     BallContactConfig ball_contact;  // not hashed
     Obstacle obstacles[kMaxObstacles];
     int obstacle_count = 0;
     CollisionConfig collision;
     PlannerConfig planner;
-    EgmConfig egm;  // not hashed
-    CameraConfig camera;  // not hashed
-    CanConfig can;  // not hashed
-    RealtimeConfig realtime;  // not hashed
-    PerceptionConfig perception;  // not hashed
+    EgmConfig egm;                     // not hashed
+    CameraConfig camera;               // not hashed
+    CanConfig can;                     // not hashed
+    RealtimeConfig realtime;           // not hashed
+    PerceptionConfig perception;       // not hashed
     TableSigningConfig table_signing;  // not hashed
 };
 

@@ -12,7 +12,8 @@
 //   * the file must be TOML; syntax errors come with line and column;
 //   * every table takes a fixed set of keys: an unknown key is an error (a typo must never pass
 //     silently);
-//   * every key is required except those with a default ([robot.drives] but its torque, [ball] but its radius, [collision], [planner], [egm], [perception],
+//   * every key is required except those with a default ([robot.drives] but its torque, [ball] but its radius,
+//   [collision], [planner], [egm], [perception],
 //     [camera], [can], [realtime] and [table] keys, [[obstacles]]); types are checked (an integer is accepted where a
 //     number is expected, not the other way round);
 //   * numbers must be finite and in range; arrays must have their exact length;
@@ -125,9 +126,7 @@ struct Range {
     bool hi_open;
     const char* unit;
 
-    [[nodiscard]] bool contains(double v) const {
-        return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-    }
+    [[nodiscard]] bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi); }
 };
 
 inline constexpr Range kCoordinate{-100.0, 100.0, false, false, "m"};
@@ -166,7 +165,7 @@ inline constexpr int kMaxTargetsPerTunnel = 64;
 // [camera]
 inline constexpr Range kAnyNumber{-1e300, 1e300, false, false, "number"};  // type and finiteness only
 inline constexpr int kMinCameraSide = 16;
-inline constexpr int kMaxCameraWidth = 2208;   // px per eye, the ZED 2i's 2K mode
+inline constexpr int kMaxCameraWidth = 2208;  // px per eye, the ZED 2i's 2K mode
 inline constexpr int kMaxCameraHeight = 1242;
 inline constexpr int kMaxMinPixels = 100000;
 inline constexpr int kMaxSimDistractors = 32;
@@ -188,9 +187,12 @@ inline void rgb_to_opencv_hsv(const double (&rgb)[3], double (&hsv)[3]) {
     const double delta = v - m;
     double h = 0.0;
     if (delta > 0.0) {
-        if (v == r) h = 60.0 * (g - b) / delta;
-        else if (v == g) h = 120.0 + 60.0 * (b - r) / delta;
-        else h = 240.0 + 60.0 * (r - g) / delta;
+        if (v == r)
+            h = 60.0 * (g - b) / delta;
+        else if (v == g)
+            h = 120.0 + 60.0 * (b - r) / delta;
+        else
+            h = 240.0 + 60.0 * (r - g) / delta;
         if (h < 0.0) h += 360.0;
     }
     hsv[0] = h / 2.0;
@@ -200,8 +202,8 @@ inline void rgb_to_opencv_hsv(const double (&rgb)[3], double (&hsv)[3]) {
 
 // Inside [lower, upper] per channel; a hue band with lower > upper wraps through 180 = 0.
 [[nodiscard]] inline bool hsv_in_band(const double (&hsv)[3], const double (&lower)[3], const double (&upper)[3]) {
-    const bool hue = lower[0] <= upper[0] ? (hsv[0] >= lower[0] && hsv[0] <= upper[0])
-                                          : (hsv[0] >= lower[0] || hsv[0] <= upper[0]);
+    const bool hue =
+        lower[0] <= upper[0] ? (hsv[0] >= lower[0] && hsv[0] <= upper[0]) : (hsv[0] >= lower[0] || hsv[0] <= upper[0]);
     return hue && hsv[1] >= lower[1] && hsv[1] <= upper[1] && hsv[2] >= lower[2] && hsv[2] <= upper[2];
 }
 // [egm]: the controller lags 10-20 ms (egm.md §2.2); 0.2 s would already be a visible delay.
@@ -385,8 +387,8 @@ public:
         return true;
     }
 
-    bool number(const toml::table& table, const char* table_path, const char* key, const Range& range,
-                double& out, Need need = Need::kRequired) {
+    bool number(const toml::table& table, const char* table_path, const char* key, const Range& range, double& out,
+                Need need = Need::kRequired) {
         const toml::node* node = table.get(key);
         if (node == nullptr) return need == Need::kOptional || missing(table, table_path, key);
         return number_value(*node, join(table_path, key).text, range, out);
@@ -413,8 +415,8 @@ public:
         return true;
     }
 
-    bool integer(const toml::table& table, const char* table_path, const char* key, std::int64_t lo,
-                 std::int64_t hi, int& out, Need need = Need::kRequired) {
+    bool integer(const toml::table& table, const char* table_path, const char* key, std::int64_t lo, std::int64_t hi,
+                 int& out, Need need = Need::kRequired) {
         const toml::node* node = table.get(key);
         if (node == nullptr) return need == Need::kOptional || missing(table, table_path, key);
         const Key full = join(table_path, key);
@@ -425,8 +427,9 @@ public:
         }
         const std::int64_t v = value->get();
         if (v < lo || v > hi) {
-            return fail(ConfigStatus::kOutOfRange, line_of(*node), "%s = %lld is out of range: must be >= %lld and <= %lld",
-                        full.text, static_cast<long long>(v), static_cast<long long>(lo), static_cast<long long>(hi));
+            return fail(ConfigStatus::kOutOfRange, line_of(*node),
+                        "%s = %lld is out of range: must be >= %lld and <= %lld", full.text, static_cast<long long>(v),
+                        static_cast<long long>(lo), static_cast<long long>(hi));
         }
         out = static_cast<int>(v);
         return true;
@@ -476,7 +479,8 @@ public:
         char allowed[160] = {};
         std::size_t used = 0;
         for (int i = 0; i < count && used < sizeof allowed; ++i) {
-            const int n = std::snprintf(allowed + used, sizeof allowed - used, "%s\"%s\"", i == 0 ? "" : ", ", choices[i]);
+            const int n =
+                std::snprintf(allowed + used, sizeof allowed - used, "%s\"%s\"", i == 0 ? "" : ", ", choices[i]);
             if (n < 0) break;
             used += static_cast<std::size_t>(n);
         }
@@ -535,8 +539,8 @@ public:
         }
         if (address == 0 && !allow_any) {
             return fail(ConfigStatus::kOutOfRange, line,
-                        "%s = \"%.*s\" is not allowed: must be the robot controller's own address", full.text,
-                        shown, value.data());
+                        "%s = \"%.*s\" is not allowed: must be the robot controller's own address", full.text, shown,
+                        value.data());
         }
         std::memcpy(out, value.data(), value.size());
         out[value.size()] = '\0';
@@ -620,10 +624,9 @@ public:
     // ---- sections ----
 
     bool read_cell(const toml::table& root, CellConfig& cell) {
-        static constexpr const char* kKeys[] = {"name",    "robot",     "shield",    "protected_object",
-                                                "domes",   "ball",      "obstacles", "collision",
-                                                "planner", "egm",       "camera",    "can",
-                                                "realtime",  "perception", "table"};
+        static constexpr const char* kKeys[] = {"name",   "robot",     "shield",    "protected_object", "domes",
+                                                "ball",   "obstacles", "collision", "planner",          "egm",
+                                                "camera", "can",       "realtime",  "perception",       "table"};
         if (!check_keys(root, "", kKeys, count_of(kKeys), "the top level")) return false;
         if (!identifier(root, "", "name", cell.name, sizeof cell.name)) return false;
         // Reserved for a later issue: accepted, must be a table, not read yet.
@@ -641,12 +644,33 @@ public:
         const toml::table* t = nullptr;
         if (!table(root, "", "camera", Need::kOptional, t)) return false;
         if (t == nullptr) return true;
-        static constexpr const char* kKeys[] = {
-            "source",       "device",       "replay_path",      "shm_name",        "lockstep",
-            "width",        "height",       "fps",              "calibration",     "calibration_format",
-            "hsv_lower",    "hsv_upper",    "ball_rgb",         "min_pixels",      "depth_min",
-            "depth_max",    "bounds_min",   "bounds_max",       "exposure",        "gain",            "capture_latency",
-            "search_window_px", "centroid_sigma_px", "epipolar_tolerance_px", "T_base_camera", "hand_eye", "sim"};
+        static constexpr const char* kKeys[] = {"source",
+                                                "device",
+                                                "replay_path",
+                                                "shm_name",
+                                                "lockstep",
+                                                "width",
+                                                "height",
+                                                "fps",
+                                                "calibration",
+                                                "calibration_format",
+                                                "hsv_lower",
+                                                "hsv_upper",
+                                                "ball_rgb",
+                                                "min_pixels",
+                                                "depth_min",
+                                                "depth_max",
+                                                "bounds_min",
+                                                "bounds_max",
+                                                "exposure",
+                                                "gain",
+                                                "capture_latency",
+                                                "search_window_px",
+                                                "centroid_sigma_px",
+                                                "epipolar_tolerance_px",
+                                                "T_base_camera",
+                                                "hand_eye",
+                                                "sim"};
         if (!check_keys(*t, "camera", kKeys, count_of(kKeys), "[camera]")) return false;
         int source = static_cast<int>(camera.source);
         int format = static_cast<int>(camera.calibration_format);
@@ -666,7 +690,8 @@ public:
         }
         camera.source = static_cast<CameraSourceKind>(source);
         camera.calibration_format = static_cast<CalibrationFormat>(format);
-        if (t->get("calibration_format") == nullptr) camera.calibration_format = format_from_name(camera.calibration_path);
+        if (t->get("calibration_format") == nullptr)
+            camera.calibration_format = format_from_name(camera.calibration_path);
         static constexpr Range kHsv[3] = {{0.0, 180.0, false, false, "OpenCV hue, 0..180"},
                                           {0.0, 255.0, false, false, "saturation, 0..255"},
                                           {0.0, 255.0, false, false, "value, 0..255"}};
@@ -684,8 +709,7 @@ public:
             !number(*t, "camera", "exposure", kCameraExposure, camera.exposure, Need::kOptional) ||
             !number(*t, "camera", "gain", kCameraGain, camera.gain, Need::kOptional) ||
             !number(*t, "camera", "capture_latency", kCameraLatency, camera.capture_latency, Need::kOptional) ||
-            !integer(*t, "camera", "search_window_px", 4, kMaxCameraWidth, camera.search_window_px,
-                     Need::kOptional) ||
+            !integer(*t, "camera", "search_window_px", 4, kMaxCameraWidth, camera.search_window_px, Need::kOptional) ||
             !number(*t, "camera", "centroid_sigma_px", kCentroidSigma, camera.centroid_sigma_px, Need::kOptional) ||
             !number(*t, "camera", "epipolar_tolerance_px", kEpipolarTolerance, camera.epipolar_tolerance_px,
                     Need::kOptional)) {
@@ -780,8 +804,8 @@ public:
     }
 
     // An optional enumerated string; `index` keeps its default when absent.
-    bool optional_choice(const toml::table& table, const char* table_path, const char* key,
-                         const char* const* choices, int count, int& index) {
+    bool optional_choice(const toml::table& table, const char* table_path, const char* key, const char* const* choices,
+                         int count, int& index) {
         return table.get(key) == nullptr || choice(table, table_path, key, choices, count, index);
     }
 
@@ -802,16 +826,17 @@ public:
     }
 
     // An optional file name, resolved relative to the folder of the cell.toml.
-    bool optional_path(const toml::table& table, const char* table_path, const char* key,
-                       char (&out)[kPathCapacity]) {
+    bool optional_path(const toml::table& table, const char* table_path, const char* key, char (&out)[kPathCapacity]) {
         if (table.get(key) == nullptr) return true;
         std::string_view value;
         std::uint32_t line = 0;
         if (!string(table, table_path, key, value, line)) return false;
         const Key full = join(table_path, key);
         if (value.empty()) {
-            return fail(ConfigStatus::kOutOfRange, line, "%s is empty: must name a file (relative to the folder of "
-                        "this file)", full.text);
+            return fail(ConfigStatus::kOutOfRange, line,
+                        "%s is empty: must name a file (relative to the folder of "
+                        "this file)",
+                        full.text);
         }
         return resolve_relative(full.text, value, line, out);
     }
@@ -845,8 +870,8 @@ public:
         const toml::table* t = nullptr;
         if (!table(root, "", "egm", Need::kOptional, t)) return false;
         if (t == nullptr) return true;
-        static constexpr const char* kKeys[] = {"listen_address", "port",          "robot_address",
-                                                "robot_port",     "lookahead",       "watchdog_cycles",
+        static constexpr const char* kKeys[] = {"listen_address",      "port",      "robot_address",
+                                                "robot_port",          "lookahead", "watchdog_cycles",
                                                 "receive_buffer_bytes"};
         return check_keys(*t, "egm", kKeys, count_of(kKeys), "[egm]") &&
                ipv4_address(*t, "egm", "listen_address", true, egm.listen_address, Need::kOptional) &&
@@ -854,8 +879,7 @@ public:
                ipv4_address(*t, "egm", "robot_address", false, egm.robot_address, Need::kOptional) &&
                integer(*t, "egm", "robot_port", 0, 65535, egm.robot_port, Need::kOptional) &&
                number(*t, "egm", "lookahead", kEgmLookahead, egm.lookahead, Need::kOptional) &&
-               integer(*t, "egm", "watchdog_cycles", 1, kMaxEgmWatchdogCycles, egm.watchdog_cycles,
-                       Need::kOptional) &&
+               integer(*t, "egm", "watchdog_cycles", 1, kMaxEgmWatchdogCycles, egm.watchdog_cycles, Need::kOptional) &&
                integer(*t, "egm", "receive_buffer_bytes", kEgmMinReceiveBufferBytes, kEgmMaxReceiveBufferBytes,
                        egm.receive_buffer_bytes, Need::kOptional);
     }
@@ -895,8 +919,8 @@ public:
         const toml::table* t = nullptr;
         if (!table(root, "", "realtime", Need::kOptional, t)) return false;
         if (t == nullptr) return true;
-        static constexpr const char* kKeys[] = {"mode",        "control_priority", "perception_priority",
-                                                "control_cpu", "perception_cpu",   "logger_cpu",
+        static constexpr const char* kKeys[] = {"mode",         "control_priority",   "perception_priority",
+                                                "control_cpu",  "perception_cpu",     "logger_cpu",
                                                 "cycle_budget", "perception_timeout", "table_check_period"};
         if (!check_keys(*t, "realtime", kKeys, count_of(kKeys), "[realtime]")) return false;
         if (t->get("mode") != nullptr) {
@@ -912,8 +936,7 @@ public:
                number(*t, "realtime", "cycle_budget", kCycleBudget, rt.cycle_budget, Need::kOptional) &&
                number(*t, "realtime", "perception_timeout", kPerceptionTimeout, rt.perception_timeout,
                       Need::kOptional) &&
-               number(*t, "realtime", "table_check_period", kTableCheckPeriod, rt.table_check_period,
-                      Need::kOptional);
+               number(*t, "realtime", "table_check_period", kTableCheckPeriod, rt.table_check_period, Need::kOptional);
     }
 
     // [table]: optional, and so is its key. Not part of cell_hash().
@@ -933,11 +956,21 @@ public:
         const toml::table* t = nullptr;
         if (!table(root, "", "perception", Need::kOptional, t)) return false;
         if (t == nullptr) return true;
-        static constexpr const char* kKeys[] = {
-            "gauss_newton_iterations", "integrator_steps", "prediction_step",  "prediction_horizon",
-            "robust_loss",             "robust_scale",     "commit_probability", "deadline_margin",
-            "min_observations",        "drag",             "drag_prior",         "drag_prior_sigma",
-            "commit_covers",           "mode",             "reaim_threshold"};
+        static constexpr const char* kKeys[] = {"gauss_newton_iterations",
+                                                "integrator_steps",
+                                                "prediction_step",
+                                                "prediction_horizon",
+                                                "robust_loss",
+                                                "robust_scale",
+                                                "commit_probability",
+                                                "deadline_margin",
+                                                "min_observations",
+                                                "drag",
+                                                "drag_prior",
+                                                "drag_prior_sigma",
+                                                "commit_covers",
+                                                "mode",
+                                                "reaim_threshold"};
         PerceptionConfig& p = perception;
         if (!check_keys(*t, "perception", kKeys, count_of(kKeys), "[perception]") ||
             !integer(*t, "perception", "gauss_newton_iterations", 1, kMaxGaussNewtonIterations,
@@ -962,7 +995,8 @@ public:
         }
         if (t->get("mode") != nullptr) {
             int mode = 0;
-            if (!choice(*t, "perception", "mode", kInterceptModeNames, count_of(kInterceptModeNames), mode)) return false;
+            if (!choice(*t, "perception", "mode", kInterceptModeNames, count_of(kInterceptModeNames), mode))
+                return false;
             p.mode = static_cast<InterceptMode>(mode);
         }
         if (t->get("robust_loss") != nullptr) {
@@ -983,10 +1017,9 @@ public:
     bool read_robot(const toml::table& root, RobotConfig& robot) {
         const toml::table* t = nullptr;
         if (!table(root, "", "robot", Need::kRequired, t)) return false;
-        static constexpr const char* kKeys[] = {"urdf",           "variant",         "inertials",
-                                                "base_xy",        "base_yaw",        "pedestal_height",
-                                                "pedestal_half_xy", "home",          "limits",
-                                                "drives"};
+        static constexpr const char* kKeys[] = {"urdf",     "variant",         "inertials",        "base_xy",
+                                                "base_yaw", "pedestal_height", "pedestal_half_xy", "home",
+                                                "limits",   "drives"};
         if (!check_keys(*t, "robot", kKeys, count_of(kKeys), "[robot]")) return false;
 
         std::string_view urdf;
@@ -1009,7 +1042,8 @@ public:
         if (robot.pedestal_height > 0.0) {
             for (int i = 0; i < 2; ++i) {
                 if (robot.pedestal_half_xy[i] > 0.0) continue;
-                return fail(ConfigStatus::kInconsistent, element_line(*t, "pedestal_half_xy", static_cast<std::size_t>(i)),
+                return fail(ConfigStatus::kInconsistent,
+                            element_line(*t, "pedestal_half_xy", static_cast<std::size_t>(i)),
                             "robot.pedestal_half_xy[%d] = 0 is out of range: must be > 0 when robot.pedestal_height "
                             "(%.10g) > 0",
                             i, robot.pedestal_height);
@@ -1066,7 +1100,8 @@ public:
                optional_joints("viscous", kFrictionViscous, drives.viscous) &&
                optional_joints("coulomb", kFrictionCoulomb, drives.coulomb) &&
                optional_joints("armature", kArmature, drives.armature) &&
-               number(*t, "robot.drives", "servo_bandwidth", kServoBandwidth, drives.servo_bandwidth, Need::kOptional) &&
+               number(*t, "robot.drives", "servo_bandwidth", kServoBandwidth, drives.servo_bandwidth,
+                      Need::kOptional) &&
                optional_joints("tracking_limit", kTrackingLimit, drives.tracking_limit);
     }
 
@@ -1106,7 +1141,7 @@ public:
         DomeConfig& domes = cell.domes;
         const toml::table* t = nullptr;
         if (!table(root, "", "domes", Need::kRequired, t)) return false;
-        static constexpr const char* kKeys[] = {"center",      "inner_half", "outer_half",         "inner_faces",
+        static constexpr const char* kKeys[] = {"center",      "inner_half", "outer_half",        "inner_faces",
                                                 "outer_faces", "cell_size",  "targets_per_tunnel"};
         if (!check_keys(*t, "domes", kKeys, count_of(kKeys), "[domes]")) return false;
         if (!numbers(*t, "domes", "center", 3, kCoordinate, domes.center.data())) return false;
@@ -1131,7 +1166,8 @@ public:
             const double dhi = domes.center[i] + domes.inner_half[i];
             constexpr double kSlack = 1e-9;  // m, rounding of values written to 3 decimals
             if (lo >= dlo - kSlack && hi <= dhi + kSlack) continue;
-            return fail(ConfigStatus::kInconsistent, po != nullptr ? element_line(*po, "half", static_cast<std::size_t>(i)) : 0,
+            return fail(ConfigStatus::kInconsistent,
+                        po != nullptr ? element_line(*po, "half", static_cast<std::size_t>(i)) : 0,
                         "protected_object.half[%d]: the protected object spans %.10g .. %.10g along %c, outside the "
                         "inner dome (domes.center[%d] +- domes.inner_half[%d] = %.10g .. %.10g); the inner dome must "
                         "enclose it",
@@ -1286,8 +1322,8 @@ private:
 
         std::FILE* file = std::fopen(out, "rb");
         if (file == nullptr) {
-            return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": cannot open %s: %s", shown,
-                        urdf.data(), out, std::strerror(errno));
+            return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": cannot open %s: %s", shown, urdf.data(),
+                        out, std::strerror(errno));
         }
         unsigned char chunk[4096];
         std::size_t total = 0;
@@ -1297,8 +1333,8 @@ private:
         const int saved_errno = errno;
         std::fclose(file);
         if (read_error) {
-            return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": cannot read %s: %s", shown,
-                        urdf.data(), out, std::strerror(saved_errno));
+            return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": cannot read %s: %s", shown, urdf.data(),
+                        out, std::strerror(saved_errno));
         }
         if (total == 0) {
             return fail(ConfigStatus::kUrdfError, line, "robot.urdf = \"%.*s\": %s is empty", shown, urdf.data(), out);
@@ -1371,9 +1407,12 @@ struct TextPosition {
                 if (c == '\n') mode = Mode::kCode;
                 break;
             case Mode::kBasic:  // a newline ends it too: unterminated, toml++ says so
-                if (c == '\\' && i + 1 < text.size() && text[i + 1] == '"') last = i + 1;
-                else if (c == '\\' && i + 1 < text.size() && text[i + 1] == '\\') last = i + 1;
-                else if (c == '"' || c == '\n') mode = Mode::kCode;
+                if (c == '\\' && i + 1 < text.size() && text[i + 1] == '"')
+                    last = i + 1;
+                else if (c == '\\' && i + 1 < text.size() && text[i + 1] == '\\')
+                    last = i + 1;
+                else if (c == '"' || c == '\n')
+                    mode = Mode::kCode;
                 break;
             case Mode::kLiteral:
                 if (c == '\'' || c == '\n') mode = Mode::kCode;
@@ -1412,9 +1451,10 @@ struct TextPosition {
                                           ErrorText& error) {
     const TextPosition bad = toml_non_ascii_outside_comments(text);
     if (bad.line != 0) {
-        error.set("%s: line %u, column %u: a non-ASCII character outside a comment (parry's TOML files are ASCII "
-                  "but for their comments)",
-                  path, bad.line, bad.column);
+        error.set(
+            "%s: line %u, column %u: a non-ASCII character outside a comment (parry's TOML files are ASCII "
+            "but for their comments)",
+            path, bad.line, bad.column);
         return false;
     }
     out = toml::parse(text, std::string_view(path));

@@ -144,7 +144,7 @@ private:
     h.f64(cell.ball_radius);
 
     h.tag("obstacles");
-    const int count = (cell.obstacle_count < 0)              ? 0
+    const int count = (cell.obstacle_count < 0)               ? 0
                       : (cell.obstacle_count > kMaxObstacles) ? kMaxObstacles
                                                               : cell.obstacle_count;
     h.i32(count);
@@ -213,8 +213,10 @@ enum class FileStatus : std::uint8_t {
         status = FileStatus::kReadError;
     } else if (size == capacity) {
         unsigned char extra = 0;
-        if (std::fread(&extra, 1, 1, file) == 1) status = FileStatus::kTooLarge;
-        else if (std::ferror(file) != 0) status = FileStatus::kReadError;
+        if (std::fread(&extra, 1, 1, file) == 1)
+            status = FileStatus::kTooLarge;
+        else if (std::ferror(file) != 0)
+            status = FileStatus::kReadError;
     }
     const int saved_errno = errno;
     std::fclose(file);

@@ -40,11 +40,11 @@ enum class CoreKind : std::uint8_t { kPoint = 0, kSegment = 1, kBox = 2 };
 
 struct Shape {
     CoreKind kind = CoreKind::kPoint;
-    Eigen::Vector3d a = Eigen::Vector3d::Zero();           // point; segment start; box centre
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();           // segment end (unused otherwise)
-    Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();    // box: orthonormal columns = box axes
-    Eigen::Vector3d half = Eigen::Vector3d::Zero();        // box half-extents, each >= 0 (0 allowed)
-    double radius = 0.0;                                   // sweep radius, >= 0
+    Eigen::Vector3d a = Eigen::Vector3d::Zero();         // point; segment start; box centre
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();         // segment end (unused otherwise)
+    Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // box: orthonormal columns = box axes
+    Eigen::Vector3d half = Eigen::Vector3d::Zero();      // box half-extents, each >= 0 (0 allowed)
+    double radius = 0.0;                                 // sweep radius, >= 0
 };
 
 // {x : normal·x <= offset}; `normal` must be a unit vector.
@@ -95,17 +95,13 @@ inline double point_aabb_sq_local(const Vector3d& p, const Vector3d& half) {
 }
 
 // ---------------------------------------------------------------- GJK
-inline Vector3d core_centre(const Shape& s) {
-    return s.kind == CoreKind::kSegment ? Vector3d(0.5 * (s.a + s.b)) : s.a;
-}
+inline Vector3d core_centre(const Shape& s) { return s.kind == CoreKind::kSegment ? Vector3d(0.5 * (s.a + s.b)) : s.a; }
 
 // A point of the core maximising dir·x.
 inline Vector3d support(const Shape& s, const Vector3d& dir) {
     switch (s.kind) {
-        case CoreKind::kPoint:
-            return s.a;
-        case CoreKind::kSegment:
-            return dir.dot(s.b - s.a) > 0.0 ? s.b : s.a;
+        case CoreKind::kPoint: return s.a;
+        case CoreKind::kSegment: return dir.dot(s.b - s.a) > 0.0 ? s.b : s.a;
         case CoreKind::kBox: {
             Vector3d r = s.a;
             for (int i = 0; i < 3; ++i) {
@@ -124,8 +120,8 @@ struct Simplex {
 };
 
 // Closest point to the origin on segment p[ia]p[ib]; writes the surviving vertex indices.
-inline double closest_on_segment(const Vector3d& A, const Vector3d& B, Vector3d& out, int keep[2], int& m,
-                          int ia, int ib) {
+inline double closest_on_segment(const Vector3d& A, const Vector3d& B, Vector3d& out, int keep[2], int& m, int ia,
+                                 int ib) {
     const Vector3d d = B - A;
     const double dd = d.squaredNorm();
     const double t = dd > 0.0 ? -A.dot(d) / dd : 0.0;
@@ -147,8 +143,8 @@ inline double closest_on_segment(const Vector3d& A, const Vector3d& B, Vector3d&
 }
 
 // Closest point to the origin on triangle (A,B,C) = (p[ia],p[ib],p[ic]), by Voronoi regions.
-inline double closest_on_triangle(const Vector3d& A, const Vector3d& B, const Vector3d& C, Vector3d& out,
-                           int keep[3], int& m, int ia, int ib, int ic) {
+inline double closest_on_triangle(const Vector3d& A, const Vector3d& B, const Vector3d& C, Vector3d& out, int keep[3],
+                                  int& m, int ia, int ib, int ic) {
     const Vector3d ab = B - A;
     const Vector3d ac = C - A;
     const double d1 = -ab.dot(A);
@@ -243,20 +239,13 @@ inline bool reduce_simplex(Simplex& s, Vector3d& v) {
     int keep[3] = {0, 0, 0};
     int m = 0;
     switch (s.n) {
-        case 1:
-            v = s.p[0];
-            return true;
-        case 2:
-            closest_on_segment(s.p[0], s.p[1], v, keep, m, 0, 1);
-            break;
-        case 3:
-            closest_on_triangle(s.p[0], s.p[1], s.p[2], v, keep, m, 0, 1, 2);
-            break;
+        case 1: v = s.p[0]; return true;
+        case 2: closest_on_segment(s.p[0], s.p[1], v, keep, m, 0, 1); break;
+        case 3: closest_on_triangle(s.p[0], s.p[1], s.p[2], v, keep, m, 0, 1, 2); break;
         default: {
             // Faces opposite each vertex o.
             static constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-            const double scale = std::max({s.p[0].norm(), s.p[1].norm(), s.p[2].norm(),
-                                           s.p[3].norm(), 1e-300});
+            const double scale = std::max({s.p[0].norm(), s.p[1].norm(), s.p[2].norm(), s.p[3].norm(), 1e-300});
             double best = std::numeric_limits<double>::infinity();
             bool any_outside = false;
             for (int o = 0; o < 4; ++o) {
@@ -273,8 +262,7 @@ inline bool reduce_simplex(Simplex& s, Vector3d& v) {
                 Vector3d c;
                 int k[3];
                 int mm = 0;
-                const double d = closest_on_triangle(P, Q, R, c, k, mm, kFace[o][0], kFace[o][1],
-                                                     kFace[o][2]);
+                const double d = closest_on_triangle(P, Q, R, c, k, mm, kFace[o][0], kFace[o][1], kFace[o][2]);
                 if (d < best) {
                     best = d;
                     v = c;
@@ -304,8 +292,7 @@ inline bool reduce_simplex(Simplex& s, Vector3d& v) {
     return s;
 }
 
-[[nodiscard]] inline Shape capsule(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                                   double radius) {
+[[nodiscard]] inline Shape capsule(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double radius) {
     Shape s;
     s.kind = CoreKind::kSegment;
     s.a = p0;
@@ -314,8 +301,8 @@ inline bool reduce_simplex(Simplex& s, Vector3d& v) {
     return s;
 }
 
-[[nodiscard]] inline Shape box(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes,
-                               const Eigen::Vector3d& half, double radius = 0.0) {
+[[nodiscard]] inline Shape box(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
+                               double radius = 0.0) {
     Shape s;
     s.kind = CoreKind::kBox;
     s.a = centre;
@@ -326,8 +313,8 @@ inline bool reduce_simplex(Simplex& s, Vector3d& v) {
 }
 
 // A rectangle in the plane spanned by axes.col(0), axes.col(1) (its normal is axes.col(2)).
-[[nodiscard]] inline Shape rectangle(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes,
-                                     double half_x, double half_y, double radius = 0.0) {
+[[nodiscard]] inline Shape rectangle(const Eigen::Vector3d& centre, const Eigen::Matrix3d& axes, double half_x,
+                                     double half_y, double radius = 0.0) {
     return box(centre, axes, Eigen::Vector3d(half_x, half_y, 0.0), radius);
 }
 
@@ -448,8 +435,8 @@ inline bool reduce_simplex(Simplex& s, Vector3d& v) {
     // Exact for polytope cores (points, segments, boxes): GJK's support points are vertices, the
     // simplex reaches the closest features in finitely many steps and the duality gap then closes
     // to rounding. Tolerances are absolute in metres.
-    constexpr double kGapTol = 1e-12;    // stop when upper − lower bound ≤ this
-    constexpr double kZeroSq = 1e-24;    // |v| ≤ 1e-12 m counts as touching
+    constexpr double kGapTol = 1e-12;  // stop when upper − lower bound ≤ this
+    constexpr double kZeroSq = 1e-24;  // |v| ≤ 1e-12 m counts as touching
     constexpr int kMaxIterations = 64;
 
     distance_detail::Simplex simplex;
@@ -480,10 +467,8 @@ inline bool reduce_simplex(Simplex& s, Vector3d& v) {
 // Minimum of normal·x over the core (the support function in direction −normal).
 [[nodiscard]] inline double core_min_along(const Shape& s, const Eigen::Vector3d& normal) {
     switch (s.kind) {
-        case CoreKind::kPoint:
-            return normal.dot(s.a);
-        case CoreKind::kSegment:
-            return std::min(normal.dot(s.a), normal.dot(s.b));
+        case CoreKind::kPoint: return normal.dot(s.a);
+        case CoreKind::kSegment: return std::min(normal.dot(s.a), normal.dot(s.b));
         case CoreKind::kBox: {
             double m = normal.dot(s.a);
             for (int i = 0; i < 3; ++i) m -= s.half[i] * std::abs(normal.dot(s.axes.col(i)));
@@ -504,21 +489,16 @@ inline bool reduce_simplex(Simplex& s, Vector3d& v) {
     switch (x->kind) {
         case CoreKind::kPoint:
             switch (y->kind) {
-                case CoreKind::kPoint:
-                    return distance_detail::swept((x->a - y->a).squaredNorm(), radii);
-                case CoreKind::kSegment:
-                    return distance_detail::swept(point_segment_sq(x->a, y->a, y->b), radii);
-                case CoreKind::kBox:
-                    return distance_detail::swept(point_box_sq(x->a, y->a, y->axes, y->half),
-                                                  radii);
+                case CoreKind::kPoint: return distance_detail::swept((x->a - y->a).squaredNorm(), radii);
+                case CoreKind::kSegment: return distance_detail::swept(point_segment_sq(x->a, y->a, y->b), radii);
+                case CoreKind::kBox: return distance_detail::swept(point_box_sq(x->a, y->a, y->axes, y->half), radii);
             }
             break;
         case CoreKind::kSegment:
             if (y->kind == CoreKind::kSegment) {
                 return distance_detail::swept(segment_segment_sq(x->a, x->b, y->a, y->b), radii);
             }
-            return distance_detail::swept(segment_box_sq(x->a, x->b, y->a, y->axes, y->half),
-                                          radii);
+            return distance_detail::swept(segment_box_sq(x->a, x->b, y->a, y->axes, y->half), radii);
         case CoreKind::kBox: {
             const double d = gjk_core_distance(*x, *y) - radii;
             return d > 0.0 ? d : 0.0;

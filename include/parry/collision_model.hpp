@@ -105,11 +105,11 @@ enum class PrimitiveKind : std::uint8_t { kSphere = 0, kCapsule = 1, kBox = 2 };
 struct LinkPrimitive {
     int link = 0;  // body: 0 base_link, 1..6 link_i, 7 tool0
     PrimitiveKind kind = PrimitiveKind::kCapsule;
-    Eigen::Vector3d p0 = Eigen::Vector3d::Zero();  // sphere centre / capsule start / box centre
-    Eigen::Vector3d p1 = Eigen::Vector3d::Zero();  // capsule end
-    double radius = 0.0;                           // sphere / capsule radius; box: rounding (0)
-    Eigen::Vector3d half = Eigen::Vector3d::Zero();            // box half-extents
-    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();    // box axes in the link frame
+    Eigen::Vector3d p0 = Eigen::Vector3d::Zero();            // sphere centre / capsule start / box centre
+    Eigen::Vector3d p1 = Eigen::Vector3d::Zero();            // capsule end
+    double radius = 0.0;                                     // sphere / capsule radius; box: rounding (0)
+    Eigen::Vector3d half = Eigen::Vector3d::Zero();          // box half-extents
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // box axes in the link frame
 };
 
 struct BodyPair {
@@ -124,9 +124,19 @@ inline constexpr BodyMask kBodiesLink2ToTool0 = 0xFC;  // bodies 2..7
 inline constexpr BodyMask kBodiesLink1ToTool0 = 0xFE;  // bodies 1..7
 
 inline constexpr std::array<BodyPair, 13> kDefaultSelfPairs = {{
-    {0, 3}, {0, 4}, {0, 5}, {0, 6}, {0, 7},
-    {1, 3}, {1, 4}, {1, 5}, {1, 6}, {1, 7},
-    {2, 7}, {3, 7}, {4, 7},
+    {0, 3},
+    {0, 4},
+    {0, 5},
+    {0, 6},
+    {0, 7},
+    {1, 3},
+    {1, 4},
+    {1, 5},
+    {1, 6},
+    {1, 7},
+    {2, 7},
+    {3, 7},
+    {4, 7},
 }};
 [[nodiscard]] constexpr std::span<const BodyPair> default_self_pairs() { return kDefaultSelfPairs; }
 
@@ -140,8 +150,8 @@ struct CollisionModelInput {
     ShieldConfig shield;
 
     Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();
-    double pedestal_height = 0.0;                                 // 0: no pedestal
-    Eigen::Vector2d pedestal_half_xy = Eigen::Vector2d::Zero();   // base frame
+    double pedestal_height = 0.0;                                // 0: no pedestal
+    Eigen::Vector2d pedestal_half_xy = Eigen::Vector2d::Zero();  // base frame
 
     std::span<const Obstacle> obstacles;  // world frame, at most kMaxObstacles
     bool floor = true;                    // z_world <= 0 is solid
@@ -159,8 +169,8 @@ struct CollisionModelInput {
 
 // Everything from the cell except the robot primitives and the arm's lengths (the URDF's). The
 // result refers to cell.obstacles and to `robot`.
-[[nodiscard]] inline CollisionModelInput collision_input_from_cell(
-    const CellConfig& cell, const ArmGeometry& geometry, std::span<const LinkPrimitive> robot) {
+[[nodiscard]] inline CollisionModelInput collision_input_from_cell(const CellConfig& cell, const ArmGeometry& geometry,
+                                                                   std::span<const LinkPrimitive> robot) {
     CollisionModelInput in;
     in.robot = robot;
     in.margin = cell.collision.margin;
@@ -180,8 +190,8 @@ struct CollisionModelInput {
 
 enum class CollisionModelStatus : std::uint8_t {
     kOk = 0,
-    kInvalidInput = 1,   // a non-finite or negative size, a body index out of 0..7, ...
-    kOverCapacity = 2,   // more than kMaxRobotPrimitives primitives or kMaxObstacles obstacles
+    kInvalidInput = 1,  // a non-finite or negative size, a body index out of 0..7, ...
+    kOverCapacity = 2,  // more than kMaxRobotPrimitives primitives or kMaxObstacles obstacles
 };
 
 enum class PairKind : std::uint8_t { kSelf = 0, kFloor = 1, kPedestal = 2, kObstacle = 3 };
@@ -196,7 +206,7 @@ struct CollisionPair {
 };
 
 struct ClosestPair {
-    int pair = -1;             // index into pairs(); -1 when the model checks no pair
+    int pair = -1;                                              // index into pairs(); -1 when the model checks no pair
     double distance = std::numeric_limits<double>::infinity();  // m, 0 when colliding
     [[nodiscard]] bool colliding() const { return pair >= 0 && distance <= 0.0; }
 };
@@ -239,8 +249,7 @@ public:
     [[nodiscard]] double clearance(const Eigen::Isometry3d link_poses_in_base[8]) const;
     // min(clearance, cap): exact below cap, and faster, since pairs whose lower bound is >= cap are
     // skipped. Use it when only "is clearance >= cap" matters.
-    [[nodiscard]] double clearance_capped(const Eigen::Isometry3d link_poses_in_base[8],
-                                          double cap) const;
+    [[nodiscard]] double clearance_capped(const Eigen::Isometry3d link_poses_in_base[8], double cap) const;
     // True iff some checked pair has clearance 0 (distance <= its margin). Stops at the first.
     [[nodiscard]] bool in_collision(const Eigen::Isometry3d link_poses_in_base[8]) const;
     // The pair attaining clearance() (ties: lowest pair index among those evaluated).
@@ -248,8 +257,7 @@ public:
 
     // Same, with the 7 frames of parry::forward_links (link_1..link_6, tool0; base implied).
     [[nodiscard]] double clearance_arm(const Eigen::Isometry3d arm_frames[7]) const;
-    [[nodiscard]] double clearance_arm_capped(const Eigen::Isometry3d arm_frames[7],
-                                              double cap) const;
+    [[nodiscard]] double clearance_arm_capped(const Eigen::Isometry3d arm_frames[7], double cap) const;
     [[nodiscard]] bool in_collision_arm(const Eigen::Isometry3d arm_frames[7]) const;
     [[nodiscard]] ClosestPair closest_pair_arm(const Eigen::Isometry3d arm_frames[7]) const;
 
@@ -262,9 +270,8 @@ public:
     // clearance >= min_clearance between them too. At most max_samples calls of position_at and
     // capped clearance queries, each of bounded time: a bounded-time check.
     template <class StateAt>
-    [[nodiscard]] CertifyResult certify_motion(const StateAt& position_at, double duration,
-                                               double max_step_rad, double min_clearance,
-                                               int max_samples) const;
+    [[nodiscard]] CertifyResult certify_motion(const StateAt& position_at, double duration, double max_step_rad,
+                                               double min_clearance, int max_samples) const;
     // R_j of the file comment, m: no robot point distal of joint j (1..6) is farther from its axis.
     [[nodiscard]] double lever_arm(int joint) const { return lever_arm_[joint - 1]; }
     // ½ h Σ_j R_j v_j, m: how far the robot can get from the nearer of two samples h apart.
@@ -285,9 +292,7 @@ public:
     }
     [[nodiscard]] int robot_primitive_count() const { return prim_count_; }
     [[nodiscard]] int primitive_body(int robot_primitive) const { return prims_[robot_primitive].body; }
-    [[nodiscard]] const char* primitive_name(int robot_primitive) const {
-        return names_[robot_primitive];
-    }
+    [[nodiscard]] const char* primitive_name(int robot_primitive) const { return names_[robot_primitive]; }
     [[nodiscard]] const geom::Shape& environment_shape(int obstacle) const { return obstacles_[obstacle]; }
 
     // The robot primitives posed in the base frame (for drawings and tests). `out` holds
@@ -303,7 +308,7 @@ private:
     static constexpr int kObstacleNameCapacity = static_cast<int>(sizeof(Obstacle{}.name));
 
     struct Prim {
-        geom::Shape local;        // in the body frame, exact
+        geom::Shape local;  // in the body frame, exact
         int body = 0;
         bool shield = false;
         double bound_radius = 0;  // bounding sphere radius about bound_centre (incl. radius)
@@ -316,8 +321,7 @@ private:
 
     using PoseRef = const Eigen::Isometry3d* const*;
     void clear();
-    [[nodiscard]] CollisionModelStatus reject(CollisionModelStatus status, ErrorText& error,
-                                              const char* what);
+    [[nodiscard]] CollisionModelStatus reject(CollisionModelStatus status, ErrorText& error, const char* what);
     [[nodiscard]] bool add_primitive(const LinkPrimitive& lp);
     void name_primitives();
     void compute_lever_arms();
@@ -347,16 +351,14 @@ private:
 // The template below stays here; the rest is src/core/collision_model.cpp.
 
 template <class StateAt>
-CertifyResult CollisionModel::certify_motion(const StateAt& position_at, double duration,
-                                             double max_step_rad, double min_clearance,
-                                             int max_samples) const {
+CertifyResult CollisionModel::certify_motion(const StateAt& position_at, double duration, double max_step_rad,
+                                             double min_clearance, int max_samples) const {
     // A joint exactly at its speed limit reaches v_j·h only up to rounding.
     constexpr double kSpacingSlack = 1e-9;  // rad
     CertifyResult result;
     const double fastest = max_velocity_.maxCoeff();
-    if (!(std::isfinite(duration) && duration >= 0.0 && std::isfinite(max_step_rad) &&
-          max_step_rad > 0.0 && std::isfinite(min_clearance) && min_clearance >= 0.0 &&
-          max_samples >= 1 && fastest > 0.0)) {
+    if (!(std::isfinite(duration) && duration >= 0.0 && std::isfinite(max_step_rad) && max_step_rad > 0.0 &&
+          std::isfinite(min_clearance) && min_clearance >= 0.0 && max_samples >= 1 && fastest > 0.0)) {
         return result;
     }
     const double intervals = std::ceil(duration / (max_step_rad / fastest));
@@ -382,9 +384,9 @@ CertifyResult CollisionModel::certify_motion(const StateAt& position_at, double 
             result.status = CertifyStatus::kInvalidArgument;
             return result;
         }
-        if (k > 0 && !(((q - previous).cwiseAbs().array() <=
-                        max_velocity_.array() * (t - previous_time) + kSpacingSlack)
-                           .all())) {
+        if (k > 0 &&
+            !(((q - previous).cwiseAbs().array() <= max_velocity_.array() * (t - previous_time) + kSpacingSlack)
+                  .all())) {
             result.status = CertifyStatus::kTooFast;
             return result;
         }

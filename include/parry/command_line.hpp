@@ -20,8 +20,10 @@ public:
             char* arg = argv[i];
             char* equals = nullptr;
             if (i > 0 && options) {
-                if (std::strcmp(arg, "--") == 0) options = false;
-                else if (arg[0] == '-' && arg[1] == '-') equals = std::strchr(arg, '=');
+                if (std::strcmp(arg, "--") == 0)
+                    options = false;
+                else if (arg[0] == '-' && arg[1] == '-')
+                    equals = std::strchr(arg, '=');
             }
             if (equals == nullptr || equals == arg + 2) {
                 if (!push(arg)) return;

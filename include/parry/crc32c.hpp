@@ -41,8 +41,7 @@ inline constexpr std::array<std::array<std::uint32_t, 256>, 8> kCrc32cSlices = m
 // Streaming form: start from kCrc32cInit, feed any number of chunks, finish with crc32c_final.
 inline constexpr std::uint32_t kCrc32cInit = 0xFFFFFFFFu;
 
-[[nodiscard]] inline std::uint32_t crc32c_update(std::uint32_t state, const unsigned char* data,
-                                                 std::size_t size) {
+[[nodiscard]] inline std::uint32_t crc32c_update(std::uint32_t state, const unsigned char* data, std::size_t size) {
     std::size_t i = 0;
     if constexpr (std::endian::native == std::endian::little) {
         const auto& t = kCrc32cSlices;

@@ -64,19 +64,19 @@ struct Response {
     Result result = Result::kOk;
     std::uint32_t reserved = 0;
     // status
-    char state[kNameCapacity] = {};         // "IDLE", "FAULT", ...
-    char fault_cause[kNameCapacity] = {};   // valid in FAULT
-    char clear_blocker[kNameCapacity] = {}; // clear-fault refused: the condition still present
+    char state[kNameCapacity] = {};          // "IDLE", "FAULT", ...
+    char fault_cause[kNameCapacity] = {};    // valid in FAULT
+    char clear_blocker[kNameCapacity] = {};  // clear-fault refused: the condition still present
     char stream_phase[kNameCapacity] = {};
     double uptime_s = 0.0;
-    std::uint64_t cycles = 0;               // control cycles (messages + timeouts)
+    std::uint64_t cycles = 0;  // control cycles (messages + timeouts)
     std::uint64_t transitions = 0;
     std::uint64_t intercepts_committed = 0;
     std::uint64_t intercepts_skipped = 0;
     std::uint64_t intercepts_completed = 0;
     std::uint64_t faults = 0;
     std::uint64_t safety_clamps = 0;
-    std::uint64_t log_dropped = 0;          // log records lost to a full ring
+    std::uint64_t log_dropped = 0;             // log records lost to a full ring
     std::uint64_t allocations_after_init = 0;  // on the loop threads (must stay 0)
     // EGM link counters
     std::uint64_t egm_received = 0;
@@ -86,28 +86,28 @@ struct Response {
     std::uint64_t egm_dropped_truncated = 0;
     std::uint64_t egm_dropped_malformed = 0;
     std::uint64_t egm_stale_drained = 0;
-    std::uint64_t egm_dropped_old = 0;      // seqno not newer than the last taken: duplicate or reordered
+    std::uint64_t egm_dropped_old = 0;  // seqno not newer than the last taken: duplicate or reordered
     std::uint64_t egm_send_errors = 0;
-    std::uint64_t cycle_overruns = 0;       // control cycles whose work exceeded [realtime] cycle_budget
+    std::uint64_t cycle_overruns = 0;             // control cycles whose work exceeded [realtime] cycle_budget
     std::uint64_t intercepts_by_alternative = 0;  // committed with a neighbouring tunnel's trajectory
-    std::uint32_t table_valid = 1;          // 0 once a re-verification of the mapped table failed
-    std::uint32_t can_open = 0;             // 1: the CAN bus is up
-    std::uint64_t table_checks = 0;         // re-verifications done
+    std::uint32_t table_valid = 1;                // 0 once a re-verification of the mapped table failed
+    std::uint32_t can_open = 0;                   // 1: the CAN bus is up
+    std::uint64_t table_checks = 0;               // re-verifications done
     // CAN counters
     std::uint64_t can_received = 0;
-    std::uint64_t can_invalid = 0;          // frames failing the id/DLC/checksum checks
-    std::uint64_t can_repeated = 0;         // PARRY_COMMAND with a repeated counter (stuck sender)
-    std::uint64_t can_lost = 0;             // PARRY_COMMAND frames missing by the counter
+    std::uint64_t can_invalid = 0;   // frames failing the id/DLC/checksum checks
+    std::uint64_t can_repeated = 0;  // PARRY_COMMAND with a repeated counter (stuck sender)
+    std::uint64_t can_lost = 0;      // PARRY_COMMAND frames missing by the counter
     std::uint64_t can_sent = 0;
     std::uint64_t can_send_errors = 0;
     // camera frames (perception thread) and the ones kept from the fit
     std::uint64_t camera_frames = 0;
-    std::uint64_t camera_frames_dropped = 0;  // sequence numbers skipped
-    std::uint64_t camera_frames_frozen = 0;   // the same image again: not fed to the fit
-    std::uint64_t camera_frames_stale = 0;    // timestamp went backwards: rejected
+    std::uint64_t camera_frames_dropped = 0;    // sequence numbers skipped
+    std::uint64_t camera_frames_frozen = 0;     // the same image again: not fed to the fit
+    std::uint64_t camera_frames_stale = 0;      // timestamp went backwards: rejected
     std::uint64_t camera_frames_off_clock = 0;  // capture time ahead of parryd's clock or > 2 s old: rejected
-    std::uint64_t camera_time_jumps = 0;      // timestamps jumped forward: track reset
-    std::uint64_t camera_clock_steps = 0;     // timestamps stepped back for good: new time base, track reset
+    std::uint64_t camera_time_jumps = 0;        // timestamps jumped forward: track reset
+    std::uint64_t camera_clock_steps = 0;       // timestamps stepped back for good: new time base, track reset
     // The camera fit's commits, by the criterion that fired (predict::CommitReason), and those whose
     // trajectory's plate the refined prediction at the end of the track passes outside.
     std::uint64_t commits_confident = 0;

@@ -40,8 +40,8 @@ struct DomeGrid {
     std::int32_t cell_count = 0;
 
     // Cells per face edge: the fewest that keep every cell side <= cell_size.
-    [[nodiscard]] static DomeGrid make(const Eigen::Vector3d& center, const Eigen::Vector3d& half,
-                                       std::uint8_t faces, double cell_size) {
+    [[nodiscard]] static DomeGrid make(const Eigen::Vector3d& center, const Eigen::Vector3d& half, std::uint8_t faces,
+                                       double cell_size) {
         DomeGrid grid;
         grid.center = center;
         grid.half = half;

@@ -321,14 +321,16 @@ struct RequiredSeen {
             switch (field) {
                 case 1:
                     state.has_joints = true;
-                    return read_message(r, [&](Reader& inner) { return decode_double_list_message(inner, state.joints); });
+                    return read_message(r,
+                                        [&](Reader& inner) { return decode_double_list_message(inner, state.joints); });
                 case 3:
                     state.has_external_joints = true;
                     return read_message(
                         r, [&](Reader& inner) { return decode_double_list_message(inner, state.external_joints); });
                 case 4:
                     state.has_time = true;
-                    return read_message(r, [&](Reader& inner) { return decode_clock(inner, state.time, sec_seen, usec_seen); });
+                    return read_message(
+                        r, [&](Reader& inner) { return decode_clock(inner, state.time, sec_seen, usec_seen); });
                 default: break;  // 2 = EgmPose, 5 = EgmTimestamp: not read by parryd
             }
         }

@@ -67,7 +67,7 @@ struct EgmHeader {
     EgmMessageType mtype = EgmMessageType::kUndefined;
 };
 
-struct EgmClock {  // both fields are `required` in the proto
+struct EgmClock {            // both fields are `required` in the proto
     std::uint64_t sec = 0;   // s; RobotStudio counts from controller start, not 1970
     std::uint64_t usec = 0;  // us
 };
@@ -79,7 +79,7 @@ struct EgmJointState {
     EgmValues joints;  // deg (V1.0: rad)
     bool has_external_joints = false;
     EgmValues external_joints;  // deg (rotating) or mm (linear)
-    bool has_time = false;    // V1.1 and later
+    bool has_time = false;      // V1.1 and later
     EgmClock time;
 };
 
@@ -88,9 +88,9 @@ struct EgmJointState {
 //   newer / RW7:     optional bool fcActive = 1; repeated double force = 2;
 // The decoder tells them apart by (field number, wire type) and records which one it saw.
 enum class EgmForceLayout : std::uint8_t {
-    kNone = 0,     // no force values on the wire
-    kV1_1 = 1,     // force was field 1
-    kNewer = 2,    // force was field 2
+    kNone = 0,   // no force values on the wire
+    kV1_1 = 1,   // force was field 1
+    kNewer = 2,  // force was field 2
 };
 struct EgmMeasuredForce {
     bool has_fc_active = false;  // newer layout only
@@ -113,33 +113,33 @@ struct EgmRapidData {  // EgmRAPIDdata, newer versions only
 
 // EgmRobot: controller -> sensor, every EGM cycle (4 ms).
 struct EgmRobot {
-    bool has_header = false;                 // 1
+    bool has_header = false;  // 1
     EgmHeader header;
-    bool has_feedback = false;               // 2: measured
+    bool has_feedback = false;  // 2: measured
     EgmJointState feedback;
-    bool has_planned = false;                // 3: what the controller commands
+    bool has_planned = false;  // 3: what the controller commands
     EgmJointState planned;
-    bool has_motor_state = false;            // 4
+    bool has_motor_state = false;  // 4
     EgmMotorState motor_state = EgmMotorState::kUndefined;
-    bool has_mci_state = false;              // 5
+    bool has_mci_state = false;  // 5
     EgmMciState mci_state = EgmMciState::kUndefined;
-    bool has_mci_convergence_met = false;    // 6
+    bool has_mci_convergence_met = false;  // 6
     bool mci_convergence_met = false;
-    bool has_test_signals = false;           // 7
+    bool has_test_signals = false;  // 7
     EgmValues test_signals;
-    bool has_rapid_exec_state = false;       // 8
+    bool has_rapid_exec_state = false;  // 8
     EgmRapidExecState rapid_exec_state = EgmRapidExecState::kUndefined;
-    bool has_measured_force = false;         // 9 (V1.1)
+    bool has_measured_force = false;  // 9 (V1.1)
     EgmMeasuredForce measured_force;
-    bool has_utilization_rate = false;       // 10 (RW 6.10): % of the robot's capability needed
+    bool has_utilization_rate = false;  // 10 (RW 6.10): % of the robot's capability needed
     double utilization_rate = 0.0;
-    bool has_move_index = false;             // 11 (newer)
+    bool has_move_index = false;  // 11 (newer)
     std::uint32_t move_index = 0;
-    bool has_collision_info = false;         // 12 (newer)
+    bool has_collision_info = false;  // 12 (newer)
     EgmCollisionInfo collision_info;
-    bool has_rapid_from_robot = false;       // 13 (newer)
+    bool has_rapid_from_robot = false;  // 13 (newer)
     EgmRapidData rapid_from_robot;
-    bool has_torque_ref = false;             // 14 (RW7, raw mode only)
+    bool has_torque_ref = false;  // 14 (RW7, raw mode only)
     EgmValues torque_ref;
 };
 
@@ -154,9 +154,9 @@ struct EgmJointReference {
 
 // EgmSensor: sensor -> controller, one per received EgmRobot. header.mtype must be kCorrection.
 struct EgmSensor {
-    bool has_header = false;     // 1
+    bool has_header = false;  // 1
     EgmHeader header;
-    bool has_planned = false;    // 2: the position reference
+    bool has_planned = false;  // 2: the position reference
     EgmJointReference planned;
     bool has_speed_ref = false;  // 3: velocity feed-forward
     EgmJointReference speed_ref;
@@ -164,12 +164,8 @@ struct EgmSensor {
 
 // ---- the unit boundary: wire degrees <-> firmware radians ----
 
-[[nodiscard]] constexpr double degrees_to_radians(double degrees) {
-    return degrees * (std::numbers::pi / 180.0);
-}
-[[nodiscard]] constexpr double radians_to_degrees(double radians) {
-    return radians * (180.0 / std::numbers::pi);
-}
+[[nodiscard]] constexpr double degrees_to_radians(double degrees) { return degrees * (std::numbers::pi / 180.0); }
+[[nodiscard]] constexpr double radians_to_degrees(double radians) { return radians * (180.0 / std::numbers::pi); }
 
 // Robot joints from the wire (deg) into the firmware's JointVector (rad). False, and `radians`
 // untouched, unless the wire carried exactly one value per joint.

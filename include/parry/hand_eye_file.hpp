@@ -46,8 +46,8 @@ struct HandEyeCalibration {
 
 namespace hand_eye_detail {
 
-[[nodiscard]] inline bool numbers(const toml::table& t, const char* path, const char* key, int count,
-                                  double limit, double* out, ErrorText& error) {
+[[nodiscard]] inline bool numbers(const toml::table& t, const char* path, const char* key, int count, double limit,
+                                  double* out, ErrorText& error) {
     const toml::node* node = t.get(key);
     const toml::array* array = node != nullptr ? node->as_array() : nullptr;
     if (array == nullptr || static_cast<int>(array->size()) != count) {

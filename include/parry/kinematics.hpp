@@ -92,8 +92,7 @@ inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
 }  // namespace kinematics_detail
 
 // base_link -> link_1 ... link_6 and tool0; see kArmFrameCount for the index meaning.
-inline void forward_links(const ArmGeometry& g, const JointVector& q,
-                          Eigen::Isometry3d out[kArmFrameCount]) {
+inline void forward_links(const ArmGeometry& g, const JointVector& q, Eigen::Isometry3d out[kArmFrameCount]) {
     using namespace kinematics_detail;
     const Eigen::Matrix3d R1 = rot_z(q[0]);
     const Eigen::Matrix3d R2 = R1 * rot_y(q[1]);
@@ -123,14 +122,11 @@ inline void forward_links(const ArmGeometry& g, const JointVector& q,
     using namespace kinematics_detail;
     const double q23 = q[1] + q[2];
     const Eigen::Matrix3d R_base_link1 = rot_z(q[0]);
-    const Eigen::Matrix3d R_base_flange =
-        R_base_link1 * rot_y(q23) * rot_x(q[3]) * rot_y(q[4]) * rot_x(q[5]);
+    const Eigen::Matrix3d R_base_flange = R_base_link1 * rot_y(q23) * rot_x(q[3]) * rot_y(q[4]) * rot_x(q[5]);
     // The wrist centre lies in the arm plane, which J1 turns about z.
-    const Eigen::Vector3d wrist_in_arm_plane(g.a1 + g.c2 * std::sin(q[1]) + g.c3 * std::cos(q23),
-                                             0.0,
+    const Eigen::Vector3d wrist_in_arm_plane(g.a1 + g.c2 * std::sin(q[1]) + g.c3 * std::cos(q23), 0.0,
                                              g.c1 + g.c2 * std::cos(q[1]) - g.c3 * std::sin(q23));
-    const Eigen::Vector3d flange =
-        R_base_link1 * wrist_in_arm_plane + g.c4 * R_base_flange.col(0);
+    const Eigen::Vector3d flange = R_base_link1 * wrist_in_arm_plane + g.c4 * R_base_flange.col(0);
     return make_isometry(R_base_flange * flange_to_tool0_rotation(), flange);
 }
 
@@ -158,8 +154,7 @@ inline constexpr double kIkReachTolerance = 1e-12;
 
 namespace kinematics_detail {
 
-[[nodiscard]] inline bool has_near_duplicate(const IkSolutions& solutions,
-                                             const JointVector& candidate) {
+[[nodiscard]] inline bool has_near_duplicate(const IkSolutions& solutions, const JointVector& candidate) {
     for (int i = 0; i < solutions.count; ++i) {
         if ((solutions.q[i] - candidate).cwiseAbs().maxCoeff() < kIkDuplicateTolerance) {
             return true;
@@ -170,8 +165,7 @@ namespace kinematics_detail {
 
 // Appends every 2*pi-equivalent of `q` whose joints all lie within `limits`, in ascending
 // order of the turn count of J1, then J2, ... J6 (an odometer with J6 fastest).
-inline void append_equivalents_within_limits(const JointVector& q, const JointLimits& limits,
-                                             IkSolutions& out) {
+inline void append_equivalents_within_limits(const JointVector& q, const JointLimits& limits, IkSolutions& out) {
     double first[kJointCount];
     int turn_count[kJointCount];
     for (int j = 0; j < kJointCount; ++j) {
@@ -225,8 +219,7 @@ inline void append_equivalents_within_limits(const JointVector& q, const JointLi
     out.truncated = false;
     if (!T_base_tool0.matrix().allFinite()) return 0;
 
-    const Eigen::Matrix3d R_base_flange =
-        T_base_tool0.linear() * flange_to_tool0_rotation().transpose();
+    const Eigen::Matrix3d R_base_flange = T_base_tool0.linear() * flange_to_tool0_rotation().transpose();
     const Eigen::Vector3d wrist = T_base_tool0.translation() - g.c4 * R_base_flange.col(0);
     const double wrist_radius = std::hypot(wrist.x(), wrist.y());
     const double wrist_height = wrist.z() - g.c1;
@@ -237,9 +230,8 @@ inline void append_equivalents_within_limits(const JointVector& q, const JointLi
         const double q1 = facing_j1 + (shoulder == 0 ? 0.0 : kPi);
         // Horizontal distance from the J2 axis to the wrist centre, along the arm plane.
         const double reach = (shoulder == 0 ? wrist_radius : -wrist_radius) - g.a1;
-        const double cos_elbow = (reach * reach + wrist_height * wrist_height - g.c2 * g.c2 -
-                                  g.c3 * g.c3) /
-                                 (2.0 * g.c2 * g.c3);
+        const double cos_elbow =
+            (reach * reach + wrist_height * wrist_height - g.c2 * g.c2 - g.c3 * g.c3) / (2.0 * g.c2 * g.c3);
         if (!(std::abs(cos_elbow) <= 1.0 + kIkReachTolerance)) continue;
         const double elbow_magnitude = std::acos(std::clamp(cos_elbow, -1.0, 1.0));
 
@@ -248,12 +240,11 @@ inline void append_equivalents_within_limits(const JointVector& q, const JointLi
             const double q3 = phi - 0.5 * kPi;
             // J2 is measured from vertical; the first atan2 is the wrist centre's direction
             // from the J2 axis, the second the upper arm's angle inside the elbow triangle.
-            const double q2 = std::atan2(reach, wrist_height) -
-                              std::atan2(g.c3 * std::sin(phi), g.c2 + g.c3 * std::cos(phi));
+            const double q2 =
+                std::atan2(reach, wrist_height) - std::atan2(g.c3 * std::sin(phi), g.c2 + g.c3 * std::cos(phi));
 
             // What is left for the wrist is an X-Y-X Euler rotation Rx(J4) Ry(J5) Rx(J6).
-            const Eigen::Matrix3d wrist_rotation =
-                (rot_z(q1) * rot_y(q2 + q3)).transpose() * R_base_flange;
+            const Eigen::Matrix3d wrist_rotation = (rot_z(q1) * rot_y(q2 + q3)).transpose() * R_base_flange;
             const double sin_q5 = std::hypot(wrist_rotation(1, 0), wrist_rotation(2, 0));
             const bool singular = sin_q5 < kWristSingularSin;
             double q4 = 0.0;
@@ -266,8 +257,7 @@ inline void append_equivalents_within_limits(const JointVector& q, const JointLi
                 q5 = std::atan2(sin_q5, wrist_rotation(0, 0));
             }
             // J6 from the residual rotation, so it absorbs any error in J4.
-            const Eigen::Matrix3d j6_rotation =
-                (rot_x(q4) * rot_y(q5)).transpose() * wrist_rotation;
+            const Eigen::Matrix3d j6_rotation = (rot_x(q4) * rot_y(q5)).transpose() * wrist_rotation;
             const double q6 = std::atan2(j6_rotation(2, 1), j6_rotation(1, 1));
 
             JointVector q;
@@ -284,8 +274,7 @@ inline void append_equivalents_within_limits(const JointVector& q, const JointLi
 
 // Index of the solution with the smallest largest-joint difference from `reference` (the first
 // such on ties), or -1 when there is none.
-[[nodiscard]] inline int nearest_solution_to(const IkSolutions& solutions,
-                                             const JointVector& reference) {
+[[nodiscard]] inline int nearest_solution_to(const IkSolutions& solutions, const JointVector& reference) {
     int best = -1;
     double best_distance = 0.0;
     for (int i = 0; i < solutions.count; ++i) {

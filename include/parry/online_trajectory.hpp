@@ -44,8 +44,8 @@ struct Trajectory {
     AxisPlan axes[kJointCount];
     double duration = 0.0;
     for (int j = 0; j < kJointCount; ++j) {
-        const OtgResult r = prepare_axis({q0[j], qd0[j], qdd0[j]}, q_target[j], qd_target[j],
-                                         axis_limits(limits, j), axes[j]);
+        const OtgResult r =
+            prepare_axis({q0[j], qd0[j], qdd0[j]}, q_target[j], qd_target[j], axis_limits(limits, j), axes[j]);
         if (r != OtgResult::kOk) return r;
         duration = std::max(duration, axes[j].min_duration());
     }

@@ -475,8 +475,8 @@ inline void write_profile(const AxisPlan& plan, const Pieces& motion, double wai
     return r;
 }
 
-[[nodiscard]] inline OtgResult plan_with_duration(const AxisState& start, double pf, double vf,
-                                                  const AxisLimits& lim, double duration, JointProfile& out) {
+[[nodiscard]] inline OtgResult plan_with_duration(const AxisState& start, double pf, double vf, const AxisLimits& lim,
+                                                  double duration, JointProfile& out) {
     AxisPlan plan;
     const OtgResult r = prepare_axis(start, pf, vf, lim, plan);
     return r == OtgResult::kOk ? retime_axis(plan, duration, out) : r;

@@ -39,18 +39,18 @@ inline constexpr std::uint32_t kSimClockVersion = 1;
 inline constexpr std::size_t kSimClockNameCapacity = 256;
 
 struct SimClockPage {
-    std::atomic<std::uint32_t> magic;       // kSimClockMagic once initialised
-    std::atomic<std::uint32_t> version;     // kSimClockVersion
-    std::atomic<std::uint32_t> sequence;    // seqlock: odd while the writer updates
-    std::atomic<std::uint32_t> running;     // 1 while the simulator runs
-    std::atomic<std::uint64_t> time_bits;   // double seconds, bit_cast
-    std::atomic<std::uint64_t> cycle;       // EGM cycles published so far
+    std::atomic<std::uint32_t> magic;      // kSimClockMagic once initialised
+    std::atomic<std::uint32_t> version;    // kSimClockVersion
+    std::atomic<std::uint32_t> sequence;   // seqlock: odd while the writer updates
+    std::atomic<std::uint32_t> running;    // 1 while the simulator runs
+    std::atomic<std::uint64_t> time_bits;  // double seconds, bit_cast
+    std::atomic<std::uint64_t> cycle;      // EGM cycles published so far
 };
 static_assert(std::atomic<std::uint32_t>::is_always_lock_free && std::atomic<std::uint64_t>::is_always_lock_free,
               "the sim clock page needs lock-free atomics to be shared between processes");
 
 struct SimClockReading {
-    double time = 0.0;        // s, simulated
+    double time = 0.0;  // s, simulated
     bool running = false;
     std::uint64_t cycle = 0;
 };

@@ -40,7 +40,7 @@ struct CameraIntrinsics {
 };
 
 struct StereoCalibration {
-    int width = 0;   // px per eye, 0 = not stated by the file
+    int width = 0;  // px per eye, 0 = not stated by the file
     int height = 0;
     CameraIntrinsics left;
     CameraIntrinsics right;
@@ -141,11 +141,11 @@ enum class CalibrationStatus : std::uint8_t {
 struct Rectification {
     Eigen::Matrix3d R1 = Eigen::Matrix3d::Identity();  // left eye -> rectified left
     Eigen::Matrix3d R2 = Eigen::Matrix3d::Identity();  // right eye -> rectified right
-    double f = 1.0;         // px
-    double cx_left = 0.0;   // px
-    double cx_right = 0.0;  // px
-    double cy = 0.0;        // px
-    double baseline = 0.0;  // m, > 0: the right eye sits at +baseline along rectified x
+    double f = 1.0;                                    // px
+    double cx_left = 0.0;                              // px
+    double cx_right = 0.0;                             // px
+    double cy = 0.0;                                   // px
+    double baseline = 0.0;                             // m, > 0: the right eye sits at +baseline along rectified x
 };
 
 [[nodiscard]] inline Eigen::Matrix3d rotation_from_vector(const Eigen::Vector3d& v) {
@@ -191,8 +191,8 @@ struct Rectification {
 }
 
 // Raw pixel of one eye -> rectified pixel of that eye.
-[[nodiscard]] inline Eigen::Vector2d rectify_pixel(const CameraIntrinsics& eye, const Eigen::Matrix3d& R_rect,
-                                                   double f, double cx, double cy, const Eigen::Vector2d& uv) {
+[[nodiscard]] inline Eigen::Vector2d rectify_pixel(const CameraIntrinsics& eye, const Eigen::Matrix3d& R_rect, double f,
+                                                   double cx, double cy, const Eigen::Vector2d& uv) {
     const Eigen::Vector2d n = undistort_pixel(eye, uv);
     const Eigen::Vector3d ray = R_rect * Eigen::Vector3d(n.x(), n.y(), 1.0);
     return {f * ray.x() / ray.z() + cx, f * ray.y() / ray.z() + cy};
@@ -226,12 +226,11 @@ struct Rectification {
 }
 
 // OpenCV stereoCalibrate output (see the top of this file).
-[[nodiscard]] CalibrationStatus load_opencv_stereo_yaml(const char* path, StereoCalibration& out,
-                                                        ErrorText& error);
+[[nodiscard]] CalibrationStatus load_opencv_stereo_yaml(const char* path, StereoCalibration& out, ErrorText& error);
 
 // The ZED factory file for an image `eye_width` x `eye_height` per eye (see the top of this file).
-[[nodiscard]] CalibrationStatus load_zed_conf(const char* path, int eye_width, int eye_height,
-                                              StereoCalibration& out, ErrorText& error);
+[[nodiscard]] CalibrationStatus load_zed_conf(const char* path, int eye_width, int eye_height, StereoCalibration& out,
+                                              ErrorText& error);
 
 // The calibration [camera] names, checked against its image size.
 [[nodiscard]] CalibrationStatus load_stereo_calibration(const CameraConfig& camera, StereoCalibration& out,

@@ -34,14 +34,14 @@ struct SectionRef {
 struct TableHeader {
     char magic[8];
     std::uint32_t format_version;
-    std::uint32_t header_size;   // sizeof(TableHeader)
-    std::uint64_t file_size;     // bytes, the whole file
-    std::uint64_t cell_hash;     // parry::cell_hash() of the config and URDF it was built from
-    std::uint32_t payload_crc;   // CRC-32C of bytes [header_size, file_size)
-    std::uint32_t header_crc;    // CRC-32C of this header with header_crc = 0
-    char tool_version[32];       // NUL-terminated, e.g. "parry-table 0.1.0"
-    std::uint32_t shard_index;   // 0 for a complete table
-    std::uint32_t shard_count;   // 1 for a complete table
+    std::uint32_t header_size;  // sizeof(TableHeader)
+    std::uint64_t file_size;    // bytes, the whole file
+    std::uint64_t cell_hash;    // parry::cell_hash() of the config and URDF it was built from
+    std::uint32_t payload_crc;  // CRC-32C of bytes [header_size, file_size)
+    std::uint32_t header_crc;   // CRC-32C of this header with header_crc = 0
+    char tool_version[32];      // NUL-terminated, e.g. "parry-table 0.1.0"
+    std::uint32_t shard_index;  // 0 for a complete table
+    std::uint32_t shard_count;  // 1 for a complete table
     SectionRef sections[kSectionCount];
 };
 
@@ -69,12 +69,12 @@ struct DomeSection {
 // Tunnel index entries: a trajectory id (< kNoTrajectory), or kNoTrajectory | reason.
 inline constexpr std::uint32_t kNoTrajectory = 0xFFFFFF00u;
 enum class Unreachable : std::uint8_t {
-    kPinched = 1,        // no straight line through both cells reaches the inner cell first
-    kNotCovered = 2,     // no target pose along the centerline lets the shield cover the tunnel
-    kNoIk = 3,           // no covering target has an IK solution within joint limits
-    kAllColliding = 4,   // every candidate trajectory collides
-    kTooSlow = 5,        // every collision-free candidate takes longer than planner.max_duration
-    kOtherShard = 6,     // not built in this shard (only in shard files); keep it the last code
+    kPinched = 1,       // no straight line through both cells reaches the inner cell first
+    kNotCovered = 2,    // no target pose along the centerline lets the shield cover the tunnel
+    kNoIk = 3,          // no covering target has an IK solution within joint limits
+    kAllColliding = 4,  // every candidate trajectory collides
+    kTooSlow = 5,       // every collision-free candidate takes longer than planner.max_duration
+    kOtherShard = 6,    // not built in this shard (only in shard files); keep it the last code
 };
 [[nodiscard]] constexpr std::uint32_t unreachable_entry(Unreachable why) {
     return kNoTrajectory | static_cast<std::uint32_t>(why);
@@ -102,12 +102,12 @@ struct TrajectoryRecord {
     std::uint16_t control_point_count;
     std::uint8_t degree;
     std::uint8_t reserved0;
-    double duration;              // s, rest to rest
-    double block_time;            // s after start when the shield holds its blocking pose
-    double centerline_distance;   // m, from the outer cell centre to the shield plane
-    double shield_position[3];    // world, centre of the plate's front face at the blocking pose
-    double shield_normal[3];      // world, unit, pointing toward the thrower (against the ball)
-    double goal[6];               // rad, the final joint configuration
+    double duration;             // s, rest to rest
+    double block_time;           // s after start when the shield holds its blocking pose
+    double centerline_distance;  // m, from the outer cell centre to the shield plane
+    double shield_position[3];   // world, centre of the plate's front face at the blocking pose
+    double shield_normal[3];     // world, unit, pointing toward the thrower (against the ball)
+    double goal[6];              // rad, the final joint configuration
 };
 
 struct ControlPoint {

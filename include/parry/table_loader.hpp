@@ -96,8 +96,7 @@ inline constexpr std::uint32_t kOutOfRangeEntry = table::kNoTrajectory;
 
 // Stride of each section's elements, in Section order.
 inline constexpr std::uint32_t kSectionStride[table::kSectionCount] = {
-    sizeof(table::DomeSection), sizeof(std::uint32_t), sizeof(table::TrajectoryRecord),
-    sizeof(table::ControlPoint)};
+    sizeof(table::DomeSection), sizeof(std::uint32_t), sizeof(table::TrajectoryRecord), sizeof(table::ControlPoint)};
 [[nodiscard]] constexpr const char* section_name(int section) {
     constexpr const char* kNames[table::kSectionCount] = {"dome", "tunnels", "trajectories", "control-points"};
     return (section >= 0 && section < table::kSectionCount) ? kNames[section] : "?";
@@ -185,8 +184,7 @@ public:
     [[nodiscard]] std::uint32_t tunnel_entry(std::int32_t outer_cell, std::int32_t inner_cell) const {
         if (data_ == nullptr) return kOutOfRangeEntry;
         const table::DomeSection& d = dome();
-        if (outer_cell < 0 || outer_cell >= d.outer.cell_count || inner_cell < 0 ||
-            inner_cell >= d.inner.cell_count) {
+        if (outer_cell < 0 || outer_cell >= d.outer.cell_count || inner_cell < 0 || inner_cell >= d.inner.cell_count) {
             return kOutOfRangeEntry;
         }
         return tunnel_entries()[tunnel_index(outer_cell, inner_cell, d.inner.cell_count)];
@@ -201,8 +199,8 @@ public:
     }
     // The record's control_point_count points (validated to lie inside the section).
     [[nodiscard]] const table::ControlPoint* control_points(const table::TrajectoryRecord& record) const {
-        if (data_ == nullptr || static_cast<std::uint64_t>(record.first_control_point) +
-                                        record.control_point_count > control_point_count()) {
+        if (data_ == nullptr || static_cast<std::uint64_t>(record.first_control_point) + record.control_point_count >
+                                    control_point_count()) {
             return nullptr;
         }
         return reinterpret_cast<const table::ControlPoint*>(section(table::Section::kControlPoints)) +

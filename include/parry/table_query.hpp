@@ -51,7 +51,9 @@ struct TableAnswer {
 // How far (m) the ball's centre may pass from the shield plate's centre, in the plate's plane, and
 // still be stopped: the plate's inscribed radius less the ball's radius (the square's in-plane
 // rotation is not needed for that test).
-[[nodiscard]] inline double plate_reach(const table::DomeSection& dome) { return 0.5 * dome.shield_side - dome.ball_radius; }
+[[nodiscard]] inline double plate_reach(const table::DomeSection& dome) {
+    return 0.5 * dome.shield_side - dome.ball_radius;
+}
 
 // The ball's centre, where it crosses the plate's plane (through `plate_center`, normal
 // `plate_normal`), is within `reach` of the plate's centre.
@@ -124,7 +126,8 @@ public:
     //   Eigen::Vector3d position(double t) const
     // (the firmware's fitted drag path: src/predict/fitted_path.hpp).
     template <class Path>
-    [[nodiscard]] Alternative fastest_alternative(const TableAnswer& answer, const Path& path, double ready_after) const {
+    [[nodiscard]] Alternative fastest_alternative(const TableAnswer& answer, const Path& path,
+                                                  double ready_after) const {
         Alternative best;
         if (answer.location.status != LocateStatus::kFound) return best;
         const double reach = plate_reach(table_.dome());

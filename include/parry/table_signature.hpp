@@ -155,9 +155,10 @@ public:
             return false;
         }
         if (contains(text, length, "PRIVATE KEY-----")) {
-            error.set("%s: holds a private key; the box gets only the public key (parry-table keygen writes "
-                      "table-signing.pub.pem), the private one stays on the build host",
-                      name);
+            error.set(
+                "%s: holds a private key; the box gets only the public key (parry-table keygen writes "
+                "table-signing.pub.pem), the private one stays on the build host",
+                name);
             return false;
         }
         BIO* bio = BIO_new_mem_buf(text, static_cast<int>(length));
@@ -208,9 +209,10 @@ public:
         char text[kSignatureFileBytes + 1];
         const long got = detail::read_small_file(sig_path, text, sizeof text);
         if (got < 0 && errno == ENOENT) {
-            error.set("%s: unsigned: no signature file %s, and tables must be signed with the key %s "
-                      "(parry-table sign)",
-                      path, sig_path, path_);
+            error.set(
+                "%s: unsigned: no signature file %s, and tables must be signed with the key %s "
+                "(parry-table sign)",
+                path, sig_path, path_);
             return LoadStatus::kUnsigned;
         }
         if (got < 0) {
@@ -224,9 +226,10 @@ public:
             return LoadStatus::kBadSignature;
         }
         if (!verify(data, size, signature)) {
-            error.set("%s: bad signature: %s does not verify with the public key %s (table changed after signing, "
-                      "or signed with another key)",
-                      path, sig_path, path_);
+            error.set(
+                "%s: bad signature: %s does not verify with the public key %s (table changed after signing, "
+                "or signed with another key)",
+                path, sig_path, path_);
             return LoadStatus::kBadSignature;
         }
         return LoadStatus::kOk;

@@ -23,8 +23,9 @@ std::uint64_t frame_fingerprint(const StereoFrameView& frame) {
                          static_cast<std::uint64_t>(frame.height);
     if (frame.data == nullptr || frame.width <= 0 || frame.height <= 0 || frame.stride <= 0) return hash;
     // The last byte of the image: rows are `stride` apart, the last one `width` pixels long.
-    const std::uint64_t bytes = static_cast<std::uint64_t>(frame.height - 1) * static_cast<std::uint64_t>(frame.stride) +
-                                static_cast<std::uint64_t>(frame.width) * static_cast<std::uint64_t>(bytes_per_pixel(frame.format));
+    const std::uint64_t bytes =
+        static_cast<std::uint64_t>(frame.height - 1) * static_cast<std::uint64_t>(frame.stride) +
+        static_cast<std::uint64_t>(frame.width) * static_cast<std::uint64_t>(bytes_per_pixel(frame.format));
     if (bytes < 8) return hash;
     for (std::uint64_t i = 0; i < kSamples; ++i) {
         std::uint64_t word = 0;
@@ -66,7 +67,8 @@ FrameCheck FrameScreen::check(std::uint64_t sequence, double time, double now, s
     if (accepted_) {
         const double tolerance = 0.5 * period_;
         const double expected =
-            accepted_time_ + (sequence > accepted_sequence_ ? static_cast<double>(sequence - accepted_sequence_) : 0.0) * period_;
+            accepted_time_ +
+            (sequence > accepted_sequence_ ? static_cast<double>(sequence - accepted_sequence_) : 0.0) * period_;
         c.time_error = time - expected;
         if (sequence <= accepted_sequence_ || c.time_error < -tolerance) {
             if (++stale_run_ < kStepsToRebase) {

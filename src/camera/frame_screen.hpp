@@ -32,10 +32,11 @@ enum class FrameVerdict : std::uint8_t { kAccept, kFrozen, kStale, kClockStep, k
 
 struct FrameCheck {
     FrameVerdict verdict = FrameVerdict::kAccept;
-    std::uint64_t dropped = 0;  // sequence numbers skipped before this frame
-    double time_error = 0.0;    // s, the frame's time minus the expected one (kStale, kClockStep, kJump)
+    std::uint64_t dropped = 0;        // sequence numbers skipped before this frame
+    double time_error = 0.0;          // s, the frame's time minus the expected one (kStale, kClockStep, kJump)
     [[nodiscard]] bool fed() const {  // the frame may go on to the detector and the fit
-        return verdict == FrameVerdict::kAccept || verdict == FrameVerdict::kClockStep || verdict == FrameVerdict::kJump;
+        return verdict == FrameVerdict::kAccept || verdict == FrameVerdict::kClockStep ||
+               verdict == FrameVerdict::kJump;
     }
     [[nodiscard]] bool resets_track() const {
         return verdict == FrameVerdict::kClockStep || verdict == FrameVerdict::kJump;

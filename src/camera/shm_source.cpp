@@ -46,11 +46,12 @@ CameraStatus ShmSource::open(const char* name) {
     next_identity_check_ = monotonic_now() + kIdentityCheckPeriod;
     const CameraShmHeader& h = *header_;
     if (!read_camera_shm_layout(h, mapped_bytes_, layout_)) {
-        e.set("camera shm %s: not a parry camera segment of version %u (magic %08x, version %u, %u slots of %llu "
-              "bytes at offset %llu in %zu)",
-              name_, kCameraShmVersion, h.magic, h.version, h.slot_count,
-              static_cast<unsigned long long>(h.slot_capacity), static_cast<unsigned long long>(h.data_offset),
-              mapped_bytes_);
+        e.set(
+            "camera shm %s: not a parry camera segment of version %u (magic %08x, version %u, %u slots of %llu "
+            "bytes at offset %llu in %zu)",
+            name_, kCameraShmVersion, h.magic, h.version, h.slot_count,
+            static_cast<unsigned long long>(h.slot_capacity), static_cast<unsigned long long>(h.data_offset),
+            mapped_bytes_);
         close();
         return fail(CameraStatus::kCorrupt, e);
     }
@@ -119,7 +120,7 @@ bool ShmSource::still_the_mapped_segment() const {
     if (fd < 0) return true;
     struct stat st {};
     const bool same = ::fstat(fd, &st) != 0 || (static_cast<unsigned long long>(st.st_dev) == device_ &&
-                                                 static_cast<unsigned long long>(st.st_ino) == inode_);
+                                                static_cast<unsigned long long>(st.st_ino) == inode_);
     ::close(fd);
     return same;
 }

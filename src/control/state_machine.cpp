@@ -88,17 +88,35 @@ bool StateMachine::fault_condition(const CycleInputs& in, Cause& cause) const {
     const bool moving = state_ == State::kExecuting || state_ == State::kHold || state_ == State::kReturning;
     const bool in_fault = state_ == State::kFault;
     auto was = [&](Cause c) { return in_fault && fault_cause_ == c; };
-    if (in.estop) { cause = Cause::kEstop; return true; }
+    if (in.estop) {
+        cause = Cause::kEstop;
+        return true;
+    }
     // Before the first enable (BOOT) its absence only keeps parryd in BOOT; once running, losing it is a fault.
     if (!in.can_enabled && (state_ != State::kBoot || was(Cause::kCanEnableLost))) {
         cause = Cause::kCanEnableLost;
         return true;
     }
-    if (!in.table_valid) { cause = Cause::kTableInvalid; return true; }
-    if ((moving || was(Cause::kRobotNotReady)) && !in.robot.ready()) { cause = Cause::kRobotNotReady; return true; }
-    if (egm_armed_ && egm_silent_ >= config_.egm_silent_cycles) { cause = Cause::kEgmWatchdog; return true; }
-    if (in.cycle_overrun) { cause = Cause::kCycleOverrun; return true; }
-    if (in.safety_fault) { cause = Cause::kSafetyFilter; return true; }
+    if (!in.table_valid) {
+        cause = Cause::kTableInvalid;
+        return true;
+    }
+    if ((moving || was(Cause::kRobotNotReady)) && !in.robot.ready()) {
+        cause = Cause::kRobotNotReady;
+        return true;
+    }
+    if (egm_armed_ && egm_silent_ >= config_.egm_silent_cycles) {
+        cause = Cause::kEgmWatchdog;
+        return true;
+    }
+    if (in.cycle_overrun) {
+        cause = Cause::kCycleOverrun;
+        return true;
+    }
+    if (in.safety_fault) {
+        cause = Cause::kSafetyFilter;
+        return true;
+    }
     if ((state_ == State::kTracking || was(Cause::kPerceptionStalled)) &&
         !(in.now - in.last_frame_time <= config_.perception_timeout)) {
         cause = Cause::kPerceptionStalled;
@@ -203,8 +221,7 @@ bool StateMachine::step(const CycleInputs& in) {
                 return true;
             }
             return false;
-        case State::kFault:
-            return false;
+        case State::kFault: return false;
     }
     return false;
 }

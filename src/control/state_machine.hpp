@@ -36,7 +36,7 @@ enum class Cause : std::uint8_t {
     kHoldElapsed,
     kReturnedHome,
     kFaultCleared,
-    kRecoverHome,        // BOOT away from home: back along the last trajectory's path
+    kRecoverHome,  // BOOT away from home: back along the last trajectory's path
     // skipped intercepts (TRACKING → IDLE)
     kSkipNoTunnel,       // the path flies through no tunnel
     kSkipUnreachable,    // the tunnel has no trajectory in the table
@@ -47,11 +47,11 @@ enum class Cause : std::uint8_t {
     kEstop,
     kCanEnableLost,
     kTableInvalid,
-    kRobotNotReady,       // motors/RAPID/MCI dropped while the robot was being commanded
-    kEgmWatchdog,         // no EgmRobot for config.egm_silent_cycles cycles
+    kRobotNotReady,  // motors/RAPID/MCI dropped while the robot was being commanded
+    kEgmWatchdog,    // no EgmRobot for config.egm_silent_cycles cycles
     kCycleOverrun,
-    kSafetyFilter,        // the safety filter clamped a setpoint
-    kPerceptionStalled,   // no camera frame for config.perception_timeout while TRACKING
+    kSafetyFilter,       // the safety filter clamped a setpoint
+    kPerceptionStalled,  // no camera frame for config.perception_timeout while TRACKING
 };
 [[nodiscard]] const char* cause_name(Cause cause);
 [[nodiscard]] constexpr bool is_fault_cause(Cause c) { return c >= Cause::kEstop; }
@@ -102,28 +102,28 @@ struct ThrowCommit {
 };
 
 struct CycleInputs {
-    double now = 0.0;                   // s, monotonic
+    double now = 0.0;  // s, monotonic
     RobotStatus robot;
-    bool egm_received = false;          // an EgmRobot arrived this cycle
-    bool cycle_overrun = false;         // the previous cycle missed its deadline
+    bool egm_received = false;   // an EgmRobot arrived this cycle
+    bool cycle_overrun = false;  // the previous cycle missed its deadline
     bool table_valid = false;
-    bool can_enabled = false;           // enable present and fresh (or no bus, CAN optional); BOOT waits for it
+    bool can_enabled = false;  // enable present and fresh (or no bus, CAN optional); BOOT waits for it
     bool estop = false;
-    bool at_home = false;               // measured joints are at home
-    bool ball_tracked = false;          // perception holds a ball track
-    double last_frame_time = 0.0;       // s, newest camera frame (same clock as now)
+    bool at_home = false;                 // measured joints are at home
+    bool ball_tracked = false;            // perception holds a ball track
+    double last_frame_time = 0.0;         // s, newest camera frame (same clock as now)
     const ThrowCommit* commit = nullptr;  // non-null: commit this intercept
-    bool trajectory_done = false;       // streamer reached the goal (StreamPhase::kHolding)
-    bool returned_home = false;         // streamer back home (StreamPhase::kAtHome after returning)
-    bool recovery_started = false;      // BOOT away from home: the streamer started the way back
-    bool safety_fault = false;          // the safety filter clamped this cycle's setpoint
-    bool clear_fault = false;           // operator request (parryctl clear-fault)
+    bool trajectory_done = false;         // streamer reached the goal (StreamPhase::kHolding)
+    bool returned_home = false;           // streamer back home (StreamPhase::kAtHome after returning)
+    bool recovery_started = false;        // BOOT away from home: the streamer started the way back
+    bool safety_fault = false;            // the safety filter clamped this cycle's setpoint
+    bool clear_fault = false;             // operator request (parryctl clear-fault)
 };
 
 struct StateMachineConfig {
-    int egm_silent_cycles = 3;          // watchdog: this many cycles in a row without EgmRobot
-    double perception_timeout = 0.1;    // s without a frame while TRACKING
-    double hold_time = 0.5;             // s in HOLD before returning
+    int egm_silent_cycles = 3;        // watchdog: this many cycles in a row without EgmRobot
+    double perception_timeout = 0.1;  // s without a frame while TRACKING
+    double hold_time = 0.5;           // s in HOLD before returning
 };
 
 class StateMachine {

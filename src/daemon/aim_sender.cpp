@@ -14,7 +14,6 @@ predict::AimSettings aim_settings(const CellConfig& cell, const TableView& table
     return s;
 }
 
-
 }  // namespace
 
 AimSender::AimSender(const CellConfig& cell, const TableView& table, const execute::MotionCertifier& certifier,
@@ -34,7 +33,8 @@ void AimSender::on_prediction(const AimPrediction& p) {
     const predict::AimDecision decision = planner_.on_fit(*p.estimate, p.from, p.until, p.crossing, p.lateral_sigma,
                                                           taken, switch_time, p.table, update_);
     shared_.aim_search.record(to_ns(monotonic_now() - started));
-    if (planner_.last_aim().certify_seconds > 0.0) shared_.aim_certify.record(to_ns(planner_.last_aim().certify_seconds));
+    if (planner_.last_aim().certify_seconds > 0.0)
+        shared_.aim_certify.record(to_ns(planner_.last_aim().certify_seconds));
     constexpr auto r = std::memory_order_relaxed;
     const int refused = planner_.last_aim().refused;
     if (refused > 0) shared_.aims_refused_certification.fetch_add(static_cast<std::uint64_t>(refused), r);
@@ -48,10 +48,15 @@ void AimSender::on_prediction(const AimPrediction& p) {
     (decision == predict::AimDecision::kFirst ? shared_.aims_first : shared_.aims_reaim).fetch_add(1, r);
     update_.observed_at = p.observed_at;
     update_.received_at = p.received_at;
-    log_text(log_, LogLevel::kInfo, p.received_at, "aim %u (%s, from %u): %d frames, slack %.3f s, arrives %s in %.3f s",
-             update_.serial, predict::aim_decision_name(decision), update_.base, p.frames, update_.slack,
-             update_.motion.from_table ? "by the table" : update_.moving ? "moving" : "at rest", update_.motion.arrival());
-    if (!aims_.try_push(update_)) log_text(log_, LogLevel::kWarning, p.received_at, "perception: aim ring full, aim dropped");
+    log_text(log_, LogLevel::kInfo, p.received_at,
+             "aim %u (%s, from %u): %d frames, slack %.3f s, arrives %s in %.3f s", update_.serial,
+             predict::aim_decision_name(decision), update_.base, p.frames, update_.slack,
+             update_.motion.from_table ? "by the table"
+             : update_.moving          ? "moving"
+                                       : "at rest",
+             update_.motion.arrival());
+    if (!aims_.try_push(update_))
+        log_text(log_, LogLevel::kWarning, p.received_at, "perception: aim ring full, aim dropped");
 }
 
 }  // namespace parry::daemon

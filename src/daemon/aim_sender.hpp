@@ -13,13 +13,13 @@ namespace parry::daemon {
 
 // One prediction of a ball that crosses the domes.
 struct AimPrediction {
-    const fit::TrajectoryEstimate* estimate = nullptr;  // base frame, the monotonic clock
-    double from = 0.0, until = 0.0;                     // s, its D_o and D_i crossings
-    Eigen::Vector3d crossing = Eigen::Vector3d::Zero(); // world, where it enters D_i
-    double lateral_sigma = 0.0;                         // m, its uncertainty across the path
-    double observed_at = 0.0, received_at = 0.0;        // s, the observation behind it
-    int frames = 0;                                     // observations behind it (for the log)
-    predict::TableCandidate table;                      // the table's trajectory for it, if any
+    const fit::TrajectoryEstimate* estimate = nullptr;   // base frame, the monotonic clock
+    double from = 0.0, until = 0.0;                      // s, its D_o and D_i crossings
+    Eigen::Vector3d crossing = Eigen::Vector3d::Zero();  // world, where it enters D_i
+    double lateral_sigma = 0.0;                          // m, its uncertainty across the path
+    double observed_at = 0.0, received_at = 0.0;         // s, the observation behind it
+    int frames = 0;                                      // observations behind it (for the log)
+    predict::TableCandidate table;                       // the table's trajectory for it, if any
 };
 
 class AimSender {

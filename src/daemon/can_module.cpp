@@ -27,7 +27,7 @@ can::State can_state(std::uint8_t control_state, std::uint8_t fault_cause, bool 
         case State::kReturning: return can::State::kReturning;
         case State::kFault:
             return static_cast<control::Cause>(fault_cause) == control::Cause::kEstop ? can::State::kEStop
-                                                                                       : can::State::kFault;
+                                                                                      : can::State::kFault;
     }
     return can::State::kFault;
 }
@@ -77,7 +77,8 @@ void CanModule::Run() {
     const double wait = next_status_ - now;
     pollfd p{fd_, POLLIN, 0};
     const int timeout_ms = wait > 0.0 ? static_cast<int>(std::ceil(wait * 1e3)) : 0;
-    if (!bus_lost_) (void)::poll(&p, 1, timeout_ms);
+    if (!bus_lost_)
+        (void)::poll(&p, 1, timeout_ms);
     else if (timeout_ms > 0) {
         const timespec pause{0, static_cast<long>(timeout_ms) * 1000000L};
         ::nanosleep(&pause, nullptr);
@@ -113,7 +114,8 @@ void CanModule::receive(double now) {
             // thread faults; the heartbeat keeps trying (a real interface may come back up).
             bus_lost_ = true;
             log_text(log_, LogLevel::kError, now, "CAN %s: %s%s%s: no more PLC commands", config_.interface,
-                 can::link_status_text(r.status), r.error != 0 ? ": " : "", r.error != 0 ? std::strerror(r.error) : "");
+                     can::link_status_text(r.status), r.error != 0 ? ": " : "",
+                     r.error != 0 ? std::strerror(r.error) : "");
             return;
         }
         if (!r.ok()) {
@@ -170,8 +172,8 @@ void CanModule::send_status(double now) {
     s.faults = static_cast<control::State>(state) == control::State::kFault ? can_fault_bits(cause) : 0;
     s.counter = status_counter_;
     status_counter_ = static_cast<std::uint8_t>((status_counter_ + 1) % can::kCounterModulus);
-    s.egm_running = shared_.egm_received.load(r) > 0 &&
-                    static_cast<control::Cause>(cause) != control::Cause::kEgmWatchdog;
+    s.egm_running =
+        shared_.egm_received.load(r) > 0 && static_cast<control::Cause>(cause) != control::Cause::kEgmWatchdog;
     s.camera_ok = static_cast<control::Cause>(cause) != control::Cause::kPerceptionStalled;
     s.table_ok = shared_.table_valid.load(r);
     s.loop_max_latency_us = can::saturate_latency_us(shared_.latency_peak_us.exchange(0, std::memory_order_relaxed));
@@ -186,8 +188,10 @@ void CanModule::send(const can_frame& frame) {
         return;
     }
     const can::LinkResult r = can::send_frame(fd_, frame);
-    if (r.ok()) ++sent_;
-    else ++send_errors_;  // a full queue drops the frame: the heartbeat must never block
+    if (r.ok())
+        ++sent_;
+    else
+        ++send_errors_;  // a full queue drops the frame: the heartbeat must never block
 }
 
 }  // namespace parry::daemon

@@ -78,8 +78,10 @@ void ControlModule::take_alternative_if_needed(double now) {
     budget.T_e = alt.block_time + config_.egm_lag;
     const bool own = commit_.status == AnswerStatus::kTrajectory;
     char why[40];
-    if (own) std::snprintf(why, sizeof why, "eq. (1) fails (slack %.3f s)", throw_commit_.budget.slack());
-    else std::snprintf(why, sizeof why, "no trajectory in the tunnel");
+    if (own)
+        std::snprintf(why, sizeof why, "eq. (1) fails (slack %.3f s)", throw_commit_.budget.slack());
+    else
+        std::snprintf(why, sizeof why, "no trajectory in the tunnel");
     if (!alt.found || control::check_time_budget(budget) != control::BudgetCheck::kOk) {
         push_note(now, "%s, no alternative stops the ball in time: skip", why);
         return;
@@ -142,7 +144,7 @@ const control::ThrowCommit* ControlModule::first_aim_commit(double now) {
 void ControlModule::publish_aim_taken() {
     using control::State;
     const State state = machine_.state();
-    const std::uint32_t taken = state == State::kExecuting                             ? online_.newest_serial()
+    const std::uint32_t taken = state == State::kExecuting                           ? online_.newest_serial()
                                 : state == State::kIdle || state == State::kTracking ? 0u
                                                                                      : kNoAimWanted;
     shared_.aim_taken.store(taken, std::memory_order_release);
@@ -154,8 +156,8 @@ void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason) {
     r.outcome = outcome;
     r.reason = outcome == can::Outcome::kUnreachable ? reason : 0;
     r.tunnel_index = commit_.outer_cell >= 0 && commit_.inner_cell >= 0
-                         ? static_cast<std::uint32_t>(tunnel_index(commit_.outer_cell, commit_.inner_cell,
-                                                                   table_.dome().inner.cell_count)) &
+                         ? static_cast<std::uint32_t>(
+                               tunnel_index(commit_.outer_cell, commit_.inner_cell, table_.dome().inner.cell_count)) &
                                can::kNoTunnelIndex
                          : can::kNoTunnelIndex;
     const double margin = throw_commit_.budget.slack();
@@ -170,8 +172,7 @@ void ControlModule::end_intercept(InterceptEnd outcome, control::Cause cause, do
     r.kind = LogKind::kInterceptEnd;
     r.level = outcome == InterceptEnd::kCompleted ? LogLevel::kNotice : LogLevel::kWarning;
     r.time = now;
-    r.payload.end = {intercept_, outcome, cause, now - intercept_start_,
-                     static_cast<std::uint32_t>(intercept_clamps_)};
+    r.payload.end = {intercept_, outcome, cause, now - intercept_start_, static_cast<std::uint32_t>(intercept_clamps_)};
     push_log(r);
     if (outcome == InterceptEnd::kCompleted) ++completed_;
     intercept_ = 0;
@@ -180,8 +181,7 @@ void ControlModule::end_intercept(InterceptEnd outcome, control::Cause cause, do
 void ControlModule::on_transition(const control::TransitionRecord& t) {
     using control::State;
     if (t.to == State::kExecuting) {
-        const table::TrajectoryRecord* record =
-            config_.continuous ? nullptr : table_.trajectory(commit_.trajectory_id);
+        const table::TrajectoryRecord* record = config_.continuous ? nullptr : table_.trajectory(commit_.trajectory_id);
         execute::StreamError e = execute::StreamError::kInvalidTrajectory;
         if (config_.continuous) {
             e = online_.start(first_aim_.motion, first_aim_.switch_time, first_aim_.serial);
@@ -219,7 +219,8 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
     } else if (t.to == State::kReturning && t.cause != control::Cause::kRecoverHome) {
         if (!config_.continuous) {
             (void)streamer_.start_return(t.time);
-        } else if (const execute::StreamError e = online_.start_return(t.time, certifier_); e != execute::StreamError::kOk) {
+        } else if (const execute::StreamError e = online_.start_return(t.time, certifier_);
+                   e != execute::StreamError::kOk) {
             push_note(t.time, "no certified way home from the aim (%s): the arm stays", execute::stream_error_name(e));
             motion_refused_ = true;  // FAULT on the next step; BOOT then tries the slow recovery
         }
@@ -271,7 +272,8 @@ void ControlModule::read_robot(double now) {
     if (robot_.has_feedback && robot_.feedback.has_joints) {
         if (egm_joints_to_radians(robot_.feedback.joints, measured_)) {
             have_feedback_ = true;
-            for (int j = 0; j < kJointCount; ++j) shared_.feedback_joints[j].store(measured_[j], std::memory_order_relaxed);
+            for (int j = 0; j < kJointCount; ++j)
+                shared_.feedback_joints[j].store(measured_[j], std::memory_order_relaxed);
             shared_.feedback_time.store(now, std::memory_order_relaxed);
         }
     }
@@ -392,8 +394,10 @@ void ControlModule::step_state_machine(double now, bool received) {
     if (clearing) {
         clear_seen_ = clear_request;
         ctl::Result result = ctl::Result::kOk;
-        if (before != State::kFault) result = ctl::Result::kNotInFault;
-        else if (machine_.state() == State::kFault) result = ctl::Result::kClearRefused;
+        if (before != State::kFault)
+            result = ctl::Result::kNotInFault;
+        else if (machine_.state() == State::kFault)
+            result = ctl::Result::kClearRefused;
         shared_.clear_blocker.store(static_cast<std::uint8_t>(machine_.clear_blocker()), std::memory_order_relaxed);
         shared_.clear_result.store(static_cast<std::uint32_t>(result), std::memory_order_relaxed);
         shared_.clear_ack.store(clear_request, std::memory_order_release);

@@ -37,16 +37,16 @@ namespace parry::daemon {
 struct ControlConfig {
     JointVector home = JointVector::Zero();
     JointLimits limits;
-    double lookahead = 0.020;     // s, [egm] lookahead
-    double egm_lag = 0.020;       // s, part of T_e in eq. (1)
-    int watchdog_cycles = 5;      // [egm] watchdog_cycles
-    int cycle_ms = 4;             // EGM period: the wait's timeout (one silent cycle)
-    double hold_time = 0.5;       // s in HOLD
-    double home_tolerance = 1e-3; // rad per joint for "at home"
-    double cycle_budget = 0.002;  // s, [realtime] cycle_budget: more work than this is an overrun
+    double lookahead = 0.020;         // s, [egm] lookahead
+    double egm_lag = 0.020;           // s, part of T_e in eq. (1)
+    int watchdog_cycles = 5;          // [egm] watchdog_cycles
+    int cycle_ms = 4;                 // EGM period: the wait's timeout (one silent cycle)
+    double hold_time = 0.5;           // s in HOLD
+    double home_tolerance = 1e-3;     // rad per joint for "at home"
+    double cycle_budget = 0.002;      // s, [realtime] cycle_budget: more work than this is an overrun
     double perception_timeout = 0.1;  // s, [realtime] perception_timeout
     double can_enable_timeout = 0.1;  // s, [can] enable_timeout
-    bool continuous = false;      // [perception] mode = "continuous"
+    bool continuous = false;          // [perception] mode = "continuous"
 };
 
 class ControlModule {
@@ -99,8 +99,8 @@ private:
     AimRing& aims_;
     const execute::MotionCertifier& certifier_;
     execute::OnlineStreamer online_;
-    predict::AimUpdate incoming_;     // scratch for a popped aim
-    predict::AimUpdate first_aim_;    // the first motion, until the state machine takes it
+    predict::AimUpdate incoming_;   // scratch for a popped aim
+    predict::AimUpdate first_aim_;  // the first motion, until the state machine takes it
     bool first_aim_pending_ = false;
     execute::SafetyFilter filter_;
     LogRing log_;
@@ -113,7 +113,7 @@ private:
     control::RobotStatus status_{};
     double last_receive_ = 0.0;
     double last_reply_ = 0.0;
-    bool pending_ = false;           // a commit waits for the state machine (IDLE → TRACKING → commit)
+    bool pending_ = false;  // a commit waits for the state machine (IDLE → TRACKING → commit)
     InterceptCommit commit_{};
     control::ThrowCommit throw_commit_{};
     double last_frame_time_ = -1e9;
@@ -124,7 +124,7 @@ private:
     double overrun_work_ = 0.0;      // s, that cycle's work
     std::uint8_t throw_id_ = 0;      // PARRY_THROW_RESULT ThrowId
     std::uint32_t sensor_seqno_ = 0;
-    std::uint64_t intercept_ = 0;    // number of the running intercept (0: none)
+    std::uint64_t intercept_ = 0;  // number of the running intercept (0: none)
     double intercept_start_ = 0.0;
     std::uint64_t intercept_clamps_ = 0;
     std::uint32_t clear_seen_ = 0;

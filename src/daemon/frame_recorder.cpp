@@ -51,7 +51,8 @@ FrameRecorder::Setup FrameRecorder::init(const char* dir, double seconds, const 
         return Setup::kFailed;
     }
     if (std::strlen(dir) >= sizeof dir_) {
-        std::snprintf(why, why_capacity, "--record-frames: the directory's path is longer than %zu bytes", sizeof dir_ - 1);
+        std::snprintf(why, why_capacity, "--record-frames: the directory's path is longer than %zu bytes",
+                      sizeof dir_ - 1);
         return Setup::kFailed;
     }
     std::snprintf(dir_, sizeof dir_, "%s", dir);
@@ -69,15 +70,17 @@ FrameRecorder::Setup FrameRecorder::init(const char* dir, double seconds, const 
         return Setup::kFailed;
     }
     next_number_ = highest_numbered_file(dir, "track-", ".rec") + 1;
-    struct stat st{};
+    struct stat st {};
     if (::stat(dir, &st) != 0 || !S_ISDIR(st.st_mode) || ::access(dir, W_OK | X_OK) != 0) {
         std::snprintf(why, why_capacity, "--record-frames %s: %s: no track can be written there", dir,
-                      ::stat(dir, &st) != 0 ? std::strerror(errno) : !S_ISDIR(st.st_mode) ? "not a directory"
-                                                                                           : "not writable");
+                      ::stat(dir, &st) != 0  ? std::strerror(errno)
+                      : !S_ISDIR(st.st_mode) ? "not a directory"
+                                             : "not writable");
         return Setup::kDirUnusable;
     }
-    std::snprintf(why, why_capacity, "recording tracks to %s (from track-%04llu.rec): a ring of %zu frames (%.2f s, %.0f MB)",
-                  dir, ull(next_number_), capacity_, static_cast<double>(capacity_) / fps_, megabytes);
+    std::snprintf(why, why_capacity,
+                  "recording tracks to %s (from track-%04llu.rec): a ring of %zu frames (%.2f s, %.0f MB)", dir,
+                  ull(next_number_), capacity_, static_cast<double>(capacity_) / fps_, megabytes);
     return Setup::kReady;
 }
 
@@ -90,14 +93,15 @@ void FrameRecorder::capture(const StereoFrameView& frame, const camera::CameraSo
     }
     const std::uint64_t bytes = static_cast<std::uint64_t>(frame.stride) * static_cast<std::uint64_t>(frame.height);
     // Storing frame head_ overwrites frame head_ - capacity_: only if the recorder is done with it.
-    const bool full = pending_count_ > 0 &&
-                      head_ - (released > pending_[0].start ? released : pending_[0].start) >= capacity_;
+    const bool full =
+        pending_count_ > 0 && head_ - (released > pending_[0].start ? released : pending_[0].start) >= capacity_;
     if (full || bytes > slot_bytes_ || frame.data == nullptr) {
         shared_.record_frames_lost.fetch_add(1, r);
         if (!losing_) {
             losing_ = true;
             log_text(log_, LogLevel::kWarning, monotonic_now(), "recording: frame %llu not recorded: %s",
-                     ull(frame.sequence), full ? "the ring is full of track frames not yet written" : "larger than a slot");
+                     ull(frame.sequence),
+                     full ? "the ring is full of track frames not yet written" : "larger than a slot");
         }
         return;
     }
@@ -120,8 +124,8 @@ void FrameRecorder::track_started() {
     if (pending_count_ == kMaxPending) {
         missing_track_ = true;
         shared_.record_tracks_missed.fetch_add(1, std::memory_order_relaxed);
-        log_text(log_, LogLevel::kWarning, monotonic_now(), "recording: %zu tracks wait to be written: this one is not recorded",
-                 kMaxPending);
+        log_text(log_, LogLevel::kWarning, monotonic_now(),
+                 "recording: %zu tracks wait to be written: this one is not recorded", kMaxPending);
         return;
     }
     // Back from the newest frame (the first detection) over the pre-roll, within what the ring
@@ -147,7 +151,8 @@ void FrameRecorder::track_ended() {
     if (span.start == head_) {  // the ring was full all along
         --pending_count_;
         shared_.record_tracks_missed.fetch_add(1, std::memory_order_relaxed);
-        log_text(log_, LogLevel::kWarning, monotonic_now(), "recording: the ring kept no frame of this track: not recorded");
+        log_text(log_, LogLevel::kWarning, monotonic_now(),
+                 "recording: the ring kept no frame of this track: not recorded");
         return;
     }
     span.open = false;
@@ -184,7 +189,8 @@ void FrameRecorder::write_track(const Span& span) {
     // Copies: a slot may be overwritten as soon as its frame is written (released_).
     const Slot first = slots_[span.start % capacity_];
     Slot last = first;
-    const RecordingHeader header = recording_header(first.format, first.width, first.height, first.stride, fps_, exposure_);
+    const RecordingHeader header =
+        recording_header(first.format, first.width, first.height, first.stride, fps_, exposure_);
     const int fd = ::open(part, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     std::uint64_t written = 0;
     const char* failure = nullptr;
@@ -198,9 +204,10 @@ void FrameRecorder::write_track(const Span& span) {
     }
     for (std::uint64_t k = span.start; failure == nullptr && k < span.end; ++k) {
         const Slot& s = slots_[k % capacity_];
-        if (s.width != first.width || s.height != first.height || s.stride != first.stride || s.format != first.format) {
-            log_text(log_, LogLevel::kWarning, monotonic_now(), "recording %s: frame %llu has another shape: the file ends before it",
-                     name, ull(s.sequence));
+        if (s.width != first.width || s.height != first.height || s.stride != first.stride ||
+            s.format != first.format) {
+            log_text(log_, LogLevel::kWarning, monotonic_now(),
+                     "recording %s: frame %llu has another shape: the file ends before it", name, ull(s.sequence));
             break;
         }
         const RecordingFrame record{kRecordingFrameMagic, s.bytes, s.sequence, s.capture_time};

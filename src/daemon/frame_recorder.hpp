@@ -5,12 +5,11 @@
 //
 // A ring of the last `seconds` of frames, allocated by init() (its capacity is fixed), is filled
 // by the perception thread: capture() copies each frame the camera hands out into the next slot
-// and never waits. track_started() marks a track's first detection, track_ended() its end. Its frames run from kPreRoll before the first detection (the scene
-// without the ball, which parry-calib hsv needs for its false-blob count) to the track's end,
-// and never overlap the previous track's. The frames of tracks not yet written are kept: while
-// they fill the ring, further frames are not recorded (frames-lost) and perception goes on. Up
-// to kMaxPending tracks wait at once; a track starting beyond that, or of which the full ring
-// kept no frame, is not recorded (tracks-missed).
+// and never waits. track_started() marks a track's first detection, track_ended() its end. Its frames run from kPreRoll
+// before the first detection (the scene without the ball, which parry-calib hsv needs for its false-blob count) to the
+// track's end, and never overlap the previous track's. The frames of tracks not yet written are kept: while they fill
+// the ring, further frames are not recorded (frames-lost) and perception goes on. Up to kMaxPending tracks wait at
+// once; a track starting beyond that, or of which the full ring kept no frame, is not recorded (tracks-missed).
 //
 // The recorder thread (Run(), not real-time) writes a track once the arm is done with it (the
 // control state out of TRACKING, EXECUTING, HOLD and RETURNING), or kMaxWait after the track
@@ -86,14 +85,16 @@ private:
 
     [[nodiscard]] bool arm_done() const;
     void write_track(const Span& span);
-    [[nodiscard]] const std::uint8_t* pixels(std::uint64_t index) const { return pixels_.get() + (index % capacity_) * slot_bytes_; }
+    [[nodiscard]] const std::uint8_t* pixels(std::uint64_t index) const {
+        return pixels_.get() + (index % capacity_) * slot_bytes_;
+    }
 
     SharedStatus& shared_;
     LogRing log_;
     char dir_[kPathCapacity] = {};
     double fps_ = 0.0;
     double exposure_ = 0.0;
-    std::size_t capacity_ = 0;    // frames
+    std::size_t capacity_ = 0;  // frames
     std::size_t slot_bytes_ = 0;
     std::unique_ptr<Slot[]> slots_;
     std::unique_ptr<std::uint8_t[]> pixels_;
@@ -101,7 +102,7 @@ private:
     std::atomic<std::uint64_t> released_{0};
     SpscRing<Span, kMaxPending> ended_;  // perception → recorder: tracks whose track ended
     // Perception thread only.
-    std::uint64_t head_ = 0;  // frames kept so far; frame i is in slot i % capacity_
+    std::uint64_t head_ = 0;     // frames kept so far; frame i is in slot i % capacity_
     Span pending_[kMaxPending];  // tracks not yet written, oldest first
     std::size_t pending_count_ = 0;
     std::uint64_t last_track_end_ = 0;

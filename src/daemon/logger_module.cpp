@@ -27,7 +27,8 @@ void emit(LogLevel level, const char* text) {
     const int n = std::snprintf(out, sizeof out, "parryd[%d]: %s %s\n", static_cast<int>(::getpid()),
                                 log_level_name(level), text);
     if (n > 0) {
-        const std::size_t size = static_cast<std::size_t>(n) < sizeof out ? static_cast<std::size_t>(n) : sizeof out - 1;
+        const std::size_t size =
+            static_cast<std::size_t>(n) < sizeof out ? static_cast<std::size_t>(n) : sizeof out - 1;
         (void)!::write(2, out, size);
     }
 }
@@ -161,10 +162,11 @@ void LoggerModule::keep_systemd_informed(double now) {
         notified_state_ = state;
         char text[96];
         const auto s = static_cast<control::State>(state);
-        std::snprintf(text, sizeof text, "STATUS=%s%s%s", control::state_name(s), s == control::State::kFault ? " " : "",
-                      s == control::State::kFault
-                          ? control::cause_name(static_cast<control::Cause>(shared_.fault_cause.load(std::memory_order_relaxed)))
-                          : "");
+        std::snprintf(
+            text, sizeof text, "STATUS=%s%s%s", control::state_name(s), s == control::State::kFault ? " " : "",
+            s == control::State::kFault
+                ? control::cause_name(static_cast<control::Cause>(shared_.fault_cause.load(std::memory_order_relaxed)))
+                : "");
         (void)notifier_->notify(text);
     }
     if (notifier_->watchdog_interval() <= 0.0 || now < next_watchdog_) return;
@@ -183,8 +185,8 @@ void LoggerModule::serve_ctl() {
         unsigned char datagram[sizeof(ctl::Request) + 1];  // one byte more: an over-long datagram is seen as such
         sockaddr_un peer{};
         socklen_t peer_length = sizeof peer;
-        const ssize_t got = ::recvfrom(ctl_fd_, datagram, sizeof datagram, 0, reinterpret_cast<sockaddr*>(&peer),
-                                       &peer_length);
+        const ssize_t got =
+            ::recvfrom(ctl_fd_, datagram, sizeof datagram, 0, reinterpret_cast<sockaddr*>(&peer), &peer_length);
         if (got < 0) return;
         static ctl::Response response;  // logger thread only; too large for a small stack
         response = ctl::Response{};
@@ -224,7 +226,8 @@ void LoggerModule::serve_ctl() {
         response.faults = shared_.faults.load(r);
         response.safety_clamps = shared_.clamps.load(r);
         response.log_dropped = shared_.log_dropped.load(r);
-        response.allocations_after_init = shared_.allocations_after_init != nullptr ? shared_.allocations_after_init() : 0;
+        response.allocations_after_init =
+            shared_.allocations_after_init != nullptr ? shared_.allocations_after_init() : 0;
         response.egm_received = shared_.egm_received.load(r);
         response.egm_replied = shared_.egm_replied.load(r);
         response.egm_timeouts = shared_.timeouts.load(r);
@@ -299,19 +302,21 @@ void LoggerModule::record_printf(const char* format, ...) {
     const auto* bytes = reinterpret_cast<const unsigned char*>(text);
     record_crc_ = crc32c_update(record_crc_, bytes, size);
     for (std::size_t i = 0; i < size; ++i) record_lines_ += text[i] == '\n' ? 1 : 0;
-    if (::write(record_fd_, text, size) != static_cast<ssize_t>(size)) emit(LogLevel::kError, "flight record: short write");
+    if (::write(record_fd_, text, size) != static_cast<ssize_t>(size))
+        emit(LogLevel::kError, "flight record: short write");
 }
 
 void LoggerModule::drain_samples(std::uint64_t up_to) {
     SetpointSample s;
     while (samples_.try_pop(s)) {
         if (s.intercept == record_intercept_) {
-            record_printf("setpoint %.6f q %.6f %.6f %.6f %.6f %.6f %.6f v %.5f %.5f %.5f %.5f %.5f %.5f "
-                          "measured %.6f %.6f %.6f %.6f %.6f %.6f%s\n",
-                          s.time - shared_.start_time, s.position[0], s.position[1], s.position[2], s.position[3],
-                          s.position[4], s.position[5], s.velocity[0], s.velocity[1], s.velocity[2], s.velocity[3],
-                          s.velocity[4], s.velocity[5], s.measured[0], s.measured[1], s.measured[2], s.measured[3],
-                          s.measured[4], s.measured[5], s.clamped ? " clamped" : "");
+            record_printf(
+                "setpoint %.6f q %.6f %.6f %.6f %.6f %.6f %.6f v %.5f %.5f %.5f %.5f %.5f %.5f "
+                "measured %.6f %.6f %.6f %.6f %.6f %.6f%s\n",
+                s.time - shared_.start_time, s.position[0], s.position[1], s.position[2], s.position[3], s.position[4],
+                s.position[5], s.velocity[0], s.velocity[1], s.velocity[2], s.velocity[3], s.velocity[4], s.velocity[5],
+                s.measured[0], s.measured[1], s.measured[2], s.measured[3], s.measured[4], s.measured[5],
+                s.clamped ? " clamped" : "");
         }
         if (s.intercept > up_to) break;
     }
@@ -353,7 +358,8 @@ void LoggerModule::write_record(const LogRecord& r) {
         case LogKind::kInterceptStart: {
             const InterceptStartLog& start = r.payload.start;
             std::snprintf(text, sizeof text, "intercept %llu started: %s T_t=%.3f T_e=%.3f slack=%.3f s t=%.3f",
-                          static_cast<unsigned long long>(start.intercept), r.text, start.T_t, start.T_e, start.slack, t);
+                          static_cast<unsigned long long>(start.intercept), r.text, start.T_t, start.T_e, start.slack,
+                          t);
             if (record_dir_ != nullptr) {
                 if (record_fd_ >= 0) ::close(record_fd_);
                 char path[600];
@@ -368,10 +374,11 @@ void LoggerModule::write_record(const LogRecord& r) {
                     std::snprintf(why, sizeof why, "flight record %s: %s", path, std::strerror(errno));
                     emit(LogLevel::kError, why);
                 }
-                record_printf("parryd flight record, intercept %llu\nprediction %s\nstart %.6f %s\n"
-                              "budget T_t %.6f T_e %.6f slack %.6f\n",
-                              static_cast<unsigned long long>(start.intercept), last_prediction_, t, r.text, start.T_t,
-                              start.T_e, start.slack);
+                record_printf(
+                    "parryd flight record, intercept %llu\nprediction %s\nstart %.6f %s\n"
+                    "budget T_t %.6f T_e %.6f slack %.6f\n",
+                    static_cast<unsigned long long>(start.intercept), last_prediction_, t, r.text, start.T_t, start.T_e,
+                    start.slack);
             }
             break;
         }

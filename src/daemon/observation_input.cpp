@@ -174,7 +174,8 @@ void ObservationInput::handle_line(const char* line, double received_at) {
                   v[3], v[4], v[5], v[6], c.outer_cell, c.inner_cell,
                   answer.status == AnswerStatus::kTrajectory ? static_cast<int>(c.trajectory_id) : -1);
     if (!log_.try_push(r)) ++dropped_;
-    if (!commits_.try_push(c)) note(LogLevel::kWarning, received_at, "perception: commit ring full, prediction dropped");
+    if (!commits_.try_push(c))
+        note(LogLevel::kWarning, received_at, "perception: commit ring full, prediction dropped");
 }
 
 }  // namespace parry::daemon

@@ -72,12 +72,12 @@ void PerceptionModule::lose_track(double now, const char* why) {
     const bool misses = plan.committed && plan.committed_misses;
     if (misses) shared_.commits_would_miss.fetch_add(1, std::memory_order_relaxed);
     log_text(log_, LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s", why, plan.frames,
-             predict::track_status_name(plan.status),
-             misses ? ", the refined path misses the plate" : "");
+             predict::track_status_name(plan.status), misses ? ", the refined path misses the plate" : "");
 }
 
 bool PerceptionModule::screen(const StereoFrameView& frame, double now) {
-    const camera::FrameCheck c = screen_.check(frame.sequence, frame.capture_time, now, camera::frame_fingerprint(frame));
+    const camera::FrameCheck c =
+        screen_.check(frame.sequence, frame.capture_time, now, camera::frame_fingerprint(frame));
     constexpr auto r = std::memory_order_relaxed;
     shared_.camera_frames.fetch_add(1, r);
     if (c.dropped > 0) {
@@ -94,7 +94,8 @@ bool PerceptionModule::screen(const StereoFrameView& frame, double now) {
             rejecting_ = c.verdict;
             rejected_run_ = 0;
             log_text(log_, LogLevel::kWarning, now, "camera: frame %llu %s (%s, %+.3f s): kept from the fit",
-                     ull(frame.sequence), camera::frame_verdict_name(c.verdict), rejection_reason(c.verdict), c.time_error);
+                     ull(frame.sequence), camera::frame_verdict_name(c.verdict), rejection_reason(c.verdict),
+                     c.time_error);
         }
         ++rejected_run_;
         return false;
@@ -165,7 +166,8 @@ void PerceptionModule::Run() {
     const double detected = monotonic_now();
     shared_.frame_processing.record(to_ns(detected - now));
     if (d.status != detect::DetectionStatus::kOk || !intact) {
-        if (tracking_ && captured - last_detection_ > kTrackLost) lose_track(detected, detect::detection_status_name(d.status));
+        if (tracking_ && captured - last_detection_ > kTrackLost)
+            lose_track(detected, detect::detection_status_name(d.status));
         return;
     }
     // Frames with a ball but further apart than the fit may bridge (a burst of drops on a
@@ -219,8 +221,8 @@ void PerceptionModule::aim(const predict::InterceptPlan& plan, double capture_ti
     p.crossing = plan.crossings.inner.point;
     // The larger of the two crossings' uncertainties (each covariance is rank 2, in its face:
     // half its trace is the mean variance across the path).
-    p.lateral_sigma = std::sqrt(0.5 * std::max(plan.crossings.outer.point_covariance.trace(),
-                                               plan.crossings.inner.point_covariance.trace()));
+    p.lateral_sigma = std::sqrt(
+        0.5 * std::max(plan.crossings.outer.point_covariance.trace(), plan.crossings.inner.point_covariance.trace()));
     p.observed_at = capture_time;
     p.received_at = received_at;
     p.frames = plan.frames;
@@ -236,7 +238,9 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
                                  double work_s) {
     handed_over_ = true;
     switch (plan.reason) {
-        case predict::CommitReason::kConfident: shared_.commits_confident.fetch_add(1, std::memory_order_relaxed); break;
+        case predict::CommitReason::kConfident:
+            shared_.commits_confident.fetch_add(1, std::memory_order_relaxed);
+            break;
         case predict::CommitReason::kCovers: shared_.commits_covers.fetch_add(1, std::memory_order_relaxed); break;
         case predict::CommitReason::kDeadline: shared_.commits_deadline.fetch_add(1, std::memory_order_relaxed); break;
         case predict::CommitReason::kLastView: shared_.commits_last_view.fetch_add(1, std::memory_order_relaxed); break;
@@ -265,8 +269,8 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
         committed.location.outer_cell = c.outer_cell;
         committed.location.inner_cell = c.inner_cell;
         committed.location.outer.time = plan.crossings.outer.time;
-        c.alternative = query_.fastest_alternative(committed, predict::FittedPath(tracker_.predictor(), tracker_.estimate()),
-                                                   ready_at);
+        c.alternative = query_.fastest_alternative(
+            committed, predict::FittedPath(tracker_.predictor(), tracker_.estimate()), ready_at);
         c.alternative.ball_at_shield_time -= capture_time;  // as ball_at_shield: path time after the observation
     }
     shared_.ball_tracked.store(false, std::memory_order_release);  // the commit carries the track on
@@ -278,7 +282,8 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
     std::snprintf(r.text, sizeof r.text, "camera fit: %d frames, %s commit, cells %d/%d trajectory %u", plan.frames,
                   predict::commit_reason_name(plan.reason), c.outer_cell, c.inner_cell, c.trajectory_id);
     (void)log_.try_push(r);
-    if (!commits_.try_push(c)) log_text(log_, LogLevel::kWarning, received_at, "perception: commit ring full, intercept dropped");
+    if (!commits_.try_push(c))
+        log_text(log_, LogLevel::kWarning, received_at, "perception: commit ring full, intercept dropped");
 }
 
 }  // namespace parry::daemon

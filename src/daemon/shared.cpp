@@ -1,6 +1,5 @@
 #include "daemon/shared.hpp"
 
-
 #include <bit>
 #include <cstdarg>
 #include <cstdio>
@@ -46,8 +45,8 @@ void TimingStat::summarize(const char* name, ctl::TimingSummary& out) const {
             // Linear inside the median's bin [2^i, 2^(i+1)).
             const double low = i == 0 ? 0.0 : static_cast<double>(1ull << i);
             const double width = i == 0 ? 2.0 : low;
-            const double into = (0.5 * static_cast<double>(total) - static_cast<double>(seen)) /
-                                static_cast<double>(out.bins[i]);
+            const double into =
+                (0.5 * static_cast<double>(total) - static_cast<double>(seen)) / static_cast<double>(out.bins[i]);
             out.median_ns = static_cast<std::uint64_t>(low + width * into);
             if (out.median_ns < out.min_ns) out.median_ns = out.min_ns;
             if (out.median_ns > out.max_ns) out.median_ns = out.max_ns;

@@ -44,18 +44,18 @@ private:
 
 // What the perception side hands the control thread when it has a prediction to act on.
 struct InterceptCommit {
-    std::uint32_t serial = 0;             // 1, 2, ... per prediction
+    std::uint32_t serial = 0;  // 1, 2, ... per prediction
     AnswerStatus status = AnswerStatus::kNoTunnel;
-    std::uint32_t trajectory_id = 0;      // valid with kTrajectory
+    std::uint32_t trajectory_id = 0;  // valid with kTrajectory
     std::int32_t outer_cell = -1;
     std::int32_t inner_cell = -1;
     table::Unreachable reason = table::Unreachable::kPinched;  // with kUnreachable
-    double observed_at = 0.0;             // monotonic s: when the ball was at the observed point
-    double received_at = 0.0;             // monotonic s: when perception had the observation
-    double ball_at_shield = 0.0;          // path time (s after observed_at) the ball reaches the shield plane
-    double T_d = 0.0;                     // s, detection: observed_at → received_at
-    double query_s = 0.0;                 // s, the table query alone
-    Alternative alternative;              // for when the tunnel's own trajectory cannot be used
+    double observed_at = 0.0;                                  // monotonic s: when the ball was at the observed point
+    double received_at = 0.0;                                  // monotonic s: when perception had the observation
+    double ball_at_shield = 0.0;  // path time (s after observed_at) the ball reaches the shield plane
+    double T_d = 0.0;             // s, detection: observed_at → received_at
+    double query_s = 0.0;         // s, the table query alone
+    Alternative alternative;      // for when the tunnel's own trajectory cannot be used
 };
 using CommitRing = SpscRing<InterceptCommit, 8>;
 // Continuous interception: the perception thread's certified motions (predict/reaim_planner.hpp).
@@ -77,7 +77,7 @@ enum class LogKind : std::uint8_t {
 
 // Each kind's own fields (trivial types: a LogRecord is copied through a ring).
 struct PredictionLog {
-    std::uint64_t serial;   // 1, 2, ... per prediction
+    std::uint64_t serial;  // 1, 2, ... per prediction
     AnswerStatus status;
     double ball_at_shield;  // s after the observation
     double work;            // s: the table query (observation input) or the frame's whole work (camera)
@@ -91,8 +91,8 @@ struct InterceptEndLog {
     std::uint64_t intercept;
     InterceptEnd outcome;
     control::Cause cause;
-    double duration;      // s
-    std::uint32_t clamps; // setpoints the safety filter clamped
+    double duration;       // s
+    std::uint32_t clamps;  // setpoints the safety filter clamped
 };
 struct FaultLog {
     control::Cause cause;
@@ -113,7 +113,8 @@ struct LogRecord {
 using LogRing = SpscRing<LogRecord, 256>;
 
 // Pushes a text record (printf-style, cut to LogRecord::text); false if the ring was full.
-bool log_text(LogRing& ring, LogLevel level, double time, const char* format, ...) __attribute__((format(printf, 4, 5)));
+bool log_text(LogRing& ring, LogLevel level, double time, const char* format, ...)
+    __attribute__((format(printf, 4, 5)));
 
 // One streamed setpoint, for the flight record.
 struct SetpointSample {
@@ -132,10 +133,10 @@ using ThrowResultRing = SpscRing<can::ThrowResult, 16>;
 // What the CAN thread publishes from the PLC's PARRY_COMMAND frames. The control thread judges
 // freshness itself against its own clock, so a stalled CAN thread reads as a lost enable.
 struct CanInputs {
-    std::atomic<bool> open{false};            // the bus is up; false: run without it (optional)
-    std::atomic<double> command_time{-1.0};   // monotonic s of the newest valid command; < 0: none yet
-    std::atomic<bool> enable{false};          // its Enable bit
-    std::atomic<bool> estop{false};           // its EStop bit
+    std::atomic<bool> open{false};           // the bus is up; false: run without it (optional)
+    std::atomic<double> command_time{-1.0};  // monotonic s of the newest valid command; < 0: none yet
+    std::atomic<bool> enable{false};         // its Enable bit
+    std::atomic<bool> estop{false};          // its EStop bit
     std::atomic<std::uint64_t> received{0}, invalid{0}, repeated{0}, lost{0}, sent{0}, send_errors{0};
 };
 
@@ -154,13 +155,13 @@ struct SharedStatus {
     std::atomic<std::uint32_t> clear_request{0};
     std::atomic<std::uint32_t> clear_ack{0};
     std::atomic<std::uint32_t> clear_result{0};  // ctl::Result
-    TimingStat egm_latency;   // control: EgmRobot received → EgmSensor sent
-    TimingStat egm_interval;  // control: between two received EgmRobot (jitter around 4 ms)
-    TimingStat cycle_work;    // control: the cycle's computation (after the wait)
-    TimingStat query;         // perception: one table query
-    TimingStat handover;      // observation received → committed by the control thread
-    TimingStat frame_processing;  // perception: a stereo frame's detection
-    TimingStat fit;               // perception: fit, crossings and commit rule of one observation
+    TimingStat egm_latency;                      // control: EgmRobot received → EgmSensor sent
+    TimingStat egm_interval;                     // control: between two received EgmRobot (jitter around 4 ms)
+    TimingStat cycle_work;                       // control: the cycle's computation (after the wait)
+    TimingStat query;                            // perception: one table query
+    TimingStat handover;                         // observation received → committed by the control thread
+    TimingStat frame_processing;                 // perception: a stereo frame's detection
+    TimingStat fit;                              // perception: fit, crossings and commit rule of one observation
     CanInputs can;
     // The logger thread's periodic re-verification of the mapped table (checksums of every
     // section): false once a check failed; the control thread faults on it.

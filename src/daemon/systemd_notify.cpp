@@ -20,8 +20,9 @@ bool SystemdNotifier::init(char* why, std::size_t why_capacity) {
     if (socket_name == nullptr || socket_name[0] == '\0') return true;
     const std::size_t length = std::strlen(socket_name);
     if ((socket_name[0] != '/' && socket_name[0] != '@') || length >= sizeof address_) {
-        std::snprintf(why, why_capacity, "NOTIFY_SOCKET=%s: not an absolute path or @abstract name of at most %zu bytes",
-                      socket_name, sizeof address_ - 1);
+        std::snprintf(why, why_capacity,
+                      "NOTIFY_SOCKET=%s: not an absolute path or @abstract name of at most %zu bytes", socket_name,
+                      sizeof address_ - 1);
         return false;
     }
     std::memcpy(address_, socket_name, length);

@@ -8,12 +8,12 @@ namespace parry::detect {
 
 enum class DetectionStatus : std::uint8_t {
     kOk = 0,
-    kNoBall,      // no blob pair of the ball's colour, size, shape and epipolar geometry
-    kAmbiguous,   // acquisition (no prediction) found two or more distinct balls; the best is filled in
-    kOutOfDepth,  // the only consistent pairs lie outside [camera] depth_min..depth_max
-    kOutOfBounds, // ... or outside the [camera] bounds box (base frame)
-    kWrongFrame,  // the frame's size or format is not the calibrated camera's
-    kClutter,     // more colour runs than the detector's buffers hold: the thresholds match the scene
+    kNoBall,       // no blob pair of the ball's colour, size, shape and epipolar geometry
+    kAmbiguous,    // acquisition (no prediction) found two or more distinct balls; the best is filled in
+    kOutOfDepth,   // the only consistent pairs lie outside [camera] depth_min..depth_max
+    kOutOfBounds,  // ... or outside the [camera] bounds box (base frame)
+    kWrongFrame,   // the frame's size or format is not the calibrated camera's
+    kClutter,      // more colour runs than the detector's buffers hold: the thresholds match the scene
 };
 
 [[nodiscard]] constexpr const char* detection_status_name(DetectionStatus s) {
@@ -39,7 +39,7 @@ struct PixelWindow {
 
 struct BallDetection {
     DetectionStatus status = DetectionStatus::kNoBall;
-    double capture_time = 0.0;                                 // s, the frame's (mid-exposure)
+    double capture_time = 0.0;  // s, the frame's (mid-exposure)
     std::uint64_t frame_sequence = 0;
     Eigen::Vector3d position_camera = Eigen::Vector3d::Zero();  // m, left eye's optical frame
     Eigen::Vector3d position_base = Eigen::Vector3d::Zero();    // m, robot base frame
@@ -47,15 +47,15 @@ struct BallDetection {
     // for blur and silhouette effects) through the stereo geometry; the depth's sigma grows as
     // z^2 / (f * baseline).
     Eigen::Matrix3d covariance_base = Eigen::Matrix3d::Zero();
-    double pixel_radius = 0.0;                                  // px, mean of both eyes
-    Eigen::Vector2d centroid_left = Eigen::Vector2d::Zero();    // px, raw image, sub-pixel
+    double pixel_radius = 0.0;                                // px, mean of both eyes
+    Eigen::Vector2d centroid_left = Eigen::Vector2d::Zero();  // px, raw image, sub-pixel
     Eigen::Vector2d centroid_right = Eigen::Vector2d::Zero();
-    double disparity = 0.0;                                     // px, rectified
+    double disparity = 0.0;  // px, rectified
     int pixel_count_left = 0;
     int pixel_count_right = 0;
-    int candidates_left = 0;   // blobs that passed size and shape
+    int candidates_left = 0;  // blobs that passed size and shape
     int candidates_right = 0;
-    bool full_frame = true;    // searched the whole image (acquisition) rather than a predicted window
+    bool full_frame = true;  // searched the whole image (acquisition) rather than a predicted window
     PixelWindow window_left;
     PixelWindow window_right;
 };

@@ -8,24 +8,24 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 // Blobs this small are too coarse for shape statistics; they are judged by size and geometry.
-constexpr double kMinShapeRadius = 4.0;             // px
-constexpr double kMaxElongation = 3.0;              // major/minor axis: blur stretches a moving ball
-constexpr double kMinMomentFill = 0.8;              // count / ellipse area from the second moments
+constexpr double kMinShapeRadius = 4.0;  // px
+constexpr double kMaxElongation = 3.0;   // major/minor axis: blur stretches a moving ball
+constexpr double kMinMomentFill = 0.8;   // count / ellipse area from the second moments
 constexpr double kMaxMomentFill = 1.15;
-constexpr double kMinBoxFill = 0.55;                // count / bounding box: a disc has pi/4
-constexpr double kMaxBoxFill = 0.92;                // an axis-aligned rectangle has 1
-constexpr double kMaxCountRatio = 1.5;              // the two eyes see nearly the same ball
-constexpr double kMinRadiusRatio = 0.5;             // measured / expected pixel radius at that depth
+constexpr double kMinBoxFill = 0.55;     // count / bounding box: a disc has pi/4
+constexpr double kMaxBoxFill = 0.92;     // an axis-aligned rectangle has 1
+constexpr double kMaxCountRatio = 1.5;   // the two eyes see nearly the same ball
+constexpr double kMinRadiusRatio = 0.5;  // measured / expected pixel radius at that depth
 constexpr double kMaxRadiusRatio = 1.8;
-constexpr double kRadiusSlack = 1.5;                // px, digitisation of tiny balls
+constexpr double kRadiusSlack = 1.5;  // px, digitisation of tiny balls
 // The centroid's error grows with the blob beyond the pixel noise: motion blur, shading and the
 // perspective shift of a sphere's silhouette off the optical axis. Measured on the simulated
 // camera's close passes (sim_camera_replay_test): a few percent of the radius.
 constexpr double kCentroidSigmaPerRadius = 0.05;
-constexpr double kDistinctBalls = 2.0;              // ball radii between two detections that are two balls
-constexpr double kStaticPixels = 0.3;               // px: a pair this close to where it was first seen ...
-constexpr double kStaticDisparity = 0.2;            // px  ... with this little change of disparity ...
-constexpr double kStaticSpan = 0.1;                 // s   ... for this long is part of the scene
+constexpr double kDistinctBalls = 2.0;    // ball radii between two detections that are two balls
+constexpr double kStaticPixels = 0.3;     // px: a pair this close to where it was first seen ...
+constexpr double kStaticDisparity = 0.2;  // px  ... with this little change of disparity ...
+constexpr double kStaticSpan = 0.1;       // s   ... for this long is part of the scene
 
 int clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
@@ -121,8 +121,10 @@ void BallDetector::add_run(Eye& eye, int y, int x0, int x1, int& previous_begin,
         const int a = root(p);
         const int b = root(index);
         if (a != b) {
-            if (a < b) eye.runs[b].parent = a;
-            else eye.runs[a].parent = b;
+            if (a < b)
+                eye.runs[b].parent = a;
+            else
+                eye.runs[a].parent = b;
         }
     }
 }

@@ -84,9 +84,9 @@ struct HsvBand {
 
 class BallDetector {
 public:
-    static constexpr int kMaxRuns = 65536;       // per eye and frame
-    static constexpr int kMaxCandidates = 32;    // per eye, after the size and shape checks
-    static constexpr int kMaxStatic = 16;        // remembered positions of consistent pairs
+    static constexpr int kMaxRuns = 65536;     // per eye and frame
+    static constexpr int kMaxCandidates = 32;  // per eye, after the size and shape checks
+    static constexpr int kMaxStatic = 16;      // remembered positions of consistent pairs
 
     BallDetector() = default;
     BallDetector(const BallDetector&) = delete;
@@ -116,7 +116,7 @@ public:
     struct Candidate {
         Eigen::Vector2d centroid;  // raw pixel, eye-local
         Eigen::Vector2d rectified;
-        double radius = 0.0;       // px, sqrt(count / pi)
+        double radius = 0.0;  // px, sqrt(count / pi)
         int count = 0;
     };
 

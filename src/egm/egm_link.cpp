@@ -50,8 +50,7 @@ EgmLinkError EgmLink::init(const EgmConfig& config) {
     if (::inet_pton(AF_INET, config.listen_address, &listen) != 1 ||
         ::inet_pton(AF_INET, config.robot_address, &robot) != 1 || config.port < 0 || config.port > 65535 ||
         config.receive_buffer_bytes < kEgmMinReceiveBufferBytes ||
-        config.receive_buffer_bytes > kEgmMaxReceiveBufferBytes || config.robot_port < 0 ||
-        config.robot_port > 65535) {
+        config.receive_buffer_bytes > kEgmMaxReceiveBufferBytes || config.robot_port < 0 || config.robot_port > 65535) {
         return EgmLinkError::kBadConfig;
     }
     robot_address_ = robot.s_addr;
@@ -136,7 +135,8 @@ bool EgmLink::drain(EgmRobot& out, bool& failed) {
         // A datagram cut at a field boundary still parses; one without the fields every
         // controller message carries (header seqno, the six measured joints, motor, MCI and RAPID
         // states) is not a message to act on: its missing states would read as "robot stopped".
-        if (status == EgmDecodeStatus::kOk && !is_complete_robot_message(scratch_)) status = EgmDecodeStatus::kMissingRequiredField;
+        if (status == EgmDecodeStatus::kOk && !is_complete_robot_message(scratch_))
+            status = EgmDecodeStatus::kMissingRequiredField;
         if (status != EgmDecodeStatus::kOk) {
             last_decode_status_ = status;
             ++counters_.dropped_malformed;
@@ -201,8 +201,8 @@ EgmLinkError EgmLink::reply(const EgmSensor& sensor) {
         return EgmLinkError::kEncode;
     }
     reply_due_ = false;  // one attempt per message, whatever happens below
-    const ssize_t sent = ::sendto(fd_, send_buffer_, size, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&peer_),
-                                  sizeof peer_);
+    const ssize_t sent =
+        ::sendto(fd_, send_buffer_, size, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&peer_), sizeof peer_);
     if (sent < 0 || static_cast<std::size_t>(sent) != size) {
         last_errno_ = sent < 0 ? errno : EMSGSIZE;
         ++counters_.send_errors;

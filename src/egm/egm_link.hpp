@@ -20,11 +20,11 @@
 //   * only datagrams whose source address (and, with [egm] robot_port set, port) is the
 //     configured robot controller are decoded (others: dropped_foreign); with a robot_port the
 //     socket is also connect()ed to that endpoint, so the kernel drops everything else before it
-//     is queued (a flood from elsewhere never fills the queue the robot's messages wait in); a datagram larger than the receive buffer is detected with
-//     MSG_TRUNC and dropped (dropped_truncated: never decode half a message, egm.md §1.3); one
-//     the codec refuses, or one without the fields every controller message carries (header
-//     seqno, six feedback joints, motor/MCI/RAPID states: a datagram cut at a field boundary
-//     still parses) is dropped (dropped_malformed; last_decode_status() kMissingRequiredField);
+//     is queued (a flood from elsewhere never fills the queue the robot's messages wait in); a datagram larger than the
+//     receive buffer is detected with MSG_TRUNC and dropped (dropped_truncated: never decode half a message, egm.md
+//     §1.3); one the codec refuses, or one without the fields every controller message carries (header seqno, six
+//     feedback joints, motor/MCI/RAPID states: a datagram cut at a field boundary still parses) is dropped
+//     (dropped_malformed; last_decode_status() kMissingRequiredField);
 //   * a message whose header seqno is not newer than the last one taken (a duplicate, or one
 //     overtaken by a newer one on the way: reordered) is dropped (dropped_old): parryd never acts
 //     on older feedback than it already has. Only the last kReorderWindow seqnos count as old: one
@@ -151,7 +151,7 @@ private:
     std::uint16_t robot_port_ = 0;     // network order; 0: any port
     bool has_seqno_ = false;
     std::uint32_t last_seqno_ = 0;
-    std::uint16_t seqno_port_ = 0;     // network order: the source port last_seqno_ came from
+    std::uint16_t seqno_port_ = 0;  // network order: the source port last_seqno_ came from
     sockaddr_in peer_{};
     bool has_peer_ = false;
     bool reply_due_ = false;

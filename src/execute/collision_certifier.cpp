@@ -2,7 +2,8 @@
 
 namespace parry::execute {
 
-CollisionCertifier::CollisionCertifier(const CollisionModel& model, double min_clearance, const JointVector& max_velocity)
+CollisionCertifier::CollisionCertifier(const CollisionModel& model, double min_clearance,
+                                       const JointVector& max_velocity)
     : model_(model),
       min_clearance_(min_clearance),
       pose_clearance_(min_clearance + model.swept_margin(kMaxStep / max_velocity.maxCoeff())) {}
@@ -13,7 +14,8 @@ Certification CollisionCertifier::certify(const AimMotion& motion) const {
         motion.sample(t, q, qd, qdd);
         return q;
     };
-    const CertifyResult r = model_.certify_motion(position_at, motion.duration(), kMaxStep, min_clearance_, kMaxSamples);
+    const CertifyResult r =
+        model_.certify_motion(position_at, motion.duration(), kMaxStep, min_clearance_, kMaxSamples);
     switch (r.status) {
         case CertifyStatus::kCertified: return Certification::kCertified;
         case CertifyStatus::kBudgetExceeded: return Certification::kBudgetExceeded;

@@ -38,8 +38,8 @@ StreamError OnlineStreamer::start(const AimMotion& motion, double start_time, st
     return StreamError::kOk;
 }
 
-ReaimResult OnlineStreamer::reaim(const AimMotion& motion, double switch_time, std::uint32_t serial,
-                                  std::uint32_t base, double now) {
+ReaimResult OnlineStreamer::reaim(const AimMotion& motion, double switch_time, std::uint32_t serial, std::uint32_t base,
+                                  double now) {
     if (phase_ != StreamPhase::kExecuting && phase_ != StreamPhase::kHolding) return ReaimResult::kNotExecuting;
     if (base != newest_serial()) return ReaimResult::kStale;
     if (!(switch_time > now + lookahead_) ||

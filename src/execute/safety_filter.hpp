@@ -31,14 +31,14 @@ namespace parry::execute {
 
 enum class SafetyRule : std::uint8_t {
     kNone = 0,
-    kNotConfigured,      // limits invalid or reset() never succeeded: the previous setpoint is held
-    kBadCycleTime,       // dt not finite or <= 0
-    kNotFinite,          // a position or velocity component is NaN or inf
-    kPositionLimit,      // q outside [lower, upper]
-    kPositionStep,       // |q - q_prev| > v_max * dt
-    kVelocityLimit,      // |v| > v_max
-    kAccelerationStep,   // |v - v_prev| > a_max * dt
-    kJerkStep,           // the implied acceleration changed faster than j_max
+    kNotConfigured,     // limits invalid or reset() never succeeded: the previous setpoint is held
+    kBadCycleTime,      // dt not finite or <= 0
+    kNotFinite,         // a position or velocity component is NaN or inf
+    kPositionLimit,     // q outside [lower, upper]
+    kPositionStep,      // |q - q_prev| > v_max * dt
+    kVelocityLimit,     // |v| > v_max
+    kAccelerationStep,  // |v - v_prev| > a_max * dt
+    kJerkStep,          // the implied acceleration changed faster than j_max
 };
 inline constexpr int kSafetyRuleCount = 9;
 [[nodiscard]] const char* safety_rule_name(SafetyRule rule);
@@ -57,9 +57,9 @@ struct [[nodiscard]] SafetyFault {
 
 enum class SafetyInit : std::uint8_t {
     kOk = 0,
-    kBadLimits,        // a limit not finite, lower > upper, or v_max / a_max / j_max not > 0
-    kNotFinite,        // the initial position is not finite
-    kOutsideLimits,    // the initial position is outside the joint limits
+    kBadLimits,      // a limit not finite, lower > upper, or v_max / a_max / j_max not > 0
+    kNotFinite,      // the initial position is not finite
+    kOutsideLimits,  // the initial position is outside the joint limits
 };
 [[nodiscard]] const char* safety_init_name(SafetyInit status);
 

@@ -31,9 +31,7 @@ const char* stream_error_name(StreamError error) {
     return "unknown";
 }
 
-SetpointStreamer::SetpointStreamer(const JointVector& home) : home_(home) {
-    last_.position = home_;
-}
+SetpointStreamer::SetpointStreamer(const JointVector& home) : home_(home) { last_.position = home_; }
 
 StreamError SetpointStreamer::start(const BsplineView& spline, double start_time) {
     if (phase_ != StreamPhase::kAtHome) return StreamError::kBusy;
@@ -129,8 +127,10 @@ StreamError SetpointStreamer::start_recovery(const JointVector& measured, double
     for (int i = 0; i < kRefine; ++i) {
         const double a = hi - kGolden * (hi - lo);
         const double b = lo + kGolden * (hi - lo);
-        if (distance(a) < distance(b)) hi = b;
-        else lo = a;
+        if (distance(a) < distance(b))
+            hi = b;
+        else
+            lo = a;
     }
     const double refined = 0.5 * (lo + hi);
     if (distance(refined) < best_d) {
@@ -159,9 +159,7 @@ Setpoint SetpointStreamer::at(double now) {
     const BsplineView view = trajectory();
     Setpoint out;
     switch (phase_) {
-        case StreamPhase::kAtHome:
-            out.position = home_;
-            break;
+        case StreamPhase::kAtHome: out.position = home_; break;
         case StreamPhase::kExecuting: {
             const double t = now - start_time_;
             if (t >= duration_) {
@@ -174,9 +172,7 @@ Setpoint SetpointStreamer::at(double now) {
             }
             break;
         }
-        case StreamPhase::kHolding:
-            out.position = goal();
-            break;
+        case StreamPhase::kHolding: out.position = goal(); break;
         case StreamPhase::kReturning: {
             const double t = now - return_time_;
             if (t >= duration_) {
@@ -199,7 +195,8 @@ Setpoint SetpointStreamer::at(double now) {
                 const double smooth = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
                 const double rate = 30.0 * x * x * (1.0 - x) * (1.0 - x) / recovery_duration_;  // d smooth / dt
                 const double sigma = recovery_from_ * (1.0 - smooth);
-                out.position = (recovery_along_path_ ? evaluate(view, sigma, 0) : home_) + (1.0 - smooth) * recovery_offset_;
+                out.position =
+                    (recovery_along_path_ ? evaluate(view, sigma, 0) : home_) + (1.0 - smooth) * recovery_offset_;
                 out.velocity = -rate * recovery_offset_;
                 if (recovery_along_path_) out.velocity -= recovery_from_ * rate * evaluate(view, sigma, 1);
             }

@@ -7,9 +7,9 @@
 // (the velocity is the EGM speed feed-forward), clamped to [0, T]. No lookahead: a trajectory
 // started at the commit cannot lead the controller's lag without skipping its own beginning,
 // which would step the acceleration from zero; eq. (1) charges that lag (T_e = block time + EGM
-// lag) instead. Once the time reaches T the streamer holds the goal with zero velocity. start_return(now) then plays the same path backwards, q(T - t): the
-// reversed curve of a rest-to-rest trajectory is rest-to-rest, and |q^(k)| is unchanged for every
-// k, so it stays within the limits the forward trajectory was planned for. Then it is at home.
+// lag) instead. Once the time reaches T the streamer holds the goal with zero velocity. start_return(now) then plays
+// the same path backwards, q(T - t): the reversed curve of a rest-to-rest trajectory is rest-to-rest, and |q^(k)| is
+// unchanged for every k, so it stays within the limits the forward trajectory was planned for. Then it is at home.
 //
 // After a fault the arm stands wherever the controller stopped it: somewhere on the trajectory
 // it was following (or just off it). start_recovery() finds the nearest point q(s*) of that path
@@ -36,11 +36,11 @@ struct Setpoint {
 };
 
 enum class StreamPhase : std::uint8_t {
-    kAtHome = 0,     // no intercept running: holds home, zero velocity
-    kExecuting = 1,  // following the trajectory
-    kHolding = 2,    // trajectory done: holds the goal
-    kReturning = 3,  // going home along the reversed trajectory
-    kRecovering = 4, // after a fault: going home slowly along the last trajectory's path
+    kAtHome = 0,      // no intercept running: holds home, zero velocity
+    kExecuting = 1,   // following the trajectory
+    kHolding = 2,     // trajectory done: holds the goal
+    kReturning = 3,   // going home along the reversed trajectory
+    kRecovering = 4,  // after a fault: going home slowly along the last trajectory's path
 };
 [[nodiscard]] const char* stream_phase_name(StreamPhase phase);
 
@@ -59,9 +59,9 @@ enum class StreamError : std::uint8_t {
 
 class SetpointStreamer {
 public:
-    static constexpr double kHomeTolerance = 1e-6;  // rad, per joint
-    static constexpr double kRecoverySpeed = 0.25;  // peak |σ'|: a quarter of the planned speeds
-    static constexpr double kRecoveryMinTime = 0.5; // s, however short the way back
+    static constexpr double kHomeTolerance = 1e-6;     // rad, per joint
+    static constexpr double kRecoverySpeed = 0.25;     // peak |σ'|: a quarter of the planned speeds
+    static constexpr double kRecoveryMinTime = 0.5;    // s, however short the way back
     static constexpr double kOffPathTolerance = 0.02;  // rad, per joint, from the nearest path point
 
     // home: where every trajectory starts.
@@ -102,9 +102,9 @@ private:
     double duration_ = 0.0;
     double start_time_ = 0.0;
     double return_time_ = 0.0;
-    bool recovery_along_path_ = false;  // false: from next to home, no path (home by the command)
-    double recovery_from_ = 0.0;      // s*, the path time recovery starts at
-    double recovery_duration_ = 0.0;  // s
+    bool recovery_along_path_ = false;                   // false: from next to home, no path (home by the command)
+    double recovery_from_ = 0.0;                         // s*, the path time recovery starts at
+    double recovery_duration_ = 0.0;                     // s
     JointVector recovery_offset_ = JointVector::Zero();  // measured - q(s*), faded out
     Setpoint last_{};
     double points_[kMaxSplineControlPoints][kJointCount] = {};

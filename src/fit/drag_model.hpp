@@ -49,9 +49,7 @@ class DragModel {
 public:
     DragModel(const Eigen::Vector3d& gravity, double k) : gravity_(gravity), k_(k) {}
 
-    [[nodiscard]] Eigen::Vector3d acceleration(const Eigen::Vector3d& v) const {
-        return gravity_ - k_ * v.norm() * v;
-    }
+    [[nodiscard]] Eigen::Vector3d acceleration(const Eigen::Vector3d& v) const { return gravity_ - k_ * v.norm() * v; }
 
     void step(double h, BallState& x) const {
         const Eigen::Vector3d a1 = acceleration(x.v);

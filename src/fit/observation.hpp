@@ -7,9 +7,9 @@
 namespace parry::fit {
 
 struct Observation {
-    double t = 0.0;                                             // s, capture time
-    Eigen::Vector3d p = Eigen::Vector3d::Zero();                // m, base frame
-    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();   // m^2, base frame
+    double t = 0.0;                                            // s, capture time
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();               // m, base frame
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  // m^2, base frame
 };
 
 }  // namespace parry::fit

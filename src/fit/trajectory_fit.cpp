@@ -107,8 +107,7 @@ FitStatus TrajectoryFitter::fit_linear(LinearWeights weights, TrajectoryEstimate
         const double tau = s.t - out.t_ref;
         a.rightCols<3>() = tau * Eigen::Matrix3d::Identity();
         const Eigen::Vector3d y = s.p - 0.5 * tau * tau * gravity_;
-        const Eigen::Matrix3d w =
-            weights == LinearWeights::kInformation ? s.information : Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d w = weights == LinearWeights::kInformation ? s.information : Eigen::Matrix3d::Identity();
         const Eigen::Matrix<double, 3, 6> wa = w * a;
         normal.noalias() += a.transpose() * wa;
         rhs.noalias() += wa.transpose() * y;

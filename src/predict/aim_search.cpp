@@ -145,8 +145,8 @@ void AimSearch::search(const fit::TrajectoryEstimate& estimate, double from, dou
     out.certify_seconds = wall_monotonic_now() - certify_started;
 }
 
-bool AimSearch::plan_motion(const JointVector& q, const JointVector& qd, const JointVector& qdd, const JointVector& target,
-                            double start_time, double ball_time, Aim& out) const {
+bool AimSearch::plan_motion(const JointVector& q, const JointVector& qd, const JointVector& qdd,
+                            const JointVector& target, double start_time, double ball_time, Aim& out) const {
     const JointVector rest = JointVector::Zero();
     execute::AimMotion& m = out.motion;
     m.from_table = false;

@@ -37,9 +37,9 @@ inline constexpr double kHullInradius = 0.80689822661483;
 
 struct LikelyCrossings {
     static constexpr int kCount = 14;
-    bool valid = false;  // false: no covariance to sample (not finite)
-    Eigen::Vector3d point[kCount];  // world, on the reference plane
-    double time[kCount] = {};       // s, observations' clock
+    bool valid = false;                                  // false: no covariance to sample (not finite)
+    Eigen::Vector3d point[kCount];                       // world, on the reference plane
+    double time[kCount] = {};                            // s, observations' clock
     Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // world, the mean crossing's
 };
 

@@ -45,8 +45,8 @@ template <class State>
                                    const State& a, const State& b, double h) {
     const BallState& xa = state_of(a);
     const BallState& xb = state_of(b);
-    return WorldStep{R * xa.p + t, R * xa.v, R * model.acceleration(xa.v),
-                     R * xb.p + t, R * xb.v, R * model.acceleration(xb.v), h};
+    return WorldStep{
+        R * xa.p + t, R * xa.v, R * model.acceleration(xa.v), R * xb.p + t, R * xb.v, R * model.acceleration(xb.v), h};
 }
 
 // d(point, time)/d theta of a crossing, at fraction s of the step a -> b, of a plane with normal

@@ -23,13 +23,13 @@ namespace parry::predict {
 struct DomeCrossing {
     bool found = false;
     int face = -1;
-    std::int32_t cell = -1;  // -1 when the face is not cut
-    double time = 0.0;       // s, on the observations' clock
-    double time_sigma = 0.0;  // s
-    Eigen::Vector3d point = Eigen::Vector3d::Zero();     // world, on the face
-    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // world
+    std::int32_t cell = -1;                                      // -1 when the face is not cut
+    double time = 0.0;                                           // s, on the observations' clock
+    double time_sigma = 0.0;                                     // s
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();             // world, on the face
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          // world
     Eigen::Matrix3d point_covariance = Eigen::Matrix3d::Zero();  // world, m^2 (rank 2: in the face)
-    double cell_probability = 0.0;  // lower bound on P(the crossing lies in `cell`)
+    double cell_probability = 0.0;                               // lower bound on P(the crossing lies in `cell`)
 };
 
 struct CrossingPrediction {

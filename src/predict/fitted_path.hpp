@@ -12,7 +12,8 @@ public:
     FittedPath(const CrossingPredictor& predictor, const fit::TrajectoryEstimate& estimate)
         : predictor_(predictor), estimate_(estimate) {}
 
-    [[nodiscard]] double plane_crossing(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double t_min) const {
+    [[nodiscard]] double plane_crossing(const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
+                                        double t_min) const {
         return predictor_.plane_crossing_time(estimate_, point, normal, t_min);
     }
     [[nodiscard]] Eigen::Vector3d position(double t) const { return predictor_.position(estimate_, t); }

@@ -13,7 +13,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }
 
 FlashedTunnels::FlashedTunnels(const TableView& table)
-    : table_(table), plate_reach_(parry::plate_reach(table.dome())), outer_(table.outer_grid()), inner_(table.inner_grid()) {
+    : table_(table),
+      plate_reach_(parry::plate_reach(table.dome())),
+      outer_(table.outer_grid()),
+      inner_(table.inner_grid()) {
     const double* m = table.dome().T_world_base;
     Eigen::Matrix3d rotation;
     rotation << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
@@ -32,8 +35,8 @@ TunnelAnswer FlashedTunnels::lookup(std::int32_t outer_cell, std::int32_t inner_
     answer.has_trajectory = true;
     answer.trajectory_id = entry;
     answer.block_time = record->block_time;
-    answer.shield_point = Eigen::Vector3d(record->shield_position[0], record->shield_position[1],
-                                          record->shield_position[2]);
+    answer.shield_point =
+        Eigen::Vector3d(record->shield_position[0], record->shield_position[1], record->shield_position[2]);
     answer.shield_normal =
         Eigen::Vector3d(record->shield_normal[0], record->shield_normal[1], record->shield_normal[2]);
     return answer;
@@ -111,8 +114,8 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
     plan.locate = predictor_.predict(estimate_, plan.crossings);
     const CrossingPrediction& c = plan.crossings;
     if (plan.committed) {
-        plan.tunnel_changed = plan.locate != LocateStatus::kFound ||
-                              c.outer.cell != plan.committed_outer_cell || c.inner.cell != plan.committed_inner_cell;
+        plan.tunnel_changed = plan.locate != LocateStatus::kFound || c.outer.cell != plan.committed_outer_cell ||
+                              c.inner.cell != plan.committed_inner_cell;
         plan.tunnel_ever_changed = plan.tunnel_ever_changed || plan.tunnel_changed;
     }
     if (plan.locate != LocateStatus::kFound) {
@@ -122,10 +125,11 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
     const TunnelAnswer own = tunnels_.lookup(c.outer.cell, c.inner.cell);
     if (plan.committed) {
         const TunnelAnswer committed = tunnels_.lookup(plan.committed_outer_cell, plan.committed_inner_cell);
-        const double at = predictor_.plane_crossing_time(estimate_, committed.shield_point, committed.shield_normal,
-                                                         c.outer.time);
-        plan.committed_misses = !(std::isfinite(at) && within_plate(predictor_.position(estimate_, at), committed.shield_point,
-                                                                    committed.shield_normal, tunnels_.plate_reach()));
+        const double at =
+            predictor_.plane_crossing_time(estimate_, committed.shield_point, committed.shield_normal, c.outer.time);
+        plan.committed_misses =
+            !(std::isfinite(at) && within_plate(predictor_.position(estimate_, at), committed.shield_point,
+                                                committed.shield_normal, tunnels_.plate_reach()));
         if (own.has_trajectory) {
             plan.trajectory_id = own.trajectory_id;
             plan.ball_at_shield_time =
@@ -140,11 +144,12 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
     }
     // The ball's crossing, with its uncertainty, of a reference plane: the tunnel's own shield
     // plane, or a neighbour's when the table has no trajectory for it.
-    const TunnelAnswer reference = own.has_trajectory ? own : neighbouring_trajectory(tunnels_, c.outer.cell, c.inner.cell);
+    const TunnelAnswer reference =
+        own.has_trajectory ? own : neighbouring_trajectory(tunnels_, c.outer.cell, c.inner.cell);
     PlaneCrossing at_reference;
-    const bool crossed = reference.has_trajectory &&
-                         predictor_.plane_crossing(estimate_, reference.shield_point, reference.shield_normal,
-                                                   c.outer.time, at_reference);
+    const bool crossed =
+        reference.has_trajectory && predictor_.plane_crossing(estimate_, reference.shield_point,
+                                                              reference.shield_normal, c.outer.time, at_reference);
     // The aim: of the tunnel's own trajectory and its neighbours', the one whose plate stops the
     // predicted ball with the largest margin, in time with deadline_margin to spare, else in
     // time at all (the deadline has passed: it is committed to at once), else the own one (then
@@ -204,9 +209,10 @@ const InterceptPlan& InterceptTracker::on_observation(const fit::Observation& ob
     }
     if (reason == CommitReason::kCovers && cover.answer.trajectory_id != answer.trajectory_id) {
         const TunnelAnswer& a = cover.answer;
-        const double at = a.trajectory_id == reference.trajectory_id
-                              ? at_reference.time
-                              : predictor_.plane_crossing_time(estimate_, a.shield_point, a.shield_normal, c.outer.time);
+        const double at =
+            a.trajectory_id == reference.trajectory_id
+                ? at_reference.time
+                : predictor_.plane_crossing_time(estimate_, a.shield_point, a.shield_normal, c.outer.time);
         commit(reason, observation.t, cover.outer_cell, cover.inner_cell, a.trajectory_id, at,
                (std::isnan(at) ? c.inner.time : at) - a.block_time - config_.deadline_margin);
     } else {

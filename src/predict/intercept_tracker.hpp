@@ -15,11 +15,11 @@
 // (perception.commit_covers; predict/cover_check.hpp: then the committed tunnel is that
 // trajectory's); or when waiting for the next frame would make the trajectory late: now +
 // the last frame interval >= arrival - block_time - deadline_margin, with arrival the time the
-// ball reaches the shield's blocking plane; or when the caller says no later frame will show the ball (commit_last_view). The
-// trajectory committed to is the aim (InterceptPlan::trajectory_id): of the predicted tunnel's
+// ball reaches the shield's blocking plane; or when the caller says no later frame will show the ball
+// (commit_last_view). The trajectory committed to is the aim (InterceptPlan::trajectory_id): of the predicted tunnel's
 // and its neighbours', the one whose plate stops the predicted ball in time with the largest
-// margin (the own one when none does). After the commit the fit goes on; the plan reports whether the tunnel it now predicts
-// differs from the committed one.
+// margin (the own one when none does). After the commit the fit goes on; the plan reports whether the tunnel it now
+// predicts differs from the committed one.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <limits>
@@ -37,9 +37,9 @@ struct TunnelAnswer {
     bool has_trajectory = false;
     std::uint32_t trajectory_id = table::kNoTrajectory;
     table::Unreachable reason = table::Unreachable::kPinched;  // when !has_trajectory
-    double block_time = 0.0;                                    // s after the start: shield in place
-    Eigen::Vector3d shield_point = Eigen::Vector3d::Zero();     // world, blocking pose
-    Eigen::Vector3d shield_normal = Eigen::Vector3d::UnitX();   // world, toward the thrower
+    double block_time = 0.0;                                   // s after the start: shield in place
+    Eigen::Vector3d shield_point = Eigen::Vector3d::Zero();    // world, blocking pose
+    Eigen::Vector3d shield_normal = Eigen::Vector3d::UnitX();  // world, toward the thrower
 };
 
 // The domes and the tunnel -> trajectory map the tracker looks into.

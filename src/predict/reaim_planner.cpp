@@ -45,8 +45,8 @@ void ReaimPlanner::remember(const AimUpdate& update) {
 AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double from, double until,
                                  const Eigen::Vector3d& crossing, double lateral_sigma, std::uint32_t taken,
                                  double switch_time, const TableCandidate& table, AimUpdate& out) {
-    const bool agrees = have_previous_ && (crossing - previous_crossing_).norm() <=
-                                              kAgreementSigmas * lateral_sigma + kAgreementSlack;
+    const bool agrees =
+        have_previous_ && (crossing - previous_crossing_).norm() <= kAgreementSigmas * lateral_sigma + kAgreementSlack;
     previous_crossing_ = crossing;
     have_previous_ = true;
     JointVector q = home_, qd = JointVector::Zero(), qdd = JointVector::Zero();
@@ -61,8 +61,9 @@ AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double
         // The current aim stands while its plate stops the newest prediction after it arrives.
         const PlateCheck check = search_.check_plate(estimate, from, until, current->target);
         const double arrival = current->start_time + current->motion.arrival();
-        const bool in_time = current->moving ? std::abs(check.ball_time - arrival) <= kTimingTolerance + AimSearch::kArrivalLead
-                                             : check.ball_time >= arrival;
+        const bool in_time = current->moving
+                                 ? std::abs(check.ball_time - arrival) <= kTimingTolerance + AimSearch::kArrivalLead
+                                 : check.ball_time >= arrival;
         if (check.stops && in_time) return AimDecision::kKeep;
     }
     // The first motion: the table's trajectory when it arrives with more slack.

@@ -25,16 +25,16 @@
 namespace parry::predict {
 
 struct AimUpdate {
-    std::uint32_t serial = 0;  // 1, 2, ... across the run
-    std::uint32_t base = 0;    // the motion it starts from; 0: the first, from home at rest
-    double switch_time = 0.0;  // s, command clock (monotonic + lookahead): when it takes over
-    execute::AimMotion motion;  // from that state to `target` (and, arriving moving, the brake)
-    bool moving = false;        // the plate passes `target` moving, at switch_time + motion.approach.duration
+    std::uint32_t serial = 0;         // 1, 2, ... across the run
+    std::uint32_t base = 0;           // the motion it starts from; 0: the first, from home at rest
+    double switch_time = 0.0;         // s, command clock (monotonic + lookahead): when it takes over
+    execute::AimMotion motion;        // from that state to `target` (and, arriving moving, the brake)
+    bool moving = false;              // the plate passes `target` moving, at switch_time + motion.approach.duration
     double target[kJointCount] = {};  // rad (plain: ring slots must be nothrow to copy)
-    double ball_time = 0.0;    // s, monotonic: the predicted ball at the plate
-    double slack = 0.0;        // s, ball_time - the plate's arrival at `target`
-    double observed_at = 0.0;  // s, monotonic: the observation behind it
-    double received_at = 0.0;  // s, monotonic: when perception had it
+    double ball_time = 0.0;           // s, monotonic: the predicted ball at the plate
+    double slack = 0.0;               // s, ball_time - the plate's arrival at `target`
+    double observed_at = 0.0;         // s, monotonic: the observation behind it
+    double received_at = 0.0;         // s, monotonic: when perception had it
 };
 
 // A table trajectory that stops the predicted ball (the tracker's aim), offered for the first
@@ -58,10 +58,10 @@ enum class AimDecision : std::uint8_t {
 
 class ReaimPlanner {
 public:
-    static constexpr int kHistory = 8;  // motions remembered, to start a re-aim from any of them
+    static constexpr int kHistory = 8;                 // motions remembered, to start a re-aim from any of them
     static constexpr double kTimingTolerance = 0.010;  // s, a moving plate's arrival against the ball's
     static constexpr double kAgreementSigmas = 3.0;
-    static constexpr double kAgreementSlack = 0.02;    // m
+    static constexpr double kAgreementSlack = 0.02;  // m
 
     ReaimPlanner(const AimSearch& search, const JointVector& home, double reaim_threshold);
 
@@ -74,9 +74,9 @@ public:
     // `switch_time` is when a motion sent now would take over. On kFirst / kReaim `out` is the
     // update to send (its observed/received times are the caller's to fill in). `table` (record
     // null: none) competes for the first motion.
-    AimDecision on_fit(const fit::TrajectoryEstimate& estimate, double from, double until, const Eigen::Vector3d& crossing,
-                       double lateral_sigma, std::uint32_t taken, double switch_time, const TableCandidate& table,
-                       AimUpdate& out);
+    AimDecision on_fit(const fit::TrajectoryEstimate& estimate, double from, double until,
+                       const Eigen::Vector3d& crossing, double lateral_sigma, std::uint32_t taken, double switch_time,
+                       const TableCandidate& table, AimUpdate& out);
 
     [[nodiscard]] const Aim& last_aim() const { return aim_; }
 
@@ -97,9 +97,9 @@ private:
     Sent history_[kHistory];
     int next_slot_ = 0;
     std::uint32_t serial_ = 0;
-    bool have_previous_ = false;   // the previous fit's D_i crossing, for the agreement rule
+    bool have_previous_ = false;  // the previous fit's D_i crossing, for the agreement rule
     Eigen::Vector3d previous_crossing_ = Eigen::Vector3d::Zero();
-    Aim aim_;                      // scratch: the newest search's result
+    Aim aim_;  // scratch: the newest search's result
 };
 
 }  // namespace parry::predict

@@ -25,7 +25,7 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using parry::geom::Shape;
 
-constexpr int kPool = 1024;  // distinct random inputs, cycled, so branches are not learnt
+constexpr int kPool = 1024;     // distinct random inputs, cycled, so branches are not learnt
 constexpr int kPosePool = 256;  // robot poses (8 frames each): stays in cache like FK output
 
 std::mt19937_64& rng() {
@@ -44,8 +44,7 @@ Matrix3d rotation() {
 // Shapes of robot-link size scattered in a 1.2 m cube: a mix of separated and overlapping pairs.
 Shape make(char kind) {
     switch (kind) {
-        case 's':
-            return parry::geom::sphere(vec(0.6), uni(0.03, 0.1));
+        case 's': return parry::geom::sphere(vec(0.6), uni(0.03, 0.1));
         case 'c': {
             const Vector3d a = vec(0.6);
             return parry::geom::capsule(a, a + vec(0.3), uni(0.03, 0.17));
@@ -53,8 +52,7 @@ Shape make(char kind) {
         case 'r':  // the shield plate: 0.30 square, rectangle swept by half its thickness
             return parry::geom::rectangle(vec(0.6), rotation(), 0.15, 0.15, 0.005);
         default:  // 'b'
-            return parry::geom::box(vec(0.6), rotation(), Vector3d(uni(0.05, 0.3), uni(0.05, 0.3),
-                                                                   uni(0.05, 0.3)),
+            return parry::geom::box(vec(0.6), rotation(), Vector3d(uni(0.05, 0.3), uni(0.05, 0.3), uni(0.05, 0.3)),
                                     0.02);
     }
 }
@@ -214,15 +212,9 @@ void BM_Robot(benchmark::State& state) {
     for (auto _ : state) {
         double c = 0.0;
         switch (query) {
-            case Query::kClearance:
-                c = m.clearance(poses[i].p);
-                break;
-            case Query::kInCollision:
-                c = m.in_collision(poses[i].p) ? 0.0 : 1.0;
-                break;
-            case Query::kCapped:
-                c = m.clearance_capped(poses[i].p, 0.02);
-                break;
+            case Query::kClearance: c = m.clearance(poses[i].p); break;
+            case Query::kInCollision: c = m.in_collision(poses[i].p) ? 0.0 : 1.0; break;
+            case Query::kCapped: c = m.clearance_capped(poses[i].p, 0.02); break;
         }
         benchmark::DoNotOptimize(c);
         colliding += c <= 0.0;

@@ -38,10 +38,14 @@ void BM_DetectStereoPair(benchmark::State& state) {
     Scene& s = scene(static_cast<int>(state.range(0)));
     const bool windowed = state.range(1) != 0;
     const bool yuyv = state.range(2) != 0;
-    const parry::StereoFrameView frame =
-        yuyv ? parry::StereoFrameView{s.yuyv.data(), s.image.width, s.image.height, 2 * s.image.width,
-                                      parry::PixelFormat::kYuyv, 0.0, 1}
-             : s.image.view();
+    const parry::StereoFrameView frame = yuyv ? parry::StereoFrameView{s.yuyv.data(),
+                                                                       s.image.width,
+                                                                       s.image.height,
+                                                                       2 * s.image.width,
+                                                                       parry::PixelFormat::kYuyv,
+                                                                       0.0,
+                                                                       1}
+                                              : s.image.view();
     const Eigen::Vector3d predicted = s.ball_base + Eigen::Vector3d(0.03, -0.02, 0.02);
     int ok = 0;
     parry::detect::BallDetection d;

@@ -21,7 +21,9 @@ void put_varint(Bytes& out, std::uint64_t value) {
     }
     out.push_back(static_cast<unsigned char>(value));
 }
-void put_tag(Bytes& out, std::uint32_t field, std::uint32_t wire) { put_varint(out, (std::uint64_t{field} << 3) | wire); }
+void put_tag(Bytes& out, std::uint32_t field, std::uint32_t wire) {
+    put_varint(out, (std::uint64_t{field} << 3) | wire);
+}
 void put_double(Bytes& out, std::uint32_t field, double value) {
     put_tag(out, field, 1);
     std::uint64_t bits = 0;

@@ -43,8 +43,7 @@ double us(std::int64_t ns) { return static_cast<double>(ns) / 1000.0; }
 int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         if (std::strncmp(argv[i], "--benchmark_", 12) == 0) continue;
-        std::fprintf(stderr, "egm_latency: unknown argument %s (set PARRY_EGM_CYCLES for the cycle count)\n",
-                     argv[i]);
+        std::fprintf(stderr, "egm_latency: unknown argument %s (set PARRY_EGM_CYCLES for the cycle count)\n", argv[i]);
         return 2;
     }
     const long cycles = cycles_from_env();
@@ -91,14 +90,16 @@ int main(int argc, char** argv) {
             out.header.tm = in.header.tm;
             out.planned.joints.count = 0;
             for (int j = 0; j < 6; ++j) {
-                const double value = j < static_cast<int>(in.feedback.joints.count) ? in.feedback.joints.values[j] : 0.0;
+                const double value =
+                    j < static_cast<int>(in.feedback.joints.count) ? in.feedback.joints.values[j] : 0.0;
                 (void)out.planned.joints.push(value + 0.01);
             }
             if (link.reply(out) != parry::EgmLinkError::kOk) reply_errors.fetch_add(1, std::memory_order_relaxed);
         }
     });
 
-    std::printf("egm_latency: %ld cycles of 4 ms on loopback (%.0f s)...\n", cycles, static_cast<double>(cycles) * 0.004);
+    std::printf("egm_latency: %ld cycles of 4 ms on loopback (%.0f s)...\n", cycles,
+                static_cast<double>(cycles) * 0.004);
     std::fflush(stdout);
     robot.run(std::chrono::milliseconds(4), static_cast<std::uint64_t>(cycles));
     robot.finish();
@@ -113,14 +114,14 @@ int main(int argc, char** argv) {
     std::printf("robot: sent %llu, replies %llu, missing %llu, unmatched %llu\n",
                 static_cast<unsigned long long>(stats.sent), static_cast<unsigned long long>(stats.replies),
                 static_cast<unsigned long long>(stats.missing), static_cast<unsigned long long>(stats.unmatched));
-    std::printf("link: received %llu, replied %llu, stale %llu, foreign %llu, truncated %llu, malformed %llu, "
-                "send errors %llu, wait errors %llu, reply errors %llu\n",
-                static_cast<unsigned long long>(c.received), static_cast<unsigned long long>(c.replied),
-                static_cast<unsigned long long>(c.stale_drained), static_cast<unsigned long long>(c.dropped_foreign),
-                static_cast<unsigned long long>(c.dropped_truncated),
-                static_cast<unsigned long long>(c.dropped_malformed), static_cast<unsigned long long>(c.send_errors),
-                static_cast<unsigned long long>(wait_errors.load()),
-                static_cast<unsigned long long>(reply_errors.load()));
+    std::printf(
+        "link: received %llu, replied %llu, stale %llu, foreign %llu, truncated %llu, malformed %llu, "
+        "send errors %llu, wait errors %llu, reply errors %llu\n",
+        static_cast<unsigned long long>(c.received), static_cast<unsigned long long>(c.replied),
+        static_cast<unsigned long long>(c.stale_drained), static_cast<unsigned long long>(c.dropped_foreign),
+        static_cast<unsigned long long>(c.dropped_truncated), static_cast<unsigned long long>(c.dropped_malformed),
+        static_cast<unsigned long long>(c.send_errors), static_cast<unsigned long long>(wait_errors.load()),
+        static_cast<unsigned long long>(reply_errors.load()));
     std::printf("target median <= %.0f us: %s\n", kTargetMedianUs,
                 s.count > 0 && us(s.median) <= kTargetMedianUs ? "met" : "NOT met");
     return stats.replies > 0 ? 0 : 1;

@@ -159,7 +159,8 @@ void evaluate(const std::vector<Flight>& all, int frames, double min_distance, d
     parry::fit::TrajectoryFitter fitter(config, parry::fit::gravity_in_base(s.cell.robot));
     for (const Flight& f : all) {
         if (f.flight.distance < min_distance || f.flight.distance >= max_distance) continue;
-        if (static_cast<int>(f.frames.size()) < frames || f.frames[static_cast<std::size_t>(frames - 1)].t >= f.truth.outer.time) {
+        if (static_cast<int>(f.frames.size()) < frames ||
+            f.frames[static_cast<std::size_t>(frames - 1)].t >= f.truth.outer.time) {
             continue;
         }
         fitter.reset();
@@ -170,7 +171,8 @@ void evaluate(const std::vector<Flight>& all, int frames, double min_distance, d
         }
         (void)fitter.fit_paper_parabola(paper);
         CrossingPrediction p;
-        LocateStatus status = drag.status == parry::fit::FitStatus::kOk ? predictor.predict(drag, p) : LocateStatus::kMissesOuter;
+        LocateStatus status =
+            drag.status == parry::fit::FitStatus::kOk ? predictor.predict(drag, p) : LocateStatus::kMissesOuter;
         add_errors(f.truth, p, status, out.drag_outer, out.drag_inner, out.missed_drag);
         status = paper.status == parry::fit::FitStatus::kOk ? predictor.predict(paper, p) : LocateStatus::kMissesOuter;
         add_errors(f.truth, p, status, out.paper_outer, out.paper_inner, out.missed_paper);
@@ -262,24 +264,24 @@ double percent(int part, int whole) { return 100.0 * part / std::max(1, whole); 
 void print_commit_header() {
     std::printf("%-27s %4s %4s %4s %5s %4s | %-29s | %-9s | %-25s | %-9s\n", "fit, rule", "n", "cmt", "conf", "cover",
                 "dead", "commit after launch [ms]", "frames", "% of commits", "% late");
-    std::printf("%-27s %4s %4s %4s %5s %4s | %5s %5s %5s %5s %5s | %4s %4s | %5s %5s %5s %5s %5s | %4s %4s\n", "",
-                "", "", "", "", "", "p5", "p25", "p50", "p75", "p95", "p50", "p95", "wrong", "nstop", "miss", "late",
-                "chg", "old", "true");
+    std::printf("%-27s %4s %4s %4s %5s %4s | %5s %5s %5s %5s %5s | %4s %4s | %5s %5s %5s %5s %5s | %4s %4s\n", "", "",
+                "", "", "", "", "p5", "p25", "p50", "p75", "p95", "p50", "p95", "wrong", "nstop", "miss", "late", "chg",
+                "old", "true");
 }
 
 void print_commit(const char* label, const RuleStats& r) {
     const CommitStats& c = r.all;
-    std::printf("%-27s %4d %4d %4d %5d %4d | %5.0f %5.0f %5.0f %5.0f %5.0f | %4.0f %4.0f | %5.1f %5.1f %5.1f %5.1f %5.1f "
-                "| %4.1f %4.1f\n",
-                label, c.flights, c.committed, r.by_reason[static_cast<int>(CommitReason::kConfident)].committed,
-                r.by_reason[static_cast<int>(CommitReason::kCovers)].committed,
-                r.by_reason[static_cast<int>(CommitReason::kDeadline)].committed,
-                1e3 * c.commit_after_launch.quantile(0.05), 1e3 * c.commit_after_launch.quantile(0.25),
-                1e3 * c.commit_after_launch.quantile(0.5), 1e3 * c.commit_after_launch.quantile(0.75),
-                1e3 * c.commit_after_launch.quantile(0.95), c.frames_at_commit.quantile(0.5),
-                c.frames_at_commit.quantile(0.95), percent(c.wrong, c.committed), percent(c.not_stop, c.committed),
-                percent(c.misses, c.committed), percent(c.late_stop, c.committed), percent(c.changed_after, c.committed),
-                percent(c.late, c.committed), percent(c.true_tunnel_misses, c.flights));
+    std::printf(
+        "%-27s %4d %4d %4d %5d %4d | %5.0f %5.0f %5.0f %5.0f %5.0f | %4.0f %4.0f | %5.1f %5.1f %5.1f %5.1f %5.1f "
+        "| %4.1f %4.1f\n",
+        label, c.flights, c.committed, r.by_reason[static_cast<int>(CommitReason::kConfident)].committed,
+        r.by_reason[static_cast<int>(CommitReason::kCovers)].committed,
+        r.by_reason[static_cast<int>(CommitReason::kDeadline)].committed, 1e3 * c.commit_after_launch.quantile(0.05),
+        1e3 * c.commit_after_launch.quantile(0.25), 1e3 * c.commit_after_launch.quantile(0.5),
+        1e3 * c.commit_after_launch.quantile(0.75), 1e3 * c.commit_after_launch.quantile(0.95),
+        c.frames_at_commit.quantile(0.5), c.frames_at_commit.quantile(0.95), percent(c.wrong, c.committed),
+        percent(c.not_stop, c.committed), percent(c.misses, c.committed), percent(c.late_stop, c.committed),
+        percent(c.changed_after, c.committed), percent(c.late, c.committed), percent(c.true_tunnel_misses, c.flights));
 }
 
 void print_by_reason(const char* label, const RuleStats& r) {
@@ -295,14 +297,16 @@ void print_by_reason(const char* label, const RuleStats& r) {
                     1e3 * c.commit_after_launch.quantile(0.05), 1e3 * c.commit_after_launch.quantile(0.25),
                     1e3 * c.commit_after_launch.quantile(0.5), 1e3 * c.commit_after_launch.quantile(0.75),
                     1e3 * c.commit_after_launch.quantile(0.95), percent(c.wrong, c.committed),
-                    percent(c.not_stop, c.committed), percent(c.misses, c.committed), percent(c.late_stop, c.committed));
+                    percent(c.not_stop, c.committed), percent(c.misses, c.committed),
+                    percent(c.late_stop, c.committed));
     }
 }
 
 void print_tables() {
     for (const double focal : kFocalLengths) {
         const std::vector<Flight> all = flights(focal, 2026);
-        std::printf("\n== f = %.0f px, %d flights 6-12 m, 100 fps: crossing error against frames used\n", focal, kThrows);
+        std::printf("\n== f = %.0f px, %d flights 6-12 m, 100 fps: crossing error against frames used\n", focal,
+                    kThrows);
         print_header("frames");
         for (const int frames : kFrameCounts) {
             ErrorSet e;
@@ -320,10 +324,11 @@ void print_tables() {
             std::snprintf(label, sizeof label, "%.0f-%.0f m", lo, lo + 2.0);
             print_row(label, e);
         }
-        std::printf("\n== f = %.0f px: commit rule (p >= %.2f, or covers, or deadline; block time %.2f s, margin %.2f s, "
-                    "plate reach %.2f m)\n",
-                    focal, parry::PerceptionConfig{}.commit_probability, kBlockTime,
-                    parry::PerceptionConfig{}.deadline_margin, plate_reach());
+        std::printf(
+            "\n== f = %.0f px: commit rule (p >= %.2f, or covers, or deadline; block time %.2f s, margin %.2f s, "
+            "plate reach %.2f m)\n",
+            focal, parry::PerceptionConfig{}.commit_probability, kBlockTime, parry::PerceptionConfig{}.deadline_margin,
+            plate_reach());
         const RuleStats rules[4] = {commit_stats(all, true, false), commit_stats(all, true, true),
                                     commit_stats(all, false, false), commit_stats(all, false, true)};
         const char* labels[4] = {"drag, before (no covers)", "drag, after (covers)", "gravity only, before",
@@ -340,17 +345,19 @@ void print_tables() {
                     "% of these commits");
         std::printf("%-27s %4s | %5s %5s %5s %5s %5s | %5s %5s %5s %5s\n", "", "", "p5", "p25", "p50", "p75", "p95",
                     "wrong", "nstop", "miss", "late");
-        for (int i = 0; i < 4; ++i) print_by_reason(i % 2 == 0 ? (i == 0 ? "drag, before" : "gravity, before")
-                                                               : (i == 1 ? "drag, after" : "gravity, after"),
-                                                    rules[i]);
+        for (int i = 0; i < 4; ++i)
+            print_by_reason(i % 2 == 0 ? (i == 0 ? "drag, before" : "gravity, before")
+                                       : (i == 1 ? "drag, after" : "gravity, after"),
+                            rules[i]);
     }
-    std::printf("\nwrong: committed tunnel != true tunnel; nstop: the committed trajectory would not stop the true\n"
-                "ball (miss: it crosses the blocking plane outside the plate's reach; late: before commit + block\n"
-                "time); chg: the last frame's prediction is not the committed tunnel; old: the earlier 'late',\n"
-                "commit + block time after the true D_i arrival; true: the true tunnel's own trajectory misses the\n"
-                "true ball (%% of flights: the stand-in table's own limit); what-if: the drag fit with the\n"
-                "stand-in table's plates stopping balls up to %.2f m from their centre (the cell's: %.2f m).\n\n",
-                kWideReach, plate_reach());
+    std::printf(
+        "\nwrong: committed tunnel != true tunnel; nstop: the committed trajectory would not stop the true\n"
+        "ball (miss: it crosses the blocking plane outside the plate's reach; late: before commit + block\n"
+        "time); chg: the last frame's prediction is not the committed tunnel; old: the earlier 'late',\n"
+        "commit + block time after the true D_i arrival; true: the true tunnel's own trajectory misses the\n"
+        "true ball (%% of flights: the stand-in table's own limit); what-if: the drag fit with the\n"
+        "stand-in table's plates stopping balls up to %.2f m from their centre (the cell's: %.2f m).\n\n",
+        kWideReach, plate_reach());
 }
 
 // The whole perception step per frame (fit + crossings + lookup + rule), 40 frames into a flight.
@@ -396,7 +403,8 @@ void BM_CoverCheck(benchmark::State& state) {
         tracker.reset();
         for (int i = 0; i < frames; ++i) (void)tracker.on_observation(f.frames[static_cast<std::size_t>(i)]);
         if (tracker.plan().locate == LocateStatus::kFound && tracker.plan().fit == parry::fit::FitStatus::kOk) {
-            cases.push_back({tracker.estimate(), tracker.plan().crossings, f.frames[static_cast<std::size_t>(frames - 1)].t});
+            cases.push_back(
+                {tracker.estimate(), tracker.plan().crossings, f.frames[static_cast<std::size_t>(frames - 1)].t});
         }
     }
     std::size_t next = 0;
@@ -407,14 +415,16 @@ void BM_CoverCheck(benchmark::State& state) {
         const parry::predict::TunnelAnswer own = tunnels.lookup(c.crossings.outer.cell, c.crossings.inner.cell);
         parry::predict::PlaneCrossing at;
         parry::predict::LikelyCrossings likely;
-        (void)tracker.predictor().plane_crossing(c.estimate, own.shield_point, own.shield_normal, c.crossings.outer.time, at);
+        (void)tracker.predictor().plane_crossing(c.estimate, own.shield_point, own.shield_normal,
+                                                 c.crossings.outer.time, at);
         parry::predict::likely_crossings(at, own.shield_normal, radius, likely);
         const parry::predict::CoverChoice choice = parry::predict::covering_trajectory(
             tunnels, likely, c.crossings.outer.cell, c.crossings.inner.cell, own, c.now, config.deadline_margin);
         found += choice.found;
         benchmark::DoNotOptimize(choice);
     }
-    state.counters["covered"] = benchmark::Counter(static_cast<double>(found) / static_cast<double>(state.iterations()));
+    state.counters["covered"] =
+        benchmark::Counter(static_cast<double>(found) / static_cast<double>(state.iterations()));
     state.counters["flights"] = static_cast<double>(cases.size());
 }
 BENCHMARK(BM_CoverCheck)->Arg(8)->Arg(15)->Arg(25)->Unit(benchmark::kMicrosecond);

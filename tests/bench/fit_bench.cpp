@@ -14,10 +14,10 @@ namespace {
 namespace sim = parry::sim_throw;
 
 struct Scene {
-    parry::DomeGrid outer = parry::DomeGrid::make(Eigen::Vector3d(0.1, 0.0, 1.0), Eigen::Vector3d(0.95, 1.05, 0.85),
-                                                  0x35, 0.25);
-    parry::DomeGrid inner = parry::DomeGrid::make(Eigen::Vector3d(0.1, 0.0, 1.0), Eigen::Vector3d(0.3, 0.4, 0.5),
-                                                  0x35, 0.25);
+    parry::DomeGrid outer =
+        parry::DomeGrid::make(Eigen::Vector3d(0.1, 0.0, 1.0), Eigen::Vector3d(0.95, 1.05, 0.85), 0x35, 0.25);
+    parry::DomeGrid inner =
+        parry::DomeGrid::make(Eigen::Vector3d(0.1, 0.0, 1.0), Eigen::Vector3d(0.3, 0.4, 0.5), 0x35, 0.25);
     Eigen::Isometry3d T_world_base = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, 0.45));
     std::vector<parry::fit::Observation> frames;
 
@@ -25,8 +25,7 @@ struct Scene {
         std::mt19937_64 rng(1);
         while (static_cast<int>(frames.size()) < count) {
             const sim::Flight f = sim::random_flight(rng, inner, T_world_base, sim::reference_drag(), 11.0, 12.0);
-            const sim::StereoCamera camera =
-                sim::forward_camera(T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 1400.0);
+            const sim::StereoCamera camera = sim::forward_camera(T_world_base, Eigen::Vector3d(0.6, 0.0, 1.6), 1400.0);
             frames = sim::observe(f, camera, T_world_base, inner, 100.0, &rng);
         }
         frames.resize(static_cast<std::size_t>(count));
@@ -52,7 +51,13 @@ void BM_DragFit(benchmark::State& state) {
     state.counters["observations"] = count;
     state.counters["iterations"] = config.gauss_newton_iterations;
 }
-BENCHMARK(BM_DragFit)->Args({60, 2})->Args({60, 1})->Args({60, 3})->Args({30, 2})->Args({128, 2})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DragFit)
+    ->Args({60, 2})
+    ->Args({60, 1})
+    ->Args({60, 3})
+    ->Args({30, 2})
+    ->Args({128, 2})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_PaperParabola(benchmark::State& state) {
     const Scene scene(60);

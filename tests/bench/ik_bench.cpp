@@ -40,8 +40,7 @@ const Workload& workload() {
         for (int i = 0; i < kPoseCount; ++i) {
             JointVector q;
             for (int j = 0; j < kJointCount; ++j) {
-                q[j] = std::uniform_real_distribution<double>(w.model.limits.lower[j],
-                                                              w.model.limits.upper[j])(rng);
+                q[j] = std::uniform_real_distribution<double>(w.model.limits.lower[j], w.model.limits.upper[j])(rng);
             }
             w.joints.push_back(q);
             w.poses.push_back(forward_tool0(w.model.geometry, q));
@@ -62,8 +61,8 @@ void BM_InverseTool0(benchmark::State& state) {
         next = (next + 1) % w.poses.size();
     }
     state.SetItemsProcessed(state.iterations());
-    state.counters["solutions_per_pose"] = benchmark::Counter(
-        static_cast<double>(solution_count) / static_cast<double>(state.iterations()));
+    state.counters["solutions_per_pose"] =
+        benchmark::Counter(static_cast<double>(solution_count) / static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_InverseTool0);
 

@@ -90,7 +90,8 @@ void BM_PlanOneTunnel(benchmark::State& state) {
     std::int64_t t = 0;
     for (auto _ : state) {
         // A fixed stride through all tunnels, so the mix of easy and hard ones is representative.
-        const auto plan = planner.plan(static_cast<std::int32_t>(t / inner_count), static_cast<std::int32_t>(t % inner_count));
+        const auto plan =
+            planner.plan(static_cast<std::int32_t>(t / inner_count), static_cast<std::int32_t>(t % inner_count));
         benchmark::DoNotOptimize(plan);
         t = (t + 97) % tunnels;
     }

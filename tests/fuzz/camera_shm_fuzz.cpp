@@ -15,7 +15,8 @@ volatile unsigned fuzz_sink;
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size < sizeof(parry::CameraShmHeader)) return 0;  // ShmSource refuses these before mapping
     // The mapping is page-aligned; the header holds atomics: copy to storage aligned for it.
-    auto* mapping = static_cast<std::uint8_t*>(::operator new(size, std::align_val_t{alignof(parry::CameraShmHeader)}));
+    auto* mapping =
+        static_cast<std::uint8_t*>(::operator new (size, std::align_val_t{alignof(parry::CameraShmHeader)}));
     std::memcpy(mapping, data, size);
     const auto& header = *reinterpret_cast<const parry::CameraShmHeader*>(mapping);
     parry::CameraShmLayout layout;
@@ -26,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (!parry::camera_shm_frame_valid(frame, layout.slot_capacity)) continue;
             const std::uint8_t* pixels = mapping + layout.data_offset + s * layout.slot_capacity;
             const std::size_t row_bytes =
-                frame.width * static_cast<std::size_t>(parry::bytes_per_pixel(static_cast<parry::PixelFormat>(frame.format)));
+                frame.width *
+                static_cast<std::size_t>(parry::bytes_per_pixel(static_cast<parry::PixelFormat>(frame.format)));
             for (std::uint32_t y = 0; y < frame.height; ++y) {
                 const std::uint8_t* row = pixels + static_cast<std::size_t>(y) * frame.stride;
                 sum += row[0] + row[row_bytes - 1];
@@ -34,6 +36,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         fuzz_sink = sum;
     }
-    ::operator delete(mapping, std::align_val_t{alignof(parry::CameraShmHeader)});
+    ::operator delete (mapping, std::align_val_t{alignof(parry::CameraShmHeader)});
     return 0;
 }

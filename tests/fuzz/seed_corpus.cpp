@@ -107,11 +107,13 @@ void can_seeds() {
     can::Command command;
     command.enable = true;
     command.counter = 5;
-    if (can::encode(command, frame) == can::EncodeStatus::kOk) write_seed("can_frames", "command-enable", &frame, sizeof frame);
+    if (can::encode(command, frame) == can::EncodeStatus::kOk)
+        write_seed("can_frames", "command-enable", &frame, sizeof frame);
     command.estop = true;
     command.fault_reset = true;
     command.counter = 15;
-    if (can::encode(command, frame) == can::EncodeStatus::kOk) write_seed("can_frames", "command-estop", &frame, sizeof frame);
+    if (can::encode(command, frame) == can::EncodeStatus::kOk)
+        write_seed("can_frames", "command-estop", &frame, sizeof frame);
     can::Status status;
     status.state = can::State::kReady;
     status.counter = 9;
@@ -126,14 +128,16 @@ void can_seeds() {
     result.reason = 2;
     result.tunnel_index = 12345;
     result.time_margin_ms = -17;
-    if (can::encode(result, frame) == can::EncodeStatus::kOk) write_seed("can_frames", "throw-result", &frame, sizeof frame);
+    if (can::encode(result, frame) == can::EncodeStatus::kOk)
+        write_seed("can_frames", "throw-result", &frame, sizeof frame);
 }
 
 void ctl_seeds() {
     for (auto command : {parry::ctl::Command::kStatus, parry::ctl::Command::kStats, parry::ctl::Command::kClearFault}) {
         parry::ctl::Request request;
         request.command = command;
-        write_seed("ctl_request", "command-" + std::to_string(static_cast<unsigned>(command)), &request, sizeof request);
+        write_seed("ctl_request", "command-" + std::to_string(static_cast<unsigned>(command)), &request,
+                   sizeof request);
     }
 }
 
@@ -196,12 +200,14 @@ void stereo_seeds() {
             };
             fs << "image_width" << 1280 << "image_height" << 720;
             fs << "K1" << as(K) << "D1" << as(D) << "K2" << as(K) << "D2" << as(D) << "R" << as(R) << "T" << as(T);
-            if (variant != 0) fs << "R1" << as(R1) << "R2" << as(R2) << "P1" << as(P1) << "P2" << as(P2) << "Q" << as(Q);
+            if (variant != 0)
+                fs << "R1" << as(R1) << "R2" << as(R2) << "P1" << as(P1) << "P2" << as(P2) << "Q" << as(Q);
         }
         std::string text(1, '\0');  // the first byte: the YAML loader
         std::FILE* in = std::fopen(path.c_str(), "rb");
         char chunk[4096];
-        for (std::size_t got = 0; in != nullptr && (got = std::fread(chunk, 1, sizeof chunk, in)) > 0;) text.append(chunk, got);
+        for (std::size_t got = 0; in != nullptr && (got = std::fread(chunk, 1, sizeof chunk, in)) > 0;)
+            text.append(chunk, got);
         if (in != nullptr) std::fclose(in);
         std::remove(path.c_str());
         write_seed("stereo_calibration", "opencv-" + std::to_string(variant), text.data(), text.size());

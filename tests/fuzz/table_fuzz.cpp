@@ -27,7 +27,8 @@ void fix_size_and_crcs(unsigned char* image, std::size_t size) {
     parry::table::TableHeader header;
     std::memcpy(&header, image, sizeof header);
     header.file_size = size;
-    if (header.header_size <= size) header.payload_crc = parry::crc32c(image + header.header_size, size - header.header_size);
+    if (header.header_size <= size)
+        header.payload_crc = parry::crc32c(image + header.header_size, size - header.header_size);
     header.header_crc = 0;
     header.header_crc = parry::crc32c(&header, sizeof header);
     std::memcpy(image, &header, sizeof header);
@@ -70,7 +71,7 @@ void read_everything(const parry::TableView& view) {
 extern "C" std::size_t LLVMFuzzerMutate(std::uint8_t* data, std::size_t size, std::size_t max_size);
 
 extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
-                                              unsigned int seed) {
+                                               unsigned int seed) {
     constexpr std::size_t kHead = 4096;
     if (size <= kHead + 1 || (seed & 1u) != 0) return LLVMFuzzerMutate(data, size, max_size);
     // The head, mutated in place to a length that still fits; the tail is put back behind it. The
@@ -92,7 +93,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     ++data;
     --size;
     // A mapping is page aligned; the loader needs 8.
-    auto* image = static_cast<unsigned char*>(::operator new(size + 1, std::align_val_t{8}));
+    auto* image = static_cast<unsigned char*>(::operator new (size + 1, std::align_val_t{8}));
     std::memcpy(image, data, size);
     if ((mode & 1) != 0 && size >= sizeof(parry::table::TableHeader)) fix_size_and_crcs(image, size);
     parry::TableView view;
@@ -102,6 +103,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         read_everything(view);
     }
     view.close();
-    ::operator delete(image, std::align_val_t{8});
+    ::operator delete (image, std::align_val_t{8});
     return 0;
 }

@@ -67,9 +67,9 @@ public:
 
 struct TestRobotMessage {
     std::uint32_t seqno = 0;
-    std::uint32_t tm = 0;                                  // ms
+    std::uint32_t tm = 0;                                       // ms
     double joints_deg[6] = {0.0, -5.7, 20.0, 0.0, -14.3, 0.0};  // feedBack.joints, degrees
-    std::uint64_t clock_sec = 0;                           // feedBack.time
+    std::uint64_t clock_sec = 0;                                // feedBack.time
     std::uint64_t clock_usec = 0;
     int motor_state = 1;  // MOTORS_ON
     int mci_state = 3;    // MCI_RUNNING
@@ -166,33 +166,39 @@ bool for_each_field(const unsigned char* p, const unsigned char* end, F&& f) {
 inline TestSensorReply decode_test_sensor_reply(const unsigned char* data, std::size_t size) {
     using detail::for_each_field;
     TestSensorReply r;
-    r.valid = for_each_field(data, data + size, [&](std::uint32_t f, std::uint32_t w, const unsigned char* b,
-                                                    const unsigned char* e, std::uint64_t) {
-        if (f == 1 && w == 2) {
-            return for_each_field(b, e, [&](std::uint32_t hf, std::uint32_t hw, const unsigned char*,
-                                            const unsigned char*, std::uint64_t v) {
-                if (hw == 0 && hf == 1) {
-                    r.has_seqno = true;
-                    r.seqno = static_cast<std::uint32_t>(v);
-                }
-                if (hw == 0 && hf == 2) r.tm = static_cast<std::uint32_t>(v);
-                if (hw == 0 && hf == 3) r.mtype = static_cast<int>(v);
-                return true;
-            });
-        }
-        if (f == 2 && w == 2) {  // planned
-            return for_each_field(b, e, [&](std::uint32_t pf, std::uint32_t pw, const unsigned char* pb,
-                                            const unsigned char* pe, std::uint64_t) {
-                if (pf != 1 || pw != 2) return true;
-                return for_each_field(pb, pe, [&](std::uint32_t jf, std::uint32_t jw, const unsigned char*,
+    r.valid = for_each_field(
+        data, data + size,
+        [&](std::uint32_t f, std::uint32_t w, const unsigned char* b, const unsigned char* e, std::uint64_t) {
+            if (f == 1 && w == 2) {
+                return for_each_field(b, e,
+                                      [&](std::uint32_t hf, std::uint32_t hw, const unsigned char*,
+                                          const unsigned char*, std::uint64_t v) {
+                                          if (hw == 0 && hf == 1) {
+                                              r.has_seqno = true;
+                                              r.seqno = static_cast<std::uint32_t>(v);
+                                          }
+                                          if (hw == 0 && hf == 2) r.tm = static_cast<std::uint32_t>(v);
+                                          if (hw == 0 && hf == 3) r.mtype = static_cast<int>(v);
+                                          return true;
+                                      });
+            }
+            if (f == 2 && w == 2) {  // planned
+                return for_each_field(b, e,
+                                      [&](std::uint32_t pf, std::uint32_t pw, const unsigned char* pb,
+                                          const unsigned char* pe, std::uint64_t) {
+                                          if (pf != 1 || pw != 2) return true;
+                                          return for_each_field(
+                                              pb, pe,
+                                              [&](std::uint32_t jf, std::uint32_t jw, const unsigned char*,
                                                   const unsigned char*, std::uint64_t v) {
-                    if (jf == 1 && jw == 1) r.planned_joints.push_back(std::bit_cast<double>(v));
-                    return true;
-                });
-            });
-        }
-        return true;
-    });
+                                                  if (jf == 1 && jw == 1)
+                                                      r.planned_joints.push_back(std::bit_cast<double>(v));
+                                                  return true;
+                                              });
+                                      });
+            }
+            return true;
+        });
     return r;
 }
 
@@ -203,10 +209,10 @@ public:
     using Clock = std::chrono::steady_clock;
 
     struct Stats {
-        std::uint64_t sent = 0;       // EgmRobot messages (send_message / run)
-        std::uint64_t replies = 0;    // replies received and matched to a message
-        std::uint64_t missing = 0;    // messages that got no reply
-        std::uint64_t unmatched = 0;  // replies with no unanswered message before them
+        std::uint64_t sent = 0;                // EgmRobot messages (send_message / run)
+        std::uint64_t replies = 0;             // replies received and matched to a message
+        std::uint64_t missing = 0;             // messages that got no reply
+        std::uint64_t unmatched = 0;           // replies with no unanswered message before them
         std::vector<std::int64_t> latency_ns;  // per matched reply: send -> reply received
     };
 
@@ -331,8 +337,7 @@ private:
         for (;;) {
             timespec now{};
             ::clock_gettime(CLOCK_MONOTONIC, &now);
-            const std::int64_t left_ns =
-                (until.tv_sec - now.tv_sec) * 1000000000LL + (until.tv_nsec - now.tv_nsec);
+            const std::int64_t left_ns = (until.tv_sec - now.tv_sec) * 1000000000LL + (until.tv_nsec - now.tv_nsec);
             if (left_ns <= 0) return;
             const timespec timeout{static_cast<time_t>(left_ns / 1000000000LL),
                                    static_cast<long>(left_ns % 1000000000LL)};
@@ -348,8 +353,8 @@ private:
         unsigned char buffer[2048];
         sockaddr_in source{};
         socklen_t length = sizeof source;
-        const ssize_t got = ::recvfrom(fd_, buffer, sizeof buffer, MSG_DONTWAIT,
-                                       reinterpret_cast<sockaddr*>(&source), &length);
+        const ssize_t got =
+            ::recvfrom(fd_, buffer, sizeof buffer, MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&source), &length);
         if (got < 0) return false;
         const auto received_at = Clock::now();
         replies_.push_back(decode_test_sensor_reply(buffer, static_cast<std::size_t>(got)));

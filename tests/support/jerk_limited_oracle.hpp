@@ -270,7 +270,8 @@ inline void conditions(const AxisTask& task, const Shape& shape, Eigen::VectorXd
     const int m = static_cast<int>(shape.arcs.size());
     const double p_scale = l.velocity * l.velocity / l.acceleration;
     std::vector<KnotState> knots{{0.0, task.v0, task.a0}};
-    for (int i = 0; i < m; ++i) knots.push_back(flow(knots.back(), arc_jerk(shape.arcs[i], l.jerk), shape.durations[i]));
+    for (int i = 0; i < m; ++i)
+        knots.push_back(flow(knots.back(), arc_jerk(shape.arcs[i], l.jerk), shape.durations[i]));
     struct Row {
         int knot;
         int component;  // 0 p, 1 v, 2 a
@@ -359,7 +360,8 @@ inline std::string infeasibility(const AxisTask& task, const Shape& shape) {
         }
         const KnotState e = flow(s, jerk, std::max(t, 0.0));
         double v_ext = std::max(std::abs(s.v), std::abs(e.v));
-        if (jerk != 0.0 && -s.a / jerk > 0.0 && -s.a / jerk < t) v_ext = std::max(v_ext, std::abs(flow(s, jerk, -s.a / jerk).v));
+        if (jerk != 0.0 && -s.a / jerk > 0.0 && -s.a / jerk < t)
+            v_ext = std::max(v_ext, std::abs(flow(s, jerk, -s.a / jerk).v));
         if (v_ext > l.velocity * (1.0 + 1e-9)) {
             std::snprintf(text, sizeof text, "arc %zu |v| %.9g > %.9g", i, v_ext, l.velocity);
             return text;
@@ -378,7 +380,6 @@ inline std::string infeasibility(const AxisTask& task, const Shape& shape) {
     }
     return {};
 }
-
 
 // ---- the shape's repairs ----
 // The grid loses arcs shorter than about a step, and the first solve shows which: a negative
@@ -415,7 +416,9 @@ inline void complete_arcs(const AxisTask& task, Shape& shape) {
         const Arc arc = shape.arcs[i];
         const bool entered = i > 0 && !is_riding(shape.arcs[i - 1]);
         if (is_riding(arc) && !entered) {
-            const double want_a = arc == Arc::kAccelMax ? l.acceleration : arc == Arc::kAccelMin ? -l.acceleration : 0.0;
+            const double want_a = arc == Arc::kAccelMax   ? l.acceleration
+                                  : arc == Arc::kAccelMin ? -l.acceleration
+                                                          : 0.0;
             const bool on_limit = std::abs(s.a - want_a) <= 1e-9 * l.acceleration &&
                                   (arc == Arc::kAccelMax || arc == Arc::kAccelMin ||
                                    std::abs(std::abs(s.v) - l.velocity) <= 1e-9 * l.velocity);

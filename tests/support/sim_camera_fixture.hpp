@@ -57,7 +57,8 @@ struct SimCamera {
         const StereoCalibration& cal = camera->calibration();
         std::uniform_real_distribution<double> u(0.0, 1.0);
         for (;;) {
-            const Eigen::Vector2d px(margin + u(rng) * (cal.width - 2 * margin), margin + u(rng) * (cal.height - 2 * margin));
+            const Eigen::Vector2d px(margin + u(rng) * (cal.width - 2 * margin),
+                                     margin + u(rng) * (cal.height - 2 * margin));
             const Eigen::Vector2d n = undistort_pixel(cal.left, px);
             const Eigen::Vector3d p = Eigen::Vector3d(n.x(), n.y(), 1.0) * depth;
             const Eigen::Vector2d r = project_point(cal.right, cal.R * p + cal.T);

@@ -64,8 +64,8 @@ struct Flight {
     double t_launch = 0.0;  // s
     double k = 0.0;
     Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  // base frame
-    double distance = 0.0;  // m, horizontal launch distance from the dome centre
-    double flight_time = 0.0;  // s, launch to the aim point
+    double distance = 0.0;                                       // m, horizontal launch distance from the dome centre
+    double flight_time = 0.0;                                    // s, launch to the aim point
 
     [[nodiscard]] fit::DragModel model() const { return fit::DragModel(gravity, k); }
     [[nodiscard]] fit::BallState state_at(double t) const { return fine_state(model(), launch, t - t_launch); }
@@ -110,8 +110,8 @@ inline Flight random_flight(std::mt19937_64& rng, const DomeGrid& inner, const E
 // Frames at `fps` from the launch until the ball enters the inner dome (world), with noise from
 // `camera` (noiseless if `rng` is null; the covariance is reported either way).
 inline std::vector<fit::Observation> observe(const Flight& f, const StereoCamera& camera,
-                                             const Eigen::Isometry3d& T_world_base, const DomeGrid& inner,
-                                             double fps, std::mt19937_64* rng, double first_frame_delay = 0.0) {
+                                             const Eigen::Isometry3d& T_world_base, const DomeGrid& inner, double fps,
+                                             std::mt19937_64* rng, double first_frame_delay = 0.0) {
     std::vector<fit::Observation> frames;
     std::normal_distribution<double> normal(0.0, 1.0);
     const double dt = 1.0 / fps;

@@ -50,7 +50,8 @@ protected:
         const Eigen::Isometry3d T_base_world = cell.T_world_base.inverse();
         e.start.p = T_base_world * from_world;
         e.start.v = T_base_world.linear() * (to_world - from_world).normalized() * speed;
-        e.start.v += T_base_world.linear() * Eigen::Vector3d(0.0, 0.0, 0.5 * 9.81 * (to_world - from_world).norm() / speed);
+        e.start.v +=
+            T_base_world.linear() * Eigen::Vector3d(0.0, 0.0, 0.5 * 9.81 * (to_world - from_world).norm() / speed);
         e.k = 0.0221;
         e.gravity = T_base_world.linear() * Eigen::Vector3d(0.0, 0.0, -9.81);
         e.t_ref = 0.0;
@@ -58,7 +59,8 @@ protected:
     }
     // D_o and D_i entry times of a flight, marched at 1 ms.
     // and where it enters D_i (world).
-    void domes(const parry::fit::TrajectoryEstimate& e, double& from, double& until, Eigen::Vector3d* at_inner = nullptr) const {
+    void domes(const parry::fit::TrajectoryEstimate& e, double& from, double& until,
+               Eigen::Vector3d* at_inner = nullptr) const {
         parry::fit::BallState x = e.start;
         from = until = -1.0;
         for (int i = 0; i < 3000 && until < 0.0; ++i) {
@@ -159,18 +161,21 @@ TEST_F(AimTest, AMovingArrivalsApproachAndBrakeJoinWithoutAJerk) {
                     t += k % 5 == 3 ? 0.004 + late : k % 5 == 4 ? 0.004 - late : 0.004;
                     parry::execute::Setpoint in, out;
                     JointVector acceleration;
-                    if (t < start) first_aim.motion.sample(t, in.position, in.velocity, acceleration);
-                    else m.sample(t - start, in.position, in.velocity, acceleration);
+                    if (t < start)
+                        first_aim.motion.sample(t, in.position, in.velocity, acceleration);
+                    else
+                        m.sample(t - start, in.position, in.velocity, acceleration);
                     const parry::execute::SafetyFault fault = filter.filter(in, t, std::max(t - last, 0.004), out);
                     last = t;
-                    ASSERT_TRUE(fault.ok()) << parry::execute::safety_rule_name(fault.rule) << " joint " << fault.joint
-                                            << " at " << t - start << " s of " << m.duration() << " (brake from "
-                                            << m.approach.duration << " s)";
+                    ASSERT_TRUE(fault.ok())
+                        << parry::execute::safety_rule_name(fault.rule) << " joint " << fault.joint << " at "
+                        << t - start << " s of " << m.duration() << " (brake from " << m.approach.duration << " s)";
                 }
             }
         }
     }
-    std::printf("moving arrivals checked: %d, largest acceleration step at the seam %.3g rad/s^2\n", moving, worst_seam);
+    std::printf("moving arrivals checked: %d, largest acceleration step at the seam %.3g rad/s^2\n", moving,
+                worst_seam);
     EXPECT_GT(moving, 5);  // the re-aims did ask for moving arrivals
 }
 

@@ -84,8 +84,8 @@ TEST_F(ArmDynamicsTest, HeldArmCarriesExactlyItsGravityTorque) {
 struct StepResponse {
     double peak_acceleration = 0.0;  // over 4 ms
     double mean_acceleration = 0.0;  // half the velocity limit / time to it from the first motion
-    double reached_90 = -1.0;  // s after the step
-    double mass_j1 = 0.0;      // M_11 at the start, MuJoCo's
+    double reached_90 = -1.0;        // s after the step
+    double mass_j1 = 0.0;            // M_11 at the start, MuJoCo's
 };
 
 StepResponse step_on_j1(const CellSetup& cell, const sim::EgmMotionConfig& motion, sim::ArmModel arm) {
@@ -118,9 +118,9 @@ StepResponse step_on_j1(const CellSetup& cell, const sim::EgmMotionConfig& motio
 }
 
 TEST_F(ArmDynamicsTest, TorqueSaturatedStepIsSlowerThanTheKinematicOneAndBoundByTheMassMatrix) {
-    cell.config.robot.drives.torque[0] = 100.0;          // Nm: a weak J1 drive
+    cell.config.robot.drives.torque[0] = 100.0;                // Nm: a weak J1 drive
     cell.config.robot.drives.tracking_limit.setConstant(3.0);  // no supervision stop here
-    motion.level = sim::EgmFilterLevel::kRaw;            // the raw step reaches the servo
+    motion.level = sim::EgmFilterLevel::kRaw;                  // the raw step reaches the servo
     motion.position_gain = 20.0;
     const StepResponse kinematic = step_on_j1(cell, motion, sim::ArmModel::kKinematic);
     const StepResponse physical = step_on_j1(cell, motion, sim::ArmModel::kPhysical);
@@ -135,8 +135,8 @@ TEST_F(ArmDynamicsTest, TorqueSaturatedStepIsSlowerThanTheKinematicOneAndBoundBy
     // bandwidth, so the 4 ms peak may exceed the bound; the mean may not.
     const DriveConfig& drives = cell.config.robot.drives;
     const double bound = (drives.torque[0] - drives.coulomb[0]) / physical.mass_j1;
-    EXPECT_LE(physical.mean_acceleration, 1.05 * bound) << "M_11 " << physical.mass_j1 << " peak "
-                                                        << physical.peak_acceleration;
+    EXPECT_LE(physical.mean_acceleration, 1.05 * bound)
+        << "M_11 " << physical.mass_j1 << " peak " << physical.peak_acceleration;
     EXPECT_GE(physical.mean_acceleration, 0.6 * bound);
     EXPECT_GT(kinematic.peak_acceleration, 3.0 * bound);
 }

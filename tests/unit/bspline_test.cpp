@@ -49,8 +49,7 @@ TEST(Bspline, MatchesCoxDeBoorDefinition) {
                 const double u = k / 50.0;
                 JointVector expected = JointVector::Zero();
                 for (int i = 0; i < count; ++i) {
-                    expected += cox_de_boor(i, degree, u, degree, count) *
-                                Eigen::Map<const JointVector>(s.points[i]);
+                    expected += cox_de_boor(i, degree, u, degree, count) * Eigen::Map<const JointVector>(s.points[i]);
                 }
                 const JointVector got = parry::evaluate(s.view, u * 1.7);
                 EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-12) << degree << " " << count << " " << u;

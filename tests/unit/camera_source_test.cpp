@@ -32,7 +32,9 @@ using camera::CameraStatus;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-std::string unique_name(const char* what) { return std::string("/parry-test-") + what + "-" + std::to_string(::getpid()); }
+std::string unique_name(const char* what) {
+    return std::string("/parry-test-") + what + "-" + std::to_string(::getpid());
+}
 
 std::vector<std::uint8_t> random_frame(std::mt19937_64& rng, std::size_t bytes) {
     std::vector<std::uint8_t> frame(bytes);
@@ -126,7 +128,7 @@ TEST(ShmCamera, LockStepWriterWaitsForTheAcknowledgement) {
             EXPECT_EQ(frame.sequence, expected);  // lock-step: no frame is ever skipped
             EXPECT_EQ(frame.data[0], static_cast<std::uint8_t>(expected));
             std::this_thread::sleep_for(std::chrono::microseconds(300));  // "processing"
-            EXPECT_TRUE(source.intact(frame));  // the writer waited: nothing overwrote it
+            EXPECT_TRUE(source.intact(frame));                            // the writer waited: nothing overwrote it
             processed.fetch_add(1);
             source.done(frame);
             ++expected;
@@ -219,7 +221,8 @@ TEST(ShmCamera, AWriterDamagingTheSegmentAfterOpenIsRefusedNotFollowed) {
 struct TempPath {
     std::string path;
     explicit TempPath(const char* name)
-        : path((std::filesystem::temp_directory_path() / (std::string("parry-") + std::to_string(::getpid()) + name)).string()) {}
+        : path((std::filesystem::temp_directory_path() / (std::string("parry-") + std::to_string(::getpid()) + name))
+                   .string()) {}
     ~TempPath() {
         std::error_code ignored;
         std::filesystem::remove(path, ignored);
@@ -234,7 +237,8 @@ TEST(ReplayCamera, RecordingsRoundTripAtTheirTimestamps) {
     std::vector<std::vector<std::uint8_t>> frames;
     const double times[] = {10.000, 10.010, 10.020, 10.045, 10.050};
     {
-        auto rec = sim::CameraRecordingWriter::create(file.path, width, height, PixelFormat::kYuyv, 100.0, 0.002, error);
+        auto rec =
+            sim::CameraRecordingWriter::create(file.path, width, height, PixelFormat::kYuyv, 100.0, 0.002, error);
         ASSERT_TRUE(rec) << error;
         for (std::size_t k = 0; k < std::size(times); ++k) {
             frames.push_back(random_frame(rng, static_cast<std::size_t>(2 * width * height)));

@@ -340,13 +340,16 @@ TEST(Dbc, AgreesWithHeader) {
     EXPECT_TRUE(has("BO_ 16 PARRY_COMMAND: 3 CELL_PLC"));
     EXPECT_TRUE(has("BO_ 256 PARRY_STATUS: 8 PARRYD"));
     EXPECT_TRUE(has("BO_ 384 PARRY_THROW_RESULT: 8 PARRYD"));
-    for (const char* sg : {" SG_ Enable : 0|1@1+", " SG_ EStop : 1|1@1+", " SG_ FaultReset : 2|1@1+",
-                           " SG_ CommandCounter : 8|4@1+", " SG_ CommandChecksum : 16|8@1+",
-                           " SG_ State : 0|4@1+", " SG_ StatusCounter : 4|4@1+", " SG_ FaultBits : 8|16@1+",
-                           " SG_ Enabled : 24|1@1+", " SG_ EgmRunning : 25|1@1+", " SG_ CameraOk : 26|1@1+",
-                           " SG_ TableOk : 27|1@1+", " SG_ LoopMaxLatency : 32|16@1+", " SG_ ThrowsSeen : 48|8@1+",
-                           " SG_ StatusChecksum : 56|8@1+", " SG_ ThrowId : 0|8@1+", " SG_ Outcome : 8|4@1+",
-                           " SG_ Reason : 12|4@1+", " SG_ TunnelIndex : 16|24@1+", " SG_ TimeMargin : 40|16@1-",
+    for (const char* sg : {" SG_ Enable : 0|1@1+",           " SG_ EStop : 1|1@1+",
+                           " SG_ FaultReset : 2|1@1+",       " SG_ CommandCounter : 8|4@1+",
+                           " SG_ CommandChecksum : 16|8@1+", " SG_ State : 0|4@1+",
+                           " SG_ StatusCounter : 4|4@1+",    " SG_ FaultBits : 8|16@1+",
+                           " SG_ Enabled : 24|1@1+",         " SG_ EgmRunning : 25|1@1+",
+                           " SG_ CameraOk : 26|1@1+",        " SG_ TableOk : 27|1@1+",
+                           " SG_ LoopMaxLatency : 32|16@1+", " SG_ ThrowsSeen : 48|8@1+",
+                           " SG_ StatusChecksum : 56|8@1+",  " SG_ ThrowId : 0|8@1+",
+                           " SG_ Outcome : 8|4@1+",          " SG_ Reason : 12|4@1+",
+                           " SG_ TunnelIndex : 16|24@1+",    " SG_ TimeMargin : 40|16@1-",
                            " SG_ ThrowChecksum : 56|8@1+"}) {
         EXPECT_TRUE(has(sg)) << sg;
     }
@@ -480,7 +483,8 @@ TEST(CanSocket, OpenReportsMissingKernelSupportClearly) {
         EXPECT_EQ(r.fd, -1);
         EXPECT_EQ(r.result.status, LinkStatus::kNoCanSupport);
         EXPECT_EQ(r.result.error, EAFNOSUPPORT);
-        EXPECT_NE(std::string(link_status_text(r.result.status)).find("no CAN support in this kernel"), std::string::npos);
+        EXPECT_NE(std::string(link_status_text(r.result.status)).find("no CAN support in this kernel"),
+                  std::string::npos);
         std::printf("open_can_raw(\"can0\"): %s\n", link_status_text(r.result.status));
     } else if (probe >= 0) {
         // A kernel with CAN (the target box): a name that surely does not exist is reported as such.

@@ -199,8 +199,7 @@ Doc base_doc() {
                            {"armature", "[4.0, 3.9, 1.5, 0.3, 0.25, 0.2]"},
                            {"servo_bandwidth", "12.5"},
                            {"tracking_limit", "[0.2, 0.3, 0.4, 0.5, 0.6, 0.7]"}}});
-    d.sections.push_back(
-        {"[shield]", {{"side", "0.30"}, {"thickness", "0.01"}, {"offset", "0.01"}, {"mass", "1.0"}}});
+    d.sections.push_back({"[shield]", {{"side", "0.30"}, {"thickness", "0.01"}, {"offset", "0.01"}, {"mass", "1.0"}}});
     d.sections.push_back({"[ball]", {{"radius", "0.05"}, {"restitution", "0.65"}, {"friction", "0.55"}}});
     d.sections.push_back({"[protected_object]", {{"center", "[0.10, 0.0, 1.00]"}, {"half", "[0.25, 0.35, 0.45]"}}});
     d.sections.push_back({"[domes]",
@@ -264,13 +263,15 @@ Doc base_doc() {
                            {"search_window_px", "40"},
                            {"centroid_sigma_px", "0.4"},
                            {"epipolar_tolerance_px", "2.5"}}});
-    d.sections.push_back({"[camera.T_base_camera]", {{"translation", "[0.2, -0.1, 0.4]"}, {"rpy", "[-1.5, 0.1, -1.6]"}}});
+    d.sections.push_back(
+        {"[camera.T_base_camera]", {{"translation", "[0.2, -0.1, 0.4]"}, {"rpy", "[-1.5, 0.1, -1.6]"}}});
     d.sections.push_back({"[camera.sim]", {{"noise", "3.5"}, {"distractors", "9"}}});
     return d;
 }
 
 bool is_optional(const std::string& table, const std::string& key) {
-    return (table == "robot.drives" && key != "torque") || (table == "ball" && key != "radius") || table == "collision" || table == "planner" || table == "egm" || table == "can" || table == "realtime" ||
+    return (table == "robot.drives" && key != "torque") || (table == "ball" && key != "radius") ||
+           table == "collision" || table == "planner" || table == "egm" || table == "can" || table == "realtime" ||
            table.rfind("camera", 0) == 0;
 }
 
@@ -344,16 +345,15 @@ Doc doc_from_config(const CellConfig& c, const std::string& urdf) {
     auto quoted = [](const char* s) { return std::string("\"") + s + "\""; };
     Doc d;
     d.sections.push_back({"", {{"name", quoted(c.name)}}});
-    d.sections.push_back(
-        {"[robot]",
-         {{"urdf", quoted(urdf.c_str())},
-          {"variant", quoted(c.robot.variant)},
-          {"inertials", quoted(kInertialSetNames[static_cast<int>(c.robot.inertials)])},
-          {"base_xy", vec(c.robot.base_xy.data(), 2)},
-          {"base_yaw", num(c.robot.base_yaw)},
-          {"pedestal_height", num(c.robot.pedestal_height)},
-          {"pedestal_half_xy", vec(c.robot.pedestal_half_xy.data(), 2)},
-          {"home", vec(c.robot.home.data(), 6)}}});
+    d.sections.push_back({"[robot]",
+                          {{"urdf", quoted(urdf.c_str())},
+                           {"variant", quoted(c.robot.variant)},
+                           {"inertials", quoted(kInertialSetNames[static_cast<int>(c.robot.inertials)])},
+                           {"base_xy", vec(c.robot.base_xy.data(), 2)},
+                           {"base_yaw", num(c.robot.base_yaw)},
+                           {"pedestal_height", num(c.robot.pedestal_height)},
+                           {"pedestal_half_xy", vec(c.robot.pedestal_half_xy.data(), 2)},
+                           {"home", vec(c.robot.home.data(), 6)}}});
     d.sections.push_back({"[robot.limits]",
                           {{"lower", vec(c.robot.limits.lower.data(), 6)},
                            {"upper", vec(c.robot.limits.upper.data(), 6)},
@@ -366,9 +366,9 @@ Doc doc_from_config(const CellConfig& c, const std::string& urdf) {
                            {"offset", num(c.shield.offset)},
                            {"mass", num(c.shield.mass)}}});
     d.sections.push_back({"[ball]", {{"radius", num(c.ball_radius)}}});
-    d.sections.push_back({"[protected_object]",
-                          {{"center", vec(c.protected_object.center.data(), 3)},
-                           {"half", vec(c.protected_object.half.data(), 3)}}});
+    d.sections.push_back(
+        {"[protected_object]",
+         {{"center", vec(c.protected_object.center.data(), 3)}, {"half", vec(c.protected_object.half.data(), 3)}}});
     d.sections.push_back({"[domes]",
                           {{"center", vec(c.domes.center.data(), 3)},
                            {"inner_half", vec(c.domes.inner_half.data(), 3)},
@@ -543,8 +543,8 @@ TEST(BoardCellFiles, SimLoadsWithTheDocumentedValues) {
     EXPECT_EQ(c.domes.center, Eigen::Vector3d(0.10, 0.0, 1.00));
     EXPECT_EQ(c.domes.inner_half, Eigen::Vector3d(0.30, 0.40, 0.50));
     EXPECT_EQ(c.domes.outer_half, Eigen::Vector3d(0.95, 1.05, 0.85));
-    const FaceMask cut = face_bit(DomeFace::kPosX) | face_bit(DomeFace::kPosY) | face_bit(DomeFace::kNegY) |
-                         face_bit(DomeFace::kPosZ);
+    const FaceMask cut =
+        face_bit(DomeFace::kPosX) | face_bit(DomeFace::kPosY) | face_bit(DomeFace::kNegY) | face_bit(DomeFace::kPosZ);
     EXPECT_EQ(c.domes.inner_faces, cut);
     EXPECT_EQ(c.domes.outer_faces, cut);
     EXPECT_EQ(c.domes.cell_size, 0.25);
@@ -732,11 +732,13 @@ TEST(CellConfigLoad, CanAndRealtimeValuesAreChecked) {
         const char* message;
     } cases[] = {
         {"[can]", "interface", "\"\"", "can.interface = \"\" is not an interface name"},
-        {"[can]", "interface", "\"a-much-too-long-name\"", "can.interface = \"a-much-too-long-name\" is not an interface name"},
+        {"[can]", "interface", "\"a-much-too-long-name\"",
+         "can.interface = \"a-much-too-long-name\" is not an interface name"},
         {"[can]", "interface", "\"unix:\"", "can.interface = \"unix:\" is not an interface name"},
         {"[can]", "enable_timeout", "5", "can.enable_timeout = 5 is out of range"},
         {"[can]", "bitrate", "500000", "bitrate"},
-        {"[realtime]", "mode", "\"fast\"", "realtime.mode = \"fast\" is not allowed: allowed values are \"production\", \"development\""},
+        {"[realtime]", "mode", "\"fast\"",
+         "realtime.mode = \"fast\" is not allowed: allowed values are \"production\", \"development\""},
         {"[realtime]", "control_priority", "0", "realtime.control_priority = 0 is out of range"},
         {"[realtime]", "perception_priority", "100", "realtime.perception_priority = 100 is out of range"},
         {"[realtime]", "control_cpu", "-2", "realtime.control_cpu = -2 is out of range"},
@@ -785,10 +787,10 @@ TEST(CellConfigLoad, CameraKeysAreRead) {
     EXPECT_EQ(c.sim_noise, 3.5);
     EXPECT_EQ(c.sim_distractors, 9);
     // T_base_camera is Rz(yaw) Ry(pitch) Rx(roll), the URDF convention.
-    const Eigen::Matrix3d expected = (Eigen::AngleAxisd(-1.6, Eigen::Vector3d::UnitZ()) *
-                                      Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()) *
-                                      Eigen::AngleAxisd(-1.5, Eigen::Vector3d::UnitX()))
-                                         .toRotationMatrix();
+    const Eigen::Matrix3d expected =
+        (Eigen::AngleAxisd(-1.6, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(-1.5, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
     EXPECT_LT((c.T_base_camera().linear() - expected).norm(), 1e-12);
     EXPECT_EQ(c.T_base_camera().translation(), Eigen::Vector3d(0.2, -0.1, 0.4));
 }
@@ -1180,7 +1182,7 @@ TEST(CellConfigBroken, ArrayElementsWithTheWrongTypeOrCount) {
                 expect_rejected(load_doc(dir, doc), ConfigStatus::kWrongType, full + "[0]", full + " = " + v);
             }
             if (is_faces) continue;  // any non-empty length is fine for faces
-            {  // one element too few
+            {                        // one element too few
                 Doc doc = base;
                 std::string& v = doc.sections[s].entries[e].value;
                 v = v.substr(0, v.rfind(',')) + "]";
@@ -1221,8 +1223,7 @@ TEST(CellConfigBroken, TyposAreUnknownKeysNotMissingOnes) {
     const Loaded r = load_doc(dir, doc);
     expect_rejected(r, ConfigStatus::kUnknownKey, "unknown key domes.cell_sise", "typo");
     EXPECT_TRUE(contains(r.message, "cell_size")) << r.message;  // the allowed keys are listed
-    EXPECT_TRUE(contains(r.message, "(line " + std::to_string(doc.line_of("[domes]", "cell_sise")) + ")"))
-        << r.message;
+    EXPECT_TRUE(contains(r.message, "(line " + std::to_string(doc.line_of("[domes]", "cell_sise")) + ")")) << r.message;
 
     TempDir dir2;
     Doc unknown_section = base_doc();
@@ -1284,14 +1285,11 @@ TEST(CellConfigBroken, OutOfRangeValues) {
          "robot.limits.upper[1]"},  // lower > upper
         {"[robot.limits]", 0, "upper", "[3.1416, 1.9198, -4.1015, 3.4906, 2.0071, 6.9813]", I,
          "robot.limits.upper[2]"},  // lower == upper
-        {"[robot.limits]", 0, "velocity", "[2.618, 2.7925, -1.0, 5.585, 6.9813, 7.854]", R,
-         "robot.limits.velocity[2]"},
-        {"[robot.limits]", 0, "velocity", "[2.618, 2.7925, 2.967, 0.0, 6.9813, 7.854]", R,
-         "robot.limits.velocity[3]"},
+        {"[robot.limits]", 0, "velocity", "[2.618, 2.7925, -1.0, 5.585, 6.9813, 7.854]", R, "robot.limits.velocity[2]"},
+        {"[robot.limits]", 0, "velocity", "[2.618, 2.7925, 2.967, 0.0, 6.9813, 7.854]", R, "robot.limits.velocity[3]"},
         {"[robot.limits]", 0, "velocity", "[150.0, 2.7925, 2.967, 5.585, 6.9813, 7.854]", R,
          "robot.limits.velocity[0]"},  // deg/s
-        {"[robot.limits]", 0, "acceleration", "[30.0, 30.0, 30.0, 60.0, 0.0, 60.0]", R,
-         "robot.limits.acceleration[4]"},
+        {"[robot.limits]", 0, "acceleration", "[30.0, 30.0, 30.0, 60.0, 0.0, 60.0]", R, "robot.limits.acceleration[4]"},
         {"[robot.limits]", 0, "acceleration", "[30.0, 30.0, 30.0, 60.0, 60.0, 2000.0]", R,
          "robot.limits.acceleration[5]"},
         {"[robot.limits]", 0, "jerk", "[-600.0, 600.0, 600.0, 600.0, 600.0, 600.0]", R, "robot.limits.jerk[0]"},
@@ -1402,8 +1400,8 @@ TEST(CellConfigBroken, EveryNumericKeyHasARange) {
             const char first = original.value.front();
             const std::string full = dotted(table, original.key);
             if (first == '[' && original.value[1] != '"') {
-                const std::size_t n = static_cast<std::size_t>(
-                    std::count(original.value.begin(), original.value.end(), ',') + 1);
+                const std::size_t n =
+                    static_cast<std::size_t>(std::count(original.value.begin(), original.value.end(), ',') + 1);
                 for (std::size_t i = 0; i < n; ++i) {
                     Doc doc = base;
                     std::string v = "[";
@@ -1653,8 +1651,8 @@ TEST(CellHash, TextNamesAndOnlineSectionsDoNotCount) {
     {
         CellConfig c = base.cell;
         c.obstacles[0].half = Eigen::Vector3d(1, 2, 3);  // a cylinder has no half extents
-        c.obstacles[1].radius = 7.0;                      // a box has no radius
-        c.obstacles[5].radius = 9.0;                      // beyond obstacle_count
+        c.obstacles[1].radius = 7.0;                     // a box has no radius
+        c.obstacles[5].radius = 9.0;                     // beyond obstacle_count
         EXPECT_EQ(cell_hash(c, bytes.data(), bytes.size()), h);
     }
 }
@@ -1732,10 +1730,13 @@ TEST(CellHash, EveryGeometryValueCounts) {
         CellConfig probe = b;
         const Eigen::Index n = member(probe).size();
         for (Eigen::Index i = 0; i < n; ++i) {
-            edits.push_back({name + "[" + std::to_string(i) + "]", [member, i](CellConfig& c) { member(c)[i] += 1e-9; }});
+            edits.push_back(
+                {name + "[" + std::to_string(i) + "]", [member, i](CellConfig& c) { member(c)[i] += 1e-9; }});
         }
     };
-    auto scalar = [&](const std::string& name, std::function<void(CellConfig&)> edit) { edits.push_back({name, edit}); };
+    auto scalar = [&](const std::string& name, std::function<void(CellConfig&)> edit) {
+        edits.push_back({name, edit});
+    };
 
     scalar("robot.variant", [](CellConfig& c) { std::snprintf(c.robot.variant, sizeof c.robot.variant, "10/1.2"); });
     scalar("robot.inertials", [](CellConfig& c) { c.robot.inertials = InertialSet::kEstimate250; });
@@ -1924,12 +1925,20 @@ TEST(TomlText, NonAsciiOutsideCommentsIsFoundWhereItStands) {
         return std::to_string(p.line) + ":" + std::to_string(p.column);
     };
     EXPECT_EQ(at("a = 1\n"), "0:0");
-    EXPECT_EQ(at("# S\xc3\xbc" "d\nx = 1 # \xc3\xbc\n# \xe2\x80\x83\n"), "0:0");
-    EXPECT_EQ(at("r\xef\xbb\x9f" "xcX  =\n"), "1:2");                         // the cell_config target's input
-    EXPECT_EQ(at("t = [1.5, -0.2'\xef\xb3\xbf" "5]\n"), "1:16");              // the hand_eye target's
-    EXPECT_EQ(at("s = \"\"\"\\\n\xc2\xa7\"\"\"\n"), "2:1");                   // upstream #190
-    EXPECT_EQ(at("a = [1, 2] \xe2\x80\x83\n"), "1:12");                      // an em space between tokens
-    EXPECT_EQ(at("name = \"S\xc3\xbc" "d\"\n"), "1:10");                     // in a string too
+    EXPECT_EQ(at("# S\xc3\xbc"
+                 "d\nx = 1 # \xc3\xbc\n# \xe2\x80\x83\n"),
+              "0:0");
+    EXPECT_EQ(at("r\xef\xbb\x9f"
+                 "xcX  =\n"),
+              "1:2");  // the cell_config target's input
+    EXPECT_EQ(at("t = [1.5, -0.2'\xef\xb3\xbf"
+                 "5]\n"),
+              "1:16");                                       // the hand_eye target's
+    EXPECT_EQ(at("s = \"\"\"\\\n\xc2\xa7\"\"\"\n"), "2:1");  // upstream #190
+    EXPECT_EQ(at("a = [1, 2] \xe2\x80\x83\n"), "1:12");      // an em space between tokens
+    EXPECT_EQ(at("name = \"S\xc3\xbc"
+                 "d\"\n"),
+              "1:10");  // in a string too
     // A '#' inside a string starts no comment; escapes and closing quote runs are followed.
     EXPECT_EQ(at("a = \"# \xc3\xbc\"\n"), "1:8");
     EXPECT_EQ(at("a = \"\\\"# \xc3\xbc\"\n"), "1:10");
@@ -1941,17 +1950,23 @@ TEST(TomlText, NonAsciiOutsideCommentsIsFoundWhereItStands) {
 }
 
 TEST(TomlText, EveryTomlReaderRefusesIt) {
-    const std::string text = "r\xef\xbb\x9f" "xcX  =\n";
+    const std::string text =
+        "r\xef\xbb\x9f"
+        "xcX  =\n";
     CellConfig cell;
     ErrorText error;
     EXPECT_EQ(parse_cell_config(text, "fuzz.toml", cell, error), ConfigStatus::kSyntaxError);
-    EXPECT_STREQ(error.c_str(), "fuzz.toml: line 1, column 2: a non-ASCII character outside a comment (parry's TOML "
-                                "files are ASCII but for their comments)");
+    EXPECT_STREQ(error.c_str(),
+                 "fuzz.toml: line 1, column 2: a non-ASCII character outside a comment (parry's TOML "
+                 "files are ASCII but for their comments)");
     HandEyeCalibration hand_eye;
     EXPECT_FALSE(parse_hand_eye(text, "hand-eye.toml", hand_eye, error));
-    EXPECT_STREQ(error.c_str(), "hand-eye.toml: line 1, column 2: a non-ASCII character outside a comment (parry's "
-                                "TOML files are ASCII but for their comments)");
-    const std::string fine = "name = \"Sued\"  # S\xc3\xbc" "d\n";
+    EXPECT_STREQ(error.c_str(),
+                 "hand-eye.toml: line 1, column 2: a non-ASCII character outside a comment (parry's "
+                 "TOML files are ASCII but for their comments)");
+    const std::string fine =
+        "name = \"Sued\"  # S\xc3\xbc"
+        "d\n";
     EXPECT_NE(parse_cell_config(fine, "fine.toml", cell, error), ConfigStatus::kSyntaxError) << error.c_str();
 }
 }  // namespace

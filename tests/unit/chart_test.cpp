@@ -74,13 +74,13 @@ PngSize png_size(const std::string& bytes) {
 }
 
 // Draws `script`; skips the test when gnuplot is not installed.
-#define DRAW_OR_SKIP(script)                                                                        \
-    do {                                                                                            \
-        std::string draw_error;                                                                     \
-        if (!draw_chart(script, draw_error)) {                                                      \
-            if (contains(draw_error, "gnuplot not found")) GTEST_SKIP() << draw_error;              \
-            FAIL() << draw_error;                                                                   \
-        }                                                                                           \
+#define DRAW_OR_SKIP(script)                                                           \
+    do {                                                                               \
+        std::string draw_error;                                                        \
+        if (!draw_chart(script, draw_error)) {                                         \
+            if (contains(draw_error, "gnuplot not found")) GTEST_SKIP() << draw_error; \
+            FAIL() << draw_error;                                                      \
+        }                                                                              \
     } while (false)
 
 BarChart budget_like_chart() {
@@ -92,7 +92,8 @@ BarChart budget_like_chart() {
     chart.reference = "paper: Table I";
     chart.stacked = true;
     chart.categories = {"1", "2", "3", "4"};
-    chart.bars = {{"T_d", {50, 80, 20, 100}, ""}, {"T_p", {1, std::nan(""), 3, 1}, ""}, {"T_e", {200, 310, 150, 250}, ""}};
+    chart.bars = {
+        {"T_d", {50, 80, 20, 100}, ""}, {"T_p", {1, std::nan(""), 3, 1}, ""}, {"T_e", {200, 310, 150, 250}, ""}};
     chart.markers = {{"eq1-skip against", {300, 350, 400, 280}, "#000000"}};
     return chart;
 }
@@ -130,8 +131,8 @@ TEST(BarChartScript, CarriesTheLabelsTitleRunAndReference) {
     const std::string script = gnuplot_script(chart, ChartFile{"/tmp/x.png", 800, 500});
     EXPECT_TRUE(contains(script, "set terminal pngcairo noenhanced size 800,500"));  // T_d stays T_d
     EXPECT_TRUE(contains(script, "set output '/tmp/x.png'"));
-    EXPECT_TRUE(contains(script, "set title 'Time budget against the paper''s'.\"\\n\".'" + chart.run +
-                                     "'.\"\\n\".'paper: Table I'\n"));
+    EXPECT_TRUE(contains(
+        script, "set title 'Time budget against the paper''s'.\"\\n\".'" + chart.run + "'.\"\\n\".'paper: Table I'\n"));
     EXPECT_TRUE(contains(script, "set xlabel 'throw index'"));
     EXPECT_TRUE(contains(script, "set ylabel 'time (ms)'"));
     for (const ChartSeries& s : chart.bars) EXPECT_TRUE(contains(script, "title '" + s.name + "'")) << s.name;
@@ -151,8 +152,8 @@ TEST(BarChartScript, GroupedBarsAndThinnedLabels) {
     const std::string script = gnuplot_script(chart, ChartFile{"/tmp/x.png"});
     EXPECT_TRUE(contains(script, "clustered"));
     EXPECT_EQ(data_block(script, "$data").size(), 200u);
-    const std::string tics = script.substr(script.find("set xtics"), script.find('\n', script.find("set xtics")) -
-                                                                          script.find("set xtics"));
+    const std::string tics =
+        script.substr(script.find("set xtics"), script.find('\n', script.find("set xtics")) - script.find("set xtics"));
     int labels = 0;
     for (std::size_t at = tics.find('\''); at != std::string::npos; at = tics.find('\'', at + 1)) ++labels;
     EXPECT_LE(labels / 2, 30) << tics;

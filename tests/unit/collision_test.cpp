@@ -51,8 +51,7 @@ struct Rng {
 Shape random_shape(Rng& r, CoreKind kind, double spread) {
     const double radius = r.integer(0, 3) == 0 ? 0.0 : r.uni(0.0, 0.1);
     switch (kind) {
-        case CoreKind::kPoint:
-            return parry::geom::sphere(r.vec(-spread, spread), radius);
+        case CoreKind::kPoint: return parry::geom::sphere(r.vec(-spread, spread), radius);
         case CoreKind::kSegment: {
             const Vector3d a = r.vec(-spread, spread);
             const int mode = r.integer(0, 9);
@@ -83,9 +82,7 @@ struct Samples {
 Samples sample_core(const Shape& s, int n) {
     Samples out;
     switch (s.kind) {
-        case CoreKind::kPoint:
-            out.pts.push_back(s.a);
-            break;
+        case CoreKind::kPoint: out.pts.push_back(s.a); break;
         case CoreKind::kSegment: {
             for (int i = 0; i < n; ++i) {
                 const double t = static_cast<double>(i) / (n - 1);
@@ -111,8 +108,7 @@ Samples sample_core(const Shape& s, int n) {
                         const int idx[3] = {i, j, l};
                         Vector3d local;
                         for (int c = 0; c < 3; ++c) {
-                            local[c] = k[c] > 1 ? -s.half[c] + 2.0 * s.half[c] * idx[c] / (k[c] - 1)
-                                                : 0.0;
+                            local[c] = k[c] > 1 ? -s.half[c] + 2.0 * s.half[c] * idx[c] / (k[c] - 1) : 0.0;
                         }
                         out.pts.push_back(s.a + s.axes * local);
                     }
@@ -143,12 +139,9 @@ Oracle brute_force_core(const Shape& s, const Shape& t, int n) {
 // Exact core-to-point distance (closed forms that are themselves brute-force tested below).
 double point_core(const Vector3d& p, const Shape& t) {
     switch (t.kind) {
-        case CoreKind::kPoint:
-            return (p - t.a).norm();
-        case CoreKind::kSegment:
-            return std::sqrt(parry::geom::point_segment_sq(p, t.a, t.b));
-        case CoreKind::kBox:
-            return std::sqrt(parry::geom::point_box_sq(p, t.a, t.axes, t.half));
+        case CoreKind::kPoint: return (p - t.a).norm();
+        case CoreKind::kSegment: return std::sqrt(parry::geom::point_segment_sq(p, t.a, t.b));
+        case CoreKind::kBox: return std::sqrt(parry::geom::point_box_sq(p, t.a, t.axes, t.half));
     }
     return 0.0;
 }
@@ -171,11 +164,9 @@ double box_edges_vs_box(const Shape& s, const Shape& t) {
         const int v = (axis + 2) % 3;
         for (int su = -1; su <= 1; su += 2) {
             for (int sv = -1; sv <= 1; sv += 2) {
-                const Vector3d base = s.a + su * s.half[u] * s.axes.col(u) +
-                                      sv * s.half[v] * s.axes.col(v);
+                const Vector3d base = s.a + su * s.half[u] * s.axes.col(u) + sv * s.half[v] * s.axes.col(v);
                 const Vector3d e = s.half[axis] * s.axes.col(axis);
-                best = std::min(best, parry::geom::segment_box_sq(base - e, base + e, t.a, t.axes,
-                                                                  t.half));
+                best = std::min(best, parry::geom::segment_box_sq(base - e, base + e, t.a, t.axes, t.half));
             }
         }
     }
@@ -201,24 +192,18 @@ TEST(Distance, HandComputed) {
     const Matrix3d I = Matrix3d::Identity();
 
     // Vertical capsule vs an obstacle cylinder (modelled as its axis capsule), parallel.
-    EXPECT_NEAR(distance(capsule({0, 0, 0.5}, {0, 0, 1.5}, 0.1), capsule({1, 0, 0}, {1, 0, 2}, 0.2)),
-                0.7, 1e-12);
+    EXPECT_NEAR(distance(capsule({0, 0, 0.5}, {0, 0, 1.5}, 0.1), capsule({1, 0, 0}, {1, 0, 2}, 0.2)), 0.7, 1e-12);
     EXPECT_NEAR(distance(sphere({0, 0, 0}, 1.0), sphere({3, 0, 0}, 0.5)), 1.5, 1e-12);
     // skew segments
-    EXPECT_NEAR(distance(capsule({-1, 0, 0}, {1, 0, 0}, 0), capsule({0, -1, 2}, {0, 1, 2}, 0)), 2.0,
-                1e-12);
+    EXPECT_NEAR(distance(capsule({-1, 0, 0}, {1, 0, 0}, 0), capsule({0, -1, 2}, {0, 1, 2}, 0)), 2.0, 1e-12);
     // parallel, overlapping in projection
-    EXPECT_NEAR(distance(capsule({0, 0, 0}, {2, 0, 0}, 0), capsule({1, 1, 0}, {3, 1, 0}, 0)), 1.0,
-                1e-12);
+    EXPECT_NEAR(distance(capsule({0, 0, 0}, {2, 0, 0}, 0), capsule({1, 1, 0}, {3, 1, 0}, 0)), 1.0, 1e-12);
     // collinear, disjoint; collinear, overlapping
-    EXPECT_NEAR(distance(capsule({0, 0, 0}, {1, 0, 0}, 0), capsule({3, 0, 0}, {4, 0, 0}, 0)), 2.0,
-                1e-12);
+    EXPECT_NEAR(distance(capsule({0, 0, 0}, {1, 0, 0}, 0), capsule({3, 0, 0}, {4, 0, 0}, 0)), 2.0, 1e-12);
     EXPECT_EQ(distance(capsule({0, 0, 0}, {2, 0, 0}, 0), capsule({1, 0, 0}, {4, 0, 0}, 0)), 0.0);
     // zero-length segments
-    EXPECT_NEAR(distance(capsule({0, 0, 0}, {0, 0, 0}, 0.1), capsule({0, 3, 4}, {0, 3, 4}, 0.4)),
-                4.5, 1e-12);
-    EXPECT_NEAR(distance(capsule({0, 0, 0}, {0, 0, 0}, 0), capsule({-1, 1, 0}, {1, 1, 0}, 0)), 1.0,
-                1e-12);
+    EXPECT_NEAR(distance(capsule({0, 0, 0}, {0, 0, 0}, 0.1), capsule({0, 3, 4}, {0, 3, 4}, 0.4)), 4.5, 1e-12);
+    EXPECT_NEAR(distance(capsule({0, 0, 0}, {0, 0, 0}, 0), capsule({-1, 1, 0}, {1, 1, 0}, 0)), 1.0, 1e-12);
     // point–box: edge region and inside
     const Shape b = box({0, 0, 0}, I, {1, 2, 3});
     EXPECT_NEAR(distance(sphere({2, 3, 0}, 0), b), std::sqrt(2.0), 1e-12);
@@ -233,8 +218,7 @@ TEST(Distance, HandComputed) {
     const Shape c1 = box({0, 0, 0}, I, {0.5, 0.5, 0.5});
     EXPECT_NEAR(distance(c1, box({3, 0, 0}, I, {0.5, 0.5, 0.5})), 2.0, 1e-12);
     const Matrix3d Rz = Eigen::AngleAxisd(std::numbers::pi / 4, Vector3d::UnitZ()).toRotationMatrix();
-    EXPECT_NEAR(distance(c1, box({2, 0, 0}, Rz, {0.5, 0.5, 0.5})), 2.0 - 0.5 * std::sqrt(2.0) - 0.5,
-                1e-12);
+    EXPECT_NEAR(distance(c1, box({2, 0, 0}, Rz, {0.5, 0.5, 0.5})), 2.0 - 0.5 * std::sqrt(2.0) - 0.5, 1e-12);
     // B = cube rotated 45° about y, centred at (2, 0, 2): its face with normal −(1,0,1)/√2 lies on
     // the plane x + z = 4 − √2/2 and faces A's edge along y at x = z = 0.5 (edge parallel to face).
     const Matrix3d Ry = Eigen::AngleAxisd(std::numbers::pi / 4, Vector3d::UnitY()).toRotationMatrix();
@@ -253,8 +237,8 @@ TEST(Distance, HandComputed) {
     // floor: rotated box resting above z = 0
     const parry::geom::HalfSpace floor{Vector3d::UnitZ(), 0.0};
     // axes' z components after Rz·Rx(45°): 0, √2/2, √2/2
-    EXPECT_NEAR(distance(box({0, 0, 2}, Rz * Rx, {0.5, 0.5, 0.5}, 0.1), floor),
-                2.0 - 0.5 * std::sqrt(2.0) - 0.1, 1e-12);
+    EXPECT_NEAR(distance(box({0, 0, 2}, Rz * Rx, {0.5, 0.5, 0.5}, 0.1), floor), 2.0 - 0.5 * std::sqrt(2.0) - 0.1,
+                1e-12);
     EXPECT_NEAR(distance(capsule({0, 0, 1}, {1, 0, 0.3}, 0.1), floor), 0.2, 1e-12);
     EXPECT_EQ(distance(sphere({0, 0, 0.05}, 0.1), floor), 0.0);
 }
@@ -273,24 +257,20 @@ TEST(Distance, TouchingAndOverlapAreZero) {
     EXPECT_EQ(distance(c, c), 0.0);
     Rng r(7);
     EXPECT_EQ(distance(c, box({0, 0, 0}, r.rotation(), {0.5, 0.1, 0.7})), 0.0);
-    EXPECT_EQ(distance(box({0, 0, 0}, I, {0.5, 0.5, 0.5}, 0.2), box({1.3, 0, 0}, I, {0.5, 0.5, 0.5}, 0.2)),
-              0.0);
+    EXPECT_EQ(distance(box({0, 0, 0}, I, {0.5, 0.5, 0.5}, 0.2), box({1.3, 0, 0}, I, {0.5, 0.5, 0.5}, 0.2)), 0.0);
     // capsules touching at their surfaces; crossing; sphere inside box
     EXPECT_LT(distance(parry::geom::capsule({0, 0, 0}, {1, 0, 0}, 0.25),
                        parry::geom::capsule({0.5, 0.5, -1}, {0.5, 0.5, 1}, 0.25)),
               1e-12);
-    EXPECT_EQ(distance(parry::geom::capsule({-1, 0, 0}, {1, 0, 0}, 0),
-                       parry::geom::capsule({0, -1, 0}, {0, 1, 0}, 0)),
+    EXPECT_EQ(distance(parry::geom::capsule({-1, 0, 0}, {1, 0, 0}, 0), parry::geom::capsule({0, -1, 0}, {0, 1, 0}, 0)),
               0.0);
     EXPECT_EQ(distance(parry::geom::sphere({0.1, 0.1, 0.1}, 0.01), c), 0.0);
     // two crossing rectangles (zero thickness) in perpendicular planes
     const Matrix3d Rx = Eigen::AngleAxisd(std::numbers::pi / 2, Vector3d::UnitX()).toRotationMatrix();
-    EXPECT_LT(distance(parry::geom::rectangle({0, 0, 0}, I, 1.0, 0.1),
-                       parry::geom::rectangle({0, 0, 0}, Rx, 0.1, 1.0)),
+    EXPECT_LT(distance(parry::geom::rectangle({0, 0, 0}, I, 1.0, 0.1), parry::geom::rectangle({0, 0, 0}, Rx, 0.1, 1.0)),
               1e-12);
     // coplanar crossing rectangles ("+" shape)
-    EXPECT_LT(distance(parry::geom::rectangle({0, 0, 0}, I, 1.0, 0.1),
-                       parry::geom::rectangle({0, 0, 0}, I, 0.1, 1.0)),
+    EXPECT_LT(distance(parry::geom::rectangle({0, 0, 0}, I, 1.0, 0.1), parry::geom::rectangle({0, 0, 0}, I, 0.1, 1.0)),
               1e-12);
 }
 
@@ -321,10 +301,10 @@ struct KindPair {
     CoreKind b;
 };
 const KindPair kAllKindPairs[] = {
-    {CoreKind::kPoint, CoreKind::kPoint},     {CoreKind::kPoint, CoreKind::kSegment},
-    {CoreKind::kPoint, CoreKind::kBox},       {CoreKind::kSegment, CoreKind::kSegment},
-    {CoreKind::kSegment, CoreKind::kBox},     {CoreKind::kBox, CoreKind::kBox},
-    {CoreKind::kBox, CoreKind::kSegment},     {CoreKind::kBox, CoreKind::kPoint},
+    {CoreKind::kPoint, CoreKind::kPoint}, {CoreKind::kPoint, CoreKind::kSegment},
+    {CoreKind::kPoint, CoreKind::kBox},   {CoreKind::kSegment, CoreKind::kSegment},
+    {CoreKind::kSegment, CoreKind::kBox}, {CoreKind::kBox, CoreKind::kBox},
+    {CoreKind::kBox, CoreKind::kSegment}, {CoreKind::kBox, CoreKind::kPoint},
 };
 
 // Brute force with both shapes sampled: analytic <= oracle (samples lie in the shapes) and
@@ -507,12 +487,10 @@ parry::Obstacle post(const char* name, Vector3d c, Vector3d h) {
 struct InputLists : parry::CollisionModelInput {
     std::vector<parry::LinkPrimitive> robot;
     std::vector<parry::Obstacle> obstacles;
-    std::vector<parry::BodyPair> self_pairs{parry::kDefaultSelfPairs.begin(),
-                                            parry::kDefaultSelfPairs.end()};
+    std::vector<parry::BodyPair> self_pairs{parry::kDefaultSelfPairs.begin(), parry::kDefaultSelfPairs.end()};
 };
 
-parry::CollisionModelStatus build(const InputLists& lists, parry::CollisionModel& model,
-                                  parry::ErrorText& error) {
+parry::CollisionModelStatus build(const InputLists& lists, parry::CollisionModel& model, parry::ErrorText& error) {
     parry::CollisionModelInput in = lists;
     in.robot = lists.robot;
     in.obstacles = lists.obstacles;
@@ -561,7 +539,7 @@ TEST(CollisionModel, PairListMatchesTheDocumentedDefaults) {
     EXPECT_EQ(self, 2 * 5 + 3);  // base, link_1 vs link_3..6 + shield; link_2..link_4 vs shield
     EXPECT_EQ(floor, 6);         // link_2..link_6, shield
     EXPECT_EQ(ped, 6);
-    EXPECT_EQ(obst, 2 * 7);      // link_1..link_6, shield
+    EXPECT_EQ(obst, 2 * 7);                 // link_1..link_6, shield
     EXPECT_GT(m->static_clearance(), 0.5);  // base_link vs the two obstacles, constant
 }
 
@@ -682,10 +660,9 @@ TEST(CollisionModel, FrameHandlingMatchesWorldComputation) {
         fk(q, poses);
         const Isometry3d T = in.T_world_base * poses[3];
         // the environment margin (0.02) counts like extra radius
-        const Shape link3 = parry::geom::capsule(T * Vector3d(-0.06, 0.035, -0.02),
-                                                 T * Vector3d(0.18, 0.035, -0.02), 0.17 + 0.02);
-        const Shape box = parry::geom::box(Vector3d(1.2, 0.4, 0.8), Matrix3d::Identity(),
-                                           Vector3d(0.1, 0.2, 0.3));
+        const Shape link3 =
+            parry::geom::capsule(T * Vector3d(-0.06, 0.035, -0.02), T * Vector3d(0.18, 0.035, -0.02), 0.17 + 0.02);
+        const Shape box = parry::geom::box(Vector3d(1.2, 0.4, 0.8), Matrix3d::Identity(), Vector3d(0.1, 0.2, 0.3));
         ASSERT_NEAR(m->clearance(poses), parry::geom::distance(link3, box), 1e-12);
     }
     // The floor in base coordinates of a yawed, raised base: a link_3 capsule end 0.05 m above
@@ -724,7 +701,7 @@ TEST(CollisionModel, CylinderObstacleIsConservative) {
     for (Isometry3d& p : poses) p = Isometry3d::Identity();
     poses[5].translation() = Vector3d(0, 0, 1.5);
     EXPECT_NEAR(m->clearance(poses), 0.5 - 0.1 - 0.04, 1e-12);  // true cylinder: 0.4
-    poses[5].translation() = Vector3d(0.5, 0, 0.5);  // beside the side: exact
+    poses[5].translation() = Vector3d(0.5, 0, 0.5);             // beside the side: exact
     EXPECT_NEAR(m->clearance(poses), 0.5 - 0.04 - 0.1, 1e-12);
 }
 
@@ -849,9 +826,7 @@ double brute_force_clearance(const parry::CellSetup& cell, const parry::JointVec
     using parry::geom::distance;
     Isometry3d frames[parry::kArmFrameCount];
     parry::forward_links(cell.geometry(), q, frames);
-    auto pose_of = [&](int body) {
-        return body == 0 ? Isometry3d::Identity() : frames[body - 1];
-    };
+    auto pose_of = [&](int body) { return body == 0 ? Isometry3d::Identity() : frames[body - 1]; };
     struct Posed {
         int body;
         Shape shape;
@@ -866,23 +841,22 @@ double brute_force_clearance(const parry::CellSetup& cell, const parry::JointVec
     const parry::ShieldConfig& shield = cell.config.shield;
     const Isometry3d tool0 = pose_of(parry::kBodyTool0);
     robot.push_back({parry::kBodyTool0,
-                     parry::geom::box(tool0 * Vector3d(0, 0, shield.offset - 0.5 * shield.thickness),
-                                      tool0.linear(),
+                     parry::geom::box(tool0 * Vector3d(0, 0, shield.offset - 0.5 * shield.thickness), tool0.linear(),
                                       Vector3d(0.5 * shield.side, 0.5 * shield.side, 0.5 * shield.thickness))});
     const Isometry3d base_world = cell.T_world_base.inverse();
     const double margin = cell.config.collision.margin;
     const double self_margin = cell.config.collision.self_margin;
-    const parry::geom::HalfSpace floor{base_world.linear() * Vector3d::UnitZ(),
-                                       -cell.T_world_base.translation().z()};
+    const parry::geom::HalfSpace floor{base_world.linear() * Vector3d::UnitZ(), -cell.T_world_base.translation().z()};
     const double h = cell.config.robot.pedestal_height;
-    const Shape pedestal = parry::geom::box(Vector3d(0, 0, -0.5 * h), Matrix3d::Identity(),
-                                            Vector3d(cell.config.robot.pedestal_half_xy.x(),
-                                                     cell.config.robot.pedestal_half_xy.y(), 0.5 * h));
+    const Shape pedestal = parry::geom::box(
+        Vector3d(0, 0, -0.5 * h), Matrix3d::Identity(),
+        Vector3d(cell.config.robot.pedestal_half_xy.x(), cell.config.robot.pedestal_half_xy.y(), 0.5 * h));
     double best = std::numeric_limits<double>::infinity();
     for (const Posed& a : robot) {
         for (const Posed& b : robot) {
             for (const parry::BodyPair& pair : parry::kDefaultSelfPairs) {
-                if (a.body == pair.a && b.body == pair.b) best = std::min(best, distance(a.shape, b.shape, self_margin));
+                if (a.body == pair.a && b.body == pair.b)
+                    best = std::min(best, distance(a.shape, b.shape, self_margin));
             }
         }
         if (a.body >= 2) {
@@ -892,9 +866,8 @@ double brute_force_clearance(const parry::CellSetup& cell, const parry::JointVec
         if (a.body >= 1) {
             for (int k = 0; k < cell.config.obstacle_count; ++k) {
                 const parry::Obstacle& o = cell.config.obstacles[k];
-                const Shape pole = parry::geom::capsule(base_world * o.center,
-                                                        base_world * Vector3d(o.center + Vector3d(0, 0, o.height)),
-                                                        o.radius);
+                const Shape pole = parry::geom::capsule(
+                    base_world * o.center, base_world * Vector3d(o.center + Vector3d(0, 0, o.height)), o.radius);
                 best = std::min(best, distance(a.shape, pole, margin));
             }
         }
@@ -1028,8 +1001,8 @@ TEST(SimCellModel, SwingIntoThePoleIsRefusedBeforeTheContact) {
     EXPECT_LE(r.time, contact + r.sample_period);
     EXPECT_GE(r.time, below_required - 1e-5);
     EXPECT_LE(r.time, below_required + r.sample_period);
-    std::printf("pole contact at %.4f s, refused at the sample %.4f s (swept margin %.4f m)\n", contact,
-                r.time, r.swept_margin);
+    std::printf("pole contact at %.4f s, refused at the sample %.4f s (swept margin %.4f m)\n", contact, r.time,
+                r.swept_margin);
 }
 
 TEST(SimCellModel, CertificationRefusesWhatItCannotBound) {
@@ -1057,9 +1030,7 @@ TEST(SimCellModel, CertificationRefusesWhatItCannotBound) {
     // Nonsense arguments.
     EXPECT_EQ(m.certify_motion(slow, -1.0, step, 0.0, 1000).status, parry::CertifyStatus::kInvalidArgument);
     EXPECT_EQ(m.certify_motion(slow, 0.3, 0.0, 0.0, 1000).status, parry::CertifyStatus::kInvalidArgument);
-    const auto nan_at_end = [&](double t) {
-        return t < 0.3 ? slow(t) : parry::JointVector::Constant(std::nan(""));
-    };
+    const auto nan_at_end = [&](double t) { return t < 0.3 ? slow(t) : parry::JointVector::Constant(std::nan("")); };
     const parry::CertifyResult nan = m.certify_motion(nan_at_end, 0.3, step, 0.0, 1000);
     EXPECT_EQ(nan.status, parry::CertifyStatus::kInvalidArgument);
     EXPECT_EQ(nan.time, 0.3);
@@ -1070,8 +1041,7 @@ TEST(SimCellModel, CertificationRefusesWhatItCannotBound) {
     const auto unlimited = std::make_unique<parry::CollisionModel>();
     parry::ErrorText error;
     ASSERT_EQ(unlimited->build(in, error), parry::CollisionModelStatus::kOk);
-    EXPECT_EQ(unlimited->certify_motion(slow, 0.3, step, 0.0, 1000).status,
-              parry::CertifyStatus::kInvalidArgument);
+    EXPECT_EQ(unlimited->certify_motion(slow, 0.3, step, 0.0, 1000).status, parry::CertifyStatus::kInvalidArgument);
 }
 
 }  // namespace

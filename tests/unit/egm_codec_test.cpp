@@ -392,7 +392,8 @@ std::string random_robot_bytes(Random& rng, Version version) {
     m.mutable_mcistate()->set_state(static_cast<abb::egm::EgmMCIState_MCIStateType>(rng.below(4)));
     m.set_mciconvergencemet(rng.chance(0.5));
     if (rng.chance(0.3)) rng.add_values(m.mutable_testsignals()->mutable_signals(), rng.below(7), 10.0);
-    m.mutable_rapidexecstate()->set_state(static_cast<abb::egm::EgmRapidCtrlExecState_RapidCtrlExecStateType>(rng.below(3)));
+    m.mutable_rapidexecstate()->set_state(
+        static_cast<abb::egm::EgmRapidCtrlExecState_RapidCtrlExecStateType>(rng.below(3)));
     if (version >= Version::kRw6_10) m.set_utilizationrate(rng.value(150.0));
     std::string legacy_bytes;
     if (version >= Version::kNewer) {
@@ -425,7 +426,9 @@ void put_varint(std::string& s, std::uint64_t v) {
     }
     s += static_cast<char>(v);
 }
-void put_tag(std::string& s, std::uint32_t field, std::uint32_t wire) { put_varint(s, (std::uint64_t{field} << 3) | wire); }
+void put_tag(std::string& s, std::uint32_t field, std::uint32_t wire) {
+    put_varint(s, (std::uint64_t{field} << 3) | wire);
+}
 void put_double(std::string& s, double d) {
     std::uint64_t bits = 0;
     std::memcpy(&bits, &d, sizeof bits);
@@ -634,13 +637,16 @@ TEST(EgmDecode, PackedAndUnpackedRepeatedDoublesDecodeTheSame) {
     const auto joints = sequence(6, -90.0);
     const auto dnum = sequence(40, 1.0);
     auto robot_bytes = [&](bool pack) {
-        auto rep = [&](std::uint32_t field, const std::vector<double>& v) { return pack ? packed(field, v) : unpacked(field, v); };
+        auto rep = [&](std::uint32_t field, const std::vector<double>& v) {
+            return pack ? packed(field, v) : unpacked(field, v);
+        };
         std::string feedback;
         put_len(feedback, 1, rep(1, joints));
         put_len(feedback, 3, rep(1, sequence(2, 5.0)));
         std::string planned;
         // Mixed: half packed, half unpacked, in one list.
-        put_len(planned, 1, (pack ? packed(1, sequence(3, 1.0)) : unpacked(1, sequence(3, 1.0))) + unpacked(1, sequence(3, 1.75)));
+        put_len(planned, 1,
+                (pack ? packed(1, sequence(3, 1.0)) : unpacked(1, sequence(3, 1.0))) + unpacked(1, sequence(3, 1.75)));
         std::string force;
         force += rep(2, sequence(6, -3.0));
         std::string rapid;
@@ -702,12 +708,11 @@ TEST(EgmDecode, UnknownFieldsOfEveryWireTypeAreSkippedAnywhere) {
         set->AddGroup(904)->AddVarint(1, 1);
         set->AddFixed32(1, 0x3f800000);  // field 1 as 32-bit: the wrong wire type everywhere here
     };
-    for (google::protobuf::Message* nested :
-         std::initializer_list<google::protobuf::Message*>{m.mutable_header(), m.mutable_feedback(), m.mutable_feedback()->mutable_joints(),
-                                                           m.mutable_feedback()->mutable_time(), m.mutable_planned(),
-                                                           m.mutable_planned()->mutable_externaljoints(), m.mutable_motorstate(),
-                                                           m.mutable_mcistate(), m.mutable_rapidexecstate(), m.mutable_measuredforce(),
-                                                           m.mutable_collisioninfo(), m.mutable_rapidfromrobot(), m.mutable_torqueref(), &m}) {
+    for (google::protobuf::Message* nested : std::initializer_list<google::protobuf::Message*>{
+             m.mutable_header(), m.mutable_feedback(), m.mutable_feedback()->mutable_joints(),
+             m.mutable_feedback()->mutable_time(), m.mutable_planned(), m.mutable_planned()->mutable_externaljoints(),
+             m.mutable_motorstate(), m.mutable_mcistate(), m.mutable_rapidexecstate(), m.mutable_measuredforce(),
+             m.mutable_collisioninfo(), m.mutable_rapidfromrobot(), m.mutable_torqueref(), &m}) {
         add_unknown(nested);
     }
     const std::string with_nested = m.SerializeAsString();
@@ -751,15 +756,17 @@ TEST(EgmDecode, MalformedWireDataIsRejected) {
     EXPECT_EQ(status_of(std::string("\x0a\x05\x08\x01", 4)), EgmDecodeStatus::kTruncated);  // length past the end
     EXPECT_EQ(status_of(std::string("\x08", 1)), EgmDecodeStatus::kTruncated);              // tag without value
     EXPECT_EQ(status_of(std::string("\x30\x80", 2)), EgmDecodeStatus::kTruncated);          // varint cut
-    EXPECT_EQ(status_of(std::string("\x30\xff\xff\xff\xff\xff\xff\xff\xff\xff\x7f", 11)), EgmDecodeStatus::kMalformedVarint);
-    EXPECT_EQ(status_of(std::string("\x30\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\x01", 12)), EgmDecodeStatus::kMalformedVarint);
-    EXPECT_EQ(status_of(std::string("\x00\x00", 2)), EgmDecodeStatus::kInvalidTag);   // field 0
-    EXPECT_EQ(status_of(std::string("\x0e\x00", 2)), EgmDecodeStatus::kInvalidTag);   // wire type 6
-    EXPECT_EQ(status_of(std::string("\x0f\x00", 2)), EgmDecodeStatus::kInvalidTag);   // wire type 7
+    EXPECT_EQ(status_of(std::string("\x30\xff\xff\xff\xff\xff\xff\xff\xff\xff\x7f", 11)),
+              EgmDecodeStatus::kMalformedVarint);
+    EXPECT_EQ(status_of(std::string("\x30\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\x01", 12)),
+              EgmDecodeStatus::kMalformedVarint);
+    EXPECT_EQ(status_of(std::string("\x00\x00", 2)), EgmDecodeStatus::kInvalidTag);              // field 0
+    EXPECT_EQ(status_of(std::string("\x0e\x00", 2)), EgmDecodeStatus::kInvalidTag);              // wire type 6
+    EXPECT_EQ(status_of(std::string("\x0f\x00", 2)), EgmDecodeStatus::kInvalidTag);              // wire type 7
     EXPECT_EQ(status_of(std::string("\x80\x80\x80\x80\x10", 5)), EgmDecodeStatus::kInvalidTag);  // beyond 32 bits
     EXPECT_EQ(status_of(std::string("\x0c", 1)), EgmDecodeStatus::kUnexpectedEndGroup);
-    EXPECT_EQ(status_of(std::string("\x0b\x14", 2)), EgmDecodeStatus::kUnexpectedEndGroup);   // group 1 closed as 2
-    EXPECT_EQ(status_of(std::string("\x0b\x08\x01", 3)), EgmDecodeStatus::kTruncated);        // group never closed
+    EXPECT_EQ(status_of(std::string("\x0b\x14", 2)), EgmDecodeStatus::kUnexpectedEndGroup);  // group 1 closed as 2
+    EXPECT_EQ(status_of(std::string("\x0b\x08\x01", 3)), EgmDecodeStatus::kTruncated);       // group never closed
     std::string deep;
     for (int i = 0; i < parry::kEgmMaxGroupDepth + 1; ++i) put_tag(deep, 20, 3);
     EXPECT_EQ(status_of(deep), EgmDecodeStatus::kNestingTooDeep);

@@ -66,8 +66,7 @@ EgmSensor make_sensor(std::uint32_t seqno) {
 }
 
 struct Fixture {
-    explicit Fixture(int receive_buffer_bytes = 2048, const char* robot_source = "127.0.0.1")
-        : robot(robot_source) {
+    explicit Fixture(int receive_buffer_bytes = 2048, const char* robot_source = "127.0.0.1") : robot(robot_source) {
         init_status = link.init(loopback_config(receive_buffer_bytes));
         robot.set_target("127.0.0.1", link.local_port());
     }

@@ -27,7 +27,8 @@ EgmMotionConfig config() {
 // Streams reference(t) (and its derivative when feed_forward) every cycle, as a sensor answering
 // each EgmRobot at once; returns the joint-1 positions at every step.
 template <typename Reference, typename Rate>
-std::vector<double> follow(const EgmMotionConfig& c, Reference reference, Rate rate, bool feed_forward, double duration) {
+std::vector<double> follow(const EgmMotionConfig& c, Reference reference, Rate rate, bool feed_forward,
+                           double duration) {
     EgmMotion motion(c, JointVector::Constant(reference(0.0)));
     std::vector<double> q;
     const int steps = static_cast<int>(std::lround(duration / kStep));

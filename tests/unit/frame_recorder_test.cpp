@@ -238,7 +238,8 @@ TEST_F(Recorder, AFailedWriteIsCountedLoggedAndFreesTheFrames) {
     rlimit before{};
     ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &before), 0);
     const rlimit small{4096, before.rlim_max};
-    struct sigaction ignore{}, previous{};
+    struct sigaction ignore {
+    }, previous{};
     ignore.sa_handler = SIG_IGN;
     ASSERT_EQ(::sigaction(SIGXFSZ, &ignore, &previous), 0);
     ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
@@ -309,7 +310,8 @@ TEST_F(Recorder, SeededStressOfBothThreadsFindsNoTornOrMisplacedFrame) {
         while (!done.load()) recorder.Run();
         // What is still waiting (each Run() without work pauses 10 ms: 4 s at most).
         for (int i = 0; i < 400 && shared.record_tracks.load() + shared.record_tracks_missed.load() +
-                                           shared.record_failures.load() < tracks.load();
+                                           shared.record_failures.load() <
+                                       tracks.load();
              ++i) {
             recorder.Run();
         }
@@ -336,7 +338,8 @@ TEST_F(Recorder, SeededStressOfBothThreadsFindsNoTornOrMisplacedFrame) {
                 }
                 tracking = !tracking;
             }
-            shared.state.store(static_cast<std::uint8_t>(rng() % 3 == 0 ? control::State::kExecuting : control::State::kIdle));
+            shared.state.store(
+                static_cast<std::uint8_t>(rng() % 3 == 0 ? control::State::kExecuting : control::State::kIdle));
             // About a camera's pace: the writer works while frames come.
             std::this_thread::sleep_for(std::chrono::microseconds(rng() % 1500));
         }

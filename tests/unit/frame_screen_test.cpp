@@ -122,9 +122,9 @@ TEST(FrameScreen, SeededStressKeepsTheFitsInputConsistent) {
             const bool freeze = r > 0.9 && k > 0;
             if (!freeze) ++image;
             double t = static_cast<double>(seq) * kPeriod + 0.002 * (u(rng) - 0.5) + offset;
-            if (r > 0.85 && r <= 0.87) t -= 0.05;                 // one stale frame
-            if (r > 0.87 && r <= 0.88) offset -= 1.0 + u(rng);   // stepped back for good
-            if (r > 0.88 && r <= 0.89) offset += 0.1 + u(rng);   // jumped forward for good
+            if (r > 0.85 && r <= 0.87) t -= 0.05;               // one stale frame
+            if (r > 0.87 && r <= 0.88) offset -= 1.0 + u(rng);  // stepped back for good
+            if (r > 0.88 && r <= 0.89) offset += 0.1 + u(rng);  // jumped forward for good
             const FrameCheck c = s.frame(seq, t, image);
             dropped += c.dropped;
             if (image == last_image) {

@@ -92,7 +92,8 @@ TEST(HandEye, NoiselessSamplesGiveTheExactAnswerWithEveryMethod) {
     const Synthetic s = synthetic(12, 0.0, 0.0, 1);
     std::vector<HandEyeSample> parsed;
     std::string error;
-    ASSERT_TRUE(parry::calib::parse_hand_eye_samples("# a comment\n\n" + s.text, "samples.txt", parsed, error)) << error;
+    ASSERT_TRUE(parry::calib::parse_hand_eye_samples("# a comment\n\n" + s.text, "samples.txt", parsed, error))
+        << error;
     ASSERT_EQ(parsed.size(), 12u);
     for (const HandEyeMethod method : {HandEyeMethod::kTsai, HandEyeMethod::kPark, HandEyeMethod::kHoraud,
                                        HandEyeMethod::kAndreff, HandEyeMethod::kDaniilidis}) {
@@ -115,16 +116,16 @@ TEST(HandEye, NoisySamplesStayWithinTheErrorBound) {
         HandEyeSolution solution;
         std::string error;
         ASSERT_TRUE(parry::calib::solve_hand_eye(s.samples, HandEyeMethod::kPark, solution, error)) << error;
-        worst_position = std::max(worst_position,
-                                  (solution.T_base_camera.translation() - true_camera().translation()).norm());
+        worst_position =
+            std::max(worst_position, (solution.T_base_camera.translation() - true_camera().translation()).norm());
         worst_angle = std::max(worst_angle, angle_between(solution.T_base_camera.linear(), true_camera().linear()));
         // The residuals are the noise the fit could not explain: about its size.
         EXPECT_GT(solution.calibration.position_rms, 0.3 * kPositionNoise);
         EXPECT_LT(solution.calibration.position_rms, 3.0 * kPositionNoise);
     }
-    EXPECT_LT(worst_position, 0.003);    // m
-    EXPECT_LT(worst_angle, 0.004);       // rad, 0.23 deg
-    EXPECT_GT(worst_position, 1e-6);     // the noise reached the answer: the test can fail
+    EXPECT_LT(worst_position, 0.003);  // m
+    EXPECT_LT(worst_angle, 0.004);     // rad, 0.23 deg
+    EXPECT_GT(worst_position, 1e-6);   // the noise reached the answer: the test can fail
 }
 
 TEST(HandEye, MalformedSamplesAreRejectedWithTheLine) {
@@ -203,8 +204,7 @@ TEST(HandEyeFile, RoundTripsExactlyAndRejectsBrokenFiles) {
         {replaced("format = 1", "format = 2"), "format must be 1"},
         {replaced("[T_base_camera]", "[camera]"), "missing table [T_base_camera]"},
         {replaced("rotation = [", "rotation = [0.5, "), "rotation must be an array of 9 numbers"},
-        {replaced("rotation = [", "rotation = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5] #"),
-         "is not a rotation"},
+        {replaced("rotation = [", "rotation = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5] #"), "is not a rotation"},
         {replaced("translation = [", "translation = [\"x\", "), "translation"},
         {replaced("samples = 8", "samples = 2"), "residuals.samples must be an integer 3..1000000"},
         {replaced("samples = 8", "samples = 4294967298"), "residuals.samples must be an integer 3..1000000"},

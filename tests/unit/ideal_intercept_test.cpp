@@ -23,14 +23,15 @@ protected:
     }
     // A ball flown from `from` at `speed` straight through `through`, gravity and drag on, so that
     // it passes `through` (sampled every kFlightStep from launch).
-    std::vector<BallState> flight_through(const Eigen::Vector3d& from, const Eigen::Vector3d& through, double speed) const {
+    std::vector<BallState> flight_through(const Eigen::Vector3d& from, const Eigen::Vector3d& through,
+                                          double speed) const {
         const double drag = parry::sim::drag_constant(cell.config.ball_radius, parry::sim::kBallMass);
         const double time = (through - from).norm() / speed;
         BallState launch;
         launch.position = from;
         launch.velocity = parry::sim::aim(from, through, time, drag);
-        return parry::sim::ball_flight(launch, parry::sim::kFlightStep, static_cast<int>(time / parry::sim::kFlightStep) + 400,
-                                       drag);
+        return parry::sim::ball_flight(launch, parry::sim::kFlightStep,
+                                       static_cast<int>(time / parry::sim::kFlightStep) + 400, drag);
     }
     // The plate's front-face centre at home, in world.
     Eigen::Vector3d home_plate() const {
@@ -66,7 +67,8 @@ TEST_F(IdealInterceptTest, ABallSeenAtThePlateAtHomeNeedsNoMotion) {
 TEST_F(IdealInterceptTest, NeverSeenOrSeenTooLateIsNotBlockable) {
     const Eigen::Vector3d plate = home_plate();
     // Aimed at the protected object's centre, well away from the plate at home: the arm must move.
-    const auto flight = flight_through(plate + Eigen::Vector3d(4.0, 0.6, -0.6), cell.config.protected_object.center, 20.0);
+    const auto flight =
+        flight_through(plate + Eigen::Vector3d(4.0, 0.6, -0.6), cell.config.protected_object.center, 20.0);
     const IdealInterceptor ideal(cell, nullptr);
     const auto unseen = ideal.evaluate(flight, parry::sim::kFlightStep, -1.0);
     EXPECT_FALSE(unseen.seen);

@@ -96,8 +96,8 @@ TEST(InsatPlanner, TableWithInsatIsDeterministic) {
         ASSERT_TRUE(parry::build_table(cell, options, content, summary, error)) << error;
         ASSERT_TRUE(parry::encode_table(content, bytes[run], error)) << error;
     }
-    std::printf("tiny cell shard 39/48: %zu tunnels, INSAT ran on %zu and recovered %zu\n", summary.tunnels, summary.insat_tunnels,
-                summary.insat_recovered);
+    std::printf("tiny cell shard 39/48: %zu tunnels, INSAT ran on %zu and recovered %zu\n", summary.tunnels,
+                summary.insat_tunnels, summary.insat_recovered);
     EXPECT_GT(summary.insat_recovered, 0u) << "the shard must exercise INSAT";
     EXPECT_EQ(bytes[0], bytes[1]);
 }

@@ -45,7 +45,8 @@ void expect_within_limits(const SplineTrajectory& s, const JointLimits& limits, 
     }
     EXPECT_LT((s.at(0.0) - from).norm(), 1e-12);
     EXPECT_LT((s.at(s.duration) - to).norm(), 1e-12);
-    EXPECT_LT(s.at(0.0, 1).norm() + s.at(s.duration, 1).norm() + s.at(0.0, 2).norm() + s.at(s.duration, 2).norm(), 1e-9);
+    EXPECT_LT(s.at(0.0, 1).norm() + s.at(s.duration, 1).norm() + s.at(0.0, 2).norm() + s.at(s.duration, 2).norm(),
+              1e-9);
 }
 
 TEST(InsatTrajOpt, FreeStraightMoveMatchesStraightLinePlannerWithinAFewPercent) {
@@ -87,7 +88,9 @@ TEST(InsatTrajOpt, InteriorWaypointsArePassedWithinTolerance) {
         for (int k = 1; k <= interior; ++k) {
             double closest = 1e9;
             for (int i = 0; i <= 4000; ++i)
-                closest = std::min(closest, (s.at(s.duration * i / 4000.0) - waypoints[static_cast<std::size_t>(k)]).lpNorm<Eigen::Infinity>());
+                closest = std::min(
+                    closest,
+                    (s.at(s.duration * i / 4000.0) - waypoints[static_cast<std::size_t>(k)]).lpNorm<Eigen::Infinity>());
             EXPECT_LE(closest, tolerance * 1.05) << "trial " << trial << " waypoint " << k;
         }
     }

@@ -254,7 +254,7 @@ TEST(CoverCheck, TheHullOfTheFourteenDirectionsHoldsTheBallOfItsInradius) {
     LikelyCrossings unit;
     PlaneCrossing c;
     c.found = true;
-    c.velocity = Eigen::Vector3d(-1.0, 0.0, 0.0);  // speed 1: the time axis is metres too
+    c.velocity = Eigen::Vector3d(-1.0, 0.0, 0.0);   // speed 1: the time axis is metres too
     c.covariance.diagonal() << 0.0, 1.0, 1.0, 1.0;  // u, v in the x = 0 plane, time
     parry::predict::likely_crossings(c, Eigen::Vector3d::UnitX(), parry::predict::kHullInradius, unit);
     ASSERT_TRUE(unit.valid);
@@ -312,7 +312,8 @@ CoverCase random_case(std::mt19937_64& rng, double scale) {
 bool stops(const CoverCase& k, const Eigen::Vector3d& point, double time) {
     const double closing = k.plate_normal.dot(k.crossing.velocity);
     const double dt = k.plate_normal.dot(k.plate_center - point) / closing;
-    return closing < 0.0 && parry::within_plate(point + dt * k.crossing.velocity, k.plate_center, k.plate_normal, k.reach) &&
+    return closing < 0.0 &&
+           parry::within_plate(point + dt * k.crossing.velocity, k.plate_center, k.plate_normal, k.reach) &&
            time + dt >= k.ready_by;
 }
 
@@ -444,7 +445,7 @@ double stop_margin(const parry::predict::InterceptTracker& tracker, const parry:
     constexpr double kNever = -std::numeric_limits<double>::infinity();
     if (!candidate.has_trajectory) return kNever;
     const double t = tracker.predictor().plane_crossing_time(tracker.estimate(), candidate.shield_point,
-                                                            candidate.shield_normal, plan.crossings.outer.time);
+                                                             candidate.shield_normal, plan.crossings.outer.time);
     if (!(t >= now + candidate.block_time + spare)) return kNever;
     const Eigen::Vector3d offset = tracker.predictor().position(tracker.estimate(), t) - candidate.shield_point;
     return tunnels.plate_reach() - (offset - offset.dot(candidate.shield_normal) * candidate.shield_normal).norm();
@@ -455,7 +456,7 @@ double stop_margin(const parry::predict::InterceptTracker& tracker, const parry:
 // all, the own trajectory when none is; returns whether the aim is a neighbour's.
 bool expect_aim_is_best(const parry::predict::InterceptTracker& tracker, const parry::predict::TunnelTable& tunnels,
                         const parry::predict::InterceptPlan& plan, double now, double deadline_margin) {
-    constexpr double kTolerance = 0.01;  // m; the straight line between nearby planes, a few mm off
+    constexpr double kTolerance = 0.01;   // m; the straight line between nearby planes, a few mm off
     constexpr double kTimeSlack = 0.003;  // s; the same on the time
     const std::int32_t outer = plan.crossings.outer.cell, inner = plan.crossings.inner.cell;
     const parry::predict::TunnelAnswer aim = tunnels.lookup(plan.aim_outer_cell, plan.aim_inner_cell);
@@ -468,13 +469,14 @@ bool expect_aim_is_best(const parry::predict::InterceptTracker& tracker, const p
             if (cell_distance(tunnels.outer(), o, outer) > 1) continue;
             for (std::int32_t i = 0; i < tunnels.inner().cell_count; ++i) {
                 if (cell_distance(tunnels.inner(), i, inner) > 1) continue;
-                best = std::max(best, stop_margin(tracker, tunnels, plan, now, tunnels.lookup(o, i), spare + kTimeSlack));
+                best =
+                    std::max(best, stop_margin(tracker, tunnels, plan, now, tunnels.lookup(o, i), spare + kTimeSlack));
             }
         }
         if (best < kTolerance) continue;  // none clearly stops the ball with this much to spare
         const double margin = stop_margin(tracker, tunnels, plan, now, aim, spare - kTimeSlack);
-        EXPECT_GE(margin, best - 2.0 * kTolerance) << "a trajectory stops the ball better than the aim (spare " << spare
-                                                    << " s)";
+        EXPECT_GE(margin, best - 2.0 * kTolerance)
+            << "a trajectory stops the ball better than the aim (spare " << spare << " s)";
         return neighbour;
     }
     // None clearly stops it: the aim stops it at the edge, or is the own trajectory.
@@ -503,8 +505,10 @@ TEST(CommitDecision, ConfidentDeadlineOrWait) {
     EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.9, 0.0, 1.0, 0.3}), CommitReason::kDeadline);
     EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.9, 0.0, std::nan(""), 0.3}), CommitReason::kNone);
     // The last frame before the latest start: the next one, 10 ms on, would be too late.
-    EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.6399, 0.2, 1.0, 0.3, false, 0.01}), CommitReason::kNone);
-    EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.64, 0.2, 1.0, 0.3, false, 0.01}), CommitReason::kDeadline);
+    EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.6399, 0.2, 1.0, 0.3, false, 0.01}),
+              CommitReason::kNone);
+    EXPECT_EQ(parry::predict::commit_decision(config, CommitInputs{0.64, 0.2, 1.0, 0.3, false, 0.01}),
+              CommitReason::kDeadline);
 }
 
 TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
@@ -513,11 +517,13 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
         double commit_probability, plate_reach, focal_px;
     };
     // Confident early / deadline-driven / a plate reaching 0.3 m, the sharper camera: often covered.
-    for (const Variant variant : {Variant{0.95, 0.10, 700.0}, Variant{0.999999, 0.10, 700.0}, Variant{0.95, 0.30, 1400.0}}) {
+    for (const Variant variant :
+         {Variant{0.95, 0.10, 700.0}, Variant{0.999999, 0.10, 700.0}, Variant{0.95, 0.30, 1400.0}}) {
         const double commit_probability = variant.commit_probability;
         PerceptionConfig config;
         config.commit_probability = commit_probability;
-        const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25, 0.2, -1, variant.plate_reach);
+        const sim::UniformTunnels tunnels(cell.outer, cell.inner, cell.T_world_base, 0.25, 0.2, -1,
+                                          variant.plate_reach);
         parry::predict::InterceptTracker tracker(config, tunnels);
         std::mt19937_64 rng(41);
         const sim::StereoCamera camera =
@@ -540,7 +546,8 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                 if (plan.frames < config.min_observations) {
                     EXPECT_EQ(plan.status, parry::predict::TrackStatus::kFitting);
                 }
-                const bool covered = !before && plan.locate == LocateStatus::kFound && covers_brute_force(tracker, tunnels, plan, o.t, config);
+                const bool covered = !before && plan.locate == LocateStatus::kFound &&
+                                     covers_brute_force(tracker, tunnels, plan, o.t, config);
                 if (!before && plan.committed) {
                     at_commit = plan;
                     ++reasons[static_cast<int>(plan.reason)];
@@ -554,8 +561,10 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                     if (plan.reason == CommitReason::kCovers) {
                         // ...a covering trajectory of the tunnel or a neighbour's...
                         const auto own = tunnels.lookup(plan.crossings.outer.cell, plan.crossings.inner.cell);
-                        EXPECT_TRUE(cell_distance(cell.outer, plan.committed_outer_cell, plan.crossings.outer.cell) <= 1);
-                        EXPECT_TRUE(cell_distance(cell.inner, plan.committed_inner_cell, plan.crossings.inner.cell) <= 1);
+                        EXPECT_TRUE(cell_distance(cell.outer, plan.committed_outer_cell, plan.crossings.outer.cell) <=
+                                    1);
+                        EXPECT_TRUE(cell_distance(cell.inner, plan.committed_inner_cell, plan.crossings.inner.cell) <=
+                                    1);
                         if (covers_with(tracker, tunnels, plan, o.t, config, own)) {
                             EXPECT_EQ(plan.committed_trajectory_id, own.trajectory_id);  // its own, when it covers
                         }
@@ -580,9 +589,8 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
                     EXPECT_EQ(plan.committed_trajectory_id, at_commit.committed_trajectory_id);
                     EXPECT_EQ(plan.commit_time, at_commit.commit_time);
                     if (plan.locate == LocateStatus::kFound) {
-                        EXPECT_EQ(plan.tunnel_changed,
-                                  plan.crossings.outer.cell != plan.committed_outer_cell ||
-                                      plan.crossings.inner.cell != plan.committed_inner_cell);
+                        EXPECT_EQ(plan.tunnel_changed, plan.crossings.outer.cell != plan.committed_outer_cell ||
+                                                           plan.crossings.inner.cell != plan.committed_inner_cell);
                     }
                     if (plan.tunnel_changed) {
                         EXPECT_TRUE(plan.tunnel_ever_changed);
@@ -604,9 +612,10 @@ TEST(InterceptTracker, CommitsAtTheFirstFrameTheRuleAllowsAndKeepsIt) {
         EXPECT_GT(aimed_at_neighbour, 0) << "no frame aimed at a neighbour's trajectory";
         EXPECT_GT(misses, 0) << "no refined path missed the committed plate";
         EXPECT_EQ(reasons[static_cast<int>(CommitReason::kLastView)], 0);  // only when the caller says so
-        std::printf("commit probability %g, plate reach %.2f m: %d confident, %d covers, %d deadline commits; "
-                    "%d frames aimed at a neighbour\n",
-                    commit_probability, variant.plate_reach, reasons[1], reasons[2], reasons[3], aimed_at_neighbour);
+        std::printf(
+            "commit probability %g, plate reach %.2f m: %d confident, %d covers, %d deadline commits; "
+            "%d frames aimed at a neighbour\n",
+            commit_probability, variant.plate_reach, reasons[1], reasons[2], reasons[3], aimed_at_neighbour);
         if (variant.plate_reach > 0.2) {
             EXPECT_GE(reasons[static_cast<int>(CommitReason::kCovers)], 3);
         }
@@ -635,7 +644,8 @@ TEST(InterceptTracker, ATunnelWithoutTrajectoryIsStoodInForByANeighbourThatStops
                 EXPECT_EQ(plan.unreachable, parry::table::Unreachable::kNoIk);
                 EXPECT_EQ(plan.crossings.outer.cell, truth.outer.cell);
             }
-            if (before || plan.locate != LocateStatus::kFound || plan.crossings.outer.cell != truth.outer.cell) continue;
+            if (before || plan.locate != LocateStatus::kFound || plan.crossings.outer.cell != truth.outer.cell)
+                continue;
             if (plan.status == parry::predict::TrackStatus::kTracking || plan.committed) {
                 aimed = true;
                 EXPECT_TRUE(expect_aim_is_best(tracker, tunnels, plan, o.t, config.deadline_margin)) << "flight " << n;
@@ -648,7 +658,8 @@ TEST(InterceptTracker, ATunnelWithoutTrajectoryIsStoodInForByANeighbourThatStops
         }
         never_aimed += !aimed;
         // A rejected frame leaves the plan as it was and says why.
-        const auto& plan = tracker.on_observation(sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, nullptr).back());
+        const auto& plan =
+            tracker.on_observation(sim::observe(f, camera, cell.T_world_base, cell.inner, 100.0, nullptr).back());
         EXPECT_EQ(plan.status, parry::predict::TrackStatus::kRejectedObservation);
         EXPECT_EQ(plan.add, parry::fit::AddStatus::kTimeNotIncreasing);
     }

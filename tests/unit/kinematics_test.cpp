@@ -48,9 +48,7 @@ double pose_difference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
     return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
 }
 
-double joint_difference(const JointVector& a, const JointVector& b) {
-    return (a - b).cwiseAbs().maxCoeff();
-}
+double joint_difference(const JointVector& a, const JointVector& b) { return (a - b).cwiseAbs().maxCoeff(); }
 
 // Standard DH (irb1600.md §4.1): T_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i); frame 6 is tool0.
 Eigen::Isometry3d dh_forward_tool0(double upper_arm, const JointVector& q) {
@@ -60,8 +58,7 @@ Eigen::Isometry3d dh_forward_tool0(double upper_arm, const JointVector& q) {
     const double alpha[6] = {-kPi / 2, 0.0, -kPi / 2, kPi / 2, -kPi / 2, 0.0};
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     for (int i = 0; i < 6; ++i) {
-        T = T * Eigen::AngleAxisd(theta[i], Eigen::Vector3d::UnitZ()) *
-            Eigen::Translation3d(a[i], 0.0, d[i]) *
+        T = T * Eigen::AngleAxisd(theta[i], Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(a[i], 0.0, d[i]) *
             Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX());
     }
     return T;
@@ -102,8 +99,7 @@ TEST(RobotModel, LoadsThePaperModelUrdf) {
         EXPECT_EQ(model.joints[i].name, "joint_" + std::to_string(i + 1));
     }
     EXPECT_DOUBLE_EQ(model.arm_links[0].inertial.mass, 44.6131);
-    EXPECT_LT((model.arm_links[1].inertial.com - Eigen::Vector3d(-0.0002, -0.1813, 0.2090)).norm(),
-              1e-15);
+    EXPECT_LT((model.arm_links[1].inertial.com - Eigen::Vector3d(-0.0002, -0.1813, 0.2090)).norm(), 1e-15);
     EXPECT_DOUBLE_EQ(model.arm_links[2].inertial.inertia(0, 0), 0.2625);
 }
 
@@ -112,13 +108,10 @@ TEST(RobotModel, ReadsCollisionPrimitivesBackAsDrawnUp) {
     ASSERT_EQ(model.base_link.boxes.size(), 1u);
     EXPECT_TRUE(model.base_link.capsules.empty());
     EXPECT_LT((model.base_link.boxes[0].center - Eigen::Vector3d(-0.052, 0, 0.086)).norm(), 1e-15);
-    EXPECT_LT((model.base_link.boxes[0].half_extents - Eigen::Vector3d(0.336, 0.245, 0.086)).norm(),
-              1e-15);
+    EXPECT_LT((model.base_link.boxes[0].half_extents - Eigen::Vector3d(0.336, 0.245, 0.086)).norm(), 1e-15);
     EXPECT_TRUE(model.base_link.boxes[0].rotation.isIdentity(0.0));
     ASSERT_EQ(model.arm_links[0].boxes.size(), 1u);
-    EXPECT_LT(
-        (model.arm_links[0].boxes[0].half_extents - Eigen::Vector3d(0.292, 0.180, 0.266)).norm(),
-        1e-15);
+    EXPECT_LT((model.arm_links[0].boxes[0].half_extents - Eigen::Vector3d(0.292, 0.180, 0.266)).norm(), 1e-15);
 
     struct ExpectedCapsule {
         int link_index;
@@ -149,9 +142,7 @@ TEST(RobotModel, ReadsCollisionPrimitivesBackAsDrawnUp) {
 TEST(RobotModel, EstimateUrdfDiffersOnlyInInertials) {
     RobotModel estimate;
     std::string error;
-    ASSERT_TRUE(
-        load_robot_model(repo_file(kEstimateUrdf), InertialSet::kEstimate250, estimate, error))
-        << error;
+    ASSERT_TRUE(load_robot_model(repo_file(kEstimateUrdf), InertialSet::kEstimate250, estimate, error)) << error;
     EXPECT_EQ(estimate.inertial_set, InertialSet::kEstimate250);
     const RobotModel& paper = paper_model();
     EXPECT_DOUBLE_EQ(estimate.base_link.inertial.mass, 63.5);
@@ -236,10 +227,8 @@ const std::string kJoint4 =
 INSTANTIATE_TEST_SUITE_P(
     Urdf, BrokenUrdfTest,
     ::testing::Values(
-        BrokenUrdf{"truncated XML", "<link name=\"link_5\">", "<link name=\"link_5\"",
-                   "not a valid URDF"},
-        BrokenUrdf{"not a robot", "<robot name=\"abb_irb1600_6_12\">", "<robt>",
-                   "not a valid URDF"},
+        BrokenUrdf{"truncated XML", "<link name=\"link_5\">", "<link name=\"link_5\"", "not a valid URDF"},
+        BrokenUrdf{"not a robot", "<robot name=\"abb_irb1600_6_12\">", "<robt>", "not a valid URDF"},
         BrokenUrdf{"wrong J4 axis", kJoint4,
                    "<child link=\"link_4\"/>\n    <origin xyz=\"0.300 0 0\" rpy=\"0 0 0\"/>\n"
                    "    <axis xyz=\"0 0 1\"/>",
@@ -248,8 +237,7 @@ INSTANTIATE_TEST_SUITE_P(
                    "<child link=\"link_4\"/>\n    <origin xyz=\"0.300 0 0.035\" rpy=\"0 0 0\"/>\n"
                    "    <axis xyz=\"1 0 0\"/>",
                    "no elbow offset a2"},
-        BrokenUrdf{"lateral offset", "xyz=\"0.150 0 0.4865\"", "xyz=\"0.150 0.05 0.4865\"",
-                   "no lateral offset b"},
+        BrokenUrdf{"lateral offset", "xyz=\"0.150 0 0.4865\"", "xyz=\"0.150 0.05 0.4865\"", "no lateral offset b"},
         BrokenUrdf{"rotated joint origin", "xyz=\"0.150 0 0.4865\" rpy=\"0 0 0\"",
                    "xyz=\"0.150 0 0.4865\" rpy=\"0 0 0.1\"", "rotated origin"},
         BrokenUrdf{"prismatic joint", "<joint name=\"joint_3\" type=\"revolute\">",
@@ -258,8 +246,8 @@ INSTANTIATE_TEST_SUITE_P(
                    "<joint name=\"joint_6\" type=\"continuous\">", "is continuous"},
         BrokenUrdf{"five revolute joints", "<joint name=\"joint_6\" type=\"revolute\">",
                    "<joint name=\"joint_6\" type=\"fixed\">", "found 5 revolute"},
-        BrokenUrdf{"tool0 not pitched", "rpy=\"0 1.5707963267948966 0\"/>\n  </joint>",
-                   "rpy=\"0 0 0\"/>\n  </joint>", "pure +90 degree pitch"},
+        BrokenUrdf{"tool0 not pitched", "rpy=\"0 1.5707963267948966 0\"/>\n  </joint>", "rpy=\"0 0 0\"/>\n  </joint>",
+                   "pure +90 degree pitch"},
         BrokenUrdf{"no tool0", "\"tool0\"", "\"tool_zero\"", "no link named 'tool0'", true},
         BrokenUrdf{"side branch", "</robot>",
                    "<link name=\"camera\"/><joint name=\"camera_mount\" type=\"fixed\">"
@@ -269,11 +257,10 @@ INSTANTIATE_TEST_SUITE_P(
                    "<origin xyz=\"0 -0.18 0.46\" rpy=\"0 0 0\"/>", "has no sphere of its radius"},
         BrokenUrdf{"mesh collision", "<box size=\"0.286 0.126 0.112\"/>",
                    "<mesh filename=\"package://abb/wrist.stl\"/>", "mesh collision"},
-        BrokenUrdf{"unknown masses", "<mass value=\"8.3628\"/>", "<mass value=\"9\"/>",
-                   "match no known inertial set"},
+        BrokenUrdf{"unknown masses", "<mass value=\"8.3628\"/>", "<mass value=\"9\"/>", "match no known inertial set"},
         BrokenUrdf{"impossible inertia", "ixx=\"0.2787\"", "ixx=\"0.9\"", "triangle inequality"},
-        BrokenUrdf{"inverted limits", "lower=\"-1.0995\" upper=\"1.9198\"",
-                   "lower=\"1.9198\" upper=\"-1.0995\"", "are not an interval"},
+        BrokenUrdf{"inverted limits", "lower=\"-1.0995\" upper=\"1.9198\"", "lower=\"1.9198\" upper=\"-1.0995\"",
+                   "are not an interval"},
         BrokenUrdf{"zero velocity", "velocity=\"2.7925\"", "velocity=\"0\"", "must be positive"},
         BrokenUrdf{"inertial beyond link_6", "<link name=\"flange\"/>",
                    "<link name=\"flange\"><inertial><mass value=\"1\"/>"
@@ -297,8 +284,7 @@ TEST(ForwardKinematics, ClosedFormEqualsTheUrdfChain) {
     std::mt19937_64 rng(1600);
     for (int sample = 0; sample < 2000; ++sample) {
         const JointVector q = random_q(rng, model.limits);
-        ASSERT_LT(pose_difference(forward_tool0(model.geometry, q), chain_forward_tool0(model, q)),
-                  1e-12)
+        ASSERT_LT(pose_difference(forward_tool0(model.geometry, q), chain_forward_tool0(model, q)), 1e-12)
             << q.transpose();
         Eigen::Isometry3d closed_form[kArmFrameCount];
         Eigen::Isometry3d chain[kArmFrameCount];
@@ -315,21 +301,19 @@ TEST(ForwardKinematics, ClosedFormEqualsTheDhTable) {
     std::mt19937_64 rng(2007);
     for (int sample = 0; sample < 2000; ++sample) {
         const JointVector q = random_q(rng, paper_model().limits);
-        ASSERT_LT(pose_difference(forward_tool0(geometry, q), dh_forward_tool0(geometry.c2, q)),
-                  1e-12)
+        ASSERT_LT(pose_difference(forward_tool0(geometry, q), dh_forward_tool0(geometry.c2, q)), 1e-12)
             << q.transpose();
     }
 }
 
 // ---- inverse kinematics ----
 
-void expect_valid_solutions(const ArmGeometry& geometry, const JointLimits& limits,
-                            const Eigen::Isometry3d& target, const IkSolutions& solutions) {
+void expect_valid_solutions(const ArmGeometry& geometry, const JointLimits& limits, const Eigen::Isometry3d& target,
+                            const IkSolutions& solutions) {
     EXPECT_FALSE(solutions.truncated);
     for (int i = 0; i < solutions.count; ++i) {
         EXPECT_TRUE(limits.contains(solutions.q[i])) << solutions.q[i].transpose();
-        EXPECT_LT(pose_difference(forward_tool0(geometry, solutions.q[i]), target), 1e-9)
-            << solutions.q[i].transpose();
+        EXPECT_LT(pose_difference(forward_tool0(geometry, solutions.q[i]), target), 1e-9) << solutions.q[i].transpose();
         for (int k = 0; k < i; ++k) {
             EXPECT_GE(joint_difference(solutions.q[i], solutions.q[k]), kIkDuplicateTolerance);
         }
@@ -373,12 +357,10 @@ TEST(InverseKinematics, ArbitraryPosesGiveOnlyTrueSolutions) {
     int reachable = 0;
     for (int sample = 0; sample < 3000; ++sample) {
         Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
-        target.linear() =
-            Eigen::Quaterniond(gaussian(rng), gaussian(rng), gaussian(rng), gaussian(rng))
-                .normalized()
-                .toRotationMatrix();
-        target.translation() =
-            Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng) + 0.5);
+        target.linear() = Eigen::Quaterniond(gaussian(rng), gaussian(rng), gaussian(rng), gaussian(rng))
+                              .normalized()
+                              .toRotationMatrix();
+        target.translation() = Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng) + 0.5);
         if (inverse_tool0(model.geometry, model.limits, target, solutions) > 0) ++reachable;
         expect_valid_solutions(model.geometry, model.limits, target, solutions);
         if (::testing::Test::HasFailure()) return;
@@ -409,16 +391,13 @@ TEST(InverseKinematics, ListsEveryTurnOfJ4AndJ6WithinTheLimits) {
     JointVector q;
     q << 0.3, 0.2, -0.4, 3.3, 0.9, 0.1;  // J4 also fits at 3.3 - 2 pi, J6 at 0.1 +- 2 pi
     IkSolutions solutions;
-    ASSERT_GT(
-        inverse_tool0(model.geometry, model.limits, forward_tool0(model.geometry, q), solutions),
-        0);
+    ASSERT_GT(inverse_tool0(model.geometry, model.limits, forward_tool0(model.geometry, q), solutions), 0);
     for (const double j4 : {3.3, 3.3 - 2 * kPi}) {
         for (const double j6 : {0.1 - 2 * kPi, 0.1, 0.1 + 2 * kPi}) {
             JointVector turned = q;
             turned[3] = j4;
             turned[5] = j6;
-            EXPECT_LT(joint_difference(solutions.q[nearest_solution_to(solutions, turned)], turned),
-                      1e-9)
+            EXPECT_LT(joint_difference(solutions.q[nearest_solution_to(solutions, turned)], turned), 1e-9)
                 << turned.transpose();
         }
     }
@@ -449,8 +428,7 @@ TEST(InverseKinematics, WristSingularityTakesJ4FromTheCaller) {
         JointVector expected = q;
         expected[3] = j4;
         expected[5] = q[3] + q[5] - j4;  // only J4 + J6 is defined
-        EXPECT_LT(joint_difference(solutions.q[nearest_solution_to(solutions, expected)], expected),
-                  1e-9)
+        EXPECT_LT(joint_difference(solutions.q[nearest_solution_to(solutions, expected)], expected), 1e-9)
             << "J4 " << j4;
         for (int i = 0; i < solutions.count; ++i) {
             // The same arm configuration keeps the singular wrist exactly: J5 = 0, one family.

@@ -100,7 +100,8 @@ TEST(ExcursionPlan, ReachesItsLevelWithinItsAmplitudeAndLimits) {
         const double reach = calib::excursion_reach(calib::kExcitationAmplitude, v_max);
         EXPECT_GT(reach, calib::kExcitationJerkRatio * v_max) << v_max;  // beyond what stopping reaches
         for (const double amplitude : {calib::kExcitationAmplitude, -calib::kExcitationAmplitude}) {
-            for (const double level : {5.0, 30.0, 0.9 * calib::kExcitationJerkRatio * v_max, 1.3 * calib::kExcitationJerkRatio * v_max, reach}) {
+            for (const double level : {5.0, 30.0, 0.9 * calib::kExcitationJerkRatio * v_max,
+                                       1.3 * calib::kExcitationJerkRatio * v_max, reach}) {
                 if (level > reach) continue;
                 calib::ExcursionLegs legs;
                 ASSERT_TRUE(calib::plan_excursion(0.3, amplitude, v_max, level, legs)) << v_max << ' ' << level;
@@ -165,7 +166,8 @@ const Identified& identified_250kg(double torque_scale) {
     const std::vector<calib::ExcitationPose> poses = calib::excitation_poses(run.cell.config);
     for (const calib::Excursion& e : out.result.excursions) {
         if (out.capability[e.joint][e.pose] > 0.0) continue;
-        const calib::DriveCapability c = calib::drive_capability(run.cell, *peer, run.egm, poses[static_cast<std::size_t>(e.pose)].q, e.joint, e.amplitude);
+        const calib::DriveCapability c = calib::drive_capability(
+            run.cell, *peer, run.egm, poses[static_cast<std::size_t>(e.pose)].q, e.joint, e.amplitude);
         out.capability[e.joint][e.pose] = c.acceleration;
         out.bounded[e.joint][e.pose] = c.bounded;
     }

@@ -1,7 +1,7 @@
 // Continuous interception's setpoints (src/execute/online_streamer): a motion from home, re-aims
 // switching in at their times without a jump in position or velocity (one built on another that
-// has not switched in yet waits behind it), re-aims refused when stale, late or too many, the way home and the recovery only when certified, and every setpoint of a whole
-// intercept passing the safety filter at the EGM rate.
+// has not switched in yet waits behind it), re-aims refused when stale, late or too many, the way home and the recovery
+// only when certified, and every setpoint of a whole intercept passing the safety filter at the EGM rate.
 #include <gtest/gtest.h>
 
 #include "execute/online_streamer.hpp"
@@ -46,7 +46,8 @@ constexpr double kLookahead = 0.016;
 
 AimMotion rest_motion(const JointVector& q, const JointVector& qd, const JointVector& qdd, const JointVector& target) {
     AimMotion m;
-    EXPECT_EQ(parry::otg::plan(q, qd, qdd, target, JointVector::Zero(), sim_limits(), m.approach), parry::otg::OtgResult::kOk);
+    EXPECT_EQ(parry::otg::plan(q, qd, qdd, target, JointVector::Zero(), sim_limits(), m.approach),
+              parry::otg::OtgResult::kOk);
     return m;
 }
 
@@ -78,7 +79,8 @@ TEST(OnlineStreamer, ReaimSwitchesInWithoutAJumpAndEveryCyclePassesTheSafetyFilt
             // A third, built on the second before the second has switched in: it waits behind it.
             const double third_at = switch_at + 0.006;
             second.sample(third_at - switch_at, q, qd, qdd);
-            const AimMotion third = rest_motion(q, qd, qdd, kHome + (JointVector() << -0.2, 0.5, -0.6, -0.1, 0.4, 0.0).finished());
+            const AimMotion third =
+                rest_motion(q, qd, qdd, kHome + (JointVector() << -0.2, 0.5, -0.6, -0.1, 0.4, 0.0).finished());
             EXPECT_EQ(streamer.reaim(third, switch_at - 0.001, 3, 2, now), ReaimResult::kLate);  // before the second
             ASSERT_EQ(streamer.reaim(third, third_at, 3, 2, now), ReaimResult::kTaken);
             EXPECT_EQ(streamer.reaim(third, third_at + 0.01, 4, 3, now), ReaimResult::kQueueFull);

@@ -32,9 +32,7 @@ struct Rng {
     bool chance(double p) { return uniform(0.0, 1.0) < p; }
 };
 
-AxisLimits random_limits(Rng& r) {
-    return {r.uniform(0.5, 8.0), r.uniform(5.0, 100.0), r.uniform(100.0, 2000.0)};
-}
+AxisLimits random_limits(Rng& r) { return {r.uniform(0.5, 8.0), r.uniform(5.0, 100.0), r.uniform(100.0, 2000.0)}; }
 
 // Inside the limits mostly; sometimes anywhere up to twice them (the brake's cases).
 AxisState random_start(Rng& r, const AxisLimits& l, bool outside) {
@@ -77,7 +75,8 @@ AxisState end_of(const JointProfile& p) {
             const double tz = -s.a / s.jerk;
             if (tz > 0.0 && tz < s.duration) v_ext = std::max(v_ext, std::abs(s.v + 0.5 * s.a * tz));
         }
-        if (v_ext > vl + 1e-12) return ::testing::AssertionFailure() << "segment " << i << " |v| " << v_ext << " > " << vl;
+        if (v_ext > vl + 1e-12)
+            return ::testing::AssertionFailure() << "segment " << i << " |v| " << v_ext << " > " << vl;
         if (std::max(std::abs(s.a), std::abs(e.a)) > al + 1e-12)
             return ::testing::AssertionFailure() << "segment " << i << " |a| " << std::abs(e.a) << " > " << al;
         if (braking) {
@@ -90,9 +89,10 @@ AxisState end_of(const JointProfile& p) {
     }
     const AxisState e = end_of(p);
     const double scale = 1.0 + std::abs(pf);
-    if (std::abs(e.p - pf) > kStateTol * scale || std::abs(e.v - vf) > kStateTol || std::abs(e.a) > kStateTol * l.acceleration)
-        return ::testing::AssertionFailure() << "end (" << e.p << ", " << e.v << ", " << e.a << ") target (" << pf
-                                             << ", " << vf << ", 0)";
+    if (std::abs(e.p - pf) > kStateTol * scale || std::abs(e.v - vf) > kStateTol ||
+        std::abs(e.a) > kStateTol * l.acceleration)
+        return ::testing::AssertionFailure()
+               << "end (" << e.p << ", " << e.v << ", " << e.a << ") target (" << pf << ", " << vf << ", 0)";
     if (std::abs(t - p.duration) > 1e-12 * (1.0 + t)) return ::testing::AssertionFailure() << "duration sum";
     return ::testing::AssertionSuccess();
 }
@@ -280,8 +280,8 @@ TEST(OnlineTrajectory, NumericOptimumMatchesOtgWithin1us) {
             if (!draw_oracle_case(r, kind, l, s, d, vf)) continue;
             AxisPlan plan;
             ASSERT_EQ(prepare_axis(s, d, vf, l, plan), OtgResult::kOk) << describe(s, d, vf, l);
-            const AxisTask task{plan.braked.v, plan.braked.a, d - plan.braked.p, vf,
-                                {l.velocity, l.acceleration, l.jerk}};
+            const AxisTask task{
+                plan.braked.v, plan.braked.a, d - plan.braked.p, vf, {l.velocity, l.acceleration, l.jerk}};
             const double T = plan.optimum.time;
             if (T < 1e-3) continue;
             ++cases;
@@ -296,8 +296,8 @@ TEST(OnlineTrajectory, NumericOptimumMatchesOtgWithin1us) {
                 continue;
             }
             const double t_oracle = oracle.profile->duration();
-            EXPECT_LE(T, t_oracle + kAgreement) << "a feasible profile beats the OTG: " << oracle.profile->describe()
-                                                << "; " << describe(s, d, vf, l);
+            EXPECT_LE(T, t_oracle + kAgreement)
+                << "a feasible profile beats the OTG: " << oracle.profile->describe() << "; " << describe(s, d, vf, l);
             if (std::abs(T - t_oracle) <= kAgreement) {
                 ++agree;
                 worst = std::max(worst, std::abs(T - t_oracle));
@@ -327,8 +327,8 @@ TEST(OnlineTrajectory, DegenerateCases) {
     EXPECT_NEAR(q.duration, 0.7, 1e-12);
     EXPECT_TRUE(check_profile(q, {1.0, 0.0, 0.0}, 1.0, 0.0, l));
     // Targets and starts at the velocity limit, moving away, above V, above A.
-    const AxisState starts[] = {{0.0, 2.0, 0.0}, {0.0, -1.5, -10.0}, {0.0, 3.0, 0.0}, {0.0, 1.0, 35.0},
-                                {0.0, -2.5, 30.0}, {0.0, 1.9, 19.0}, {0.0, 0.0, -25.0}};
+    const AxisState starts[] = {{0.0, 2.0, 0.0},   {0.0, -1.5, -10.0}, {0.0, 3.0, 0.0},  {0.0, 1.0, 35.0},
+                                {0.0, -2.5, 30.0}, {0.0, 1.9, 19.0},   {0.0, 0.0, -25.0}};
     for (const AxisState& s : starts) {
         for (double pf : {-1.0, 1e-12, 0.0, 2.0}) {
             for (double vf : {0.0, 2.0, -2.0, 1.0}) {
@@ -364,14 +364,18 @@ double integrate_full_throttle(double d, double v, double a, const AxisLimits& l
     while (p < d && t < 100.0) {
         double j = 0.0;
         const double v_land = v + a * std::abs(a) / (2.0 * l.jerk);
-        if (v_land < l.velocity * (1.0 - 1e-14) && a < l.acceleration) j = l.jerk;
-        else if (v_land >= l.velocity && a > 0.0) j = -l.jerk;
+        if (v_land < l.velocity * (1.0 - 1e-14) && a < l.acceleration)
+            j = l.jerk;
+        else if (v_land >= l.velocity && a > 0.0)
+            j = -l.jerk;
         double step = dt;
         if (j > 0.0) step = std::min(step, (l.acceleration - a) / j);
         if (j > 0.0 && a >= 0.0)  // the landing velocity grows as 2 a t + J t^2: stop where it meets V
             step = std::min(step, (std::sqrt(a * a + l.jerk * (l.velocity - v_land)) - a) / l.jerk);
         if (j < 0.0) step = std::min(step, a / l.jerk);
-        if (j == 0.0 && a > 0.0) step = std::min(step, std::max((l.velocity - l.acceleration * l.acceleration / (2.0 * l.jerk) - v) / a, 1e-12));
+        if (j == 0.0 && a > 0.0)
+            step = std::min(step,
+                            std::max((l.velocity - l.acceleration * l.acceleration / (2.0 * l.jerk) - v) / a, 1e-12));
         step = std::max(step, 1e-12);
         const double pn = p + step * (v + step * (0.5 * a + step * j / 6.0));
         if (pn >= d) {  // the crossing, by bisection inside the step

@@ -10,8 +10,8 @@
 //     listens on PATH, takes parryd's connection, then plays the schedule, one PARRY_COMMAND
 //     every 20 ms: enable:MS (Enable), estop:MS (EStop), disable:MS (Enable clear), reset:MS
 //     (Enable + FaultReset), silence:MS (nothing sent), enable-until-usr1:MS (Enable until the
-//     test sends SIGUSR1, at most MS: the next step, e.g. an EStop, starts at once). Every frame parryd sends is written to
-//     FRAMES.txt: `status STATE FAULTS COUNTER ENABLED` or `result ID OUTCOME REASON MARGIN_MS`
+//     test sends SIGUSR1, at most MS: the next step, e.g. an EStop, starts at once). Every frame parryd sends is
+//     written to FRAMES.txt: `status STATE FAULTS COUNTER ENABLED` or `result ID OUTCOME REASON MARGIN_MS`
 //     (`bad ...` for a frame that fails its checks). Exits 0 once the schedule is done.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
@@ -95,7 +95,8 @@ private:
 };
 
 std::string bus_path(const char* name) {
-    return (std::filesystem::temp_directory_path() / (std::string("parry-can-") + name + "-" + std::to_string(::getpid())))
+    return (std::filesystem::temp_directory_path() /
+            (std::string("parry-can-") + name + "-" + std::to_string(::getpid())))
         .string();
 }
 
@@ -181,7 +182,8 @@ TEST(CanModule, CommandsPublishEnableEstopAndFaultResetEdges) {
 
     // A corrupted frame is refused and logged.
     can_frame bad{};
-    ASSERT_EQ(parry::can::encode(parry::can::Command{.enable = true, .counter = 1}, bad), parry::can::EncodeStatus::kOk);
+    ASSERT_EQ(parry::can::encode(parry::can::Command{.enable = true, .counter = 1}, bad),
+              parry::can::EncodeStatus::kOk);
     bad.data[2] ^= 0x5A;
     rig.bus.send_raw(bad);
     rig.run_for(15);
@@ -247,7 +249,8 @@ TEST(CanModule, OpeningFailuresNameTheInterfaceAndTheReason) {
     const parry::can::LinkResult r = module.open(why, sizeof why);
     EXPECT_FALSE(r.ok());
     // This machine's kernel has no CAN; a kernel with CAN has no such interface.
-    EXPECT_TRUE(r.status == parry::can::LinkStatus::kNoCanSupport || r.status == parry::can::LinkStatus::kNoSuchInterface);
+    EXPECT_TRUE(r.status == parry::can::LinkStatus::kNoCanSupport ||
+                r.status == parry::can::LinkStatus::kNoSuchInterface);
     EXPECT_NE(std::string(why).find("parry-none9"), std::string::npos) << why;
     EXPECT_FALSE(shared.can.open.load());
 
@@ -285,9 +288,12 @@ int peer_main(int argc, char** argv) {
     std::string schedule = "enable:1000";
     for (int i = 2; i < argc; ++i) {
         const bool v = i + 1 < argc;
-        if (std::strcmp(argv[i], "--bus") == 0 && v) bus_path_arg = argv[++i];
-        else if (std::strcmp(argv[i], "--out") == 0 && v) out_path = argv[++i];
-        else if (std::strcmp(argv[i], "--schedule") == 0 && v) schedule = argv[++i];
+        if (std::strcmp(argv[i], "--bus") == 0 && v)
+            bus_path_arg = argv[++i];
+        else if (std::strcmp(argv[i], "--out") == 0 && v)
+            out_path = argv[++i];
+        else if (std::strcmp(argv[i], "--schedule") == 0 && v)
+            schedule = argv[++i];
         else {
             std::fprintf(stderr, "parryd_can: bad argument %s\n", argv[i]);
             return 2;
@@ -312,13 +318,15 @@ int peer_main(int argc, char** argv) {
         const canid_t id = f.can_id & CAN_SFF_MASK;
         if (id == parry::can::kStatusId) {
             parry::can::Status s;
-            if (parry::can::decode(f, s) != parry::can::DecodeStatus::kOk) std::fprintf(out, "bad status\n");
+            if (parry::can::decode(f, s) != parry::can::DecodeStatus::kOk)
+                std::fprintf(out, "bad status\n");
             else
                 std::fprintf(out, "status %s %u %u %d\n", parry::can::state_name(s.state), s.faults, s.counter,
                              s.enabled ? 1 : 0);
         } else if (id == parry::can::kThrowResultId) {
             parry::can::ThrowResult r;
-            if (parry::can::decode(f, r) != parry::can::DecodeStatus::kOk) std::fprintf(out, "bad result\n");
+            if (parry::can::decode(f, r) != parry::can::DecodeStatus::kOk)
+                std::fprintf(out, "bad result\n");
             else
                 std::fprintf(out, "result %u %u %u %d\n", r.throw_id, static_cast<unsigned>(r.outcome), r.reason,
                              r.time_margin_ms);
@@ -345,7 +353,8 @@ int peer_main(int argc, char** argv) {
                 c.counter = counter;
                 counter = static_cast<std::uint8_t>((counter + 1) % parry::can::kCounterModulus);
                 can_frame f{};
-                if (parry::can::encode(c, f) == parry::can::EncodeStatus::kOk) (void)parry::can::send_frame(bus.fd(), f);
+                if (parry::can::encode(c, f) == parry::can::EncodeStatus::kOk)
+                    (void)parry::can::send_frame(bus.fd(), f);
             }
             const double period_end = now_s() + parry::can::kCommandPeriodMs * 1e-3;
             for (;;) {

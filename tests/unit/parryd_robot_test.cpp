@@ -14,8 +14,8 @@
 //     matched in time, messages without a reply in their window, replies that came too late
 //     (the peer is not a real controller: on a loaded VM it, or parryd, may be descheduled).
 //     --source-port binds that port (a cell's [egm] robot_port); --latency writes one line per
-//     matched reply: `MS_SINCE_START LATENCY_US`. Exits 0 if any reply came. The reply file carries parryd's reply seqnos, from which the
-//     caller checks exactly one reply per message independently of timing.
+//     matched reply: `MS_SINCE_START LATENCY_US`. Exits 0 if any reply came. The reply file carries parryd's reply
+//     seqnos, from which the caller checks exactly one reply per message independently of timing.
 #include <gtest/gtest.h>
 #include <time.h>
 
@@ -124,7 +124,9 @@ int robot_main(int argc, char** argv) {
             }
             if (latency_out != nullptr) {
                 const auto& latency = robot.stats().latency_ns;
-                const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - started).count();
+                const auto ms =
+                    std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - started)
+                        .count();
                 for (; latency_written < latency.size(); ++latency_written) {
                     std::fprintf(latency_out, "%lld %.1f\n", static_cast<long long>(ms),
                                  static_cast<double>(latency[latency_written]) / 1e3);
@@ -142,7 +144,8 @@ int robot_main(int argc, char** argv) {
     std::printf("sent %llu replies %llu missing %llu unmatched %llu latency-us median %.1f p99 %.1f max %.1f\n",
                 static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.replies),
                 static_cast<unsigned long long>(s.missing), static_cast<unsigned long long>(s.unmatched),
-                static_cast<double>(l.median) / 1e3, static_cast<double>(l.p99) / 1e3, static_cast<double>(l.max) / 1e3);
+                static_cast<double>(l.median) / 1e3, static_cast<double>(l.p99) / 1e3,
+                static_cast<double>(l.max) / 1e3);
     // Timing only: a reply that came after the window counts as `missing` for its message and
     // `unmatched` itself. Whether each message got exactly one reply is decided from parryd's
     // own reply seqnos in the reply file (timing-independent), by the caller.
@@ -163,10 +166,10 @@ TEST(TimingStat, SummarizesMinMedianMaxAndHistogram) {
     // The median (3rd of 5) is the 1st of the 2 samples in bin 10, [1024, 2048): interpolated
     // linearly inside the bin, 1024 + 1024 * (2.5 - 1) / 2.
     EXPECT_EQ(s.median_ns, 1792u);
-    EXPECT_EQ(s.bins[9], 1u);       // 1000
+    EXPECT_EQ(s.bins[9], 1u);  // 1000
     EXPECT_EQ(s.bins[10], 2u);
-    EXPECT_EQ(s.bins[12], 1u);      // 5000
-    EXPECT_EQ(s.bins[19], 1u);      // 1e6
+    EXPECT_EQ(s.bins[12], 1u);  // 5000
+    EXPECT_EQ(s.bins[19], 1u);  // 1e6
 }
 
 TEST(TimingStat, EmptyIsZero) {

@@ -30,7 +30,8 @@ TEST(PlateCrossing, StraightFlightsAtARandomPlateAgreeWithTheClosedForm) {
         // The ball comes in against the normal, obliquely, at 8-15 m/s relative to the plate.
         const Eigen::Vector3d in_plate(0.3 * u(rng), 0.3 * u(rng), -1.0);
         const Eigen::Vector3d relative = (11.5 + 3.5 * u(rng)) * (axes * in_plate.normalized());
-        const Eigen::Vector3d at_hit = face + plate_velocity * t_hit + axes * Eigen::Vector3d(hit.x(), hit.y(), kRadius);
+        const Eigen::Vector3d at_hit =
+            face + plate_velocity * t_hit + axes * Eigen::Vector3d(hit.x(), hit.y(), kRadius);
         PlateCrossingTracker tracker(kSide, kRadius);
         tracker.reset();
         for (int k = 0; k * kStep < 0.6; ++k) {
@@ -64,7 +65,8 @@ TEST(PlateCrossing, StoppedBeforeThePlaneIsExtrapolatedAndMovingAwayNeverCrosses
     EXPECT_NEAR(c.edge_margin, 0.15 - 0.2, 1e-12);  // 5 cm outside the edge
     tracker.reset();
     EXPECT_FALSE(tracker.result().crossed);
-    for (int k = 0; k <= 100; ++k) tracker.step(k * kStep, Eigen::Vector3d(0.0, 0.0, 1.0 + 10.0 * k * kStep), face, axes);
+    for (int k = 0; k <= 100; ++k)
+        tracker.step(k * kStep, Eigen::Vector3d(0.0, 0.0, 1.0 + 10.0 * k * kStep), face, axes);
     EXPECT_FALSE(tracker.result().crossed);
     EXPECT_TRUE(std::isnan(tracker.result().offset));
 }

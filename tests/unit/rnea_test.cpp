@@ -32,7 +32,8 @@ TEST(Rnea, MatchesMujocoInverseDynamicsOnTheUrdf) {
     for (int trial = 0; trial < 200; ++trial) {
         JointVector q, qd, qdd;
         for (int j = 0; j < parry::kJointCount; ++j) {
-            q[j] = 0.5 * (robot.limits.lower[j] + robot.limits.upper[j]) + 0.4 * unit(rng) * (robot.limits.upper[j] - robot.limits.lower[j]);
+            q[j] = 0.5 * (robot.limits.lower[j] + robot.limits.upper[j]) +
+                   0.4 * unit(rng) * (robot.limits.upper[j] - robot.limits.lower[j]);
             qd[j] = 2.0 * unit(rng);
             qdd[j] = 20.0 * unit(rng);
         }
@@ -48,7 +49,8 @@ TEST(Rnea, MatchesMujocoInverseDynamicsOnTheUrdf) {
         mj_inverse(m, d);
         const JointVector tau = parry::dynamics::inverse_dynamics(robot, q, qd, qdd, -m->opt.gravity[2]);
         for (int j = 0; j < parry::kJointCount; ++j) {
-            EXPECT_NEAR(tau[j], d->qfrc_inverse[j], 1e-6 * (1.0 + std::abs(d->qfrc_inverse[j]))) << "trial " << trial << " joint " << j;
+            EXPECT_NEAR(tau[j], d->qfrc_inverse[j], 1e-6 * (1.0 + std::abs(d->qfrc_inverse[j])))
+                << "trial " << trial << " joint " << j;
             worst = std::max(worst, std::abs(tau[j] - d->qfrc_inverse[j]));
         }
     }

@@ -114,8 +114,11 @@ TEST(SafetyFilter, SeededRandomOutputAlwaysAdmissibleAndFaultIffClamped) {
                 // A clamped joint is named; an unchanged one only when it breaks the jerk rule,
                 // which cannot hold with the others.
                 const bool named = ((fault.joint_mask >> j) & 1u) != 0;
-                if (joint_changed) ASSERT_TRUE(named) << "joint " << j;
-                else if (named) ASSERT_FALSE(jerk_can_hold) << "cycle " << cycle << " joint " << j;
+                if (joint_changed) {
+                    ASSERT_TRUE(named) << "joint " << j;
+                } else if (named) {
+                    ASSERT_FALSE(jerk_can_hold) << "cycle " << cycle << " joint " << j;
+                }
                 unfixable |= named && !joint_changed;
                 // Nearest admissible: the interval clamp (brute force over a grid would agree).
                 if (std::isfinite(in.position[j])) {
@@ -176,7 +179,10 @@ TEST(SafetyFilter, NearestAdmissibleAgreesWithBruteForce) {
             double best = lo, best_d = std::abs(in.position[j] - lo);
             for (int k = 0; k <= 10000; ++k) {
                 const double x = lo + (hi - lo) * k / 10000;
-                if (std::abs(in.position[j] - x) < best_d) { best = x; best_d = std::abs(in.position[j] - x); }
+                if (std::abs(in.position[j] - x) < best_d) {
+                    best = x;
+                    best_d = std::abs(in.position[j] - x);
+                }
             }
             EXPECT_NEAR(out.position[j], best, (hi - lo) / 10000 + 1e-12);
         }

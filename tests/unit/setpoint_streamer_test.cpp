@@ -1,6 +1,7 @@
 // The setpoint streamer against the shared B-spline evaluation and dense-sampling oracles:
-// timing from the start (no lookahead: the first setpoint is the trajectory's start), clamping to the end, holding, the reversed return staying rest-to-rest and
-// inside the forward trajectory's velocity/acceleration/jerk bounds, and the copy at start.
+// timing from the start (no lookahead: the first setpoint is the trajectory's start), clamping to the end, holding, the
+// reversed return staying rest-to-rest and inside the forward trajectory's velocity/acceleration/jerk bounds, and the
+// copy at start.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -32,9 +33,12 @@ Spline rest_to_rest(std::mt19937& rng, const JointVector& home, int count, doubl
     for (int j = 0; j < kJointCount; ++j) goal[j] = home[j] + value(rng);
     for (int i = 0; i < count; ++i)
         for (int j = 0; j < kJointCount; ++j) {
-            if (i < 4) s.points[i][j] = home[j];
-            else if (i >= count - 4) s.points[i][j] = goal[j];
-            else s.points[i][j] = home[j] + value(rng);
+            if (i < 4)
+                s.points[i][j] = home[j];
+            else if (i >= count - 4)
+                s.points[i][j] = goal[j];
+            else
+                s.points[i][j] = home[j] + value(rng);
         }
     s.view = BsplineView{5, count, s.points, duration};
     return s;
@@ -66,7 +70,8 @@ TEST(SetpointStreamer, FollowsTrajectoryFromItsStartWithFeedForward) {
                 // Feed-forward is the derivative of the streamed positions (central difference).
                 const double h = 1e-5;
                 if (tau > h && tau + h < duration) {
-                    const JointVector fd = (parry::evaluate(s.view, tau + h) - parry::evaluate(s.view, tau - h)) / (2 * h);
+                    const JointVector fd =
+                        (parry::evaluate(s.view, tau + h) - parry::evaluate(s.view, tau - h)) / (2 * h);
                     EXPECT_LT((sp.velocity - fd).cwiseAbs().maxCoeff(), 1e-5);
                 }
             } else {
@@ -228,8 +233,7 @@ TEST(SetpointStreamer, RecoveryGoesHomeSlowlyAlongThePathFromWhereTheArmStopped)
         ASSERT_EQ(streamer.start(s.view, 0.0), StreamError::kOk);
         // The planned peak speed per joint (dense oracle).
         JointVector peak = JointVector::Zero();
-        for (int i = 0; i <= 2000; ++i)
-            peak = peak.cwiseMax(parry::evaluate(s.view, 0.6 * i / 2000.0, 1).cwiseAbs());
+        for (int i = 0; i <= 2000; ++i) peak = peak.cwiseMax(parry::evaluate(s.view, 0.6 * i / 2000.0, 1).cwiseAbs());
         // Stopped by a fault somewhere along the way, slightly off the path.
         const double stopped_at = 0.05 + 0.04 * trial;
         for (double t = 0.0; t < stopped_at; t += 0.004) (void)streamer.at(t);

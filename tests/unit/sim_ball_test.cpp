@@ -226,11 +226,13 @@ TEST_F(SimBallTest, ABallThrownSquareAtTheHeldShieldComesBackWithImpulseMOnePlus
     EXPECT_GT(impact.peak_torque.head<3>().maxCoeff(), 1.0);
 }
 
-Outcome throw_at(sim::SimCell& world, const CellSetup& cell, const Eigen::Vector3d& target, bool* touched_shield = nullptr) {
+Outcome throw_at(sim::SimCell& world, const CellSetup& cell, const Eigen::Vector3d& target,
+                 bool* touched_shield = nullptr) {
     sim::Throw t;
     t.launch.position = Eigen::Vector3d(6.0, target.y(), target.z() + 0.5);
     t.flight_time = 0.5;
-    t.launch.velocity = sim::aim(t.launch.position, target, t.flight_time, sim::drag_constant(cell.config.ball_radius, sim::kBallMass));
+    t.launch.velocity =
+        sim::aim(t.launch.position, target, t.flight_time, sim::drag_constant(cell.config.ball_radius, sim::kBallMass));
     const HoldHome hold(cell.config.robot.home);
     world.launch(t);
     for (int i = 0; i < 300 && world.adjudicator().outcome() == Outcome::kPending; ++i) hold.cycle(world);
@@ -242,7 +244,8 @@ Outcome throw_at(sim::SimCell& world, const CellSetup& cell, const Eigen::Vector
 TEST_F(SimBallTest, GlancingBallsAreDeflectedButHitMissingOnesHitFarOnesStayPending) {
     auto model = load();
     sim::SimCell world(cell, *model, motion);
-    const Eigen::Vector3d centre = (cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home)).translation();
+    const Eigen::Vector3d centre =
+        (cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home)).translation();
     bool touched = false;
     // Through the plate's centre at the protected object behind it: back off the shield.
     EXPECT_EQ(throw_at(world, cell, Eigen::Vector3d(0.2, centre.y(), centre.z()), &touched), Outcome::kBlocked);

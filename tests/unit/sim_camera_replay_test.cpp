@@ -38,7 +38,8 @@ int run_camera_command(std::vector<std::string> args) {
 struct TempPath {
     std::string path;
     explicit TempPath(const char* name)
-        : path((std::filesystem::temp_directory_path() / (std::string("parry-") + std::to_string(::getpid()) + name)).string()) {}
+        : path((std::filesystem::temp_directory_path() / (std::string("parry-") + std::to_string(::getpid()) + name))
+                   .string()) {}
     ~TempPath() {
         std::error_code ignored;
         std::filesystem::remove(path, ignored);
@@ -70,7 +71,8 @@ TEST(SimCameraReplay, RecordedThrowsAreTrackedWithinTheirCovariance) {
             std::stringstream s(line);
             std::string field[5];
             for (std::string& f : field) std::getline(s, f, ',');
-            truth[std::stoull(field[0])] = Eigen::Vector3d(std::stod(field[2]), std::stod(field[3]), std::stod(field[4]));
+            truth[std::stoull(field[0])] =
+                Eigen::Vector3d(std::stod(field[2]), std::stod(field[3]), std::stod(field[4]));
         }
         camera::ReplaySource source;
         ASSERT_EQ(source.open(recording.path.c_str(), false), camera::CameraStatus::kOk) << source.error().c_str();
@@ -96,11 +98,11 @@ TEST(SimCameraReplay, RecordedThrowsAreTrackedWithinTheirCovariance) {
             sum_error += e.norm();
             if (sigmas > 6.0) {
                 ++wrong;
-                std::printf("seed %s frame %llu: error %.3f m (%.1f sigma) at depth %.2f m, radius %.1f px, centroid "
-                            "%.1f %.1f, counts %d %d\n",
-                            seed, static_cast<unsigned long long>(frame.sequence), e.norm(), sigmas, in_camera.z(),
-                            d.pixel_radius, d.centroid_left.x(), d.centroid_left.y(), d.pixel_count_left,
-                            d.pixel_count_right);
+                std::printf(
+                    "seed %s frame %llu: error %.3f m (%.1f sigma) at depth %.2f m, radius %.1f px, centroid "
+                    "%.1f %.1f, counts %d %d\n",
+                    seed, static_cast<unsigned long long>(frame.sequence), e.norm(), sigmas, in_camera.z(),
+                    d.pixel_radius, d.centroid_left.x(), d.centroid_left.y(), d.pixel_count_left, d.pixel_count_right);
             }
             if (tracking) velocity = (d.position_base - last) / (frame.capture_time - last_time);
             tracking = true;
@@ -108,9 +110,10 @@ TEST(SimCameraReplay, RecordedThrowsAreTrackedWithinTheirCovariance) {
             last_time = frame.capture_time;
         }
     }
-    std::printf("3 throws, %d frames, %d with the ball in the depth band: %d detected (%d in a window), mean error "
-                "%.3f m, worst %.3f m, worst %.2f sigma\n",
-                frames, in_view, found, windowed, sum_error / found, worst_error, worst_sigmas);
+    std::printf(
+        "3 throws, %d frames, %d with the ball in the depth band: %d detected (%d in a window), mean error "
+        "%.3f m, worst %.3f m, worst %.2f sigma\n",
+        frames, in_view, found, windowed, sum_error / found, worst_error, worst_sigmas);
     EXPECT_GE(found, in_view * 8 / 10);
     EXPECT_GE(windowed, found / 2);
     EXPECT_EQ(wrong, 0);
@@ -122,7 +125,8 @@ TEST(SimCameraShm, LockStepSimulatorAndDetectorSeeEveryFrame) {
     CellConfig cell;
     ErrorText error;
     ASSERT_EQ(load_cell_config(testing::repo_file("board/sim/cell.toml").c_str(), cell, error), ConfigStatus::kOk);
-    std::snprintf(cell.camera.shm_name, sizeof cell.camera.shm_name, "/parry-test-e2e-%d", static_cast<int>(::getpid()));
+    std::snprintf(cell.camera.shm_name, sizeof cell.camera.shm_name, "/parry-test-e2e-%d",
+                  static_cast<int>(::getpid()));
     std::string why;
     auto camera = sim::StereoCamera::create(cell, 5, why);
     ASSERT_TRUE(camera) << why;
@@ -168,8 +172,8 @@ TEST(SimCameraShm, LockStepSimulatorAndDetectorSeeEveryFrame) {
 }
 
 TEST(SimCameraCommand, BadArgumentsAreRefused) {
-    EXPECT_EQ(run_camera_command({"camera"}), 2);                           // neither --record nor --shm
-    EXPECT_EQ(run_camera_command({"camera", "--record"}), 2);               // no value
+    EXPECT_EQ(run_camera_command({"camera"}), 2);              // neither --record nor --shm
+    EXPECT_EQ(run_camera_command({"camera", "--record"}), 2);  // no value
     EXPECT_EQ(run_camera_command({"camera", "--frames", "0", "--shm"}), 2);
     EXPECT_EQ(run_camera_command({"camera", "--cell", "/nonexistent/cell.toml", "--record", "/tmp/x.rec"}), 1);
     EXPECT_EQ(run_camera_command({"camera", "--cell", testing::repo_file("board/sim/cell.toml"), "--record",

@@ -130,7 +130,8 @@ Outcome throw_at(sim::SimCell& world, const CellSetup& cell, const Eigen::Vector
     sim::Throw t = base;
     t.launch.position = Eigen::Vector3d(6.0, target.y(), target.z() + 0.5);
     t.flight_time = 0.5;
-    t.launch.velocity = sim::aim(t.launch.position, target, t.flight_time, sim::drag_constant(cell.config.ball_radius, sim::kBallMass));
+    t.launch.velocity =
+        sim::aim(t.launch.position, target, t.flight_time, sim::drag_constant(cell.config.ball_radius, sim::kBallMass));
     HoldHome peer(cell.config.robot.home);
     world.launch(t);
     for (int i = 0; i < 200 && world.adjudicator().outcome() == Outcome::kPending; ++i) {
@@ -255,6 +256,5 @@ TEST_F(SimCellTest, PhysicalLockStepRunsRepeatExactly) {
     EXPECT_EQ(stopped_a.stop.describe(), stopped_b.stop.describe());
     EXPECT_EQ(stopped_a.joints, stopped_b.joints);
 }
-
 
 }  // namespace

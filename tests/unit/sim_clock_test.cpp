@@ -20,7 +20,9 @@ using parry::SimClockReading;
 using parry::SimClockStatus;
 using parry::SimClockWriter;
 
-std::string unique_name(const char* what) { return "/parry-test-" + std::string(what) + "-" + std::to_string(::getpid()); }
+std::string unique_name(const char* what) {
+    return "/parry-test-" + std::string(what) + "-" + std::to_string(::getpid());
+}
 
 TEST(SimClock, PublishedTimeIsReadBack) {
     const std::string name = unique_name("basic");

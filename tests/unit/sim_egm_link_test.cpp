@@ -55,7 +55,8 @@ private:
             socklen_t n = sizeof from;
             const ssize_t got = ::recvfrom(fd_, in, sizeof in, 0, reinterpret_cast<sockaddr*>(&from), &n);
             EgmRobot robot;
-            if (got <= 0 || decode_egm_robot(in, static_cast<std::size_t>(got), robot) != EgmDecodeStatus::kOk) continue;
+            if (got <= 0 || decode_egm_robot(in, static_cast<std::size_t>(got), robot) != EgmDecodeStatus::kOk)
+                continue;
             EgmSensor s;
             s.has_header = true;
             s.header = {true, robot.header.seqno, true, robot.header.tm, true, EgmMessageType::kCorrection};
@@ -155,8 +156,9 @@ TEST(SimOracle, LineIsTheBaseFrameParabolaThatFitsTheFlightNearTheDomes) {
     oc.age = 0.07;
     for (int i = 0; i < 50; ++i) {
         const sim::Throw t = launcher.next();
-        const auto flight = sim::ball_flight(t.launch, sim::kFlightStep,
-                                             static_cast<int>(std::lround(t.flight_time / sim::kFlightStep)), launcher.drag());
+        const auto flight =
+            sim::ball_flight(t.launch, sim::kFlightStep,
+                             static_cast<int>(std::lround(t.flight_time / sim::kFlightStep)), launcher.drag());
         const sim::OraclePrediction p = sim::oracle_prediction(t, flight, cell.config, oc);
         // Near the domes a parabola fits the drag flight to a few millimetres.
         EXPECT_LT(p.fit_rms, 0.01) << i;
@@ -164,11 +166,14 @@ TEST(SimOracle, LineIsTheBaseFrameParabolaThatFitsTheFlightNearTheDomes) {
         // The fitted parabola, evaluated at D_i entry, is where the ball really is then.
         const double tau = t.crossing.inner_time - p.observed_at;
         const Eigen::Vector3d at_inner = p.p_world + p.v_world * tau + Eigen::Vector3d(0, 0, -0.5 * 9.81 * tau * tau);
-        EXPECT_LT((at_inner - flight[static_cast<std::size_t>(std::lround(t.crossing.inner_time / sim::kFlightStep))].position).norm(), 0.03);
+        EXPECT_LT((at_inner -
+                   flight[static_cast<std::size_t>(std::lround(t.crossing.inner_time / sim::kFlightStep))].position)
+                      .norm(),
+                  0.03);
         // The line: age, then P and V in the base frame.
         double v[7];
-        ASSERT_EQ(std::sscanf(p.line.c_str(), "path %lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
-                              &v[6]),
+        ASSERT_EQ(std::sscanf(p.line.c_str(), "path %lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3], &v[4],
+                              &v[5], &v[6]),
                   7);
         EXPECT_DOUBLE_EQ(v[0], 0.07);
         const Eigen::Isometry3d T = cell.config.robot.T_world_base();

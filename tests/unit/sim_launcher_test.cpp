@@ -41,9 +41,7 @@ protected:
     parry::CellSetup cell;
 };
 
-TEST(BallFlight, DragConstantIsThePapersBall) {
-    EXPECT_NEAR(parry::sim::drag_constant(0.05, 0.1), 0.0221, 0.00005);
-}
+TEST(BallFlight, DragConstantIsThePapersBall) { EXPECT_NEAR(parry::sim::drag_constant(0.05, 0.1), 0.0221, 0.00005); }
 
 TEST(BallFlight, Rk4FlightMatchesAFineStepIntegratorAndDragMatters) {
     const double k = parry::sim::drag_constant(0.05, 0.1);

@@ -13,8 +13,8 @@
 
 namespace {
 
-using parry::kJointCount;
 using parry::JointVector;
+using parry::kJointCount;
 
 class SimModelTest : public ::testing::Test {
 protected:
@@ -107,8 +107,8 @@ TEST_F(SimModelTest, InverseDynamicsGravityTorquesMatchADirectSumOverTheLinks) {
     m->opt.disableflags |= mjDSBL_CONSTRAINT;
     const Eigen::Vector3d g(0.0, 0.0, -9.81);
     const Eigen::Vector3d axes[kJointCount] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
-                                              Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(),
-                                              Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()};
+                                               Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(),
+                                               Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()};
     double largest_j2 = 0.0;
     for (int trial = 0; trial < 200; ++trial) {
         const JointVector q = random_q(gen);

@@ -43,18 +43,27 @@ struct Driver {
     StateMachine m;
     double now = 0.0;
     explicit Driver(StateMachineConfig c = {}) : m(c) {}
-    bool step(CycleInputs in) { in.now = now; now += 0.004; return m.step(in); }
+    bool step(CycleInputs in) {
+        in.now = now;
+        now += 0.004;
+        return m.step(in);
+    }
     CycleInputs base() const { return nominal(now); }
     void to_tracking() {
         step(base());
         ASSERT_EQ(m.state(), State::kIdle);
-        auto in = base(); in.ball_tracked = true; step(in);
+        auto in = base();
+        in.ball_tracked = true;
+        step(in);
         ASSERT_EQ(m.state(), State::kTracking);
     }
     void to_executing() {
         to_tracking();
         const ThrowCommit c = good_commit();
-        auto in = base(); in.ball_tracked = true; in.commit = &c; step(in);
+        auto in = base();
+        in.ball_tracked = true;
+        in.commit = &c;
+        step(in);
         ASSERT_EQ(m.state(), State::kExecuting);
     }
 };
@@ -64,50 +73,74 @@ TEST(StateMachine, FullThrowCycleLogsEveryTransition) {
     EXPECT_EQ(d.m.state(), State::kBoot);
     d.to_executing();
     EXPECT_TRUE(d.m.motion_permitted());
-    auto in = d.base(); in.trajectory_done = true; d.step(in);
+    auto in = d.base();
+    in.trajectory_done = true;
+    d.step(in);
     EXPECT_EQ(d.m.state(), State::kHold);
     for (int i = 0; i < 200 && d.m.state() == State::kHold; ++i) d.step(d.base());
     EXPECT_EQ(d.m.state(), State::kReturning);
     EXPECT_TRUE(d.m.motion_permitted());
-    in = d.base(); in.returned_home = true; d.step(in);
+    in = d.base();
+    in.returned_home = true;
+    d.step(in);
     EXPECT_EQ(d.m.state(), State::kIdle);
     EXPECT_TRUE(d.m.motion_permitted());  // IDLE holds home
     const auto log = drain(d.m);
-    const Cause causes[] = {Cause::kBootComplete, Cause::kBallTracked, Cause::kInterceptCommitted,
+    const Cause causes[] = {Cause::kBootComplete,   Cause::kBallTracked, Cause::kInterceptCommitted,
                             Cause::kTrajectoryDone, Cause::kHoldElapsed, Cause::kReturnedHome};
-    const State to[] = {State::kIdle, State::kTracking, State::kExecuting, State::kHold, State::kReturning, State::kIdle};
+    const State to[] = {State::kIdle, State::kTracking,  State::kExecuting,
+                        State::kHold, State::kReturning, State::kIdle};
     ASSERT_EQ(log.size(), 6u);
     for (int i = 0; i < 6; ++i) {
         EXPECT_EQ(log[i].cause, causes[i]) << i;
         EXPECT_EQ(log[i].to, to[i]);
-        if (i > 0) { EXPECT_EQ(log[i].from, to[i - 1]); EXPECT_GT(log[i].time, log[i - 1].time); }
+        if (i > 0) {
+            EXPECT_EQ(log[i].from, to[i - 1]);
+            EXPECT_GT(log[i].time, log[i - 1].time);
+        }
     }
-    EXPECT_NEAR(log[2].detail, 0.6 - 0.47, 1e-12);  // the eq. (1) slack
+    EXPECT_NEAR(log[2].detail, 0.6 - 0.47, 1e-12);        // the eq. (1) slack
     EXPECT_NEAR(log[4].time - log[3].time, 0.5, 0.0041);  // hold_time
 }
 
 TEST(StateMachine, TrackLostAndBootWaitsForHome) {
     Driver d;
-    auto in = d.base(); in.at_home = false; d.step(in);
+    auto in = d.base();
+    in.at_home = false;
+    d.step(in);
     EXPECT_EQ(d.m.state(), State::kBoot);
     d.to_tracking();
-    in = d.base(); in.ball_tracked = false; d.step(in);
+    in = d.base();
+    in.ball_tracked = false;
+    d.step(in);
     EXPECT_EQ(d.m.state(), State::kIdle);
     EXPECT_EQ(d.m.last_transition().cause, Cause::kTrackLost);
 }
 
 TEST(StateMachine, TimeBudgetFailuresSkipTheThrow) {
-    struct Case { ThrowCommit commit; Cause cause; };
-    ThrowCommit late = good_commit(); late.budget.T_t = 0.46;
-    ThrowCommit nan_deadline = good_commit(); nan_deadline.budget.T_t = std::nan("");
-    ThrowCommit no_tunnel; no_tunnel.status = parry::AnswerStatus::kNoTunnel;
-    ThrowCommit unreachable; unreachable.status = parry::AnswerStatus::kUnreachable;
-    const Case cases[] = {{late, Cause::kSkipBudget}, {nan_deadline, Cause::kSkipNoDeadline},
-                          {no_tunnel, Cause::kSkipNoTunnel}, {unreachable, Cause::kSkipUnreachable}};
+    struct Case {
+        ThrowCommit commit;
+        Cause cause;
+    };
+    ThrowCommit late = good_commit();
+    late.budget.T_t = 0.46;
+    ThrowCommit nan_deadline = good_commit();
+    nan_deadline.budget.T_t = std::nan("");
+    ThrowCommit no_tunnel;
+    no_tunnel.status = parry::AnswerStatus::kNoTunnel;
+    ThrowCommit unreachable;
+    unreachable.status = parry::AnswerStatus::kUnreachable;
+    const Case cases[] = {{late, Cause::kSkipBudget},
+                          {nan_deadline, Cause::kSkipNoDeadline},
+                          {no_tunnel, Cause::kSkipNoTunnel},
+                          {unreachable, Cause::kSkipUnreachable}};
     for (const Case& c : cases) {
         Driver d;
         d.to_tracking();
-        auto in = d.base(); in.ball_tracked = true; in.commit = &c.commit; d.step(in);
+        auto in = d.base();
+        in.ball_tracked = true;
+        in.commit = &c.commit;
+        d.step(in);
         EXPECT_EQ(d.m.state(), State::kIdle);
         EXPECT_EQ(d.m.last_transition().cause, c.cause) << cause_name(c.cause);
         EXPECT_TRUE(is_skip_cause(c.cause));
@@ -123,7 +156,11 @@ TEST(StateMachine, TimeBudgetFailuresSkipTheThrow) {
     Driver d;
     d.to_tracking();
     const ThrowCommit c = good_commit();
-    auto in = d.base(); in.ball_tracked = true; in.commit = &c; in.robot.mci_running = false; d.step(in);
+    auto in = d.base();
+    in.ball_tracked = true;
+    in.commit = &c;
+    in.robot.mci_running = false;
+    d.step(in);
     EXPECT_EQ(d.m.state(), State::kIdle);
     EXPECT_EQ(d.m.last_transition().cause, Cause::kSkipRobotNotReady);
 }
@@ -160,14 +197,24 @@ void apply(Trip t, CycleInputs& in) {
 }
 
 TEST(StateMachine, EveryWatchdogTripsToFaultWithItsCauseAndClearsOnlyWhenGone) {
-    struct Case { Trip trip; Cause cause; State from; };
+    struct Case {
+        Trip trip;
+        Cause cause;
+        State from;
+    };
     const Case cases[] = {
-        {Trip::kEstop, Cause::kEstop, State::kIdle},          {Trip::kEstop, Cause::kEstop, State::kExecuting},
-        {Trip::kCan, Cause::kCanEnableLost, State::kTracking}, {Trip::kCan, Cause::kCanEnableLost, State::kIdle},
-        {Trip::kCan, Cause::kCanEnableLost, State::kExecuting}, {Trip::kTable, Cause::kTableInvalid, State::kIdle},
-        {Trip::kTable, Cause::kTableInvalid, State::kBoot},   {Trip::kRobot, Cause::kRobotNotReady, State::kExecuting},
-        {Trip::kRobot, Cause::kRobotNotReady, State::kHold},  {Trip::kEgm, Cause::kEgmWatchdog, State::kExecuting},
-        {Trip::kEgm, Cause::kEgmWatchdog, State::kIdle},      {Trip::kOverrun, Cause::kCycleOverrun, State::kTracking},
+        {Trip::kEstop, Cause::kEstop, State::kIdle},
+        {Trip::kEstop, Cause::kEstop, State::kExecuting},
+        {Trip::kCan, Cause::kCanEnableLost, State::kTracking},
+        {Trip::kCan, Cause::kCanEnableLost, State::kIdle},
+        {Trip::kCan, Cause::kCanEnableLost, State::kExecuting},
+        {Trip::kTable, Cause::kTableInvalid, State::kIdle},
+        {Trip::kTable, Cause::kTableInvalid, State::kBoot},
+        {Trip::kRobot, Cause::kRobotNotReady, State::kExecuting},
+        {Trip::kRobot, Cause::kRobotNotReady, State::kHold},
+        {Trip::kEgm, Cause::kEgmWatchdog, State::kExecuting},
+        {Trip::kEgm, Cause::kEgmWatchdog, State::kIdle},
+        {Trip::kOverrun, Cause::kCycleOverrun, State::kTracking},
         {Trip::kSafety, Cause::kSafetyFilter, State::kExecuting},
         {Trip::kPerception, Cause::kPerceptionStalled, State::kTracking},
     };
@@ -177,13 +224,20 @@ TEST(StateMachine, EveryWatchdogTripsToFaultWithItsCauseAndClearsOnlyWhenGone) {
         if (c.from == State::kIdle) d.step(d.base());
         if (c.from == State::kTracking) d.to_tracking();
         if (c.from == State::kExecuting || c.from == State::kHold) d.to_executing();
-        if (c.from == State::kHold) { auto in = d.base(); in.trajectory_done = true; d.step(in); }
+        if (c.from == State::kHold) {
+            auto in = d.base();
+            in.trajectory_done = true;
+            d.step(in);
+        }
         ASSERT_EQ(d.m.state(), c.from);
         (void)drain(d.m);
         // EGM silence takes egm_silent_cycles cycles; the others trip at once.
         int cycles = 0;
         while (d.m.state() != State::kFault && cycles < 10) {
-            auto in = d.base(); in.ball_tracked = c.from == State::kTracking; apply(c.trip, in); d.step(in);
+            auto in = d.base();
+            in.ball_tracked = c.from == State::kTracking;
+            apply(c.trip, in);
+            d.step(in);
             ++cycles;
         }
         ASSERT_EQ(d.m.state(), State::kFault);
@@ -199,14 +253,18 @@ TEST(StateMachine, EveryWatchdogTripsToFaultWithItsCauseAndClearsOnlyWhenGone) {
         for (int i = 0; i < 5; ++i) d.step(d.base());
         EXPECT_EQ(d.m.state(), State::kFault);
         // Clear while the cause persists: refused.
-        auto in = d.base(); apply(c.trip, in); in.clear_fault = true;
+        auto in = d.base();
+        apply(c.trip, in);
+        in.clear_fault = true;
         if (c.trip != Trip::kEgm) {  // for EGM, "cause present" is silence: checked below
             d.step(in);
             EXPECT_EQ(d.m.state(), State::kFault);
             EXPECT_EQ(d.m.clear_blocker(), c.cause);
         }
         // Cause gone: the clear request goes to BOOT, and BOOT to IDLE at home.
-        in = d.base(); in.clear_fault = true; d.step(in);
+        in = d.base();
+        in.clear_fault = true;
+        d.step(in);
         EXPECT_EQ(d.m.state(), State::kBoot);
         EXPECT_EQ(d.m.last_transition().cause, Cause::kFaultCleared);
         d.step(d.base());
@@ -217,12 +275,23 @@ TEST(StateMachine, EveryWatchdogTripsToFaultWithItsCauseAndClearsOnlyWhenGone) {
 TEST(StateMachine, EgmWatchdogClearNeedsEgmBack) {
     Driver d;
     d.to_executing();
-    for (int i = 0; i < 3; ++i) { auto in = d.base(); in.egm_received = false; d.step(in); }
+    for (int i = 0; i < 3; ++i) {
+        auto in = d.base();
+        in.egm_received = false;
+        d.step(in);
+    }
     ASSERT_EQ(d.m.state(), State::kFault);
-    for (int i = 0; i < 10; ++i) { auto in = d.base(); in.egm_received = false; in.clear_fault = true; d.step(in); }
+    for (int i = 0; i < 10; ++i) {
+        auto in = d.base();
+        in.egm_received = false;
+        in.clear_fault = true;
+        d.step(in);
+    }
     EXPECT_EQ(d.m.state(), State::kFault);
     EXPECT_EQ(d.m.clear_blocker(), Cause::kEgmWatchdog);
-    auto in = d.base(); in.clear_fault = true; d.step(in);
+    auto in = d.base();
+    in.clear_fault = true;
+    d.step(in);
     EXPECT_EQ(d.m.state(), State::kBoot);
 }
 

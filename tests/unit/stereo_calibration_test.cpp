@@ -50,8 +50,10 @@ struct CvPair {
 CvPair make_pair(std::mt19937_64& rng, int distortion_count) {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     CvPair p;
-    p.K1 = (cv::Mat_<double>(3, 3) << 530 + 5 * u(rng), 0, 640 + 8 * u(rng), 0, 530 + 5 * u(rng), 360 + 8 * u(rng), 0, 0, 1);
-    p.K2 = (cv::Mat_<double>(3, 3) << 530 + 5 * u(rng), 0, 640 + 8 * u(rng), 0, 530 + 5 * u(rng), 360 + 8 * u(rng), 0, 0, 1);
+    p.K1 = (cv::Mat_<double>(3, 3) << 530 + 5 * u(rng), 0, 640 + 8 * u(rng), 0, 530 + 5 * u(rng), 360 + 8 * u(rng), 0,
+            0, 1);
+    p.K2 = (cv::Mat_<double>(3, 3) << 530 + 5 * u(rng), 0, 640 + 8 * u(rng), 0, 530 + 5 * u(rng), 360 + 8 * u(rng), 0,
+            0, 1);
     p.D1 = cv::Mat::zeros(1, distortion_count, CV_64F);
     p.D2 = cv::Mat::zeros(1, distortion_count, CV_64F);
     const double scale[8] = {0.05, 0.02, 0.001, 0.001, 0.005, 0.01, 0.005, 0.002};
@@ -84,7 +86,8 @@ void write_yaml(const std::string& path, const CvPair& p, bool rectification, in
         cv::stereoRectify(p.K1, p.D1, p.K2, p.D2, p.size, p.R, p.T, R1, R2, P1, P2, Q);
         fs << "R1" << R1 << "R2" << R2 << "P1" << P1 << "P2" << P2 << "Q" << Q;
     }
-    fs << "calibration_note" << "written by the test";
+    fs << "calibration_note"
+       << "written by the test";
 }
 
 void expect_same(const StereoCalibration& cal, const CvPair& p) {
@@ -140,7 +143,7 @@ TEST(OpenCvYaml, SinglePrecisionMatricesAndColumnVectors) {
 struct Broken {
     std::string from, to;  // text replacement in a valid file
     CalibrationStatus status;
-    std::string names;     // what the message must name
+    std::string names;  // what the message must name
     bool has_line;
 };
 
@@ -153,7 +156,7 @@ TEST(OpenCvYaml, BrokenFilesSayWhatAndWhere) {
     const Broken cases[] = {
         {"D2:", "D3:", CalibrationStatus::kMissingKey, "D2", false},
         {"%YAML:1.0", "# not yaml", CalibrationStatus::kSyntaxError, "%YAML", true},
-        {"   rows: 3\n   cols: 3\n   dt: d\n   data: [ " , "   rows: 3\n   cols: 3\n   dt: d\n   data: [ abc, ",
+        {"   rows: 3\n   cols: 3\n   dt: d\n   data: [ ", "   rows: 3\n   cols: 3\n   dt: d\n   data: [ abc, ",
          CalibrationStatus::kBadValue, "\"abc\" is not a number", true},
         {"dt: d", "dt: u", CalibrationStatus::kBadValue, "dt must be d or f", true},
         {"rows: 3", "rows: 2", CalibrationStatus::kBadValue, "K1", true},
@@ -272,7 +275,8 @@ TEST(StereoGeometry, RectificationAndTriangulationMatchOpenCv) {
                                          h.at<double>(2) / h.at<double>(3));
             const auto triangulate = [&](const Rectification& r) {
                 const Eigen::Vector2d l = rectify_pixel(cal.left, r.R1, r.f, r.cx_left, r.cy, {left[i].x, left[i].y});
-                const Eigen::Vector2d rr = rectify_pixel(cal.right, r.R2, r.f, r.cx_right, r.cy, {right[i].x, right[i].y});
+                const Eigen::Vector2d rr =
+                    rectify_pixel(cal.right, r.R2, r.f, r.cx_right, r.cy, {right[i].x, right[i].y});
                 EXPECT_NEAR(l.y(), rr.y(), 1e-8);  // rows line up after rectification
                 return triangulate_rectified(r, l, rr);
             };
@@ -287,8 +291,10 @@ TEST(StereoGeometry, RectificationAndTriangulationMatchOpenCv) {
 }
 
 const char* const kZedConf =
-    "[LEFT_CAM_HD]\nfx=528.6\nfy=528.3\ncx=639.6\ncy=359.7\nk1=-0.0412\nk2=0.0101\np1=0.0002\np2=-0.0001\nk3=-0.0048\n\n"
-    "[RIGHT_CAM_HD]\nfx = 529.05\nfy = 528.7\ncx = 638.9\ncy = 360.5\nk1 = -0.0398\nk2 = 0.0094\np1 = -0.0001\np2 = 0.0003\n"
+    "[LEFT_CAM_HD]\nfx=528.6\nfy=528.3\ncx=639.6\ncy=359.7\nk1=-0.0412\nk2=0.0101\np1=0.0002\np2=-0.0001\nk3=-0."
+    "0048\n\n"
+    "[RIGHT_CAM_HD]\nfx = 529.05\nfy = 528.7\ncx = 638.9\ncy = 360.5\nk1 = -0.0398\nk2 = 0.0094\np1 = -0.0001\np2 = "
+    "0.0003\n"
     "k3 = -0.0043\n\n"
     "[LEFT_CAM_VGA]\nfx=264.3\nfy=264.15\ncx=335.3\ncy=187.4\nk1=-0.04\nk2=0.01\np1=0\np2=0\nk3=0\n\n"
     "[RIGHT_CAM_VGA]\nfx=264.5\nfy=264.35\ncx=334.95\ncy=187.8\nk1=-0.04\nk2=0.01\np1=0\np2=0\nk3=0\n\n"

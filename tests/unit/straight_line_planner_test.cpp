@@ -46,9 +46,8 @@ TEST(StraightLinePlanner, DenseSamplesRespectEveryLimitAndEndsAreAtRest) {
         double rows[parry::kMaxSplineControlPoints][parry::kJointCount];
         for (std::size_t i = 0; i < trajectory.control_points.size(); ++i)
             for (int j = 0; j < parry::kJointCount; ++j) rows[i][j] = trajectory.control_points[i][j];
-        const parry::BsplineView view{parry::plan::kProfileDegree,
-                                      static_cast<int>(trajectory.control_points.size()), rows,
-                                      trajectory.duration};
+        const parry::BsplineView view{parry::plan::kProfileDegree, static_cast<int>(trajectory.control_points.size()),
+                                      rows, trajectory.duration};
         const JointLimits* l = &limits;
         for (int k = 0; k <= 2000; ++k) {
             const double t = trajectory.duration * k / 2000.0;
@@ -80,8 +79,10 @@ TEST(StraightLinePlanner, DenseSamplesRespectEveryLimitAndEndsAreAtRest) {
     }
     // The S-curve phases are rounded to whole knot spans: close to the straight optimum, never below.
     EXPECT_LT(worst_ratio, 1.02);
-    std::printf("duration / straight-segment time optimum over 300 moves: mean %.4f, worst %.4f; "
-                "duration / per-joint lower bound: mean %.4f\n", ratio_sum / 300, worst_ratio, bound_ratio_sum / 300);
+    std::printf(
+        "duration / straight-segment time optimum over 300 moves: mean %.4f, worst %.4f; "
+        "duration / per-joint lower bound: mean %.4f\n",
+        ratio_sum / 300, worst_ratio, bound_ratio_sum / 300);
 }
 
 TEST(StraightLinePlanner, TimeOptimalDurationMatchesTheClosedFormsOfEachRegime) {

@@ -464,7 +464,10 @@ TEST(TableLoader, GarbageNeverCrashes) {
             case 0: s.offset = rng() % (junk.size() + 200); break;
             case 1: s.count = static_cast<std::uint32_t>(rng()); break;
             case 2: s.size = rng() % (junk.size() + 200); break;
-            default: s.count = static_cast<std::uint32_t>(rng() % 300); s.size = s.count * s.stride; break;
+            default:
+                s.count = static_cast<std::uint32_t>(rng() % 300);
+                s.size = s.count * s.stride;
+                break;
         }
         std::memcpy(junk.data(), &h, sizeof h);
         refresh_crcs(junk);
@@ -519,7 +522,9 @@ TEST(TableLoader, SemanticChecks) {
         EXPECT_EQ(check(b, 0, HashCheck::kSkip, ShardPolicy::kAllowShard, &text), LoadStatus::kBadContent) << what;
         EXPECT_NE(std::string(text.c_str()).find(needle), std::string::npos) << what << ": " << text.c_str();
     };
-    auto entry = [&](Bytes& b, std::size_t t) { return reinterpret_cast<std::uint32_t*>(at(b, table::Section::kTunnels)) + t; };
+    auto entry = [&](Bytes& b, std::size_t t) {
+        return reinterpret_cast<std::uint32_t*>(at(b, table::Section::kTunnels)) + t;
+    };
     auto traj = [&](Bytes& b, std::size_t i) {
         return reinterpret_cast<table::TrajectoryRecord*>(at(b, table::Section::kTrajectories)) + i;
     };
@@ -781,10 +786,11 @@ TEST_F(Flash, InstallsIntoInactiveSlotAndKeepsFallback) {
     EXPECT_EQ(slot, 'a');
 
     r = flash(tmp_ / "v2.parry", dir, {}, {"--cell-hash", "0x" + [&] {
-        char hex[20];
-        std::snprintf(hex, sizeof hex, "%llx", static_cast<unsigned long long>(v1_.cell_hash));
-        return std::string(hex);
-    }()});
+                                               char hex[20];
+                                               std::snprintf(hex, sizeof hex, "%llx",
+                                                             static_cast<unsigned long long>(v1_.cell_hash));
+                                               return std::string(hex);
+                                           }()});
     ASSERT_TRUE(r.exited_ok()) << r.out << r.err;
     EXPECT_NE(r.out.find("kept in slot a"), std::string::npos) << r.out;
     EXPECT_EQ(booted(dir, &slot), b2_);

@@ -74,7 +74,8 @@ TEST(TableQuery, AnswersMatchTheBuiltContentForRandomThrows) {
             ++none;
             continue;
         }
-        const std::size_t tunnel = static_cast<std::size_t>(where.outer_cell) * f.cell.inner.cell_count + where.inner_cell;
+        const std::size_t tunnel =
+            static_cast<std::size_t>(where.outer_cell) * f.cell.inner.cell_count + where.inner_cell;
         const auto& expected = f.content.tunnel_trajectory[tunnel];
         if (!expected) {
             ASSERT_EQ(answer.status, parry::AnswerStatus::kUnreachable);
@@ -125,8 +126,8 @@ TEST(TableQuery, EveryStoredTrajectoryStartsAtHomeAndPutsTheShieldWhereTheRecord
     const double offset = f.cell.config.shield.offset;
     for (std::uint32_t id = 0; id < f.view.trajectory_count(); ++id) {
         const parry::table::TrajectoryRecord& record = *f.view.trajectory(id);
-        const parry::BsplineView spline{record.degree, record.control_point_count,
-                                        &f.view.control_points(record)->q, record.duration};
+        const parry::BsplineView spline{record.degree, record.control_point_count, &f.view.control_points(record)->q,
+                                        record.duration};
         ASSERT_TRUE(spline.valid());
         EXPECT_LT((parry::evaluate(spline, 0.0) - home).cwiseAbs().maxCoeff(), 1e-12);
         const parry::JointVector end = parry::evaluate(spline, record.duration);
@@ -136,8 +137,11 @@ TEST(TableQuery, EveryStoredTrajectoryStartsAtHomeAndPutsTheShieldWhereTheRecord
         const Eigen::Isometry3d T_world_tool0 = f.cell.T_world_base * parry::forward_tool0(f.cell.geometry(), goal);
         const Vector3d normal = T_world_tool0.linear().col(2);
         const Vector3d plate = T_world_tool0.translation() + offset * normal;
-        EXPECT_LT((plate - Vector3d(record.shield_position[0], record.shield_position[1], record.shield_position[2])).norm(), 1e-9);
-        EXPECT_LT((normal - Vector3d(record.shield_normal[0], record.shield_normal[1], record.shield_normal[2])).norm(), 1e-9);
+        EXPECT_LT(
+            (plate - Vector3d(record.shield_position[0], record.shield_position[1], record.shield_position[2])).norm(),
+            1e-9);
+        EXPECT_LT((normal - Vector3d(record.shield_normal[0], record.shield_normal[1], record.shield_normal[2])).norm(),
+                  1e-9);
         EXPECT_LE(record.duration, f.cell.config.planner.max_duration);
     }
 }
@@ -153,18 +157,21 @@ TEST(TableQuery, FromItsBlockTimeEveryShieldStaysWithinHalfThePoseTolerances) {
     int moving = 0, early = 0;
     for (std::uint32_t id = 0; id < f.view.trajectory_count(); ++id) {
         const parry::table::TrajectoryRecord& record = *f.view.trajectory(id);
-        const parry::BsplineView spline{record.degree, record.control_point_count,
-                                        &f.view.control_points(record)->q, record.duration};
+        const parry::BsplineView spline{record.degree, record.control_point_count, &f.view.control_points(record)->q,
+                                        record.duration};
         ASSERT_GE(record.block_time, 0.0);
         ASSERT_LE(record.block_time, record.duration);
-        auto plate = [&](double t) { return f.cell.T_world_base * parry::forward_tool0(f.cell.geometry(), parry::evaluate(spline, t)); };
+        auto plate = [&](double t) {
+            return f.cell.T_world_base * parry::forward_tool0(f.cell.geometry(), parry::evaluate(spline, t));
+        };
         const Eigen::Isometry3d final_pose = plate(record.duration);
         const Vector3d final_center = final_pose * Vector3d(0.0, 0.0, offset);
         constexpr int kSamples = 400;
         for (int k = 0; k <= kSamples; ++k) {
             const double t = record.block_time + (record.duration - record.block_time) * k / kSamples;
             const Eigen::Isometry3d pose = plate(t);
-            EXPECT_LE((pose * Vector3d(0.0, 0.0, offset) - final_center).norm(), position_tolerance) << "trajectory " << id << " t " << t;
+            EXPECT_LE((pose * Vector3d(0.0, 0.0, offset) - final_center).norm(), position_tolerance)
+                << "trajectory " << id << " t " << t;
             EXPECT_LE(Eigen::AngleAxisd(final_pose.linear().transpose() * pose.linear()).angle(), angle_tolerance)
                 << "trajectory " << id << " t " << t;
         }
@@ -230,7 +237,8 @@ TEST(TableQuery, TheFastestAlternativeStopsTheBallInTimeAndNoNeighbourIsFaster) 
                 const double crossing = parry::plane_crossing_time(t.path, c, n, answer.location.outer.time);
                 if (!(crossing >= ready_after + record.block_time)) continue;
                 const Vector3d off = t.path.position(crossing) - c;
-                if ((off - off.dot(n) * n).norm() > 0.5 * f.cell.config.shield.side - f.cell.config.ball_radius) continue;
+                if ((off - off.dot(n) * n).norm() > 0.5 * f.cell.config.shield.side - f.cell.config.ball_radius)
+                    continue;
                 best = std::min(best, record.block_time);
             }
         }

@@ -51,7 +51,8 @@ Bytes make_table(std::uint64_t cell_hash) {
         }
         TrajectoryData trajectory;
         trajectory.degree = 3;
-        for (int i = 0; i < 5; ++i) trajectory.control_points.push_back(home * (1.0 + 0.1 * i + 0.01 * static_cast<double>(t)));
+        for (int i = 0; i < 5; ++i)
+            trajectory.control_points.push_back(home * (1.0 + 0.1 * i + 0.01 * static_cast<double>(t)));
         trajectory.duration = 0.5;
         trajectory.block_time = 0.4;
         trajectory.shield_normal = Eigen::Vector3d::UnitX();
@@ -65,8 +66,8 @@ Bytes make_table(std::uint64_t cell_hash) {
 }
 
 void write_bytes(const std::string& path, const Bytes& bytes) {
-    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                                static_cast<std::streamsize>(bytes.size()));
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 Bytes read_bytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -145,8 +146,8 @@ TEST_F(TableSignature, OpenSslVerifiesOurSignatureAndWeVerifyItsSignature) {
     read_signature(table_, signature);
     const std::string raw = dir_ + "/sig.bin";
     write_bytes(raw, Bytes(signature, signature + sizeof signature));
-    EXPECT_TRUE(run("openssl pkeyutl -verify -pubin -inkey " + public_key_ + " -rawin -in " + table_ +
-                    " -sigfile " + raw));
+    EXPECT_TRUE(
+        run("openssl pkeyutl -verify -pubin -inkey " + public_key_ + " -rawin -in " + table_ + " -sigfile " + raw));
     // And the other way: a key and a signature made by openssl alone.
     const std::string their_key = dir_ + "/openssl.pem";
     const std::string their_public = dir_ + "/openssl.pub.pem";
@@ -182,7 +183,8 @@ TEST_F(TableSignature, OneFlippedByteAnywhereInTheTableFails) {
     std::uniform_int_distribution<int> bit(0, 7);
     for (int trial = 0; trial < 2000; ++trial) {
         Bytes changed = bytes_;
-        const std::size_t at = trial < 64 ? static_cast<std::size_t>(trial) : position(rng);  // all of the header start too
+        const std::size_t at =
+            trial < 64 ? static_cast<std::size_t>(trial) : position(rng);  // all of the header start too
         changed[at] = static_cast<unsigned char>(changed[at] ^ (1u << bit(rng)));
         EXPECT_FALSE(key_.verify(changed.data(), changed.size(), signature)) << "byte " << at;
     }
@@ -190,8 +192,8 @@ TEST_F(TableSignature, OneFlippedByteAnywhereInTheTableFails) {
     int forged_past_the_loader = 0;
     for (int trial = 0; trial < 20; ++trial) {
         Bytes forged = bytes_;
-        const std::size_t at = std::uniform_int_distribution<std::size_t>(sizeof(table::TableHeader) + 16,
-                                                                          forged.size() - 1)(rng);
+        const std::size_t at =
+            std::uniform_int_distribution<std::size_t>(sizeof(table::TableHeader) + 16, forged.size() - 1)(rng);
         forged[at] = static_cast<unsigned char>(forged[at] ^ 0x01u);
         fix_crcs(forged);
         write_bytes(table_, forged);
@@ -232,9 +234,9 @@ TEST_F(TableSignature, MalformedSignatureFilesAreRefused) {
     const std::string line(good.begin(), good.end());
     std::string upper = line;  // the format is lowercase hex only
     for (std::size_t i = 8; i + 1 < upper.size(); ++i) upper[i] = static_cast<char>(std::toupper(upper[i]));
-    const std::vector<std::string> bad = {
-        "", line.substr(0, line.size() - 1), line + "\n", "rsa     " + line.substr(8), upper,
-        line.substr(0, 20) + "zz" + line.substr(22)};
+    const std::vector<std::string> bad = {"",          line.substr(0, line.size() - 1),
+                                          line + "\n", "rsa     " + line.substr(8),
+                                          upper,       line.substr(0, 20) + "zz" + line.substr(22)};
     for (const std::string& text : bad) {
         unsigned char signature[kEd25519SignatureBytes];
         EXPECT_FALSE(parse_signature_file(text.data(), text.size(), signature)) << text;
@@ -297,8 +299,8 @@ TEST_F(TableSignature, MalformedKeyFilesAreRefusedWithTheReason) {
     const std::string ec_public = dir_ + "/ec.pub.pem";
     ASSERT_TRUE(run("openssl genpkey -algorithm RSA -pkeyopt rsa_keygen_bits:2048 -out " + rsa));
     ASSERT_TRUE(run("openssl pkey -in " + rsa + " -pubout -out " + rsa_public));
-    ASSERT_TRUE(run("openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 | openssl pkey -pubout -out " +
-                    ec_public));
+    ASSERT_TRUE(
+        run("openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 | openssl pkey -pubout -out " + ec_public));
     const Bytes good = read_bytes(public_key_);
     write_text(dir_ + "/empty.pem", "");
     write_text(dir_ + "/garbage.pem", "this is not a key\n\x01\x02\x03");
@@ -309,10 +311,14 @@ TEST_F(TableSignature, MalformedKeyFilesAreRefusedWithTheReason) {
         const char* expected;
     };
     const std::vector<Case> cases = {
-        {dir_ + "/missing.pem", "cannot read"},     {dir_ + "/empty.pem", "empty"},
-        {dir_ + "/garbage.pem", "not a PEM public key"}, {dir_ + "/truncated.pem", "not a PEM public key"},
-        {dir_ + "/huge.pem", "more than"},          {private_key_, "holds a private key"},
-        {rsa, "holds a private key"},               {rsa_public, "key type RSA"},
+        {dir_ + "/missing.pem", "cannot read"},
+        {dir_ + "/empty.pem", "empty"},
+        {dir_ + "/garbage.pem", "not a PEM public key"},
+        {dir_ + "/truncated.pem", "not a PEM public key"},
+        {dir_ + "/huge.pem", "more than"},
+        {private_key_, "holds a private key"},
+        {rsa, "holds a private key"},
+        {rsa_public, "key type RSA"},
         {ec_public, "key type EC"},
     };
     for (const Case& c : cases) {

@@ -53,8 +53,8 @@ TEST(Toppra, StraightLineMatchesTheClosedFormOptimum) {
 
 // Minimum time over a fine grid of s and x = s'^2 by dynamic programming (transitions with
 // constant s'' per step, every limit checked at the step's start, as TOPP-RA's collocation).
-double brute_force_time(const std::vector<double>& s, const std::vector<JointVector>& dq, const std::vector<JointVector>& ddq,
-                        const JointLimits& limits, double x_top, int levels) {
+double brute_force_time(const std::vector<double>& s, const std::vector<JointVector>& dq,
+                        const std::vector<JointVector>& ddq, const JointLimits& limits, double x_top, int levels) {
     const std::size_t n = s.size();
     const double inf = std::numeric_limits<double>::infinity();
     std::vector<double> best(static_cast<std::size_t>(levels) + 1, inf), next(best.size());
@@ -67,13 +67,15 @@ double brute_force_time(const std::vector<double>& s, const std::vector<JointVec
             if (best[static_cast<std::size_t>(l)] == inf) continue;
             const double x = x_of(l);
             bool velocity_ok = true;
-            for (int j = 0; j < parry::kJointCount; ++j) velocity_ok = velocity_ok && std::abs(dq[i][j]) * std::sqrt(x) <= limits.velocity[j] * (1 + 1e-12);
+            for (int j = 0; j < parry::kJointCount; ++j)
+                velocity_ok = velocity_ok && std::abs(dq[i][j]) * std::sqrt(x) <= limits.velocity[j] * (1 + 1e-12);
             if (!velocity_ok) continue;
             for (int m = 0; m <= levels; ++m) {
                 const double x1 = x_of(m);
                 const double u = (x1 - x) / (2.0 * delta);
                 bool ok = true;
-                for (int j = 0; j < parry::kJointCount && ok; ++j) ok = std::abs(dq[i][j] * u + ddq[i][j] * x) <= limits.acceleration[j] * (1 + 1e-12);
+                for (int j = 0; j < parry::kJointCount && ok; ++j)
+                    ok = std::abs(dq[i][j] * u + ddq[i][j] * x) <= limits.acceleration[j] * (1 + 1e-12);
                 if (!ok || (x == 0.0 && x1 == 0.0)) continue;
                 const double t = best[static_cast<std::size_t>(l)] + 2.0 * delta / (std::sqrt(x) + std::sqrt(x1));
                 next[static_cast<std::size_t>(m)] = std::min(next[static_cast<std::size_t>(m)], t);

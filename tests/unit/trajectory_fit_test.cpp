@@ -36,8 +36,7 @@ parry::fit::ParameterVector truth_at(const sim::Flight& f, double t) {
 }
 
 // Feeds frames one by one, fitting after each like the perception thread; the last estimate.
-TrajectoryEstimate fit_frames(TrajectoryFitter& fitter, const std::vector<parry::fit::Observation>& frames,
-                              int count) {
+TrajectoryEstimate fit_frames(TrajectoryFitter& fitter, const std::vector<parry::fit::Observation>& frames, int count) {
     fitter.reset();
     TrajectoryEstimate estimate;
     for (int i = 0; i < count; ++i) {

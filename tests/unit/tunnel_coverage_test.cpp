@@ -50,8 +50,7 @@ double point_segment_distance(const Vector3d& p, const Vector3d& a, const Vector
 // min over s,t in [0,1] of |(p0 + s d0) - (q0 + t d1)|: the convex quadratic's unconstrained
 // minimiser if it lies in the square, else the best of the four boundary edges (each a
 // point-segment distance). Exact for parallel and degenerate segments too.
-double segment_segment_distance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0,
-                                const Vector3d& q1) {
+double segment_segment_distance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1) {
     const Vector3d d0 = p1 - p0;
     const Vector3d d1 = q1 - q0;
     const Vector3d r = p0 - q0;
@@ -135,7 +134,8 @@ struct Case {
 Vector3d random_unit(std::mt19937_64& rng) {
     std::normal_distribution<double> N(0.0, 1.0);
     Vector3d v;
-    do v = Vector3d(N(rng), N(rng), N(rng)); while (v.norm() < 1e-6);
+    do v = Vector3d(N(rng), N(rng), N(rng));
+    while (v.norm() < 1e-6);
     return v.normalized();
 }
 
@@ -183,7 +183,10 @@ Vector3d random_cell_point(const DomeGrid& g, std::int32_t cell, std::mt19937_64
         fu = fu < 0.5 ? 0.0 : 1.0;
         fv = fv < 0.5 ? 0.0 : 1.0;
     } else if (mode < 0.55) {  // an edge
-        if (U(rng) < 0.5) fu = fu < 0.5 ? 0.0 : 1.0; else fv = fv < 0.5 ? 0.0 : 1.0;
+        if (U(rng) < 0.5)
+            fu = fu < 0.5 ? 0.0 : 1.0;
+        else
+            fv = fv < 0.5 ? 0.0 : 1.0;
     }
     return g.cell_point(cell, fu, fv);
 }
@@ -195,8 +198,7 @@ Plate nominal_plate(const CoverageQuery& q, const CoverageResult& res) {
 // The plate after a pose error: translation delta, roll eps about the axis, then tilt tau about
 // the in-plane unit axis k.
 Plate perturbed_plate(const Plate& nom, const Vector3d& delta, double eps, const Vector3d& k, double tau) {
-    const Eigen::Matrix3d R =
-        (Eigen::AngleAxisd(tau, k) * Eigen::AngleAxisd(eps, nom.n)).toRotationMatrix();
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(tau, k) * Eigen::AngleAxisd(eps, nom.n)).toRotationMatrix();
     Plate p = nom;
     p.center = nom.center + delta;
     p.u = R * nom.u;
@@ -209,8 +211,8 @@ Plate perturbed_plate(const Plate& nom, const Vector3d& delta, double eps, const
 // displacement and tilt that push this path's crossing outward the most, cf. the bound's
 // derivation), three at the tolerance limits in random directions, three random inside.
 constexpr int kPosesPerPath = 8;
-void trial_plates(const Plate& nom, const CoverageQuery& q, const Vector3d& x, const Vector3d& y,
-                  std::mt19937_64& rng, Plate out[kPosesPerPath]) {
+void trial_plates(const Plate& nom, const CoverageQuery& q, const Vector3d& x, const Vector3d& y, std::mt19937_64& rng,
+                  Plate out[kPosesPerPath]) {
     std::uniform_real_distribution<double> U(0.0, 1.0);
     const Vector3d d = (y - x).normalized();
     const double t = nom.n.dot(nom.center - x) / nom.n.dot(d);
@@ -276,8 +278,7 @@ struct SoundnessStats {
 
 // Flies `n_paths` random paths through the tunnel, each against kPosesPerPath plate poses
 // inside the tolerances. Returns the closest call, max of (signed distance − r); must be <= 0.
-double check_covered(const Case& c, const CoverageResult& res, int n_paths, std::mt19937_64& rng,
-                     SoundnessStats& st) {
+double check_covered(const Case& c, const CoverageResult& res, int n_paths, std::mt19937_64& rng, SoundnessStats& st) {
     const CoverageQuery& q = c.q;
     const Plate nom = nominal_plate(q, res);
     double closest = -1e9;
@@ -330,10 +331,13 @@ TEST(TunnelCoverageTest, CoveredMeansEveryPathIsBlocked) {
         }
     }
     std::sort(st.closest_tight.begin(), st.closest_tight.end());
-    auto pct = [&](double f) { return st.closest_tight[static_cast<std::size_t>(f * static_cast<double>(st.closest_tight.size() - 1))]; };
-    std::printf("soundness: %ld covered random cases + %ld tight cases, %ld paths x %d poses, %ld misses\n"
-                "  tight cases, closest call (signed distance - r, m): median %.4f, p90 %.4f, max %.2e\n",
-                st.cases, st.tight_cases, st.paths, kPosesPerPath, st.misses, pct(0.5), pct(0.9), pct(1.0));
+    auto pct = [&](double f) {
+        return st.closest_tight[static_cast<std::size_t>(f * static_cast<double>(st.closest_tight.size() - 1))];
+    };
+    std::printf(
+        "soundness: %ld covered random cases + %ld tight cases, %ld paths x %d poses, %ld misses\n"
+        "  tight cases, closest call (signed distance - r, m): median %.4f, p90 %.4f, max %.2e\n",
+        st.cases, st.tight_cases, st.paths, kPosesPerPath, st.misses, pct(0.5), pct(0.9), pct(1.0));
     EXPECT_EQ(st.misses, 0);
     EXPECT_GT(st.cases, 300);
     EXPECT_GT(st.tight_cases, 1000);
@@ -356,7 +360,9 @@ TEST(TunnelCoverageTest, UncoveredIsNotWildlyConservative) {
                 found += miss ? 1 : 0;
             }
         }
-        [[nodiscard]] double fraction() const { return cases ? static_cast<double>(found) / static_cast<double>(cases) : 0.0; }
+        [[nodiscard]] double fraction() const {
+            return cases ? static_cast<double>(found) / static_cast<double>(cases) : 0.0;
+        }
     };
     Bucket buckets[] = {
         {"tolerances, half-width-limited", -0.005}, {"tolerances, half-width-limited", -0.02},
@@ -426,13 +432,13 @@ TEST(TunnelCoverageTest, UncoveredIsNotWildlyConservative) {
 // ---------------------------------------------------------------------------------------------
 // Closed forms, invariances, the roll search, speed.
 
-CoverageQuery facing_query(double cell_out, double cell_in, double gap, double frac, double side, double r,
-                           double ep, double et) {
+CoverageQuery facing_query(double cell_out, double cell_in, double gap, double frac, double side, double r, double ep,
+                           double et) {
     // Outer dome face +x at x = 1 + gap, inner at x = 1, one square cell each, facing each other.
-    const DomeGrid outer = DomeGrid::make(Vector3d::Zero(), Vector3d(1.0 + gap, cell_out / 2, cell_out / 2),
-                                          parry::kAllFaces, cell_out);
-    const DomeGrid inner = DomeGrid::make(Vector3d::Zero(), Vector3d(1.0, cell_in / 2, cell_in / 2),
-                                          parry::kAllFaces, cell_in);
+    const DomeGrid outer =
+        DomeGrid::make(Vector3d::Zero(), Vector3d(1.0 + gap, cell_out / 2, cell_out / 2), parry::kAllFaces, cell_out);
+    const DomeGrid inner =
+        DomeGrid::make(Vector3d::Zero(), Vector3d(1.0, cell_in / 2, cell_in / 2), parry::kAllFaces, cell_in);
     return make_coverage_query(outer, outer.first_cell[0], inner, inner.first_cell[0], frac, side, r, ep, et);
 }
 CoverageQuery facing_query(double cell, double gap, double frac, double side, double r, double ep, double et) {
@@ -478,9 +484,10 @@ TEST(TunnelCoverageTest, WorkedExample) {
         const char* name;
         double r, ep, et, eroll;
     };
-    const Variant variants[] = {{"baseline", 0.05, 0.01, 0.02, 0.0},      {"+ roll tolerance 0.02", 0.05, 0.01, 0.02, 0.02},
-                                {"no pose error", 0.05, 0.0, 0.0, 0.0},   {"point ball r = 0", 0.0, 0.01, 0.02, 0.0},
-                                {"e_p = 0.02", 0.05, 0.02, 0.02, 0.0},    {"e_theta = 0.05", 0.05, 0.01, 0.05, 0.0}};
+    const Variant variants[] = {
+        {"baseline", 0.05, 0.01, 0.02, 0.0},    {"+ roll tolerance 0.02", 0.05, 0.01, 0.02, 0.02},
+        {"no pose error", 0.05, 0.0, 0.0, 0.0}, {"point ball r = 0", 0.0, 0.01, 0.02, 0.0},
+        {"e_p = 0.02", 0.05, 0.02, 0.02, 0.0},  {"e_theta = 0.05", 0.05, 0.01, 0.05, 0.0}};
     auto query = [](double c, double g, double frac, const Variant& v) {
         CoverageQuery q = facing_query(c, g, frac, 0.30, v.r, v.ep, v.et);
         q.roll_tolerance = v.eroll;

@@ -10,9 +10,9 @@
 
 namespace {
 
+using Eigen::Vector3d;
 using parry::BallisticPath;
 using parry::DomeGrid;
-using Eigen::Vector3d;
 
 bool inside(const Vector3d& c, const Vector3d& h, const Vector3d& p) {
     return ((p - c).cwiseAbs() - h).maxCoeff() <= 0.0;
@@ -85,8 +85,7 @@ BruteCell brute_cell(const Vector3d& c, const Vector3d& h, double cell_size, con
     return cell;
 }
 
-void expect_cell(const DomeGrid& grid, double cell_size, std::int32_t cell, const Vector3d& point,
-                 int& compared) {
+void expect_cell(const DomeGrid& grid, double cell_size, std::int32_t cell, const Vector3d& point, int& compared) {
     const BruteCell b = brute_cell(grid.center, grid.half, cell_size, point);
     if (b.boundary_distance < 1e-6) return;  // on a cell edge either side is right
     ASSERT_EQ(grid.face_of_cell(cell), b.face);
@@ -136,7 +135,8 @@ TEST(TunnelLocate, MatchesBruteForceOnRandomThrows) {
         ASSERT_TRUE(bi.found) << trial;
         EXPECT_NEAR(location.inner.time, bi.time, 1e-6) << trial;
         const BruteCell b = brute_cell(inner.center, inner.half, cell_size, location.inner.point);
-        EXPECT_EQ(location.status == parry::LocateStatus::kFound, inner.face_is_cut(b.face) || b.boundary_distance < 1e-6);
+        EXPECT_EQ(location.status == parry::LocateStatus::kFound,
+                  inner.face_is_cut(b.face) || b.boundary_distance < 1e-6);
         if (location.status == parry::LocateStatus::kFound) {
             expect_cell(inner, cell_size, location.inner_cell, location.inner.point, compared);
             ++found;

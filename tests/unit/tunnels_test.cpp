@@ -34,7 +34,8 @@ TEST(Tunnels, EveryTunnelARandomBallTakesIsOpen) {
         for (int trial = 0; trial < 20000; ++trial) {
             // Straight lines from a random point of D_o's surface region to a random point of D_i:
             // between the domes the paper takes balls to fly straight.
-            const Vector3d aim = d.inner.center + Vector3d(uni(-1, 1), uni(-1, 1), uni(-1, 1)).cwiseProduct(d.inner.half);
+            const Vector3d aim =
+                d.inner.center + Vector3d(uni(-1, 1), uni(-1, 1), uni(-1, 1)).cwiseProduct(d.inner.half);
             const Vector3d from = d.outer.center + Vector3d(uni(-3, 3), uni(-3, 3), uni(-1.5, 3));
             parry::BallisticPath path;
             path.gravity.setZero();
@@ -68,7 +69,8 @@ TEST(Tunnels, OpenLinesAreLocatedToTheirOwnTunnel) {
         path.p0 = tunnel.outer_center - 2.0 * tunnel.axis;
         path.v0 = 15.0 * tunnel.axis;
         const parry::TunnelLocation where = parry::locate_tunnel(d.outer, d.inner, path);
-        if (where.status != parry::LocateStatus::kFound || where.inner_cell != i) continue;  // centerline itself blocked
+        if (where.status != parry::LocateStatus::kFound || where.inner_cell != i)
+            continue;  // centerline itself blocked
         EXPECT_EQ(where.outer_cell, o);
         ++checked;
     }

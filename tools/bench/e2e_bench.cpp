@@ -131,18 +131,18 @@ int parse(int argc, char** argv, Options& o) {
                 return 2;
             }
             o.throws = static_cast<int>(n);
-        } else if (has_value && (a == "--protocol" || a == "--seed" || a == "--perception" || a == "--report" ||
-                                 a == "--cell" || a == "--table" || a == "--build" || a == "--oracle-age" ||
-                                 a == "--intercept-mode")) {
-            std::string& v = a == "--protocol"     ? o.protocol
+        } else if (has_value &&
+                   (a == "--protocol" || a == "--seed" || a == "--perception" || a == "--report" || a == "--cell" ||
+                    a == "--table" || a == "--build" || a == "--oracle-age" || a == "--intercept-mode")) {
+            std::string& v = a == "--protocol"         ? o.protocol
                              : a == "--intercept-mode" ? o.intercept_mode
-                             : a == "--seed"       ? o.seed
-                             : a == "--perception" ? o.perception
-                             : a == "--report"     ? o.report
-                             : a == "--cell"       ? o.cell
-                             : a == "--table"      ? o.table
-                             : a == "--build"      ? o.build
-                                                   : o.oracle_age;
+                             : a == "--seed"           ? o.seed
+                             : a == "--perception"     ? o.perception
+                             : a == "--report"         ? o.report
+                             : a == "--cell"           ? o.cell
+                             : a == "--table"          ? o.table
+                             : a == "--build"          ? o.build
+                                                       : o.oracle_age;
             v = argv[++i];
         } else {
             std::fprintf(stderr, "parry-bench e2e: unknown or incomplete argument '%s'\nusage: parry-bench %s\n",
@@ -164,12 +164,14 @@ int parse(int argc, char** argv, Options& o) {
         return 2;
     }
     if (o.intercept_mode == "continuous" && o.perception != "camera") {
-        std::fprintf(stderr, "parry-bench e2e: --intercept-mode continuous runs on the camera path: add --perception camera\n");
+        std::fprintf(stderr,
+                     "parry-bench e2e: --intercept-mode continuous runs on the camera path: add --perception camera\n");
         return 2;
     }
     if (o.lockstep && o.perception == "camera") {
-        std::fprintf(stderr, "parry-bench e2e: --lockstep runs on the oracle (the camera renders in real time): "
-                             "add --perception oracle\n");
+        std::fprintf(stderr,
+                     "parry-bench e2e: --lockstep runs on the oracle (the camera renders in real time): "
+                     "add --perception oracle\n");
         return 2;
     }
     if (o.build.empty()) {
@@ -215,7 +217,8 @@ int report_run(const Options& o) {
         std::fprintf(stderr, "parry-bench e2e: no ceilings: %s\n", error.c_str());
     } else {
         const bool have_table = table.open(o.table.c_str(), cell.cell_hash, table_error) == LoadStatus::kOk;
-        if (!have_table) std::fprintf(stderr, "parry-bench e2e: no table ceiling: %s: %s\n", o.table.c_str(), table_error.c_str());
+        if (!have_table)
+            std::fprintf(stderr, "parry-bench e2e: no table ceiling: %s: %s\n", o.table.c_str(), table_error.c_str());
         add_ideal_intercepts(report, cell, have_table ? &table : nullptr,
                              o.perception == "oracle" ? std::atof(o.oracle_age.c_str()) : std::nan(""));
     }
@@ -232,12 +235,13 @@ int report_run(const Options& o) {
     }
     write_e2e_charts(o.report, report);
     // The picture: the first blocked throw at its first shield touch (else the cell at home).
-    std::vector<std::string> render = {o.build + "/parry-sim", "render", "--cell", o.cell, "--out", o.report + "/scene.png"};
+    std::vector<std::string> render = {o.build + "/parry-sim", "render", "--cell", o.cell, "--out",
+                                       o.report + "/scene.png"};
     for (const E2eThrow& t : report.throws) {
         if (t.fate != E2eFate::kBlocked) continue;
         char joints[200], ball[100];
-        std::snprintf(joints, sizeof joints, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f", t.decided_q[0], t.decided_q[1], t.decided_q[2],
-                      t.decided_q[3], t.decided_q[4], t.decided_q[5]);
+        std::snprintf(joints, sizeof joints, "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f", t.decided_q[0], t.decided_q[1],
+                      t.decided_q[2], t.decided_q[3], t.decided_q[4], t.decided_q[5]);
         std::snprintf(ball, sizeof ball, "%.6f,%.6f,%.6f", t.decided_ball[0], t.decided_ball[1], t.decided_ball[2]);
         render.insert(render.end(), {"--joints", joints, "--ball", ball});
         std::printf("e2e: picture of blocked throw %d at its first shield touch\n", t.index);
@@ -281,8 +285,8 @@ int run_e2e_bench(int argc, char** argv) {
         return 1;
     }
     const std::string parryctl = o.build + "/parryctl";
-    std::vector<std::string> parryd = {o.build + "/parryd", "--cell", o.cell,   "--table", o.table,
-                                       "--record",          o.report + "/records", "--socket", socket, "--dev"};
+    std::vector<std::string> parryd = {o.build + "/parryd",   "--cell",   o.cell, "--table", o.table, "--record",
+                                       o.report + "/records", "--socket", socket, "--dev"};
     if (oracle) parryd.insert(parryd.end(), {"--observations", fifo});
     if (!o.intercept_mode.empty()) parryd.insert(parryd.end(), {"--intercept-mode", o.intercept_mode});
     if (o.lockstep) parryd.insert(parryd.end(), {"--sim-clock", clock});
@@ -307,9 +311,9 @@ int run_e2e_bench(int argc, char** argv) {
         }
     }
     const double lag = 0.016;  // s, parry-sim run's default control lag
-    std::vector<std::string> sim = {o.build + "/parry-sim", "run",      "--cell",   o.cell,   "--throws",
-                                    std::to_string(o.throws), "--protocol", o.protocol, "--seed", o.seed,
-                                    "--report",               o.report};
+    std::vector<std::string> sim = {
+        o.build + "/parry-sim", "run",      "--cell", o.cell, "--throws", std::to_string(o.throws),
+        "--protocol",           o.protocol, "--seed", o.seed, "--report", o.report};
     if (oracle) {
         sim.insert(sim.end(), {"--oracle-fifo", fifo, "--oracle-age", o.oracle_age});
     } else {
@@ -358,11 +362,13 @@ int run_e2e_bench(int argc, char** argv) {
     const int parryd_code = stop_parryd();
     std::filesystem::remove_all(work, ec);
     if (sim_code != 0) {
-        std::fprintf(stderr, "parry-bench e2e: parry-sim exited with %d:\n%s", sim_code, slurp(o.report + "/sim.err").c_str());
+        std::fprintf(stderr, "parry-bench e2e: parry-sim exited with %d:\n%s", sim_code,
+                     slurp(o.report + "/sim.err").c_str());
         code = 1;
     }
     if (parryd_code != 0) {
-        std::fprintf(stderr, "parry-bench e2e: parryd exited with %d (see %s/parryd.log)\n", parryd_code, o.report.c_str());
+        std::fprintf(stderr, "parry-bench e2e: parryd exited with %d (see %s/parryd.log)\n", parryd_code,
+                     o.report.c_str());
         code = 1;
     }
     {

@@ -22,7 +22,8 @@ namespace parry::bench {
 
 inline constexpr const char* kE2eBenchUsage =
     "e2e [--throws N] [--protocol sim|hardware] [--seed S] [--perception camera|oracle] [--position-only]\n"
-    "                  [--kinematic] [--lockstep] [--any-launch] [--keep-faults] [--oracle-age S] [--report DIR] [--cell CELL.toml] [--table FILE]\n"
+    "                  [--kinematic] [--lockstep] [--any-launch] [--keep-faults] [--oracle-age S] [--report DIR] "
+    "[--cell CELL.toml] [--table FILE]\n"
     "                  [--build DIR] [--intercept-mode commit-once|continuous]";
 
 int run_e2e_bench(int argc, char** argv);

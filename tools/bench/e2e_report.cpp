@@ -80,10 +80,27 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
         const std::vector<std::string> header = csv_fields(line);
         for (std::size_t i = 0; i < header.size(); ++i) column[header[i]] = i;
     }
-    for (const char* need : {"index", "distance_m", "flight_time_s", "outcome", "decided_after_s", "launched_at_s",
-                             "launched_wall_s", "first_sight_s", "moving_s", "rms_moving_total_j1_Nm", "decided_ball_x",
-                             "decided_q1", "launch_x", "launch_vx", "plate_crossed", "plate_offset_m",
-                             "plate_edge_margin_m", "ball_touched_static", "ball_touched_shield", "shield_impulse_Ns", "rebound_angle_rad",
+    for (const char* need : {"index",
+                             "distance_m",
+                             "flight_time_s",
+                             "outcome",
+                             "decided_after_s",
+                             "launched_at_s",
+                             "launched_wall_s",
+                             "first_sight_s",
+                             "moving_s",
+                             "rms_moving_total_j1_Nm",
+                             "decided_ball_x",
+                             "decided_q1",
+                             "launch_x",
+                             "launch_vx",
+                             "plate_crossed",
+                             "plate_offset_m",
+                             "plate_edge_margin_m",
+                             "ball_touched_static",
+                             "ball_touched_shield",
+                             "shield_impulse_Ns",
+                             "rebound_angle_rad",
                              "ball_peak_torque_j1_Nm"}) {
         if (column.count(need) == 0) {
             error = dir + "/throws.csv: no column '" + need + "' (parry-sim too old?)";
@@ -135,7 +152,8 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
     }
     // parryd's logger writes each thread's ring in turn: a commit (perception) may follow the
     // intercept it started (control) in the file. Their times order them.
-    std::stable_sort(events.begin(), events.end(), [](const LogEvent& a, const LogEvent& b) { return a.time < b.time; });
+    std::stable_sort(events.begin(), events.end(),
+                     [](const LogEvent& a, const LogEvent& b) { return a.time < b.time; });
     out.control_lag = control_lag;
     for (std::size_t i = 0; i < out.throws.size(); ++i) {
         E2eThrow& t = out.throws[i];
@@ -248,8 +266,9 @@ std::string e2e_throw_line(const E2eThrow& t) {
     std::snprintf(text, sizeof text,
                   "throw %3d  %5.2f m  flight %.3f s  %-7s  seen %6.3f s  T_obs %5.1f  T_d %5.1f  T_p %6.3f  T_e %5.1f"
                   "  overhead %5.1f ms  slack %+6.1f ms  %-21s  rms J1-J3 %5.1f %5.1f %5.1f Nm",
-                  t.index, t.distance, t.flight_time, t.outcome.c_str(), t.first_sight, ms(t.T_obs), ms(t.T_d), ms(t.T_p),
-                  ms(t.T_e), ms(t.overhead), 1000.0 * t.slack, e2e_fate_name(t.fate), t.rms[0], t.rms[1], t.rms[2]);
+                  t.index, t.distance, t.flight_time, t.outcome.c_str(), t.first_sight, ms(t.T_obs), ms(t.T_d),
+                  ms(t.T_p), ms(t.T_e), ms(t.overhead), 1000.0 * t.slack, e2e_fate_name(t.fate), t.rms[0], t.rms[1],
+                  t.rms[2]);
     return text;
 }
 
@@ -295,8 +314,10 @@ std::string e2e_summary(const E2eReport& report) {
                 ++plate_never;
             } else {
                 plate_offset.push_back(t.plate_offset);
-                if (t.plate_edge_margin >= 0.0) ++plate_inside;
-                else plate_miss.push_back(-t.plate_edge_margin);
+                if (t.plate_edge_margin >= 0.0)
+                    ++plate_inside;
+                else
+                    plate_miss.push_back(-t.plate_edge_margin);
             }
         }
         if (t.moving > 0.0) {
@@ -309,10 +330,11 @@ std::string e2e_summary(const E2eReport& report) {
     const int by_intercept = fates[E2eFate::kBlocked], at_home = fates[E2eFate::kBlockedAtHome];
     const int blocked = by_intercept + at_home;
     auto pct = [n](int k) { return n > 0 ? 100.0 * k / n : 0.0; };
-    std::snprintf(line, sizeof line,
-                  "e2e summary: %s\n  %d throws, %d blocked (%.1f %%): %d by an intercept (%.1f %%), %d by the shield at "
-                  "home (%.1f %%)\n",
-                  report.title.c_str(), n, blocked, pct(blocked), by_intercept, pct(by_intercept), at_home, pct(at_home));
+    std::snprintf(
+        line, sizeof line,
+        "e2e summary: %s\n  %d throws, %d blocked (%.1f %%): %d by an intercept (%.1f %%), %d by the shield at "
+        "home (%.1f %%)\n",
+        report.title.c_str(), n, blocked, pct(blocked), by_intercept, pct(by_intercept), at_home, pct(at_home));
     s << line;
     if (report.has_ideal) {
         int ceiling = 0, table_ceiling = 0;
@@ -323,23 +345,27 @@ std::string e2e_summary(const E2eReport& report) {
         std::snprintf(line, sizeof line,
                       "  ceiling %.1f %% (%d: an ideal controller knowing the ball at first sight, obstacles ignored), "
                       "table ceiling %.1f %% (%d: the best table trajectory); blocked = %.1f %% of the ceiling\n",
-                      pct(ceiling), ceiling, pct(table_ceiling), table_ceiling, ceiling > 0 ? 100.0 * blocked / ceiling : 0.0);
+                      pct(ceiling), ceiling, pct(table_ceiling), table_ceiling,
+                      ceiling > 0 ? 100.0 * blocked / ceiling : 0.0);
         s << line;
     }
     const std::pair<const char*, const std::vector<double>*> rows[] = {
-        {"T_obs perception: first sight to commit", &obs}, {"T_d  age of the committing observation", &td},
-        {"T_p  planning query", &tp},                      {"T_e  execution", &te},
+        {"T_obs perception: first sight to commit", &obs},
+        {"T_d  age of the committing observation", &td},
+        {"T_p  planning query", &tp},
+        {"T_e  execution", &te},
         {"overhead: commit to setpoint + EGM lag", &oh}};
     s << "  time budget of the executed throws (ms): mean / p95 (n)\n";
     for (const auto& [name, values] : rows) {
         const Stat st = stat(*values);
-        std::snprintf(line, sizeof line, "    %-42s %8.3f / %8.3f  (%d)\n", name, 1000.0 * st.mean, 1000.0 * st.p95, st.n);
+        std::snprintf(line, sizeof line, "    %-42s %8.3f / %8.3f  (%d)\n", name, 1000.0 * st.mean, 1000.0 * st.p95,
+                      st.n);
         s << line;
     }
     {
         const Stat fm = stat(first_motion);
-        std::snprintf(line, sizeof line, "    %-42s %8.3f / %8.3f  (%d)\n", "first sight to first motion", 1000.0 * fm.mean,
-                      1000.0 * fm.p95, fm.n);
+        std::snprintf(line, sizeof line, "    %-42s %8.3f / %8.3f  (%d)\n", "first sight to first motion",
+                      1000.0 * fm.mean, 1000.0 * fm.p95, fm.n);
         s << line;
         std::snprintf(line, sizeof line, "  re-aims: %d over %d executed throws (%.2f per throw)\n", reaims, fm.n,
                       fm.n > 0 ? static_cast<double>(reaims) / fm.n : 0.0);
@@ -347,11 +373,12 @@ std::string e2e_summary(const E2eReport& report) {
     }
     {
         const Stat off = stat(plate_offset), miss = stat(plate_miss);
-        std::snprintf(line, sizeof line,
-                      "  the plate where the ball met its plane (executed throws): offset from its centre %.0f / %.0f mm "
-                      "(mean / p95, %d); inside the plate %d, outside %d (by %.0f / %.0f mm), never met %d\n",
-                      1000.0 * off.mean, 1000.0 * off.p95, off.n, plate_inside, miss.n, 1000.0 * miss.mean,
-                      1000.0 * miss.p95, plate_never);
+        std::snprintf(
+            line, sizeof line,
+            "  the plate where the ball met its plane (executed throws): offset from its centre %.0f / %.0f mm "
+            "(mean / p95, %d); inside the plate %d, outside %d (by %.0f / %.0f mm), never met %d\n",
+            1000.0 * off.mean, 1000.0 * off.p95, off.n, plate_inside, miss.n, 1000.0 * miss.mean, 1000.0 * miss.p95,
+            plate_never);
         s << line;
     }
     {
@@ -359,7 +386,10 @@ std::string e2e_summary(const E2eReport& report) {
         int pending_static = 0;
         std::vector<double> impulse, angle, peak[3];
         for (const E2eThrow& t : all) {
-            const int k = t.outcome == "blocked" ? 0 : t.outcome == "deflected-but-hit" ? 1 : t.outcome == "hit" ? 2 : 3;
+            const int k = t.outcome == "blocked"             ? 0
+                          : t.outcome == "deflected-but-hit" ? 1
+                          : t.outcome == "hit"               ? 2
+                                                             : 3;
             ++referee[k];
             pending_static += k == 3 && t.touched_static;
             if (!t.touched_shield) continue;
@@ -368,14 +398,14 @@ std::string e2e_summary(const E2eReport& report) {
             for (int j = 0; j < 3; ++j) peak[j].push_back(t.ball_peak_torque[j]);
         }
         const Stat imp = stat(impulse), ang = stat(angle), p1 = stat(peak[0]), p2 = stat(peak[1]), p3 = stat(peak[2]);
-        std::snprintf(line, sizeof line,
-                      "  referee: %d blocked (%.1f %%), %d deflected-but-hit (%.1f %%), %d hit (%.1f %%), %d pending (%d of "
-                      "them after touching the floor, the pedestal or an obstacle)\n"
-                      "  the ball on the shield (%d throws): impulse %.3f / %.3f N s (mean / p95), rebound %.2f / %.2f rad "
-                      "off incoming (%d), peak ball torque J1-J3 %.1f %.1f %.1f Nm (mean)\n",
-                      referee[0], pct(referee[0]), referee[1], pct(referee[1]), referee[2], pct(referee[2]), referee[3],
-                      pending_static,
-                      imp.n, imp.mean, imp.p95, ang.mean, ang.p95, ang.n, p1.mean, p2.mean, p3.mean);
+        std::snprintf(
+            line, sizeof line,
+            "  referee: %d blocked (%.1f %%), %d deflected-but-hit (%.1f %%), %d hit (%.1f %%), %d pending (%d of "
+            "them after touching the floor, the pedestal or an obstacle)\n"
+            "  the ball on the shield (%d throws): impulse %.3f / %.3f N s (mean / p95), rebound %.2f / %.2f rad "
+            "off incoming (%d), peak ball torque J1-J3 %.1f %.1f %.1f Nm (mean)\n",
+            referee[0], pct(referee[0]), referee[1], pct(referee[1]), referee[2], pct(referee[2]), referee[3],
+            pending_static, imp.n, imp.mean, imp.p95, ang.mean, ang.p95, ang.n, p1.mean, p2.mean, p3.mean);
         s << line;
     }
     const Stat r1 = stat(rms[0]), r2 = stat(rms[1]), r3 = stat(rms[2]);
@@ -389,7 +419,8 @@ std::string e2e_summary(const E2eReport& report) {
     }
     s << "\n";
     if (report.faults_cleared > 0) {
-        std::snprintf(line, sizeof line, "  parryd FAULTs cleared by the run (parryctl clear-fault): %d\n", report.faults_cleared);
+        std::snprintf(line, sizeof line, "  parryd FAULTs cleared by the run (parryctl clear-fault): %d\n",
+                      report.faults_cleared);
         s << line;
     }
     return s.str();
@@ -402,22 +433,25 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
         error = dir + ": cannot write e2e.csv / e2e.txt";
         return false;
     }
-    csv << "index,distance_m,flight_time_s,outcome,fate,first_sight_s,tracked,committed,executed,skip,T_obs_s,T_d_s,T_p_s,"
-           "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm,ideal_blockable,ideal_slack_s,"
+    csv << "index,distance_m,flight_time_s,outcome,fate,first_sight_s,tracked,committed,executed,skip,T_obs_s,T_d_s,T_"
+           "p_s,"
+           "T_e_s,T_t_s,overhead_s,slack_s,decided_after_s,moving_s,rms_j1_Nm,rms_j2_Nm,rms_j3_Nm,ideal_blockable,"
+           "ideal_slack_s,"
            "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s,first_motion_s,reaims,"
-           "plate_offset_m,plate_edge_margin_m,ball_touched_static,ball_touched_shield,shield_impulse_Ns,rebound_angle_rad,"
+           "plate_offset_m,plate_edge_margin_m,ball_touched_static,ball_touched_shield,shield_impulse_Ns,rebound_angle_"
+           "rad,"
            "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm\n";
     csv.precision(9);
     for (const E2eThrow& t : report.throws) {
-        csv << t.index << ',' << t.distance << ',' << t.flight_time << ',' << t.outcome << ',' << e2e_fate_name(t.fate) << ','
-            << t.first_sight << ',' << t.tracked << ',' << t.committed << ',' << t.executed << ',' << t.skip << ','
-            << t.T_obs << ',' << t.T_d << ',' << t.T_p << ',' << t.T_e << ',' << t.T_t << ',' << t.overhead << ','
-            << t.slack << ',' << t.decided_after << ',' << t.moving << ',' << t.rms[0] << ',' << t.rms[1] << ','
+        csv << t.index << ',' << t.distance << ',' << t.flight_time << ',' << t.outcome << ',' << e2e_fate_name(t.fate)
+            << ',' << t.first_sight << ',' << t.tracked << ',' << t.committed << ',' << t.executed << ',' << t.skip
+            << ',' << t.T_obs << ',' << t.T_d << ',' << t.T_p << ',' << t.T_e << ',' << t.T_t << ',' << t.overhead
+            << ',' << t.slack << ',' << t.decided_after << ',' << t.moving << ',' << t.rms[0] << ',' << t.rms[1] << ','
             << t.rms[2] << ',' << t.ideal.blockable << ',' << t.ideal.slack << ',' << t.ideal.floor << ','
             << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << ','
             << t.first_motion << ',' << t.reaims << ',' << t.plate_offset << ',' << t.plate_edge_margin << ','
-            << t.touched_static << ',' << t.touched_shield << ',' << t.shield_impulse << ',' << t.rebound_angle << ',' << t.ball_peak_torque[0] << ','
-            << t.ball_peak_torque[1] << ',' << t.ball_peak_torque[2] << '\n';
+            << t.touched_static << ',' << t.touched_shield << ',' << t.shield_impulse << ',' << t.rebound_angle << ','
+            << t.ball_peak_torque[0] << ',' << t.ball_peak_torque[1] << ',' << t.ball_peak_torque[2] << '\n';
         txt << e2e_throw_line(t) << '\n';
     }
     txt << e2e_summary(report);

@@ -18,35 +18,35 @@ namespace parry::bench {
 
 // Why a throw was not blocked (or that it was).
 enum class E2eFate {
-    kBlocked,         // parryd executed an intercept and the shield stopped the ball
-    kBlockedAtHome,   // the shield stopped the ball without parryd moving it (no intercept executed)
-    kNotSeen,         // parryd never tracked it (the camera did not see it, or did not detect it)
-    kNoCommit,        // tracked, but the track ended without a commit
-    kNoTunnel,        // the predicted path flies through no tunnel
-    kUnreachable,     // a tunnel without a trajectory
-    kBudgetSkip,      // eq. (1) fails: T_t < T_d + T_p + T_e, no alternative in time (or the tracker saw none in time)
-    kOtherSkip,       // another skip (no deadline, robot not ready)
-    kLate,            // executed, the ball reached D_i while the arm was still moving
-    kMissedAtPose,    // executed, the arm reached its pose, the ball still got past the shield
-    kFault,           // parryd was out of service (FAULT, or BOOT after one) at the launch or went there before the decision
-    kHitOther,        // a hit without any of the above (e.g. nothing executed, no skip logged)
+    kBlocked,        // parryd executed an intercept and the shield stopped the ball
+    kBlockedAtHome,  // the shield stopped the ball without parryd moving it (no intercept executed)
+    kNotSeen,        // parryd never tracked it (the camera did not see it, or did not detect it)
+    kNoCommit,       // tracked, but the track ended without a commit
+    kNoTunnel,       // the predicted path flies through no tunnel
+    kUnreachable,    // a tunnel without a trajectory
+    kBudgetSkip,     // eq. (1) fails: T_t < T_d + T_p + T_e, no alternative in time (or the tracker saw none in time)
+    kOtherSkip,      // another skip (no deadline, robot not ready)
+    kLate,           // executed, the ball reached D_i while the arm was still moving
+    kMissedAtPose,   // executed, the arm reached its pose, the ball still got past the shield
+    kFault,     // parryd was out of service (FAULT, or BOOT after one) at the launch or went there before the decision
+    kHitOther,  // a hit without any of the above (e.g. nothing executed, no skip logged)
 };
 [[nodiscard]] const char* e2e_fate_name(E2eFate fate);
 
 struct E2eThrow {
     int index = 0;
     double distance = 0.0, flight_time = 0.0;
-    std::string outcome;        // blocked, deflected-but-hit, hit, pending (parry-sim's referee)
-    double decided_after = 0.0; // s after launch
-    double first_sight = -1.0;  // s after launch (simulated camera; -1 never)
-    double rms[3] = {};         // Nm, J1-J3 while moving
-    double moving = 0.0;        // s
-    double decided_q[6] = {};   // rad, the arm at the decision
+    std::string outcome;          // blocked, deflected-but-hit, hit, pending (parry-sim's referee)
+    double decided_after = 0.0;   // s after launch
+    double first_sight = -1.0;    // s after launch (simulated camera; -1 never)
+    double rms[3] = {};           // Nm, J1-J3 while moving
+    double moving = 0.0;          // s
+    double decided_q[6] = {};     // rad, the arm at the decision
     double decided_ball[3] = {};  // m, world, the ball at the decision
     double launch_position[3] = {}, launch_velocity[3] = {};  // m, m/s, world: the true flight's start
-    IdealIntercept ideal;       // what an ideal controller could have done (ideal_intercept.hpp)
+    IdealIntercept ideal;  // what an ideal controller could have done (ideal_intercept.hpp)
     bool tracked = false, committed = false, executed = false, faulted = false;
-    double moved_max = 0.0;     // rad, the arm's largest excursion from home
+    double moved_max = 0.0;       // rad, the arm's largest excursion from home
     double started_after = -1.0;  // s after launch parryd started the intercept
     double T_obs = -1.0, T_d = -1.0, T_p = -1.0, T_t = -1.0, T_e = -1.0, slack = 0.0, overhead = -1.0;  // s
     double first_motion = -1.0;  // s, first sight to the intercept's first moving setpoint
@@ -61,13 +61,13 @@ struct E2eThrow {
     double shield_impulse = 0.0;
     double rebound_angle = std::nan("");
     double ball_peak_torque[3] = {};
-    std::string skip;           // parryd's skip cause, if any
+    std::string skip;  // parryd's skip cause, if any
     E2eFate fate = E2eFate::kHitOther;
 };
 
 struct E2eReport {
     std::vector<E2eThrow> throws;
-    std::string title;       // the run, in words
+    std::string title;         // the run, in words
     double control_lag = 0.0;  // s, the simulated controller's lag (part of the overhead)
     int faults_cleared = 0;    // parryd FAULTs the run cleared (parryctl clear-fault)
     bool has_ideal = false;    // the throws' `ideal` is filled in (add_ideal_intercepts)

@@ -44,11 +44,13 @@ IdealInterceptor::IdealInterceptor(const CellSetup& cell, const TableView* table
         const table::TrajectoryRecord* r = table->trajectory(id);
         if (r == nullptr) continue;
         plates_.push_back({Eigen::Vector3d(r->shield_position[0], r->shield_position[1], r->shield_position[2]),
-                           Eigen::Vector3d(r->shield_normal[0], r->shield_normal[1], r->shield_normal[2]), r->block_time});
+                           Eigen::Vector3d(r->shield_normal[0], r->shield_normal[1], r->shield_normal[2]),
+                           r->block_time});
     }
 }
 
-IdealIntercept IdealInterceptor::evaluate(const std::vector<sim::BallState>& flight, double dt, double first_sight) const {
+IdealIntercept IdealInterceptor::evaluate(const std::vector<sim::BallState>& flight, double dt,
+                                          double first_sight) const {
     IdealIntercept out;
     int outer = -1, inner = -1;
     for (int k = 0; k < static_cast<int>(flight.size()) && inner < 0; ++k) {
@@ -68,8 +70,8 @@ IdealIntercept IdealInterceptor::evaluate(const std::vector<sim::BallState>& fli
     return out;
 }
 
-void IdealInterceptor::upper_bound(const std::vector<sim::BallState>& flight, double dt, int sight, int outer, int inner,
-                                   IdealIntercept& out) const {
+void IdealInterceptor::upper_bound(const std::vector<sim::BallState>& flight, double dt, int sight, int outer,
+                                   int inner, IdealIntercept& out) const {
     const JointLimits& limits = cell_.limits();
     const JointVector& home = cell_.config.robot.home;
     IkSolutions solutions;
@@ -77,39 +79,42 @@ void IdealInterceptor::upper_bound(const std::vector<sim::BallState>& flight, do
         const sim::BallState& ball = flight[static_cast<std::size_t>(k)];
         const double available = (k - sight) * dt;
         const Eigen::Vector3d incoming = -ball.velocity.normalized();  // the plate faces the thrower
-        for_each_ring_direction(incoming, std::tan(kConeHalfAngle), kNormalRings,
-                                [&](double tilt, const Eigen::Vector3d& sideways) {
-            const Eigen::Vector3d normal = (incoming + tilt * sideways).normalized();
-            for_each_ring_direction(normal, reach_, kOffsetRings, [&](double offset, const Eigen::Vector3d& direction) {
-                const Eigen::Vector3d plate_center = ball.position + offset * direction;
-                Eigen::Vector3d x_axis, y_axis;
-                complete_frame(normal, x_axis, y_axis);
-                Eigen::Isometry3d T_world_tool0 = Eigen::Isometry3d::Identity();
-                T_world_tool0.linear() << x_axis, y_axis, normal;
-                T_world_tool0.translation() = plate_center - cell_.config.shield.offset * normal;
-                const int count = inverse_tool0(cell_.geometry(), limits, T_base_world_ * T_world_tool0, solutions, home[3]);
-                for (int s = 0; s < count; ++s) {
-                    double reach_time = 0.0;
-                    for (int j = 0; j < kJointCount; ++j) {
-                        if (j == kFreeJoint) continue;
-                        reach_time = std::max(reach_time, otg::fastest_reach_time(solutions.q[s][j] - home[j], 0.0, 0.0,
-                                                                                  otg::axis_limits(limits, j)));
-                    }
-                    // The floor: the quickest pose still in time; until one is, the best-slack pose's.
-                    const bool in_time = available >= reach_time;
-                    if (in_time && (out.slack < 0.0 || reach_time < out.floor)) out.floor = reach_time;
-                    if (available - reach_time > out.slack) {
-                        if (!in_time) out.floor = reach_time;
-                        out.slack = available - reach_time;
-                    }
-                }
+        for_each_ring_direction(
+            incoming, std::tan(kConeHalfAngle), kNormalRings, [&](double tilt, const Eigen::Vector3d& sideways) {
+                const Eigen::Vector3d normal = (incoming + tilt * sideways).normalized();
+                for_each_ring_direction(
+                    normal, reach_, kOffsetRings, [&](double offset, const Eigen::Vector3d& direction) {
+                        const Eigen::Vector3d plate_center = ball.position + offset * direction;
+                        Eigen::Vector3d x_axis, y_axis;
+                        complete_frame(normal, x_axis, y_axis);
+                        Eigen::Isometry3d T_world_tool0 = Eigen::Isometry3d::Identity();
+                        T_world_tool0.linear() << x_axis, y_axis, normal;
+                        T_world_tool0.translation() = plate_center - cell_.config.shield.offset * normal;
+                        const int count =
+                            inverse_tool0(cell_.geometry(), limits, T_base_world_ * T_world_tool0, solutions, home[3]);
+                        for (int s = 0; s < count; ++s) {
+                            double reach_time = 0.0;
+                            for (int j = 0; j < kJointCount; ++j) {
+                                if (j == kFreeJoint) continue;
+                                reach_time =
+                                    std::max(reach_time, otg::fastest_reach_time(solutions.q[s][j] - home[j], 0.0, 0.0,
+                                                                                 otg::axis_limits(limits, j)));
+                            }
+                            // The floor: the quickest pose still in time; until one is, the best-slack pose's.
+                            const bool in_time = available >= reach_time;
+                            if (in_time && (out.slack < 0.0 || reach_time < out.floor)) out.floor = reach_time;
+                            if (available - reach_time > out.slack) {
+                                if (!in_time) out.floor = reach_time;
+                                out.slack = available - reach_time;
+                            }
+                        }
+                    });
             });
-        });
     }
 }
 
-void IdealInterceptor::table_bound(const std::vector<sim::BallState>& flight, double dt, int sight, int outer, int inner,
-                                   IdealIntercept& out) const {
+void IdealInterceptor::table_bound(const std::vector<sim::BallState>& flight, double dt, int sight, int outer,
+                                   int inner, IdealIntercept& out) const {
     const Eigen::Vector3d chord_start = flight[static_cast<std::size_t>(outer)].position;
     const Eigen::Vector3d chord = (flight[static_cast<std::size_t>(inner)].position - chord_start).normalized();
     // The drag flight sags below its chord by a few centimetres between the domes at most.

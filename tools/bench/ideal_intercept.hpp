@@ -25,15 +25,15 @@
 namespace parry::bench {
 
 struct IdealIntercept {
-    bool seen = false;              // the camera could see the ball before it reached D_i
-    bool blockable = false;         // the upper bound: some plate pose in time
-    double slack = 0.0;             // s, ball at the pose less (first sight + reach time), best pose
+    bool seen = false;       // the camera could see the ball before it reached D_i
+    bool blockable = false;  // the upper bound: some plate pose in time
+    double slack = 0.0;      // s, ball at the pose less (first sight + reach time), best pose
     // s from first sight: the shortest reach time of a pose still in time (when none is, the
     // best-slack pose's); -1: no pose at all.
     double floor = -1.0;
-    bool table_blockable = false;   // the lower bound: some table trajectory in time
-    double table_slack = 0.0;       // s, the same for the best table trajectory
-    double table_floor = -1.0;      // s, that trajectory's block time (-1: no trajectory stops it)
+    bool table_blockable = false;  // the lower bound: some table trajectory in time
+    double table_slack = 0.0;      // s, the same for the best table trajectory
+    double table_floor = -1.0;     // s, that trajectory's block time (-1: no trajectory stops it)
 };
 
 class IdealInterceptor {
@@ -43,7 +43,8 @@ public:
 
     // `flight`: the true flight sampled every `dt` from launch; `first_sight` s after launch (< 0:
     // never seen).
-    [[nodiscard]] IdealIntercept evaluate(const std::vector<sim::BallState>& flight, double dt, double first_sight) const;
+    [[nodiscard]] IdealIntercept evaluate(const std::vector<sim::BallState>& flight, double dt,
+                                          double first_sight) const;
 
 private:
     struct TablePlate {

@@ -1,7 +1,8 @@
 // parry-bench: measurements that compare parry with the paper's baselines.
 //
-//   parry-bench planners [--throws N] [--protocol sim|hardware] [--seed S] [--out DIR] [--table FILE] [--cell CELL.toml]
-//   parry-bench e2e [--throws N] [--protocol sim|hardware] [--seed S] [--perception camera|oracle] ... (e2e_bench.hpp)
+//   parry-bench planners [--throws N] [--protocol sim|hardware] [--seed S] [--out DIR] [--table FILE] [--cell
+//   CELL.toml] parry-bench e2e [--throws N] [--protocol sim|hardware] [--seed S] [--perception camera|oracle] ...
+//   (e2e_bench.hpp)
 //
 // A trivial dispatcher: each subcommand lives in its own files.
 #include <cstdio>

@@ -81,7 +81,8 @@ StateAt spline_state(plan::SplineTrajectory s) {
 StateAt timed_state(plan::TimedPath path) {
     return [path = std::move(path)](double t, JointVector& q, JointVector& qd, JointVector& qdd) {
         const auto it = std::upper_bound(path.time.begin(), path.time.end(), t);
-        const std::size_t i = std::min(path.time.size() - 1, static_cast<std::size_t>(std::max<std::ptrdiff_t>(1, it - path.time.begin())));
+        const std::size_t i = std::min(path.time.size() - 1,
+                                       static_cast<std::size_t>(std::max<std::ptrdiff_t>(1, it - path.time.begin())));
         const double span = path.time[i] - path.time[i - 1];
         const double w = span > 0.0 ? std::clamp((t - path.time[i - 1]) / span, 0.0, 1.0) : 1.0;
         q = (1.0 - w) * path.q[i - 1] + w * path.q[i];
@@ -166,7 +167,8 @@ void write_charts(const std::vector<Column>& columns, const std::string& run, co
         finds.values.push_back(100.0 * found / n);
         blocks.values.push_back(100.0 * blocked / n);
         paper.values.push_back(paper_percent(column.paper_blocked));
-        for (int j = 0; j < 3; ++j) joints[static_cast<std::size_t>(j)].values.push_back(moving > 0 ? sum[j] / moving : std::nan(""));
+        for (int j = 0; j < 3; ++j)
+            joints[static_cast<std::size_t>(j)].values.push_back(moving > 0 ? sum[j] / moving : std::nan(""));
     }
     rates.bars = {finds, blocks};
     rates.markers = {paper};
@@ -216,12 +218,18 @@ bool parse(int argc, char** argv, Options& o) {
             return false;
         }
         const std::string value = argv[++i];
-        if (arg == "--throws") o.throws = std::atoi(value.c_str());
-        else if (arg == "--protocol") o.protocol = value;
-        else if (arg == "--seed") o.seed = std::strtoull(value.c_str(), nullptr, 10);
-        else if (arg == "--out") o.out = value;
-        else if (arg == "--table") o.table = value;
-        else if (arg == "--cell") o.cell = value;
+        if (arg == "--throws")
+            o.throws = std::atoi(value.c_str());
+        else if (arg == "--protocol")
+            o.protocol = value;
+        else if (arg == "--seed")
+            o.seed = std::strtoull(value.c_str(), nullptr, 10);
+        else if (arg == "--out")
+            o.out = value;
+        else if (arg == "--table")
+            o.table = value;
+        else if (arg == "--cell")
+            o.cell = value;
         else {
             std::fprintf(stderr, "parry-bench planners: unknown option %s\n", arg.c_str());
             return false;
@@ -243,11 +251,12 @@ struct Bench {
     Bench(const CellSetup& cell_setup, const TableView& view)
         : cell(cell_setup),
           query(view),
-          tunnels(cell, [] {
-              plan::TunnelPlannerOptions o;
-              o.insat = false;  // only its goals are used here
-              return o;
-          }()),
+          tunnels(cell,
+                  [] {
+                      plan::TunnelPlannerOptions o;
+                      o.insat = false;  // only its goals are used here
+                      return o;
+                  }()),
           clearance([this](const JointVector& q) { return tunnels.clearance(q); }),
           check(tunnels.segment_settings()),
           limits(cell.limits()),
@@ -315,7 +324,8 @@ struct Bench {
         }
         std::vector<plan::GoalCandidate> order = goals.candidates;
         for (auto& c : order) c.duration = plan::lower_bound_duration(c.goal - home, limits);
-        std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.duration < b.duration; });
+        std::stable_sort(order.begin(), order.end(),
+                         [](const auto& a, const auto& b) { return a.duration < b.duration; });
         for (const auto& c : order) {
             if (!(clearance(c.goal) >= check.min_clearance)) continue;  // no planner reaches a colliding goal
             const double left = kOnlineBudget - seconds_since(started);
@@ -438,19 +448,55 @@ std::vector<Column> make_columns(Bench& bench) {
         };
     };
     std::vector<Column> columns;
-    columns.push_back({"ours (table)", "ours", "70.33 %", "68.9 %", "0.109 ± 0.033", "0.31 ± 0.2",
-                       [&bench](const BallisticPath& path, const plan::TunnelGoals&) { return bench.table_answer(path); },
+    columns.push_back(
+        {"ours (table)",
+         "ours",
+         "70.33 %",
+         "68.9 %",
+         "0.109 ± 0.033",
+         "0.31 ± 0.2",
+         [&bench](const BallisticPath& path, const plan::TunnelGoals&) { return bench.table_answer(path); },
+         {}});
+    columns.push_back({"RRT-Connect + simplifier + TOPP-RA (v, a limits; NO jerk limit)",
+                       "RRT+TOPPRA",
+                       "59.81 %",
+                       "27.27 % (27.27)",
+                       "17.5 ± 31.7",
+                       "1.3 ± 0.97",
+                       online(&Bench::rrt_full),
                        {}});
-    columns.push_back({"RRT-Connect + simplifier + TOPP-RA (v, a limits; NO jerk limit)", "RRT+TOPPRA", "59.81 %",
-                       "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97", online(&Bench::rrt_full), {}});
-    columns.push_back({"RRT-Connect + simplifier + jerk-limited B-spline (our v, a, j limits)", "RRT+jerk", "-", "-",
-                       "-", "-", online_const(&Bench::rrt_full_jerk), {}});
-    columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)", "RRT paper", "59.81 %",
-                       "27.27 % (27.27)", "17.5 ± 31.7", "1.3 ± 0.97", online_const(&Bench::rrt_paper), {}});
-    columns.push_back({"ePA*SE (reduced, see below) + TOPP-RA (NO jerk limit)", "EPS+TOPPRA", "50.71 %", "9.57 % (11)",
-                       "231 ± 377", "1.8 ± 0.87", online_const(&Bench::epase_toppra), {}});
-    columns.push_back({"ePA*SE (reduced, see below) + jerk-limited B-spline", "EPS+jerk", "-", "-", "-", "-",
-                       online_const(&Bench::epase_jerk), {}});
+    columns.push_back({"RRT-Connect + simplifier + jerk-limited B-spline (our v, a, j limits)",
+                       "RRT+jerk",
+                       "-",
+                       "-",
+                       "-",
+                       "-",
+                       online_const(&Bench::rrt_full_jerk),
+                       {}});
+    columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)",
+                       "RRT paper",
+                       "59.81 %",
+                       "27.27 % (27.27)",
+                       "17.5 ± 31.7",
+                       "1.3 ± 0.97",
+                       online_const(&Bench::rrt_paper),
+                       {}});
+    columns.push_back({"ePA*SE (reduced, see below) + TOPP-RA (NO jerk limit)",
+                       "EPS+TOPPRA",
+                       "50.71 %",
+                       "9.57 % (11)",
+                       "231 ± 377",
+                       "1.8 ± 0.87",
+                       online_const(&Bench::epase_toppra),
+                       {}});
+    columns.push_back({"ePA*SE (reduced, see below) + jerk-limited B-spline",
+                       "EPS+jerk",
+                       "-",
+                       "-",
+                       "-",
+                       "-",
+                       online_const(&Bench::epase_jerk),
+                       {}});
     columns.push_back({"online INSAT (no table)", "INSAT", "-", "-", "-", "-", online_const(&Bench::insat_online), {}});
     return columns;
 }
@@ -486,8 +532,9 @@ void sample_crossing_throws(const Bench& bench, const Options& options, std::vec
 // centre, in link_6's frame.
 JointVector rms_torque(const CellSetup& cell, const Plan& p) {
     constexpr double kTorqueStep = 0.002;  // s
-    const Eigen::Vector3d shield_com = cell.robot.link6_to_tool0 *
-                                       Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset - 0.5 * cell.config.shield.thickness);
+    const Eigen::Vector3d shield_com =
+        cell.robot.link6_to_tool0 *
+        Eigen::Vector3d(0.0, 0.0, cell.config.shield.offset - 0.5 * cell.config.shield.thickness);
     JointVector q, qd, qdd, sum = JointVector::Zero();
     int samples = 0;
     for (double t = 0.0; t <= p.execution; t += kTorqueStep, ++samples) {
@@ -553,7 +600,8 @@ struct Floors {
     [[nodiscard]] std::string section() const {
         const Stats any = stats_of(any_goal), own = stats_of(our_goal), ours = stats_of(our_execution);
         const auto below = [](const std::vector<double>& v, double limit) {
-            return 100.0 * static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) /
+            return 100.0 *
+                   static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) /
                    static_cast<double>(std::max<std::size_t>(v.size(), 1));
         };
         char line[1024];
@@ -586,18 +634,23 @@ TableOne table_one(const std::vector<Column>& columns, const std::vector<TableAn
     for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
     out.md += "Measured with `" + command + "`, on the table built by `build/parry-table build " + options.cell +
               " -o " + options.table + " --jobs 2` (deterministic: the same cell and tools give the same bytes).\n\n";
-    std::snprintf(line, sizeof line,
-                  "# Table I — %s protocol, %zu throws (seed %llu), mean time to D_i %.3f s, online budget %.1f s%s\n\n",
-                  options.protocol.c_str(), answers.size(), static_cast<unsigned long long>(options.seed), mean_flight,
-                  kOnlineBudget, hardware ? ", perception 82.9 ms + overhead 50 ms subtracted" : "");
+    std::snprintf(
+        line, sizeof line,
+        "# Table I — %s protocol, %zu throws (seed %llu), mean time to D_i %.3f s, online budget %.1f s%s\n\n",
+        options.protocol.c_str(), answers.size(), static_cast<unsigned long long>(options.seed), mean_flight,
+        kOnlineBudget, hardware ? ", perception 82.9 ms + overhead 50 ms subtracted" : "");
     out.md += line;
-    out.md += "| planner | finds a solution | successfully blocks | blocks, zero query time | query time (ms) mean ± sd (max) | execution time (s) mean ± sd | shield in place (s) mean ± sd | paper: found / blocks / query ms / execution s |\n";
+    out.md +=
+        "| planner | finds a solution | successfully blocks | blocks, zero query time | query time (ms) mean ± sd "
+        "(max) | execution time (s) mean ± sd | shield in place (s) mean ± sd | paper: found / blocks / query ms / "
+        "execution s |\n";
     out.md += "|---|---|---|---|---|---|---|---|\n";
     out.csv = "planner,throw,found,blocked,blocked_zero_query,misses,late,query_s,execution_s,block_s\n";
     out.limits_md =
         "\n# What limits the block rate\n\nPer planner, of the throws it does not block: no solution found, found but "
         "the final shield pose does not stop the ball (geometry), found and stops it but the shield is not in place in "
-        "time. Collisions are not a category: every trajectory counted as found is collision-free (certified check).\n\n"
+        "time. Collisions are not a category: every trajectory counted as found is collision-free (certified "
+        "check).\n\n"
         "| planner | not blocked | no solution | misses the ball | too late |\n|---|---|---|---|---|\n";
     for (const Column& column : columns) {
         int found = 0, blocked = 0, zero = 0, misses = 0, late = 0;
@@ -620,7 +673,8 @@ TableOne table_one(const std::vector<Column>& columns, const std::vector<TableAn
         }
         const Stats q = stats_of(queries), e = stats_of(executions), b = stats_of(blocks);
         std::snprintf(line, sizeof line,
-                      "| %s | %.2f %% | %.2f %% | %.2f %% | %.4f ± %.4f (%.4f) | %.3f ± %.3f | %.3f ± %.3f | %s / %s / %s / %s |\n",
+                      "| %s | %.2f %% | %.2f %% | %.2f %% | %.4f ± %.4f (%.4f) | %.3f ± %.3f | %.3f ± %.3f | %s / %s / "
+                      "%s / %s |\n",
                       column.name.c_str(), 100.0 * found / n, 100.0 * blocked / n, 100.0 * zero / n, q.mean, q.sd,
                       q.max, e.mean, e.sd, b.mean, b.sd, column.paper_found.c_str(), column.paper_blocked.c_str(),
                       column.paper_query.c_str(), column.paper_execution.c_str());
@@ -642,13 +696,15 @@ TableOne table_one(const std::vector<Column>& columns, const std::vector<TableAn
         out.limits_md += line;
     }
     out.limits_md += "\n";
-    out.md += "\nExecution time: the trajectory's duration, rest to rest (the paper's figure). Shield in place: the time "
-              "from which the shield stays within half the pose tolerances of its final pose (ours: the table's "
-              "certified block_time; online planners: sampled every 1 ms); a block needs query + shield in place" +
-              std::string(hardware ? " + perception + overhead" : "") + " < the ball's time to the shield plane.\n";
-    out.md += "TOPP-RA (as a user would run it) has no jerk limit, ours has: its rows are faster than physically "
-              "allowed on this robot's assumed limits. The rows marked jerk-limited time the same kind of path under "
-              "our v, a AND j limits (the even comparison).\n";
+    out.md +=
+        "\nExecution time: the trajectory's duration, rest to rest (the paper's figure). Shield in place: the time "
+        "from which the shield stays within half the pose tolerances of its final pose (ours: the table's "
+        "certified block_time; online planners: sampled every 1 ms); a block needs query + shield in place" +
+        std::string(hardware ? " + perception + overhead" : "") + " < the ball's time to the shield plane.\n";
+    out.md +=
+        "TOPP-RA (as a user would run it) has no jerk limit, ours has: its rows are faster than physically "
+        "allowed on this robot's assumed limits. The rows marked jerk-limited time the same kind of path under "
+        "our v, a AND j limits (the even comparison).\n";
     return out;
 }
 
@@ -692,14 +748,18 @@ std::string baseline_notes(const Bench& bench) {
                   bench.rrt_plan_ms.size(), median(bench.rrt_plan_ms), median(bench.rrt_simplify_ms),
                   median(bench.rrt_parameterise_ms));
     std::string md = line;
-    md += "\nePA*SE is REDUCED (tools/plan/baselines/epase.hpp): weighted A* on INSAT's lattice with each expansion's "
-          "edges checked in parallel (one thread per core, " + std::to_string(bench.cores) +
-          " here), not ePA*SE's edge-level OPEN list with its independence check; it returns the path wA* returns, only "
-          "its wall time can differ. Where it matches ours, this is why: its first expansion tries the snap-to-goal edge, "
-          "the straight joint-space segment from home to the goal, and wherever that is free (every tunnel the table "
-          "serves with a straight move, i.e. all but the INSAT detours) it finds our very segment in one expansion "
-          "(query time in Table I); on the sim protocol the ball flies about 1 s, so those ms and its jerk-free TOPP-RA timing never "
-          "decide a block. It only differs behind the pole and, on the hardware protocol, in time.\n";
+    md +=
+        "\nePA*SE is REDUCED (tools/plan/baselines/epase.hpp): weighted A* on INSAT's lattice with each expansion's "
+        "edges checked in parallel (one thread per core, " +
+        std::to_string(bench.cores) +
+        " here), not ePA*SE's edge-level OPEN list with its independence check; it returns the path wA* returns, only "
+        "its wall time can differ. Where it matches ours, this is why: its first expansion tries the snap-to-goal "
+        "edge, "
+        "the straight joint-space segment from home to the goal, and wherever that is free (every tunnel the table "
+        "serves with a straight move, i.e. all but the INSAT detours) it finds our very segment in one expansion "
+        "(query time in Table I); on the sim protocol the ball flies about 1 s, so those ms and its jerk-free TOPP-RA "
+        "timing never "
+        "decide a block. It only differs behind the pole and, on the hardware protocol, in time.\n";
     return md;
 }
 

@@ -32,10 +32,12 @@ double corner_spacing(const std::vector<cv::Point2f>& corners, const BoardSpec& 
         for (int c = 0; c < board.columns; ++c) {
             const cv::Point2f& p = corners[static_cast<std::size_t>(r * board.columns + c)];
             if (c + 1 < board.columns) {
-                shortest = std::min(shortest, cv::norm(p - corners[static_cast<std::size_t>(r * board.columns + c + 1)]));
+                shortest =
+                    std::min(shortest, cv::norm(p - corners[static_cast<std::size_t>(r * board.columns + c + 1)]));
             }
             if (r + 1 < board.rows) {
-                shortest = std::min(shortest, cv::norm(p - corners[static_cast<std::size_t>((r + 1) * board.columns + c)]));
+                shortest =
+                    std::min(shortest, cv::norm(p - corners[static_cast<std::size_t>((r + 1) * board.columns + c)]));
             }
         }
     }
@@ -48,7 +50,8 @@ BoardView detect_board(const cv::Mat& grey, const BoardSpec& board, const Camera
     BoardView view;
     std::vector<cv::Point2f> corners;
     const cv::Size pattern(board.columns, board.rows);
-    if (!cv::findChessboardCorners(grey, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+    if (!cv::findChessboardCorners(grey, pattern, corners,
+                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
         view.reason = "board not found: no " + std::to_string(board.columns) + "x" + std::to_string(board.rows) +
                       " grid of inner corners in the image (the whole board must be in view, not too oblique)";
         return view;

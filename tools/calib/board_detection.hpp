@@ -15,7 +15,7 @@ namespace parry::calib {
 
 struct BoardView {
     bool found = false;
-    std::string reason;  // when not found: why
+    std::string reason;                    // when not found: why
     std::vector<Eigen::Vector2d> corners;  // px, raw image, the board's corner order
     Eigen::Isometry3d T_camera_board = Eigen::Isometry3d::Identity();
     double reprojection_rms = 0.0;  // px

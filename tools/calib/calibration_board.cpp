@@ -29,7 +29,8 @@ bool parse_board_spec(const std::string& text, BoardSpec& out, std::string& erro
     double square = 0.0;
     if (std::sscanf(text.c_str(), "chessboard:%dx%d:%lf%n", &columns, &rows, &square, &used) != 3 ||
         used != static_cast<int>(text.size())) {
-        error = "board \"" + text + "\": expected chessboard:COLUMNSxROWS:SQUARE (inner corners, square side in m), "
+        error = "board \"" + text +
+                "\": expected chessboard:COLUMNSxROWS:SQUARE (inner corners, square side in m), "
                 "e.g. chessboard:7x6:0.03";
         return false;
     }
@@ -38,7 +39,8 @@ bool parse_board_spec(const std::string& text, BoardSpec& out, std::string& erro
         return false;
     }
     if ((columns + rows) % 2 == 0) {
-        error = "board \"" + text + "\": one corner count odd, the other even (otherwise the board looks the same turned by "
+        error = "board \"" + text +
+                "\": one corner count odd, the other even (otherwise the board looks the same turned by "
                 "180 deg and its pose is ambiguous)";
         return false;
     }

@@ -12,7 +12,7 @@ namespace {
 constexpr int kBisections = 16;  // 20 v_max / 2^16: about 1e-3 rad/s^2
 
 struct Followed {
-    double error = 0.0;          // rad, largest |EGM layer's motion - joint|
+    double error = 0.0;            // rad, largest |EGM layer's motion - joint|
     bool short_of_torque = false;  // the cycle's mean demand passed the drive's torque
     double binding_speed = 0.0;    // rad/s, where it first did
     bool planned = true;
@@ -22,7 +22,11 @@ class ReducedJoint {
 public:
     ReducedJoint(const CellSetup& cell, sim::SimModel& model, const sim::EgmMotionConfig& egm, const JointVector& pose,
                  int joint)
-        : cell_(cell), model_(model), egm_(egm), pose_(pose), joint_(joint),
+        : cell_(cell),
+          model_(model),
+          egm_(egm),
+          pose_(pose),
+          joint_(joint),
           servo_(cell.config.robot.drives, cell.limits().velocity, model.model()->nv) {}
 
     // The excursion at level `a`.
@@ -71,8 +75,8 @@ public:
             const double a_mean = (motion.velocity()[joint_] - v_before) / sim::kEgmCycle;
             set_state(0.5 * (q_before + motion.position()[joint_]), speed_mean, a_mean);
             mj_inverse(m, d);
-            const double demand = d->qfrc_inverse[dof] + drives.viscous[joint_] * speed_mean +
-                                  drives.coulomb[joint_] * sign(speed_mean);
+            const double demand =
+                d->qfrc_inverse[dof] + drives.viscous[joint_] * speed_mean + drives.coulomb[joint_] * sign(speed_mean);
             if (!out.short_of_torque && std::abs(demand) > servo_.available(joint_, speed_mean)) {
                 out.short_of_torque = true;
                 out.binding_speed = std::abs(speed_mean);

@@ -24,9 +24,9 @@
 namespace parry::calib {
 
 struct DriveCapability {
-    double acceleration = 0.0;  // rad/s^2: the largest level followed within the tolerance
-    double exact = 0.0;         // rad/s^2: the largest level whose demand stays within the torque
-    double speed = 0.0;         // rad/s: |v| where the torque first falls short just above `exact`
+    double acceleration = 0.0;   // rad/s^2: the largest level followed within the tolerance
+    double exact = 0.0;          // rad/s^2: the largest level whose demand stays within the torque
+    double speed = 0.0;          // rad/s: |v| where the torque first falls short just above `exact`
     bool bounded = false;        // false: followed within the tolerance up to excursion_reach()
     bool exact_bounded = false;  // false: never short of torque up to excursion_reach() (`speed` 0)
 };

@@ -52,7 +52,8 @@ bool EgmSensorLink::receive(EgmRobot& robot) {
         const ssize_t n = ::recvfrom(fd_, buffer, sizeof buffer, 0, reinterpret_cast<sockaddr*>(&from), &length);
         wait = 0.0;
         if (n <= 0 || static_cast<std::size_t>(n) == sizeof buffer) continue;
-        if (from.sin_addr.s_addr != robot_address_.s_addr || (robot_port_ != 0 && ntohs(from.sin_port) != robot_port_)) {
+        if (from.sin_addr.s_addr != robot_address_.s_addr ||
+            (robot_port_ != 0 && ntohs(from.sin_port) != robot_port_)) {
             continue;
         }
         EgmRobot decoded;

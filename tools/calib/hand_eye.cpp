@@ -78,9 +78,11 @@ void refine(const std::vector<HandEyeSample>& samples, Eigen::Isometry3d& X, Eig
             for (int j = 0; j < 12; ++j) {
                 Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
                 d[j % 6] = h;
-                const Eigen::Matrix<double, 6, 1> plus = j < 6 ? stacked(perturbed(X, d), Y, i) : stacked(X, perturbed(Y, d), i);
+                const Eigen::Matrix<double, 6, 1> plus =
+                    j < 6 ? stacked(perturbed(X, d), Y, i) : stacked(X, perturbed(Y, d), i);
                 d[j % 6] = -h;
-                const Eigen::Matrix<double, 6, 1> minus = j < 6 ? stacked(perturbed(X, d), Y, i) : stacked(X, perturbed(Y, d), i);
+                const Eigen::Matrix<double, 6, 1> minus =
+                    j < 6 ? stacked(perturbed(X, d), Y, i) : stacked(X, perturbed(Y, d), i);
                 J.col(j) = (plus - minus) / (2 * h);
             }
             normal += J.transpose() * J;
@@ -260,7 +262,8 @@ bool check_rotation_spread(const std::vector<HandEyeSample>& samples, std::strin
     int motions = 0;
     for (std::size_t i = 0; i < samples.size(); ++i) {
         for (std::size_t j = i + 1; j < samples.size(); ++j) {
-            const Eigen::AngleAxisd motion(samples[i].T_base_tool0.linear().transpose() * samples[j].T_base_tool0.linear());
+            const Eigen::AngleAxisd motion(samples[i].T_base_tool0.linear().transpose() *
+                                           samples[j].T_base_tool0.linear());
             if (motion.angle() < kMinRotation) continue;
             scatter += motion.axis() * motion.axis().transpose();
             ++motions;
@@ -354,9 +357,9 @@ std::string format_hand_eye(const HandEyeCalibration& c) {
                   "position_max = %.6g  # m\n"
                   "angle_rms = %.6g  # rad\n"
                   "angle_max = %.6g  # rad\n",
-                  static_cast<long long>(kHandEyeFormat), R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2),
-                  R(2, 0), R(2, 1), R(2, 2), t[0], t[1], t[2], c.samples, c.position_rms, c.position_max,
-                  c.angle_rms, c.angle_max);
+                  static_cast<long long>(kHandEyeFormat), R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0),
+                  R(2, 1), R(2, 2), t[0], t[1], t[2], c.samples, c.position_rms, c.position_max, c.angle_rms,
+                  c.angle_max);
     return text;
 }
 

@@ -27,7 +27,7 @@ enum class HandEyeMethod { kTsai, kPark, kHoraud, kAndreff, kDaniilidis };
 struct HandEyeSolution {
     Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d T_tool0_board = Eigen::Isometry3d::Identity();
-    HandEyeCalibration calibration;  // T_base_camera and the residual statistics
+    HandEyeCalibration calibration;          // T_base_camera and the residual statistics
     std::vector<double> position_residuals;  // m, per sample
     std::vector<double> angle_residuals;     // rad, per sample
 };
@@ -41,8 +41,8 @@ struct HandEyeSolution {
                                           std::vector<HandEyeSample>& out, std::string& error);
 
 // At least 3 samples with rotations about non-parallel axes.
-[[nodiscard]] bool solve_hand_eye(const std::vector<HandEyeSample>& samples, HandEyeMethod method,
-                                  HandEyeSolution& out, std::string& error);
+[[nodiscard]] bool solve_hand_eye(const std::vector<HandEyeSample>& samples, HandEyeMethod method, HandEyeSolution& out,
+                                  std::string& error);
 
 // Whether the samples' robot rotations determine the calibration: false with `error` when no
 // two poses differ by more than 3 deg of rotation, or when every rotation between two poses is

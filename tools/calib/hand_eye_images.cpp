@@ -42,7 +42,8 @@ bool read_image_samples(const std::string& images_dir, const std::string& poses_
                 char text_rms[160];
                 std::snprintf(text_rms, sizeof text_rms,
                               "corners reproject at %.2f px rms (more than %.1f px): a wrong board spec, a bent board "
-                              "or motion blur", s.view.reprojection_rms, kMaxReprojectionRms);
+                              "or motion blur",
+                              s.view.reprojection_rms, kMaxReprojectionRms);
                 s.reason = text_rms;
             } else {
                 s.usable = true;

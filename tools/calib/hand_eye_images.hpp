@@ -18,7 +18,7 @@ struct ImageSample {
     FlangePose pose;
     BoardView view;
     bool usable = false;
-    std::string reason;  // when not usable
+    std::string reason;    // when not usable
     HandEyeSample sample;  // when usable
 };
 

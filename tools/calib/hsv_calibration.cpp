@@ -17,7 +17,7 @@ namespace {
 
 constexpr double kCoreFraction = 0.6;  // of the ball's radius: pixels not mixed with the background
 constexpr double kTouchMargin = 1.5;   // px beyond the ball's radius where its blob may reach (blur)
-constexpr double kLeaveOut = 0.005;  // of the core pixels, at each bound: stray pixels of the disc
+constexpr double kLeaveOut = 0.005;    // of the core pixels, at each bound: stray pixels of the disc
 // Widenings of the band beyond those bounds, in robust sigmas of the core pixels (1.4826 MAD,
 // at least kMinSigma): the ball's colour moves with light, distance and blur, the band with it.
 constexpr double kMargins[] = {0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0};
@@ -84,15 +84,18 @@ FrameBlobs blobs_of(const cv::Mat& mask, const BallInFrame& ball) {
             for (int y = y0; y <= y1; ++y) {
                 for (int x = x0; x <= x1; ++x) {
                     const Eigen::Vector2d p(x, y);
-                    const double t = d.squaredNorm() > 0.0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+                    const double t =
+                        d.squaredNorm() > 0.0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
                     if ((p - a - t * d).norm() <= r) touches[static_cast<std::size_t>(labels.at<int>(y, x))] = true;
                 }
             }
         }
         for (int label = 1; label < n; ++label) {
             const int area = stats.at<int>(label, cv::CC_STAT_AREA);
-            if (touches[static_cast<std::size_t>(label)]) out.ball[eye] = std::max(out.ball[eye], area);
-            else out.stray = std::max(out.stray, area);
+            if (touches[static_cast<std::size_t>(label)])
+                out.ball[eye] = std::max(out.ball[eye], area);
+            else
+                out.stray = std::max(out.stray, area);
         }
     }
     return out;
@@ -130,7 +133,8 @@ double quantile(std::vector<double> v, double q) {
 void hue_arc(std::vector<double> hues, double left_out, double& lower, double& upper) {
     std::sort(hues.begin(), hues.end());
     const std::size_t n = hues.size();
-    const auto keep = std::max<std::size_t>(1, n - static_cast<std::size_t>(std::floor(2.0 * left_out * static_cast<double>(n))));
+    const auto keep =
+        std::max<std::size_t>(1, n - static_cast<std::size_t>(std::floor(2.0 * left_out * static_cast<double>(n))));
     double best = 1e9;
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t j = (i + keep - 1) % n;
@@ -192,10 +196,12 @@ bool ball_from_truth(const std::string& csv, const CameraConfig& camera, const S
         Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
         const auto next = truth.find(frames[i].sequence + 1), previous = truth.find(frames[i].sequence - 1);
         const double period = i + 1 < frames.size() ? frames[i + 1].capture_time - frames[i].capture_time
-                              : i > 0             ? frames[i].capture_time - frames[i - 1].capture_time
-                                                  : 0.0;
-        if (period > 0.0 && has_ball(frames[i].sequence + 1)) velocity = (next->second - it->second) / period;
-        else if (period > 0.0 && has_ball(frames[i].sequence - 1)) velocity = (it->second - previous->second) / period;
+                              : i > 0               ? frames[i].capture_time - frames[i - 1].capture_time
+                                                    : 0.0;
+        if (period > 0.0 && has_ball(frames[i].sequence + 1))
+            velocity = (next->second - it->second) / period;
+        else if (period > 0.0 && has_ball(frames[i].sequence - 1))
+            velocity = (it->second - previous->second) / period;
         for (int eye = 0; eye < 2; ++eye) {
             const auto in_eye = [&](const Eigen::Vector3d& base) {
                 const Eigen::Vector3d l = camera_base * base;
@@ -322,11 +328,13 @@ bool propose_band(const std::vector<RecordedFrame>& frames, const std::vector<Ba
             const Eigen::Vector2d c = balls[i].centre[eye];
             const double r = std::max(0.5, kCoreFraction * balls[i].radius[eye]);
             for (int y = static_cast<int>(std::ceil(c.y() - r)); y <= static_cast<int>(std::floor(c.y() + r)); ++y) {
-                for (int x = static_cast<int>(std::ceil(c.x() - r)); x <= static_cast<int>(std::floor(c.x() + r)); ++x) {
+                for (int x = static_cast<int>(std::ceil(c.x() - r)); x <= static_cast<int>(std::floor(c.x() + r));
+                     ++x) {
                     if (x < 0 || y < 0 || x >= eye_width || y >= frames[i].bgr.rows) continue;
                     if ((Eigen::Vector2d(x, y) - c).norm() > r) continue;
                     const cv::Vec3b p = frames[i].bgr.at<cv::Vec3b>(y, eye * eye_width + x);
-                    const double rgb[3] = {static_cast<double>(p[2]), static_cast<double>(p[1]), static_cast<double>(p[0])};
+                    const double rgb[3] = {static_cast<double>(p[2]), static_cast<double>(p[1]),
+                                           static_cast<double>(p[0])};
                     double hsv[3];
                     cell_toml_detail::rgb_to_opencv_hsv(rgb, hsv);
                     h.push_back(hsv[0]);

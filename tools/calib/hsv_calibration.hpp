@@ -1,10 +1,10 @@
 #pragma once
 // The ball's colour band from recorded frames of the user's own ball: where the ball is in each
 // frame (from a truth CSV of its base-frame centre, projected with the cell's calibration and
-// mount; or from the boxes the user marked around it, an ROI file), the HSV of its core pixels (within 0.6 of its radius), candidate bands around them
-// (their hue arc and low saturation and value, less 0.5 % strays, widened by 0-8 robust sigmas),
-// and per band the blobs it makes (8-connected in-band pixels per eye) and the min_pixels that
-// keeps false blobs out.
+// mount; or from the boxes the user marked around it, an ROI file), the HSV of its core pixels (within 0.6 of its
+// radius), candidate bands around them (their hue arc and low saturation and value, less 0.5 % strays, widened by 0-8
+// robust sigmas), and per band the blobs it makes (8-connected in-band pixels per eye) and the min_pixels that keeps
+// false blobs out.
 //
 // A frame's ball is *detected* when, in both eyes, an in-band blob of at least min_pixels
 // touches the ball's disc; a frame holds a *false blob* when, in either eye, an in-band blob of
@@ -23,15 +23,15 @@
 namespace parry::calib {
 
 struct BallInFrame {
-    bool known = true;                // where the ball is (or that it is absent) is known; an
-                                      // unmarked frame of an ROI file is neither fitted nor judged
-    bool present = false;             // the truth has the ball at this frame
-    bool visible = false;             // the whole ball inside both eyes and the depth band, and the truth
-                                      // has it in the frames before and after (not launched or arriving
-                                      // within the exposure)
-    Eigen::Vector2d centre[2];        // px in each eye's own image, at the capture time
-    Eigen::Vector2d swept[2][2];      // px, the centre at the exposure's start and end (motion blur)
-    double radius[2] = {0.0, 0.0};    // px
+    bool known = true;              // where the ball is (or that it is absent) is known; an
+                                    // unmarked frame of an ROI file is neither fitted nor judged
+    bool present = false;           // the truth has the ball at this frame
+    bool visible = false;           // the whole ball inside both eyes and the depth band, and the truth
+                                    // has it in the frames before and after (not launched or arriving
+                                    // within the exposure)
+    Eigen::Vector2d centre[2];      // px in each eye's own image, at the capture time
+    Eigen::Vector2d swept[2][2];    // px, the centre at the exposure's start and end (motion blur)
+    double radius[2] = {0.0, 0.0};  // px
 };
 
 // `csv`: lines sequence,capture_time,x_base,y_base,z_base (m; nan: no ball), a header line first,
@@ -57,13 +57,13 @@ struct BallInFrame {
                                  std::string& error);
 
 struct ColourBand {
-    double lower[3] = {0.0, 0.0, 0.0};      // H S V, OpenCV scales; H lower > upper wraps
+    double lower[3] = {0.0, 0.0, 0.0};  // H S V, OpenCV scales; H lower > upper wraps
     double upper[3] = {180.0, 255.0, 255.0};
     int min_pixels = 1;
 };
 
 struct BandScore {
-    int visible = 0, detected = 0;  // frames with the ball in view, and those detected
+    int visible = 0, detected = 0;     // frames with the ball in view, and those detected
     int frames = 0, false_frames = 0;  // frames judged, and those holding a false blob
     [[nodiscard]] double detection_rate() const { return visible > 0 ? static_cast<double>(detected) / visible : 0.0; }
     [[nodiscard]] double false_rate() const { return frames > 0 ? static_cast<double>(false_frames) / frames : 0.0; }
@@ -73,10 +73,10 @@ inline constexpr double kMaxFalseRate = 0.001;  // frames with a false blob the 
 
 struct Proposal {
     ColourBand band;
-    double margin = 0.0;    // robust sigmas of the core pixels the band reaches beyond them
-    int core_pixels = 0;    // ball pixels the band was fitted to
-    BandScore fitted;       // on the fitting frames
-    BandScore expected;     // on the other frames
+    double margin = 0.0;  // robust sigmas of the core pixels the band reaches beyond them
+    int core_pixels = 0;  // ball pixels the band was fitted to
+    BandScore fitted;     // on the fitting frames
+    BandScore expected;   // on the other frames
 };
 
 // False with `error` when the fitting frames show no ball to fit to.

@@ -20,17 +20,18 @@ namespace parry::calib {
 namespace {
 
 int usage() {
-    std::fprintf(stderr,
-                 "usage: parry-calib limits --cell CELL.toml --out DIR [--joints 1,2,...] [--poses folded,mid,stretched]\n"
-                 "                          [--robot]\n"
-                 "  Identifies the largest joint accelerations (jerk = 20 x acceleration) whose excitation S-curves\n"
-                 "  the robot still tracks within the shield's tolerance, streamed over EGM to the cell's physical\n"
-                 "  simulated arm (parry-sim's MuJoCo arm under [robot.drives], in-process, lock-step), or with\n"
-                 "  --robot to the robot controller on the cell's [egm] UDP link, as parryd would (a real IRC5\n"
-                 "  running board/irb1600-zed2i/rapid/ParryEGM.mod, or parry-sim run --idle S). Writes\n"
-                 "  DIR/limits.toml (proposed [robot.limits] acceleration/jerk with a 0.8 margin, [egm] lookahead),\n"
-                 "  DIR/report.md and DIR/joint<N>.png. Development mode only ([realtime] mode).\n"
-                 "  Exit 0 done, 1 bad input or the session stopped (what was measured is still written), 2 usage.\n");
+    std::fprintf(
+        stderr,
+        "usage: parry-calib limits --cell CELL.toml --out DIR [--joints 1,2,...] [--poses folded,mid,stretched]\n"
+        "                          [--robot]\n"
+        "  Identifies the largest joint accelerations (jerk = 20 x acceleration) whose excitation S-curves\n"
+        "  the robot still tracks within the shield's tolerance, streamed over EGM to the cell's physical\n"
+        "  simulated arm (parry-sim's MuJoCo arm under [robot.drives], in-process, lock-step), or with\n"
+        "  --robot to the robot controller on the cell's [egm] UDP link, as parryd would (a real IRC5\n"
+        "  running board/irb1600-zed2i/rapid/ParryEGM.mod, or parry-sim run --idle S). Writes\n"
+        "  DIR/limits.toml (proposed [robot.limits] acceleration/jerk with a 0.8 margin, [egm] lookahead),\n"
+        "  DIR/report.md and DIR/joint<N>.png. Development mode only ([realtime] mode).\n"
+        "  Exit 0 done, 1 bad input or the session stopped (what was measured is still written), 2 usage.\n");
     return 2;
 }
 
@@ -55,7 +56,8 @@ void plot_joint(const std::string& path, const std::vector<const Excursion*>& sh
     s.precision(6);
     s << "set terminal pngcairo size 1100,650\nset output " << gnuplot_quote(path) << "\n";
     s << "set title " << gnuplot_quote(title) << " noenhanced\nset xlabel 'time from the excursion start (s)'\n"
-      << "set ylabel 'joint position from the pose (rad)'\nset key outside bottom center horizontal noenhanced\nset grid\n";
+      << "set ylabel 'joint position from the pose (rad)'\nset key outside bottom center horizontal noenhanced\nset "
+         "grid\n";
     std::string plots;
     for (std::size_t k = 0; k < shown.size(); ++k) {
         const Excursion& e = *shown[k];
@@ -103,12 +105,14 @@ int limits_command(int argc, char** argv) {
             out = v;
         } else if (a == "--joints") {
             if (!parse_list(v, joint_names, plan.joints)) {
-                std::fprintf(stderr, "parry-calib limits: --joints '%s': want joint numbers 1..6, comma-separated\n", v);
+                std::fprintf(stderr, "parry-calib limits: --joints '%s': want joint numbers 1..6, comma-separated\n",
+                             v);
                 return 2;
             }
         } else if (a == "--poses") {
             if (!parse_list(v, pose_names, plan.poses)) {
-                std::fprintf(stderr, "parry-calib limits: --poses '%s': want folded, mid, stretched, comma-separated\n", v);
+                std::fprintf(stderr, "parry-calib limits: --poses '%s': want folded, mid, stretched, comma-separated\n",
+                             v);
                 return 2;
             }
         } else {
@@ -164,10 +168,14 @@ int limits_command(int argc, char** argv) {
     LimitsSession session(cell, *link, egm);
     const std::vector<ExcitationPose> poses = excitation_poses(cell.config);
     session.on_excursion = [&](const Excursion& e) {
-        std::printf("joint %d %-9s a %7.2f rad/s^2  amplitude %+.3f rad  lag %5.1f ms  tracking error %.4f rad "
-                    "(tolerance %.4f)  achieved a %7.2f  %s\n",
-                    e.joint + 1, poses[static_cast<std::size_t>(e.pose)].name.c_str(), e.acceleration, e.amplitude,
-                    1e3 * e.lag, e.tracking_error, e.tolerance, e.achieved_acceleration, e.passed ? "passed" : e.aborted ? "FAILED (braked)" : "FAILED");
+        std::printf(
+            "joint %d %-9s a %7.2f rad/s^2  amplitude %+.3f rad  lag %5.1f ms  tracking error %.4f rad "
+            "(tolerance %.4f)  achieved a %7.2f  %s\n",
+            e.joint + 1, poses[static_cast<std::size_t>(e.pose)].name.c_str(), e.acceleration, e.amplitude, 1e3 * e.lag,
+            e.tracking_error, e.tolerance, e.achieved_acceleration,
+            e.passed    ? "passed"
+            : e.aborted ? "FAILED (braked)"
+                        : "FAILED");
         std::fflush(stdout);
     };
     LimitsResult result = session.run(plan);
@@ -184,13 +192,16 @@ int limits_command(int argc, char** argv) {
          << "# at every excitation pose, jerk 20 x acceleration. Joints not identified keep the cell's values.\n";
     report << "# Joint limits identified on " << cell_path << "\n\n"
            << "`parry-calib limits --cell " << cell_path << " --out " << out << "` at commit " << commit
-           << (robot ? ", against the robot controller on the cell's [egm] link (" + std::string(cell.config.egm.listen_address) +
-                           ":" + std::to_string(cell.config.egm.port) + ").\n\n"
-                     : std::string(", against the physical simulated arm (MuJoCo, `[robot.drives]`), EGM in lock-step.\n\n"));
+           << (robot ? ", against the robot controller on the cell's [egm] link (" +
+                           std::string(cell.config.egm.listen_address) + ":" + std::to_string(cell.config.egm.port) +
+                           ").\n\n"
+                     : std::string(
+                           ", against the physical simulated arm (MuJoCo, `[robot.drives]`), EGM in lock-step.\n\n"));
     if (!result.ok) report << "**The session stopped early:** " << result.error << "\n\n";
     report << "| joint | identified (rad/s²) | proposed acceleration | proposed jerk | drive model at the poses: the "
               "largest level the joint alone follows within the tolerance [followed with no torque shortfall, the "
-              "speed where it starts] (rad/s², rad/s; tools/calib/drive_capability.hpp) | note |\n|---|---|---|---|---|---|\n";
+              "speed where it starts] (rad/s², rad/s; tools/calib/drive_capability.hpp) | note "
+              "|\n|---|---|---|---|---|---|\n";
     for (const JointResult& jr : result.joints) {
         const int j = jr.joint;
         std::ostringstream capability;
@@ -200,7 +211,8 @@ int limits_command(int argc, char** argv) {
             const auto e = std::find_if(result.excursions.begin(), result.excursions.end(),
                                         [&](const Excursion& x) { return x.joint == j && x.pose == p; });
             if (e == result.excursions.end()) continue;
-            const DriveCapability c = drive_capability(cell, *peer, egm, poses[static_cast<std::size_t>(p)].q, j, e->amplitude);
+            const DriveCapability c =
+                drive_capability(cell, *peer, egm, poses[static_cast<std::size_t>(p)].q, j, e->amplitude);
             capability << (k ? ", " : "") << pose_names[static_cast<std::size_t>(p)] << ' ' << c.acceleration
                        << (c.bounded ? "" : " (not bounded up to the excursions' reach)") << " [" << c.exact;
             if (c.exact_bounded) {
@@ -224,16 +236,20 @@ int limits_command(int argc, char** argv) {
     for (int j = 0; j < kJointCount; ++j) toml << (j ? ", " : "") << acceleration[j];
     toml << "]   # rad/s^2\njerk = [";
     for (int j = 0; j < kJointCount; ++j) toml << (j ? ", " : "") << jerk[j];
-    toml << "]   # rad/s^3\n\n[egm]\nlookahead = " << (result.excursions.empty() ? cell.config.egm.lookahead : result.lookahead)
+    toml << "]   # rad/s^3\n\n[egm]\nlookahead = "
+         << (result.excursions.empty() ? cell.config.egm.lookahead : result.lookahead)
          << "   # s, the median lag of the measured joints behind the streamed reference\n";
     report << "\nlookahead (median lag of the measured joint behind the streamed reference): " << 1e3 * result.lookahead
-           << " ms\n\n## Excursions\n\n| joint | pose | a (rad/s²) | jerk | amplitude (rad) | tolerance (rad) | lag behind "
-              "EGM layer (ms) | tracking error (rad) | achieved v / a / j | result |\n|---|---|---|---|---|---|---|---|---|---|\n";
+           << " ms\n\n## Excursions\n\n| joint | pose | a (rad/s²) | jerk | amplitude (rad) | tolerance (rad) | lag "
+              "behind "
+              "EGM layer (ms) | tracking error (rad) | achieved v / a / j | result "
+              "|\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Excursion& e : result.excursions) {
-        report << "| J" << e.joint + 1 << " | " << poses[static_cast<std::size_t>(e.pose)].name << " | " << e.acceleration
-               << " | " << e.jerk << " | " << e.amplitude << " | " << e.tolerance << " | " << 1e3 * e.lag << " | "
-               << e.tracking_error << " | " << e.achieved_speed << " / " << e.achieved_acceleration << " / "
-               << e.achieved_jerk << " | " << (e.passed ? "passed" : "FAILED") << " |\n";
+        report << "| J" << e.joint + 1 << " | " << poses[static_cast<std::size_t>(e.pose)].name << " | "
+               << e.acceleration << " | " << e.jerk << " | " << e.amplitude << " | " << e.tolerance << " | "
+               << 1e3 * e.lag << " | " << e.tracking_error << " | " << e.achieved_speed << " / "
+               << e.achieved_acceleration << " / " << e.achieved_jerk << " | " << (e.passed ? "passed" : "FAILED")
+               << " |\n";
     }
     std::ofstream(out + "/limits.toml") << toml.str();
     std::ofstream(out + "/report.md") << report.str();
@@ -253,8 +269,9 @@ int limits_command(int argc, char** argv) {
         const std::string png = out + "/joint" + std::to_string(jr.joint + 1) + ".png";
         std::string plot_error;
         plot_joint(png, shown,
-                   "J" + std::to_string(jr.joint + 1) + " at pose " + pose_names[static_cast<std::size_t>(plan.poses.front())] +
-                       ": streamed, EGM layer, measured (" + cell_path + ", commit " + commit + ")",
+                   "J" + std::to_string(jr.joint + 1) + " at pose " +
+                       pose_names[static_cast<std::size_t>(plan.poses.front())] + ": streamed, EGM layer, measured (" +
+                       cell_path + ", commit " + commit + ")",
                    plot_error);
         if (plot_error.empty()) {
             std::printf("parry-calib limits: plot %s\n", png.c_str());

@@ -151,7 +151,8 @@ void analyse_excursion(Excursion& e, const sim::EgmMotionConfig& egm, double cyc
     e.reference_lag = cross_correlation_lag(v_reference, v_measured, cycle, kMaxLag);
     e.expected = egm_motion(e.lag);
     e.tracking_error = 0.0;
-    for (std::size_t i = 0; i < n; ++i) e.tracking_error = std::max(e.tracking_error, std::abs(measured[i] - e.expected[i]));
+    for (std::size_t i = 0; i < n; ++i)
+        e.tracking_error = std::max(e.tracking_error, std::abs(measured[i] - e.expected[i]));
     // Jerk: the first derivative of the smoothed acceleration.
     const std::vector<double> jerk = savitzky_golay(a_measured, cycle, kSgHalf, 1);
     e.achieved_speed = e.achieved_acceleration = e.achieved_jerk = 0.0;

@@ -30,8 +30,8 @@
 
 namespace parry::calib {
 
-inline constexpr double kExcitationJerkRatio = 20.0;    // jerk = 20 x acceleration, 1/s
-inline constexpr double kExcitationAmplitude = 0.6;     // rad
+inline constexpr double kExcitationJerkRatio = 20.0;  // jerk = 20 x acceleration, 1/s
+inline constexpr double kExcitationAmplitude = 0.6;   // rad
 
 inline constexpr double kRestBetween = 0.15;  // s at rest at the far end (and after the excursion)
 
@@ -82,15 +82,15 @@ struct Excursion {
     bool turns = false;         // the far end turned without stopping (plan_excursion)
     double tolerance = 0.0;     // rad
     // The analysis:
-    double lag = 0.0;             // s, measured behind the EGM layer's motion
-    double reference_lag = 0.0;   // s, measured behind the streamed reference (what [egm] lookahead covers)
-    double tracking_error = 0.0;  // rad, largest |measured - EGM layer's motion after the lag|
+    double lag = 0.0;                    // s, measured behind the EGM layer's motion
+    double reference_lag = 0.0;          // s, measured behind the streamed reference (what [egm] lookahead covers)
+    double tracking_error = 0.0;         // rad, largest |measured - EGM layer's motion after the lag|
     double achieved_speed = 0.0;         // rad/s, largest |SG first derivative|
     double achieved_acceleration = 0.0;  // rad/s^2
     double achieved_jerk = 0.0;          // rad/s^3
     bool passed = false;
-    bool aborted = false;  // braked to rest when the error passed the abort threshold
-    std::vector<Sample> samples;  // kept for the plots
+    bool aborted = false;          // braked to rest when the error passed the abort threshold
+    std::vector<Sample> samples;   // kept for the plots
     std::vector<double> expected;  // the EGM layer's motion of the joint after the lag, per sample
 };
 

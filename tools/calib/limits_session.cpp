@@ -11,8 +11,8 @@
 
 namespace parry::calib {
 namespace {
-constexpr double kCycle = 0.004;       // s, EGM (egm.md §2.2)
-constexpr double kPoseScale = 0.3;     // moves between poses: 30 % of the velocity limit ...
+constexpr double kCycle = 0.004;           // s, EGM (egm.md §2.2)
+constexpr double kPoseScale = 0.3;         // moves between poses: 30 % of the velocity limit ...
 constexpr double kPoseAcceleration = 2.0;  // ... 2 rad/s^2, 40 rad/s^3
 
 // Rad: where a joint in `state` comes to rest braking within `lim` without turning back (the
@@ -75,8 +75,9 @@ bool LimitsSession::cycle(const JointVector& reference, const JointVector& speed
         return false;
     }
     link_.reply(sim::joint_reference(reference, speed));
-    const double t = r.feedback.has_time ? static_cast<double>(r.feedback.time.sec) + 1e-6 * static_cast<double>(r.feedback.time.usec)
-                                         : 1e-3 * r.header.tm;
+    const double t = r.feedback.has_time
+                         ? static_cast<double>(r.feedback.time.sec) + 1e-6 * static_cast<double>(r.feedback.time.usec)
+                         : 1e-3 * r.header.tm;
     if (record != nullptr) record->push_back({t, reference, speed, measured_});
     return true;
 }
@@ -102,8 +103,8 @@ bool LimitsSession::stream_rest_to_rest(const JointVector& from, const JointVect
     }
     for (int j = 0; j < kJointCount; ++j) {
         const otg::AxisLimits lim{velocity_scale * cell_.limits().velocity[j], acceleration, jerk};
-        if (profiles[j].duration < duration &&
-            otg::plan_with_duration({from[j], 0.0, 0.0}, to[j], 0.0, lim, duration, profiles[j]) != otg::OtgResult::kOk) {
+        if (profiles[j].duration < duration && otg::plan_with_duration({from[j], 0.0, 0.0}, to[j], 0.0, lim, duration,
+                                                                       profiles[j]) != otg::OtgResult::kOk) {
             error_ = "no synchronised S-curve for joint " + std::to_string(j + 1);
             return false;
         }
@@ -253,7 +254,8 @@ LimitsResult LimitsSession::run(const LimitsPlan& plan) {
     // What every joint measured at every pose counts, also when the session stops later.
     auto conclude = [&] {
         for (JointResult& jr : result.joints) {
-            const bool complete = std::all_of(jr.per_pose.begin(), jr.per_pose.end(), [](double a) { return a >= 0.0; });
+            const bool complete =
+                std::all_of(jr.per_pose.begin(), jr.per_pose.end(), [](double a) { return a >= 0.0; });
             const auto least = std::min_element(jr.per_pose.begin(), jr.per_pose.end());
             jr.acceleration = complete ? *least : 0.0;
             jr.identified = jr.acceleration > 0.0;
@@ -321,9 +323,10 @@ LimitsResult LimitsSession::run(const LimitsPlan& plan) {
             } else if (failed == 0.0) {
                 jr.capped_at[pi] = true;
                 jr.note += "pose '" + poses_[static_cast<std::size_t>(p)].name +
-                           format("': no level failed up to %.1f rad/s^2 (no excursion with jerk 20 x a reaches much "
-                                  "more within the velocity limit and 0.6 rad): a lower bound; ",
-                                  passed);
+                           format(
+                               "': no level failed up to %.1f rad/s^2 (no excursion with jerk 20 x a reaches much "
+                               "more within the velocity limit and 0.6 rad): a lower bound; ",
+                               passed);
             }
         }
     }

@@ -27,7 +27,7 @@ namespace parry::calib {
 
 inline constexpr double kFirstLevel = 5.0;  // rad/s^2
 inline constexpr double kLevelRatio = 1.25;
-inline constexpr int kRefinements = 3;      // bisections (geometric) after the first failure
+inline constexpr int kRefinements = 3;           // bisections (geometric) after the first failure
 inline constexpr double kAbortTolerances = 2.0;  // an excursion brakes when its error passes 2 tolerances
 
 // The controller, one EGM cycle at a time: the newest EgmRobot (false: none came), the reply.
@@ -46,9 +46,9 @@ struct LimitsPlan {
 
 struct JointResult {
     int joint = 0;
-    bool identified = false;   // some level passed at every pose
-    bool capped = false;       // a lower bound: at the pose that bounds it no level failed up to the excitation's reach
-    double acceleration = 0.0;  // rad/s^2: the largest that passed at every pose
+    bool identified = false;  // some level passed at every pose
+    bool capped = false;      // a lower bound: at the pose that bounds it no level failed up to the excitation's reach
+    double acceleration = 0.0;     // rad/s^2: the largest that passed at every pose
     std::vector<double> per_pose;  // the same per pose (0: none passed)
     std::vector<bool> capped_at;   // per pose: no level failed there
     std::string note;
@@ -80,8 +80,8 @@ private:
         bool aborted = false;
         JointVector stopped_at = JointVector::Zero();
     };
-    bool stream_rest_to_rest(const JointVector& from, const JointVector& to, double velocity_scale,
-                             double acceleration, double jerk, std::vector<Sample>* record);
+    bool stream_rest_to_rest(const JointVector& from, const JointVector& to, double velocity_scale, double acceleration,
+                             double jerk, std::vector<Sample>* record);
     // An excursion's motion: the watched joint along `legs`, the others held at q.
     bool stream_excursion(const ExcursionLegs& legs, const JointVector& q, std::vector<Sample>* record, Watch& watch);
     bool hold(const JointVector& q, double seconds, std::vector<Sample>* record);

@@ -44,26 +44,30 @@ namespace {
 constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
 
 int usage() {
-    std::fprintf(stderr,
-                 "usage: parry-calib handeye --samples FILE --out FILE [--method park|tsai|horaud|andreff|daniilidis]\n"
-                 "       parry-calib handeye --images DIR --poses FILE --board SPEC [--cell CELL.toml] --out FILE [--method M]\n"
-                 "         SPEC: chessboard:COLUMNSxROWS:SQUARE (inner corners, square side in m), e.g. chessboard:7x6:0.03\n"
-                 "         --cell: its [camera] calibration gives the left eye's intrinsics (default board/sim/cell.toml)\n"
-                 "       --compare CELL.toml: also prints how far the result is from that cell's T_base_camera (in the\n"
-                 "         simulated cell: the truth)\n"
-                 "       parry-calib hsv --recording FILE --truth CSV [--recording FILE --truth CSV ...] --out DIR [--cell CELL.toml] [--evaluate]\n"
-                 "       parry-calib hsv --recording FILE --roi FILE [--recording FILE --roi FILE ...] --out DIR [--cell CELL.toml] [--evaluate]\n"
-                 "         proposes [camera] hsv_lower, hsv_upper, min_pixels from the recorded ball, writes DIR/band.toml and\n"
-                 "         mask PNGs; --evaluate: judges the cell's band. Each --recording is followed by where its ball is:\n"
-                 "         --truth CSV   its base-frame centre per frame (parry-sim camera --truth), or\n"
-                 "         --roi FILE    boxes marked by hand, a line per frame you are sure of: SEQUENCE,X,Y,W,H,X,Y,W,H (px,\n"
-                 "                       the ball's box in the left eye's own image, then in the right's: X,Y its top-left\n"
-                 "                       pixel, W,H its size, tight around the blurred ball, wholly inside the eye), or\n"
-                 "                       SEQUENCE alone (no ball anywhere in that frame); # starts a comment. Frames not\n"
-                 "                       listed are neither fitted nor judged\n"
-                 "       parry-calib frames --recording FILE --out DIR\n"
-                 "         writes every frame as DIR/SEQUENCE.png (both eyes side by side), to mark the ball in for --roi\n"
-                 "       parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...] [--robot]  (its own --help)\n");
+    std::fprintf(
+        stderr,
+        "usage: parry-calib handeye --samples FILE --out FILE [--method park|tsai|horaud|andreff|daniilidis]\n"
+        "       parry-calib handeye --images DIR --poses FILE --board SPEC [--cell CELL.toml] --out FILE [--method M]\n"
+        "         SPEC: chessboard:COLUMNSxROWS:SQUARE (inner corners, square side in m), e.g. chessboard:7x6:0.03\n"
+        "         --cell: its [camera] calibration gives the left eye's intrinsics (default board/sim/cell.toml)\n"
+        "       --compare CELL.toml: also prints how far the result is from that cell's T_base_camera (in the\n"
+        "         simulated cell: the truth)\n"
+        "       parry-calib hsv --recording FILE --truth CSV [--recording FILE --truth CSV ...] --out DIR [--cell "
+        "CELL.toml] [--evaluate]\n"
+        "       parry-calib hsv --recording FILE --roi FILE [--recording FILE --roi FILE ...] --out DIR [--cell "
+        "CELL.toml] [--evaluate]\n"
+        "         proposes [camera] hsv_lower, hsv_upper, min_pixels from the recorded ball, writes DIR/band.toml and\n"
+        "         mask PNGs; --evaluate: judges the cell's band. Each --recording is followed by where its ball is:\n"
+        "         --truth CSV   its base-frame centre per frame (parry-sim camera --truth), or\n"
+        "         --roi FILE    boxes marked by hand, a line per frame you are sure of: SEQUENCE,X,Y,W,H,X,Y,W,H (px,\n"
+        "                       the ball's box in the left eye's own image, then in the right's: X,Y its top-left\n"
+        "                       pixel, W,H its size, tight around the blurred ball, wholly inside the eye), or\n"
+        "                       SEQUENCE alone (no ball anywhere in that frame); # starts a comment. Frames not\n"
+        "                       listed are neither fitted nor judged\n"
+        "       parry-calib frames --recording FILE --out DIR\n"
+        "         writes every frame as DIR/SEQUENCE.png (both eyes side by side), to mark the ball in for --roi\n"
+        "       parry-calib limits --cell CELL.toml --out DIR [--joints ...] [--poses ...] [--robot]  (its own "
+        "--help)\n");
     return 2;
 }
 
@@ -81,9 +85,10 @@ void print_cell_lines(const Eigen::Isometry3d& T) {
     const double roll = std::atan2(R(2, 1), R(2, 2));
     const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
     const double yaw = std::atan2(R(1, 0), R(0, 0));
-    std::printf("for the cell, either [camera] hand_eye = \"<the --out file>\" or, inline:\n"
-                "[camera.T_base_camera]\ntranslation = [%.6f, %.6f, %.6f]  # m\nrpy = [%.9f, %.9f, %.9f]  # rad\n",
-                t.x(), t.y(), t.z(), roll, pitch, yaw);
+    std::printf(
+        "for the cell, either [camera] hand_eye = \"<the --out file>\" or, inline:\n"
+        "[camera.T_base_camera]\ntranslation = [%.6f, %.6f, %.6f]  # m\nrpy = [%.9f, %.9f, %.9f]  # rad\n",
+        t.x(), t.y(), t.z(), roll, pitch, yaw);
 }
 
 bool read_text(const std::string& path, std::string& text) {
@@ -138,20 +143,30 @@ bool image_samples(const std::string& images, const std::string& poses, const st
 }
 
 int handeye(int argc, char** argv) {
-    std::string samples_path, out_path, method_name = "park", images, poses, board, cell = "board/sim/cell.toml", compare;
+    std::string samples_path, out_path, method_name = "park", images, poses, board, cell = "board/sim/cell.toml",
+                                        compare;
     for (int i = 0; i < argc; ++i) {
         const std::string arg = argv[i];
         if (i + 1 >= argc) return usage();
         const std::string value = argv[++i];
-        if (arg == "--samples") samples_path = value;
-        else if (arg == "--out") out_path = value;
-        else if (arg == "--method") method_name = value;
-        else if (arg == "--images") images = value;
-        else if (arg == "--poses") poses = value;
-        else if (arg == "--board") board = value;
-        else if (arg == "--cell") cell = value;
-        else if (arg == "--compare") compare = value;
-        else return usage();
+        if (arg == "--samples")
+            samples_path = value;
+        else if (arg == "--out")
+            out_path = value;
+        else if (arg == "--method")
+            method_name = value;
+        else if (arg == "--images")
+            images = value;
+        else if (arg == "--poses")
+            poses = value;
+        else if (arg == "--board")
+            board = value;
+        else if (arg == "--cell")
+            cell = value;
+        else if (arg == "--compare")
+            compare = value;
+        else
+            return usage();
     }
     const bool from_images = !images.empty() || !poses.empty() || !board.empty();
     if (out_path.empty() || (from_images == !samples_path.empty())) return usage();
@@ -204,10 +219,11 @@ int handeye(int argc, char** argv) {
         std::printf("\n");
     }
     const parry::HandEyeCalibration& c = solution.calibration;
-    std::printf("residuals over %d samples (%zu left out): position rms %.3f mm, max %.3f mm; angle rms %.4f deg, max "
-                "%.4f deg\n",
-                c.samples, rejected.size(), c.position_rms * 1e3, c.position_max * 1e3, c.angle_rms * kDegreesPerRadian,
-                c.angle_max * kDegreesPerRadian);
+    std::printf(
+        "residuals over %d samples (%zu left out): position rms %.3f mm, max %.3f mm; angle rms %.4f deg, max "
+        "%.4f deg\n",
+        c.samples, rejected.size(), c.position_rms * 1e3, c.position_max * 1e3, c.angle_rms * kDegreesPerRadian,
+        c.angle_max * kDegreesPerRadian);
     print_cell_lines(solution.T_base_camera);
     if (!compare.empty()) {
         parry::CellConfig other;
@@ -269,9 +285,12 @@ int frames(int argc, char** argv) {
     std::string recording, out_dir;
     for (int i = 0; i + 1 < argc; i += 2) {
         const std::string arg = argv[i];
-        if (arg == "--recording") recording = argv[i + 1];
-        else if (arg == "--out") out_dir = argv[i + 1];
-        else return usage();
+        if (arg == "--recording")
+            recording = argv[i + 1];
+        else if (arg == "--out")
+            out_dir = argv[i + 1];
+        else
+            return usage();
     }
     if (recording.empty() || out_dir.empty() || argc % 2 != 0) return usage();
     std::vector<parry::calib::RecordedFrame> all;
@@ -290,7 +309,8 @@ int frames(int argc, char** argv) {
     }
     std::printf("wrote %zu frames of %dx%d (eyes of %dx%d side by side) to %s/SEQUENCE.png, sequence %llu..%llu\n",
                 all.size(), all[0].bgr.cols, all[0].bgr.rows, all[0].bgr.cols / 2, all[0].bgr.rows, out_dir.c_str(),
-                static_cast<unsigned long long>(all.front().sequence), static_cast<unsigned long long>(all.back().sequence));
+                static_cast<unsigned long long>(all.front().sequence),
+                static_cast<unsigned long long>(all.back().sequence));
     return 0;
 }
 
@@ -307,15 +327,23 @@ int hsv(int argc, char** argv) {
         }
         if (i + 1 >= argc) return usage();
         const std::string value = argv[++i];
-        if (arg == "--recording") recordings.push_back(value);
-        else if (arg == "--out") out_dir = value;
-        else if (arg == "--truth") wheres.emplace_back(false, value);
-        else if (arg == "--roi") wheres.emplace_back(true, value);
-        else if (arg == "--cell") cell_path = value;
-        else return usage();
+        if (arg == "--recording")
+            recordings.push_back(value);
+        else if (arg == "--out")
+            out_dir = value;
+        else if (arg == "--truth")
+            wheres.emplace_back(false, value);
+        else if (arg == "--roi")
+            wheres.emplace_back(true, value);
+        else if (arg == "--cell")
+            cell_path = value;
+        else
+            return usage();
     }
     if (recordings.empty() || out_dir.empty() || wheres.size() != recordings.size()) {
-        std::fprintf(stderr, "parry-calib: hsv: every --recording FILE needs its --truth CSV or --roi FILE, in the same order\n");
+        std::fprintf(
+            stderr,
+            "parry-calib: hsv: every --recording FILE needs its --truth CSV or --roi FILE, in the same order\n");
         return usage();
     }
     parry::CellConfig cell;
@@ -345,10 +373,10 @@ int hsv(int argc, char** argv) {
             return 1;
         }
         const auto& [is_roi, where_path] = wheres[r];
-        const bool found = is_roi ? parry::calib::ball_from_roi(where_path, cell.camera.width, cell.camera.height, these,
-                                                                 where, error)
-                                  : parry::calib::ball_from_truth(where_path, cell.camera, calibration, cell.ball_radius,
-                                                                  these, where, error);
+        const bool found =
+            is_roi ? parry::calib::ball_from_roi(where_path, cell.camera.width, cell.camera.height, these, where, error)
+                   : parry::calib::ball_from_truth(where_path, cell.camera, calibration, cell.ball_radius, these, where,
+                                                   error);
         if (!found) {
             std::fprintf(stderr, "parry-calib: %s\n", error.c_str());
             return 1;

@@ -64,8 +64,10 @@ bool read_recording(const std::string& path, std::vector<RecordedFrame>& out, st
         frame.sequence = record.sequence;
         frame.capture_time = record.capture_time;
         frame.exposure = header.exposure;
-        if (format == PixelFormat::kYuyv) cv::cvtColor(raw, frame.bgr, cv::COLOR_YUV2BGR_YUYV);
-        else frame.bgr = raw.clone();
+        if (format == PixelFormat::kYuyv)
+            cv::cvtColor(raw, frame.bgr, cv::COLOR_YUV2BGR_YUYV);
+        else
+            frame.bgr = raw.clone();
         out.push_back(std::move(frame));
     }
     if (out.empty()) {

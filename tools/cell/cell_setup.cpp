@@ -53,8 +53,8 @@ bool load_cell_setup(const std::string& cell_toml, CellSetup& setup, std::string
     for (int j = 0; j < kJointCount; ++j) {
         if (cell.lower[j] < urdf.lower[j] - 1e-9 || cell.upper[j] > urdf.upper[j] + 1e-9 ||
             cell.velocity[j] > urdf.velocity[j] + 1e-9) {
-            error = cell_toml + ": robot.limits for joint " + std::to_string(j + 1) +
-                    " exceed the URDF's (" + setup.urdf_path + "): the cell may only tighten them";
+            error = cell_toml + ": robot.limits for joint " + std::to_string(j + 1) + " exceed the URDF's (" +
+                    setup.urdf_path + "): the cell may only tighten them";
             return false;
         }
     }

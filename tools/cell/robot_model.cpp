@@ -53,17 +53,14 @@ constexpr double kLongUpperArm = 0.700;  // m, c2 of the x/1.45 variants
 
 [[nodiscard]] Eigen::Isometry3d to_eigen(const urdf::Pose& pose) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() =
-        Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-            .normalized()
-            .toRotationMatrix();
+    T.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
+                     .normalized()
+                     .toRotationMatrix();
     T.translation() = to_eigen(pose.position);
     return T;
 }
 
-[[nodiscard]] double rotation_angle(const Eigen::Matrix3d& R) {
-    return Eigen::AngleAxisd(R).angle();
-}
+[[nodiscard]] double rotation_angle(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle(); }
 
 // urdfdom reports parse errors through console_bridge, by default straight to stderr. While one
 // of these lives it collects them instead, so they become part of our own message.
@@ -95,8 +92,8 @@ public:
         out_ = RobotModel{};
         out_.urdf_path = source_;
         out_.robot_name = urdf_.getName();
-        return read_chain() && read_joints() && read_geometry() && read_tool_frame() &&
-               read_links() && identify_inertial_set();
+        return read_chain() && read_joints() && read_geometry() && read_tool_frame() && read_links() &&
+               identify_inertial_set();
     }
     [[nodiscard]] const std::string& error() const { return error_; }
 
@@ -110,8 +107,8 @@ private:
     bool read_chain() {
         const urdf::LinkConstSharedPtr root = urdf_.getRoot();
         if (!root || root->name != "base_link") {
-            return fail("the root link must be 'base_link' (found '" +
-                        (root ? root->name : std::string("none")) + "')");
+            return fail("the root link must be 'base_link' (found '" + (root ? root->name : std::string("none")) +
+                        "')");
         }
         urdf::LinkConstSharedPtr link = urdf_.getLink("tool0");
         if (!link) return fail("no link named 'tool0'");
@@ -137,12 +134,10 @@ private:
         int revolute_count = 0;
         for (const urdf::JointConstSharedPtr& joint : chain_joints_) {
             if (joint->type == urdf::Joint::CONTINUOUS) {
-                return fail("joint '" + joint->name +
-                            "' is continuous; the IK needs position limits on every joint");
+                return fail("joint '" + joint->name + "' is continuous; the IK needs position limits on every joint");
             }
-            const bool expected_type = revolute_count < kJointCount
-                                           ? joint->type == urdf::Joint::REVOLUTE
-                                           : joint->type == urdf::Joint::FIXED;
+            const bool expected_type =
+                revolute_count < kJointCount ? joint->type == urdf::Joint::REVOLUTE : joint->type == urdf::Joint::FIXED;
             if (!expected_type) {
                 return fail(
                     printf_string("joint '%s' breaks the expected chain: six revolute "
@@ -153,8 +148,8 @@ private:
             if (joint->type == urdf::Joint::REVOLUTE) ++revolute_count;
         }
         if (revolute_count != kJointCount) {
-            return fail(printf_string("the base_link -> tool0 chain has %d revolute joints, not %d",
-                                      revolute_count, kJointCount));
+            return fail(printf_string("the base_link -> tool0 chain has %d revolute joints, not %d", revolute_count,
+                                      kJointCount));
         }
         return true;
     }
@@ -184,12 +179,12 @@ private:
             const double upper = joint.limits->upper;
             const double velocity = joint.limits->velocity;
             if (!(std::isfinite(lower) && std::isfinite(upper) && lower < upper)) {
-                return fail(printf_string("joint '%s' limits [%g, %g] are not an interval",
-                                          joint.name.c_str(), lower, upper));
+                return fail(
+                    printf_string("joint '%s' limits [%g, %g] are not an interval", joint.name.c_str(), lower, upper));
             }
             if (!(std::isfinite(velocity) && velocity > 0.0)) {
-                return fail(printf_string("joint '%s' velocity limit %g must be positive",
-                                          joint.name.c_str(), velocity));
+                return fail(
+                    printf_string("joint '%s' velocity limit %g must be positive", joint.name.c_str(), velocity));
             }
             out_.limits.lower[i] = lower;
             out_.limits.upper[i] = upper;
@@ -206,8 +201,7 @@ private:
             bool x, z;  // y is never free: any y offset is a lateral offset b
         };
         constexpr FreeComponents kFree[kJointCount] = {
-            {false, false}, {true, true},  {false, true},
-            {true, false},  {true, false}, {true, false},
+            {false, false}, {true, true}, {false, true}, {true, false}, {true, false}, {true, false},
         };
         constexpr const char* kWhy[kJointCount] = {
             "J1 must sit at the base_link origin",
@@ -246,8 +240,7 @@ private:
     bool read_tool_frame() {
         Eigen::Isometry3d link6_to_tool0 = Eigen::Isometry3d::Identity();
         for (std::size_t i = kJointCount; i < chain_joints_.size(); ++i) {
-            link6_to_tool0 =
-                link6_to_tool0 * to_eigen(chain_joints_[i]->parent_to_joint_origin_transform);
+            link6_to_tool0 = link6_to_tool0 * to_eigen(chain_joints_[i]->parent_to_joint_origin_transform);
         }
         const Eigen::Matrix3d expected =
             Eigen::AngleAxisd(0.5 * std::numbers::pi, Eigen::Vector3d::UnitY()).toRotationMatrix();
@@ -285,15 +278,13 @@ private:
         if (!link.inertial) return true;
         const urdf::Inertial& source = *link.inertial;
         if (!(std::isfinite(source.mass) && source.mass > 0.0)) {
-            return fail(printf_string("link '%s' mass %g must be positive", link.name.c_str(),
-                                      source.mass));
+            return fail(printf_string("link '%s' mass %g must be positive", link.name.c_str(), source.mass));
         }
         const Eigen::Isometry3d frame = to_eigen(source.origin);
         Eigen::Matrix3d in_inertial_frame;
-        in_inertial_frame << source.ixx, source.ixy, source.ixz, source.ixy, source.iyy, source.iyz,
-            source.ixz, source.iyz, source.izz;
-        const Eigen::Matrix3d in_link_axes =
-            frame.linear() * in_inertial_frame * frame.linear().transpose();
+        in_inertial_frame << source.ixx, source.ixy, source.ixz, source.ixy, source.iyy, source.iyz, source.ixz,
+            source.iyz, source.izz;
+        const Eigen::Matrix3d in_link_axes = frame.linear() * in_inertial_frame * frame.linear().transpose();
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(in_link_axes);
         const Eigen::Vector3d principal = solver.eigenvalues();  // ascending
         if (!(principal.allFinite() && principal[0] > 0.0 &&
@@ -336,20 +327,17 @@ private:
             }
             const Eigen::Isometry3d frame = to_eigen(collisions[i]->origin);
             const Eigen::Vector3d half_segment = 0.5 * cylinder.length * frame.linear().col(2);
-            cylinders[i] = {
-                {frame.translation() - half_segment, frame.translation() + half_segment},
-                cylinder.radius};
+            cylinders[i] = {{frame.translation() - half_segment, frame.translation() + half_segment}, cylinder.radius};
         }
         for (std::size_t i = 0; i < collisions.size(); ++i) {
             if (collisions[i]->geometry->type != urdf::Geometry::CYLINDER) continue;
             for (const Eigen::Vector3d& end : cylinders[i].end) {
                 if (!claim_cap(collisions, end, cylinders[i].radius, is_cap)) {
-                    return fail(
-                        printf_string("link '%s': collision cylinder '%s' has no sphere of its "
-                                      "radius %g at its end %s; parry reads a cylinder as a "
-                                      "capsule, so both end spheres must be in the URDF",
-                                      link.name.c_str(), collisions[i]->name.c_str(),
-                                      cylinders[i].radius, vector_text(end).c_str()));
+                    return fail(printf_string(
+                        "link '%s': collision cylinder '%s' has no sphere of its "
+                        "radius %g at its end %s; parry reads a cylinder as a "
+                        "capsule, so both end spheres must be in the URDF",
+                        link.name.c_str(), collisions[i]->name.c_str(), cylinders[i].radius, vector_text(end).c_str()));
                 }
             }
         }
@@ -357,12 +345,10 @@ private:
             const urdf::Geometry& geometry = *collisions[i]->geometry;
             const Eigen::Isometry3d frame = to_eigen(collisions[i]->origin);
             if (geometry.type == urdf::Geometry::CYLINDER) {
-                body.capsules.push_back(
-                    {cylinders[i].end[0], cylinders[i].end[1], cylinders[i].radius});
+                body.capsules.push_back({cylinders[i].end[0], cylinders[i].end[1], cylinders[i].radius});
             } else if (geometry.type == urdf::Geometry::SPHERE && !is_cap[i]) {
                 const double radius = static_cast<const urdf::Sphere&>(geometry).radius;
-                if (!(radius > 0.0))
-                    return fail("link '" + link.name + "' has a sphere of no radius");
+                if (!(radius > 0.0)) return fail("link '" + link.name + "' has a sphere of no radius");
                 body.capsules.push_back({frame.translation(), frame.translation(), radius});
             } else if (geometry.type == urdf::Geometry::BOX) {
                 const Eigen::Vector3d size = to_eigen(static_cast<const urdf::Box&>(geometry).dim);
@@ -376,15 +362,13 @@ private:
     }
 
     // Marks the first unclaimed sphere of `radius` centred on `end` as a capsule cap.
-    static bool claim_cap(const std::vector<urdf::CollisionSharedPtr>& collisions,
-                          const Eigen::Vector3d& end, double radius, std::vector<bool>& is_cap) {
+    static bool claim_cap(const std::vector<urdf::CollisionSharedPtr>& collisions, const Eigen::Vector3d& end,
+                          double radius, std::vector<bool>& is_cap) {
         for (std::size_t j = 0; j < collisions.size(); ++j) {
             if (is_cap[j] || collisions[j]->geometry->type != urdf::Geometry::SPHERE) continue;
-            const double sphere_radius =
-                static_cast<const urdf::Sphere&>(*collisions[j]->geometry).radius;
+            const double sphere_radius = static_cast<const urdf::Sphere&>(*collisions[j]->geometry).radius;
             const Eigen::Vector3d centre = to_eigen(collisions[j]->origin.position);
-            if ((centre - end).norm() <= kCapCentreTolerance &&
-                std::abs(sphere_radius - radius) <= kLengthTolerance) {
+            if ((centre - end).norm() <= kCapCentreTolerance && std::abs(sphere_radius - radius) <= kLengthTolerance) {
                 is_cap[j] = true;
                 return true;
             }
@@ -399,8 +383,7 @@ private:
 
         const auto matches = [&masses](const LinkMasses& expected) {
             for (std::size_t i = 0; i < masses.size(); ++i) {
-                if (std::abs(masses[i] - expected[i]) >
-                    kMassRelativeTolerance * std::max(1.0, expected[i])) {
+                if (std::abs(masses[i] - expected[i]) > kMassRelativeTolerance * std::max(1.0, expected[i])) {
                     return false;
                 }
             }
@@ -418,10 +401,9 @@ private:
         const auto list = [](const LinkMasses& m) {
             return printf_string("%g/%g/%g/%g/%g/%g/%g", m[0], m[1], m[2], m[3], m[4], m[5], m[6]);
         };
-        return fail(
-            "link masses base_link..link_6 " + list(masses) + " kg match no known inertial set (" +
-            inertial_set_name(InertialSet::kPaperModel) + ": " + list(kPaperModelMasses) + ", " +
-            inertial_set_name(InertialSet::kEstimate250) + ": " + list(estimate) + ")");
+        return fail("link masses base_link..link_6 " + list(masses) + " kg match no known inertial set (" +
+                    inertial_set_name(InertialSet::kPaperModel) + ": " + list(kPaperModelMasses) + ", " +
+                    inertial_set_name(InertialSet::kEstimate250) + ": " + list(estimate) + ")");
     }
 
     const urdf::ModelInterface& urdf_;
@@ -436,10 +418,8 @@ private:
 
 const char* inertial_set_name(InertialSet set) {
     switch (set) {
-        case InertialSet::kPaperModel:
-            return "paper-model";
-        case InertialSet::kEstimate250:
-            return "estimate-250";
+        case InertialSet::kPaperModel: return "paper-model";
+        case InertialSet::kEstimate250: return "estimate-250";
     }
     return "unknown";
 }
@@ -456,8 +436,7 @@ bool parse_robot_model(const std::string& urdf_xml, const std::string& source_na
         parser_errors = e.what();
     }
     if (!urdf) {
-        error = source_name + ": not a valid URDF" +
-                (parser_errors.empty() ? std::string() : ": " + parser_errors);
+        error = source_name + ": not a valid URDF" + (parser_errors.empty() ? std::string() : ": " + parser_errors);
         return false;
     }
     ModelReader reader(*urdf, source_name, out);
@@ -488,8 +467,7 @@ bool load_robot_model(const std::string& urdf_path, RobotModel& out, std::string
     return parse_robot_model(text.str(), urdf_path, out, error);
 }
 
-bool load_robot_model(const std::string& urdf_path, InertialSet declared, RobotModel& out,
-                      std::string& error) {
+bool load_robot_model(const std::string& urdf_path, InertialSet declared, RobotModel& out, std::string& error) {
     if (!load_robot_model(urdf_path, out, error)) return false;
     if (out.inertial_set != declared) {
         error = urdf_path + ": carries the " + inertial_set_name(out.inertial_set) +
@@ -500,8 +478,7 @@ bool load_robot_model(const std::string& urdf_path, InertialSet declared, RobotM
     return true;
 }
 
-void chain_forward_links(const RobotModel& model, const JointVector& q,
-                         Eigen::Isometry3d out[kArmFrameCount]) {
+void chain_forward_links(const RobotModel& model, const JointVector& q, Eigen::Isometry3d out[kArmFrameCount]) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     for (int i = 0; i < kJointCount; ++i) {
         T = T * model.joints[i].origin * Eigen::AngleAxisd(q[i], model.joints[i].axis);

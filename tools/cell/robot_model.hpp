@@ -47,9 +47,8 @@ struct LinkBody {
 
 struct ChainJoint {
     std::string name;
-    Eigen::Isometry3d origin =
-        Eigen::Isometry3d::Identity();                // parent link -> joint frame at q = 0
-    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // in the joint frame
+    Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // parent link -> joint frame at q = 0
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           // in the joint frame
 };
 
 struct RobotModel {
@@ -63,33 +62,31 @@ struct RobotModel {
     LinkBody base_link;
     // arm_links[i] is link_(i+1); forward_links(geometry, q, frames) poses it as frames[i].
     std::array<LinkBody, kJointCount> arm_links;
-    std::array<ChainJoint, kJointCount> joints;  // joints[i] moves arm_links[i]
+    std::array<ChainJoint, kJointCount> joints;                        // joints[i] moves arm_links[i]
     Eigen::Isometry3d link6_to_tool0 = Eigen::Isometry3d::Identity();  // the fixed joints, composed
 };
 
 // Reads, parses and checks `urdf_path`. On failure returns false, leaves `out` unspecified and
 // says why in `error` (file name first). Not thread-safe: while urdfdom parses, its messages are
 // captured through console_bridge's process-wide output handler.
-[[nodiscard]] bool load_robot_model(const std::string& urdf_path, RobotModel& out,
-                                    std::string& error);
+[[nodiscard]] bool load_robot_model(const std::string& urdf_path, RobotModel& out, std::string& error);
 
 // As above, and also requires the URDF's link masses to be those of `declared` (the cell
 // config's inertials key), so a cell cannot pair one inertial set's name with another's file.
-[[nodiscard]] bool load_robot_model(const std::string& urdf_path, InertialSet declared,
-                                    RobotModel& out, std::string& error);
+[[nodiscard]] bool load_robot_model(const std::string& urdf_path, InertialSet declared, RobotModel& out,
+                                    std::string& error);
 
 // The same checks on URDF text already in memory; `source_name` stands in for the file name in
 // messages.
-[[nodiscard]] bool parse_robot_model(const std::string& urdf_xml, const std::string& source_name,
-                                     RobotModel& out, std::string& error);
+[[nodiscard]] bool parse_robot_model(const std::string& urdf_xml, const std::string& source_name, RobotModel& out,
+                                     std::string& error);
 
 [[nodiscard]] const char* inertial_set_name(InertialSet set);
 
 // Forward kinematics by multiplying the URDF's joint origins and axis rotations, independent of
 // the closed form in kinematics.hpp (the tests check one against the other). Frame order as in
 // forward_links: link_1 .. link_6, then tool0.
-void chain_forward_links(const RobotModel& model, const JointVector& q,
-                         Eigen::Isometry3d out[kArmFrameCount]);
+void chain_forward_links(const RobotModel& model, const JointVector& q, Eigen::Isometry3d out[kArmFrameCount]);
 [[nodiscard]] Eigen::Isometry3d chain_forward_tool0(const RobotModel& model, const JointVector& q);
 
 }  // namespace parry

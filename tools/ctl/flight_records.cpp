@@ -57,8 +57,8 @@ RecordCheck check_flight_record(const std::string& path) {
         return c;
     }
     count_lines(last_start);
-    const std::uint32_t actual = crc32c_final(
-        crc32c_update(kCrc32cInit, reinterpret_cast<const unsigned char*>(bytes.data()), last_start));
+    const std::uint32_t actual =
+        crc32c_final(crc32c_update(kCrc32cInit, reinterpret_cast<const unsigned char*>(bytes.data()), last_start));
     if (body_end != bytes.size()) {
         c.why = "bytes after the trailer";
     } else if (lines != c.lines) {

@@ -15,12 +15,12 @@ enum class RecordState { kComplete, kPartial, kCorrupt };
 [[nodiscard]] const char* record_state_name(RecordState state);
 
 struct RecordCheck {
-    std::string name;   // file name inside the directory
+    std::string name;  // file name inside the directory
     RecordState state = RecordState::kCorrupt;
-    std::uint64_t lines = 0;     // full lines before the trailer (or in the partial file)
+    std::uint64_t lines = 0;  // full lines before the trailer (or in the partial file)
     std::uint64_t setpoints = 0;
-    std::string outcome;         // the outcome line's words, "" if none
-    std::string why;             // what is wrong, for partial and corrupt
+    std::string outcome;  // the outcome line's words, "" if none
+    std::string why;      // what is wrong, for partial and corrupt
 };
 
 [[nodiscard]] RecordCheck check_flight_record(const std::string& path);

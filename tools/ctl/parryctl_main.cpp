@@ -37,12 +37,15 @@ namespace {
 constexpr double kMaxFeedbackAge = 0.5;  // s; EGM sends every 4 ms
 int print_pose(const parry::ctl::Response& r, const char* image) {
     if (r.has_feedback == 0) {
-        std::fprintf(stderr, "parryctl: parryd has had no EGM feedback yet (is the controller's EGM session running?)\n");
+        std::fprintf(stderr,
+                     "parryctl: parryd has had no EGM feedback yet (is the controller's EGM session running?)\n");
         return 1;
     }
     if (!(r.feedback_age_s <= kMaxFeedbackAge)) {
-        std::fprintf(stderr, "parryctl: the newest EGM feedback is %.1f s old (more than %.1f s): the EGM session has "
-                     "stopped, the pose may not be the robot's\n", r.feedback_age_s, kMaxFeedbackAge);
+        std::fprintf(stderr,
+                     "parryctl: the newest EGM feedback is %.1f s old (more than %.1f s): the EGM session has "
+                     "stopped, the pose may not be the robot's\n",
+                     r.feedback_age_s, kMaxFeedbackAge);
         return 1;
     }
     parry::JointVector q;
@@ -57,7 +60,8 @@ int print_pose(const parry::ctl::Response& r, const char* image) {
 }
 
 int usage(const char* problem) {
-    std::fprintf(stderr, "parryctl: %s\nusage: parryctl [--socket PATH] [--timeout MS] status|stats|clear-fault|pose [IMAGE]\n",
+    std::fprintf(stderr,
+                 "parryctl: %s\nusage: parryctl [--socket PATH] [--timeout MS] status|stats|clear-fault|pose [IMAGE]\n",
                  problem);
     return 2;
 }
@@ -185,10 +189,14 @@ int main(int argc, char** argv) {
     }
     if (command == nullptr) return usage("a command is required");
     parry::ctl::Request request;
-    if (std::strcmp(command, "status") == 0 || std::strcmp(command, "pose") == 0) request.command = parry::ctl::Command::kStatus;
-    else if (std::strcmp(command, "stats") == 0) request.command = parry::ctl::Command::kStats;
-    else if (std::strcmp(command, "clear-fault") == 0) request.command = parry::ctl::Command::kClearFault;
-    else return usage("unknown command");
+    if (std::strcmp(command, "status") == 0 || std::strcmp(command, "pose") == 0)
+        request.command = parry::ctl::Command::kStatus;
+    else if (std::strcmp(command, "stats") == 0)
+        request.command = parry::ctl::Command::kStats;
+    else if (std::strcmp(command, "clear-fault") == 0)
+        request.command = parry::ctl::Command::kClearFault;
+    else
+        return usage("unknown command");
 
     const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd < 0) {
@@ -225,8 +233,10 @@ int main(int argc, char** argv) {
         return 3;
     }
     if (std::strcmp(command, "pose") == 0) return print_pose(response, image != nullptr ? image : "pose");
-    if (request.command == parry::ctl::Command::kStats) print_stats(response);
-    else print_status(response);
+    if (request.command == parry::ctl::Command::kStats)
+        print_stats(response);
+    else
+        print_status(response);
     if (request.command == parry::ctl::Command::kClearFault) {
         std::printf("clear-fault %s", parry::ctl::result_name(response.result));
         if (response.clear_blocker[0] != '\0') std::printf(" (still: %s)", response.clear_blocker);

@@ -17,14 +17,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The roll-independent part of the analysis.
 struct Prepared {
-    bool valid = false;              // every tunnel line crosses every admissible plate plane
+    bool valid = false;  // every tunnel line crosses every admissible plate plane
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
     Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();  // roll reference (reference_u)
     Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();  // axis × e1
-    double w1[kCornerPairs] = {};    // nominal crossings of the corner lines, in (e1, e2)
+    double w1[kCornerPairs] = {};                   // nominal crossings of the corner lines, in (e1, e2)
     double w2[kCornerPairs] = {};
     double slack[kCornerPairs] = {};  // r − A − B|w|: the radius left for the rounded square
-    double half = 0.0;               // s / 2
+    double half = 0.0;                // s / 2
     double end_clearance = -kInf;
     double max_line_angle = 0.0;
     double a = 0.0;
@@ -166,9 +166,7 @@ CoverageResult finish(const Prepared& pr, double roll) {
 
 }  // namespace
 
-CoverageResult tunnel_coverage_at_roll(const CoverageQuery& query, double roll) {
-    return finish(prepare(query), roll);
-}
+CoverageResult tunnel_coverage_at_roll(const CoverageQuery& query, double roll) { return finish(prepare(query), roll); }
 
 CoverageResult tunnel_coverage(const CoverageQuery& query) {
     const Prepared pr = prepare(query);
@@ -219,8 +217,8 @@ CoverageResult tunnel_coverage(const CoverageQuery& query) {
 }
 
 CoverageQuery make_coverage_query(const DomeGrid& outer, std::int32_t outer_cell, const DomeGrid& inner,
-                                  std::int32_t inner_cell, double fraction, double shield_side,
-                                  double ball_radius, double position_tolerance, double angle_tolerance) {
+                                  std::int32_t inner_cell, double fraction, double shield_side, double ball_radius,
+                                  double position_tolerance, double angle_tolerance) {
     CoverageQuery q;
     outer.cell_corners(outer_cell, q.outer_corners);
     inner.cell_corners(inner_cell, q.inner_corners);

@@ -44,15 +44,15 @@
 namespace parry::domes {
 
 struct CoverageQuery {
-    Eigen::Vector3d outer_corners[4];  // cell O, world, in order around the cell (cell_corners())
-    Eigen::Vector3d inner_corners[4];  // cell I, likewise
+    Eigen::Vector3d outer_corners[4];                        // cell O, world, in order around the cell (cell_corners())
+    Eigen::Vector3d inner_corners[4];                        // cell I, likewise
     Eigen::Vector3d plate_center = Eigen::Vector3d::Zero();  // nominal shield centre, on the centerline
-    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // centerline direction outer → inner (normalised here)
-    double shield_side = 0.0;          // m, s
-    double ball_radius = 0.0;          // m, r
-    double position_tolerance = 0.0;   // m, e_p: |δ| ≤ e_p, any direction
-    double angle_tolerance = 0.0;      // rad, e_θ: tilt of the plate normal away from `axis`
-    double roll_tolerance = 0.0;       // rad, e_ψ: roll error about `axis` around the chosen roll
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();         // centerline direction outer → inner (normalised here)
+    double shield_side = 0.0;                                // m, s
+    double ball_radius = 0.0;                                // m, r
+    double position_tolerance = 0.0;                         // m, e_p: |δ| ≤ e_p, any direction
+    double angle_tolerance = 0.0;                            // rad, e_θ: tilt of the plate normal away from `axis`
+    double roll_tolerance = 0.0;  // rad, e_ψ: roll error about `axis` around the chosen roll
 };
 
 struct CoverageResult {
@@ -88,10 +88,8 @@ struct CoverageResult {
 // The query for tunnel (outer cell, inner cell) with the plate centre at `fraction` ∈ [0, 1] of
 // the way along the centerline from the outer cell's centre to the inner cell's. Tolerances and
 // sizes are copied from the arguments; roll_tolerance stays 0 unless set by the caller.
-[[nodiscard]] CoverageQuery make_coverage_query(const DomeGrid& outer, std::int32_t outer_cell,
-                                                const DomeGrid& inner, std::int32_t inner_cell,
-                                                double fraction, double shield_side,
-                                                double ball_radius, double position_tolerance,
-                                                double angle_tolerance);
+[[nodiscard]] CoverageQuery make_coverage_query(const DomeGrid& outer, std::int32_t outer_cell, const DomeGrid& inner,
+                                                std::int32_t inner_cell, double fraction, double shield_side,
+                                                double ball_radius, double position_tolerance, double angle_tolerance);
 
 }  // namespace parry::domes

@@ -31,8 +31,7 @@ double first_touch(const Eigen::Vector3d& center, const Eigen::Vector3d& half, c
 
 }  // namespace
 
-Tunnel make_tunnel(const DomeGrid& outer, const DomeGrid& inner, std::int32_t outer_cell,
-                   std::int32_t inner_cell) {
+Tunnel make_tunnel(const DomeGrid& outer, const DomeGrid& inner, std::int32_t outer_cell, std::int32_t inner_cell) {
     Tunnel tunnel;
     tunnel.outer_cell = outer_cell;
     tunnel.inner_cell = inner_cell;
@@ -53,12 +52,12 @@ TunnelOpenness tunnel_openness(const DomeGrid& outer, const DomeGrid& inner, std
     const Eigen::Vector3d inner_core = inner.half - Eigen::Vector3d::Constant(1e-9);
     for (int au = 0; au < samples_per_edge; ++au) {
         for (int av = 0; av < samples_per_edge; ++av) {
-            const Eigen::Vector3d a = outer.cell_point(outer_cell, (au + 0.5) / samples_per_edge,
-                                                       (av + 0.5) / samples_per_edge);
+            const Eigen::Vector3d a =
+                outer.cell_point(outer_cell, (au + 0.5) / samples_per_edge, (av + 0.5) / samples_per_edge);
             for (int bu = 0; bu < samples_per_edge; ++bu) {
                 for (int bv = 0; bv < samples_per_edge; ++bv) {
-                    const Eigen::Vector3d b = inner.cell_point(inner_cell, (bu + 0.5) / samples_per_edge,
-                                                               (bv + 0.5) / samples_per_edge);
+                    const Eigen::Vector3d b =
+                        inner.cell_point(inner_cell, (bu + 0.5) / samples_per_edge, (bv + 0.5) / samples_per_edge);
                     ++openness.lines;
                     const Eigen::Vector3d d = b - a;
                     if (d.dot(outer_normal) >= 0.0 || d.dot(inner_normal) >= 0.0) continue;

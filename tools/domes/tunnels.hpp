@@ -29,8 +29,7 @@ struct TunnelOpenness {
     [[nodiscard]] bool pinched() const { return open_lines == 0; }
 };
 
-[[nodiscard]] TunnelOpenness tunnel_openness(const DomeGrid& outer, const DomeGrid& inner,
-                                             std::int32_t outer_cell, std::int32_t inner_cell,
-                                             int samples_per_edge = 4);
+[[nodiscard]] TunnelOpenness tunnel_openness(const DomeGrid& outer, const DomeGrid& inner, std::int32_t outer_cell,
+                                             std::int32_t inner_cell, int samples_per_edge = 4);
 
 }  // namespace parry::domes

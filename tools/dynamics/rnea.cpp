@@ -4,12 +4,13 @@
 
 namespace parry::dynamics {
 
-JointVector inverse_dynamics(const RobotModel& robot, const JointVector& q, const JointVector& qd, const JointVector& qdd,
-                             double gravity, double tool_mass, const Eigen::Vector3d& tool_com) {
+JointVector inverse_dynamics(const RobotModel& robot, const JointVector& q, const JointVector& qd,
+                             const JointVector& qdd, double gravity, double tool_mass,
+                             const Eigen::Vector3d& tool_com) {
     // Forward pass in each link's own frame: angular velocity w, angular acceleration dw, linear
     // acceleration a of the frame origin (gravity folded in as an upward base acceleration).
-    Eigen::Matrix3d R[kJointCount];        // parent <- link
-    Eigen::Vector3d p[kJointCount];        // link origin in the parent frame
+    Eigen::Matrix3d R[kJointCount];  // parent <- link
+    Eigen::Vector3d p[kJointCount];  // link origin in the parent frame
     Eigen::Vector3d w[kJointCount], dw[kJointCount], a[kJointCount], axis[kJointCount];
     Eigen::Vector3d w_parent = Eigen::Vector3d::Zero(), dw_parent = Eigen::Vector3d::Zero();
     Eigen::Vector3d a_parent(0.0, 0.0, gravity);

@@ -21,8 +21,8 @@ namespace parry {
 namespace {
 
 constexpr std::array<const char*, kFlashStepCount> kStepNames = {
-    "mid-tmp-write",   "after-tmp-write",   "after-tmp-fsync",    "after-slot-rename",  "after-dir-fsync",
-    "after-verify",    "after-active-tmp",  "after-active-fsync", "after-active-rename", "after-final-dir-fsync",
+    "mid-tmp-write", "after-tmp-write",  "after-tmp-fsync",    "after-slot-rename",   "after-dir-fsync",
+    "after-verify",  "after-active-tmp", "after-active-fsync", "after-active-rename", "after-final-dir-fsync",
 };
 
 std::string errno_text() { return std::strerror(errno); }
@@ -167,23 +167,24 @@ bool read_signature_file(const std::string& path, std::optional<std::string>& si
     if (got < 0 && errno == ENOENT) return true;
     unsigned char parsed[kEd25519SignatureBytes];
     if (got < 0 || !parse_signature_file(text, static_cast<std::size_t>(got), parsed)) {
-        error = "refusing to flash: " + path + (got < 0 ? ": cannot read: " + errno_text() : ": malformed signature file");
+        error =
+            "refusing to flash: " + path + (got < 0 ? ": cannot read: " + errno_text() : ": malformed signature file");
         return false;
     }
     signature = std::string(text, static_cast<std::size_t>(got));
     return true;
 }
 
-bool validate_source(const std::string& file, const InstallOptions& options, Source& source,
-                     const InstallLog& log, std::string& error) {
+bool validate_source(const std::string& file, const InstallOptions& options, Source& source, const InstallLog& log,
+                     std::string& error) {
     ErrorText text;
     if (!options.public_key_path.empty() && !source.key.load(options.public_key_path.c_str(), text)) {
         error = std::string("--public-key: ") + text.c_str();
         return false;
     }
-    const LoadStatus status = source.view.open(file.c_str(), options.cell_hash.value_or(0), text,
-                                               hash_check_of(options), ShardPolicy::kRequireComplete,
-                                               source.authenticator());
+    const LoadStatus status =
+        source.view.open(file.c_str(), options.cell_hash.value_or(0), text, hash_check_of(options),
+                         ShardPolicy::kRequireComplete, source.authenticator());
     if (status != LoadStatus::kOk) {
         error = std::string("refusing to flash: ") + text.c_str() + " [" + load_status_name(status) + "]";
         return false;
@@ -194,11 +195,11 @@ bool validate_source(const std::string& file, const InstallOptions& options, Sou
     const char* signature_note = source.authenticator() != nullptr ? ", signature verified"
                                  : source.signature                ? ", signed (signature not checked)"
                                                                    : ", unsigned";
-    log("validated " + file + ": " + std::to_string(view.size()) + " bytes, cell hash " +
-                  hex64(h.cell_hash) + (options.cell_hash ? " (matches --cell-hash)" : " (not checked)") + ", " +
-                  std::to_string(view.trajectory_count()) + " trajectories, " + std::to_string(view.tunnel_count()) +
-                  " tunnels, built by \"" + std::string(h.tool_version, strnlen(h.tool_version, sizeof h.tool_version)) +
-                  "\"" + signature_note);
+    log("validated " + file + ": " + std::to_string(view.size()) + " bytes, cell hash " + hex64(h.cell_hash) +
+        (options.cell_hash ? " (matches --cell-hash)" : " (not checked)") + ", " +
+        std::to_string(view.trajectory_count()) + " trajectories, " + std::to_string(view.tunnel_count()) +
+        " tunnels, built by \"" + std::string(h.tool_version, strnlen(h.tool_version, sizeof h.tool_version)) + "\"" +
+        signature_note);
     return true;
 }
 
@@ -312,12 +313,11 @@ bool install_local(const std::string& file, const std::string& dir, const Instal
     {
         TableView current;
         ErrorText note;
-        const LoadStatus status =
-            open_active_slot(dir.c_str(), options.cell_hash.value_or(0), current, note, &in_use, hash_check_of(options),
-                             source.authenticator());
+        const LoadStatus status = open_active_slot(dir.c_str(), options.cell_hash.value_or(0), current, note, &in_use,
+                                                   hash_check_of(options), source.authenticator());
         if (status == LoadStatus::kOk) {
             log(std::string("slot ") + in_use + " holds the table in use" +
-                          (note.empty() ? "" : std::string(" (") + note.c_str() + ")"));
+                (note.empty() ? "" : std::string(" (") + note.c_str() + ")"));
         } else {
             log(std::string("no bootable table installed yet (") + note.c_str() + ")");
         }
@@ -363,9 +363,9 @@ bool install_local(const std::string& file, const std::string& dir, const Instal
     {
         TableView installed;
         ErrorText text;
-        const LoadStatus status = installed.open(slot_path.c_str(), options.cell_hash.value_or(0), text,
-                                                 hash_check_of(options), ShardPolicy::kRequireComplete,
-                                                 source.authenticator());
+        const LoadStatus status =
+            installed.open(slot_path.c_str(), options.cell_hash.value_or(0), text, hash_check_of(options),
+                           ShardPolicy::kRequireComplete, source.authenticator());
         if (status != LoadStatus::kOk) {
             error = std::string("installed copy fails validation, active left unchanged: ") + text.c_str();
             return false;
@@ -394,8 +394,8 @@ bool install_local(const std::string& file, const std::string& dir, const Instal
     if (!fsync_dir(dir, error)) return false;
     maybe_crash(options, FlashStep::kAfterFinalDirFsync);
     log(std::string("set ") + active_path + " to " + slot +
-                  (in_use != '\0' ? std::string("; previous table kept in slot ") + in_use + " as fallback"
-                                  : std::string("; no previous table")));
+        (in_use != '\0' ? std::string("; previous table kept in slot ") + in_use + " as fallback"
+                        : std::string("; no previous table")));
     return true;
 }
 

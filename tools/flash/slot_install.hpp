@@ -14,16 +14,16 @@ namespace parry {
 // process with SIGKILL (as if the power went or the tool was killed -9). Never set it in
 // production: it exists so tests can prove every intermediate state is recoverable.
 enum class FlashStep : int {
-    kMidTmpWrite = 1,         // half of slot-X.parry.tmp written
-    kAfterTmpWrite = 2,       // slot-X.parry.tmp fully written, not yet fsynced
-    kAfterTmpFsync = 3,       // ... fsynced
-    kAfterSlotRename = 4,     // renamed to slot-X.parry, directory not yet fsynced
-    kAfterDirFsync = 5,       // directory fsynced
-    kAfterVerify = 6,         // installed copy re-opened, validated and compared
-    kAfterActiveTmp = 7,      // active.tmp written, not yet fsynced
-    kAfterActiveFsync = 8,    // ... fsynced
-    kAfterActiveRename = 9,   // renamed to active, directory not yet fsynced
-    kAfterFinalDirFsync = 10, // directory fsynced: the install is complete
+    kMidTmpWrite = 1,          // half of slot-X.parry.tmp written
+    kAfterTmpWrite = 2,        // slot-X.parry.tmp fully written, not yet fsynced
+    kAfterTmpFsync = 3,        // ... fsynced
+    kAfterSlotRename = 4,      // renamed to slot-X.parry, directory not yet fsynced
+    kAfterDirFsync = 5,        // directory fsynced
+    kAfterVerify = 6,          // installed copy re-opened, validated and compared
+    kAfterActiveTmp = 7,       // active.tmp written, not yet fsynced
+    kAfterActiveFsync = 8,     // ... fsynced
+    kAfterActiveRename = 9,    // renamed to active, directory not yet fsynced
+    kAfterFinalDirFsync = 10,  // directory fsynced: the install is complete
 };
 inline constexpr int kFlashStepCount = 10;
 
@@ -40,7 +40,7 @@ struct InstallOptions {
     // must carry a signature FILE.sig that verifies, or nothing is written. Either way a
     // FILE.sig next to FILE is installed with it as slot-X.parry.sig.
     std::string public_key_path;
-    std::optional<FlashStep> crash_after;    // TEST ONLY, see FlashStep
+    std::optional<FlashStep> crash_after;  // TEST ONLY, see FlashStep
 };
 
 // Every line says what was done; `error` names the file and the failed check.

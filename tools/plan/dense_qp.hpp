@@ -31,16 +31,16 @@ public:
 
     // Iterates until the scaled primal residual and the dual change are below `tolerance` (or
     // max_iterations) and returns the scaled primal residual: the largest row violation.
-    double solve(State& state, const Eigen::VectorXd& f, const Eigen::VectorXd& lower,
-                 const Eigen::VectorXd& upper, int max_iterations, double tolerance) const;
+    double solve(State& state, const Eigen::VectorXd& f, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                 int max_iterations, double tolerance) const;
 
     [[nodiscard]] int variables() const { return static_cast<int>(H_.rows()); }
     [[nodiscard]] int constraints() const { return static_cast<int>(A_.rows()); }
 
 private:
     Eigen::MatrixXd H_;
-    Eigen::MatrixXd A_;            // row-scaled
-    Eigen::VectorXd row_scale_;    // A_ = diag(row_scale_) * A
+    Eigen::MatrixXd A_;          // row-scaled
+    Eigen::VectorXd row_scale_;  // A_ = diag(row_scale_) * A
     // (H + sigma I + rho A'A)^-1, and times A': the x-update as two dense products (faster than
     // triangular solves at these sizes).
     Eigen::MatrixXd kkt_inverse_;

@@ -32,7 +32,8 @@ struct OpenEntry {
 // repeated primitive adds nothing for the optimiser to pass).
 std::vector<JointVector> corner_chain(const std::vector<Node>& nodes, int node, const JointVector& next) {
     std::vector<JointVector> chain{next};
-    for (int i = node; i >= 0; i = nodes[static_cast<std::size_t>(i)].parent) chain.push_back(nodes[static_cast<std::size_t>(i)].q);
+    for (int i = node; i >= 0; i = nodes[static_cast<std::size_t>(i)].parent)
+        chain.push_back(nodes[static_cast<std::size_t>(i)].q);
     std::vector<JointVector> corners;
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
         if (corners.size() >= 2) {
@@ -49,7 +50,10 @@ std::vector<JointVector> corner_chain(const std::vector<Node>& nodes, int node, 
 
 InsatPlanner::InsatPlanner(const JointLimits& limits, ClearanceFunction clearance, const SegmentCheckSettings& check,
                            const InsatSettings& settings)
-    : limits_(limits), clearance_(std::move(clearance)), check_(check), settings_(settings),
+    : limits_(limits),
+      clearance_(std::move(clearance)),
+      check_(check),
+      settings_(settings),
       optimizer_(limits, settings.trajopt) {
     for (int j = 0; j < kJointCount; ++j) {
         for (int steps : {1, 2}) {
@@ -78,11 +82,13 @@ InsatResult InsatPlanner::plan(const JointVector& start, const JointVector& goal
     };
     auto key_of = [&](const JointVector& q) {
         LatticeKey key;
-        for (int j = 0; j < kJointCount; ++j) key[static_cast<std::size_t>(j)] = std::lround((q[j] - start[j]) / settings_.lattice_step);
+        for (int j = 0; j < kJointCount; ++j)
+            key[static_cast<std::size_t>(j)] = std::lround((q[j] - start[j]) / settings_.lattice_step);
         return key;
     };
     // The first limit-feasible iterate (least cost first) whose whole trajectory is free.
-    auto optimise = [&](const std::vector<JointVector>& chain, const SplineTrajectory* warm) -> std::optional<SplineTrajectory> {
+    auto optimise = [&](const std::vector<JointVector>& chain,
+                        const SplineTrajectory* warm) -> std::optional<SplineTrajectory> {
         ++result.stats.trajopts;
         TrajectoryOptimizer::Result opt = optimizer_.optimize(chain, warm);
         result.stats.qp_solves += opt.qp_solves;
@@ -128,7 +134,8 @@ InsatResult InsatPlanner::plan(const JointVector& start, const JointVector& goal
             if (!check_segment(nodes[static_cast<std::size_t>(parent)].q, q, clearance_, check_).free) continue;
             ++result.stats.generated;
             std::optional<SplineTrajectory> trajectory =
-                optimise(corner_chain(nodes, parent, q), parent == 0 ? nullptr : &nodes[static_cast<std::size_t>(parent)].trajectory);
+                optimise(corner_chain(nodes, parent, q),
+                         parent == 0 ? nullptr : &nodes[static_cast<std::size_t>(parent)].trajectory);
             if (!trajectory) continue;
             const double g = trajectory->cost;
             int child = 0;

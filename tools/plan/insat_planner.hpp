@@ -40,11 +40,11 @@ struct InsatSettings {
 
 struct InsatStats {
     int expansions = 0;
-    int generated = 0;          // successors that passed the lattice-edge check
-    int trajopts = 0;           // trajectory optimisations (one per generated edge, plus snaps)
+    int generated = 0;  // successors that passed the lattice-edge check
+    int trajopts = 0;   // trajectory optimisations (one per generated edge, plus snaps)
     int qp_solves = 0;
-    int optimum_collided = 0;   // the optimum collided but a cached iterate was free
-    int rejected = 0;           // no limit-feasible, collision-free iterate
+    int optimum_collided = 0;  // the optimum collided but a cached iterate was free
+    int rejected = 0;          // no limit-feasible, collision-free iterate
 };
 
 struct InsatResult {

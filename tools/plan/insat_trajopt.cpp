@@ -28,7 +28,8 @@ Eigen::MatrixXd derivative_matrix(int n, int order) {
         const int degree = kDegree - d + 1;
         Eigen::MatrixXd next = Eigen::MatrixXd::Zero(count - 1, n);
         for (int i = 0; i + 1 < count; ++i) {
-            const double span = clamped_uniform_knot(i + degree + d, kDegree, n) - clamped_uniform_knot(i + d, kDegree, n);
+            const double span =
+                clamped_uniform_knot(i + degree + d, kDegree, n) - clamped_uniform_knot(i + d, kDegree, n);
             if (span > 0.0) next.row(i) = (degree / span) * (m.row(i + 1) - m.row(i));
         }
         m = std::move(next);
@@ -63,7 +64,8 @@ double greville(int i, int n) {
 std::vector<double> waypoint_fractions(const std::vector<JointVector>& waypoints, const JointLimits& limits) {
     std::vector<double> lambda(waypoints.size(), 0.0);
     for (std::size_t k = 1; k < waypoints.size(); ++k)
-        lambda[k] = lambda[k - 1] + ((waypoints[k] - waypoints[k - 1]).cwiseAbs().cwiseQuotient(limits.velocity)).maxCoeff();
+        lambda[k] =
+            lambda[k - 1] + ((waypoints[k] - waypoints[k - 1]).cwiseAbs().cwiseQuotient(limits.velocity)).maxCoeff();
     const double total = lambda.back();
     std::vector<double> s(waypoints.size(), 0.0);
     if (total <= 0.0) return s;
@@ -148,8 +150,9 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
     const RestToRestProfiles::Choice straight = profiles_.fastest(goal - start, limits_, settings_.max_control_points);
     // At least the straight-line planner's count for the same straight move (so a straight move can only do
     // better: it starts from v1's trajectory), two more per interior waypoint.
-    const int n = std::clamp(std::max(straight.shape->control_point_count, K > 1 ? settings_.min_control_points + 2 * (K - 1) : 0),
-                             2 * kRestPoints, settings_.max_control_points);
+    const int n = std::clamp(
+        std::max(straight.shape->control_point_count, K > 1 ? settings_.min_control_points + 2 * (K - 1) : 0),
+        2 * kRestPoints, settings_.max_control_points);
     const bool start_from_v1 = K == 1 && warm_start == nullptr && n == straight.shape->control_point_count;
     const int m = n - 2 * kRestPoints;  // free control points per joint
 
@@ -158,7 +161,8 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
     const int rows1 = n - 1, rows2 = n - 2, rows3 = n - 3, rows_w = K - 1;
     Eigen::MatrixXd A_full(rows1 + rows2 + rows3 + rows_w, n);
     A_full << D1, D2, D3, Eigen::MatrixXd::Zero(rows_w, n);
-    for (int k = 1; k < K; ++k) A_full.row(rows1 + rows2 + rows3 + k - 1) = basis_row(n, fractions[static_cast<std::size_t>(k)]);
+    for (int k = 1; k < K; ++k)
+        A_full.row(rows1 + rows2 + rows3 + k - 1) = basis_row(n, fractions[static_cast<std::size_t>(k)]);
     const Eigen::MatrixXd A = A_full.middleCols(kRestPoints, m);
     const Eigen::MatrixXd D1_free = D1.middleCols(kRestPoints, m);
     const Eigen::MatrixXd H = kPolygonWeight * D1_free.transpose() * D1_free;
@@ -179,9 +183,12 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
         for (int i = 0; i < n; ++i) {
             JointVector q;
             for (int j = 0; j < kJointCount; ++j) {
-                if (i < kRestPoints) q[j] = start[j];
-                else if (i >= n - kRestPoints) q[j] = goal[j];
-                else q[j] = free[static_cast<std::size_t>(j)][i - kRestPoints];
+                if (i < kRestPoints)
+                    q[j] = start[j];
+                else if (i >= n - kRestPoints)
+                    q[j] = goal[j];
+                else
+                    q[j] = free[static_cast<std::size_t>(j)][i - kRestPoints];
             }
             points[static_cast<std::size_t>(i)] = q;
         }
@@ -250,9 +257,8 @@ TrajectoryOptimizer::Result TrajectoryOptimizer::optimize(const std::vector<Join
     std::vector<int> order(kJointCount);
     std::iota(order.begin(), order.end(), 0);
     const JointVector span = (goal - start).cwiseAbs();
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-        return span[a] / limits_.velocity[a] > span[b] / limits_.velocity[b];
-    });
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return span[a] / limits_.velocity[a] > span[b] / limits_.velocity[b]; });
 
     double lo = lower_bound_duration(goal - start, limits_);
     double hi = result.iterates.front().duration;

@@ -65,7 +65,8 @@ ProfileShape s_curve_shape(int ramp, int hold, int cruise) {
     append(hold, 0.0);
     append(ramp, 1.0);
     auto knot = [&](int i) { return clamped_uniform_knot(i, kProfileDegree, n); };
-    std::vector<double> acceleration(static_cast<std::size_t>(n - 2), 0.0), velocity(static_cast<std::size_t>(n - 1), 0.0);
+    std::vector<double> acceleration(static_cast<std::size_t>(n - 2), 0.0),
+        velocity(static_cast<std::size_t>(n - 1), 0.0);
     ProfileShape shape;
     shape.control_point_count = n;
     shape.control_points.assign(static_cast<std::size_t>(n), 0.0);
@@ -180,8 +181,8 @@ double time_optimal_duration(double d, double v, double a, double j) {
 double lower_bound_duration(const JointVector& delta, const JointLimits& limits) {
     double bound = 0.0;
     for (int j = 0; j < kJointCount; ++j) {
-        bound = std::max(bound, time_optimal_duration(std::abs(delta[j]), limits.velocity[j],
-                                                      limits.acceleration[j], limits.jerk[j]));
+        bound = std::max(bound, time_optimal_duration(std::abs(delta[j]), limits.velocity[j], limits.acceleration[j],
+                                                      limits.jerk[j]));
     }
     return bound;
 }

@@ -21,9 +21,9 @@ inline constexpr int kProfileDegree = 3;
 struct ProfileShape {
     int control_point_count = 0;
     std::vector<double> control_points;  // c_0..c_{n-1}, from 0 to 1
-    double max_velocity = 0.0;      // hull bound of |ds/du|
-    double max_acceleration = 0.0;  // of |d2s/du2|
-    double max_jerk = 0.0;          // of |d3s/du3|
+    double max_velocity = 0.0;           // hull bound of |ds/du|
+    double max_acceleration = 0.0;       // of |d2s/du2|
+    double max_jerk = 0.0;               // of |d3s/du3|
 };
 
 class RestToRestProfiles {

@@ -5,15 +5,14 @@
 
 namespace parry::plan {
 
-SegmentCheck check_segment(const JointVector& from, const JointVector& to,
-                           const ClearanceFunction& clearance, const SegmentCheckSettings& settings) {
+SegmentCheck check_segment(const JointVector& from, const JointVector& to, const ClearanceFunction& clearance,
+                           const SegmentCheckSettings& settings) {
     SegmentCheck result;
     const JointVector delta = to - from;
     const double largest_joint_move = delta.cwiseAbs().maxCoeff();
     // Metres any robot point can move per unit of segment fraction.
     const double sweep_per_fraction = delta.cwiseAbs().dot(settings.reach);
-    const double capped_step =
-        largest_joint_move > 0.0 ? settings.max_joint_step / largest_joint_move : 1.0;
+    const double capped_step = largest_joint_move > 0.0 ? settings.max_joint_step / largest_joint_move : 1.0;
     double s = 0.0;
     for (;;) {
         const double d = clearance(from + s * delta);

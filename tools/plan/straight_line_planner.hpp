@@ -20,8 +20,8 @@ using ClearanceFunction = std::function<double(const JointVector&)>;
 
 struct SegmentCheckSettings {
     JointVector reach = JointVector::Constant(2.0);  // m, bound on any distal point's distance from joint j
-    double max_joint_step = 0.02;                     // rad
-    double min_clearance = 1e-3;                      // m, below this counts as contact
+    double max_joint_step = 0.02;                    // rad
+    double min_clearance = 1e-3;                     // m, below this counts as contact
 };
 
 struct SegmentCheck {
@@ -31,8 +31,7 @@ struct SegmentCheck {
 };
 
 [[nodiscard]] SegmentCheck check_segment(const JointVector& from, const JointVector& to,
-                                         const ClearanceFunction& clearance,
-                                         const SegmentCheckSettings& settings);
+                                         const ClearanceFunction& clearance, const SegmentCheckSettings& settings);
 
 struct StraightTrajectory {
     std::vector<JointVector> control_points;  // degree kProfileDegree, clamped uniform knots
@@ -40,7 +39,6 @@ struct StraightTrajectory {
 };
 
 [[nodiscard]] StraightTrajectory straight_trajectory(const JointVector& from, const JointVector& to,
-                                                     const RestToRestProfiles& profiles,
-                                                     const JointLimits& limits);
+                                                     const RestToRestProfiles& profiles, const JointLimits& limits);
 
 }  // namespace parry::plan

@@ -33,7 +33,6 @@ JointVector distal_reach(const ArmGeometry& g, const CellConfig& cell) {
     return reach;
 }
 
-
 }  // namespace
 
 // A hold at home lasts one EGM cycle: the table format wants a positive duration.
@@ -48,12 +47,14 @@ constexpr double kBlockSamplesPerStep = 8.0;  // pose samples per tolerance's wo
 // the home plate (finer near the centerline, where the coverage margin runs out first).
 constexpr double kTowardsHome[] = {0.0, 0.125, 0.25, 0.5, 0.75};
 
-TunnelPlanner::TunnelPlanner(const CellSetup& cell, const TunnelPlannerOptions& options) : cell_(cell), options_(options) {
+TunnelPlanner::TunnelPlanner(const CellSetup& cell, const TunnelPlannerOptions& options)
+    : cell_(cell), options_(options) {
     segment_settings_.reach = distal_reach(cell.geometry(), cell.config);
     segment_settings_.max_joint_step = cell.config.collision.max_joint_step;
     if (options_.insat) {
-        insat_.emplace(cell.config.robot.limits, [this](const JointVector& q) { return clearance(q); }, segment_settings_,
-                       options_.insat_settings);
+        insat_.emplace(
+            cell.config.robot.limits, [this](const JointVector& q) { return clearance(q); }, segment_settings_,
+            options_.insat_settings);
     }
     const Eigen::Isometry3d T_world_tool0 = cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home);
     home_plate_axes_ = T_world_tool0.linear();
@@ -110,7 +111,8 @@ double TunnelPlanner::straight_block_time(const JointVector& goal, const std::ve
     const double angle_rate = delta.cwiseAbs().sum();
     const double position_tolerance = kBlockToleranceShare * cell_.config.planner.pose_tolerance_position;
     const double angle_tolerance = kBlockToleranceShare * cell_.config.planner.pose_tolerance_angle;
-    const double step = std::min(position_tolerance / position_rate, angle_tolerance / angle_rate) / kBlockSamplesPerStep;
+    const double step =
+        std::min(position_tolerance / position_rate, angle_tolerance / angle_rate) / kBlockSamplesPerStep;
     auto plate = [&](const JointVector& q) { return cell_.T_world_base * forward_tool0(cell_.geometry(), q); };
     const Eigen::Isometry3d final_pose = plate(goal);
     const double offset = cell_.config.shield.offset;
@@ -180,7 +182,8 @@ TunnelGoals TunnelPlanner::goals(std::int32_t outer_cell, std::int32_t inner_cel
         const Eigen::Vector3d sideways = to_home - to_home.dot(tunnel_axis) * tunnel_axis;
         for (const double towards_home : kTowardsHome) {
             coverage.plate_center = on_centerline + towards_home * sideways;
-            const Eigen::Vector3d crossing = (1.0 - towards_home) * tunnel_axis - towards_home * home_plate_axes_.col(2);
+            const Eigen::Vector3d crossing =
+                (1.0 - towards_home) * tunnel_axis - towards_home * home_plate_axes_.col(2);
             if (!(crossing.norm() > 1e-9) || crossing.normalized().dot(tunnel_axis) < std::cos(kMaxHomeTilt)) break;
             coverage.axis = crossing.normalized();
             const domes::CoverageResult covered = domes::tunnel_coverage(coverage);
@@ -211,11 +214,13 @@ TunnelGoals TunnelPlanner::goals(std::int32_t outer_cell, std::int32_t inner_cel
         for (int roll = 0; roll < kEquivalentRolls; ++roll) {
             // tool0 z is the plate normal; the plate's front face is `offset` out along it.
             const Eigen::Matrix3d R_world_tool0 =
-                target.plate_axes * Eigen::AngleAxisd(roll * 0.5 * std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+                target.plate_axes *
+                Eigen::AngleAxisd(roll * 0.5 * std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
             Eigen::Isometry3d T_world_tool0 = Eigen::Isometry3d::Identity();
             T_world_tool0.linear() = R_world_tool0;
             T_world_tool0.translation() = target.plate_center - config.shield.offset * R_world_tool0.col(2);
-            const int count = inverse_tool0(cell_.geometry(), config.robot.limits, T_base_world * T_world_tool0, solutions);
+            const int count =
+                inverse_tool0(cell_.geometry(), config.robot.limits, T_base_world * T_world_tool0, solutions);
             result.ik_solutions += count;
             for (int s = 0; s < count; ++s) {
                 GoalCandidate candidate;
@@ -257,7 +262,8 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
     const CellConfig& config = cell_.config;
     const JointVector& home = config.robot.home;
     std::vector<GoalCandidate>& candidates = goals.candidates;
-    auto record = [&](const GoalCandidate& candidate, std::vector<JointVector> control_points, double duration, bool straight) {
+    auto record = [&](const GoalCandidate& candidate, std::vector<JointVector> control_points, double duration,
+                      bool straight) {
         const GoalTarget& target = goals.targets[static_cast<std::size_t>(candidate.target)];
         TrajectoryData data;
         data.degree = kProfileDegree;
@@ -284,15 +290,16 @@ TunnelPlan TunnelPlanner::plan(std::int32_t outer_cell, std::int32_t inner_cell)
         return result;
     }
     if (insat_) {
-        if (auto detour = plan_detour(candidates, result)) record(candidates[detour->second], std::move(detour->first.control_points), detour->first.duration, false);
+        if (auto detour = plan_detour(candidates, result))
+            record(candidates[detour->second], std::move(detour->first.control_points), detour->first.duration, false);
     }
     if (!result.trajectory && result.reason == 0)
         result.reason = static_cast<std::uint32_t>(table::Unreachable::kAllColliding);
     return result;
 }
 
-std::optional<std::pair<SplineTrajectory, std::size_t>> TunnelPlanner::plan_detour(std::vector<GoalCandidate>& candidates,
-                                                                                 TunnelPlan& result) const {
+std::optional<std::pair<SplineTrajectory, std::size_t>> TunnelPlanner::plan_detour(
+    std::vector<GoalCandidate>& candidates, TunnelPlan& result) const {
     const auto started = std::chrono::steady_clock::now();
     const JointVector& home = cell_.config.robot.home;
     const JointLimits& limits = cell_.config.robot.limits;
@@ -300,7 +307,8 @@ std::optional<std::pair<SplineTrajectory, std::size_t>> TunnelPlanner::plan_deto
     std::erase_if(candidates, [&](const GoalCandidate& candidate) {
         return !(clearance(candidate.goal) >= segment_settings_.min_clearance);
     });
-    for (GoalCandidate& candidate : candidates) candidate.duration = lower_bound_duration(candidate.goal - home, limits);
+    for (GoalCandidate& candidate : candidates)
+        candidate.duration = lower_bound_duration(candidate.goal - home, limits);
     std::stable_sort(candidates.begin(), candidates.end(),
                      [](const GoalCandidate& a, const GoalCandidate& b) { return a.duration < b.duration; });
     std::optional<SplineTrajectory> best;
@@ -310,10 +318,13 @@ std::optional<std::pair<SplineTrajectory, std::size_t>> TunnelPlanner::plan_deto
         if (best && candidates[c].duration >= best->duration) break;
         // The plate is square: rolls by quarter turns (J6 alone) sweep the same arm, so a goal
         // differing from a tried one only in J6 teaches the search nothing new.
-        const auto same_arm = [&](const JointVector& q) { return (q.head<5>() - candidates[c].goal.head<5>()).norm() < 1e-6; };
+        const auto same_arm = [&](const JointVector& q) {
+            return (q.head<5>() - candidates[c].goal.head<5>()).norm() < 1e-6;
+        };
         if (std::any_of(tried.begin(), tried.end(), same_arm)) continue;
         tried.push_back(candidates[c].goal);
-        const int expansions = std::min(insat_->settings().max_expansions, options_.insat_expansion_budget - result.insat_expansions);
+        const int expansions =
+            std::min(insat_->settings().max_expansions, options_.insat_expansion_budget - result.insat_expansions);
         if (expansions <= 0) break;
         const InsatResult found = insat_->plan(home, candidates[c].goal, expansions);
         ++result.insat_plans;

@@ -10,9 +10,8 @@
 //
 // When every straight candidate collides (the tunnels behind an obstacle), INSAT
 // (insat_planner.hpp) plans detours to the colliding candidates in order of their time-optimal
-// lower bound, up to insat_candidates of them within insat_expansion_budget, stopping early once a found trajectory is no
-// longer than the next candidate's lower bound (no later one can beat it); the least-time one
-// is kept.
+// lower bound, up to insat_candidates of them within insat_expansion_budget, stopping early once a found trajectory is
+// no longer than the next candidate's lower bound (no later one can beat it); the least-time one is kept.
 //
 // block_time: a straight move's shield reaches its blocking pose before the move ends. The
 // record's block_time is the first time from which the plate stays within half the configured
@@ -45,14 +44,14 @@ struct TunnelPlan {
     bool insat_recovered = false;  // the trajectory is an INSAT detour
     int insat_plans = 0;           // INSAT searches run (0: not needed or disabled)
     int insat_expansions = 0;
-    double insat_time = 0.0;       // s, wall time of those searches (reporting only)
+    double insat_time = 0.0;  // s, wall time of those searches (reporting only)
 };
 
 // One goal configuration for a tunnel: an IK solution of one target pose.
 struct GoalCandidate {
     double duration = 0.0;  // s, the straight-line planner's (or, for INSAT's order, the lower bound)
     JointVector goal;
-    int target = 0;         // index of the target pose along the centerline
+    int target = 0;  // index of the target pose along the centerline
 };
 
 // A shield pose along the centerline that covers the tunnel.
@@ -65,7 +64,7 @@ struct GoalTarget {
 // Everything a planner needs to serve one tunnel: its covering targets and their IK solutions.
 // Online planners get exactly these goals, in the same order as the table builder.
 struct TunnelGoals {
-    std::uint32_t reason = 0;  // nonzero: pinched, not covered or no IK (table::Unreachable)
+    std::uint32_t reason = 0;      // nonzero: pinched, not covered or no IK (table::Unreachable)
     bool covered_at_home = false;  // the shield at home blocks it: nothing to plan
     int covering_targets = 0;
     int ik_solutions = 0;
@@ -101,8 +100,8 @@ private:
                                              double duration) const;
     // INSAT detours to the (colliding) candidates; sorts them by lower bound. Returns the
     // least-time one found and its candidate index.
-    [[nodiscard]] std::optional<std::pair<SplineTrajectory, std::size_t>> plan_detour(std::vector<GoalCandidate>& candidates,
-                                                                                    TunnelPlan& result) const;
+    [[nodiscard]] std::optional<std::pair<SplineTrajectory, std::size_t>> plan_detour(
+        std::vector<GoalCandidate>& candidates, TunnelPlan& result) const;
     [[nodiscard]] bool plate_clear_of_inner_dome(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes) const;
 
     const CellSetup& cell_;
@@ -110,9 +109,9 @@ private:
     RestToRestProfiles profiles_;
     SegmentCheckSettings segment_settings_;
     std::optional<InsatPlanner> insat_;
-    Eigen::Vector3d home_plate_center_ = Eigen::Vector3d::Zero();  // world, front face
+    Eigen::Vector3d home_plate_center_ = Eigen::Vector3d::Zero();    // world, front face
     Eigen::Matrix3d home_plate_axes_ = Eigen::Matrix3d::Identity();  // world: u, v, normal
-    bool home_plate_clear_ = false;  // the home plate is a ball's width outside D_i
+    bool home_plate_clear_ = false;                                  // the home plate is a ball's width outside D_i
 };
 
 }  // namespace parry::plan

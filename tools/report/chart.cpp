@@ -127,12 +127,14 @@ std::string gnuplot_script(const BarChart& chart, const ChartFile& file) {
     script += "set xlabel " + gnuplot_quote(chart.x_label) + "\nset ylabel " + gnuplot_quote(chart.y_label) + "\n";
     const std::size_t categories = chart.categories.size();
     if (categories == 0) {
-        return script + "unset xtics\nset xrange [0:1]\nset yrange [0:1]\n"
-                        "set label 'no data' at graph 0.5, graph 0.5 center\nplot 2 notitle\nunset output\n";
+        return script +
+               "unset xtics\nset xrange [0:1]\nset yrange [0:1]\n"
+               "set label 'no data' at graph 0.5, graph 0.5 center\nplot 2 notitle\nunset output\n";
     }
     script += "set key below height 1\nset grid ytics lc rgb '#dddddd'\n";
     script += "set style data histograms\n";
-    script += chart.stacked ? "set style histogram rowstacked\nset boxwidth 0.8\n" : "set style histogram clustered gap 1\n";
+    script +=
+        chart.stacked ? "set style histogram rowstacked\nset boxwidth 0.8\n" : "set style histogram clustered gap 1\n";
     script += "set style fill solid 0.9 border lc rgb '#404040'\n";
     script += "set xrange [-0.6:" + number(static_cast<double>(categories) - 0.4) + "]\n";
     script += "set yrange [*<0:0<*]\n";
@@ -147,7 +149,8 @@ std::string gnuplot_script(const BarChart& chart, const ChartFile& file) {
     for (std::size_t c = 0; c < categories; ++c) {
         std::string row;
         for (const std::vector<ChartSeries>* group : {&chart.bars, &chart.markers}) {
-            for (const ChartSeries& s : *group) row += (row.empty() ? "" : " ") + number(c < s.values.size() ? s.values[c] : std::nan(""));
+            for (const ChartSeries& s : *group)
+                row += (row.empty() ? "" : " ") + number(c < s.values.size() ? s.values[c] : std::nan(""));
         }
         script += row + "\n";
     }
@@ -179,7 +182,8 @@ std::string gnuplot_script(const HeatMap& map, const ChartFile& file) {
             std::string line;
             for (int col = 0; col < panel.columns; ++col) {
                 const std::size_t i = static_cast<std::size_t>(row * panel.columns + col);
-                line += (col == 0 ? "" : " ") + number(i < panel.values.size() ? 100.0 * panel.values[i] : std::nan(""));
+                line +=
+                    (col == 0 ? "" : " ") + number(i < panel.values.size() ? 100.0 * panel.values[i] : std::nan(""));
             }
             script += line + "\n";
         }
@@ -194,17 +198,19 @@ std::string gnuplot_script(const HeatMap& map, const ChartFile& file) {
               title_expression({map.title, map.run}) + "\n";
     script += "set size ratio -1\nunset colorbox\n";
     // The NaN cells are left undrawn, so the grey behind the grid shows through them.
-    script += "set object 1 rectangle from graph 0, graph 0 to graph 1, graph 1 behind fillcolor rgb '#bebebe' "
-              "fillstyle solid noborder\n";
-    script += "set bmargin 5\nset label 1 " + gnuplot_quote("grey: " + map.missing) + " at screen 0.01, screen 0.025 left\n";
+    script +=
+        "set object 1 rectangle from graph 0, graph 0 to graph 1, graph 1 behind fillcolor rgb '#bebebe' "
+        "fillstyle solid noborder\n";
+    script +=
+        "set bmargin 5\nset label 1 " + gnuplot_quote("grey: " + map.missing) + " at screen 0.01, screen 0.025 left\n";
     for (std::size_t p = 0; p < map.panels.size(); ++p) {
         const HeatMapPanel& panel = map.panels[p];
         if (p == 1) script += "unset label 1\n";
         if (p + 1 == map.panels.size()) script += "set colorbox\n";
         script += "set title " + gnuplot_quote(panel.title) + "\nset xlabel " + gnuplot_quote(panel.x_label) +
                   "\nset ylabel " + gnuplot_quote(panel.y_label) + "\n";
-        script += "set xrange [-0.5:" + number(panel.columns - 0.5) + "]\nset yrange [-0.5:" + number(panel.rows - 0.5) +
-                  "]\n";
+        script += "set xrange [-0.5:" + number(panel.columns - 0.5) +
+                  "]\nset yrange [-0.5:" + number(panel.rows - 0.5) + "]\n";
         script += "plot $panel" + std::to_string(p) + " matrix with image notitle\n";
     }
     return script + "unset multiplot\nunset output\n";

@@ -22,10 +22,10 @@ struct ChartSeries {
 
 struct BarChart {
     std::string title;
-    std::string run;        // the run the numbers come from (protocol, seed, commit): the title's second line
+    std::string run;  // the run the numbers come from (protocol, seed, commit): the title's second line
     std::string x_label;
-    std::string y_label;    // with its unit
-    std::string reference;  // the paper's figure or table the chart compares with: the title's third line
+    std::string y_label;                  // with its unit
+    std::string reference;                // the paper's figure or table the chart compares with: the title's third line
     std::vector<std::string> categories;  // x axis; labels are thinned when there are many
     std::vector<ChartSeries> bars;        // side by side in each category, or stacked
     bool stacked = false;
@@ -47,8 +47,8 @@ struct HeatMapPanel {
 struct HeatMap {
     std::string title;
     std::string run;
-    std::string value_label;  // the colour bar's label, with its unit
-    std::string missing;      // what a grey cell means
+    std::string value_label;           // the colour bar's label, with its unit
+    std::string missing;               // what a grey cell means
     std::vector<HeatMapPanel> panels;  // side by side
 };
 

@@ -29,18 +29,18 @@ enum class Outcome : std::uint8_t { kPending = 0, kBlocked = 1, kHit = 2, kDefle
 
 enum class RefereeRule : std::uint8_t { kFirstTouch = 0, kPhysical = 1 };
 
-inline constexpr double kRestSpeed = 0.05;     // m/s
-inline constexpr double kRestTime = 0.2;       // s
-inline constexpr double kBlockTimeout = 1.0;   // s after the first touch
+inline constexpr double kRestSpeed = 0.05;    // m/s
+inline constexpr double kRestTime = 0.2;      // s
+inline constexpr double kBlockTimeout = 1.0;  // s after the first touch
 
 // What the referee sees of one physics step.
 struct BallStep {
-    double time = 0.0;                                     // s
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();      // m, world
-    double speed = 0.0;                                    // m/s
+    double time = 0.0;                                 // s
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // m, world
+    double speed = 0.0;                                // m/s
     bool touches_shield = false;
-    bool touches_arm = false;                              // a link other than the shield
-    bool touches_static = false;                           // the floor, the pedestal or an obstacle
+    bool touches_arm = false;     // a link other than the shield
+    bool touches_static = false;  // the floor, the pedestal or an obstacle
 };
 
 class Adjudicator {

@@ -18,7 +18,8 @@ std::optional<std::array<EyeBox, 2>> ball_boxes(const StereoCamera& camera, cons
         double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
         // The instants the renderer averages over the exposure, and its two ends.
         for (int k = 0; k <= StereoCamera::kExposureSamples; ++k) {
-            const double t = capture_time + config.exposure * (static_cast<double>(k) / StereoCamera::kExposureSamples - 0.5);
+            const double t =
+                capture_time + config.exposure * (static_cast<double>(k) / StereoCamera::kExposureSamples - 0.5);
             const std::optional<Eigen::Vector3d> p = ball(t);
             if (!p) continue;
             const Eigen::Vector3d left = camera_world * *p;

@@ -19,8 +19,8 @@
 namespace parry::sim {
 
 inline constexpr double kBallContactTime = 0.004;  // s, pi / w
-inline constexpr int kBallContactSubsteps = 20;     // physics steps per kPhysicsStep near a ball contact
-inline constexpr double kBallContactMargin = 0.1;   // m, more than the ball flies in one kPhysicsStep
+inline constexpr int kBallContactSubsteps = 20;    // physics steps per kPhysicsStep near a ball contact
+inline constexpr double kBallContactMargin = 0.1;  // m, more than the ball flies in one kPhysicsStep
 
 struct BallContactLaw {
     double stiffness = 0.0;  // k, 1/s^2 (acceleration per metre of penetration)

@@ -9,9 +9,9 @@ namespace parry::sim {
 
 namespace {
 
-constexpr int kSubsamples = 4;  // per pixel and axis
+constexpr int kSubsamples = 4;                                 // per pixel and axis
 constexpr double kBlack = 30.0, kWhite = 220.0, kBack = 50.0;  // 8-bit grey of the board
-constexpr double kBlurSigma = 0.6;  // px
+constexpr double kBlurSigma = 0.6;                             // px
 
 }  // namespace
 
@@ -20,7 +20,8 @@ BoardCamera::BoardCamera(const CameraIntrinsics& eye, int width, int height, dou
     corner_rays_.resize(static_cast<std::size_t>(width + 1) * (height + 1));
     for (int y = 0; y <= height; ++y) {
         for (int x = 0; x <= width; ++x) {
-            corner_rays_[static_cast<std::size_t>(y) * (width + 1) + x] = undistort_pixel(eye, Eigen::Vector2d(x - 0.5, y - 0.5));
+            corner_rays_[static_cast<std::size_t>(y) * (width + 1) + x] =
+                undistort_pixel(eye, Eigen::Vector2d(x - 0.5, y - 0.5));
         }
     }
 }

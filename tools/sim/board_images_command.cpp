@@ -86,14 +86,20 @@ int board_images_command(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         const bool has_value = i + 1 < argc;
-        if (arg == "--cell" && has_value) cell_path = argv[++i];
-        else if (arg == "--board" && has_value) board_text = argv[++i];
-        else if (arg == "--poses" && has_value) poses_path = argv[++i];
-        else if (arg == "--out" && has_value) out_dir = argv[++i];
-        else if (arg == "--seed" && has_value) seed = std::strtoull(argv[++i], nullptr, 10);
+        if (arg == "--cell" && has_value)
+            cell_path = argv[++i];
+        else if (arg == "--board" && has_value)
+            board_text = argv[++i];
+        else if (arg == "--poses" && has_value)
+            poses_path = argv[++i];
+        else if (arg == "--out" && has_value)
+            out_dir = argv[++i];
+        else if (arg == "--seed" && has_value)
+            seed = std::strtoull(argv[++i], nullptr, 10);
         else if (arg == "--mount" && has_value) {
             mount_given = std::sscanf(argv[++i], "%lf,%lf,%lf,%lf,%lf,%lf", &mount[0], &mount[1], &mount[2], &mount[3],
-                                      &mount[4], &mount[5]) == 6 && mount.allFinite();
+                                      &mount[4], &mount[5]) == 6 &&
+                          mount.allFinite();
             if (!mount_given) {
                 std::fprintf(stderr, "parry-sim camera: --mount takes X,Y,Z,RX,RY,RZ (m, rad)\n");
                 return 2;
@@ -166,10 +172,13 @@ int board_images_command(int argc, char** argv) {
                        px.y() < cell.camera.height;
         }
         const Eigen::Vector3d normal = T_camera_board.linear().col(2);
-        const double tilt = std::acos(std::clamp(normal.dot((T_camera_board * board.centre()).normalized()), -1.0, 1.0));
-        std::printf("%s: board centre %.3f m from the camera, face tilted %.1f deg from the view ray, %d of %zu corners in view\n",
-                    name, (T_camera_board * board.centre()).norm(), tilt * 180.0 / 3.14159265358979323846, in_view,
-                    corners.size());
+        const double tilt =
+            std::acos(std::clamp(normal.dot((T_camera_board * board.centre()).normalized()), -1.0, 1.0));
+        std::printf(
+            "%s: board centre %.3f m from the camera, face tilted %.1f deg from the view ray, %d of %zu corners in "
+            "view\n",
+            name, (T_camera_board * board.centre()).norm(), tilt * 180.0 / 3.14159265358979323846, in_view,
+            corners.size());
     }
     const std::string poses_out = out_dir + "/poses.txt";
     std::ofstream p(poses_out);
@@ -180,12 +189,13 @@ int board_images_command(int argc, char** argv) {
         return 1;
     }
     const Eigen::AngleAxisd mount_rotation(T_tool0_board.linear());
-    std::printf("parry-sim camera: %zu board images of %dx%d -> %s/ (poses.txt); board on the flange "
-                "T_tool0_board: translation [%.4f, %.4f, %.4f] m, rotation vector [%.4f, %.4f, %.4f] rad\n",
-                joints.size(), cell.camera.width, cell.camera.height, out_dir.c_str(), T_tool0_board.translation().x(),
-                T_tool0_board.translation().y(), T_tool0_board.translation().z(),
-                mount_rotation.angle() * mount_rotation.axis().x(), mount_rotation.angle() * mount_rotation.axis().y(),
-                mount_rotation.angle() * mount_rotation.axis().z());
+    std::printf(
+        "parry-sim camera: %zu board images of %dx%d -> %s/ (poses.txt); board on the flange "
+        "T_tool0_board: translation [%.4f, %.4f, %.4f] m, rotation vector [%.4f, %.4f, %.4f] rad\n",
+        joints.size(), cell.camera.width, cell.camera.height, out_dir.c_str(), T_tool0_board.translation().x(),
+        T_tool0_board.translation().y(), T_tool0_board.translation().z(),
+        mount_rotation.angle() * mount_rotation.axis().x(), mount_rotation.angle() * mount_rotation.axis().y(),
+        mount_rotation.angle() * mount_rotation.axis().z());
     return 0;
 }
 

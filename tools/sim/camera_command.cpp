@@ -57,9 +57,9 @@ Throw random_throw(const CellConfig& cell, std::uint64_t seed) {
     std::mt19937_64 rng(seed ^ 0x5eedu);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     Throw th;
-    const Eigen::Vector3d target = cell.protected_object.center +
-                                   Eigen::Vector3d(0.0, (unit(rng) - 0.5) * cell.protected_object.half.y(),
-                                                   (unit(rng) - 0.5) * cell.protected_object.half.z());
+    const Eigen::Vector3d target =
+        cell.protected_object.center + Eigen::Vector3d(0.0, (unit(rng) - 0.5) * cell.protected_object.half.y(),
+                                                       (unit(rng) - 0.5) * cell.protected_object.half.z());
     th.start = Eigen::Vector3d(6.0 + 6.0 * unit(rng), (unit(rng) - 0.5) * 3.0, 1.0 + 0.8 * unit(rng));
     th.flight = 0.35 + 0.03 * (th.start.x() - 6.0) + 0.2 * unit(rng);
     th.velocity = (target - th.start - 0.5 * th.flight * th.flight * Eigen::Vector3d(0.0, 0.0, -9.81)) / th.flight;
@@ -80,16 +80,26 @@ int camera_command(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         const bool has_value = i + 1 < argc;
-        if (arg == "--cell" && has_value) cell_path = argv[++i];
-        else if (arg == "--record" && has_value) record = argv[++i];
-        else if (arg == "--truth" && has_value) truth = argv[++i];
-        else if (arg == "--roi" && has_value) roi = argv[++i];
-        else if (arg == "--faults" && has_value) faults_spec = argv[++i];
-        else if (arg == "--delay" && has_value) delay = std::strtod(argv[++i], nullptr);
-        else if (arg == "--seed" && has_value) seed = std::strtoull(argv[++i], nullptr, 10);
-        else if (arg == "--frames" && has_value) frames = std::strtol(argv[++i], nullptr, 10);
-        else if (arg == "--shm") shm = true;
-        else if (arg == "--lockstep") shm = lockstep = true;
+        if (arg == "--cell" && has_value)
+            cell_path = argv[++i];
+        else if (arg == "--record" && has_value)
+            record = argv[++i];
+        else if (arg == "--truth" && has_value)
+            truth = argv[++i];
+        else if (arg == "--roi" && has_value)
+            roi = argv[++i];
+        else if (arg == "--faults" && has_value)
+            faults_spec = argv[++i];
+        else if (arg == "--delay" && has_value)
+            delay = std::strtod(argv[++i], nullptr);
+        else if (arg == "--seed" && has_value)
+            seed = std::strtoull(argv[++i], nullptr, 10);
+        else if (arg == "--frames" && has_value)
+            frames = std::strtol(argv[++i], nullptr, 10);
+        else if (arg == "--shm")
+            shm = true;
+        else if (arg == "--lockstep")
+            shm = lockstep = true;
         else if (arg == "--help" || arg == "-h") {
             std::fputs(kUsage, stdout);
             return 0;
@@ -168,7 +178,8 @@ int camera_command(int argc, char** argv) {
         return f;
     };
     std::FILE* truth_file = open_text(truth, "sequence,capture_time,x_base,y_base,z_base\n");
-    std::FILE* roi_file = open_text(roi, "# sequence, the ball's box in the left eye x,y,w,h, then in the right eye (px)\n");
+    std::FILE* roi_file =
+        open_text(roi, "# sequence, the ball's box in the left eye x,y,w,h, then in the right eye (px)\n");
     if (output_failed) {
         if (truth_file != nullptr) std::fclose(truth_file);
         return 1;
@@ -238,9 +249,10 @@ int camera_command(int argc, char** argv) {
     }
     if (status == 0 && !faults.empty()) std::printf("parry-sim camera: %s\n", faults.summary().c_str());
     if (status == 0) {
-        std::printf("parry-sim camera: %ld frames of %dx%d at %g fps (seed %llu, throw from %.2f %.2f %.2f m, %.3f s)%s%s\n",
-                    frames, width, height, cell.camera.fps, static_cast<unsigned long long>(seed), th.start.x(),
-                    th.start.y(), th.start.z(), th.flight, record.empty() ? "" : " -> ", record.c_str());
+        std::printf(
+            "parry-sim camera: %ld frames of %dx%d at %g fps (seed %llu, throw from %.2f %.2f %.2f m, %.3f s)%s%s\n",
+            frames, width, height, cell.camera.fps, static_cast<unsigned long long>(seed), th.start.x(), th.start.y(),
+            th.start.z(), th.flight, record.empty() ? "" : " -> ", record.c_str());
     }
     return status;
 }

@@ -36,7 +36,7 @@ bool CameraFaultSchedule::parse(const std::string& spec, std::uint64_t seed, std
             c.kind = CameraFault::Kind::kDrop;
             ok = number(f[1], c.probability) && c.probability >= 0.0 && c.probability <= 1.0;
         } else if (f.size() == 3 && (f[0] == "burst" || f[0] == "freeze" || f[0] == "freeze-time")) {
-            c.kind = f[0] == "burst" ? CameraFault::Kind::kBurst
+            c.kind = f[0] == "burst"    ? CameraFault::Kind::kBurst
                      : f[0] == "freeze" ? CameraFault::Kind::kFreeze
                                         : CameraFault::Kind::kFreezeTime;
             ok = frame_number(f[1], c.first) && c.first >= 1 && frame_number(f[2], c.count) && c.count >= 1;

@@ -27,10 +27,10 @@ struct CameraFault {
 // What happens to one frame.
 struct FrameFate {
     bool dropped = false;
-    bool frozen = false;       // publish the held image instead of this frame's
-    bool hold_image = false;   // keep this frame's image (and time) for the frozen frames after it
-    bool held_time = false;    // with `frozen`: the held frame's timestamp too
-    double time_shift = 0.0;   // s added to the capture time
+    bool frozen = false;      // publish the held image instead of this frame's
+    bool hold_image = false;  // keep this frame's image (and time) for the frozen frames after it
+    bool held_time = false;   // with `frozen`: the held frame's timestamp too
+    double time_shift = 0.0;  // s added to the capture time
 };
 
 class CameraFaultSchedule {

@@ -34,7 +34,8 @@ std::unique_ptr<CameraShmWriter> CameraShmWriter::create(const std::string& name
         return nullptr;
     }
     if (::ftruncate(fd, static_cast<off_t>(w->bytes_)) != 0) {
-        error = "camera shm " + name + ": cannot size to " + std::to_string(w->bytes_) + " bytes: " + std::strerror(errno);
+        error =
+            "camera shm " + name + ": cannot size to " + std::to_string(w->bytes_) + " bytes: " + std::strerror(errno);
         ::close(fd);
         ::shm_unlink(name.c_str());
         return nullptr;
@@ -96,8 +97,6 @@ bool CameraShmWriter::wait_acknowledged(std::uint64_t frame, double timeout) con
 }
 
 std::uint64_t CameraShmWriter::published() const { return header_->published.load(std::memory_order_acquire); }
-std::uint64_t CameraShmWriter::acknowledged() const {
-    return header_->acknowledged.load(std::memory_order_acquire);
-}
+std::uint64_t CameraShmWriter::acknowledged() const { return header_->acknowledged.load(std::memory_order_acquire); }
 
 }  // namespace parry::sim

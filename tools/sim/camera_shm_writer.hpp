@@ -14,8 +14,8 @@ namespace parry::sim {
 class CameraShmWriter {
 public:
     // `width` is the whole side-by-side image. nullptr with `error` set on failure.
-    static std::unique_ptr<CameraShmWriter> create(const std::string& name, int width, int height,
-                                                   PixelFormat format, int slots, std::string& error);
+    static std::unique_ptr<CameraShmWriter> create(const std::string& name, int width, int height, PixelFormat format,
+                                                   int slots, std::string& error);
     ~CameraShmWriter();
     CameraShmWriter(const CameraShmWriter&) = delete;
     CameraShmWriter& operator=(const CameraShmWriter&) = delete;

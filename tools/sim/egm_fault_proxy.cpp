@@ -17,9 +17,9 @@ namespace parry::sim {
 
 namespace {
 
-const char* const kKinds[] = {"none",      "loss",     "burst",   "silence",         "delay",        "duplicate",
-                              "reorder",   "truncate", "corrupt", "foreign-address", "foreign-port", "motors-off",
-                              "mci-stopped"};
+const char* const kKinds[] = {"none",         "loss",       "burst",      "silence", "delay",
+                              "duplicate",    "reorder",    "truncate",   "corrupt", "foreign-address",
+                              "foreign-port", "motors-off", "mci-stopped"};
 
 int bound_udp(const char* address, std::uint16_t port, std::string& error) {
     const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
@@ -111,8 +111,9 @@ void EgmFaultProxy::set_forbidden(bool forbidden) {
 }
 
 void EgmFaultProxy::update_forbidden() {
-    const bool robot_not_ready = active_ >= 0 && (config_.faults[static_cast<std::size_t>(active_)].kind == "motors-off" ||
-                                                  config_.faults[static_cast<std::size_t>(active_)].kind == "mci-stopped");
+    const bool robot_not_ready =
+        active_ >= 0 && (config_.faults[static_cast<std::size_t>(active_)].kind == "motors-off" ||
+                         config_.faults[static_cast<std::size_t>(active_)].kind == "mci-stopped");
     invariants_.set_forbidden(test_forbidden_ || robot_not_ready);
 }
 

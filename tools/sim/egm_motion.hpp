@@ -28,13 +28,13 @@ namespace parry::sim {
 enum class EgmFilterLevel : std::uint8_t { kRaw = 0, kFiltering = 1 };
 
 struct EgmMotionConfig {
-    double position_gain = 5.0;       // 1/s: Default Proportional Position Gain
-    double pos_corr_gain = 1.0;       // \PosCorrGain, 0..1 (0: pure speed control)
-    double bandwidth = 20.0;          // Hz: low-pass on the speed (level kFiltering)
+    double position_gain = 5.0;  // 1/s: Default Proportional Position Gain
+    double pos_corr_gain = 1.0;  // \PosCorrGain, 0..1 (0: pure speed control)
+    double bandwidth = 20.0;     // Hz: low-pass on the speed (level kFiltering)
     EgmFilterLevel level = EgmFilterLevel::kFiltering;
-    double lag = 0.016;               // s: reference effective this long after the EgmRobot it answers
+    double lag = 0.016;  // s: reference effective this long after the EgmRobot it answers
     JointVector velocity_limit = JointVector::Constant(1e9);  // rad/s
-    bool position_only = false;       // the sensor's speedRef is dropped: a position-only sensor
+    bool position_only = false;  // the sensor's speedRef is dropped: a position-only sensor
 };
 
 class EgmMotion {

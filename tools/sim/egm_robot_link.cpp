@@ -52,8 +52,8 @@ std::uint16_t EgmUdpPeer::local_port() const {
 
 bool EgmUdpPeer::send(const EgmRobot& robot) {
     const std::vector<unsigned char> bytes = encode_egm_robot(robot);
-    const ssize_t sent = ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&sensor_),
-                                  sizeof sensor_);
+    const ssize_t sent =
+        ::sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&sensor_), sizeof sensor_);
     // ECONNREFUSED: the sensor is not (yet) listening; like the controller, keep sending.
     return sent == static_cast<ssize_t>(bytes.size()) || (sent < 0 && errno == ECONNREFUSED);
 }
@@ -67,8 +67,8 @@ bool EgmUdpPeer::receive_newest(EgmSensor& out, double timeout) {
         unsigned char buffer[2048];
         sockaddr_in source{};
         socklen_t length = sizeof source;
-        const ssize_t got = ::recvfrom(fd_, buffer, sizeof buffer, MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&source),
-                                       &length);
+        const ssize_t got =
+            ::recvfrom(fd_, buffer, sizeof buffer, MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&source), &length);
         if (got < 0) {
             if (errno == EINTR || errno == ECONNREFUSED) continue;
             return have;

@@ -48,7 +48,7 @@ private:
     JointVector velocity_limit_;
     double kp_;
     double kv_;
-    mutable std::vector<mjtNum> wanted_;    // per dof, scratch
+    mutable std::vector<mjtNum> wanted_;  // per dof, scratch
     mutable std::vector<mjtNum> inertial_;
 };
 

@@ -114,7 +114,8 @@ Throw Launcher::next() {
         t.distance = uniform(d.distance_min, d.distance_max);
         const double azimuth = uniform(d.azimuth_min, d.azimuth_max);
         const double height = uniform(d.height_min, d.height_max);
-        t.flight_time = static_cast<double>(std::lround(uniform(d.flight_time_min, d.flight_time_max) / kFlightStep)) * kFlightStep;
+        t.flight_time =
+            static_cast<double>(std::lround(uniform(d.flight_time_min, d.flight_time_max) / kFlightStep)) * kFlightStep;
         for (int a = 0; a < 3; ++a) t.target[a] = object.center[a] + uniform(-object.half[a], object.half[a]);
         t.launch.position = Eigen::Vector3d(cell_.domes.center.x() + t.distance * std::cos(azimuth),
                                             cell_.domes.center.y() + t.distance * std::sin(azimuth), height);

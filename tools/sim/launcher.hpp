@@ -25,10 +25,10 @@ namespace parry::sim {
 enum class Protocol : std::uint8_t { kSim = 0, kHardware = 1 };
 [[nodiscard]] const char* protocol_name(Protocol protocol);
 
-struct LaunchDistribution {  // every range uniform, [min, max]
-    double distance_min = 6.0, distance_max = 12.0;    // m, horizontal, from the domes' centre
-    double azimuth_min = -1.31, azimuth_max = 1.31;    // rad about world z, 0 = from +x
-    double height_min = 0.3, height_max = 2.0;         // m above the floor
+struct LaunchDistribution {                               // every range uniform, [min, max]
+    double distance_min = 6.0, distance_max = 12.0;       // m, horizontal, from the domes' centre
+    double azimuth_min = -1.31, azimuth_max = 1.31;       // rad about world z, 0 = from +x
+    double height_min = 0.3, height_max = 2.0;            // m above the floor
     double flight_time_min = 0.6, flight_time_max = 1.2;  // s, launch to target
 };
 [[nodiscard]] LaunchDistribution protocol_distribution(Protocol protocol);
@@ -38,17 +38,17 @@ struct DomeCrossing {
     bool crosses_both = false;  // enters D_o, then D_i, both through cut faces, starting outside D_o
     int outer_face = -1;
     int inner_face = -1;
-    double outer_time = 0.0;    // s after the first sample (sample resolution)
+    double outer_time = 0.0;  // s after the first sample (sample resolution)
     double inner_time = 0.0;
 };
 [[nodiscard]] DomeCrossing dome_crossing(const std::vector<BallState>& flight, double dt, const CellConfig& cell);
 
 struct Throw {
     int index = 0;
-    BallState launch;           // world, at the throw's time 0
+    BallState launch;  // world, at the throw's time 0
     Eigen::Vector3d target = Eigen::Vector3d::Zero();
-    double flight_time = 0.0;   // s, launch to target
-    double distance = 0.0;      // m, horizontal launch distance from the domes' centre
+    double flight_time = 0.0;  // s, launch to target
+    double distance = 0.0;     // m, horizontal launch distance from the domes' centre
     DomeCrossing crossing;
     int draws = 0;              // samples drawn until this one crossed both domes (and passed the filter)
     double first_sight = -1.0;  // s after launch the camera first sees the whole ball; -1: never or no camera

@@ -5,7 +5,9 @@
 namespace parry::sim {
 
 namespace {
-double steady_now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double steady_now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 }  // namespace
 
 std::unique_ptr<LiveCamera> LiveCamera::start(const CellConfig& cell, std::uint64_t seed, std::string& error) {
@@ -40,8 +42,8 @@ void LiveCamera::loop() {
     for (long k = 0; !stop_; ++k) {
         const double capture = start_s + static_cast<double>(k) * period;
         // The frame exists capture_latency after its exposure, as from a real camera.
-        std::this_thread::sleep_until(start + std::chrono::duration<double>(static_cast<double>(k) * period +
-                                                                            capture_latency_));
+        std::this_thread::sleep_until(
+            start + std::chrono::duration<double>(static_cast<double>(k) * period + capture_latency_));
         Eigen::Vector3d p, v;
         double t0 = 0.0;
         {

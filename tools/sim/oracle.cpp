@@ -11,9 +11,10 @@ OraclePrediction oracle_prediction(const Throw& t, const std::vector<BallState>&
     OraclePrediction out;
     out.observed_at = config.sight_delay;
     out.due_at = config.sight_delay + config.age;
-    const auto first = static_cast<std::size_t>(
-        std::max(0L, std::lround((t.crossing.outer_time - config.fit_lead) / kFlightStep)));
-    const auto last = std::min(flight.size() - 1, static_cast<std::size_t>(std::lround(t.crossing.inner_time / kFlightStep)));
+    const auto first =
+        static_cast<std::size_t>(std::max(0L, std::lround((t.crossing.outer_time - config.fit_lead) / kFlightStep)));
+    const auto last =
+        std::min(flight.size() - 1, static_cast<std::size_t>(std::lround(t.crossing.inner_time / kFlightStep)));
     // Per axis: y = p - g tau^2 / 2 = p0 + v0 tau, tau = t - observed_at; 2x2 normal equations.
     const Eigen::Vector3d g(0.0, 0.0, -kGravity);
     double s1 = 0.0, st = 0.0, stt = 0.0;

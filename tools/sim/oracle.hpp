@@ -19,19 +19,19 @@
 namespace parry::sim {
 
 struct OracleConfig {
-    double age = 0.05;          // s: T_d, from observation to the line being written
-    double sight_delay = 0.0;   // s after launch: the first sight
-    double fit_lead = 0.1;      // s before D_o entry where the fitted window starts
+    double age = 0.05;         // s: T_d, from observation to the line being written
+    double sight_delay = 0.0;  // s after launch: the first sight
+    double fit_lead = 0.1;     // s before D_o entry where the fitted window starts
 };
 
 struct OraclePrediction {
-    double observed_at = 0.0;   // s after launch
-    double due_at = 0.0;        // s after launch: observed_at + age
+    double observed_at = 0.0;                           // s after launch
+    double due_at = 0.0;                                // s after launch: observed_at + age
     Eigen::Vector3d p_world = Eigen::Vector3d::Zero();  // at observed_at
     Eigen::Vector3d v_world = Eigen::Vector3d::Zero();
-    double fit_rms = 0.0;       // m, the parabola against the drag flight over the fitted window
-    double fit_max = 0.0;       // m
-    std::string line;           // "path ..." in the base frame, with '\n'
+    double fit_rms = 0.0;  // m, the parabola against the drag flight over the fitted window
+    double fit_max = 0.0;  // m
+    std::string line;      // "path ..." in the base frame, with '\n'
 };
 
 // `flight`: the throw's drag flight sampled every kFlightStep from launch, at least to D_i entry.

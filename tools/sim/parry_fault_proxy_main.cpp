@@ -35,10 +35,14 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0, g_next = 0, g_clear = 0, g_forbid = 0;
 
 void on_signal(int signal) {
-    if (signal == SIGUSR1) g_next = g_next + 1;
-    else if (signal == SIGHUP) g_clear = 1;
-    else if (signal == SIGUSR2) g_forbid = 1;
-    else g_stop = 1;
+    if (signal == SIGUSR1)
+        g_next = g_next + 1;
+    else if (signal == SIGHUP)
+        g_clear = 1;
+    else if (signal == SIGUSR2)
+        g_forbid = 1;
+    else
+        g_stop = 1;
 }
 
 const char* arg(int argc, char** argv, const char* name, const char* fallback) {
@@ -184,7 +188,8 @@ int hammer_main(int argc, char** argv) {
         for (int i = 0; i < 64; ++i) {
             robot.header.seqno = static_cast<std::uint32_t>(sent + 2);
             const std::vector<unsigned char> bytes = parry::sim::encode_egm_robot(robot);
-            if (::sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&target), sizeof target) > 0) {
+            if (::sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&target), sizeof target) >
+                0) {
                 ++sent;
             }
         }

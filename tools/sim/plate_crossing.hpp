@@ -20,7 +20,7 @@ namespace parry::sim {
 
 struct PlateCrossing {
     bool crossed = false;
-    bool extrapolated = false;  // computed from the last step, not seen
+    bool extrapolated = false;          // computed from the last step, not seen
     double time = std::nan("");         // s, the simulated time of the crossing
     double offset = std::nan("");       // m
     double edge_margin = std::nan("");  // m

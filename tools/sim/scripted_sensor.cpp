@@ -9,7 +9,10 @@
 namespace parry::sim {
 
 ScriptedSensor::ScriptedSensor(const CellSetup& cell, double speed_fraction, double hold)
-    : cell_(cell), speed_fraction_(speed_fraction), hold_(hold), setpoint_(cell.config.robot.home),
+    : cell_(cell),
+      speed_fraction_(speed_fraction),
+      hold_(hold),
+      setpoint_(cell.config.robot.home),
       goal_(cell.config.robot.home) {}
 
 bool ScriptedSensor::perceive(const std::string& line) {
@@ -48,7 +51,8 @@ bool ScriptedSensor::perceive(const std::string& line) {
 }
 
 bool ScriptedSensor::send(const EgmRobot& robot) {
-    const double now = static_cast<double>(robot.feedback.time.sec) + 1e-6 * static_cast<double>(robot.feedback.time.usec);
+    const double now =
+        static_cast<double>(robot.feedback.time.sec) + 1e-6 * static_cast<double>(robot.feedback.time.usec);
     const JointVector& home = cell_.config.robot.home;
     const JointVector target = (phase_ == Phase::kToGoal || phase_ == Phase::kHold) ? goal_ : home;
     if (phase_ == Phase::kHold && now >= hold_until_) phase_ = Phase::kReturn;

@@ -61,10 +61,12 @@ void SetpointInvariants::check(const EgmSensor& reply) {
     for (int j = 0; j < kJointCount; ++j) hold = hold && reply.speed_ref.joints.values[j] == 0.0;
     if (hold) {
         bool at_feedback = have_previous_;
-        for (int j = 0; j < kJointCount; ++j) at_feedback = at_feedback && std::abs(q[j] - previous_q_[j]) <= kTolerance;
+        for (int j = 0; j < kJointCount; ++j)
+            at_feedback = at_feedback && std::abs(q[j] - previous_q_[j]) <= kTolerance;
         for (int k = 0; k < std::min(feedback_count_, kFeedbackHistory) && !at_feedback; ++k) {
             bool same = true;
-            for (int j = 0; j < kJointCount; ++j) same = same && std::abs(feedback_deg_[k][j] - reply.planned.joints.values[j]) <= 1e-7;
+            for (int j = 0; j < kJointCount; ++j)
+                same = same && std::abs(feedback_deg_[k][j] - reply.planned.joints.values[j]) <= 1e-7;
             at_feedback = same;
         }
         hold = at_feedback;

@@ -48,8 +48,9 @@ std::string ControllerStop::describe() const {
 
 std::string physical_arm_missing(const CellSetup& cell) {
     if (cell.config.robot.drives.present) return "";
-    return cell.config_path + " has no [robot.drives] (torque limits, friction): the physical arm needs them "
-                              "(board/README.md), or run the kinematic arm (--kinematic)";
+    return cell.config_path +
+           " has no [robot.drives] (torque limits, friction): the physical arm needs them "
+           "(board/README.md), or run the kinematic arm (--kinematic)";
 }
 
 SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& motion, ArmModel arm)
@@ -63,7 +64,8 @@ SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& 
       adjudicator_(cell.config.domes, arm == ArmModel::kPhysical ? RefereeRule::kPhysical : RefereeRule::kFirstTouch),
       plate_crossing_(cell.config.shield.side, cell.config.ball_radius) {
     if (arm_ == ArmModel::kPhysical) {
-        if (const std::string missing = physical_arm_missing(cell); !missing.empty()) throw std::invalid_argument(missing);
+        if (const std::string missing = physical_arm_missing(cell); !missing.empty())
+            throw std::invalid_argument(missing);
         // The drives' friction, as MuJoCo applies it: damping (implicit in its integrator) and
         // frictionloss (a constraint); their rotors' inertia as the dofs' armature.
         mjModel* mm = model_.model();

@@ -43,7 +43,7 @@
 namespace parry::sim {
 
 inline constexpr double kEgmCycle = 0.004;  // s (egm.md §2.2)
-inline constexpr int kStepsPerCycle = 4;     // physics steps of kPhysicsStep per EGM cycle
+inline constexpr int kStepsPerCycle = 4;    // physics steps of kPhysicsStep per EGM cycle
 
 // Contacts of the arm (shield included) with the world and itself, counted in physics steps.
 struct RobotContacts {
@@ -84,7 +84,7 @@ struct BallImpact {
     // Nm: the largest |torque| about each joint from the ball's contact forces on the arm
     // (shield and links), J_contact^T F, over the throw's physics steps.
     JointVector peak_torque = JointVector::Zero();
-    bool rebounded = false;  // the ball touched the shield and left it
+    bool rebounded = false;                              // the ball touched the shield and left it
     Eigen::Vector3d incoming = Eigen::Vector3d::Zero();  // m/s, world: the step before its first shield touch
     Eigen::Vector3d rebound = Eigen::Vector3d::Zero();   // m/s, world: the first step after that touch ended
     // The unit rebound direction (zero if it never rebounded).
@@ -110,8 +110,7 @@ class SimCell {
 public:
     // The physical model needs the cell's [robot.drives] (physical_arm_missing(); else throws
     // std::invalid_argument).
-    SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& motion,
-            ArmModel arm = ArmModel::kPhysical);
+    SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& motion, ArmModel arm = ArmModel::kPhysical);
 
     [[nodiscard]] double time() const { return static_cast<double>(step_) * kPhysicsStep; }
     [[nodiscard]] long cycle() const { return step_ / kStepsPerCycle; }
@@ -179,7 +178,7 @@ private:
     EgmMotion motion_;
     ArmModel arm_;
     JointServo servo_;
-    JointVector q_;                          // physical model: measured joints
+    JointVector q_;  // physical model: measured joints
     JointVector qd_ = JointVector::Zero();
     JointVector torque_ = JointVector::Zero();
     JointVector gravity_ = JointVector::Zero();  // static gravity torque at the state torque_ was computed for

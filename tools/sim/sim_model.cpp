@@ -118,7 +118,8 @@ std::vector<PairSpec> pairs_of(const CellSetup& cell, const Layout& l) {
     }
     for (const GeomEntry& g : l.robot) {
         const BodyMask bit = body_bit(g.body);
-        if (cell.config.collision.floor && (kBodiesLink2ToTool0 & bit)) pairs.push_back({g.name, "floor", PairRole::kFloor});
+        if (cell.config.collision.floor && (kBodiesLink2ToTool0 & bit))
+            pairs.push_back({g.name, "floor", PairRole::kFloor});
         if (l.pedestal && (kBodiesLink2ToTool0 & bit)) pairs.push_back({g.name, "pedestal", PairRole::kPedestal});
         if (kBodiesLink1ToTool0 & bit) {
             for (const std::string& o : l.obstacles) pairs.push_back({g.name, o, PairRole::kObstacle});
@@ -313,7 +314,8 @@ int SimModel::contact_role(int geom1, int geom2) const {
     for (int i = 0; i < model_->npair; ++i) {
         const int a = model_->pair_geom1[i];
         const int b = model_->pair_geom2[i];
-        if ((a == geom1 && b == geom2) || (a == geom2 && b == geom1)) return static_cast<int>(pair_roles_[static_cast<std::size_t>(i)]);
+        if ((a == geom1 && b == geom2) || (a == geom2 && b == geom1))
+            return static_cast<int>(pair_roles_[static_cast<std::size_t>(i)]);
     }
     return -1;
 }

@@ -27,18 +27,18 @@
 
 namespace parry::sim {
 
-inline constexpr double kBallMass = 0.1;      // kg, the paper's ball
+inline constexpr double kBallMass = 0.1;       // kg, the paper's ball
 inline constexpr double kPhysicsStep = 0.001;  // s, MuJoCo's timestep (contacts are checked per step)
 
 // What a MuJoCo contact pair is about.
 enum class PairRole : std::uint8_t {
-    kSelf = 0,      // robot vs robot
-    kFloor,         // robot vs floor
-    kPedestal,      // robot vs pedestal
-    kObstacle,      // robot vs an obstacle
-    kBallShield,    // the ball touches the shield
-    kBallRobot,     // the ball touches the arm (not the shield)
-    kBallStatic,    // the ball touches the floor, the pedestal or an obstacle
+    kSelf = 0,    // robot vs robot
+    kFloor,       // robot vs floor
+    kPedestal,    // robot vs pedestal
+    kObstacle,    // robot vs an obstacle
+    kBallShield,  // the ball touches the shield
+    kBallRobot,   // the ball touches the arm (not the shield)
+    kBallStatic,  // the ball touches the floor, the pedestal or an obstacle
 };
 
 [[nodiscard]] std::string generate_mjcf(const CellSetup& cell);
@@ -63,8 +63,8 @@ public:
     int shield_geom = -1;
     int ball_body = -1;
     int ball_geom = -1;
-    int ball_qpos = -1;      // free joint: 3 position + 4 quaternion
-    int ball_dof = -1;       // 3 linear + 3 angular
+    int ball_qpos = -1;  // free joint: 3 position + 4 quaternion
+    int ball_dof = -1;   // 3 linear + 3 angular
 
     // Role of MuJoCo contact pair i (model()->npair entries).
     [[nodiscard]] PairRole pair_role(int pair) const { return pair_roles_[static_cast<std::size_t>(pair)]; }

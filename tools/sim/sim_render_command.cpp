@@ -107,7 +107,8 @@ int render_command(int argc, char** argv) {
             into.clear();
             for (double x = 0.0; in >> x;) into.push_back(x);
             if (!in.eof() || into.size() != want) {
-                std::fprintf(stderr, "parry-sim render: %s '%s': want %zu comma-separated numbers\n", a.c_str(), v, want);
+                std::fprintf(stderr, "parry-sim render: %s '%s': want %zu comma-separated numbers\n", a.c_str(), v,
+                             want);
                 return 2;
             }
         } else if (a == "--seed" && has_value) {
@@ -194,7 +195,8 @@ int render_command(int argc, char** argv) {
     for (int y = 0; y < height; ++y) {
         for (int x = 0; x < width; ++x) {
             const std::size_t i = (static_cast<std::size_t>(height - 1 - y) * static_cast<std::size_t>(width) +
-                                   static_cast<std::size_t>(x)) * 3;  // OpenGL rows run bottom-up
+                                   static_cast<std::size_t>(x)) *
+                                  3;  // OpenGL rows run bottom-up
             image.fill_rect(x, y, 1, 1, Rgb{rgb[i], rgb[i + 1], rgb[i + 2]});
         }
     }
@@ -203,7 +205,8 @@ int render_command(int argc, char** argv) {
         return 1;
     }
     std::printf("wrote %s (%dx%d): cell %s, arm %s, ball %s\n", out.c_str(), width, height, cell.config.name,
-                joints.empty() ? "at home" : "at --joints", ball.empty() ? "of throw 0 at 70 % of its flight" : "at --ball");
+                joints.empty() ? "at home" : "at --joints",
+                ball.empty() ? "of throw 0 at 70 % of its flight" : "at --ball");
     return 0;
 }
 

@@ -26,32 +26,33 @@ namespace parry::sim {
 namespace {
 
 void usage(FILE* out) {
-    std::fprintf(out,
-                 "usage: parry-sim run [--cell CELL.toml] [--throws N] [--protocol sim|hardware] [--seed S]\n"
-                 "                     [--lockstep] [--oracle-fifo PATH] [--camera] [--report DIR] [--scripted]\n"
-                 "                     [--clock-shm /NAME] [--oracle-age S] [--oracle-sight S] [--lag S] [--gain K]\n"
-                 "                     [--bandwidth HZ] [--in-view] [--position-only] [--kinematic] [--idle S]"
-                  " [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
-                 "  Acts as the robot controller on the cell's [egm] link (UDP client to parryd), launches N seeded\n"
-                 "  throws, writes the oracle's `path` line of each to --oracle-fifo (parryd --observations) and\n"
-                 "  prints one line per throw and a summary; --report DIR also writes DIR/throws.csv, DIR/summary.txt.\n"
-                 "  --lockstep   no wall clock: each cycle waits for the reply to its EgmRobot (deterministic)\n"
-                 "  --scripted   an in-process deterministic sensor instead of parryd (implies --lockstep)\n"
-                 "  --camera     renders the live stereo camera into [camera] shm_name for parryd (real time only)\n"
-                 "  --in-view    keeps only throws the camera sees at launch (both eyes, depth range): others are\n"
-                 "               drawn again, counted in the summary\n"
-                 "  --position-only  the controller drops the sensor's speedRef (a sensor streaming positions only)\n"
-                 "  --idle S     no throws: only S s of EGM cycles, the controller for a sensor such as parry-calib limits\n"
-                 "  --kinematic  the arm follows the motor reference exactly (no drives, torques by inverse dynamics)\n"
-                 "               instead of MuJoCo's dynamics under the cell's [robot.drives]; a tracking error beyond\n"
-                 "               their tracking_limit stops the physical controller and ends the run (exit 3).\n"
-                 "               The ball then flies kinematically through everything and its first shield touch\n"
-                 "               blocks; without it the ball is a MuJoCo body and blocked / deflected-but-hit / hit\n"
-                 "               follow where it goes (tools/sim/adjudicator.hpp)\n"
-                 "  --clock-shm  publishes the simulated time in that POSIX shm page (include/parry/sim_clock.hpp)\n"
-                 "  --oracle-age T_d (s, default 0.05); --oracle-sight first sight after launch (s, default 0);\n"
-                 "  --lag EGM control lag (s, default 0.016, >= 0.004);\n"
-                 "  --gain position gain k (1/s, default 5); --bandwidth low-pass (Hz, default 20)\n");
+    std::fprintf(
+        out,
+        "usage: parry-sim run [--cell CELL.toml] [--throws N] [--protocol sim|hardware] [--seed S]\n"
+        "                     [--lockstep] [--oracle-fifo PATH] [--camera] [--report DIR] [--scripted]\n"
+        "                     [--clock-shm /NAME] [--oracle-age S] [--oracle-sight S] [--lag S] [--gain K]\n"
+        "                     [--bandwidth HZ] [--in-view] [--position-only] [--kinematic] [--idle S]"
+        " [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
+        "  Acts as the robot controller on the cell's [egm] link (UDP client to parryd), launches N seeded\n"
+        "  throws, writes the oracle's `path` line of each to --oracle-fifo (parryd --observations) and\n"
+        "  prints one line per throw and a summary; --report DIR also writes DIR/throws.csv, DIR/summary.txt.\n"
+        "  --lockstep   no wall clock: each cycle waits for the reply to its EgmRobot (deterministic)\n"
+        "  --scripted   an in-process deterministic sensor instead of parryd (implies --lockstep)\n"
+        "  --camera     renders the live stereo camera into [camera] shm_name for parryd (real time only)\n"
+        "  --in-view    keeps only throws the camera sees at launch (both eyes, depth range): others are\n"
+        "               drawn again, counted in the summary\n"
+        "  --position-only  the controller drops the sensor's speedRef (a sensor streaming positions only)\n"
+        "  --idle S     no throws: only S s of EGM cycles, the controller for a sensor such as parry-calib limits\n"
+        "  --kinematic  the arm follows the motor reference exactly (no drives, torques by inverse dynamics)\n"
+        "               instead of MuJoCo's dynamics under the cell's [robot.drives]; a tracking error beyond\n"
+        "               their tracking_limit stops the physical controller and ends the run (exit 3).\n"
+        "               The ball then flies kinematically through everything and its first shield touch\n"
+        "               blocks; without it the ball is a MuJoCo body and blocked / deflected-but-hit / hit\n"
+        "               follow where it goes (tools/sim/adjudicator.hpp)\n"
+        "  --clock-shm  publishes the simulated time in that POSIX shm page (include/parry/sim_clock.hpp)\n"
+        "  --oracle-age T_d (s, default 0.05); --oracle-sight first sight after launch (s, default 0);\n"
+        "  --lag EGM control lag (s, default 0.016, >= 0.004);\n"
+        "  --gain position gain k (1/s, default 5); --bandwidth low-pass (Hz, default 20)\n");
 }
 
 struct Options {
@@ -59,7 +60,7 @@ struct Options {
     RunConfig run;
     Protocol protocol = Protocol::kSim;
     std::string oracle_fifo;
-    bool camera = false;  // render the live stereo camera into parryd's camera shared memory
+    bool camera = false;   // render the live stereo camera into parryd's camera shared memory
     bool in_view = false;  // launch only where the camera sees the ball
     std::string report;
     std::string clock_shm;
@@ -118,7 +119,10 @@ int parse(int argc, char** argv, Options& o) {
             o.run.lockstep = true;
         } else if (a == "--cell" || a == "--oracle-fifo" || a == "--report" || a == "--clock-shm") {
             if ((v = value("a path")) == nullptr) return 2;
-            (a == "--cell" ? o.cell : a == "--oracle-fifo" ? o.oracle_fifo : a == "--report" ? o.report : o.clock_shm) = v;
+            (a == "--cell"          ? o.cell
+             : a == "--oracle-fifo" ? o.oracle_fifo
+             : a == "--report"      ? o.report
+                                    : o.clock_shm) = v;
         } else if (a == "--idle") {
             if ((v = value("seconds")) == nullptr) return 2;
             if (!number(v, x) || x <= 0.0 || x > 86400.0) return bad(v, "want seconds > 0");
@@ -151,7 +155,8 @@ int parse(int argc, char** argv, Options& o) {
             } else {
                 return bad(v, "want raw or filtering");
             }
-        } else if (a == "--oracle-age" || a == "--oracle-sight" || a == "--lag" || a == "--gain" || a == "--bandwidth") {
+        } else if (a == "--oracle-age" || a == "--oracle-sight" || a == "--lag" || a == "--gain" ||
+                   a == "--bandwidth") {
             if ((v = value("a number")) == nullptr) return 2;
             if (!number(v, x) || x < 0.0) return bad(v, "want a number >= 0");
             if (a == "--oracle-age") o.run.oracle.age = x;
@@ -205,7 +210,8 @@ public:
             fd_ = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
         }
         if (fd_ < 0) {
-            error = path + ": " + std::strerror(errno) + (fifo && errno == ENXIO ? " (nobody reads the FIFO: start parryd first)" : "");
+            error = path + ": " + std::strerror(errno) +
+                    (fifo && errno == ENXIO ? " (nobody reads the FIFO: start parryd first)" : "");
             return false;
         }
         return true;
@@ -226,7 +232,8 @@ std::string impact_text(const ThrowRecord& r) {
     if (!r.ball_touched_shield) return r.ball_touched_static ? "  ball off the floor, the pedestal or an obstacle" : "";
     const BallImpact& i = r.impact;
     char text[200];
-    std::snprintf(text, sizeof text, "  shield impulse %.3f N s, rebound %.2f rad off incoming, peak ball torque J1-J3 %.1f %.1f %.1f Nm",
+    std::snprintf(text, sizeof text,
+                  "  shield impulse %.3f N s, rebound %.2f rad off incoming, peak ball torque J1-J3 %.1f %.1f %.1f Nm",
                   i.shield_impulse.norm(), i.rebound_angle(), i.peak_torque[0], i.peak_torque[1], i.peak_torque[2]);
     return text;
 }
@@ -239,9 +246,9 @@ std::string throw_line(const ThrowRecord& r) {
                   "throw %3d  distance %5.2f m  flight %.3f s  %-7s at %.3f s  contacts %ld%s%s  "
                   "rms J1-J3 %6.1f %6.1f %6.1f Nm (while moving %.2f s: %.1f %.1f %.1f)%s%s",
                   r.shot.index, r.shot.distance, r.shot.flight_time, outcome_name(r.outcome), r.decided_after,
-                  r.contacts.total(), r.contacts.first.empty() ? "" : " first ", r.contacts.first.c_str(),
-                  total[0], total[1], total[2], static_cast<double>(r.torques.moving.samples) * kPhysicsStep,
-                  moving[0], moving[1], moving[2], r.settled ? "" : "  (arm not back home)", impact_text(r).c_str());
+                  r.contacts.total(), r.contacts.first.empty() ? "" : " first ", r.contacts.first.c_str(), total[0],
+                  total[1], total[2], static_cast<double>(r.torques.moving.samples) * kPhysicsStep, moving[0],
+                  moving[1], moving[2], r.settled ? "" : "  (arm not back home)", impact_text(r).c_str());
     return text;
 }
 
@@ -255,10 +262,13 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
     }
     out << ",moving_s,peak_utilization_pct,moved_max_rad,home_error_rad,tracking_error_max_rad,"
            "decided_tracking_error_rad,settled,oracle_fit_rms_m,oracle_fit_max_m,"
-           "launched_at_s,launched_wall_s,first_sight_s,decided_ball_x,decided_ball_y,decided_ball_z,decided_q1,decided_q2,"
+           "launched_at_s,launched_wall_s,first_sight_s,decided_ball_x,decided_ball_y,decided_ball_z,decided_q1,"
+           "decided_q2,"
            "decided_q3,decided_q4,decided_q5,decided_q6,plate_crossed,plate_crossing_extrapolated,plate_crossing_s,"
-           "plate_offset_m,plate_edge_margin_m,ball_touched_static,ball_touched_shield,shield_touch_after_s,shield_impulse_Ns,"
-           "shield_impulse_x_Ns,shield_impulse_y_Ns,shield_impulse_z_Ns,rebound_x,rebound_y,rebound_z,rebound_angle_rad,"
+           "plate_offset_m,plate_edge_margin_m,ball_touched_static,ball_touched_shield,shield_touch_after_s,shield_"
+           "impulse_Ns,"
+           "shield_impulse_x_Ns,shield_impulse_y_Ns,shield_impulse_z_Ns,rebound_x,rebound_y,rebound_z,rebound_angle_"
+           "rad,"
            "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm,oracle_line\n";
     out.precision(9);
     for (const ThrowRecord& r : records) {
@@ -280,9 +290,8 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
         std::string line = r.prediction.line;
         if (!line.empty() && line.back() == '\n') line.pop_back();
         out << ',' << r.peak_utilization << ',' << r.moved_max << ',' << r.home_error << ',' << r.tracking_error_max
-            << ',' << r.decided_tracking_error << ',' << (r.settled ? 1 : 0) << ','
-            << r.prediction.fit_rms << ',' << r.prediction.fit_max << ',' << r.launched_at << ',' << r.launched_wall << ','
-            << t.first_sight;
+            << ',' << r.decided_tracking_error << ',' << (r.settled ? 1 : 0) << ',' << r.prediction.fit_rms << ','
+            << r.prediction.fit_max << ',' << r.launched_at << ',' << r.launched_wall << ',' << t.first_sight;
         for (int a = 0; a < 3; ++a) out << ',' << r.decided_ball[a];
         for (int j = 0; j < 6; ++j) out << ',' << r.decided_joints[j];
         const PlateCrossing& c = r.plate_crossing;
@@ -290,7 +299,8 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
             << c.offset << ',' << c.edge_margin;
         const BallImpact& impact = r.impact;
         const Eigen::Vector3d rebound = impact.rebound_direction();
-        out << ',' << (r.ball_touched_static ? 1 : 0) << ',' << (r.ball_touched_shield ? 1 : 0) << ',' << r.shield_touch_after << ',' << impact.shield_impulse.norm();
+        out << ',' << (r.ball_touched_static ? 1 : 0) << ',' << (r.ball_touched_shield ? 1 : 0) << ','
+            << r.shield_touch_after << ',' << impact.shield_impulse.norm();
         for (int a = 0; a < 3; ++a) out << ',' << impact.shield_impulse[a];
         for (int a = 0; a < 3; ++a) out << ',' << rebound[a];
         out << ',' << impact.rebound_angle();
@@ -300,7 +310,8 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
 }
 
 std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, const Options& o) {
-    int blocked = 0, deflected = 0, hit = 0, with_contact = 0, not_home = 0, moved = 0, on_shield = 0, pending_static = 0;
+    int blocked = 0, deflected = 0, hit = 0, with_contact = 0, not_home = 0, moved = 0, on_shield = 0,
+        pending_static = 0;
     double impulse_sum = 0.0;
     double tracking_max = 0.0, decided_tracking_max = 0.0;
     JointVector rms_total = JointVector::Zero(), rms_dynamic = JointVector::Zero();
@@ -316,7 +327,8 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
         with_contact += r.contacts.total() > 0;
         not_home += !r.settled;
         tracking_max = std::max(tracking_max, r.tracking_error_max);
-        if (r.outcome != Outcome::kPending) decided_tracking_max = std::max(decided_tracking_max, r.decided_tracking_error);
+        if (r.outcome != Outcome::kPending)
+            decided_tracking_max = std::max(decided_tracking_max, r.decided_tracking_error);
         if (r.torques.moving.samples > 0) {
             ++moved;
             rms_total += r.torques.moving.rms_total();
@@ -327,36 +339,40 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
     rms_total /= std::max(1, moved);
     rms_dynamic /= std::max(1, moved);
     char text[1700];
-    const int head = std::snprintf(text, sizeof text,
-                  "summary: %zu throws (protocol %s, seed %llu, %s), %d blocked (%.1f %%), %d deflected-but-hit, %d hit, "
-                  "%d pending\n"
-                  "  arm contacts (self/floor/pedestal/obstacle) in %d throws; arm not back home after %d\n"
-                  "  mean RMS torque J1-J3 while moving (%d throws) %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
-                  "  EGM: %llu EgmRobot sent, %llu replies applied, %llu cycles without a new reply, %llu rejected"
-                  ", %llu late cycles (latest %.1f ms, schedule slipped %.1f ms)\n"
-                  "  simulated %.1f s in %.1f s wall (%.2fx real time, %.0f physics steps/s)\n"
-                  "  launcher: %d throws crossing both domes redrawn (out of the camera's view at launch)%s\n",
-                  records.size(), protocol_name(o.protocol), static_cast<unsigned long long>(o.run.seed),
-                  o.scripted ? "scripted sensor" : o.run.lockstep ? "lock-step" : "real time", blocked,
-                  100.0 * blocked / n, deflected, hit, static_cast<int>(records.size()) - blocked - deflected - hit,
-                  with_contact, not_home,
-                  moved, rms_total[0], rms_total[1], rms_total[2], rms_dynamic[0], rms_dynamic[1], rms_dynamic[2],
-                  static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.replies),
-                  static_cast<unsigned long long>(s.missing), static_cast<unsigned long long>(s.rejected),
-                  static_cast<unsigned long long>(s.late_cycles), 1000.0 * s.max_late, 1000.0 * s.slipped, s.sim_time, s.wall_time,
-                  s.wall_time > 0 ? s.sim_time / s.wall_time : 0.0,
-                  s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0, s.filtered,
-                  o.in_view ? "" : " (--in-view off)");
+    const int head = std::snprintf(
+        text, sizeof text,
+        "summary: %zu throws (protocol %s, seed %llu, %s), %d blocked (%.1f %%), %d deflected-but-hit, %d hit, "
+        "%d pending\n"
+        "  arm contacts (self/floor/pedestal/obstacle) in %d throws; arm not back home after %d\n"
+        "  mean RMS torque J1-J3 while moving (%d throws) %.1f %.1f %.1f Nm (dynamic part %.1f %.1f %.1f Nm)\n"
+        "  EGM: %llu EgmRobot sent, %llu replies applied, %llu cycles without a new reply, %llu rejected"
+        ", %llu late cycles (latest %.1f ms, schedule slipped %.1f ms)\n"
+        "  simulated %.1f s in %.1f s wall (%.2fx real time, %.0f physics steps/s)\n"
+        "  launcher: %d throws crossing both domes redrawn (out of the camera's view at launch)%s\n",
+        records.size(), protocol_name(o.protocol), static_cast<unsigned long long>(o.run.seed),
+        o.scripted       ? "scripted sensor"
+        : o.run.lockstep ? "lock-step"
+                         : "real time",
+        blocked, 100.0 * blocked / n, deflected, hit, static_cast<int>(records.size()) - blocked - deflected - hit,
+        with_contact, not_home, moved, rms_total[0], rms_total[1], rms_total[2], rms_dynamic[0], rms_dynamic[1],
+        rms_dynamic[2], static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.replies),
+        static_cast<unsigned long long>(s.missing), static_cast<unsigned long long>(s.rejected),
+        static_cast<unsigned long long>(s.late_cycles), 1000.0 * s.max_late, 1000.0 * s.slipped, s.sim_time,
+        s.wall_time, s.wall_time > 0 ? s.sim_time / s.wall_time : 0.0,
+        s.wall_time > 0 ? s.sim_time / kPhysicsStep / s.wall_time : 0.0, s.filtered,
+        o.in_view ? "" : " (--in-view off)");
     std::snprintf(text + head, sizeof text - static_cast<std::size_t>(head),
                   "  arm: %s; servo tracking error up to %.4f rad (at the decisions up to %.4f rad)\n"
                   "  ball: %s; mean shield impulse %.3f N s over the %d throws that touched it; %d pending after "
                   "touching the floor, the pedestal or an obstacle\n%s%s%s",
                   o.arm == ArmModel::kPhysical ? "physical (MuJoCo dynamics, [robot.drives])" : "kinematic",
                   tracking_max, decided_tracking_max,
-                  o.arm == ArmModel::kPhysical ? "physical (a MuJoCo body, [ball] restitution and friction)"
-                                               : "kinematic (the drag flight through everything, first shield touch blocks)",
-                  on_shield > 0 ? impulse_sum / on_shield : 0.0, on_shield, pending_static, s.stop.stopped ? "  CONTROLLER STOPPED: " : "",
-                  s.stop.stopped ? s.stop.describe().c_str() : "", s.stop.stopped ? "\n" : "");
+                  o.arm == ArmModel::kPhysical
+                      ? "physical (a MuJoCo body, [ball] restitution and friction)"
+                      : "kinematic (the drag flight through everything, first shield touch blocks)",
+                  on_shield > 0 ? impulse_sum / on_shield : 0.0, on_shield, pending_static,
+                  s.stop.stopped ? "  CONTROLLER STOPPED: " : "", s.stop.stopped ? s.stop.describe().c_str() : "",
+                  s.stop.stopped ? "\n" : "");
     return text;
 }
 
@@ -423,12 +439,14 @@ int run_command(int argc, char** argv) {
 
     // Real time: like the controller, no page faults in the cycle (best effort without privileges).
     if (!o.run.lockstep && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-        std::fprintf(stderr, "parry-sim run: warning: mlockall failed (%s); cycles may be late\n", std::strerror(errno));
+        std::fprintf(stderr, "parry-sim run: warning: mlockall failed (%s); cycles may be late\n",
+                     std::strerror(errno));
     }
     std::unique_ptr<LiveCamera> live_camera;
     if (o.camera) {
         if (o.run.lockstep) {
-            std::fprintf(stderr, "parry-sim run: --camera renders in real time; it cannot be combined with --lockstep\n");
+            std::fprintf(stderr,
+                         "parry-sim run: --camera renders in real time; it cannot be combined with --lockstep\n");
             return 2;
         }
         live_camera = LiveCamera::start(cell.config, o.run.seed, error);
@@ -478,8 +496,9 @@ int run_command(int argc, char** argv) {
     const std::string text = summary(runner.records(), runner.stats(), o);
     std::printf("%s", text.c_str());
     if (sink.failed() > 0) std::printf("  oracle: %d lines could not be written\n", sink.failed());
-    if (live_camera) std::printf("  camera: %llu frames rendered into the shared memory\n",
-                                 static_cast<unsigned long long>(live_camera->frames()));
+    if (live_camera)
+        std::printf("  camera: %llu frames rendered into the shared memory\n",
+                    static_cast<unsigned long long>(live_camera->frames()));
     if (!o.report.empty()) {
         write_csv(o.report + "/throws.csv", runner.records());
         std::ofstream(o.report + "/summary.txt") << text;

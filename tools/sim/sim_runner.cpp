@@ -130,10 +130,11 @@ bool SimRunner::run() {
             if (!told && since >= record.prediction.due_at - 1e-9) {
                 told = true;
                 if (hooks_.perception) hooks_.perception(record.prediction.line);
-                if (config_.lockstep && config_.lockstep_handover > 0.0) sleep_until(monotonic() + config_.lockstep_handover);
+                if (config_.lockstep && config_.lockstep_handover > 0.0)
+                    sleep_until(monotonic() + config_.lockstep_handover);
             }
-            record.moved_max = std::max(record.moved_max,
-                                        (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff());
+            record.moved_max =
+                std::max(record.moved_max, (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff());
             record.tracking_error_max =
                 std::max(record.tracking_error_max, world_.tracking_error().cwiseAbs().maxCoeff());
             const Adjudicator& referee = world_.adjudicator();

@@ -52,65 +52,65 @@ struct RunConfig {
     LaunchDistribution distribution;
     std::uint64_t seed = 1;
     bool lockstep = false;
-    double reply_timeout = 1.0;     // s, lock-step wait for a reply
-    double warmup = 0.5;            // s of cycles before the first throw (the sensor boots)
-    double settle_time = 0.2;       // s at rest at home before the next launch
+    double reply_timeout = 1.0;  // s, lock-step wait for a reply
+    double warmup = 0.5;         // s of cycles before the first throw (the sensor boots)
+    double settle_time = 0.2;    // s at rest at home before the next launch
     // "At rest at home": every joint slower than rest_speed (rad/s) and within home_tolerance
     // (rad) of home. parryd holds the MEASURED position when idle, so after a return the arm
     // stops wherever the lagging loop left it (ThrowRecord::home_error, about 0.01 rad).
     double rest_speed = kMovingSpeed;
     double home_tolerance = 0.05;
-    double after_decision = 0.3;    // s of simulated time at least after a throw is decided
-    double throw_timeout = 8.0;     // s after launch: the throw ends whatever the arm does
-    double stop_report = 0.2;       // s of error-state EgmRobots after the controller stopped
+    double after_decision = 0.3;  // s of simulated time at least after a throw is decided
+    double throw_timeout = 8.0;   // s after launch: the throw ends whatever the arm does
+    double stop_report = 0.2;     // s of error-state EgmRobots after the controller stopped
     // Lock-step: wall time the simulator waits after handing the oracle's line to the perception
     // sink before the next EgmRobot, so that parryd has taken it in before that cycle (the same
     // cycle every run, whatever the load), as a deterministic run needs.
     double lockstep_handover = 0.1;
     OracleConfig oracle;
-    LaunchFilter launch_filter;     // optional (launcher.hpp)
+    LaunchFilter launch_filter;  // optional (launcher.hpp)
 };
 
 struct ThrowRecord {
     Throw shot;
     OraclePrediction prediction;
     Outcome outcome = Outcome::kPending;
-    double decided_after = 0.0;     // s after launch
+    double decided_after = 0.0;  // s after launch
     bool ball_touched_arm = false;
     bool ball_touched_shield = false;
     bool ball_touched_static = false;  // the floor, the pedestal or an obstacle (before the decision)
     double shield_touch_after = -1.0;  // s after launch the ball first touched the shield (-1 never)
-    BallImpact impact;              // the physical ball's impulse, torques and rebound (sim_cell.hpp)
-    PlateCrossing plate_crossing;   // where the ball met the shield's plane
+    BallImpact impact;                 // the physical ball's impulse, torques and rebound (sim_cell.hpp)
+    PlateCrossing plate_crossing;      // where the ball met the shield's plane
     RobotContacts contacts;
-    TorqueSums torques;             // RMS over the throw and over the arm's motion
-    double peak_utilization = 0.0;  // %
-    bool settled = true;            // the arm came back to rest at home before throw_timeout
-    double moved_max = 0.0;         // rad, largest joint excursion from home during the throw
-    double home_error = 0.0;        // rad, largest joint error from home when the throw ended
+    TorqueSums torques;                   // RMS over the throw and over the arm's motion
+    double peak_utilization = 0.0;        // %
+    bool settled = true;                  // the arm came back to rest at home before throw_timeout
+    double moved_max = 0.0;               // rad, largest joint excursion from home during the throw
+    double home_error = 0.0;              // rad, largest joint error from home when the throw ended
     double tracking_error_max = 0.0;      // rad, largest servo tracking error during the throw (any joint)
     double decided_tracking_error = 0.0;  // rad, the same at the first shield touch, else at the decision
-    double launched_at = 0.0;       // s of simulated time at the launch
-    double launched_wall = 0.0;     // s, CLOCK_MONOTONIC at the launch (real time; lock-step: when it ran)
+    double launched_at = 0.0;             // s of simulated time at the launch
+    double launched_wall = 0.0;           // s, CLOCK_MONOTONIC at the launch (real time; lock-step: when it ran)
     // The moment of the first shield touch, else of the decision (parry-sim render --joints --ball
     // shows it).
-    JointVector decided_joints = JointVector::Zero();  // rad
+    JointVector decided_joints = JointVector::Zero();        // rad
     Eigen::Vector3d decided_ball = Eigen::Vector3d::Zero();  // world
 };
 
 struct RunStats {
     std::uint64_t cycles = 0;
     std::uint64_t sent = 0;
-    std::uint64_t replies = 0;        // replies applied
-    std::uint64_t missing = 0;        // cycles without a new reply
-    std::uint64_t rejected = 0;       // replies without 6 planned joints
-    std::uint64_t late_cycles = 0;    // real time: cycles that started half a cycle or more after their deadline
-    double max_late = 0.0;            // s, real time: the latest cycle start after its deadline
-    double slipped = 0.0;             // s, real time: how far the schedule slipped behind the wall clock
-    double sim_time = 0.0;            // s
-    double wall_time = 0.0;           // s
-    int filtered = 0;                 // throws the launch filter rejected (drawn again)
-    ControllerStop stop;              // the simulated controller stopped (the run ended there)
+    std::uint64_t replies = 0;      // replies applied
+    std::uint64_t missing = 0;      // cycles without a new reply
+    std::uint64_t rejected = 0;     // replies without 6 planned joints
+    std::uint64_t late_cycles = 0;  // real time: cycles that started half a cycle or more after their deadline
+    double max_late = 0.0;          // s, real time: the latest cycle start after its deadline
+    double slipped = 0.0;           // s, real time: how far the schedule slipped behind the wall clock
+    double sim_time = 0.0;          // s
+    double wall_time = 0.0;         // s
+    int filtered = 0;               // throws the launch filter rejected (drawn again)
+    ControllerStop stop;            // the simulated controller stopped (the run ended there)
 };
 
 class SimRunner {

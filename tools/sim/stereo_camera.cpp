@@ -103,7 +103,8 @@ void StereoCamera::make_background() {
         }
         // Clutter: boxes of muted colours (low saturation, never the ball's hue band).
         for (int i = 0; i < 40; ++i) {
-            const int bw = static_cast<int>((20 + 140 * unit(rng_)) * scale), bh = static_cast<int>((20 + 140 * unit(rng_)) * scale);
+            const int bw = static_cast<int>((20 + 140 * unit(rng_)) * scale),
+                      bh = static_cast<int>((20 + 140 * unit(rng_)) * scale);
             const int x0 = static_cast<int>(unit(rng_) * w), y0 = static_cast<int>(unit(rng_) * h);
             const double grey = 40.0 + 170.0 * unit(rng_);
             const double tint[3] = {grey + 30.0 * (unit(rng_) - 0.5), grey + 30.0 * (unit(rng_) - 0.5),
@@ -125,9 +126,12 @@ void StereoCamera::make_background() {
                     switch (kind) {
                         case 0: inside = std::fabs(dx) <= size && std::fabs(dy) <= 0.6 * size; break;  // rectangle
                         case 1:  // a square turned 45 degrees
-                            inside = std::fabs(cos45 * (dx + dy)) <= 0.7 * size && std::fabs(cos45 * (dx - dy)) <= 0.7 * size;
+                            inside = std::fabs(cos45 * (dx + dy)) <= 0.7 * size &&
+                                     std::fabs(cos45 * (dx - dy)) <= 0.7 * size;
                             break;
-                        case 2: inside = (dx * dx) / (4.0 * size * size) + (dy * dy) / (0.16 * size * size) <= 1.0; break;
+                        case 2:
+                            inside = (dx * dx) / (4.0 * size * size) + (dy * dy) / (0.16 * size * size) <= 1.0;
+                            break;
                         default: inside = dx * dx + dy * dy <= 0.36 * size * size; break;  // a disc, one eye only
                     }
                     if (inside) put(x, y, distractor_bgr);

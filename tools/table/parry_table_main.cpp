@@ -59,7 +59,8 @@ struct Args {
 };
 
 // Every option takes a value; anything else is positional.
-bool parse_args(int argc, char** argv, int first, const std::vector<std::string>& known, Args& args, std::string& error) {
+bool parse_args(int argc, char** argv, int first, const std::vector<std::string>& known, Args& args,
+                std::string& error) {
     for (int i = first; i < argc; ++i) {
         const std::string arg = argv[i];
         if (arg.size() > 1 && arg[0] == '-') {
@@ -106,7 +107,8 @@ void print_progress(const parry::BuildProgress& p, bool terminal) {
     const double eta = rate > 0.0 ? static_cast<double>(p.total - p.done) / rate : 0.0;
     if (!terminal) return;
     constexpr int kBar = 30;
-    const int filled = p.total > 0 ? static_cast<int>(kBar * static_cast<double>(p.done) / static_cast<double>(p.total)) : kBar;
+    const int filled =
+        p.total > 0 ? static_cast<int>(kBar * static_cast<double>(p.done) / static_cast<double>(p.total)) : kBar;
     std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu tunnels  %.0f/s  ETA %.0fs ", filled, "##############################",
                  kBar - filled, "", p.done, p.total, rate, eta);
     if (p.done == p.total) std::fprintf(stderr, "\n");
@@ -151,8 +153,8 @@ int command_build(const Args& args) {
         return 1;
     }
     const std::size_t open = summary.tunnels - summary.by_reason[static_cast<int>(Unreachable::kPinched)];
-    std::printf("built %s from %s (shard %u/%u)\n", out_path->c_str(), args.positional[0].c_str(),
-                options.shard_index, options.shard_count);
+    std::printf("built %s from %s (shard %u/%u)\n", out_path->c_str(), args.positional[0].c_str(), options.shard_index,
+                options.shard_count);
     std::printf("  tunnels        %zu (%zu pinched, %zu open)\n", summary.tunnels,
                 summary.by_reason[static_cast<int>(Unreachable::kPinched)], open);
     std::printf("  feasible       %zu  (%.1f%% of open tunnels reachable; %zu already blocked at home)\n",
@@ -163,17 +165,18 @@ int command_build(const Args& args) {
         std::printf("  unreachable    %-14s %zu\n", parry::table::unreachable_name(static_cast<Unreachable>(r)),
                     summary.by_reason[r]);
     }
-    std::printf("  duration       least %.3f s, mean %.3f s, max %.3f s\n", summary.min_duration,
-                summary.mean_duration, summary.max_duration);
+    std::printf("  duration       least %.3f s, mean %.3f s, max %.3f s\n", summary.min_duration, summary.mean_duration,
+                summary.max_duration);
     std::printf("  wall time      %.1f s (%.0f tunnels/s, %zu candidates collision-checked)\n", summary.wall_time,
                 summary.wall_time > 0 ? static_cast<double>(summary.tunnels) / summary.wall_time : 0.0,
                 summary.collision_checked);
     if (summary.insat_tunnels > 0) {
         const double n = static_cast<double>(summary.insat_tunnels);
-        std::printf("  INSAT          ran on %zu all-colliding tunnels: %zu recovered, %zu too slow; "
-                    "%.1f expansions and %.3f s per tunnel (max %.3f s)\n",
-                    summary.insat_tunnels, summary.insat_recovered, summary.insat_too_slow,
-                    static_cast<double>(summary.insat_expansions) / n, summary.insat_time_total / n, summary.insat_time_max);
+        std::printf(
+            "  INSAT          ran on %zu all-colliding tunnels: %zu recovered, %zu too slow; "
+            "%.1f expansions and %.3f s per tunnel (max %.3f s)\n",
+            summary.insat_tunnels, summary.insat_recovered, summary.insat_too_slow,
+            static_cast<double>(summary.insat_expansions) / n, summary.insat_time_total / n, summary.insat_time_max);
     }
     return 0;
 }
@@ -208,9 +211,10 @@ int command_keygen(const Args& args) {
         std::fprintf(stderr, "parry-table: keygen: %s\n", error.c_str());
         return 1;
     }
-    std::printf("private key %s (mode 0600: keep it on the build host)\npublic key %s (for the box: [table] "
-                "public_key)\n",
-                private_path.c_str(), public_path.c_str());
+    std::printf(
+        "private key %s (mode 0600: keep it on the build host)\npublic key %s (for the box: [table] "
+        "public_key)\n",
+        private_path.c_str(), public_path.c_str());
     return 0;
 }
 
@@ -326,11 +330,12 @@ int command_query(const Args& args) {
         std::printf("no tunnel: %s\n", parry::locate_status_name(where.status));
         return 0;
     }
-    std::printf("tunnel: outer cell %d (face %s) at t=%.3f s, inner cell %d (face %s) at t=%.3f s\n",
-                where.outer_cell, parry::face_name(where.outer.face), where.outer.time, where.inner_cell,
+    std::printf("tunnel: outer cell %d (face %s) at t=%.3f s, inner cell %d (face %s) at t=%.3f s\n", where.outer_cell,
+                parry::face_name(where.outer.face), where.outer.time, where.inner_cell,
                 parry::face_name(where.inner.face), where.inner.time);
-    std::printf("  entry world (%.3f, %.3f, %.3f) -> (%.3f, %.3f, %.3f)\n", where.outer.point.x(), where.outer.point.y(),
-                where.outer.point.z(), where.inner.point.x(), where.inner.point.y(), where.inner.point.z());
+    std::printf("  entry world (%.3f, %.3f, %.3f) -> (%.3f, %.3f, %.3f)\n", where.outer.point.x(),
+                where.outer.point.y(), where.outer.point.z(), where.inner.point.x(), where.inner.point.y(),
+                where.inner.point.z());
     if (answer.status == parry::AnswerStatus::kUnreachable) {
         std::printf("answer: unreachable (%s)\n", parry::table::unreachable_name(answer.reason));
         return 0;
@@ -339,17 +344,17 @@ int command_query(const Args& args) {
     std::printf("answer: trajectory %u: degree %u, %u control points, duration %.3f s, blocks at t=%.3f s\n",
                 answer.trajectory_id, t.degree, t.control_point_count, t.duration, t.block_time);
     std::printf("  shield at world (%.3f, %.3f, %.3f), normal (%.3f, %.3f, %.3f), %.3f m along the centerline\n",
-                t.shield_position[0], t.shield_position[1], t.shield_position[2], t.shield_normal[0], t.shield_normal[1],
-                t.shield_normal[2], t.centerline_distance);
+                t.shield_position[0], t.shield_position[1], t.shield_position[2], t.shield_normal[0],
+                t.shield_normal[1], t.shield_normal[2], t.centerline_distance);
     std::printf("  goal q (rad): %.4f %.4f %.4f %.4f %.4f %.4f\n", t.goal[0], t.goal[1], t.goal[2], t.goal[3],
                 t.goal[4], t.goal[5]);
     const double slack = answer.ball_at_shield_time - t.block_time;
-    std::printf("  time budget: ball crosses the shield plane at t=%.3f s; shield in place %.3f s after start: "
-                "%.3f s to spare if started at t=0\n",
-                answer.ball_at_shield_time, t.block_time, slack);
+    std::printf(
+        "  time budget: ball crosses the shield plane at t=%.3f s; shield in place %.3f s after start: "
+        "%.3f s to spare if started at t=0\n",
+        answer.ball_at_shield_time, t.block_time, slack);
     return 0;
 }
-
 
 // Seeded throws at the inner dome, each answered by the table: what `make demo` shows until the
 // simulated cell exists.
@@ -384,7 +389,8 @@ int command_sample(const Args& args) {
         constexpr int kRepeats = 1000;
         parry::TableAnswer answer;
         for (int r = 0; r < kRepeats; ++r) answer = query.query_world(path);
-        query_ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kRepeats);
+        query_ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+                           kRepeats);
         char tunnel[64] = "-";
         char verdict[64] = "";
         char budget[96] = "";
@@ -397,10 +403,12 @@ int command_sample(const Args& args) {
         bool late = answer.status == parry::AnswerStatus::kUnreachable;
         if (answer.status == parry::AnswerStatus::kTrajectory) {
             ++answered;
-            const double spare = answer.ball_at_shield_time - kPaperPerceptionAndOverhead - answer.trajectory->block_time;
+            const double spare =
+                answer.ball_at_shield_time - kPaperPerceptionAndOverhead - answer.trajectory->block_time;
             in_time += spare >= 0.0;
             late = spare < 0.0;
-            std::snprintf(verdict, sizeof verdict, "trajectory %u (%.3f s)", answer.trajectory_id, answer.trajectory->duration);
+            std::snprintf(verdict, sizeof verdict, "trajectory %u (%.3f s)", answer.trajectory_id,
+                          answer.trajectory->duration);
             std::snprintf(budget, sizeof budget, "ball at shield %.3f s, %s by %.3f s", answer.ball_at_shield_time,
                           spare >= 0.0 ? "in time" : "late", std::abs(spare));
         } else if (answer.status == parry::AnswerStatus::kUnreachable) {
@@ -417,20 +425,24 @@ int command_sample(const Args& args) {
                               alt.ball_at_shield_time - kPaperPerceptionAndOverhead - alt.block_time);
             }
         }
-        std::printf("%-4zu %5.2f m %-30s %-24s %s%s\n", i + 1, samples[i].distance, tunnel, verdict, budget, alternative);
+        std::printf("%-4zu %5.2f m %-30s %-24s %s%s\n", i + 1, samples[i].distance, tunnel, verdict, budget,
+                    alternative);
     }
     std::sort(query_ns.begin(), query_ns.end());
     const auto n = static_cast<double>(samples.size());
-    std::printf("\n%d throws (seed %llu, %.1f-%.1f m): %d through a tunnel, %d answered with a trajectory (%.0f%%), "
-                "%d in time (%.0f%%)\n",
-                throws, static_cast<unsigned long long>(seed), distribution.min_distance, distribution.max_distance, found,
-                answered, 100.0 * answered / n, in_time, 100.0 * in_time / n);
-    std::printf("with the fastest feasible alternative (a neighbouring tunnel's trajectory that also stops the ball): "
-                "%d more in time, %d (%.0f%%) in all\n",
-                by_alternative, in_time + by_alternative, 100.0 * (in_time + by_alternative) / n);
-    std::printf("in time = shield in place before the ball reaches it, after the paper's perception + overhead "
-                "(%.1f ms) and starting the trajectory at once\n",
-                1000.0 * kPaperPerceptionAndOverhead);
+    std::printf(
+        "\n%d throws (seed %llu, %.1f-%.1f m): %d through a tunnel, %d answered with a trajectory (%.0f%%), "
+        "%d in time (%.0f%%)\n",
+        throws, static_cast<unsigned long long>(seed), distribution.min_distance, distribution.max_distance, found,
+        answered, 100.0 * answered / n, in_time, 100.0 * in_time / n);
+    std::printf(
+        "with the fastest feasible alternative (a neighbouring tunnel's trajectory that also stops the ball): "
+        "%d more in time, %d (%.0f%%) in all\n",
+        by_alternative, in_time + by_alternative, 100.0 * (in_time + by_alternative) / n);
+    std::printf(
+        "in time = shield in place before the ball reaches it, after the paper's perception + overhead "
+        "(%.1f ms) and starting the trajectory at once\n",
+        1000.0 * kPaperPerceptionAndOverhead);
     std::printf("query time: min %.0f ns, median %.0f ns, max %.0f ns\n", query_ns.front(),
                 query_ns[query_ns.size() / 2], query_ns.back());
     return 0;
@@ -446,18 +458,25 @@ int main(int argc, char** argv) {
     Args args;
     std::string error;
     std::vector<std::string> known;
-    if (command == "build") known = {"-o", "--shard", "--jobs", "--insat"};
-    else if (command == "merge") known = {"-o"};
-    else if (command == "inspect") known = {"--png", "--cell"};
-    else if (command == "query") known = {"--p0", "--v0", "--frame", "--cell"};
-    else if (command == "sample") known = {"--throws", "--seed", "--distance"};
-    else if (command == "keygen") known = {"--out"};
-    else if (command == "sign") known = {"--key"};
+    if (command == "build")
+        known = {"-o", "--shard", "--jobs", "--insat"};
+    else if (command == "merge")
+        known = {"-o"};
+    else if (command == "inspect")
+        known = {"--png", "--cell"};
+    else if (command == "query")
+        known = {"--p0", "--v0", "--frame", "--cell"};
+    else if (command == "sample")
+        known = {"--throws", "--seed", "--distance"};
+    else if (command == "keygen")
+        known = {"--out"};
+    else if (command == "sign")
+        known = {"--key"};
     else if (command == "--help" || command == "-h") {
         usage(nullptr);
         return 0;
-    }
-    else return usage(("unknown command '" + command + "'").c_str());
+    } else
+        return usage(("unknown command '" + command + "'").c_str());
     if (!parse_args(argc, argv, 2, known, args, error)) return usage(error.c_str());
     if (command == "build") return command_build(args);
     if (command == "merge") return command_merge(args);

@@ -15,8 +15,9 @@ std::vector<SampleThrow> sample_throws(const DomeGrid& inner, const ThrowDistrib
         SampleThrow t;
         t.distance = uniform(d.min_distance, d.max_distance);
         const double azimuth = uniform(-d.max_azimuth, d.max_azimuth);
-        t.path.p0 = Eigen::Vector3d(inner.center.x() + t.distance * std::cos(azimuth),
-                                    inner.center.y() + t.distance * std::sin(azimuth), uniform(d.min_height, d.max_height));
+        t.path.p0 =
+            Eigen::Vector3d(inner.center.x() + t.distance * std::cos(azimuth),
+                            inner.center.y() + t.distance * std::sin(azimuth), uniform(d.min_height, d.max_height));
         const Eigen::Vector3d aim =
             inner.center + Eigen::Vector3d(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)).cwiseProduct(inner.half);
         const Eigen::Vector3d span = aim - t.path.p0;

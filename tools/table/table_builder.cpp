@@ -52,12 +52,13 @@ bool build_table(const CellSetup& cell, const BuildOptions& options, TableConten
         for (;;) {
             const std::size_t t = next.fetch_add(1);
             if (t >= last) return;
-            plans[t - first] = planner.plan(static_cast<std::int32_t>(t / inner_count),
-                                            static_cast<std::int32_t>(t % inner_count));
+            plans[t - first] =
+                planner.plan(static_cast<std::int32_t>(t / inner_count), static_cast<std::int32_t>(t % inner_count));
             done.fetch_add(1);
         }
     };
-    const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int jobs =
+        options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     std::vector<std::thread> workers;
     for (int j = 0; j < jobs; ++j) workers.emplace_back(work);
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };

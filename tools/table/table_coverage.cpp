@@ -25,8 +25,9 @@ TableCoverage table_coverage(const TableContent& content) {
     for (std::size_t t = 0; t < content.tunnel_count(); ++t) {
         const std::size_t outer_cell = t / inner_count;
         CellCoverage& cell = coverage.per_outer_cell[outer_cell];
-        CellCoverage& face = coverage.per_face[static_cast<std::size_t>(
-            coverage.outer.face_of_cell(static_cast<std::int32_t>(outer_cell)))];
+        CellCoverage& face =
+            coverage
+                .per_face[static_cast<std::size_t>(coverage.outer.face_of_cell(static_cast<std::int32_t>(outer_cell)))];
         for (CellCoverage* c : {&cell, &face, &coverage.total}) ++c->tunnels;
         const auto& trajectory = content.tunnel_trajectory[t];
         if (trajectory) {

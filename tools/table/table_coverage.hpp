@@ -13,9 +13,9 @@
 namespace parry {
 
 struct CellCoverage {
-    std::size_t tunnels = 0;     // inner cells paired with this outer cell
-    std::size_t pinched = 0;     // of those, tunnels no ball can fly through
-    std::size_t reachable = 0;   // of those, tunnels with a trajectory
+    std::size_t tunnels = 0;    // inner cells paired with this outer cell
+    std::size_t pinched = 0;    // of those, tunnels no ball can fly through
+    std::size_t reachable = 0;  // of those, tunnels with a trajectory
     [[nodiscard]] std::size_t open() const { return tunnels - pinched; }
     // Share of the open tunnels the table answers; NaN when none is open.
     [[nodiscard]] double reachable_fraction() const;

@@ -287,8 +287,8 @@ bool encode_table(const TableContent& content, std::vector<unsigned char>& bytes
     std::memcpy(bytes.data(), &header, sizeof header);
 
     ErrorText check;
-    const LoadStatus status = validate_table(bytes.data(), bytes.size(), "table image", 0, HashCheck::kSkip,
-                                             ShardPolicy::kAllowShard, check);
+    const LoadStatus status =
+        validate_table(bytes.data(), bytes.size(), "table image", 0, HashCheck::kSkip, ShardPolicy::kAllowShard, check);
     if (status != LoadStatus::kOk) {
         error = std::string("refusing to write a table the loader rejects: ") + check.c_str();
         bytes.clear();
@@ -362,8 +362,8 @@ bool read_table(const std::string& path, TableContent& content, std::string& err
 bool decode_table_image(const std::vector<unsigned char>& bytes, TableContent& content, std::string& error) {
     TableView view;
     ErrorText text;
-    const LoadStatus status = view.attach(bytes.data(), bytes.size(), "table image", 0, text, HashCheck::kSkip,
-                                          ShardPolicy::kAllowShard);
+    const LoadStatus status =
+        view.attach(bytes.data(), bytes.size(), "table image", 0, text, HashCheck::kSkip, ShardPolicy::kAllowShard);
     if (status != LoadStatus::kOk) {
         error = text.c_str();
         return false;
@@ -411,16 +411,16 @@ bool merge_shards(const std::vector<TableContent>& shards, TableContent& out, st
     const TableContent& first = shards.front();
     const std::uint32_t count = first.shard_count;
     if (count < 1 || shards.size() != count) {
-        error = "merge: " + std::to_string(shards.size()) + " shards given, they say shard_count " +
-                std::to_string(count);
+        error =
+            "merge: " + std::to_string(shards.size()) + " shards given, they say shard_count " + std::to_string(count);
         return false;
     }
     const std::size_t tunnels = first.expected_tunnel_count();
     std::vector<bool> seen(count, false);
     for (std::size_t k = 0; k < shards.size(); ++k) {
         const TableContent& shard = shards[k];
-        const std::string which = "merge: shard #" + std::to_string(k) + " (index " +
-                                  std::to_string(shard.shard_index) + ")";
+        const std::string which =
+            "merge: shard #" + std::to_string(k) + " (index " + std::to_string(shard.shard_index) + ")";
         if (std::memcmp(&shard.dome, &first.dome, sizeof(DomeSection)) != 0) {
             error = which + ": dome section differs from the first shard's";
             return false;

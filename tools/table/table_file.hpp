@@ -47,8 +47,7 @@ struct TableContent {
 // A DomeSection from the grids and cell values the builder has.
 [[nodiscard]] table::DomeSection make_dome_section(const DomeGrid& inner, const DomeGrid& outer,
                                                    const Eigen::Isometry3d& T_world_base, double cell_size,
-                                                   double shield_side, double ball_radius,
-                                                   const JointVector& home);
+                                                   double shield_side, double ball_radius, const JointVector& home);
 
 // Content -> file image / file. The image is validated with the firmware loader before it is
 // returned or written (hash not checked, shards allowed), so nothing the loader would refuse is
@@ -70,8 +69,8 @@ struct TableContent {
 
 // Suggested partition for sharded builds: shard `index` of `count` owns tunnels [first, second)
 // (contiguous, sizes differ by at most one). merge_shards accepts any partition, though.
-[[nodiscard]] std::pair<std::size_t, std::size_t> shard_tunnel_range(std::size_t tunnel_count,
-                                                                     std::uint32_t index, std::uint32_t count);
+[[nodiscard]] std::pair<std::size_t, std::size_t> shard_tunnel_range(std::size_t tunnel_count, std::uint32_t index,
+                                                                     std::uint32_t count);
 // Shard `index` of `count` of a complete content using shard_tunnel_range (tests, tools).
 [[nodiscard]] bool extract_shard(const TableContent& full, std::uint32_t index, std::uint32_t count,
                                  TableContent& shard, std::string& error);

@@ -82,12 +82,11 @@ bool generate_signing_keys(const std::string& dir, std::string& private_path, st
     return true;
 }
 
-bool sign_table_file(const std::string& table_path, const std::string& private_key_path,
-                     std::string& signature_path, std::string& error) {
+bool sign_table_file(const std::string& table_path, const std::string& private_key_path, std::string& signature_path,
+                     std::string& error) {
     TableView view;
     ErrorText text;
-    const LoadStatus status =
-        view.open(table_path.c_str(), 0, text, HashCheck::kSkip, ShardPolicy::kRequireComplete);
+    const LoadStatus status = view.open(table_path.c_str(), 0, text, HashCheck::kSkip, ShardPolicy::kRequireComplete);
     if (status != LoadStatus::kOk) {
         error = std::string("refusing to sign: ") + text.c_str() + " [" + load_status_name(status) + "]";
         return false;
@@ -110,10 +109,9 @@ bool sign_table_file(const std::string& table_path, const std::string& private_k
     unsigned char signature[kEd25519SignatureBytes];
     std::size_t length = sizeof signature;
     EVP_MD_CTX* context = EVP_MD_CTX_new();
-    const bool signed_ok = context != nullptr &&
-                           EVP_DigestSignInit(context, nullptr, nullptr, nullptr, key.get()) == 1 &&
-                           EVP_DigestSign(context, signature, &length, view.data(), view.size()) == 1 &&
-                           length == sizeof signature;
+    const bool signed_ok =
+        context != nullptr && EVP_DigestSignInit(context, nullptr, nullptr, nullptr, key.get()) == 1 &&
+        EVP_DigestSign(context, signature, &length, view.data(), view.size()) == 1 && length == sizeof signature;
     EVP_MD_CTX_free(context);
     if (!signed_ok) {
         error = table_path + ": signing failed: " + openssl_error("EVP_DigestSign");

@@ -12,7 +12,11 @@ namespace parry::plan {
 
 EpasePlanner::EpasePlanner(const JointLimits& limits, ClearanceFunction clearance, const SegmentCheckSettings& check,
                            const InsatSettings& lattice, int threads)
-    : limits_(limits), clearance_(std::move(clearance)), check_(check), lattice_(lattice), threads_(std::max(1, threads)) {
+    : limits_(limits),
+      clearance_(std::move(clearance)),
+      check_(check),
+      lattice_(lattice),
+      threads_(std::max(1, threads)) {
     const InsatPlanner insat(limits, clearance_, check, lattice);
     for (int i = 0; i < insat.primitive_count(); ++i) primitives_.push_back(insat.primitive(i));
 }
@@ -20,12 +24,15 @@ EpasePlanner::EpasePlanner(const JointLimits& limits, ClearanceFunction clearanc
 SearchPlan EpasePlanner::plan(const JointVector& start, const JointVector& goal, double time_budget) const {
     SearchPlan result;
     const auto started = std::chrono::steady_clock::now();
-    auto cost = [&](const JointVector& a, const JointVector& b) { return (b - a).cwiseQuotient(limits_.velocity).norm(); };
+    auto cost = [&](const JointVector& a, const JointVector& b) {
+        return (b - a).cwiseQuotient(limits_.velocity).norm();
+    };
     auto heuristic = [&](const JointVector& q) { return lattice_.heuristic_weight * cost(q, goal); };
     using Key = std::array<long, kJointCount>;
     auto key_of = [&](const JointVector& q) {
         Key key;
-        for (int j = 0; j < kJointCount; ++j) key[static_cast<std::size_t>(j)] = std::lround((q[j] - start[j]) / lattice_.lattice_step);
+        for (int j = 0; j < kJointCount; ++j)
+            key[static_cast<std::size_t>(j)] = std::lround((q[j] - start[j]) / lattice_.lattice_step);
         return key;
     };
     struct Node {
@@ -41,14 +48,18 @@ SearchPlan EpasePlanner::plan(const JointVector& start, const JointVector& goal,
     open.push({heuristic(start), 0});
     auto finish = [&](int node) {
         result.path.push_back(goal);
-        for (int i = node; i >= 0; i = nodes[static_cast<std::size_t>(i)].parent) result.path.push_back(nodes[static_cast<std::size_t>(i)].q);
+        for (int i = node; i >= 0; i = nodes[static_cast<std::size_t>(i)].parent)
+            result.path.push_back(nodes[static_cast<std::size_t>(i)].q);
         std::reverse(result.path.begin(), result.path.end());
         result.solved = true;
     };
-    while (!open.empty() && std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() < time_budget) {
+    while (!open.empty() &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() < time_budget) {
         const auto [f, id] = open.top();
         open.pop();
-        if (nodes[static_cast<std::size_t>(id)].closed || f != nodes[static_cast<std::size_t>(id)].g + heuristic(nodes[static_cast<std::size_t>(id)].q)) continue;
+        if (nodes[static_cast<std::size_t>(id)].closed ||
+            f != nodes[static_cast<std::size_t>(id)].g + heuristic(nodes[static_cast<std::size_t>(id)].q))
+            continue;
         nodes[static_cast<std::size_t>(id)].closed = true;
         ++result.expansions;
         const JointVector q = nodes[static_cast<std::size_t>(id)].q;
@@ -65,7 +76,8 @@ SearchPlan EpasePlanner::plan(const JointVector& start, const JointVector& goal,
         std::vector<std::future<void>> workers;
         for (int t = 0; t < threads_; ++t) {
             workers.push_back(std::async(std::launch::async, [&, t] {
-                for (std::size_t e = static_cast<std::size_t>(t); e < targets.size(); e += static_cast<std::size_t>(threads_))
+                for (std::size_t e = static_cast<std::size_t>(t); e < targets.size();
+                     e += static_cast<std::size_t>(threads_))
                     free[e] = check_segment(q, targets[e], clearance_, check_).free ? 1 : 0;
             }));
         }

@@ -51,7 +51,8 @@ GeometricPlan RrtConnectPlanner::plan(const JointVector& start, const JointVecto
     space->setBounds(bounds);
     auto si = std::make_shared<ob::SpaceInformation>(space);
     const double required = check_.min_clearance + settings_.planning_margin;
-    si->setStateValidityChecker([this, required](const ob::State* state) { return clearance_(to_joints(state)) >= required; });
+    si->setStateValidityChecker(
+        [this, required](const ob::State* state) { return clearance_(to_joints(state)) >= required; });
     si->setStateValidityCheckingResolution(settings_.resolution / space->getMaximumExtent());
     si->setup();
     ob::ScopedState<> from(space), to(space);

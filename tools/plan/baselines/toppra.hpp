@@ -26,10 +26,10 @@ namespace parry::plan {
 
 struct TimedPath {
     // Samples of the time-optimal trajectory, at the grid points.
-    std::vector<double> time;        // s, from 0
-    std::vector<JointVector> q;      // rad
-    std::vector<JointVector> qd;     // rad/s
-    std::vector<JointVector> qdd;    // rad/s^2, per grid interval at its start (the last sample repeats it)
+    std::vector<double> time;      // s, from 0
+    std::vector<JointVector> q;    // rad
+    std::vector<JointVector> qd;   // rad/s
+    std::vector<JointVector> qdd;  // rad/s^2, per grid interval at its start (the last sample repeats it)
     [[nodiscard]] double duration() const { return time.empty() ? 0.0 : time.back(); }
     [[nodiscard]] bool ok() const { return !time.empty(); }
     // Position at t (linear interpolation between the dense samples).
