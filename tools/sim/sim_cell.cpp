@@ -221,7 +221,9 @@ void SimCell::physics_step() {
         (void)adjudicator_.step(
             BallStep{time(), ball_.position, ball_.velocity.norm(), ball_shield, ball_arm, ball_static});
         if (arm_ == ArmModel::kPhysical) track_rebound(velocity_before, ball_shield);
-        step_plate_crossing();
+        // Where the incoming ball meets the plate's plane: after a bounce off the pole or the
+        // floor the ball flies elsewhere, and its later crossing says nothing about the aim.
+        if (!adjudicator_.static_touched()) step_plate_crossing();
     }
     if (arm_ == ArmModel::kPhysical) {
         accumulate_drive_torques();
