@@ -83,11 +83,29 @@ struct YamlEntry {
     bool single_precision = false;  // dt: f, the values are floats
 };
 
-class OpenCvYaml {
+// What both file parsers share: the file's name and the one way they report a problem in it.
+class CalibrationFile {
+public:
+    CalibrationFile(const char* path, ErrorText& error) : path_(path), error_(error) {}
+
+    [[gnu::format(printf, 4, 5)]] CalibrationStatus fail(CalibrationStatus status, int line, const char* format, ...) {
+        va_list args;
+        va_start(args, format);
+        error_.set_at(path_, static_cast<unsigned>(line), format, args);
+        va_end(args);
+        return status;
+    }
+
+protected:
+    const char* path_;
+    ErrorText& error_;
+};
+
+class OpenCvYaml : public CalibrationFile {
 public:
     static constexpr int kMaxEntries = 32;
 
-    OpenCvYaml(const char* path, ErrorText& error) : path_(path), error_(error) {}
+    using CalibrationFile::CalibrationFile;
 
     [[nodiscard]] CalibrationStatus parse() {
         LineReader reader(path_, error_);
@@ -191,14 +209,6 @@ public:
         return CalibrationStatus::kOk;
     }
 
-    [[gnu::format(printf, 4, 5)]] CalibrationStatus fail(CalibrationStatus status, int line, const char* format, ...) {
-        va_list args;
-        va_start(args, format);
-        error_.set_at(path_, static_cast<unsigned>(line), format, args);
-        va_end(args);
-        return status;
-    }
-
 private:
     [[nodiscard]] static bool scalar(const char* text, double& out) {
         char* end = nullptr;
@@ -283,8 +293,6 @@ private:
         return CalibrationStatus::kOk;
     }
 
-    const char* path_;
-    ErrorText& error_;
     YamlEntry entries_[kMaxEntries];
     int count_ = 0;
 };
@@ -321,11 +329,11 @@ private:
 
 // ---- the ZED ini file ----
 
-class ZedConf {
+class ZedConf : public CalibrationFile {
 public:
     static constexpr int kMaxValues = 64;
 
-    ZedConf(const char* path, ErrorText& error) : path_(path), error_(error) {}
+    using CalibrationFile::CalibrationFile;
 
     // Keeps only the keys of the sections named in `sections` (a NULL-ended list).
     [[nodiscard]] CalibrationStatus parse(const char* const* sections) {
@@ -387,14 +395,6 @@ public:
         return fail(CalibrationStatus::kMissingKey, 0, "missing key %s in [%s]", key, seen_sections_[section]);
     }
 
-    [[gnu::format(printf, 4, 5)]] CalibrationStatus fail(CalibrationStatus status, int line, const char* format, ...) {
-        va_list args;
-        va_start(args, format);
-        error_.set_at(path_, static_cast<unsigned>(line), format, args);
-        va_end(args);
-        return status;
-    }
-
 private:
     struct Value {
         int section = -1;
@@ -402,8 +402,6 @@ private:
         char key[32] = {};
         char text[64] = {};
     };
-    const char* path_;
-    ErrorText& error_;
     Value values_[kMaxValues];
     int count_ = 0;
     const char* const* seen_sections_ = nullptr;
