@@ -433,14 +433,8 @@ struct Bench {
 
 // The columns of Table I, each with the paper's figures beside it.
 std::vector<Column> make_columns(Bench& bench) {
-    auto online = [&bench](std::optional<Trajectory> (Bench::*attempt)(const JointVector&, double)) {
-        return [&bench, attempt](const BallisticPath&, const plan::TunnelGoals& g) {
-            return bench.online(g, [&bench, attempt](const JointVector& goal, double budget) {
-                return (bench.*attempt)(goal, budget);
-            });
-        };
-    };
-    auto online_const = [&bench](std::optional<Trajectory> (Bench::*attempt)(const JointVector&, double) const) {
+    // An online planner's column: the Bench member that makes one attempt (const or not).
+    auto online = [&bench](auto attempt) {
         return [&bench, attempt](const BallisticPath&, const plan::TunnelGoals& g) {
             return bench.online(g, [&bench, attempt](const JointVector& goal, double budget) {
                 return (bench.*attempt)(goal, budget);
@@ -471,7 +465,7 @@ std::vector<Column> make_columns(Bench& bench) {
                        "-",
                        "-",
                        "-",
-                       online_const(&Bench::rrt_full_jerk),
+                       online(&Bench::rrt_full_jerk),
                        {}});
     columns.push_back({"RRT-Connect, paper's variant (raw path + B-spline fit)",
                        "RRT paper",
@@ -479,7 +473,7 @@ std::vector<Column> make_columns(Bench& bench) {
                        "27.27 % (27.27)",
                        "17.5 ± 31.7",
                        "1.3 ± 0.97",
-                       online_const(&Bench::rrt_paper),
+                       online(&Bench::rrt_paper),
                        {}});
     columns.push_back({"ePA*SE (reduced, see below) + TOPP-RA (NO jerk limit)",
                        "EPS+TOPPRA",
@@ -487,7 +481,7 @@ std::vector<Column> make_columns(Bench& bench) {
                        "9.57 % (11)",
                        "231 ± 377",
                        "1.8 ± 0.87",
-                       online_const(&Bench::epase_toppra),
+                       online(&Bench::epase_toppra),
                        {}});
     columns.push_back({"ePA*SE (reduced, see below) + jerk-limited B-spline",
                        "EPS+jerk",
@@ -495,9 +489,9 @@ std::vector<Column> make_columns(Bench& bench) {
                        "-",
                        "-",
                        "-",
-                       online_const(&Bench::epase_jerk),
+                       online(&Bench::epase_jerk),
                        {}});
-    columns.push_back({"online INSAT (no table)", "INSAT", "-", "-", "-", "-", online_const(&Bench::insat_online), {}});
+    columns.push_back({"online INSAT (no table)", "INSAT", "-", "-", "-", "-", online(&Bench::insat_online), {}});
     return columns;
 }
 
