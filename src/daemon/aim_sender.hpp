@@ -19,6 +19,7 @@ struct AimPrediction {
     double lateral_sigma = 0.0;                          // m, its uncertainty across the path
     double observed_at = 0.0, received_at = 0.0;         // s, the observation behind it
     int frames = 0;                                      // observations behind it (for the log)
+    std::uint32_t ball = 0;                              // the ball's track id: a new id is a new ball
     predict::TableCandidate table;                       // the table's trajectory for it, if any
 };
 
