@@ -207,12 +207,12 @@ $(BUILD)/header-check/%.o: include/parry/%.hpp
 	@echo "header-check $<"
 	@printf '#include "parry/%s"\n' $(notdir $<) | $(CXX) -Iinclude -MMD -MP -MF $(@:.o=.d) -MT $@ $(FW_FLAGS) -x c++ -c - -o $@
 
-# toml++'s implementation, once per tree (cell_config_toml.hpp), in the core library.
-TOML_IMPL_CODE := '\#define TOML_IMPLEMENTATION\n\#include "parry/cell_config_toml.hpp"\n'
-$(BUILD)/obj/toml_impl.o: include/parry/cell_config_toml.hpp
+# toml++'s implementation, once per tree (src/core/toml_text.hpp), in the core library.
+TOML_IMPL_CODE := '\#define TOML_IMPLEMENTATION\n\#include "core/toml_text.hpp"\n'
+$(BUILD)/obj/toml_impl.o: src/core/toml_text.hpp
 	@mkdir -p $(dir $@)
 	@echo "toml++ implementation $@"
-	@printf $(TOML_IMPL_CODE) | $(CXX) $(CPPFLAGS) -MF $(@:.o=.d) -MT $@ $(FW_FLAGS) -x c++ -c - -o $@
+	@printf $(TOML_IMPL_CODE) | $(CXX) $(CPPFLAGS) -MF $(@:.o=.d) -MT $@ $(FW_FLAGS) -Isrc -x c++ -c - -o $@
 
 $(TOOL_LIB): $(call obj,$(TOOL_LIB_SRCS))
 	@mkdir -p $(dir $@)
@@ -301,9 +301,9 @@ $(BUILD)/$(1)/obj/tests/%.o: tests/%.cpp
 	@mkdir -p $$(dir $$@)
 	@echo "$(1) $$<"
 	@$$(CXX) $$(CPPFLAGS) $$(SAN_OPT) $$(HOST_COMMON) $(2) -Itools -Isrc -c $$< -o $$@
-$(BUILD)/$(1)/obj/toml_impl.o: include/parry/cell_config_toml.hpp
+$(BUILD)/$(1)/obj/toml_impl.o: src/core/toml_text.hpp
 	@mkdir -p $$(dir $$@)
-	@printf $$(TOML_IMPL_CODE) | $$(CXX) $$(CPPFLAGS) -MF $$(@:.o=.d) -MT $$@ $$(SAN_OPT) $$(FW_COMMON) $(2) -x c++ -c - -o $$@
+	@printf $$(TOML_IMPL_CODE) | $$(CXX) $$(CPPFLAGS) -MF $$(@:.o=.d) -MT $$@ $$(SAN_OPT) $$(FW_COMMON) $(2) -Isrc -x c++ -c - -o $$@
 # The tree's firmware library holds the core as well.
 $(BUILD)/$(1)/libparryd.a: $$(patsubst %.cpp,$(BUILD)/$(1)/obj/%.o,$$(SRC_LIB_SRCS) $$(CORE_SRCS)) $(BUILD)/$(1)/obj/toml_impl.o
 	@rm -f $$@ && ar rcs $$@ $$^

@@ -27,6 +27,8 @@
 #include "parry/cell_hash.hpp"
 #include "parry/dome.hpp"
 #include "parry/hand_eye_file.hpp"
+#include "parry/hsv_color.hpp"
+#include "core/toml_text.hpp"
 
 namespace parry {
 
@@ -316,6 +318,35 @@ void expect_rejected(const Loaded& r, ConfigStatus status, const std::string& ke
     EXPECT_EQ(r.status, status) << what << ": got " << config_status_name(r.status) << ": " << r.message;
     EXPECT_EQ(r.message.rfind(r.path + ": ", 0), 0u) << what << ": message does not start with the path: " << r.message;
     EXPECT_TRUE(contains(r.message, key)) << what << ": message does not name " << key << ": " << r.message;
+}
+
+// One bad value in the base document: `key` = `value` in the `occurrence`-th `header` section
+// ("" the top level) is refused with `status`, a message that starts with the path, names `named`,
+// gives the line, and (when set) contains `message`.
+struct BadValue {
+    const char* header;
+    int occurrence;
+    const char* key;
+    const char* value;
+    ConfigStatus status;
+    const char* named;
+    const char* message = nullptr;
+};
+
+template <std::size_t N>
+void expect_each_rejected(const BadValue (&cases)[N]) {
+    for (const BadValue& c : cases) {
+        Doc doc = base_doc();
+        doc.set(c.header, c.key, c.value, c.occurrence);
+        TempDir dir;
+        const Loaded r = load_doc(dir, doc);
+        const std::string what = std::string(c.header) + " " + c.key + " = " + c.value;
+        expect_rejected(r, c.status, c.named, what);
+        EXPECT_TRUE(contains(r.message, "(line ")) << what << ": no line number: " << r.message;
+        if (c.message != nullptr) {
+            EXPECT_TRUE(contains(r.message, c.message)) << what << ": " << r.message;
+        }
+    }
 }
 
 std::string fmt(const char* format, double v) {
@@ -725,35 +756,25 @@ TEST(CellConfigLoad, CanAndRealtimeKeysAreRead) {
 }
 
 TEST(CellConfigLoad, CanAndRealtimeValuesAreChecked) {
-    struct Case {
-        const char* section;
-        const char* key;
-        const char* value;
-        const char* message;
-    } cases[] = {
-        {"[can]", "interface", "\"\"", "can.interface = \"\" is not an interface name"},
-        {"[can]", "interface", "\"a-much-too-long-name\"",
+    constexpr ConfigStatus R = ConfigStatus::kOutOfRange;
+    const BadValue cases[] = {
+        {"[can]", 0, "interface", "\"\"", R, "can.interface", "can.interface = \"\" is not an interface name"},
+        {"[can]", 0, "interface", "\"a-much-too-long-name\"", R, "can.interface",
          "can.interface = \"a-much-too-long-name\" is not an interface name"},
-        {"[can]", "interface", "\"unix:\"", "can.interface = \"unix:\" is not an interface name"},
-        {"[can]", "enable_timeout", "5", "can.enable_timeout = 5 is out of range"},
-        {"[can]", "bitrate", "500000", "bitrate"},
-        {"[realtime]", "mode", "\"fast\"",
+        {"[can]", 0, "interface", "\"unix:\"", R, "can.interface",
+         "can.interface = \"unix:\" is not an interface name"},
+        {"[can]", 0, "enable_timeout", "5", R, "can.enable_timeout", "can.enable_timeout = 5 is out of range"},
+        {"[can]", 0, "bitrate", "500000", ConfigStatus::kUnknownKey, "can.bitrate"},
+        {"[realtime]", 0, "mode", "\"fast\"", R, "realtime.mode",
          "realtime.mode = \"fast\" is not allowed: allowed values are \"production\", \"development\""},
-        {"[realtime]", "control_priority", "0", "realtime.control_priority = 0 is out of range"},
-        {"[realtime]", "perception_priority", "100", "realtime.perception_priority = 100 is out of range"},
-        {"[realtime]", "control_cpu", "-2", "realtime.control_cpu = -2 is out of range"},
-        {"[realtime]", "cycle_budget", "0.005", "realtime.cycle_budget = 0.005 is out of range"},
-        {"[realtime]", "cycle_budget", "0", "realtime.cycle_budget = 0 is out of range"},
-        {"[realtime]", "perception_timeout", "-0.1", "realtime.perception_timeout = -0.1 is out of range"},
+        {"[realtime]", 0, "control_priority", "0", R, "realtime.control_priority", "= 0 is out of range"},
+        {"[realtime]", 0, "perception_priority", "100", R, "realtime.perception_priority", "= 100 is out of range"},
+        {"[realtime]", 0, "control_cpu", "-2", R, "realtime.control_cpu", "= -2 is out of range"},
+        {"[realtime]", 0, "cycle_budget", "0.005", R, "realtime.cycle_budget", "= 0.005 is out of range"},
+        {"[realtime]", 0, "cycle_budget", "0", R, "realtime.cycle_budget", "= 0 is out of range"},
+        {"[realtime]", 0, "perception_timeout", "-0.1", R, "realtime.perception_timeout", "= -0.1 is out of range"},
     };
-    for (const Case& c : cases) {
-        Doc doc = base_doc();
-        doc.set(c.section, c.key, c.value);
-        TempDir dir;
-        const Loaded r = load_doc(dir, doc);
-        EXPECT_NE(r.status, ConfigStatus::kOk) << c.key << " = " << c.value;
-        EXPECT_NE(r.message.find(c.message), std::string::npos) << r.message;
-    }
+    expect_each_rejected(cases);
 }
 
 TEST(CellConfigLoad, CameraKeysAreRead) {
@@ -817,8 +838,8 @@ TEST(CellConfigLoad, CameraDefaultsAndFiles) {
     EXPECT_LT((R.col(1) + Eigen::Vector3d::UnitZ()).norm(), 1e-12);
     // The default colour is inside the default band.
     double hsv[3];
-    cell_toml_detail::rgb_to_opencv_hsv(defaults.ball_rgb, hsv);
-    EXPECT_TRUE(cell_toml_detail::hsv_in_band(hsv, defaults.hsv_lower, defaults.hsv_upper));
+    rgb_to_opencv_hsv(defaults.ball_rgb, hsv);
+    EXPECT_TRUE(hsv_in_band(hsv, defaults.hsv_lower, defaults.hsv_upper));
     {  // files resolve against the cell's folder; the format follows the extension unless given
         TempDir dir;
         Doc doc = base_doc();
@@ -853,42 +874,32 @@ TEST(CellConfigLoad, CameraDefaultsAndFiles) {
 }
 
 TEST(CellConfigBroken, CameraCrossChecks) {
-    struct Case {
-        const char* key;
-        const char* value;
-        ConfigStatus status;
-        const char* names;
+    const BadValue cases[] = {
+        {"[camera]", 0, "source", "\"usb\"", ConfigStatus::kOutOfRange, "camera.source"},
+        {"[camera]", 0, "calibration_format", "\"matlab\"", ConfigStatus::kOutOfRange, "camera.calibration_format"},
+        {"[camera]", 0, "calibration_format", "\"zed-conf\"", ConfigStatus::kInconsistent, "camera.calibration"},
+        {"[camera]", 0, "calibration", "\"calib.txt\"", ConfigStatus::kInconsistent, "camera.calibration"},
+        {"[camera]", 0, "calibration", "\"\"", ConfigStatus::kOutOfRange, "camera.calibration"},
+        {"[camera]", 0, "source", "\"replay\"", ConfigStatus::kInconsistent, "camera.replay_path"},
+        {"[camera]", 0, "width", "641", ConfigStatus::kOutOfRange, "camera.width"},
+        {"[camera]", 0, "width", "8", ConfigStatus::kOutOfRange, "camera.width"},
+        {"[camera]", 0, "depth_max", "0.3", ConfigStatus::kInconsistent, "camera.depth_max"},
+        {"[camera]", 0, "bounds_max", "[12.0, -7.0, 4.0]", ConfigStatus::kInconsistent, "camera.bounds_max[1]"},
+        {"[camera]", 0, "hsv_upper", "[24.0, 100.0, 255.0]", ConfigStatus::kInconsistent, "camera.hsv_upper[1]"},
+        {"[camera]", 0, "hsv_lower", "[181.0, 130.0, 80.0]", ConfigStatus::kOutOfRange, "camera.hsv_lower[0]"},
+        {"[camera]", 0, "ball_rgb", "[20.0, 110.0, 250.0]", ConfigStatus::kInconsistent, "camera.ball_rgb"},
+        {"[camera]", 0, "ball_rgb", "[256.0, 110.0, 10.0]", ConfigStatus::kOutOfRange, "camera.ball_rgb[0]"},
+        {"[camera]", 0, "shm_name", "\"\"", ConfigStatus::kOutOfRange, "camera.shm_name"},
+        {"[camera]", 0, "exposure", "0.0", ConfigStatus::kOutOfRange, "camera.exposure"},
+        {"[camera]", 0, "min_pixels", "0", ConfigStatus::kOutOfRange, "camera.min_pixels"},
     };
-    const Case cases[] = {
-        {"source", "\"usb\"", ConfigStatus::kOutOfRange, "camera.source"},
-        {"calibration_format", "\"matlab\"", ConfigStatus::kOutOfRange, "camera.calibration_format"},
-        {"calibration_format", "\"zed-conf\"", ConfigStatus::kInconsistent, "camera.calibration"},
-        {"calibration", "\"calib.txt\"", ConfigStatus::kInconsistent, "camera.calibration"},
-        {"calibration", "\"\"", ConfigStatus::kOutOfRange, "camera.calibration"},
-        {"source", "\"replay\"", ConfigStatus::kInconsistent, "camera.replay_path"},
-        {"width", "641", ConfigStatus::kOutOfRange, "camera.width"},
-        {"width", "8", ConfigStatus::kOutOfRange, "camera.width"},
-        {"depth_max", "0.3", ConfigStatus::kInconsistent, "camera.depth_max"},
-        {"bounds_max", "[12.0, -7.0, 4.0]", ConfigStatus::kInconsistent, "camera.bounds_max[1]"},
-        {"hsv_upper", "[24.0, 100.0, 255.0]", ConfigStatus::kInconsistent, "camera.hsv_upper[1]"},
-        {"hsv_lower", "[181.0, 130.0, 80.0]", ConfigStatus::kOutOfRange, "camera.hsv_lower[0]"},
-        {"ball_rgb", "[20.0, 110.0, 250.0]", ConfigStatus::kInconsistent, "camera.ball_rgb"},
-        {"ball_rgb", "[256.0, 110.0, 10.0]", ConfigStatus::kOutOfRange, "camera.ball_rgb[0]"},
-        {"shm_name", "\"\"", ConfigStatus::kOutOfRange, "camera.shm_name"},
-        {"exposure", "0.0", ConfigStatus::kOutOfRange, "camera.exposure"},
-        {"min_pixels", "0", ConfigStatus::kOutOfRange, "camera.min_pixels"},
-        {"T_base_camera", "5", ConfigStatus::kWrongType, "camera.T_base_camera"},
-    };
-    for (const Case& c : cases) {
+    expect_each_rejected(cases);
+    {  // a table's key given a plain value
         TempDir dir;
         Doc doc = base_doc();
-        if (std::string(c.key) == "T_base_camera") {
-            doc.erase_section("[camera.T_base_camera]");
-        }
-        doc.set("[camera]", c.key, c.value);
-        const Loaded r = load_doc(dir, doc);
-        expect_rejected(r, c.status, c.names, std::string("camera.") + c.key + " = " + c.value);
-        EXPECT_TRUE(contains(r.message, "(line ")) << r.message;
+        doc.erase_section("[camera.T_base_camera]");
+        doc.set("[camera]", "T_base_camera", "5");
+        expect_rejected(load_doc(dir, doc), ConfigStatus::kWrongType, "camera.T_base_camera", "T_base_camera = 5");
     }
     {  // degrees in the mount
         TempDir dir;
@@ -1243,15 +1254,6 @@ TEST(CellConfigBroken, TyposAreUnknownKeysNotMissingOnes) {
                     "box.radius");
 }
 
-struct BadValue {
-    const char* header;
-    int occurrence;
-    const char* key;
-    const char* value;
-    ConfigStatus status;
-    const char* named;  // the key the message must name
-};
-
 TEST(CellConfigBroken, OutOfRangeValues) {
     constexpr ConfigStatus R = ConfigStatus::kOutOfRange;
     constexpr ConfigStatus I = ConfigStatus::kInconsistent;
@@ -1378,15 +1380,7 @@ TEST(CellConfigBroken, OutOfRangeValues) {
         {"[egm]", 0, "receive_buffer_bytes", "2047", R, "egm.receive_buffer_bytes"},
         {"[egm]", 0, "receive_buffer_bytes", "65537", R, "egm.receive_buffer_bytes"},
     };
-    for (const BadValue& c : cases) {
-        Doc doc = base_doc();
-        doc.set(c.header, c.key, c.value, c.occurrence);
-        TempDir dir;
-        const Loaded r = load_doc(dir, doc);
-        const std::string what = std::string(c.header) + " " + c.key + " = " + c.value;
-        expect_rejected(r, c.status, c.named, what);
-        EXPECT_TRUE(contains(r.message, "(line ")) << what << ": no line number: " << r.message;
-    }
+    expect_each_rejected(cases);
 }
 
 TEST(CellConfigBroken, EveryNumericKeyHasARange) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "parry/cell_config_toml.hpp"
+#include "parry/cell_hash.hpp"
 
 namespace {
 

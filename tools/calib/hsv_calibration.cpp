@@ -10,6 +10,7 @@
 
 #include "parry/cell_config_toml.hpp"
 #include "parry/hand_eye_file.hpp"
+#include "parry/hsv_color.hpp"
 
 namespace parry::calib {
 
@@ -35,9 +36,9 @@ public:
                     rgb[0] = r;
                     rgb[1] = g;
                     rgb[2] = b;
-                    cell_toml_detail::rgb_to_opencv_hsv(rgb, hsv);
+                    rgb_to_opencv_hsv(rgb, hsv);
                     in_[(static_cast<std::size_t>(b) << 16) | (static_cast<std::size_t>(g) << 8) | r] =
-                        cell_toml_detail::hsv_in_band(hsv, band.lower, band.upper) ? 255 : 0;
+                        hsv_in_band(hsv, band.lower, band.upper) ? 255 : 0;
                 }
             }
         }
@@ -336,7 +337,7 @@ bool propose_band(const std::vector<RecordedFrame>& frames, const std::vector<Ba
                     const double rgb[3] = {static_cast<double>(p[2]), static_cast<double>(p[1]),
                                            static_cast<double>(p[0])};
                     double hsv[3];
-                    cell_toml_detail::rgb_to_opencv_hsv(rgb, hsv);
+                    rgb_to_opencv_hsv(rgb, hsv);
                     h.push_back(hsv[0]);
                     s.push_back(hsv[1]);
                     v.push_back(hsv[2]);
