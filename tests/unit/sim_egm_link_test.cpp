@@ -159,7 +159,7 @@ TEST(SimOracle, LineIsTheBaseFrameParabolaThatFitsTheFlightNearTheDomes) {
         const auto flight =
             sim::ball_flight(t.launch, sim::kFlightStep,
                              static_cast<int>(std::lround(t.flight_time / sim::kFlightStep)), launcher.drag());
-        const sim::OraclePrediction p = sim::oracle_prediction(t, flight, cell.config, oc);
+        const sim::OraclePrediction p = sim::oracle_prediction(t, flight, cell.config, oc, i + 1);
         // Near the domes a parabola fits the drag flight to a few millimetres.
         EXPECT_LT(p.fit_rms, 0.01) << i;
         EXPECT_LT(p.fit_max, 0.03) << i;
@@ -170,11 +170,13 @@ TEST(SimOracle, LineIsTheBaseFrameParabolaThatFitsTheFlightNearTheDomes) {
                    flight[static_cast<std::size_t>(std::lround(t.crossing.inner_time / sim::kFlightStep))].position)
                       .norm(),
                   0.03);
-        // The line: age, then P and V in the base frame.
+        // The line: age, then P and V in the base frame, then the ball's id.
         double v[7];
-        ASSERT_EQ(std::sscanf(p.line.c_str(), "path %lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3], &v[4],
-                              &v[5], &v[6]),
-                  7);
+        int ball = 0;
+        ASSERT_EQ(std::sscanf(p.line.c_str(), "path %lf %lf %lf %lf %lf %lf %lf ball %d", &v[0], &v[1], &v[2], &v[3],
+                              &v[4], &v[5], &v[6], &ball),
+                  8);
+        EXPECT_EQ(ball, i + 1);
         EXPECT_DOUBLE_EQ(v[0], 0.07);
         const Eigen::Isometry3d T = cell.config.robot.T_world_base();
         EXPECT_LT((T * Eigen::Vector3d(v[1], v[2], v[3]) - p.p_world).norm(), 1e-6);

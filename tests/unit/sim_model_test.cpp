@@ -44,7 +44,7 @@ TEST_F(SimModelTest, LoadsWithTheCellsBodiesJointsAndPairs) {
     EXPECT_EQ(m->nv, 6 + 6);
     EXPECT_GE(sim->tool0_site, 0);
     EXPECT_GE(sim->shield_geom, 0);
-    EXPECT_GE(sim->ball_body, 0);
+    EXPECT_GE(sim->balls[0].body, 0);
     EXPECT_GT(m->npair, 20);
     for (int j = 0; j < kJointCount; ++j) {
         const int joint = m->dof_jntid[sim->joint_dof[j]];
@@ -52,7 +52,7 @@ TEST_F(SimModelTest, LoadsWithTheCellsBodiesJointsAndPairs) {
         EXPECT_DOUBLE_EQ(m->jnt_range[2 * joint + 1], cell.limits().upper[j]);
     }
     // The ball.
-    EXPECT_DOUBLE_EQ(m->body_mass[sim->ball_body], parry::sim::kBallMass);
+    EXPECT_DOUBLE_EQ(m->body_mass[sim->balls[0].body], parry::sim::kBallMass);
     EXPECT_DOUBLE_EQ(m->geom_size[3 * mj_name2id(m, mjOBJ_GEOM, "ball")], cell.config.ball_radius);
 }
 

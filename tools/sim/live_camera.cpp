@@ -1,5 +1,6 @@
 #include "sim/live_camera.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 namespace parry::sim {
@@ -27,10 +28,10 @@ LiveCamera::~LiveCamera() {
     if (thread_.joinable()) thread_.join();
 }
 
-void LiveCamera::update(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
+void LiveCamera::update(std::span<const BallState> balls) {
     const std::lock_guard<std::mutex> lock(mutex_);
-    position_ = position;
-    velocity_ = velocity;
+    ball_count_ = std::min(balls.size(), balls_.size());
+    std::copy_n(balls.begin(), ball_count_, balls_.begin());
     state_time_ = steady_now();
 }
 
@@ -44,21 +45,25 @@ void LiveCamera::loop() {
         // The frame exists capture_latency after its exposure, as from a real camera.
         std::this_thread::sleep_until(
             start + std::chrono::duration<double>(static_cast<double>(k) * period + capture_latency_));
-        Eigen::Vector3d p, v;
+        std::array<BallState, kMaxBalls> balls;
+        std::size_t count = 0;
         double t0 = 0.0;
         {
             const std::lock_guard<std::mutex> lock(mutex_);
-            p = position_;
-            v = velocity_;
+            balls = balls_;
+            count = ball_count_;
             t0 = state_time_;
         }
         if (t0 < 0.0) continue;
         // Over the few ms between the loop's newest state and the exposure, drag is negligible.
-        const BallPath ball = [&](double t) -> std::optional<Eigen::Vector3d> {
-            const double dt = t - t0;
-            return p + v * dt + 0.5 * gravity * dt * dt;
-        };
-        (void)camera_->render_to(*writer_, {&ball, 1}, capture);
+        std::array<BallPath, kMaxBalls> paths;
+        for (std::size_t b = 0; b < count; ++b) {
+            paths[b] = [&, b](double t) -> std::optional<Eigen::Vector3d> {
+                const double dt = t - t0;
+                return balls[b].position + balls[b].velocity * dt + 0.5 * gravity * dt * dt;
+            };
+        }
+        (void)camera_->render_to(*writer_, std::span<const BallPath>(paths.data(), count), capture);
         ++frames_;
     }
 }

@@ -7,7 +7,7 @@
 namespace parry::sim {
 
 OraclePrediction oracle_prediction(const Throw& t, const std::vector<BallState>& flight, const CellConfig& cell,
-                                   const OracleConfig& config) {
+                                   const OracleConfig& config, int ball_id) {
     OraclePrediction out;
     out.observed_at = config.sight_delay;
     out.due_at = config.sight_delay + config.age;
@@ -43,8 +43,8 @@ OraclePrediction oracle_prediction(const Throw& t, const std::vector<BallState>&
     const Eigen::Vector3d p = T_base_world * out.p_world;
     const Eigen::Vector3d v = T_base_world.linear() * out.v_world;
     char line[256];
-    std::snprintf(line, sizeof line, "path %.6f %.9f %.9f %.9f %.9f %.9f %.9f\n", config.age, p.x(), p.y(), p.z(),
-                  v.x(), v.y(), v.z());
+    std::snprintf(line, sizeof line, "path %.6f %.9f %.9f %.9f %.9f %.9f %.9f ball %d\n", config.age, p.x(), p.y(),
+                  p.z(), v.x(), v.y(), v.z(), ball_id);
     out.line = line;
     return out;
 }

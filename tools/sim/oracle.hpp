@@ -1,8 +1,8 @@
 #pragma once
 // Perception for now: an ORACLE that knows the simulated flight and tells parryd what a perfect
 // fit of a gravity-only ballistic model would say, through parryd's test input
-// (src/daemon/observation_input.hpp): one line `path AGE PX PY PZ VX VY VZ` per throw, the ball
-// seen AGE s ago at P with velocity V, in the robot's BASE frame.
+// (src/daemon/observation_input.hpp): one line `path AGE PX PY PZ VX VY VZ ball N` per throw, the
+// ball N (1, 2, ... across the run) seen AGE s ago at P with velocity V, in the robot's BASE frame.
 //
 // The parabola is the least-squares gravity-only fit to the simulated drag flight NEAR THE DOMES:
 // the flight samples from `fit_lead` before the ball enters D_o until it enters D_i, which is
@@ -34,8 +34,9 @@ struct OraclePrediction {
     std::string line;      // "path ..." in the base frame, with '\n'
 };
 
-// `flight`: the throw's drag flight sampled every kFlightStep from launch, at least to D_i entry.
+// `flight`: the throw's drag flight sampled every kFlightStep from launch, at least to D_i entry;
+// `ball_id` the line's N.
 [[nodiscard]] OraclePrediction oracle_prediction(const Throw& t, const std::vector<BallState>& flight,
-                                                 const CellConfig& cell, const OracleConfig& config);
+                                                 const CellConfig& cell, const OracleConfig& config, int ball_id);
 
 }  // namespace parry::sim

@@ -60,9 +60,13 @@ SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& 
       arm_(arm),
       servo_(cell.config.robot.drives, cell.limits().velocity, model.model()->nv),
       q_(cell.config.robot.home),
-      drag_(drag_constant(cell.config.ball_radius, kBallMass)),
-      adjudicator_(cell.config.domes, arm == ArmModel::kPhysical ? RefereeRule::kPhysical : RefereeRule::kFirstTouch),
-      plate_crossing_(cell.config.shield.side, cell.config.ball_radius) {
+      drag_(drag_constant(cell.config.ball_radius, kBallMass)) {
+    const RefereeRule rule = arm == ArmModel::kPhysical ? RefereeRule::kPhysical : RefereeRule::kFirstTouch;
+    for (int k = 0; k < model_.ball_count; ++k) {
+        balls_.push_back(BallSlot{BallState{}, Eigen::Vector3d::Zero(), false, Adjudicator(cell.config.domes, rule),
+                                  BallImpact{}, false,
+                                  PlateCrossingTracker(cell.config.shield.side, cell.config.ball_radius)});
+    }
     if (arm_ == ArmModel::kPhysical) {
         if (const std::string missing = physical_arm_missing(cell); !missing.empty())
             throw std::invalid_argument(missing);
@@ -79,8 +83,10 @@ SimCell::SimCell(const CellSetup& cell, SimModel& model, const EgmMotionConfig& 
         }
     }
     jacobian_.assign(static_cast<std::size_t>(3 * model_.model()->nv), 0.0);
-    ball_.position = kParked;
-    place_ball(ball_, ball_acceleration_);
+    for (int k = 0; k < ball_count(); ++k) {
+        balls_[static_cast<std::size_t>(k)].state.position = kParked;
+        place_ball(k);
+    }
     const mjModel* m = model_.model();
     role_of_geom_pair_.assign(static_cast<std::size_t>(m->ngeom * m->ngeom), -1);
     for (int i = 0; i < m->npair; ++i) {
@@ -142,26 +148,33 @@ bool SimCell::apply_sensor(const EgmSensor& sensor, double answered_time) {
     return true;
 }
 
-void SimCell::launch(const Throw& t) {
-    ball_ = t.launch;
-    ball_acceleration_ = ball_acceleration(ball_.velocity, drag_);
-    ball_in_flight_ = true;
-    place_ball(ball_, ball_acceleration_);
-    adjudicator_.reset();
-    impact_ = BallImpact{};
-    ball_on_shield_ = false;
-    plate_crossing_.reset();
+void SimCell::launch(const Throw& t, int ball) {
+    BallSlot& b = balls_[static_cast<std::size_t>(ball)];
+    b.state = t.launch;
+    b.acceleration = ball_acceleration(b.state.velocity, drag_);
+    b.in_flight = true;
+    place_ball(ball);
+    b.referee.reset();
+    b.impact = BallImpact{};
+    b.on_shield = false;
+    b.plate_crossing.reset();
+    if (ball != 0) return;
     contacts_ = RobotContacts{};
     torques_ = TorqueSums{};
     peak_utilization_ = 0.0;
 }
 
-void SimCell::park_ball() {
-    ball_in_flight_ = false;
-    ball_ = BallState{};
-    ball_.position = kParked;
-    ball_acceleration_.setZero();
-    place_ball(ball_, ball_acceleration_);
+void SimCell::park_ball(int ball) {
+    BallSlot& b = balls_[static_cast<std::size_t>(ball)];
+    b.in_flight = false;
+    b.state = BallState{};
+    b.state.position = kParked;
+    b.acceleration.setZero();
+    place_ball(ball);
+}
+
+bool SimCell::any_ball_in_flight() const {
+    return std::any_of(balls_.begin(), balls_.end(), [](const BallSlot& b) { return b.in_flight; });
 }
 
 void SimCell::advance_cycle() {
@@ -177,19 +190,22 @@ void SimCell::sync_model() {
         d->qvel[model_.joint_dof[j]] = motion_.velocity()[j];
         d->qacc[model_.joint_dof[j]] = motion_.acceleration()[j];
     }
-    place_ball(ball_, ball_acceleration_);
+    for (int k = 0; k < ball_count(); ++k) place_ball(k);
 }
 
-void SimCell::place_ball(const BallState& state, const Eigen::Vector3d& acceleration) {
+void SimCell::place_ball(int ball) {
+    const BallState& state = slot(ball).state;
+    const Eigen::Vector3d& acceleration = slot(ball).acceleration;
+    const BallIds& ids = model_.balls[static_cast<std::size_t>(ball)];
     mjData* d = model_.data();
-    double* q = d->qpos + model_.ball_qpos;
+    double* q = d->qpos + ids.qpos;
     q[0] = state.position.x();
     q[1] = state.position.y();
     q[2] = state.position.z();
     q[3] = 1.0;
     q[4] = q[5] = q[6] = 0.0;
-    double* v = d->qvel + model_.ball_dof;
-    double* a = d->qacc + model_.ball_dof;
+    double* v = d->qvel + ids.dof;
+    double* a = d->qacc + ids.dof;
     for (int k = 0; k < 3; ++k) {
         v[k] = state.velocity[k];
         v[k + 3] = 0.0;
@@ -202,28 +218,33 @@ void SimCell::physics_step() {
     const double t = time();
     if (!stop_.stopped) motion_.step(t, kPhysicsStep);
     peak_utilization_ = std::max(peak_utilization_, motion_.utilization());
-    const Eigen::Vector3d velocity_before = ball_.velocity;
+    std::array<Eigen::Vector3d, kMaxBalls> velocity_before;
+    for (int k = 0; k < ball_count(); ++k) velocity_before[static_cast<std::size_t>(k)] = slot(k).state.velocity;
     if (arm_ == ArmModel::kPhysical) {
         step_physical_world();
-    } else if (ball_in_flight_) {
-        ball_ = ball_step(ball_, kPhysicsStep, drag_);
-        ball_acceleration_ = ball_acceleration(ball_.velocity, drag_);
+    } else {
+        for (BallSlot& b : balls_) {
+            if (!b.in_flight) continue;
+            b.state = ball_step(b.state, kPhysicsStep, drag_);
+            b.acceleration = ball_acceleration(b.state.velocity, drag_);
+        }
     }
     ++step_;
     if (arm_ == ArmModel::kPhysical) supervise();
     sync_model();
     mj_kinematics(model_.model(), model_.data());
-    bool ball_shield = false;
-    bool ball_arm = false;
-    bool ball_static = false;
-    detect_contacts(ball_shield, ball_arm, ball_static);
-    if (ball_in_flight_) {
-        (void)adjudicator_.step(
-            BallStep{time(), ball_.position, ball_.velocity.norm(), ball_shield, ball_arm, ball_static});
-        if (arm_ == ArmModel::kPhysical) track_rebound(velocity_before, ball_shield);
+    std::array<BallTouches, kMaxBalls> touches{};
+    detect_contacts(touches.data());
+    for (int k = 0; k < ball_count(); ++k) {
+        BallSlot& b = balls_[static_cast<std::size_t>(k)];
+        if (!b.in_flight) continue;
+        const BallTouches& touch = touches[static_cast<std::size_t>(k)];
+        (void)b.referee.step(
+            BallStep{time(), b.state.position, b.state.velocity.norm(), touch.shield, touch.arm, touch.fixed});
+        if (arm_ == ArmModel::kPhysical) track_rebound(b, velocity_before[static_cast<std::size_t>(k)], touch.shield);
         // Where the incoming ball meets the plate's plane: after a bounce off the pole or the
         // floor the ball flies elsewhere, and its later crossing says nothing about the aim.
-        if (!adjudicator_.static_touched()) step_plate_crossing();
+        if (!b.referee.static_touched()) step_plate_crossing(b);
     }
     if (arm_ == ArmModel::kPhysical) {
         accumulate_drive_torques();
@@ -236,21 +257,26 @@ void SimCell::step_physical_world() {
     mjModel* m = model_.model();
     mjData* d = model_.data();
     // Motors off, brakes on: the arm stays where it stopped; only a flying ball still moves.
-    if (stop_.stopped && !ball_in_flight_) {
+    const bool flying = any_ball_in_flight();
+    if (stop_.stopped && !flying) {
         torque_.setZero();
         return;
     }
-    if (!ball_in_flight_) place_ball(ball_, Eigen::Vector3d::Zero());
+    for (int k = 0; k < ball_count(); ++k) {
+        if (slot(k).in_flight) continue;
+        balls_[static_cast<std::size_t>(k)].acceleration.setZero();
+        place_ball(k);
+    }
     const JointVector held = q_;
     mj_step1(m, d);
-    const int substeps = ball_in_flight_ && ball_near_contact() ? kBallContactSubsteps : 1;
+    const int substeps = flying && ball_near_contact() ? kBallContactSubsteps : 1;
     const double dt = kPhysicsStep / substeps;
     m->opt.timestep = dt;
     for (int k = 0; k < substeps; ++k) {
         if (k > 0) mj_step1(m, d);
         apply_drives_and_drag();
         mj_step2(m, d);
-        if (ball_in_flight_) add_ball_contact_forces(dt);
+        if (flying) add_ball_contact_forces(dt);
         if (stop_.stopped) {
             for (int j = 0; j < kJointCount; ++j) {
                 d->qpos[model_.joint_qpos[j]] = held[j];
@@ -263,10 +289,13 @@ void SimCell::step_physical_world() {
         q_[j] = d->qpos[model_.joint_qpos[j]];
         qd_[j] = d->qvel[model_.joint_dof[j]];
     }
-    if (ball_in_flight_) {
-        for (int k = 0; k < 3; ++k) {
-            ball_.position[k] = d->qpos[model_.ball_qpos + k];
-            ball_.velocity[k] = d->qvel[model_.ball_dof + k];
+    for (int k = 0; k < ball_count(); ++k) {
+        BallSlot& b = balls_[static_cast<std::size_t>(k)];
+        if (!b.in_flight) continue;
+        const BallIds& ids = model_.balls[static_cast<std::size_t>(k)];
+        for (int a = 0; a < 3; ++a) {
+            b.state.position[a] = d->qpos[ids.qpos + a];
+            b.state.velocity[a] = d->qvel[ids.dof + a];
         }
     }
 }
@@ -284,13 +313,16 @@ void SimCell::apply_drives_and_drag() {
         gravity_ = gravity_torque();
         for (int j = 0; j < kJointCount; ++j) d->qfrc_applied[model_.joint_dof[j]] = torque_[j];
     }
-    // The drag of ball_flight.hpp as a force at the ball's centre; MuJoCo adds gravity.
-    mjtNum* force = d->xfrc_applied + 6 * model_.ball_body;
-    mju_zero(force, 6);
-    if (!ball_in_flight_) return;
-    const Eigen::Vector3d v(d->qvel[model_.ball_dof], d->qvel[model_.ball_dof + 1], d->qvel[model_.ball_dof + 2]);
-    const Eigen::Vector3d drag = -kBallMass * drag_ * v.norm() * v;
-    for (int k = 0; k < 3; ++k) force[k] = drag[k];
+    // The drag of ball_flight.hpp as a force at each ball's centre; MuJoCo adds gravity.
+    for (int k = 0; k < ball_count(); ++k) {
+        const BallIds& ids = model_.balls[static_cast<std::size_t>(k)];
+        mjtNum* force = d->xfrc_applied + 6 * ids.body;
+        mju_zero(force, 6);
+        if (!slot(k).in_flight) continue;
+        const Eigen::Vector3d v(d->qvel[ids.dof], d->qvel[ids.dof + 1], d->qvel[ids.dof + 2]);
+        const Eigen::Vector3d drag = -kBallMass * drag_ * v.norm() * v;
+        for (int a = 0; a < 3; ++a) force[a] = drag[a];
+    }
 }
 
 bool SimCell::ball_near_contact() const {
@@ -308,8 +340,9 @@ bool SimCell::ball_near_contact() const {
 void SimCell::add_ball_contact_forces(double dt) {
     const mjModel* m = model_.model();
     mjData* d = model_.data();
-    JointVector torque = JointVector::Zero();
-    bool touched = false;
+    std::array<JointVector, kMaxBalls> torque;
+    torque.fill(JointVector::Zero());
+    std::array<bool, kMaxBalls> touched{};
     for (int i = 0; i < d->ncon; ++i) {
         const mjContact& c = d->contact[i];
         const int role = role_of_geom_pair_[static_cast<std::size_t>(c.geom1 * m->ngeom + c.geom2)];
@@ -323,29 +356,34 @@ void SimCell::add_ball_contact_forces(double dt) {
         for (int r = 0; r < 3; ++r) {
             for (int a = 0; a < 3; ++a) on_geom2[a] += c.frame[3 * r + a] * local[r];
         }
-        const bool arm_is_geom2 = c.geom2 != model_.ball_geom;
+        const int ball_is_geom1 = model_.ball_of_geom(c.geom1);
+        const bool arm_is_geom2 = ball_is_geom1 >= 0;
+        const auto ball = static_cast<std::size_t>(arm_is_geom2 ? ball_is_geom1 : model_.ball_of_geom(c.geom2));
+        if (!balls_[ball].in_flight) continue;
         const Eigen::Vector3d on_arm = arm_is_geom2 ? on_geom2 : Eigen::Vector3d(-on_geom2);
-        if (on_shield) impact_.shield_impulse += dt * on_arm;
+        if (on_shield) balls_[ball].impact.shield_impulse += dt * on_arm;
         mj_jac(m, d, jacobian_.data(), nullptr, c.pos, m->geom_bodyid[arm_is_geom2 ? c.geom2 : c.geom1]);
         for (int j = 0; j < kJointCount; ++j) {
             for (int a = 0; a < 3; ++a) {
-                torque[j] += jacobian_[static_cast<std::size_t>(a * m->nv + model_.joint_dof[j])] * on_arm[a];
+                torque[ball][j] += jacobian_[static_cast<std::size_t>(a * m->nv + model_.joint_dof[j])] * on_arm[a];
             }
         }
-        touched = true;
+        touched[ball] = true;
     }
-    if (touched) impact_.peak_torque = impact_.peak_torque.cwiseMax(torque.cwiseAbs());
+    for (std::size_t k = 0; k < balls_.size(); ++k) {
+        if (touched[k]) balls_[k].impact.peak_torque = balls_[k].impact.peak_torque.cwiseMax(torque[k].cwiseAbs());
+    }
 }
 
-void SimCell::track_rebound(const Eigen::Vector3d& velocity_before, bool ball_shield) {
-    if (ball_shield && !ball_on_shield_ && !impact_.rebounded && impact_.incoming.isZero()) {
-        impact_.incoming = velocity_before;
+void SimCell::track_rebound(BallSlot& b, const Eigen::Vector3d& velocity_before, bool on_shield) {
+    if (on_shield && !b.on_shield && !b.impact.rebounded && b.impact.incoming.isZero()) {
+        b.impact.incoming = velocity_before;
     }
-    if (!ball_shield && ball_on_shield_ && !impact_.rebounded) {
-        impact_.rebounded = true;
-        impact_.rebound = ball_.velocity;
+    if (!on_shield && b.on_shield && !b.impact.rebounded) {
+        b.impact.rebounded = true;
+        b.impact.rebound = b.state.velocity;
     }
-    ball_on_shield_ = ball_shield;
+    b.on_shield = on_shield;
 }
 
 void SimCell::supervise() {
@@ -380,17 +418,17 @@ JointVector SimCell::gravity_torque() const {
     return tau;
 }
 
-void SimCell::step_plate_crossing() {
+void SimCell::step_plate_crossing(BallSlot& b) {
     const mjData* d = model_.data();
     const int g = model_.shield_geom;
     Eigen::Matrix3d axes;
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) axes(r, c) = d->geom_xmat[9 * g + 3 * r + c];  // row-major
     const Eigen::Vector3d box_centre(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-    plate_crossing_.step(time(), ball_.position, box_centre + 0.5 * cell_.config.shield.thickness * axes.col(2), axes);
+    b.plate_crossing.step(time(), b.state.position, box_centre + 0.5 * cell_.config.shield.thickness * axes.col(2), axes);
 }
 
-void SimCell::detect_contacts(bool& ball_shield, bool& ball_arm, bool& ball_static) {
+void SimCell::detect_contacts(BallTouches* touches) {
     const mjModel* m = model_.model();
     mjData* d = model_.data();
     mj_collision(m, d);
@@ -399,10 +437,14 @@ void SimCell::detect_contacts(bool& ball_shield, bool& ball_arm, bool& ball_stat
         const mjContact& c = d->contact[i];
         if (c.dist > 0.0) continue;
         const int role = role_of_geom_pair_[static_cast<std::size_t>(c.geom1 * m->ngeom + c.geom2)];
+        const auto ball_touches = [&]() -> BallTouches& {
+            const int ball = model_.ball_of_geom(c.geom1);
+            return touches[ball >= 0 ? ball : model_.ball_of_geom(c.geom2)];
+        };
         switch (static_cast<PairRole>(role)) {
-            case PairRole::kBallShield: ball_shield = true; break;
-            case PairRole::kBallRobot: ball_arm = true; break;
-            case PairRole::kBallStatic: ball_static = true; break;
+            case PairRole::kBallShield: ball_touches().shield = true; break;
+            case PairRole::kBallRobot: ball_touches().arm = true; break;
+            case PairRole::kBallStatic: ball_touches().fixed = true; break;
             case PairRole::kSelf:
             case PairRole::kFloor:
             case PairRole::kPedestal:

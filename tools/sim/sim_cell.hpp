@@ -17,7 +17,9 @@
 //   kinematic  the joints ARE the motor reference (a servo that tracks exactly); the torques
 //              that motion needs come from inverse dynamics (mj_inverse); contacts exert no
 //              force. The model before the drives existed, kept for comparison.
-// The ball follows the arm model:
+// The balls (one, or up to kMaxBalls for volleys: SimModel's ball bodies) each have their own
+// flight, referee, impact and plate crossing; they pass through each other. Each follows the arm
+// model:
 //   physical   a MuJoCo free body (0.1 kg, [ball] radius) under gravity and the drag of
 //              ball_flight.hpp (an external force, xfrc_applied), bouncing off the shield, the arm,
 //              the pole, the pedestal and the floor by [ball] restitution and friction
@@ -127,16 +129,20 @@ public:
     // Runs one EGM cycle (kStepsPerCycle physics steps).
     void advance_cycle();
 
-    // The ball leaves the launcher now; clears the throw's referee, contacts and torque sums.
-    void launch(const Throw& t);
+    // Ball `ball` (0..ball_count()-1) leaves the launcher now; clears its referee, impact and plate
+    // crossing. Ball 0 opens a new throw window: the arm's contacts, torque sums and peak
+    // utilization are cleared too (the later balls of a volley add to its window).
+    void launch(const Throw& t, int ball = 0);
     // The ball is taken out of the scene (after its throw was decided).
-    void park_ball();
-    [[nodiscard]] bool ball_in_flight() const { return ball_in_flight_; }
-    [[nodiscard]] const BallState& ball() const { return ball_; }
+    void park_ball(int ball = 0);
+    [[nodiscard]] int ball_count() const { return static_cast<int>(balls_.size()); }
+    [[nodiscard]] bool ball_in_flight(int ball = 0) const { return slot(ball).in_flight; }
+    [[nodiscard]] bool any_ball_in_flight() const;
+    [[nodiscard]] const BallState& ball(int ball = 0) const { return slot(ball).state; }
 
-    [[nodiscard]] const Adjudicator& adjudicator() const { return adjudicator_; }
-    [[nodiscard]] const BallImpact& impact() const { return impact_; }
-    [[nodiscard]] PlateCrossing plate_crossing() const { return plate_crossing_.result(); }
+    [[nodiscard]] const Adjudicator& adjudicator(int ball = 0) const { return slot(ball).referee; }
+    [[nodiscard]] const BallImpact& impact(int ball = 0) const { return slot(ball).impact; }
+    [[nodiscard]] PlateCrossing plate_crossing(int ball = 0) const { return slot(ball).plate_crossing.result(); }
     [[nodiscard]] const RobotContacts& contacts() const { return contacts_; }
     [[nodiscard]] const TorqueSums& torques() const { return torques_; }
     // The EGM layer: the reference in force and the motor reference it generates.
@@ -159,16 +165,33 @@ public:
     void sync_model();
 
 private:
+    // One ball: its state and everything judged about it.
+    struct BallSlot {
+        BallState state;
+        Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+        bool in_flight = false;
+        Adjudicator referee;
+        BallImpact impact;
+        bool on_shield = false;  // the last step's contact detection found it on the shield
+        PlateCrossingTracker plate_crossing;
+    };
+    // What one physics step's contact detection found a ball touching.
+    struct BallTouches {
+        bool shield = false;
+        bool arm = false;
+        bool fixed = false;  // the floor, the pedestal or an obstacle
+    };
+    [[nodiscard]] const BallSlot& slot(int ball) const { return balls_[static_cast<std::size_t>(ball)]; }
     void physics_step();
     void step_physical_world();
     void apply_drives_and_drag();
     [[nodiscard]] bool ball_near_contact() const;
     void add_ball_contact_forces(double dt);
-    void place_ball(const BallState& state, const Eigen::Vector3d& acceleration);
+    void place_ball(int ball);
     void supervise();
-    void detect_contacts(bool& ball_shield, bool& ball_arm, bool& ball_static);
-    void track_rebound(const Eigen::Vector3d& velocity_before, bool ball_shield);
-    void step_plate_crossing();
+    void detect_contacts(BallTouches* touches);
+    void track_rebound(BallSlot& b, const Eigen::Vector3d& velocity_before, bool on_shield);
+    void step_plate_crossing(BallSlot& b);
     void accumulate_torques();
     void accumulate_drive_torques();
     [[nodiscard]] JointVector gravity_torque() const;
@@ -186,13 +209,7 @@ private:
     mutable std::vector<mjtNum> jacobian_;  // 3 x nv, scratch of gravity_torque() and add_ball_contact_forces()
     double drag_;
     long step_ = 0;
-    BallState ball_;
-    Eigen::Vector3d ball_acceleration_ = Eigen::Vector3d::Zero();
-    bool ball_in_flight_ = false;
-    Adjudicator adjudicator_;
-    BallImpact impact_;
-    bool ball_on_shield_ = false;  // the last step's contact detection found the ball on the shield
-    PlateCrossingTracker plate_crossing_;
+    std::vector<BallSlot> balls_;  // one per ball body of the model
     RobotContacts contacts_;
     TorqueSums torques_;
     double peak_utilization_ = 0.0;

@@ -100,13 +100,16 @@ Layout layout_of(const CellSetup& cell) {
     return l;
 }
 
+// Ball 0 is "ball", as it was when the cell had one; the others "ball_2" .. "ball_K".
+std::string ball_name(int ball) { return ball == 0 ? "ball" : "ball_" + std::to_string(ball + 1); }
+
 struct PairSpec {
     std::string a;
     std::string b;
     PairRole role;
 };
 
-std::vector<PairSpec> pairs_of(const CellSetup& cell, const Layout& l) {
+std::vector<PairSpec> pairs_of(const CellSetup& cell, const Layout& l, int balls) {
     std::vector<PairSpec> pairs;
     for (const BodyPair& bp : default_self_pairs()) {
         for (const GeomEntry& a : l.robot) {
@@ -129,16 +132,20 @@ std::vector<PairSpec> pairs_of(const CellSetup& cell, const Layout& l) {
     // tool0 primitive) reaches a centimetre or two past the plate's front face, where the real
     // flange sits behind the plate, in its shadow.
     constexpr int kLink6 = kBodyTool0 - 1;
-    for (const GeomEntry& g : l.robot) {
-        if (g.name == "shield") {
-            pairs.push_back({"ball", g.name, PairRole::kBallShield});
-        } else if (g.body != kLink6 && g.body != kBodyTool0) {
-            pairs.push_back({"ball", g.name, PairRole::kBallRobot});
+    // Balls never meet each other: no ball-ball pairs.
+    for (int k = 0; k < balls; ++k) {
+        const std::string ball = ball_name(k);
+        for (const GeomEntry& g : l.robot) {
+            if (g.name == "shield") {
+                pairs.push_back({ball, g.name, PairRole::kBallShield});
+            } else if (g.body != kLink6 && g.body != kBodyTool0) {
+                pairs.push_back({ball, g.name, PairRole::kBallRobot});
+            }
         }
+        pairs.push_back({ball, "floor", PairRole::kBallStatic});
+        if (l.pedestal) pairs.push_back({ball, "pedestal", PairRole::kBallStatic});
+        for (const std::string& o : l.obstacles) pairs.push_back({ball, o, PairRole::kBallStatic});
     }
-    pairs.push_back({"ball", "floor", PairRole::kBallStatic});
-    if (l.pedestal) pairs.push_back({"ball", "pedestal", PairRole::kBallStatic});
-    for (const std::string& o : l.obstacles) pairs.push_back({"ball", o, PairRole::kBallStatic});
     return pairs;
 }
 
@@ -147,7 +154,7 @@ constexpr const char* kBaseRgba = "0.35 0.35 0.38 1";
 
 }  // namespace
 
-std::string generate_mjcf(const CellSetup& cell) {
+std::string generate_mjcf(const CellSetup& cell, int balls) {
     const Layout l = layout_of(cell);
     const CellConfig& c = cell.config;
     Xml xml;
@@ -228,17 +235,21 @@ std::string generate_mjcf(const CellSetup& cell) {
     for (std::size_t j = 0; j < next; ++j) o << "</body>\n";
     o << "</body>\n";
 
-    // The ball, parked far from everything until a launch.
+    // The balls, parked far from everything until a launch.
     const double r = c.ball_radius;
-    o << "<body name=\"ball\" pos=\"50 50 50\">\n<freejoint name=\"ball\"/>\n";
-    xml.inertial(kBallMass, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * (0.4 * kBallMass * r * r));
-    o << "<geom name=\"ball\" type=\"sphere\" size=\"" << r << "\" rgba=\"0.95 0.85 0.1 1\"/>\n</body>\n";
+    for (int k = 0; k < balls; ++k) {
+        const std::string name = ball_name(k);
+        o << "<body name=\"" << name << "\" pos=\"50 50 50\">\n<freejoint name=\"" << name << "\"/>\n";
+        xml.inertial(kBallMass, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * (0.4 * kBallMass * r * r));
+        o << "<geom name=\"" << name << "\" type=\"sphere\" size=\"" << r
+          << "\" rgba=\"0.95 0.85 0.1 1\"/>\n</body>\n";
+    }
     o << "</worldbody>\n<contact>\n";
     // The ball's pairs: its bounce (ball_contact.hpp), included from kBallContactMargin on but
     // inactive (gap) until it touches, so that the cell knows when to step finer.
     const BallContactLaw law = ball_contact_law(c.ball_contact.restitution);
     const double mu = c.ball_contact.friction;
-    for (const PairSpec& p : pairs_of(cell, l)) {
+    for (const PairSpec& p : pairs_of(cell, l, balls)) {
         o << "<pair geom1=\"" << p.a << "\" geom2=\"" << p.b << '"';
         if (p.role >= PairRole::kBallShield) {
             o << " condim=\"3\" friction=\"" << mu << ' ' << mu << " 0.005 0.0001 0.0001\" solref=\"" << -law.stiffness
@@ -251,9 +262,13 @@ std::string generate_mjcf(const CellSetup& cell) {
     return o.str();
 }
 
-std::unique_ptr<SimModel> SimModel::load(const CellSetup& cell, std::string& error) {
+std::unique_ptr<SimModel> SimModel::load(const CellSetup& cell, std::string& error, int balls) {
+    if (balls < 1 || balls > kMaxBalls) {
+        error = "the simulated cell holds 1 to " + std::to_string(kMaxBalls) + " balls, not " + std::to_string(balls);
+        return nullptr;
+    }
     std::unique_ptr<SimModel> sim(new SimModel());
-    sim->mjcf_ = generate_mjcf(cell);
+    sim->mjcf_ = generate_mjcf(cell, balls);
     // mjVFS is about 2 MB: on the heap (toolchain.md).
     auto vfs = std::make_unique<mjVFS>();
     mj_defaultVFS(vfs.get());
@@ -283,13 +298,18 @@ std::unique_ptr<SimModel> SimModel::load(const CellSetup& cell, std::string& err
     for (int b = 1; b < kCollisionBodyCount; ++b) sim->link_body[b - 1] = mj_name2id(m, mjOBJ_BODY, kBodyNames[b]);
     sim->tool0_site = mj_name2id(m, mjOBJ_SITE, "tool0");
     sim->shield_geom = mj_name2id(m, mjOBJ_GEOM, "shield");
-    sim->ball_body = mj_name2id(m, mjOBJ_BODY, "ball");
-    sim->ball_geom = mj_name2id(m, mjOBJ_GEOM, "ball");
-    const int ball_joint = mj_name2id(m, mjOBJ_JOINT, "ball");
-    sim->ball_qpos = m->jnt_qposadr[ball_joint];
-    sim->ball_dof = m->jnt_dofadr[ball_joint];
+    sim->ball_count = balls;
+    for (int k = 0; k < balls; ++k) {
+        const std::string name = ball_name(k);
+        BallIds& b = sim->balls[static_cast<std::size_t>(k)];
+        b.body = mj_name2id(m, mjOBJ_BODY, name.c_str());
+        b.geom = mj_name2id(m, mjOBJ_GEOM, name.c_str());
+        const int joint = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+        b.qpos = m->jnt_qposadr[joint];
+        b.dof = m->jnt_dofadr[joint];
+    }
     // MuJoCo's compiler sorts the pairs (by body), so roles are matched by geom names.
-    const std::vector<PairSpec> specs = pairs_of(cell, layout_of(cell));
+    const std::vector<PairSpec> specs = pairs_of(cell, layout_of(cell), balls);
     for (int i = 0; i < m->npair; ++i) {
         const std::string a = sim->geom_name(m->pair_geom1[i]);
         const std::string b = sim->geom_name(m->pair_geom2[i]);
@@ -316,6 +336,13 @@ int SimModel::contact_role(int geom1, int geom2) const {
         const int b = model_->pair_geom2[i];
         if ((a == geom1 && b == geom2) || (a == geom2 && b == geom1))
             return static_cast<int>(pair_roles_[static_cast<std::size_t>(i)]);
+    }
+    return -1;
+}
+
+int SimModel::ball_of_geom(int geom) const {
+    for (int k = 0; k < ball_count; ++k) {
+        if (balls[static_cast<std::size_t>(k)].geom == geom) return k;
     }
     return -1;
 }

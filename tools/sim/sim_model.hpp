@@ -11,7 +11,8 @@
 //   * the shield's mass (cell [shield] mass) as a box inertia on tool0;
 //   * the static cell: floor plane z = 0, the pedestal box, the obstacles (a cylinder obstacle is
 //     a MuJoCo cylinder here, the physical shape; the planner's capsule is its conservative hull);
-//   * the ball: a free body, sphere of [ball] radius, 0.1 kg (kBallMass).
+//   * the balls: free bodies, spheres of [ball] radius, 0.1 kg (kBallMass), one by default, up to
+//     kMaxBalls for volleys (several in flight at once); they pass through each other.
 // Contacts are explicit <pair>s only (every geom has contype = conaffinity = 0), the same pairs
 // the collision model checks (default_self_pairs, floor/pedestal vs bodies 2..7, obstacles vs
 // bodies 1..7) plus the ball against everything (but the primitives of link 6 and tool0, behind
@@ -19,6 +20,7 @@
 // (toolchain.md) cannot happen and every contact can be named.
 #include <mujoco/mujoco.h>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +30,7 @@
 namespace parry::sim {
 
 inline constexpr double kBallMass = 0.1;       // kg, the paper's ball
+inline constexpr int kMaxBalls = 4;            // ball bodies a model can hold
 inline constexpr double kPhysicsStep = 0.001;  // s, MuJoCo's timestep (contacts are checked per step)
 
 // What a MuJoCo contact pair is about.
@@ -41,13 +44,22 @@ enum class PairRole : std::uint8_t {
     kBallStatic,  // the ball touches the floor, the pedestal or an obstacle
 };
 
-[[nodiscard]] std::string generate_mjcf(const CellSetup& cell);
+[[nodiscard]] std::string generate_mjcf(const CellSetup& cell, int balls = 1);
+
+// MuJoCo ids of one ball's body, geom and free joint.
+struct BallIds {
+    int body = -1;
+    int geom = -1;
+    int qpos = -1;  // free joint: 3 position + 4 quaternion
+    int dof = -1;   // 3 linear + 3 angular
+};
 
 // The loaded model with the ids the simulation needs. Owns mjModel and mjData.
 class SimModel {
 public:
-    // Generates and loads; nullptr with `error` set (MuJoCo's message) on failure.
-    [[nodiscard]] static std::unique_ptr<SimModel> load(const CellSetup& cell, std::string& error);
+    // Generates and loads, with `balls` ball bodies (1..kMaxBalls); nullptr with `error` set
+    // (MuJoCo's message) on failure.
+    [[nodiscard]] static std::unique_ptr<SimModel> load(const CellSetup& cell, std::string& error, int balls = 1);
     ~SimModel();
     SimModel(const SimModel&) = delete;
     SimModel& operator=(const SimModel&) = delete;
@@ -61,10 +73,10 @@ public:
     int link_body[7] = {};   // body id of link_1..link_6, tool0
     int tool0_site = -1;
     int shield_geom = -1;
-    int ball_body = -1;
-    int ball_geom = -1;
-    int ball_qpos = -1;  // free joint: 3 position + 4 quaternion
-    int ball_dof = -1;   // 3 linear + 3 angular
+    std::array<BallIds, kMaxBalls> balls{};  // the first ball_count are in the model
+    int ball_count = 0;
+    // Which ball `geom` is (0..ball_count-1), or -1 for any other geom.
+    [[nodiscard]] int ball_of_geom(int geom) const;
 
     // Role of MuJoCo contact pair i (model()->npair entries).
     [[nodiscard]] PairRole pair_role(int pair) const { return pair_roles_[static_cast<std::size_t>(pair)]; }

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include "sim/sim_commands.hpp"
 #include "sim/sim_runner.hpp"
 #include "sim/stereo_camera.hpp"
+#include "sim/volley.hpp"
 
 namespace parry::sim {
 namespace {
@@ -33,6 +35,7 @@ void usage(FILE* out) {
         "                     [--clock-shm /NAME] [--oracle-age S] [--oracle-sight S] [--lag S] [--gain K]\n"
         "                     [--bandwidth HZ] [--in-view] [--position-only] [--kinematic] [--idle S]"
         " [--level raw|filtering] [--distance MIN,MAX] [--flight-time MIN,MAX]\n"
+        "                     [--volley K --interval S [--interval-jitter J]]\n"
         "  Acts as the robot controller on the cell's [egm] link (UDP client to parryd), launches N seeded\n"
         "  throws, writes the oracle's `path` line of each to --oracle-fifo (parryd --observations) and\n"
         "  prints one line per throw and a summary; --report DIR also writes DIR/throws.csv, DIR/summary.txt.\n"
@@ -43,6 +46,9 @@ void usage(FILE* out) {
         "               drawn again, counted in the summary\n"
         "  --position-only  the controller drops the sensor's speedRef (a sensor streaming positions only)\n"
         "  --idle S     no throws: only S s of EGM cycles, the controller for a sensor such as parry-calib limits\n"
+        "  --volley K   volleys of K balls (1-4): --throws N then counts volleys (N x K balls); each ball drawn\n"
+        "               as a single throw, launched S s after the previous one (--interval S >= 0.1), each gap\n"
+        "               S + uniform[-J, J] (--interval-jitter J <= S - 0.1); several balls may fly at once\n"
         "  --kinematic  the arm follows the motor reference exactly (no drives, torques by inverse dynamics)\n"
         "               instead of MuJoCo's dynamics under the cell's [robot.drives]; a tracking error beyond\n"
         "               their tracking_limit stops the physical controller and ends the run (exit 3).\n"
@@ -86,6 +92,7 @@ bool range(const char* text, double out[2]) {
 
 // Returns 0 to go on, else the exit code (2 for bad arguments).
 int parse(int argc, char** argv, Options& o) {
+    bool idle = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto value = [&](const char* what) -> const char* {
@@ -128,6 +135,13 @@ int parse(int argc, char** argv, Options& o) {
             if (!number(v, x) || x <= 0.0 || x > 86400.0) return bad(v, "want seconds > 0");
             o.run.throws = 0;
             o.run.warmup = x;
+            idle = true;
+        } else if (is_volley_option(a)) {
+            if ((v = value("a number")) == nullptr) return 2;
+            if (const std::string why = read_volley_option(a, v, o.run.volley); !why.empty()) {
+                std::fprintf(stderr, "parry-sim run: %s\n", why.c_str());
+                return 2;
+            }
         } else if (a == "--throws") {
             if ((v = value("a count")) == nullptr) return 2;
             if (!number(v, x) || x < 1 || x > 1e6 || x != std::floor(x)) return bad(v, "want a whole number >= 1");
@@ -180,6 +194,10 @@ int parse(int argc, char** argv, Options& o) {
             usage(stderr);
             return 2;
         }
+    }
+    if (const std::string why = volley_config_error(o.run.volley, idle); !why.empty()) {
+        std::fprintf(stderr, "parry-sim run: %s\n", why.c_str());
+        return 2;
     }
     o.run.distribution = protocol_distribution(o.protocol);
     if (o.distance_set) {
@@ -238,14 +256,26 @@ std::string impact_text(const ThrowRecord& r) {
     return text;
 }
 
-std::string throw_line(const ThrowRecord& r) {
+// "  volley 3 ball 1 (+0.52 s)": the ball's place in its volley (0-based) and its gap to the one before.
+std::string volley_text(const ThrowRecord& r) {
+    char text[80];
+    std::snprintf(text, sizeof text, "  volley %d ball %d", r.volley, r.ball_index);
+    std::string out = text;
+    if (std::isfinite(r.interval)) {
+        std::snprintf(text, sizeof text, " (+%.3f s)", r.interval);
+        out += text;
+    }
+    return out;
+}
+
+std::string throw_line(const ThrowRecord& r, bool volleys) {
     const JointVector total = r.torques.throw_window.rms_total();
     const JointVector moving = r.torques.moving.rms_total();
     char text[800];
     std::snprintf(text, sizeof text,
-                  "throw %3d  distance %5.2f m  flight %.3f s  %-7s at %.3f s  contacts %ld%s%s  "
+                  "throw %3d%s  distance %5.2f m  flight %.3f s  %-7s at %.3f s  contacts %ld%s%s  "
                   "rms J1-J3 %6.1f %6.1f %6.1f Nm (while moving %.2f s: %.1f %.1f %.1f)%s%s",
-                  r.shot.index, r.shot.distance, r.shot.flight_time, outcome_name(r.outcome), r.decided_after,
+                  r.shot.index, volleys ? volley_text(r).c_str() : "", r.shot.distance, r.shot.flight_time, outcome_name(r.outcome), r.decided_after,
                   r.contacts.total(), r.contacts.first.empty() ? "" : " first ", r.contacts.first.c_str(), total[0],
                   total[1], total[2], static_cast<double>(r.torques.moving.samples) * kPhysicsStep, moving[0],
                   moving[1], moving[2], r.settled ? "" : "  (arm not back home)", impact_text(r).c_str());
@@ -269,7 +299,8 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
            "impulse_Ns,"
            "shield_impulse_x_Ns,shield_impulse_y_Ns,shield_impulse_z_Ns,rebound_x,rebound_y,rebound_z,rebound_angle_"
            "rad,"
-           "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm,oracle_line\n";
+           "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm,oracle_line,volley,ball_index,"
+           "interval_s\n";
     out.precision(9);
     for (const ThrowRecord& r : records) {
         const Throw& t = r.shot;
@@ -305,8 +336,27 @@ void write_csv(const std::string& path, const std::vector<ThrowRecord>& records)
         for (int a = 0; a < 3; ++a) out << ',' << rebound[a];
         out << ',' << impact.rebound_angle();
         for (int j = 0; j < 3; ++j) out << ',' << impact.peak_torque[j];
-        out << ",\"" << line << "\"\n";
+        out << ",\"" << line << "\"," << r.volley << ',' << r.ball_index << ',';
+        if (std::isfinite(r.interval)) out << r.interval;
+        out << '\n';
     }
+}
+
+// "  per ball of a volley (index 0-based): 0 blocked 40/50 (80.0 %), 1 ...".
+std::string per_ball_index(const std::vector<ThrowRecord>& records, int size) {
+    std::string out = "  volleys of " + std::to_string(size) + ", blocked per ball (index 0-based, launch order):";
+    for (int k = 0; k < size; ++k) {
+        int n = 0, blocked = 0;
+        for (const ThrowRecord& r : records) {
+            if (r.ball_index != k) continue;
+            ++n;
+            blocked += r.outcome == Outcome::kBlocked;
+        }
+        char text[80];
+        std::snprintf(text, sizeof text, " %d: %d/%d (%.1f %%)", k, blocked, n, n > 0 ? 100.0 * blocked / n : 0.0);
+        out += text;
+    }
+    return out + "\n";
 }
 
 std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, const Options& o) {
@@ -373,7 +423,7 @@ std::string summary(const std::vector<ThrowRecord>& records, const RunStats& s, 
                   on_shield > 0 ? impulse_sum / on_shield : 0.0, on_shield, pending_static,
                   s.stop.stopped ? "  CONTROLLER STOPPED: " : "", s.stop.stopped ? s.stop.describe().c_str() : "",
                   s.stop.stopped ? "\n" : "");
-    return text;
+    return o.run.volley.requested ? text + per_ball_index(records, o.run.volley.size) : std::string(text);
 }
 
 }  // namespace
@@ -387,7 +437,7 @@ int run_command(int argc, char** argv) {
         std::fprintf(stderr, "parry-sim run: %s\n", error.c_str());
         return 1;
     }
-    std::unique_ptr<SimModel> model = SimModel::load(cell, error);
+    std::unique_ptr<SimModel> model = SimModel::load(cell, error, o.run.volley.size);
     if (!model) {
         std::fprintf(stderr, "parry-sim run: %s\n", error.c_str());
         return 1;
@@ -474,14 +524,18 @@ int run_command(int argc, char** argv) {
     }
     SimRunner::Hooks hooks;
     if (live_camera) {
-        hooks.after_cycle = [&](const SimCell& c) { live_camera->update(c.ball().position, c.ball().velocity); };
+        hooks.after_cycle = [&](const SimCell& c) {
+            std::array<BallState, kMaxBalls> balls;
+            for (int k = 0; k < c.ball_count(); ++k) balls[static_cast<std::size_t>(k)] = c.ball(k);
+            live_camera->update({balls.data(), static_cast<std::size_t>(c.ball_count())});
+        };
     }
     hooks.perception = [&](const std::string& line) {
         if (scripted) (void)scripted->perceive(line);
         sink.write(line);
     };
-    hooks.throw_done = [](const ThrowRecord& r) {
-        std::printf("%s\n", throw_line(r).c_str());
+    hooks.throw_done = [&o](const ThrowRecord& r) {
+        std::printf("%s\n", throw_line(r, o.run.volley.requested).c_str());
         std::fflush(stdout);
     };
     SimRunner runner(cell, world, *peer, o.run, hooks);

@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace parry::sim {
 namespace {
@@ -98,86 +99,126 @@ bool SimRunner::run_until(const std::function<bool()>& done, double max_time) {
     return true;
 }
 
+void SimRunner::follow(Flight& f) {
+    ThrowRecord& record = f.record;
+    const double since = world_.time() - record.launched_at;
+    if (!f.told && since >= record.prediction.due_at - 1e-9) {
+        f.told = true;
+        if (hooks_.perception) hooks_.perception(record.prediction.line);
+        if (config_.lockstep && config_.lockstep_handover > 0.0) sleep_until(monotonic() + config_.lockstep_handover);
+    }
+    record.moved_max = std::max(record.moved_max, (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff());
+    record.tracking_error_max = std::max(record.tracking_error_max, world_.tracking_error().cwiseAbs().maxCoeff());
+    const Adjudicator& referee = world_.adjudicator(f.slot);
+    auto snapshot = [&] {
+        record.decided_joints = world_.joints();
+        record.decided_tracking_error = world_.tracking_error().cwiseAbs().maxCoeff();
+        record.decided_ball = world_.ball(f.slot).position;
+    };
+    if (referee.shield_touched() && record.shield_touch_after < 0.0) {
+        record.shield_touch_after = referee.shield_touched_at() - record.launched_at;
+        snapshot();
+    }
+    if (f.decided < 0.0 && referee.outcome() != Outcome::kPending) {
+        f.decided = world_.time();
+        record.outcome = referee.outcome();
+        if (!referee.shield_touched()) snapshot();
+        record.decided_after = referee.decided_at() - record.launched_at;
+        record.ball_touched_arm = referee.arm_touched();
+        record.ball_touched_shield = referee.shield_touched();
+        record.ball_touched_static = referee.static_touched();
+        record.impact = world_.impact(f.slot);
+        record.plate_crossing = world_.plate_crossing(f.slot);
+        world_.park_ball(f.slot);
+    }
+    // A ball that misses D_i and the arm ends with its flight (+0.5 s).
+    const bool touched = referee.shield_touched() || referee.arm_touched();
+    if (f.decided < 0.0 && !touched && since > record.shot.flight_time + 0.5) {
+        f.decided = world_.time();
+        record.decided_after = since;
+        record.ball_touched_static = referee.static_touched();
+        record.plate_crossing = world_.plate_crossing(f.slot);
+        world_.park_ball(f.slot);
+    }
+}
+
 bool SimRunner::run() {
     // Every throw is drawn, aimed and predicted before the first cycle: aiming under drag with
     // rejection sampling costs milliseconds, far too long between two real-time cycles.
     Launcher launcher(cell_.config, config_.distribution, config_.seed, config_.launch_filter);
-    std::vector<ThrowRecord> planned(static_cast<std::size_t>(config_.throws));
-    for (ThrowRecord& r : planned) {
-        r.shot = launcher.next();
-        const int steps = static_cast<int>(std::lround(r.shot.flight_time / kFlightStep));
-        r.prediction = oracle_prediction(r.shot, ball_flight(r.shot.launch, kFlightStep, steps, launcher.drag()),
-                                         cell_.config, config_.oracle);
+    VolleyGaps gaps(config_.volley, config_.seed);
+    const int per_volley = config_.volley.size;
+    std::vector<ThrowRecord> planned(static_cast<std::size_t>(config_.throws * per_volley));
+    std::vector<double> offsets(planned.size(), 0.0);  // s after the volley's first launch
+    for (int v = 0; v < config_.throws; ++v) {
+        const std::vector<double> volley_offsets = gaps.next_offsets();
+        for (int k = 0; k < per_volley; ++k) {
+            const auto n = static_cast<std::size_t>(v * per_volley + k);
+            ThrowRecord& r = planned[n];
+            try {
+                r.shot = launcher.next();
+            } catch (const std::runtime_error& e) {
+                if (!config_.volley.requested) throw;
+                throw std::runtime_error("ball " + std::to_string(k + 1) + " of volley " + std::to_string(v + 1) +
+                                         " cannot be drawn: " + e.what());
+            }
+            r.volley = v;
+            r.ball_index = k;
+            r.ball_id = static_cast<int>(n) + 1;
+            offsets[n] = volley_offsets[static_cast<std::size_t>(k)];
+            const int steps = static_cast<int>(std::lround(r.shot.flight_time / kFlightStep));
+            r.prediction = oracle_prediction(r.shot, ball_flight(r.shot.launch, kFlightStep, steps, launcher.drag()),
+                                             cell_.config, config_.oracle, r.ball_id);
+        }
     }
     stats_.filtered = launcher.filtered();
     wall_start_ = monotonic() + 0.01;
     const double wall_begin = monotonic();
     bool ok = run_until([] { return false; }, config_.warmup);
     auto rested = [&] { return rest_since_ >= 0.0 && world_.time() - rest_since_ >= config_.settle_time - 1e-9; };
-    for (int i = 0; ok && i < config_.throws; ++i) {
+    for (int v = 0; ok && v < config_.throws; ++v) {
         ok = run_until(rested, config_.throw_timeout);
         if (!ok) break;
-        ThrowRecord record = planned[static_cast<std::size_t>(i)];
-        const double launched = world_.time();
-        record.launched_at = launched;
-        // Real time: the wall instant the world is at `launched` (the next cycle's deadline).
-        record.launched_wall = config_.lockstep ? monotonic() : wall_start_ + launched;
-        world_.launch(record.shot);
-        bool told = false;
-        double decided = -1.0;
-        auto finished = [&] {
-            const double since = world_.time() - launched;
-            if (!told && since >= record.prediction.due_at - 1e-9) {
-                told = true;
-                if (hooks_.perception) hooks_.perception(record.prediction.line);
-                if (config_.lockstep && config_.lockstep_handover > 0.0)
-                    sleep_until(monotonic() + config_.lockstep_handover);
+        const double volley_start = world_.time();
+        const auto first = static_cast<std::size_t>(v * per_volley);
+        std::vector<Flight> flights;
+        auto launch_due = [&] {
+            while (flights.size() < static_cast<std::size_t>(per_volley) &&
+                   world_.time() >= volley_start + offsets[first + flights.size()] - 1e-9) {
+                Flight f{planned[first + flights.size()], static_cast<int>(flights.size())};
+                const double launched = world_.time();
+                f.record.launched_at = launched;
+                // Real time: the wall instant the world is at `launched` (the next cycle's deadline).
+                f.record.launched_wall = config_.lockstep ? monotonic() : wall_start_ + launched;
+                if (!flights.empty()) f.record.interval = launched - flights.back().record.launched_at;
+                world_.launch(f.record.shot, f.slot);
+                flights.push_back(f);
             }
-            record.moved_max =
-                std::max(record.moved_max, (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff());
-            record.tracking_error_max =
-                std::max(record.tracking_error_max, world_.tracking_error().cwiseAbs().maxCoeff());
-            const Adjudicator& referee = world_.adjudicator();
-            auto snapshot = [&] {
-                record.decided_joints = world_.joints();
-                record.decided_tracking_error = world_.tracking_error().cwiseAbs().maxCoeff();
-                record.decided_ball = world_.ball().position;
-            };
-            if (referee.shield_touched() && record.shield_touch_after < 0.0) {
-                record.shield_touch_after = referee.shield_touched_at() - launched;
-                snapshot();
-            }
-            if (decided < 0.0 && referee.outcome() != Outcome::kPending) {
-                decided = world_.time();
-                record.outcome = referee.outcome();
-                if (!referee.shield_touched()) snapshot();
-                record.decided_after = referee.decided_at() - launched;
-                record.ball_touched_arm = referee.arm_touched();
-                record.ball_touched_shield = referee.shield_touched();
-                record.ball_touched_static = referee.static_touched();
-                record.impact = world_.impact();
-                record.plate_crossing = world_.plate_crossing();
-                world_.park_ball();
-            }
-            // A ball that misses D_i and the arm ends with its flight (+0.5 s).
-            const bool touched = referee.shield_touched() || referee.arm_touched();
-            if (decided < 0.0 && !touched && since > record.shot.flight_time + 0.5) {
-                decided = world_.time();
-                record.decided_after = since;
-                record.ball_touched_static = referee.static_touched();
-                record.plate_crossing = world_.plate_crossing();
-                world_.park_ball();
-            }
-            return told && decided >= 0.0 && world_.time() - decided >= config_.after_decision - 1e-9 && rested();
         };
-        ok = run_until(finished, config_.throw_timeout);
-        record.settled = rested();
-        record.home_error = (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff();
-        record.contacts = world_.contacts();
-        record.torques = world_.torques();
-        record.peak_utilization = world_.peak_utilization();
-        records_.push_back(record);
-        if (hooks_.throw_done) hooks_.throw_done(record);
+        // The volley ends when every ball is launched, told and decided, after_decision has passed
+        // since the last decision, and the arm rests at home.
+        auto finished = [&] {
+            launch_due();
+            double last_decided = -1.0;
+            bool all = flights.size() == static_cast<std::size_t>(per_volley);
+            for (Flight& f : flights) {
+                follow(f);
+                all = all && f.told && f.decided >= 0.0;
+                last_decided = std::max(last_decided, f.decided);
+            }
+            return all && world_.time() - last_decided >= config_.after_decision - 1e-9 && rested();
+        };
+        ok = run_until(finished, config_.throw_timeout + offsets[first + static_cast<std::size_t>(per_volley) - 1]);
+        for (Flight& f : flights) {
+            ThrowRecord& record = f.record;
+            record.settled = rested();
+            record.home_error = (world_.joints() - cell_.config.robot.home).cwiseAbs().maxCoeff();
+            record.contacts = world_.contacts();
+            record.torques = world_.torques();
+            record.peak_utilization = world_.peak_utilization();
+            records_.push_back(record);
+            if (hooks_.throw_done) hooks_.throw_done(record);
+        }
     }
     if (clock_ != nullptr) clock_->publish(world_.time(), false, static_cast<std::uint64_t>(world_.cycle()));
     stats_.sim_time = world_.time();

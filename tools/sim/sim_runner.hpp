@@ -20,11 +20,17 @@
 // perception sink when it is due (simulated time), run until the throw is decided and the arm
 // rests at home again (or a time-out), record the throw. A ball the arm never touched that is
 // still undecided half a second after its planned flight time ends pending.
+// Volleys (RunConfig::volley, volley.hpp): `throws` counts volleys. A volley starts as a throw
+// does; each of its balls is launched at its offset (the first cycle at or after it), told and
+// judged on its own (its own ball body and referee), and the volley ends when every ball is
+// decided and the arm rests at home (or throw_timeout after its last launch). One record per
+// ball; the arm's contacts and torque sums are the volley's, in each of its records.
 //
 // Where a simulated camera goes: SimRunner::Hooks::after_cycle is called after every cycle with
 // the world at the new time (SimCell: ball state, arm state, MuJoCo model/data synced), the
 // place to render frames (e.g. every 1/60 s of simulated time) and write detections instead of
 // the oracle's line.
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -33,6 +39,7 @@
 #include "parry/sim_clock.hpp"
 #include "sim/oracle.hpp"
 #include "sim/sim_cell.hpp"
+#include "sim/volley.hpp"
 
 namespace parry::sim {
 
@@ -69,10 +76,16 @@ struct RunConfig {
     double lockstep_handover = 0.1;
     OracleConfig oracle;
     LaunchFilter launch_filter;  // optional (launcher.hpp)
+    VolleyConfig volley;         // size 1: single throws
 };
 
 struct ThrowRecord {
     Throw shot;
+    int volley = 0;      // 0-based: the volley (single throws: one per throw)
+    int ball_index = 0;  // 0-based: the ball's place in its volley, in launch order
+    int ball_id = 1;     // 1-based across the run: the oracle line's `ball N`
+    // s, launched_at less that of the previous ball of its volley (NaN for the first).
+    double interval = std::nan("");
     OraclePrediction prediction;
     Outcome outcome = Outcome::kPending;
     double decided_after = 0.0;  // s after launch
@@ -143,6 +156,15 @@ private:
     const CellSetup& cell_;
     SimCell& world_;
     EgmPeer& peer_;
+    // A launched ball of the current volley, followed cycle by cycle.
+    struct Flight {
+        ThrowRecord record;
+        int slot = 0;  // its ball body in the cell
+        bool told = false;
+        double decided = -1.0;  // s of simulated time, -1: not yet
+    };
+    void follow(Flight& f);
+
     RunConfig config_;
     Hooks hooks_;
     SimClockWriter* clock_ = nullptr;
