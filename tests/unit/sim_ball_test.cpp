@@ -115,17 +115,9 @@ TEST(PhysicalReferee, ATouchedBallAtRestOrPastTheTimeoutIsBlockedAnUntouchedOneS
 // ---- the ball in MuJoCo
 
 using SimBallTest = parry::testing::SimCellFixture;
+using parry::testing::HoldHome;
 
 // The sensor holding the arm at home, one EGM cycle at a time.
-struct HoldHome {
-    explicit HoldHome(const JointVector& home) : sensor(sim::joint_reference(home, JointVector::Zero())) {}
-    void cycle(sim::SimCell& world) const {
-        (void)world.apply_sensor(sensor, world.time());
-        world.advance_cycle();
-    }
-    EgmSensor sensor;
-};
-
 TEST_F(SimBallTest, FreeFlightAgreesWithTheDragFlight) {
     auto model = load();
     sim::SimCell world(cell, *model, motion);

@@ -20,6 +20,7 @@
 
 #include "bench/e2e_report.hpp"
 #include "report/chart.hpp"
+#include "sim/volley.hpp"
 
 namespace parry::bench {
 namespace {
@@ -34,6 +35,7 @@ struct Options {
     std::string oracle_age = "0.0829";
     std::string intercept_mode;  // empty: the cell's [perception] mode
     std::string report, cell = "board/sim/cell.toml", table, build;
+    sim::VolleyConfig volley;
 };
 
 double wall_now() {
@@ -123,6 +125,11 @@ int parse(int argc, char** argv, Options& o) {
             o.keep_faults = true;
         } else if (a == "--any-launch") {
             o.any_launch = true;
+        } else if (has_value && sim::is_volley_option(a)) {
+            if (const std::string why = sim::read_volley_option(a, argv[++i], o.volley); !why.empty()) {
+                std::fprintf(stderr, "parry-bench e2e: %s\n", why.c_str());
+                return 2;
+            }
         } else if (has_value && a == "--throws") {
             char* end = nullptr;
             const long n = std::strtol(argv[++i], &end, 10);
@@ -149,6 +156,10 @@ int parse(int argc, char** argv, Options& o) {
                          a.c_str(), kE2eBenchUsage);
             return 2;
         }
+    }
+    if (const std::string why = sim::volley_config_error(o.volley, false); !why.empty()) {
+        std::fprintf(stderr, "parry-bench e2e: %s\n", why.c_str());
+        return 2;
     }
     if (o.protocol != "sim" && o.protocol != "hardware") {
         std::fprintf(stderr, "parry-bench e2e: --protocol '%s': want sim or hardware\n", o.protocol.c_str());
@@ -320,12 +331,24 @@ int run_e2e_bench(int argc, char** argv) {
         sim.push_back("--camera");
         if (!o.any_launch) sim.push_back("--in-view");
     }
+    std::string volleys;  // the title's words for them
+    if (o.volley.requested) {
+        char text[120];
+        std::snprintf(text, sizeof text, "%g", o.volley.interval);
+        sim.insert(sim.end(), {"--volley", std::to_string(o.volley.size), "--interval", text});
+        volleys = " volleys of " + std::to_string(o.volley.size) + " balls " + text + " s apart";
+        if (o.volley.jitter > 0.0) {
+            std::snprintf(text, sizeof text, "%g", o.volley.jitter);
+            sim.insert(sim.end(), {"--interval-jitter", text});
+            volleys += std::string(" +- ") + text + " s";
+        }
+    }
     if (o.position_only) sim.push_back("--position-only");
     if (o.kinematic) sim.push_back("--kinematic");
     if (o.lockstep) sim.insert(sim.end(), {"--lockstep", "--clock-shm", clock});
     char title[400];
-    std::snprintf(title, sizeof title, "%d throws, %s protocol, seed %s, perception %s%s%s%s%s%s%s", o.throws,
-                  o.protocol.c_str(), o.seed.c_str(), o.perception.c_str(),
+    std::snprintf(title, sizeof title, "%d%s, %s protocol, seed %s, perception %s%s%s%s%s%s%s", o.throws,
+                  o.volley.requested ? volleys.c_str() : " throws", o.protocol.c_str(), o.seed.c_str(), o.perception.c_str(),
                   o.intercept_mode.empty() ? "" : (", " + o.intercept_mode).c_str(),
                   oracle ? (" (T_d " + o.oracle_age + " s)").c_str() : "",
                   !oracle && !o.any_launch ? ", launches in the camera's view" : "",

@@ -18,13 +18,16 @@
 //   --any-launch         camera path: also throws the camera cannot see at launch (the sim
 //                        protocol's sides); by default such draws are drawn again (--in-view)
 //   --intercept-mode M   parryd's --intercept-mode (commit-once | continuous; default: the cell's)
+//   --volley K --interval S [--interval-jitter J]  passed on to parry-sim run: volleys of K balls
+//                        (--throws then counts volleys), S s apart, each gap S + uniform[-J, J]
 namespace parry::bench {
 
 inline constexpr const char* kE2eBenchUsage =
     "e2e [--throws N] [--protocol sim|hardware] [--seed S] [--perception camera|oracle] [--position-only]\n"
     "                  [--kinematic] [--lockstep] [--any-launch] [--keep-faults] [--oracle-age S] [--report DIR] "
     "[--cell CELL.toml] [--table FILE]\n"
-    "                  [--build DIR] [--intercept-mode commit-once|continuous]";
+    "                  [--build DIR] [--intercept-mode commit-once|continuous]\n"
+    "                  [--volley K --interval S [--interval-jitter J]]  (--throws N: N volleys of K balls)";
 
 int run_e2e_bench(int argc, char** argv);
 

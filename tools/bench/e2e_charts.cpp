@@ -1,5 +1,6 @@
 // The report's figures (e2e_report.hpp): outcome against launch distance, the time budget of
-// every throw, RMS joint torque against the paper's.
+// every throw, RMS joint torque against the paper's; for volleys, the block rate against the
+// ball's index and against the interval to the previous ball, each beside its ceiling.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -102,13 +103,43 @@ BarChart torque_chart(const E2eReport& report) {
     return chart;
 }
 
+// Blocked % (and the ceiling's) per row; NaN where a row has no balls.
+BarChart block_rate_chart(const E2eReport& report, const std::vector<BlockRateRow>& rows, const char* title,
+                          const char* x_label) {
+    BarChart chart;
+    chart.title = title;
+    chart.run = report.title;
+    chart.x_label = x_label;
+    chart.y_label = "balls blocked (%)";
+    ChartSeries measured{"blocked (the referee)", {}, ""};
+    ChartSeries ceiling{"ceiling: ideal controller, greedy in arrival order", {}, ""};
+    for (const BlockRateRow& r : rows) {
+        chart.categories.push_back(r.label + " (" + std::to_string(r.balls) + ")");
+        measured.values.push_back(r.balls > 0 ? 100.0 * r.blocked / r.balls : kNaN);
+        ceiling.values.push_back(r.balls > 0 ? 100.0 * r.ceiling / r.balls : kNaN);
+    }
+    chart.bars = {measured};
+    if (report.has_ideal) chart.bars.push_back(ceiling);
+    return chart;
+}
+
 }  // namespace
 
 void write_e2e_charts(const std::string& dir, const E2eReport& report) {
-    draw_report_charts({{dir + "/outcome-vs-distance", outcome_chart(report)},
-                        {dir + "/time-budget", budget_chart(report)},
-                        {dir + "/rms-torque", torque_chart(report)}},
-                       "e2e");
+    std::vector<ReportChart> charts = {{dir + "/outcome-vs-distance", outcome_chart(report)},
+                                       {dir + "/time-budget", budget_chart(report)},
+                                       {dir + "/rms-torque", torque_chart(report)}};
+    if (report.volley_size > 1) {
+        charts.push_back({dir + "/block-rate-vs-ball-index",
+                          block_rate_chart(report, block_rate_by_ball_index(report),
+                                           "Block rate against the ball's index in its volley",
+                                           "ball index, 0-based in launch order (balls)")});
+        charts.push_back({dir + "/block-rate-vs-interval",
+                          block_rate_chart(report, block_rate_by_interval(report),
+                                           "Block rate against the interval to the previous ball",
+                                           "interval to the previous launch of the volley, s (balls)")});
+    }
+    draw_report_charts(charts, "e2e");
 }
 
 }  // namespace parry::bench

@@ -107,6 +107,8 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
             return false;
         }
     }
+    // A volley run's columns (parry-sim run --volley); without them every throw is its own volley.
+    const bool volleys = column.count("volley") > 0 && column.count("ball_index") > 0 && column.count("interval_s") > 0;
     std::vector<double> launch;
     while (std::getline(csv, line)) {
         const std::vector<std::string> f = csv_fields(line);
@@ -114,6 +116,14 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
         auto num = [&](const char* name) { return std::atof(f[column[name]].c_str()); };
         E2eThrow t;
         t.index = static_cast<int>(num("index"));
+        t.volley = t.index;
+        if (volleys) {
+            t.volley = static_cast<int>(num("volley"));
+            t.ball_index = static_cast<int>(num("ball_index"));
+            const std::string& gap = f[column["interval_s"]];
+            if (!gap.empty()) t.interval = std::atof(gap.c_str());
+            out.volley_size = std::max(out.volley_size, t.ball_index + 1);
+        }
         t.distance = num("distance_m");
         t.flight_time = num("flight_time_s");
         t.outcome = f[column["outcome"]];
@@ -248,16 +258,68 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
 void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableView* table, double oracle_due) {
     const IdealInterceptor ideal(cell, table);
     const double drag = sim::drag_constant(cell.config.ball_radius, sim::kBallMass);
-    for (E2eThrow& t : report.throws) {
+    auto ball_of = [&](const E2eThrow& t, double launched) {
         sim::BallState launch;
         launch.position = Eigen::Vector3d(t.launch_position[0], t.launch_position[1], t.launch_position[2]);
         launch.velocity = Eigen::Vector3d(t.launch_velocity[0], t.launch_velocity[1], t.launch_velocity[2]);
         const int steps = static_cast<int>(std::ceil((t.flight_time + 0.5) / sim::kFlightStep));
         double known = t.first_sight;
         if (oracle_due >= 0.0 && !(known >= 0.0 && known <= oracle_due)) known = oracle_due;
-        t.ideal = ideal.evaluate(sim::ball_flight(launch, sim::kFlightStep, steps, drag), sim::kFlightStep, known);
+        return VolleyBall{sim::ball_flight(launch, sim::kFlightStep, steps, drag), known, launched};
+    };
+    std::vector<E2eThrow>& all = report.throws;
+    for (std::size_t first = 0; first < all.size();) {
+        std::size_t end = first + 1;
+        while (end < all.size() && all[end].volley == all[first].volley) ++end;
+        if (end - first == 1) {
+            const VolleyBall b = ball_of(all[first], 0.0);
+            all[first].ideal = ideal.evaluate(b.flight, sim::kFlightStep, b.first_sight);
+        } else {
+            std::vector<VolleyBall> balls;
+            double launched = 0.0;
+            for (std::size_t i = first; i < end; ++i) {
+                if (std::isfinite(all[i].interval)) launched += all[i].interval;
+                balls.push_back(ball_of(all[i], launched));
+            }
+            const std::vector<IdealIntercept> verdicts = ideal.evaluate_volley(balls, sim::kFlightStep);
+            for (std::size_t i = first; i < end; ++i) all[i].ideal = verdicts[i - first];
+        }
+        first = end;
     }
     report.has_ideal = true;
+}
+
+std::vector<BlockRateRow> block_rate_by_ball_index(const E2eReport& report) {
+    std::vector<BlockRateRow> rows(static_cast<std::size_t>(report.volley_size));
+    for (std::size_t k = 0; k < rows.size(); ++k) rows[k].label = std::to_string(k);
+    for (const E2eThrow& t : report.throws) {
+        if (t.ball_index < 0 || t.ball_index >= report.volley_size) continue;
+        BlockRateRow& r = rows[static_cast<std::size_t>(t.ball_index)];
+        ++r.balls;
+        r.blocked += t.outcome == "blocked";
+        r.ceiling += t.ideal.blockable;
+    }
+    return rows;
+}
+
+std::vector<BlockRateRow> block_rate_by_interval(const E2eReport& report) {
+    const int bins = static_cast<int>(std::lround((kIntervalBinMax - kIntervalBinMin) / kIntervalBin));
+    std::vector<BlockRateRow> rows(static_cast<std::size_t>(bins));
+    for (int b = 0; b < bins; ++b) {
+        char label[32];
+        std::snprintf(label, sizeof label, "%.1f-%.1f", kIntervalBinMin + b * kIntervalBin,
+                      kIntervalBinMin + (b + 1) * kIntervalBin);
+        rows[static_cast<std::size_t>(b)].label = label;
+    }
+    for (const E2eThrow& t : report.throws) {
+        if (!(t.interval >= kIntervalBinMin && t.interval < kIntervalBinMax)) continue;
+        const int b = std::min(bins - 1, static_cast<int>(std::floor((t.interval - kIntervalBinMin) / kIntervalBin)));
+        BlockRateRow& r = rows[static_cast<std::size_t>(b)];
+        ++r.balls;
+        r.blocked += t.outcome == "blocked";
+        r.ceiling += t.ideal.blockable;
+    }
+    return rows;
 }
 
 std::string e2e_throw_line(const E2eThrow& t) {
@@ -289,6 +351,38 @@ Stat stat(std::vector<double> v) {
     s.mean /= s.n;
     s.p95 = v[static_cast<std::size_t>(std::ceil(0.95 * s.n)) - 1];
     return s;
+}
+
+}  // namespace
+
+namespace {
+
+// The block rate of a volley run per ball index and per interval bin, each beside its ceiling.
+std::string volley_tables(const E2eReport& report) {
+    std::ostringstream s;
+    char line[200];
+    auto table = [&](const char* title, const std::vector<BlockRateRow>& rows) {
+        s << title;
+        for (const BlockRateRow& r : rows) {
+            if (r.balls == 0) continue;
+            std::snprintf(line, sizeof line, "    %-9s %5d balls  blocked %5.1f %%", r.label.c_str(), r.balls,
+                          100.0 * r.blocked / r.balls);
+            s << line;
+            if (report.has_ideal) {
+                std::snprintf(line, sizeof line, "  ceiling %5.1f %%", 100.0 * r.ceiling / r.balls);
+                s << line;
+            }
+            s << '\n';
+        }
+    };
+    std::snprintf(line, sizeof line,
+                  "  volleys of %d: block rate per ball index (0-based, launch order)%s\n", report.volley_size,
+                  report.has_ideal ? "; ceiling: the ideal controller blocking the volley greedily in arrival order"
+                                   : "");
+    table(line, block_rate_by_ball_index(report));
+    table("  block rate against the interval to the previous ball of the volley (s; the first balls left out)\n",
+          block_rate_by_interval(report));
+    return s.str();
 }
 
 }  // namespace
@@ -349,6 +443,7 @@ std::string e2e_summary(const E2eReport& report) {
                       ceiling > 0 ? 100.0 * blocked / ceiling : 0.0);
         s << line;
     }
+    if (report.volley_size > 1) s << volley_tables(report);
     const std::pair<const char*, const std::vector<double>*> rows[] = {
         {"T_obs perception: first sight to commit", &obs},
         {"T_d  age of the committing observation", &td},
@@ -440,7 +535,7 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
            "ideal_floor_s,table_ideal_blockable,table_ideal_slack_s,table_ideal_floor_s,first_motion_s,reaims,"
            "plate_offset_m,plate_edge_margin_m,ball_touched_static,ball_touched_shield,shield_impulse_Ns,rebound_angle_"
            "rad,"
-           "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm\n";
+           "ball_peak_torque_j1_Nm,ball_peak_torque_j2_Nm,ball_peak_torque_j3_Nm,volley,ball_index,interval_s\n";
     csv.precision(9);
     for (const E2eThrow& t : report.throws) {
         csv << t.index << ',' << t.distance << ',' << t.flight_time << ',' << t.outcome << ',' << e2e_fate_name(t.fate)
@@ -451,7 +546,10 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
             << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << ','
             << t.first_motion << ',' << t.reaims << ',' << t.plate_offset << ',' << t.plate_edge_margin << ','
             << t.touched_static << ',' << t.touched_shield << ',' << t.shield_impulse << ',' << t.rebound_angle << ','
-            << t.ball_peak_torque[0] << ',' << t.ball_peak_torque[1] << ',' << t.ball_peak_torque[2] << '\n';
+            << t.ball_peak_torque[0] << ',' << t.ball_peak_torque[1] << ',' << t.ball_peak_torque[2] << ','
+            << t.volley << ',' << t.ball_index << ',';
+        if (std::isfinite(t.interval)) csv << t.interval;
+        csv << '\n';
         txt << e2e_throw_line(t) << '\n';
     }
     txt << e2e_summary(report);

@@ -35,6 +35,9 @@ enum class E2eFate {
 
 struct E2eThrow {
     int index = 0;
+    int volley = 0;                  // 0-based (single throws: one volley each)
+    int ball_index = 0;              // 0-based place in its volley, in launch order
+    double interval = std::nan("");  // s from the previous ball's launch of its volley (NaN: the first)
     double distance = 0.0, flight_time = 0.0;
     std::string outcome;          // blocked, deflected-but-hit, hit, pending (parry-sim's referee)
     double decided_after = 0.0;   // s after launch
@@ -71,20 +74,35 @@ struct E2eReport {
     double control_lag = 0.0;  // s, the simulated controller's lag (part of the overhead)
     int faults_cleared = 0;    // parryd FAULTs the run cleared (parryctl clear-fault)
     bool has_ideal = false;    // the throws' `ideal` is filled in (add_ideal_intercepts)
+    int volley_size = 1;       // balls per volley (1: single throws)
 };
+
+// Balls, blocked (the referee's verdict) and within the ceiling, of one group of balls.
+struct BlockRateRow {
+    std::string label;
+    int balls = 0, blocked = 0, ceiling = 0;
+};
+inline constexpr double kIntervalBinMin = 0.3, kIntervalBinMax = 2.0, kIntervalBin = 0.1;  // s
+// Per ball index (0-based) of the volleys.
+[[nodiscard]] std::vector<BlockRateRow> block_rate_by_ball_index(const E2eReport& report);
+// Per bin of the interval to the previous ball (kIntervalBin wide over kIntervalBinMin..Max; the
+// balls outside that range are left out): every ball but the first of its volley.
+[[nodiscard]] std::vector<BlockRateRow> block_rate_by_interval(const E2eReport& report);
 
 // Reads DIR/throws.csv and DIR/parryd.log. False with `error` set when a file is missing or bad.
 [[nodiscard]] bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time, double control_lag,
                                    E2eReport& out, std::string& error);
 // Fills every throw's `ideal` from its launch state (the simulator's drag flight) and first sight,
 // or `oracle_due` s after the launch when that is earlier (the oracle path tells parryd the whole
-// flight then, before the camera could see the ball; NaN on the camera path).
+// flight then, before the camera could see the ball; NaN on the camera path). The balls of a
+// volley together, launched at their measured intervals (IdealInterceptor::evaluate_volley).
 void add_ideal_intercepts(E2eReport& report, const CellSetup& cell, const TableView* table, double oracle_due);
 [[nodiscard]] std::string e2e_throw_line(const E2eThrow& t);
 [[nodiscard]] std::string e2e_summary(const E2eReport& report);
 // DIR/e2e.csv (one row per throw), DIR/e2e.txt (lines + summary).
 [[nodiscard]] bool write_e2e_report(const std::string& dir, const E2eReport& report, std::string& error);
-// DIR/outcome-vs-distance.png, DIR/time-budget.png, DIR/rms-torque.png (e2e_charts.cpp; .svg with
+// DIR/outcome-vs-distance.png, DIR/time-budget.png, DIR/rms-torque.png, and for volleys
+// DIR/block-rate-vs-ball-index.png and DIR/block-rate-vs-interval.png (e2e_charts.cpp; .svg with
 // PARRY_CHART_FORMAT=svg), drawn by gnuplot; says on stdout which it drew and on stderr which it
 // skipped and why.
 void write_e2e_charts(const std::string& dir, const E2eReport& report);

@@ -51,6 +51,40 @@ IdealInterceptor::IdealInterceptor(const CellSetup& cell, const TableView* table
 
 IdealIntercept IdealInterceptor::evaluate(const std::vector<sim::BallState>& flight, double dt,
                                           double first_sight) const {
+    return evaluate_from(flight, dt, first_sight, cell_.config.robot.home, first_sight);
+}
+
+std::vector<IdealIntercept> IdealInterceptor::evaluate_volley(const std::vector<VolleyBall>& balls, double dt) const {
+    // When each ball's centre would enter D_i, s after the volley's first launch.
+    std::vector<std::pair<double, std::size_t>> arrival;
+    for (std::size_t i = 0; i < balls.size(); ++i) {
+        double at = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < balls[i].flight.size(); ++k) {
+            if (cell_.inner.contains(balls[i].flight[k].position)) {
+                at = balls[i].launched + static_cast<double>(k) * dt;
+                break;
+            }
+        }
+        arrival.emplace_back(at, i);
+    }
+    std::stable_sort(arrival.begin(), arrival.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<IdealIntercept> out(balls.size());
+    JointVector arm = cell_.config.robot.home;
+    double free_at = -std::numeric_limits<double>::infinity();  // s after the volley's first launch
+    for (const auto& [at, i] : arrival) {
+        const VolleyBall& b = balls[i];
+        const double ready = std::max(b.first_sight, free_at - b.launched);
+        out[i] = evaluate_from(b.flight, dt, b.first_sight, arm, ready);
+        if (!out[i].blockable) continue;
+        arm = out[i].block_pose;
+        free_at = b.launched + out[i].block_at;
+    }
+    return out;
+}
+
+IdealIntercept IdealInterceptor::evaluate_from(const std::vector<sim::BallState>& flight, double dt,
+                                               double first_sight, const JointVector& start, double ready) const {
     IdealIntercept out;
     int outer = -1, inner = -1;
     for (int k = 0; k < static_cast<int>(flight.size()) && inner < 0; ++k) {
@@ -63,21 +97,23 @@ IdealIntercept IdealInterceptor::evaluate(const std::vector<sim::BallState>& fli
     if (!out.seen) return out;
     out.slack = -std::numeric_limits<double>::infinity();
     out.table_slack = -std::numeric_limits<double>::infinity();
-    upper_bound(flight, dt, sight, outer, inner, out);
+    upper_bound(flight, dt, std::max(sight, static_cast<int>(std::ceil(ready / dt - 1e-9))), outer, inner, start,
+                out);
     table_bound(flight, dt, sight, outer, inner, out);
     out.blockable = out.slack >= 0.0;
     out.table_blockable = out.table_slack >= 0.0;
     return out;
 }
 
-void IdealInterceptor::upper_bound(const std::vector<sim::BallState>& flight, double dt, int sight, int outer,
-                                   int inner, IdealIntercept& out) const {
+void IdealInterceptor::upper_bound(const std::vector<sim::BallState>& flight, double dt, int ready, int outer,
+                                   int inner, const JointVector& start, IdealIntercept& out) const {
     const JointLimits& limits = cell_.limits();
-    const JointVector& home = cell_.config.robot.home;
     IkSolutions solutions;
-    for (int k = std::max(outer, sight); k < inner; k += kSampleStride) {
+    int block_sample = -1;
+    double block_reach = 0.0;
+    for (int k = std::max(outer, ready); k < inner; k += kSampleStride) {
         const sim::BallState& ball = flight[static_cast<std::size_t>(k)];
-        const double available = (k - sight) * dt;
+        const double available = (k - ready) * dt;
         const Eigen::Vector3d incoming = -ball.velocity.normalized();  // the plate faces the thrower
         for_each_ring_direction(
             incoming, std::tan(kConeHalfAngle), kNormalRings, [&](double tilt, const Eigen::Vector3d& sideways) {
@@ -91,14 +127,22 @@ void IdealInterceptor::upper_bound(const std::vector<sim::BallState>& flight, do
                         T_world_tool0.linear() << x_axis, y_axis, normal;
                         T_world_tool0.translation() = plate_center - cell_.config.shield.offset * normal;
                         const int count =
-                            inverse_tool0(cell_.geometry(), limits, T_base_world_ * T_world_tool0, solutions, home[3]);
+                            inverse_tool0(cell_.geometry(), limits, T_base_world_ * T_world_tool0, solutions, start[3]);
                         for (int s = 0; s < count; ++s) {
                             double reach_time = 0.0;
                             for (int j = 0; j < kJointCount; ++j) {
                                 if (j == kFreeJoint) continue;
                                 reach_time =
-                                    std::max(reach_time, otg::fastest_reach_time(solutions.q[s][j] - home[j], 0.0, 0.0,
-                                                                                 otg::axis_limits(limits, j)));
+                                    std::max(reach_time, otg::fastest_reach_time(solutions.q[s][j] - start[j], 0.0,
+                                                                                 0.0, otg::axis_limits(limits, j)));
+                            }
+                            if (available >= reach_time &&
+                                (block_sample < 0 || (k == block_sample && reach_time < block_reach))) {
+                                block_sample = k;
+                                block_reach = reach_time;
+                                out.block_pose = solutions.q[s];
+                                out.block_pose[kFreeJoint] = start[kFreeJoint];
+                                out.block_at = k * dt;
                             }
                             // The floor: the quickest pose still in time; until one is, the best-slack pose's.
                             const bool in_time = available >= reach_time;

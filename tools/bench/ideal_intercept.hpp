@@ -15,6 +15,17 @@
 //   table ceiling (lower bound): the best of the table's trajectories, each from home at first
 //     sight, its plate in its blocking pose (block_time) before the ball crosses that plate within
 //     its reach and before D_i.
+//
+// Volleys (evaluate_volley): the ideal controller knows every ball at its first sight and blocks
+// them greedily in the order they would reach D_i, each from the state the previous block left
+// the arm in. The rule: a ball is blocked if the upper bound above finds a pose in time, starting
+// from the later of its first sight and the moment the arm is free, from the pose of the previous
+// block instead of home; the pose taken is the one that stops the ball soonest on its path (the
+// earliest flight sample with a pose in time; among that sample's poses, the quickest to reach),
+// and the arm counts as at rest there, free for the next ball, from the moment the ball reaches it
+// (the braking from its arrival speed is ignored, as the any-final-velocity bound allows). A ball
+// with no pose in time is skipped (the arm stays where it is); a blockable ball is never skipped
+// to save a later one. The table ceiling stays per ball, from home at its first sight.
 #include <cstdint>
 #include <vector>
 
@@ -34,6 +45,17 @@ struct IdealIntercept {
     bool table_blockable = false;  // the lower bound: some table trajectory in time
     double table_slack = 0.0;      // s, the same for the best table trajectory
     double table_floor = -1.0;     // s, that trajectory's block time (-1: no trajectory stops it)
+    // When blockable: the pose that stops the ball soonest (the volley's rule above; J6 as at the
+    // start) and when the ball reaches it, s after launch.
+    JointVector block_pose = JointVector::Zero();
+    double block_at = -1.0;
+};
+
+// One ball of a volley for evaluate_volley.
+struct VolleyBall {
+    std::vector<sim::BallState> flight;  // the true flight sampled every dt from its launch
+    double first_sight = -1.0;           // s after its launch (< 0: never seen)
+    double launched = 0.0;               // s after the volley's first launch
 };
 
 class IdealInterceptor {
@@ -45,14 +67,19 @@ public:
     // never seen).
     [[nodiscard]] IdealIntercept evaluate(const std::vector<sim::BallState>& flight, double dt,
                                           double first_sight) const;
+    // The balls of one volley, by the greedy rule of the file comment; in the order given.
+    [[nodiscard]] std::vector<IdealIntercept> evaluate_volley(const std::vector<VolleyBall>& balls, double dt) const;
 
 private:
+    // evaluate() with the arm starting at `start` (rest), free from `ready` s after launch.
+    [[nodiscard]] IdealIntercept evaluate_from(const std::vector<sim::BallState>& flight, double dt,
+                                               double first_sight, const JointVector& start, double ready) const;
     struct TablePlate {
         Eigen::Vector3d center, normal;
         double block_time;
     };
-    void upper_bound(const std::vector<sim::BallState>& flight, double dt, int sight, int outer, int inner,
-                     IdealIntercept& out) const;
+    void upper_bound(const std::vector<sim::BallState>& flight, double dt, int ready, int outer, int inner,
+                     const JointVector& start, IdealIntercept& out) const;
     void table_bound(const std::vector<sim::BallState>& flight, double dt, int sight, int outer, int inner,
                      IdealIntercept& out) const;
 

@@ -65,7 +65,7 @@ std::string volley_config_error(const VolleyConfig& v, bool idle) {
     if (v.requested && v.size > 1 && !v.interval_given)
         return "--volley " + std::to_string(v.size) + " needs --interval S (seconds between two launches)";
     if (v.jitter_given && !v.interval_given) return "--interval-jitter needs --interval S";
-    if (v.jitter > v.interval - kMinLaunchGap + 1e-12) {
+    if (v.interval_given && v.jitter > v.interval - kMinLaunchGap + 1e-12) {
         char text[200];
         std::snprintf(text, sizeof text,
                       "--interval-jitter %g: at most --interval less %g s (%g), so that no gap falls below %g s",
