@@ -104,8 +104,9 @@ BarChart torque_chart(const E2eReport& report) {
 }
 
 // Blocked % (and the ceiling's) per row; NaN where a row has no balls.
+// The counts go into the category labels when there are few (ball indices); e2e.txt has them all.
 BarChart block_rate_chart(const E2eReport& report, const std::vector<BlockRateRow>& rows, const char* title,
-                          const char* x_label) {
+                          const char* x_label, bool counts_in_labels) {
     BarChart chart;
     chart.title = title;
     chart.run = report.title;
@@ -114,7 +115,7 @@ BarChart block_rate_chart(const E2eReport& report, const std::vector<BlockRateRo
     ChartSeries measured{"blocked (the referee)", {}, ""};
     ChartSeries ceiling{"ceiling: ideal controller, greedy in arrival order", {}, ""};
     for (const BlockRateRow& r : rows) {
-        chart.categories.push_back(r.label + " (" + std::to_string(r.balls) + ")");
+        chart.categories.push_back(counts_in_labels ? r.label + " (" + std::to_string(r.balls) + ")" : r.label);
         measured.values.push_back(r.balls > 0 ? 100.0 * r.blocked / r.balls : kNaN);
         ceiling.values.push_back(r.balls > 0 ? 100.0 * r.ceiling / r.balls : kNaN);
     }
@@ -133,11 +134,11 @@ void write_e2e_charts(const std::string& dir, const E2eReport& report) {
         charts.push_back({dir + "/block-rate-vs-ball-index",
                           block_rate_chart(report, block_rate_by_ball_index(report),
                                            "Block rate against the ball's index in its volley",
-                                           "ball index, 0-based in launch order (balls)")});
+                                           "ball index, 0-based in launch order (balls)", true)});
         charts.push_back({dir + "/block-rate-vs-interval",
                           block_rate_chart(report, block_rate_by_interval(report),
                                            "Block rate against the interval to the previous ball",
-                                           "interval to the previous launch of the volley, s (balls)")});
+                                           "interval to the previous launch of the volley (s)", false)});
     }
     draw_report_charts(charts, "e2e");
 }

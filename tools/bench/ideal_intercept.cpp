@@ -33,6 +33,16 @@ void for_each_ring_direction(const Eigen::Vector3d& axis, double radius, const a
     }
 }
 
+// s: the slowest joint's full-throttle time from rest at `from` to `to` (any final velocity), J6 free.
+double full_throttle_time(const JointVector& from, const JointVector& to, const JointLimits& limits) {
+    double time = 0.0;
+    for (int j = 0; j < kJointCount; ++j) {
+        if (j == kFreeJoint) continue;
+        time = std::max(time, otg::fastest_reach_time(to[j] - from[j], 0.0, 0.0, otg::axis_limits(limits, j)));
+    }
+    return time;
+}
+
 }  // namespace
 
 IdealInterceptor::IdealInterceptor(const CellSetup& cell, const TableView* table)
@@ -72,8 +82,11 @@ std::vector<IdealIntercept> IdealInterceptor::evaluate_volley(const std::vector<
     std::vector<IdealIntercept> out(balls.size());
     JointVector arm = cell_.config.robot.home;
     double free_at = -std::numeric_limits<double>::infinity();  // s after the volley's first launch
+    const JointVector& home = cell_.config.robot.home;
     for (const auto& [at, i] : arrival) {
         const VolleyBall& b = balls[i];
+        // Back home while no ball is known, if there is the time for it.
+        if (b.launched + b.first_sight >= free_at + full_throttle_time(arm, home, cell_.limits())) arm = home;
         const double ready = std::max(b.first_sight, free_at - b.launched);
         out[i] = evaluate_from(b.flight, dt, b.first_sight, arm, ready);
         if (!out[i].blockable) continue;
@@ -129,13 +142,7 @@ void IdealInterceptor::upper_bound(const std::vector<sim::BallState>& flight, do
                         const int count =
                             inverse_tool0(cell_.geometry(), limits, T_base_world_ * T_world_tool0, solutions, start[3]);
                         for (int s = 0; s < count; ++s) {
-                            double reach_time = 0.0;
-                            for (int j = 0; j < kJointCount; ++j) {
-                                if (j == kFreeJoint) continue;
-                                reach_time =
-                                    std::max(reach_time, otg::fastest_reach_time(solutions.q[s][j] - start[j], 0.0,
-                                                                                 0.0, otg::axis_limits(limits, j)));
-                            }
+                            const double reach_time = full_throttle_time(start, solutions.q[s], limits);
                             if (available >= reach_time &&
                                 (block_sample < 0 || (k == block_sample && reach_time < block_reach))) {
                                 block_sample = k;

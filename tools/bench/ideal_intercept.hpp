@@ -23,9 +23,11 @@
 // block instead of home; the pose taken is the one that stops the ball soonest on its path (the
 // earliest flight sample with a pose in time; among that sample's poses, the quickest to reach),
 // and the arm counts as at rest there, free for the next ball, from the moment the ball reaches it
-// (the braking from its arrival speed is ignored, as the any-final-velocity bound allows). A ball
-// with no pose in time is skipped (the arm stays where it is); a blockable ball is never skipped
-// to save a later one. The table ceiling stays per ball, from home at its first sight.
+// (the braking from its arrival speed is ignored, as the any-final-velocity bound allows). Until
+// the next ball is seen the arm goes back home: the next ball starts from home if its first sight
+// leaves the full-throttle time for that return, else from the block's pose. A ball with no pose
+// in time is skipped (the arm stays where it is); a blockable ball is never skipped to save a
+// later one. The table ceiling stays per ball, from home at its first sight.
 #include <cstdint>
 #include <vector>
 
