@@ -448,6 +448,31 @@ int run_command(int argc, char** argv) {
     }
     o.motion.velocity_limit = cell.limits().velocity;
     SimCell world(cell, *model, o.motion, o.arm);
+    // When the camera first sees each throw (both eyes): what a camera-path miss comes from.
+    std::unique_ptr<StereoCamera> sight = StereoCamera::create(cell.config, o.run.seed, error);
+    if (!sight && o.in_view) {
+        std::fprintf(stderr, "parry-sim run: --in-view: %s\n", error.c_str());
+        return 1;
+    }
+    if (sight) {
+        o.run.launch_filter = [&sight, &o](Throw& shot, const std::vector<BallState>& flight) {
+            for (std::size_t i = 0; i < flight.size(); ++i) {
+                if (sight->sees(flight[i].position)) {  // the world frame, as the live camera renders
+                    shot.first_sight = static_cast<double>(i) * kFlightStep;
+                    break;
+                }
+            }
+            return !o.in_view || shot.first_sight == 0.0;
+        };
+    }
+    // The throws before anything starts: a volley the launcher cannot draw ends the run here.
+    ThrowPlan plan;
+    try {
+        plan = plan_throws(cell.config, o.run);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "parry-sim run: %s\n", e.what());
+        return 1;
+    }
 
     std::unique_ptr<EgmUdpPeer> udp;
     std::unique_ptr<ScriptedSensor> scripted;
@@ -505,23 +530,6 @@ int run_command(int argc, char** argv) {
             return 1;
         }
     }
-    // When the camera first sees each throw (both eyes): what a camera-path miss comes from.
-    std::unique_ptr<StereoCamera> sight = StereoCamera::create(cell.config, o.run.seed, error);
-    if (!sight && o.in_view) {
-        std::fprintf(stderr, "parry-sim run: --in-view: %s\n", error.c_str());
-        return 1;
-    }
-    if (sight) {
-        o.run.launch_filter = [&sight, &o](Throw& shot, const std::vector<BallState>& flight) {
-            for (std::size_t i = 0; i < flight.size(); ++i) {
-                if (sight->sees(flight[i].position)) {  // the world frame, as the live camera renders
-                    shot.first_sight = static_cast<double>(i) * kFlightStep;
-                    break;
-                }
-            }
-            return !o.in_view || shot.first_sight == 0.0;
-        };
-    }
     SimRunner::Hooks hooks;
     if (live_camera) {
         hooks.after_cycle = [&](const SimCell& c) {
@@ -542,7 +550,7 @@ int run_command(int argc, char** argv) {
     if (clock.is_open()) runner.set_clock(&clock);
     bool ok = false;
     try {
-        ok = runner.run();
+        ok = runner.run(plan);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "parry-sim run: %s\n", e.what());
         return 1;

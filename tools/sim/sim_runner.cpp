@@ -142,36 +142,45 @@ void SimRunner::follow(Flight& f) {
     }
 }
 
-bool SimRunner::run() {
-    // Every throw is drawn, aimed and predicted before the first cycle: aiming under drag with
-    // rejection sampling costs milliseconds, far too long between two real-time cycles.
-    Launcher launcher(cell_.config, config_.distribution, config_.seed, config_.launch_filter);
-    VolleyGaps gaps(config_.volley, config_.seed);
-    const int per_volley = config_.volley.size;
-    std::vector<ThrowRecord> planned(static_cast<std::size_t>(config_.throws * per_volley));
-    std::vector<double> offsets(planned.size(), 0.0);  // s after the volley's first launch
-    for (int v = 0; v < config_.throws; ++v) {
+ThrowPlan plan_throws(const CellConfig& cell, const RunConfig& config) {
+    Launcher launcher(cell, config.distribution, config.seed, config.launch_filter);
+    VolleyGaps gaps(config.volley, config.seed);
+    const int per_volley = config.volley.size;
+    ThrowPlan plan;
+    plan.records.resize(static_cast<std::size_t>(config.throws * per_volley));
+    plan.offsets.assign(plan.records.size(), 0.0);
+    for (int v = 0; v < config.throws; ++v) {
         const std::vector<double> volley_offsets = gaps.next_offsets();
         for (int k = 0; k < per_volley; ++k) {
             const auto n = static_cast<std::size_t>(v * per_volley + k);
-            ThrowRecord& r = planned[n];
+            ThrowRecord& r = plan.records[n];
             try {
                 r.shot = launcher.next();
             } catch (const std::runtime_error& e) {
-                if (!config_.volley.requested) throw;
+                if (!config.volley.requested) throw;
                 throw std::runtime_error("ball " + std::to_string(k + 1) + " of volley " + std::to_string(v + 1) +
                                          " cannot be drawn: " + e.what());
             }
             r.volley = v;
             r.ball_index = k;
             r.ball_id = static_cast<int>(n) + 1;
-            offsets[n] = volley_offsets[static_cast<std::size_t>(k)];
+            plan.offsets[n] = volley_offsets[static_cast<std::size_t>(k)];
             const int steps = static_cast<int>(std::lround(r.shot.flight_time / kFlightStep));
             r.prediction = oracle_prediction(r.shot, ball_flight(r.shot.launch, kFlightStep, steps, launcher.drag()),
-                                             cell_.config, config_.oracle, r.ball_id);
+                                             cell, config.oracle, r.ball_id);
         }
     }
-    stats_.filtered = launcher.filtered();
+    plan.filtered = launcher.filtered();
+    return plan;
+}
+
+bool SimRunner::run() { return run(plan_throws(cell_.config, config_)); }
+
+bool SimRunner::run(const ThrowPlan& plan) {
+    const int per_volley = config_.volley.size;
+    const std::vector<ThrowRecord>& planned = plan.records;
+    const std::vector<double>& offsets = plan.offsets;
+    stats_.filtered = plan.filtered;
     wall_start_ = monotonic() + 0.01;
     const double wall_begin = monotonic();
     bool ok = run_until([] { return false; }, config_.warmup);

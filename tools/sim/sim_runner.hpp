@@ -126,6 +126,18 @@ struct RunStats {
     ControllerStop stop;            // the simulated controller stopped (the run ended there)
 };
 
+// Every throw drawn, aimed and predicted before the first cycle (aiming under drag with rejection
+// sampling costs milliseconds, far too long between two real-time cycles): the records to fill,
+// in launch order, and each one's launch offset (s after its volley's first launch).
+struct ThrowPlan {
+    std::vector<ThrowRecord> records;
+    std::vector<double> offsets;
+    int filtered = 0;  // throws the launch filter rejected (drawn again)
+};
+// The run's throws (config.throws volleys of config.volley.size balls). Throws std::runtime_error
+// when the launcher cannot draw one (naming the ball and the volley for volleys).
+[[nodiscard]] ThrowPlan plan_throws(const CellConfig& cell, const RunConfig& config);
+
 class SimRunner {
 public:
     struct Hooks {
@@ -144,6 +156,8 @@ public:
     // Runs config.throws throws; false if the peer failed to send or the controller stopped
     // (stats tell how far it got, and stats().stop whether it stopped).
     bool run();
+    // The same with the throws planned already (plan_throws with this runner's config).
+    bool run(const ThrowPlan& plan);
 
     [[nodiscard]] const std::vector<ThrowRecord>& records() const { return records_; }
     [[nodiscard]] const RunStats& stats() const { return stats_; }
