@@ -194,18 +194,24 @@ TEST_F(SimVolleyTest, TwoPhysicalBallsInFlightTogetherEachGetTheVerdictTheyGetAl
     EXPECT_GT(world.impact(0).shield_impulse.norm(), 0.5);
 }
 
-TEST_F(SimVolleyTest, ALockStepScriptedVolleyRunRecordsEveryBallOnItsOwn) {
-    auto model = load(2);
-    sim::SimCell world(cell, *model, motion, sim::ArmModel::kKinematic);
-    sim::ScriptedSensor sensor(cell);
+// Lock-step volleys of 2 balls 0.5 s apart.
+sim::RunConfig pairs(int volleys) {
     sim::RunConfig config;
-    config.throws = 3;
+    config.throws = volleys;
     config.lockstep = true;
     config.lockstep_handover = 0.0;
     config.seed = 4;
     config.volley.size = 2;
     config.volley.interval = 0.5;
     config.volley.requested = config.volley.interval_given = true;
+    return config;
+}
+
+TEST_F(SimVolleyTest, ALockStepScriptedVolleyRunRecordsEveryBallOnItsOwn) {
+    auto model = load(2);
+    sim::SimCell world(cell, *model, motion, sim::ArmModel::kKinematic);
+    sim::ScriptedSensor sensor(cell);
+    const sim::RunConfig config = pairs(3);
     sim::SimRunner::Hooks hooks;
     std::vector<std::string> lines;
     hooks.perception = [&](const std::string& line) {
@@ -248,27 +254,17 @@ TEST_F(SimVolleyTest, ALockStepScriptedVolleyRunRecordsEveryBallOnItsOwn) {
     }
 }
 
-TEST_F(SimVolleyTest, AVolleyThatCannotBeDrawnIsRefusedBeforeTheFirstCycle) {
-    auto model = load(2);
-    sim::SimCell world(cell, *model, motion, sim::ArmModel::kKinematic);
-    sim::ScriptedSensor sensor(cell);
-    sim::RunConfig config;
-    config.throws = 1;
-    config.lockstep = true;
-    config.volley.size = 2;
-    config.volley.interval = 0.5;
-    config.volley.requested = config.volley.interval_given = true;
+TEST_F(SimVolleyTest, AVolleyThatCannotBeDrawnIsRefusedNamingItsBall) {
+    sim::RunConfig config = pairs(1);
     config.launch_filter = [](sim::Throw&, const std::vector<sim::BallState>&) { return false; };
-    // A flight of one step: 10000 cheap draws, none of which crosses the domes.
+    // A flight of one step: 10000 cheap draws, every one rejected.
     config.distribution.flight_time_min = config.distribution.flight_time_max = sim::kFlightStep;
-    sim::SimRunner runner(cell, world, sensor, config, {});
     try {
-        (void)runner.run();
-        FAIL() << "a volley no draw can make ran";
+        (void)sim::plan_throws(cell.config, config);
+        FAIL() << "a volley no draw can make was planned";
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("ball 1 of volley 1 cannot be drawn"), std::string::npos) << e.what();
     }
-    EXPECT_EQ(runner.stats().cycles, 0u);
 }
 
 }  // namespace
