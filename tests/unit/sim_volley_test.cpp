@@ -167,17 +167,18 @@ std::vector<Verdict> judge(sim::SimCell& world, const std::vector<sim::Throw>& t
 TEST_F(SimVolleyTest, TwoPhysicalBallsInFlightTogetherEachGetTheVerdictTheyGetAlone) {
     const Eigen::Vector3d centre =
         (cell.T_world_base * forward_tool0(cell.geometry(), cell.config.robot.home)).translation();
-    // Through the plate's centre (blocked), and 2 cm past its edge into D_i (a hit).
-    const std::vector<sim::Throw> throws = {throw_at(cell, Eigen::Vector3d(0.2, centre.y(), centre.z())),
-                                            throw_at(cell, Eigen::Vector3d(0.2, centre.y() - 0.22, centre.z()))};
+    // 2 cm past the plate's edge into D_i (a hit, untouched), and through its centre (blocked): the
+    // second ball's touches are its own.
+    const std::vector<sim::Throw> throws = {throw_at(cell, Eigen::Vector3d(0.2, centre.y() - 0.22, centre.z())),
+                                            throw_at(cell, Eigen::Vector3d(0.2, centre.y(), centre.z()))};
     std::vector<Verdict> alone;
     for (const sim::Throw& t : throws) {
         auto model = load();
         sim::SimCell world(cell, *model, motion);
         alone.push_back(judge(world, {t}, 0.0, cell.config.robot.home).front());
     }
-    ASSERT_EQ(alone[0].outcome, Outcome::kBlocked);
-    ASSERT_EQ(alone[1].outcome, Outcome::kHit);
+    ASSERT_EQ(alone[0].outcome, Outcome::kHit);
+    ASSERT_EQ(alone[1].outcome, Outcome::kBlocked);
     auto model = load(2);
     sim::SimCell world(cell, *model, motion);
     int together = 0;
@@ -190,8 +191,8 @@ TEST_F(SimVolleyTest, TwoPhysicalBallsInFlightTogetherEachGetTheVerdictTheyGetAl
         EXPECT_EQ(volley[k].fixed, alone[k].fixed) << k;
         EXPECT_NEAR(volley[k].decided_at, alone[k].decided_at, 0.005) << k;
     }
-    EXPECT_TRUE(world.impact(1).shield_impulse.isZero());  // the hit never touched the shield
-    EXPECT_GT(world.impact(0).shield_impulse.norm(), 0.5);
+    EXPECT_TRUE(world.impact(0).shield_impulse.isZero());  // the hit never touched the shield
+    EXPECT_GT(world.impact(1).shield_impulse.norm(), 0.5);
 }
 
 // Lock-step volleys of 2 balls 0.5 s apart.
