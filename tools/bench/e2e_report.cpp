@@ -167,7 +167,9 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
     out.control_lag = control_lag;
     for (std::size_t i = 0; i < out.throws.size(); ++i) {
         E2eThrow& t = out.throws[i];
-        // A throw's events: from its launch until the next launch (or its flight + 1 s).
+        // A throw's events: from its launch until the next launch (or its flight + 1 s). parryd's
+        // log names no ball: in a volley, what parryd does about a ball after the next one's launch
+        // is that one's (the fates of volley balls are approximate; the referee's outcomes are not).
         const double begin = launch[i] - 0.005;
         const double end = i + 1 < launch.size() ? launch[i + 1] - 0.005 : launch[i] + t.flight_time + 1.0;
         double tracked_at = -1.0, committed_at = -1.0;
@@ -311,9 +313,13 @@ std::vector<BlockRateRow> block_rate_by_interval(const E2eReport& report) {
                       kIntervalBinMin + (b + 1) * kIntervalBin);
         rows[static_cast<std::size_t>(b)].label = label;
     }
+    // Intervals are whole EGM cycles, measured as differences of simulated times: 1.0 s may come
+    // out a hair below; a microsecond's tolerance puts it in the bin it names.
+    constexpr double kTolerance = 1e-6;  // s
     for (const E2eThrow& t : report.throws) {
-        if (!(t.interval >= kIntervalBinMin && t.interval < kIntervalBinMax)) continue;
-        const int b = std::min(bins - 1, static_cast<int>(std::floor((t.interval - kIntervalBinMin) / kIntervalBin)));
+        const double interval = t.interval + kTolerance;
+        if (!(interval >= kIntervalBinMin && interval < kIntervalBinMax)) continue;
+        const int b = std::min(bins - 1, static_cast<int>(std::floor((interval - kIntervalBinMin) / kIntervalBin)));
         BlockRateRow& r = rows[static_cast<std::size_t>(b)];
         ++r.balls;
         r.blocked += t.outcome == "blocked";
@@ -360,7 +366,7 @@ namespace {
 // The block rate of a volley run per ball index and per interval bin, each beside its ceiling.
 std::string volley_tables(const E2eReport& report) {
     std::ostringstream s;
-    char line[200];
+    char line[400];
     auto table = [&](const char* title, const std::vector<BlockRateRow>& rows) {
         s << title;
         for (const BlockRateRow& r : rows) {
@@ -377,7 +383,8 @@ std::string volley_tables(const E2eReport& report) {
     };
     std::snprintf(line, sizeof line,
                   "  volleys of %d: block rate per ball index (0-based, launch order)%s\n", report.volley_size,
-                  report.has_ideal ? "; ceiling: the ideal controller blocking the volley greedily in arrival order"
+                  report.has_ideal ? "; ceiling: what the ideal controller blocking each volley greedily in arrival "
+                                     "order blocks of these balls (its sacrifices included: no bound per row)"
                                    : "");
     table(line, block_rate_by_ball_index(report));
     table("  block rate against the interval to the previous ball of the volley (s; the first balls left out)\n",
