@@ -103,8 +103,8 @@ TEST_F(IdealInterceptTest, AVolleyIsBlockedInOrderFromThePoseThePreviousBlockLef
     constexpr double dt = parry::sim::kFlightStep;
     const IdealInterceptor ideal(cell, nullptr);
     // A: aimed at the protected object from the side: the arm must move away from home.
-    const auto away = flight_through(home_plate() + Eigen::Vector3d(4.0, 0.6, -0.6),
-                                     cell.config.protected_object.center, 20.0);
+    const auto away =
+        flight_through(home_plate() + Eigen::Vector3d(4.0, 0.6, -0.6), cell.config.protected_object.center, 20.0);
     const auto a = ideal.evaluate(away, dt, 0.0);
     ASSERT_TRUE(a.blockable);
     ASSERT_GT(a.block_at, 0.0);
@@ -126,7 +126,8 @@ TEST_F(IdealInterceptTest, AVolleyIsBlockedInOrderFromThePoseThePreviousBlockLef
     // B seen the moment A is stopped, reaching D_i after A (so second in arrival order, though
     // first in the list): the arm is at A's pose, far from home, and cannot come back in time.
     const double seen_at_block = a.block_at - 0.19;
-    const auto tight = ideal.evaluate_volley({VolleyBall{at_home, 0.19, seen_at_block}, VolleyBall{away, 0.0, 0.0}}, dt);
+    const auto tight =
+        ideal.evaluate_volley({VolleyBall{at_home, 0.19, seen_at_block}, VolleyBall{away, 0.0, 0.0}}, dt);
     int a_inner = 0, b_inner = 0;
     while (!cell.inner.contains(away[static_cast<std::size_t>(a_inner)].position)) ++a_inner;
     while (!cell.inner.contains(at_home[static_cast<std::size_t>(b_inner)].position)) ++b_inner;

@@ -158,8 +158,8 @@ std::vector<Verdict> judge(sim::SimCell& world, const std::vector<sim::Throw>& t
     std::vector<Verdict> out;
     for (std::size_t k = 0; k < throws.size(); ++k) {
         const sim::Adjudicator& a = world.adjudicator(static_cast<int>(k));
-        out.push_back({a.outcome(), a.shield_touched(), a.arm_touched(), a.static_touched(),
-                       a.decided_at() - launched[k]});
+        out.push_back(
+            {a.outcome(), a.shield_touched(), a.arm_touched(), a.static_touched(), a.decided_at() - launched[k]});
     }
     return out;
 }

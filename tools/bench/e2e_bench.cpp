@@ -348,8 +348,8 @@ int run_e2e_bench(int argc, char** argv) {
     if (o.lockstep) sim.insert(sim.end(), {"--lockstep", "--clock-shm", clock});
     char title[400];
     std::snprintf(title, sizeof title, "%d%s, %s protocol, seed %s, perception %s%s%s%s%s%s%s", o.throws,
-                  o.volley.requested ? volleys.c_str() : " throws", o.protocol.c_str(), o.seed.c_str(), o.perception.c_str(),
-                  o.intercept_mode.empty() ? "" : (", " + o.intercept_mode).c_str(),
+                  o.volley.requested ? volleys.c_str() : " throws", o.protocol.c_str(), o.seed.c_str(),
+                  o.perception.c_str(), o.intercept_mode.empty() ? "" : (", " + o.intercept_mode).c_str(),
                   oracle ? (" (T_d " + o.oracle_age + " s)").c_str() : "",
                   !oracle && !o.any_launch ? ", launches in the camera's view" : "",
                   o.lockstep ? ", lock-step on the sim clock" : ", real time",

@@ -131,10 +131,10 @@ void write_e2e_charts(const std::string& dir, const E2eReport& report) {
                                        {dir + "/time-budget", budget_chart(report)},
                                        {dir + "/rms-torque", torque_chart(report)}};
     if (report.volley_size > 1) {
-        charts.push_back({dir + "/block-rate-vs-ball-index",
-                          block_rate_chart(report, block_rate_by_ball_index(report),
-                                           "Block rate against the ball's index in its volley",
-                                           "ball index, 0-based in launch order (balls)", true)});
+        charts.push_back(
+            {dir + "/block-rate-vs-ball-index", block_rate_chart(report, block_rate_by_ball_index(report),
+                                                                 "Block rate against the ball's index in its volley",
+                                                                 "ball index, 0-based in launch order (balls)", true)});
         charts.push_back({dir + "/block-rate-vs-interval",
                           block_rate_chart(report, block_rate_by_interval(report),
                                            "Block rate against the interval to the previous ball",

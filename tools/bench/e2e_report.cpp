@@ -381,8 +381,8 @@ std::string volley_tables(const E2eReport& report) {
             s << '\n';
         }
     };
-    std::snprintf(line, sizeof line,
-                  "  volleys of %d: block rate per ball index (0-based, launch order)%s\n", report.volley_size,
+    std::snprintf(line, sizeof line, "  volleys of %d: block rate per ball index (0-based, launch order)%s\n",
+                  report.volley_size,
                   report.has_ideal ? "; ceiling: what the ideal controller blocking each volley greedily in arrival "
                                      "order blocks of these balls (its sacrifices included: no bound per row)"
                                    : "");
@@ -553,8 +553,8 @@ bool write_e2e_report(const std::string& dir, const E2eReport& report, std::stri
             << t.ideal.table_blockable << ',' << t.ideal.table_slack << ',' << t.ideal.table_floor << ','
             << t.first_motion << ',' << t.reaims << ',' << t.plate_offset << ',' << t.plate_edge_margin << ','
             << t.touched_static << ',' << t.touched_shield << ',' << t.shield_impulse << ',' << t.rebound_angle << ','
-            << t.ball_peak_torque[0] << ',' << t.ball_peak_torque[1] << ',' << t.ball_peak_torque[2] << ','
-            << t.volley << ',' << t.ball_index << ',';
+            << t.ball_peak_torque[0] << ',' << t.ball_peak_torque[1] << ',' << t.ball_peak_torque[2] << ',' << t.volley
+            << ',' << t.ball_index << ',';
         if (std::isfinite(t.interval)) csv << t.interval;
         csv << '\n';
         txt << e2e_throw_line(t) << '\n';

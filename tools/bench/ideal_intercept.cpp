@@ -77,8 +77,7 @@ std::vector<IdealIntercept> IdealInterceptor::evaluate_volley(const std::vector<
         }
         arrival.emplace_back(at, i);
     }
-    std::stable_sort(arrival.begin(), arrival.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::stable_sort(arrival.begin(), arrival.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     std::vector<IdealIntercept> out(balls.size());
     JointVector arm = cell_.config.robot.home;
     double free_at = -std::numeric_limits<double>::infinity();  // s after the volley's first launch
@@ -96,8 +95,8 @@ std::vector<IdealIntercept> IdealInterceptor::evaluate_volley(const std::vector<
     return out;
 }
 
-IdealIntercept IdealInterceptor::evaluate_from(const std::vector<sim::BallState>& flight, double dt,
-                                               double first_sight, const JointVector& start, double ready) const {
+IdealIntercept IdealInterceptor::evaluate_from(const std::vector<sim::BallState>& flight, double dt, double first_sight,
+                                               const JointVector& start, double ready) const {
     IdealIntercept out;
     int outer = -1, inner = -1;
     for (int k = 0; k < static_cast<int>(flight.size()) && inner < 0; ++k) {
@@ -110,8 +109,7 @@ IdealIntercept IdealInterceptor::evaluate_from(const std::vector<sim::BallState>
     if (!out.seen) return out;
     out.slack = -std::numeric_limits<double>::infinity();
     out.table_slack = -std::numeric_limits<double>::infinity();
-    upper_bound(flight, dt, std::max(sight, static_cast<int>(std::ceil(ready / dt - 1e-9))), outer, inner, start,
-                out);
+    upper_bound(flight, dt, std::max(sight, static_cast<int>(std::ceil(ready / dt - 1e-9))), outer, inner, start, out);
     table_bound(flight, dt, sight, outer, inner, out);
     out.blockable = out.slack >= 0.0;
     out.table_blockable = out.table_slack >= 0.0;

@@ -74,8 +74,8 @@ public:
 
 private:
     // evaluate() with the arm starting at `start` (rest), free from `ready` s after launch.
-    [[nodiscard]] IdealIntercept evaluate_from(const std::vector<sim::BallState>& flight, double dt,
-                                               double first_sight, const JointVector& start, double ready) const;
+    [[nodiscard]] IdealIntercept evaluate_from(const std::vector<sim::BallState>& flight, double dt, double first_sight,
+                                               const JointVector& start, double ready) const;
     struct TablePlate {
         Eigen::Vector3d center, normal;
         double block_time;

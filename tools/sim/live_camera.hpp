@@ -1,8 +1,8 @@
 #pragma once
 // The simulated stereo camera running live next to parry-sim's real-time loop: its own thread
 // renders a frame at the [camera] rate (StereoCamera, analytic) of where the simulated balls are
-// at that moment (every ball of a volley: up to kMaxBalls) — extrapolated ballistically from the newest state the loop published — and
-// publishes it into the camera shared memory parryd reads, stamped with its capture time on
+// at that moment (every ball of a volley: up to kMaxBalls) — extrapolated ballistically from the newest state the loop
+// published — and publishes it into the camera shared memory parryd reads, stamped with its capture time on
 // CLOCK_MONOTONIC (steady_clock), the clock of a V4L2 timestamp. Rendering stays off the 4 ms
 // EGM cycle, which only hands over the ball's state (under a mutex, a few doubles).
 #include <array>

@@ -425,7 +425,8 @@ void SimCell::step_plate_crossing(BallSlot& b) {
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) axes(r, c) = d->geom_xmat[9 * g + 3 * r + c];  // row-major
     const Eigen::Vector3d box_centre(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-    b.plate_crossing.step(time(), b.state.position, box_centre + 0.5 * cell_.config.shield.thickness * axes.col(2), axes);
+    b.plate_crossing.step(time(), b.state.position, box_centre + 0.5 * cell_.config.shield.thickness * axes.col(2),
+                          axes);
 }
 
 void SimCell::detect_contacts(BallTouches* touches) {

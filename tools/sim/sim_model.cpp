@@ -241,8 +241,7 @@ std::string generate_mjcf(const CellSetup& cell, int balls) {
         const std::string name = ball_name(k);
         o << "<body name=\"" << name << "\" pos=\"50 50 50\">\n<freejoint name=\"" << name << "\"/>\n";
         xml.inertial(kBallMass, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * (0.4 * kBallMass * r * r));
-        o << "<geom name=\"" << name << "\" type=\"sphere\" size=\"" << r
-          << "\" rgba=\"0.95 0.85 0.1 1\"/>\n</body>\n";
+        o << "<geom name=\"" << name << "\" type=\"sphere\" size=\"" << r << "\" rgba=\"0.95 0.85 0.1 1\"/>\n</body>\n";
     }
     o << "</worldbody>\n<contact>\n";
     // The ball's pairs: its bounce (ball_contact.hpp), included from kBallContactMargin on but

@@ -275,10 +275,11 @@ std::string throw_line(const ThrowRecord& r, bool volleys) {
     std::snprintf(text, sizeof text,
                   "throw %3d%s  distance %5.2f m  flight %.3f s  %-7s at %.3f s  contacts %ld%s%s  "
                   "rms J1-J3 %6.1f %6.1f %6.1f Nm (while moving %.2f s: %.1f %.1f %.1f)%s%s",
-                  r.shot.index, volleys ? volley_text(r).c_str() : "", r.shot.distance, r.shot.flight_time, outcome_name(r.outcome), r.decided_after,
-                  r.contacts.total(), r.contacts.first.empty() ? "" : " first ", r.contacts.first.c_str(), total[0],
-                  total[1], total[2], static_cast<double>(r.torques.moving.samples) * kPhysicsStep, moving[0],
-                  moving[1], moving[2], r.settled ? "" : "  (arm not back home)", impact_text(r).c_str());
+                  r.shot.index, volleys ? volley_text(r).c_str() : "", r.shot.distance, r.shot.flight_time,
+                  outcome_name(r.outcome), r.decided_after, r.contacts.total(),
+                  r.contacts.first.empty() ? "" : " first ", r.contacts.first.c_str(), total[0], total[1], total[2],
+                  static_cast<double>(r.torques.moving.samples) * kPhysicsStep, moving[0], moving[1], moving[2],
+                  r.settled ? "" : "  (arm not back home)", impact_text(r).c_str());
     return text;
 }
 

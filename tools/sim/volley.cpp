@@ -42,8 +42,7 @@ std::string read_volley_option(const std::string& option, const char* value, Vol
     } else if (option == "--interval") {
         if (x < kMinLaunchGap) {
             char why[120];
-            std::snprintf(why, sizeof why, "want seconds >= %g (the shortest gap between two launches)",
-                          kMinLaunchGap);
+            std::snprintf(why, sizeof why, "want seconds >= %g (the shortest gap between two launches)", kMinLaunchGap);
             return quoted(option, value, why);
         }
         out.interval = x;

@@ -9,16 +9,18 @@
 #include <string>
 #include <vector>
 
+#include "sim/sim_model.hpp"
+
 namespace parry::sim {
 
-inline constexpr int kMaxVolley = 4;            // balls in flight at once: the cell's ball bodies
-inline constexpr double kMinLaunchGap = 0.1;    // s, no two launches of a volley closer than this
+inline constexpr int kMaxVolley = kMaxBalls;  // balls in flight at once: the cell's ball bodies
+inline constexpr double kMinLaunchGap = 0.1;  // s, no two launches of a volley closer than this
 
 struct VolleyConfig {
-    int size = 1;           // K, balls per volley
-    double interval = 0.0;  // S, s between two launches
-    double jitter = 0.0;    // J, s: each gap is S + uniform[-J, J]
-    bool requested = false; // --volley was given (a run without it throws single balls)
+    int size = 1;            // K, balls per volley
+    double interval = 0.0;   // S, s between two launches
+    double jitter = 0.0;     // J, s: each gap is S + uniform[-J, J]
+    bool requested = false;  // --volley was given (a run without it throws single balls)
     bool interval_given = false;
     bool jitter_given = false;
 };
