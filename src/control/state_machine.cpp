@@ -28,6 +28,7 @@ const char* cause_name(Cause cause) {
         case Cause::kReturnedHome: return "returned-home";
         case Cause::kFaultCleared: return "fault-cleared";
         case Cause::kRecoverHome: return "recover-home";
+        case Cause::kNextBall: return "next-ball";
         case Cause::kSkipNoTunnel: return "skip-no-tunnel";
         case Cause::kSkipUnreachable: return "skip-unreachable";
         case Cause::kSkipNoDeadline: return "skip-no-deadline";
@@ -132,6 +133,16 @@ void StateMachine::transition(State to, Cause cause, double now, double detail) 
     if (!log_.try_push(last_)) ++dropped_;
 }
 
+bool StateMachine::take_next_ball(const CycleInputs& in) {
+    const ThrowCommit* c = in.commit;
+    if (c == nullptr || c->status != AnswerStatus::kTrajectory || check_time_budget(c->budget) != BudgetCheck::kOk ||
+        !in.robot.ready() || !(egm_armed_ && egm_silent_ < config_.egm_silent_cycles)) {
+        return false;
+    }
+    transition(State::kExecuting, Cause::kNextBall, in.now, c->budget.slack());
+    return true;
+}
+
 bool StateMachine::step(const CycleInputs& in) {
     if (in.egm_received) {
         egm_armed_ = true;
@@ -203,6 +214,7 @@ bool StateMachine::step(const CycleInputs& in) {
             return false;
         }
         case State::kExecuting:
+            if (take_next_ball(in)) return true;
             if (in.trajectory_done) {
                 hold_since_ = in.now;
                 transition(State::kHold, Cause::kTrajectoryDone, in.now);
@@ -210,12 +222,14 @@ bool StateMachine::step(const CycleInputs& in) {
             }
             return false;
         case State::kHold:
-            if (in.now - hold_since_ >= config_.hold_time) {
+            if (take_next_ball(in)) return true;
+            if (in.now - hold_since_ >= config_.hold_time && !in.hold_for_ball) {
                 transition(State::kReturning, Cause::kHoldElapsed, in.now);
                 return true;
             }
             return false;
         case State::kReturning:
+            if (take_next_ball(in)) return true;
             if (in.returned_home) {
                 transition(State::kIdle, Cause::kReturnedHome, in.now);
                 return true;

@@ -1,11 +1,18 @@
 #pragma once
 // parryd's supervisory state machine:
 //
-//   BOOT ──boot-complete──► IDLE ──ball-tracked──► TRACKING ──intercept-committed──► EXECUTING
-//     ▲                      ▲ ▲                      │ track-lost / skip-*          │ trajectory-done
-//     │                      │ └──────────────────────┘                              ▼
-//     │ fault-cleared        └──────────returned-home──── RETURNING ◄──hold-elapsed── HOLD
+//   BOOT ──boot-complete──► IDLE ──ball-tracked──► TRACKING ──intercept-committed──► EXECUTING ◄─┐ next-ball
+//     ▲                      ▲ ▲                      │ track-lost / skip-*          │ ▲ ▲ ▲ ──────┘
+//     │                      │ └──────────────────────┘              trajectory-done │ │ │ next-ball
+//     │ fault-cleared        │                         next-ball ┌──────────────────┘ │ └──────┐
+//     │                      │                                   │ ┌─────next-ball─────┘        │
+//     │                      └──────────returned-home──── RETURNING ◄──hold-elapsed── HOLD ◄──┘
 //   FAULT ◄── any watchdog or fault condition, from every state (latched)
+//
+// Several balls in a row (continuous interception): the next ball's first motion starts from the
+// motion under way — the aim of the previous ball (EXECUTING, HOLD) or the way home (RETURNING) —
+// and is committed like the first (eq. (1) on its budget) as next-ball, to EXECUTING: a new
+// intercept. HOLD returns home only when nothing is tracked any more (CycleInputs::hold_for_ball).
 //
 // step() is called once per control cycle with plain values; it makes at most one transition per
 // call and pushes a TransitionRecord for it into a lock-free SPSC ring the logger thread drains.
@@ -37,6 +44,7 @@ enum class Cause : std::uint8_t {
     kReturnedHome,
     kFaultCleared,
     kRecoverHome,  // BOOT away from home: back along the last trajectory's path
+    kNextBall,     // EXECUTING / HOLD / RETURNING: a new ball's motion from the one under way
     // skipped intercepts (TRACKING → IDLE)
     kSkipNoTunnel,       // the path flies through no tunnel
     kSkipUnreachable,    // the tunnel has no trajectory in the table
@@ -62,7 +70,7 @@ struct TransitionRecord {
     State to = State::kBoot;
     Cause cause = Cause::kBootComplete;
     double time = 0.0;    // s, the cycle's `now`
-    double detail = 0.0;  // kSkipBudget / kInterceptCommitted: the eq. (1) slack (s); else 0
+    double detail = 0.0;  // kSkipBudget / kInterceptCommitted / kNextBall: the eq. (1) slack (s); else 0
 };
 
 inline constexpr std::size_t kTransitionLogCapacity = 64;
@@ -112,7 +120,10 @@ struct CycleInputs {
     bool at_home = false;                 // measured joints are at home
     bool ball_tracked = false;            // perception holds a ball track
     double last_frame_time = 0.0;         // s, newest camera frame (same clock as now)
-    const ThrowCommit* commit = nullptr;  // non-null: commit this intercept
+    // Non-null: commit this intercept — in TRACKING the first, in EXECUTING / HOLD / RETURNING the
+    // next ball's (from the motion under way; a failing eq. (1) leaves the state as it is).
+    const ThrowCommit* commit = nullptr;
+    bool hold_for_ball = false;           // a ball is tracked whose aim may still come: HOLD waits for it
     bool trajectory_done = false;         // streamer reached the goal (StreamPhase::kHolding)
     bool returned_home = false;           // streamer back home (StreamPhase::kAtHome after returning)
     bool recovery_started = false;        // BOOT away from home: the streamer started the way back
@@ -152,6 +163,9 @@ private:
     // The first fault condition present in `in` (for the current state), or false.
     [[nodiscard]] bool fault_condition(const CycleInputs& in, Cause& cause) const;
     void transition(State to, Cause cause, double now, double detail = 0.0);
+    // EXECUTING / HOLD / RETURNING: the next ball's commit, when it is a trajectory, eq. (1) holds and
+    // the robot is ready with EGM alive (anything else leaves the state as it is: the caller skips it).
+    bool take_next_ball(const CycleInputs& in);
 
     StateMachineConfig config_;
     State state_ = State::kBoot;

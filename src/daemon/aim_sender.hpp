@@ -33,8 +33,10 @@ public:
     AimSender(const CellConfig& cell, const TableView& table, const execute::MotionCertifier& certifier, AimRing& aims,
               SharedStatus& shared, LogRing& log);
 
-    void reset() { planner_.reset(); }  // a new ball
-    void on_prediction(const AimPrediction& prediction);
+    // Forgets the ball (ReaimPlanner::reset); a new `ball` id is a new ball without it.
+    void reset() { planner_.reset(); }
+    // The planner's decision on it (kNoAim as well while the control thread wants no aim).
+    predict::AimDecision on_prediction(const AimPrediction& prediction);
 
 private:
     const CellConfig& cell_;
@@ -43,7 +45,8 @@ private:
     LogRing& log_;
     predict::AimSearch search_;
     predict::ReaimPlanner planner_;
-    predict::AimUpdate update_;  // the one being built (too large for the stack of every frame)
+    predict::AimUpdate update_;          // the one being built (too large for the stack of every frame)
+    predict::ControlMotion home_motion_;  // scratch for a popped way home
 };
 
 }  // namespace parry::daemon

@@ -103,6 +103,22 @@ void ControlModule::take_aims(double now) {
     while (aims_.try_pop(incoming_)) {
         const predict::AimUpdate& a = incoming_;
         last_frame_time_ = std::max(last_frame_time_, a.received_at);
+        if (a.new_ball) {
+            // The next ball, from the motion under way: committed this cycle (step_state_machine).
+            const State state = machine_.state();
+            const bool busy = state == State::kExecuting || state == State::kHold || state == State::kReturning;
+            const execute::ReaimResult r =
+                busy ? online_.check_reaim(a.switch_time, a.base, now) : execute::ReaimResult::kNotExecuting;
+            if (r == execute::ReaimResult::kTaken) {
+                next_aim_ = a;
+                next_aim_pending_ = true;
+            } else {
+                shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
+                push_note(now, "ball %u's aim %u (from %u) refused: %s", a.ball, a.serial, a.base,
+                          execute::reaim_result_name(r));
+            }
+            continue;
+        }
         if (a.base == 0) {
             // A first motion must still be able to start on time from home.
             const bool waiting = machine_.state() == State::kIdle || machine_.state() == State::kTracking;
@@ -124,11 +140,10 @@ void ControlModule::take_aims(double now) {
     }
 }
 
-// eq. (1) for the first motion: T_t until the ball is at the plate, T_d the detection delay,
+// eq. (1) for a ball's first motion: T_t until the ball is at the plate, T_d the detection delay,
 // T_p everything since, T_e from now until the plate is in place (the motion starts at its switch
 // time on the command clock, which the controller reaches lookahead - egm_lag after sending).
-const control::ThrowCommit* ControlModule::first_aim_commit(double now) {
-    const predict::AimUpdate& a = first_aim_;
+const control::ThrowCommit* ControlModule::aim_commit(const predict::AimUpdate& a, double now) {
     throw_commit_.status = AnswerStatus::kTrajectory;
     throw_commit_.budget.T_t = a.ball_time - a.observed_at;
     throw_commit_.budget.T_d = a.received_at - a.observed_at;
@@ -144,13 +159,17 @@ const control::ThrowCommit* ControlModule::first_aim_commit(double now) {
 void ControlModule::publish_aim_taken() {
     using control::State;
     const State state = machine_.state();
-    const std::uint32_t taken = state == State::kExecuting                           ? online_.newest_serial()
+    // Aims build on the motion under way: an aim (EXECUTING, HOLD) or the way home (RETURNING, not
+    // the slow recovery after a fault); at home at rest on none.
+    const bool on_motion = state == State::kExecuting || state == State::kHold ||
+                           (state == State::kReturning && online_.phase() == execute::StreamPhase::kReturning);
+    const std::uint32_t taken = on_motion                                            ? online_.newest_serial()
                                 : state == State::kIdle || state == State::kTracking ? 0u
                                                                                      : kNoAimWanted;
     shared_.aim_taken.store(taken, std::memory_order_release);
 }
 
-void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason) {
+void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason, double margin) {
     can::ThrowResult r;
     r.throw_id = ++throw_id_;
     r.outcome = outcome;
@@ -160,14 +179,14 @@ void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason) {
                                tunnel_index(commit_.outer_cell, commit_.inner_cell, table_.dome().inner.cell_count)) &
                                can::kNoTunnelIndex
                          : can::kNoTunnelIndex;
-    const double margin = throw_commit_.budget.slack();
     r.time_margin_ms = std::isfinite(margin) ? can::saturate_margin_ms(std::llround(margin * 1e3)) : std::int16_t{0};
     (void)throw_results_.try_push(r);  // full: the PLC misses a result, never the control cycle
 }
 
 void ControlModule::end_intercept(InterceptEnd outcome, control::Cause cause, double now) {
     if (intercept_ == 0) return;
-    report_throw(outcome == InterceptEnd::kCompleted ? can::Outcome::kIntercepted : can::Outcome::kAborted, 0);
+    report_throw(outcome == InterceptEnd::kCompleted ? can::Outcome::kIntercepted : can::Outcome::kAborted, 0,
+                 intercept_margin_);
     LogRecord r;
     r.kind = LogKind::kInterceptEnd;
     r.level = outcome == InterceptEnd::kCompleted ? LogLevel::kNotice : LogLevel::kWarning;
@@ -181,38 +200,52 @@ void ControlModule::end_intercept(InterceptEnd outcome, control::Cause cause, do
 void ControlModule::on_transition(const control::TransitionRecord& t) {
     using control::State;
     if (t.to == State::kExecuting) {
+        const bool next_ball = t.cause == control::Cause::kNextBall;
+        const predict::AimUpdate& aim = next_ball ? next_aim_ : first_aim_;
         const table::TrajectoryRecord* record = config_.continuous ? nullptr : table_.trajectory(commit_.trajectory_id);
-        execute::StreamError e = execute::StreamError::kInvalidTrajectory;
-        if (config_.continuous) {
-            e = online_.start(first_aim_.motion, first_aim_.switch_time, first_aim_.serial);
-            first_aim_pending_ = false;
-        } else if (record != nullptr) {
-            e = streamer_.start(*record, table_.control_points(*record), t.time);
+        const char* refusal = nullptr;
+        if (next_ball) {
+            // The previous ball's intercept ends here: completed once its plate was at its aim.
+            end_intercept(online_.arrived(t.time) ? InterceptEnd::kCompleted : InterceptEnd::kAborted, t.cause, t.time);
+            // Checked this cycle (take_aims), so taken; anything else must not leave EXECUTING on the old motion.
+            const execute::ReaimResult r = online_.reaim(aim.motion, aim.switch_time, aim.serial, aim.base, t.time);
+            if (r != execute::ReaimResult::kTaken) refusal = execute::reaim_result_name(r);
+            next_aim_pending_ = false;
+        } else {
+            execute::StreamError e = execute::StreamError::kInvalidTrajectory;
+            if (config_.continuous) {
+                e = online_.start(first_aim_.motion, first_aim_.switch_time, first_aim_.serial);
+                first_aim_pending_ = false;
+            } else if (record != nullptr) {
+                e = streamer_.start(*record, table_.control_points(*record), t.time);
+            }
+            if (e != execute::StreamError::kOk) refusal = execute::stream_error_name(e);
         }
         ++committed_;
         intercept_ = committed_;
         intercept_start_ = t.time;
         intercept_clamps_ = 0;
+        intercept_margin_ = throw_commit_.budget.slack();
         LogRecord r;
         r.kind = LogKind::kInterceptStart;
         r.level = LogLevel::kNotice;
         r.time = t.time;
         r.payload.start = {intercept_, t.detail, throw_commit_.budget.T_t, throw_commit_.budget.T_e};
         if (config_.continuous) {
-            std::snprintf(r.text, sizeof r.text, "trajectory aim-%u (online) starts_in=%.4f T_d %.4f T_p %.4f",
-                          first_aim_.serial, first_aim_.switch_time - config_.lookahead - t.time,
+            std::snprintf(r.text, sizeof r.text, "trajectory aim-%u (online, ball %u, from %u) starts_in=%.4f T_d %.4f T_p %.4f",
+                          aim.serial, aim.ball, aim.base, aim.switch_time - config_.lookahead - t.time,
                           throw_commit_.budget.T_d, throw_commit_.budget.T_p);
         } else {
             std::snprintf(r.text, sizeof r.text, "trajectory %u cells %d/%d T_d %.4f T_p %.4f", commit_.trajectory_id,
                           commit_.outer_cell, commit_.inner_cell, throw_commit_.budget.T_d, throw_commit_.budget.T_p);
         }
         push_log(r);
-        if (e != execute::StreamError::kOk) {
+        if (refusal != nullptr) {
             LogRecord f;
             f.kind = LogKind::kText;
             f.level = LogLevel::kError;
             f.time = t.time;
-            std::snprintf(f.text, sizeof f.text, "streamer refused the trajectory: %s", execute::stream_error_name(e));
+            std::snprintf(f.text, sizeof f.text, "streamer refused the trajectory: %s", refusal);
             push_log(f);
             motion_refused_ = true;  // trips FAULT (safety-filter) on the next step: nothing moves
         }
@@ -223,6 +256,14 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
                    e != execute::StreamError::kOk) {
             push_note(t.time, "no certified way home from the aim (%s): the arm stays", execute::stream_error_name(e));
             motion_refused_ = true;  // FAULT on the next step; BOOT then tries the slow recovery
+        } else {
+            // A ball seen on the way is aimed from it (publish_aim_taken names it after this push).
+            home_motion_.serial = online_.newest_serial();
+            home_motion_.start_time = online_.motion_start();
+            home_motion_.motion = online_.motion();
+            if (!shared_.home_motions.try_push(home_motion_))
+                push_note(t.time, "way home %u not published (ring full): a ball seen on it waits for home",
+                          home_motion_.serial);
         }
     } else if (t.to == State::kFault) {
         ++faults_;
@@ -231,13 +272,14 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
         end_intercept(InterceptEnd::kCompleted, t.cause, t.time);
     } else if (t.to == State::kIdle && t.from == State::kTracking && control::is_skip_cause(t.cause)) {
         ++skipped_;
+        const double margin = throw_commit_.budget.slack();
         switch (t.cause) {
-            case control::Cause::kSkipNoTunnel: report_throw(can::Outcome::kNoTunnel, 0); break;
+            case control::Cause::kSkipNoTunnel: report_throw(can::Outcome::kNoTunnel, 0, margin); break;
             case control::Cause::kSkipUnreachable:
-                report_throw(can::Outcome::kUnreachable, static_cast<std::uint8_t>(commit_.reason));
+                report_throw(can::Outcome::kUnreachable, static_cast<std::uint8_t>(commit_.reason), margin);
                 break;
-            case control::Cause::kSkipRobotNotReady: report_throw(can::Outcome::kNotEnabled, 0); break;
-            default: report_throw(can::Outcome::kTooLate, 0); break;
+            case control::Cause::kSkipRobotNotReady: report_throw(can::Outcome::kNotEnabled, 0, margin); break;
+            default: report_throw(can::Outcome::kTooLate, 0, margin); break;
         }
     } else if (t.to == State::kIdle && t.from == State::kBoot) {
         streamer_.reset_home();  // at home (checked): whatever the streamer held is over
@@ -326,13 +368,16 @@ control::CycleInputs ControlModule::cycle_inputs(double now, bool received) {
     const double frame_time = shared_.perception_frame_time.load(std::memory_order_acquire);
     if (frame_time > last_frame_time_) last_frame_time_ = frame_time;
     const bool tracked = shared_.ball_tracked.load(std::memory_order_acquire);
-    in.ball_tracked = pending_ || first_aim_pending_ || tracked;
+    in.ball_tracked = pending_ || first_aim_pending_ || next_aim_pending_ || tracked;
+    in.hold_for_ball = config_.continuous && in.ball_tracked;
     in.last_frame_time = last_frame_time_;
     in.safety_fault = safety_fault_ || motion_refused_;
     motion_refused_ = false;
     const execute::StreamPhase phase = config_.continuous ? online_.phase() : streamer_.phase();
-    // Continuous: the intercept goes on, ready for re-aims, while the ball is tracked.
-    in.trajectory_done = phase == execute::StreamPhase::kHolding && !(config_.continuous && tracked);
+    // Continuous: the intercept goes on, ready for re-aims (and the next ball), while a ball is
+    // tracked or a re-aim waits for its switch time.
+    in.trajectory_done = phase == execute::StreamPhase::kHolding &&
+                         !(config_.continuous && (tracked || online_.reaim_pending() || next_aim_pending_));
     in.returned_home = machine_.state() == State::kReturning && phase == execute::StreamPhase::kAtHome;
     if (machine_.state() == State::kBoot && have_feedback_ && !in.at_home && status_.ready() && received) {
         const execute::StreamError e = config_.continuous ? online_.start_recovery(measured_, now, certifier_)
@@ -359,7 +404,8 @@ const control::ThrowCommit* ControlModule::offered_commit(double now) {
         first_aim_pending_ = false;  // its start has passed: perception sends the next from home again
         shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
     }
-    if (first_aim_pending_ && machine_.state() == State::kTracking) return first_aim_commit(now);
+    if (first_aim_pending_ && machine_.state() == State::kTracking) return aim_commit(first_aim_, now);
+    if (next_aim_pending_) return aim_commit(next_aim_, now);  // take_aims checked the state
     if (!pending_ || machine_.state() != State::kTracking) return nullptr;
     throw_commit_.status = commit_.status;
     // eq. (1) from the observation: T_t until the ball is at the shield plane, T_d the
@@ -375,6 +421,18 @@ const control::ThrowCommit* ControlModule::offered_commit(double now) {
     return &throw_commit_;
 }
 
+// The next ball's commit that the state machine did not take (its transition takes it): the ball
+// is skipped, one result of its own; after a fault, its intercept never was.
+void ControlModule::skip_next_ball(double now, bool offered) {
+    next_aim_pending_ = false;
+    if (!offered || machine_.state() == control::State::kFault) return;
+    ++skipped_;
+    const bool late = control::check_time_budget(throw_commit_.budget) != control::BudgetCheck::kOk;
+    report_throw(late ? can::Outcome::kTooLate : can::Outcome::kNotEnabled, 0, throw_commit_.budget.slack());
+    push_note(now, "ball %u skipped: %s (slack %.3f s)", next_aim_.ball, late ? "eq. (1) fails" : "robot not ready",
+              throw_commit_.budget.slack());
+}
+
 void ControlModule::step_state_machine(double now, bool received) {
     using control::State;
     control::CycleInputs in = cycle_inputs(now, received);
@@ -383,12 +441,14 @@ void ControlModule::step_state_machine(double now, bool received) {
     in.clear_fault = clearing;
     in.commit = offered_commit(now);
     const State before = machine_.state();
+    const bool next_offered = next_aim_pending_ && in.commit != nullptr;
     if (machine_.step(in)) {
         if (in.commit != nullptr && before == State::kTracking) pending_ = first_aim_pending_ = false;
         on_transition(machine_.last_transition());
-    } else if (in.commit != nullptr) {
+    } else if (in.commit != nullptr && !next_offered) {
         pending_ = first_aim_pending_ = false;  // not taken (cannot happen: TRACKING with a commit always moves)
     }
+    if (next_aim_pending_) skip_next_ball(now, next_offered);
     if (machine_.state() != State::kIdle && machine_.state() != State::kTracking) pending_ = first_aim_pending_ = false;
     if (config_.continuous) publish_aim_taken();
     if (clearing) {

@@ -17,7 +17,11 @@
 // AimRing instead of the table: the first one is the commit (eq. (1) from its own timing), the
 // re-aims switch in at their switch times (OnlineStreamer), the intercept ends once the motion is
 // done and the ball is no longer tracked, and the way home and the recovery after a fault are
-// certified motions of the same generator.
+// certified motions of the same generator. Several balls: a new ball's first motion starts from
+// the motion under way (an aim in EXECUTING / HOLD, the way home in RETURNING, which is published
+// to the perception thread for that); it is committed like the first (next-ball) and ends the
+// previous ball's intercept: one intercept, one ThrowResult per ball. The arm holds while a ball
+// is tracked and goes home only when none is.
 // No allocation, no file I/O: log records and setpoint samples go to SPSC rings.
 #include <cstdarg>
 #include <cstdint>
@@ -75,12 +79,13 @@ private:
 
     void on_transition(const control::TransitionRecord& t);
     void end_intercept(InterceptEnd outcome, control::Cause cause, double now);
-    void report_throw(can::Outcome outcome, std::uint8_t reason);
+    void report_throw(can::Outcome outcome, std::uint8_t reason, double margin);
     void take_alternative_if_needed(double now);
     // Continuous mode: this cycle's aims (the first motion waits for the state machine, re-aims
     // go to the streamer), and the commit the first one makes.
     void take_aims(double now);
-    [[nodiscard]] const control::ThrowCommit* first_aim_commit(double now);
+    [[nodiscard]] const control::ThrowCommit* aim_commit(const predict::AimUpdate& aim, double now);
+    void skip_next_ball(double now, bool offered);
     void publish_aim_taken();
     void push_log(const LogRecord& record);
     void push_text(LogKind kind, LogLevel level, control::Cause cause, double now, const char* format, va_list args);
@@ -102,6 +107,9 @@ private:
     predict::AimUpdate incoming_;   // scratch for a popped aim
     predict::AimUpdate first_aim_;  // the first motion, until the state machine takes it
     bool first_aim_pending_ = false;
+    predict::AimUpdate next_aim_;  // the next ball's first motion, until the state machine takes it (same cycle)
+    bool next_aim_pending_ = false;
+    predict::ControlMotion home_motion_;  // the way home being published
     execute::SafetyFilter filter_;
     LogRing log_;
     SampleRing samples_;
@@ -126,6 +134,7 @@ private:
     std::uint32_t sensor_seqno_ = 0;
     std::uint64_t intercept_ = 0;  // number of the running intercept (0: none)
     double intercept_start_ = 0.0;
+    double intercept_margin_ = 0.0;  // s, its eq. (1) slack (its ThrowResult's margin)
     std::uint64_t intercept_clamps_ = 0;
     std::uint32_t clear_seen_ = 0;
     // counters (published to SharedStatus each cycle)

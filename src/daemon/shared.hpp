@@ -60,7 +60,9 @@ struct InterceptCommit {
 using CommitRing = SpscRing<InterceptCommit, 8>;
 // Continuous interception: the perception thread's certified motions (predict/reaim_planner.hpp).
 using AimRing = SpscRing<predict::AimUpdate, 4>;
-// SharedStatus::aim_taken while no aim is wanted (the intercept holds or goes home).
+// The motions the control thread starts itself (the ways home), for the perception thread's planner.
+using ControlMotionRing = SpscRing<predict::ControlMotion, 4>;
+// SharedStatus::aim_taken while no aim is wanted (after a fault, the arm at rest or recovering).
 inline constexpr std::uint32_t kNoAimWanted = 0xFFFFFFFFu;
 
 enum class LogLevel : std::uint8_t { kInfo, kNotice, kWarning, kError };
@@ -178,11 +180,14 @@ struct SharedStatus {
     std::atomic<std::uint64_t> commits_would_miss{0};
     // Continuous interception. Perception: motions sent (first, re-aims), fits whose new choice
     // was held back (outliers), aims refused certification, fits with no aim in time; the search
-    // and the certification it includes. Control: the newest motion it took this intercept (0:
-    // none, the arm at home), re-aims it refused (stale base or past their switch time).
+    // and the certification it includes (a ball's first motion counts as first, from home or not).
+    // Control: the newest motion it took (0: none, the arm at home; the way home while returning),
+    // re-aims it refused (stale base or past their switch time), and each way home it starts, pushed
+    // before aim_taken names it.
     std::atomic<std::uint64_t> aims_first{0}, aims_reaim{0}, aims_outliers{0}, aims_refused_certification{0};
     std::atomic<std::uint64_t> aims_too_late{0}, aims_refused_by_control{0};
     std::atomic<std::uint32_t> aim_taken{0};
+    ControlMotionRing home_motions;
     TimingStat aim_search;
     TimingStat aim_certify;  // the part of aim_search that plans and certifies motions
     // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a

@@ -38,15 +38,22 @@ StreamError OnlineStreamer::start(const AimMotion& motion, double start_time, st
     return StreamError::kOk;
 }
 
-ReaimResult OnlineStreamer::reaim(const AimMotion& motion, double switch_time, std::uint32_t serial, std::uint32_t base,
-                                  double now) {
-    if (phase_ != StreamPhase::kExecuting && phase_ != StreamPhase::kHolding) return ReaimResult::kNotExecuting;
+ReaimResult OnlineStreamer::check_reaim(double switch_time, std::uint32_t base, double now) const {
+    if (phase_ != StreamPhase::kExecuting && phase_ != StreamPhase::kHolding && phase_ != StreamPhase::kReturning)
+        return ReaimResult::kNotExecuting;
     if (base != newest_serial()) return ReaimResult::kStale;
     if (!(switch_time > now + lookahead_) ||
         (pending_count_ > 0 && !(switch_time > pending_[pending_count_ - 1].start))) {
         return ReaimResult::kLate;
     }
     if (pending_count_ == kMaxPending) return ReaimResult::kQueueFull;
+    return ReaimResult::kTaken;
+}
+
+ReaimResult OnlineStreamer::reaim(const AimMotion& motion, double switch_time, std::uint32_t serial, std::uint32_t base,
+                                  double now) {
+    const ReaimResult check = check_reaim(switch_time, base, now);
+    if (check != ReaimResult::kTaken) return check;
     Pending& p = pending_[pending_count_++];
     p.motion = motion;
     p.start = switch_time;
@@ -65,6 +72,7 @@ StreamError OnlineStreamer::start_home_motion(const JointVector& from, const Joi
     }
     motion_ = home_motion_;
     start_ = now + lookahead_;
+    serial_ = kHomeSerialBit | ++home_serial_;
     pending_count_ = 0;
     goal_ = home_;
     phase_ = phase;
@@ -78,6 +86,7 @@ StreamError OnlineStreamer::start_return(double now, const MotionCertifier& cert
         // Still on the table's trajectory: back along it, the way certified offline.
         motion_.reversed = true;
         start_ = now + lookahead_;
+        serial_ = kHomeSerialBit | ++home_serial_;
         goal_ = home_;
         phase_ = StreamPhase::kReturning;
         return StreamError::kOk;
@@ -121,7 +130,9 @@ Setpoint OnlineStreamer::at(double now) {
     if (t >= motion_.duration()) {
         last_ = Setpoint{goal_, JointVector::Zero()};
         if (phase_ == StreamPhase::kExecuting) phase_ = StreamPhase::kHolding;
-        if (phase_ == StreamPhase::kReturning || phase_ == StreamPhase::kRecovering) phase_ = StreamPhase::kAtHome;
+        // Home; unless a re-aim taken on the way waits for its switch time (at rest at home till then).
+        if ((phase_ == StreamPhase::kReturning && pending_count_ == 0) || phase_ == StreamPhase::kRecovering)
+            phase_ = StreamPhase::kAtHome;
         return last_;
     }
     motion_.sample(t, q, qd, qdd);

@@ -15,6 +15,9 @@
 // The way home (after the hold) and the way back after a fault are motions of the same
 // generator, at rest at both ends, certified collision-free (motion_certifier.hpp) before they
 // start; the recovery runs at kRecoverySpeed of the planned speeds, like the table path's.
+// The way home is a motion a re-aim may start from too (the next ball, seen while the arm
+// returns): it carries a serial of its own (kHomeSerialBit set, never one the aim search sends),
+// published with motion() and motion_start().
 // Pure logic: no allocation, no I/O; times in s, joints in rad.
 #include <cstdint>
 
@@ -27,7 +30,7 @@ namespace parry::execute {
 
 enum class ReaimResult : std::uint8_t {
     kTaken = 0,
-    kNotExecuting,  // no intercept running (or on its way home)
+    kNotExecuting,  // no intercept running, nor the way home after one
     kStale,         // its base is not the newest motion taken
     kLate,          // its switch time has passed on the command clock
     kQueueFull,     // kMaxPending re-aims wait for their switch times already
@@ -37,6 +40,7 @@ enum class ReaimResult : std::uint8_t {
 class OnlineStreamer {
 public:
     static constexpr int kMaxPending = 2;
+    static constexpr std::uint32_t kHomeSerialBit = 0x80000000u;  // the serials of the ways home
 
     // lookahead: s, >= 0. home: where the arm rests between intercepts.
     OnlineStreamer(double lookahead, const JointVector& home, const JointLimits& limits);
@@ -44,9 +48,12 @@ public:
     // The first motion of an intercept, from home at rest, starting at `start_time` (command
     // clock); only from kAtHome.
     [[nodiscard]] StreamError start(const AimMotion& motion, double start_time, std::uint32_t serial);
-    // A re-aim: `motion` from the state of motion `base` at `switch_time` (command clock).
+    // A re-aim: `motion` from the state of motion `base` at `switch_time` (command clock); from
+    // an aim (kExecuting, kHolding) or the way home after one (kReturning).
     [[nodiscard]] ReaimResult reaim(const AimMotion& motion, double switch_time, std::uint32_t serial,
                                     std::uint32_t base, double now);
+    // What reaim() would answer now, without taking it.
+    [[nodiscard]] ReaimResult check_reaim(double switch_time, std::uint32_t base, double now) const;
     // From kHolding: home at rest — back along a table trajectory, else a generated motion
     // certified first (kNoPath when it is not).
     [[nodiscard]] StreamError start_return(double now, const MotionCertifier& certifier);
@@ -63,6 +70,16 @@ public:
         return pending_count_ > 0 ? pending_[pending_count_ - 1].serial : serial_;
     }
     [[nodiscard]] const JointVector& goal() const { return goal_; }
+    // Re-aims taken that have not switched in yet.
+    [[nodiscard]] bool reaim_pending() const { return pending_count_ > 0; }
+    // The motion being played (serial newest_serial() when nothing is pending) and its start
+    // on the command clock.
+    [[nodiscard]] const AimMotion& motion() const { return motion_; }
+    [[nodiscard]] double motion_start() const { return start_; }
+    // Whether the motion being played has brought its plate to its aim by `now` (or is over).
+    [[nodiscard]] bool arrived(double now) const {
+        return phase_ != StreamPhase::kExecuting || now + lookahead_ >= start_ + motion_.arrival();
+    }
 
 private:
     [[nodiscard]] StreamError start_home_motion(const JointVector& from, const JointLimits& limits, double now,
@@ -74,6 +91,7 @@ private:
     AimMotion motion_;
     double start_ = 0.0;
     std::uint32_t serial_ = 0;
+    std::uint32_t home_serial_ = 0;  // ways home started (their serials: kHomeSerialBit | this)
     struct Pending {
         AimMotion motion;
         double start = 0.0;

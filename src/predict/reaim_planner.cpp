@@ -13,6 +13,7 @@ const char* aim_decision_name(AimDecision decision) {
         case AimDecision::kOutlier: return "outlier";
         case AimDecision::kTooLate: return "too-late";
         case AimDecision::kUnknownBase: return "unknown-base";
+        case AimDecision::kNextBall: return "next-ball";
     }
     return "?";
 }
@@ -21,6 +22,7 @@ ReaimPlanner::ReaimPlanner(const AimSearch& search, const JointVector& home, dou
     : search_(search), home_(home), threshold_(reaim_threshold) {}
 
 void ReaimPlanner::reset() {
+    have_ball_ = false;
     have_previous_ = false;
     for (Sent& s : history_) s.serial = 0;
 }
@@ -32,19 +34,28 @@ const ReaimPlanner::Sent* ReaimPlanner::find(std::uint32_t serial) const {
     return nullptr;
 }
 
-void ReaimPlanner::remember(const AimUpdate& update) {
+ReaimPlanner::Sent& ReaimPlanner::remember(std::uint32_t serial, double start_time, const execute::AimMotion& motion) {
     Sent& s = history_[next_slot_];
     next_slot_ = (next_slot_ + 1) % kHistory;
-    s.serial = update.serial;
-    s.start_time = update.switch_time;
-    s.motion = update.motion;
-    s.moving = update.moving;
-    for (int j = 0; j < kJointCount; ++j) s.target[j] = update.target[j];
+    s.serial = serial;
+    s.start_time = start_time;
+    s.motion = motion;
+    s.moving = false;
+    s.target = motion.end();
+    s.aims_ball = false;
+    return s;
 }
 
+void ReaimPlanner::add_motion(const ControlMotion& m) { (void)remember(m.serial, m.start_time, m.motion); }
+
 AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double from, double until,
-                                 const Eigen::Vector3d& crossing, double lateral_sigma, std::uint32_t taken,
-                                 double switch_time, const TableCandidate& table, AimUpdate& out) {
+                                 const Eigen::Vector3d& crossing, double lateral_sigma, std::uint32_t ball,
+                                 std::uint32_t taken, double switch_time, const TableCandidate& table, AimUpdate& out) {
+    if (!have_ball_ || ball != ball_) {
+        have_ball_ = true;
+        ball_ = ball;
+        have_previous_ = false;
+    }
     const bool agrees =
         have_previous_ && (crossing - previous_crossing_).norm() <= kAgreementSigmas * lateral_sigma + kAgreementSlack;
     previous_crossing_ = crossing;
@@ -57,7 +68,9 @@ AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double
         current->motion.sample(switch_time - current->start_time, q, qd, qdd);
     }
     search_.search(estimate, from, until, lateral_sigma, q, qd, qdd, switch_time, aim_);
-    if (current != nullptr) {
+    // The motion under way aims at this ball, or at another (or is the way home).
+    const bool own_aim = current != nullptr && current->aims_ball && current->ball == ball;
+    if (own_aim) {
         // The current aim stands while its plate stops the newest prediction after it arrives.
         const PlateCheck check = search_.check_plate(estimate, from, until, current->target);
         const double arrival = current->start_time + current->motion.arrival();
@@ -78,12 +91,11 @@ AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double
         for (int j = 0; j < kJointCount; ++j) out.target[j] = table.record->goal[j];
         out.ball_time = table.ball_time;
         out.slack = table_slack;
-        remember(out);
-        return AimDecision::kFirst;
+        return sent(out, ball, AimDecision::kFirst);
     }
     if (aim_.status != AimStatus::kFound) return AimDecision::kNoAim;
     if (aim_.slack < 0.0) return AimDecision::kTooLate;
-    if (current != nullptr) {
+    if (own_aim) {
         if ((aim_.target - current->target).cwiseAbs().maxCoeff() <= threshold_) return AimDecision::kKeep;
         if (!agrees) return AimDecision::kOutlier;
     }
@@ -95,8 +107,20 @@ AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double
     for (int j = 0; j < kJointCount; ++j) out.target[j] = aim_.target[j];
     out.ball_time = aim_.ball_time;
     out.slack = aim_.slack;
-    remember(out);
-    return current == nullptr ? AimDecision::kFirst : AimDecision::kReaim;
+    return sent(out, ball, current == nullptr ? AimDecision::kFirst
+                           : own_aim          ? AimDecision::kReaim
+                                              : AimDecision::kNextBall);
+}
+
+AimDecision ReaimPlanner::sent(AimUpdate& out, std::uint32_t ball, AimDecision decision) {
+    out.ball = ball;
+    out.new_ball = decision == AimDecision::kNextBall;
+    Sent& s = remember(out.serial, out.switch_time, out.motion);
+    s.moving = out.moving;
+    for (int j = 0; j < kJointCount; ++j) s.target[j] = out.target[j];
+    s.aims_ball = true;
+    s.ball = ball;
+    return decision;
 }
 
 }  // namespace parry::predict

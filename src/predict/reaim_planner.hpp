@@ -17,6 +17,12 @@
 //   * a re-aim closer than reaim_threshold to the current aim is not sent (kKeep).
 // A re-aim starts from the motion the control thread took last (its serial is published), so a
 // motion the control thread refused is never built on.
+// Several balls in a row: each fit names its ball; the first motion of a new ball starts from the
+// motion the control thread took last as well — the previous ball's aim, or the way home the
+// control thread started itself and published (add_motion) — or from home at rest when it took
+// none (kFirst, where the table's trajectory competes). Eq. (1) holds from that state: the new
+// ball's aim needs slack >= 0 like any. Neither the keep rule nor the agreement rule applies to a
+// ball's first motion: the current aim was another ball's.
 // Fixed capacity, no allocation.
 #include <cstdint>
 
@@ -35,6 +41,16 @@ struct AimUpdate {
     double slack = 0.0;               // s, ball_time - the plate's arrival at `target`
     double observed_at = 0.0;         // s, monotonic: the observation behind it
     double received_at = 0.0;         // s, monotonic: when perception had it
+    std::uint32_t ball = 0;           // the ball's track id
+    bool new_ball = false;            // the first motion of `ball`, from another ball's motion (base != 0)
+};
+
+// A motion the control thread started on its own (the way home after an intercept), so that the
+// next ball's first motion can start from it; its serial is one the planner never sends.
+struct ControlMotion {
+    std::uint32_t serial = 0;
+    double start_time = 0.0;  // s, command clock
+    execute::AimMotion motion;
 };
 
 // A table trajectory that stops the predicted ball (the tracker's aim), offered for the first
@@ -52,7 +68,8 @@ enum class AimDecision : std::uint8_t {
     kKeep,         // the current aim still stops the ball in time (or the new one is the same)
     kOutlier,      // the new choice disagrees with the previous fit's: held back
     kTooLate,      // the best aim fails eq. (1)
-    kUnknownBase,  // the control thread's newest motion is not one this planner sent
+    kUnknownBase,  // the control thread's newest motion is not one this planner knows
+    kNextBall,     // a new ball's first motion, from the motion under way: send it
 };
 [[nodiscard]] const char* aim_decision_name(AimDecision decision);
 
@@ -65,18 +82,22 @@ public:
 
     ReaimPlanner(const AimSearch& search, const JointVector& home, double reaim_threshold);
 
-    // A new ball (keeps the serials counting).
+    // Forgets the ball and the motions (keeps the serials counting): the next fit is a new ball,
+    // whatever its id, and builds on no motion but home.
     void reset();
 
-    // One fit: `estimate` (base frame) crosses D_o at `from` and D_i at `until` (at `crossing`,
-    // world), `lateral_sigma` (m) its uncertainty across the path (AimSearch::search); `taken` is the
-    // control thread's newest motion (0: none this intercept, the arm at home at rest);
-    // `switch_time` is when a motion sent now would take over. On kFirst / kReaim `out` is the
-    // update to send (its observed/received times are the caller's to fill in). `table` (record
-    // null: none) competes for the first motion.
+    // A motion the control thread started itself (ControlMotion), to start a new ball's from.
+    void add_motion(const ControlMotion& motion);
+
+    // One fit of ball `ball`: `estimate` (base frame) crosses D_o at `from` and D_i at `until` (at
+    // `crossing`, world), `lateral_sigma` (m) its uncertainty across the path (AimSearch::search);
+    // `taken` is the control thread's newest motion (0: none, the arm at home at rest);
+    // `switch_time` is when a motion sent now would take over. On kFirst / kReaim / kNextBall `out`
+    // is the update to send (its observed/received times are the caller's to fill in). `table`
+    // (record null: none) competes for the first motion from home.
     AimDecision on_fit(const fit::TrajectoryEstimate& estimate, double from, double until,
-                       const Eigen::Vector3d& crossing, double lateral_sigma, std::uint32_t taken, double switch_time,
-                       const TableCandidate& table, AimUpdate& out);
+                       const Eigen::Vector3d& crossing, double lateral_sigma, std::uint32_t ball, std::uint32_t taken,
+                       double switch_time, const TableCandidate& table, AimUpdate& out);
 
     [[nodiscard]] const Aim& last_aim() const { return aim_; }
 
@@ -87,9 +108,14 @@ private:
         execute::AimMotion motion;
         JointVector target = JointVector::Zero();
         bool moving = false;
+        bool aims_ball = false;  // an aim at `ball` (else a motion the control thread started)
+        std::uint32_t ball = 0;
     };
     [[nodiscard]] const Sent* find(std::uint32_t serial) const;
-    void remember(const AimUpdate& update);
+    // `out` is sent as `decision` for `ball`: its last fields, and remembered.
+    AimDecision sent(AimUpdate& out, std::uint32_t ball, AimDecision decision);
+    // A new history slot for a motion (at rest at its end, aiming at no ball until told).
+    Sent& remember(std::uint32_t serial, double start_time, const execute::AimMotion& motion);
 
     const AimSearch& search_;
     JointVector home_;
@@ -97,6 +123,8 @@ private:
     Sent history_[kHistory];
     int next_slot_ = 0;
     std::uint32_t serial_ = 0;
+    bool have_ball_ = false;  // ball_ is the ball of the previous fit (its crossing: previous_crossing_)
+    std::uint32_t ball_ = 0;
     bool have_previous_ = false;  // the previous fit's D_i crossing, for the agreement rule
     Eigen::Vector3d previous_crossing_ = Eigen::Vector3d::Zero();
     Aim aim_;  // scratch: the newest search's result

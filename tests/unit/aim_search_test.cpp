@@ -215,21 +215,21 @@ TEST_F(AimTest, ThePlannerSendsTheFirstMotionKeepsAGoodAimAndReaimsOnAgreement) 
     double from = 0.0, until = 0.0;
     Eigen::Vector3d at = Eigen::Vector3d::Zero(), at2 = Eigen::Vector3d::Zero();
     domes(e, from, until, &at);
-    ASSERT_EQ(planner.on_fit(e, from, until, at, 0.01, 0, 0.1, none, update), AimDecision::kFirst);
+    ASSERT_EQ(planner.on_fit(e, from, until, at, 0.01, 1, 0, 0.1, none, update), AimDecision::kFirst);
     EXPECT_EQ(update.base, 0u);
     const std::uint32_t first = update.serial;
     const parry::predict::AimUpdate first_update = update;
     // The same prediction again, from the motion the control thread took: kept.
-    EXPECT_EQ(planner.on_fit(e, from, until, at, 0.01, first, 0.15, none, update), AimDecision::kKeep);
+    EXPECT_EQ(planner.on_fit(e, from, until, at, 0.01, 1, first, 0.15, none, update), AimDecision::kKeep);
     // A motion it never sent: not built on.
-    EXPECT_EQ(planner.on_fit(e, from, until, at, 0.01, first + 100, 0.15, none, update), AimDecision::kUnknownBase);
+    EXPECT_EQ(planner.on_fit(e, from, until, at, 0.01, 1, first + 100, 0.15, none, update), AimDecision::kUnknownBase);
     // The ball now flies 0.3 m to the side: the first fit that says so is held back, the next re-aims.
     const auto moved = flight(Eigen::Vector3d(8.0, 0.0, 1.3), target + Eigen::Vector3d(0.0, 0.3, 0.0), 10.0);
     double from2 = 0.0, until2 = 0.0;
     domes(moved, from2, until2, &at2);
     ASSERT_GT(until2, from2);
-    EXPECT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, first, 0.2, none, update), AimDecision::kOutlier);
-    ASSERT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, first, 0.21, none, update), AimDecision::kReaim);
+    EXPECT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, 1, first, 0.2, none, update), AimDecision::kOutlier);
+    ASSERT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, 1, first, 0.21, none, update), AimDecision::kReaim);
     EXPECT_EQ(update.base, first);
     EXPECT_GT(update.serial, first);
     EXPECT_GE(update.slack, 0.0);
@@ -241,7 +241,7 @@ TEST_F(AimTest, ThePlannerSendsTheFirstMotionKeepsAGoodAimAndReaimsOnAgreement) 
     EXPECT_LT((qd - qd1).cwiseAbs().maxCoeff(), 1e-9);
     EXPECT_LT((qdd - qdd1).cwiseAbs().maxCoeff(), 1e-9);
     planner.reset();
-    EXPECT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, first, 0.22, none, update), AimDecision::kUnknownBase);
+    EXPECT_EQ(planner.on_fit(moved, from2, until2, at2, 0.01, 1, first, 0.22, none, update), AimDecision::kUnknownBase);
 }
 
 TEST_F(AimTest, TheTablesTrajectoryIsTheFirstMotionWhenItArrivesWithMoreSlack) {
@@ -263,7 +263,7 @@ TEST_F(AimTest, TheTablesTrajectoryIsTheFirstMotionWhenItArrivesWithMoreSlack) {
     for (int j = 0; j < 6; ++j) record.goal[j] = home[j];
     parry::predict::AimUpdate update;
     const parry::predict::TableCandidate table{&record, points, until - 0.01};
-    ASSERT_EQ(planner.on_fit(e, from, until, at, 0.01, 0, 0.1, table, update), AimDecision::kFirst);
+    ASSERT_EQ(planner.on_fit(e, from, until, at, 0.01, 1, 0, 0.1, table, update), AimDecision::kFirst);
     EXPECT_TRUE(update.motion.from_table);
     EXPECT_NEAR(update.slack, until - 0.01 - (0.1 + 0.01), 1e-12);
     JointVector q, qd, qdd;
@@ -272,7 +272,7 @@ TEST_F(AimTest, TheTablesTrajectoryIsTheFirstMotionWhenItArrivesWithMoreSlack) {
     // Too slow a table trajectory loses to the generated aim.
     record.block_time = 5.0;
     parry::predict::ReaimPlanner fresh(*search, home, cell.config.perception.reaim_threshold);
-    ASSERT_EQ(fresh.on_fit(e, from, until, at, 0.01, 0, 0.1, table, update), AimDecision::kFirst);
+    ASSERT_EQ(fresh.on_fit(e, from, until, at, 0.01, 1, 0, 0.1, table, update), AimDecision::kFirst);
     EXPECT_FALSE(update.motion.from_table);
 }
 
