@@ -1,7 +1,8 @@
 // Continuous interception's setpoints (src/execute/online_streamer): a motion from home, re-aims
 // switching in at their times without a jump in position or velocity (one built on another that
 // has not switched in yet waits behind it), re-aims refused when stale, late or too many, the way home and the recovery
-// only when certified, and every setpoint of a whole intercept passing the safety filter at the EGM rate.
+// only when certified, and every setpoint of a whole intercept passing the safety filter at the EGM rate; the next
+// ball's motion from the way home (mid-way, and switching in after it ended), never from the slow recovery.
 #include <gtest/gtest.h>
 
 #include "execute/online_streamer.hpp"
@@ -177,6 +178,78 @@ TEST(OnlineStreamer, ATableFirstMotionGoesHomeBackAlongItself) {
     }
     EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
     EXPECT_LT((streamer.at(now).position - kHome).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// The next ball, seen on the way home: its motion starts from the way home's state at the switch
+// and takes over without a jump (every cycle through the safety filter); the way home carries a
+// serial of its own; the streamer does not reach kAtHome while a re-aim waits, and does once the
+// way home ends with none.
+TEST(OnlineStreamer, TheNextBallsMotionStartsFromTheWayHome) {
+    const parry::JointLimits limits = sim_limits();
+    FixedCertifier yes(true);
+    const JointVector aim = kHome + (JointVector() << 0.5, 0.3, -0.4, 0.2, 0.3, 0.0).finished();
+    const JointVector next = kHome + (JointVector() << -0.4, 0.3, -0.2, -0.2, 0.1, 0.0).finished();
+    for (const bool mid_way : {true, false}) {
+        OnlineStreamer streamer(kLookahead, kHome, limits);
+        ASSERT_EQ(streamer.start(rest_motion(kHome, JointVector::Zero(), JointVector::Zero(), aim), 1.0 + kLookahead, 1),
+                  StreamError::kOk);
+        parry::execute::SafetyFilter filter(limits);
+        ASSERT_EQ(filter.reset(kHome), parry::execute::SafetyInit::kOk);
+        double now = 1.0;
+        for (; streamer.phase() != StreamPhase::kHolding && now < 3.0; now += 0.004) {
+            parry::execute::Setpoint out;
+            ASSERT_TRUE(filter.filter(streamer.at(now), now, 0.004, out).ok()) << now;
+        }
+        ASSERT_EQ(streamer.start_return(now, yes), StreamError::kOk);
+        const std::uint32_t home_serial = streamer.newest_serial();
+        EXPECT_NE(home_serial & OnlineStreamer::kHomeSerialBit, 0u);
+        const AimMotion home_way = streamer.motion();
+        const double home_start = streamer.motion_start();
+        // Mid-way: a tenth of a second into the way home; else at its last cycle, switching in
+        // 26 ms after it ended (at rest at home till then).
+        const double decided = mid_way ? now + 0.1 : home_start + home_way.duration() - kLookahead - 0.004;
+        const double switch_at = decided + kLookahead + (mid_way ? 0.01 : 0.03);
+        bool taken = false;
+        JointVector before_q = filter.previous().position;
+        for (; now < 6.0; now += 0.004) {
+            if (!taken && now >= decided) {
+                EXPECT_EQ(streamer.phase(), StreamPhase::kReturning);
+                JointVector q, qd, qdd;
+                home_way.sample(switch_at - home_start, q, qd, qdd);
+                if (mid_way) EXPECT_GT(qd.norm(), 0.1);
+                const AimMotion motion = rest_motion(q, qd, qdd, next);
+                EXPECT_EQ(streamer.check_reaim(switch_at, 1, now), ReaimResult::kStale);  // the aim is over
+                ASSERT_EQ(streamer.check_reaim(switch_at, home_serial, now), ReaimResult::kTaken);
+                ASSERT_EQ(streamer.reaim(motion, switch_at, 2, home_serial, now), ReaimResult::kTaken);
+                EXPECT_TRUE(streamer.reaim_pending());
+                taken = true;
+            }
+            const parry::execute::Setpoint s = streamer.at(now);
+            parry::execute::Setpoint out;
+            ASSERT_TRUE(filter.filter(s, now, 0.004, out).ok()) << (mid_way ? "mid-way " : "ended ") << now;
+            EXPECT_LE(((s.position - before_q).array().abs() - limits.velocity.array() * 0.004).maxCoeff(), 1e-9);
+            before_q = s.position;
+            if (taken) EXPECT_NE(streamer.phase(), StreamPhase::kAtHome) << now;
+            if (taken && streamer.phase() == StreamPhase::kHolding) break;
+        }
+        ASSERT_EQ(streamer.phase(), StreamPhase::kHolding);
+        EXPECT_FALSE(streamer.reaim_pending());
+        EXPECT_EQ(streamer.newest_serial(), 2u);
+        EXPECT_LT((streamer.goal() - next).cwiseAbs().maxCoeff(), 1e-9);
+    }
+    OnlineStreamer ended(kLookahead, kHome, limits);
+    ASSERT_EQ(ended.start(rest_motion(kHome, JointVector::Zero(), JointVector::Zero(), aim), 1.0 + kLookahead, 1),
+              StreamError::kOk);
+    double t = 1.0;
+    for (; ended.phase() != StreamPhase::kHolding && t < 3.0; t += 0.004) (void)ended.at(t);
+    ASSERT_EQ(ended.start_return(t, yes), StreamError::kOk);
+    for (; ended.phase() == StreamPhase::kReturning && t < 6.0; t += 0.004) (void)ended.at(t);
+    EXPECT_EQ(ended.phase(), StreamPhase::kAtHome);
+    EXPECT_EQ(ended.check_reaim(t + 0.1, ended.newest_serial(), t), ReaimResult::kNotExecuting);
+    // The slow recovery after a fault is no motion to start a ball from.
+    OnlineStreamer recovering(kLookahead, kHome, limits);
+    ASSERT_EQ(recovering.start_recovery(aim, 1.0, yes), StreamError::kOk);
+    EXPECT_EQ(recovering.check_reaim(2.0, recovering.newest_serial(), 1.0), ReaimResult::kNotExecuting);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // The supervisory state machine: every legal path, every watchdog/fault trip with its cause and
 // log record, clear-fault only once the cause is gone, motion never permitted without
-// motors + RAPID + MCI (seeded random inputs), eq. (1) failures skip the throw.
+// motors + RAPID + MCI (seeded random inputs), eq. (1) failures skip the throw; several balls: the
+// next ball's commit in every state against every other event (one table), HOLD waiting for a
+// tracked ball.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,6 +103,130 @@ TEST(StateMachine, FullThrowCycleLogsEveryTransition) {
     }
     EXPECT_NEAR(log[2].detail, 0.6 - 0.47, 1e-12);        // the eq. (1) slack
     EXPECT_NEAR(log[4].time - log[3].time, 0.5, 0.0041);  // hold_time
+}
+
+// Every state an intercept passes through, against every event of the normal flow (one at a time),
+// with the expected state and cause; '=' for no transition.
+TEST(StateMachine, NextBallAndTheNormalFlowInEveryState) {
+    enum class Event { kNothing, kBallTracked, kCommit, kLateCommit, kNotFiniteCommit, kCommitRobotNotReady,
+                       kTrajectoryDone, kHoldTimeBallTracked, kHoldTime, kReturnedHome };
+    const char* event_names[] = {"nothing", "ball-tracked", "commit", "late-commit", "not-finite-commit",
+                                 "commit-robot-not-ready", "trajectory-done", "hold-time-ball-tracked",
+                                 "hold-time", "returned-home"};
+    const State states[] = {State::kIdle, State::kTracking, State::kExecuting, State::kHold, State::kReturning};
+    struct Outcome {
+        bool moves;
+        State to;
+        Cause cause;
+    };
+    const Outcome stay{false, State::kIdle, Cause::kBootComplete};
+    auto go = [](State to, Cause cause) { return Outcome{true, to, cause}; };
+    // Rows: states (IDLE, TRACKING, EXECUTING, HOLD, RETURNING); columns: events in Event order.
+    // The commits of TRACKING are sent with ball_tracked (a commit's ball is tracked).
+    const Outcome table[5][10] = {
+        {stay, go(State::kTracking, Cause::kBallTracked), stay, stay, stay, stay, stay,
+         go(State::kTracking, Cause::kBallTracked), stay, stay},
+        {stay, stay, go(State::kExecuting, Cause::kInterceptCommitted),
+         go(State::kIdle, Cause::kSkipBudget), go(State::kIdle, Cause::kSkipNoDeadline),
+         go(State::kIdle, Cause::kSkipRobotNotReady), go(State::kIdle, Cause::kTrackLost), stay,
+         go(State::kFault, Cause::kPerceptionStalled), go(State::kIdle, Cause::kTrackLost)},
+        {stay, stay, go(State::kExecuting, Cause::kNextBall), stay, stay, go(State::kFault, Cause::kRobotNotReady),
+         go(State::kHold, Cause::kTrajectoryDone), stay, stay, stay},
+        {stay, stay, go(State::kExecuting, Cause::kNextBall), stay, stay, go(State::kFault, Cause::kRobotNotReady),
+         stay, stay, go(State::kReturning, Cause::kHoldElapsed), stay},
+        {stay, stay, go(State::kExecuting, Cause::kNextBall), stay, stay, go(State::kFault, Cause::kRobotNotReady),
+         stay, stay, stay, go(State::kIdle, Cause::kReturnedHome)},
+    };
+    const ThrowCommit good = good_commit();
+    ThrowCommit late = good_commit();
+    late.budget.T_t = 0.46;
+    ThrowCommit not_finite = good_commit();
+    not_finite.budget.T_e = std::nan("");
+    for (int si = 0; si < 5; ++si) {
+        for (int ei = 0; ei < 10; ++ei) {
+            const Event event = static_cast<Event>(ei);
+            Driver d;
+            if (states[si] == State::kIdle) {
+                d.step(d.base());
+            } else if (states[si] == State::kTracking) {
+                d.to_tracking();
+            } else {
+                d.to_executing();
+            }
+            if (states[si] == State::kHold || states[si] == State::kReturning) {
+                auto in = d.base();
+                in.trajectory_done = true;
+                d.step(in);
+            }
+            if (states[si] == State::kReturning) {
+                d.now += 1.0;
+                d.step(d.base());
+            }
+            ASSERT_EQ(d.m.state(), states[si]);
+            const std::uint64_t before = d.m.transition_count();
+            auto in = d.base();
+            in.ball_tracked = states[si] == State::kTracking;  // a ball tracked is TRACKING's normal
+            switch (event) {
+                case Event::kNothing: break;
+                case Event::kBallTracked: in.ball_tracked = true; break;
+                case Event::kCommit: in.commit = &good; break;
+                case Event::kLateCommit: in.commit = &late; break;
+                case Event::kNotFiniteCommit: in.commit = &not_finite; break;
+                case Event::kCommitRobotNotReady:
+                    in.commit = &good;
+                    in.robot.motors_on = false;
+                    break;
+                case Event::kTrajectoryDone:
+                    in.trajectory_done = true;
+                    in.ball_tracked = false;
+                    break;
+                case Event::kHoldTimeBallTracked:
+                case Event::kHoldTime:
+                    d.now += 1.0;  // past hold_time (and the perception timeout)
+                    in = d.base();
+                    in.ball_tracked = event == Event::kHoldTimeBallTracked || states[si] == State::kTracking;
+                    in.hold_for_ball = event == Event::kHoldTimeBallTracked;
+                    in.last_frame_time = event == Event::kHoldTimeBallTracked ? in.now : in.now - 1.0;
+                    break;
+                case Event::kReturnedHome:
+                    in.returned_home = true;
+                    in.ball_tracked = false;
+                    break;
+            }
+            const bool moved = d.step(in);
+            const Outcome& want = table[si][ei];
+            const std::string where = std::string(state_name(states[si])) + " x " + event_names[ei];
+            EXPECT_EQ(moved, want.moves) << where;
+            EXPECT_EQ(d.m.transition_count(), before + (want.moves ? 1 : 0)) << where;
+            if (want.moves) {
+                EXPECT_EQ(d.m.state(), want.to) << where;
+                EXPECT_EQ(d.m.last_transition().from, states[si]) << where;
+                EXPECT_EQ(d.m.last_transition().cause, want.cause) << where << ": " << cause_name(d.m.last_transition().cause);
+                if (want.cause == Cause::kNextBall) EXPECT_NEAR(d.m.last_transition().detail, 0.6 - 0.47, 1e-12) << where;
+            } else {
+                EXPECT_EQ(d.m.state(), states[si]) << where;
+            }
+        }
+    }
+}
+
+// HOLD holds the arm while a ball is tracked whose aim may still come, and returns once none is.
+TEST(StateMachine, HoldReturnsHomeOnlyWhenNoBallIsTracked) {
+    Driver d;
+    d.to_executing();
+    auto in = d.base();
+    in.trajectory_done = true;
+    d.step(in);
+    ASSERT_EQ(d.m.state(), State::kHold);
+    for (int i = 0; i < 500; ++i) {
+        in = d.base();
+        in.ball_tracked = in.hold_for_ball = true;
+        d.step(in);
+    }
+    EXPECT_EQ(d.m.state(), State::kHold);  // 2 s, four times the hold
+    d.step(d.base());
+    EXPECT_EQ(d.m.state(), State::kReturning);
+    EXPECT_EQ(d.m.last_transition().cause, Cause::kHoldElapsed);
 }
 
 TEST(StateMachine, TrackLostAndBootWaitsForHome) {
