@@ -3,7 +3,8 @@
 // its motion starts where the arm is and arrives when it says; certification refusals and
 // late balls are reported; the re-aim planner sends the first motion, keeps an aim that still
 // stops the ball, holds back a fit that moves the prediction beyond its uncertainty and re-aims
-// when the next agrees, builds only on motions it sent.
+// when the next agrees, builds only on motions it sent; a new ball's first motion starts exactly
+// from the motion under way (moving, at rest at the aim, mid-way home) and stays within the limits.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -274,6 +275,124 @@ TEST_F(AimTest, TheTablesTrajectoryIsTheFirstMotionWhenItArrivesWithMoreSlack) {
     parry::predict::ReaimPlanner fresh(*search, home, cell.config.perception.reaim_threshold);
     ASSERT_EQ(fresh.on_fit(e, from, until, at, 0.01, 1, 0, 0.1, table, update), AimDecision::kFirst);
     EXPECT_FALSE(update.motion.from_table);
+}
+
+// A new ball's first motion, from the state the arm will be in at its switch: the previous ball's
+// aim still moving, the arm at rest at that aim (HOLD), and the way home the control thread started
+// (published to the planner), mid-way. Position, velocity and acceleration carry on exactly; the new
+// motion stays inside the joint limits; eq. (1) holds from that state (slack >= 0, and a ball seen
+// too late for it is kTooLate); the ball's next fit is its own re-aim or keep, not a new ball.
+TEST_F(AimTest, ANewBallsFirstMotionStartsFromTheMotionUnderWay) {
+    const JointVector home = cell.config.robot.home;
+    const parry::JointLimits limits = cell.limits();
+    const parry::predict::TableCandidate none;
+    const Eigen::Vector3d target = cell.config.protected_object.center;
+    const auto first_ball = flight(Eigen::Vector3d(8.0, 0.0, 1.3), target, 10.0);
+    double from1 = 0.0, until1 = 0.0;
+    Eigen::Vector3d at1 = Eigen::Vector3d::Zero();
+    domes(first_ball, from1, until1, &at1);
+    // The second ball comes from another side, seen `seen` s into the first one's flight.
+    auto second_ball = [&](double seen, double& from, double& until, Eigen::Vector3d& at) {
+        auto e = flight(Eigen::Vector3d(6.0, -5.0, 1.3), target, 10.0);
+        domes(e, from, until, &at);
+        e.t_ref = seen;
+        from += seen;
+        until += seen;
+        return e;
+    };
+    auto continuous = [](const parry::execute::AimMotion& before, double t_before,
+                         const parry::execute::AimMotion& after) {
+        JointVector q0, qd0, qdd0, q1, qd1, qdd1;
+        before.sample(t_before, q0, qd0, qdd0);
+        after.sample(0.0, q1, qd1, qdd1);
+        EXPECT_LT((q1 - q0).cwiseAbs().maxCoeff(), 1e-9);
+        EXPECT_LT((qd1 - qd0).cwiseAbs().maxCoeff(), 1e-9);
+        EXPECT_LT((qdd1 - qdd0).cwiseAbs().maxCoeff(), 1e-9);
+    };
+    auto within_limits = [&](const parry::execute::AimMotion& m) {
+        for (double t = 0.0; t <= m.duration() + 1e-9; t += 0.001) {
+            JointVector q, qd, qdd;
+            m.sample(t, q, qd, qdd);
+            for (int j = 0; j < 6; ++j) {
+                EXPECT_GE(q[j], limits.lower[j] - 1e-9) << "joint " << j + 1 << " at " << t;
+                EXPECT_LE(q[j], limits.upper[j] + 1e-9) << "joint " << j + 1 << " at " << t;
+                EXPECT_LE(std::abs(qd[j]), limits.velocity[j] * (1 + 1e-6)) << "joint " << j + 1 << " at " << t;
+                EXPECT_LE(std::abs(qdd[j]), limits.acceleration[j] * (1 + 1e-6)) << "joint " << j + 1 << " at " << t;
+            }
+        }
+    };
+    enum class From { kMoving, kAtRest, kWayHome };
+    for (const From from_state : {From::kMoving, From::kAtRest, From::kWayHome}) {
+        const char* name = from_state == From::kMoving ? "moving" : from_state == From::kAtRest ? "at rest" : "way home";
+        parry::predict::ReaimPlanner planner(*search, home, cell.config.perception.reaim_threshold);
+        parry::predict::AimUpdate first, next;
+        ASSERT_EQ(planner.on_fit(first_ball, from1, until1, at1, 0.01, 1, 0, 0.1, none, first), AimDecision::kFirst);
+        ASSERT_GT(first.motion.arrival(), 0.05);
+        std::uint32_t taken = first.serial;
+        const parry::execute::AimMotion* under_way = &first.motion;
+        double under_way_start = first.switch_time;
+        double switch_time = first.switch_time + 0.5 * first.motion.arrival();
+        parry::predict::ControlMotion way_home;
+        if (from_state == From::kAtRest) switch_time = first.switch_time + first.motion.duration() + 0.2;
+        if (from_state == From::kWayHome) {
+            way_home.serial = 0x80000001u;
+            way_home.start_time = first.switch_time + first.motion.duration() + 0.5;
+            ASSERT_EQ(parry::otg::plan(first.motion.end(), JointVector::Zero(), JointVector::Zero(), home,
+                                       JointVector::Zero(), limits, way_home.motion.approach),
+                      parry::otg::OtgResult::kOk);
+            // Not published yet: not built on.
+            double f = 0.0, u = 0.0;
+            Eigen::Vector3d a = Eigen::Vector3d::Zero();
+            const auto e = second_ball(way_home.start_time, f, u, a);
+            EXPECT_EQ(planner.on_fit(e, f, u, a, 0.01, 2, way_home.serial, way_home.start_time + 0.05, none, next),
+                      AimDecision::kUnknownBase);
+            planner.add_motion(way_home);
+            taken = way_home.serial;
+            under_way = &way_home.motion;
+            under_way_start = way_home.start_time;
+            switch_time = way_home.start_time + 0.5 * way_home.motion.duration();
+        }
+        double from2 = 0.0, until2 = 0.0;
+        Eigen::Vector3d at2 = Eigen::Vector3d::Zero();
+        const auto e2 = second_ball(switch_time - 0.02, from2, until2, at2);
+        ASSERT_EQ(planner.on_fit(e2, from2, until2, at2, 0.01, 2, taken, switch_time, none, next),
+                  AimDecision::kNextBall)
+            << name;
+        EXPECT_EQ(next.base, taken) << name;
+        EXPECT_EQ(next.ball, 2u);
+        EXPECT_TRUE(next.new_ball);
+        EXPECT_GT(next.serial, first.serial);
+        EXPECT_FALSE(next.motion.from_table);
+        EXPECT_GE(next.slack, 0.0) << name;
+        EXPECT_NEAR(next.slack, next.ball_time - (switch_time + next.motion.arrival()), 1e-9) << name;
+        {
+            SCOPED_TRACE(name);
+            continuous(*under_way, switch_time - under_way_start, next.motion);
+            within_limits(next.motion);
+        }
+        JointVector q, qd, qdd;
+        under_way->sample(switch_time - under_way_start, q, qd, qdd);
+        if (from_state == From::kAtRest) {
+            EXPECT_LT((q - first.motion.end()).cwiseAbs().maxCoeff(), 1e-12);
+            EXPECT_EQ(qd.norm(), 0.0);
+        } else {
+            EXPECT_GT(qd.norm(), 0.1) << name << ": the arm is moving at the switch";
+        }
+        // The second ball's next fit builds on its own aim: kept (the same prediction).
+        EXPECT_EQ(planner.on_fit(e2, from2, until2, at2, 0.01, 2, next.serial, switch_time + 0.01, none, first),
+                  AimDecision::kKeep)
+            << name;
+    }
+    // Seen too late for the arm at the first ball's aim: eq. (1) fails from that state.
+    parry::predict::ReaimPlanner planner(*search, home, cell.config.perception.reaim_threshold);
+    parry::predict::AimUpdate first, next;
+    ASSERT_EQ(planner.on_fit(first_ball, from1, until1, at1, 0.01, 1, 0, 0.1, none, first), AimDecision::kFirst);
+    double from2 = 0.0, until2 = 0.0;
+    Eigen::Vector3d at2 = Eigen::Vector3d::Zero();
+    const double seen = first.switch_time + first.motion.duration() + 0.2;
+    const auto e2 = second_ball(seen, from2, until2, at2);
+    const double late = until2 - 0.06;
+    EXPECT_EQ(planner.on_fit(e2, from2, until2, at2, 0.01, 2, first.serial, late, none, next), AimDecision::kTooLate);
 }
 
 }  // namespace
