@@ -1,12 +1,13 @@
 #pragma once
 // parryd's supervisory state machine:
 //
-//   BOOT ──boot-complete──► IDLE ──ball-tracked──► TRACKING ──intercept-committed──► EXECUTING ◄─┐ next-ball
-//     ▲                      ▲ ▲                      │ track-lost / skip-*          │ ▲ ▲ ▲ ──────┘
-//     │                      │ └──────────────────────┘              trajectory-done │ │ │ next-ball
-//     │ fault-cleared        │                         next-ball ┌──────────────────┘ │ └──────┐
-//     │                      │                                   │ ┌─────next-ball─────┘        │
-//     │                      └──────────returned-home──── RETURNING ◄──hold-elapsed── HOLD ◄──┘
+//   BOOT ──boot-complete──► IDLE ──ball-tracked──► TRACKING ──intercept-committed──► EXECUTING ◄──┐
+//     ▲                      ▲ ▲                      │ track-lost / skip-*           │  ▲  ▲    │ next-ball
+//     │                      │ └──────────────────────┘              trajectory-done ▼  │  │  ──┘
+//     │                      │                                                      HOLD ─┘  │  next-ball
+//     │ fault-cleared        │                               hold-elapsed (no ball   │       │
+//     │                      │                                tracked any more)      ▼       │
+//     │                      └──────────returned-home─────────────────────────── RETURNING ─┘
 //   FAULT ◄── any watchdog or fault condition, from every state (latched)
 //
 // Several balls in a row (continuous interception): the next ball's first motion starts from the

@@ -1,6 +1,8 @@
 #!/bin/sh
 # Load and soak: parryd against the EGM test robot at 250 Hz for SOAK_SECONDS
-# (default 60 here; `make soak` runs 600) with a throw every 2 s, then the same robot while a
+# (default 60 here; `make soak` runs 600) with throws on the observation FIFO, continuous mode
+# (PARRYD_INTERCEPT_MODE, default continuous): a single ball every 2 s, and every third a volley,
+# a pair 0.5 s apart from two directions (each ball its own `ball N`, 3 s for the pair), then the same robot while a
 # second process floods parryd's EGM port from a foreign address (127.0.0.2) as fast as loopback
 # takes it for HAMMER_SECONDS (default 5). Checked and printed:
 #   * missed replies: messages parryd took and never answered (received - stale - replied, and
@@ -12,7 +14,7 @@
 #     moves with the other processes' load, not with parryd's state: it is printed, not compared);
 #   * under the flood: every reply within the 4 ms cycle (the robot's next send) but 1 %, p99
 #     within the cycle budget, nothing from the flood taken;
-#   * the counters (throws, intercepts, EGM counters).
+#   * the counters (balls thrown, intercepts, EGM counters): every ball is one intercept.
 # Usage: tests/integration/parryd_soak.sh BUILD_DIR
 build=${1:-build}
 . tests/integration/lib/parryd_env.sh
@@ -26,6 +28,7 @@ robot_port=$(free_port)
 sed -i "s/^watchdog_cycles = 25$/watchdog_cycles = 250\nrobot_port = $robot_port/" "$work/cell.toml"
 mkfifo "$work/obs"
 mkdir "$work/rec"
+PARRYD_INTERCEPT_MODE=${PARRYD_INTERCEPT_MODE:-continuous}
 start_parryd --observations "$work/obs" --record "$work/rec" --dev
 hold_observations
 robot_args="--source-port $robot_port --latency $work/latency.txt"
@@ -38,7 +41,8 @@ start_robot run:$(( (seconds + hammer + 5) * 250 ))
 check "soak: IDLE" wait_for 5 state_is IDLE
 rss() { awk '/^VmRSS/ { print $2 }' "/proc/$parryd_pid/status"; }
 : >"$work/rss.txt"
-throws=0
+throws=0  # balls
+volleys=0
 host_stalls=0
 # This VM now and then holds parryd's SCHED_FIFO control thread off its CPU for 5-15 ms (the
 # robot sees replies that late): one such cycle latches cycle-overrun, as it must on a real box
@@ -52,12 +56,22 @@ clear_host_stall() {
     fi
 }
 since_robot_ms() { echo $(( ($(date +%s%N) - robot_started) / 1000000 )); }
+round=0
 while [ "$(since_robot_ms)" -lt $(( seconds * 1000 )) ]; do
     clear_host_stall
-    echo "path 0 8 0 0.55 -6 0 6" >&3
+    round=$((round + 1))
     throws=$((throws + 1))
-    sleep 2
-    [ $((throws % 3)) -eq 0 ] && rss >>"$work/rss.txt"
+    echo "path 0 8 0 0.55 -6 0 6 ball $throws" >&3
+    if [ $((round % 3)) -eq 0 ]; then
+        sleep 0.5
+        throws=$((throws + 1))
+        volleys=$((volleys + 1))
+        echo "path 0 8 0.4 0.55 -6 -0.4 6 ball $throws" >&3
+        sleep 2.5
+        rss >>"$work/rss.txt"
+    else
+        sleep 2
+    fi
 done
 # The robot's latency stamps are ms since its start (its file is buffered: read it only at the end).
 clear_host_stall  # one at the loop's end too: the flood's check wants IDLE
@@ -102,22 +116,22 @@ flood_window_ms=$(( (robot_last_ms < hammer_end_ms ? robot_last_ms : hammer_end_
 rss_start=$(head -n 1 "$work/rss.txt")
 rss_end=$(tail -n 1 "$work/rss.txt")
 rss_max=$(sort -n "$work/rss.txt" | tail -n 1)
-echo "soak: ${seconds} s at 250 Hz, $throws throws, $completed intercepts completed, $skipped skipped, $faults faults ($host_stalls cycle-overruns cleared)"
+echo "soak: ${seconds} s at 250 Hz, $PARRYD_INTERCEPT_MODE mode, $throws balls ($volleys of them pairs 0.5 s apart), $completed intercepts completed, $skipped skipped, $faults faults ($host_stalls cycle-overruns cleared)"
 echo "soak: robot sent $sent, replies $matched in time + $late late, parryd received $received (stale $stale), replied $replied"
 echo "soak: latency us (robot send -> reply) n $all_n median $all_med p99 $all_p99 max $all_max; first third median $first_med p99 $first_p99, last third median $last_med p99 $last_p99"
 echo "soak: RSS kB start $rss_start end $rss_end max $rss_max ($(wc -l <"$work/rss.txt") samples)"
 echo "flood: ${hammer} s from 127.0.0.2: $(sed 's/^hammer //' "$work/hammer.txt"); robot latency us n $h_n median $h_med p99 $h_p99 max $h_max; parryd took 0 of them (dropped-foreign $foreign, the kernel drops the rest); $flood_stalls host stalls cleared"
 # What a shared VM's stalls are allowed, in numbers, beside what they took.
 echo "soak: bounds allowed for host stalls: late replies <= 1 % ($(( sent / 100 )) of $sent; took $late)," \
-    "cycle-overrun faults cleared <= 1 per 10 s ($(( seconds / 10 )); took $host_stalls), throws intercepted" \
-    ">= 90 % counting one lost throw per stall ($(( (throws * 9 + 9) / 10 - host_stalls )) of $throws needed; took $completed);" \
+    "cycle-overrun faults cleared <= 1 per 10 s ($(( seconds / 10 )); took $host_stalls), balls intercepted" \
+    ">= 90 % counting one lost ball per stall ($(( (throws * 9 + 9) / 10 - host_stalls )) of $throws needed; took $completed);" \
     "missed replies, RSS growth, foreign datagrams taken: 0"
 check "soak: parryd answered every message it took (received - stale = replied)" test $((received - stale)) -eq "$replied"
 check "soak: zero missed replies on the robot side (sent - stale = in time + late)" test $((matched + late)) -eq $((sent - stale))
 check "soak: late replies at most 1 % ($late of $sent)" test $((late * 100)) -le "$sent"
-# A host stall (bounded by the next check) faults the throw in flight, if any: each may cost
-# one throw, counted as if it completed. At least 90 % of the throws must complete so counted.
-check "soak: the throws intercepted ($completed of $throws, $host_stalls of them may be lost to host stalls; at least 90 %)" \
+# A host stall (bounded by the next check) faults the intercept in flight, if any: each may cost
+# one ball, counted as if it completed. At least 90 % of the balls must complete so counted.
+check "soak: the balls intercepted ($completed of $throws, $host_stalls of them may be lost to host stalls; at least 90 %)" \
     test $(( (completed + host_stalls) * 10 )) -ge $((throws * 9))
 check "soak: host stalls (cycle-overrun faults cleared) at most one per 10 s ($host_stalls)" test $((host_stalls * 10)) -le "$seconds"
 check "soak: no RSS growth (start $rss_start kB, end $rss_end kB, max $rss_max kB)" test "$rss_max" -le "$rss_start"
