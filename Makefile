@@ -131,7 +131,7 @@ help:
 	@echo "make fuzz       run every fuzz target FUZZ_SECONDS (default $(FUZZ_SECONDS)) s, FUZZ_JOBS at a time"
 	@echo "make table      build $(TABLE) from $(CELL)"
 	@echo "make deploy     install parryd, the cell and its table: HOST=user@box or DESTDIR=DIR"
-	@echo "make soak       parryd against the EGM test robot for SOAK_SECONDS (600) with throws, then a foreign flood"
+	@echo "make soak       parryd against the EGM test robot for SOAK_SECONDS (600) with throws and volleys, then a foreign flood"
 	@echo "make clean      remove $(BUILD)/"
 
 # ---- inner targets ----

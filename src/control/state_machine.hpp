@@ -118,18 +118,18 @@ struct CycleInputs {
     bool table_valid = false;
     bool can_enabled = false;  // enable present and fresh (or no bus, CAN optional); BOOT waits for it
     bool estop = false;
-    bool at_home = false;                 // measured joints are at home
-    bool ball_tracked = false;            // perception holds a ball track
-    double last_frame_time = 0.0;         // s, newest camera frame (same clock as now)
+    bool at_home = false;          // measured joints are at home
+    bool ball_tracked = false;     // perception holds a ball track
+    double last_frame_time = 0.0;  // s, newest camera frame (same clock as now)
     // Non-null: commit this intercept — in TRACKING the first, in EXECUTING / HOLD / RETURNING the
     // next ball's (from the motion under way; a failing eq. (1) leaves the state as it is).
     const ThrowCommit* commit = nullptr;
-    bool hold_for_ball = false;           // a ball is tracked whose aim may still come: HOLD waits for it
-    bool trajectory_done = false;         // streamer reached the goal (StreamPhase::kHolding)
-    bool returned_home = false;           // streamer back home (StreamPhase::kAtHome after returning)
-    bool recovery_started = false;        // BOOT away from home: the streamer started the way back
-    bool safety_fault = false;            // the safety filter clamped this cycle's setpoint
-    bool clear_fault = false;             // operator request (parryctl clear-fault)
+    bool hold_for_ball = false;     // a ball is tracked whose aim may still come: HOLD waits for it
+    bool trajectory_done = false;   // streamer reached the goal (StreamPhase::kHolding)
+    bool returned_home = false;     // streamer back home (StreamPhase::kAtHome after returning)
+    bool recovery_started = false;  // BOOT away from home: the streamer started the way back
+    bool safety_fault = false;      // the safety filter clamped this cycle's setpoint
+    bool clear_fault = false;       // operator request (parryctl clear-fault)
 };
 
 struct StateMachineConfig {

@@ -45,7 +45,7 @@ private:
     LogRing& log_;
     predict::AimSearch search_;
     predict::ReaimPlanner planner_;
-    predict::AimUpdate update_;          // the one being built (too large for the stack of every frame)
+    predict::AimUpdate update_;           // the one being built (too large for the stack of every frame)
     predict::ControlMotion home_motion_;  // scratch for a popped way home
 };
 

@@ -232,9 +232,10 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
         r.time = t.time;
         r.payload.start = {intercept_, t.detail, throw_commit_.budget.T_t, throw_commit_.budget.T_e};
         if (config_.continuous) {
-            std::snprintf(r.text, sizeof r.text, "trajectory aim-%u (online, ball %u, from %u) starts_in=%.4f T_d %.4f T_p %.4f",
-                          aim.serial, aim.ball, aim.base, aim.switch_time - config_.lookahead - t.time,
-                          throw_commit_.budget.T_d, throw_commit_.budget.T_p);
+            std::snprintf(r.text, sizeof r.text,
+                          "trajectory aim-%u (online, ball %u, from %u) starts_in=%.4f T_d %.4f T_p %.4f", aim.serial,
+                          aim.ball, aim.base, aim.switch_time - config_.lookahead - t.time, throw_commit_.budget.T_d,
+                          throw_commit_.budget.T_p);
         } else {
             std::snprintf(r.text, sizeof r.text, "trajectory %u cells %d/%d T_d %.4f T_p %.4f", commit_.trajectory_id,
                           commit_.outer_cell, commit_.inner_cell, throw_commit_.budget.T_d, throw_commit_.budget.T_p);

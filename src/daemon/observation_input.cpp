@@ -123,7 +123,10 @@ void ObservationInput::follow_balls(double now) {
                d == predict::AimDecision::kReaim;
     };
     if (current_ >= 0) {
-        if (balls_[current_].fresh) (void)offer(balls_[current_]);  // its newest path: a re-aim, or kept
+        // Its newest path: a re-aim, or kept. Or the arm is at home again with the ball still in
+        // flight: its motion was refused or ended early (a fault), and it is offered from home.
+        BallPath& b = balls_[current_];
+        if (b.fresh || (taken == 0 && b.offered_taken != 0)) (void)offer(b);
     } else {
         // The first D_i crossing first; the next when its aim is too late (or has no pose) from here.
         bool tried[kMaxBalls] = {};

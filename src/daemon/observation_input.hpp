@@ -75,8 +75,8 @@ private:
     fit::TrajectoryEstimate estimate_;  // continuous mode, one ball at a time: the path as a prediction
     AimPrediction single_;
     BallPath balls_[kMaxBalls];
-    int current_ = -1;             // the slot of the ball that has the arm
-    bool balls_tracked_ = false;   // what follow_balls last said in ball_tracked
+    int current_ = -1;            // the slot of the ball that has the arm
+    bool balls_tracked_ = false;  // what follow_balls last said in ball_tracked
     SharedStatus& shared_;
     double egm_lag_ = 0.0;
     LogRing log_;

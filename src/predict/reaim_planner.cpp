@@ -107,9 +107,10 @@ AimDecision ReaimPlanner::on_fit(const fit::TrajectoryEstimate& estimate, double
     for (int j = 0; j < kJointCount; ++j) out.target[j] = aim_.target[j];
     out.ball_time = aim_.ball_time;
     out.slack = aim_.slack;
-    return sent(out, ball, current == nullptr ? AimDecision::kFirst
-                           : own_aim          ? AimDecision::kReaim
-                                              : AimDecision::kNextBall);
+    return sent(out, ball,
+                current == nullptr ? AimDecision::kFirst
+                : own_aim          ? AimDecision::kReaim
+                                   : AimDecision::kNextBall);
 }
 
 AimDecision ReaimPlanner::sent(AimUpdate& out, std::uint32_t ball, AimDecision decision) {

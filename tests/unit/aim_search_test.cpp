@@ -323,7 +323,9 @@ TEST_F(AimTest, ANewBallsFirstMotionStartsFromTheMotionUnderWay) {
     };
     enum class From { kMoving, kAtRest, kWayHome };
     for (const From from_state : {From::kMoving, From::kAtRest, From::kWayHome}) {
-        const char* name = from_state == From::kMoving ? "moving" : from_state == From::kAtRest ? "at rest" : "way home";
+        const char* name = from_state == From::kMoving   ? "moving"
+                           : from_state == From::kAtRest ? "at rest"
+                                                         : "way home";
         parry::predict::ReaimPlanner planner(*search, home, cell.config.perception.reaim_threshold);
         parry::predict::AimUpdate first, next;
         ASSERT_EQ(planner.on_fit(first_ball, from1, until1, at1, 0.01, 1, 0, 0.1, none, first), AimDecision::kFirst);

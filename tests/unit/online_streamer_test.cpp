@@ -191,8 +191,9 @@ TEST(OnlineStreamer, TheNextBallsMotionStartsFromTheWayHome) {
     const JointVector next = kHome + (JointVector() << -0.4, 0.3, -0.2, -0.2, 0.1, 0.0).finished();
     for (const bool mid_way : {true, false}) {
         OnlineStreamer streamer(kLookahead, kHome, limits);
-        ASSERT_EQ(streamer.start(rest_motion(kHome, JointVector::Zero(), JointVector::Zero(), aim), 1.0 + kLookahead, 1),
-                  StreamError::kOk);
+        ASSERT_EQ(
+            streamer.start(rest_motion(kHome, JointVector::Zero(), JointVector::Zero(), aim), 1.0 + kLookahead, 1),
+            StreamError::kOk);
         parry::execute::SafetyFilter filter(limits);
         ASSERT_EQ(filter.reset(kHome), parry::execute::SafetyInit::kOk);
         double now = 1.0;
@@ -216,7 +217,9 @@ TEST(OnlineStreamer, TheNextBallsMotionStartsFromTheWayHome) {
                 EXPECT_EQ(streamer.phase(), StreamPhase::kReturning);
                 JointVector q, qd, qdd;
                 home_way.sample(switch_at - home_start, q, qd, qdd);
-                if (mid_way) EXPECT_GT(qd.norm(), 0.1);
+                if (mid_way) {
+                    EXPECT_GT(qd.norm(), 0.1);
+                }
                 const AimMotion motion = rest_motion(q, qd, qdd, next);
                 EXPECT_EQ(streamer.check_reaim(switch_at, 1, now), ReaimResult::kStale);  // the aim is over
                 ASSERT_EQ(streamer.check_reaim(switch_at, home_serial, now), ReaimResult::kTaken);
@@ -229,7 +232,9 @@ TEST(OnlineStreamer, TheNextBallsMotionStartsFromTheWayHome) {
             ASSERT_TRUE(filter.filter(s, now, 0.004, out).ok()) << (mid_way ? "mid-way " : "ended ") << now;
             EXPECT_LE(((s.position - before_q).array().abs() - limits.velocity.array() * 0.004).maxCoeff(), 1e-9);
             before_q = s.position;
-            if (taken) EXPECT_NE(streamer.phase(), StreamPhase::kAtHome) << now;
+            if (taken) {
+                EXPECT_NE(streamer.phase(), StreamPhase::kAtHome) << now;
+            }
             if (taken && streamer.phase() == StreamPhase::kHolding) break;
         }
         ASSERT_EQ(streamer.phase(), StreamPhase::kHolding);

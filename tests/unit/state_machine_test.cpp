@@ -108,11 +108,22 @@ TEST(StateMachine, FullThrowCycleLogsEveryTransition) {
 // Every state an intercept passes through, against every event of the normal flow (one at a time),
 // with the expected state and cause; '=' for no transition.
 TEST(StateMachine, NextBallAndTheNormalFlowInEveryState) {
-    enum class Event { kNothing, kBallTracked, kCommit, kLateCommit, kNotFiniteCommit, kCommitRobotNotReady,
-                       kTrajectoryDone, kHoldTimeBallTracked, kHoldTime, kReturnedHome };
-    const char* event_names[] = {"nothing", "ball-tracked", "commit", "late-commit", "not-finite-commit",
-                                 "commit-robot-not-ready", "trajectory-done", "hold-time-ball-tracked",
-                                 "hold-time", "returned-home"};
+    enum class Event {
+        kNothing,
+        kBallTracked,
+        kCommit,
+        kLateCommit,
+        kNotFiniteCommit,
+        kCommitRobotNotReady,
+        kTrajectoryDone,
+        kHoldTimeBallTracked,
+        kHoldTime,
+        kReturnedHome
+    };
+    const char* event_names[] = {"nothing",         "ball-tracked",           "commit",
+                                 "late-commit",     "not-finite-commit",      "commit-robot-not-ready",
+                                 "trajectory-done", "hold-time-ball-tracked", "hold-time",
+                                 "returned-home"};
     const State states[] = {State::kIdle, State::kTracking, State::kExecuting, State::kHold, State::kReturning};
     struct Outcome {
         bool moves;
@@ -126,10 +137,10 @@ TEST(StateMachine, NextBallAndTheNormalFlowInEveryState) {
     const Outcome table[5][10] = {
         {stay, go(State::kTracking, Cause::kBallTracked), stay, stay, stay, stay, stay,
          go(State::kTracking, Cause::kBallTracked), stay, stay},
-        {stay, stay, go(State::kExecuting, Cause::kInterceptCommitted),
-         go(State::kIdle, Cause::kSkipBudget), go(State::kIdle, Cause::kSkipNoDeadline),
-         go(State::kIdle, Cause::kSkipRobotNotReady), go(State::kIdle, Cause::kTrackLost), stay,
-         go(State::kFault, Cause::kPerceptionStalled), go(State::kIdle, Cause::kTrackLost)},
+        {stay, stay, go(State::kExecuting, Cause::kInterceptCommitted), go(State::kIdle, Cause::kSkipBudget),
+         go(State::kIdle, Cause::kSkipNoDeadline), go(State::kIdle, Cause::kSkipRobotNotReady),
+         go(State::kIdle, Cause::kTrackLost), stay, go(State::kFault, Cause::kPerceptionStalled),
+         go(State::kIdle, Cause::kTrackLost)},
         {stay, stay, go(State::kExecuting, Cause::kNextBall), stay, stay, go(State::kFault, Cause::kRobotNotReady),
          go(State::kHold, Cause::kTrajectoryDone), stay, stay, stay},
         {stay, stay, go(State::kExecuting, Cause::kNextBall), stay, stay, go(State::kFault, Cause::kRobotNotReady),
@@ -201,8 +212,11 @@ TEST(StateMachine, NextBallAndTheNormalFlowInEveryState) {
             if (want.moves) {
                 EXPECT_EQ(d.m.state(), want.to) << where;
                 EXPECT_EQ(d.m.last_transition().from, states[si]) << where;
-                EXPECT_EQ(d.m.last_transition().cause, want.cause) << where << ": " << cause_name(d.m.last_transition().cause);
-                if (want.cause == Cause::kNextBall) EXPECT_NEAR(d.m.last_transition().detail, 0.6 - 0.47, 1e-12) << where;
+                EXPECT_EQ(d.m.last_transition().cause, want.cause)
+                    << where << ": " << cause_name(d.m.last_transition().cause);
+                if (want.cause == Cause::kNextBall) {
+                    EXPECT_NEAR(d.m.last_transition().detail, 0.6 - 0.47, 1e-12) << where;
+                }
             } else {
                 EXPECT_EQ(d.m.state(), states[si]) << where;
             }
