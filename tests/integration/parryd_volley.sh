@@ -3,8 +3,10 @@
 # (paths naming their ball) and the EGM test robot.
 #   * two balls 0.5 s apart: both get an intercept; the second's first motion starts from the
 #     first's aim (next-ball), the arm goes home only after the second; one throw result each;
-#   * a ball seen while the arm returns home is intercepted from the way home (RETURNING ->
-#     EXECUTING, next-ball), not after reaching home;
+#   * a ball seen while the arm holds at the previous ball's aim is intercepted from there (HOLD ->
+#     EXECUTING, next-ball), one seen while it returns home from the way home (RETURNING ->
+#     EXECUTING, next-ball), not after reaching home; the pair's second ball goes EXECUTING ->
+#     EXECUTING: the control module takes a second ball's aim in each of the three states;
 #   * every EgmRobot got one reply, no allocation on the loop threads after init.
 # Usage: tests/integration/parryd_volley.sh BUILD_DIR
 build=${1:-build}
@@ -13,7 +15,7 @@ tiny_cell
 mkfifo "$work/obs"
 start_parryd --observations "$work/obs" --intercept-mode continuous --dev
 hold_observations
-start_robot run:2500
+start_robot run:3000
 check "IDLE" wait_for 5 state_is IDLE
 completed_is() { test "$(status_value intercepts-completed)" = "$1"; }
 states() { grep -o 'state [A-Z]* -> [A-Z]* ([a-z-]*)' "$work/parryd.err"; }
@@ -40,20 +42,26 @@ check "pair: one intercept per ball, in order" \
     sh -c "grep -q 'intercept 1 completed (next-ball)' '$work/parryd.err' && grep -q 'intercept 2 completed (returned-home)' '$work/parryd.err'"
 check "pair: the second ball's aim names its ball and the first's motion" grep -q 'aim 2 (next-ball, ball 2, from 1)' "$work/parryd.err"
 
-# A ball seen while the arm returns: intercepted from the way home (which takes about 0.3 s, time
-# enough for parryctl's 50 ms polls to see RETURNING and send ball 4).
+# A ball seen while the arm holds at the previous ball's aim, then one seen while it returns home
+# (which takes about 0.3 s, time enough for parryctl's 50 ms polls to see RETURNING): each is
+# intercepted from where the arm is.
 echo "path 0 8 0 0.55 -6 0 6 ball 3" >&3
-check "returning: the arm returns after ball 3" wait_for 4 state_is RETURNING
+check "hold: the arm holds after ball 3" wait_for 4 state_is HOLD
 echo "path 0 8 -0.4 0.55 -6 0.4 6 ball 4" >&3
-check "returning: ball 4 intercepted too" wait_for 6 completed_is 4
-states | tail -n +"$(($(wc -l <"$work/pair.txt") + 1))" >"$work/returning.txt"
-cat "$work/returning.txt"
-check "returning: ball 4's motion starts from the way home (RETURNING -> EXECUTING, next-ball)" \
-    grep -qx 'state RETURNING -> EXECUTING (next-ball)' "$work/returning.txt"
-check "returning: no return home between ball 3 and ball 4" \
-    sh -c "test \$(grep -c 'RETURNING -> IDLE' '$work/returning.txt') -eq 1 && tail -n 1 '$work/returning.txt' | grep -q 'RETURNING -> IDLE'"
-check "four intercepts committed, none skipped or faulted" \
-    sh -c "test $(status_value intercepts-committed) = 4 && test $(status_value intercepts-skipped) = 0 && test $(status_value faults) = 0"
+check "hold: ball 4 committed" wait_for 3 sh -c "test \$('$build/parryctl' --socket '$work/ctl.sock' status | awk '\$1 == \"intercepts-committed\" { print \$2 }') = 4"
+check "returning: the arm returns after ball 4" wait_for 4 state_is RETURNING
+echo "path 0 8 0.4 0.55 -6 -0.4 6 ball 5" >&3
+check "returning: balls 3 to 5 intercepted" wait_for 6 completed_is 5
+states | tail -n +"$(($(wc -l <"$work/pair.txt") + 1))" >"$work/later.txt"
+cat "$work/later.txt"
+check "hold: ball 4's motion starts from ball 3's aim (HOLD -> EXECUTING, next-ball)" \
+    grep -qx 'state HOLD -> EXECUTING (next-ball)' "$work/later.txt"
+check "returning: ball 5's motion starts from the way home (RETURNING -> EXECUTING, next-ball)" \
+    grep -qx 'state RETURNING -> EXECUTING (next-ball)' "$work/later.txt"
+check "no return home between ball 3 and ball 5" \
+    sh -c "test \$(grep -c 'RETURNING -> IDLE' '$work/later.txt') -eq 1 && tail -n 1 '$work/later.txt' | grep -q 'RETURNING -> IDLE'"
+check "five intercepts committed, none skipped or faulted" \
+    sh -c "test $(status_value intercepts-committed) = 5 && test $(status_value intercepts-skipped) = 0 && test $(status_value faults) = 0"
 wait "$robot_pid" || true
 sent=$(awk '{ print $2 }' "$work/robot.out")
 matched=$(awk '{ print $4 }' "$work/robot.out")
