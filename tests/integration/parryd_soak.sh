@@ -116,7 +116,8 @@ flood_window_ms=$(( (robot_last_ms < hammer_end_ms ? robot_last_ms : hammer_end_
 rss_start=$(head -n 1 "$work/rss.txt")
 rss_end=$(tail -n 1 "$work/rss.txt")
 rss_max=$(sort -n "$work/rss.txt" | tail -n 1)
-echo "soak: ${seconds} s at 250 Hz, $PARRYD_INTERCEPT_MODE mode, $throws balls ($volleys of them pairs 0.5 s apart), $completed intercepts completed, $skipped skipped, $faults faults ($host_stalls cycle-overruns cleared)"
+next_balls=$(grep -c 'state [A-Z]* -> EXECUTING (next-ball)' "$work/parryd.err" || true)
+echo "soak: ${seconds} s at 250 Hz, $PARRYD_INTERCEPT_MODE mode, $throws balls ($((throws - 2 * volleys)) single, $volleys pairs 0.5 s apart), $completed intercepts completed ($next_balls started from the motion under way: next-ball), $skipped skipped, $faults faults ($host_stalls cycle-overruns cleared)"
 echo "soak: robot sent $sent, replies $matched in time + $late late, parryd received $received (stale $stale), replied $replied"
 echo "soak: latency us (robot send -> reply) n $all_n median $all_med p99 $all_p99 max $all_max; first third median $first_med p99 $first_p99, last third median $last_med p99 $last_p99"
 echo "soak: RSS kB start $rss_start end $rss_end max $rss_max ($(wc -l <"$work/rss.txt") samples)"
@@ -133,6 +134,8 @@ check "soak: late replies at most 1 % ($late of $sent)" test $((late * 100)) -le
 # one ball, counted as if it completed. At least 90 % of the balls must complete so counted.
 check "soak: the balls intercepted ($completed of $throws, $host_stalls of them may be lost to host stalls; at least 90 %)" \
     test $(( (completed + host_stalls) * 10 )) -ge $((throws * 9))
+check "soak: every pair's second ball started from the first's motion ($next_balls next-ball commits, $volleys pairs, $host_stalls may be lost to host stalls)" \
+    test $((next_balls + host_stalls)) -ge "$volleys"
 check "soak: host stalls (cycle-overrun faults cleared) at most one per 10 s ($host_stalls)" test $((host_stalls * 10)) -le "$seconds"
 check "soak: no RSS growth (start $rss_start kB, end $rss_end kB, max $rss_max kB)" test "$rss_max" -le "$rss_start"
 check "soak: no latency growth (median $first_med -> $last_med us; p99 $first_p99 -> $last_p99 us, < 4 ms)" \
