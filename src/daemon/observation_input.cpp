@@ -69,6 +69,8 @@ void ObservationInput::Run() {
             line_[line_length_++] = c;
         }
     }
+    // After every line read together: the choice sees all the balls they name.
+    follow_balls(now);
 }
 
 bool ObservationInput::parse_ball(const char* rest, bool& has_ball, std::uint32_t& ball) {
@@ -254,8 +256,7 @@ void ObservationInput::handle_line(const char* line, double received_at) {
             p.table.ball_time = observed_at + answer.ball_at_shield_time;
         }
         if (slot != nullptr) {
-            slot->fresh = true;
-            follow_balls(received_at);
+            slot->fresh = true;  // offered once the lines read with it are in (Run())
             return;
         }
         // One ball at a time: no motion in this intercept yet makes a new ball (a later line may

@@ -7,6 +7,8 @@
 #     EXECUTING, next-ball), one seen while it returns home from the way home (RETURNING ->
 #     EXECUTING, next-ball), not after reaching home; the pair's second ball goes EXECUTING ->
 #     EXECUTING: the control module takes a second ball's aim in each of the three states;
+#   * which ball: of two paths read at once the first D_i crossing gets the arm; one too late for
+#     eq. (1) gives it to the other;
 #   * every EgmRobot got one reply, no allocation on the loop threads after init.
 # Usage: tests/integration/parryd_volley.sh BUILD_DIR
 build=${1:-build}
@@ -15,7 +17,7 @@ tiny_cell
 mkfifo "$work/obs"
 start_parryd --observations "$work/obs" --intercept-mode continuous --dev
 hold_observations
-start_robot run:3000
+start_robot run:4500
 check "IDLE" wait_for 5 state_is IDLE
 completed_is() { test "$(status_value intercepts-completed)" = "$1"; }
 states() { grep -o 'state [A-Z]* -> [A-Z]* ([a-z-]*)' "$work/parryd.err"; }
@@ -62,6 +64,19 @@ check "no return home between ball 3 and ball 5" \
     sh -c "test \$(grep -c 'RETURNING -> IDLE' '$work/later.txt') -eq 1 && tail -n 1 '$work/later.txt' | grep -q 'RETURNING -> IDLE'"
 check "five intercepts committed, none skipped or faulted" \
     sh -c "test $(status_value intercepts-committed) = 5 && test $(status_value intercepts-skipped) = 0 && test $(status_value faults) = 0"
+
+# Which ball: two lines read at once. Ball 6 seen 0.5 s ago crosses D_i first: it gets the arm,
+# ball 7 follows from its aim. Then ball 8 seen 1 s ago is too late (eq. (1) fails from home),
+# and ball 9, crossing later, gets the arm instead.
+printf 'path 0 8 0 0.55 -6 0 6 ball 7\npath 0.5 8 0.4 0.55 -6 -0.4 6 ball 6\n' >&3
+check "choice: balls 6 and 7 intercepted" wait_for 6 completed_is 7
+check "choice: the first D_i crossing first (ball 6), then ball 7 from its aim" \
+    sh -c "grep -o 'aim [0-9]* ([a-z-]*, ball [67],' '$work/parryd.err' | sed 's/aim [0-9]* //' | tr '\n' ' ' | grep -qx '(first, ball 6, (next-ball, ball 7, '"
+too_late=$(status_value aims-too-late)
+printf 'path 0 8 0 0.55 -6 0 6 ball 9\npath 1.0 8 0.4 0.55 -6 -0.4 6 ball 8\n' >&3
+check "choice: ball 9 intercepted" wait_for 6 completed_is 8
+check "choice: ball 8 too late, ball 9 aimed instead" \
+    sh -c "test $(status_value aims-too-late) -gt $too_late && grep -q 'aim [0-9]* (first, ball 9,' '$work/parryd.err' && ! grep -q 'ball 8,' '$work/parryd.err'"
 wait "$robot_pid" || true
 sent=$(awk '{ print $2 }' "$work/robot.out")
 matched=$(awk '{ print $4 }' "$work/robot.out")
