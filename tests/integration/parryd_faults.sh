@@ -9,6 +9,8 @@
 # The camera faults, the CAN e-stop mid-throw and the CLOCK_REALTIME step have tests of their own
 # (parryd_camfaults.sh, parryd_estop.sh, parryd_clockstep.sh) and their own sections of the matrix.
 #   FAULT_RUNS=N       rounds over the whole fault list, each round a fresh seed (default 1)
+#   FAULT_VOLLEY=1     (continuous mode) every throw a pair: a second ball 0.5 s after the first,
+#                      from another direction, its motion from the first's (each line names its ball)
 #   FAULTS_MATRIX=FILE write the fault x outcome matrix (markdown) there (keeping the other
 #                      tests' `<!-- section ... -->` blocks at its end)
 # Usage: tests/integration/parryd_faults.sh BUILD_DIR
@@ -58,14 +60,34 @@ throw="path 0 8 0 0.55 -6 0 6"
 # is held back as an outlier, the second agrees with it and re-aims.
 refit1="path 0 7.76 0.012 0.782152 -6 0.3 5.6076"
 refit2="path 0 7.52 0.024 0.998608 -6 0.3 5.2152"
+volley=
+[ -n "${FAULT_VOLLEY:-}" ] && [ "${PARRYD_INTERCEPT_MODE:-}" = continuous ] && volley=1
+second="path 0 8 0.4 0.55 -6 -0.4 6"
+ball=0
 send_throw() {
-    echo "$throw" >&3
+    thrown_at=$(date +%s%N)
+    ball=$((ball + 1))
+    tag=${volley:+ ball $ball}
+    echo "$throw$tag" >&3
     if [ "${PARRYD_INTERCEPT_MODE:-}" = continuous ]; then
         sleep 0.04
-        echo "$refit1" >&3
+        echo "$refit1$tag" >&3
         sleep 0.04
-        echo "$refit2" >&3
+        echo "$refit2$tag" >&3
     fi
+    if [ -n "$volley" ]; then
+        sleep 0.42
+        ball=$((ball + 1))
+        echo "$second ball $ball" >&3
+    fi
+}
+# A pair is over once both balls are past D_i (about 1.7 s after the first was thrown) and the
+# arm is home: the next fault starts only then.
+volley_over() {
+    [ -n "$volley" ] || return 0
+    left_ms=$(( 2500 - ($(date +%s%N) - thrown_at) / 1000000 ))
+    [ "$left_ms" -gt 0 ] && sleep "$(awk -v m="$left_ms" 'BEGIN { print m / 1000 }')"
+    wait_for 6 sh -c "'$build/parryctl' --socket '$ctl_sock' status | grep -Eq '^state (IDLE|FAULT)'" || true
 }
 completed() { status_value intercepts-completed; }
 outcome_of() {  # the state after the throw: kept / the fault cause / hold
@@ -134,6 +156,7 @@ table_check_period = 0.2"
             check "round $round: $fault: clear-fault, back home, IDLE" \
                 wait_for 6 sh -c "'$build/parryctl' --socket '$ctl_sock' clear-fault >/dev/null; '$build/parryctl' --socket '$ctl_sock' status | grep -qx 'state IDLE'"
         fi
+        volley_over
     done <"$work/faults.txt"
     [ "$round" -eq 1 ] && {
         # With robot_port set the EGM socket is connect()ed: the kernel drops the foreign
@@ -158,6 +181,7 @@ table_check_period = 0.2"
     printf 'XXXXXXXX' | dd of="$work/live.parry" bs=1 seek=$(( size / 2 )) conv=notrunc 2>/dev/null
     wait_for 3 settled "$before" || true
     got=$(outcome_of "$before")
+    volley_over
     kill -USR2 "$proxy_pid"
     sleep 0.3
     cleans=$(grep -c '^segment clean ' "$work/proxy.txt")
@@ -183,6 +207,12 @@ table_check_period = 0.2"
         check "round $round: continuous: parryd re-aimed under the faults ($reaims re-aims, $(status_value aims-first) first motions, $(status_value aims-outliers-ignored) outliers ignored)" \
             test "$reaims" -gt 0
     fi
+    if [ -n "$volley" ]; then
+        next_balls=$(grep -c 'state [A-Z]* -> EXECUTING (next-ball)' "$work/parryd.err" || true)
+        echo "$next_balls" >>"$work/next_balls.txt"
+        check "round $round: volleys: second balls started from the first's motion under the faults ($next_balls next-ball commits)" \
+            test "$next_balls" -gt 0
+    fi
     exec 3>&-
     stop "$parryd_pid"
     stop "$robot_pid"
@@ -204,6 +234,11 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
         echo "**safe hold** = no intercept completed, no fault; **fault latched** = FAULT with the cause named."
         echo "Setpoints: every EgmSensor parryd sent during the fault, checked by the proxy (finite, joint limits,"
         echo "velocity/acceleration per cycle, no motion while not permitted). EGM watchdog: 25 cycles (100 ms)."
+        if [ -n "$volley" ]; then
+            echo "Volleys (FAULT_VOLLEY=1): every throw a pair, the second ball 0.5 s after the first from another direction"
+            echo "(\`path ... ball N\`), its motion from the first's ($(awk '{ s += $1 } END { print s }' "$work/next_balls.txt") next-ball commits over the $runs round(s));"
+            echo "a run counts as blocks kept when an intercept completed."
+        fi
         if [ -s "$work/reaims.txt" ]; then
             echo "Intercept mode continuous: each throw a first path and two refitted ones 40 and 80 ms later; parryd re-aimed"
             echo "$(awk '{ s += $1 } END { print s }' "$work/reaims.txt") times over the $runs round(s) (parryctl status aims-reaim)."
