@@ -52,6 +52,19 @@ AimMotion rest_motion(const JointVector& q, const JointVector& qd, const JointVe
     return m;
 }
 
+// Plays `streamer` from `now` every 4 ms through `filter` until it reaches `phase` (or `until`),
+// every setpoint passing the filter; returns the time reached.
+double play_until(OnlineStreamer& streamer, parry::execute::SafetyFilter& filter, double now, StreamPhase phase,
+                  double until) {
+    for (; streamer.phase() != phase && now < until; now += 0.004) {
+        parry::execute::Setpoint out;
+        const bool ok = filter.filter(streamer.at(now), now, 0.004, out).ok();
+        EXPECT_TRUE(ok) << now;
+        if (!ok) break;
+    }
+    return now;
+}
+
 TEST(OnlineStreamer, ReaimSwitchesInWithoutAJumpAndEveryCyclePassesTheSafetyFilter) {
     const parry::JointLimits limits = sim_limits();
     OnlineStreamer streamer(kLookahead, kHome, limits);
@@ -163,19 +176,12 @@ TEST(OnlineStreamer, ATableFirstMotionGoesHomeBackAlongItself) {
     ASSERT_EQ(streamer.start(motion, 1.0 + kLookahead, 1), StreamError::kOk);
     parry::execute::SafetyFilter filter(limits);
     ASSERT_EQ(filter.reset(kHome), parry::execute::SafetyInit::kOk);
-    double now = 1.0;
-    for (; streamer.phase() != StreamPhase::kHolding && now < 3.0; now += 0.004) {
-        parry::execute::Setpoint out;
-        ASSERT_TRUE(filter.filter(streamer.at(now), now, 0.004, out).ok()) << now;
-    }
+    double now = play_until(streamer, filter, 1.0, StreamPhase::kHolding, 3.0);
     EXPECT_LT((streamer.goal() - goal).cwiseAbs().maxCoeff(), 1e-12);
     FixedCertifier no(false);  // the table's path needs no certification of its own
     ASSERT_EQ(streamer.start_return(now, no), StreamError::kOk);
     EXPECT_EQ(no.calls, 0);
-    for (; streamer.phase() != StreamPhase::kAtHome && now < 5.0; now += 0.004) {
-        parry::execute::Setpoint out;
-        ASSERT_TRUE(filter.filter(streamer.at(now), now, 0.004, out).ok()) << now;
-    }
+    now = play_until(streamer, filter, now, StreamPhase::kAtHome, 5.0);
     EXPECT_EQ(streamer.phase(), StreamPhase::kAtHome);
     EXPECT_LT((streamer.at(now).position - kHome).cwiseAbs().maxCoeff(), 1e-12);
 }
@@ -196,11 +202,7 @@ TEST(OnlineStreamer, TheNextBallsMotionStartsFromTheWayHome) {
             StreamError::kOk);
         parry::execute::SafetyFilter filter(limits);
         ASSERT_EQ(filter.reset(kHome), parry::execute::SafetyInit::kOk);
-        double now = 1.0;
-        for (; streamer.phase() != StreamPhase::kHolding && now < 3.0; now += 0.004) {
-            parry::execute::Setpoint out;
-            ASSERT_TRUE(filter.filter(streamer.at(now), now, 0.004, out).ok()) << now;
-        }
+        double now = play_until(streamer, filter, 1.0, StreamPhase::kHolding, 3.0);
         ASSERT_EQ(streamer.start_return(now, yes), StreamError::kOk);
         const std::uint32_t home_serial = streamer.newest_serial();
         EXPECT_NE(home_serial & OnlineStreamer::kHomeSerialBit, 0u);
