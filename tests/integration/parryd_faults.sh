@@ -225,9 +225,9 @@ if [ -n "${FAULTS_MATRIX:-}" ]; then
     mkdir -p "$(dirname "$FAULTS_MATRIX")"
     sed -n '/^<!-- section /,$p' "$FAULTS_MATRIX" >"$work/sections.md" 2>/dev/null || true
     {
-        echo "# Fault matrix${PARRYD_INTERCEPT_MODE:+, intercept mode $PARRYD_INTERCEPT_MODE}"
+        echo "# Fault matrix${PARRYD_INTERCEPT_MODE:+, intercept mode $PARRYD_INTERCEPT_MODE}${volley:+, volleys}"
         echo
-        echo "Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }FAULT_RUNS=$runs FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_faults.sh build\`"
+        echo "Written by \`${PARRYD_INTERCEPT_MODE:+PARRYD_INTERCEPT_MODE=$PARRYD_INTERCEPT_MODE }${volley:+FAULT_VOLLEY=1 }FAULT_RUNS=$runs FAULTS_MATRIX=$FAULTS_MATRIX sh tests/integration/parryd_faults.sh build\`"
         echo "($(date -u +%Y-%m-%d), at $(git rev-parse --short HEAD 2>/dev/null || echo 'an unknown commit'), $(nproc) cores shared). Each run: one throw (the tiny test cell's lob from 8 m)"
         echo "through parry-fault-proxy (seed = round) with the fault started before the throw or mid-throw."
         echo "Outcomes: **blocks kept** = the intercept completed (EXECUTING -> HOLD -> RETURNING -> IDLE);"
