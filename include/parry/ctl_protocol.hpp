@@ -13,7 +13,7 @@
 namespace parry::ctl {
 
 inline constexpr std::uint32_t kMagic = 0x4c544350u;  // "PCTL"
-inline constexpr std::uint32_t kVersion = 9;
+inline constexpr std::uint32_t kVersion = 10;
 inline constexpr const char* kDefaultCtlSocket = "/run/parryd/ctl.sock";
 
 enum class Command : std::uint32_t { kStatus = 1, kStats = 2, kClearFault = 3 };
@@ -56,6 +56,16 @@ struct TimingSummary {
 };
 
 inline constexpr int kMaxTimings = 10;
+inline constexpr int kMaxLiveTracks = 4;  // parryd's track capacity (src/track/track_set.hpp checks it)
+
+// One live ball track of the camera path.
+struct TrackStatus {
+    std::uint32_t id = 0;
+    std::uint32_t confirmed = 0;  // 0: tentative
+    std::uint32_t aimed = 0;      // 1: the ball the arm goes for
+    std::int32_t frames = 0;      // detections so far
+    double inner_in_s = 0.0;      // s from the answer until its fit's D_i crossing; NaN: none predicted
+};
 inline constexpr int kNameCapacity = 24;
 
 struct Response {
@@ -131,6 +141,15 @@ struct Response {
     std::uint64_t record_write_failures = 0;
     std::uint64_t record_frames_lost = 0;
     std::uint64_t record_tracks_missed = 0;
+    // The camera path's ball tracks: started, confirmed, detections that found no free track,
+    // balls beyond the detector's per-frame capacity; the live ones.
+    std::uint64_t tracks_started = 0;
+    std::uint64_t tracks_confirmed = 0;
+    std::uint64_t tracks_overflow = 0;
+    std::uint64_t detections_overflow = 0;
+    std::int32_t live_track_count = 0;
+    std::int32_t reserved4 = 0;
+    TrackStatus live_tracks[kMaxLiveTracks];
     // The robot's measured joints of the newest EGM feedback (rad) and how old they are at the
     // answer (`parryctl pose`). The six are read one by one: exact while the arm stands still.
     std::uint32_t has_feedback = 0;

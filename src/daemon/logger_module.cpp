@@ -264,6 +264,24 @@ void LoggerModule::serve_ctl() {
         response.record_write_failures = shared_.record_failures.load(r);
         response.record_frames_lost = shared_.record_frames_lost.load(r);
         response.record_tracks_missed = shared_.record_tracks_missed.load(r);
+        response.tracks_started = shared_.tracks_started.load(r);
+        response.tracks_confirmed = shared_.tracks_confirmed.load(r);
+        response.tracks_overflow = shared_.tracks_overflow.load(r);
+        response.detections_overflow = shared_.detections_overflow.load(r);
+        LiveTrack live[LiveTracks::kCapacity];
+        int live_count = 0;
+        if (shared_.live_tracks.read(live, live_count)) {
+            const double answered = monotonic_now();
+            response.live_track_count = live_count;
+            for (int j = 0; j < live_count; ++j) {
+                ctl::TrackStatus& t = response.live_tracks[j];
+                t.id = live[j].id;
+                t.confirmed = live[j].confirmed ? 1 : 0;
+                t.aimed = live[j].aimed ? 1 : 0;
+                t.frames = live[j].frames;
+                t.inner_in_s = live[j].reaches_inner - answered;
+            }
+        }
         response.commits_confident = shared_.commits_confident.load(r);
         response.commits_covers = shared_.commits_covers.load(r);
         response.commits_deadline = shared_.commits_deadline.load(r);

@@ -4,12 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace parry::daemon {
 
 namespace {
 constexpr double kFrameWait = 0.02;  // s, one next() at most: Run() returns to check `stop`
-constexpr double kTrackLost = 0.1;   // s without a detection and the track is dropped
+static_assert(track::TrackSet::kMaxTracks == ctl::kMaxLiveTracks, "parryctl shows every live track");
 unsigned long long ull(std::uint64_t v) { return static_cast<unsigned long long>(v); }
 // A recording, and a lock-step simulator's frames (simulated time until parryd follows the sim
 // clock), are taken as captured now at their first frame; other sources are on parryd's clock.
@@ -33,7 +34,7 @@ PerceptionModule::PerceptionModule(const CellConfig& cell, const TableView& tabl
       commits_(commits),
       shared_(shared),
       tunnels_(table),
-      tracker_(cell.perception, tunnels_),
+      tracks_(cell.perception, tunnels_),
       query_(table),
       aims_(cell, table, certifier, aims, shared, log_) {}
 
@@ -62,17 +63,63 @@ bool PerceptionModule::open_source(char* why, std::size_t why_capacity) {
     return true;
 }
 
-void PerceptionModule::lose_track(double now, const char* why) {
-    if (!tracking_) return;
-    tracking_ = false;
-    shared_.ball_tracked.store(false, std::memory_order_release);
-    if (recorder_ != nullptr) recorder_->track_ended();
-    const predict::InterceptPlan& plan = tracker_.plan();
+void PerceptionModule::end_track(int slot, track::TrackEnd why, double now) {
+    const track::Track& t = tracks_.track(slot);
+    const predict::InterceptPlan& plan = t.tracker.plan();
     // The refined prediction at the track's end is the best estimate of the true path.
-    const bool misses = plan.committed && plan.committed_misses;
+    const bool misses = t.handed_over && plan.committed && plan.committed_misses;
     if (misses) shared_.commits_would_miss.fetch_add(1, std::memory_order_relaxed);
-    log_text(log_, LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s", why, plan.frames,
+    log_text(log_, LogLevel::kInfo, now, "track %u %s (%s) after %d frames: %s%s", t.id,
+             track::track_state_name(t.state), track::track_end_name(why), plan.frames,
              predict::track_status_name(plan.status), misses ? ", the refined path misses the plate" : "");
+    tracks_.end(slot);
+}
+
+void PerceptionModule::end_due(double time, double now) {
+    for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
+        track::TrackEnd why;
+        if (tracks_.ending(slot, time, &detector_, why)) end_track(slot, why, now);
+    }
+}
+
+void PerceptionModule::end_all(double now, const char* why) {
+    for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
+        const track::Track& t = tracks_.track(slot);
+        if (!t.live()) continue;
+        log_text(log_, LogLevel::kInfo, now, "track %u ended (%s) after %d frames", t.id, why, t.detections);
+        tracks_.end(slot);
+    }
+}
+
+void PerceptionModule::publish_tracks() {
+    LiveTrack live[LiveTracks::kCapacity];
+    int n = 0;
+    bool tracked = false;
+    for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
+        const track::Track& t = tracks_.track(slot);
+        if (!t.live()) continue;
+        const predict::InterceptPlan& plan = t.tracker.plan();
+        const bool crosses = plan.fit == fit::FitStatus::kOk && plan.locate == LocateStatus::kFound;
+        const bool continuous = cell_.perception.mode == InterceptMode::kContinuous;
+        live[n].id = t.id;
+        live[n].confirmed = t.confirmed();
+        live[n].aimed = continuous ? t.id == choice_.current() : t.handed_over;
+        live[n].frames = t.detections;
+        live[n].reaches_inner = crosses ? plan.crossings.inner.time : std::numeric_limits<double>::quiet_NaN();
+        ++n;
+        // Commit-once: the commit carries its track on.
+        tracked = tracked || (t.confirmed() && (continuous || !t.handed_over));
+    }
+    shared_.live_tracks.publish(live, n);
+    shared_.ball_tracked.store(tracked, std::memory_order_release);
+    if (recorder_ != nullptr && recording_track_ != (n > 0)) {
+        recording_track_ = n > 0;
+        if (recording_track_) {
+            recorder_->track_started();
+        } else {
+            recorder_->track_ended();
+        }
+    }
 }
 
 bool PerceptionModule::screen(const StereoFrameView& frame, double now) {
@@ -109,7 +156,8 @@ bool PerceptionModule::screen(const StereoFrameView& frame, double now) {
         (c.verdict == camera::FrameVerdict::kJump ? shared_.camera_jumps : shared_.camera_clock_steps).fetch_add(1, r);
         log_text(log_, LogLevel::kWarning, now, "camera: frame %llu %s: %+.3f s off its sequence number, track reset",
                  ull(frame.sequence), camera::frame_verdict_name(c.verdict), c.time_error);
-        lose_track(now, camera::frame_verdict_name(c.verdict));
+        end_all(now, camera::frame_verdict_name(c.verdict));
+        publish_tracks();
         clock_mapped_ = false;  // a foreign clock is mapped to now again
     }
     return true;
@@ -138,7 +186,8 @@ void PerceptionModule::Run() {
                      "camera: %s: %s", camera::camera_status_name(status), source_->error().c_str());
         }
         last_status_ = status;
-        if (tracking_ && now - last_detection_ > kTrackLost) lose_track(now, "no frames");
+        end_due(now, now);
+        publish_tracks();
         if (status != camera::CameraStatus::kTimeout) {
             const timespec pause{0, 10000000};  // a failed source: do not spin
             ::nanosleep(&pause, nullptr);
@@ -150,7 +199,8 @@ void PerceptionModule::Run() {
     if (recorder_ != nullptr) recorder_->capture(frame, *source_);
     if (!screen(frame, now)) {
         source_->done(frame);
-        if (tracking_ && now - last_detection_ > kTrackLost) lose_track(now, "no usable frames");
+        end_due(now, now);
+        publish_tracks();
         return;
     }
     if (foreign_clock(cell_.camera) && !clock_mapped_) {
@@ -160,62 +210,100 @@ void PerceptionModule::Run() {
     const double captured = frame.capture_time + clock_offset_;
     shared_.perception_frame_time.store(captured, std::memory_order_release);
 
-    const detect::BallDetection d = detector_.detect(frame, tracking_ ? &last_position_ : nullptr);
+    Eigen::Vector3d centres[track::TrackSet::kMaxTracks];
+    const int live = tracks_.window_centres(centres);
+    const bool search = live == 0 || ++frames_since_search_ >= kSearchEvery;
+    if (search) frames_since_search_ = 0;
+    detector_.detect_all(frame, centres, search ? 0 : live, detections_);
     const bool intact = source_->intact(frame);
     source_->done(frame);
     const double detected = monotonic_now();
     shared_.frame_processing.record(to_ns(detected - now));
-    if (d.status != detect::DetectionStatus::kOk || !intact) {
-        if (tracking_ && captured - last_detection_ > kTrackLost)
-            lose_track(detected, detect::detection_status_name(d.status));
-        return;
+    if (!intact) detections_.count = 0;
+    if (detections_.overflow > 0) {
+        shared_.detections_overflow.fetch_add(static_cast<std::uint64_t>(detections_.overflow),
+                                              std::memory_order_relaxed);
     }
-    // Frames with a ball but further apart than the fit may bridge (a burst of drops on a
-    // source that does not time out meanwhile): the track ends, this detection starts the next.
-    if (tracking_ && captured - last_detection_ > kTrackLost) lose_track(detected, "frame gap");
-    if (!tracking_) {
-        tracker_.reset();
-        aims_.reset();
-        tracking_ = true;
-        handed_over_ = false;
-        shared_.ball_tracked.store(true, std::memory_order_release);
-        if (recorder_ != nullptr) recorder_->track_started();
+    // Tracks whose end has come by this frame's time end first, so a detection after a gap the
+    // fit may not bridge (a burst of drops on a source that does not time out) starts a new track.
+    end_due(captured, detected);
+    tracks_.on_frame(detections_, captured);
+    constexpr auto r = std::memory_order_relaxed;
+    shared_.tracks_started.store(tracks_.started, r);
+    shared_.tracks_confirmed.store(tracks_.confirmed, r);
+    shared_.tracks_overflow.store(tracks_.start_overflow, r);
+    if (tracks_.start_overflow != overflow_logged_) {
+        log_text(log_, LogLevel::kWarning, detected, "perception: %llu detections found no free track (capacity %d)",
+                 ull(tracks_.start_overflow - overflow_logged_), track::TrackSet::kMaxTracks);
+        overflow_logged_ = tracks_.start_overflow;
     }
-    last_detection_ = captured;
-    last_position_ = d.position_base;
-    fit::Observation observation;
-    observation.t = captured;
-    observation.p = d.position_base;
-    observation.covariance = d.covariance_base;
-    const predict::InterceptPlan& plan = tracker_.on_observation(observation);
+    const double fitted = monotonic_now();
     if (cell_.perception.mode == InterceptMode::kContinuous) {
-        shared_.fit.record(to_ns(monotonic_now() - detected));
-        aim(plan, captured, now);
+        publish_tracks();
+        shared_.fit.record(to_ns(fitted - detected));
+        choose_and_aim(captured, now);
+        publish_tracks();
         return;
     }
+    for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
+        track::Track& t = tracks_.track(slot);
+        if (t.confirmed() && t.updated) commit_once(t, captured, now, monotonic_now() - now);
+    }
+    shared_.fit.record(to_ns(monotonic_now() - detected));
+    publish_tracks();
+}
+
+void PerceptionModule::commit_once(track::Track& track, double captured, double received_at, double work_s) {
+    const predict::InterceptPlan& plan = track.tracker.plan();
     // Waiting for the deadline is waiting for frames: when the ball will be out of view at the
     // next one, this frame is the last word.
     if (!plan.committed && plan.status == predict::TrackStatus::kTracking &&
-        !in_view_at(captured + 1.0 / cell_.camera.fps)) {
-        (void)tracker_.commit_last_view(captured);
+        !in_view_at(track, captured + 1.0 / cell_.camera.fps)) {
+        (void)track.tracker.commit_last_view(captured);
     }
-    const double fitted = monotonic_now();
-    shared_.fit.record(to_ns(fitted - detected));
-    if (plan.committed && !handed_over_) hand_over(plan, captured, now, fitted - now);
+    if (!plan.committed || track.handed_over) return;
+    for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
+        const track::Track& other = tracks_.track(slot);
+        if (other.live() && other.handed_over) {
+            track.handed_over = true;  // once: the log line below is its only word
+            log_text(log_, LogLevel::kNotice, received_at,
+                     "track %u committed while track %u's intercept runs: not handed over", track.id, other.id);
+            return;
+        }
+    }
+    hand_over(track, captured, received_at, work_s);
 }
 
-bool PerceptionModule::in_view_at(double t) const {
-    const Eigen::Vector3d world = predict::FittedPath(tracker_.predictor(), tracker_.estimate()).position(t);
+bool PerceptionModule::in_view_at(const track::Track& track, double t) const {
+    const Eigen::Vector3d world =
+        predict::FittedPath(track.tracker.predictor(), track.tracker.estimate()).position(t);
     return detector_.sees(tunnels_.T_world_base().inverse() * world);
 }
 
-void PerceptionModule::aim(const predict::InterceptPlan& plan, double capture_time, double received_at) {
-    if (plan.status == predict::TrackStatus::kRejectedObservation || plan.fit != fit::FitStatus::kOk ||
-        plan.locate != LocateStatus::kFound) {
-        return;
+void PerceptionModule::choose_and_aim(double captured, double received_at) {
+    track::BallCandidate candidates[track::TrackSet::kMaxTracks];
+    int n = 0;
+    for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
+        const track::Track& t = tracks_.track(slot);
+        const predict::InterceptPlan& plan = t.tracker.plan();
+        if (!t.confirmed() || plan.fit != fit::FitStatus::kOk || plan.locate != LocateStatus::kFound ||
+            !(plan.crossings.inner.time > captured)) {
+            continue;
+        }
+        candidates[n++] = {t.id, plan.crossings.inner.time, t.aim_too_late};
     }
+    const std::uint32_t chosen = choice_.choose(candidates, n);
+    for (int slot = 0; slot < track::TrackSet::kMaxTracks && chosen != 0; ++slot) {
+        track::Track& t = tracks_.track(slot);
+        if (t.id == chosen && t.live() && t.updated) aim(t, captured, received_at);
+    }
+}
+
+void PerceptionModule::aim(track::Track& track, double capture_time, double received_at) {
+    const predict::InterceptPlan& plan = track.tracker.plan();
+    if (plan.status == predict::TrackStatus::kRejectedObservation) return;
     AimPrediction p;
-    p.estimate = &tracker_.estimate();
+    p.estimate = &track.tracker.estimate();
     p.from = plan.crossings.outer.time;
     p.until = plan.crossings.inner.time;
     p.crossing = plan.crossings.inner.point;
@@ -226,17 +314,21 @@ void PerceptionModule::aim(const predict::InterceptPlan& plan, double capture_ti
     p.observed_at = capture_time;
     p.received_at = received_at;
     p.frames = plan.frames;
+    p.ball = track.id;
     if (table::is_trajectory(plan.trajectory_id) && std::isfinite(plan.ball_at_shield_time)) {
         p.table.record = table_.trajectory(plan.trajectory_id);
         p.table.points = p.table.record != nullptr ? table_.control_points(*p.table.record) : nullptr;
         p.table.ball_time = plan.ball_at_shield_time;
     }
+    const std::uint64_t too_late_before = shared_.aims_too_late.load(std::memory_order_relaxed);
     aims_.on_prediction(p);
+    track.aim_too_late = shared_.aims_too_late.load(std::memory_order_relaxed) != too_late_before;
 }
 
-void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at,
+void PerceptionModule::hand_over(track::Track& track, double capture_time, double received_at,
                                  double work_s) {
-    handed_over_ = true;
+    const predict::InterceptPlan& plan = track.tracker.plan();
+    track.handed_over = true;
     switch (plan.reason) {
         case predict::CommitReason::kConfident:
             shared_.commits_confident.fetch_add(1, std::memory_order_relaxed);
@@ -270,17 +362,16 @@ void PerceptionModule::hand_over(const predict::InterceptPlan& plan, double capt
         committed.location.inner_cell = c.inner_cell;
         committed.location.outer.time = plan.crossings.outer.time;
         c.alternative = query_.fastest_alternative(
-            committed, predict::FittedPath(tracker_.predictor(), tracker_.estimate()), ready_at);
+            committed, predict::FittedPath(track.tracker.predictor(), track.tracker.estimate()), ready_at);
         c.alternative.ball_at_shield_time -= capture_time;  // as ball_at_shield: path time after the observation
     }
-    shared_.ball_tracked.store(false, std::memory_order_release);  // the commit carries the track on
     LogRecord r;
     r.kind = LogKind::kPrediction;
     r.level = LogLevel::kInfo;
     r.time = received_at;
     r.payload.prediction = {c.serial, c.status, c.ball_at_shield, work_s};
-    std::snprintf(r.text, sizeof r.text, "camera fit: %d frames, %s commit, cells %d/%d trajectory %u", plan.frames,
-                  predict::commit_reason_name(plan.reason), c.outer_cell, c.inner_cell, c.trajectory_id);
+    std::snprintf(r.text, sizeof r.text, "camera fit: track %u, %d frames, %s commit, cells %d/%d trajectory %u", track.id,
+                  plan.frames, predict::commit_reason_name(plan.reason), c.outer_cell, c.inner_cell, c.trajectory_id);
     (void)log_.try_push(r);
     if (!commits_.try_push(c))
         log_text(log_, LogLevel::kWarning, received_at, "perception: commit ring full, intercept dropped");

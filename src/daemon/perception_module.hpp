@@ -1,30 +1,42 @@
 #pragma once
-// The perception module, run by the perception thread: each Run()
-// takes the next stereo frame from the camera source [camera] names (waiting up to 20 ms), finds
-// the ball (BallDetector: a window around the previous detection while tracking, the full frame
-// on acquisition), feeds the observation to the InterceptTracker (drag Gauss-Newton fit, dome
-// crossings, commit rule) and, the first time the tracker commits, hands the control thread an
-// InterceptCommit through the SPSC ring. It publishes the newest frame's capture time and
-// whether a ball is tracked (the perception watchdog's inputs) and times frame processing and
-// the fit for `parryctl stats`. A commit whose trajectory starts too late for its ball carries
-// the fastest neighbouring trajectory that stops the fitted drag path in time (eq. (1)'s
-// fallback, TableQuery::fastest_alternative), as the oracle input's commits do.
+// The perception module, run by the perception thread: each Run() takes the next stereo frame
+// from the camera source [camera] names (waiting up to 20 ms), finds every ball in it
+// (BallDetector::detect_all: the windows around the live tracks' last detections, and the full
+// frame every kSearchEvery-th frame while tracks are live, every frame while none is), and hands
+// the detections to the TrackSet (track/track_set.hpp: association, tentative and confirmed
+// tracks, each with its own InterceptTracker, and the rules that end them). It publishes the
+// newest frame's capture time and whether a confirmed ball is tracked (the perception watchdog's
+// inputs) and the live tracks (`parryctl status`), and times frame processing and the fits for
+// `parryctl stats`. Only confirmed tracks move the arm:
+//   * commit-once (perception.mode): the first confirmed track whose tracker commits hands the
+//     control thread an InterceptCommit through the SPSC ring, as a single ball did; while that
+//     track lives, other tracks' commits are logged, not handed over. A commit whose trajectory
+//     starts too late for its ball carries the fastest neighbouring trajectory that stops the
+//     fitted drag path in time (eq. (1)'s fallback, TableQuery::fastest_alternative), as the
+//     oracle input's commits do.
+//   * continuous: track/ball_choice.hpp picks the ball (the first to reach D_i that can still be
+//     blocked); each fit of that ball whose path crosses the domes goes to the AimSender with
+//     `ball` = its track id, which decides the first motion and the re-aims, each a certified
+//     motion sent to the control thread through the AimRing (daemon/aim_sender.hpp). The
+//     AimSender reports a fit it could not aim in time only by counting it in
+//     SharedStatus::aims_too_late; that count rising across the call is the ball's too-late verdict.
+// The search rate: a full frame scans every pixel of both eyes, a window a few ball diameters,
+// so every third frame keeps the average frame's work near a third of today's acquisition scan
+// plus the windows while a new ball entering the view is found within two frames (20 ms at
+// 100 fps) of its first sight, a small part of a ball's flight to the domes.
 //
 // Clock: frames carry CLOCK_MONOTONIC capture times (V4L2 timestamps, the simulator's real-time
 // shm frames); a paced recording, and a lock-step simulator's frames, are taken as captured now
 // at their first frame (its time is mapped to the moment it is read), so T_d = received -
 // captured holds for every source.
 // Every frame passes camera::FrameScreen first (frame_screen.hpp): dropped frames are counted
-// and the track goes on with the frames there are; a frozen frame (the same image again) and a
-// frame whose timestamp went backwards never reach the fit; a forward jump, or a clock stepped
-// back for good, resets the track (a foreign clock is mapped anew). Counted in SharedStatus
+// and the tracks go on with the frames there are; a frozen frame (the same image again) and a
+// frame whose timestamp went backwards never reach the fits; a forward jump, or a clock stepped
+// back for good, ends every track (a foreign clock is mapped anew). Counted in SharedStatus
 // (`parryctl status` camera-*), a log line per event (per run of frozen/stale frames).
-// In continuous mode (perception.mode) the commit rule does not act: at every fit whose path
-// crosses the domes the AimSender decides the first motion and the re-aims, each a certified
-// motion sent to the control thread through the AimRing (daemon/aim_sender.hpp); the ball
-// stays "tracked" until the track ends, which is when the control thread may end the intercept.
 // With a FrameRecorder (parryd --record-frames) every frame the source hands out is copied into
-// its ring, and each track of the ball is marked there to be written after it (daemon/frame_recorder.hpp).
+// its ring; a recorded track runs from the first live track to the moment none is live
+// (daemon/frame_recorder.hpp).
 // No allocation after open(), no file I/O in Run(); log lines go to an SPSC ring.
 #include <cstddef>
 #include <cstdint>
@@ -40,6 +52,8 @@
 #include "parry/table_loader.hpp"
 #include "parry/table_query.hpp"
 #include "predict/intercept_tracker.hpp"
+#include "track/ball_choice.hpp"
+#include "track/track_set.hpp"
 
 namespace parry::daemon {
 
@@ -64,14 +78,24 @@ public:
     [[nodiscard]] LogRing& log() { return log_; }
 
 private:
-    void lose_track(double now, const char* why);
-    // FrameScreen's verdict on `frame`, counted and logged; true: detect it and feed the fit.
+    static constexpr int kSearchEvery = 3;  // frames: a full-frame search while tracks are live
+
+    // The track in `slot` ends (logged, counted); `now`: for the log.
+    void end_track(int slot, track::TrackEnd why, double now);
+    // Every track whose end has come at `time` (capture time) ends.
+    void end_due(double time, double now);
+    void end_all(double now, const char* why);
+    // FrameScreen's verdict on `frame`, counted and logged; true: detect it and feed the fits.
     [[nodiscard]] bool screen(const StereoFrameView& frame, double now);
-    void hand_over(const predict::InterceptPlan& plan, double capture_time, double received_at, double work_s);
-    // Continuous mode: the first motion or a re-aim for this fit, if the ReaimPlanner says so.
-    void aim(const predict::InterceptPlan& plan, double capture_time, double received_at);
-    // Whether the fitted flight puts the whole ball inside both images at capture time t.
-    [[nodiscard]] bool in_view_at(double t) const;
+    // Commit-once: the commit rule's last-view commit and the hand-over of the first commit.
+    void commit_once(track::Track& track, double captured, double received_at, double work_s);
+    void hand_over(track::Track& track, double capture_time, double received_at, double work_s);
+    // Continuous mode: the chosen ball's newest fit to the AimSender.
+    void aim(track::Track& track, double capture_time, double received_at);
+    void choose_and_aim(double captured, double received_at);
+    // Whether the track's fitted flight puts the whole ball inside both images at capture time t.
+    [[nodiscard]] bool in_view_at(const track::Track& track, double t) const;
+    void publish_tracks();
 
     const CellConfig& cell_;
     const TableView& table_;
@@ -82,8 +106,10 @@ private:
     camera::CameraSource* source_ = nullptr;
     StereoCalibration calibration_;
     detect::BallDetector detector_;
+    detect::BallDetections detections_;
     predict::FlashedTunnels tunnels_;
-    predict::InterceptTracker tracker_;
+    track::TrackSet tracks_;
+    track::BallChoice choice_;
     TableQuery query_;  // the fastest feasible alternative to a commit that eq. (1) may reject
     AimSender aims_;
     FrameRecorder* recorder_ = nullptr;
@@ -92,10 +118,9 @@ private:
     camera::FrameScreen screen_;
     camera::FrameVerdict rejecting_ = camera::FrameVerdict::kAccept;  // the run of rejected frames under way
     std::uint64_t rejected_run_ = 0;
-    bool tracking_ = false;
-    bool handed_over_ = false;
-    double last_detection_ = 0.0;
-    Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
+    int frames_since_search_ = 0;
+    bool recording_track_ = false;  // the recorder was told a track started
+    std::uint64_t overflow_logged_ = 0;  // tracks_.start_overflow at the last log line about it
     camera::CameraStatus last_status_ = camera::CameraStatus::kOk;
     double next_open_attempt_ = 0.0;
     std::uint32_t serial_ = 0;

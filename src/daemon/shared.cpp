@@ -28,6 +28,43 @@ void TimingStat::record(std::uint64_t ns) {
     bins_[bin].store(bins_[bin].load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
 }
 
+void LiveTracks::publish(const LiveTrack* tracks, int count) {
+    constexpr auto r = std::memory_order_relaxed;
+    if (count > kCapacity) count = kCapacity;
+    const std::uint32_t begin = sequence_.load(r) + 1;
+    sequence_.store(begin, r);
+    std::atomic_thread_fence(std::memory_order_release);
+    count_.store(count, r);
+    for (int i = 0; i < count; ++i) {
+        slots_[i].id.store(tracks[i].id, r);
+        slots_[i].confirmed.store(tracks[i].confirmed, r);
+        slots_[i].aimed.store(tracks[i].aimed, r);
+        slots_[i].frames.store(tracks[i].frames, r);
+        slots_[i].reaches_inner.store(tracks[i].reaches_inner, r);
+    }
+    sequence_.store(begin + 1, std::memory_order_release);
+}
+
+bool LiveTracks::read(LiveTrack* tracks, int& count) const {
+    constexpr auto r = std::memory_order_relaxed;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        const std::uint32_t begin = sequence_.load(std::memory_order_acquire);
+        if ((begin & 1u) != 0) continue;
+        count = count_.load(r);
+        for (int i = 0; i < count; ++i) {
+            tracks[i].id = slots_[i].id.load(r);
+            tracks[i].confirmed = slots_[i].confirmed.load(r);
+            tracks[i].aimed = slots_[i].aimed.load(r);
+            tracks[i].frames = slots_[i].frames.load(r);
+            tracks[i].reaches_inner = slots_[i].reaches_inner.load(r);
+        }
+        std::atomic_thread_fence(std::memory_order_acquire);
+        if (sequence_.load(r) == begin) return true;
+    }
+    count = 0;
+    return false;
+}
+
 void TimingStat::summarize(const char* name, ctl::TimingSummary& out) const {
     std::snprintf(out.name, sizeof out.name, "%s", name);
     std::uint64_t total = 0;

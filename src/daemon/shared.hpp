@@ -140,6 +140,34 @@ struct CanInputs {
     std::atomic<std::uint64_t> received{0}, invalid{0}, repeated{0}, lost{0}, sent{0}, send_errors{0};
 };
 
+// The perception thread's live tracks for `parryctl status`: written by it alone under a
+// sequence lock (odd while it writes), so a reader retries until it copied one whole frame's set.
+struct LiveTrack {
+    std::uint32_t id = 0;
+    bool confirmed = false;  // else tentative
+    bool aimed = false;      // the ball the arm goes for (continuous) / whose commit it executes
+    std::int32_t frames = 0;
+    double reaches_inner = 0.0;  // monotonic s, its fit's D_i crossing; NaN: none predicted
+};
+struct LiveTracks {
+    static constexpr int kCapacity = ctl::kMaxLiveTracks;
+    void publish(const LiveTrack* tracks, int count);
+    // False when the writer kept writing through every attempt.
+    [[nodiscard]] bool read(LiveTrack* tracks, int& count) const;
+
+private:
+    std::atomic<std::uint32_t> sequence_{0};
+    std::atomic<std::int32_t> count_{0};
+    struct Slot {
+        std::atomic<std::uint32_t> id{0};
+        std::atomic<bool> confirmed{false};
+        std::atomic<bool> aimed{false};
+        std::atomic<std::int32_t> frames{0};
+        std::atomic<double> reaches_inner{0.0};
+    };
+    Slot slots_[kCapacity];
+};
+
 struct SharedStatus {
     double start_time = 0.0;
     std::atomic<std::uint8_t> state{0};
@@ -186,9 +214,13 @@ struct SharedStatus {
     TimingStat aim_search;
     TimingStat aim_certify;  // the part of aim_search that plans and certifies motions
     // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a
-    // ball is tracked but not yet committed.
+    // confirmed ball track is live (commit-once: and not yet committed).
     std::atomic<double> perception_frame_time{-1e9};
     std::atomic<bool> ball_tracked{false};
+    // Perception's ball tracks (track/track_set.hpp): started, confirmed, detections that found
+    // no free track, balls a frame held beyond the detector's capacity; and the live tracks.
+    std::atomic<std::uint64_t> tracks_started{0}, tracks_confirmed{0}, tracks_overflow{0}, detections_overflow{0};
+    LiveTracks live_tracks;
     // Perception's camera frames and FrameScreen's verdicts on them (src/camera/frame_screen.hpp).
     std::atomic<std::uint64_t> camera_frames{0}, camera_dropped{0}, camera_frozen{0}, camera_stale{0};
     std::atomic<std::uint64_t> camera_off_clock{0}, camera_jumps{0}, camera_clock_steps{0};

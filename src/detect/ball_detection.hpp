@@ -1,6 +1,7 @@
 #pragma once
-// What the ball detector reports for one stereo frame (ball_detector.hpp makes it). The fitter
-// consumes position_base, covariance_base and capture_time of the kOk ones.
+// What the ball detector reports for one stereo frame (ball_detector.hpp makes it): the one
+// best ball (BallDetection), or every ball (BallDetections). The fitter consumes position_base,
+// covariance_base and capture_time of the kOk ones.
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -58,6 +59,20 @@ struct BallDetection {
     bool full_frame = true;  // searched the whole image (acquisition) rather than a predicted window
     PixelWindow window_left;
     PixelWindow window_right;
+};
+
+// Every ball of one frame (BallDetector::detect_all): each blob pair that passes the shape,
+// size, epipolar, depth, bounds and static-clutter checks, each blob in one pair at most.
+struct BallDetections {
+    static constexpr int kMaxBalls = 8;
+    // kOk with count >= 1; otherwise why there is none (kAmbiguous never: several are the point).
+    DetectionStatus status = DetectionStatus::kNoBall;
+    double capture_time = 0.0;  // s, the frame's (mid-exposure)
+    std::uint64_t frame_sequence = 0;
+    bool full_frame = true;  // searched the whole image rather than the tracks' windows
+    int count = 0;
+    int overflow = 0;  // balls found beyond kMaxBalls: not reported (the least ball-like ones)
+    BallDetection balls[kMaxBalls];  // status kOk each, most ball-like first
 };
 
 }  // namespace parry::detect

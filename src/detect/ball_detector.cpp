@@ -62,6 +62,11 @@ bool BallDetector::init(const CameraConfig& camera, const StereoCalibration& cal
     T_base_camera_ = camera.T_base_camera();
     ball_radius_ = ball_radius;
     for (Sighting& s : sightings_) s = Sighting{};
+    pairs_.reset(new (std::nothrow) Pair[kMaxPairs]);
+    if (!pairs_) {
+        error.set("ball detector: no memory for %d blob pairs", kMaxPairs);
+        return false;
+    }
     for (Eye& eye : eyes_) {
         eye.runs.reset(new (std::nothrow) Run[kMaxRuns]);
         eye.blobs.reset(new (std::nothrow) Blob[kMaxRuns]);
@@ -294,36 +299,14 @@ Eigen::Matrix3d BallDetector::covariance_camera(const Candidate& left, const Can
     return rect_.R1.transpose() * rectified * rect_.R1;
 }
 
-BallDetection BallDetector::detect(const StereoFrameView& frame, const Eigen::Vector3d* predicted_base) {
-    BallDetection out;
-    out.capture_time = frame.capture_time;
-    out.frame_sequence = frame.sequence;
-    const int bpp = bytes_per_pixel(frame.format);
-    if (!ready_ || frame.data == nullptr || !known_pixel_format(static_cast<std::uint32_t>(frame.format)) ||
-        frame.width != 2 * cal_.width || frame.height != cal_.height || frame.stride < frame.width * bpp) {
-        out.status = DetectionStatus::kWrongFrame;
-        return out;
-    }
-    PixelWindow windows[2] = {{0, 0, cal_.width, cal_.height}, {0, 0, cal_.width, cal_.height}};
-    out.full_frame = predicted_base == nullptr || !window_for(*predicted_base, windows[0], windows[1]);
-    if (out.full_frame) windows[0] = windows[1] = PixelWindow{0, 0, cal_.width, cal_.height};
-    out.window_left = windows[0];
-    out.window_right = windows[1];
-    scan(frame, 0, windows[0]);
-    scan(frame, 1, windows[1]);
-    out.candidates_left = eyes_[0].candidate_count;
-    out.candidates_right = eyes_[1].candidate_count;
-    if (eyes_[0].overflow || eyes_[1].overflow) {
-        out.status = DetectionStatus::kClutter;
-        return out;
-    }
+bool BallDetector::fits(const StereoFrameView& frame) const {
+    return ready_ && frame.data != nullptr && known_pixel_format(static_cast<std::uint32_t>(frame.format)) &&
+           frame.width == 2 * cal_.width && frame.height == cal_.height &&
+           frame.stride >= frame.width * bytes_per_pixel(frame.format);
+}
 
-    const Eigen::Matrix3d R_base_camera = T_base_camera_.linear();
-    int best_left = -1, best_right = -1;
-    double best_score = 0.0;
-    Eigen::Vector3d best_camera = Eigen::Vector3d::Zero(), best_base = Eigen::Vector3d::Zero();
-    bool distinct_second = false;
-    bool saw_depth = false, saw_bounds = false;
+void BallDetector::find_pairs(double capture_time, bool& saw_depth, bool& saw_bounds) {
+    pair_count_ = 0;
     for (int i = 0; i < eyes_[0].candidate_count; ++i) {
         const Candidate& l = eyes_[0].candidates[i];
         for (int j = 0; j < eyes_[1].candidate_count; ++j) {
@@ -351,29 +334,18 @@ BallDetection BallDetector::detect(const StereoFrameView& frame, const Eigen::Ve
                 saw_bounds = true;
                 continue;
             }
-            if (is_static(l.rectified, disparity, frame.capture_time)) continue;
-            const double score = predicted_base != nullptr ? (in_base - *predicted_base).norm()
-                                                           : row_error + std::fabs(measured - expected);
-            if (best_left >= 0 && (in_base - best_base).norm() > kDistinctBalls * ball_radius_) distinct_second = true;
-            if (best_left < 0 || score < best_score) {
-                best_left = i;
-                best_right = j;
-                best_score = score;
-                best_camera = in_camera;
-                best_base = in_base;
-            }
+            if (is_static(l.rectified, disparity, capture_time)) continue;
+            pairs_[pair_count_++] = Pair{i, j, row_error + std::fabs(measured - expected), in_camera, in_base};
         }
     }
-    if (best_left < 0) {
-        out.status = saw_depth ? DetectionStatus::kOutOfDepth
-                               : (saw_bounds ? DetectionStatus::kOutOfBounds : DetectionStatus::kNoBall);
-        return out;
-    }
-    const Candidate& l = eyes_[0].candidates[best_left];
-    const Candidate& r = eyes_[1].candidates[best_right];
-    out.status = distinct_second && out.full_frame ? DetectionStatus::kAmbiguous : DetectionStatus::kOk;
-    out.position_camera = best_camera;
-    out.position_base = best_base;
+}
+
+void BallDetector::describe(const Pair& pair, BallDetection& out) const {
+    const Candidate& l = eyes_[0].candidates[pair.left];
+    const Candidate& r = eyes_[1].candidates[pair.right];
+    const Eigen::Matrix3d R_base_camera = T_base_camera_.linear();
+    out.position_camera = pair.camera;
+    out.position_base = pair.base;
     out.covariance_base = R_base_camera * covariance_camera(l, r) * R_base_camera.transpose();
     out.pixel_radius = 0.5 * (l.radius + r.radius);
     out.centroid_left = l.centroid;
@@ -381,7 +353,121 @@ BallDetection BallDetector::detect(const StereoFrameView& frame, const Eigen::Ve
     out.disparity = (l.rectified.x() - rect_.cx_left) - (r.rectified.x() - rect_.cx_right);
     out.pixel_count_left = l.count;
     out.pixel_count_right = r.count;
+    out.candidates_left = eyes_[0].candidate_count;
+    out.candidates_right = eyes_[1].candidate_count;
+}
+
+BallDetection BallDetector::detect(const StereoFrameView& frame, const Eigen::Vector3d* predicted_base) {
+    BallDetection out;
+    out.capture_time = frame.capture_time;
+    out.frame_sequence = frame.sequence;
+    if (!fits(frame)) {
+        out.status = DetectionStatus::kWrongFrame;
+        return out;
+    }
+    PixelWindow windows[2] = {{0, 0, cal_.width, cal_.height}, {0, 0, cal_.width, cal_.height}};
+    out.full_frame = predicted_base == nullptr || !window_for(*predicted_base, windows[0], windows[1]);
+    if (out.full_frame) windows[0] = windows[1] = PixelWindow{0, 0, cal_.width, cal_.height};
+    out.window_left = windows[0];
+    out.window_right = windows[1];
+    scan(frame, 0, windows[0]);
+    scan(frame, 1, windows[1]);
+    out.candidates_left = eyes_[0].candidate_count;
+    out.candidates_right = eyes_[1].candidate_count;
+    if (eyes_[0].overflow || eyes_[1].overflow) {
+        out.status = DetectionStatus::kClutter;
+        return out;
+    }
+    bool saw_depth = false, saw_bounds = false;
+    find_pairs(frame.capture_time, saw_depth, saw_bounds);
+    if (pair_count_ == 0) {
+        out.status = saw_depth ? DetectionStatus::kOutOfDepth
+                               : (saw_bounds ? DetectionStatus::kOutOfBounds : DetectionStatus::kNoBall);
+        return out;
+    }
+    // With a prediction the nearest pair, else the most ball-like.
+    auto score = [&](const Pair& p) { return predicted_base != nullptr ? (p.base - *predicted_base).norm() : p.score; };
+    int best = 0;
+    for (int k = 1; k < pair_count_; ++k) {
+        if (score(pairs_[k]) < score(pairs_[best])) best = k;
+    }
+    bool distinct_second = false;
+    for (int k = 0; k < pair_count_; ++k) {
+        if ((pairs_[k].base - pairs_[best].base).norm() > kDistinctBalls * ball_radius_) distinct_second = true;
+    }
+    describe(pairs_[best], out);
+    out.status = distinct_second && out.full_frame ? DetectionStatus::kAmbiguous : DetectionStatus::kOk;
     return out;
+}
+
+void BallDetector::detect_all(const StereoFrameView& frame, const Eigen::Vector3d* predicted_base,
+                              int predicted_count, BallDetections& out) {
+    out.capture_time = frame.capture_time;
+    out.frame_sequence = frame.sequence;
+    out.count = 0;
+    out.overflow = 0;
+    if (!fits(frame)) {
+        out.status = DetectionStatus::kWrongFrame;
+        return;
+    }
+    const PixelWindow whole{0, 0, cal_.width, cal_.height};
+    out.full_frame = predicted_count <= 0;
+    PixelWindow left, right;
+    for (int w = 0; w < predicted_count && !out.full_frame; ++w) {
+        out.full_frame = !window_for(predicted_base[w], left, right);
+    }
+    bool saw_depth = false, saw_bounds = false, clutter = false;
+    const int searches = out.full_frame ? 1 : predicted_count;
+    for (int w = 0; w < searches; ++w) {
+        if (out.full_frame) {
+            left = right = whole;
+        } else {
+            (void)window_for(predicted_base[w], left, right);
+        }
+        scan(frame, 0, left);
+        scan(frame, 1, right);
+        if (eyes_[0].overflow || eyes_[1].overflow) {
+            clutter = true;
+            continue;
+        }
+        find_pairs(frame.capture_time, saw_depth, saw_bounds);
+        bool left_taken[kMaxCandidates] = {};
+        bool right_taken[kMaxCandidates] = {};
+        for (;;) {
+            int best = -1;
+            for (int k = 0; k < pair_count_; ++k) {
+                const Pair& p = pairs_[k];
+                if (left_taken[p.left] || right_taken[p.right]) continue;
+                if (best < 0 || p.score < pairs_[best].score) best = k;
+            }
+            if (best < 0) break;
+            const Pair& p = pairs_[best];
+            left_taken[p.left] = right_taken[p.right] = true;
+            bool known = false;
+            for (int b = 0; b < out.count && !known; ++b) {
+                known = (out.balls[b].position_base - p.base).norm() <= kDistinctBalls * ball_radius_;
+            }
+            if (known) continue;
+            if (out.count == BallDetections::kMaxBalls) {
+                ++out.overflow;
+                continue;
+            }
+            BallDetection& d = out.balls[out.count++];
+            d = BallDetection{};
+            d.status = DetectionStatus::kOk;
+            d.capture_time = frame.capture_time;
+            d.frame_sequence = frame.sequence;
+            d.full_frame = out.full_frame;
+            d.window_left = left;
+            d.window_right = right;
+            describe(p, d);
+        }
+    }
+    out.status = out.count > 0   ? DetectionStatus::kOk
+                 : clutter       ? DetectionStatus::kClutter
+                 : saw_depth     ? DetectionStatus::kOutOfDepth
+                 : saw_bounds    ? DetectionStatus::kOutOfBounds
+                                 : DetectionStatus::kNoBall;
 }
 
 }  // namespace parry::detect

@@ -10,6 +10,12 @@
 //   if (!detector.init(cell.camera, calibration, cell.ball_radius, error)) ...
 //   BallDetection d = detector.detect(frame, nullptr);          // acquisition: full frame
 //   BallDetection d = detector.detect(frame, &predicted_base);  // tracking: windows only
+//   detector.detect_all(frame, predicted, n, all);              // every ball: n windows, or n = 0 the full frame
+//
+// Every ball (detect_all): the consistent pairs are taken most ball-like first (row error plus
+// radius mismatch, px), each blob of either eye in one pair at most, so a blob never pairs with
+// the other eye's image of another ball once its own pair is taken; a ball that overlapping
+// windows find twice (within kDistinctBalls radii) is reported once.
 //
 // Static clutter: a consistent pair that stays at the same rectified position (0.3 px, and its
 // disparity within 0.2 px) over at least 0.1 s of capture time is a ball-coloured object of the
@@ -100,6 +106,10 @@ public:
     // `predicted_base`: where the ball is expected at the frame's capture time (base frame), or
     // nullptr to search the whole image.
     [[nodiscard]] BallDetection detect(const StereoFrameView& frame, const Eigen::Vector3d* predicted_base);
+    // Every ball: in the windows around the `predicted_count` positions (base frame, at the
+    // frame's capture time), or in the full image when there are none or one has no window.
+    void detect_all(const StereoFrameView& frame, const Eigen::Vector3d* predicted_base, int predicted_count,
+                    BallDetections& out);
 
     // Whether the whole ball at `base` (base frame) would be in both images and the depth range.
     [[nodiscard]] bool sees(const Eigen::Vector3d& base) const {
@@ -127,6 +137,15 @@ private:
         int x1 = 0;  // inclusive
         int parent = 0;
     };
+    // A left/right candidate pair that passed every check of a ball.
+    struct Pair {
+        int left = 0;
+        int right = 0;
+        double score = 0.0;  // px: row error plus radius mismatch, the smaller the more ball-like
+        Eigen::Vector3d camera = Eigen::Vector3d::Zero();
+        Eigen::Vector3d base = Eigen::Vector3d::Zero();
+    };
+    static constexpr int kMaxPairs = kMaxCandidates * kMaxCandidates;
     struct Eye {
         std::unique_ptr<Run[]> runs;
         std::unique_ptr<Blob[]> blobs;  // indexed by a component's root run
@@ -142,6 +161,11 @@ private:
     void scan_rows(const StereoFrameView& frame, int column_offset, const PixelWindow& window, Eye& eye);
     void add_run(Eye& eye, int y, int x0, int x1, int& previous_begin, int previous_end);
     void collect(Eye& eye, int eye_index, const PixelWindow& window);
+    [[nodiscard]] bool fits(const StereoFrameView& frame) const;
+    // Both eyes' candidates of the last scan, paired into pairs_ (pair_count_ of them); `saw_*`:
+    // some pair failed only the depth band / the bounds box.
+    void find_pairs(double capture_time, bool& saw_depth, bool& saw_bounds);
+    void describe(const Pair& pair, BallDetection& out) const;
     [[nodiscard]] Eigen::Matrix3d covariance_camera(const Candidate& left, const Candidate& right) const;
     // Records a consistent pair; true if it has sat still long enough to be scene clutter.
     [[nodiscard]] bool is_static(const Eigen::Vector2d& rectified_left, double disparity, double capture_time);
@@ -162,6 +186,8 @@ private:
     Eigen::Isometry3d T_base_camera_ = Eigen::Isometry3d::Identity();
     double ball_radius_ = 0.0;
     Eye eyes_[2];
+    std::unique_ptr<Pair[]> pairs_;
+    int pair_count_ = 0;
     bool ready_ = false;
 };
 

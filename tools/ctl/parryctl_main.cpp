@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -124,6 +125,22 @@ void print_status(const parry::ctl::Response& r) {
     line("record-write-failures", r.record_write_failures);
     line("record-frames-lost", r.record_frames_lost);
     line("record-tracks-missed", r.record_tracks_missed);
+    line("tracks-started", r.tracks_started);
+    line("tracks-confirmed", r.tracks_confirmed);
+    line("tracks-overflow", r.tracks_overflow);
+    line("detections-overflow", r.detections_overflow);
+    const int live = r.live_track_count < parry::ctl::kMaxLiveTracks ? r.live_track_count : parry::ctl::kMaxLiveTracks;
+    line("tracks-live", static_cast<std::uint64_t>(live > 0 ? live : 0));
+    for (int i = 0; i < live; ++i) {
+        const parry::ctl::TrackStatus& t = r.live_tracks[i];
+        std::printf("track %u %s frames %d inner-in ", t.id, t.confirmed != 0 ? "confirmed" : "tentative", t.frames);
+        if (std::isfinite(t.inner_in_s)) {
+            std::printf("%.3f s", t.inner_in_s);
+        } else {
+            std::printf("-");
+        }
+        std::printf("%s\n", t.aimed != 0 ? " aimed" : "");
+    }
 }
 
 void print_stats(const parry::ctl::Response& r) {
