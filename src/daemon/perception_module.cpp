@@ -34,7 +34,7 @@ PerceptionModule::PerceptionModule(const CellConfig& cell, const TableView& tabl
       commits_(commits),
       shared_(shared),
       tunnels_(table),
-      tracks_(cell.perception, tunnels_),
+      tracks_(cell.perception, tunnels_, 1.0 / cell.camera.fps),
       query_(table),
       aims_(cell, table, certifier, aims, shared, log_) {}
 
@@ -63,31 +63,31 @@ bool PerceptionModule::open_source(char* why, std::size_t why_capacity) {
     return true;
 }
 
-void PerceptionModule::end_track(int slot, track::TrackEnd why, double now) {
+void PerceptionModule::end_track(int slot, track::TrackEnd why, double now, const char* lost_cause) {
     const track::Track& t = tracks_.track(slot);
     const predict::InterceptPlan& plan = t.tracker.plan();
     // The refined prediction at the track's end is the best estimate of the true path.
     const bool misses = t.handed_over && plan.committed && plan.committed_misses;
     if (misses) shared_.commits_would_miss.fetch_add(1, std::memory_order_relaxed);
-    log_text(log_, LogLevel::kInfo, now, "track %u %s (%s) after %d frames: %s%s", t.id,
-             track::track_state_name(t.state), track::track_end_name(why), plan.frames,
-             predict::track_status_name(plan.status), misses ? ", the refined path misses the plate" : "");
+    // Tentative tracks (clutter, mostly) end unlogged: tracks-started counts them.
+    if (t.confirmed()) {
+        log_text(log_, LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s [track %u]",
+                 why == track::TrackEnd::kLost ? lost_cause : track::track_end_name(why), plan.frames,
+                 predict::track_status_name(plan.status), misses ? ", the refined path misses the plate" : "", t.id);
+    }
     tracks_.end(slot);
 }
 
-void PerceptionModule::end_due(double time, double now) {
+void PerceptionModule::end_due(double time, double now, const char* lost_cause) {
     for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
         track::TrackEnd why;
-        if (tracks_.ending(slot, time, &detector_, why)) end_track(slot, why, now);
+        if (tracks_.ending(slot, time, &detector_, why)) end_track(slot, why, now, lost_cause);
     }
 }
 
 void PerceptionModule::end_all(double now, const char* why) {
     for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
-        const track::Track& t = tracks_.track(slot);
-        if (!t.live()) continue;
-        log_text(log_, LogLevel::kInfo, now, "track %u ended (%s) after %d frames", t.id, why, t.detections);
-        tracks_.end(slot);
+        if (tracks_.track(slot).live()) end_track(slot, track::TrackEnd::kLost, now, why);
     }
 }
 
@@ -186,7 +186,7 @@ void PerceptionModule::Run() {
                      "camera: %s: %s", camera::camera_status_name(status), source_->error().c_str());
         }
         last_status_ = status;
-        end_due(now, now);
+        end_due(now, now, "no frames");
         publish_tracks();
         if (status != camera::CameraStatus::kTimeout) {
             const timespec pause{0, 10000000};  // a failed source: do not spin
@@ -199,7 +199,7 @@ void PerceptionModule::Run() {
     if (recorder_ != nullptr) recorder_->capture(frame, *source_);
     if (!screen(frame, now)) {
         source_->done(frame);
-        end_due(now, now);
+        end_due(now, now, "no usable frames");
         publish_tracks();
         return;
     }
@@ -226,13 +226,16 @@ void PerceptionModule::Run() {
     }
     // Tracks whose end has come by this frame's time end first, so a detection after a gap the
     // fit may not bridge (a burst of drops on a source that does not time out) starts a new track.
-    end_due(captured, detected);
+    end_due(captured, detected,
+            detections_.count > 0 ? "frame gap" : detect::detection_status_name(detections_.status));
     tracks_.on_frame(detections_, captured);
     constexpr auto r = std::memory_order_relaxed;
     shared_.tracks_started.store(tracks_.started, r);
     shared_.tracks_confirmed.store(tracks_.confirmed, r);
     shared_.tracks_overflow.store(tracks_.start_overflow, r);
-    if (tracks_.start_overflow != overflow_logged_) {
+    // One line a second at most: a scene full of ball-coloured blobs would flood the log.
+    if (tracks_.start_overflow != overflow_logged_ && detected - overflow_log_time_ >= 1.0) {
+        overflow_log_time_ = detected;
         log_text(log_, LogLevel::kWarning, detected, "perception: %llu detections found no free track (capacity %d)",
                  ull(tracks_.start_overflow - overflow_logged_), track::TrackSet::kMaxTracks);
         overflow_logged_ = tracks_.start_overflow;
@@ -370,8 +373,8 @@ void PerceptionModule::hand_over(track::Track& track, double capture_time, doubl
     r.level = LogLevel::kInfo;
     r.time = received_at;
     r.payload.prediction = {c.serial, c.status, c.ball_at_shield, work_s};
-    std::snprintf(r.text, sizeof r.text, "camera fit: track %u, %d frames, %s commit, cells %d/%d trajectory %u", track.id,
-                  plan.frames, predict::commit_reason_name(plan.reason), c.outer_cell, c.inner_cell, c.trajectory_id);
+    std::snprintf(r.text, sizeof r.text, "camera fit: %d frames, %s commit, cells %d/%d trajectory %u, track %u", plan.frames,
+                  predict::commit_reason_name(plan.reason), c.outer_cell, c.inner_cell, c.trajectory_id, track.id);
     (void)log_.try_push(r);
     if (!commits_.try_push(c))
         log_text(log_, LogLevel::kWarning, received_at, "perception: commit ring full, intercept dropped");

@@ -80,10 +80,11 @@ public:
 private:
     static constexpr int kSearchEvery = 3;  // frames: a full-frame search while tracks are live
 
-    // The track in `slot` ends (logged, counted); `now`: for the log.
-    void end_track(int slot, track::TrackEnd why, double now);
+    // The track in `slot` ends (logged, counted); `now`: for the log; `lost_cause`: what the log
+    // line calls a kLost end (no frames, the detector's verdict on the frame).
+    void end_track(int slot, track::TrackEnd why, double now, const char* lost_cause);
     // Every track whose end has come at `time` (capture time) ends.
-    void end_due(double time, double now);
+    void end_due(double time, double now, const char* lost_cause);
     void end_all(double now, const char* why);
     // FrameScreen's verdict on `frame`, counted and logged; true: detect it and feed the fits.
     [[nodiscard]] bool screen(const StereoFrameView& frame, double now);
@@ -121,6 +122,7 @@ private:
     int frames_since_search_ = 0;
     bool recording_track_ = false;  // the recorder was told a track started
     std::uint64_t overflow_logged_ = 0;  // tracks_.start_overflow at the last log line about it
+    double overflow_log_time_ = -1e9;
     camera::CameraStatus last_status_ = camera::CameraStatus::kOk;
     double next_open_attempt_ = 0.0;
     std::uint32_t serial_ = 0;

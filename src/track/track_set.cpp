@@ -23,8 +23,8 @@ const char* track_end_name(TrackEnd end) {
     return "?";
 }
 
-TrackSet::TrackSet(const PerceptionConfig& config, const predict::TunnelTable& tunnels)
-    : TrackSet(config, tunnels, std::make_index_sequence<kMaxTracks>{}) {}
+TrackSet::TrackSet(const PerceptionConfig& config, const predict::TunnelTable& tunnels, double frame_interval)
+    : TrackSet(config, tunnels, frame_interval, std::make_index_sequence<kMaxTracks>{}) {}
 
 void TrackSet::clear() {
     for (Track& t : tracks_) t.state = TrackState::kFree;
@@ -68,35 +68,50 @@ bool TrackSet::predict_fitted(const Track& track, double time, Eigen::Vector3d& 
     return true;
 }
 
+namespace {
+
+// The squared Mahalanobis distance of `r` under `S`; the gate itself when S is not positive.
+double mahalanobis(const Eigen::Vector3d& r, const Eigen::Matrix3d& S, double gate) {
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return gate;
+    const double m2 = r.dot(ldlt.solve(r));
+    return std::isfinite(m2) ? m2 : gate;
+}
+
+}  // namespace
+
 double TrackSet::cost(const Track& track, const detect::BallDetection& d, double time) const {
     Eigen::Vector3d predicted;
     Eigen::Matrix3d covariance;
     if (predict_fitted(track, time, predicted, covariance)) {
-        const Eigen::Matrix3d S = covariance + d.covariance_base;
-        const Eigen::LDLT<Eigen::Matrix3d> ldlt(S);
-        if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return kGateChiSquare;
-        const Eigen::Vector3d r = d.position_base - predicted;
-        const double m2 = r.dot(ldlt.solve(r));
-        return std::isfinite(m2) ? m2 : kGateChiSquare;
+        covariance += kModelSigma * kModelSigma * Eigen::Matrix3d::Identity();
+        return mahalanobis(d.position_base - predicted, covariance + d.covariance_base, kGateChiSquare);
     }
+    // The guess's own noise from the detections it extrapolates (constant velocity: the last
+    // one weighs 1 + a, the one before a, a = since / their spacing), and the radius the ball
+    // may move off the guess as a spherical term that puts a noiseless detection at `radius`
+    // on the gate.
     const double since = time - track.last_seen;
     double radius = kGuessRadius;
     if (track.detections >= 2 && track.last_seen > track.previous_seen) {
-        const Eigen::Vector3d velocity =
-            (track.last_position - track.previous_position) / (track.last_seen - track.previous_seen);
-        predicted = track.last_position + velocity * since;
+        const double a = since / (track.last_seen - track.previous_seen);
+        predicted = track.last_position + a * (track.last_position - track.previous_position);
+        covariance = (1.0 + a) * (1.0 + a) * track.last_covariance + a * a * track.previous_covariance;
     } else {
         predicted = track.last_position;
+        covariance = track.last_covariance;
         radius += kMaxBallSpeed * since;
     }
-    const double ratio = (d.position_base - predicted).norm() / radius;
-    return kGateChiSquare * ratio * ratio;
+    covariance += (radius * radius / kGateChiSquare) * Eigen::Matrix3d::Identity();
+    return mahalanobis(d.position_base - predicted, covariance + d.covariance_base, kGateChiSquare);
 }
 
 void TrackSet::feed(Track& track, const detect::BallDetection& d, double time) {
     track.previous_position = track.last_position;
+    track.previous_covariance = track.last_covariance;
     track.previous_seen = track.last_seen;
     track.last_position = d.position_base;
+    track.last_covariance = d.covariance_base;
     track.last_seen = time;
     track.updated = true;
     ++track.detections;
@@ -107,7 +122,13 @@ void TrackSet::feed(Track& track, const detect::BallDetection& d, double time) {
     const predict::InterceptPlan& plan = track.tracker.on_observation(observation);
     if (track.state != TrackState::kTentative || plan.fit != fit::FitStatus::kOk) return;
     const fit::TrajectoryEstimate& e = track.tracker.estimate();
-    if (e.start.v.norm() >= kMinThrowSpeed && e.inliers >= kMinInlierFraction * e.observations) {
+    // Moving: fast enough, and that speed the fit's own uncertainty cannot explain away (a blob at
+    // rest fits a velocity of noise, which at 10 m is metres per second).
+    const Eigen::Matrix3d velocity_covariance = e.covariance.block<3, 3>(3, 3);
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(velocity_covariance);
+    const bool significant = ldlt.info() == Eigen::Success && ldlt.isPositive() &&
+                             e.start.v.dot(ldlt.solve(e.start.v)) >= kGateChiSquare;
+    if (e.start.v.norm() >= kMinThrowSpeed && significant && e.inliers >= kMinInlierFraction * e.observations) {
         track.state = TrackState::kConfirmed;
         ++confirmed;
     }
@@ -160,7 +181,9 @@ void TrackSet::on_frame(const detect::BallDetections& detections, double time) {
 bool TrackSet::ending(int slot, double time, const detect::BallDetector* view, TrackEnd& why) const {
     const Track& t = tracks_[slot];
     if (!t.live()) return false;
-    if (time - t.last_seen > kTrackLost) {
+    const double lost_after = t.confirmed() ? kTrackLost : kTentativeLostFrames * frame_interval_;
+    // Half a frame of slack: capture times jitter about their nominal spacing.
+    if (time - t.last_seen > lost_after + (t.confirmed() ? 0.0 : 0.5 * frame_interval_)) {
         why = TrackEnd::kLost;
         return true;
     }
@@ -173,13 +196,13 @@ bool TrackSet::ending(int slot, double time, const detect::BallDetector* view, T
     }
     const predict::InterceptPlan& plan = t.tracker.plan();
     if (plan.fit != fit::FitStatus::kOk) return false;
-    if (plan.locate == LocateStatus::kFound && time > plan.crossings.inner.time) {
+    if (plan.locate == LocateStatus::kFound && time > plan.crossings.inner.time + kTrackLost) {
         why = TrackEnd::kPassed;
         return true;
     }
     Eigen::Vector3d position;
     Eigen::Matrix3d covariance;
-    if (view != nullptr && predict_fitted(t, time, position, covariance) && !view->sees(position)) {
+    if (view != nullptr && !t.updated && predict_fitted(t, time, position, covariance) && !view->sees(position)) {
         why = TrackEnd::kLeftView;
         return true;
     }

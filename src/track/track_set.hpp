@@ -12,23 +12,31 @@
 //   * Association: each frame's detections go to the tracks by the least-cost assignment
 //     (track/association.hpp). A track with a converged fit predicts its ball at the frame's time;
 //     the cost is the squared Mahalanobis distance of the detection under the fit's position
-//     covariance plus the detection's, gated at kGateChiSquare (chi-square, 3 degrees of freedom,
+//     covariance plus the detection's (plus kModelSigma, isotropic), gated at kGateChiSquare (chi-square, 3 degrees of freedom,
 //     99.9 %: a true ball falls outside once in a thousand frames, an outlier a few sigma off
 //     is refused). Before a fit a track guesses constant velocity from its last two detections
-//     (its last position with one) and gates at kGuessRadius plus, with one detection,
-//     kMaxBallSpeed times the time since it; that distance is scaled onto the same chi-square
-//     scale, so the one assignment weighs both kinds of track alike.
+//     (its last position with one), the radius it may miss by kGuessRadius plus, with one
+//     detection, kMaxBallSpeed times the time since it; the same chi-square gate then applies
+//     with the guess's covariance (the detections it extrapolates) plus the new detection's
+//     plus that radius as a sphere a noiseless detection at its edge is on the gate of: the
+//     depth noise of a stereo pair at 10 m is tens of cm, far more than a frame's flight.
 //   * Start: a detection no track takes starts a tentative track in a free slot; with none free
 //     it is counted (start_overflow) and dropped: a live track is never displaced.
 //   * Confirm: a tentative track is confirmed at the first converged fit (which needs
-//     perception.min_observations detections) whose speed is at least kMinThrowSpeed and whose
+//     perception.min_observations detections) whose speed is at least kMinThrowSpeed, and
+//     outside the fit's velocity uncertainty at the kGateChiSquare level, and whose
 //     observations are kMinInlierFraction inliers of the robust fit: a thrown ball. A
 //     ball-coloured object of the scene fits at rest (or is dropped by the detector's static
 //     rule first), a flickering or jumping blob fits with outliers, or never gathers enough
 //     detections inside the gate. Only confirmed tracks may move the arm.
-//   * End: kTrackLost of capture time without a detection; a confirmed track whose fitted ball
-//     has passed D_i (the frame's time is past the predicted inner crossing), or whose fitted
-//     ball is out of the camera's view; a tentative track not confirmed after kConfirmWithin
+//   * End: a confirmed track after kTrackLost of capture time without a detection, a tentative
+//     one after kTentativeLostFrames frame intervals (a thrown ball is seen in every frame; a
+//     blob that comes and goes must not hold a slot a ball entering the view needs); a confirmed track whose fitted ball
+//     has passed D_i (the frame's time is kTrackLost past the predicted inner crossing: the
+//     prediction jitters about the true crossing, and a ball still seen before D_i must not end
+//     its track and start a second one, a new ball to the aim), or whose fitted ball is out of
+//     the camera's view and the last frame did not see it (the view's edge alone could cut a
+//     track short the same way); a tentative track not confirmed after kConfirmWithin
 //     times perception.min_observations detections (its slot is freed for the next ball).
 // Track ids are 1, 2, ... across the run: a new id is a new ball (AimPrediction::ball).
 // Fixed capacity, no allocation, no I/O.
@@ -67,6 +75,8 @@ struct Track {
     double previous_seen = 0.0;
     Eigen::Vector3d last_position = Eigen::Vector3d::Zero();  // base frame
     Eigen::Vector3d previous_position = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d last_covariance = Eigen::Matrix3d::Zero();  // m^2, the detections'
+    Eigen::Matrix3d previous_covariance = Eigen::Matrix3d::Zero();
     bool updated = false;       // took a detection in the newest frame
     // The perception module's per-ball decisions (reset at the start):
     bool handed_over = false;  // commit-once: its commit went to the control thread
@@ -81,14 +91,19 @@ class TrackSet {
 public:
     static constexpr int kMaxTracks = kMaxAssociationTracks;
     static constexpr double kGateChiSquare = 16.27;  // chi-square, 3 dof, 99.9 %
+    // m: the drag model's own error (spin, the drag coefficient's spread) and a young fit's
+    // linearisation move the ball this far off its predicted point within a frame or two.
+    static constexpr double kModelSigma = 0.02;
     static constexpr double kGuessRadius = 0.10;     // m: gravity over a few frames plus detection noise
     static constexpr double kMaxBallSpeed = 25.0;    // m/s: faster than a hand or a launcher throws
-    static constexpr double kMinThrowSpeed = 2.0;    // m/s: a thrown ball that reaches the arm in time
+    static constexpr double kMinThrowSpeed = 3.0;    // m/s: a ball from 3 m off reaches the arm within 1 s
     static constexpr double kMinInlierFraction = 0.9;
     static constexpr int kConfirmWithin = 2;         // x min_observations detections to be confirmed
-    static constexpr double kTrackLost = 0.1;        // s without a detection and the track ends
+    static constexpr double kTrackLost = 0.1;        // s without a detection and a confirmed track ends
+    static constexpr int kTentativeLostFrames = 3;   // frame intervals without one and a tentative track ends
 
-    TrackSet(const PerceptionConfig& config, const predict::TunnelTable& tunnels);
+    // `frame_interval`: s between the camera's frames.
+    TrackSet(const PerceptionConfig& config, const predict::TunnelTable& tunnels, double frame_interval);
     TrackSet(const TrackSet&) = delete;
     TrackSet& operator=(const TrackSet&) = delete;
 
@@ -120,8 +135,12 @@ public:
 
 private:
     template <std::size_t... kSlots>
-    TrackSet(const PerceptionConfig& config, const predict::TunnelTable& tunnels, std::index_sequence<kSlots...>)
-        : config_(config), tunnels_(tunnels), tracks_{((void)kSlots, Track(config, tunnels))...} {}
+    TrackSet(const PerceptionConfig& config, const predict::TunnelTable& tunnels, double frame_interval,
+             std::index_sequence<kSlots...>)
+        : config_(config),
+          tunnels_(tunnels),
+          frame_interval_(frame_interval),
+          tracks_{((void)kSlots, Track(config, tunnels))...} {}
     [[nodiscard]] bool predict_fitted(const Track& track, double time, Eigen::Vector3d& position,
                                       Eigen::Matrix3d& covariance) const;
     void start(const detect::BallDetection& d, double time);
@@ -129,6 +148,7 @@ private:
 
     PerceptionConfig config_;
     const predict::TunnelTable& tunnels_;
+    double frame_interval_;
     Track tracks_[kMaxTracks];
     std::uint32_t next_id_ = 1;
 };
