@@ -71,9 +71,9 @@ void PerceptionModule::end_track(int slot, track::TrackEnd why, double now, cons
     if (misses) shared_.commits_would_miss.fetch_add(1, std::memory_order_relaxed);
     // Tentative tracks (clutter, mostly) end unlogged: tracks-started counts them.
     if (t.confirmed()) {
-        log_text(log_, LogLevel::kInfo, now, "track lost (%s) after %d frames: %s%s [track %u]",
-                 why == track::TrackEnd::kLost ? lost_cause : track::track_end_name(why), plan.frames,
-                 predict::track_status_name(plan.status), misses ? ", the refined path misses the plate" : "", t.id);
+        log_text(log_, LogLevel::kInfo, now, "track lost (%s) #%u after %d frames: %s%s",
+                 why == track::TrackEnd::kLost ? lost_cause : track::track_end_name(why), t.id, plan.frames,
+                 predict::track_status_name(plan.status), misses ? ", the refined path misses the plate" : "");
     }
     tracks_.end(slot);
 }

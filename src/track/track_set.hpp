@@ -97,7 +97,8 @@ public:
     static constexpr double kGuessRadius = 0.10;     // m: gravity over a few frames plus detection noise
     static constexpr double kMaxBallSpeed = 25.0;    // m/s: faster than a hand or a launcher throws
     static constexpr double kMinThrowSpeed = 3.0;    // m/s: a ball from 3 m off reaches the arm within 1 s
-    static constexpr double kMinInlierFraction = 0.9;
+    // A ball's fit has an odd outlier frame (blur, a partial occlusion); an erratic blob's many.
+    static constexpr double kMinInlierFraction = 0.75;
     static constexpr int kConfirmWithin = 2;         // x min_observations detections to be confirmed
     static constexpr double kTrackLost = 0.1;        // s without a detection and a confirmed track ends
     static constexpr int kTentativeLostFrames = 3;   // frame intervals without one and a tentative track ends

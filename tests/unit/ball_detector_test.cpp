@@ -177,6 +177,64 @@ TEST(BallDetector, TrackingWindowGivesTheFullFrameAnswer) {
     EXPECT_EQ(sim.detector->detect(image.view(), &elsewhere).status, DetectionStatus::kNoBall);
 }
 
+// Every ball of a frame: balls at random spots and depths, the board's distractors on.
+TEST(BallDetector, DetectAllFindsEveryBallOnceInTheFullFrameAndInTheirWindows) {
+    SimCamera sim;
+    ASSERT_TRUE(sim.make(8, 1280, 720)) << sim.error;
+    std::mt19937_64 rng(31);
+    sim::StereoImage image;
+    detect::BallDetections all;
+    int frames = 0, exact = 0;
+    for (int i = 0; i < 20; ++i) {
+        const int n = 1 + i % 3;
+        std::vector<Eigen::Vector3d> truth;
+        std::vector<sim::BallPath> balls;
+        while (static_cast<int>(truth.size()) < n) {
+            const Eigen::Vector3d p = sim.camera_to_base(sim.random_visible(rng, 2.0 + 4.0 * (i % 7) / 7.0, 40.0));
+            bool apart = true;  // balls that overlap in an image are one blob
+            for (const Eigen::Vector3d& q : truth) apart = apart && (p - q).norm() > 0.5;
+            if (!apart) continue;
+            truth.push_back(p);
+            balls.push_back(sim.still_ball(p));
+        }
+        sim.camera->render(balls, 0.01 * i, image);
+        for (const bool windowed : {false, true}) {
+            sim.detector->detect_all(image.view(), truth.data(), windowed ? n : 0, all);
+            ++frames;
+            ASSERT_EQ(all.full_frame, !windowed);
+            // Each truth matched by one detection within 5 cm; nothing else reported.
+            int matched = 0;
+            for (const Eigen::Vector3d& p : truth) {
+                int near = 0;
+                for (int k = 0; k < all.count; ++k) near += (all.balls[k].position_base - p).norm() < 0.05 ? 1 : 0;
+                EXPECT_LE(near, 1) << "a ball reported twice";
+                matched += near;
+            }
+            exact += matched == n && all.count == n ? 1 : 0;
+            EXPECT_EQ(all.overflow, 0);
+            for (int k = 0; k < all.count; ++k) EXPECT_EQ(all.balls[k].status, DetectionStatus::kOk);
+        }
+    }
+    EXPECT_GE(exact, frames * 9 / 10) << exact << " of " << frames << " frames gave exactly their balls";
+}
+
+TEST(BallDetector, DetectAllCountsTheBallsBeyondItsCapacity) {
+    SimCamera sim;
+    ASSERT_TRUE(sim.make(9, 1280, 720, 0)) << sim.error;
+    std::vector<sim::BallPath> balls;
+    const int n = detect::BallDetections::kMaxBalls + 3;
+    for (int k = 0; k < n; ++k) {  // a row of balls 3 m off, 25 cm apart
+        balls.push_back(sim.still_ball(sim.camera_to_base(Eigen::Vector3d(-1.25 + 0.25 * k, 0.0, 3.0))));
+    }
+    sim::StereoImage image;
+    sim.camera->render(balls, 0.0, image);
+    detect::BallDetections all;
+    sim.detector->detect_all(image.view(), nullptr, 0, all);
+    EXPECT_EQ(all.status, DetectionStatus::kOk);
+    EXPECT_EQ(all.count, detect::BallDetections::kMaxBalls);
+    EXPECT_EQ(all.overflow, n - detect::BallDetections::kMaxBalls);
+}
+
 TEST(BallDetector, RejectsDepthsAndPlacesOutsideTheConfiguredBands) {
     SimCamera sim;
     ASSERT_TRUE(sim.make(8, 1280, 720, 0)) << sim.error;
@@ -314,15 +372,20 @@ TEST(BallDetector, DetectAllocatesNothing) {
     const sim::BallPath ball = sim.still_ball(truth);
     sim.camera->render({&ball, 1}, 0.0, image);
     int found = 0;
+    detect::BallDetections all;
     std::thread loop([&] {
         daemon::alloc_guard_enter_loop();
         for (int i = 0; i < 5; ++i) {
             found += sim.detector->detect(image.view(), nullptr).status == DetectionStatus::kOk ? 1 : 0;
             found += sim.detector->detect(image.view(), &truth).status == DetectionStatus::kOk ? 1 : 0;
+            sim.detector->detect_all(image.view(), &truth, 1, all);
+            found += all.count;
+            sim.detector->detect_all(image.view(), nullptr, 0, all);
+            found += all.count;
         }
     });
     loop.join();
-    EXPECT_EQ(found, 10);
+    EXPECT_EQ(found, 20);
     EXPECT_EQ(daemon::alloc_guard_count(), 0u);
     // The guard does count: one allocation on a loop thread shows. Through malloc itself: under
     // AddressSanitizer operator new is the sanitizer's and bypasses the interposed malloc.
