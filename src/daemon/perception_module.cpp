@@ -241,9 +241,11 @@ void PerceptionModule::Run() {
         overflow_logged_ = tracks_.start_overflow;
     }
     const double fitted = monotonic_now();
+    bool fed = false;  // the fit timing counts frames that fed a track, as it counts observations
+    for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) fed = fed || tracks_.track(slot).updated;
     if (cell_.perception.mode == InterceptMode::kContinuous) {
         publish_tracks();
-        shared_.fit.record(to_ns(fitted - detected));
+        if (fed) shared_.fit.record(to_ns(fitted - detected));
         choose_and_aim(captured, now);
         publish_tracks();
         return;
@@ -252,7 +254,7 @@ void PerceptionModule::Run() {
         track::Track& t = tracks_.track(slot);
         if (t.confirmed() && t.updated) commit_once(t, captured, now, monotonic_now() - now);
     }
-    shared_.fit.record(to_ns(monotonic_now() - detected));
+    if (fed) shared_.fit.record(to_ns(monotonic_now() - detected));
     publish_tracks();
 }
 
