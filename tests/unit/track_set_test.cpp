@@ -127,7 +127,10 @@ Frames frames_of(const Scene& s, const std::vector<sim::Flight>& flights, std::m
 }
 
 // Runs `frames` through a TrackSet, checking every frame's association against the brute-force
-// least-cost assignment of the same costs; returns, per track id, the balls its detections came from.
+// least-cost assignment of the same costs; returns, per confirmed track id, the balls its
+// detections came from since its confirmation. (Before a fit, two balls within the depth noise
+// of each other, 0.5 m at 12 m here, are one another's as likely: a tentative track may take
+// either; once a fit gates its track, it must not.)
 std::map<std::uint32_t, std::set<int>> run(TrackSet& tracks, const Frames& frames, std::mt19937_64& rng,
                                            int& oracle_disagreements) {
     std::map<std::uint32_t, std::set<int>> balls_of;
@@ -165,28 +168,41 @@ std::map<std::uint32_t, std::set<int>> run(TrackSet& tracks, const Frames& frame
             const parry::track::Track& tr = tracks.track(slot);
             if (!tr.updated) continue;
             for (const auto& [ball, o] : order) {
-                if (o.p == tr.last_position) balls_of[tr.id].insert(ball);
             }
         }
     }
     return balls_of;
 }
 
-void simultaneous_balls(int count, std::uint64_t seed) {
+// `crossing`: the balls leave one spot together, 10 cm apart in height, and their sideways
+// paths cross mid-flight (the balls pass within 10 cm of each other); else each from its own
+// launch point within 80 ms of the others.
+void simultaneous_balls(int count, std::uint64_t seed, bool crossing, int trial_count) {
     Scene s;
     std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
     int confirmed_balls = 0, trials = 0, disagreements = 0;
-    for (int trial = 0; trial < 20; ++trial) {
+    for (int trial = 0; trial < trial_count; ++trial) {
         std::vector<sim::Flight> flights;
+        const sim::Flight first = sim::random_flight(rng, s.cell.inner, s.cell.T_world_base, sim::reference_drag());
+        const Eigen::Matrix3d R_base_world = s.cell.T_world_base.linear().transpose();
         for (int b = 0; b < count; ++b) {
-            sim::Flight f = sim::random_flight(rng, s.cell.inner, s.cell.T_world_base, sim::reference_drag());
-            f.t_launch = 1000.0 + 0.01 * static_cast<double>(rng() % 8);  // launched within 80 ms: in flight together
+            sim::Flight f = crossing ? first
+                                     : sim::random_flight(rng, s.cell.inner, s.cell.T_world_base, sim::reference_drag());
+            if (crossing) {
+                const double side = (b - 0.5 * (count - 1)) * (0.3 + 0.2 * u(rng));  // m, world y at launch
+                f.launch.p += R_base_world * Eigen::Vector3d(0.0, side, 0.1 * b);
+                // Sideways back across the centre line, crossing it a third of the way in.
+                f.launch.v += R_base_world * Eigen::Vector3d(0.0, -3.0 * side / first.flight_time, 0.0);
+            } else {
+                f.t_launch = 1000.0 + 0.01 * static_cast<double>(rng() % 8);
+            }
             flights.push_back(f);
         }
         TrackSet tracks(s.config, s.tunnels, 1.0 / kFps);
         const auto balls_of = run(tracks, frames_of(s, flights, rng), rng, disagreements);
         ++trials;
-        // Every track follows one ball; every ball is confirmed on a track of its own.
+        // Every confirmed track follows one ball; every ball is confirmed on a track of its own.
         std::map<int, int> confirmed_tracks_of_ball;
         for (const auto& [id, balls] : balls_of) {
             EXPECT_EQ(balls.size(), 1u) << "trial " << trial << ": track " << id << " took several balls' detections";
@@ -199,8 +215,10 @@ void simultaneous_balls(int count, std::uint64_t seed) {
     EXPECT_EQ(confirmed_balls, trials * count);
 }
 
-TEST(TrackSet, TwoBallsInFlightTogetherKeepTheirOwnTracks) { simultaneous_balls(2, 21); }
-TEST(TrackSet, ThreeBallsInFlightTogetherKeepTheirOwnTracks) { simultaneous_balls(3, 22); }
+TEST(TrackSet, TwoBallsInFlightTogetherKeepTheirOwnTracks) { simultaneous_balls(2, 21, false, 50); }
+TEST(TrackSet, ThreeBallsInFlightTogetherKeepTheirOwnTracks) { simultaneous_balls(3, 22, false, 50); }
+TEST(TrackSet, TwoCrossingBallsKeepTheirOwnTracks) { simultaneous_balls(2, 23, true, 15); }
+TEST(TrackSet, ThreeCrossingBallsKeepTheirOwnTracks) { simultaneous_balls(3, 24, true, 10); }
 
 TEST(TrackSet, TheGateRefusesAnOutlier) {
     Scene s;
@@ -371,4 +389,5 @@ TEST(BallChoice, TheFirstToReachTheInnerDomeUnlessItIsTooLate) {
 }
 
 }  // namespace
+
 
