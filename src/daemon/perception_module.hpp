@@ -21,9 +21,9 @@
 //     AimSender reports a fit it could not aim in time only by counting it in
 //     SharedStatus::aims_too_late; that count rising across the call is the ball's too-late verdict.
 // The search rate: a full frame scans every pixel of both eyes, a window a few ball diameters,
-// so every third frame keeps the average frame's work near a third of today's acquisition scan
-// plus the windows while a new ball entering the view is found within two frames (20 ms at
-// 100 fps) of its first sight, a small part of a ball's flight to the domes.
+// so a full search every third frame keeps the average frame's work near a third of a full
+// scan plus the windows, while a new ball entering the view is found within two frames (20 ms
+// at 100 fps) of its first sight, a small part of a ball's flight to the domes.
 //
 // Clock: frames carry CLOCK_MONOTONIC capture times (V4L2 timestamps, the simulator's real-time
 // shm frames); a paced recording, and a lock-step simulator's frames, are taken as captured now

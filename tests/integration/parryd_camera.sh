@@ -8,6 +8,7 @@
 #   * frame-processing and fit timings are counted; no allocation after init;
 #   * parryctl status counts the commit by its criterion, and as would-miss when the track's
 #     end log line says the refined prediction passes outside the committed trajectory's plate;
+#     it counts the ball's one confirmed track (the board's distractors confirm none);
 #   * live: parry-sim camera --shm renders a throw in real time into the shared memory parryd
 #     reads, and is killed mid-throw (the camera unplugged): parryd logs the lost frames and the
 #     lost track, stays up, and never reports a fault other than perception-stalled.
@@ -43,7 +44,9 @@ check "parryctl status counts the one commit by its criterion" sh -c \
 misses=$(grep -c "track lost.*the refined path misses the plate" "$work/parryd.err" || true)
 check "and counts it would-miss as the track-end log line says ($misses)" \
     test "$(awk '$1 == "commits-would-miss" { print $2 }' "$work/status.txt")" = "$misses"
-grep '^commits-' "$work/status.txt" | sed 's/^/    /'
+check "parryctl status: the ball's one confirmed track, none live after the recording" sh -c \
+    "grep -qx 'tracks-confirmed 1' '$work/status.txt' && grep -qx 'tracks-live 0' '$work/status.txt' && ! grep -q '^track ' '$work/status.txt'"
+grep -E '^(commits|tracks)-' "$work/status.txt" | sed 's/^/    /'
 grep -E 'camera fit|TRACKING ->|track lost' "$work/parryd.err" | sed 's/^/    /'
 stop "$parryd_pid"
 stop "$robot_pid"
