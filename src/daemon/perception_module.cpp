@@ -107,8 +107,8 @@ void PerceptionModule::publish_tracks() {
         live[n].frames = t.detections;
         live[n].reaches_inner = crosses ? plan.crossings.inner.time : std::numeric_limits<double>::quiet_NaN();
         ++n;
-        // Commit-once: the commit carries its track on.
-        tracked = tracked || (t.confirmed() && (continuous || !t.handed_over));
+        // Commit-once: the commit carries its track on (a withheld one has no intercept to wait for).
+        tracked = tracked || (t.confirmed() && (continuous || !(t.handed_over || t.commit_withheld)));
     }
     shared_.live_tracks.publish(live, n);
     shared_.ball_tracked.store(tracked, std::memory_order_release);
@@ -266,11 +266,11 @@ void PerceptionModule::commit_once(track::Track& track, double captured, double 
         !in_view_at(track, captured + 1.0 / cell_.camera.fps)) {
         (void)track.tracker.commit_last_view(captured);
     }
-    if (!plan.committed || track.handed_over) return;
+    if (!plan.committed || track.handed_over || track.commit_withheld) return;
     for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) {
         const track::Track& other = tracks_.track(slot);
         if (other.live() && other.handed_over) {
-            track.handed_over = true;  // once: the log line below is its only word
+            track.commit_withheld = true;  // once: the log line below is its only word
             log_text(log_, LogLevel::kNotice, received_at,
                      "track %u committed while track %u's intercept runs: not handed over", track.id, other.id);
             return;

@@ -145,6 +145,7 @@ void TrackSet::start(const detect::BallDetection& d, double time) {
         t.previous_seen = time;
         t.last_position = d.position_base;
         t.handed_over = false;
+        t.commit_withheld = false;
         t.aim_too_late = false;
         t.tracker.reset();
         ++started;

@@ -2,42 +2,43 @@
 // The balls in flight: up to kMaxTracks tracks, each with its own InterceptTracker (fit, dome
 // crossings, commit state), fed by the detections of every frame (detect::BallDetections).
 //
-//   TrackSet tracks(cell.perception, tunnels);                 // start-up: no allocation after this
-//   const int n = tracks.window_centres(centres);              // where the detector looks
+//   TrackSet tracks(cell.perception, tunnels, 1.0 / cell.camera.fps);  // start-up: no allocation after
+//   const int n = tracks.window_centres(centres);                       // where the detector looks
 //   detector.detect_all(frame, centres, full_search ? 0 : n, detections);
-//   tracks.on_frame(detections, captured);                     // associate, start, feed, confirm
 //   for each slot: if (tracks.ending(slot, captured, &detector, why)) { ...log...; tracks.end(slot); }
+//   tracks.on_frame(detections, captured);                              // associate, start, feed, confirm
 //
 // Rules:
 //   * Association: each frame's detections go to the tracks by the least-cost assignment
-//     (track/association.hpp). A track with a converged fit predicts its ball at the frame's time;
-//     the cost is the squared Mahalanobis distance of the detection under the fit's position
-//     covariance plus the detection's (plus kModelSigma, isotropic), gated at kGateChiSquare (chi-square, 3 degrees of freedom,
-//     99.9 %: a true ball falls outside once in a thousand frames, an outlier a few sigma off
-//     is refused). Before a fit a track guesses constant velocity from its last two detections
-//     (its last position with one), the radius it may miss by kGuessRadius plus, with one
-//     detection, kMaxBallSpeed times the time since it; the same chi-square gate then applies
-//     with the guess's covariance (the detections it extrapolates) plus the new detection's
-//     plus that radius as a sphere a noiseless detection at its edge is on the gate of: the
-//     depth noise of a stereo pair at 10 m is tens of cm, far more than a frame's flight.
+//     (track/association.hpp). A track with a converged fit predicts its ball at the frame's
+//     time; the cost is the squared Mahalanobis distance of the detection under the fit's
+//     position covariance plus the detection's (plus kModelSigma, isotropic), gated at
+//     kGateChiSquare (chi-square, 3 degrees of freedom, 99.9 %: a true ball falls outside once
+//     in a thousand frames, an outlier a few sigma off is refused). Before a fit a track guesses
+//     constant velocity from its last two detections (its last position with one) and may miss
+//     by kGuessRadius plus, with one detection, kMaxBallSpeed times the time since it; the same
+//     chi-square gate then applies with the guess's covariance (from the detections it
+//     extrapolates) plus the new detection's plus that radius as a sphere whose edge is on the
+//     gate: a stereo pair's depth noise at 10 m is tens of cm, far more than a frame's flight.
 //   * Start: a detection no track takes starts a tentative track in a free slot; with none free
 //     it is counted (start_overflow) and dropped: a live track is never displaced.
 //   * Confirm: a tentative track is confirmed at the first converged fit (which needs
-//     perception.min_observations detections) whose speed is at least kMinThrowSpeed, and
+//     perception.min_observations detections) whose speed is at least kMinThrowSpeed and
 //     outside the fit's velocity uncertainty at the kGateChiSquare level, and whose
 //     observations are kMinInlierFraction inliers of the robust fit: a thrown ball. A
-//     ball-coloured object of the scene fits at rest (or is dropped by the detector's static
-//     rule first), a flickering or jumping blob fits with outliers, or never gathers enough
+//     ball-coloured object of the scene fits at rest (or the detector's static rule drops it
+//     first), a flickering or jumping blob fits with outliers or never gathers enough
 //     detections inside the gate. Only confirmed tracks may move the arm.
 //   * End: a confirmed track after kTrackLost of capture time without a detection, a tentative
 //     one after kTentativeLostFrames frame intervals (a thrown ball is seen in every frame; a
-//     blob that comes and goes must not hold a slot a ball entering the view needs); a confirmed track whose fitted ball
-//     has passed D_i (the frame's time is kTrackLost past the predicted inner crossing: the
-//     prediction jitters about the true crossing, and a ball still seen before D_i must not end
-//     its track and start a second one, a new ball to the aim), or whose fitted ball is out of
-//     the camera's view and the last frame did not see it (the view's edge alone could cut a
-//     track short the same way); a tentative track not confirmed after kConfirmWithin
-//     times perception.min_observations detections (its slot is freed for the next ball).
+//     blob that comes and goes must not hold a slot a ball entering the view needs). A
+//     confirmed track whose fitted ball has passed D_i (the frame's time kTrackLost past the
+//     predicted inner crossing: the prediction jitters about the true crossing, and a ball
+//     still seen before D_i must not end its track and start a second one, a new ball to the
+//     aim), or whose fitted ball is out of the camera's view while the last frame did not see
+//     it (the view's edge alone could cut a track short the same way). A tentative track not
+//     confirmed after kConfirmWithin times perception.min_observations detections (its slot is
+//     freed for the next ball).
 // Track ids are 1, 2, ... across the run: a new id is a new ball (AimPrediction::ball).
 // Fixed capacity, no allocation, no I/O.
 #include <Eigen/Core>
@@ -57,7 +58,7 @@ enum class TrackState : std::uint8_t { kFree = 0, kTentative, kConfirmed };
 [[nodiscard]] const char* track_state_name(TrackState state);
 
 enum class TrackEnd : std::uint8_t {
-    kLost = 0,       // kTrackLost without a detection
+    kLost = 0,       // no detection for too long (kTrackLost, tentative: kTentativeLostFrames)
     kPassed,         // the fitted ball is past D_i
     kLeftView,       // the fitted ball is outside the camera's view
     kNotConfirmed,   // tentative for too many detections
@@ -80,6 +81,7 @@ struct Track {
     bool updated = false;       // took a detection in the newest frame
     // The perception module's per-ball decisions (reset at the start):
     bool handed_over = false;  // commit-once: its commit went to the control thread
+    bool commit_withheld = false;  // commit-once: it committed while another track's intercept ran
     bool aim_too_late = false;  // continuous: the aim search found its newest offered fit too late
     predict::InterceptTracker tracker;
 
