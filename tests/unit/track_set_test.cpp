@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <vector>
@@ -364,6 +365,74 @@ TEST(TrackSet, TheSimulatedCamerasDistractorsNeverStartATrackThatMovesTheArm) {
         step(tracks, d, t, cam.detector.get());
     }
     EXPECT_EQ(tracks.confirmed, 0u);
+}
+
+// The whole camera path for two balls thrown 0.1 s apart, the board's distractors on: the
+// simulated camera renders them, detect_all searches the full frame every third frame and the
+// tracks' windows in between (as the perception module does), and the TrackSet confirms one
+// track per ball, each following its own ball, and nothing else.
+TEST(TrackSet, TwoThrownBallsSeenByTheSimulatedCamera) {
+    parry::testing::SimCamera cam;
+    ASSERT_TRUE(cam.make(11, 0, 0, 6)) << cam.error;
+    Scene s;
+    std::mt19937_64 rng(12);
+    int trials = 0, both = 0;
+    for (int trial = 0; trial < 6; ++trial) {
+        std::vector<sim::Flight> flights;
+        for (int b = 0; b < 2; ++b) {
+            sim::Flight f = sim::random_flight(rng, s.cell.inner, s.cell.T_world_base, sim::reference_drag());
+            f.t_launch = 1000.0 + 0.1 * b;
+            flights.push_back(f);
+        }
+        auto where = [&](int b, double t) -> std::optional<Eigen::Vector3d> {
+            const sim::Flight& f = flights[b];
+            if (t < f.t_launch || t > f.t_launch + f.flight_time) return std::nullopt;
+            return s.cell.T_world_base * f.state_at(t).p;
+        };
+        std::vector<parry::sim::BallPath> balls;
+        for (int b = 0; b < 2; ++b) balls.push_back([&, b](double t) { return where(b, t); });
+        TrackSet tracks(s.config, s.tunnels, 1.0 / kFps);
+        std::map<std::uint32_t, std::set<int>> balls_of;  // confirmed track -> the balls nearest its detections
+        parry::sim::StereoImage image;
+        BallDetections d;
+        int since_search = 0;
+        for (int i = 0; i < 120; ++i) {
+            const double t = 1000.0 + i / kFps;
+            cam.camera->render(balls, t, image);
+            Eigen::Vector3d centres[TrackSet::kMaxTracks];
+            const int live = tracks.window_centres(centres);
+            const bool search = live == 0 || ++since_search >= 3;
+            if (search) since_search = 0;
+            cam.detector->detect_all(image.view(), centres, search ? 0 : live, d);
+            step(tracks, d, t, cam.detector.get());
+            for (int slot = 0; slot < TrackSet::kMaxTracks; ++slot) {
+                const parry::track::Track& tr = tracks.track(slot);
+                if (!tr.confirmed() || !tr.updated) continue;
+                // The ball the detection is likeliest of under its own covariance; beyond the
+                // gate of both it is nobody's.
+                int nearest = -1;
+                double best = TrackSet::kGateChiSquare;
+                for (int b = 0; b < 2; ++b) {
+                    const auto p = where(b, t);
+                    if (!p) continue;
+                    const Eigen::Vector3d e = s.cell.T_world_base.inverse() * *p - tr.last_position;
+                    const double m2 = e.dot(tr.last_covariance.ldlt().solve(e));
+                    if (m2 < best) best = m2, nearest = b;
+                }
+                balls_of[tr.id].insert(nearest);
+            }
+        }
+        ++trials;
+        std::set<int> seen;
+        for (const auto& [id, of] : balls_of) {
+            EXPECT_EQ(of.size(), 1u) << "trial " << trial << ": track " << id << " took several balls' detections";
+            EXPECT_EQ(of.count(-1), 0u) << "trial " << trial << ": track " << id << " is no ball's";
+            seen.insert(of.begin(), of.end());
+        }
+        EXPECT_EQ(tracks.confirmed, balls_of.size()) << "trial " << trial;
+        both += seen.count(0) + seen.count(1) == 2 ? 1 : 0;
+    }
+    EXPECT_EQ(both, trials) << "trials where both balls were confirmed";
 }
 
 TEST(BallChoice, TheFirstToReachTheInnerDomeUnlessItIsTooLate) {
