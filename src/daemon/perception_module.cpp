@@ -325,9 +325,7 @@ void PerceptionModule::aim(track::Track& track, double capture_time, double rece
         p.table.points = p.table.record != nullptr ? table_.control_points(*p.table.record) : nullptr;
         p.table.ball_time = plan.ball_at_shield_time;
     }
-    const std::uint64_t too_late_before = shared_.aims_too_late.load(std::memory_order_relaxed);
-    aims_.on_prediction(p);
-    track.aim_too_late = shared_.aims_too_late.load(std::memory_order_relaxed) != too_late_before;
+    track.aim_too_late = aims_.on_prediction(p) == predict::AimDecision::kTooLate;
 }
 
 void PerceptionModule::hand_over(track::Track& track, double capture_time, double received_at,

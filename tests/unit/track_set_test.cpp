@@ -168,7 +168,9 @@ std::map<std::uint32_t, std::set<int>> run(TrackSet& tracks, const Frames& frame
         for (int slot = 0; slot < TrackSet::kMaxTracks; ++slot) {
             const parry::track::Track& tr = tracks.track(slot);
             if (!tr.updated) continue;
+            if (!tr.confirmed()) continue;
             for (const auto& [ball, o] : order) {
+                if (o.p == tr.last_position) balls_of[tr.id].insert(ball);
             }
         }
     }
@@ -208,6 +210,7 @@ void simultaneous_balls(int count, std::uint64_t seed, bool crossing, int trial_
         for (const auto& [id, balls] : balls_of) {
             EXPECT_EQ(balls.size(), 1u) << "trial " << trial << ": track " << id << " took several balls' detections";
         }
+        EXPECT_GE(balls_of.size(), static_cast<std::size_t>(count)) << "trial " << trial << ": confirmed tracks seen";
         EXPECT_GE(tracks.confirmed, static_cast<std::uint64_t>(count)) << "trial " << trial;
         confirmed_balls += static_cast<int>(std::min<std::uint64_t>(tracks.confirmed, count));
         EXPECT_EQ(tracks.start_overflow, 0u);
