@@ -206,7 +206,7 @@ bool read_e2e_report(const std::string& dir, double parryd_start, bool sim_time,
                 t.skip = s.substr(open + 1, s.find(')', open) - open - 1);
                 const double slack = after(s, "slack=");
                 if (std::isfinite(slack)) t.slack = slack;
-            } else if (s.find("(re-aim, from ") != std::string::npos) {
+            } else if (s.find("(re-aim, ") != std::string::npos) {
                 ++t.reaims;
             } else if (s.find(" started: trajectory ") != std::string::npos && !t.executed) {
                 t.executed = true;
