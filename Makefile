@@ -380,8 +380,13 @@ _test: _all $(TEST_TABLE)
 _sanitize: _sanitize-runs _sanitize-fuzz
 # Everything is built before the first run: a build on the 2 cores beside parryd's timing checks
 # made them fail (a compile of the fuzz targets overlapped the ASan integration tests).
+# Continuous mode's first motion must be searched and certified within its 10 ms switch lead; the
+# ASan build runs that search 10-20 times slower and misses it, so its parryd tests run in
+# commit-once mode and parryd_volley (continuous only) is left to the plain build; the next-ball
+# code runs under ASan in the unit tests (aim_search, online_streamer, state_machine).
 _sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL) $(TEST_TABLE) $(FUZZ_BINS) $(FUZZ_SEEDS)
-	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/asan all '*parryd*'
+	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) PARRYD_INTERCEPT_MODE=commit-once tests/run-all.sh $(BUILD)/asan all '*parryd_[!v]*'
+	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/asan none parryd_v4l2_vivid
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/tsan none parryd_intercept
 	@TSAN_OPTIONS=halt_on_error=1 $(BUILD)/tsan/tests/frame_recorder >$(BUILD)/tsan/frame_recorder.log 2>&1 || \
 		{ cat $(BUILD)/tsan/frame_recorder.log; exit 1; }

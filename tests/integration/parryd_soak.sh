@@ -2,7 +2,8 @@
 # Load and soak: parryd against the EGM test robot at 250 Hz for SOAK_SECONDS
 # (default 60 here; `make soak` runs 600) with throws on the observation FIFO, continuous mode
 # (PARRYD_INTERCEPT_MODE, default continuous): a single ball every 2 s, and every third a volley,
-# a pair 0.5 s apart from two directions (each ball its own `ball N`, 3 s for the pair), then the same robot while a
+# a pair 0.5 s apart from two directions (each ball its own `ball N`, 3 s for the pair; commit-once
+# mode intercepts one ball at a time, so it throws single balls only), then the same robot while a
 # second process floods parryd's EGM port from a foreign address (127.0.0.2) as fast as loopback
 # takes it for HAMMER_SECONDS (default 5). Checked and printed:
 #   * missed replies: messages parryd took and never answered (received - stale - replied, and
@@ -62,16 +63,16 @@ while [ "$(since_robot_ms)" -lt $(( seconds * 1000 )) ]; do
     round=$((round + 1))
     throws=$((throws + 1))
     echo "path 0 8 0 0.55 -6 0 6 ball $throws" >&3
-    if [ $((round % 3)) -eq 0 ]; then
+    if [ $((round % 3)) -eq 0 ] && [ "$PARRYD_INTERCEPT_MODE" = continuous ]; then
         sleep 0.5
         throws=$((throws + 1))
         volleys=$((volleys + 1))
         echo "path 0 8 0.4 0.55 -6 -0.4 6 ball $throws" >&3
         sleep 2.5
-        rss >>"$work/rss.txt"
     else
         sleep 2
     fi
+    [ $((round % 3)) -eq 0 ] && rss >>"$work/rss.txt"
 done
 # The robot's latency stamps are ms since its start (its file is buffered: read it only at the end).
 clear_host_stall  # one at the loop's end too: the flood's check wants IDLE
