@@ -45,6 +45,7 @@
 #include "daemon/observation_input.hpp"
 #include "daemon/perception_module.hpp"
 #include "daemon/realtime.hpp"
+#include "daemon/status_sources.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "execute/collision_certifier.hpp"
 #include "parry/cell_config_toml.hpp"
@@ -70,7 +71,8 @@ parry::CellConfig g_cell;
 unsigned char g_urdf_scratch[parry::kMaxUrdfBytes];
 parry::TableView g_table;
 parry::EgmLink g_link;
-parry::daemon::SharedStatus g_shared;
+parry::daemon::Handoffs g_handoffs;
+parry::daemon::StatusSources g_status_sources;
 parry::daemon::CommitRing g_commits;
 parry::daemon::AimRing g_aims;
 parry::CollisionModel g_collision;
@@ -99,7 +101,7 @@ void* loop_body(void* argument) {
     if constexpr (std::is_same_v<Module, parry::daemon::LoggerModule>) {
         if (g_alloc_probe) g_probe_block = std::malloc(64);
     }
-    while (!g_shared.stop.load(std::memory_order_relaxed)) module->Run();
+    while (!g_handoffs.stop.load(std::memory_order_relaxed)) module->Run();
     return nullptr;
 }
 
@@ -269,6 +271,35 @@ struct Daemon {
     } threads[5];
 };
 
+// What `parryctl status` and `stats` collect: the counters and timings of the modules that run
+// (the recorder's are added when it is set up), in the order `parryctl stats` lists them.
+void register_status_sources(const parry::daemon::ControlModule& control, const parry::daemon::CanModule& can,
+                             const parry::daemon::ObservationInput& observation_input,
+                             const parry::daemon::AimSender& observation_aims,
+                             const parry::daemon::PerceptionModule& camera_perception, bool observations) {
+    parry::daemon::StatusSources& s = g_status_sources;
+    s.control = &control.counters();
+    s.egm = &control.egm_counters();
+    s.can = &can.counters();
+    const parry::daemon::AimSender& aims = observations ? observation_aims : camera_perception.aim_sender();
+    s.aims = &aims.counters();
+    if (!observations) s.perception = &camera_perception.counters();
+    const parry::daemon::TimingStat* timings[] = {
+        &control.egm_latency(),
+        &control.egm_interval(),
+        &control.cycle_work(),
+        &control.handover(),
+        observations ? &observation_input.query_timing() : &camera_perception.frame_processing(),
+        observations ? nullptr : &camera_perception.fit(),
+        &aims.search_timing(),
+        &aims.certify_timing(),
+    };
+    static_assert(std::size(timings) <= parry::ctl::kMaxTimings);
+    for (const parry::daemon::TimingStat* t : timings) {
+        if (t != nullptr) (void)s.add_timing(*t);
+    }
+}
+
 // Activate: every module built and every device opened (EGM, CAN, camera or test input, ctl
 // socket, recorders), memory locked, the stop signals blocked. 0, or the exit status; nothing
 // runs yet.
@@ -297,8 +328,8 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
         parry::use_sim_clock(&sim_clock_reader);
         LoggerModule::line(LogLevel::kNotice, "clock: simulated time from %s (development mode)", a.sim_clock);
     }
-    g_shared.start_time = parry::daemon::monotonic_now();
-    g_shared.allocations_after_init = &parry::daemon::alloc_guard_count;
+    g_handoffs.start_time = parry::daemon::monotonic_now();
+    g_handoffs.allocations_after_init = &parry::daemon::alloc_guard_count;
     const parry::EgmLinkError link = g_link.init(g_cell.egm);
     if (link != parry::EgmLinkError::kOk) {
         LoggerModule::line(LogLevel::kError, "EGM link %s:%d: %s (errno %d)", g_cell.egm.listen_address,
@@ -309,18 +340,6 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
                        g_cell.egm.listen_address, g_link.local_port(), g_cell.egm.robot_address, g_cell.egm.lookahead,
                        g_cell.egm.watchdog_cycles);
     char why[256] = "";
-    static parry::daemon::CanModule can(g_cell.can, g_shared, g_throw_results);
-    if (const parry::can::LinkResult opened = can.open(why, sizeof why); !opened.ok()) {
-        if (g_cell.can.required) {
-            LoggerModule::line(LogLevel::kError, "%s: [can] required = true: refusing to start", why);
-            return 1;
-        }
-        LoggerModule::line(LogLevel::kWarning,
-                           "%s: [can] is optional: running without the bus, enable taken as present", why);
-    } else {
-        LoggerModule::line(LogLevel::kInfo, "CAN: %s open, enable timeout %.3f s", g_cell.can.interface,
-                           g_cell.can.enable_timeout);
-    }
     if (!g_systemd.init(why, sizeof why)) {
         LoggerModule::line(LogLevel::kError, "systemd: %s", why);
         return 1;
@@ -339,16 +358,31 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
     // Clearance beyond the cell's margins, as the table's planner requires of its trajectories.
     static const parry::execute::CollisionCertifier certifier(g_collision, 1e-3, g_cell.robot.limits.velocity);
     static parry::daemon::ControlModule control(control_config, g_link, g_table, g_commits, g_aims, certifier,
-                                                g_throw_results, g_shared);
+                                                g_throw_results, g_handoffs);
+    static parry::daemon::CanModule can(g_cell.can, g_handoffs, g_throw_results, control.counters(),
+                                        control.egm_counters());
+    if (const parry::can::LinkResult opened = can.open(why, sizeof why); !opened.ok()) {
+        if (g_cell.can.required) {
+            LoggerModule::line(LogLevel::kError, "%s: [can] required = true: refusing to start", why);
+            return 1;
+        }
+        LoggerModule::line(LogLevel::kWarning,
+                           "%s: [can] is optional: running without the bus, enable taken as present", why);
+    } else {
+        LoggerModule::line(LogLevel::kInfo, "CAN: %s open, enable timeout %.3f s", g_cell.can.interface,
+                           g_cell.can.enable_timeout);
+    }
     static parry::TableQuery query(g_table);
-    static parry::daemon::ObservationInput observation_input(query, g_commits, g_shared, control_config.egm_lag);
-    static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_aims, certifier, g_shared);
-    static parry::daemon::AimSender observation_aims(g_cell, g_table, certifier, g_aims, g_shared,
+    static parry::daemon::ObservationInput observation_input(query, g_commits, g_handoffs, control_config.egm_lag);
+    static parry::daemon::PerceptionModule camera_perception(g_cell, g_table, g_commits, g_aims, certifier, g_handoffs);
+    static parry::daemon::AimSender observation_aims(g_cell, g_table, certifier, g_aims, g_handoffs,
                                                      observation_input.log());
     if (continuous) observation_input.set_aim_sender(&observation_aims);
     // Predictions are logged before the transitions they cause: the perception ring in use first.
+    register_status_sources(control, can, observation_input, observation_aims, camera_perception,
+                            a.observations != nullptr);
     static parry::daemon::LoggerModule logger(
-        g_shared, control.state_machine().log(), control.log(),
+        g_handoffs, g_status_sources, control.state_machine().log(), control.log(),
         a.observations != nullptr ? observation_input.log() : camera_perception.log(), control.samples());
     logger.add_log(can.log());
     logger.watch_table(g_table, hash, g_cell.realtime.table_check_period);
@@ -378,7 +412,7 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
             LoggerModule::line(LogLevel::kWarning, "camera: %s: running without perception (development mode)", why);
         }
     }
-    static parry::daemon::FrameRecorder recorder(g_shared);
+    static parry::daemon::FrameRecorder recorder(g_handoffs);
     if (d.camera && a.record_frames_dir != nullptr) {
         using Setup = parry::daemon::FrameRecorder::Setup;
         const Setup setup = recorder.init(a.record_frames_dir, a.record_seconds, g_cell.camera, why, sizeof why);
@@ -388,6 +422,8 @@ int activate(const Arguments& a, std::uint64_t hash, Daemon& d) {
         }
         LoggerModule::line(setup == Setup::kReady ? LogLevel::kNotice : LogLevel::kWarning, "%s", why);
         camera_perception.set_recorder(&recorder);
+        g_status_sources.recorder = &recorder.counters();
+        g_status_sources.record_intake = &recorder.intake_counters();
         logger.add_log(recorder.log());
     } else if (a.record_frames_dir != nullptr) {
         LoggerModule::line(LogLevel::kWarning, "--record-frames %s: no camera perception, nothing is recorded",
@@ -484,7 +520,7 @@ void run_until_signal(const Arguments& a, const Daemon& d) {
 // Deactivate: the threads stopped and joined, the logs flushed, the allocation guard read.
 // The exit status: 3 if a loop thread allocated, 1 if parryd refused to run, else 0.
 int deactivate(Daemon& d, bool started) {
-    g_shared.stop.store(true);
+    g_handoffs.stop.store(true);
     for (Daemon::Started& s : d.threads) {
         if (s.running) pthread_join(s.thread, nullptr);
     }

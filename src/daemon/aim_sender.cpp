@@ -17,10 +17,10 @@ predict::AimSettings aim_settings(const CellConfig& cell, const TableView& table
 }  // namespace
 
 AimSender::AimSender(const CellConfig& cell, const TableView& table, const execute::MotionCertifier& certifier,
-                     AimRing& aims, SharedStatus& shared, LogRing& log)
+                     AimRing& aims, Handoffs& handoffs, LogRing& log)
     : cell_(cell),
       aims_(aims),
-      shared_(shared),
+      handoffs_(handoffs),
       log_(log),
       search_(irb1600_6_12_geometry(), cell.robot.limits, aim_settings(cell, table), &certifier),
       planner_(search_, cell.robot.home, cell.perception.reaim_threshold) {}
@@ -28,27 +28,27 @@ AimSender::AimSender(const CellConfig& cell, const TableView& table, const execu
 predict::AimDecision AimSender::on_prediction(const AimPrediction& p) {
     const double started = monotonic_now();
     // aim_taken first: a way home it names was pushed before it.
-    const std::uint32_t taken = shared_.aim_taken.load(std::memory_order_acquire);
-    while (shared_.home_motions.try_pop(home_motion_)) planner_.add_motion(home_motion_);
+    const std::uint32_t taken = handoffs_.aim_taken.load(std::memory_order_acquire);
+    while (handoffs_.home_motions.try_pop(home_motion_)) planner_.add_motion(home_motion_);
     if (taken == kNoAimWanted) return predict::AimDecision::kNoAim;
     const double switch_time = started + cell_.egm.lookahead + kSwitchLead;
     const predict::AimDecision decision = planner_.on_fit(*p.estimate, p.from, p.until, p.crossing, p.lateral_sigma,
                                                           p.ball, taken, switch_time, p.table, update_);
-    shared_.aim_search.record(to_ns(monotonic_now() - started));
-    if (planner_.last_aim().certify_seconds > 0.0)
-        shared_.aim_certify.record(to_ns(planner_.last_aim().certify_seconds));
-    constexpr auto r = std::memory_order_relaxed;
+    search_timing_.record(to_ns(monotonic_now() - started));
+    if (planner_.last_aim().certify_seconds > 0.0) certify_timing_.record(to_ns(planner_.last_aim().certify_seconds));
     const int refused = planner_.last_aim().refused;
-    if (refused > 0) shared_.aims_refused_certification.fetch_add(static_cast<std::uint64_t>(refused), r);
+    if (refused > 0) counters_.refused_certification += static_cast<std::uint64_t>(refused);
+    bool sends = false;
     switch (decision) {
-        case predict::AimDecision::kOutlier: shared_.aims_outliers.fetch_add(1, r); return decision;
-        case predict::AimDecision::kTooLate: shared_.aims_too_late.fetch_add(1, r); return decision;
+        case predict::AimDecision::kOutlier: ++counters_.outliers_ignored; break;
+        case predict::AimDecision::kTooLate: ++counters_.too_late; break;
+        case predict::AimDecision::kReaim: ++counters_.reaim, sends = true; break;
         case predict::AimDecision::kFirst:
-        case predict::AimDecision::kNextBall:
-        case predict::AimDecision::kReaim: break;
-        default: return decision;
+        case predict::AimDecision::kNextBall: ++counters_.first, sends = true; break;
+        default: break;
     }
-    (decision == predict::AimDecision::kReaim ? shared_.aims_reaim : shared_.aims_first).fetch_add(1, r);
+    board_.publish(counters_);
+    if (!sends) return decision;
     update_.observed_at = p.observed_at;
     update_.received_at = p.received_at;
     log_text(log_, LogLevel::kInfo, p.received_at,

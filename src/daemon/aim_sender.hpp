@@ -2,8 +2,9 @@
 // Continuous interception on the perception side, for either input (the camera's fit or the
 // observation FIFO's predicted paths): each prediction goes to the ReaimPlanner
 // (predict/reaim_planner.hpp), and the first motion or re-aim it decides goes to the control
-// thread through the AimRing, counted in SharedStatus and logged. Owned by the perception thread;
+// thread through the AimRing, counted in its own ctl::AimCounters and logged. Owned by the perception thread;
 // no allocation after construction.
+#include "daemon/counter_board.hpp"
 #include "daemon/shared.hpp"
 #include "parry/cell_config.hpp"
 #include "parry/table_loader.hpp"
@@ -31,18 +32,27 @@ public:
 
     // `certifier` must outlive this.
     AimSender(const CellConfig& cell, const TableView& table, const execute::MotionCertifier& certifier, AimRing& aims,
-              SharedStatus& shared, LogRing& log);
+              Handoffs& handoffs, LogRing& log);
 
     // Forgets the ball (ReaimPlanner::reset); a new `ball` id is a new ball without it.
     void reset() { planner_.reset(); }
     // The planner's decision on it (kNoAim as well while the control thread wants no aim).
     predict::AimDecision on_prediction(const AimPrediction& prediction);
 
+    // Published at the end of every on_prediction(); its timings.
+    [[nodiscard]] const CounterBoard<ctl::AimCounters>& counters() const { return board_; }
+    [[nodiscard]] const TimingStat& search_timing() const { return search_timing_; }
+    [[nodiscard]] const TimingStat& certify_timing() const { return certify_timing_; }
+
 private:
     const CellConfig& cell_;
     AimRing& aims_;
-    SharedStatus& shared_;
+    Handoffs& handoffs_;
     LogRing& log_;
+    ctl::AimCounters counters_;
+    CounterBoard<ctl::AimCounters> board_;
+    TimingStat search_timing_{"aim-search-and-certify"};
+    TimingStat certify_timing_{"aim-certify"};  // the part of the search that plans and certifies motions
     predict::AimSearch search_;
     predict::ReaimPlanner planner_;
     predict::AimUpdate update_;           // the one being built (too large for the stack of every frame)

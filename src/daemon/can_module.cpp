@@ -47,8 +47,9 @@ std::uint16_t can_fault_bits(std::uint8_t fault_cause) {
     }
 }
 
-CanModule::CanModule(const CanConfig& config, SharedStatus& shared, ThrowResultRing& results)
-    : config_(config), shared_(shared), results_(results) {}
+CanModule::CanModule(const CanConfig& config, Handoffs& handoffs, ThrowResultRing& results,
+                     const CounterBoard<ctl::ControlCounters>& control, const CounterBoard<ctl::EgmCounters>& egm)
+    : config_(config), handoffs_(handoffs), results_(results), control_(control), egm_(egm) {}
 
 CanModule::~CanModule() {
     if (fd_ >= 0) ::close(fd_);
@@ -62,7 +63,7 @@ can::LinkResult CanModule::open(char* why, std::size_t why_capacity) {
         return r.result;
     }
     fd_ = r.fd;
-    shared_.can.open.store(true, std::memory_order_release);
+    handoffs_.can.open.store(true, std::memory_order_release);
     next_status_ = monotonic_now();
     return r.result;
 }
@@ -95,13 +96,7 @@ void CanModule::Run() {
         can_frame f{};
         if (can::encode(result, f) == can::EncodeStatus::kOk) send(f);
     }
-    const auto r = std::memory_order_relaxed;
-    shared_.can.received.store(received_, r);
-    shared_.can.invalid.store(invalid_, r);
-    shared_.can.repeated.store(repeated_, r);
-    shared_.can.lost.store(lost_, r);
-    shared_.can.sent.store(sent_, r);
-    shared_.can.send_errors.store(send_errors_, r);
+    board_.publish(counters_);
 }
 
 void CanModule::receive(double now) {
@@ -119,7 +114,7 @@ void CanModule::receive(double now) {
             return;
         }
         if (!r.ok()) {
-            ++invalid_;
+            ++counters_.invalid;
             log_text(log_, LogLevel::kWarning, now, "CAN: dropped a datagram: %s", can::link_status_text(r.status));
             continue;
         }
@@ -128,44 +123,44 @@ void CanModule::receive(double now) {
 }
 
 void CanModule::handle(const can_frame& frame, double now) {
-    ++received_;
+    ++counters_.received;
     if ((frame.can_id & CAN_SFF_MASK) != can::kCommandId || (frame.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) != 0) {
         return;  // other traffic on the bus (our own frames echoed, other nodes): not ours to judge
     }
     can::Command command;
     const can::DecodeStatus d = can::decode(frame, command);
     if (d != can::DecodeStatus::kOk) {
-        ++invalid_;
+        ++counters_.invalid;
         log_text(log_, LogLevel::kWarning, now, "CAN: PARRY_COMMAND refused: %s", can::decode_status_name(d));
         return;
     }
     const can::CounterCheck check = command_counter_.observe(command.counter);
     if (check == can::CounterCheck::kRepeated) {
         // A stuck sender repeats its last frame: that must not keep the enable alive.
-        ++repeated_;
+        ++counters_.repeated;
         return;
     }
-    if (check == can::CounterCheck::kSkipped) lost_ += command_counter_.lost();
+    if (check == can::CounterCheck::kSkipped) counters_.lost += command_counter_.lost();
     if (command.estop && !estop_) log_text(log_, LogLevel::kError, now, "CAN: PLC asserts EStop");
     estop_ = command.estop;
     const auto rel = std::memory_order_release;
-    shared_.can.enable.store(command.enable, rel);
-    shared_.can.estop.store(command.estop, rel);
-    shared_.can.command_time.store(now, rel);
+    handoffs_.can.enable.store(command.enable, rel);
+    handoffs_.can.estop.store(command.estop, rel);
+    handoffs_.can.command_time.store(now, rel);
     if (command.fault_reset && !fault_reset_) {
         log_text(log_, LogLevel::kNotice, now, "CAN: PLC FaultReset: clear-fault requested");
-        shared_.clear_request.fetch_add(1, std::memory_order_acq_rel);
+        handoffs_.clear_request.fetch_add(1, std::memory_order_acq_rel);
     }
     fault_reset_ = command.fault_reset;
 }
 
 void CanModule::send_status(double now) {
     const auto r = std::memory_order_relaxed;
-    const double command_time = shared_.can.command_time.load(std::memory_order_acquire);
+    const double command_time = handoffs_.can.command_time.load(std::memory_order_acquire);
     const bool fresh = command_time >= 0.0 && now - command_time <= config_.enable_timeout;
-    const bool enabled = fresh && shared_.can.enable.load(r) && !shared_.can.estop.load(r);
-    const std::uint8_t state = shared_.state.load(r);
-    const std::uint8_t cause = shared_.fault_cause.load(r);
+    const bool enabled = fresh && handoffs_.can.enable.load(r) && !handoffs_.can.estop.load(r);
+    const std::uint8_t state = handoffs_.state.load(r);
+    const std::uint8_t cause = handoffs_.fault_cause.load(r);
     can::Status s;
     s.enabled = enabled;
     s.state = can_state(state, cause, enabled);
@@ -173,25 +168,26 @@ void CanModule::send_status(double now) {
     s.counter = status_counter_;
     status_counter_ = static_cast<std::uint8_t>((status_counter_ + 1) % can::kCounterModulus);
     s.egm_running =
-        shared_.egm_received.load(r) > 0 && static_cast<control::Cause>(cause) != control::Cause::kEgmWatchdog;
+        egm_.read().received > 0 && static_cast<control::Cause>(cause) != control::Cause::kEgmWatchdog;
     s.camera_ok = static_cast<control::Cause>(cause) != control::Cause::kPerceptionStalled;
-    s.table_ok = shared_.table_valid.load(r);
-    s.loop_max_latency_us = can::saturate_latency_us(shared_.latency_peak_us.exchange(0, std::memory_order_relaxed));
-    s.throws_seen = static_cast<std::uint8_t>(shared_.committed.load(r) + shared_.skipped.load(r));
+    s.table_ok = handoffs_.table_valid.load(r);
+    s.loop_max_latency_us = can::saturate_latency_us(handoffs_.latency_peak_us.exchange(0, std::memory_order_relaxed));
+    const ctl::ControlCounters control = control_.read();
+    s.throws_seen = static_cast<std::uint8_t>(control.intercepts_committed + control.intercepts_skipped);
     can_frame f{};
     if (can::encode(s, f) == can::EncodeStatus::kOk) send(f);
 }
 
 void CanModule::send(const can_frame& frame) {
     if (bus_lost_) {
-        ++send_errors_;
+        ++counters_.send_errors;
         return;
     }
     const can::LinkResult r = can::send_frame(fd_, frame);
     if (r.ok())
-        ++sent_;
+        ++counters_.sent;
     else
-        ++send_errors_;  // a full queue drops the frame: the heartbeat must never block
+        ++counters_.send_errors;  // a full queue drops the frame: the heartbeat must never block
 }
 
 }  // namespace parry::daemon

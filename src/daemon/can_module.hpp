@@ -2,7 +2,7 @@
 // The CAN module, run by its own real-time thread: the safety PLC's side of parryd.
 // Each Run() waits on the bus until the next PARRY_STATUS is due (10 ms, 100 Hz), then
 //   * drains every received frame: valid PARRY_COMMANDs publish Enable/EStop and their time into
-//     SharedStatus::can (the control thread judges freshness against [can] enable_timeout);
+//     Handoffs::can (the control thread judges freshness against [can] enable_timeout);
 //     a FaultReset 0→1 edge is a clear-fault request, like `parryctl clear-fault`;
 //     frames failing the checks (id, DLC, checksum, repeated counter) are counted and logged;
 //   * sends the PARRY_STATUS heartbeat (state, fault bits, counter) on its 10 ms schedule;
@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "daemon/counter_board.hpp"
 #include "daemon/shared.hpp"
 #include "parry/can_frames.hpp"
 #include "parry/can_link.hpp"
@@ -22,7 +23,9 @@ namespace parry::daemon {
 
 class CanModule {
 public:
-    CanModule(const CanConfig& config, SharedStatus& shared, ThrowResultRing& results);
+    // The heartbeat reports from the control thread's counters and its EGM link's.
+    CanModule(const CanConfig& config, Handoffs& handoffs, ThrowResultRing& results,
+              const CounterBoard<ctl::ControlCounters>& control, const CounterBoard<ctl::EgmCounters>& egm);
     ~CanModule();
     CanModule(const CanModule&) = delete;
     CanModule& operator=(const CanModule&) = delete;
@@ -33,6 +36,7 @@ public:
     void Run();
 
     [[nodiscard]] LogRing& log() { return log_; }
+    [[nodiscard]] const CounterBoard<ctl::CanCounters>& counters() const { return board_; }
 
 private:
     void receive(double now);
@@ -41,8 +45,10 @@ private:
     void send(const can_frame& frame);
 
     CanConfig config_;
-    SharedStatus& shared_;
+    Handoffs& handoffs_;
     ThrowResultRing& results_;
+    const CounterBoard<ctl::ControlCounters>& control_;
+    const CounterBoard<ctl::EgmCounters>& egm_;
     LogRing log_;
     int fd_ = -1;
     bool bus_lost_ = false;
@@ -51,7 +57,8 @@ private:
     can::CounterMonitor command_counter_;
     bool fault_reset_ = false;
     bool estop_ = false;
-    std::uint64_t received_ = 0, invalid_ = 0, repeated_ = 0, lost_ = 0, sent_ = 0, send_errors_ = 0;
+    ctl::CanCounters counters_;  // published to board_ at the end of every Run()
+    CounterBoard<ctl::CanCounters> board_;
 };
 
 // What PARRY_STATUS says for a state-machine state (and the fault that latched it).

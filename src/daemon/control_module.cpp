@@ -19,13 +19,13 @@ control::StateMachineConfig machine_config(const ControlConfig& c) {
 
 ControlModule::ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,
                              AimRing& aims, const execute::MotionCertifier& certifier, ThrowResultRing& throw_results,
-                             SharedStatus& shared)
+                             Handoffs& handoffs)
     : config_(config),
       link_(link),
       table_(table),
       commits_(commits),
       throw_results_(throw_results),
-      shared_(shared),
+      handoffs_(handoffs),
       machine_(machine_config(config)),
       streamer_(config.home),
       aims_(aims),
@@ -37,7 +37,7 @@ ControlModule::ControlModule(const ControlConfig& config, EgmLink& link, const T
 }
 
 void ControlModule::push_log(const LogRecord& record) {
-    if (!log_.try_push(record)) ++log_dropped_;
+    if (!log_.try_push(record)) ++counters_.log_dropped;
 }
 
 void ControlModule::push_text(LogKind kind, LogLevel level, control::Cause cause, double now, const char* format,
@@ -95,7 +95,7 @@ void ControlModule::take_alternative_if_needed(double now) {
     commit_.ball_at_shield = alt.ball_at_shield_time;
     throw_commit_.status = AnswerStatus::kTrajectory;
     throw_commit_.budget = budget;
-    ++alternatives_;
+    ++counters_.intercepts_by_alternative;
 }
 
 void ControlModule::take_aims(double now) {
@@ -113,7 +113,7 @@ void ControlModule::take_aims(double now) {
                 next_aim_ = a;
                 next_aim_pending_ = true;
             } else {
-                shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
+                ++counters_.aims_refused;
                 push_note(now, "ball %u's aim %u (from %u) refused: %s", a.ball, a.serial, a.base,
                           execute::reaim_result_name(r));
             }
@@ -126,7 +126,7 @@ void ControlModule::take_aims(double now) {
                 first_aim_ = a;
                 first_aim_pending_ = true;
             } else {
-                shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
+                ++counters_.aims_refused;
             }
             continue;
         }
@@ -134,7 +134,7 @@ void ControlModule::take_aims(double now) {
                                            ? online_.reaim(a.motion, a.switch_time, a.serial, a.base, now)
                                            : execute::ReaimResult::kNotExecuting;
         if (r != execute::ReaimResult::kTaken) {
-            shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
+            ++counters_.aims_refused;
             push_note(now, "re-aim %u (from %u) refused: %s", a.serial, a.base, execute::reaim_result_name(r));
         }
     }
@@ -152,7 +152,7 @@ const control::ThrowCommit* ControlModule::aim_commit(const predict::AimUpdate& 
     commit_ = InterceptCommit{};
     commit_.status = AnswerStatus::kTrajectory;
     commit_.received_at = a.received_at;
-    shared_.handover.record(to_ns(now - a.received_at));
+    handover_.record(to_ns(now - a.received_at));
     return &throw_commit_;
 }
 
@@ -166,7 +166,7 @@ void ControlModule::publish_aim_taken() {
     const std::uint32_t taken = on_motion                                            ? online_.newest_serial()
                                 : state == State::kIdle || state == State::kTracking ? 0u
                                                                                      : kNoAimWanted;
-    shared_.aim_taken.store(taken, std::memory_order_release);
+    handoffs_.aim_taken.store(taken, std::memory_order_release);
 }
 
 void ControlModule::report_throw(can::Outcome outcome, std::uint8_t reason, double margin) {
@@ -193,7 +193,7 @@ void ControlModule::end_intercept(InterceptEnd outcome, control::Cause cause, do
     r.time = now;
     r.payload.end = {intercept_, outcome, cause, now - intercept_start_, static_cast<std::uint32_t>(intercept_clamps_)};
     push_log(r);
-    if (outcome == InterceptEnd::kCompleted) ++completed_;
+    if (outcome == InterceptEnd::kCompleted) ++counters_.intercepts_completed;
     intercept_ = 0;
 }
 
@@ -221,8 +221,8 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
             }
             if (e != execute::StreamError::kOk) refusal = execute::stream_error_name(e);
         }
-        ++committed_;
-        intercept_ = committed_;
+        ++counters_.intercepts_committed;
+        intercept_ = counters_.intercepts_committed;
         intercept_start_ = t.time;
         intercept_clamps_ = 0;
         intercept_margin_ = throw_commit_.budget.slack();
@@ -262,17 +262,17 @@ void ControlModule::on_transition(const control::TransitionRecord& t) {
             home_motion_.serial = online_.newest_serial();
             home_motion_.start_time = online_.motion_start();
             home_motion_.motion = online_.motion();
-            if (!shared_.home_motions.try_push(home_motion_))
+            if (!handoffs_.home_motions.try_push(home_motion_))
                 push_note(t.time, "way home %u not published (ring full): a ball seen on it waits for home",
                           home_motion_.serial);
         }
     } else if (t.to == State::kFault) {
-        ++faults_;
+        ++counters_.faults;
         end_intercept(InterceptEnd::kFault, t.cause, t.time);
     } else if (t.to == State::kIdle && t.from == State::kReturning) {
         end_intercept(InterceptEnd::kCompleted, t.cause, t.time);
     } else if (t.to == State::kIdle && t.from == State::kTracking && control::is_skip_cause(t.cause)) {
-        ++skipped_;
+        ++counters_.intercepts_skipped;
         const double margin = throw_commit_.budget.slack();
         switch (t.cause) {
             case control::Cause::kSkipNoTunnel: report_throw(can::Outcome::kNoTunnel, 0, margin); break;
@@ -297,11 +297,11 @@ void ControlModule::Run() {
     if (!received && on_sim_clock()) return;
     const double now = monotonic_now();
     const double wall_start = wall_monotonic_now();  // latency and work are wall time on either clock
-    ++cycles_;
+    ++counters_.cycles;
     if (received) {
         read_robot(now);
     } else {
-        ++timeouts_;
+        ++counters_.egm_timeouts;
     }
     take_prediction(now);
     step_state_machine(now, received);
@@ -316,14 +316,14 @@ void ControlModule::read_robot(double now) {
         if (egm_joints_to_radians(robot_.feedback.joints, measured_)) {
             have_feedback_ = true;
             for (int j = 0; j < kJointCount; ++j)
-                shared_.feedback_joints[j].store(measured_[j], std::memory_order_relaxed);
-            shared_.feedback_time.store(now, std::memory_order_relaxed);
+                handoffs_.feedback_joints[j].store(measured_[j], std::memory_order_relaxed);
+            handoffs_.feedback_time.store(now, std::memory_order_relaxed);
         }
     }
     status_.motors_on = robot_.has_motor_state && robot_.motor_state == EgmMotorState::kOn;
     status_.mci_running = robot_.has_mci_state && robot_.mci_state == EgmMciState::kRunning;
     status_.rapid_running = robot_.has_rapid_exec_state && robot_.rapid_exec_state == EgmRapidExecState::kRunning;
-    if (last_receive_ > 0.0) shared_.egm_interval.record(to_ns(now - last_receive_));
+    if (last_receive_ > 0.0) egm_interval_.record(to_ns(now - last_receive_));
     last_receive_ = now;
 }
 
@@ -351,10 +351,10 @@ control::CycleInputs ControlModule::cycle_inputs(double now, bool received) {
                    overrun_work_ * 1e3, config_.cycle_budget * 1e3);
         overran_ = false;
     }
-    in.table_valid = table_.is_open() && shared_.table_valid.load(std::memory_order_acquire);
+    in.table_valid = table_.is_open() && handoffs_.table_valid.load(std::memory_order_acquire);
     // Without a bus (optional CAN, absent) the enable is taken as present; with one, only a fresh
     // PARRY_COMMAND with Enable set and EStop clear enables, judged on this thread's clock.
-    const CanInputs& can = shared_.can;
+    const CanInputs& can = handoffs_.can;
     if (can.open.load(std::memory_order_acquire)) {
         const double command_time = can.command_time.load(std::memory_order_acquire);
         const bool fresh = command_time >= 0.0 && now - command_time <= config_.can_enable_timeout;
@@ -366,9 +366,9 @@ control::CycleInputs ControlModule::cycle_inputs(double now, bool received) {
     }
     in.at_home = have_feedback_ && ((measured_ - config_.home).cwiseAbs().maxCoeff() <= config_.home_tolerance);
     // Perception's liveness: its newest frame, and whether it holds a track not yet committed.
-    const double frame_time = shared_.perception_frame_time.load(std::memory_order_acquire);
+    const double frame_time = handoffs_.perception_frame_time.load(std::memory_order_acquire);
     if (frame_time > last_frame_time_) last_frame_time_ = frame_time;
-    const bool tracked = shared_.ball_tracked.load(std::memory_order_acquire);
+    const bool tracked = handoffs_.ball_tracked.load(std::memory_order_acquire);
     in.ball_tracked = pending_ || first_aim_pending_ || next_aim_pending_ || tracked;
     in.hold_for_ball = config_.continuous && in.ball_tracked;
     in.last_frame_time = last_frame_time_;
@@ -403,7 +403,7 @@ const control::ThrowCommit* ControlModule::offered_commit(double now) {
     using control::State;
     if (first_aim_pending_ && !(first_aim_.switch_time > now + config_.lookahead)) {
         first_aim_pending_ = false;  // its start has passed: perception sends the next from home again
-        shared_.aims_refused_by_control.fetch_add(1, std::memory_order_relaxed);
+        ++counters_.aims_refused;
     }
     if (first_aim_pending_ && machine_.state() == State::kTracking) return aim_commit(first_aim_, now);
     if (next_aim_pending_) return aim_commit(next_aim_, now);  // take_aims checked the state
@@ -418,7 +418,7 @@ const control::ThrowCommit* ControlModule::offered_commit(double now) {
     throw_commit_.budget.T_p = now - commit_.received_at;
     throw_commit_.budget.T_e = record != nullptr ? record->block_time + config_.egm_lag : std::nan("");
     take_alternative_if_needed(now);
-    shared_.handover.record(to_ns(now - commit_.received_at));
+    handover_.record(to_ns(now - commit_.received_at));
     return &throw_commit_;
 }
 
@@ -427,7 +427,7 @@ const control::ThrowCommit* ControlModule::offered_commit(double now) {
 void ControlModule::skip_next_ball(double now, bool offered) {
     next_aim_pending_ = false;
     if (!offered || machine_.state() == control::State::kFault) return;
-    ++skipped_;
+    ++counters_.intercepts_skipped;
     const bool late = control::check_time_budget(throw_commit_.budget) != control::BudgetCheck::kOk;
     report_throw(late ? can::Outcome::kTooLate : can::Outcome::kNotEnabled, 0, throw_commit_.budget.slack());
     push_note(now, "ball %u skipped: %s (slack %.3f s)", next_aim_.ball, late ? "eq. (1) fails" : "robot not ready",
@@ -437,7 +437,7 @@ void ControlModule::skip_next_ball(double now, bool offered) {
 void ControlModule::step_state_machine(double now, bool received) {
     using control::State;
     control::CycleInputs in = cycle_inputs(now, received);
-    const std::uint32_t clear_request = shared_.clear_request.load(std::memory_order_acquire);
+    const std::uint32_t clear_request = handoffs_.clear_request.load(std::memory_order_acquire);
     const bool clearing = clear_request != clear_seen_;
     in.clear_fault = clearing;
     in.commit = offered_commit(now);
@@ -459,9 +459,9 @@ void ControlModule::step_state_machine(double now, bool received) {
             result = ctl::Result::kNotInFault;
         else if (machine_.state() == State::kFault)
             result = ctl::Result::kClearRefused;
-        shared_.clear_blocker.store(static_cast<std::uint8_t>(machine_.clear_blocker()), std::memory_order_relaxed);
-        shared_.clear_result.store(static_cast<std::uint32_t>(result), std::memory_order_relaxed);
-        shared_.clear_ack.store(clear_request, std::memory_order_release);
+        handoffs_.clear_blocker.store(static_cast<std::uint8_t>(machine_.clear_blocker()), std::memory_order_relaxed);
+        handoffs_.clear_result.store(static_cast<std::uint32_t>(result), std::memory_order_relaxed);
+        handoffs_.clear_ack.store(clear_request, std::memory_order_release);
     }
 }
 
@@ -482,7 +482,7 @@ execute::Setpoint ControlModule::cycle_setpoint(double now, bool& clamped) {
         if (!fault.ok()) {
             clamped = true;
             safety_fault_ = true;
-            ++clamps_;
+            ++counters_.safety_clamps;
             ++intercept_clamps_;
             push_fault(control::Cause::kSafetyFilter, now, "safety filter clamped: %s joint %d",
                        execute::safety_rule_name(fault.rule), fault.joint + 1);
@@ -511,7 +511,7 @@ void ControlModule::reply(double now, double wall_start) {
     sensor_.header.has_seqno = true;
     sensor_.header.seqno = ++sensor_seqno_;
     sensor_.header.has_tm = true;
-    sensor_.header.tm = static_cast<std::uint32_t>((now - shared_.start_time) * 1000.0);
+    sensor_.header.tm = static_cast<std::uint32_t>((now - handoffs_.start_time) * 1000.0);
     sensor_.header.has_mtype = true;
     sensor_.header.mtype = EgmMessageType::kCorrection;
     sensor_.has_planned = true;
@@ -522,11 +522,11 @@ void ControlModule::reply(double now, double wall_start) {
     sensor_.speed_ref.joints = egm_joints_to_degrees(out.velocity);
     (void)link_.reply(sensor_);
     const double sent = wall_monotonic_now();
-    shared_.egm_latency.record(to_ns(sent - wall_start));
+    egm_latency_.record(to_ns(sent - wall_start));
     const auto latency_us = static_cast<std::uint32_t>(std::min(1e9, (sent - wall_start) * 1e6));
-    std::uint32_t peak = shared_.latency_peak_us.load(std::memory_order_relaxed);
+    std::uint32_t peak = handoffs_.latency_peak_us.load(std::memory_order_relaxed);
     while (latency_us > peak &&
-           !shared_.latency_peak_us.compare_exchange_weak(peak, latency_us, std::memory_order_relaxed)) {
+           !handoffs_.latency_peak_us.compare_exchange_weak(peak, latency_us, std::memory_order_relaxed)) {
     }
     last_reply_ = now;
     if (intercept_ != 0) {
@@ -545,41 +545,26 @@ void ControlModule::reply(double now, double wall_start) {
 
 void ControlModule::account_work(bool received, double wall_start) {
     const double work = wall_monotonic_now() - wall_start;
-    shared_.cycle_work.record(to_ns(work));
+    cycle_work_.record(to_ns(work));
     // On the sim clock the simulator waits for every reply: wall-clock work cannot make parryd late
     // in simulated time, and the check would only make a lock-step run depend on the host's load.
     if (received && work > config_.cycle_budget && !on_sim_clock()) {
         overran_ = true;
         overrun_work_ = work;
-        ++overruns_;
+        ++counters_.cycle_overruns;
     }
 }
 
 void ControlModule::publish() {
     const auto r = std::memory_order_relaxed;
-    shared_.state.store(static_cast<std::uint8_t>(machine_.state()), r);
-    shared_.fault_cause.store(static_cast<std::uint8_t>(machine_.fault_cause()), r);
-    shared_.stream_phase.store(static_cast<std::uint8_t>(config_.continuous ? online_.phase() : streamer_.phase()), r);
-    shared_.cycles.store(cycles_, r);
-    shared_.timeouts.store(timeouts_, r);
-    shared_.transitions.store(machine_.transition_count(), r);
-    shared_.committed.store(committed_, r);
-    shared_.skipped.store(skipped_, r);
-    shared_.completed.store(completed_, r);
-    shared_.faults.store(faults_, r);
-    shared_.clamps.store(clamps_, r);
-    shared_.overruns.store(overruns_, r);
-    shared_.alternatives.store(alternatives_, r);
-    shared_.log_dropped.store(log_dropped_ + machine_.dropped_records(), r);
-    const EgmLinkCounters& c = link_.counters();
-    shared_.egm_received.store(c.received, r);
-    shared_.egm_replied.store(c.replied, r);
-    shared_.egm_foreign.store(c.dropped_foreign, r);
-    shared_.egm_truncated.store(c.dropped_truncated, r);
-    shared_.egm_malformed.store(c.dropped_malformed, r);
-    shared_.egm_stale.store(c.stale_drained, r);
-    shared_.egm_old.store(c.dropped_old, r);
-    shared_.egm_send_errors.store(c.send_errors, r);
+    handoffs_.state.store(static_cast<std::uint8_t>(machine_.state()), r);
+    handoffs_.fault_cause.store(static_cast<std::uint8_t>(machine_.fault_cause()), r);
+    handoffs_.stream_phase.store(static_cast<std::uint8_t>(config_.continuous ? online_.phase() : streamer_.phase()), r);
+    ctl::ControlCounters published = counters_;
+    published.transitions = machine_.transition_count();
+    published.log_dropped += machine_.dropped_records();
+    counters_board_.publish(published);
+    egm_board_.publish(link_.counters());
 }
 
 }  // namespace parry::daemon

@@ -27,6 +27,7 @@
 #include <cstdint>
 
 #include "control/state_machine.hpp"
+#include "daemon/counter_board.hpp"
 #include "daemon/shared.hpp"
 #include "egm/egm_link.hpp"
 #include "execute/motion_certifier.hpp"
@@ -57,7 +58,7 @@ class ControlModule {
 public:
     ControlModule(const ControlConfig& config, EgmLink& link, const TableView& table, CommitRing& commits,
                   AimRing& aims, const execute::MotionCertifier& certifier, ThrowResultRing& throw_results,
-                  SharedStatus& shared);
+                  Handoffs& handoffs);
 
     // One control cycle.
     void Run();
@@ -65,6 +66,13 @@ public:
     [[nodiscard]] control::StateMachine& state_machine() { return machine_; }
     [[nodiscard]] LogRing& log() { return log_; }
     [[nodiscard]] SampleRing& samples() { return samples_; }
+    // Its counters and its EGM link's, published at the end of every cycle; its timings.
+    [[nodiscard]] const CounterBoard<ctl::ControlCounters>& counters() const { return counters_board_; }
+    [[nodiscard]] const CounterBoard<ctl::EgmCounters>& egm_counters() const { return egm_board_; }
+    [[nodiscard]] const TimingStat& egm_latency() const { return egm_latency_; }
+    [[nodiscard]] const TimingStat& egm_interval() const { return egm_interval_; }
+    [[nodiscard]] const TimingStat& cycle_work() const { return cycle_work_; }
+    [[nodiscard]] const TimingStat& handover() const { return handover_; }
 
 private:
     // The steps of Run(), in order.
@@ -98,7 +106,7 @@ private:
     const TableView& table_;
     CommitRing& commits_;
     ThrowResultRing& throw_results_;
-    SharedStatus& shared_;
+    Handoffs& handoffs_;
     control::StateMachine machine_;
     execute::SetpointStreamer streamer_;
     AimRing& aims_;
@@ -137,9 +145,13 @@ private:
     double intercept_margin_ = 0.0;  // s, its eq. (1) slack (its ThrowResult's margin)
     std::uint64_t intercept_clamps_ = 0;
     std::uint32_t clear_seen_ = 0;
-    // counters (published to SharedStatus each cycle)
-    std::uint64_t cycles_ = 0, timeouts_ = 0, committed_ = 0, skipped_ = 0, completed_ = 0, faults_ = 0;
-    std::uint64_t clamps_ = 0, log_dropped_ = 0, overruns_ = 0, alternatives_ = 0;
+    ctl::ControlCounters counters_;  // this thread's own; publish() puts them on counters_board_
+    CounterBoard<ctl::ControlCounters> counters_board_;
+    CounterBoard<ctl::EgmCounters> egm_board_;
+    TimingStat egm_latency_{"egm-receive-reply"};     // EgmRobot received → EgmSensor sent
+    TimingStat egm_interval_{"egm-interval"};         // between two received EgmRobot (jitter around 4 ms)
+    TimingStat cycle_work_{"cycle-work"};             // the cycle's computation (after the wait)
+    TimingStat handover_{"perception-handover"};      // observation received → taken by this thread
 };
 
 }  // namespace parry::daemon

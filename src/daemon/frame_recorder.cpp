@@ -85,7 +85,6 @@ FrameRecorder::Setup FrameRecorder::init(const char* dir, double seconds, const 
 }
 
 void FrameRecorder::capture(const StereoFrameView& frame, const camera::CameraSource& source) {
-    constexpr auto r = std::memory_order_relaxed;
     const std::uint64_t released = released_.load(std::memory_order_acquire);
     while (pending_count_ > 0 && !pending_[0].open && released >= pending_[0].end) {
         for (std::size_t i = 1; i < pending_count_; ++i) pending_[i - 1] = pending_[i];
@@ -96,7 +95,8 @@ void FrameRecorder::capture(const StereoFrameView& frame, const camera::CameraSo
     const bool full =
         pending_count_ > 0 && head_ - (released > pending_[0].start ? released : pending_[0].start) >= capacity_;
     if (full || bytes > slot_bytes_ || frame.data == nullptr) {
-        shared_.record_frames_lost.fetch_add(1, r);
+        ++intake_.frames_lost;
+        intake_board_.publish(intake_);
         if (!losing_) {
             losing_ = true;
             log_text(log_, LogLevel::kWarning, monotonic_now(), "recording: frame %llu not recorded: %s",
@@ -123,7 +123,8 @@ void FrameRecorder::capture(const StereoFrameView& frame, const camera::CameraSo
 void FrameRecorder::track_started() {
     if (pending_count_ == kMaxPending) {
         missing_track_ = true;
-        shared_.record_tracks_missed.fetch_add(1, std::memory_order_relaxed);
+        ++intake_.tracks_missed;
+        intake_board_.publish(intake_);
         log_text(log_, LogLevel::kWarning, monotonic_now(),
                  "recording: %zu tracks wait to be written: this one is not recorded", kMaxPending);
         return;
@@ -150,7 +151,8 @@ void FrameRecorder::track_ended() {
     Span& span = pending_[pending_count_ - 1];
     if (span.start == head_) {  // the ring was full all along
         --pending_count_;
-        shared_.record_tracks_missed.fetch_add(1, std::memory_order_relaxed);
+        ++intake_.tracks_missed;
+        intake_board_.publish(intake_);
         log_text(log_, LogLevel::kWarning, monotonic_now(),
                  "recording: the ring kept no frame of this track: not recorded");
         return;
@@ -163,7 +165,7 @@ void FrameRecorder::track_ended() {
 }
 
 bool FrameRecorder::arm_done() const {
-    const auto state = static_cast<control::State>(shared_.state.load(std::memory_order_relaxed));
+    const auto state = static_cast<control::State>(handoffs_.state.load(std::memory_order_relaxed));
     return state != control::State::kTracking && state != control::State::kExecuting &&
            state != control::State::kHold && state != control::State::kReturning;
 }
@@ -180,7 +182,6 @@ void FrameRecorder::Run() {
 }
 
 void FrameRecorder::write_track(const Span& span) {
-    constexpr auto r = std::memory_order_relaxed;
     char name[32];
     std::snprintf(name, sizeof name, "track-%04llu.rec", ull(next_number_));
     char path[kPathCapacity + 48], part[kPathCapacity + 56];
@@ -234,7 +235,8 @@ void FrameRecorder::write_track(const Span& span) {
     }
     if (failure != nullptr) {
         if (fd >= 0) ::unlink(part);
-        shared_.record_failures.fetch_add(1, r);
+        ++written_.write_failures;
+        written_board_.publish(written_);
         log_text(log_, LogLevel::kError, monotonic_now(), "recording %s: %s: %s after %llu of %llu frames: not written",
                  name, failure, std::strerror(failure_errno), ull(written), ull(span.end - span.start));
         return;
@@ -247,8 +249,9 @@ void FrameRecorder::write_track(const Span& span) {
     }
     if (dir_fd >= 0) ::close(dir_fd);
     ++next_number_;
-    shared_.record_frames.fetch_add(written, r);
-    shared_.record_tracks.fetch_add(1, r);
+    written_.frames += written;
+    ++written_.tracks;
+    written_board_.publish(written_);
     log_text(log_, LogLevel::kInfo, monotonic_now(), "recording %s: %llu frames, sequence %llu..%llu, %.3f s", name,
              ull(written), ull(first.sequence), ull(last.sequence), last.capture_time - first.capture_time);
 }

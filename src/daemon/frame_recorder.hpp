@@ -25,6 +25,7 @@
 #include <memory>
 
 #include "camera/camera_source.hpp"
+#include "daemon/counter_board.hpp"
 #include "daemon/shared.hpp"
 #include "parry/cell_config.hpp"
 
@@ -52,7 +53,7 @@ public:
     static constexpr std::size_t kMaxPending = 4;
     static constexpr double kMaxSeconds = 60.0;
 
-    explicit FrameRecorder(SharedStatus& shared) : shared_(shared) {}
+    explicit FrameRecorder(Handoffs& handoffs) : handoffs_(handoffs) {}
     FrameRecorder(const FrameRecorder&) = delete;
     FrameRecorder& operator=(const FrameRecorder&) = delete;
 
@@ -78,6 +79,9 @@ public:
 
     [[nodiscard]] LogRing& log() { return log_; }
     [[nodiscard]] std::size_t capacity() const { return capacity_; }
+    // What the recorder thread wrote, and what its intake on the perception thread could not keep.
+    [[nodiscard]] const CounterBoard<ctl::RecorderCounters>& counters() const { return written_board_; }
+    [[nodiscard]] const CounterBoard<ctl::RecordIntakeCounters>& intake_counters() const { return intake_board_; }
 
 private:
     using Slot = frame_recorder_detail::Slot;
@@ -89,7 +93,7 @@ private:
         return pixels_.get() + (index % capacity_) * slot_bytes_;
     }
 
-    SharedStatus& shared_;
+    Handoffs& handoffs_;
     LogRing log_;
     char dir_[kPathCapacity] = {};
     double fps_ = 0.0;
@@ -108,10 +112,14 @@ private:
     std::uint64_t last_track_end_ = 0;
     bool missing_track_ = false;  // the track under way is not recorded
     bool losing_ = false;         // a run of frames not kept, logged once
+    ctl::RecordIntakeCounters intake_;
+    CounterBoard<ctl::RecordIntakeCounters> intake_board_;
     // Recorder thread only.
     Span writing_{};
     bool have_track_ = false;
     std::uint64_t next_number_ = 1;
+    ctl::RecorderCounters written_;
+    CounterBoard<ctl::RecorderCounters> written_board_;
 };
 
 }  // namespace parry::daemon

@@ -64,9 +64,10 @@ void LoggerModule::line(LogLevel level, const char* format, ...) {
     emit(level, text);
 }
 
-LoggerModule::LoggerModule(SharedStatus& shared, control::TransitionLog& transitions, LogRing& control_log,
-                           LogRing& perception_log, SampleRing& samples)
-    : shared_(shared),
+LoggerModule::LoggerModule(Handoffs& handoffs, const StatusSources& sources, control::TransitionLog& transitions,
+                           LogRing& control_log, LogRing& perception_log, SampleRing& samples)
+    : handoffs_(handoffs),
+      sources_(sources),
       transitions_(transitions),
       control_log_(control_log),
       perception_log_(perception_log),
@@ -140,14 +141,14 @@ void LoggerModule::Run() {
 }
 
 void LoggerModule::check_table(double now) {
-    if (table_ == nullptr || now < next_table_check_ || !shared_.table_valid.load(std::memory_order_relaxed)) return;
+    if (table_ == nullptr || now < next_table_check_ || !handoffs_.table_valid.load(std::memory_order_relaxed)) return;
     next_table_check_ = now + table_period_;
     ErrorText error;
     const LoadStatus status = validate_table(table_->data(), table_->size(), "the mapped table", table_hash_,
                                              HashCheck::kVerify, ShardPolicy::kRequireComplete, error);
-    shared_.table_checks.fetch_add(1, std::memory_order_relaxed);
+    ++table_checks_;
     if (status != LoadStatus::kOk) {
-        shared_.table_valid.store(false, std::memory_order_release);
+        handoffs_.table_valid.store(false, std::memory_order_release);
         char text[400];
         std::snprintf(text, sizeof text, "table re-verification failed (%s): %s", load_status_name(status),
                       error.c_str());
@@ -157,7 +158,7 @@ void LoggerModule::check_table(double now) {
 
 void LoggerModule::keep_systemd_informed(double now) {
     if (notifier_ == nullptr || !notifier_->active()) return;
-    const std::uint8_t state = shared_.state.load(std::memory_order_relaxed);
+    const std::uint8_t state = handoffs_.state.load(std::memory_order_relaxed);
     if (state != notified_state_) {
         notified_state_ = state;
         char text[96];
@@ -165,13 +166,13 @@ void LoggerModule::keep_systemd_informed(double now) {
         std::snprintf(
             text, sizeof text, "STATUS=%s%s%s", control::state_name(s), s == control::State::kFault ? " " : "",
             s == control::State::kFault
-                ? control::cause_name(static_cast<control::Cause>(shared_.fault_cause.load(std::memory_order_relaxed)))
+                ? control::cause_name(static_cast<control::Cause>(handoffs_.fault_cause.load(std::memory_order_relaxed)))
                 : "");
         (void)notifier_->notify(text);
     }
     if (notifier_->watchdog_interval() <= 0.0 || now < next_watchdog_) return;
     // Only a control loop that has run since the last ping earns the next one.
-    const std::uint64_t cycles = shared_.cycles.load(std::memory_order_relaxed);
+    const std::uint64_t cycles = sources_.control != nullptr ? sources_.control->read().cycles : 0;
     if (cycles == watchdog_cycles_) return;
     watchdog_cycles_ = cycles;
     next_watchdog_ = now + notifier_->watchdog_interval();
@@ -194,83 +195,42 @@ void LoggerModule::serve_ctl() {
         ctl::Request request;
         response.result = ctl::parse_request(datagram, static_cast<std::size_t>(got), request);
         if (response.result == ctl::Result::kOk && request.command == ctl::Command::kClearFault) {
-            const std::uint32_t id = shared_.clear_request.load(r) + 1;
-            shared_.clear_request.store(id, std::memory_order_release);
+            const std::uint32_t id = handoffs_.clear_request.load(r) + 1;
+            handoffs_.clear_request.store(id, std::memory_order_release);
             response.result = ctl::Result::kNoAnswer;
             for (int i = 0; i < 200; ++i) {  // the control thread takes it within a cycle or two
-                if (shared_.clear_ack.load(std::memory_order_acquire) == id) {
-                    response.result = static_cast<ctl::Result>(shared_.clear_result.load(r));
+                if (handoffs_.clear_ack.load(std::memory_order_acquire) == id) {
+                    response.result = static_cast<ctl::Result>(handoffs_.clear_result.load(r));
                     break;
                 }
                 ::poll(nullptr, 0, 1);
             }
         }
-        const auto state = static_cast<control::State>(shared_.state.load(r));
+        const auto state = static_cast<control::State>(handoffs_.state.load(r));
         copy_name(response.state, sizeof response.state, control::state_name(state));
         copy_name(response.fault_cause, sizeof response.fault_cause,
                   state == control::State::kFault
-                      ? control::cause_name(static_cast<control::Cause>(shared_.fault_cause.load(r)))
+                      ? control::cause_name(static_cast<control::Cause>(handoffs_.fault_cause.load(r)))
                       : "");
         copy_name(response.clear_blocker, sizeof response.clear_blocker,
                   response.result == ctl::Result::kClearRefused
-                      ? control::cause_name(static_cast<control::Cause>(shared_.clear_blocker.load(r)))
+                      ? control::cause_name(static_cast<control::Cause>(handoffs_.clear_blocker.load(r)))
                       : "");
         copy_name(response.stream_phase, sizeof response.stream_phase,
-                  execute::stream_phase_name(static_cast<execute::StreamPhase>(shared_.stream_phase.load(r))));
-        response.uptime_s = monotonic_now() - shared_.start_time;
-        response.cycles = shared_.cycles.load(r);
-        response.transitions = shared_.transitions.load(r);
-        response.intercepts_committed = shared_.committed.load(r);
-        response.intercepts_skipped = shared_.skipped.load(r);
-        response.intercepts_completed = shared_.completed.load(r);
-        response.faults = shared_.faults.load(r);
-        response.safety_clamps = shared_.clamps.load(r);
-        response.log_dropped = shared_.log_dropped.load(r);
+                  execute::stream_phase_name(static_cast<execute::StreamPhase>(handoffs_.stream_phase.load(r))));
+        response.uptime_s = monotonic_now() - handoffs_.start_time;
         response.allocations_after_init =
-            shared_.allocations_after_init != nullptr ? shared_.allocations_after_init() : 0;
-        response.egm_received = shared_.egm_received.load(r);
-        response.egm_replied = shared_.egm_replied.load(r);
-        response.egm_timeouts = shared_.timeouts.load(r);
-        response.egm_dropped_foreign = shared_.egm_foreign.load(r);
-        response.egm_dropped_truncated = shared_.egm_truncated.load(r);
-        response.egm_dropped_malformed = shared_.egm_malformed.load(r);
-        response.egm_stale_drained = shared_.egm_stale.load(r);
-        response.egm_dropped_old = shared_.egm_old.load(r);
-        response.egm_send_errors = shared_.egm_send_errors.load(r);
-        response.cycle_overruns = shared_.overruns.load(r);
-        response.intercepts_by_alternative = shared_.alternatives.load(r);
-        response.table_valid = shared_.table_valid.load(r) ? 1 : 0;
-        response.table_checks = shared_.table_checks.load(r);
-        response.can_open = shared_.can.open.load(r) ? 1 : 0;
-        response.can_received = shared_.can.received.load(r);
-        response.can_invalid = shared_.can.invalid.load(r);
-        response.can_repeated = shared_.can.repeated.load(r);
-        response.can_lost = shared_.can.lost.load(r);
-        response.can_sent = shared_.can.sent.load(r);
-        response.can_send_errors = shared_.can.send_errors.load(r);
-        const double feedback_time = shared_.feedback_time.load(r);
+            handoffs_.allocations_after_init != nullptr ? handoffs_.allocations_after_init() : 0;
+        response.table_valid = handoffs_.table_valid.load(r) ? 1 : 0;
+        response.table_checks = table_checks_;
+        response.can_open = handoffs_.can.open.load(r) ? 1 : 0;
+        const double feedback_time = handoffs_.feedback_time.load(r);
         response.has_feedback = feedback_time >= 0.0 ? 1 : 0;
         response.feedback_age_s = feedback_time >= 0.0 ? monotonic_now() - feedback_time : 0.0;
-        for (int j = 0; j < 6; ++j) response.feedback_joints[j] = shared_.feedback_joints[j].load(r);
-        response.camera_frames = shared_.camera_frames.load(r);
-        response.camera_frames_dropped = shared_.camera_dropped.load(r);
-        response.camera_frames_frozen = shared_.camera_frozen.load(r);
-        response.camera_frames_stale = shared_.camera_stale.load(r);
-        response.camera_frames_off_clock = shared_.camera_off_clock.load(r);
-        response.camera_time_jumps = shared_.camera_jumps.load(r);
-        response.camera_clock_steps = shared_.camera_clock_steps.load(r);
-        response.record_frames = shared_.record_frames.load(r);
-        response.record_tracks = shared_.record_tracks.load(r);
-        response.record_write_failures = shared_.record_failures.load(r);
-        response.record_frames_lost = shared_.record_frames_lost.load(r);
-        response.record_tracks_missed = shared_.record_tracks_missed.load(r);
-        response.tracks_started = shared_.tracks_started.load(r);
-        response.tracks_confirmed = shared_.tracks_confirmed.load(r);
-        response.tracks_overflow = shared_.tracks_overflow.load(r);
-        response.detections_overflow = shared_.detections_overflow.load(r);
+        for (int j = 0; j < 6; ++j) response.feedback_joints[j] = handoffs_.feedback_joints[j].load(r);
         LiveTrack live[LiveTracks::kCapacity];
         int live_count = 0;
-        if (shared_.live_tracks.read(live, live_count)) {
+        if (handoffs_.live_tracks.read(live, live_count)) {
             const double answered = monotonic_now();
             response.live_track_count = live_count;
             for (int j = 0; j < live_count; ++j) {
@@ -282,27 +242,7 @@ void LoggerModule::serve_ctl() {
                 t.inner_in_s = live[j].reaches_inner - answered;
             }
         }
-        response.commits_confident = shared_.commits_confident.load(r);
-        response.commits_covers = shared_.commits_covers.load(r);
-        response.commits_deadline = shared_.commits_deadline.load(r);
-        response.commits_last_view = shared_.commits_last_view.load(r);
-        response.commits_would_miss = shared_.commits_would_miss.load(r);
-        response.aims_first = shared_.aims_first.load(r);
-        response.aims_reaim = shared_.aims_reaim.load(r);
-        response.aims_outliers = shared_.aims_outliers.load(r);
-        response.aims_refused_certification = shared_.aims_refused_certification.load(r);
-        response.aims_too_late = shared_.aims_too_late.load(r);
-        response.aims_refused_by_control = shared_.aims_refused_by_control.load(r);
-        shared_.egm_latency.summarize("egm-receive-reply", response.timings[0]);
-        shared_.egm_interval.summarize("egm-interval", response.timings[1]);
-        shared_.cycle_work.summarize("cycle-work", response.timings[2]);
-        shared_.query.summarize("table-query", response.timings[3]);
-        shared_.handover.summarize("perception-handover", response.timings[4]);
-        shared_.frame_processing.summarize("frame-processing", response.timings[5]);
-        shared_.fit.summarize("fit", response.timings[6]);
-        shared_.aim_search.summarize("aim-search-and-certify", response.timings[7]);
-        shared_.aim_certify.summarize("aim-certify", response.timings[8]);
-        response.timing_count = 9;
+        sources_.collect(response);
         (void)::sendto(ctl_fd_, &response, sizeof response, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&peer),
                        peer_length);
     }
@@ -331,7 +271,7 @@ void LoggerModule::drain_samples(std::uint64_t up_to) {
             record_printf(
                 "setpoint %.6f q %.6f %.6f %.6f %.6f %.6f %.6f v %.5f %.5f %.5f %.5f %.5f %.5f "
                 "measured %.6f %.6f %.6f %.6f %.6f %.6f%s\n",
-                s.time - shared_.start_time, s.position[0], s.position[1], s.position[2], s.position[3], s.position[4],
+                s.time - handoffs_.start_time, s.position[0], s.position[1], s.position[2], s.position[3], s.position[4],
                 s.position[5], s.velocity[0], s.velocity[1], s.velocity[2], s.velocity[3], s.velocity[4], s.velocity[5],
                 s.measured[0], s.measured[1], s.measured[2], s.measured[3], s.measured[4], s.measured[5],
                 s.clamped ? " clamped" : "");
@@ -345,19 +285,19 @@ void LoggerModule::write_transition(const control::TransitionRecord& t) {
     const bool skip = control::is_skip_cause(t.cause);
     char text[256];
     std::snprintf(text, sizeof text, "state %s -> %s (%s) t=%.3f%s", control::state_name(t.from),
-                  control::state_name(t.to), control::cause_name(t.cause), t.time - shared_.start_time, "");
+                  control::state_name(t.to), control::cause_name(t.cause), t.time - handoffs_.start_time, "");
     if (t.cause == control::Cause::kSkipBudget || t.cause == control::Cause::kInterceptCommitted) {
         const std::size_t used = std::strlen(text);
         std::snprintf(text + used, sizeof text - used, " slack=%.3f s", t.detail);
     }
     emit(fault ? LogLevel::kError : (skip ? LogLevel::kWarning : LogLevel::kInfo), text);
-    record_printf("transition %.6f %s -> %s %s\n", t.time - shared_.start_time, control::state_name(t.from),
+    record_printf("transition %.6f %s -> %s %s\n", t.time - handoffs_.start_time, control::state_name(t.from),
                   control::state_name(t.to), control::cause_name(t.cause));
 }
 
 void LoggerModule::write_record(const LogRecord& r) {
     char text[400];
-    const double t = r.time - shared_.start_time;
+    const double t = r.time - handoffs_.start_time;
     switch (r.kind) {
         case LogKind::kText:
         case LogKind::kFault:

@@ -12,7 +12,7 @@
 //     writing it; `parryctl records DIR` tells). Numbers continue after the highest record already
 //     in DIR, and a record is never overwritten (O_EXCL), so a restart loses nothing;
 //   * re-verifies the mapped table's checksums every [realtime] table_check_period: a table
-//     changed under parryd (a corrupted slot) clears SharedStatus::table_valid, and the control
+//     changed under parryd (a corrupted slot) clears Handoffs::table_valid, and the control
 //     thread faults (table-invalid);
 //   * keeps systemd informed (WATCHDOG=1 while the control loop makes progress, STATUS=).
 // Only this thread does file and socket I/O besides the EGM socket of the control thread.
@@ -21,6 +21,7 @@
 
 #include "control/state_machine.hpp"
 #include "daemon/shared.hpp"
+#include "daemon/status_sources.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "parry/table_loader.hpp"
 
@@ -28,8 +29,10 @@ namespace parry::daemon {
 
 class LoggerModule {
 public:
-    LoggerModule(SharedStatus& shared, control::TransitionLog& transitions, LogRing& control_log,
-                 LogRing& perception_log, SampleRing& samples);
+    // `sources`: the modules' counters and timings the status answer collects (they must
+    // outlive this; registered before Run() starts).
+    LoggerModule(Handoffs& handoffs, const StatusSources& sources, control::TransitionLog& transitions,
+                 LogRing& control_log, LogRing& perception_log, SampleRing& samples);
     ~LoggerModule();
     LoggerModule(const LoggerModule&) = delete;
     LoggerModule& operator=(const LoggerModule&) = delete;
@@ -62,7 +65,8 @@ private:
     void drain_samples(std::uint64_t up_to);
     void record_printf(const char* format, ...) __attribute__((format(printf, 2, 3)));
 
-    SharedStatus& shared_;
+    Handoffs& handoffs_;
+    const StatusSources& sources_;
     control::TransitionLog& transitions_;
     LogRing& control_log_;
     LogRing& perception_log_;
@@ -74,6 +78,7 @@ private:
     std::uint64_t table_hash_ = 0;
     double table_period_ = 0.0;
     double next_table_check_ = 0.0;
+    std::uint64_t table_checks_ = 0;
     SystemdNotifier* notifier_ = nullptr;
     double next_watchdog_ = 0.0;
     std::uint64_t watchdog_cycles_ = 0;

@@ -14,8 +14,8 @@
 
 namespace parry::daemon {
 
-ObservationInput::ObservationInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag)
-    : query_(query), commits_(commits), shared_(shared), egm_lag_(egm_lag) {}
+ObservationInput::ObservationInput(const TableQuery& query, CommitRing& commits, Handoffs& handoffs, double egm_lag)
+    : query_(query), commits_(commits), handoffs_(handoffs), egm_lag_(egm_lag) {}
 
 ObservationInput::~ObservationInput() {
     if (fd_ >= 0) ::close(fd_);
@@ -113,7 +113,7 @@ void ObservationInput::follow_balls(double now) {
             if (current_ == i) current_ = -1;
         }
     }
-    const std::uint32_t taken = shared_.aim_taken.load(std::memory_order_acquire);
+    const std::uint32_t taken = handoffs_.aim_taken.load(std::memory_order_acquire);
     // A ball offered before and not aimed at waits for a new line or another motion to start from.
     auto refused = [&](const BallPath& b) { return !b.fresh && b.offered && b.offered_taken == taken; };
     auto offer = [&](BallPath& b) {
@@ -152,10 +152,10 @@ void ObservationInput::follow_balls(double now) {
     // are the oracle's word on where each ball is now: this thread's poll is their frame rate.
     bool tracked = false;
     for (int i = 0; i < kMaxBalls; ++i) tracked = tracked || (balls_[i].used && (i == current_ || !refused(balls_[i])));
-    if (tracked) shared_.perception_frame_time.store(now, std::memory_order_release);
+    if (tracked) handoffs_.perception_frame_time.store(now, std::memory_order_release);
     if (tracked != balls_tracked_) {
         balls_tracked_ = tracked;
-        shared_.ball_tracked.store(tracked, std::memory_order_release);
+        handoffs_.ball_tracked.store(tracked, std::memory_order_release);
     }
 }
 
@@ -182,7 +182,7 @@ void ObservationInput::handle_line(const char* line, double received_at) {
         for (BallPath& b : balls_) b.used = false;
         current_ = -1;
         balls_tracked_ = false;
-        shared_.ball_tracked.store(false, std::memory_order_release);
+        handoffs_.ball_tracked.store(false, std::memory_order_release);
         return;
     }
     if (keyword("track")) {
@@ -190,8 +190,8 @@ void ObservationInput::handle_line(const char* line, double received_at) {
             note(LogLevel::kWarning, received_at, "perception input: a track line needs AGE >= 0");
             return;
         }
-        shared_.perception_frame_time.store(received_at - v[0], std::memory_order_release);
-        shared_.ball_tracked.store(true, std::memory_order_release);
+        handoffs_.perception_frame_time.store(received_at - v[0], std::memory_order_release);
+        handoffs_.ball_tracked.store(true, std::memory_order_release);
         return;
     }
     if (!keyword("path")) {
@@ -215,16 +215,16 @@ void ObservationInput::handle_line(const char* line, double received_at) {
         note(LogLevel::kWarning, received_at, "perception input: AGE must be >= 0");
         return;
     }
-    shared_.perception_frame_time.store(received_at - v[0], std::memory_order_release);
+    handoffs_.perception_frame_time.store(received_at - v[0], std::memory_order_release);
     // The commit (or the aim) carries the track on; with several balls follow_balls says.
-    if (!(has_ball && aims_ != nullptr)) shared_.ball_tracked.store(false, std::memory_order_release);
+    if (!(has_ball && aims_ != nullptr)) handoffs_.ball_tracked.store(false, std::memory_order_release);
     BallisticPath path;
     path.p0 = Eigen::Vector3d(v[1], v[2], v[3]);
     path.v0 = Eigen::Vector3d(v[4], v[5], v[6]);
     const double t0 = monotonic_now();
     const TableAnswer answer = query_.query_base(path);
     const double t1 = monotonic_now();
-    shared_.query.record(static_cast<std::uint64_t>((t1 - t0) * 1e9));
+    query_timing_.record(static_cast<std::uint64_t>((t1 - t0) * 1e9));
     if (aims_ != nullptr) {
         if (answer.location.status != LocateStatus::kFound) return;
         BallPath* slot = has_ball ? ball_slot(ball, received_at) : nullptr;
@@ -261,7 +261,7 @@ void ObservationInput::handle_line(const char* line, double received_at) {
         }
         // One ball at a time: no motion in this intercept yet makes a new ball (a later line may
         // re-aim the same one).
-        if (shared_.aim_taken.load(std::memory_order_acquire) == 0) aims_->reset();
+        if (handoffs_.aim_taken.load(std::memory_order_acquire) == 0) aims_->reset();
         (void)aims_->on_prediction(p);
         return;
     }

@@ -36,7 +36,7 @@ namespace parry::daemon {
 class ObservationInput {
 public:
     // egm_lag: s, the controller's lag, part of the time an alternative trajectory must beat.
-    ObservationInput(const TableQuery& query, CommitRing& commits, SharedStatus& shared, double egm_lag);
+    ObservationInput(const TableQuery& query, CommitRing& commits, Handoffs& handoffs, double egm_lag);
     // Continuous mode: predictions go to `aims` (which must outlive this), not to the commit ring.
     void set_aim_sender(AimSender* aims) { aims_ = aims; }
     ~ObservationInput();
@@ -48,6 +48,7 @@ public:
     void Run();
 
     [[nodiscard]] LogRing& log() { return log_; }
+    [[nodiscard]] const TimingStat& query_timing() const { return query_timing_; }
 
 private:
     static constexpr int kMaxBalls = 4;
@@ -61,7 +62,7 @@ private:
         AimPrediction prediction;          // of `estimate`, naming the ball
         bool fresh = false;                // a path came since it was last offered to the planner
         bool offered = false;
-        std::uint32_t offered_taken = 0;  // SharedStatus::aim_taken when it was
+        std::uint32_t offered_taken = 0;  // Handoffs::aim_taken when it was
     };
     // The slot of `ball`, or a free one (used: none, or its ball past D_i at `now`); null when full.
     [[nodiscard]] BallPath* ball_slot(std::uint32_t ball, double now);
@@ -77,7 +78,8 @@ private:
     BallPath balls_[kMaxBalls];
     int current_ = -1;            // the slot of the ball that has the arm
     bool balls_tracked_ = false;  // what follow_balls last said in ball_tracked
-    SharedStatus& shared_;
+    Handoffs& handoffs_;
+    TimingStat query_timing_{"table-query"};
     double egm_lag_ = 0.0;
     LogRing log_;
     int fd_ = -1;

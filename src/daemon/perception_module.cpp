@@ -28,15 +28,15 @@ const char* rejection_reason(camera::FrameVerdict v) {
 }  // namespace
 
 PerceptionModule::PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits, AimRing& aims,
-                                   const execute::MotionCertifier& certifier, SharedStatus& shared)
+                                   const execute::MotionCertifier& certifier, Handoffs& handoffs)
     : cell_(cell),
       table_(table),
       commits_(commits),
-      shared_(shared),
+      handoffs_(handoffs),
       tunnels_(table),
       tracks_(cell.perception, tunnels_, 1.0 / cell.camera.fps),
       query_(table),
-      aims_(cell, table, certifier, aims, shared, log_) {}
+      aims_(cell, table, certifier, aims, handoffs, log_) {}
 
 bool PerceptionModule::init(char* why, std::size_t why_capacity) {
     ErrorText error;
@@ -68,7 +68,7 @@ void PerceptionModule::end_track(int slot, track::TrackEnd why, double now, cons
     const predict::InterceptPlan& plan = t.tracker.plan();
     // The refined prediction at the track's end is the best estimate of the true path.
     const bool misses = t.handed_over && plan.committed && plan.committed_misses;
-    if (misses) shared_.commits_would_miss.fetch_add(1, std::memory_order_relaxed);
+    if (misses) ++counters_.commits_would_miss;
     // Tentative tracks (clutter, mostly) end unlogged: tracks-started counts them.
     if (t.confirmed()) {
         log_text(log_, LogLevel::kInfo, now, "track lost (%s) #%u after %d frames: %s%s",
@@ -110,8 +110,8 @@ void PerceptionModule::publish_tracks() {
         // Commit-once: the commit carries its track on (a withheld one has no intercept to wait for).
         tracked = tracked || (t.confirmed() && (continuous || !(t.handed_over || t.commit_withheld)));
     }
-    shared_.live_tracks.publish(live, n);
-    shared_.ball_tracked.store(tracked, std::memory_order_release);
+    handoffs_.live_tracks.publish(live, n);
+    handoffs_.ball_tracked.store(tracked, std::memory_order_release);
     if (recorder_ != nullptr && recording_track_ != (n > 0)) {
         recording_track_ = n > 0;
         if (recording_track_) {
@@ -125,18 +125,16 @@ void PerceptionModule::publish_tracks() {
 bool PerceptionModule::screen(const StereoFrameView& frame, double now) {
     const camera::FrameCheck c =
         screen_.check(frame.sequence, frame.capture_time, now, camera::frame_fingerprint(frame));
-    constexpr auto r = std::memory_order_relaxed;
-    shared_.camera_frames.fetch_add(1, r);
+    ++counters_.camera_frames;
     if (c.dropped > 0) {
-        shared_.camera_dropped.fetch_add(c.dropped, r);
+        counters_.camera_frames_dropped += c.dropped;
         log_text(log_, LogLevel::kWarning, now, "camera: %llu frames dropped before frame %llu", ull(c.dropped),
                  ull(frame.sequence));
     }
     if (!c.fed()) {
-        (c.verdict == camera::FrameVerdict::kFrozen  ? shared_.camera_frozen
-         : c.verdict == camera::FrameVerdict::kStale ? shared_.camera_stale
-                                                     : shared_.camera_off_clock)
-            .fetch_add(1, r);
+        ++(c.verdict == camera::FrameVerdict::kFrozen  ? counters_.camera_frames_frozen
+           : c.verdict == camera::FrameVerdict::kStale ? counters_.camera_frames_stale
+                                                       : counters_.camera_frames_off_clock);
         if (c.verdict != rejecting_) {
             rejecting_ = c.verdict;
             rejected_run_ = 0;
@@ -153,7 +151,7 @@ bool PerceptionModule::screen(const StereoFrameView& frame, double now) {
         rejecting_ = camera::FrameVerdict::kAccept;
     }
     if (c.resets_track()) {
-        (c.verdict == camera::FrameVerdict::kJump ? shared_.camera_jumps : shared_.camera_clock_steps).fetch_add(1, r);
+        ++(c.verdict == camera::FrameVerdict::kJump ? counters_.camera_time_jumps : counters_.camera_clock_steps);
         log_text(log_, LogLevel::kWarning, now, "camera: frame %llu %s: %+.3f s off its sequence number, track reset",
                  ull(frame.sequence), camera::frame_verdict_name(c.verdict), c.time_error);
         end_all(now, camera::frame_verdict_name(c.verdict));
@@ -163,7 +161,7 @@ bool PerceptionModule::screen(const StereoFrameView& frame, double now) {
     return true;
 }
 
-void PerceptionModule::Run() {
+void PerceptionModule::cycle() {
     if (source_ == nullptr) {
         const double now = monotonic_now();
         char why[200];
@@ -208,7 +206,7 @@ void PerceptionModule::Run() {
         clock_mapped_ = true;
     }
     const double captured = frame.capture_time + clock_offset_;
-    shared_.perception_frame_time.store(captured, std::memory_order_release);
+    handoffs_.perception_frame_time.store(captured, std::memory_order_release);
 
     Eigen::Vector3d centres[track::TrackSet::kMaxTracks];
     const int live = tracks_.window_centres(centres);
@@ -218,21 +216,17 @@ void PerceptionModule::Run() {
     const bool intact = source_->intact(frame);
     source_->done(frame);
     const double detected = monotonic_now();
-    shared_.frame_processing.record(to_ns(detected - now));
+    frame_processing_.record(to_ns(detected - now));
     if (!intact) detections_.count = 0;
-    if (detections_.overflow > 0) {
-        shared_.detections_overflow.fetch_add(static_cast<std::uint64_t>(detections_.overflow),
-                                              std::memory_order_relaxed);
-    }
+    if (detections_.overflow > 0) counters_.detections_overflow += static_cast<std::uint64_t>(detections_.overflow);
     // Tracks whose end has come by this frame's time end first, so a detection after a gap the
     // fit may not bridge (a burst of drops on a source that does not time out) starts a new track.
     end_due(captured, detected,
             detections_.count > 0 ? "frame gap" : detect::detection_status_name(detections_.status));
     tracks_.on_frame(detections_, captured);
-    constexpr auto r = std::memory_order_relaxed;
-    shared_.tracks_started.store(tracks_.started, r);
-    shared_.tracks_confirmed.store(tracks_.confirmed, r);
-    shared_.tracks_overflow.store(tracks_.start_overflow, r);
+    counters_.tracks_started = tracks_.started;
+    counters_.tracks_confirmed = tracks_.confirmed;
+    counters_.tracks_overflow = tracks_.start_overflow;
     // One line a second at most: a scene full of ball-coloured blobs would flood the log.
     if (tracks_.start_overflow != overflow_logged_ && detected - overflow_log_time_ >= 1.0) {
         overflow_log_time_ = detected;
@@ -245,7 +239,7 @@ void PerceptionModule::Run() {
     for (int slot = 0; slot < track::TrackSet::kMaxTracks; ++slot) fed = fed || tracks_.track(slot).updated;
     if (cell_.perception.mode == InterceptMode::kContinuous) {
         publish_tracks();
-        if (fed) shared_.fit.record(to_ns(fitted - detected));
+        if (fed) fit_.record(to_ns(fitted - detected));
         choose_and_aim(captured, now);
         publish_tracks();
         return;
@@ -254,7 +248,7 @@ void PerceptionModule::Run() {
         track::Track& t = tracks_.track(slot);
         if (t.confirmed() && t.updated) commit_once(t, captured, now, monotonic_now() - now);
     }
-    if (fed) shared_.fit.record(to_ns(monotonic_now() - detected));
+    if (fed) fit_.record(to_ns(monotonic_now() - detected));
     publish_tracks();
 }
 
@@ -333,12 +327,10 @@ void PerceptionModule::hand_over(track::Track& track, double capture_time, doubl
     const predict::InterceptPlan& plan = track.tracker.plan();
     track.handed_over = true;
     switch (plan.reason) {
-        case predict::CommitReason::kConfident:
-            shared_.commits_confident.fetch_add(1, std::memory_order_relaxed);
-            break;
-        case predict::CommitReason::kCovers: shared_.commits_covers.fetch_add(1, std::memory_order_relaxed); break;
-        case predict::CommitReason::kDeadline: shared_.commits_deadline.fetch_add(1, std::memory_order_relaxed); break;
-        case predict::CommitReason::kLastView: shared_.commits_last_view.fetch_add(1, std::memory_order_relaxed); break;
+        case predict::CommitReason::kConfident: ++counters_.commits_confident; break;
+        case predict::CommitReason::kCovers: ++counters_.commits_covers; break;
+        case predict::CommitReason::kDeadline: ++counters_.commits_deadline; break;
+        case predict::CommitReason::kLastView: ++counters_.commits_last_view; break;
         case predict::CommitReason::kNone: break;
     }
     InterceptCommit c;

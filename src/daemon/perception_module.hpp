@@ -17,9 +17,8 @@
 //   * continuous: track/ball_choice.hpp picks the ball (the first to reach D_i that can still be
 //     blocked); each fit of that ball whose path crosses the domes goes to the AimSender with
 //     `ball` = its track id, which decides the first motion and the re-aims, each a certified
-//     motion sent to the control thread through the AimRing (daemon/aim_sender.hpp). The
-//     AimSender reports a fit it could not aim in time only by counting it in
-//     SharedStatus::aims_too_late; that count rising across the call is the ball's too-late verdict.
+//     motion sent to the control thread through the AimRing (daemon/aim_sender.hpp). Its decision
+//     kTooLate (no aim of that fit meets eq. (1)) is the ball's too-late verdict for the choice.
 // The search rate: a full frame scans every pixel of both eyes, a window a few ball diameters,
 // so a full search every third frame keeps the average frame's work near a third of a full
 // scan plus the windows, while a new ball entering the view is found within two frames (20 ms
@@ -32,8 +31,8 @@
 // Every frame passes camera::FrameScreen first (frame_screen.hpp): dropped frames are counted
 // and the tracks go on with the frames there are; a frozen frame (the same image again) and a
 // frame whose timestamp went backwards never reach the fits; a forward jump, or a clock stepped
-// back for good, ends every track (a foreign clock is mapped anew). Counted in SharedStatus
-// (`parryctl status` camera-*), a log line per event (per run of frozen/stale frames).
+// back for good, ends every track (a foreign clock is mapped anew). Counted in the module's
+// ctl::PerceptionCounters (`parryctl status` camera-*), a log line per event (per run of frozen/stale frames).
 // With a FrameRecorder (parryd --record-frames) every frame the source hands out is copied into
 // its ring; a recorded track runs from the first live track to the moment none is live
 // (daemon/frame_recorder.hpp).
@@ -45,6 +44,7 @@
 #include "camera/open_camera.hpp"
 #include "daemon/aim_sender.hpp"
 #include "daemon/frame_recorder.hpp"
+#include "daemon/counter_board.hpp"
 #include "daemon/shared.hpp"
 #include "detect/ball_detector.hpp"
 #include "parry/cell_config.hpp"
@@ -61,7 +61,7 @@ class PerceptionModule {
 public:
     // `certifier` certifies continuous mode's motions (it must outlive the module).
     PerceptionModule(const CellConfig& cell, const TableView& table, CommitRing& commits, AimRing& aims,
-                     const execute::MotionCertifier& certifier, SharedStatus& shared);
+                     const execute::MotionCertifier& certifier, Handoffs& handoffs);
     PerceptionModule(const PerceptionModule&) = delete;
     PerceptionModule& operator=(const PerceptionModule&) = delete;
 
@@ -73,12 +73,22 @@ public:
     [[nodiscard]] bool open_source(char* why, std::size_t why_capacity);
     // Init time; nullptr: no recording.
     void set_recorder(FrameRecorder* recorder) { recorder_ = recorder; }
-    void Run();
+    // One frame (or a wait for one), then its counters published.
+    void Run() {
+        cycle();
+        board_.publish(counters_);
+    }
 
     [[nodiscard]] LogRing& log() { return log_; }
+    [[nodiscard]] const CounterBoard<ctl::PerceptionCounters>& counters() const { return board_; }
+    [[nodiscard]] const AimSender& aim_sender() const { return aims_; }
+    [[nodiscard]] const TimingStat& frame_processing() const { return frame_processing_; }
+    [[nodiscard]] const TimingStat& fit() const { return fit_; }
 
 private:
     static constexpr int kSearchEvery = 3;  // frames: a full-frame search while tracks are live
+
+    void cycle();
 
     // The track in `slot` ends (logged, counted); `now`: for the log; `lost_cause`: what the log
     // line calls a kLost end (no frames, the detector's verdict on the frame).
@@ -101,7 +111,11 @@ private:
     const CellConfig& cell_;
     const TableView& table_;
     CommitRing& commits_;
-    SharedStatus& shared_;
+    Handoffs& handoffs_;
+    ctl::PerceptionCounters counters_;  // published to board_ at the end of every Run()
+    CounterBoard<ctl::PerceptionCounters> board_;
+    TimingStat frame_processing_{"frame-processing"};  // a stereo frame's detection
+    TimingStat fit_{"fit"};                            // the fits, crossings and commit rule of a frame
     LogRing log_;
     camera::CameraSources sources_;
     camera::CameraSource* source_ = nullptr;

@@ -20,7 +20,6 @@ bool log_text(LogRing& ring, LogLevel level, double time, const char* format, ..
 
 void TimingStat::record(std::uint64_t ns) {
     // Single writer: plain read-modify-write through relaxed loads and stores.
-    count_.store(count_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     if (ns < min_.load(std::memory_order_relaxed)) min_.store(ns, std::memory_order_relaxed);
     if (ns > max_.load(std::memory_order_relaxed)) max_.store(ns, std::memory_order_relaxed);
     int bin = ns <= 1 ? 0 : 63 - std::countl_zero(ns);
@@ -65,8 +64,8 @@ bool LiveTracks::read(LiveTrack* tracks, int& count) const {
     return false;
 }
 
-void TimingStat::summarize(const char* name, ctl::TimingSummary& out) const {
-    std::snprintf(out.name, sizeof out.name, "%s", name);
+void TimingStat::summarize(ctl::TimingSummary& out) const {
+    std::snprintf(out.name, sizeof out.name, "%s", name_);
     std::uint64_t total = 0;
     for (int i = 0; i < ctl::kHistogramBins; ++i) {
         out.bins[i] = bins_[i].load(std::memory_order_relaxed);

@@ -3,8 +3,10 @@
 //   * the commit hand-off perception → control (SPSC ring of InterceptCommit),
 //   * the log hand-offs control → logger and perception → logger (SPSC rings of LogRecord),
 //     plus the setpoint samples control → logger for the flight record,
-//   * SharedStatus: counters and timing statistics written by one thread each (relaxed atomics)
-//     and read by the logger thread when it answers parryctl; the clear-fault handshake.
+//   * Handoffs: the values one thread publishes for the others (the control state, the CAN
+//     inputs, perception's liveness and tracks, ...) and the clear-fault handshake.
+// The counters and timings are not here: each module owns its own (daemon/counter_board.hpp)
+// and the status answer collects them (daemon/status_sources.hpp).
 // Firmware-grade: no allocation, no I/O.
 #include <atomic>
 #include <cstdint>
@@ -32,11 +34,13 @@ using parry::wall_monotonic_now;
 // reader may see a sample half-counted, never a torn value).
 class TimingStat {
 public:
+    // `name` is how `parryctl stats` shows it (a literal: it is kept, not copied).
+    explicit TimingStat(const char* name) : name_(name) {}
     void record(std::uint64_t ns);
-    void summarize(const char* name, ctl::TimingSummary& out) const;
+    void summarize(ctl::TimingSummary& out) const;
 
 private:
-    std::atomic<std::uint64_t> count_{0};
+    const char* name_;
     std::atomic<std::uint64_t> min_{~0ull};
     std::atomic<std::uint64_t> max_{0};
     std::atomic<std::uint64_t> bins_[ctl::kHistogramBins] = {};
@@ -62,7 +66,7 @@ using CommitRing = SpscRing<InterceptCommit, 8>;
 using AimRing = SpscRing<predict::AimUpdate, 4>;
 // The motions the control thread starts itself (the ways home), for the perception thread's planner.
 using ControlMotionRing = SpscRing<predict::ControlMotion, 4>;
-// SharedStatus::aim_taken while no aim is wanted (after a fault, the arm at rest or recovering).
+// Handoffs::aim_taken while no aim is wanted (after a fault, the arm at rest or recovering).
 inline constexpr std::uint32_t kNoAimWanted = 0xFFFFFFFFu;
 
 enum class LogLevel : std::uint8_t { kInfo, kNotice, kWarning, kError };
@@ -139,7 +143,6 @@ struct CanInputs {
     std::atomic<double> command_time{-1.0};  // monotonic s of the newest valid command; < 0: none yet
     std::atomic<bool> enable{false};         // its Enable bit
     std::atomic<bool> estop{false};          // its EStop bit
-    std::atomic<std::uint64_t> received{0}, invalid{0}, repeated{0}, lost{0}, sent{0}, send_errors{0};
 };
 
 // The perception thread's live tracks for `parryctl status`: written by it alone under a
@@ -170,76 +173,39 @@ private:
     Slot slots_[kCapacity];
 };
 
-struct SharedStatus {
-    double start_time = 0.0;
+// One writer each, named per group; relaxed atomics unless a field says otherwise.
+struct Handoffs {
+    double start_time = 0.0;  // main, before the threads start
+    // Control: its state for the status answer, the CAN heartbeat and the recorder.
     std::atomic<std::uint8_t> state{0};
     std::atomic<std::uint8_t> fault_cause{0};
     std::atomic<std::uint8_t> clear_blocker{0};
     std::atomic<std::uint8_t> stream_phase{0};
-    std::atomic<std::uint64_t> cycles{0}, transitions{0}, committed{0}, skipped{0}, completed{0}, faults{0};
-    std::atomic<std::uint64_t> clamps{0}, log_dropped{0}, timeouts{0};
-    std::atomic<std::uint64_t> egm_received{0}, egm_replied{0}, egm_foreign{0}, egm_truncated{0};
-    std::atomic<std::uint64_t> egm_malformed{0}, egm_stale{0}, egm_send_errors{0}, egm_old{0};
-    // clear-fault handshake: the ctl side bumps clear_request; the control thread, on its next
-    // cycle, feeds clear_fault to the state machine and publishes clear_result then clear_ack.
+    // Clear-fault handshake: the ctl side (or the CAN thread's FaultReset) bumps clear_request;
+    // the control thread, on its next cycle, feeds clear_fault to the state machine and publishes
+    // clear_result then clear_ack.
     std::atomic<std::uint32_t> clear_request{0};
     std::atomic<std::uint32_t> clear_ack{0};
     std::atomic<std::uint32_t> clear_result{0};  // ctl::Result
-    TimingStat egm_latency;                      // control: EgmRobot received → EgmSensor sent
-    TimingStat egm_interval;                     // control: between two received EgmRobot (jitter around 4 ms)
-    TimingStat cycle_work;                       // control: the cycle's computation (after the wait)
-    TimingStat query;                            // perception: one table query
-    TimingStat handover;                         // observation received → committed by the control thread
-    TimingStat frame_processing;                 // perception: a stereo frame's detection
-    TimingStat fit;                              // perception: fit, crossings and commit rule of one observation
-    CanInputs can;
+    CanInputs can;                               // the CAN thread
     // The logger thread's periodic re-verification of the mapped table (checksums of every
     // section): false once a check failed; the control thread faults on it.
     std::atomic<bool> table_valid{true};
-    std::atomic<std::uint64_t> table_checks{0};
-    std::atomic<std::uint64_t> overruns{0};
-    std::atomic<std::uint64_t> alternatives{0};  // intercepts that took a neighbouring tunnel's trajectory
-    // Perception's commits by criterion (confident, covers, deadline, last view), and those whose
-    // trajectory's plate the refined prediction at the track's end passes outside.
-    std::atomic<std::uint64_t> commits_confident{0};
-    std::atomic<std::uint64_t> commits_covers{0};
-    std::atomic<std::uint64_t> commits_deadline{0};
-    std::atomic<std::uint64_t> commits_last_view{0};
-    std::atomic<std::uint64_t> commits_would_miss{0};
-    // Continuous interception. Perception: motions sent (first, re-aims), fits whose new choice
-    // was held back (outliers), aims refused certification, fits with no aim in time; the search
-    // and the certification it includes (a ball's first motion counts as first, from home or not).
-    // Control: the newest motion it took (0: none, the arm at home; the way home while returning),
-    // re-aims it refused (stale base or past their switch time), and each way home it starts, pushed
-    // before aim_taken names it.
-    std::atomic<std::uint64_t> aims_first{0}, aims_reaim{0}, aims_outliers{0}, aims_refused_certification{0};
-    std::atomic<std::uint64_t> aims_too_late{0}, aims_refused_by_control{0};
+    // Continuous interception. Control: the newest motion it took (0: none, the arm at home; the
+    // way home while returning), and each way home it starts, pushed before aim_taken names it.
     std::atomic<std::uint32_t> aim_taken{0};
     ControlMotionRing home_motions;
-    TimingStat aim_search;
-    TimingStat aim_certify;  // the part of aim_search that plans and certifies motions
     // Perception's liveness for the stall watchdog: the newest frame (monotonic s) and whether a
-    // confirmed ball track is live (commit-once: and not yet committed).
+    // confirmed ball track is live (commit-once: and not yet committed); its live tracks.
     std::atomic<double> perception_frame_time{-1e9};
     std::atomic<bool> ball_tracked{false};
-    // Perception's ball tracks (track/track_set.hpp): started, confirmed, detections that found
-    // no free track, balls a frame held beyond the detector's capacity; and the live tracks.
-    std::atomic<std::uint64_t> tracks_started{0}, tracks_confirmed{0}, tracks_overflow{0}, detections_overflow{0};
     LiveTracks live_tracks;
-    // Perception's camera frames and FrameScreen's verdicts on them (src/camera/frame_screen.hpp).
-    std::atomic<std::uint64_t> camera_frames{0}, camera_dropped{0}, camera_frozen{0}, camera_stale{0};
-    std::atomic<std::uint64_t> camera_off_clock{0}, camera_jumps{0}, camera_clock_steps{0};
-    // parryd --record-frames (daemon/frame_recorder.hpp). Recorder thread: frames and tracks
-    // written, tracks whose write failed. Perception: frames the ring could not keep, tracks not
-    // recorded (too many tracks waiting to be written).
-    std::atomic<std::uint64_t> record_frames{0}, record_tracks{0}, record_failures{0};
-    std::atomic<std::uint64_t> record_frames_lost{0}, record_tracks_missed{0};
-    // Control: the newest EGM feedback's joints (rad) and when it came (monotonic s; < 0: none yet).
+    // Control: the newest EGM feedback's joints (rad) and when it came (monotonic s; < 0: none yet);
+    // µs, the longest EgmRobot → EgmSensor latency since the CAN thread last took it (exchange).
     std::atomic<double> feedback_joints[6] = {};
     std::atomic<double> feedback_time{-1.0};
-    // µs, the longest EgmRobot → EgmSensor latency since the CAN thread last reported it.
     std::atomic<std::uint32_t> latency_peak_us{0};
-    std::atomic<bool> stop{false};
+    std::atomic<bool> stop{false};  // main, at deactivation
     // Allocations on the loop threads after init (parryd's malloc interposer); nullptr: not counted.
     std::uint64_t (*allocations_after_init)() = nullptr;
 };

@@ -41,7 +41,7 @@ void EgmLink::close() {
 
 EgmLinkError EgmLink::init(const EgmConfig& config) {
     if (fd_ >= 0) return EgmLinkError::kAlreadyOpen;
-    counters_ = EgmLinkCounters{};
+    counters_ = ctl::EgmCounters{};
     last_errno_ = 0;
     last_decode_status_ = EgmDecodeStatus::kOk;
 

@@ -42,6 +42,7 @@
 #include <cstdint>
 
 #include "parry/cell_config.hpp"
+#include "parry/ctl_protocol.hpp"
 #include "parry/egm_codec.hpp"
 #include "parry/egm_messages.hpp"
 
@@ -93,18 +94,6 @@ enum class EgmWaitStatus : std::uint8_t {
     return "?";
 }
 
-struct EgmLinkCounters {
-    std::uint64_t received = 0;           // valid EgmRobot datagrams from the robot (newest + stale)
-    std::uint64_t replied = 0;            // EgmSensor datagrams sent
-    std::uint64_t dropped_foreign = 0;    // from another source address
-    std::uint64_t dropped_truncated = 0;  // larger than the receive buffer (MSG_TRUNC)
-    std::uint64_t dropped_malformed = 0;  // the codec refused them (last_decode_status())
-    std::uint64_t stale_drained = 0;      // valid, but superseded by a newer one in the same drain
-    std::uint64_t dropped_old = 0;        // seqno not newer than the last taken (duplicate, reordered)
-    std::uint64_t send_errors = 0;        // sendto() failures
-    std::uint64_t receive_errors = 0;     // poll()/recvfrom() failures other than EAGAIN/EINTR
-};
-
 class EgmLink {
 public:
     // The send buffer: a joint-mode EgmSensor with every field is about 260 B (egm.md §1.3).
@@ -131,7 +120,7 @@ public:
     // Encodes `sensor` and sends it once to the source endpoint of the newest message.
     [[nodiscard]] EgmLinkError reply(const EgmSensor& sensor);
 
-    [[nodiscard]] const EgmLinkCounters& counters() const { return counters_; }
+    [[nodiscard]] const ctl::EgmCounters& counters() const { return counters_; }
     [[nodiscard]] std::uint16_t local_port() const { return local_port_; }  // host order
     [[nodiscard]] int last_errno() const { return last_errno_; }
     [[nodiscard]] EgmDecodeStatus last_decode_status() const { return last_decode_status_; }
@@ -158,7 +147,7 @@ private:
     std::uint16_t local_port_ = 0;
     int last_errno_ = 0;
     EgmDecodeStatus last_decode_status_ = EgmDecodeStatus::kOk;
-    EgmLinkCounters counters_;
+    ctl::EgmCounters counters_;  // ctl_protocol.hpp says what each counts
     EgmRobot scratch_;  // decode target; copied to `out` only when valid
 };
 

@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
 
     const auto& stats = robot.stats();
     const parry::test::LatencySummary s = parry::test::summarize_latency(stats.latency_ns);
-    const parry::EgmLinkCounters& c = link.counters();
+    const parry::ctl::EgmCounters& c = link.counters();
     std::printf("receive->reply latency at the robot (us): min %.1f  median %.1f  p99 %.1f  max %.1f  (n = %zu)\n",
                 us(s.min), us(s.median), us(s.p99), us(s.max), s.count);
     std::printf("robot: sent %llu, replies %llu, missing %llu, unmatched %llu\n",

@@ -133,7 +133,7 @@ TEST(EgmLink, ExactlyOneReplyPerMessageToItsSource) {
         EXPECT_EQ(f.robot.matched_seqnos()[static_cast<std::size_t>(i)], static_cast<std::uint32_t>(i + 1));
         EXPECT_EQ(ntohs(f.robot.reply_sources()[static_cast<std::size_t>(i)].sin_port), f.link.local_port());
     }
-    const EgmLinkCounters& c = f.link.counters();
+    const ctl::EgmCounters& c = f.link.counters();
     EXPECT_EQ(c.received, static_cast<std::uint64_t>(kMessages));
     EXPECT_EQ(c.replied, static_cast<std::uint64_t>(kMessages));
     EXPECT_EQ(c.stale_drained, 0u);

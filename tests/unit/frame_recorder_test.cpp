@@ -124,14 +124,14 @@ protected:
     }
     // Runs the recorder thread's body until `tracks` tracks are written or failed (at most 2 s).
     void run_until(FrameRecorder& recorder, std::uint64_t tracks) {
-        for (int i = 0; i < 200 && shared.record_tracks.load() + shared.record_failures.load() < tracks; ++i) {
+        for (int i = 0; i < 200 && recorder.counters().read().tracks + recorder.counters().read().write_failures < tracks; ++i) {
             recorder.Run();
         }
     }
 
     fs::path dir;
     CameraConfig camera;
-    SharedStatus shared;
+    Handoffs shared;
     FakeSource source;
 };
 
@@ -161,9 +161,9 @@ TEST_F(Recorder, ATrackRoundTripsThroughTheReplaySourceFromItsPreRollToItsTrackE
     ASSERT_EQ(header.open((dir / "track-0001.rec").c_str(), false), camera::CameraStatus::kOk);
     EXPECT_EQ(header.header().fps, 100.0);
     EXPECT_EQ(header.header().exposure, 0.003);
-    EXPECT_EQ(shared.record_tracks.load(), 1u);
-    EXPECT_EQ(shared.record_frames.load(), frames.size());
-    EXPECT_EQ(shared.record_frames_lost.load(), 0u);
+    EXPECT_EQ(recorder.counters().read().tracks, 1u);
+    EXPECT_EQ(recorder.counters().read().frames, frames.size());
+    EXPECT_EQ(recorder.intake_counters().read().frames_lost, 0u);
     EXPECT_TRUE(any_contains(drain(recorder.log()), "recording track-0001.rec: "));
 }
 
@@ -175,7 +175,7 @@ TEST_F(Recorder, ATrackNotYetWrittenKeepsItsFramesAndTheRestAreCountedLost) {
     recorder.track_started();
     for (std::uint64_t s = 2; s <= 30; ++s) capture(recorder, s);  // no writer yet: 20 fit
     recorder.track_ended();
-    EXPECT_EQ(shared.record_frames_lost.load(), 10u);
+    EXPECT_EQ(recorder.intake_counters().read().frames_lost, 10u);
     EXPECT_TRUE(any_contains(drain(recorder.log()), "frame 21 not recorded: the ring is full"));
     run_until(recorder, 1);
     const std::vector<Recorded> frames = replay(dir / "track-0001.rec");
@@ -183,7 +183,7 @@ TEST_F(Recorder, ATrackNotYetWrittenKeepsItsFramesAndTheRestAreCountedLost) {
     for (std::size_t k = 0; k < frames.size(); ++k) EXPECT_EQ(frames[k].pixels, pixels_of(1 + k));
     // Written: the ring is free again.
     for (std::uint64_t s = 31; s <= 60; ++s) capture(recorder, s);
-    EXPECT_EQ(shared.record_frames_lost.load(), 10u);
+    EXPECT_EQ(recorder.intake_counters().read().frames_lost, 10u);
 }
 
 TEST_F(Recorder, TornLargeOrMissingFramesAreNotKept) {
@@ -210,7 +210,7 @@ TEST_F(Recorder, TornLargeOrMissingFramesAreNotKept) {
     EXPECT_EQ(frames[0].sequence, 1u);
     EXPECT_EQ(frames[1].sequence, 4u);
     EXPECT_EQ(frames[1].pixels, pixels_of(4));
-    EXPECT_EQ(shared.record_frames_lost.load(), 1u);  // the tall one; a torn frame is the camera's drop
+    EXPECT_EQ(recorder.intake_counters().read().frames_lost, 1u);  // the tall one; a torn frame is the camera's drop
 }
 
 TEST_F(Recorder, TheWriteWaitsUntilTheArmIsDone) {
@@ -250,15 +250,15 @@ TEST_F(Recorder, AFailedWriteIsCountedLoggedAndFreesTheFrames) {
     run_until(recorder, 1);
     ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &before), 0);
     ASSERT_EQ(::sigaction(SIGXFSZ, &previous, nullptr), 0);
-    EXPECT_EQ(shared.record_failures.load(), 1u);
-    EXPECT_EQ(shared.record_tracks.load(), 0u);
+    EXPECT_EQ(recorder.counters().read().write_failures, 1u);
+    EXPECT_EQ(recorder.counters().read().tracks, 0u);
     EXPECT_TRUE(fs::is_empty(dir)) << "the part file is removed";
     EXPECT_TRUE(any_contains(drain(recorder.log()), "recording track-0001.rec: cannot write: File too large after"));
     // The frames were freed: the next track fills the ring again and is written, under the same number.
     recorder.track_started();
     for (std::uint64_t s = 21; s <= 40; ++s) capture(recorder, s);
     recorder.track_ended();
-    EXPECT_EQ(shared.record_frames_lost.load(), 0u);
+    EXPECT_EQ(recorder.intake_counters().read().frames_lost, 0u);
     run_until(recorder, 2);
     EXPECT_EQ(replay(dir / "track-0001.rec").size(), 20u);
 }
@@ -274,7 +274,7 @@ TEST_F(Recorder, AnUnusableDirectoryIsAWarningThenAFailurePerTrack) {
     capture(recorder, 2);
     recorder.track_ended();
     run_until(recorder, 1);
-    EXPECT_EQ(shared.record_failures.load(), 1u);
+    EXPECT_EQ(recorder.counters().read().write_failures, 1u);
     EXPECT_TRUE(any_contains(drain(recorder.log()), "cannot create: No such file or directory after 0 of 2 frames"));
     FrameRecorder refused(shared);
     EXPECT_EQ(refused.init(dir.c_str(), 0.0, camera, why, sizeof why), FrameRecorder::Setup::kFailed);
@@ -309,8 +309,8 @@ TEST_F(Recorder, SeededStressOfBothThreadsFindsNoTornOrMisplacedFrame) {
         alloc_guard_enter_loop();
         while (!done.load()) recorder.Run();
         // What is still waiting (each Run() without work pauses 10 ms: 4 s at most).
-        for (int i = 0; i < 400 && shared.record_tracks.load() + shared.record_tracks_missed.load() +
-                                           shared.record_failures.load() <
+        for (int i = 0; i < 400 && recorder.counters().read().tracks + recorder.intake_counters().read().tracks_missed +
+                                           recorder.counters().read().write_failures <
                                        tracks.load();
              ++i) {
             recorder.Run();
@@ -370,15 +370,15 @@ TEST_F(Recorder, SeededStressOfBothThreadsFindsNoTornOrMisplacedFrame) {
     }
     std::printf("%llu tracks: %llu files, %llu missed, %llu failed; %llu frames written, %llu lost\n",
                 static_cast<unsigned long long>(tracks.load()), static_cast<unsigned long long>(files),
-                static_cast<unsigned long long>(shared.record_tracks_missed.load()),
-                static_cast<unsigned long long>(shared.record_failures.load()), static_cast<unsigned long long>(frames),
-                static_cast<unsigned long long>(shared.record_frames_lost.load()));
+                static_cast<unsigned long long>(recorder.intake_counters().read().tracks_missed),
+                static_cast<unsigned long long>(recorder.counters().read().write_failures), static_cast<unsigned long long>(frames),
+                static_cast<unsigned long long>(recorder.intake_counters().read().frames_lost));
     EXPECT_GT(tracks.load(), 50u);
     EXPECT_GT(files, 0u);
-    EXPECT_EQ(files, shared.record_tracks.load());
-    EXPECT_EQ(files + shared.record_tracks_missed.load() + shared.record_failures.load(), tracks.load());
-    EXPECT_EQ(frames, shared.record_frames.load());
-    EXPECT_GT(shared.record_frames_lost.load(), 0u) << "the stress must fill the ring";
+    EXPECT_EQ(files, recorder.counters().read().tracks);
+    EXPECT_EQ(files + recorder.intake_counters().read().tracks_missed + recorder.counters().read().write_failures, tracks.load());
+    EXPECT_EQ(frames, recorder.counters().read().frames);
+    EXPECT_GT(recorder.intake_counters().read().frames_lost, 0u) << "the stress must fill the ring";
 }
 
 }  // namespace

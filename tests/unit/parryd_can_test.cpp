@@ -36,7 +36,8 @@
 namespace {
 
 using parry::daemon::CanModule;
-using parry::daemon::SharedStatus;
+using parry::daemon::CounterBoard;
+using parry::daemon::Handoffs;
 using parry::daemon::ThrowResultRing;
 
 double now_s() { return parry::daemon::monotonic_now(); }
@@ -127,9 +128,11 @@ struct Rig {
     }
     parry::CanConfig config;
     TestBus bus;
-    SharedStatus shared;
+    Handoffs shared;
     ThrowResultRing results;
-    CanModule module{config, shared, results};
+    CounterBoard<parry::ctl::ControlCounters> control;
+    CounterBoard<parry::ctl::EgmCounters> egm;
+    CanModule module{config, shared, results, control, egm};
 };
 
 bool contains(const std::vector<std::string>& lines, const char* text) {
@@ -177,7 +180,7 @@ TEST(CanModule, CommandsPublishEnableEstopAndFaultResetEdges) {
     // A repeated counter (a stuck sender) is counted and does not refresh the command.
     rig.bus.send({.enable = true, .estop = false, .fault_reset = false, .counter = 0});
     rig.run_for(15);
-    EXPECT_EQ(rig.shared.can.repeated.load(), 1u);
+    EXPECT_EQ(rig.module.counters().read().repeated, 1u);
     EXPECT_EQ(rig.shared.can.command_time.load(), first);
 
     // A corrupted frame is refused and logged.
@@ -187,7 +190,7 @@ TEST(CanModule, CommandsPublishEnableEstopAndFaultResetEdges) {
     bad.data[2] ^= 0x5A;
     rig.bus.send_raw(bad);
     rig.run_for(15);
-    EXPECT_EQ(rig.shared.can.invalid.load(), 1u);
+    EXPECT_EQ(rig.module.counters().read().invalid, 1u);
     EXPECT_TRUE(contains(rig.log_lines(), "PARRY_COMMAND refused: bad checksum"));
 
     // FaultReset: one clear request per 0 -> 1 edge, however long it is held.
@@ -202,7 +205,7 @@ TEST(CanModule, CommandsPublishEnableEstopAndFaultResetEdges) {
     rig.bus.send({.enable = true, .estop = true, .fault_reset = false, .counter = 4});
     rig.run_for(15);
     EXPECT_TRUE(rig.shared.can.estop.load());
-    EXPECT_EQ(rig.shared.can.lost.load(), 1u);
+    EXPECT_EQ(rig.module.counters().read().lost, 1u);
     EXPECT_TRUE(contains(rig.log_lines(), "PLC asserts EStop"));
 }
 
@@ -236,15 +239,17 @@ TEST(CanModule, APeerThatHangsUpIsALostBusNotACrash) {
     rig.bus.hang_up();
     rig.run_for(30);
     EXPECT_TRUE(contains(rig.log_lines(), "no more PLC commands"));
-    EXPECT_GT(rig.shared.can.send_errors.load(), 0u);  // the heartbeat has nowhere to go
+    EXPECT_GT(rig.module.counters().read().send_errors, 0u);  // the heartbeat has nowhere to go
 }
 
 TEST(CanModule, OpeningFailuresNameTheInterfaceAndTheReason) {
-    SharedStatus shared;
+    Handoffs shared;
     ThrowResultRing results;
+    CounterBoard<parry::ctl::ControlCounters> control;
+    CounterBoard<parry::ctl::EgmCounters> egm;
     parry::CanConfig config;
     std::snprintf(config.interface, sizeof config.interface, "parry-none9");
-    CanModule module(config, shared, results);
+    CanModule module(config, shared, results, control, egm);
     char why[200] = "";
     const parry::can::LinkResult r = module.open(why, sizeof why);
     EXPECT_FALSE(r.ok());
@@ -255,7 +260,7 @@ TEST(CanModule, OpeningFailuresNameTheInterfaceAndTheReason) {
     EXPECT_FALSE(shared.can.open.load());
 
     std::snprintf(config.interface, sizeof config.interface, "unix:/nonexistent/parry-bus");
-    CanModule test_bus(config, shared, results);
+    CanModule test_bus(config, shared, results, control, egm);
     EXPECT_EQ(test_bus.open(why, sizeof why).status, parry::can::LinkStatus::kConnectError);
     EXPECT_NE(std::string(why).find("cannot connect"), std::string::npos) << why;
 }

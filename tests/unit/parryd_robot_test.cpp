@@ -155,10 +155,10 @@ int robot_main(int argc, char** argv) {
 }  // namespace
 
 TEST(TimingStat, SummarizesMinMedianMaxAndHistogram) {
-    parry::daemon::TimingStat stat;
+    parry::daemon::TimingStat stat("x");
     for (std::uint64_t ns : {1000ull, 1100ull, 1200ull, 5000ull, 1000000ull}) stat.record(ns);
     parry::ctl::TimingSummary s;
-    stat.summarize("x", s);
+    stat.summarize(s);
     EXPECT_STREQ(s.name, "x");
     EXPECT_EQ(s.count, 5u);
     EXPECT_EQ(s.min_ns, 1000u);
@@ -173,9 +173,9 @@ TEST(TimingStat, SummarizesMinMedianMaxAndHistogram) {
 }
 
 TEST(TimingStat, EmptyIsZero) {
-    parry::daemon::TimingStat stat;
+    parry::daemon::TimingStat stat("empty");
     parry::ctl::TimingSummary s;
-    stat.summarize("empty", s);
+    stat.summarize(s);
     EXPECT_EQ(s.count, 0u);
     EXPECT_EQ(s.min_ns, 0u);
     EXPECT_EQ(s.median_ns, 0u);

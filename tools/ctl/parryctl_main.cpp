@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "calib/flange_pose.hpp"
+#include "ctl/counter_names.hpp"
 #include "ctl/flight_records.hpp"
 #include "parry/command_line.hpp"
 #include "parry/ctl_protocol.hpp"
@@ -67,68 +68,31 @@ int usage(const char* problem) {
     return 2;
 }
 
+// One `name value` line per counter of a module's table (ctl/counter_names.hpp).
+template <typename Counters, std::size_t N>
+void print_counters(const Counters& counters, const parry::ctl::CounterName<Counters> (&names)[N]) {
+    for (const parry::ctl::CounterName<Counters>& n : names)
+        std::printf("%s %llu\n", n.name, static_cast<unsigned long long>(counters.*n.field));
+}
+
 void print_status(const parry::ctl::Response& r) {
     std::printf("state %s", r.state);
     if (r.fault_cause[0] != '\0') std::printf(" (fault: %s)", r.fault_cause);
-    std::printf("\nstream %s\nuptime %.3f s\ncycles %llu\ntransitions %llu\n", r.stream_phase, r.uptime_s,
-                static_cast<unsigned long long>(r.cycles), static_cast<unsigned long long>(r.transitions));
+    std::printf("\nstream %s\nuptime %.3f s\n", r.stream_phase, r.uptime_s);
     auto line = [](const char* name, std::uint64_t v) {
         std::printf("%s %llu\n", name, static_cast<unsigned long long>(v));
     };
-    line("intercepts-committed", r.intercepts_committed);
-    line("intercepts-completed", r.intercepts_completed);
-    line("intercepts-skipped", r.intercepts_skipped);
-    line("intercepts-by-alternative", r.intercepts_by_alternative);
-    line("commits-confident", r.commits_confident);
-    line("commits-covers", r.commits_covers);
-    line("commits-deadline", r.commits_deadline);
-    line("commits-last-view", r.commits_last_view);
-    line("commits-would-miss", r.commits_would_miss);
-    line("aims-first", r.aims_first);
-    line("aims-reaim", r.aims_reaim);
-    line("aims-outliers-ignored", r.aims_outliers);
-    line("aims-refused-certification", r.aims_refused_certification);
-    line("aims-too-late", r.aims_too_late);
-    line("aims-refused-by-control", r.aims_refused_by_control);
-    line("faults", r.faults);
-    line("safety-clamps", r.safety_clamps);
-    line("log-dropped", r.log_dropped);
     line("allocations-after-init", r.allocations_after_init);
-    line("egm-received", r.egm_received);
-    line("egm-replied", r.egm_replied);
-    line("egm-timeouts", r.egm_timeouts);
-    line("egm-dropped-foreign", r.egm_dropped_foreign);
-    line("egm-dropped-truncated", r.egm_dropped_truncated);
-    line("egm-dropped-malformed", r.egm_dropped_malformed);
-    line("egm-stale-drained", r.egm_stale_drained);
-    line("egm-dropped-old", r.egm_dropped_old);
-    line("egm-send-errors", r.egm_send_errors);
-    line("cycle-overruns", r.cycle_overruns);
     line("table-valid", r.table_valid);
     line("table-checks", r.table_checks);
     line("can-open", r.can_open);
-    line("can-received", r.can_received);
-    line("can-invalid", r.can_invalid);
-    line("can-repeated", r.can_repeated);
-    line("can-lost", r.can_lost);
-    line("can-sent", r.can_sent);
-    line("can-send-errors", r.can_send_errors);
-    line("camera-frames", r.camera_frames);
-    line("camera-frames-dropped", r.camera_frames_dropped);
-    line("camera-frames-frozen", r.camera_frames_frozen);
-    line("camera-frames-stale", r.camera_frames_stale);
-    line("camera-frames-off-clock", r.camera_frames_off_clock);
-    line("camera-time-jumps", r.camera_time_jumps);
-    line("camera-clock-steps", r.camera_clock_steps);
-    line("record-frames", r.record_frames);
-    line("record-tracks", r.record_tracks);
-    line("record-write-failures", r.record_write_failures);
-    line("record-frames-lost", r.record_frames_lost);
-    line("record-tracks-missed", r.record_tracks_missed);
-    line("tracks-started", r.tracks_started);
-    line("tracks-confirmed", r.tracks_confirmed);
-    line("tracks-overflow", r.tracks_overflow);
-    line("detections-overflow", r.detections_overflow);
+    print_counters(r.control, parry::ctl::kControlCounterNames);
+    print_counters(r.egm, parry::ctl::kEgmCounterNames);
+    print_counters(r.can, parry::ctl::kCanCounterNames);
+    print_counters(r.perception, parry::ctl::kPerceptionCounterNames);
+    print_counters(r.aims, parry::ctl::kAimCounterNames);
+    print_counters(r.recorder, parry::ctl::kRecorderCounterNames);
+    print_counters(r.record_intake, parry::ctl::kRecordIntakeCounterNames);
     const int live = r.live_track_count < parry::ctl::kMaxLiveTracks ? r.live_track_count : parry::ctl::kMaxLiveTracks;
     line("tracks-live", static_cast<std::uint64_t>(live > 0 ? live : 0));
     for (int i = 0; i < live; ++i) {
