@@ -15,10 +15,12 @@
 #                                `// fuzz-sources: FILE...` in it links more project sources;
 #                                crashes it once found stay in tests/fuzz/regressions/<name>/
 #   include/parry/*.hpp          the contract; each header must also compile alone as firmware code
-# Sanitizers (make test): build/asan holds the firmware library, parryd and every unit test that
-# includes a src/ header or no tools/ header, under ASan + UBSan; the integration tests named
-# *parryd* run once more against it. build/tsan holds parryd under ThreadSanitizer for
-# tests/integration/parryd_intercept.sh. Both reuse the main build's (uninstrumented) host tools.
+#   tests/sanitize.mk, tests/fuzz/fuzz.mk, tests/proto/proto.mk   the test trees' rules, included below
+# Sanitizers (make sanitize, tests/sanitize.mk): build/asan holds the firmware library, parryd and
+# every unit test that includes a src/ header or no tools/ header, under ASan + UBSan; the
+# integration tests named *parryd* run once more against it. build/tsan holds parryd under
+# ThreadSanitizer for tests/integration/parryd_intercept.sh and the frame recorder's stress test.
+# Both reuse the main build's (uninstrumented) host tools.
 
 BUILD      ?= build
 CXX        := g++
@@ -172,8 +174,6 @@ _deploy: $(TOOL_BINS) $(PARRYD)
 	@$(MAKE) --no-print-directory _table CELL=$(CELL) TABLE=$(DEPLOY_TABLE)
 	@sh board/deploy/deploy.sh $(DEPLOY_ARGS) $(if $(HOST),--host $(HOST),--destdir $(DESTDIR))
 
-# _test (make test) is defined after the sanitizer and fuzz sections it depends on.
-
 _demo: $(TOOL_BINS) $(PARRYD) $(TABLE)
 	$(BUILD)/parry-table inspect $(TABLE) --png $(BUILD)/tables/sim-coverage.png --cell $(CELL)
 	@sh board/sim/demo.sh $(BUILD) $(CELL) $(TABLE) $(DEMO_THROWS) $(DEMO_PROTOCOL) $(DEMO_SEED) $(DEMO_PERCEPTION)
@@ -242,28 +242,9 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%_test.o $(TOOL_LIB) $(FIRMWARE_LIB) $
 ALLOC_COUNTING_TESTS := ball_detector trajectory_fit frame_recorder
 $(addprefix $(BUILD)/tests/,$(ALLOC_COUNTING_TESTS)): $(BUILD)/obj/tests/support/count_allocations.o
 
-# ---- test-only protobuf peer: egm_codec_test checks our EGM codec against libprotobuf ----
-# The firmware never links libprotobuf; only build/tests/egm_codec does.
-PROTO_DIR       := $(BUILD)/proto
-PROTOBUF_CFLAGS := $(shell pkg-config --cflags protobuf 2>/dev/null)
-PROTOBUF_LIBS   := $(shell pkg-config --libs protobuf 2>/dev/null)
-
-# A pattern rule with two targets is one protoc run making both files (safe under -j).
-$(PROTO_DIR)/%.pb.cc $(PROTO_DIR)/%.pb.h: tests/proto/%.proto
-	@mkdir -p $(PROTO_DIR)
-	protoc --proto_path=tests/proto --cpp_out=$(PROTO_DIR) $<
-
-# Generated code is not ours: -isystem and no warnings.
-$(BUILD)/obj/proto/%.pb.o: $(PROTO_DIR)/%.pb.cc $(PROTO_DIR)/%.pb.h
-	@mkdir -p $(dir $@)
-	$(CXX) $(CXXSTD) $(OPT) -MMD -MP -isystem $(PROTO_DIR) $(PROTOBUF_CFLAGS) -w -c $< -o $@
-
-# The test object needs the generated header before it compiles (normal prerequisite: a changed
-# .proto also recompiles the test).
-$(BUILD)/obj/tests/unit/egm_codec_test.o: $(PROTO_DIR)/egm.pb.h
-$(BUILD)/obj/tests/unit/egm_codec_test.o: CPPFLAGS += -isystem $(PROTO_DIR) $(PROTOBUF_CFLAGS)
-$(BUILD)/tests/egm_codec: $(BUILD)/obj/proto/egm.pb.o
-$(BUILD)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
+# The test trees: the protobuf peer of the EGM codec test, the fuzz targets, the sanitizer trees
+# and `make sanitize`.
+include tests/proto/proto.mk tests/fuzz/fuzz.mk tests/sanitize.mk
 
 # GLPK (Debian ships no .pc file for it) solves online_trajectory_test's grid LP
 # (tests/support/jerk_limited_oracle.hpp), for that test alone.
@@ -273,126 +254,10 @@ $(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%_bench.o $(TOOL_LIB) $(FIRMWARE_LIB)
 	@mkdir -p $(dir $@)
 	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS) -lbenchmark
 
-# ---- sanitizer trees: build/asan (ASan + UBSan) and build/tsan (ThreadSanitizer) ----
-# -O1 is the sanitizers' usual level (quicker to build). At -O1 gcc's flow-based
-# -Wformat-truncation guesses wider ranges than at -O2 (the main build keeps it); -Wtsan says
-# TSan ignores atomic_thread_fence: the only fences are the camera shm and sim clock seqlocks,
-# whose other side is another process, which TSan does not see anyway.
-SAN_OPT   := -O1 -g1 -fno-omit-frame-pointer -Wno-format-truncation -Wno-mismatched-new-delete
-# vptr checks need the RTTI the firmware (and toml++ compiled with it) does not have.
-ASAN_SAN  := -fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=all
-TSAN_SAN  := -fsanitize=thread -Wno-tsan
-empty :=
-space := $(empty) $(empty)
-SRC_DIRS  := $(notdir $(patsubst %/,%,$(wildcard src/*/)))
-TOOL_DIRS := $(notdir $(patsubst %/,%,$(wildcard tools/*/)))
-SAN_TESTS := $(sort $(shell grep -lE '\#include "($(subst $(space),|,$(SRC_DIRS)))/' $(UNIT_TESTS) /dev/null) \
-                    $(shell grep -LE '\#include "($(subst $(space),|,$(TOOL_DIRS)))/' $(UNIT_TESTS) /dev/null))
-SAN_TESTS := $(filter-out /dev/null,$(SAN_TESTS))
-TOOL_LINKS = $(foreach b,$(TOOL_BINS),$(1)/$(notdir $(b)))
-
-# $(1) tree name, $(2) sanitizer flags
-define sanitizer_tree
-$(BUILD)/$(1)/obj/src/%.o: src/%.cpp
-	@mkdir -p $$(dir $$@)
-	@echo "$(1) $$<"
-	@$$(CXX) $$(CPPFLAGS) $$(SAN_OPT) $$(FW_COMMON) $(2) -Isrc -c $$< -o $$@
-$(BUILD)/$(1)/obj/tests/%.o: tests/%.cpp
-	@mkdir -p $$(dir $$@)
-	@echo "$(1) $$<"
-	@$$(CXX) $$(CPPFLAGS) $$(SAN_OPT) $$(HOST_COMMON) $(2) -Itools -Isrc -c $$< -o $$@
-$(BUILD)/$(1)/obj/toml_impl.o: src/core/toml_text.hpp
-	@mkdir -p $$(dir $$@)
-	@printf $$(TOML_IMPL_CODE) | $$(CXX) $$(CPPFLAGS) -MF $$(@:.o=.d) -MT $$@ $$(SAN_OPT) $$(FW_COMMON) $(2) -Isrc -x c++ -c - -o $$@
-# The tree's firmware library holds the core as well.
-$(BUILD)/$(1)/libparryd.a: $$(patsubst %.cpp,$(BUILD)/$(1)/obj/%.o,$$(SRC_LIB_SRCS) $$(CORE_SRCS)) $(BUILD)/$(1)/obj/toml_impl.o
-	@rm -f $$@ && ar rcs $$@ $$^
-$(BUILD)/$(1)/parryd: $(BUILD)/$(1)/obj/$$(SRC_MAIN:.cpp=.o) $(BUILD)/$(1)/libparryd.a
-	$$(CXX) $$(SAN_OPT) $$(FW_COMMON) $(2) $$^ -o $$@ $$(PKG_LIBS)
-$(BUILD)/$(1)/tests/%: $(BUILD)/$(1)/obj/tests/unit/%_test.o $$(TOOL_LIB) $(BUILD)/$(1)/libparryd.a
-	@mkdir -p $$(dir $$@)
-	$$(CXX) $$(SAN_OPT) $$(HOST_COMMON) $(2) $$^ -o $$@ $$(PKG_LIBS) $$(HOST_PKG_LIBS) $$(TEST_EXTRA_LIBS) -lgtest -lgtest_main
-$(addprefix $(BUILD)/$(1)/tests/,$(ALLOC_COUNTING_TESTS)): $(BUILD)/$(1)/obj/tests/support/count_allocations.o
-# The host tools the integration tests call, uninstrumented: links to the main build's.
-$(call TOOL_LINKS,$(BUILD)/$(1)): $(BUILD)/$(1)/%: $(BUILD)/%
-	@mkdir -p $$(dir $$@)
-	@ln -sf ../$$* $$@
-$(BUILD)/$(1)/obj/tests/unit/egm_codec_test.o: $(PROTO_DIR)/egm.pb.h
-$(BUILD)/$(1)/obj/tests/unit/egm_codec_test.o: CPPFLAGS += -isystem $(PROTO_DIR) $(PROTOBUF_CFLAGS)
-$(BUILD)/$(1)/tests/egm_codec: $(BUILD)/obj/proto/egm.pb.o
-$(BUILD)/$(1)/tests/egm_codec: TEST_EXTRA_LIBS := $(PROTOBUF_LIBS)
-endef
-$(eval $(call sanitizer_tree,asan,$(ASAN_SAN)))
-$(eval $(call sanitizer_tree,tsan,$(TSAN_SAN)))
-ASAN_ALL := $(BUILD)/asan/parryd $(patsubst tests/unit/%_test.cpp,$(BUILD)/asan/tests/%,$(SAN_TESTS)) \
-            $(call TOOL_LINKS,$(BUILD)/asan)
-# parryd_intercept drives parryd with the main build's EGM test robot (build/tests/parryd_robot).
-# frame_recorder: the hand-over between parryd's perception and recorder threads (its stress test).
-TSAN_ALL := $(BUILD)/tsan/parryd $(call TOOL_LINKS,$(BUILD)/tsan) $(BUILD)/tsan/tests/parryd_robot \
-            $(BUILD)/tsan/tests/frame_recorder
-$(BUILD)/tsan/tests/parryd_robot: $(BUILD)/tests/parryd_robot
-	@mkdir -p $(dir $@)
-	@ln -sf ../../tests/parryd_robot $@
-
-# ---- fuzzing: libFuzzer targets built by clang 14 with ASan + UBSan ----
-FUZZ_CXX        := clang++-14
-FUZZ_SECONDS    ?= 600
-FUZZ_CI_SECONDS ?= 30
-FUZZ_JOBS       ?= 2
-FUZZ_SRCS  := $(sort $(wildcard tests/fuzz/*_fuzz.cpp))
-FUZZ_NAMES := $(patsubst tests/fuzz/%_fuzz.cpp,%,$(FUZZ_SRCS))
-FUZZ_BINS  := $(addprefix $(BUILD)/fuzz/,$(FUZZ_NAMES))
-FUZZ_SEEDS := $(BUILD)/fuzz/seeds/.made
-FUZZ_FLAGS := $(CXXSTD) -O1 -g1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined \
-              -fno-sanitize-recover=all $(WARNINGS) $(PKG_CFLAGS) -pthread -DTOML_HEADER_ONLY=1
-
-$(BUILD)/fuzz/obj/%.o: %.cpp
-	@mkdir -p $(dir $@)
-	@echo "fuzz $<"
-	@$(FUZZ_CXX) $(CPPFLAGS) $(FUZZ_FLAGS) -Itools -Isrc -c $< -o $@
-
-define fuzz_target
-$(BUILD)/fuzz/$(1): $(BUILD)/fuzz/obj/tests/fuzz/$(1)_fuzz.o $(patsubst %.cpp,$(BUILD)/fuzz/obj/%.o,$(CORE_SRCS) $(shell sed -n 's|^// fuzz-sources: *||p' tests/fuzz/$(1)_fuzz.cpp))
-	$$(FUZZ_CXX) $$(FUZZ_FLAGS) $$^ -o $$@ $$(PKG_LIBS)
-endef
-$(foreach n,$(FUZZ_NAMES),$(eval $(call fuzz_target,$(n))))
-
-# The seeds come from the project's own producers (tests/fuzz/seed_corpus.cpp, make-corpus.sh).
-$(BUILD)/fuzz/seed-corpus: $(BUILD)/obj/tests/fuzz/seed_corpus.o $(TOOL_LIB) $(FIRMWARE_LIB) $(CORE_LIB)
-	$(CXX) $(HOST_FLAGS) $^ -o $@ $(PKG_LIBS) $(HOST_PKG_LIBS)
-$(FUZZ_SEEDS): $(BUILD)/fuzz/seed-corpus $(BUILD)/parry-table tests/fuzz/make-corpus.sh tests/fuzz/egm.dict \
-               $(wildcard board/*/cell.toml tests/cells/*.toml) include/parry/cell_config_toml.hpp
-	@tests/fuzz/make-corpus.sh $(BUILD)
-	@touch $@
-
-_fuzz: $(FUZZ_BINS) $(FUZZ_SEEDS)
-	@tests/fuzz/run.sh $(BUILD) $(FUZZ_SECONDS) $(FUZZ_JOBS)
-
-# ---- make test, make sanitize ----
-# make test: every unit and integration test. make sanitize: the firmware's tests once more under
-# sanitizers, then the short fuzz runs (each after the one before: they share ports, shm names and
-# the 2 cores). They are a target of their own, which .ci/run runs after make test: on this
-# 2-core VM they add about 7.5 min of build and 8.7 min of runs, which would take make test past
-# its 20-minute budget from a fresh clone.
+# ---- make test ----
+# make test: every unit and integration test (`make sanitize`, tests/sanitize.mk, is the rest of CI).
 _test: _all $(TEST_TABLE)
 	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)
-.PHONY: _sanitize-runs _sanitize-fuzz
-_sanitize: _sanitize-runs _sanitize-fuzz
-# Everything is built before the first run: a build on the 2 cores beside parryd's timing checks
-# made them fail (a compile of the fuzz targets overlapped the ASan integration tests).
-# Continuous mode's first motion must be searched and certified within its 10 ms switch lead; the
-# ASan build runs that search 10-20 times slower and misses it, so its parryd tests run in
-# commit-once mode and parryd_volley (continuous only) is left to the plain build; the next-ball
-# code runs under ASan in the unit tests (aim_search, online_streamer, state_machine).
-_sanitize-runs: _all $(ASAN_ALL) $(TSAN_ALL) $(TEST_TABLE) $(FUZZ_BINS) $(FUZZ_SEEDS)
-	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) PARRYD_INTERCEPT_MODE=commit-once tests/run-all.sh $(BUILD)/asan all '*parryd_[!v]*'
-	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/asan none parryd_v4l2_vivid
-	@PARRY_TEST_TABLE=$(abspath $(TEST_TABLE)) tests/run-all.sh $(BUILD)/tsan none parryd_intercept
-	@TSAN_OPTIONS=halt_on_error=1 $(BUILD)/tsan/tests/frame_recorder >$(BUILD)/tsan/frame_recorder.log 2>&1 || \
-		{ cat $(BUILD)/tsan/frame_recorder.log; exit 1; }
-	@echo "tsan/frame_recorder                  ok"
-_sanitize-fuzz: _sanitize-runs
-	@tests/fuzz/run.sh $(BUILD) $(FUZZ_CI_SECONDS) 2
 
 clean:
 	rm -rf $(BUILD)
