@@ -11,7 +11,6 @@
 //
 // Everything here is firmware-grade (no exceptions, no RTTI, no heap) and little-endian.
 #include <atomic>
-#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -98,16 +97,8 @@ struct CameraShmLayout {
 };
 // A segment of this version whose every slot lies inside the `mapped_bytes` mapping; false
 // leaves `layout` unspecified. Sizes are compared by division: no product can wrap.
-[[nodiscard]] inline bool read_camera_shm_layout(const CameraShmHeader& h, std::uint64_t mapped_bytes,
-                                                 CameraShmLayout& layout) {
-    layout.slot_count = h.slot_count;
-    layout.slot_capacity = h.slot_capacity;
-    layout.data_offset = h.data_offset;
-    return h.magic == kCameraShmMagic && h.version == kCameraShmVersion && h.header_bytes == sizeof(CameraShmHeader) &&
-           layout.slot_count >= 1 && layout.slot_count <= kCameraShmMaxSlots &&
-           layout.data_offset >= sizeof(CameraShmHeader) && layout.data_offset <= mapped_bytes &&
-           layout.slot_capacity <= (mapped_bytes - layout.data_offset) / layout.slot_count;
-}
+[[nodiscard]] bool read_camera_shm_layout(const CameraShmHeader& h, std::uint64_t mapped_bytes,
+                                          CameraShmLayout& layout);
 
 struct CameraShmFrameInfo {
     double capture_time = 0.0;
@@ -118,29 +109,10 @@ struct CameraShmFrameInfo {
     std::uint64_t bytes = 0;
 };
 // One copy of a slot's fields (read between the two seqlock loads).
-[[nodiscard]] inline CameraShmFrameInfo read_camera_shm_frame(const CameraShmSlot& slot) {
-    CameraShmFrameInfo f;
-    f.capture_time = slot.capture_time;
-    f.width = slot.width;
-    f.height = slot.height;
-    f.stride = slot.stride;
-    f.format = slot.format;
-    f.bytes = slot.bytes;
-    return f;
-}
+[[nodiscard]] CameraShmFrameInfo read_camera_shm_frame(const CameraShmSlot& slot);
 // A frame a StereoFrameView can describe: a known format, an even non-zero width whose rows fit
 // in the stride, every row inside the slot, sizes that fit an int, a finite timestamp.
-[[nodiscard]] inline bool camera_shm_frame_valid(const CameraShmFrameInfo& f, std::uint64_t slot_capacity) {
-    constexpr std::uint32_t kMaxSide = 1u << 30;
-    if (!known_pixel_format(f.format) || f.width == 0 || f.width % 2 != 0 || f.height == 0 || f.width > kMaxSide ||
-        f.height > kMaxSide || f.stride > kMaxSide || !std::isfinite(f.capture_time)) {
-        return false;
-    }
-    const auto row_bytes = static_cast<std::uint64_t>(f.width) *
-                           static_cast<std::uint64_t>(bytes_per_pixel(static_cast<PixelFormat>(f.format)));
-    return f.stride >= row_bytes && f.bytes >= static_cast<std::uint64_t>(f.stride) * f.height &&
-           f.bytes <= slot_capacity;
-}
+[[nodiscard]] bool camera_shm_frame_valid(const CameraShmFrameInfo& f, std::uint64_t slot_capacity);
 
 // ---- the recording file ----
 //
@@ -173,18 +145,7 @@ struct RecordingFrame {
 static_assert(sizeof(RecordingFrame) == 24, "recording frame layout");
 
 // The header of a recording of frames of this shape, as every writer starts its file.
-[[nodiscard]] inline RecordingHeader recording_header(PixelFormat format, std::uint32_t width, std::uint32_t height,
-                                                      std::uint32_t stride, double fps, double exposure) {
-    RecordingHeader header{};
-    for (std::size_t i = 0; i < sizeof header.magic; ++i) header.magic[i] = kRecordingMagic[i];
-    header.version = kRecordingVersion;
-    header.format = static_cast<std::uint32_t>(format);
-    header.width = width;
-    header.height = height;
-    header.stride = stride;
-    header.fps = fps;
-    header.exposure = exposure;
-    return header;
-}
+[[nodiscard]] RecordingHeader recording_header(PixelFormat format, std::uint32_t width, std::uint32_t height,
+                                               std::uint32_t stride, double fps, double exposure);
 
 }  // namespace parry

@@ -22,7 +22,7 @@
 // its SafeMove/guard stop circuits are the safety functions; the CAN e-stop only makes parryd stop
 // streaming (hold the last setpoint) and report kEStop.
 //
-// Firmware-grade: no allocation, no exceptions, no RTTI; everything is constexpr-friendly.
+// Firmware-grade: no allocation, no exceptions, no RTTI.
 #include <linux/can.h>
 
 #include <cstddef>
@@ -52,18 +52,7 @@ enum class DecodeStatus : std::uint8_t {
     kReservedBitsSet,  // a reserved bit is 1 (a newer or a corrupted sender)
     kBadValue,         // an enumerated field holds an undefined value
 };
-[[nodiscard]] constexpr const char* decode_status_name(DecodeStatus s) {
-    switch (s) {
-        case DecodeStatus::kOk: return "ok";
-        case DecodeStatus::kWrongId: return "wrong id";
-        case DecodeStatus::kNotStandardData: return "not a standard data frame";
-        case DecodeStatus::kWrongDlc: return "wrong DLC";
-        case DecodeStatus::kBadChecksum: return "bad checksum";
-        case DecodeStatus::kReservedBitsSet: return "reserved bits set";
-        case DecodeStatus::kBadValue: return "undefined value";
-    }
-    return "unknown";
-}
+[[nodiscard]] const char* decode_status_name(DecodeStatus s);
 
 enum class EncodeStatus : std::uint8_t {
     kOk = 0,
@@ -71,26 +60,10 @@ enum class EncodeStatus : std::uint8_t {
 };
 
 // ---- CRC-8/SAE-J1850 ---------------------------------------------------------------------------
-[[nodiscard]] constexpr std::uint8_t crc8_j1850_update(std::uint8_t crc, std::uint8_t byte) {
-    crc = static_cast<std::uint8_t>(crc ^ byte);
-    for (int bit = 0; bit < 8; ++bit) {
-        crc = (crc & 0x80u) != 0 ? static_cast<std::uint8_t>((crc << 1) ^ 0x1Du) : static_cast<std::uint8_t>(crc << 1);
-    }
-    return crc;
-}
-[[nodiscard]] constexpr std::uint8_t crc8_j1850(const std::uint8_t* data, std::size_t n) {
-    std::uint8_t crc = 0xFF;
-    for (std::size_t i = 0; i < n; ++i) crc = crc8_j1850_update(crc, data[i]);
-    return static_cast<std::uint8_t>(crc ^ 0xFFu);
-}
+[[nodiscard]] std::uint8_t crc8_j1850_update(std::uint8_t crc, std::uint8_t byte);
+[[nodiscard]] std::uint8_t crc8_j1850(const std::uint8_t* data, std::size_t n);
 // The checksum of a frame: over the 11-bit id (2 bytes LE) and data[0 .. n).
-[[nodiscard]] constexpr std::uint8_t frame_checksum(canid_t id, const std::uint8_t* data, std::size_t n) {
-    std::uint8_t crc = 0xFF;
-    crc = crc8_j1850_update(crc, static_cast<std::uint8_t>(id & 0xFFu));
-    crc = crc8_j1850_update(crc, static_cast<std::uint8_t>((id >> 8) & 0x07u));
-    for (std::size_t i = 0; i < n; ++i) crc = crc8_j1850_update(crc, data[i]);
-    return static_cast<std::uint8_t>(crc ^ 0xFFu);
-}
+[[nodiscard]] std::uint8_t frame_checksum(canid_t id, const std::uint8_t* data, std::size_t n);
 
 // ---- PARRY_STATUS (0x100, parryd -> PLC, 100 Hz) -----------------------------------------------
 // byte 0  bits 0-3 State, bits 4-7 Counter
@@ -110,18 +83,7 @@ enum class State : std::uint8_t {
     kEStop = 6,         // the PLC's EStop bit is set (or was, and Enable has not been re-sent)
 };
 inline constexpr std::uint8_t kStateCount = 7;
-[[nodiscard]] constexpr const char* state_name(State s) {
-    switch (s) {
-        case State::kBoot: return "boot";
-        case State::kIdle: return "idle";
-        case State::kReady: return "ready";
-        case State::kIntercepting: return "intercepting";
-        case State::kReturning: return "returning";
-        case State::kFault: return "fault";
-        case State::kEStop: return "e-stop";
-    }
-    return "unknown";
-}
+[[nodiscard]] const char* state_name(State s);
 
 namespace fault {
 inline constexpr std::uint16_t kTableInvalid = 1u << 0;    // no valid table in either slot
@@ -200,15 +162,6 @@ struct ThrowResult {
     return ms <= -32768 ? std::int16_t{-32768} : ms >= 32767 ? std::int16_t{32767} : static_cast<std::int16_t>(ms);
 }
 
-// ---- implementation ----------------------------------------------------------------------------
-namespace detail {
-void begin(can_frame& f, canid_t id, std::uint8_t dlc);
-inline void seal(can_frame& f) { f.data[f.len - 1] = frame_checksum(f.can_id, f.data, f.len - 1u); }
-// Shared checks of every decoder, in the order a receiver wants them reported.
-[[nodiscard]] DecodeStatus check(const can_frame& f, canid_t id, std::uint8_t dlc);
-[[nodiscard]] constexpr std::uint8_t bit(bool b, int n) { return static_cast<std::uint8_t>((b ? 1u : 0u) << n); }
-}  // namespace detail
-
 [[nodiscard]] EncodeStatus encode(const Status& s, can_frame& f);
 
 [[nodiscard]] DecodeStatus decode(const can_frame& f, Status& out);
@@ -235,25 +188,7 @@ enum class CounterCheck : std::uint8_t {
 class CounterMonitor {
 public:
     explicit constexpr CounterMonitor(std::uint16_t modulus = kCounterModulus) : modulus_(modulus) {}
-    constexpr CounterCheck observe(std::uint16_t counter) {
-        counter = static_cast<std::uint16_t>(counter % modulus_);
-        CounterCheck result = CounterCheck::kFirst;
-        lost_ = 0;
-        if (have_) {
-            const auto step = static_cast<std::uint16_t>((counter + modulus_ - last_) % modulus_);
-            if (step == 1)
-                result = CounterCheck::kOk;
-            else if (step == 0)
-                result = CounterCheck::kRepeated;
-            else {
-                result = CounterCheck::kSkipped;
-                lost_ = static_cast<std::uint16_t>(step - 1);
-            }
-        }
-        have_ = true;
-        last_ = counter;
-        return result;
-    }
+    CounterCheck observe(std::uint16_t counter);
     constexpr void reset() { have_ = false; }
     [[nodiscard]] constexpr std::uint16_t lost() const { return lost_; }
 

@@ -49,12 +49,7 @@ struct RobotConfig {
     JointLimits limits;
     DriveConfig drives;
 
-    [[nodiscard]] Eigen::Isometry3d T_world_base() const {
-        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-        T.translate(Eigen::Vector3d(base_xy.x(), base_xy.y(), pedestal_height));
-        T.rotate(Eigen::AngleAxisd(base_yaw, Eigen::Vector3d::UnitZ()));
-        return T;
-    }
+    [[nodiscard]] Eigen::Isometry3d T_world_base() const;
 };
 
 // A square plate rigidly mounted on tool0, its normal along tool0 z.
@@ -239,15 +234,7 @@ struct CameraConfig {
     // simulator only: the distractors' colour (0..255); negative: the ball's own (ball_rgb)
     double sim_distractor_rgb[3] = {-1.0, -1.0, -1.0};
 
-    [[nodiscard]] Eigen::Isometry3d T_base_camera() const {
-        if (hand_eye_loaded) return hand_eye_T_base_camera;
-        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-        T.translate(base_camera_translation);
-        T.rotate(Eigen::AngleAxisd(base_camera_rpy.z(), Eigen::Vector3d::UnitZ()) *
-                 Eigen::AngleAxisd(base_camera_rpy.y(), Eigen::Vector3d::UnitY()) *
-                 Eigen::AngleAxisd(base_camera_rpy.x(), Eigen::Vector3d::UnitX()));
-        return T;
-    }
+    [[nodiscard]] Eigen::Isometry3d T_base_camera() const;
 };
 
 // [perception]: the ball fit and the commit rule (src/fit/, src/predict/). An online setting like

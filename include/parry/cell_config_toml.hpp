@@ -53,20 +53,7 @@ enum class ConfigStatus : std::uint8_t {
     kUrdfError,     // robot.urdf cannot be read, is empty or too large
 };
 
-[[nodiscard]] constexpr const char* config_status_name(ConfigStatus status) {
-    switch (status) {
-        case ConfigStatus::kOk: return "ok";
-        case ConfigStatus::kFileError: return "file-error";
-        case ConfigStatus::kSyntaxError: return "syntax-error";
-        case ConfigStatus::kUnknownKey: return "unknown-key";
-        case ConfigStatus::kMissingKey: return "missing-key";
-        case ConfigStatus::kWrongType: return "wrong-type";
-        case ConfigStatus::kOutOfRange: return "out-of-range";
-        case ConfigStatus::kInconsistent: return "inconsistent";
-        case ConfigStatus::kUrdfError: return "urdf-error";
-    }
-    return "?";
-}
+[[nodiscard]] const char* config_status_name(ConfigStatus status);
 
 inline constexpr std::size_t kMaxCellTomlBytes = 1024 * 1024;
 

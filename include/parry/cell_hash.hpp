@@ -30,11 +30,8 @@
 // kCellHashVersion bump, which deliberately invalidates every table built before.
 //
 // Firmware-grade: no exceptions, no RTTI, no heap.
-#include <cerrno>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstring>
 
 #include "parry/cell_config.hpp"
 #include "parry/joints.hpp"
@@ -46,61 +43,9 @@ inline constexpr std::uint32_t kCellHashVersion = 1;
 // buffer of this size. The 6/1.2 model with collision primitives is about 8 KB.
 inline constexpr std::size_t kMaxUrdfBytes = 256 * 1024;
 
-// FNV-1a, 64-bit. Not cryptographic: it detects accidental mismatches, not forgeries.
-class Fnv1a64 {
-public:
-    static constexpr std::uint64_t kOffsetBasis = 14695981039346656037ull;
-    static constexpr std::uint64_t kPrime = 1099511628211ull;
-
-    void bytes(const unsigned char* data, std::size_t size) {
-        for (std::size_t i = 0; i < size; ++i) {
-            state_ ^= data[i];
-            state_ *= kPrime;
-        }
-    }
-    void u8(std::uint8_t v) { bytes(&v, 1); }
-    void u32(std::uint32_t v) {
-        unsigned char b[4];
-        for (int i = 0; i < 4; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
-        bytes(b, sizeof b);
-    }
-    void u64(std::uint64_t v) {
-        unsigned char b[8];
-        for (int i = 0; i < 8; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
-        bytes(b, sizeof b);
-    }
-    void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
-    void f64(double v) {
-        if (v == 0.0) v = 0.0;  // -0.0 == 0.0: one bit pattern for both
-        std::uint64_t bits = 0;
-        if (v != v) {
-            bits = 0x7ff8000000000000ull;  // every NaN the same
-        } else {
-            std::memcpy(&bits, &v, sizeof bits);
-        }
-        u64(bits);
-    }
-    template <typename Derived>
-    void vec(const Derived& v) {
-        u32(static_cast<std::uint32_t>(v.size()));
-        for (Eigen::Index i = 0; i < v.size(); ++i) f64(v[i]);
-    }
-    void str(const char* s, std::size_t capacity) {
-        std::size_t n = 0;
-        while (n < capacity && s[n] != '\0') ++n;
-        u32(static_cast<std::uint32_t>(n));
-        bytes(reinterpret_cast<const unsigned char*>(s), n);
-    }
-    void tag(const char* section) { str(section, 64); }
-
-    [[nodiscard]] std::uint64_t value() const { return state_; }
-
-private:
-    std::uint64_t state_ = kOffsetBasis;
-};
-
 // The hash of the table-relevant part of `cell` followed by the URDF's bytes (see the top of
-// this file). `urdf_bytes` may be null when `urdf_size` is 0.
+// this file): FNV-1a, 64-bit, which detects accidental mismatches, not forgeries. `urdf_bytes`
+// may be null when `urdf_size` is 0.
 [[nodiscard]] std::uint64_t cell_hash(const CellConfig& cell, const unsigned char* urdf_bytes, std::size_t urdf_size);
 
 enum class FileStatus : std::uint8_t {
@@ -110,15 +55,7 @@ enum class FileStatus : std::uint8_t {
     kTooLarge,    // more bytes than the caller's buffer holds
 };
 
-[[nodiscard]] constexpr const char* file_status_name(FileStatus status) {
-    switch (status) {
-        case FileStatus::kOk: return "ok";
-        case FileStatus::kOpenFailed: return "open-failed";
-        case FileStatus::kReadError: return "read-error";
-        case FileStatus::kTooLarge: return "too-large";
-    }
-    return "?";
-}
+[[nodiscard]] const char* file_status_name(FileStatus status);
 
 // Reads the whole file at `path` into buffer[0, capacity) and sets `size`. kTooLarge if the file
 // has more than `capacity` bytes (the buffer then holds the first `capacity`). On failure errno

@@ -4,18 +4,15 @@
 // shield plate on tool0, and the static cell (floor, pedestal, obstacles), reduced at build time
 // to a flat list of primitive pairs in the robot's base frame.
 //
-// Firmware-grade: header-only, fixed capacities (kMaxRobotPrimitives, kMaxObstacles,
+// Firmware-grade: fixed capacities (kMaxRobotPrimitives, kMaxObstacles,
 // kMaxCollisionPairs), no allocation, no exceptions, no RTTI; build() reports bad input as a
 // CollisionModelStatus plus an ErrorText. Queries are const, thread-safe and allocation-free, and
 // their per-query scratch lives on the stack (about 10 KB).
 //
 // Speed: primitive distances are the hand-written exact closed forms / GJK of
 // parry/collision_distance.hpp, not FCL: FCL costs 0.5–3.6 µs per primitive query here, while a
-// whole-robot query over ~20 pairs costs 0.2–0.4 µs (tests/bench/collision_bench.cpp). A query
-// poses each robot primitive once, computes a bounding-sphere lower bound for every pair,
-// evaluates the pair with the smallest bound first, and then evaluates exactly only the pairs whose
-// bound (and a second, tighter bound: the bounding sphere's centre against the other core) beats
-// the running minimum.
+// whole-robot query over ~20 pairs costs 0.2–0.4 µs (tests/bench/collision_bench.cpp): bounds
+// prune most pairs (src/core/collision_model.cpp).
 //
 // Bodies: 0 = base_link, 1..6 = link_1..link_6, 7 = tool0 (the shield and anything else on it).
 // Poses are "body frame in the base frame" (base = base_link). base_link is the identity by
@@ -52,33 +49,17 @@
 //   obstacles       vs bodies 1..7 (base_link vs obstacles is static: static_clearance())
 //
 // Certifying a motion (certify_motion): the motion is sampled at a period h short enough that no
-// joint can travel more than max_step_rad between two samples at its velocity limit v_j. Every
-// point of the robot then moves little between samples: a point distal of joint j lies within
-// R_j of joint j's axis (R_j, lever_arm(j): the chain's link offsets from joint j's origin plus
-// the farthest primitive point of each distal body, a bound valid in every configuration), so
-// while joint j turns by a_j the point moves at most Σ_j R_j a_j. That holds for self pairs too:
-// seen from the lower body's frame only the joints between the two bodies move the upper one.
-// Between two samples t_k and t_k+1, at any t each joint's travel splits as a_j (from t_k) plus
-// b_j (to t_k+1) with a_j + b_j <= v_j h, so one of the two samples is within
-// min(Σ R_j a_j, Σ R_j b_j) <= ½ h Σ_j R_j v_j of the robot at t (swept_margin(h)). Every pair's
-// distance is 1-Lipschitz in the displacement of its bodies' points, so a clearance of at least
-// min_clearance + swept_margin(h) at every sample proves clearance >= min_clearance at every
-// instant: a certificate, not a sampled hope — as long as the motion keeps within the velocity
-// limits between samples (the sample spacing is checked against them, which catches a sampler
-// that breaks them at sample resolution, not between samples). For the IRB 1600-6/1.2 of
-// board/sim/cell.toml (URDF primitives and shield: R = 1.87, 1.36, 0.88, 0.58, 0.28, 0.22 m;
-// v = 150..450 deg/s) and max_step_rad = 0.02 rad (J6, the fastest joint, limits h to 2.55 ms)
-// the margin is 23.2 mm; every joint stepping the full 0.02 rad would need ½ · 0.02 · Σ R_j =
-// 52 mm.
+// joint can travel more than max_step_rad between two samples at its velocity limit v_j; a
+// clearance of at least min_clearance + swept_margin(h) at every sample then proves clearance >=
+// min_clearance at every instant: a certificate, not a sampled hope — as long as the motion keeps
+// within the velocity limits between samples (the sample spacing is checked against them). The
+// proof, and the margin for the sim cell's arm, are beside swept_margin in
+// src/core/collision_model.cpp.
 #include <Eigen/Geometry>
-#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstring>
 #include <limits>
-#include <new>
 #include <span>
 
 #include "parry/cell_config.hpp"
@@ -169,24 +150,8 @@ struct CollisionModelInput {
 
 // Everything from the cell except the robot primitives and the arm's lengths (the URDF's). The
 // result refers to cell.obstacles and to `robot`.
-[[nodiscard]] inline CollisionModelInput collision_input_from_cell(const CellConfig& cell, const ArmGeometry& geometry,
-                                                                   std::span<const LinkPrimitive> robot) {
-    CollisionModelInput in;
-    in.robot = robot;
-    in.margin = cell.collision.margin;
-    in.self_margin = cell.collision.self_margin;
-    in.has_shield = true;
-    in.shield = cell.shield;
-    in.T_world_base = cell.robot.T_world_base();
-    in.pedestal_height = cell.robot.pedestal_height;
-    in.pedestal_half_xy = cell.robot.pedestal_half_xy;
-    const int n = std::clamp(cell.obstacle_count, 0, kMaxObstacles);
-    in.obstacles = std::span<const Obstacle>(cell.obstacles, static_cast<std::size_t>(n));
-    in.floor = cell.collision.floor;
-    in.geometry = geometry;
-    in.max_velocity = cell.robot.limits.velocity;
-    return in;
-}
+[[nodiscard]] CollisionModelInput collision_input_from_cell(const CellConfig& cell, const ArmGeometry& geometry,
+                                                            std::span<const LinkPrimitive> robot);
 
 enum class CollisionModelStatus : std::uint8_t {
     kOk = 0,
@@ -272,7 +237,7 @@ public:
     template <class StateAt>
     [[nodiscard]] CertifyResult certify_motion(const StateAt& position_at, double duration, double max_step_rad,
                                                double min_clearance, int max_samples) const;
-    // R_j of the file comment, m: no robot point distal of joint j (1..6) is farther from its axis.
+    // R_j, m: no robot point distal of joint j (1..6) is farther from its axis.
     [[nodiscard]] double lever_arm(int joint) const { return lever_arm_[joint - 1]; }
     // ½ h Σ_j R_j v_j, m: how far the robot can get from the nearer of two samples h apart.
     [[nodiscard]] double swept_margin(double sample_period) const;
@@ -346,9 +311,6 @@ private:
     JointVector max_velocity_ = JointVector::Zero();
     double lever_arm_[kJointCount] = {};
 };
-
-// ---------------------------------------------------------------- implementation
-// The template below stays here; the rest is src/core/collision_model.cpp.
 
 template <class StateAt>
 CertifyResult CollisionModel::certify_motion(const StateAt& position_at, double duration, double max_step_rad,

@@ -5,8 +5,6 @@
 // argument vector rebuilt in a fixed array: no allocation, usable in parryd's init. A value may
 // start with '-' (`--v0=-9,0,1`); only arguments that begin with "--" and hold an '=' are split,
 // and "--" ends the options (what follows is passed on untouched).
-#include <cstdio>
-#include <cstring>
 
 namespace parry {
 
@@ -14,48 +12,14 @@ class LongOptions {
 public:
     static constexpr int kCapacity = 256;  // arguments after splitting, argv[0] included
 
-    LongOptions(int argc, char** argv) {
-        bool options = true;
-        for (int i = 0; i < argc; ++i) {
-            char* arg = argv[i];
-            char* equals = nullptr;
-            if (i > 0 && options) {
-                if (std::strcmp(arg, "--") == 0)
-                    options = false;
-                else if (arg[0] == '-' && arg[1] == '-')
-                    equals = std::strchr(arg, '=');
-            }
-            if (equals == nullptr || equals == arg + 2) {
-                if (!push(arg)) return;
-                continue;
-            }
-            *equals = '\0';
-            if (!push(arg) || !push(equals + 1)) return;
-        }
-        args_[count_] = nullptr;
-    }
+    LongOptions(int argc, char** argv);
 
     // Points argc/argv at the split arguments; false (with a message naming `program` on stderr)
     // when they do not fit kCapacity: the program refuses its command line.
-    [[nodiscard]] bool apply(int& argc, char**& argv, const char* program) {
-        if (!ok_) {
-            std::fprintf(stderr, "%s: more than %d arguments\n", program, kCapacity - 1);
-            return false;
-        }
-        argc = count_;
-        argv = args_;
-        return true;
-    }
+    [[nodiscard]] bool apply(int& argc, char**& argv, const char* program);
 
 private:
-    bool push(char* arg) {
-        if (count_ >= kCapacity) {
-            ok_ = false;
-            return false;
-        }
-        args_[count_++] = arg;
-        return true;
-    }
+    bool push(char* arg);
     char* args_[kCapacity + 1] = {};
     int count_ = 0;
     bool ok_ = true;

@@ -7,7 +7,6 @@
 // Firmware-grade: plain data, no allocation.
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <type_traits>
 
 namespace parry::ctl {
@@ -25,16 +24,7 @@ enum class Result : std::uint32_t {
     kNotInFault = 3,    // clear-fault while not in FAULT: nothing to do
     kNoAnswer = 4,      // clear-fault: the control thread did not take the request in time
 };
-[[nodiscard]] constexpr const char* result_name(Result r) {
-    switch (r) {
-        case Result::kOk: return "ok";
-        case Result::kBadRequest: return "bad-request";
-        case Result::kClearRefused: return "clear-refused";
-        case Result::kNotInFault: return "not-in-fault";
-        case Result::kNoAnswer: return "no-answer";
-    }
-    return "?";
-}
+[[nodiscard]] const char* result_name(Result r);
 
 struct Request {
     std::uint32_t magic = kMagic;
@@ -166,18 +156,7 @@ static_assert(std::is_trivially_copyable_v<Request> && std::is_trivially_copyabl
 
 // parryd's reading of a received datagram (any bytes from any local client): kOk with `out` set
 // only for a whole request of this version naming a known command; kBadRequest otherwise.
-[[nodiscard]] inline Result parse_request(const void* bytes, std::size_t size, Request& out) {
-    if (bytes == nullptr || size != sizeof(Request)) return Result::kBadRequest;
-    Request request;
-    std::memcpy(&request, bytes, sizeof request);
-    if (request.magic != kMagic || request.version != kVersion) return Result::kBadRequest;
-    switch (request.command) {
-        case Command::kStatus:
-        case Command::kStats:
-        case Command::kClearFault: out = request; return Result::kOk;
-    }
-    return Result::kBadRequest;
-}
+[[nodiscard]] Result parse_request(const void* bytes, std::size_t size, Request& out);
 static_assert(sizeof(Response) < 8192, "one datagram");
 
 }  // namespace parry::ctl

@@ -31,7 +31,6 @@
 // Encoding emits exactly what libprotobuf's SerializeToString emits for proto2: fields in field
 // number order, optional fields only when their has_ flag is set (an empty sub-message still
 // emits its tag and a zero length), repeated doubles unpacked, lengths as minimal varints.
-#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
@@ -59,30 +58,8 @@ enum class EgmEncodeStatus : std::uint8_t {
     kTooManyValues,   // a list's count exceeds its capacity: the struct is corrupt
 };
 
-[[nodiscard]] constexpr const char* egm_decode_status_name(EgmDecodeStatus status) {
-    switch (status) {
-        case EgmDecodeStatus::kOk: return "ok";
-        case EgmDecodeStatus::kTruncated: return "truncated";
-        case EgmDecodeStatus::kMalformedVarint: return "malformed varint";
-        case EgmDecodeStatus::kInvalidTag: return "invalid tag";
-        case EgmDecodeStatus::kUnexpectedEndGroup: return "unexpected end group";
-        case EgmDecodeStatus::kNestingTooDeep: return "groups nested too deep";
-        case EgmDecodeStatus::kBadPackedLength: return "packed doubles length not a multiple of 8";
-        case EgmDecodeStatus::kTooManyValues: return "too many values in a repeated field";
-        case EgmDecodeStatus::kMissingRequiredField: return "missing required field";
-        case EgmDecodeStatus::kMixedForceLayout: return "force given in both EgmMeasuredForce layouts";
-    }
-    return "unknown decode status";
-}
-
-[[nodiscard]] constexpr const char* egm_encode_status_name(EgmEncodeStatus status) {
-    switch (status) {
-        case EgmEncodeStatus::kOk: return "ok";
-        case EgmEncodeStatus::kBufferTooSmall: return "buffer too small";
-        case EgmEncodeStatus::kTooManyValues: return "too many values in a repeated field";
-    }
-    return "unknown encode status";
-}
+[[nodiscard]] const char* egm_decode_status_name(EgmDecodeStatus status);
+[[nodiscard]] const char* egm_encode_status_name(EgmEncodeStatus status);
 
 // Unknown groups are legal proto2 but never sent by ABB; a small fixed bound keeps skipping them
 // iterative with a stack of this many field numbers.
@@ -114,101 +91,19 @@ public:
     [[nodiscard]] bool at_end() const { return offset_ >= size_; }
     [[nodiscard]] std::size_t remaining() const { return size_ - offset_; }
 
-    [[nodiscard]] EgmDecodeStatus read_varint(std::uint64_t& value) {
-        value = 0;
-        for (int i = 0; i < 10; ++i) {
-            if (offset_ >= size_) return EgmDecodeStatus::kTruncated;
-            const std::uint64_t byte = data_[offset_++];
-            // The 10th byte may only carry bit 63.
-            if (i == 9 && byte > 1) return EgmDecodeStatus::kMalformedVarint;
-            value |= (byte & 0x7f) << (7 * i);
-            if ((byte & 0x80) == 0) return EgmDecodeStatus::kOk;
-        }
-        return EgmDecodeStatus::kMalformedVarint;
-    }
-
-    [[nodiscard]] EgmDecodeStatus read_tag(std::uint32_t& field_number, std::uint32_t& wire_type) {
-        std::uint64_t raw = 0;
-        if (const auto status = read_varint(raw); status != EgmDecodeStatus::kOk) return status;
-        if (raw > 0xffffffffu) return EgmDecodeStatus::kInvalidTag;
-        field_number = static_cast<std::uint32_t>(raw >> 3);
-        wire_type = static_cast<std::uint32_t>(raw & 7);
-        if (field_number == 0 || wire_type > kFixed32) return EgmDecodeStatus::kInvalidTag;
-        return EgmDecodeStatus::kOk;
-    }
-
-    [[nodiscard]] EgmDecodeStatus read_fixed64(std::uint64_t& value) {
-        if (remaining() < 8) return EgmDecodeStatus::kTruncated;
-        value = 0;
-        for (int i = 0; i < 8; ++i) value |= std::uint64_t{data_[offset_ + i]} << (8 * i);
-        offset_ += 8;
-        return EgmDecodeStatus::kOk;
-    }
-
-    [[nodiscard]] EgmDecodeStatus read_double(double& value) {
-        std::uint64_t bits = 0;
-        if (const auto status = read_fixed64(bits); status != EgmDecodeStatus::kOk) return status;
-        value = std::bit_cast<double>(bits);
-        return EgmDecodeStatus::kOk;
-    }
-
+    [[nodiscard]] EgmDecodeStatus read_varint(std::uint64_t& value);
+    [[nodiscard]] EgmDecodeStatus read_tag(std::uint32_t& field_number, std::uint32_t& wire_type);
+    [[nodiscard]] EgmDecodeStatus read_fixed64(std::uint64_t& value);
+    [[nodiscard]] EgmDecodeStatus read_double(double& value);
     // Reads a length prefix and hands out the following `length` bytes as their own reader.
-    [[nodiscard]] EgmDecodeStatus read_length_delimited(Reader& inner) {
-        std::uint64_t length = 0;
-        if (const auto status = read_varint(length); status != EgmDecodeStatus::kOk) return status;
-        if (length > remaining()) return EgmDecodeStatus::kTruncated;
-        inner = Reader(data_ + offset_, static_cast<std::size_t>(length));
-        offset_ += static_cast<std::size_t>(length);
-        return EgmDecodeStatus::kOk;
-    }
-
+    [[nodiscard]] EgmDecodeStatus read_length_delimited(Reader& inner);
     // Skips the value of a field whose tag was just read. Groups are skipped up to their
     // matching end tag, however their content is laid out.
-    [[nodiscard]] EgmDecodeStatus skip(std::uint32_t field_number, std::uint32_t wire_type) {
-        if (wire_type == kEndGroup) return EgmDecodeStatus::kUnexpectedEndGroup;
-        if (wire_type != kStartGroup) return skip_scalar(wire_type);
-        std::uint32_t open_groups[kEgmMaxGroupDepth] = {};
-        int depth = 0;
-        open_groups[depth++] = field_number;
-        while (depth > 0) {
-            if (at_end()) return EgmDecodeStatus::kTruncated;
-            std::uint32_t inner_field = 0;
-            std::uint32_t inner_wire = 0;
-            if (const auto status = read_tag(inner_field, inner_wire); status != EgmDecodeStatus::kOk) return status;
-            if (inner_wire == kEndGroup) {
-                if (inner_field != open_groups[depth - 1]) return EgmDecodeStatus::kUnexpectedEndGroup;
-                --depth;
-            } else if (inner_wire == kStartGroup) {
-                if (depth == kEgmMaxGroupDepth) return EgmDecodeStatus::kNestingTooDeep;
-                open_groups[depth++] = inner_field;
-            } else if (const auto status = skip_scalar(inner_wire); status != EgmDecodeStatus::kOk) {
-                return status;
-            }
-        }
-        return EgmDecodeStatus::kOk;
-    }
+    [[nodiscard]] EgmDecodeStatus skip(std::uint32_t field_number, std::uint32_t wire_type);
 
 private:
-    [[nodiscard]] EgmDecodeStatus skip_scalar(std::uint32_t wire_type) {
-        switch (wire_type) {
-            case kVarint: {
-                std::uint64_t ignored = 0;
-                return read_varint(ignored);
-            }
-            case kFixed64: return skip_bytes(8);
-            case kLengthDelimited: {
-                Reader ignored(nullptr, 0);
-                return read_length_delimited(ignored);
-            }
-            case kFixed32: return skip_bytes(4);
-            default: return EgmDecodeStatus::kInvalidTag;  // read_tag lets no other value through
-        }
-    }
-    [[nodiscard]] EgmDecodeStatus skip_bytes(std::size_t count) {
-        if (remaining() < count) return EgmDecodeStatus::kTruncated;
-        offset_ += count;
-        return EgmDecodeStatus::kOk;
-    }
+    [[nodiscard]] EgmDecodeStatus skip_scalar(std::uint32_t wire_type);
+    [[nodiscard]] EgmDecodeStatus skip_bytes(std::size_t count);
 
     const unsigned char* data_;
     std::size_t size_;
@@ -253,10 +148,6 @@ template <std::size_t Capacity>
     return EgmDecodeStatus::kOk;
 }
 
-[[nodiscard]] inline bool is_repeated_double(std::uint32_t wire_type) {
-    return wire_type == kFixed64 || wire_type == kLengthDelimited;
-}
-
 template <typename Value>
 [[nodiscard]] EgmDecodeStatus read_varint_as(Reader& reader, Value& value) {
     std::uint64_t raw = 0;
@@ -281,128 +172,8 @@ template <typename DecodeInner>
 }
 
 // EgmJoints / EgmTestSignals / the RW7 torqueRef: `repeated double x = 1;`.
-[[nodiscard]] inline EgmDecodeStatus decode_double_list_message(Reader& reader, EgmValues& values) {
-    return for_each_field(reader, [&](std::uint32_t field, std::uint32_t wire, Reader& r) {
-        if (field == 1 && is_repeated_double(wire)) return read_repeated_double(r, wire, values);
-        return r.skip(field, wire);
-    });
-}
-
-// Which required fields were seen, summed over every occurrence of a merged sub-message.
-struct RequiredSeen {
-    bool feedback_clock_sec = false;
-    bool feedback_clock_usec = false;
-    bool planned_clock_sec = false;
-    bool planned_clock_usec = false;
-    bool motor_state = false;
-    bool mci_state = false;
-    bool rapid_exec_state = false;
-};
-
-[[nodiscard]] inline EgmDecodeStatus decode_clock(Reader& reader, EgmClock& clock, bool& sec_seen, bool& usec_seen) {
-    return for_each_field(reader, [&](std::uint32_t field, std::uint32_t wire, Reader& r) {
-        if (field == 1 && wire == kVarint) {
-            sec_seen = true;
-            return read_varint_as(r, clock.sec);
-        }
-        if (field == 2 && wire == kVarint) {
-            usec_seen = true;
-            return read_varint_as(r, clock.usec);
-        }
-        return r.skip(field, wire);
-    });
-}
-
-// EgmFeedBack / EgmPlanned (robot side).
-[[nodiscard]] inline EgmDecodeStatus decode_joint_state(Reader& reader, EgmJointState& state, bool& sec_seen,
-                                                        bool& usec_seen) {
-    return for_each_field(reader, [&](std::uint32_t field, std::uint32_t wire, Reader& r) {
-        if (wire == kLengthDelimited) {
-            switch (field) {
-                case 1:
-                    state.has_joints = true;
-                    return read_message(r,
-                                        [&](Reader& inner) { return decode_double_list_message(inner, state.joints); });
-                case 3:
-                    state.has_external_joints = true;
-                    return read_message(
-                        r, [&](Reader& inner) { return decode_double_list_message(inner, state.external_joints); });
-                case 4:
-                    state.has_time = true;
-                    return read_message(
-                        r, [&](Reader& inner) { return decode_clock(inner, state.time, sec_seen, usec_seen); });
-                default: break;  // 2 = EgmPose, 5 = EgmTimestamp: not read by parryd
-            }
-        }
-        return r.skip(field, wire);
-    });
-}
-
-// EgmMotorState / EgmMCIState / EgmRapidCtrlExecState: `required Enum state = 1;`.
-template <typename State>
-[[nodiscard]] EgmDecodeStatus decode_state_message(Reader& reader, State& state, bool& seen) {
-    return for_each_field(reader, [&](std::uint32_t field, std::uint32_t wire, Reader& r) {
-        if (field == 1 && wire == kVarint) {
-            seen = true;
-            return read_varint_as(r, state);
-        }
-        return r.skip(field, wire);
-    });
-}
-
-[[nodiscard]] inline EgmDecodeStatus decode_measured_force(Reader& reader, EgmMeasuredForce& force) {
-    return for_each_field(reader, [&](std::uint32_t field, std::uint32_t wire, Reader& r) {
-        if (field == 1 && wire == kVarint) {  // newer layout: fcActive
-            force.has_fc_active = true;
-            return read_varint_as(r, force.fc_active);
-        }
-        if ((field == 1 || field == 2) && is_repeated_double(wire)) {
-            const EgmForceLayout layout = field == 1 ? EgmForceLayout::kV1_1 : EgmForceLayout::kNewer;
-            if (force.layout != EgmForceLayout::kNone && force.layout != layout) {
-                return EgmDecodeStatus::kMixedForceLayout;
-            }
-            force.layout = layout;
-            return read_repeated_double(r, wire, force.force);
-        }
-        return r.skip(field, wire);
-    });
-}
-
-[[nodiscard]] inline EgmDecodeStatus decode_collision_info(Reader& reader, EgmCollisionInfo& info) {
-    return for_each_field(reader, [&](std::uint32_t field, std::uint32_t wire, Reader& r) {
-        if (field == 1 && wire == kVarint) {
-            info.has_collision_triggered = true;
-            return read_varint_as(r, info.collision_triggered);
-        }
-        if (field == 2 && is_repeated_double(wire)) return read_repeated_double(r, wire, info.coll_det_quota);
-        return r.skip(field, wire);
-    });
-}
-
-[[nodiscard]] inline EgmDecodeStatus decode_rapid_data(Reader& reader, EgmRapidData& data) {
-    return for_each_field(reader, [&](std::uint32_t field, std::uint32_t wire, Reader& r) {
-        if (field == 1 && wire == kVarint) {
-            data.has_dig_val = true;
-            return read_varint_as(r, data.dig_val);
-        }
-        if (field == 2 && is_repeated_double(wire)) return read_repeated_double(r, wire, data.dnum);
-        return r.skip(field, wire);
-    });
-}
-
-[[nodiscard]] inline EgmDecodeStatus decode_header(Reader& reader, EgmHeader& header) {
-    return for_each_field(reader, [&](std::uint32_t field, std::uint32_t wire, Reader& r) {
-        if (wire == kVarint) {
-            switch (field) {
-                case 1: header.has_seqno = true; return read_varint_as(r, header.seqno);
-                case 2: header.has_tm = true; return read_varint_as(r, header.tm);
-                case 3: header.has_mtype = true; return read_varint_as(r, header.mtype);
-                default: break;
-            }
-        }
-        return r.skip(field, wire);
-    });
-}
+[[nodiscard]] EgmDecodeStatus decode_double_list_message(Reader& reader, EgmValues& values);
+[[nodiscard]] EgmDecodeStatus decode_header(Reader& reader, EgmHeader& header);
 
 }  // namespace egm_wire
 
@@ -412,41 +183,9 @@ template <typename State>
 
 namespace egm_wire {
 
-[[nodiscard]] constexpr std::size_t varint_size(std::uint64_t value) {
-    std::size_t size = 1;
-    while (value >= 0x80) {
-        value >>= 7;
-        ++size;
-    }
-    return size;
-}
-
 // int32 (enums) go on the wire sign-extended to 64 bits, so a negative value takes 10 bytes.
 [[nodiscard]] constexpr std::uint64_t int32_wire_value(std::int32_t value) {
     return static_cast<std::uint64_t>(static_cast<std::int64_t>(value));
-}
-
-// Tags of fields 1..15 are one byte; the EgmSensor schema has no other.
-inline constexpr std::size_t kTagSize = 1;
-inline constexpr std::size_t kDoubleFieldSize = kTagSize + 8;
-
-[[nodiscard]] constexpr std::size_t sub_message_size(std::size_t payload) {
-    return kTagSize + varint_size(payload) + payload;
-}
-
-[[nodiscard]] constexpr std::size_t header_payload_size(const EgmHeader& header) {
-    std::size_t size = 0;
-    if (header.has_seqno) size += kTagSize + varint_size(header.seqno);
-    if (header.has_tm) size += kTagSize + varint_size(header.tm);
-    if (header.has_mtype) size += kTagSize + varint_size(int32_wire_value(static_cast<std::int32_t>(header.mtype)));
-    return size;
-}
-
-[[nodiscard]] constexpr std::size_t joint_reference_payload_size(const EgmJointReference& reference) {
-    std::size_t size = 0;
-    if (reference.has_joints) size += sub_message_size(reference.joints.count * kDoubleFieldSize);
-    if (reference.has_external_joints) size += sub_message_size(reference.external_joints.count * kDoubleFieldSize);
-    return size;
 }
 
 // Writes into a buffer whose room the caller has already checked; still refuses to overrun it.
@@ -454,22 +193,10 @@ class Writer {
 public:
     Writer(unsigned char* buffer, std::size_t capacity) : buffer_(buffer), capacity_(capacity) {}
 
-    void byte(std::uint8_t value) {
-        if (offset_ < capacity_) buffer_[offset_] = value;
-        ++offset_;
-    }
-    void varint(std::uint64_t value) {
-        while (value >= 0x80) {
-            byte(static_cast<std::uint8_t>(value | 0x80));
-            value >>= 7;
-        }
-        byte(static_cast<std::uint8_t>(value));
-    }
+    void byte(std::uint8_t value);
+    void varint(std::uint64_t value);
     void tag(std::uint32_t field_number, WireType wire_type) { varint(egm_wire::tag(field_number, wire_type)); }
-    void fixed_double(double value) {
-        const auto bits = std::bit_cast<std::uint64_t>(value);
-        for (int i = 0; i < 8; ++i) byte(static_cast<std::uint8_t>(bits >> (8 * i)));
-    }
+    void fixed_double(double value);
     [[nodiscard]] std::size_t offset() const { return offset_; }
 
 private:
@@ -478,37 +205,10 @@ private:
     std::size_t offset_ = 0;
 };
 
-inline void write_joints_message(Writer& writer, std::uint32_t field_number, const EgmValues& values) {
-    writer.tag(field_number, kLengthDelimited);
-    writer.varint(values.count * kDoubleFieldSize);
-    for (std::size_t i = 0; i < values.count; ++i) {
-        writer.tag(1, kFixed64);  // unpacked: one tag per element, as libprotobuf writes proto2
-        writer.fixed_double(values.values[i]);
-    }
-}
-
-inline void write_joint_reference(Writer& writer, std::uint32_t field_number, const EgmJointReference& reference) {
-    writer.tag(field_number, kLengthDelimited);
-    writer.varint(joint_reference_payload_size(reference));
-    if (reference.has_joints) write_joints_message(writer, 1, reference.joints);
-    if (reference.has_external_joints) write_joints_message(writer, 3, reference.external_joints);
-}
-
-[[nodiscard]] constexpr bool counts_fit(const EgmJointReference& reference) {
-    return reference.joints.count <= EgmValues::kCapacity && reference.external_joints.count <= EgmValues::kCapacity;
-}
-
 }  // namespace egm_wire
 
 // Bytes encode_egm_sensor will write for `in` (counts assumed within capacity).
-[[nodiscard]] constexpr std::size_t egm_sensor_encoded_size(const EgmSensor& in) {
-    using namespace egm_wire;
-    std::size_t size = 0;
-    if (in.has_header) size += sub_message_size(header_payload_size(in.header));
-    if (in.has_planned) size += sub_message_size(joint_reference_payload_size(in.planned));
-    if (in.has_speed_ref) size += sub_message_size(joint_reference_payload_size(in.speed_ref));
-    return size;
-}
+[[nodiscard]] std::size_t egm_sensor_encoded_size(const EgmSensor& in);
 
 // Encodes `in` into buffer[0, capacity). On kOk `written` is the message length; otherwise it
 // is 0 and the buffer is untouched.

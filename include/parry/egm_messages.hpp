@@ -169,18 +169,9 @@ struct EgmSensor {
 
 // Robot joints from the wire (deg) into the firmware's JointVector (rad). False, and `radians`
 // untouched, unless the wire carried exactly one value per joint.
-[[nodiscard]] inline bool egm_joints_to_radians(const EgmValues& degrees, JointVector& radians) {
-    if (degrees.count != static_cast<std::size_t>(kJointCount)) return false;
-    for (int i = 0; i < kJointCount; ++i) radians[i] = degrees_to_radians(degrees.values[i]);
-    return true;
-}
+[[nodiscard]] bool egm_joints_to_radians(const EgmValues& degrees, JointVector& radians);
 
 // The firmware's JointVector (rad, or rad/s) as the wire's 6 values (deg, or deg/s).
-[[nodiscard]] inline EgmValues egm_joints_to_degrees(const JointVector& radians) {
-    EgmValues degrees;
-    for (int i = 0; i < kJointCount; ++i) degrees.values[i] = radians_to_degrees(radians[i]);
-    degrees.count = static_cast<std::size_t>(kJointCount);
-    return degrees;
-}
+[[nodiscard]] EgmValues egm_joints_to_degrees(const JointVector& radians);
 
 }  // namespace parry

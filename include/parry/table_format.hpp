@@ -83,17 +83,7 @@ enum class Unreachable : std::uint8_t {
 [[nodiscard]] constexpr Unreachable unreachable_reason(std::uint32_t entry) {
     return static_cast<Unreachable>(entry & 0xFFu);
 }
-[[nodiscard]] constexpr const char* unreachable_name(Unreachable why) {
-    switch (why) {
-        case Unreachable::kPinched: return "pinched";
-        case Unreachable::kNotCovered: return "not-covered";
-        case Unreachable::kNoIk: return "no-ik";
-        case Unreachable::kAllColliding: return "all-colliding";
-        case Unreachable::kTooSlow: return "too-slow";
-        case Unreachable::kOtherShard: return "other-shard";
-    }
-    return "unknown";
-}
+[[nodiscard]] const char* unreachable_name(Unreachable why);
 
 // A clamped B-spline with uniform interior knots over [0, duration]: degree p and n control
 // points give knots 0 (p+1 times), i/(n-p) for i = 1..n-p-1, 1 (p+1 times), scaled by duration.

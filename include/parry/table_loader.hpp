@@ -38,7 +38,6 @@
 // A/B slots: see open_active_slot() below and tables/FORMAT.md.
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 #include "parry/dome.hpp"
 #include "parry/error_text.hpp"
@@ -63,25 +62,7 @@ enum class LoadStatus : std::uint8_t {
     kBadSignature,
 };
 
-[[nodiscard]] constexpr const char* load_status_name(LoadStatus status) {
-    switch (status) {
-        case LoadStatus::kOk: return "ok";
-        case LoadStatus::kOpenFailed: return "open-failed";
-        case LoadStatus::kTooSmall: return "too-small";
-        case LoadStatus::kBadMagic: return "bad-magic";
-        case LoadStatus::kBadVersion: return "bad-version";
-        case LoadStatus::kBadHeader: return "bad-header";
-        case LoadStatus::kBadSize: return "bad-size";
-        case LoadStatus::kBadHeaderCrc: return "bad-header-crc";
-        case LoadStatus::kBadSections: return "bad-sections";
-        case LoadStatus::kBadPayloadCrc: return "bad-payload-crc";
-        case LoadStatus::kCellMismatch: return "cell-mismatch";
-        case LoadStatus::kBadContent: return "bad-content";
-        case LoadStatus::kUnsigned: return "unsigned";
-        case LoadStatus::kBadSignature: return "bad-signature";
-    }
-    return "unknown";
-}
+[[nodiscard]] const char* load_status_name(LoadStatus status);
 
 enum class HashCheck : std::uint8_t { kVerify, kSkip };  // kSkip: inspect/merge/flash tools only
 enum class ShardPolicy : std::uint8_t { kRequireComplete, kAllowShard };
@@ -97,10 +78,7 @@ inline constexpr std::uint32_t kOutOfRangeEntry = table::kNoTrajectory;
 // Stride of each section's elements, in Section order.
 inline constexpr std::uint32_t kSectionStride[table::kSectionCount] = {
     sizeof(table::DomeSection), sizeof(std::uint32_t), sizeof(table::TrajectoryRecord), sizeof(table::ControlPoint)};
-[[nodiscard]] constexpr const char* section_name(int section) {
-    constexpr const char* kNames[table::kSectionCount] = {"dome", "tunnels", "trajectories", "control-points"};
-    return (section >= 0 && section < table::kSectionCount) ? kNames[section] : "?";
-}
+[[nodiscard]] const char* section_name(int section);
 
 // Tunnel t = outer_cell * inner.cell_count + inner_cell (outer-major).
 [[nodiscard]] constexpr std::uint64_t tunnel_index(std::int32_t outer_cell, std::int32_t inner_cell,
@@ -214,28 +192,15 @@ private:
     std::size_t size_ = 0;
     bool mapped_ = false;
 
-    void take(TableView& other) {
-        data_ = other.data_;
-        size_ = other.size_;
-        mapped_ = other.mapped_;
-        other.data_ = nullptr;
-        other.size_ = 0;
-        other.mapped_ = false;
-    }
+    void take(TableView& other);
     [[nodiscard]] const unsigned char* section(table::Section s) const {
         return data_ + header().sections[static_cast<int>(s)].offset;
     }
     [[nodiscard]] std::uint32_t count(table::Section s) const {
         return data_ != nullptr ? header().sections[static_cast<int>(s)].count : 0;
     }
-    static const table::TableHeader& empty_header() {
-        static constexpr table::TableHeader kEmpty{};
-        return kEmpty;
-    }
-    static const table::DomeSection& empty_dome() {
-        static constexpr table::DomeSection kEmpty{};
-        return kEmpty;
-    }
+    static const table::TableHeader& empty_header();
+    static const table::DomeSection& empty_dome();
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -1,6 +1,80 @@
+// The CAN frames of include/parry/can_frames.hpp, byte by byte.
 #include "parry/can_frames.hpp"
 
+namespace parry::can {
+
+const char* decode_status_name(DecodeStatus s) {
+    switch (s) {
+        case DecodeStatus::kOk: return "ok";
+        case DecodeStatus::kWrongId: return "wrong id";
+        case DecodeStatus::kNotStandardData: return "not a standard data frame";
+        case DecodeStatus::kWrongDlc: return "wrong DLC";
+        case DecodeStatus::kBadChecksum: return "bad checksum";
+        case DecodeStatus::kReservedBitsSet: return "reserved bits set";
+        case DecodeStatus::kBadValue: return "undefined value";
+    }
+    return "unknown";
+}
+
+std::uint8_t crc8_j1850_update(std::uint8_t crc, std::uint8_t byte) {
+    crc = static_cast<std::uint8_t>(crc ^ byte);
+    for (int bit = 0; bit < 8; ++bit) {
+        crc = (crc & 0x80u) != 0 ? static_cast<std::uint8_t>((crc << 1) ^ 0x1Du) : static_cast<std::uint8_t>(crc << 1);
+    }
+    return crc;
+}
+
+std::uint8_t crc8_j1850(const std::uint8_t* data, std::size_t n) {
+    std::uint8_t crc = 0xFF;
+    for (std::size_t i = 0; i < n; ++i) crc = crc8_j1850_update(crc, data[i]);
+    return static_cast<std::uint8_t>(crc ^ 0xFFu);
+}
+
+std::uint8_t frame_checksum(canid_t id, const std::uint8_t* data, std::size_t n) {
+    std::uint8_t crc = 0xFF;
+    crc = crc8_j1850_update(crc, static_cast<std::uint8_t>(id & 0xFFu));
+    crc = crc8_j1850_update(crc, static_cast<std::uint8_t>((id >> 8) & 0x07u));
+    for (std::size_t i = 0; i < n; ++i) crc = crc8_j1850_update(crc, data[i]);
+    return static_cast<std::uint8_t>(crc ^ 0xFFu);
+}
+
+const char* state_name(State s) {
+    switch (s) {
+        case State::kBoot: return "boot";
+        case State::kIdle: return "idle";
+        case State::kReady: return "ready";
+        case State::kIntercepting: return "intercepting";
+        case State::kReturning: return "returning";
+        case State::kFault: return "fault";
+        case State::kEStop: return "e-stop";
+    }
+    return "unknown";
+}
+
+CounterCheck CounterMonitor::observe(std::uint16_t counter) {
+    counter = static_cast<std::uint16_t>(counter % modulus_);
+    CounterCheck result = CounterCheck::kFirst;
+    lost_ = 0;
+    if (have_) {
+        const auto step = static_cast<std::uint16_t>((counter + modulus_ - last_) % modulus_);
+        if (step == 1)
+            result = CounterCheck::kOk;
+        else if (step == 0)
+            result = CounterCheck::kRepeated;
+        else {
+            result = CounterCheck::kSkipped;
+            lost_ = static_cast<std::uint16_t>(step - 1);
+        }
+    }
+    have_ = true;
+    last_ = counter;
+    return result;
+}
+
+}  // namespace parry::can
+
 namespace parry::can::detail {
+namespace {
 
 void begin(can_frame& f, canid_t id, std::uint8_t dlc) {
     f = can_frame{};
@@ -8,6 +82,7 @@ void begin(can_frame& f, canid_t id, std::uint8_t dlc) {
     f.len = dlc;
 }
 
+// Shared checks of every decoder, in the order a receiver wants them reported.
 DecodeStatus check(const can_frame& f, canid_t id, std::uint8_t dlc) {
     if ((f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) return DecodeStatus::kNotStandardData;
     if ((f.can_id & CAN_SFF_MASK) != id || (f.can_id & ~CAN_SFF_MASK & CAN_EFF_MASK) != 0)
@@ -17,6 +92,10 @@ DecodeStatus check(const can_frame& f, canid_t id, std::uint8_t dlc) {
     return DecodeStatus::kOk;
 }
 
+void seal(can_frame& f) { f.data[f.len - 1] = frame_checksum(f.can_id, f.data, f.len - 1u); }
+std::uint8_t bit(bool b, int n) { return static_cast<std::uint8_t>((b ? 1u : 0u) << n); }
+
+}  // namespace
 }  // namespace parry::can::detail
 
 namespace parry::can {

@@ -26,6 +26,21 @@ bool Reader::read_cell(const toml::table& root, CellConfig& cell) {
 
 namespace parry {
 
+const char* config_status_name(ConfigStatus status) {
+    switch (status) {
+        case ConfigStatus::kOk: return "ok";
+        case ConfigStatus::kFileError: return "file-error";
+        case ConfigStatus::kSyntaxError: return "syntax-error";
+        case ConfigStatus::kUnknownKey: return "unknown-key";
+        case ConfigStatus::kMissingKey: return "missing-key";
+        case ConfigStatus::kWrongType: return "wrong-type";
+        case ConfigStatus::kOutOfRange: return "out-of-range";
+        case ConfigStatus::kInconsistent: return "inconsistent";
+        case ConfigStatus::kUrdfError: return "urdf-error";
+    }
+    return "?";
+}
+
 ConfigStatus parse_cell_config(std::string_view text, const char* path, CellConfig& out, ErrorText& error) {
     error = ErrorText{};
     toml::parse_result parsed;

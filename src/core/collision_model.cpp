@@ -1,6 +1,13 @@
 // The collision model of include/parry/collision_model.hpp: primitives, poses, distance queries.
 #include "parry/collision_model.hpp"
 
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+#include "core/collision_distance_kernels.hpp"
+
 namespace parry {
 
 namespace collision_detail {
@@ -15,6 +22,7 @@ void xform_point(const double* m, const Eigen::Vector3d& v, Eigen::Vector3d& out
     out[1] = m[1] * v[0] + m[5] * v[1] + m[9] * v[2] + m[13];
     out[2] = m[2] * v[0] + m[6] * v[1] + m[10] * v[2] + m[14];
 }
+
 void xform_axes(const double* m, const Eigen::Matrix3d& a, Eigen::Matrix3d& out) {
     for (int c = 0; c < 3; ++c) {
         const double x = a(0, c);
@@ -31,8 +39,8 @@ void xform_axes(const double* m, const Eigen::Matrix3d& a, Eigen::Matrix3d& out)
 double point_core(const Eigen::Vector3d& p, const geom::Shape& y) {
     switch (y.kind) {
         case geom::CoreKind::kPoint: return (p - y.a).norm();
-        case geom::CoreKind::kSegment: return std::sqrt(geom::point_segment_sq(p, y.a, y.b));
-        case geom::CoreKind::kBox: return std::sqrt(geom::point_box_sq(p, y.a, y.axes, y.half));
+        case geom::CoreKind::kSegment: return std::sqrt(geom::kernels::point_segment_sq(p, y.a, y.b));
+        case geom::CoreKind::kBox: return std::sqrt(geom::kernels::point_box_sq(p, y.a, y.axes, y.half));
     }
     return 0.0;
 }
@@ -59,6 +67,25 @@ PoseTable from_arm(const Eigen::Isometry3d* frames) {
 }
 
 }  // namespace collision_detail
+
+CollisionModelInput collision_input_from_cell(const CellConfig& cell, const ArmGeometry& geometry,
+                                              std::span<const LinkPrimitive> robot) {
+    CollisionModelInput in;
+    in.robot = robot;
+    in.margin = cell.collision.margin;
+    in.self_margin = cell.collision.self_margin;
+    in.has_shield = true;
+    in.shield = cell.shield;
+    in.T_world_base = cell.robot.T_world_base();
+    in.pedestal_height = cell.robot.pedestal_height;
+    in.pedestal_half_xy = cell.robot.pedestal_half_xy;
+    const int n = std::clamp(cell.obstacle_count, 0, kMaxObstacles);
+    in.obstacles = std::span<const Obstacle>(cell.obstacles, static_cast<std::size_t>(n));
+    in.floor = cell.collision.floor;
+    in.geometry = geometry;
+    in.max_velocity = cell.robot.limits.velocity;
+    return in;
+}
 
 void CollisionModel::clear() {
     prim_count_ = 0;
@@ -289,7 +316,7 @@ CollisionModelStatus CollisionModel::build(const CollisionModelInput& in, ErrorT
     for (int i = 0; i < np; ++i) {
         if (prims_[i].body != kBodyBase) continue;
         for (int k = 0; k < obstacle_count_; ++k) {
-            const double d = geom::distance(prims_[i].local, obstacles_[k], in.margin);
+            const double d = geom::kernels::distance(prims_[i].local, obstacles_[k], in.margin);
             if (d < static_clearance_) {
                 static_clearance_ = d;
                 std::snprintf(static_closest_.text, sizeof static_closest_.text, "%s vs obstacle '%s'", names_[i],
@@ -332,14 +359,18 @@ void CollisionModel::pose_all(PoseRef poses, geom::Shape* out, Bound* bounds) co
 double CollisionModel::pair_distance(const geom::Shape* posed, int pair) const {
     const CollisionPair& cp = pairs_[pair];
     switch (cp.kind) {
-        case PairKind::kSelf: return geom::distance(posed[cp.a], posed[cp.b], cp.margin);
-        case PairKind::kFloor: return geom::distance(posed[cp.a], floor_, cp.margin);
-        case PairKind::kPedestal: return geom::distance(posed[cp.a], pedestal_, cp.margin);
-        case PairKind::kObstacle: return geom::distance(posed[cp.a], obstacles_[cp.b], cp.margin);
+        case PairKind::kSelf: return geom::kernels::distance(posed[cp.a], posed[cp.b], cp.margin);
+        case PairKind::kFloor: return geom::kernels::distance(posed[cp.a], floor_, cp.margin);
+        case PairKind::kPedestal: return geom::kernels::distance(posed[cp.a], pedestal_, cp.margin);
+        case PairKind::kObstacle: return geom::kernels::distance(posed[cp.a], obstacles_[cp.b], cp.margin);
     }
     return 0.0;
 }
 
+// A query poses each robot primitive once, computes a bounding-sphere lower bound for every pair,
+// evaluates the pair with the smallest bound first, and then evaluates exactly only the pairs whose
+// bound (and a second, tighter bound: the bounding sphere's centre against the other core) beats
+// the running minimum.
 double CollisionModel::query(PoseRef poses, double cap, int* which) const {
     using collision_detail::refined_bound;
     // Raw storage: default-constructing kMaxRobotPrimitives shapes would cost more than posing.
@@ -478,6 +509,25 @@ double CollisionModel::clearance_capped(const JointVector& q, double cap) const 
     return clearance_arm_capped(frames, cap);
 }
 
+// Why certify_motion certifies: the motion is sampled at a period h short enough that no
+// joint can travel more than max_step_rad between two samples at its velocity limit v_j. Every
+// point of the robot then moves little between samples: a point distal of joint j lies within
+// R_j of joint j's axis (R_j, lever_arm(j): the chain's link offsets from joint j's origin plus
+// the farthest primitive point of each distal body, a bound valid in every configuration), so
+// while joint j turns by a_j the point moves at most Σ_j R_j a_j. That holds for self pairs too:
+// seen from the lower body's frame only the joints between the two bodies move the upper one.
+// Between two samples t_k and t_k+1, at any t each joint's travel splits as a_j (from t_k) plus
+// b_j (to t_k+1) with a_j + b_j <= v_j h, so one of the two samples is within
+// min(Σ R_j a_j, Σ R_j b_j) <= ½ h Σ_j R_j v_j of the robot at t (swept_margin(h)). Every pair's
+// distance is 1-Lipschitz in the displacement of its bodies' points, so a clearance of at least
+// min_clearance + swept_margin(h) at every sample proves clearance >= min_clearance at every
+// instant: a certificate, not a sampled hope — as long as the motion keeps within the velocity
+// limits between samples (the sample spacing is checked against them, which catches a sampler
+// that breaks them at sample resolution, not between samples). For the IRB 1600-6/1.2 of
+// board/sim/cell.toml (URDF primitives and shield: R = 1.87, 1.36, 0.88, 0.58, 0.28, 0.22 m;
+// v = 150..450 deg/s) and max_step_rad = 0.02 rad (J6, the fastest joint, limits h to 2.55 ms)
+// the margin is 23.2 mm; every joint stepping the full 0.02 rad would need ½ · 0.02 · Σ R_j =
+// 52 mm.
 double CollisionModel::swept_margin(double sample_period) const {
     double speed_times_arm = 0.0;
     for (int j = 0; j < kJointCount; ++j) speed_times_arm += lever_arm_[j] * max_velocity_[j];

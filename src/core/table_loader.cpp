@@ -14,6 +14,50 @@
 
 namespace parry {
 
+const char* load_status_name(LoadStatus status) {
+    switch (status) {
+        case LoadStatus::kOk: return "ok";
+        case LoadStatus::kOpenFailed: return "open-failed";
+        case LoadStatus::kTooSmall: return "too-small";
+        case LoadStatus::kBadMagic: return "bad-magic";
+        case LoadStatus::kBadVersion: return "bad-version";
+        case LoadStatus::kBadHeader: return "bad-header";
+        case LoadStatus::kBadSize: return "bad-size";
+        case LoadStatus::kBadHeaderCrc: return "bad-header-crc";
+        case LoadStatus::kBadSections: return "bad-sections";
+        case LoadStatus::kBadPayloadCrc: return "bad-payload-crc";
+        case LoadStatus::kCellMismatch: return "cell-mismatch";
+        case LoadStatus::kBadContent: return "bad-content";
+        case LoadStatus::kUnsigned: return "unsigned";
+        case LoadStatus::kBadSignature: return "bad-signature";
+    }
+    return "unknown";
+}
+
+const char* section_name(int section) {
+    constexpr const char* kNames[table::kSectionCount] = {"dome", "tunnels", "trajectories", "control-points"};
+    return (section >= 0 && section < table::kSectionCount) ? kNames[section] : "?";
+}
+
+void TableView::take(TableView& other) {
+    data_ = other.data_;
+    size_ = other.size_;
+    mapped_ = other.mapped_;
+    other.data_ = nullptr;
+    other.size_ = 0;
+    other.mapped_ = false;
+}
+
+const table::TableHeader& TableView::empty_header() {
+    static constexpr table::TableHeader kEmpty{};
+    return kEmpty;
+}
+
+const table::DomeSection& TableView::empty_dome() {
+    static constexpr table::DomeSection kEmpty{};
+    return kEmpty;
+}
+
 [[nodiscard]] table::DomeRecord make_dome_record(const DomeGrid& grid) {
     table::DomeRecord record{};
     for (int i = 0; i < 3; ++i) {
@@ -462,10 +506,12 @@ bool slot_file_path(const char* dir, char slot, char* out, std::size_t capacity)
     const int n = std::snprintf(out, capacity, "%s/slot-%c.parry", dir, slot);
     return n > 0 && static_cast<std::size_t>(n) < capacity;
 }
+
 bool active_file_path(const char* dir, char* out, std::size_t capacity) {
     const int n = std::snprintf(out, capacity, "%s/active", dir);
     return n > 0 && static_cast<std::size_t>(n) < capacity;
 }
+
 // Reads <dir>/active. kValid sets `slot` to 'a' or 'b'; otherwise `error` says what is wrong
 // and `slot` is left alone.
 ActiveFile read_active_file(const char* dir, char& slot, ErrorText& error) {

@@ -1,4 +1,16 @@
+// Table signatures, include/parry/table_signature.hpp: the signature file, the public key,
+// verification.
 #include "parry/table_signature.hpp"
+
+#include <fcntl.h>
+#include <openssl/err.h>
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 
 namespace parry {
 
@@ -75,3 +87,120 @@ const char* openssl_reason(char* buffer, std::size_t capacity, const char* fallb
 }
 
 }  // namespace parry::detail
+
+namespace parry {
+
+namespace {
+
+bool contains(const char* text, std::size_t size, const char* needle) {
+    const std::size_t n = std::strlen(needle);
+    for (std::size_t i = 0; i + n <= size; ++i) {
+        if (std::memcmp(text + i, needle, n) == 0) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+TablePublicKey::~TablePublicKey() { EVP_PKEY_free(key_); }
+
+bool TablePublicKey::load(const char* path, ErrorText& error) {
+    char text[kMaxKeyFileBytes];
+    const long size = detail::read_small_file(path, text, sizeof text);
+    if (size < 0) {
+        error.set("%s: cannot read the public key: %s", path, std::strerror(errno));
+        return false;
+    }
+    if (size == 0) {
+        error.set("%s: empty, expected an Ed25519 public key in PEM (parry-table keygen writes one)", path);
+        return false;
+    }
+    if (static_cast<std::size_t>(size) > sizeof text) {
+        error.set("%s: more than %zu bytes, not a PEM public key", path, sizeof text);
+        return false;
+    }
+    return load_pem(text, static_cast<std::size_t>(size), path, error);
+}
+
+bool TablePublicKey::load_pem(const char* text, std::size_t length, const char* name, ErrorText& error) {
+    if (length == 0 || length > kMaxKeyFileBytes) {
+        error.set("%s: %zu bytes, not a PEM public key", name, length);
+        return false;
+    }
+    if (contains(text, length, "PRIVATE KEY-----")) {
+        error.set(
+            "%s: holds a private key; the box gets only the public key (parry-table keygen writes "
+            "table-signing.pub.pem), the private one stays on the build host",
+            name);
+        return false;
+    }
+    BIO* bio = BIO_new_mem_buf(text, static_cast<int>(length));
+    EVP_PKEY* key = bio != nullptr ? PEM_read_bio_PUBKEY(bio, nullptr, nullptr, nullptr) : nullptr;
+    BIO_free(bio);
+    char reason[128];
+    if (key == nullptr) {
+        error.set("%s: not a PEM public key (expected a BEGIN PUBLIC KEY block; OpenSSL: %s)", name,
+                  detail::openssl_reason(reason, sizeof reason, "no key found"));
+        return false;
+    }
+    if (EVP_PKEY_get_base_id(key) != EVP_PKEY_ED25519) {
+        const char* algorithm = EVP_PKEY_get0_type_name(key);
+        error.set("%s: key type %s; table signatures need an Ed25519 key", name,
+                  algorithm != nullptr ? algorithm : "unknown");
+        EVP_PKEY_free(key);
+        return false;
+    }
+    EVP_PKEY_free(key_);
+    key_ = key;
+    std::snprintf(path_, sizeof path_, "%s", name);
+    return true;
+}
+
+bool TablePublicKey::verify(const unsigned char* data, std::size_t size,
+                            const unsigned char (&signature)[kEd25519SignatureBytes]) const {
+    if (key_ == nullptr) return false;
+    EVP_MD_CTX* context = EVP_MD_CTX_new();
+    const bool ok = context != nullptr && EVP_DigestVerifyInit(context, nullptr, nullptr, nullptr, key_) == 1 &&
+                    EVP_DigestVerify(context, signature, sizeof signature, data, size) == 1;
+    EVP_MD_CTX_free(context);
+    ERR_clear_error();
+    return ok;
+}
+
+LoadStatus TablePublicKey::authenticate(const char* path, const unsigned char* data, std::size_t size,
+                                        ErrorText& error) const {
+    char sig_path[kSignaturePathCapacity];
+    if (!signature_file_path(path, sig_path, sizeof sig_path)) {
+        error.set("%s: bad signature: signature path too long", path);
+        return LoadStatus::kBadSignature;
+    }
+    char text[kSignatureFileBytes + 1];
+    const long got = detail::read_small_file(sig_path, text, sizeof text);
+    if (got < 0 && errno == ENOENT) {
+        error.set(
+            "%s: unsigned: no signature file %s, and tables must be signed with the key %s "
+            "(parry-table sign)",
+            path, sig_path, path_);
+        return LoadStatus::kUnsigned;
+    }
+    if (got < 0) {
+        error.set("%s: bad signature: cannot read %s: %s", path, sig_path, std::strerror(errno));
+        return LoadStatus::kBadSignature;
+    }
+    unsigned char signature[kEd25519SignatureBytes];
+    if (!parse_signature_file(text, static_cast<std::size_t>(got), signature)) {
+        error.set("%s: bad signature: %s is malformed (%ld bytes; expected one line \"ed25519 <128 hex>\")", path,
+                  sig_path, got);
+        return LoadStatus::kBadSignature;
+    }
+    if (!verify(data, size, signature)) {
+        error.set(
+            "%s: bad signature: %s does not verify with the public key %s (table changed after signing, "
+            "or signed with another key)",
+            path, sig_path, path_);
+        return LoadStatus::kBadSignature;
+    }
+    return LoadStatus::kOk;
+}
+
+}  // namespace parry
