@@ -144,7 +144,7 @@ int inverse_tool0(const ArmGeometry& g, const JointLimits& limits, const Eigen::
     const Eigen::Vector3d wrist = T_base_tool0.translation() - g.c4 * R_base_flange.col(0);
     const double wrist_radius = std::hypot(wrist.x(), wrist.y());
     const double wrist_height = wrist.z() - g.c1;
-    // The threshold only has to catch atan2(0, 0), whose sign-of-zero answer is arbitrary.
+    // The threshold only has to keep out atan2(0, 0), whose sign-of-zero answer is arbitrary.
     const double facing_j1 = wrist_radius < 1e-12 ? 0.0 : std::atan2(wrist.y(), wrist.x());
 
     for (int shoulder = 0; shoulder < 2; ++shoulder) {
