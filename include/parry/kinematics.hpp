@@ -85,9 +85,8 @@ inline constexpr double kIkReachTolerance = 1e-12;
 // `j4_when_wrist_singular` (pass the current J4 to avoid a needless wrist spin), J6 takes the
 // rest and the flipped wrist is not listed separately. With the wrist centre on the J1 axis,
 // J1 = 0 (and pi).
-[[nodiscard]] int inverse_tool0(const ArmGeometry& g, const JointLimits& limits,
-                                const Eigen::Isometry3d& T_base_tool0, IkSolutions& out,
-                                double j4_when_wrist_singular = 0.0);
+[[nodiscard]] int inverse_tool0(const ArmGeometry& g, const JointLimits& limits, const Eigen::Isometry3d& T_base_tool0,
+                                IkSolutions& out, double j4_when_wrist_singular = 0.0);
 
 // Index of the solution with the smallest largest-joint difference from `reference` (the first
 // such on ties), or -1 when there is none.

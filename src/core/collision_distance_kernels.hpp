@@ -15,8 +15,7 @@
 //   box–box (incl. rectangle–box)            GJK on support functions (boxes are polytopes, so GJK
 //                                            terminates on the exact closest features)
 //   anything–half-space                      closed form via the support function
-// Eigen/Geometry: cross(), which Eigen/Core only declares.
-#include <Eigen/Geometry>
+#include <Eigen/Geometry>  // cross(), which Eigen/Core only declares
 #include <algorithm>
 #include <cmath>
 #include <limits>
