@@ -31,6 +31,7 @@
 // Encoding emits exactly what libprotobuf's SerializeToString emits for proto2: fields in field
 // number order, optional fields only when their has_ flag is set (an empty sub-message still
 // emits its tag and a zero length), repeated doubles unpacked, lengths as minimal varints.
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
@@ -91,12 +92,56 @@ public:
     [[nodiscard]] bool at_end() const { return offset_ >= size_; }
     [[nodiscard]] std::size_t remaining() const { return size_ - offset_; }
 
-    [[nodiscard]] EgmDecodeStatus read_varint(std::uint64_t& value);
-    [[nodiscard]] EgmDecodeStatus read_tag(std::uint32_t& field_number, std::uint32_t& wire_type);
-    [[nodiscard]] EgmDecodeStatus read_fixed64(std::uint64_t& value);
-    [[nodiscard]] EgmDecodeStatus read_double(double& value);
+    // Inline: the field loops of both codecs (parryd's and the simulated robot's) run these per
+    // byte and per field.
+    [[nodiscard]] EgmDecodeStatus read_varint(std::uint64_t& value) {
+        value = 0;
+        for (int i = 0; i < 10; ++i) {
+            if (offset_ >= size_) return EgmDecodeStatus::kTruncated;
+            const std::uint64_t byte = data_[offset_++];
+            // The 10th byte may only carry bit 63.
+            if (i == 9 && byte > 1) return EgmDecodeStatus::kMalformedVarint;
+            value |= (byte & 0x7f) << (7 * i);
+            if ((byte & 0x80) == 0) return EgmDecodeStatus::kOk;
+        }
+        return EgmDecodeStatus::kMalformedVarint;
+    }
+
+    [[nodiscard]] EgmDecodeStatus read_tag(std::uint32_t& field_number, std::uint32_t& wire_type) {
+        std::uint64_t raw = 0;
+        if (const auto status = read_varint(raw); status != EgmDecodeStatus::kOk) return status;
+        if (raw > 0xffffffffu) return EgmDecodeStatus::kInvalidTag;
+        field_number = static_cast<std::uint32_t>(raw >> 3);
+        wire_type = static_cast<std::uint32_t>(raw & 7);
+        if (field_number == 0 || wire_type > kFixed32) return EgmDecodeStatus::kInvalidTag;
+        return EgmDecodeStatus::kOk;
+    }
+
+    [[nodiscard]] EgmDecodeStatus read_fixed64(std::uint64_t& value) {
+        if (remaining() < 8) return EgmDecodeStatus::kTruncated;
+        value = 0;
+        for (int i = 0; i < 8; ++i) value |= std::uint64_t{data_[offset_ + i]} << (8 * i);
+        offset_ += 8;
+        return EgmDecodeStatus::kOk;
+    }
+
+    [[nodiscard]] EgmDecodeStatus read_double(double& value) {
+        std::uint64_t bits = 0;
+        if (const auto status = read_fixed64(bits); status != EgmDecodeStatus::kOk) return status;
+        value = std::bit_cast<double>(bits);
+        return EgmDecodeStatus::kOk;
+    }
+
     // Reads a length prefix and hands out the following `length` bytes as their own reader.
-    [[nodiscard]] EgmDecodeStatus read_length_delimited(Reader& inner);
+    [[nodiscard]] EgmDecodeStatus read_length_delimited(Reader& inner) {
+        std::uint64_t length = 0;
+        if (const auto status = read_varint(length); status != EgmDecodeStatus::kOk) return status;
+        if (length > remaining()) return EgmDecodeStatus::kTruncated;
+        inner = Reader(data_ + offset_, static_cast<std::size_t>(length));
+        offset_ += static_cast<std::size_t>(length);
+        return EgmDecodeStatus::kOk;
+    }
+
     // Skips the value of a field whose tag was just read. Groups are skipped up to their
     // matching end tag, however their content is laid out.
     [[nodiscard]] EgmDecodeStatus skip(std::uint32_t field_number, std::uint32_t wire_type);
@@ -193,10 +238,25 @@ class Writer {
 public:
     Writer(unsigned char* buffer, std::size_t capacity) : buffer_(buffer), capacity_(capacity) {}
 
-    void byte(std::uint8_t value);
-    void varint(std::uint64_t value);
+    void byte(std::uint8_t value) {
+        if (offset_ < capacity_) buffer_[offset_] = value;
+        ++offset_;
+    }
+
+    void varint(std::uint64_t value) {
+        while (value >= 0x80) {
+            byte(static_cast<std::uint8_t>(value | 0x80));
+            value >>= 7;
+        }
+        byte(static_cast<std::uint8_t>(value));
+    }
+
+    void fixed_double(double value) {
+        const auto bits = std::bit_cast<std::uint64_t>(value);
+        for (int i = 0; i < 8; ++i) byte(static_cast<std::uint8_t>(bits >> (8 * i)));
+    }
+
     void tag(std::uint32_t field_number, WireType wire_type) { varint(egm_wire::tag(field_number, wire_type)); }
-    void fixed_double(double value);
     [[nodiscard]] std::size_t offset() const { return offset_; }
 
 private:

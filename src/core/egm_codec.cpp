@@ -33,53 +33,6 @@ const char* egm_encode_status_name(EgmEncodeStatus status) {
 
 namespace egm_wire {
 
-EgmDecodeStatus Reader::read_varint(std::uint64_t& value) {
-    value = 0;
-    for (int i = 0; i < 10; ++i) {
-        if (offset_ >= size_) return EgmDecodeStatus::kTruncated;
-        const std::uint64_t byte = data_[offset_++];
-        // The 10th byte may only carry bit 63.
-        if (i == 9 && byte > 1) return EgmDecodeStatus::kMalformedVarint;
-        value |= (byte & 0x7f) << (7 * i);
-        if ((byte & 0x80) == 0) return EgmDecodeStatus::kOk;
-    }
-    return EgmDecodeStatus::kMalformedVarint;
-}
-
-EgmDecodeStatus Reader::read_tag(std::uint32_t& field_number, std::uint32_t& wire_type) {
-    std::uint64_t raw = 0;
-    if (const auto status = read_varint(raw); status != EgmDecodeStatus::kOk) return status;
-    if (raw > 0xffffffffu) return EgmDecodeStatus::kInvalidTag;
-    field_number = static_cast<std::uint32_t>(raw >> 3);
-    wire_type = static_cast<std::uint32_t>(raw & 7);
-    if (field_number == 0 || wire_type > kFixed32) return EgmDecodeStatus::kInvalidTag;
-    return EgmDecodeStatus::kOk;
-}
-
-EgmDecodeStatus Reader::read_fixed64(std::uint64_t& value) {
-    if (remaining() < 8) return EgmDecodeStatus::kTruncated;
-    value = 0;
-    for (int i = 0; i < 8; ++i) value |= std::uint64_t{data_[offset_ + i]} << (8 * i);
-    offset_ += 8;
-    return EgmDecodeStatus::kOk;
-}
-
-EgmDecodeStatus Reader::read_double(double& value) {
-    std::uint64_t bits = 0;
-    if (const auto status = read_fixed64(bits); status != EgmDecodeStatus::kOk) return status;
-    value = std::bit_cast<double>(bits);
-    return EgmDecodeStatus::kOk;
-}
-
-EgmDecodeStatus Reader::read_length_delimited(Reader& inner) {
-    std::uint64_t length = 0;
-    if (const auto status = read_varint(length); status != EgmDecodeStatus::kOk) return status;
-    if (length > remaining()) return EgmDecodeStatus::kTruncated;
-    inner = Reader(data_ + offset_, static_cast<std::size_t>(length));
-    offset_ += static_cast<std::size_t>(length);
-    return EgmDecodeStatus::kOk;
-}
-
 EgmDecodeStatus Reader::skip(std::uint32_t field_number, std::uint32_t wire_type) {
     if (wire_type == kEndGroup) return EgmDecodeStatus::kUnexpectedEndGroup;
     if (wire_type != kStartGroup) return skip_scalar(wire_type);
@@ -124,24 +77,6 @@ EgmDecodeStatus Reader::skip_bytes(std::size_t count) {
     if (remaining() < count) return EgmDecodeStatus::kTruncated;
     offset_ += count;
     return EgmDecodeStatus::kOk;
-}
-
-void Writer::byte(std::uint8_t value) {
-    if (offset_ < capacity_) buffer_[offset_] = value;
-    ++offset_;
-}
-
-void Writer::varint(std::uint64_t value) {
-    while (value >= 0x80) {
-        byte(static_cast<std::uint8_t>(value | 0x80));
-        value >>= 7;
-    }
-    byte(static_cast<std::uint8_t>(value));
-}
-
-void Writer::fixed_double(double value) {
-    const auto bits = std::bit_cast<std::uint64_t>(value);
-    for (int i = 0; i < 8; ++i) byte(static_cast<std::uint8_t>(bits >> (8 * i)));
 }
 
 namespace {

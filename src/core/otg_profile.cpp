@@ -67,32 +67,32 @@ void JointProfile::sample(double t, double& p, double& v, double& a) const {
 
 namespace detail {
 
-void Pieces::add(double jerk, double duration) {
+inline void Pieces::add(double jerk, double duration) {
     if (duration > 0.0 && count < 10) items[count++] = {jerk, duration};
 }
 
-void Pieces::append(const Pieces& o) {
+inline void Pieces::append(const Pieces& o) {
     for (int i = 0; i < o.count; ++i) add(o.items[i].jerk, o.items[i].duration);
 }
 
-double Pieces::time() const {
+inline double Pieces::time() const {
     double t = 0.0;
     for (int i = 0; i < count; ++i) t += items[i].duration;
     return t;
 }
 
-AxisState Pieces::run(AxisState s) const {
+inline AxisState Pieces::run(AxisState s) const {
     for (int i = 0; i < count; ++i) advance(s, items[i].jerk, items[i].duration);
     return s;
 }
 
 namespace {
 
-double stop_velocity(double v, double a, double jerk) { return v + a * std::abs(a) / (2.0 * jerk); }
+inline double stop_velocity(double v, double a, double jerk) { return v + a * std::abs(a) / (2.0 * jerk); }
 
 // The min-time change from (v0, a0) to (vt, 0) under |a| <= A (a0 may exceed A only on the side
 // the first ramp reduces): ramp towards a peak ap, hold it, ramp back to zero.
-void add_velocity_change(Pieces& out, double v0, double a0, double vt, double A, double J) {
+inline void add_velocity_change(Pieces& out, double v0, double a0, double vt, double A, double J) {
     const double s = vt >= stop_velocity(v0, a0, J) ? 1.0 : -1.0;
     const double a = s * a0, dv = s * (vt - v0);
     double ap = std::max(std::sqrt(std::max(0.0, J * dv + 0.5 * a * a)), std::max(a, 0.0));
@@ -180,7 +180,7 @@ double find_root(F&& f, double x0, double f0, double x1, double f1, double tol) 
     return std::abs(f0) < std::abs(f1) ? x0 : x1;
 }
 
-bool solve_time_optimal(const Chain& c, Motion& best) {
+inline bool solve_time_optimal(const Chain& c, Motion& best) {
     best.time = std::numeric_limits<double>::infinity();
     const double tol = 1e-13 * std::abs(c.d);
     Pieces pieces;
@@ -228,7 +228,7 @@ bool solve_time_optimal(const Chain& c, Motion& best) {
 
 // A profile of exactly `duration` (>= the optimum) through a cruise at vc: peak vc, shrunk from
 // the optimum's peak towards zero until the cruise is long enough.
-bool solve_stretched(const Chain& c, const Motion& optimum, double duration, Motion& out) {
+inline bool solve_stretched(const Chain& c, const Motion& optimum, double duration, Motion& out) {
     auto build = [&](double vc, Pieces& p, bool& valid) {
         Pieces first, second;
         c.through_peak(vc, first, second);
@@ -286,7 +286,7 @@ bool solve_stretched(const Chain& c, const Motion& optimum, double duration, Mot
 
 // Brings a start outside the limits (|v| > V, |a| > A, or an inevitable overshoot of V) inside
 // them with full jerk, appending the pieces and leaving the new state in `s`.
-bool brake(AxisState& s, const AxisLimits& lim, Pieces& out) {
+inline bool brake(AxisState& s, const AxisLimits& lim, Pieces& out) {
     const double V = lim.velocity, A = lim.acceleration, J = lim.jerk;
     const double tol_v = 1e-12 * V, tol_a = 1e-12 * A;
     for (int i = 0; i < 4; ++i) {
@@ -320,12 +320,12 @@ bool brake(AxisState& s, const AxisLimits& lim, Pieces& out) {
     return false;
 }
 
-bool valid_limits(const AxisLimits& l) {
+inline bool valid_limits(const AxisLimits& l) {
     auto ok = [](double x) { return std::isfinite(x) && x > 0.0; };
     return ok(l.velocity) && ok(l.acceleration) && ok(l.jerk);
 }
 
-void write_profile(const AxisPlan& plan, const Pieces& motion, double wait, JointProfile& out) {
+inline void write_profile(const AxisPlan& plan, const Pieces& motion, double wait, JointProfile& out) {
     out.count = 0;
     AxisState s = plan.start;
     double t = 0.0;
