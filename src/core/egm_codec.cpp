@@ -2,8 +2,6 @@
 // shares, decoding EgmRobot, encoding EgmSensor.
 #include "parry/egm_codec.hpp"
 
-#include <bit>
-
 namespace parry {
 
 const char* egm_decode_status_name(EgmDecodeStatus status) {
